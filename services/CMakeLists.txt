@@ -1,0 +1,1 @@
+toro_add_subdirs()
