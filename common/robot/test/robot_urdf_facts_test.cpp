@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <regex>
@@ -320,4 +321,36 @@ TEST(robot_urdf_facts, ThighCentreOfMassLiesWithinTheSegment) {
     EXPECT_LT(z, -0.05) << thigh;
     EXPECT_GT(z, -0.35) << thigh;
   }
+}
+
+// Whole-body CoM at q = 0, predicted from the sheet (§3.1: 75.68905964 kg at pelvis-frame
+// (-0.00966, -0.00167, -0.13949)) plus the two changes that move mass: the thigh CoM moved from z +0.04757
+// to -0.19995 (2 x 2.62745 kg) and the two 1.75547018 kg hands 0.07 m below the flanges
+// (flange z -0.319575 right, -0.319375 left; x 0.06795).
+TEST(robot_urdf_facts, ZeroPoseCentreOfMassFollowsFromTheSheet) {
+  auto model = loadModel();
+  ASSERT_NE(model, nullptr);
+  std::vector<urdf::LinkSharedPtr> links;
+  model->getLinks(links);
+  Eigen::Vector3d mc = Eigen::Vector3d::Zero();
+  double m = 0.0;
+  for (const auto& l : links) {
+    if (!l->inertial) continue;
+    const Eigen::Vector3d c = linkPoseAtZero(*model, l->name) * toIso(l->inertial->origin).translation();
+    mc += l->inertial->mass * c;
+    m += l->inertial->mass;
+  }
+  const Eigen::Vector3d com = mc / m;
+  const double m_sheet = 75.68905964, m_thighs = 2 * 2.62745, m_hand = 1.75547018;
+  const Eigen::Vector3d expected = (m_sheet * Eigen::Vector3d(-0.00966, -0.00167, -0.13949) +
+                                    m_thighs * Eigen::Vector3d(0, 0, -0.19995 - 0.04757) +
+                                    m_hand * Eigen::Vector3d(0.06795, -0.247556, -0.319575 - 0.07) +
+                                    m_hand * Eigen::Vector3d(0.06795, 0.247556, -0.319375 - 0.07)) /
+                                   (m_sheet + 2 * m_hand);
+  EXPECT_LT((com - expected).norm(), 2e-4)
+      << "CoM " << com.transpose() << " expected " << expected.transpose();
+  const double sole_z = linkPoseAtZero(*model, "r_sole").translation().z();
+  RecordProperty("com_height_above_soles_at_q0", std::to_string(com.z() - sole_z));
+  std::printf("q = 0: CoM in pelvis frame (%.5f, %.5f, %.5f), %.4f m above the soles\n", com.x(), com.y(),
+              com.z(), com.z() - sole_z);
 }
