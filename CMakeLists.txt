@@ -39,7 +39,9 @@ set(TORO_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 # Each component folder is added when it exists, so components can land one at a time.
 foreach(dir idl common services sim_bridge hw_bridge deploy test)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+  if(dir IN_LIST TORO_SKIP_DIRS)
+    message(STATUS "toro: skipping ${dir} (TORO_SKIP_DIRS)")
+  elseif(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()

@@ -4,11 +4,17 @@ function(toro_set_warnings target)
 endfunction()
 
 # toro_add_subdirs(): add every immediate subfolder that has a CMakeLists.txt, in sorted order.
+# Folders listed (relative to the repository root) in the cache variable TORO_SKIP_DIRS are left out,
+# e.g. -DTORO_SKIP_DIRS="hw_bridge/canopen;common/model" to build a subset.
+set(TORO_SKIP_DIRS "" CACHE STRING "Component folders (relative to the repo root) not to build")
 macro(toro_add_subdirs)
   file(GLOB _toro_children RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
   list(SORT _toro_children)
   foreach(_child ${_toro_children})
-    if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${_child} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_child}/CMakeLists.txt)
+    file(RELATIVE_PATH _toro_rel ${TORO_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/${_child})
+    if(_toro_rel IN_LIST TORO_SKIP_DIRS)
+      message(STATUS "toro: skipping ${_toro_rel} (TORO_SKIP_DIRS)")
+    elseif(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${_child} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_child}/CMakeLists.txt)
       add_subdirectory(${_child})
     endif()
   endforeach()

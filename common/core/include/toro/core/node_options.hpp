@@ -1,0 +1,34 @@
+#pragma once
+// Command-line options common to every toro process (the deploy launcher passes them).
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace toro {
+
+enum class RunMode { Lockstep, Realtime };
+
+const char* toString(RunMode mode) noexcept;
+
+struct NodeOptions {
+  std::string process_name;        // e.g. "state_estimator"
+  int domain = 0;                  // --domain, else $TORO_DOMAIN_ID, else 0
+  RunMode mode = RunMode::Lockstep;
+  std::string run_dir;             // --run-dir, else $TORO_RUN_DIR, else "" (no files written)
+  std::string scenario = "stand";  // --scenario name or file
+  std::string config;              // --config FILE (optional)
+  std::uint64_t ticks = 0;         // bridges: stop after this many ticks (0 = until signalled)
+  std::string qos_file;            // --qos FILE, else $FASTRTPS_DEFAULT_PROFILES_FILE, else the repo default
+  std::vector<std::string> extra;  // process-specific "key=value" settings (--set)
+};
+
+/// Parses argv. Throws std::invalid_argument with a message naming the flag (or variable) and the problem;
+/// `--help` prints usage and returns std::nullopt.
+std::optional<NodeOptions> parseNodeOptions(const std::string& process_name, int argc, char** argv,
+                                            bool is_bridge);
+
+/// TORO_DOMAIN_ID parsed and range-checked (0..232, the RTPS port mapping limit). Throws on a bad value.
+int domainFromEnvironment();
+
+}  // namespace toro

@@ -1,0 +1,60 @@
+#include "toro/core/node_options.hpp"
+
+#include <CLI/CLI.hpp>
+#include <cstdlib>
+#include <iostream>
+#include <stdexcept>
+
+namespace toro {
+
+const char* toString(RunMode mode) noexcept { return mode == RunMode::Lockstep ? "lockstep" : "realtime"; }
+
+int domainFromEnvironment() {
+  const char* env = std::getenv("TORO_DOMAIN_ID");
+  if (env == nullptr || *env == '\0') return 0;
+  char* end = nullptr;
+  const long v = std::strtol(env, &end, 10);
+  if (*end != '\0' || v < 0 || v > 232) {
+    throw std::invalid_argument(std::string("TORO_DOMAIN_ID='") + env +
+                                "' is not a DDS domain id (an integer in 0..232)");
+  }
+  return static_cast<int>(v);
+}
+
+std::optional<NodeOptions> parseNodeOptions(const std::string& process_name, int argc, char** argv,
+                                            bool is_bridge) {
+  NodeOptions o;
+  o.process_name = process_name;
+  CLI::App app{process_name + ": a toro-standup process"};
+  std::optional<int> domain;
+  std::string mode = "lockstep";
+  app.add_option("--domain", domain, "DDS domain id (default: $TORO_DOMAIN_ID or 0)")->check(CLI::Range(0, 232));
+  app.add_option("--mode", mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--run-dir", o.run_dir, "run folder (default: $TORO_RUN_DIR)");
+  app.add_option("--scenario", o.scenario, "scenario name or file");
+  app.add_option("--config", o.config, "process configuration file");
+  app.add_option("--qos", o.qos_file, "Fast DDS XML profiles (default: $FASTRTPS_DEFAULT_PROFILES_FILE)");
+  app.add_option("--set", o.extra, "process-specific key=value setting (repeatable)");
+  if (is_bridge) app.add_option("--ticks", o.ticks, "stop after this many ticks (0: until signalled)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    std::cout << app.help();
+    return std::nullopt;
+  } catch (const CLI::ParseError& e) {
+    throw std::invalid_argument(process_name + ": bad command line: " + e.what());
+  }
+  o.mode = mode == "realtime" ? RunMode::Realtime : RunMode::Lockstep;
+  o.domain = domain ? *domain : domainFromEnvironment();
+  if (o.run_dir.empty()) {
+    if (const char* env = std::getenv("TORO_RUN_DIR")) o.run_dir = env;
+  }
+  for (const auto& kv : o.extra) {
+    if (kv.find('=') == std::string::npos || kv.front() == '=') {
+      throw std::invalid_argument(process_name + ": --set '" + kv + "' is not key=value");
+    }
+  }
+  return o;
+}
+
+}  // namespace toro

@@ -1,0 +1,218 @@
+#pragma once
+// toro::dds: the one small API every process uses for Fast DDS.
+//
+//   Participant p("wbc", domain);                                   // QoS from the XML profiles
+//   auto state = p.makeReader<msg::EstimatedState>(topics::kEstimatedState, periodicProfile(mode), &wake);
+//   auto cmd   = p.makeWriter<msg::JointCommand>(topics::kJointCommand, periodicProfile(mode));
+//
+// Deadline-missed, liveliness and matching callbacks become counters (EndpointStats) and an event bit set
+// (takeEvents()) that the owning loop polls and acts on; nothing is acted on inside Fast DDS's threads.
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "toro/core/node_options.hpp"
+
+namespace eprosima::fastdds::dds {
+class DomainParticipant;
+class Publisher;
+class Subscriber;
+class Topic;
+class DataWriter;
+class DataReader;
+}  // namespace eprosima::fastdds::dds
+
+namespace toro::dds {
+
+/// Wakes a node's loop when any of its readers has data. Shared by several readers.
+class Notifier {
+ public:
+  void notify() noexcept;
+  /// Waits until notify() was called since the last wait returned, or the timeout passes, or shutdown.
+  /// Blocking by design: this is where a loop idles between ticks, never inside a step.
+  bool waitFor(std::chrono::nanoseconds timeout);
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::uint64_t generation_ = 0;
+  std::uint64_t seen_ = 0;
+};
+
+/// Event bits reported by an endpoint since the last takeEvents().
+enum EndpointEvent : std::uint32_t {
+  kEventDeadlineMissed = 1u << 0,
+  kEventLivelinessLost = 1u << 1,    // reader: a matched writer stopped being alive; writer: own lease lost
+  kEventLivelinessGained = 1u << 2,
+  kEventMatched = 1u << 3,
+  kEventUnmatched = 1u << 4,
+};
+
+struct EndpointStats {
+  std::atomic<std::uint64_t> samples{0};          // taken (reader) / written (writer)
+  std::atomic<std::uint32_t> deadline_missed{0};  // DDS deadline-missed events, total
+  std::atomic<std::uint32_t> watchdog_expired{0}; // application watchdog on header ticks, total (owner counts)
+  std::atomic<std::uint32_t> liveliness_lost{0};
+  std::atomic<std::int32_t> matched{0};           // current matched remote endpoints
+  std::atomic<std::uint32_t> events{0};           // EndpointEvent bits not yet taken
+};
+
+class EndpointBase {
+ public:
+  EndpointBase(std::string topic, bool is_reader) : topic_(std::move(topic)), is_reader_(is_reader) {}
+  virtual ~EndpointBase() = default;
+  EndpointBase(const EndpointBase&) = delete;
+  EndpointBase& operator=(const EndpointBase&) = delete;
+
+  const std::string& topic() const noexcept { return topic_; }
+  bool isReader() const noexcept { return is_reader_; }
+  EndpointStats& stats() noexcept { return stats_; }
+  const EndpointStats& stats() const noexcept { return stats_; }
+  /// Event bits since the last call, cleared atomically. Real-time safe.
+  std::uint32_t takeEvents() noexcept { return stats_.events.exchange(0, std::memory_order_acq_rel); }
+
+ protected:
+  std::string topic_;
+  bool is_reader_;
+  EndpointStats stats_;
+};
+
+class Participant;
+
+namespace detail {
+eprosima::fastdds::dds::DataWriter* createWriter(Participant& p, const std::string& topic,
+                                                 eprosima::fastdds::dds::TypeSupport type,
+                                                 const std::string& profile, EndpointBase& owner);
+eprosima::fastdds::dds::DataReader* createReader(Participant& p, const std::string& topic,
+                                                 eprosima::fastdds::dds::TypeSupport type,
+                                                 const std::string& profile, EndpointBase& owner,
+                                                 Notifier* notifier);
+void deleteWriter(Participant& p, eprosima::fastdds::dds::DataWriter* w);
+void deleteReader(Participant& p, eprosima::fastdds::dds::DataReader* r);
+bool writeSample(eprosima::fastdds::dds::DataWriter* w, void* sample);
+bool takeSample(eprosima::fastdds::dds::DataReader* r, void* sample);
+void forgetEndpoint(Participant& p, EndpointBase* e) noexcept;
+}  // namespace detail
+
+/// Maps a generated message type to its generated PubSubType (specialised in toro/dds/types.hpp).
+template <class Msg>
+struct TypeSupportOf;
+
+template <class Msg>
+class Writer final : public EndpointBase {
+ public:
+  Writer(Participant& p, const std::string& topic, const std::string& profile)
+      : EndpointBase(topic, false), participant_(p) {
+    writer_ = detail::createWriter(p, topic, eprosima::fastdds::dds::TypeSupport(new typename TypeSupportOf<Msg>::type()),
+                                   profile, *this);
+  }
+  ~Writer() override {
+    detail::forgetEndpoint(participant_, this);
+    detail::deleteWriter(participant_, writer_);
+  }
+
+  /// Publishes one sample. Real-time path: serialisation into preallocated history, no allocation for
+  /// bounded types once the history is warm; returns false on failure (counted by the caller).
+  bool write(Msg& sample) noexcept {
+    const bool ok = detail::writeSample(writer_, &sample);
+    if (ok) stats_.samples.fetch_add(1, std::memory_order_relaxed);
+    return ok;
+  }
+  int matched() const noexcept { return stats_.matched.load(std::memory_order_relaxed); }
+
+ private:
+  Participant& participant_;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+};
+
+template <class Msg>
+class Reader final : public EndpointBase {
+ public:
+  Reader(Participant& p, const std::string& topic, const std::string& profile, Notifier* notifier)
+      : EndpointBase(topic, true), participant_(p) {
+    reader_ = detail::createReader(p, topic, eprosima::fastdds::dds::TypeSupport(new typename TypeSupportOf<Msg>::type()),
+                                   profile, *this, notifier);
+  }
+  ~Reader() override {
+    detail::forgetEndpoint(participant_, this);
+    detail::deleteReader(participant_, reader_);
+  }
+
+  /// Takes the next valid sample into `out` (whose sequences should have capacity reserved at start-up so
+  /// deserialisation does not allocate). Returns false when none is left. Never blocks.
+  bool take(Msg& out) noexcept {
+    const bool ok = detail::takeSample(reader_, &out);
+    if (ok) stats_.samples.fetch_add(1, std::memory_order_relaxed);
+    return ok;
+  }
+  int matched() const noexcept { return stats_.matched.load(std::memory_order_relaxed); }
+
+ private:
+  Participant& participant_;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+};
+
+/// One DomainParticipant per process, created from the "toro_participant" XML profile.
+class Participant {
+ public:
+  /// Loads the QoS profiles (qos_file, else $FASTRTPS_DEFAULT_PROFILES_FILE, else the repository's
+  /// deploy/qos/toro_qos.xml) and creates the participant. Throws std::runtime_error naming the file or
+  /// profile on failure. Start-up only.
+  Participant(const std::string& name, int domain, const std::string& qos_file = "");
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  template <class Msg>
+  std::unique_ptr<Writer<Msg>> makeWriter(const std::string& topic, const std::string& profile) {
+    auto w = std::make_unique<Writer<Msg>>(*this, topic, profile);
+    endpoints_.push_back(w.get());
+    return w;
+  }
+  template <class Msg>
+  std::unique_ptr<Reader<Msg>> makeReader(const std::string& topic, const std::string& profile,
+                                          Notifier* notifier = nullptr) {
+    auto r = std::make_unique<Reader<Msg>>(*this, topic, profile, notifier);
+    endpoints_.push_back(r.get());
+    return r;
+  }
+
+  /// Every endpoint made by this participant, in creation order (for health reports). Endpoints must be
+  /// destroyed before the participant.
+  const std::vector<EndpointBase*>& endpoints() const noexcept { return endpoints_; }
+  void forget(EndpointBase* e) noexcept;
+
+  const std::string& name() const noexcept { return name_; }
+  int domain() const noexcept { return domain_; }
+  eprosima::fastdds::dds::DomainParticipant* native() noexcept { return participant_; }
+  eprosima::fastdds::dds::Publisher* publisher() noexcept { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() noexcept { return subscriber_; }
+  /// The topic of that name, created (and its type registered) on first use.
+  eprosima::fastdds::dds::Topic* topic(const std::string& name, eprosima::fastdds::dds::TypeSupport& type);
+
+ private:
+  std::string name_;
+  int domain_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::vector<eprosima::fastdds::dds::Topic*> topics_;
+  std::vector<EndpointBase*> endpoints_;
+};
+
+/// The XML profile name of 1 kHz control topics in a mode ("lockstep.periodic" / "realtime.periodic").
+const char* periodicProfile(RunMode mode) noexcept;
+inline constexpr const char* kHealthProfile = "health";
+inline constexpr const char* kOperatorProfile = "operator";
+
+/// Resolves the QoS XML path as Participant does (for tools that print it).
+std::string resolveQosFile(const std::string& qos_file);
+
+}  // namespace toro::dds

@@ -1,0 +1,106 @@
+#include "toro/dds/health.hpp"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "toro/core/time.hpp"
+
+namespace toro::dds {
+
+const char* toString(msg::ProcessState s) noexcept {
+  switch (s) {
+    case msg::PROCESS_STARTING: return "starting";
+    case msg::PROCESS_RUNNING: return "running";
+    case msg::PROCESS_DEGRADED: return "degraded";
+    case msg::PROCESS_SAFE: return "safe";
+    case msg::PROCESS_STOPPING: return "stopping";
+  }
+  return "unknown";
+}
+
+HealthPublisher::HealthPublisher(Participant& participant, const std::string& process_name, std::string run_dir)
+    : participant_(participant), process_(process_name), run_dir_(std::move(run_dir)) {
+  writer_ = participant.makeWriter<msg::ProcessHealth>(topics::kProcessHealth, kHealthProfile);
+  sample_.topics().reserve(16);
+}
+
+HealthPublisher::~HealthPublisher() = default;
+
+void HealthPublisher::fill(msg::ProcessHealth& h, msg::ProcessState state, std::uint32_t safe_reason,
+                           std::uint64_t last_tick, std::uint64_t ticks_processed, StepStats& step_stats,
+                           const std::string& message) const {
+  h.process(process_.substr(0, 31));
+  h.pid(static_cast<int32_t>(getpid()));
+  h.state(state);
+  h.safe_reason(safe_reason);
+  h.last_tick(last_tick);
+  h.ticks_processed(ticks_processed);
+  const auto s = step_stats.summarize();
+  h.step_time_us_p50(s.p50_us);
+  h.step_time_us_p99(s.p99_us);
+  h.step_time_us_max(step_stats.maxEverUs());
+  h.topics().clear();
+  for (const EndpointBase* e : participant_.endpoints()) {
+    if (e == writer_.get() || h.topics().size() >= 16) continue;
+    msg::TopicHealth t;
+    t.topic(e->topic().substr(0, 47));
+    t.is_reader(e->isReader());
+    t.samples(e->stats().samples.load());
+    t.deadline_missed(e->stats().deadline_missed.load());
+    t.watchdog_expired(e->stats().watchdog_expired.load());
+    t.liveliness_lost(e->stats().liveliness_lost.load());
+    t.matched(static_cast<uint32_t>(std::max(0, e->stats().matched.load())));
+    h.topics().push_back(t);
+  }
+  h.message(message.substr(0, 127));
+}
+
+void HealthPublisher::update(msg::ProcessState state, std::uint32_t safe_reason, std::uint64_t last_tick,
+                             std::uint64_t ticks_processed, StepStats& step_stats, const std::string& message) {
+  const std::int64_t now = monotonicNs();
+  if (now - last_publish_ns_ < 100'000'000) return;
+  last_publish_ns_ = now;
+  fill(sample_, state, safe_reason, last_tick, ticks_processed, step_stats, message);
+  writer_->write(sample_);
+}
+
+std::uint32_t HealthPublisher::readerDeadlineMisses() const {
+  std::uint32_t n = 0;
+  for (const EndpointBase* e : participant_.endpoints()) {
+    if (e->isReader()) n += e->stats().deadline_missed.load();
+  }
+  return n;
+}
+
+void HealthPublisher::writeFinalReport(msg::ProcessState state, std::uint32_t safe_reason,
+                                       std::uint64_t last_tick, std::uint64_t ticks_processed,
+                                       StepStats& step_stats, const std::string& message) const {
+  if (run_dir_.empty()) return;
+  msg::ProcessHealth h;
+  fill(h, state, safe_reason, last_tick, ticks_processed, step_stats, message);
+  const std::filesystem::path dir = std::filesystem::path(run_dir_) / "health";
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  const auto tmp = dir / (process_ + ".json.tmp");
+  {
+    std::ofstream f(tmp);
+    f << "{\n  \"process\": \"" << process_ << "\",\n  \"pid\": " << h.pid() << ",\n  \"state\": \""
+      << toString(state) << "\",\n  \"safe_reason\": " << safe_reason << ",\n  \"last_tick\": " << last_tick
+      << ",\n  \"ticks_processed\": " << ticks_processed << ",\n  \"step_time_us_p50\": " << h.step_time_us_p50()
+      << ",\n  \"step_time_us_p99\": " << h.step_time_us_p99() << ",\n  \"step_time_us_max\": "
+      << h.step_time_us_max() << ",\n  \"message\": \"" << message << "\",\n  \"topics\": [";
+    for (std::size_t i = 0; i < h.topics().size(); ++i) {
+      const auto& t = h.topics()[i];
+      f << (i ? "," : "") << "\n    {\"topic\": \"" << t.topic().to_string() << "\", \"role\": \""
+        << (t.is_reader() ? "reader" : "writer") << "\", \"samples\": " << t.samples()
+        << ", \"deadline_missed\": " << t.deadline_missed() << ", \"watchdog_expired\": " << t.watchdog_expired()
+        << ", \"liveliness_lost\": " << t.liveliness_lost() << ", \"matched\": " << t.matched() << "}";
+    }
+    f << "\n  ]\n}\n";
+  }
+  std::filesystem::rename(tmp, dir / (process_ + ".json"), ec);
+}
+
+}  // namespace toro::dds

@@ -1,0 +1,253 @@
+#include "toro/dds/participant.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastrtps/types/TypesBase.h>
+
+#include "toro/core/shutdown.hpp"
+
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+namespace toro::dds {
+
+void Notifier::notify() noexcept {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++generation_;
+  }
+  cv_.notify_all();
+}
+
+bool Notifier::waitFor(std::chrono::nanoseconds timeout) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  // Short slices so that a shutdown signal is noticed promptly even without a notify.
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (generation_ == seen_ && !shutdownRequested()) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) return false;
+    cv_.wait_for(lock, std::min<std::chrono::nanoseconds>(deadline - now, std::chrono::milliseconds(50)));
+  }
+  const bool got = generation_ != seen_;
+  seen_ = generation_;
+  return got;
+}
+
+namespace {
+
+void raise(EndpointStats& s, std::uint32_t bits) { s.events.fetch_or(bits, std::memory_order_acq_rel); }
+
+class WriterListener final : public fdds::DataWriterListener {
+ public:
+  explicit WriterListener(EndpointBase& owner) : owner_(owner) {}
+  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& info) override {
+    owner_.stats().matched.store(info.current_count, std::memory_order_relaxed);
+    raise(owner_.stats(), info.current_count_change > 0 ? kEventMatched : kEventUnmatched);
+  }
+  void on_offered_deadline_missed(fdds::DataWriter*, const fdds::OfferedDeadlineMissedStatus& s) override {
+    owner_.stats().deadline_missed.fetch_add(std::max<std::uint32_t>(1u, static_cast<std::uint32_t>(s.total_count_change)),
+                                             std::memory_order_relaxed);
+    raise(owner_.stats(), kEventDeadlineMissed);
+  }
+  void on_liveliness_lost(fdds::DataWriter*, const fdds::LivelinessLostStatus&) override {
+    owner_.stats().liveliness_lost.fetch_add(1, std::memory_order_relaxed);
+    raise(owner_.stats(), kEventLivelinessLost);
+  }
+
+ private:
+  EndpointBase& owner_;
+};
+
+class ReaderListener final : public fdds::DataReaderListener {
+ public:
+  ReaderListener(EndpointBase& owner, Notifier* notifier) : owner_(owner), notifier_(notifier) {}
+  void on_data_available(fdds::DataReader*) override {
+    if (notifier_ != nullptr) notifier_->notify();
+  }
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& info) override {
+    owner_.stats().matched.store(info.current_count, std::memory_order_relaxed);
+    raise(owner_.stats(), info.current_count_change > 0 ? kEventMatched : kEventUnmatched);
+    if (notifier_ != nullptr) notifier_->notify();
+  }
+  void on_requested_deadline_missed(fdds::DataReader*, const fdds::RequestedDeadlineMissedStatus& s) override {
+    owner_.stats().deadline_missed.fetch_add(std::max<std::uint32_t>(1u, static_cast<std::uint32_t>(s.total_count_change)),
+                                             std::memory_order_relaxed);
+    raise(owner_.stats(), kEventDeadlineMissed);
+    if (notifier_ != nullptr) notifier_->notify();
+  }
+  void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
+    if (s.not_alive_count_change > 0 || s.alive_count_change < 0) {
+      owner_.stats().liveliness_lost.fetch_add(1, std::memory_order_relaxed);
+      raise(owner_.stats(), kEventLivelinessLost);
+    } else if (s.alive_count_change > 0) {
+      raise(owner_.stats(), kEventLivelinessGained);
+    }
+    if (notifier_ != nullptr) notifier_->notify();
+  }
+
+ private:
+  EndpointBase& owner_;
+  Notifier* notifier_;
+};
+
+// Listeners must outlive their endpoint; they are owned here, keyed by the Fast DDS entity.
+struct ListenerStore {
+  std::mutex mutex;
+  std::vector<std::pair<const void*, std::unique_ptr<fdds::DataWriterListener>>> writers;
+  std::vector<std::pair<const void*, std::unique_ptr<fdds::DataReaderListener>>> readers;
+};
+ListenerStore& listeners() {
+  static ListenerStore store;
+  return store;
+}
+
+void loadProfilesOnce(const std::string& path) {
+  static std::mutex m;
+  static std::vector<std::string> loaded;
+  std::lock_guard<std::mutex> lock(m);
+  if (std::find(loaded.begin(), loaded.end(), path) != loaded.end()) return;
+  if (!std::filesystem::exists(path)) {
+    throw std::runtime_error("Fast DDS QoS profiles file '" + path + "' does not exist");
+  }
+  if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("Fast DDS could not load QoS profiles file '" + path +
+                             "' (malformed XML or unknown element; Fast DDS logged the detail)");
+  }
+  loaded.push_back(path);
+}
+
+}  // namespace
+
+std::string resolveQosFile(const std::string& qos_file) {
+  if (!qos_file.empty()) return qos_file;
+  if (const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"); env != nullptr && *env != '\0') return env;
+  return std::string(TORO_SOURCE_DIR) + "/deploy/qos/toro_qos.xml";
+}
+
+const char* periodicProfile(RunMode mode) noexcept {
+  return mode == RunMode::Lockstep ? "lockstep.periodic" : "realtime.periodic";
+}
+
+Participant::Participant(const std::string& name, int domain, const std::string& qos_file)
+    : name_(name), domain_(domain) {
+  const std::string path = resolveQosFile(qos_file);
+  loadProfilesOnce(path);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile("toro_participant", qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("QoS file '" + path + "' has no participant profile 'toro_participant'");
+  }
+  qos.name(name);
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos);
+  if (participant_ == nullptr) {
+    throw std::runtime_error("could not create DDS participant '" + name + "' on domain " + std::to_string(domain));
+  }
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    throw std::runtime_error("could not create DDS publisher/subscriber for '" + name + "'");
+  }
+}
+
+Participant::~Participant() {
+  if (participant_ == nullptr) return;
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+void Participant::forget(EndpointBase* e) noexcept {
+  endpoints_.erase(std::remove(endpoints_.begin(), endpoints_.end(), e), endpoints_.end());
+}
+
+fdds::Topic* Participant::topic(const std::string& name, fdds::TypeSupport& type) {
+  for (auto* t : topics_) {
+    if (t->get_name() == name) {
+      if (t->get_type_name() != type.get_type_name()) {
+        throw std::runtime_error("topic '" + name + "' already exists with type " + t->get_type_name());
+      }
+      return t;
+    }
+  }
+  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("could not register type " + type.get_type_name());
+  }
+  fdds::Topic* t = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (t == nullptr) throw std::runtime_error("could not create topic '" + name + "'");
+  topics_.push_back(t);
+  return t;
+}
+
+namespace detail {
+
+fdds::DataWriter* createWriter(Participant& p, const std::string& topic, fdds::TypeSupport type,
+                               const std::string& profile, EndpointBase& owner) {
+  fdds::Topic* t = p.topic(topic, type);
+  auto listener = std::make_unique<WriterListener>(owner);
+  fdds::DataWriter* w = p.publisher()->create_datawriter_with_profile(t, profile, listener.get());
+  if (w == nullptr) {
+    throw std::runtime_error("could not create writer on '" + topic + "' with QoS profile '" + profile +
+                             "' (is the profile in the QoS file?)");
+  }
+  std::lock_guard<std::mutex> lock(listeners().mutex);
+  listeners().writers.emplace_back(w, std::move(listener));
+  return w;
+}
+
+fdds::DataReader* createReader(Participant& p, const std::string& topic, fdds::TypeSupport type,
+                               const std::string& profile, EndpointBase& owner, Notifier* notifier) {
+  fdds::Topic* t = p.topic(topic, type);
+  auto listener = std::make_unique<ReaderListener>(owner, notifier);
+  fdds::DataReader* r = p.subscriber()->create_datareader_with_profile(t, profile, listener.get());
+  if (r == nullptr) {
+    throw std::runtime_error("could not create reader on '" + topic + "' with QoS profile '" + profile +
+                             "' (is the profile in the QoS file?)");
+  }
+  std::lock_guard<std::mutex> lock(listeners().mutex);
+  listeners().readers.emplace_back(r, std::move(listener));
+  return r;
+}
+
+void deleteWriter(Participant& p, fdds::DataWriter* w) {
+  if (w == nullptr) return;
+  p.publisher()->delete_datawriter(w);
+  std::lock_guard<std::mutex> lock(listeners().mutex);
+  auto& v = listeners().writers;
+  v.erase(std::remove_if(v.begin(), v.end(), [w](const auto& e) { return e.first == w; }), v.end());
+}
+
+void deleteReader(Participant& p, fdds::DataReader* r) {
+  if (r == nullptr) return;
+  p.subscriber()->delete_datareader(r);
+  std::lock_guard<std::mutex> lock(listeners().mutex);
+  auto& v = listeners().readers;
+  v.erase(std::remove_if(v.begin(), v.end(), [r](const auto& e) { return e.first == r; }), v.end());
+}
+
+bool writeSample(fdds::DataWriter* w, void* sample) { return w != nullptr && w->write(sample); }
+
+bool takeSample(fdds::DataReader* r, void* sample) {
+  if (r == nullptr) return false;
+  fdds::SampleInfo info;
+  while (r->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK) {
+    if (info.valid_data) return true;  // skip dispose/unregister notifications
+  }
+  return false;
+}
+
+void forgetEndpoint(Participant& p, EndpointBase* e) noexcept { p.forget(e); }
+
+}  // namespace detail
+}  // namespace toro::dds

@@ -1,0 +1,135 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <thread>
+
+#include "toro/dds/types.hpp"
+
+using namespace std::chrono_literals;
+using toro::dds::Notifier;
+using toro::dds::Participant;
+
+namespace {
+
+int testDomain() { return 120 + static_cast<int>(getpid() % 100); }
+
+template <class Pred>
+bool waitUntil(Pred pred, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(5ms);
+  }
+  return pred();
+}
+
+TEST(DdsPlumbing, WriterReaderRoundTripCarriesHeaderAndSequences) {
+  Participant pub("dds_test_pub", testDomain());
+  Participant sub("dds_test_sub", testDomain());
+  Notifier wake;
+  auto w = pub.makeWriter<toro::msg::JointCommand>(toro::dds::topics::kJointCommand, "lockstep.periodic");
+  auto r = sub.makeReader<toro::msg::JointCommand>(toro::dds::topics::kJointCommand, "lockstep.periodic", &wake);
+  ASSERT_TRUE(waitUntil([&] { return w->matched() == 1 && r->matched() == 1; }, 5000ms)) << "no discovery";
+  EXPECT_TRUE(r->takeEvents() & toro::dds::kEventMatched);
+
+  toro::msg::JointCommand out;
+  out.header().tick(41);
+  out.header().time(0.041);
+  out.torque().assign(27, 0.0);
+  for (int i = 0; i < 27; ++i) out.torque()[i] = 0.5 * i;
+  out.mode(toro::msg::COMMAND_DAMPING);
+  ASSERT_TRUE(w->write(out));
+
+  toro::msg::JointCommand in;
+  ASSERT_TRUE(waitUntil([&] { return r->take(in); }, 2000ms));
+  EXPECT_EQ(in.header().tick(), 41u);
+  ASSERT_EQ(in.torque().size(), 27u);
+  EXPECT_DOUBLE_EQ(in.torque()[26], 13.0);
+  EXPECT_EQ(in.mode(), toro::msg::COMMAND_DAMPING);
+  EXPECT_EQ(r->stats().samples.load(), 1u);
+  EXPECT_FALSE(r->take(in)) << "a sample must be taken once";
+}
+
+TEST(DdsPlumbing, DeadlineMissIsCountedAndRaisedAsEvent) {
+  Participant pub("dds_test_pub", testDomain());
+  Participant sub("dds_test_sub", testDomain());
+  auto w = pub.makeWriter<toro::msg::RobotState>(toro::dds::topics::kRobotState, "lockstep.periodic");
+  auto r = sub.makeReader<toro::msg::RobotState>(toro::dds::topics::kRobotState, "lockstep.periodic");
+  ASSERT_TRUE(waitUntil([&] { return r->matched() == 1; }, 5000ms));
+  toro::msg::RobotState s;
+  w->write(s);  // the reader's deadline timer starts with its first sample
+  toro::msg::RobotState in;
+  ASSERT_TRUE(waitUntil([&] { return r->take(in); }, 2000ms));
+  r->takeEvents();
+  EXPECT_EQ(r->stats().deadline_missed.load(), 0u);
+  // lockstep.periodic has a 1 s deadline: stay silent for longer.
+  ASSERT_TRUE(waitUntil([&] { return r->stats().deadline_missed.load() > 0; }, 3000ms));
+  EXPECT_TRUE(r->takeEvents() & toro::dds::kEventDeadlineMissed);
+  EXPECT_GT(w->stats().deadline_missed.load(), 0u) << "the writer offered the same deadline";
+}
+
+TEST(DdsPlumbing, NoDeadlineMissWhilePublishingOnTime) {
+  Participant pub("dds_test_pub", testDomain());
+  Participant sub("dds_test_sub", testDomain());
+  auto w = pub.makeWriter<toro::msg::RobotState>(toro::dds::topics::kRobotState, "realtime.periodic");
+  auto r = sub.makeReader<toro::msg::RobotState>(toro::dds::topics::kRobotState, "realtime.periodic");
+  ASSERT_TRUE(waitUntil([&] { return r->matched() == 1; }, 5000ms));
+  toro::msg::RobotState s, in;
+  auto last = std::chrono::steady_clock::now();
+  std::chrono::nanoseconds max_gap{0};
+  for (int k = 0; k < 300; ++k) {  // 1 kHz for 0.3 s, against a 10 ms deadline
+    s.header().tick(k);
+    w->write(s);
+    const auto now = std::chrono::steady_clock::now();
+    max_gap = std::max<std::chrono::nanoseconds>(max_gap, now - last);
+    last = now;
+    while (r->take(in)) {
+    }
+    std::this_thread::sleep_for(1ms);
+  }
+  // A miss is only false if the writer really kept its period; on an overloaded machine the sleep itself
+  // can overrun the deadline, and then a miss is the correct report.
+  if (max_gap > 7ms) GTEST_SKIP() << "writer loop itself stalled for " << max_gap.count() / 1000 << " us";
+  EXPECT_EQ(r->stats().deadline_missed.load(), 0u) << "false deadline miss; max write gap "
+                                                    << max_gap.count() / 1000 << " us";
+  EXPECT_GT(r->stats().samples.load(), 250u);
+}
+
+TEST(DdsPlumbing, LivelinessLostWhenWriterParticipantGoes) {
+  Participant sub("dds_test_sub", testDomain());
+  auto r = sub.makeReader<toro::msg::RobotState>(toro::dds::topics::kRobotState, "lockstep.periodic");
+  {
+    Participant pub("dds_test_pub", testDomain());
+    auto w = pub.makeWriter<toro::msg::RobotState>(toro::dds::topics::kRobotState, "lockstep.periodic");
+    ASSERT_TRUE(waitUntil([&] { return r->matched() == 1; }, 5000ms));
+    toro::msg::RobotState s;
+    w->write(s);
+    std::this_thread::sleep_for(100ms);
+  }
+  ASSERT_TRUE(waitUntil([&] { return r->matched() == 0; }, 5000ms));
+  EXPECT_TRUE(r->takeEvents() & toro::dds::kEventUnmatched);
+}
+
+TEST(DdsPlumbing, BadQosFileAndProfileAreNamed) {
+  try {
+    Participant p("dds_test_bad", testDomain(), "/nonexistent/qos.xml");
+    FAIL() << "a missing QoS file must throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/qos.xml"), std::string::npos) << e.what();
+  }
+  const std::string bad = ::testing::TempDir() + "/bad_qos.xml";
+  std::ofstream(bad) << "<dds><profiles><participant profile_name=\"x\"><rtps><oops>";
+  EXPECT_THROW(Participant("dds_test_bad", testDomain(), bad), std::runtime_error);
+
+  Participant p("dds_test_ok", testDomain());
+  try {
+    auto w = p.makeWriter<toro::msg::RobotState>(toro::dds::topics::kRobotState, "no.such.profile");
+    FAIL() << "an unknown profile must throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no.such.profile"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace

@@ -1,0 +1,146 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  toro-standup QoS profiles (Fast DDS 2.9). Loaded through FASTRTPS_DEFAULT_PROFILES_FILE (the deploy
+  launcher sets it) or explicitly by common/dds (toro::dds::loadProfiles).
+
+  Discovery: SIMPLE discovery with unicast initial peers on loopback only, so that it works on machines
+  without multicast (CI's loopback has no MULTICAST flag). Every participant announces itself to the
+  well-known unicast metatraffic ports of participant ids 0..31 on 127.0.0.1. To run across machines, add
+  the other hosts to initialPeersList (or switch to fast-discovery-server) and widen the whitelist.
+  Data: shared memory first, UDPv4 on loopback as the fallback. Data-sharing is OFF on every endpoint
+  (with KEEP_LAST 1 it was seen to drop samples in 2.9.1).
+
+  Deadlines: Fast DDS 2.9.1 rounds its deadline timer to whole milliseconds and fires false misses below
+  about 3-5 ms at 1 kHz, so realtime topics use 10 ms and rely on an application watchdog on the header tick
+  for faster reactions; lockstep topics use a liveness bound (1 s): in lockstep a tick can legitimately take
+  long when a process is slow or being debugged.
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>toro_shm</transport_id>
+        <type>SHM</type>
+        <segment_size>4194304</segment_size>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>toro_udp_loopback</transport_id>
+        <type>UDPv4</type>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <participant profile_name="toro_participant" is_default_profile="true">
+      <rtps>
+        <userTransports>
+          <transport_id>toro_shm</transport_id>
+          <transport_id>toro_udp_loopback</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>SIMPLE</discoveryProtocol>
+            <!-- A killed process is noticed within 2 s (default lease is 20 s). -->
+            <leaseDuration><sec>2</sec></leaseDuration>
+            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+            <initialAnnouncements>
+              <count>10</count>
+              <period><sec>0</sec><nanosec>50000000</nanosec></period>
+            </initialAnnouncements>
+          </discovery_config>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!-- 1 kHz control topics in realtime mode. -->
+    <data_writer profile_name="realtime.periodic">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>10000000</nanosec></period></deadline>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period></liveliness>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
+    </data_writer>
+    <data_reader profile_name="realtime.periodic">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>10000000</nanosec></period></deadline>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period></liveliness>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
+    </data_reader>
+
+    <!-- 1 kHz control topics in lockstep mode: the deadline is a liveness bound. -->
+    <data_writer profile_name="lockstep.periodic">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>1</sec></period></deadline>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period></liveliness>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
+    </data_writer>
+    <data_reader profile_name="lockstep.periodic">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>1</sec></period></deadline>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period></liveliness>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
+    </data_reader>
+
+    <!-- Per-process health at 10 Hz, both modes. -->
+    <data_writer profile_name="health">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>1</sec></period></deadline>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
+    </data_writer>
+    <data_reader profile_name="health">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>1</sec></period></deadline>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos></topic>
+    </data_reader>
+
+    <!-- Operator requests: aperiodic and reliable; VOLATILE so that a restarted process never replays an old
+         request (a stale OP_SAFE_MODE or OP_REARM). Senders wait for a match before writing. -->
+    <data_writer profile_name="operator">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
+    </data_writer>
+    <data_reader profile_name="operator">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
+    </data_reader>
+  </profiles>
+</dds>
