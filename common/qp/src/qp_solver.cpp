@@ -1,0 +1,630 @@
+// Goldfarb-Idnani dual active-set method; see qp_solver.hpp for the problem, conventions and the
+// real-time promise. Notation follows the paper: H = LLᵀ, N = active normals (columns),
+// L⁻¹N = Q[R; 0], J = L⁻ᵀQ = [J₁ J₂], z = J₂J₂ᵀn⁺ (primal step), r = R⁻¹J₁ᵀn⁺ (dual step).
+// Every constraint is stored in the form nᵀx ≥ b: the upper side of a row c is -cᵀx ≥ -upper.
+#include "toro/qp/qp_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace toro::qp {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+bool is_nan(double v) {
+  return std::isnan(v);
+}
+
+// Constraint entries that keep a sign constraint on their multiplier (u ≥ 0).
+bool is_inequality(const ActiveConstraint& e) {
+  return e.kind != ConstraintKind::Equality && e.side != ActiveSide::Equal;
+}
+
+}  // namespace
+
+const char* to_string(QpStatus status) noexcept {
+  switch (status) {
+    case QpStatus::Optimal:
+      return "Optimal";
+    case QpStatus::Infeasible:
+      return "Infeasible";
+    case QpStatus::IterationLimit:
+      return "IterationLimit";
+    case QpStatus::NotPositiveDefinite:
+      return "NotPositiveDefinite";
+    case QpStatus::InvalidInput:
+      return "InvalidInput";
+  }
+  return "Unknown";
+}
+
+void QpProblem::resize(int n, int n_eq, int n_ineq) {
+  H = Eigen::MatrixXd::Identity(n, n);
+  g = Eigen::VectorXd::Zero(n);
+  A_eq = Eigen::MatrixXd::Zero(n_eq, n);
+  b_eq = Eigen::VectorXd::Zero(n_eq);
+  C = Eigen::MatrixXd::Zero(n_ineq, n);
+  lower = Eigen::VectorXd::Constant(n_ineq, -kInf);
+  upper = Eigen::VectorXd::Constant(n_ineq, kInf);
+  lb = Eigen::VectorXd::Constant(n, -kInf);
+  ub = Eigen::VectorXd::Constant(n, kInf);
+}
+
+void QpSolver::resize(int n, int n_eq, int n_ineq) {
+  n = std::max(n, 0);
+  n_eq = std::max(n_eq, 0);
+  n_ineq = std::max(n_ineq, 0);
+  n_ = n;
+  n_eq_ = n_eq;
+  n_ineq_ = n_ineq;
+  J_.setZero(n, n);
+  R_.setZero(n, n);
+  for (Eigen::VectorXd* v : {&x_, &x0_, &d_, &z_, &r_, &np_, &work_, &u_, &lambda_bound_}) v->setZero(n);
+  cx_.setZero(n_ineq);
+  row_norm_.setZero(n_ineq);
+  lambda_ineq_.setZero(n_ineq);
+  lambda_eq_.setZero(n_eq);
+  active_.assign(static_cast<std::size_t>(n), ActiveConstraint{});
+  warm_.assign(static_cast<std::size_t>(n), ActiveConstraint{});
+  active_out_.assign(static_cast<std::size_t>(n), ActiveConstraint{});
+  skipped_eq_.assign(static_cast<std::size_t>(n_eq + n_ineq + n), ActiveConstraint{});
+  ineq_state_.assign(static_cast<std::size_t>(n_ineq), 0);
+  bound_active_.assign(static_cast<std::size_t>(n), 0);
+  q_ = 0;
+  num_skipped_ = 0;
+  num_active_out_ = 0;
+  iterations_ = 0;
+  warm_added_ = 0;
+  objective_ = 0.0;
+  status_ = QpStatus::InvalidInput;
+  detail_ = Detail::NotSized;
+  detail_index_ = -1;
+}
+
+QpStatus QpSolver::solve(const QpProblem& problem) {
+  return run(problem, 0);
+}
+
+QpStatus QpSolver::solve_warm(const QpProblem& problem) {
+  const int count = std::min(num_active_out_, n_);
+  std::copy_n(active_out_.begin(), count, warm_.begin());
+  return run(problem, count);
+}
+
+QpStatus QpSolver::solve(const QpProblem& problem, std::span<const ActiveConstraint> warm_set) {
+  // Copy first: warm_set may alias active_out_, which this solve overwrites.
+  const int count = std::min(static_cast<int>(warm_set.size()), std::max(n_, 0));
+  std::copy_n(warm_set.begin(), count, warm_.begin());
+  return run(problem, count);
+}
+
+bool QpSolver::validate(const QpProblem& p) {
+  if (n_ < 0) return fail(QpStatus::InvalidInput, Detail::NotSized, -1), false;
+  const Eigen::Index n = n_;
+  if (p.H.rows() != n || p.H.cols() != n || p.g.size() != n || p.A_eq.rows() != n_eq_ || p.A_eq.cols() != n ||
+      p.b_eq.size() != n_eq_ || p.C.rows() != n_ineq_ || p.C.cols() != n || p.lower.size() != n_ineq_ ||
+      p.upper.size() != n_ineq_ || p.lb.size() != n || p.ub.size() != n) {
+    return fail(QpStatus::InvalidInput, Detail::DimensionMismatch, -1), false;
+  }
+  const QpSettings& s = settings_;
+  if (s.max_iterations < 0 || !(s.feasibility_tolerance >= 0.0) || !(s.dependence_tolerance >= 0.0) ||
+      !(s.pd_tolerance >= 0.0) || !(s.regularization >= 0.0) || !std::isfinite(s.feasibility_tolerance) ||
+      !std::isfinite(s.dependence_tolerance) || !std::isfinite(s.pd_tolerance) ||
+      !std::isfinite(s.regularization)) {
+    return fail(QpStatus::InvalidInput, Detail::BadSettings, -1), false;
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j; i < n; ++i) {
+      if (!std::isfinite(p.H(i, j)))
+        return fail(QpStatus::InvalidInput, Detail::NonFiniteH, int(i * n + j)), false;
+    }
+    if (!std::isfinite(p.g(j))) return fail(QpStatus::InvalidInput, Detail::NonFiniteG, int(j)), false;
+  }
+  for (Eigen::Index i = 0; i < n_eq_; ++i) {
+    if (!p.A_eq.row(i).allFinite()) return fail(QpStatus::InvalidInput, Detail::NonFiniteAeq, int(i)), false;
+    if (!std::isfinite(p.b_eq(i))) return fail(QpStatus::InvalidInput, Detail::NonFiniteBeq, int(i)), false;
+  }
+  for (Eigen::Index i = 0; i < n_ineq_; ++i) {
+    if (!p.C.row(i).allFinite()) return fail(QpStatus::InvalidInput, Detail::NonFiniteC, int(i)), false;
+    const double l = p.lower(i), u = p.upper(i);
+    if (is_nan(l) || l == kInf) return fail(QpStatus::InvalidInput, Detail::BadLower, int(i)), false;
+    if (is_nan(u) || u == -kInf) return fail(QpStatus::InvalidInput, Detail::BadUpper, int(i)), false;
+    if (l > u) return fail(QpStatus::InvalidInput, Detail::LowerAboveUpper, int(i)), false;
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double l = p.lb(i), u = p.ub(i);
+    if (is_nan(l) || l == kInf) return fail(QpStatus::InvalidInput, Detail::BadLb, int(i)), false;
+    if (is_nan(u) || u == -kInf) return fail(QpStatus::InvalidInput, Detail::BadUb, int(i)), false;
+    if (l > u) return fail(QpStatus::InvalidInput, Detail::LbAboveUb, int(i)), false;
+  }
+  return true;
+}
+
+// Cholesky H + ρI = LLᵀ (lower triangle of H only), then J = L⁻ᵀ, the initial J of the dual method
+// (empty active set, Q = I). L is kept in R_, which is scratch until the first constraint enters.
+bool QpSolver::factorize(const QpProblem& p) {
+  const int n = n_;
+  const double rho = settings_.regularization;
+  double max_diag = 0.0;
+  for (int i = 0; i < n; ++i) max_diag = std::max(max_diag, p.H(i, i) + rho);
+  const double min_pivot = settings_.pd_tolerance * max_diag;
+  Eigen::MatrixXd& L = R_;
+  for (int j = 0; j < n; ++j) {
+    double pivot = p.H(j, j) + rho;
+    for (int k = 0; k < j; ++k) pivot -= L(j, k) * L(j, k);
+    if (!(pivot > min_pivot) || !(pivot > 0.0)) {
+      fail(QpStatus::NotPositiveDefinite, Detail::NotPd, j);
+      return false;
+    }
+    const double ljj = std::sqrt(pivot);
+    L(j, j) = ljj;
+    for (int i = j + 1; i < n; ++i) {
+      double v = p.H(i, j);
+      for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
+      L(i, j) = v / ljj;
+    }
+  }
+  // Column j of Y = L⁻¹ by forward substitution, stored transposed as row j of J.
+  J_.setZero();
+  for (int j = 0; j < n; ++j) {
+    J_(j, j) = 1.0 / L(j, j);
+    for (int i = j + 1; i < n; ++i) {
+      double v = 0.0;
+      for (int k = j; k < i; ++k) v -= L(i, k) * J_(j, k);
+      J_(j, i) = v / L(i, i);
+    }
+  }
+  R_.setZero();
+  return true;
+}
+
+void QpSolver::compute_d(const QpProblem& p, const ActiveConstraint& e) {
+  const double sign = e.side == ActiveSide::Upper ? -1.0 : 1.0;
+  switch (e.kind) {
+    case ConstraintKind::Equality:
+      np_ = p.A_eq.row(e.index).transpose();
+      d_.noalias() = J_.transpose() * np_;
+      break;
+    case ConstraintKind::Inequality:
+      np_ = sign * p.C.row(e.index).transpose();
+      d_.noalias() = J_.transpose() * np_;
+      break;
+    case ConstraintKind::Bound:
+      // Jᵀe_i is row i of J: O(n) instead of a matrix-vector product.
+      d_ = sign * J_.row(e.index).transpose();
+      break;
+  }
+}
+
+double QpSolver::normal_dot(const QpProblem& p, const ActiveConstraint& e, const Eigen::VectorXd& v) const {
+  const double sign = e.side == ActiveSide::Upper ? -1.0 : 1.0;
+  switch (e.kind) {
+    case ConstraintKind::Equality:
+      return p.A_eq.row(e.index).dot(v);
+    case ConstraintKind::Inequality:
+      return sign * p.C.row(e.index).dot(v);
+    case ConstraintKind::Bound:
+      return sign * v(e.index);
+  }
+  return 0.0;
+}
+
+double QpSolver::rhs(const QpProblem& p, const ActiveConstraint& e) const {
+  switch (e.kind) {
+    case ConstraintKind::Equality:
+      return p.b_eq(e.index);
+    case ConstraintKind::Inequality:
+      return e.side == ActiveSide::Upper ? -p.upper(e.index) : p.lower(e.index);
+    case ConstraintKind::Bound:
+      return e.side == ActiveSide::Upper ? -p.ub(e.index) : p.lb(e.index);
+  }
+  return 0.0;
+}
+
+bool QpSolver::is_dependent() const {
+  const int m = n_ - q_;
+  const double d2 = m > 0 ? d_.tail(m).norm() : 0.0;
+  return d2 <= settings_.dependence_tolerance * d_.norm();
+}
+
+void QpSolver::set_row_active(const ActiveConstraint& e, bool active) {
+  if (e.kind == ConstraintKind::Inequality) ineq_state_[static_cast<std::size_t>(e.index)] = active ? 1 : 0;
+  if (e.kind == ConstraintKind::Bound) bound_active_[static_cast<std::size_t>(e.index)] = active ? 1 : 0;
+}
+
+// Appends e (with d_ = Jᵀn already computed) to the active set: Givens rotations zero d_(q+1..n-1)
+// while rotating the same columns of J, so that d_(0..q) becomes the new last column of R.
+void QpSolver::add_active(const ActiveConstraint& e, double multiplier) {
+  const int n = n_;
+  for (int j = n - 1; j > q_; --j) {
+    const double a = d_(j - 1), b = d_(j);
+    if (b == 0.0) continue;
+    const double h = std::hypot(a, b);
+    const double c = a / h, s = b / h;
+    d_(j - 1) = h;
+    d_(j) = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const double t1 = J_(i, j - 1), t2 = J_(i, j);
+      J_(i, j - 1) = c * t1 + s * t2;
+      J_(i, j) = -s * t1 + c * t2;
+    }
+  }
+  for (int i = 0; i <= q_; ++i) R_(i, q_) = d_(i);
+  for (int i = q_ + 1; i < n; ++i) R_(i, q_) = 0.0;
+  active_[static_cast<std::size_t>(q_)] = e;
+  u_(q_) = multiplier;
+  ++q_;
+  set_row_active(e, true);
+}
+
+// Removes entry k: its column leaves R, which becomes upper Hessenberg from column k; Givens
+// rotations on rows (j, j+1) restore the triangle, and the same rotations act on columns of J.
+void QpSolver::drop_active(int k) {
+  set_row_active(active_[static_cast<std::size_t>(k)], false);
+  const int q = q_;
+  for (int col = k; col < q - 1; ++col) {
+    for (int i = 0; i <= col + 1; ++i) R_(i, col) = R_(i, col + 1);
+    active_[static_cast<std::size_t>(col)] = active_[static_cast<std::size_t>(col + 1)];
+    u_(col) = u_(col + 1);
+  }
+  for (int i = 0; i < n_; ++i) R_(i, q - 1) = 0.0;
+  for (int j = k; j < q - 1; ++j) {
+    const double a = R_(j, j), b = R_(j + 1, j);
+    if (b == 0.0) continue;
+    const double h = std::hypot(a, b);
+    const double c = a / h, s = b / h;
+    for (int col = j; col < q - 1; ++col) {
+      const double t1 = R_(j, col), t2 = R_(j + 1, col);
+      R_(j, col) = c * t1 + s * t2;
+      R_(j + 1, col) = -s * t1 + c * t2;
+    }
+    R_(j + 1, j) = 0.0;
+    for (int i = 0; i < n_; ++i) {
+      const double t1 = J_(i, j), t2 = J_(i, j + 1);
+      J_(i, j) = c * t1 + s * t2;
+      J_(i, j + 1) = -s * t1 + c * t2;
+    }
+  }
+  --q_;
+}
+
+// Minimum of the QP with the active constraints held as equalities, from the current factors:
+// with x0 = -H⁻¹g and v = b_A - N_Aᵀx0,  x = x0 + J₁R⁻ᵀv  and  u = R⁻¹R⁻ᵀv.
+void QpSolver::point_from_active(const QpProblem& p) {
+  const int q = q_;
+  for (int j = 0; j < q; ++j) {
+    const ActiveConstraint& e = active_[static_cast<std::size_t>(j)];
+    double v = rhs(p, e) - normal_dot(p, e, x0_);
+    for (int k = 0; k < j; ++k) v -= R_(k, j) * r_(k);
+    r_(j) = v / R_(j, j);
+  }
+  x_ = x0_;
+  if (q > 0) x_.noalias() += J_.leftCols(q) * r_.head(q);
+  for (int j = q - 1; j >= 0; --j) {
+    double v = r_(j);
+    for (int k = j + 1; k < q; ++k) v -= R_(j, k) * u_(k);
+    u_(j) = v / R_(j, j);
+  }
+}
+
+void QpSolver::finish(const QpProblem& p) {
+  lambda_eq_.setZero();
+  lambda_ineq_.setZero();
+  lambda_bound_.setZero();
+  num_active_out_ = 0;
+  for (int j = 0; j < q_; ++j) {
+    const ActiveConstraint& e = active_[static_cast<std::size_t>(j)];
+    const double value = e.side == ActiveSide::Upper ? -u_(j) : u_(j);
+    switch (e.kind) {
+      case ConstraintKind::Equality:
+        lambda_eq_(e.index) = value;
+        continue;
+      case ConstraintKind::Inequality:
+        lambda_ineq_(e.index) = value;
+        break;
+      case ConstraintKind::Bound:
+        lambda_bound_(e.index) = value;
+        break;
+    }
+    active_out_[static_cast<std::size_t>(num_active_out_++)] = e;
+  }
+  double obj = 0.0;
+  for (int j = 0; j < n_; ++j) {
+    double hx = 0.5 * p.H(j, j) * x_(j);
+    for (int i = j + 1; i < n_; ++i) hx += p.H(i, j) * x_(i);
+    obj += x_(j) * (hx + p.g(j));
+  }
+  objective_ = obj;
+}
+
+QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
+  iterations_ = 0;
+  warm_added_ = 0;
+  detail_ = Detail::None;
+  detail_index_ = -1;
+  if (!validate(p)) return status_;
+  if (!factorize(p)) return status_;
+
+  const int n = n_;
+  const double feas_tol = settings_.feasibility_tolerance;
+  q_ = 0;
+  num_skipped_ = 0;
+  std::fill(ineq_state_.begin(), ineq_state_.end(), 0);
+  std::fill(bound_active_.begin(), bound_active_.end(), 0);
+
+  // Unconstrained minimum x0 = -H⁻¹g = -JJᵀg.
+  work_.noalias() = J_.transpose() * p.g;
+  x0_.noalias() = J_ * work_;
+  x0_ = -x0_;
+  x_ = x0_;
+
+  auto stop = [&](QpStatus s, Detail d, int index) {
+    fail(s, d, index);
+    finish(p);
+    return s;
+  };
+
+  // Rows without coefficients are either always satisfied or make the problem infeasible.
+  for (int i = 0; i < n_ineq_; ++i) {
+    row_norm_(i) = p.C.row(i).norm();
+    if (row_norm_(i) == 0.0) {
+      ineq_state_[static_cast<std::size_t>(i)] = 2;
+      if (p.lower(i) > feas_tol || p.upper(i) < -feas_tol)
+        return stop(QpStatus::Infeasible, Detail::ZeroRowInfeasible, i);
+    }
+  }
+
+  // Equalities first; one dependent on earlier ones is only checked for consistency below.
+  auto add_equality = [&](const ActiveConstraint& e) {
+    compute_d(p, e);
+    if (is_dependent()) {
+      skipped_eq_[static_cast<std::size_t>(num_skipped_++)] = e;
+      set_row_active(e, true);  // keeps it out of the violation scan
+    } else {
+      add_active(e, 0.0);
+    }
+  };
+  for (int i = 0; i < n_eq_; ++i) add_equality({ConstraintKind::Equality, i, ActiveSide::Equal});
+  for (int i = 0; i < n_ineq_; ++i) {
+    if (ineq_state_[static_cast<std::size_t>(i)] == 0 && p.lower(i) == p.upper(i)) {
+      add_equality({ConstraintKind::Inequality, i, ActiveSide::Equal});
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    if (p.lb(i) == p.ub(i)) add_equality({ConstraintKind::Bound, i, ActiveSide::Equal});
+  }
+
+  // Warm start: previously active inequalities enter the factorisation in their given order.
+  for (int w = 0; w < num_warm; ++w) {
+    const ActiveConstraint e = warm_[static_cast<std::size_t>(w)];
+    if (e.side == ActiveSide::Equal || q_ >= n) continue;
+    if (e.kind == ConstraintKind::Inequality) {
+      if (e.index < 0 || e.index >= n_ineq_ || ineq_state_[static_cast<std::size_t>(e.index)] != 0) continue;
+      const double bound = e.side == ActiveSide::Lower ? p.lower(e.index) : p.upper(e.index);
+      if (!std::isfinite(bound)) continue;
+    } else if (e.kind == ConstraintKind::Bound) {
+      if (e.index < 0 || e.index >= n || bound_active_[static_cast<std::size_t>(e.index)] != 0) continue;
+      const double bound = e.side == ActiveSide::Lower ? p.lb(e.index) : p.ub(e.index);
+      if (!std::isfinite(bound)) continue;
+    } else {
+      continue;
+    }
+    compute_d(p, e);
+    if (is_dependent()) continue;
+    add_active(e, 0.0);
+    ++warm_added_;
+  }
+  point_from_active(p);
+
+  for (int k = 0; k < num_skipped_; ++k) {
+    const ActiveConstraint& e = skipped_eq_[static_cast<std::size_t>(k)];
+    const double scale = e.kind == ConstraintKind::Equality     ? p.A_eq.row(e.index).norm()
+                         : e.kind == ConstraintKind::Inequality ? row_norm_(e.index)
+                                                                : 1.0;
+    if (std::abs(normal_dot(p, e, x_) - rhs(p, e)) > feas_tol * std::max(1.0, scale)) {
+      const int index = e.kind == ConstraintKind::Equality     ? e.index
+                        : e.kind == ConstraintKind::Inequality ? n_eq_ + e.index
+                                                               : n_eq_ + n_ineq_ + e.index;
+      return stop(QpStatus::Infeasible, Detail::InconsistentEquality, index);
+    }
+  }
+
+  // A warm set whose multipliers are not all ≥ 0 is no S-pair: shed the most negative until it is.
+  for (;;) {
+    int worst = -1;
+    double worst_u = 0.0;
+    for (int j = 0; j < q_; ++j) {
+      if (is_inequality(active_[static_cast<std::size_t>(j)]) && u_(j) < worst_u) {
+        worst_u = u_(j);
+        worst = j;
+      }
+    }
+    if (worst < 0) break;
+    if (iterations_ >= settings_.max_iterations)
+      return stop(QpStatus::IterationLimit, Detail::IterationLimit, -1);
+    drop_active(worst);
+    ++iterations_;
+    point_from_active(p);
+  }
+
+  // Main loop of the dual method.
+  for (;;) {
+    // Step 1: most violated constraint, violation measured as distance in x.
+    ActiveConstraint cand{};
+    double best = 0.0;
+    bool found = false;
+    if (n_ineq_ > 0) cx_.noalias() = p.C * x_;
+    for (int i = 0; i < n_ineq_; ++i) {
+      if (ineq_state_[static_cast<std::size_t>(i)] != 0) continue;
+      const double tol = feas_tol * std::max(1.0, row_norm_(i));
+      const double vl = p.lower(i) - cx_(i), vu = cx_(i) - p.upper(i);
+      if (vl > tol && vl / row_norm_(i) > best) {
+        best = vl / row_norm_(i);
+        cand = {ConstraintKind::Inequality, i, ActiveSide::Lower};
+        found = true;
+      } else if (vu > tol && vu / row_norm_(i) > best) {
+        best = vu / row_norm_(i);
+        cand = {ConstraintKind::Inequality, i, ActiveSide::Upper};
+        found = true;
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      if (bound_active_[static_cast<std::size_t>(i)] != 0) continue;
+      const double vl = p.lb(i) - x_(i), vu = x_(i) - p.ub(i);
+      if (vl > feas_tol && vl > best) {
+        best = vl;
+        cand = {ConstraintKind::Bound, i, ActiveSide::Lower};
+        found = true;
+      } else if (vu > feas_tol && vu > best) {
+        best = vu;
+        cand = {ConstraintKind::Bound, i, ActiveSide::Upper};
+        found = true;
+      }
+    }
+    if (!found) break;
+
+    // Step 2: add cand, possibly after dropping constraints whose multipliers reach zero.
+    double u_plus = 0.0;
+    for (;;) {
+      if (iterations_ >= settings_.max_iterations)
+        return stop(QpStatus::IterationLimit, Detail::IterationLimit, -1);
+      compute_d(p, cand);
+      const int q = q_;
+      const int m = n - q;
+      const double d2_norm = m > 0 ? d_.tail(m).norm() : 0.0;
+      const bool has_primal_step = d2_norm > settings_.dependence_tolerance * d_.norm();
+      for (int j = q - 1; j >= 0; --j) {
+        double v = d_(j);
+        for (int k = j + 1; k < q; ++k) v -= R_(j, k) * r_(k);
+        r_(j) = v / R_(j, j);
+      }
+      // Partial (dual) step length t1: first inequality multiplier to reach zero.
+      double t1 = kInf;
+      int k_drop = -1;
+      for (int j = 0; j < q; ++j) {
+        if (is_inequality(active_[static_cast<std::size_t>(j)]) && r_(j) > 0.0) {
+          const double ratio = u_(j) / r_(j);
+          if (ratio < t1) {
+            t1 = ratio;
+            k_drop = j;
+          }
+        }
+      }
+      // Full (primal) step length t2: makes cand active.
+      double t2 = kInf;
+      if (has_primal_step) {
+        z_.noalias() = J_.rightCols(m) * d_.tail(m);
+        const double s = normal_dot(p, cand, x_) - rhs(p, cand);
+        t2 = std::max(0.0, -s) / (d2_norm * d2_norm);
+      }
+      if (!has_primal_step && k_drop < 0) {
+        const int index = cand.kind == ConstraintKind::Inequality ? cand.index : n_ineq_ + cand.index;
+        return stop(QpStatus::Infeasible, Detail::DualUnbounded, index);
+      }
+      const double t = std::min(t1, t2);
+      if (has_primal_step) x_ += t * z_;
+      for (int j = 0; j < q; ++j) {
+        u_(j) -= t * r_(j);
+        if (is_inequality(active_[static_cast<std::size_t>(j)])) u_(j) = std::max(u_(j), 0.0);
+      }
+      u_plus += t;
+      ++iterations_;
+      if (has_primal_step && t2 <= t1) {
+        add_active(cand, u_plus);  // d_ is still Jᵀn⁺: J has not changed since compute_d
+        break;
+      }
+      u_(k_drop) = 0.0;
+      drop_active(k_drop);
+    }
+  }
+
+  fail(QpStatus::Optimal, Detail::None, -1);
+  finish(p);
+  return status_;
+}
+
+std::string QpSolver::status_message() const {
+  std::ostringstream os;
+  os << to_string(status_);
+  const int i = detail_index_;
+  switch (detail_) {
+    case Detail::None:
+      break;
+    case Detail::NotSized:
+      os << ": solver not sized (call resize(n, n_eq, n_ineq) first)";
+      break;
+    case Detail::DimensionMismatch:
+      os << ": problem dimensions differ from the solver's (n=" << n_ << ", n_eq=" << n_eq_
+         << ", n_ineq=" << n_ineq_ << ")";
+      break;
+    case Detail::NonFiniteH:
+      os << ": H(" << (n_ > 0 ? i / n_ : 0) << "," << (n_ > 0 ? i % n_ : 0) << ") is NaN or Inf";
+      break;
+    case Detail::NonFiniteG:
+      os << ": g(" << i << ") is NaN or Inf";
+      break;
+    case Detail::NonFiniteAeq:
+      os << ": row " << i << " of A_eq holds NaN or Inf";
+      break;
+    case Detail::NonFiniteBeq:
+      os << ": b_eq(" << i << ") is NaN or Inf";
+      break;
+    case Detail::NonFiniteC:
+      os << ": row " << i << " of C holds NaN or Inf";
+      break;
+    case Detail::BadLower:
+      os << ": lower(" << i << ") is NaN or +inf";
+      break;
+    case Detail::BadUpper:
+      os << ": upper(" << i << ") is NaN or -inf";
+      break;
+    case Detail::LowerAboveUpper:
+      os << ": lower(" << i << ") > upper(" << i << ")";
+      break;
+    case Detail::BadLb:
+      os << ": lb(" << i << ") is NaN or +inf";
+      break;
+    case Detail::BadUb:
+      os << ": ub(" << i << ") is NaN or -inf";
+      break;
+    case Detail::LbAboveUb:
+      os << ": lb(" << i << ") > ub(" << i << ")";
+      break;
+    case Detail::BadSettings:
+      os << ": QpSettings hold a negative or non-finite value";
+      break;
+    case Detail::NotPd:
+      os << ": H (+ regularization) is not positive definite (Cholesky pivot " << i << ")";
+      break;
+    case Detail::InconsistentEquality:
+      if (i < n_eq_) {
+        os << ": row " << i << " of A_eq contradicts the other equalities";
+      } else if (i < n_eq_ + n_ineq_) {
+        os << ": row " << (i - n_eq_) << " of C (lower == upper) contradicts the other equalities";
+      } else {
+        os << ": bound of x(" << (i - n_eq_ - n_ineq_) << ") (lb == ub) contradicts the other equalities";
+      }
+      break;
+    case Detail::ZeroRowInfeasible:
+      os << ": row " << i << " of C is zero but 0 is outside [lower, upper]";
+      break;
+    case Detail::DualUnbounded:
+      if (i < n_ineq_) {
+        os << ": row " << i << " of C cannot be satisfied together with the active constraints";
+      } else {
+        os << ": bound of x(" << (i - n_ineq_)
+           << ") cannot be satisfied together with the active constraints";
+      }
+      break;
+    case Detail::IterationLimit:
+      os << ": " << settings_.max_iterations << " iterations reached";
+      break;
+  }
+  return os.str();
+}
+
+}  // namespace toro::qp

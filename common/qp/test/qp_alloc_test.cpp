@@ -1,0 +1,148 @@
+// Proves that QpSolver::solve performs no heap allocation once sized. This executable interposes
+// the C allocator (malloc & co.; operator new and Eigen both end up there) and counts calls made
+// while counting is switched on.
+#include "qp_test_support.hpp"
+#include "toro/qp/qp_solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstddef>
+#include <cstdlib>
+#include <memory>
+#include <random>
+
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* ptr, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
+void __libc_free(void* ptr);
+}
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+void count() {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
+extern "C" {
+void* malloc(std::size_t size) {
+  count();
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  count();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* ptr, std::size_t size) {
+  count();
+  return __libc_realloc(ptr, size);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) {
+  count();
+  return __libc_memalign(alignment, size);
+}
+void* memalign(std::size_t alignment, std::size_t size) {
+  count();
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+  count();
+  *out = __libc_memalign(alignment, size);
+  return *out != nullptr ? 0 : 12;  // ENOMEM
+}
+void free(void* ptr) {
+  __libc_free(ptr);
+}
+}
+
+namespace toro::qp {
+namespace {
+
+// Counts allocations made while the object lives.
+class AllocationCounter {
+ public:
+  AllocationCounter() {
+    g_allocations = 0;
+    g_counting = true;
+  }
+  ~AllocationCounter() { g_counting = false; }
+  long count() const { return g_allocations.load(); }
+};
+
+TEST(QpAlloc, CounterSeesOperatorNewAndEigenAllocations) {
+  long seen = 0;
+  {
+    AllocationCounter counter;
+    auto p = std::make_unique<double>(1.0);
+    Eigen::VectorXd v(100);
+    v.setOnes();
+    seen = counter.count();
+    EXPECT_EQ(v.sum() + *p, 101.0);
+  }
+  EXPECT_GE(seen, 2);
+}
+
+TEST(QpAlloc, SolveDoesNotAllocateOnceSized) {
+  std::mt19937_64 rng(31);
+  for (int trial = 0; trial < 60; ++trial) {
+    test::RandomProblemSpec spec;
+    spec.n = 2 + trial % 40;
+    spec.n_eq = trial % (spec.n / 2 + 1);
+    spec.n_ineq = (trial * 7) % (3 * spec.n + 1);
+    QpProblem p = test::random_feasible_problem(rng, spec);
+    QpSolver s(spec.n, spec.n_eq, spec.n_ineq);
+    const QpStatus first = s.solve(p);
+    ASSERT_EQ(first, QpStatus::Optimal);
+    QpStatus cold, warm, explicit_warm, limited;
+    long allocations = 0;
+    std::vector<ActiveConstraint> previous(s.active_set().begin(), s.active_set().end());
+    {
+      AllocationCounter counter;
+      cold = s.solve(p);
+      p.g *= 1.01;
+      warm = s.solve_warm(p);
+      explicit_warm = s.solve(p, previous);
+      s.settings().max_iterations = 1;
+      limited = s.solve(p);
+      s.settings().max_iterations = 1000;
+      allocations = counter.count();
+    }
+    EXPECT_EQ(allocations, 0) << "trial " << trial;
+    EXPECT_EQ(cold, QpStatus::Optimal);
+    EXPECT_EQ(warm, QpStatus::Optimal);
+    EXPECT_EQ(explicit_warm, QpStatus::Optimal);
+    EXPECT_TRUE(limited == QpStatus::IterationLimit || limited == QpStatus::Optimal);
+  }
+}
+
+TEST(QpAlloc, FailureStatusesDoNotAllocate) {
+  QpSolver s(2, 1, 2);
+  QpProblem infeasible(2, 1, 2), invalid(2, 1, 2), indefinite(2, 1, 2), wrong_size(3, 1, 2);
+  infeasible.C << 1.0, 1.0, 1.0, 1.0;
+  infeasible.lower(0) = 1.0;
+  infeasible.upper(1) = 0.0;
+  invalid.g(0) = std::numeric_limits<double>::quiet_NaN();
+  indefinite.H(1, 1) = -1.0;
+  QpStatus a, b, c, d;
+  long allocations = 0;
+  {
+    AllocationCounter counter;
+    a = s.solve(infeasible);
+    b = s.solve(invalid);
+    c = s.solve(indefinite);
+    d = s.solve_warm(wrong_size);
+    allocations = counter.count();
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(a, QpStatus::Infeasible);
+  EXPECT_EQ(b, QpStatus::InvalidInput);
+  EXPECT_EQ(c, QpStatus::NotPositiveDefinite);
+  EXPECT_EQ(d, QpStatus::InvalidInput);
+}
+
+}  // namespace
+}  // namespace toro::qp

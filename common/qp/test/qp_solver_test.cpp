@@ -1,0 +1,381 @@
+#include "toro/qp/qp_solver.hpp"
+#include "qp_test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace toro::qp {
+namespace {
+
+using test::kkt_residuals;
+using test::random_feasible_problem;
+using test::RandomProblemSpec;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+void expect_kkt(const QpProblem& p, const QpSolver& s, double tol, const std::string& what) {
+  const test::KktResiduals r =
+      kkt_residuals(p, s.x(), s.eq_multipliers(), s.ineq_multipliers(), s.bound_multipliers());
+  EXPECT_LE(r.stationarity, tol) << what;
+  EXPECT_LE(r.primal, tol) << what;
+  EXPECT_LE(r.dual, tol) << what;
+  EXPECT_LE(r.complementarity, tol) << what;
+}
+
+// Projection onto the non-negative orthant: x = max(a, 0), and the bound multiplier is
+// λ = Hx + g = x − a ≥ 0 on the lower side; the same through C rows on the upper side gives λ ≤ 0.
+TEST(QpSolver, ProjectionHasDocumentedMultiplierSigns) {
+  QpProblem p(3, 0, 3);
+  const Eigen::Vector3d a(1.5, -2.0, 0.25);
+  p.g = -a;
+  p.lb.setZero();
+  p.C.setIdentity();
+  p.upper << 1.0, 1.0, 1.0;  // x ≤ 1 through C
+  QpSolver s(3, 0, 3);
+  ASSERT_EQ(s.solve(p), QpStatus::Optimal) << s.status_message();
+  EXPECT_NEAR(s.x()(0), 1.0, 1e-14);
+  EXPECT_NEAR(s.x()(1), 0.0, 1e-14);
+  EXPECT_NEAR(s.x()(2), 0.25, 1e-14);
+  EXPECT_NEAR(s.bound_multipliers()(1), 2.0, 1e-14);  // lower side active: ≥ 0
+  EXPECT_NEAR(s.ineq_multipliers()(0), -0.5, 1e-14);  // upper side active: ≤ 0
+  EXPECT_EQ(s.bound_multipliers()(0), 0.0);
+  EXPECT_EQ(s.ineq_multipliers()(2), 0.0);
+  EXPECT_NEAR(s.objective(), 0.5 * (1.0 + 0.0 + 0.0625) - (1.5 + 0.0625), 1e-14);
+  ASSERT_EQ(s.active_set().size(), 2u);
+  const ActiveConstraint lower_x1{ConstraintKind::Bound, 1, ActiveSide::Lower};
+  const ActiveConstraint upper_row0{ConstraintKind::Inequality, 0, ActiveSide::Upper};
+  EXPECT_NE(std::find(s.active_set().begin(), s.active_set().end(), lower_x1), s.active_set().end());
+  EXPECT_NE(std::find(s.active_set().begin(), s.active_set().end(), upper_row0), s.active_set().end());
+}
+
+// Equality-constrained least distance: min ½‖x‖² s.t. aᵀx = b has x = a b/‖a‖², λ = b/‖a‖².
+TEST(QpSolver, EqualityOnlyMatchesClosedForm) {
+  QpProblem p(4, 1, 0);
+  const Eigen::Vector4d a(1.0, -2.0, 0.5, 3.0);
+  p.A_eq.row(0) = a.transpose();
+  p.b_eq(0) = 2.0;
+  QpSolver s(4, 1, 0);
+  ASSERT_EQ(s.solve(p), QpStatus::Optimal);
+  EXPECT_LT((s.x() - a * 2.0 / a.squaredNorm()).norm(), 1e-14);
+  EXPECT_NEAR(s.eq_multipliers()(0), 2.0 / a.squaredNorm(), 1e-14);
+  EXPECT_EQ(s.iterations(), 0);
+}
+
+TEST(QpSolver, RandomFeasibleProblemsSatisfyKkt) {
+  std::mt19937_64 rng(12345);
+  std::uniform_int_distribution<int> pick(0, 1 << 30);
+  int solved = 0, active_total = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    RandomProblemSpec spec;
+    // Mostly small and medium problems, every 10th one large.
+    spec.n = trial % 10 == 0 ? 30 + pick(rng) % 31 : 2 + pick(rng) % 20;
+    spec.n_eq = pick(rng) % (spec.n / 2 + 1);
+    spec.n_ineq = pick(rng) % (3 * spec.n + 1);
+    spec.bounds = pick(rng) % 4 != 0;
+    spec.degenerate = pick(rng) % 2 == 0;
+    spec.hessian_cond = trial % 3 == 0 ? 1e5 : 1e2;
+    const QpProblem p = random_feasible_problem(rng, spec);
+    QpSolver s(spec.n, spec.n_eq, spec.n_ineq);
+    const QpStatus st = s.solve(p);
+    const std::string what = "trial " + std::to_string(trial) + " n=" + std::to_string(spec.n) +
+                             " n_eq=" + std::to_string(spec.n_eq) + " n_ineq=" + std::to_string(spec.n_ineq);
+    ASSERT_EQ(st, QpStatus::Optimal) << what << ": " << s.status_message();
+    expect_kkt(p, s, 1e-8, what);
+    // The reported active set is exactly the set of non-equality constraints holding a multiplier.
+    for (const ActiveConstraint& e : s.active_set()) {
+      if (e.kind == ConstraintKind::Inequality && e.side != ActiveSide::Equal) {
+        const double v = p.C.row(e.index).dot(s.x());
+        EXPECT_NEAR(v, e.side == ActiveSide::Lower ? p.lower(e.index) : p.upper(e.index),
+                    1e-8 * std::max(1.0, std::abs(v)))
+            << what;
+      }
+    }
+    ++solved;
+    active_total += static_cast<int>(s.active_set().size());
+  }
+  EXPECT_EQ(solved, 3000);
+  // The generator must exercise the active-set machinery, not just unconstrained minima.
+  EXPECT_GT(active_total, 3000 * 3);
+}
+
+TEST(QpSolver, MatchesBruteForceEnumerationOnSmallProblems) {
+  std::mt19937_64 rng(777);
+  std::uniform_int_distribution<int> pick(0, 1 << 30);
+  int compared = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    RandomProblemSpec spec;
+    spec.n = 1 + pick(rng) % 4;
+    spec.n_eq = pick(rng) % 2 == 0 ? 0 : pick(rng) % (spec.n / 2 + 1);
+    spec.n_ineq = pick(rng) % 5;
+    spec.bounds = pick(rng) % 2 == 0;
+    spec.degenerate = false;  // the enumeration needs linearly independent equalities
+    spec.hessian_cond = 1e2;
+    const QpProblem p = random_feasible_problem(rng, spec);
+    const auto reference = test::brute_force_solve(p);
+    ASSERT_TRUE(reference.has_value()) << "trial " << trial;
+    QpSolver s(spec.n, spec.n_eq, spec.n_ineq);
+    ASSERT_EQ(s.solve(p), QpStatus::Optimal) << "trial " << trial << ": " << s.status_message();
+    EXPECT_LT((s.x() - *reference).lpNorm<Eigen::Infinity>(), 1e-9) << "trial " << trial;
+    EXPECT_NEAR(s.objective(), test::qp_cost(p, *reference), 1e-9 * (1.0 + std::abs(s.objective())));
+    ++compared;
+  }
+  EXPECT_EQ(compared, 400);
+}
+
+TEST(QpSolver, DegenerateDuplicateConstraintsAtTheOptimum) {
+  // x0 ≥ 0 stated three times (bound, row, scaled row) plus x0 + x1 ≥ 0, cost pulls to (-1, -1).
+  QpProblem p(2, 0, 3);
+  p.g << 1.0, 1.0;
+  p.lb(0) = 0.0;
+  p.C << 1.0, 0.0, 3.0, 0.0, 1.0, 1.0;
+  p.lower << 0.0, 0.0, 0.0;
+  QpSolver s(2, 0, 3);
+  ASSERT_EQ(s.solve(p), QpStatus::Optimal) << s.status_message();
+  EXPECT_LT((s.x() - Eigen::Vector2d(0.0, 0.0)).norm(), 1e-12);
+  expect_kkt(p, s, 1e-12, "duplicates");
+}
+
+TEST(QpSolver, DetectsInfeasibleProblems) {
+  QpSolver s2(2, 0, 2);
+  {  // contradictory rows: x0 + x1 ≥ 1 and x0 + x1 ≤ 0
+    QpProblem p(2, 0, 2);
+    p.C << 1.0, 1.0, 1.0, 1.0;
+    p.lower(0) = 1.0;
+    p.upper(1) = 0.0;
+    EXPECT_EQ(s2.solve(p), QpStatus::Infeasible);
+    EXPECT_NE(s2.status_message().find("row"), std::string::npos) << s2.status_message();
+  }
+  {  // contradictory bounds vs row: 0 ≤ x ≤ 1 but x0 + x1 ≥ 3
+    QpProblem p(2, 0, 2);
+    p.lb.setZero();
+    p.ub.setOnes();
+    p.C << 1.0, 1.0, 0.0, 0.0;
+    p.lower(0) = 3.0;
+    EXPECT_EQ(s2.solve(p), QpStatus::Infeasible);
+  }
+  {  // zero row with 0 outside its interval
+    QpProblem p(2, 0, 2);
+    p.C.row(0) << 1.0, 0.0;
+    p.lower(1) = 0.5;
+    EXPECT_EQ(s2.solve(p), QpStatus::Infeasible);
+    EXPECT_NE(s2.status_message().find("row 1 of C is zero"), std::string::npos) << s2.status_message();
+  }
+  {  // inconsistent equalities
+    QpSolver s(3, 2, 0);
+    QpProblem p(3, 2, 0);
+    p.A_eq << 1.0, 2.0, 3.0, 2.0, 4.0, 6.0;
+    p.b_eq << 1.0, 3.0;
+    EXPECT_EQ(s.solve(p), QpStatus::Infeasible);
+    EXPECT_NE(s.status_message().find("row 1 of A_eq"), std::string::npos) << s.status_message();
+    p.b_eq << 1.0, 2.0;  // consistent redundant equalities are fine
+    EXPECT_EQ(s.solve(p), QpStatus::Optimal) << s.status_message();
+    expect_kkt(p, s, 1e-12, "redundant equalities");
+  }
+  {  // equality against fixed variables: x0 = x1 = 0 (lb == ub) and x0 + x1 = 1
+    QpSolver s(2, 1, 0);
+    QpProblem p(2, 1, 0);
+    p.lb.setZero();
+    p.ub.setZero();
+    p.A_eq << 1.0, 1.0;
+    p.b_eq << 1.0;
+    EXPECT_EQ(s.solve(p), QpStatus::Infeasible);
+  }
+  {  // empty polytope from an equality and bounds: x0 + x1 = 10, 0 ≤ x ≤ 1
+    QpSolver s(2, 1, 0);
+    QpProblem p(2, 1, 0);
+    p.lb.setZero();
+    p.ub.setOnes();
+    p.A_eq << 1.0, 1.0;
+    p.b_eq << 10.0;
+    EXPECT_EQ(s.solve(p), QpStatus::Infeasible);
+  }
+}
+
+// Random Farkas certificates: cᵢᵀx ≤ 1 for random cᵢ and Σαᵢcᵢᵀx ≥ Σαᵢ + 1 with αᵢ > 0 cannot
+// hold together, whatever the cost.
+TEST(QpSolver, DetectsRandomEmptyPolytopes) {
+  std::mt19937_64 rng(99);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> unit(0.1, 1.0);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 2 + trial % 15;
+    const int m = 1 + trial % 20;
+    QpProblem p(n, 0, m + 1);
+    QpSolver s(n, 0, m + 1);
+    Eigen::VectorXd combo = Eigen::VectorXd::Zero(n);
+    double combo_rhs = 1.0;
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < n; ++j) p.C(i, j) = gauss(rng);
+      p.upper(i) = 1.0;
+      const double alpha = unit(rng);
+      combo += alpha * p.C.row(i).transpose();
+      combo_rhs += alpha;
+    }
+    p.C.row(m) = combo.transpose();
+    p.lower(m) = combo_rhs;
+    for (int j = 0; j < n; ++j) p.g(j) = 10.0 * gauss(rng);
+    EXPECT_EQ(s.solve(p), QpStatus::Infeasible) << "trial " << trial;
+    // The same rows without the certificate row are feasible (x = 0).
+    p.lower(m) = -kInf;
+    EXPECT_EQ(s.solve(p), QpStatus::Optimal) << "trial " << trial;
+  }
+}
+
+TEST(QpSolver, RejectsInvalidInputNamingIt) {
+  QpSolver s(2, 1, 1);
+  QpProblem base(2, 1, 1);
+  base.A_eq << 1.0, 1.0;
+  base.C << 1.0, -1.0;
+  base.lower(0) = -1.0;
+  base.upper(0) = 1.0;
+  ASSERT_EQ(s.solve(base), QpStatus::Optimal);
+
+  struct Case {
+    const char* expect;
+    std::function<void(QpProblem&)> corrupt;
+  };
+  const std::vector<Case> cases = {
+      {"H(1,0)", [](QpProblem& p) { p.H(1, 0) = kNan; }},
+      {"g(1)", [](QpProblem& p) { p.g(1) = kInf; }},
+      {"row 0 of A_eq", [](QpProblem& p) { p.A_eq(0, 1) = kNan; }},
+      {"b_eq(0)", [](QpProblem& p) { p.b_eq(0) = kNan; }},
+      {"row 0 of C", [](QpProblem& p) { p.C(0, 0) = -kInf; }},
+      {"lower(0) is NaN", [](QpProblem& p) { p.lower(0) = kNan; }},
+      {"upper(0) is NaN", [](QpProblem& p) { p.upper(0) = kNan; }},
+      {"lower(0) > upper(0)", [](QpProblem& p) { p.lower(0) = 2.0; }},
+      {"lb(1) is NaN", [](QpProblem& p) { p.lb(1) = kNan; }},
+      {"ub(0) is NaN", [](QpProblem& p) { p.ub(0) = -kInf; }},
+      {"lb(0) > ub(0)",
+       [](QpProblem& p) {
+         p.lb(0) = 1.0;
+         p.ub(0) = 0.0;
+       }},
+      {"dimensions", [](QpProblem& p) { p.resize(3, 1, 1); }},
+  };
+  for (const Case& c : cases) {
+    QpProblem p = base;
+    c.corrupt(p);
+    EXPECT_EQ(s.solve(p), QpStatus::InvalidInput) << c.expect;
+    EXPECT_NE(s.status_message().find(c.expect), std::string::npos) << s.status_message();
+  }
+  QpSolver unsized;
+  EXPECT_EQ(unsized.solve(base), QpStatus::InvalidInput);
+  EXPECT_NE(unsized.status_message().find("not sized"), std::string::npos);
+  s.settings().feasibility_tolerance = -1.0;
+  EXPECT_EQ(s.solve(base), QpStatus::InvalidInput);
+}
+
+TEST(QpSolver, ReportsNonPositiveDefiniteHessian) {
+  QpSolver s(3, 0, 0);
+  QpProblem p(3, 0, 0);
+  p.H << 2.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0;  // indefinite
+  EXPECT_EQ(s.solve(p), QpStatus::NotPositiveDefinite);
+  EXPECT_NE(s.status_message().find("not positive definite"), std::string::npos);
+  // Rank-deficient positive semidefinite: H = vvᵀ.
+  const Eigen::Vector3d v(1.0, 2.0, -1.0);
+  p.H = v * v.transpose();
+  p.g << 1.0, 0.0, 0.0;
+  EXPECT_EQ(s.solve(p), QpStatus::NotPositiveDefinite);
+  // The documented regularisation solves min ½xᵀ(H + ρI)x + gᵀx instead.
+  const double rho = 1e-3;
+  s.settings().regularization = rho;
+  ASSERT_EQ(s.solve(p), QpStatus::Optimal);
+  const Eigen::Matrix3d h_reg = p.H + rho * Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d expected = -h_reg.llt().solve(p.g);
+  EXPECT_LT((s.x() - expected).norm(), 1e-9 * expected.norm());
+}
+
+TEST(QpSolver, StopsAtIterationLimit) {
+  // min ½‖x − a‖² with a = (-1, ..., -1) and x ≥ 0 through rows: n active constraints needed.
+  const int n = 6;
+  QpProblem p(n, 0, n);
+  p.g.setOnes();
+  p.C.setIdentity();
+  p.lower.setZero();
+  QpSolver s(n, 0, n);
+  s.settings().max_iterations = 3;
+  EXPECT_EQ(s.solve(p), QpStatus::IterationLimit);
+  EXPECT_EQ(s.iterations(), 3);
+  EXPECT_EQ(s.active_set().size(), 3u);
+  // Continuing warm from the interrupted active set finishes the job within the same limit.
+  EXPECT_EQ(s.solve_warm(p), QpStatus::Optimal);
+  EXPECT_LT(s.x().norm(), 1e-14);
+  s.settings().max_iterations = n;
+  EXPECT_EQ(s.solve(p), QpStatus::Optimal);
+  EXPECT_EQ(s.iterations(), n);
+}
+
+// A slowly drifting problem sequence (the controller's situation): warm start reproduces the cold
+// solution with no more iterations.
+TEST(QpSolver, WarmStartMatchesColdWithFewerIterations) {
+  std::mt19937_64 rng(2024);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  for (int family = 0; family < 20; ++family) {
+    RandomProblemSpec spec;
+    spec.n = 6 + family;
+    spec.n_eq = family % 3;
+    spec.n_ineq = 2 * spec.n;
+    spec.degenerate = false;
+    QpProblem p = random_feasible_problem(rng, spec);
+    const Eigen::VectorXd g0 = p.g;
+    const Eigen::VectorXd dir = Eigen::VectorXd::NullaryExpr(spec.n, [&] { return gauss(rng); });
+    QpSolver cold(spec.n, spec.n_eq, spec.n_ineq), warm(spec.n, spec.n_eq, spec.n_ineq);
+    int cold_total = 0, warm_total = 0;
+    for (int step = 0; step < 50; ++step) {
+      p.g = g0 + 0.02 * step * dir.cwiseProduct(g0.cwiseAbs() + Eigen::VectorXd::Ones(spec.n));
+      ASSERT_EQ(cold.solve(p), QpStatus::Optimal);
+      ASSERT_EQ(step == 0 ? warm.solve(p) : warm.solve_warm(p), QpStatus::Optimal);
+      EXPECT_LT((warm.x() - cold.x()).lpNorm<Eigen::Infinity>(),
+                1e-9 * (1.0 + cold.x().lpNorm<Eigen::Infinity>()))
+          << "family " << family << " step " << step;
+      EXPECT_LE(warm.iterations(), cold.iterations()) << "family " << family << " step " << step;
+      expect_kkt(p, warm, 1e-8, "warm");
+      cold_total += cold.iterations();
+      warm_total += warm.iterations();
+    }
+    EXPECT_LT(warm_total, cold_total) << "family " << family;
+  }
+}
+
+TEST(QpSolver, WarmStartToleratesWrongOrStaleActiveSets) {
+  std::mt19937_64 rng(5);
+  RandomProblemSpec spec;
+  spec.n = 10;
+  spec.n_eq = 2;
+  spec.n_ineq = 25;
+  const QpProblem p = random_feasible_problem(rng, spec);
+  QpSolver reference(10, 2, 25), s(10, 2, 25);
+  ASSERT_EQ(reference.solve(p), QpStatus::Optimal);
+  // Every row on its lower side and every bound on its upper side, plus garbage entries.
+  std::vector<ActiveConstraint> wrong;
+  for (int i = 0; i < 25; ++i) wrong.push_back({ConstraintKind::Inequality, i, ActiveSide::Lower});
+  for (int i = 0; i < 10; ++i) wrong.push_back({ConstraintKind::Bound, i, ActiveSide::Upper});
+  wrong.insert(wrong.begin(), {ConstraintKind::Inequality, 99, ActiveSide::Lower});
+  wrong.insert(wrong.begin(), {ConstraintKind::Bound, -1, ActiveSide::Upper});
+  wrong.insert(wrong.begin(), {ConstraintKind::Equality, 0, ActiveSide::Equal});
+  ASSERT_EQ(s.solve(p, wrong), QpStatus::Optimal) << s.status_message();
+  EXPECT_LT((s.x() - reference.x()).lpNorm<Eigen::Infinity>(), 1e-9);
+  expect_kkt(p, s, 1e-8, "wrong warm set");
+  std::reverse(wrong.begin(), wrong.end());
+  ASSERT_EQ(s.solve(p, wrong), QpStatus::Optimal);
+  EXPECT_LT((s.x() - reference.x()).lpNorm<Eigen::Infinity>(), 1e-9);
+  // The exact previous active set needs no iteration at all.
+  ASSERT_EQ(s.solve(p, reference.active_set()), QpStatus::Optimal);
+  EXPECT_EQ(s.iterations(), 0);
+  EXPECT_EQ(s.warm_start_added(),
+            static_cast<int>(reference.active_set().size()) -
+                static_cast<int>(
+                    std::count_if(reference.active_set().begin(), reference.active_set().end(),
+                                  [](const ActiveConstraint& e) { return e.side == ActiveSide::Equal; })));
+  EXPECT_LT((s.x() - reference.x()).lpNorm<Eigen::Infinity>(), 1e-12);
+}
+
+}  // namespace
+}  // namespace toro::qp
