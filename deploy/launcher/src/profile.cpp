@@ -1,0 +1,605 @@
+#include "toro_launch/profile.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <charconv>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+namespace toro::launch {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool is_identifier(const std::string& s) {
+  static const std::regex re("[A-Za-z_][A-Za-z0-9_]*");
+  return std::regex_match(s, re);
+}
+
+bool is_builtin(const std::string& s) {
+  return std::any_of(std::begin(kBuiltinVariables), std::end(kBuiltinVariables),
+                     [&](const char* b) { return s == b; });
+}
+
+std::optional<long long> parse_int(const std::string& s) {
+  long long v = 0;
+  const char* begin = s.data();
+  const char* end = s.data() + s.size();
+  if (begin != end && *begin == '+') ++begin;
+  auto [ptr, ec] = std::from_chars(begin, end, v);
+  if (ec != std::errc() || ptr != end || begin == end) return std::nullopt;
+  return v;
+}
+
+std::string join(const std::vector<std::string>& items, const char* sep) {
+  std::string out;
+  for (size_t i = 0; i < items.size(); ++i) {
+    if (i) out += sep;
+    out += items[i];
+  }
+  return out;
+}
+
+// A reference `${name}` or `${name:modifier}` found in a template.
+struct Reference {
+  std::string name;
+  std::string modifier;
+};
+
+// Splits a template into literal text and references; throws on malformed references.
+template <typename OnLiteral, typename OnReference>
+void scan_template(const std::string& text, const std::string& context, OnLiteral on_literal,
+                   OnReference on_reference) {
+  size_t i = 0;
+  while (i < text.size()) {
+    const char c = text[i];
+    if (c != '$') {
+      on_literal(c);
+      ++i;
+      continue;
+    }
+    if (i + 1 < text.size() && text[i + 1] == '$') {
+      on_literal('$');
+      i += 2;
+      continue;
+    }
+    if (i + 1 >= text.size() || text[i + 1] != '{') {
+      throw ProfileError(context + ": lone '$' in \"" + text +
+                         "\" (write $$ for a literal '$', ${name} for a variable)");
+    }
+    const size_t close = text.find('}', i + 2);
+    if (close == std::string::npos) {
+      throw ProfileError(context + ": unterminated '${' in \"" + text + "\"");
+    }
+    const std::string body = text.substr(i + 2, close - i - 2);
+    Reference ref;
+    const size_t colon = body.find(':');
+    ref.name = body.substr(0, colon);
+    if (colon != std::string::npos) ref.modifier = body.substr(colon + 1);
+    if (!is_identifier(ref.name)) {
+      throw ProfileError(context + ": bad variable reference '${" + body + "}' in \"" + text + "\"");
+    }
+    if (colon != std::string::npos && ref.modifier != "slug") {
+      throw ProfileError(context + ": unknown modifier ':" + ref.modifier + "' in '${" + body +
+                         "}' (the only modifier is ':slug')");
+    }
+    on_reference(ref);
+    i = close + 1;
+  }
+}
+
+class Loader {
+ public:
+  explicit Loader(fs::path file) : file_(std::move(file)) {}
+
+  Profile load() {
+    YAML::Node root;
+    try {
+      root = YAML::LoadFile(file_.string());
+    } catch (const YAML::BadFile&) {
+      throw ProfileError(file_.string() + ": cannot read profile file");
+    } catch (const YAML::ParserException& e) {
+      throw ProfileError(file_.string() + ":" + std::to_string(e.mark.line + 1) + ":" +
+                         std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+    }
+    try {
+      return load_root(root);
+    } catch (const YAML::Exception& e) {
+      // Anything yaml-cpp throws beyond syntax errors (should not happen with the checks below).
+      throw ProfileError(file_.string() + ": " + e.what());
+    }
+  }
+
+ private:
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& path, const std::string& problem) const {
+    throw ProfileError(where(node) + ": " + path + ": " + problem);
+  }
+
+  std::string where(const YAML::Node& node) const {
+    std::string w = file_.string();
+    if (node.IsDefined()) {
+      const YAML::Mark m = node.Mark();
+      if (m.line >= 0) w += ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+    }
+    return w;
+  }
+
+  void check_keys(const YAML::Node& map, const std::string& path,
+                  const std::vector<std::string>& allowed) const {
+    if (!map.IsMap()) fail(map, path, "expected a mapping");
+    std::set<std::string> seen;
+    for (const auto& kv : map) {
+      const std::string key = kv.first.as<std::string>();
+      const std::string key_path = path.empty() ? key : path + "." + key;
+      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+        fail(kv.first, key_path, "unknown key '" + key + "' (allowed: " + join(allowed, ", ") + ")");
+      }
+      if (!seen.insert(key).second) fail(kv.first, key_path, "key given twice");
+    }
+  }
+
+  std::string scalar(const YAML::Node& node, const std::string& path) const {
+    if (!node.IsScalar()) fail(node, path, "expected a single value (string or number)");
+    return node.Scalar();
+  }
+
+  int integer(const YAML::Node& node, const std::string& path, long long lo, long long hi) const {
+    const std::string s = scalar(node, path);
+    const auto v = parse_int(s);
+    if (!v) fail(node, path, "'" + s + "' is not an integer");
+    if (*v < lo || *v > hi) {
+      fail(node, path,
+           std::to_string(*v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    }
+    return static_cast<int>(*v);
+  }
+
+  void check_template(const YAML::Node& node, const std::string& path, const std::string& text,
+                      bool allow_run_dir = true) const {
+    scan_template(
+        text, where(node) + ": " + path, [](char) {},
+        [&](const Reference& ref) {
+          if (ref.name == "run_dir" && !allow_run_dir) fail(node, path, "run_dir cannot refer to ${run_dir}");
+          if (is_builtin(ref.name) || declared_.count(ref.name)) return;
+          std::vector<std::string> known(declared_.begin(), declared_.end());
+          for (const char* b : kBuiltinVariables) known.emplace_back(b);
+          fail(node, path,
+               "reference to undeclared variable '${" + ref.name + "}' (known: " + join(known, ", ") + ")");
+        });
+  }
+
+  void load_variables(const YAML::Node& vars, Profile& p) {
+    if (!vars.IsMap())
+      fail(vars, "variables", "expected a mapping of variable name to default or to {default: ...}");
+    for (const auto& kv : vars) {
+      VariableSpec v;
+      v.name = kv.first.as<std::string>();
+      const std::string path = "variables." + v.name;
+      v.where = where(kv.first);
+      if (!is_identifier(v.name))
+        fail(kv.first, path, "variable names are identifiers ([A-Za-z_][A-Za-z0-9_]*)");
+      if (is_builtin(v.name))
+        fail(kv.first, path, "'" + v.name + "' is a built-in variable and cannot be declared");
+      if (declared_.count(v.name)) fail(kv.first, path, "variable declared twice");
+      const YAML::Node& body = kv.second;
+      if (body.IsScalar()) {
+        v.default_value = body.Scalar();
+      } else if (body.IsMap()) {
+        check_keys(body, path, {"default", "choices", "type", "min", "max", "env", "description"});
+        if (!body["default"]) fail(body, path, "missing required key 'default'");
+        v.default_value = scalar(body["default"], path + ".default");
+        if (const auto t = body["type"]) {
+          const std::string ts = scalar(t, path + ".type");
+          if (ts == "int") {
+            v.type = VariableType::kInt;
+          } else if (ts != "string") {
+            fail(t, path + ".type", "invalid value '" + ts + "' (expected string|int)");
+          }
+        }
+        if (const auto c = body["choices"]) {
+          if (!c.IsSequence() || c.size() == 0)
+            fail(c, path + ".choices", "expected a non-empty list of values");
+          for (size_t i = 0; i < c.size(); ++i)
+            v.choices.push_back(scalar(c[i], path + ".choices[" + std::to_string(i) + "]"));
+        }
+        for (const char* bound : {"min", "max"}) {
+          if (const auto b = body[bound]) {
+            if (v.type != VariableType::kInt) fail(b, path + "." + bound, "only allowed with type: int");
+            const std::string s = scalar(b, path + "." + bound);
+            const auto n = parse_int(s);
+            if (!n) fail(b, path + "." + bound, "'" + s + "' is not an integer");
+            (std::string(bound) == "min" ? v.min : v.max) = *n;
+          }
+        }
+        if (const auto e = body["env"]) {
+          v.env = scalar(e, path + ".env");
+          if (!is_identifier(v.env))
+            fail(e, path + ".env", "'" + v.env + "' is not an environment variable name");
+        }
+        if (const auto d = body["description"]) v.description = scalar(d, path + ".description");
+      } else {
+        fail(body, path, "expected a default value or a mapping {default: ..., choices: [...], ...}");
+      }
+      // The default must itself be acceptable, so a profile cannot ship a broken default.
+      try {
+        check_value(v, v.default_value, "default");
+      } catch (const ProfileError& e) {
+        fail(body.IsMap() ? body["default"] : body, path + ".default", e.what());
+      }
+      declared_.insert(v.name);
+      p.variables.push_back(std::move(v));
+    }
+  }
+
+  Condition parse_condition(const YAML::Node& node, const std::string& path, const Profile& p) const {
+    static const std::regex re(R"(\s*([A-Za-z_][A-Za-z0-9_]*)\s*(==|!=)\s*([^\s]+)\s*)");
+    const std::string text = scalar(node, path);
+    std::smatch m;
+    if (!std::regex_match(text, m, re)) {
+      fail(node, path,
+           "cannot parse condition '" + text + "' (expected 'variable == value' or 'variable != value')");
+    }
+    Condition c{m[1].str(), m[2].str() == "==", m[3].str(), text};
+    const VariableSpec* v = p.find_variable(c.variable);
+    if (!v) fail(node, path, "condition '" + text + "' uses undeclared variable '" + c.variable + "'");
+    if (!v->choices.empty() && std::find(v->choices.begin(), v->choices.end(), c.value) == v->choices.end()) {
+      fail(node, path,
+           "condition '" + text + "' compares with '" + c.value + "', which is not one of " + c.variable +
+               "'s choices (" + join(v->choices, ", ") + ")");
+    }
+    return c;
+  }
+
+  // Keys shared by `defaults:` and each process.
+  void load_process_settings(const YAML::Node& m, const std::string& path, ProcessSpec& s) const {
+    if (const auto n = m["start_delay_ms"])
+      s.start_delay_ms = integer(n, path + ".start_delay_ms", 0, 600000);
+    if (const auto n = m["stop_timeout_ms"])
+      s.stop_timeout_ms = integer(n, path + ".stop_timeout_ms", 1, 600000);
+    if (const auto n = m["max_restarts"]) s.max_restarts = integer(n, path + ".max_restarts", 0, 1000);
+    if (const auto n = m["restart_delay_ms"])
+      s.restart_delay_ms = integer(n, path + ".restart_delay_ms", 0, 600000);
+    if (const auto n = m["restart"]) {
+      const std::string r = scalar(n, path + ".restart");
+      if (r == "never") {
+        s.restart = RestartPolicy::kNever;
+      } else if (r == "on-failure") {
+        s.restart = RestartPolicy::kOnFailure;
+      } else {
+        fail(n, path + ".restart", "invalid value '" + r + "' (expected never|on-failure)");
+      }
+    }
+  }
+
+  void load_env(const YAML::Node& node, const std::string& path,
+                std::vector<std::pair<std::string, std::string>>& out) const {
+    if (!node.IsMap()) fail(node, path, "expected a mapping of environment variable to value");
+    std::set<std::string> seen;
+    for (const auto& kv : node) {
+      const std::string name = kv.first.as<std::string>();
+      const std::string key_path = path + "." + name;
+      if (!is_identifier(name))
+        fail(kv.first, key_path, "'" + name + "' is not an environment variable name");
+      if (name == kDomainEnv || name == kQosEnv || name == kRunDirEnv) {
+        fail(kv.first, key_path,
+             name + " is set by the launcher (from the domain variable, qos_profiles_file and the run dir)");
+      }
+      if (!seen.insert(name).second) fail(kv.first, key_path, "key given twice");
+      const std::string value = scalar(kv.second, key_path);
+      check_template(kv.second, key_path, value);
+      out.emplace_back(name, value);
+    }
+  }
+
+  Profile load_root(const YAML::Node& root) {
+    Profile p;
+    p.file = file_;
+    if (!root.IsMap())
+      fail(root, "(top level)", "a profile is a mapping with keys version, variables, processes, ...");
+    check_keys(root, "",
+               {"version", "name", "description", "variables", "run_dir", "qos_profiles_file", "env",
+                "defaults", "processes"});
+    if (!root["version"]) fail(root, "version", "missing required key 'version' (use version: 1)");
+    if (integer(root["version"], "version", 1, 1) != 1)
+      fail(root["version"], "version", "only version 1 exists");
+    if (const auto n = root["name"]) p.name = scalar(n, "name");
+    if (const auto n = root["description"]) p.description = scalar(n, "description");
+    if (const auto n = root["variables"]) load_variables(n, p);
+
+    p.run_dir = "runs/${utc_timestamp}";
+    if (const auto n = root["run_dir"]) {
+      p.run_dir = scalar(n, "run_dir");
+      if (p.run_dir.empty()) fail(n, "run_dir", "must not be empty");
+      check_template(n, "run_dir", p.run_dir, false);
+    }
+    p.qos_profiles_file = "../qos/toro_qos.xml";
+    if (const auto n = root["qos_profiles_file"]) {
+      p.qos_profiles_file = scalar(n, "qos_profiles_file");
+      if (p.qos_profiles_file.empty()) fail(n, "qos_profiles_file", "must not be empty");
+      check_template(n, "qos_profiles_file", p.qos_profiles_file);
+    }
+    if (const auto n = root["env"]) load_env(n, "env", p.env);
+
+    ProcessSpec defaults;
+    if (const auto d = root["defaults"]) {
+      check_keys(d, "defaults",
+                 {"start_delay_ms", "stop_timeout_ms", "restart", "max_restarts", "restart_delay_ms"});
+      load_process_settings(d, "defaults", defaults);
+    }
+
+    const YAML::Node procs = root["processes"];
+    if (!procs) fail(root, "processes", "missing required key 'processes'");
+    if (!procs.IsSequence() || procs.size() == 0)
+      fail(procs, "processes", "expected a non-empty list of processes");
+    for (size_t i = 0; i < procs.size(); ++i) {
+      const YAML::Node m = procs[i];
+      std::string path = "processes[" + std::to_string(i) + "]";
+      check_keys(m, path,
+                 {"name", "exe", "args", "env", "when", "role", "start_delay_ms", "stop_timeout_ms",
+                  "restart", "max_restarts", "restart_delay_ms", "description"});
+      ProcessSpec s = defaults;
+      if (!m["name"]) fail(m, path, "missing required key 'name'");
+      s.name = scalar(m["name"], path + ".name");
+      static const std::regex name_re("[A-Za-z0-9_][A-Za-z0-9_.-]*");
+      if (!std::regex_match(s.name, name_re)) {
+        fail(m["name"], path + ".name",
+             "'" + s.name + "' is not a valid process name ([A-Za-z0-9_.-], used for file names)");
+      }
+      if (s.name == "toro_launch")
+        fail(m["name"], path + ".name", "'toro_launch' is reserved for the launcher's own log");
+      if (p.find_process(s.name)) fail(m["name"], path + ".name", "process name '" + s.name + "' used twice");
+      path += " (" + s.name + ")";
+      s.where = where(m) + ": " + path;
+      if (!m["exe"]) fail(m, path, "missing required key 'exe'");
+      s.exe = scalar(m["exe"], path + ".exe");
+      if (s.exe.empty()) fail(m["exe"], path + ".exe", "must not be empty");
+      check_template(m["exe"], path + ".exe", s.exe);
+      if (const auto a = m["args"]) {
+        if (!a.IsSequence()) fail(a, path + ".args", "expected a list of arguments");
+        for (size_t j = 0; j < a.size(); ++j) {
+          const std::string arg_path = path + ".args[" + std::to_string(j) + "]";
+          s.args.push_back(scalar(a[j], arg_path));
+          check_template(a[j], arg_path, s.args.back());
+        }
+      }
+      if (const auto e = m["env"]) load_env(e, path + ".env", s.env);
+      if (const auto w = m["when"]) {
+        if (w.IsSequence()) {
+          for (size_t j = 0; j < w.size(); ++j)
+            s.when.push_back(parse_condition(w[j], path + ".when[" + std::to_string(j) + "]", p));
+        } else {
+          s.when.push_back(parse_condition(w, path + ".when", p));
+        }
+      }
+      if (const auto r = m["role"]) {
+        const std::string role = scalar(r, path + ".role");
+        if (role == "main") {
+          s.role = Role::kMain;
+        } else if (role != "service") {
+          fail(r, path + ".role", "invalid value '" + role + "' (expected main|service)");
+        }
+      }
+      load_process_settings(m, path, s);
+      if (const auto d = m["description"]) s.description = scalar(d, path + ".description");
+      p.processes.push_back(std::move(s));
+    }
+    return p;
+  }
+
+ public:
+  // Throws a bare ProfileError("...problem...") when `value` does not fit `v`; callers add context.
+  static void check_value(const VariableSpec& v, const std::string& value, const std::string& what) {
+    if (v.type == VariableType::kInt) {
+      const auto n = parse_int(value);
+      if (!n) throw ProfileError(what + " '" + value + "' of variable '" + v.name + "' is not an integer");
+      if ((v.min && *n < *v.min) || (v.max && *n > *v.max)) {
+        throw ProfileError(what + " " + value + " of variable '" + v.name + "' is out of range [" +
+                           (v.min ? std::to_string(*v.min) : "-inf") + ", " +
+                           (v.max ? std::to_string(*v.max) : "inf") + "]");
+      }
+    }
+    if (!v.choices.empty() && std::find(v.choices.begin(), v.choices.end(), value) == v.choices.end()) {
+      throw ProfileError(what + " '" + value + "' of variable '" + v.name +
+                         "' is not one of: " + join(v.choices, ", "));
+    }
+  }
+
+ private:
+  fs::path file_;
+  std::set<std::string> declared_;
+};
+
+bool condition_holds(const Condition& c, const std::map<std::string, std::string>& values) {
+  const auto it = values.find(c.variable);
+  const bool eq = it != values.end() && it->second == c.value;
+  return c.equal ? eq : !eq;
+}
+
+}  // namespace
+
+const VariableSpec* Profile::find_variable(const std::string& n) const {
+  for (const auto& v : variables)
+    if (v.name == n) return &v;
+  return nullptr;
+}
+
+const ProcessSpec* Profile::find_process(const std::string& n) const {
+  for (const auto& s : processes)
+    if (s.name == n) return &s;
+  return nullptr;
+}
+
+Profile load_profile(const std::filesystem::path& file) {
+  std::error_code ec;
+  fs::path abs = fs::absolute(file, ec);
+  if (ec) abs = file;
+  return Loader(abs.lexically_normal()).load();
+}
+
+std::string slug(const std::string& value) {
+  std::string base = fs::path(value).filename().string();
+  if (base.empty()) base = value;
+  const std::string stem = fs::path(base).stem().string();
+  if (!stem.empty()) base = stem;
+  for (char& c : base) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+                    c == '-' || c == '_';
+    if (!ok) c = '_';
+  }
+  return base.empty() ? "_" : base;
+}
+
+std::string substitute(const std::string& text, const std::map<std::string, std::string>& values,
+                       const std::string& context) {
+  std::string out;
+  scan_template(
+      text, context, [&](char c) { out += c; },
+      [&](const Reference& ref) {
+        const auto it = values.find(ref.name);
+        if (it == values.end()) throw ProfileError(context + ": unknown variable '${" + ref.name + "}'");
+        out += ref.modifier == "slug" ? slug(it->second) : it->second;
+      });
+  return out;
+}
+
+ResolvedLaunch resolve_launch(const Profile& profile, const LaunchOptions& options,
+                              const std::map<std::string, std::string>& environment) {
+  ResolvedLaunch r;
+  r.profile_file = profile.file;
+  r.bin_dir = options.bin_dir;
+  const std::string pf = profile.file.string();
+
+  // Command line > environment > default, each checked against the variable's type and choices.
+  std::map<std::string, std::pair<std::string, std::string>> given;  // key -> (value, flag)
+  for (const auto& a : options.assignments) {
+    if (!profile.find_variable(a.key)) {
+      std::vector<std::string> names;
+      for (const auto& v : profile.variables) names.push_back(v.name);
+      throw ProfileError(a.flag + ": profile " + pf + " declares no variable '" + a.key +
+                         "' (declared: " + (names.empty() ? "none" : join(names, ", ")) + ")");
+    }
+    const auto it = given.find(a.key);
+    if (it != given.end() && it->second.first != a.value) {
+      throw ProfileError(a.flag + ": conflicts with " + it->second.second + " (variable '" + a.key +
+                         "' given twice)");
+    }
+    given[a.key] = {a.value, a.flag};
+  }
+  std::map<std::string, std::string> values;
+  for (const auto& v : profile.variables) {
+    std::string value = v.default_value;
+    if (const auto g = given.find(v.name); g != given.end()) {
+      value = g->second.first;
+      try {
+        Loader::check_value(v, value, "value");
+      } catch (const ProfileError& e) {
+        throw ProfileError(g->second.second + ": " + e.what());
+      }
+    } else if (!v.env.empty()) {
+      if (const auto e = environment.find(v.env); e != environment.end() && !e->second.empty()) {
+        value = e->second;
+        try {
+          Loader::check_value(v, value, "value");
+        } catch (const ProfileError& err) {
+          throw ProfileError("environment variable " + v.env + ": " + err.what());
+        }
+      }
+    }
+    values[v.name] = value;
+    r.variables.emplace_back(v.name, value);
+  }
+  if (!profile.find_variable("domain")) {
+    throw ProfileError(pf + ": variables: the profile must declare a 'domain' variable (it sets " +
+                       std::string(kDomainEnv) + ")");
+  }
+  values["bin_dir"] = options.bin_dir.string();
+  values["profile_dir"] = profile.file.parent_path().string();
+  values["utc_timestamp"] = options.utc_timestamp;
+
+  if (options.run_dir) {
+    r.run_dir = fs::absolute(*options.run_dir).lexically_normal();
+    r.run_dir_is_default = false;
+  } else {
+    r.run_dir = fs::absolute(substitute(profile.run_dir, values, pf + ": run_dir")).lexically_normal();
+  }
+  values["run_dir"] = r.run_dir.string();
+
+  fs::path qos = substitute(profile.qos_profiles_file, values, pf + ": qos_profiles_file");
+  if (qos.is_relative()) qos = profile.file.parent_path() / qos;
+  r.qos_profiles_file = qos.lexically_normal();
+  if (!fs::exists(r.qos_profiles_file)) {
+    r.warnings.push_back("QoS profiles file " + r.qos_profiles_file.string() + " does not exist (" + kQosEnv +
+                         " is set to it anyway)");
+  }
+
+  r.env.emplace_back(kDomainEnv, values["domain"]);
+  r.env.emplace_back(kQosEnv, r.qos_profiles_file.string());
+  r.env.emplace_back(kRunDirEnv, r.run_dir.string());
+  for (const auto& [k, t] : profile.env) r.env.emplace_back(k, substitute(t, values, pf + ": env." + k));
+
+  for (const auto& name : options.force_restart) {
+    if (!profile.find_process(name)) {
+      std::vector<std::string> names;
+      for (const auto& s : profile.processes) names.push_back(s.name);
+      throw ProfileError("--restart " + name + ": profile " + pf + " has no process '" + name +
+                         "' (processes: " + join(names, ", ") + ")");
+    }
+  }
+
+  std::string main_process;  // name of the active role: main process, if any
+  for (const auto& s : profile.processes) {
+    std::vector<std::string> failed;
+    for (const auto& c : s.when)
+      if (!condition_holds(c, values)) failed.push_back(c.text);
+    if (!failed.empty()) {
+      r.skipped.push_back({s.name, "when: " + join(failed, ", ") + " is false"});
+      if (std::find(options.force_restart.begin(), options.force_restart.end(), s.name) !=
+          options.force_restart.end()) {
+        r.warnings.push_back("--restart " + s.name + ": process is not started with these variables");
+      }
+      continue;
+    }
+    ResolvedProcess p;
+    p.name = s.name;
+    const fs::path exe = substitute(s.exe, values, s.where + ".exe");
+    if (exe.is_absolute()) {
+      p.exe = exe;
+    } else if (exe.has_parent_path()) {
+      p.exe = (profile.file.parent_path() / exe).lexically_normal();
+    } else {
+      p.exe = options.bin_dir / exe;
+    }
+    p.exe_found = fs::is_regular_file(p.exe) && ::access(p.exe.c_str(), X_OK) == 0;
+    p.argv.push_back(p.exe.string());
+    for (size_t j = 0; j < s.args.size(); ++j) {
+      p.argv.push_back(substitute(s.args[j], values, s.where + ".args[" + std::to_string(j) + "]"));
+    }
+    for (const auto& [k, t] : s.env) p.env.emplace_back(k, substitute(t, values, s.where + ".env." + k));
+    p.role = s.role;
+    p.start_delay_ms = s.start_delay_ms;
+    p.stop_timeout_ms = s.stop_timeout_ms;
+    p.restart = s.restart;
+    if (std::find(options.force_restart.begin(), options.force_restart.end(), s.name) !=
+        options.force_restart.end()) {
+      p.restart = RestartPolicy::kOnFailure;
+    }
+    p.max_restarts = s.max_restarts;
+    p.restart_delay_ms = s.restart_delay_ms;
+    r.processes.push_back(std::move(p));
+    if (r.processes.back().role == Role::kMain) {
+      if (!main_process.empty()) {
+        throw ProfileError(s.where + ".role: both '" + main_process + "' and '" + s.name +
+                           "' are role: main with these variables (at most one process may be main)");
+      }
+      main_process = s.name;
+    }
+  }
+  if (r.processes.empty()) throw ProfileError(pf + ": processes: no process is active with these variables");
+  return r;
+}
+
+}  // namespace toro::launch

@@ -1,0 +1,736 @@
+#include "toro_launch/supervisor.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/prctl.h>
+#include <sys/signalfd.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+
+extern char** environ;
+
+namespace toro::launch {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+// Signals the launcher handles itself through the signalfd.
+constexpr int kHandledSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGCHLD};
+// A line longer than this is relayed in pieces rather than buffered without bound.
+constexpr size_t kMaxLine = 16 * 1024;
+
+std::string utc_now() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  tm t{};
+  gmtime_r(&ts.tv_sec, &t);
+  char buf[40];
+  const size_t n = strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &t);
+  snprintf(buf + n, sizeof buf - n, ".%03ldZ", ts.tv_nsec / 1000000);
+  return buf;
+}
+
+std::string signal_name(int sig) {
+  if (const char* abbrev = sigabbrev_np(sig)) return std::string("SIG") + abbrev;
+  return "signal " + std::to_string(sig);
+}
+
+void write_all(int fd, const std::string& data) {
+  size_t off = 0;
+  while (off < data.size()) {
+    const ssize_t n = ::write(fd, data.data() + off, data.size() - off);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return;  // stdout closed or full disk: keep supervising, the log is best effort
+    }
+    off += static_cast<size_t>(n);
+  }
+}
+
+std::string json_str(const std::string& s) {
+  std::string o = "\"";
+  for (const unsigned char c : s) {
+    switch (c) {
+      case '"':
+        o += "\\\"";
+        break;
+      case '\\':
+        o += "\\\\";
+        break;
+      case '\n':
+        o += "\\n";
+        break;
+      case '\r':
+        o += "\\r";
+        break;
+      case '\t':
+        o += "\\t";
+        break;
+      default:
+        if (c < 0x20) {
+          char b[8];
+          snprintf(b, sizeof b, "\\u%04x", c);
+          o += b;
+        } else {
+          o += static_cast<char>(c);
+        }
+    }
+  }
+  return o + "\"";
+}
+
+std::string json_str_list(const std::vector<std::string>& v) {
+  std::string o = "[";
+  for (size_t i = 0; i < v.size(); ++i) o += (i ? ", " : "") + json_str(v[i]);
+  return o + "]";
+}
+
+std::string json_map(const std::vector<std::pair<std::string, std::string>>& m) {
+  std::string o = "{";
+  for (size_t i = 0; i < m.size(); ++i)
+    o += (i ? ", " : "") + json_str(m[i].first) + ": " + json_str(m[i].second);
+  return o + "}";
+}
+
+struct RunRecord {
+  pid_t pid = -1;
+  std::string start;
+  std::string stop;
+  std::optional<int> exit_code;
+  std::optional<int> signal;
+  bool core_dumped = false;
+  bool stop_requested = false;        // the launcher sent SIGINT
+  bool killed_after_timeout = false;  // the launcher had to send SIGKILL
+};
+
+enum class State { kPending, kRunning, kRestartWait, kDone };
+
+struct Child {
+  const ResolvedProcess* spec = nullptr;
+  State state = State::kPending;
+  pid_t pid = -1;
+  int fd = -1;
+  std::string partial;
+  FILE* log = nullptr;
+  int restarts = 0;
+  std::vector<RunRecord> runs;
+  Clock::time_point restart_at{};
+  Clock::time_point stop_deadline{};
+  bool sigint_sent = false;
+  bool sigkill_sent = false;
+};
+
+enum class EndReason { kNone, kMainExited, kAllEnded, kFailure, kSignal };
+
+class Supervisor {
+ public:
+  Supervisor(const ResolvedLaunch& launch, std::vector<std::string> argv, int signal_fd)
+      : launch_(launch), argv_(std::move(argv)), signal_fd_(signal_fd) {
+    for (const auto& p : launch_.processes) {
+      Child c;
+      c.spec = &p;
+      children_.push_back(std::move(c));
+    }
+  }
+
+  ~Supervisor() {
+    for (auto& c : children_) {
+      if (c.fd >= 0) ::close(c.fd);
+      if (c.log) fclose(c.log);
+    }
+    if (launcher_log_) fclose(launcher_log_);
+  }
+
+  int run() {
+    if (const int rc = prepare_run_dir(); rc != 0) return rc;
+    start_utc_ = utc_now();
+    // Grandchildren that outlive a service are re-parented to us, so we reap them too.
+    prctl(PR_SET_CHILD_SUBREAPER, 1);
+    note("run dir " + run_dir_.string());
+    write_launch_json("running");
+    next_start_at_ = Clock::now() + std::chrono::milliseconds(children_.front().spec->start_delay_ms);
+
+    while (true) {
+      const auto now = Clock::now();
+      if (end_ == EndReason::kNone) {
+        start_due(now);
+        restart_due(now);
+      }
+      if (end_ == EndReason::kNone && all_ended()) {
+        begin_stop(EndReason::kAllEnded, "every process ended cleanly");
+      }
+      if (end_ != EndReason::kNone) {
+        stop_step(Clock::now());
+        if (none_running()) break;
+      }
+      wait_for_events();
+    }
+    return finish();
+  }
+
+ private:
+  int prepare_run_dir() {
+    run_dir_ = launch_.run_dir;
+    std::error_code ec;
+    if (launch_.run_dir_is_default) {
+      // Two launches in the same second with the same variables get distinct folders.
+      for (int i = 2; fs::exists(run_dir_, ec); ++i)
+        run_dir_ = launch_.run_dir.string() + "_" + std::to_string(i);
+    }
+    for (const fs::path& d : {run_dir_, run_dir_ / "logs", run_dir_ / "pids"}) {
+      fs::create_directories(d, ec);
+      if (ec || !fs::is_directory(d)) {
+        const std::string msg =
+            "cannot create run folder " + d.string() + ": " + (ec ? ec.message() : "not a directory");
+        fprintf(stderr, "toro_launch: error: %s\n", msg.c_str());
+        return kExitBadInput;
+      }
+    }
+    launcher_log_ = fopen((run_dir_ / "logs" / "toro_launch.log").c_str(), "we");
+    write_pid_file("toro_launch", getpid());
+    for (auto& c : children_) {
+      c.log = fopen((run_dir_ / "logs" / (c.spec->name + ".log")).c_str(), "we");
+      if (!c.log) {
+        fprintf(stderr, "toro_launch: error: cannot create %s: %s\n",
+                (run_dir_ / "logs" / (c.spec->name + ".log")).c_str(), strerror(errno));
+        return kExitBadInput;
+      }
+    }
+    return 0;
+  }
+
+  void write_pid_file(const std::string& name, pid_t pid) {
+    std::ofstream f(run_dir_ / "pids" / (name + ".pid"), std::ios::trunc);
+    f << pid << "\n";
+  }
+
+  void remove_pid_file(const std::string& name) {
+    std::error_code ec;
+    fs::remove(run_dir_ / "pids" / (name + ".pid"), ec);
+  }
+
+  // A launcher message: stdout with the [toro_launch] prefix, logs/toro_launch.log, and, when it is
+  // about one process, that process's log too so its log tells its whole story.
+  void note(const std::string& msg, Child* about = nullptr) {
+    const std::string ts = utc_now();
+    write_all(STDOUT_FILENO, "[toro_launch] " + msg + "\n");
+    if (launcher_log_) {
+      fprintf(launcher_log_, "%s %s\n", ts.c_str(), msg.c_str());
+      fflush(launcher_log_);
+    }
+    if (about && about->log) {
+      fprintf(about->log, "%s [toro_launch] %s\n", ts.c_str(), msg.c_str());
+      fflush(about->log);
+    }
+  }
+
+  void error(const std::string& msg, Child* about = nullptr) {
+    note("ERROR: " + msg, about);
+    write_all(STDERR_FILENO, "toro_launch: error: " + msg + "\n");
+  }
+
+  // ---- output relay ----
+
+  void emit_lines(Child& c, bool flush_partial) {
+    std::string out;
+    std::string log;
+    const std::string ts = utc_now();
+    size_t begin = 0;
+    while (true) {
+      const size_t nl = c.partial.find('\n', begin);
+      size_t end = nl;
+      if (nl == std::string::npos) {
+        const size_t rest = c.partial.size() - begin;
+        if (rest == 0 || (!flush_partial && rest < kMaxLine)) break;
+        end = c.partial.size();
+      }
+      std::string line = c.partial.substr(begin, end - begin);
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      out += "[" + c.spec->name + "] " + line + "\n";
+      log += ts + " " + line + "\n";
+      begin = nl == std::string::npos ? end : nl + 1;
+    }
+    c.partial.erase(0, begin);
+    if (!out.empty()) {
+      write_all(STDOUT_FILENO, out);
+      if (c.log) {
+        fputs(log.c_str(), c.log);
+        fflush(c.log);
+      }
+    }
+  }
+
+  // Reads what is available; on EOF (or with `final`, everything left) flushes and closes the pipe.
+  void read_pipe(Child& c, bool final) {
+    if (c.fd < 0) return;
+    char buf[8192];
+    while (true) {
+      const ssize_t n = ::read(c.fd, buf, sizeof buf);
+      if (n > 0) {
+        c.partial.append(buf, static_cast<size_t>(n));
+        emit_lines(c, false);
+        continue;
+      }
+      if (n < 0 && errno == EINTR) continue;
+      const bool eof = n == 0;
+      if (eof || final || (errno != EAGAIN && errno != EWOULDBLOCK)) {
+        emit_lines(c, true);
+        ::close(c.fd);
+        c.fd = -1;
+      }
+      return;
+    }
+  }
+
+  // ---- starting ----
+
+  void start_due(Clock::time_point now) {
+    while (next_start_ < children_.size() && now >= next_start_at_ && end_ == EndReason::kNone) {
+      Child& c = children_[next_start_];
+      spawn(c);
+      ++next_start_;
+      if (next_start_ < children_.size()) {
+        next_start_at_ =
+            Clock::now() + std::chrono::milliseconds(children_[next_start_].spec->start_delay_ms);
+      }
+    }
+  }
+
+  void restart_due(Clock::time_point now) {
+    for (auto& c : children_) {
+      if (c.state == State::kRestartWait && now >= c.restart_at && end_ == EndReason::kNone) spawn(c);
+    }
+  }
+
+  std::vector<std::string> child_env(const Child& c) const {
+    // Per-process values replace common ones of the same name.
+    std::vector<std::pair<std::string, std::string>> overrides = launch_.env;
+    for (const auto& kv : c.spec->env) {
+      const auto same = std::find_if(overrides.begin(), overrides.end(),
+                                     [&](const auto& o) { return o.first == kv.first; });
+      if (same != overrides.end()) {
+        same->second = kv.second;
+      } else {
+        overrides.push_back(kv);
+      }
+    }
+    std::vector<std::string> env;
+    for (char** e = environ; *e; ++e) {
+      const std::string entry = *e;
+      const std::string key = entry.substr(0, entry.find('='));
+      const bool overridden =
+          std::any_of(overrides.begin(), overrides.end(), [&](const auto& kv) { return kv.first == key; });
+      if (!overridden) env.push_back(entry);
+    }
+    for (const auto& [k, v] : overrides) env.push_back(k + "=" + v);
+    return env;
+  }
+
+  void spawn(Child& c) {
+    const ResolvedProcess& p = *c.spec;
+    int fds[2];
+    if (pipe2(fds, O_CLOEXEC) != 0) {
+      fail_to_start(c, std::string("pipe: ") + strerror(errno));
+      return;
+    }
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+    // One pipe for stdout and stderr keeps the two streams in the order the child wrote them.
+    posix_spawn_file_actions_adddup2(&fa, fds[1], STDOUT_FILENO);
+    posix_spawn_file_actions_adddup2(&fa, fds[1], STDERR_FILENO);
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    sigset_t empty;
+    sigemptyset(&empty);
+    sigset_t defaults;
+    sigemptyset(&defaults);
+    for (const int s : kHandledSignals) sigaddset(&defaults, s);
+    sigaddset(&defaults, SIGPIPE);
+    posix_spawnattr_setsigmask(&attr, &empty);
+    posix_spawnattr_setsigdefault(&attr, &defaults);
+    // Own process group: a terminal's Ctrl-C reaches only the launcher, and the launcher can signal
+    // a service together with anything it started.
+    posix_spawnattr_setpgroup(&attr, 0);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+
+    std::vector<std::string> env = child_env(c);
+    std::vector<char*> envp;
+    for (auto& e : env) envp.push_back(e.data());
+    envp.push_back(nullptr);
+    std::vector<std::string> args = p.argv;
+    std::vector<char*> argvp;
+    for (auto& a : args) argvp.push_back(a.data());
+    argvp.push_back(nullptr);
+
+    pid_t pid = -1;
+    const int rc = posix_spawn(&pid, p.exe.c_str(), &fa, &attr, argvp.data(), envp.data());
+    posix_spawn_file_actions_destroy(&fa);
+    posix_spawnattr_destroy(&attr);
+    ::close(fds[1]);
+    if (rc != 0) {
+      ::close(fds[0]);
+      fail_to_start(c, std::string("cannot start ") + p.exe.string() + ": " + strerror(rc));
+      return;
+    }
+    fcntl(fds[0], F_SETFL, fcntl(fds[0], F_GETFL) | O_NONBLOCK);
+    c.pid = pid;
+    c.fd = fds[0];
+    c.partial.clear();
+    c.state = State::kRunning;
+    c.sigint_sent = false;
+    c.sigkill_sent = false;
+    RunRecord r;
+    r.pid = pid;
+    r.start = utc_now();
+    c.runs.push_back(r);
+    write_pid_file(p.name, pid);
+    note("started " + p.name + " (pid " + std::to_string(pid) + ")" +
+             (c.restarts ? " restart " + std::to_string(c.restarts) + "/" + std::to_string(p.max_restarts)
+                         : ""),
+         &c);
+  }
+
+  void fail_to_start(Child& c, const std::string& why) {
+    c.state = State::kDone;
+    failure_ = "process '" + c.spec->name + "' could not be started: " + why;
+    error(failure_, &c);
+    begin_stop(EndReason::kFailure, failure_);
+  }
+
+  // ---- events ----
+
+  void wait_for_events() {
+    std::vector<pollfd> pfds;
+    std::vector<Child*> owners;
+    pfds.push_back({signal_fd_, POLLIN, 0});
+    owners.push_back(nullptr);
+    for (auto& c : children_) {
+      if (c.fd >= 0) {
+        pfds.push_back({c.fd, POLLIN, 0});
+        owners.push_back(&c);
+      }
+    }
+    const int timeout = next_timeout_ms();
+    const int n = ::poll(pfds.data(), pfds.size(), timeout);
+    if (n <= 0) return;  // timer expiry or EINTR: the loop re-evaluates its timers
+    // Pipes before signals, so a child's last lines are relayed before its exit is reported.
+    for (size_t i = 1; i < pfds.size(); ++i) {
+      if (pfds[i].revents) read_pipe(*owners[i], false);
+    }
+    if (pfds[0].revents & POLLIN) read_signals();
+  }
+
+  int next_timeout_ms() const {
+    std::optional<Clock::time_point> next;
+    auto consider = [&](Clock::time_point t) {
+      if (!next || t < *next) next = t;
+    };
+    if (end_ == EndReason::kNone) {
+      if (next_start_ < children_.size()) consider(next_start_at_);
+      for (const auto& c : children_)
+        if (c.state == State::kRestartWait) consider(c.restart_at);
+    } else {
+      for (const auto& c : children_)
+        if (c.state == State::kRunning && c.sigint_sent && !c.sigkill_sent) consider(c.stop_deadline);
+    }
+    if (!next) return -1;
+    const auto left = std::chrono::ceil<std::chrono::milliseconds>(*next - Clock::now()).count();
+    return static_cast<int>(std::clamp<long long>(left, 0, 60000));
+  }
+
+  void read_signals() {
+    signalfd_siginfo info{};
+    while (::read(signal_fd_, &info, sizeof info) == static_cast<ssize_t>(sizeof info)) {
+      const int sig = static_cast<int>(info.ssi_signo);
+      if (sig == SIGCHLD) {
+        reap();
+        continue;
+      }
+      if (end_ == EndReason::kNone) {
+        begin_stop(EndReason::kSignal, "received " + signal_name(sig));
+      } else if (!escalated_) {
+        escalated_ = true;
+        note("received " + signal_name(sig) + " while stopping: killing every remaining process now");
+        for (auto& c : children_) {
+          if (c.state == State::kRunning && !c.sigkill_sent) send_kill(c);
+        }
+      }
+    }
+    // SIGCHLDs coalesce; reap anyway in case one was merged with another signal's wake-up.
+    reap();
+  }
+
+  void reap() {
+    int status = 0;
+    pid_t pid;
+    while ((pid = ::waitpid(-1, &status, WNOHANG)) > 0) {
+      for (auto& c : children_) {
+        if (c.state == State::kRunning && c.pid == pid) {
+          on_exit(c, status);
+          break;
+        }
+      }
+    }
+  }
+
+  void send_kill(Child& c) {
+    c.sigkill_sent = true;
+    c.runs.back().killed_after_timeout = true;
+    ::kill(-c.pid, SIGKILL);
+  }
+
+  void on_exit(Child& c, int status) {
+    // Everything the process wrote before dying is already in the pipe: relay it before reporting.
+    read_pipe(c, true);
+    // Anything the service left behind in its group goes with it.
+    ::kill(-c.pid, SIGKILL);
+    remove_pid_file(c.spec->name);
+    RunRecord& r = c.runs.back();
+    r.stop = utc_now();
+    if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
+    if (WIFSIGNALED(status)) {
+      r.signal = WTERMSIG(status);
+      r.core_dumped = WCOREDUMP(status);
+    }
+    const std::string how = describe_wait_status(status);
+    const std::string& name = c.spec->name;
+    const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    c.pid = -1;
+    c.state = State::kDone;
+
+    if (end_ != EndReason::kNone) {
+      if (c.sigkill_sent) {
+        unclean_.push_back(name + " did not stop within " + std::to_string(c.spec->stop_timeout_ms) +
+                           " ms and was killed");
+        note(name + " killed (" + how + ")", &c);
+      } else if (!clean) {
+        unclean_.push_back(name + " stopped with " + how);
+        note(name + " stopped with " + how, &c);
+      } else {
+        note(name + " stopped (" + how + ")", &c);
+      }
+      return;
+    }
+    if (clean) {
+      note(name + " exited cleanly (" + how + ")", &c);
+      if (c.spec->role == Role::kMain)
+        begin_stop(EndReason::kMainExited, "main process " + name + " exited cleanly");
+      return;
+    }
+    if (c.spec->restart == RestartPolicy::kOnFailure && c.restarts < c.spec->max_restarts) {
+      ++c.restarts;
+      c.state = State::kRestartWait;
+      c.restart_at = Clock::now() + std::chrono::milliseconds(c.spec->restart_delay_ms);
+      note(name + " died (" + how + "); restarting in " + std::to_string(c.spec->restart_delay_ms) +
+               " ms (restart " + std::to_string(c.restarts) + "/" + std::to_string(c.spec->max_restarts) +
+               ")",
+           &c);
+      return;
+    }
+    failure_ = "process '" + name + "' (pid " + std::to_string(r.pid) + ") died unexpectedly: " + how;
+    if (c.spec->restart == RestartPolicy::kOnFailure) {
+      failure_ += " (after " + std::to_string(c.restarts) + " restart" + (c.restarts == 1 ? "" : "s") +
+                  ", the maximum)";
+    }
+    error(failure_, &c);
+    begin_stop(EndReason::kFailure, failure_);
+  }
+
+  // ---- stopping ----
+
+  void begin_stop(EndReason reason, const std::string& why) {
+    if (end_ != EndReason::kNone) return;
+    end_ = reason;
+    end_message_ = why;
+    note("stopping: " + why);
+    for (auto& c : children_) {
+      if (c.state == State::kRestartWait) {
+        c.state = State::kDone;
+        note(c.spec->name + ": restart cancelled", &c);
+      }
+    }
+  }
+
+  // Stops processes one at a time in reverse start order: SIGINT to the group, SIGKILL after the
+  // process's stop_timeout_ms.
+  void stop_step(Clock::time_point now) {
+    for (auto it = children_.rbegin(); it != children_.rend(); ++it) {
+      Child& c = *it;
+      if (c.state != State::kRunning) continue;
+      if (!c.sigint_sent) {
+        c.sigint_sent = true;
+        c.runs.back().stop_requested = true;
+        c.stop_deadline = now + std::chrono::milliseconds(c.spec->stop_timeout_ms);
+        note("stopping " + c.spec->name + " (SIGINT to process group " + std::to_string(c.pid) + ")", &c);
+        ::kill(-c.pid, SIGINT);
+      } else if (!c.sigkill_sent && now >= c.stop_deadline) {
+        note(c.spec->name + " still running " + std::to_string(c.spec->stop_timeout_ms) +
+                 " ms after SIGINT: SIGKILL",
+             &c);
+        send_kill(c);
+      }
+      return;  // the next process is stopped once this one is gone
+    }
+  }
+
+  bool none_running() const {
+    return std::none_of(children_.begin(), children_.end(),
+                        [](const Child& c) { return c.state == State::kRunning; });
+  }
+
+  bool all_ended() const {
+    return next_start_ == children_.size() &&
+           std::all_of(children_.begin(), children_.end(),
+                       [](const Child& c) { return c.state == State::kDone; });
+  }
+
+  int finish() {
+    // Reap anything left (e.g. grandchildren handed to us as subreaper) so no zombie remains.
+    for (auto& c : children_)
+      if (c.fd >= 0) read_pipe(c, true);
+    int status = 0;
+    while (::waitpid(-1, &status, WNOHANG) > 0) {
+    }
+    int code = kExitClean;
+    std::string status_text = "ended";
+    std::string message = end_message_;
+    switch (end_) {
+      case EndReason::kFailure:
+        code = kExitFailed;
+        status_text = "failed";
+        message = failure_;
+        break;
+      case EndReason::kSignal:
+        code = kExitInterrupted;
+        status_text = "interrupted";
+        break;
+      default:
+        if (!unclean_.empty()) {
+          code = kExitFailed;
+          status_text = "failed";
+          message = "run ended (" + end_message_ + ") but not every process stopped cleanly";
+        }
+    }
+    for (const auto& u : unclean_) note("warning: " + u);
+    if (code == kExitFailed && end_ != EndReason::kFailure) error(message);
+    stop_utc_ = utc_now();
+    write_launch_json(status_text, code, message);
+    note("done: " + status_text + " (exit code " + std::to_string(code) + "); record " +
+         (run_dir_ / "launch.json").string());
+    remove_pid_file("toro_launch");
+    return code;
+  }
+
+  void write_launch_json(const std::string& status, std::optional<int> code = std::nullopt,
+                         const std::string& message = "") {
+    std::ostringstream o;
+    o << "{\n  \"launcher\": {\"argv\": " << json_str_list(argv_) << ", \"pid\": " << getpid()
+      << ", \"profile\": " << json_str(launch_.profile_file.string())
+      << ", \"bin_dir\": " << json_str(launch_.bin_dir.string())
+      << ",\n    \"start\": " << json_str(start_utc_)
+      << ", \"stop\": " << (stop_utc_.empty() ? "null" : json_str(stop_utc_))
+      << ", \"status\": " << json_str(status)
+      << ", \"exit_code\": " << (code ? std::to_string(*code) : "null")
+      << ", \"message\": " << json_str(message) << ", \"unclean_stops\": " << json_str_list(unclean_)
+      << "},\n";
+    o << "  \"run_dir\": " << json_str(run_dir_.string()) << ",\n";
+    o << "  \"variables\": " << json_map(launch_.variables) << ",\n";
+    o << "  \"env\": " << json_map(launch_.env) << ",\n";
+    o << "  \"processes\": [";
+    for (size_t i = 0; i < children_.size(); ++i) {
+      const Child& c = children_[i];
+      const ResolvedProcess& p = *c.spec;
+      o << (i ? "," : "") << "\n    {\"name\": " << json_str(p.name)
+        << ", \"role\": " << json_str(p.role == Role::kMain ? "main" : "service")
+        << ", \"exe\": " << json_str(p.exe.string()) << ",\n     \"argv\": " << json_str_list(p.argv)
+        << ",\n     \"env\": " << json_map(p.env)
+        << ", \"restart\": " << json_str(p.restart == RestartPolicy::kOnFailure ? "on-failure" : "never")
+        << ", \"max_restarts\": " << p.max_restarts << ", \"restart_delay_ms\": " << p.restart_delay_ms
+        << ", \"start_delay_ms\": " << p.start_delay_ms << ", \"stop_timeout_ms\": " << p.stop_timeout_ms
+        << ", \"restarts\": " << c.restarts << ",\n     \"runs\": [";
+      for (size_t j = 0; j < c.runs.size(); ++j) {
+        const RunRecord& r = c.runs[j];
+        o << (j ? ", " : "") << "{\"pid\": " << r.pid << ", \"start\": " << json_str(r.start)
+          << ", \"stop\": " << (r.stop.empty() ? "null" : json_str(r.stop))
+          << ", \"exit_code\": " << (r.exit_code ? std::to_string(*r.exit_code) : "null")
+          << ", \"signal\": " << (r.signal ? json_str(signal_name(*r.signal)) : "null")
+          << ", \"core_dumped\": " << (r.core_dumped ? "true" : "false")
+          << ", \"stop_requested\": " << (r.stop_requested ? "true" : "false")
+          << ", \"killed_after_timeout\": " << (r.killed_after_timeout ? "true" : "false") << "}";
+      }
+      o << "]}";
+    }
+    o << "\n  ],\n  \"skipped\": [";
+    for (size_t i = 0; i < launch_.skipped.size(); ++i) {
+      o << (i ? ", " : "") << "{\"name\": " << json_str(launch_.skipped[i].name)
+        << ", \"reason\": " << json_str(launch_.skipped[i].reason) << "}";
+    }
+    o << "]\n}\n";
+    // Write-then-rename so a reader never sees half a record.
+    const fs::path tmp = run_dir_ / "launch.json.tmp";
+    {
+      std::ofstream f(tmp, std::ios::trunc);
+      f << o.str();
+    }
+    std::error_code ec;
+    fs::rename(tmp, run_dir_ / "launch.json", ec);
+  }
+
+  const ResolvedLaunch& launch_;
+  std::vector<std::string> argv_;
+  int signal_fd_;
+  std::vector<Child> children_;
+  fs::path run_dir_;
+  FILE* launcher_log_ = nullptr;
+  size_t next_start_ = 0;
+  Clock::time_point next_start_at_{};
+  EndReason end_ = EndReason::kNone;
+  std::string end_message_;
+  std::string failure_;
+  std::vector<std::string> unclean_;
+  bool escalated_ = false;
+  std::string start_utc_;
+  std::string stop_utc_;
+};
+
+}  // namespace
+
+int block_launcher_signals() {
+  sigset_t set;
+  sigemptyset(&set);
+  for (const int s : kHandledSignals) sigaddset(&set, s);
+  if (sigprocmask(SIG_BLOCK, &set, nullptr) != 0) return -1;
+  signal(SIGPIPE, SIG_IGN);
+  return signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC);
+}
+
+std::string describe_wait_status(int status) {
+  if (WIFEXITED(status)) return "exit code " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) {
+    return "signal " + signal_name(WTERMSIG(status)) + (WCOREDUMP(status) ? " (core dumped)" : "");
+  }
+  return "status " + std::to_string(status);
+}
+
+int run_launch(const ResolvedLaunch& launch, const std::vector<std::string>& launcher_argv, int signal_fd) {
+  Supervisor s(launch, launcher_argv, signal_fd);
+  return s.run();
+}
+
+}  // namespace toro::launch

@@ -1,0 +1,179 @@
+// launch_fake_service: a test fixture standing in for a toro-standup service or bridge in the
+// launcher tests. It honours the services' common flags (--domain, --mode, --run-dir, --scenario,
+// --config, --ticks) and misbehaves on request (crash, ignore SIGINT, leave a grandchild behind).
+// It is not a service: it only prints lines.
+#include <signal.h>
+#include <sys/types.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <string>
+
+namespace {
+
+volatile sig_atomic_t g_stop_signal = 0;
+
+void on_signal(int sig) {
+  g_stop_signal = sig;
+}
+
+struct Options {
+  std::string name;
+  std::string domain = "0";
+  std::string mode = "lockstep";
+  std::string run_dir = ".";
+  std::string scenario = "stand";
+  std::string config;
+  long ticks = 0;  // 0 = until signalled
+  long period_ms = 5;
+  long crash_at_tick = 0;  // 0 = never
+  std::string crash_how = "segv";
+  long crash_runs = -1;  // crash only in the first N runs of this name in this run dir; -1 = always
+  long burst = 0;        // lines printed right before crashing
+  bool ignore_sigint = false;
+  int exit_code_on_stop = 0;
+  bool spawn_grandchild = false;
+};
+
+[[noreturn]] void usage_error(const std::string& msg) {
+  std::fprintf(stderr, "launch_fake_service: %s\n", msg.c_str());
+  std::exit(2);
+}
+
+long to_long(const std::string& flag, const char* v) {
+  char* end = nullptr;
+  errno = 0;
+  const long n = std::strtol(v, &end, 10);
+  if (errno || end == v || *end) usage_error(flag + ": '" + v + "' is not an integer");
+  return n;
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  const char* slash = std::strrchr(argv[0], '/');
+  o.name = slash ? slash + 1 : argv[0];
+  for (int i = 1; i < argc; ++i) {
+    const std::string f = argv[i];
+    auto value = [&]() -> const char* {
+      if (i + 1 >= argc) usage_error(f + " needs a value");
+      return argv[++i];
+    };
+    if (f == "--domain")
+      o.domain = value();
+    else if (f == "--mode")
+      o.mode = value();
+    else if (f == "--run-dir")
+      o.run_dir = value();
+    else if (f == "--scenario")
+      o.scenario = value();
+    else if (f == "--config")
+      o.config = value();
+    else if (f == "--ticks")
+      o.ticks = to_long(f, value());
+    else if (f == "--name")
+      o.name = value();
+    else if (f == "--period-ms")
+      o.period_ms = to_long(f, value());
+    else if (f == "--crash-at-tick")
+      o.crash_at_tick = to_long(f, value());
+    else if (f == "--crash-how")
+      o.crash_how = value();
+    else if (f == "--crash-runs")
+      o.crash_runs = to_long(f, value());
+    else if (f == "--burst")
+      o.burst = to_long(f, value());
+    else if (f == "--ignore-sigint")
+      o.ignore_sigint = true;
+    else if (f == "--exit-code-on-stop")
+      o.exit_code_on_stop = static_cast<int>(to_long(f, value()));
+    else if (f == "--spawn-grandchild")
+      o.spawn_grandchild = true;
+    else
+      usage_error("unknown flag " + f);
+  }
+  if (o.mode != "lockstep" && o.mode != "realtime") usage_error("--mode must be lockstep|realtime");
+  return o;
+}
+
+// Counts this process's starts in <run-dir>/<name>.starts; returns the 1-based start number.
+long count_start(const Options& o) {
+  const std::string path = o.run_dir + "/" + o.name + ".starts";
+  long n = 0;
+  {
+    std::ifstream in(path);
+    in >> n;
+  }
+  std::ofstream(path, std::ios::trunc) << n + 1 << "\n";
+  return n + 1;
+}
+
+[[noreturn]] void crash(const Options& o) {
+  for (long i = 0; i < o.burst; ++i) std::printf("burst line %ld\n", i);
+  std::printf("last words of %s before %s\n", o.name.c_str(), o.crash_how.c_str());
+  std::fflush(stdout);
+  if (o.crash_how == "abort") std::abort();
+  if (o.crash_how.rfind("exit:", 0) == 0) std::_Exit(std::atoi(o.crash_how.c_str() + 5));
+  ::signal(SIGSEGV, SIG_DFL);
+  ::raise(SIGSEGV);
+  std::_Exit(99);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  const Options o = parse(argc, argv);
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGTERM, &sa, nullptr);
+  if (o.ignore_sigint) {
+    ::signal(SIGINT, SIG_IGN);
+  } else {
+    sigaction(SIGINT, &sa, nullptr);
+  }
+
+  const char* env_domain = std::getenv("TORO_DOMAIN_ID");
+  const char* env_run_dir = std::getenv("TORO_RUN_DIR");
+  const char* env_qos = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+  const char* env_extra = std::getenv("FAKE_EXTRA");
+  const long start = count_start(o);
+  std::printf("%s start %ld pid=%d domain=%s mode=%s scenario=%s config=%s ticks=%ld\n", o.name.c_str(),
+              start, static_cast<int>(getpid()), o.domain.c_str(), o.mode.c_str(), o.scenario.c_str(),
+              o.config.c_str(), o.ticks);
+  std::printf("env TORO_DOMAIN_ID=%s TORO_RUN_DIR=%s FASTRTPS_DEFAULT_PROFILES_FILE=%s FAKE_EXTRA=%s\n",
+              env_domain ? env_domain : "(unset)", env_run_dir ? env_run_dir : "(unset)",
+              env_qos ? env_qos : "(unset)", env_extra ? env_extra : "(unset)");
+  std::fprintf(stderr, "%s says hello on stderr\n", o.name.c_str());
+
+  if (o.spawn_grandchild) {
+    const pid_t child = fork();
+    if (child == 0) {
+      ::signal(SIGINT, SIG_IGN);
+      ::signal(SIGTERM, SIG_IGN);
+      for (;;) pause();
+    }
+    std::ofstream(o.run_dir + "/" + o.name + ".grandchild.pid", std::ios::trunc) << child << "\n";
+    std::printf("grandchild pid=%d\n", static_cast<int>(child));
+  }
+
+  const bool crash_this_run = o.crash_at_tick > 0 && (o.crash_runs < 0 || start <= o.crash_runs);
+  for (long tick = 1; o.ticks == 0 || tick <= o.ticks; ++tick) {
+    if (g_stop_signal) break;
+    if (crash_this_run && tick == o.crash_at_tick) crash(o);
+    if (tick % 10 == 0) std::printf("tick %ld\n", tick);
+    timespec ts{o.period_ms / 1000, (o.period_ms % 1000) * 1000000L};
+    nanosleep(&ts, nullptr);  // a signal cuts the sleep short; the loop then sees g_stop_signal
+  }
+  if (g_stop_signal) {
+    std::printf("%s stopping on %s\n", o.name.c_str(), g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
+    return o.exit_code_on_stop;
+  }
+  std::printf("%s done after %ld ticks\n", o.name.c_str(), o.ticks);
+  return 0;
+}

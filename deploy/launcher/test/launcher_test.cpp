@@ -1,0 +1,512 @@
+// End-to-end tests of the toro_launch executable with launch_fake_service children.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kLaunch = TORO_LAUNCH_EXE;
+const fs::path kFake = TORO_FAKE_SERVICE_EXE;
+const fs::path kProfiles = TORO_LAUNCH_TEST_PROFILES;
+const fs::path kToroProfile = fs::path(TORO_DEPLOY_PROFILES) / "toro.yaml";
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "launch_test_XXXXXX").string();
+    path_ = mkdtemp(tmpl.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+std::string read_file(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+bool contains(const std::string& hay, const std::string& needle) {
+  return hay.find(needle) != std::string::npos;
+}
+
+bool pid_alive(pid_t pid) {
+  return ::kill(pid, 0) == 0 || errno != ESRCH;
+}
+
+// A running toro_launch with its stdout and stderr captured.
+class Launcher {
+ public:
+  explicit Launcher(std::vector<std::string> args, const std::optional<fs::path>& cwd = std::nullopt,
+                    std::vector<std::string> extra_env = {}) {
+    int out[2];
+    int err[2];
+    EXPECT_EQ(pipe2(out, O_CLOEXEC), 0);
+    EXPECT_EQ(pipe2(err, O_CLOEXEC), 0);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, out[1], 1);
+    posix_spawn_file_actions_adddup2(&fa, err[1], 2);
+    if (cwd) posix_spawn_file_actions_addchdir_np(&fa, cwd->c_str());
+    args.insert(args.begin(), kLaunch.string());
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    std::vector<std::string> env;
+    for (char** e = environ; *e; ++e) {
+      if (std::string(*e).rfind("TORO_DOMAIN_ID=", 0) != 0) env.emplace_back(*e);
+    }
+    env.insert(env.end(), extra_env.begin(), extra_env.end());
+    std::vector<char*> envp;
+    for (auto& e : env) envp.push_back(e.data());
+    envp.push_back(nullptr);
+    EXPECT_EQ(posix_spawn(&pid_, kLaunch.c_str(), &fa, nullptr, argv.data(), envp.data()), 0);
+    posix_spawn_file_actions_destroy(&fa);
+    ::close(out[1]);
+    ::close(err[1]);
+    out_fd_ = out[0];
+    err_fd_ = err[0];
+  }
+
+  ~Launcher() {
+    if (pid_ > 0 && !exited_) {
+      ::kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+    if (out_fd_ >= 0) ::close(out_fd_);
+    if (err_fd_ >= 0) ::close(err_fd_);
+  }
+
+  pid_t pid() const { return pid_; }
+
+  // Reads output until the launcher exits (or `timeout` passes: then it is killed and -1 returned).
+  int wait(std::chrono::seconds timeout = std::chrono::seconds(20)) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (out_fd_ >= 0 || err_fd_ >= 0) {
+      std::vector<pollfd> p;
+      if (out_fd_ >= 0) p.push_back({out_fd_, POLLIN, 0});
+      if (err_fd_ >= 0) p.push_back({err_fd_, POLLIN, 0});
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      if (left.count() <= 0) {
+        ::kill(pid_, SIGKILL);
+        break;
+      }
+      ::poll(p.data(), p.size(), static_cast<int>(left.count()));
+      pump(out_fd_, out_);
+      pump(err_fd_, err_);
+    }
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    exited_ = true;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+  const std::string& out() const { return out_; }
+  const std::string& err() const { return err_; }
+
+ private:
+  static void pump(int& fd, std::string& sink) {
+    if (fd < 0) return;
+    pollfd p{fd, POLLIN, 0};
+    while (::poll(&p, 1, 0) > 0) {
+      char buf[4096];
+      const ssize_t n = ::read(fd, buf, sizeof buf);
+      if (n <= 0) {
+        ::close(fd);
+        fd = -1;
+        return;
+      }
+      sink.append(buf, static_cast<size_t>(n));
+    }
+  }
+
+  pid_t pid_ = -1;
+  int out_fd_ = -1;
+  int err_fd_ = -1;
+  bool exited_ = false;
+  std::string out_;
+  std::string err_;
+};
+
+std::vector<std::string> system_args(const fs::path& run_dir, std::vector<std::string> more = {}) {
+  std::vector<std::string> a{"--profile", (kProfiles / "system.yaml").string(),
+                             "--bin-dir", kFake.parent_path().string(),
+                             "--run-dir", run_dir.string()};
+  a.insert(a.end(), more.begin(), more.end());
+  return a;
+}
+
+pid_t read_pid(const fs::path& file) {
+  std::ifstream f(file);
+  pid_t pid = -1;
+  f >> pid;
+  return pid;
+}
+
+// All pids that launch.json recorded for any run of any process.
+std::vector<pid_t> recorded_pids(const fs::path& run_dir) {
+  const std::string json = read_file(run_dir / "launch.json");
+  std::vector<pid_t> pids;
+  static const std::regex re("\\{\"pid\": (\\d+), \"start\"");
+  for (std::sregex_iterator it(json.begin(), json.end(), re), end; it != end; ++it)
+    pids.push_back(std::stoi((*it)[1]));
+  return pids;
+}
+
+}  // namespace
+
+TEST(Launcher, CleanRunEndsWhenMainExitsAndKeepsPrefixedLogs) {
+  TempDir tmp;
+  const fs::path run = tmp.path() / "nested" / "run";
+  Launcher l(system_args(run, {"--ticks", "40", "--domain", "17"}));
+  ASSERT_EQ(l.wait(), 0) << l.out() << l.err();
+  const std::string& out = l.out();
+  EXPECT_TRUE(contains(out, "[alpha] alpha start 1 pid=")) << out;
+  EXPECT_TRUE(contains(out, "[beta] beta says hello on stderr")) << out;
+  EXPECT_TRUE(contains(out, "[sim_main] sim_main done after 40 ticks")) << out;
+  EXPECT_TRUE(contains(out, "[alpha] alpha stopping on SIGINT")) << out;
+  EXPECT_TRUE(contains(out, "[beta] beta stopping on SIGINT")) << out;
+  EXPECT_FALSE(contains(out, "[can_only]")) << out;
+  // Environment and substitution reach the children.
+  const std::string qos = (kProfiles / "qos" / "test_qos.xml").string();
+  EXPECT_TRUE(contains(out, "[alpha] env TORO_DOMAIN_ID=17 TORO_RUN_DIR=" + run.string() +
+                                " FASTRTPS_DEFAULT_PROFILES_FILE=" + qos +
+                                " FAKE_EXTRA=alpha-stand-lockstep"))
+      << out;
+  EXPECT_TRUE(contains(out, "[beta] env TORO_DOMAIN_ID=17 TORO_RUN_DIR=" + run.string() +
+                                " FASTRTPS_DEFAULT_PROFILES_FILE=" + qos + " FAKE_EXTRA=common-stand"))
+      << out;
+  EXPECT_TRUE(contains(out, "[sim_main] sim_main start 1 pid=")) << out;
+  EXPECT_TRUE(contains(out, "domain=17 mode=lockstep scenario=stand config= ticks=40")) << out;
+  // Reverse start order on stop: beta (started second) before alpha.
+  const size_t beta_stop = out.find("[toro_launch] stopping beta");
+  const size_t alpha_stop = out.find("[toro_launch] stopping alpha");
+  ASSERT_NE(beta_stop, std::string::npos);
+  ASSERT_NE(alpha_stop, std::string::npos);
+  EXPECT_LT(beta_stop, alpha_stop);
+
+  // Run folder: one timestamped log per process, launch.json, no stale pid files.
+  const std::string alpha_log = read_file(run / "logs" / "alpha.log");
+  EXPECT_TRUE(std::regex_search(
+      alpha_log, std::regex(R"(\n?\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z alpha start 1 pid=)")))
+      << alpha_log;
+  EXPECT_TRUE(std::regex_search(read_file(run / "logs" / "beta.log"),
+                                std::regex(R"(\d\d\.\d{3}Z beta says hello on stderr)")));
+  EXPECT_TRUE(contains(read_file(run / "logs" / "sim_main.log"), "Z sim_main done after 40 ticks"));
+  EXPECT_TRUE(fs::exists(run / "logs" / "toro_launch.log"));
+  EXPECT_FALSE(fs::exists(run / "logs" / "can_only.log"));
+  EXPECT_TRUE(fs::is_directory(run / "pids"));
+  EXPECT_TRUE(fs::is_empty(run / "pids"));
+  const std::string json = read_file(run / "launch.json");
+  EXPECT_TRUE(contains(json, "\"status\": \"ended\", \"exit_code\": 0")) << json;
+  EXPECT_TRUE(contains(json, "\"TORO_DOMAIN_ID\": \"17\"")) << json;
+  EXPECT_TRUE(contains(json, "{\"name\": \"can_only\", \"reason\": \"when: bridge == can is false\"}"))
+      << json;
+  EXPECT_TRUE(
+      contains(json, "\"exit_code\": 0, \"signal\": null, \"core_dumped\": false, \"stop_requested\": true"))
+      << json;
+  const auto pids = recorded_pids(run);
+  EXPECT_EQ(pids.size(), 3u);
+  for (const pid_t p : pids) EXPECT_FALSE(pid_alive(p)) << p;
+}
+
+TEST(Launcher, DefaultRunDirIsTimestampedWithVariablesUnderCwd) {
+  TempDir tmp;
+  Launcher l({"--profile", (kProfiles / "system.yaml").string(), "--bin-dir", kFake.parent_path().string(),
+              "--ticks", "10", "--scenario", "scen/push recovery.yaml"},
+             tmp.path());
+  ASSERT_EQ(l.wait(), 0) << l.out() << l.err();
+  ASSERT_TRUE(fs::is_directory(tmp.path() / "runs"));
+  std::vector<std::string> runs;
+  for (const auto& e : fs::directory_iterator(tmp.path() / "runs"))
+    runs.push_back(e.path().filename().string());
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_TRUE(std::regex_match(runs[0], std::regex(R"(\d{8}T\d{6}Z_sim_push_recovery_lockstep)"))) << runs[0];
+  EXPECT_TRUE(fs::exists(tmp.path() / "runs" / runs[0] / "logs" / "sim_main.log"));
+  EXPECT_TRUE(contains(l.out(), "scenario=scen/push recovery.yaml")) << l.out();
+}
+
+TEST(Launcher, CrashStopsAllAndNamesProcessAndSignalWithLastLines) {
+  TempDir tmp;
+  const fs::path run = tmp.path() / "run";
+  Launcher l(system_args(run, {"--ticks", "400", "--set", "beta_crash_at=4", "--set", "beta_burst=300"}));
+  EXPECT_EQ(l.wait(), 1) << l.out() << l.err();
+  EXPECT_TRUE(contains(l.err(), "process 'beta' (pid ")) << l.err();
+  EXPECT_TRUE(contains(l.err(), "died unexpectedly: signal SIGSEGV")) << l.err();
+  EXPECT_TRUE(contains(l.out(), "[beta] burst line 299\n[beta] last words of beta before segv\n")) << l.out();
+  EXPECT_TRUE(contains(read_file(run / "logs" / "beta.log"), "Z last words of beta before segv\n"));
+  // The crash is reported only after the last lines were relayed.
+  EXPECT_LT(l.out().find("last words of beta"), l.out().find("died unexpectedly"));
+  EXPECT_TRUE(contains(l.out(), "[alpha] alpha stopping on SIGINT")) << l.out();
+  EXPECT_TRUE(contains(read_file(run / "launch.json"), "\"signal\": \"SIGSEGV\""))
+      << read_file(run / "launch.json");
+  EXPECT_TRUE(contains(read_file(run / "launch.json"), "\"status\": \"failed\", \"exit_code\": 1"));
+  for (const pid_t p : recorded_pids(run)) EXPECT_FALSE(pid_alive(p)) << p;
+}
+
+TEST(Launcher, NonZeroExitIsNamedWithExitCode) {
+  TempDir tmp;
+  Launcher l(system_args(tmp.path() / "run",
+                         {"--ticks", "400", "--set", "beta_crash_at=3", "--set", "beta_crash_how=exit:7"}));
+  EXPECT_EQ(l.wait(), 1) << l.out() << l.err();
+  EXPECT_TRUE(contains(l.err(), "process 'beta'")) << l.err();
+  EXPECT_TRUE(contains(l.err(), "died unexpectedly: exit code 7")) << l.err();
+}
+
+TEST(Launcher, RestartOnFailureIsBounded) {
+  TempDir tmp;
+  const fs::path run = tmp.path() / "run";
+  Launcher l(system_args(run, {"--ticks", "2000", "--set", "beta_crash_at=3", "--set", "beta_crash_how=abort",
+                               "--restart", "beta"}));
+  EXPECT_EQ(l.wait(), 1) << l.out() << l.err();
+  const std::string& out = l.out();
+  EXPECT_TRUE(contains(out, "[beta] beta start 3 pid=")) << out;
+  EXPECT_FALSE(contains(out, "beta start 4")) << out;
+  EXPECT_TRUE(contains(out, "beta died (signal SIGABRT")) << out;
+  EXPECT_TRUE(contains(out, "restarting in 50 ms (restart 1/2)")) << out;
+  EXPECT_TRUE(contains(out, "restarting in 50 ms (restart 2/2)")) << out;
+  EXPECT_TRUE(contains(l.err(), "process 'beta'")) << l.err();
+  EXPECT_TRUE(contains(l.err(), "signal SIGABRT")) << l.err();
+  EXPECT_TRUE(contains(l.err(), "after 2 restarts, the maximum")) << l.err();
+  const std::string json = read_file(run / "launch.json");
+  EXPECT_TRUE(contains(json, "\"restarts\": 2")) << json;
+  // The main process never ran to the end: the run was stopped.
+  EXPECT_FALSE(contains(out, "sim_main done")) << out;
+  for (const pid_t p : recorded_pids(run)) EXPECT_FALSE(pid_alive(p)) << p;
+}
+
+TEST(Launcher, RestartRecoversAndRunEndsCleanly) {
+  TempDir tmp;
+  const fs::path run = tmp.path() / "run";
+  Launcher l(system_args(
+      run, {"--ticks", "80", "--set", "beta_crash_at=3", "--set", "beta_crash_runs=1", "--restart", "beta"}));
+  EXPECT_EQ(l.wait(), 0) << l.out() << l.err();
+  EXPECT_TRUE(contains(l.out(), "[beta] beta start 2 pid=")) << l.out();
+  EXPECT_FALSE(contains(l.out(), "beta start 3")) << l.out();
+  EXPECT_TRUE(contains(l.out(), "[sim_main] sim_main done after 80 ticks")) << l.out();
+  EXPECT_TRUE(contains(l.out(), "[beta] beta stopping on SIGINT")) << l.out();
+  const std::string beta_log = read_file(run / "logs" / "beta.log");
+  EXPECT_TRUE(contains(beta_log, "beta start 1")) << beta_log;  // the log keeps both runs
+  EXPECT_TRUE(contains(beta_log, "beta start 2")) << beta_log;
+  EXPECT_TRUE(contains(read_file(run / "launch.json"), "\"restarts\": 1"));
+}
+
+TEST(Launcher, WithoutRestartPolicyACrashIsFatalEvenIfRestartWouldHelp) {
+  TempDir tmp;
+  Launcher l(system_args(tmp.path() / "run",
+                         {"--ticks", "80", "--set", "beta_crash_at=3", "--set", "beta_crash_runs=1"}));
+  EXPECT_EQ(l.wait(), 1) << l.out() << l.err();
+  EXPECT_FALSE(contains(l.out(), "beta start 2")) << l.out();
+}
+
+TEST(Launcher, SigintStopsEveryChildAndExits130) {
+  TempDir tmp;
+  const fs::path run = tmp.path() / "run";
+  // mode realtime disables sim_main in the test profile: nothing ends the run but the signal.
+  Launcher l(system_args(run, {"--mode", "realtime"}));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!(fs::exists(run / "pids" / "alpha.pid") && fs::exists(run / "pids" / "beta.pid")) &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const pid_t alpha = read_pid(run / "pids" / "alpha.pid");
+  const pid_t beta = read_pid(run / "pids" / "beta.pid");
+  ASSERT_GT(alpha, 0);
+  ASSERT_GT(beta, 0);
+  EXPECT_EQ(read_pid(run / "pids" / "toro_launch.pid"), l.pid());
+  EXPECT_TRUE(pid_alive(alpha));
+  EXPECT_TRUE(pid_alive(beta));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // let them print their start lines
+  ASSERT_EQ(::kill(l.pid(), SIGINT), 0);
+  EXPECT_EQ(l.wait(), 130) << l.out() << l.err();
+  EXPECT_FALSE(pid_alive(alpha));
+  EXPECT_FALSE(pid_alive(beta));
+  EXPECT_TRUE(contains(l.out(), "stopping: received SIGINT")) << l.out();
+  EXPECT_TRUE(contains(l.out(), "[alpha] alpha stopping on SIGINT")) << l.out();
+  EXPECT_TRUE(contains(l.out(), "[beta] beta stopping on SIGINT")) << l.out();
+  EXPECT_TRUE(contains(read_file(run / "launch.json"), "\"status\": \"interrupted\", \"exit_code\": 130"));
+}
+
+TEST(Launcher, SigtermAlsoStopsCleanly) {
+  TempDir tmp;
+  const fs::path run = tmp.path() / "run";
+  Launcher l(system_args(run, {"--mode", "realtime"}));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!fs::exists(run / "pids" / "beta.pid") && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const pid_t beta = read_pid(run / "pids" / "beta.pid");
+  ASSERT_GT(beta, 0);
+  ASSERT_EQ(::kill(l.pid(), SIGTERM), 0);
+  EXPECT_EQ(l.wait(), 130) << l.out() << l.err();
+  EXPECT_FALSE(pid_alive(beta));
+  EXPECT_TRUE(contains(l.out(), "stopping: received SIGTERM")) << l.out();
+}
+
+TEST(Launcher, StubbornProcessIsKilledAfterTimeoutAndItsGroupWithIt) {
+  TempDir tmp;
+  const fs::path run = tmp.path() / "run";
+  Launcher l({"--profile", (kProfiles / "stubborn.yaml").string(), "--bin-dir", kFake.parent_path().string(),
+              "--run-dir", run.string()});
+  EXPECT_EQ(l.wait(), 1) << l.out() << l.err();
+  const std::string& out = l.out();
+  EXPECT_TRUE(contains(out, "[main] main done after 30 ticks")) << out;
+  EXPECT_TRUE(contains(out, "stubborn still running 300 ms after SIGINT: SIGKILL")) << out;
+  EXPECT_TRUE(contains(out, "stubborn killed (signal SIGKILL)")) << out;
+  EXPECT_TRUE(contains(out, "bad_stopper stopped with exit code 4")) << out;
+  EXPECT_TRUE(contains(l.err(), "not every process stopped cleanly")) << l.err();
+  const pid_t grandchild = read_pid(run / "stubborn.grandchild.pid");
+  ASSERT_GT(grandchild, 0);
+  EXPECT_FALSE(pid_alive(grandchild));
+  for (const pid_t p : recorded_pids(run)) EXPECT_FALSE(pid_alive(p)) << p;
+  EXPECT_TRUE(contains(read_file(run / "launch.json"), "\"killed_after_timeout\": true"));
+}
+
+TEST(Launcher, DryRunPrintsResolvedCommandsAndStartsNothing) {
+  TempDir tmp;
+  const fs::path bin = tmp.path() / "bin";
+  fs::create_directories(bin);
+  for (const char* n : {"drive_emulator", "state_estimator", "dcm_planner", "cam_optimizer", "wbc",
+                        "sim_bridge", "hw_bridge"}) {
+    fs::create_symlink(kFake, bin / n);
+  }
+  Launcher l({"--profile", kToroProfile.string(), "--bin-dir", bin.string(), "--dry-run", "--scenario",
+              "kneel", "--ticks", "25"},
+             tmp.path(), {"TORO_DOMAIN_ID=42"});
+  ASSERT_EQ(l.wait(), 0) << l.out() << l.err();
+  const std::string& out = l.out();
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(out, m, std::regex(R"(# run dir: (\S+) \(not created\))"))) << out;
+  const std::string run_dir = m[1];
+  EXPECT_TRUE(std::regex_search(run_dir, std::regex(R"(/runs/\d{8}T\d{6}Z_sim_kneel_lockstep$)"))) << run_dir;
+  EXPECT_TRUE(contains(out, "\nTORO_DOMAIN_ID=42\n")) << out;
+  EXPECT_TRUE(contains(out, "\nTORO_RUN_DIR=" + run_dir + "\n")) << out;
+  EXPECT_TRUE(contains(out, "\nFASTRTPS_DEFAULT_PROFILES_FILE=")) << out;
+  EXPECT_TRUE(contains(out, "[sim_bridge] " + (bin / "sim_bridge").string() +
+                                " --domain 42 --mode lockstep --run-dir " + run_dir +
+                                " --scenario kneel --ticks 25\n"))
+      << out;
+  EXPECT_TRUE(contains(out, "[wbc] " + (bin / "wbc").string() + " --domain 42 --mode lockstep")) << out;
+  EXPECT_TRUE(contains(out, "# skipped hw_bridge: when: bridge == can is false")) << out;
+  EXPECT_FALSE(contains(out, "[hw_bridge]")) << out;
+  EXPECT_FALSE(fs::exists(tmp.path() / "runs"));
+
+  Launcher can(
+      {"--profile", kToroProfile.string(), "--bin-dir", bin.string(), "--dry-run", "--bridge", "can"},
+      tmp.path());
+  ASSERT_EQ(can.wait(), 0) << can.out() << can.err();
+  EXPECT_LT(can.out().find("[drive_emulator]"), can.out().find("[state_estimator]")) << can.out();
+  EXPECT_LT(can.out().find("[wbc]"), can.out().find("[hw_bridge]")) << can.out();
+  EXPECT_TRUE(contains(can.out(), "# skipped sim_bridge")) << can.out();
+  EXPECT_TRUE(contains(can.out(), "TORO_DOMAIN_ID=0\n")) << can.out();
+
+  // Executables missing from the bin dir: still printed, but the exit code says it would fail.
+  Launcher missing({"--profile", kToroProfile.string(), "--bin-dir", tmp.path().string(), "--dry-run"},
+                   tmp.path());
+  EXPECT_EQ(missing.wait(), 2);
+  EXPECT_TRUE(contains(missing.out(), "NOT FOUND: " + (tmp.path() / "wbc").string())) << missing.out();
+  EXPECT_TRUE(contains(missing.err(), "process 'wbc': executable")) << missing.err();
+}
+
+TEST(Launcher, ToroProfileRunsEndToEndWithStandInServices) {
+  TempDir tmp;
+  const fs::path bin = tmp.path() / "bin";
+  fs::create_directories(bin);
+  for (const char* n : {"state_estimator", "dcm_planner", "cam_optimizer", "wbc", "sim_bridge"})
+    fs::create_symlink(kFake, bin / n);
+  const fs::path run = tmp.path() / "run";
+  Launcher l({"--profile", kToroProfile.string(), "--bin-dir", bin.string(), "--run-dir", run.string(),
+              "--ticks", "20"});
+  ASSERT_EQ(l.wait(), 0) << l.out() << l.err();
+  EXPECT_TRUE(contains(l.out(), "[sim_bridge] sim_bridge done after 20 ticks")) << l.out();
+  for (const char* n : {"state_estimator", "dcm_planner", "cam_optimizer", "wbc"}) {
+    EXPECT_TRUE(
+        contains(read_file(run / "logs" / (std::string(n) + ".log")), std::string(n) + " stopping on SIGINT"))
+        << n;
+  }
+}
+
+TEST(Launcher, BadInputExits2BeforeStartingAnything) {
+  TempDir tmp;
+  const fs::path run = tmp.path() / "run";
+  {
+    Launcher l(system_args(run, {"--bridge", "cam"}));
+    EXPECT_EQ(l.wait(), 2);
+    EXPECT_TRUE(contains(l.err(), "--bridge cam: value 'cam' of variable 'bridge' is not one of: sim, can"))
+        << l.err();
+  }
+  {
+    Launcher l(system_args(run, {"--ticks", "many"}));
+    EXPECT_EQ(l.wait(), 2);
+    EXPECT_TRUE(contains(l.err(), "--ticks many: value 'many' of variable 'ticks' is not an integer"))
+        << l.err();
+  }
+  {
+    Launcher l(system_args(run, {"--set", "nokey"}));
+    EXPECT_EQ(l.wait(), 2);
+    EXPECT_TRUE(contains(l.err(), "--set nokey: expected key=value")) << l.err();
+  }
+  {
+    Launcher l(system_args(run, {"--restart", "gamma"}));
+    EXPECT_EQ(l.wait(), 2);
+    EXPECT_TRUE(contains(l.err(), "has no process 'gamma'")) << l.err();
+  }
+  {
+    Launcher l(system_args(run, {"--no-such-flag"}));
+    EXPECT_EQ(l.wait(), 2);
+  }
+  {
+    Launcher l({"--run-dir", run.string()});  // --profile is required
+    EXPECT_EQ(l.wait(), 2);
+    EXPECT_TRUE(contains(l.err(), "--profile")) << l.err();
+  }
+  {
+    const fs::path bad = tmp.path() / "bad.yaml";
+    std::ofstream(bad)
+        << "version: 1\nprocesses:\n  - name: a\n    exe: launch_fake_service\n    restart: always\n";
+    Launcher l({"--profile", bad.string(), "--run-dir", run.string()});
+    EXPECT_EQ(l.wait(), 2);
+    EXPECT_TRUE(contains(l.err(), bad.string() + ":5:14: processes[0] (a).restart: invalid value 'always'"))
+        << l.err();
+  }
+  {
+    Launcher l({"--profile", (kProfiles / "system.yaml").string(), "--bin-dir", tmp.path().string(),
+                "--run-dir", run.string()});
+    EXPECT_EQ(l.wait(), 2);
+    EXPECT_TRUE(contains(l.err(), "process 'alpha': executable")) << l.err();
+  }
+  {
+    Launcher l(system_args(run), std::nullopt, {"TORO_DOMAIN_ID=nine"});
+    EXPECT_EQ(l.wait(), 2);
+    EXPECT_TRUE(contains(l.err(), "environment variable TORO_DOMAIN_ID")) << l.err();
+  }
+  EXPECT_FALSE(fs::exists(run)) << "a run folder was created for bad input";
+}

@@ -1,0 +1,402 @@
+// Profile loading, validation, variable resolution, substitution and `when:` filtering.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "toro_launch/profile.hpp"
+
+namespace fs = std::filesystem;
+using namespace toro::launch;
+
+namespace {
+
+const fs::path kToroProfile = fs::path(TORO_DEPLOY_PROFILES) / "toro.yaml";
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "launch_profile_XXXXXX").string();
+    path_ = mkdtemp(tmpl.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  fs::path write(const std::string& name, const std::string& text) const {
+    std::ofstream(path_ / name) << text;
+    return path_ / name;
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+LaunchOptions options_with(std::vector<std::pair<std::string, std::string>> sets = {}) {
+  LaunchOptions o;
+  for (auto& [k, v] : sets) o.assignments.push_back({k, v, "--set " + k + "=" + v});
+  o.bin_dir = "/opt/toro/bin";
+  o.utc_timestamp = "20260101T000000Z";
+  return o;
+}
+
+std::vector<std::string> names(const ResolvedLaunch& r) {
+  std::vector<std::string> n;
+  for (const auto& p : r.processes) n.push_back(p.name);
+  return n;
+}
+
+const ResolvedProcess& process(const ResolvedLaunch& r, const std::string& name) {
+  for (const auto& p : r.processes)
+    if (p.name == name) return p;
+  throw std::runtime_error("no process " + name);
+}
+
+std::string env_of(const std::vector<std::pair<std::string, std::string>>& env, const std::string& key) {
+  for (const auto& [k, v] : env)
+    if (k == key) return v;
+  return "(unset)";
+}
+
+// The error message of loading `yaml`, or "" when it loads.
+std::string load_error(const TempDir& dir, const std::string& yaml) {
+  const fs::path file = dir.write("bad.yaml", yaml);
+  try {
+    load_profile(file);
+  } catch (const ProfileError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const char* kMinimal = R"(version: 1
+variables:
+  domain: {default: 0, type: int}
+processes:
+  - name: a
+    exe: a
+)";
+
+}  // namespace
+
+TEST(Profile, ToroProfileSimSelectsSimBridgeAsMainAndServicesFirst) {
+  const Profile p = load_profile(kToroProfile);
+  const ResolvedLaunch r = resolve_launch(p, options_with(), {});
+  EXPECT_EQ(names(r), (std::vector<std::string>{"state_estimator", "dcm_planner", "cam_optimizer", "wbc",
+                                                "sim_bridge"}));
+  const auto& bridge = process(r, "sim_bridge");
+  EXPECT_EQ(bridge.role, Role::kMain);
+  EXPECT_EQ(bridge.exe, fs::path("/opt/toro/bin/sim_bridge"));
+  const std::string run_dir =
+      fs::absolute("runs/20260101T000000Z_sim_stand_lockstep").lexically_normal().string();
+  EXPECT_EQ(bridge.argv,
+            (std::vector<std::string>{"/opt/toro/bin/sim_bridge", "--domain", "0", "--mode", "lockstep",
+                                      "--run-dir", run_dir, "--scenario", "stand", "--ticks", "0"}));
+  ASSERT_EQ(r.skipped.size(), 2u);
+  EXPECT_EQ(r.skipped[0].name, "drive_emulator");
+  EXPECT_EQ(r.skipped[1].name, "hw_bridge");
+  EXPECT_EQ(env_of(r.env, "TORO_DOMAIN_ID"), "0");
+  EXPECT_EQ(env_of(r.env, "TORO_RUN_DIR"), run_dir);
+  EXPECT_EQ(env_of(r.env, "FASTRTPS_DEFAULT_PROFILES_FILE"),
+            (kToroProfile.parent_path() / "../qos/toro_qos.xml").lexically_normal().string());
+}
+
+TEST(Profile, ToroProfileCanSelectsDriveEmulatorFirstAndHwBridgeLast) {
+  const Profile p = load_profile(kToroProfile);
+  const ResolvedLaunch r =
+      resolve_launch(p, options_with({{"bridge", "can"}, {"mode", "realtime"}, {"ticks", "500"}}), {});
+  EXPECT_EQ(names(r), (std::vector<std::string>{"drive_emulator", "state_estimator", "dcm_planner",
+                                                "cam_optimizer", "wbc", "hw_bridge"}));
+  const auto& bridge = process(r, "hw_bridge");
+  EXPECT_EQ(bridge.role, Role::kMain);
+  EXPECT_EQ(bridge.argv.back(), "500");
+  EXPECT_EQ(bridge.argv[4], "realtime");
+  EXPECT_EQ(process(r, "wbc").role, Role::kService);
+}
+
+TEST(Profile, DomainComesFromCommandLineThenEnvironmentThenDefault) {
+  const Profile p = load_profile(kToroProfile);
+  EXPECT_EQ(env_of(resolve_launch(p, options_with(), {{"TORO_DOMAIN_ID", "7"}}).env, "TORO_DOMAIN_ID"), "7");
+  EXPECT_EQ(env_of(resolve_launch(p, options_with({{"domain", "9"}}), {{"TORO_DOMAIN_ID", "7"}}).env,
+                   "TORO_DOMAIN_ID"),
+            "9");
+  EXPECT_EQ(process(resolve_launch(p, options_with(), {{"TORO_DOMAIN_ID", "12"}}), "wbc").argv[2], "12");
+  try {
+    resolve_launch(p, options_with(), {{"TORO_DOMAIN_ID", "abc"}});
+    FAIL() << "bad environment value accepted";
+  } catch (const ProfileError& e) {
+    EXPECT_NE(std::string(e.what()).find("environment variable TORO_DOMAIN_ID"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("not an integer"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Profile, SubstitutesVariablesSlugsAndDollarEscapes) {
+  const std::map<std::string, std::string> v{{"a", "1"}, {"b", "scen/push recovery.yaml"}};
+  EXPECT_EQ(substitute("${a}-${b:slug}-$$x-${a}", v, "ctx"), "1-push_recovery-$x-1");
+  EXPECT_EQ(substitute("plain", v, "ctx"), "plain");
+  EXPECT_THROW(substitute("${c}", v, "ctx"), ProfileError);
+  EXPECT_EQ(slug("stand"), "stand");
+  EXPECT_EQ(slug("/a/b/kneel to stand.yaml"), "kneel_to_stand");
+  EXPECT_EQ(slug("x;rm -rf"), "x_rm_-rf");
+}
+
+TEST(Profile, DefaultRunDirUsesSluggedScenario) {
+  const Profile p = load_profile(kToroProfile);
+  const ResolvedLaunch r =
+      resolve_launch(p, options_with({{"scenario", "/tmp/scen/push recovery.yaml"}}), {});
+  EXPECT_EQ(r.run_dir, fs::absolute("runs/20260101T000000Z_sim_push_recovery_lockstep").lexically_normal());
+  EXPECT_TRUE(r.run_dir_is_default);
+  // The scenario itself is passed through untouched.
+  EXPECT_EQ(process(r, "wbc").argv[8], "/tmp/scen/push recovery.yaml");
+}
+
+TEST(Profile, ExplicitRunDirAndForcedRestart) {
+  const Profile p = load_profile(kToroProfile);
+  LaunchOptions o = options_with();
+  o.run_dir = "/tmp/somewhere/run1";
+  o.force_restart = {"wbc"};
+  const ResolvedLaunch r = resolve_launch(p, o, {});
+  EXPECT_EQ(r.run_dir, fs::path("/tmp/somewhere/run1"));
+  EXPECT_FALSE(r.run_dir_is_default);
+  EXPECT_EQ(process(r, "wbc").restart, RestartPolicy::kOnFailure);
+  EXPECT_EQ(process(r, "dcm_planner").restart, RestartPolicy::kNever);
+  EXPECT_EQ(process(r, "wbc").argv[6], "/tmp/somewhere/run1");
+}
+
+TEST(Profile, ExeLookupAndPerProcessSettings) {
+  TempDir dir;
+  const fs::path f = dir.write("p.yaml", R"(version: 1
+variables:
+  domain: 3
+defaults:
+  stop_timeout_ms: 1234
+  restart: on-failure
+processes:
+  - name: bare
+    exe: tool
+  - name: relative
+    exe: ../bin/tool2
+    restart: never
+    stop_timeout_ms: 50
+  - name: absolute
+    exe: /usr/bin/env
+    start_delay_ms: 10
+    max_restarts: 5
+    restart_delay_ms: 7
+    env: {X: "d${domain}"}
+)");
+  const ResolvedLaunch r = resolve_launch(load_profile(f), options_with(), {});
+  EXPECT_EQ(process(r, "bare").exe, fs::path("/opt/toro/bin/tool"));
+  EXPECT_FALSE(process(r, "bare").exe_found);
+  EXPECT_EQ(process(r, "relative").exe, (dir.path() / "../bin/tool2").lexically_normal());
+  EXPECT_EQ(process(r, "absolute").exe, fs::path("/usr/bin/env"));
+  EXPECT_TRUE(process(r, "absolute").exe_found);
+  EXPECT_EQ(process(r, "bare").stop_timeout_ms, 1234);
+  EXPECT_EQ(process(r, "bare").restart, RestartPolicy::kOnFailure);
+  EXPECT_EQ(process(r, "relative").restart, RestartPolicy::kNever);
+  EXPECT_EQ(process(r, "relative").stop_timeout_ms, 50);
+  EXPECT_EQ(process(r, "absolute").start_delay_ms, 10);
+  EXPECT_EQ(process(r, "absolute").max_restarts, 5);
+  EXPECT_EQ(process(r, "absolute").restart_delay_ms, 7);
+  EXPECT_EQ(env_of(process(r, "absolute").env, "X"), "d3");
+  EXPECT_EQ(env_of(r.env, "TORO_DOMAIN_ID"), "3");
+}
+
+struct BadProfileCase {
+  const char* label;
+  const char* yaml;
+  std::vector<std::string> expected;  // substrings of the message, besides the file name
+};
+
+class ProfileValidation : public ::testing::TestWithParam<BadProfileCase> {};
+
+TEST_P(ProfileValidation, RejectsWithFileKeyAndProblem) {
+  TempDir dir;
+  const std::string msg = load_error(dir, GetParam().yaml);
+  ASSERT_FALSE(msg.empty()) << GetParam().label << ": profile was accepted";
+  EXPECT_EQ(msg.rfind((dir.path() / "bad.yaml").string(), 0), 0u) << msg;
+  for (const auto& e : GetParam().expected)
+    EXPECT_NE(msg.find(e), std::string::npos) << "missing '" << e << "' in: " << msg;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, ProfileValidation,
+    ::testing::Values(
+        BadProfileCase{"unknown_top_key",
+                       "version: 1\nprocesses: [{name: a, exe: a}]\nvariabels: {}\n",
+                       {"bad.yaml:3:1: variabels: unknown key 'variabels'"}},
+        BadProfileCase{"unknown_process_key",
+                       "version: 1\nprocesses:\n  - name: a\n    exe: a\n    exe_name: b\n",
+                       {"bad.yaml:5:5: processes[0].exe_name: unknown key"}},
+        BadProfileCase{"missing_exe",
+                       "version: 1\nprocesses:\n  - name: a\n",
+                       {"processes[0] (a)", "missing required key 'exe'"}},
+        BadProfileCase{"empty_exe",
+                       "version: 1\nprocesses:\n  - {name: a, exe: ''}\n",
+                       {"processes[0] (a).exe", "must not be empty"}},
+        BadProfileCase{"missing_name",
+                       "version: 1\nprocesses:\n  - exe: a\n",
+                       {"processes[0]", "missing required key 'name'"}},
+        BadProfileCase{"bad_name",
+                       "version: 1\nprocesses:\n  - {name: 'a/b', exe: a}\n",
+                       {"processes[0].name", "not a valid process name"}},
+        BadProfileCase{"duplicate_name",
+                       "version: 1\nprocesses:\n  - {name: a, exe: a}\n  - {name: a, exe: b}\n",
+                       {"processes[1].name", "used twice"}},
+        BadProfileCase{
+            "undeclared_variable",
+            "version: 1\nvariables: {mode: x}\nprocesses:\n  - {name: a, exe: a, args: [--x, '${nope}']}\n",
+            {"processes[0] (a).args[1]", "undeclared variable '${nope}'", "mode"}},
+        BadProfileCase{"unterminated_reference",
+                       "version: 1\nprocesses:\n  - {name: a, exe: a, args: ['${mode']}\n",
+                       {"processes[0] (a).args[0]", "unterminated"}},
+        BadProfileCase{"lone_dollar",
+                       "version: 1\nprocesses:\n  - {name: a, exe: 'a$b'}\n",
+                       {"processes[0] (a).exe", "lone '$'"}},
+        BadProfileCase{
+            "bad_modifier",
+            "version: 1\nvariables: {m: x}\nprocesses:\n  - {name: a, exe: a, args: ['${m:upper}']}\n",
+            {"args[0]", "unknown modifier ':upper'"}},
+        BadProfileCase{"when_unknown_variable",
+                       "version: 1\nprocesses:\n  - {name: a, exe: a, when: 'brige == sim'}\n",
+                       {"processes[0] (a).when", "undeclared variable 'brige'"}},
+        BadProfileCase{"when_value_not_a_choice",
+                       "version: 1\nvariables: {bridge: {default: sim, choices: [sim, can]}}\n"
+                       "processes:\n  - {name: a, exe: a, when: [bridge == cam]}\n",
+                       {"processes[0] (a).when[0]", "'cam'", "not one of bridge's choices (sim, can)"}},
+        BadProfileCase{"when_unparsable",
+                       "version: 1\nvariables: {b: x}\nprocesses:\n  - {name: a, exe: a, when: 'b = x'}\n",
+                       {"when", "cannot parse condition 'b = x'"}},
+        BadProfileCase{"bad_restart",
+                       "version: 1\nprocesses:\n  - {name: a, exe: a, restart: sometimes}\n",
+                       {"processes[0] (a).restart", "invalid value 'sometimes' (expected never|on-failure)"}},
+        BadProfileCase{"negative_timeout",
+                       "version: 1\nprocesses:\n  - {name: a, exe: a, stop_timeout_ms: -5}\n",
+                       {"processes[0] (a).stop_timeout_ms", "-5 is out of range"}},
+        BadProfileCase{"non_integer_delay",
+                       "version: 1\nprocesses:\n  - {name: a, exe: a, start_delay_ms: soon}\n",
+                       {"processes[0] (a).start_delay_ms", "'soon' is not an integer"}},
+        BadProfileCase{"bad_role",
+                       "version: 1\nprocesses:\n  - {name: a, exe: a, role: boss}\n",
+                       {"processes[0] (a).role", "invalid value 'boss' (expected main|service)"}},
+        BadProfileCase{"bad_defaults_key",
+                       "version: 1\ndefaults: {role: main}\nprocesses:\n  - {name: a, exe: a}\n",
+                       {"defaults.role", "unknown key"}},
+        BadProfileCase{"default_not_a_choice",
+                       "version: 1\nvariables:\n  bridge: {default: gazebo, choices: [sim, can]}\nprocesses: "
+                       "[{name: a, exe: a}]\n",
+                       {"variables.bridge.default", "'gazebo'", "not one of: sim, can"}},
+        BadProfileCase{
+            "int_default_not_int",
+            "version: 1\nvariables:\n  ticks: {default: many, type: int}\nprocesses: [{name: a, exe: a}]\n",
+            {"variables.ticks.default", "not an integer"}},
+        BadProfileCase{
+            "bad_variable_type",
+            "version: 1\nvariables:\n  t: {default: 1, type: float}\nprocesses: [{name: a, exe: a}]\n",
+            {"variables.t.type", "invalid value 'float'"}},
+        BadProfileCase{"min_on_string",
+                       "version: 1\nvariables:\n  t: {default: a, min: 1}\nprocesses: [{name: a, exe: a}]\n",
+                       {"variables.t.min", "only allowed with type: int"}},
+        BadProfileCase{"builtin_variable",
+                       "version: 1\nvariables: {run_dir: x}\nprocesses: [{name: a, exe: a}]\n",
+                       {"variables.run_dir", "built-in"}},
+        BadProfileCase{"env_sets_launcher_variable",
+                       "version: 1\nenv: {TORO_DOMAIN_ID: '3'}\nprocesses: [{name: a, exe: a}]\n",
+                       {"env.TORO_DOMAIN_ID", "set by the launcher"}},
+        BadProfileCase{"run_dir_refers_to_itself",
+                       "version: 1\nrun_dir: 'runs/${run_dir}'\nprocesses: [{name: a, exe: a}]\n",
+                       {"run_dir", "cannot refer to ${run_dir}"}},
+        BadProfileCase{"args_not_a_list",
+                       "version: 1\nprocesses:\n  - {name: a, exe: a, args: --x}\n",
+                       {"processes[0] (a).args", "expected a list"}},
+        BadProfileCase{"arg_is_a_map",
+                       "version: 1\nprocesses:\n  - {name: a, exe: a, args: [{x: 1}]}\n",
+                       {"processes[0] (a).args[0]", "expected a single value"}},
+        BadProfileCase{"missing_version",
+                       "processes: [{name: a, exe: a}]\n",
+                       {"version", "missing required key 'version'"}},
+        BadProfileCase{
+            "wrong_version", "version: 2\nprocesses: [{name: a, exe: a}]\n", {"version", "out of range"}},
+        BadProfileCase{
+            "missing_processes", "version: 1\n", {"processes", "missing required key 'processes'"}},
+        BadProfileCase{"empty_processes", "version: 1\nprocesses: []\n", {"processes", "non-empty list"}},
+        BadProfileCase{"duplicate_key",
+                       "version: 1\nprocesses:\n  - {name: a, exe: a, exe: b}\n",
+                       {"processes[0].exe", "key given twice"}},
+        BadProfileCase{"yaml_syntax", "version: 1\nprocesses: [\n  {name: a\n", {"YAML syntax error"}},
+        BadProfileCase{"not_a_mapping", "- just\n- a list\n", {"(top level)", "a profile is a mapping"}}),
+    [](const ::testing::TestParamInfo<BadProfileCase>& info) { return std::string(info.param.label); });
+
+TEST(Profile, MissingFileIsNamed) {
+  try {
+    load_profile("/nonexistent/dir/profile.yaml");
+    FAIL() << "missing file accepted";
+  } catch (const ProfileError& e) {
+    EXPECT_EQ(std::string(e.what()), "/nonexistent/dir/profile.yaml: cannot read profile file");
+  }
+}
+
+TEST(Profile, ResolveRejectsBadCommandLineValues) {
+  const Profile p = load_profile(kToroProfile);
+  auto error_of = [&](const LaunchOptions& o) -> std::string {
+    try {
+      resolve_launch(p, o, {});
+    } catch (const ProfileError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  std::string m = error_of(options_with({{"brigde", "sim"}}));
+  EXPECT_NE(m.find("--set brigde=sim: profile"), std::string::npos) << m;
+  EXPECT_NE(m.find("declares no variable 'brigde'"), std::string::npos) << m;
+  m = error_of(options_with({{"bridge", "cam"}}));
+  EXPECT_NE(m.find("--set bridge=cam: value 'cam' of variable 'bridge' is not one of: sim, can"),
+            std::string::npos)
+      << m;
+  m = error_of(options_with({{"ticks", "-1"}}));
+  EXPECT_NE(m.find("out of range [0, inf]"), std::string::npos) << m;
+  m = error_of(options_with({{"domain", "233"}}));
+  EXPECT_NE(m.find("233 of variable 'domain' is out of range [0, 232]"), std::string::npos) << m;
+  m = error_of(options_with({{"mode", "lockstep"}, {"mode", "realtime"}}));
+  EXPECT_NE(m.find("given twice"), std::string::npos) << m;
+  LaunchOptions o = options_with();
+  o.force_restart = {"wbcc"};
+  m = error_of(o);
+  EXPECT_NE(m.find("--restart wbcc: profile"), std::string::npos) << m;
+  EXPECT_NE(m.find("has no process 'wbcc'"), std::string::npos) << m;
+}
+
+TEST(Profile, ResolveRejectsTwoActiveMainProcessesButAllowsExclusiveOnes) {
+  TempDir dir;
+  const fs::path f = dir.write("two.yaml", R"(version: 1
+variables:
+  domain: 0
+  b: {default: x, choices: [x, y]}
+processes:
+  - {name: m1, exe: a, role: main, when: b == x}
+  - {name: m2, exe: a, role: main}
+)");
+  const Profile p = load_profile(f);
+  try {
+    resolve_launch(p, options_with(), {});
+    FAIL() << "two main processes accepted";
+  } catch (const ProfileError& e) {
+    EXPECT_NE(std::string(e.what()).find("both 'm1' and 'm2' are role: main"), std::string::npos) << e.what();
+  }
+  const ResolvedLaunch r = resolve_launch(p, options_with({{"b", "y"}}), {});
+  EXPECT_EQ(names(r), std::vector<std::string>{"m2"});
+  ASSERT_EQ(r.skipped.size(), 1u);
+  EXPECT_EQ(r.skipped[0].reason, "when: b == x is false");
+}
+
+TEST(Profile, ResolveRequiresDomainVariable) {
+  TempDir dir;
+  const Profile p = load_profile(dir.write("nodomain.yaml", "version: 1\nprocesses: [{name: a, exe: a}]\n"));
+  EXPECT_THROW(resolve_launch(p, options_with(), {}), ProfileError);
+  const Profile ok = load_profile(dir.write("ok.yaml", kMinimal));
+  EXPECT_EQ(names(resolve_launch(ok, options_with(), {})), std::vector<std::string>{"a"});
+}

@@ -1,0 +1,85 @@
+# The whole toro-standup system. Schema: deploy/profiles/README.md.
+#   toro_launch --profile deploy/profiles/toro.yaml [--bridge sim|can] [--mode lockstep|realtime]
+#               [--scenario NAME_OR_FILE] [--ticks N] [--domain D]
+version: 1
+name: toro
+description: >
+  Simulated (bridge=sim) or CAN (bridge=can, with the drive emulator on this machine) stand-up stack.
+
+variables:
+  bridge:
+    default: sim
+    choices: [sim, can]
+    description: sim = Bullet sim_bridge; can = hw_bridge on SocketCAN plus the drive emulator
+  mode:
+    default: lockstep
+    choices: [lockstep, realtime]
+  scenario:
+    default: stand
+    description: scenario name or scenario file, passed to every process
+  ticks:
+    default: 0
+    type: int
+    min: 0
+    description: the bridge stops after this many 1 kHz ticks and the run ends; 0 = until signalled
+  domain:
+    default: 0
+    type: int
+    min: 0
+    max: 232
+    env: TORO_DOMAIN_ID
+    description: DDS domain (exported to every process as TORO_DOMAIN_ID)
+
+run_dir: runs/${utc_timestamp}_${bridge}_${scenario:slug}_${mode}
+qos_profiles_file: ../qos/toro_qos.xml
+
+defaults:
+  restart: never
+  max_restarts: 3
+  restart_delay_ms: 1000
+  stop_timeout_ms: 3000
+
+# Started in this order; stopped in the reverse order. The bridge comes last so every subscriber is
+# up when the first RobotState is published, and it is stopped first so nothing drives the robot
+# while the controllers go away.
+processes:
+  - name: drive_emulator
+    description: emulated CiA 402 drives on the CAN bus, for hw_bridge tests on this machine
+    when: bridge == can
+    exe: drive_emulator
+    args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
+
+  - name: state_estimator
+    exe: state_estimator
+    args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
+
+  - name: dcm_planner
+    exe: dcm_planner
+    args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
+
+  - name: cam_optimizer
+    exe: cam_optimizer
+    args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
+
+  - name: wbc
+    exe: wbc
+    args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
+
+  - name: sim_bridge
+    when: bridge == sim
+    role: main
+    exe: sim_bridge
+    start_delay_ms: 300
+    stop_timeout_ms: 5000
+    args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
+           --ticks, "${ticks}"]
+
+  - name: hw_bridge
+    when: bridge == can
+    role: main
+    exe: hw_bridge
+    start_delay_ms: 300
+    # The bridge ramps the drives to joint damping before it exits: give it time.
+    stop_timeout_ms: 5000
+    args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
+           --ticks, "${ticks}"]
