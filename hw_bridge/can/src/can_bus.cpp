@@ -1,0 +1,57 @@
+#include "toro_can/can_bus.hpp"
+
+#include <stdexcept>
+
+#include "toro_can/socketcan_bus.hpp"
+#include "toro_can/userspace_bus.hpp"
+
+namespace toro::can {
+
+bool CanBus::admitRx(RxFrame& rx, const std::vector<can_filter>& filters, can_err_mask_t errMask) noexcept {
+  if (rx.isError()) {
+    // Like SocketCAN, error classes outside the mask are invisible, state tracking included.
+    if (!acceptFrame(filters, errMask, rx.frame.can_id)) {
+      ++counters_.rxFiltered;
+      return false;
+    }
+    ErrorFrameInfo info;
+    if (decodeErrorFrame(rx.frame, info) == ErrorDecodeStatus::Ok)
+      tracker_.onErrorFrame(info);
+    else
+      ++counters_.rxMalformed;
+    ++counters_.rxErrorFrames;
+    return true;
+  }
+  if (!acceptFrame(filters, errMask, rx.frame.can_id)) {
+    ++counters_.rxFiltered;
+    return false;
+  }
+  ++counters_.rxFrames;
+  return true;
+}
+
+CanStatus CanBus::admitTx(const canfd_frame& frame, FrameFormat fmt) noexcept {
+  if (validateTxFrame(frame, fmt) != CanStatus::Ok) {
+    ++counters_.txRejected;
+    return CanStatus::BadFrame;
+  }
+  if (tracker_.state() == BusState::BusOff) {
+    ++counters_.txRejected;
+    return CanStatus::BusOff;
+  }
+  return CanStatus::Ok;
+}
+
+const char* toString(BusConfig::Kind k) noexcept {
+  return k == BusConfig::Kind::SocketCan ? "socketcan" : "userspace";
+}
+
+std::unique_ptr<CanBus> makeBus(const BusConfig& cfg) {
+  if (cfg.name.empty()) throw std::runtime_error("CAN bus config: empty bus name");
+  if (cfg.nominalBitrate == 0 || cfg.dataBitrate == 0)
+    throw std::runtime_error("CAN bus '" + cfg.name + "': bitrates must be > 0");
+  if (cfg.kind == BusConfig::Kind::SocketCan) return std::make_unique<SocketCanBus>(cfg);
+  return std::make_unique<UserSpaceBus>(cfg);
+}
+
+}  // namespace toro::can

@@ -1,0 +1,394 @@
+#include "toro_can/userspace_bus.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstddef>
+#include <cstring>
+#include <stdexcept>
+
+namespace toro::can {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string errnoText(int e) {
+  return std::string(std::strerror(e)) + " (errno " + std::to_string(e) + ")";
+}
+
+// Builds the AF_UNIX address; returns its length. Abstract namespace when runDir is empty.
+socklen_t makeAddress(const std::string& busName, const std::string& runDir, sockaddr_un& addr) {
+  std::memset(&addr, 0, sizeof(addr));
+  addr.sun_family = AF_UNIX;
+  std::string path;
+  if (runDir.empty()) {
+    path = std::string(1, '\0') + "toro_can/" + busName;
+  } else {
+    path = runDir + "/" + busName + ".canbus";
+  }
+  if (path.size() >= sizeof(addr.sun_path))
+    throw std::runtime_error("user-space CAN bus '" + busName + "': socket path too long: " + runDir);
+  std::memcpy(addr.sun_path, path.data(), path.size());
+  return static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + path.size() + (runDir.empty() ? 0 : 1));
+}
+
+timespec toTimespec(std::chrono::nanoseconds d) {
+  const auto ns = d.count() < 0 ? 0 : d.count();
+  return timespec{static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
+}
+
+}  // namespace
+
+std::string hubAddressDescription(const std::string& busName, const std::string& runDir) {
+  if (runDir.empty()) return "@toro_can/" + busName + " (abstract AF_UNIX socket)";
+  return runDir + "/" + busName + ".canbus";
+}
+
+// ------------------------------------------------------------------------------------------------ hub
+
+UserSpaceBusHub::UserSpaceBusHub(const BusConfig& cfg)
+    : cfg_(cfg), faults_(cfg.faults), rng_(cfg.faults.seed) {
+  const std::string who =
+      "user-space CAN hub '" + cfg.name + "' at " + hubAddressDescription(cfg.name, cfg.runDir);
+  sockaddr_un addr;
+  const socklen_t len = makeAddress(cfg.name, cfg.runDir, addr);
+  listenFd_ = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (listenFd_ < 0) throw std::runtime_error(who + ": socket failed: " + errnoText(errno));
+  if (!cfg.runDir.empty()) ::unlink(addr.sun_path);  // stale socket from a crashed hub
+  if (::bind(listenFd_, reinterpret_cast<sockaddr*>(&addr), len) != 0 || ::listen(listenFd_, 16) != 0) {
+    const int e = errno;
+    ::close(listenFd_);
+    throw std::runtime_error(who + ": bind/listen failed: " + errnoText(e) +
+                             (e == EADDRINUSE ? " - another hub already serves this bus" : ""));
+  }
+  if (::pipe2(wakeFd_, O_NONBLOCK | O_CLOEXEC) != 0) {
+    ::close(listenFd_);
+    throw std::runtime_error(who + ": pipe failed: " + errnoText(errno));
+  }
+  if (rng_ == 0) rng_ = 0x9E3779B97F4A7C15ULL;
+}
+
+UserSpaceBusHub::~UserSpaceBusHub() {
+  stop();
+  for (int c : clients_)
+    if (c >= 0) ::close(c);
+  if (listenFd_ >= 0) ::close(listenFd_);
+  if (wakeFd_[0] >= 0) ::close(wakeFd_[0]);
+  if (wakeFd_[1] >= 0) ::close(wakeFd_[1]);
+  if (!cfg_.runDir.empty()) ::unlink((cfg_.runDir + "/" + cfg_.name + ".canbus").c_str());
+}
+
+void UserSpaceBusHub::start() {
+  if (running_.exchange(true)) return;
+  thread_ = std::thread([this] { run(); });
+}
+
+void UserSpaceBusHub::stop() {
+  if (!running_.exchange(false)) return;
+  const char b = 1;
+  [[maybe_unused]] ssize_t w = ::write(wakeFd_[1], &b, 1);
+  if (thread_.joinable()) thread_.join();
+}
+
+HubStats UserSpaceBusHub::stats() const {
+  std::lock_guard lk(mu_);
+  HubStats s = stats_;
+  s.clients = 0;
+  for (int c : clients_)
+    if (c >= 0) ++s.clients;
+  return s;
+}
+
+void UserSpaceBusHub::setFaults(const FaultConfig& f) {
+  std::lock_guard lk(mu_);
+  faults_ = f;
+  rng_ = f.seed ? f.seed : 0x9E3779B97F4A7C15ULL;
+}
+
+void UserSpaceBusHub::injectErrorFrame(uint32_t errorClass, const uint8_t (&data)[CAN_ERR_DLC]) {
+  {
+    std::lock_guard lk(mu_);
+    enqueueErrorLocked(errorClass, data, Clock::now());
+  }
+  const char b = 0;
+  [[maybe_unused]] ssize_t w = ::write(wakeFd_[1], &b, 1);
+}
+
+void UserSpaceBusHub::setBusOff(bool busOff) {
+  {
+    std::lock_guard lk(mu_);
+    setBusOffLocked(busOff, Clock::now());
+  }
+  const char b = 0;
+  [[maybe_unused]] ssize_t w = ::write(wakeFd_[1], &b, 1);
+}
+
+void UserSpaceBusHub::enqueueErrorLocked(uint32_t errorClass, const uint8_t (&data)[CAN_ERR_DLC],
+                                         Clock::time_point now) {
+  Pending p;
+  makeErrorFrame(errorClass, data, p.frame);
+  p.size = CAN_MTU;
+  p.sender = -1;
+  p.deliverAt = now;  // error signalling is immediate, it does not wait for the bus slot
+  queue_.push_front(p);
+}
+
+void UserSpaceBusHub::setBusOffLocked(bool busOff, Clock::time_point now) {
+  if (busOff == busOff_) return;
+  busOff_ = busOff;
+  const uint8_t none[CAN_ERR_DLC] = {};
+  if (busOff) {
+    // Frames not yet on the wire are lost with the controller.
+    queue_.clear();
+    enqueueErrorLocked(CAN_ERR_BUSOFF, none, now);
+  } else {
+    busFreeAt_ = now;
+    enqueueErrorLocked(CAN_ERR_RESTARTED, none, now);
+  }
+}
+
+bool UserSpaceBusHub::dropDecisionLocked() {
+  ++frameCounter_;
+  if (faults_.dropEveryNth != 0 && frameCounter_ % faults_.dropEveryNth == 0) return true;
+  if (faults_.dropProbability > 0.0) {
+    // xorshift64*: deterministic for a given seed and frame sequence.
+    rng_ ^= rng_ >> 12;
+    rng_ ^= rng_ << 25;
+    rng_ ^= rng_ >> 27;
+    const uint64_t r = rng_ * 0x2545F4914F6CDD1DULL;
+    const double u = static_cast<double>(r >> 11) * (1.0 / 9007199254740992.0);
+    if (u < faults_.dropProbability) return true;
+  }
+  return false;
+}
+
+void UserSpaceBusHub::handleMessage(int slot, const uint8_t* buf, ssize_t n, Clock::time_point now) {
+  std::lock_guard lk(mu_);
+  if (n == static_cast<ssize_t>(sizeof(HubControlMessage))) {
+    HubControlMessage m;
+    std::memcpy(&m, buf, sizeof(m));
+    if (m.magic != HubControlMessage::kMagic) {
+      ++stats_.malformed;
+      return;
+    }
+    switch (m.op) {
+      case HubControlMessage::SetBusOff:
+        setBusOffLocked(m.arg != 0, now);
+        break;
+      case HubControlMessage::InjectError:
+        enqueueErrorLocked(m.arg, m.data, now);
+        break;
+      case HubControlMessage::SetDropEveryNth:
+        faults_.dropEveryNth = m.arg;
+        break;
+      case HubControlMessage::SetDropProbabilityPpm:
+        faults_.dropProbability = m.arg * 1e-6;
+        break;
+      default:
+        ++stats_.malformed;
+    }
+    return;
+  }
+  if (n != static_cast<ssize_t>(CAN_MTU) && n != static_cast<ssize_t>(CANFD_MTU)) {
+    ++stats_.malformed;
+    return;
+  }
+  Pending p;
+  std::memset(&p.frame, 0, sizeof(p.frame));
+  std::memcpy(&p.frame, buf, static_cast<std::size_t>(n));
+  p.size = static_cast<uint8_t>(n);
+  p.sender = slot;
+  const FrameFormat fmt = n == static_cast<ssize_t>(CANFD_MTU) ? FrameFormat::Fd : FrameFormat::Classic;
+  if (validateTxFrame(p.frame, fmt) != CanStatus::Ok) {
+    ++stats_.malformed;
+    return;
+  }
+  if (busOff_) {
+    ++stats_.framesRefusedBusOff;
+    return;
+  }
+  const FrameBits bits = frameBits(p.frame, fmt);
+  const auto dur = frameDuration(bits, cfg_.nominalBitrate, cfg_.dataBitrate);
+  if (busFreeAt_ < now) busFreeAt_ = now;
+  busFreeAt_ += dur;
+  ++stats_.framesOnBus;
+  stats_.nominalBits += bits.nominalBits;
+  stats_.dataBits += bits.dataBits;
+  stats_.busyTime += dur;
+  if (dropDecisionLocked()) {
+    ++stats_.framesDropped;
+    return;
+  }
+  if (queue_.size() >= cfg_.hubQueueCapacity) {
+    ++stats_.queueOverflows;
+    return;
+  }
+  p.deliverAt = busFreeAt_ + faults_.extraDelay;
+  queue_.push_back(p);
+  if (queue_.size() > stats_.maxQueueDepth) stats_.maxQueueDepth = queue_.size();
+}
+
+void UserSpaceBusHub::deliverDueLocked(Clock::time_point now) {
+  while (!queue_.empty() && queue_.front().deliverAt <= now) {
+    const Pending& p = queue_.front();
+    for (std::size_t i = 0; i < clients_.size(); ++i) {
+      if (clients_[i] < 0 || static_cast<int>(i) == p.sender) continue;
+      const ssize_t w = ::send(clients_[i], &p.frame, p.size, MSG_DONTWAIT | MSG_NOSIGNAL);
+      if (w == p.size)
+        ++stats_.framesDelivered;
+      else
+        ++stats_.deliveryOverflows;
+    }
+    queue_.pop_front();
+  }
+}
+
+void UserSpaceBusHub::run() {
+  std::vector<pollfd> fds;
+  alignas(8) uint8_t buf[CANFD_MTU + 8];
+  while (running_.load()) {
+    fds.clear();
+    fds.push_back({wakeFd_[0], POLLIN, 0});
+    fds.push_back({listenFd_, POLLIN, 0});
+    for (int c : clients_) fds.push_back({c, static_cast<short>(c >= 0 ? POLLIN : 0), 0});
+    timespec ts = toTimespec(std::chrono::milliseconds(100));
+    {
+      std::lock_guard lk(mu_);
+      if (!queue_.empty()) ts = toTimespec(queue_.front().deliverAt - Clock::now());
+    }
+    const int r = ::ppoll(fds.data(), fds.size(), &ts, nullptr);
+    if (r < 0 && errno != EINTR) break;
+    if (fds[0].revents & POLLIN) {
+      char tmp[64];
+      while (::read(wakeFd_[0], tmp, sizeof(tmp)) > 0) {
+      }
+    }
+    if (fds[1].revents & POLLIN) {
+      for (;;) {
+        const int c = ::accept4(listenFd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+        if (c < 0) break;
+        std::lock_guard lk(mu_);
+        bool placed = false;
+        for (int& slot : clients_)
+          if (slot < 0) {
+            slot = c;
+            placed = true;
+            break;
+          }
+        if (!placed) clients_.push_back(c);
+      }
+    }
+    for (std::size_t i = 2; i < fds.size(); ++i) {
+      const std::size_t slot = i - 2;
+      if (fds[i].fd < 0) continue;
+      if (fds[i].revents & POLLIN) {
+        // Drain in order; each message is one frame (SOCK_SEQPACKET keeps boundaries).
+        for (int k = 0; k < 256; ++k) {
+          const ssize_t n = ::recv(fds[i].fd, buf, sizeof(buf), MSG_DONTWAIT);
+          if (n > 0) {
+            handleMessage(static_cast<int>(slot), buf, n, Clock::now());
+            continue;
+          }
+          if (n == 0) fds[i].revents |= POLLHUP;
+          break;
+        }
+      }
+      if (fds[i].revents & (POLLHUP | POLLERR)) {
+        std::lock_guard lk(mu_);
+        ::close(clients_[slot]);
+        clients_[slot] = -1;
+      }
+    }
+    std::lock_guard lk(mu_);
+    deliverDueLocked(Clock::now());
+  }
+}
+
+// ------------------------------------------------------------------------------------------- endpoint
+
+UserSpaceBus::UserSpaceBus(const BusConfig& cfg)
+    : CanBus(cfg.name), filters_(cfg.filters), errMask_(cfg.errorMask) {
+  if (cfg.startHub) {
+    hub_ = std::make_unique<UserSpaceBusHub>(cfg);
+    hub_->start();
+  }
+  sockaddr_un addr;
+  const socklen_t len = makeAddress(cfg.name, cfg.runDir, addr);
+  fd_ = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (fd_ < 0)
+    throw std::runtime_error("user-space CAN bus '" + cfg.name + "': socket failed: " + errnoText(errno));
+  if (::connect(fd_, reinterpret_cast<sockaddr*>(&addr), len) != 0) {
+    const int e = errno;
+    ::close(fd_);
+    fd_ = -1;
+    throw std::runtime_error(
+        "user-space CAN bus '" + cfg.name + "': no hub at " + hubAddressDescription(cfg.name, cfg.runDir) +
+        ": connect failed: " + errnoText(e) + " - start one (startHub / toro_can_hub) before attaching");
+  }
+}
+
+UserSpaceBus::~UserSpaceBus() {
+  if (fd_ >= 0) ::close(fd_);
+  hub_.reset();
+}
+
+CanStatus UserSpaceBus::send(const canfd_frame& frame, FrameFormat fmt) noexcept {
+  if (const CanStatus s = admitTx(frame, fmt); s != CanStatus::Ok) return s;
+  const std::size_t size = fmt == FrameFormat::Fd ? CANFD_MTU : CAN_MTU;
+  const ssize_t n = ::send(fd_, &frame, size, MSG_DONTWAIT | MSG_NOSIGNAL);
+  if (n == static_cast<ssize_t>(size)) {
+    ++counters_.txFrames;
+    return CanStatus::Ok;
+  }
+  if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+    ++counters_.txWouldBlock;
+    return CanStatus::WouldBlock;
+  }
+  if (n < 0 && (errno == EPIPE || errno == ECONNRESET)) return CanStatus::Closed;
+  return CanStatus::IoError;
+}
+
+CanStatus UserSpaceBus::sendHubControl(const HubControlMessage& msg) noexcept {
+  const ssize_t n = ::send(fd_, &msg, sizeof(msg), MSG_DONTWAIT | MSG_NOSIGNAL);
+  if (n == static_cast<ssize_t>(sizeof(msg))) return CanStatus::Ok;
+  if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return CanStatus::WouldBlock;
+  return CanStatus::IoError;
+}
+
+CanStatus UserSpaceBus::receive(RxFrame& out, std::chrono::nanoseconds timeout) noexcept {
+  const auto deadline = Clock::now() + timeout;
+  alignas(8) uint8_t buf[CANFD_MTU + 8];
+  for (int guard = 0; guard < 256; ++guard) {  // bounded number of skipped messages per call
+    const ssize_t n = ::recv(fd_, buf, sizeof(buf), MSG_DONTWAIT);
+    if (n == static_cast<ssize_t>(CAN_MTU) || n == static_cast<ssize_t>(CANFD_MTU)) {
+      std::memset(&out.frame, 0, sizeof(out.frame));
+      std::memcpy(&out.frame, buf, static_cast<std::size_t>(n));
+      out.format = n == static_cast<ssize_t>(CANFD_MTU) ? FrameFormat::Fd : FrameFormat::Classic;
+      out.stamp = Clock::now();
+      if (admitRx(out, filters_, errMask_)) return CanStatus::Ok;
+      continue;
+    }
+    if (n == 0) return CanStatus::Closed;
+    if (n > 0) {
+      ++counters_.rxMalformed;
+      continue;
+    }
+    if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) return CanStatus::IoError;
+    const auto now = Clock::now();
+    if (now >= deadline) return CanStatus::Timeout;
+    const timespec ts = toTimespec(deadline - now);
+    pollfd p{fd_, POLLIN, 0};
+    const int r = ::ppoll(&p, 1, &ts, nullptr);
+    if (r == 0) return CanStatus::Timeout;
+    if (r < 0 && errno != EINTR) return CanStatus::IoError;
+    if (r > 0 && (p.revents & (POLLHUP | POLLERR)) && !(p.revents & POLLIN)) return CanStatus::Closed;
+  }
+  return CanStatus::Timeout;
+}
+
+}  // namespace toro::can

@@ -1,0 +1,262 @@
+// User-space bus: broadcast between processes with frame boundaries kept, bus-time accounting,
+// fault injection (drop / error frames / bus-off), filters.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "toro_can/userspace_bus.hpp"
+
+using namespace toro::can;
+using namespace std::chrono_literals;
+
+namespace {
+
+std::string uniqueName(const char* tag) {
+  static int n = 0;
+  return std::string("test_") + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(n++);
+}
+
+BusConfig cfgFor(const std::string& name, bool hub) {
+  BusConfig c;
+  c.kind = BusConfig::Kind::UserSpace;
+  c.name = name;
+  c.startHub = hub;
+  c.nominalBitrate = 1'000'000;
+  c.dataBitrate = 5'000'000;
+  return c;
+}
+
+canfd_frame frameWith(canid_t id, std::size_t len, uint8_t seed, FrameFormat fmt) {
+  uint8_t p[64];
+  for (std::size_t i = 0; i < len; ++i) p[i] = static_cast<uint8_t>(seed + i);
+  canfd_frame f;
+  EXPECT_EQ(buildFrame(id, false, std::span<const uint8_t>(p, len), fmt, fmt == FrameFormat::Fd, f),
+            CanStatus::Ok);
+  return f;
+}
+
+// Attach with retries: the hub may not be up yet in the other process.
+std::unique_ptr<CanBus> attachRetry(const BusConfig& c) {
+  for (int i = 0; i < 400; ++i) {
+    try {
+      return makeBus(c);
+    } catch (const std::exception&) {
+      std::this_thread::sleep_for(5ms);
+    }
+  }
+  return nullptr;
+}
+
+// Receive data frames until `count` arrived or 2 s without traffic.
+std::vector<RxFrame> receiveN(CanBus& bus, std::size_t count) {
+  std::vector<RxFrame> out;
+  RxFrame rx;
+  while (out.size() < count && bus.receive(rx, 2s) == CanStatus::Ok) out.push_back(rx);
+  return out;
+}
+
+}  // namespace
+
+TEST(CanUserSpace, TwoProcessesKeepFrameBoundariesBothWays) {
+  const std::string name = uniqueName("fork");
+  // Fork before any thread exists; the child attaches once the parent's hub is up.
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    auto bus = attachRetry(cfgFor(name, false));
+    if (!bus) ::_exit(10);
+    // Three different sizes back to back: classic 3 bytes, FD 12, FD 64.
+    if (bus->send(frameWith(0x181, 3, 1, FrameFormat::Classic), FrameFormat::Classic) != CanStatus::Ok)
+      ::_exit(11);
+    if (bus->send(frameWith(0x281, 12, 2, FrameFormat::Fd), FrameFormat::Fd) != CanStatus::Ok) ::_exit(12);
+    if (bus->send(frameWith(0x381, 64, 3, FrameFormat::Fd), FrameFormat::Fd) != CanStatus::Ok) ::_exit(13);
+    RxFrame rx;
+    if (bus->receive(rx, 5s) != CanStatus::Ok) ::_exit(14);
+    if (rx.id() != 0x201 || rx.frame.len != 20 || rx.format != FrameFormat::Fd || rx.frame.data[19] != 9 + 19)
+      ::_exit(15);
+    // Ask the hub (in the other process) to go bus-off.
+    HubControlMessage m;
+    m.op = HubControlMessage::SetBusOff;
+    m.arg = 1;
+    if (static_cast<UserSpaceBus&>(*bus).sendHubControl(m) != CanStatus::Ok) ::_exit(16);
+    if (bus->receive(rx, 5s) != CanStatus::Ok || !rx.isError() || bus->state() != BusState::BusOff)
+      ::_exit(17);
+    ::_exit(0);
+  }
+  auto bus = makeBus(cfgFor(name, true));
+  auto got = receiveN(*bus, 3);
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[0].id(), 0x181u);
+  EXPECT_EQ(got[0].format, FrameFormat::Classic);
+  EXPECT_EQ(got[0].frame.len, 3);
+  EXPECT_EQ(got[0].frame.data[2], 3);
+  EXPECT_EQ(got[1].id(), 0x281u);
+  EXPECT_EQ(got[1].format, FrameFormat::Fd);
+  EXPECT_EQ(got[1].frame.len, 12);
+  EXPECT_EQ(got[1].frame.data[11], 2 + 11);
+  EXPECT_EQ(got[2].frame.len, 64);
+  EXPECT_EQ(got[2].frame.data[63], 3 + 63);
+  ASSERT_EQ(bus->send(frameWith(0x201, 20, 9, FrameFormat::Fd), FrameFormat::Fd), CanStatus::Ok);
+  RxFrame rx;
+  ASSERT_EQ(bus->receive(rx, 5s), CanStatus::Ok);
+  EXPECT_TRUE(rx.isError());
+  EXPECT_EQ(rx.frame.can_id & CAN_ERR_BUSOFF, static_cast<canid_t>(CAN_ERR_BUSOFF));
+  EXPECT_EQ(bus->state(), BusState::BusOff);
+  EXPECT_EQ(bus->send(frameWith(0x201, 4, 0, FrameFormat::Fd), FrameFormat::Fd), CanStatus::BusOff);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "child failed at step " << WEXITSTATUS(status);
+}
+
+TEST(CanUserSpace, BroadcastToAllOthersNotToSender) {
+  const std::string name = uniqueName("bcast");
+  auto a = makeBus(cfgFor(name, true));
+  auto b = makeBus(cfgFor(name, false));
+  auto c = makeBus(cfgFor(name, false));
+  std::this_thread::sleep_for(20ms);  // let the hub accept both
+  ASSERT_EQ(a->send(frameWith(0x100, 8, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
+  RxFrame rx;
+  ASSERT_EQ(b->receive(rx, 2s), CanStatus::Ok);
+  EXPECT_EQ(rx.id(), 0x100u);
+  ASSERT_EQ(c->receive(rx, 2s), CanStatus::Ok);
+  EXPECT_EQ(rx.id(), 0x100u);
+  EXPECT_EQ(a->receive(rx, 50ms), CanStatus::Timeout);
+}
+
+TEST(CanUserSpace, BusTimeAccountingFollowsBitTimeModel) {
+  const std::string name = uniqueName("pace");
+  auto a = makeBus(cfgFor(name, true));
+  auto b = makeBus(cfgFor(name, false));
+  std::this_thread::sleep_for(20ms);
+  constexpr int kFrames = 20;
+  for (int i = 0; i < kFrames; ++i)
+    ASSERT_EQ(a->send(frameWith(0x181, 12, static_cast<uint8_t>(i), FrameFormat::Fd), FrameFormat::Fd),
+              CanStatus::Ok);
+  auto got = receiveN(*b, kFrames);
+  ASSERT_EQ(got.size(), static_cast<std::size_t>(kFrames));
+  for (int i = 0; i < kFrames; ++i) EXPECT_EQ(got[i].frame.data[0], i) << "order kept";
+  const HubStats s = static_cast<UserSpaceBus&>(*a).hub()->stats();
+  // 12-byte FD frame with BRS: 33 nominal + 154 data bits (hand count in can_frame_test) = 63.8 us.
+  EXPECT_EQ(s.framesOnBus, static_cast<uint64_t>(kFrames));
+  EXPECT_EQ(s.nominalBits, 33u * kFrames);
+  EXPECT_EQ(s.dataBits, 154u * kFrames);
+  EXPECT_EQ(s.busyTime.count(), 63'800 * kFrames);
+  // A burst is faster than the bus: frames had to wait for their slot.
+  EXPECT_GE(s.maxQueueDepth, 2u);
+}
+
+TEST(CanUserSpace, DropEveryNthIsExact) {
+  const std::string name = uniqueName("dropn");
+  BusConfig hc = cfgFor(name, true);
+  hc.faults.dropEveryNth = 3;
+  auto a = makeBus(hc);
+  auto b = makeBus(cfgFor(name, false));
+  std::this_thread::sleep_for(20ms);
+  for (int i = 1; i <= 31; ++i)  // frame 31 is not a multiple of 3: it ends the run
+    ASSERT_EQ(
+        a->send(frameWith(0x181, 1, static_cast<uint8_t>(i), FrameFormat::Classic), FrameFormat::Classic),
+        CanStatus::Ok);
+  std::vector<int> seen;
+  RxFrame rx;
+  while (b->receive(rx, 2s) == CanStatus::Ok) {
+    seen.push_back(rx.frame.data[0]);
+    if (rx.frame.data[0] == 31) break;
+  }
+  std::vector<int> expected;
+  for (int i = 1; i <= 31; ++i)
+    if (i % 3 != 0) expected.push_back(i);
+  EXPECT_EQ(seen, expected);
+  EXPECT_EQ(static_cast<UserSpaceBus&>(*a).hub()->stats().framesDropped, 10u);
+}
+
+TEST(CanUserSpace, RandomDropIsDeterministicPerSeed) {
+  auto run = [](uint64_t seed) {
+    const std::string name = uniqueName("dropp");
+    BusConfig hc = cfgFor(name, true);
+    hc.faults.dropProbability = 0.3;
+    hc.faults.seed = seed;
+    auto a = makeBus(hc);
+    auto b = makeBus(cfgFor(name, false));
+    std::this_thread::sleep_for(20ms);
+    for (int i = 0; i < 100; ++i)
+      EXPECT_EQ(
+          a->send(frameWith(0x181, 1, static_cast<uint8_t>(i), FrameFormat::Classic), FrameFormat::Classic),
+          CanStatus::Ok);
+    std::vector<int> seen;
+    RxFrame rx;
+    while (b->receive(rx, 300ms) == CanStatus::Ok) seen.push_back(rx.frame.data[0]);
+    return seen;
+  };
+  const auto r1 = run(42), r2 = run(42), r3 = run(7);
+  EXPECT_EQ(r1, r2);
+  EXPECT_NE(r1, r3);
+  // 100 draws at p = 0.3: 30 expected drops; [10, 50] is > 6 sigma wide.
+  EXPECT_GT(r1.size(), 50u);
+  EXPECT_LT(r1.size(), 90u);
+}
+
+TEST(CanUserSpace, InjectedErrorFramesAndBusOffRecovery) {
+  const std::string name = uniqueName("err");
+  auto a = makeBus(cfgFor(name, true));
+  BusConfig quiet = cfgFor(name, false);
+  quiet.errorMask = 0;  // this endpoint does not subscribe to error frames
+  auto b = makeBus(quiet);
+  std::this_thread::sleep_for(20ms);
+  UserSpaceBusHub& hub = *static_cast<UserSpaceBus&>(*a).hub();
+  const uint8_t passive[CAN_ERR_DLC] = {0, CAN_ERR_CRTL_TX_PASSIVE, 0, 0, 0, 0, 130, 0};
+  hub.injectErrorFrame(CAN_ERR_CRTL | CAN_ERR_CNT, passive);
+  RxFrame rx;
+  ASSERT_EQ(a->receive(rx, 2s), CanStatus::Ok);
+  ASSERT_TRUE(rx.isError());
+  EXPECT_EQ(a->state(), BusState::ErrorPassive);
+
+  hub.setBusOff(true);
+  ASSERT_EQ(a->receive(rx, 2s), CanStatus::Ok);
+  EXPECT_EQ(a->state(), BusState::BusOff);
+  // b did not see the error frame (mask 0) so it still sends; the hub refuses while bus-off.
+  ASSERT_EQ(b->send(frameWith(0x181, 2, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
+  EXPECT_EQ(a->receive(rx, 100ms), CanStatus::Timeout);
+  EXPECT_EQ(hub.stats().framesRefusedBusOff, 1u);
+  // b's mask discards the two error frames (passive, bus-off) when it reads the medium.
+  EXPECT_EQ(b->receive(rx, 100ms), CanStatus::Timeout);
+  EXPECT_EQ(b->counters().rxErrorFrames, 0u);
+  EXPECT_EQ(b->counters().rxFiltered, 2u);
+  EXPECT_EQ(b->state(), BusState::ErrorActive) << "masked error classes are invisible, as with SocketCAN";
+
+  hub.setBusOff(false);
+  ASSERT_EQ(a->receive(rx, 2s), CanStatus::Ok);
+  EXPECT_EQ(a->state(), BusState::Restarted);
+  ASSERT_EQ(b->send(frameWith(0x182, 2, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
+  ASSERT_EQ(a->receive(rx, 2s), CanStatus::Ok);
+  EXPECT_EQ(rx.id(), 0x182u);
+}
+
+TEST(CanUserSpace, FiltersApplyOnEndpoint) {
+  const std::string name = uniqueName("filt");
+  auto a = makeBus(cfgFor(name, true));
+  BusConfig fc = cfgFor(name, false);
+  fc.filters = {can_filter{0x181, CAN_SFF_MASK}};
+  auto b = makeBus(fc);
+  std::this_thread::sleep_for(20ms);
+  ASSERT_EQ(a->send(frameWith(0x182, 1, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
+  ASSERT_EQ(a->send(frameWith(0x181, 1, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
+  RxFrame rx;
+  ASSERT_EQ(b->receive(rx, 2s), CanStatus::Ok);
+  EXPECT_EQ(rx.id(), 0x181u);
+  EXPECT_EQ(b->counters().rxFiltered, 1u);
+}
+
+TEST(CanUserSpace, AttachWithoutHubFailsClearly) {
+  try {
+    makeBus(cfgFor(uniqueName("nohub"), false));
+    FAIL() << "attached to a bus that has no hub";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no hub"), std::string::npos) << e.what();
+  }
+}
