@@ -1,0 +1,57 @@
+#include "toro/bridge/safety.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace toro::bridge {
+
+const char* toString(CommandVerdict v) noexcept {
+  switch (v) {
+    case CommandVerdict::Ok: return "ok";
+    case CommandVerdict::WrongSize: return "wrong number of joints";
+    case CommandVerdict::NonFiniteTorque: return "non-finite torque";
+    case CommandVerdict::NonFiniteDamping: return "non-finite damping";
+    case CommandVerdict::DampingOutOfRange: return "damping out of range";
+    case CommandVerdict::StaleTick: return "stale tick";
+    case CommandVerdict::FutureTick: return "tick from the future";
+  }
+  return "unknown";
+}
+
+CommandVerdict checkCommand(std::span<const double> torque, std::span<const double> damping,
+                            std::uint64_t command_tick, std::uint64_t bridge_tick,
+                            const CommandLimits& limits) noexcept {
+  if (torque.size() != limits.num_joints) return CommandVerdict::WrongSize;
+  if (!damping.empty() && damping.size() != limits.num_joints) return CommandVerdict::WrongSize;
+  for (double t : torque) {
+    if (!std::isfinite(t)) return CommandVerdict::NonFiniteTorque;
+  }
+  for (double d : damping) {
+    if (!std::isfinite(d)) return CommandVerdict::NonFiniteDamping;
+    if (d < 0.0 || d > limits.max_damping) return CommandVerdict::DampingOutOfRange;
+  }
+  if (command_tick > bridge_tick) return CommandVerdict::FutureTick;
+  if (bridge_tick - command_tick > limits.max_tick_lag) return CommandVerdict::StaleTick;
+  return CommandVerdict::Ok;
+}
+
+void safeDampingTorque(std::span<const double> joint_velocity, std::span<const double> damping,
+                       std::span<const double> effort_limit, std::span<double> torque_out) noexcept {
+  const std::size_t n = torque_out.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double qd = std::isfinite(joint_velocity[i]) ? joint_velocity[i] : 0.0;
+    torque_out[i] = std::clamp(-damping[i] * qd, -effort_limit[i], effort_limit[i]);
+  }
+}
+
+std::size_t clampTorque(std::span<const double> torque, std::span<const double> effort_limit,
+                        std::span<double> torque_out) noexcept {
+  std::size_t clamped = 0;
+  for (std::size_t i = 0; i < torque_out.size(); ++i) {
+    torque_out[i] = std::clamp(torque[i], -effort_limit[i], effort_limit[i]);
+    if (torque_out[i] != torque[i]) ++clamped;
+  }
+  return clamped;
+}
+
+}  // namespace toro::bridge

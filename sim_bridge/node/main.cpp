@@ -1,0 +1,289 @@
+// sim_bridge: the simulated robot on the DDS bus.
+//
+// Lockstep (default): publishes RobotState(k), waits for JointCommand(k), applies it, steps, publishes
+// RobotState(k+1). While waiting it re-publishes RobotState(k) every resend period, so that stages that
+// joined late (or were restarted) pick the tick up; stages answer a repeated tick with their last output.
+// If no valid command arrives within the command timeout (start-up timeout for the first), the bridge
+// enters safe mode and steps with damping torques. Realtime: ticks on the wall clock at 1 kHz and applies
+// the newest valid command; an application watchdog on the command's header tick trips safe mode when it
+// lags more than the allowed number of ticks, faster than the DDS deadline (kept as a backstop).
+//
+// Safe mode is sticky: only an OP_REARM operator request leaves it. Nothing malformed is ever applied.
+//
+// NOT YET (issue 4): the Bullet world. Until it lands the bridge steps the PLACEHOLDER joint plant.
+#include <time.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <vector>
+
+#include "toro/bridge/safety.hpp"
+#include "toro/core/shutdown.hpp"
+#include "toro/node/runtime.hpp"
+#include "toro/node/stage.hpp"
+#include "toro/sim/placeholder_plant.hpp"
+
+namespace {
+
+using namespace toro;
+using std::chrono::milliseconds;
+
+static_assert(bridge::kSafeCommandTimeout == msg::SAFE_COMMAND_TIMEOUT);
+static_assert(bridge::kSafeDeadlineMissed == msg::SAFE_DEADLINE_MISSED);
+static_assert(bridge::kSafeMalformedCommand == msg::SAFE_MALFORMED_COMMAND);
+static_assert(bridge::kSafeOperator == msg::SAFE_OPERATOR);
+static_assert(bridge::kSafeStartup == msg::SAFE_STARTUP);
+
+struct BridgeSettings {
+  std::int64_t resend_ns = 100'000'000;           // lockstep: re-publish the waiting tick
+  std::int64_t command_timeout_ns = 500'000'000;  // lockstep: no command for the tick -> safe mode
+  std::int64_t startup_timeout_ns = 15'000'000'000;  // no first command -> safe mode (reader timer not started)
+  std::uint64_t realtime_max_lag = 3;             // realtime watchdog [ticks]
+  double safe_damping = 20.0;                     // [N m s/rad]
+};
+
+BridgeSettings settingsFrom(const NodeOptions& o) {
+  BridgeSettings s;
+  for (const auto& kv : o.extra) {
+    const auto eq = kv.find('=');
+    const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
+    auto num = [&](double lo, double hi) {
+      std::size_t used = 0;
+      double v = 0;
+      try {
+        v = std::stod(value, &used);
+      } catch (...) {
+        used = 0;
+      }
+      if (used != value.size() || !(v >= lo && v <= hi)) {
+        throw std::invalid_argument("--set " + key + "=" + value + ": expected a number in [" + std::to_string(lo) +
+                                    ", " + std::to_string(hi) + "]");
+      }
+      return v;
+    };
+    if (key == "command_timeout_ms") s.command_timeout_ns = static_cast<std::int64_t>(num(1, 60000) * 1e6);
+    else if (key == "startup_timeout_ms") s.startup_timeout_ns = static_cast<std::int64_t>(num(1, 600000) * 1e6);
+    else if (key == "resend_ms") s.resend_ns = static_cast<std::int64_t>(num(1, 10000) * 1e6);
+    else if (key == "realtime_max_lag") s.realtime_max_lag = static_cast<std::uint64_t>(num(1, 1000));
+    else if (key == "safe_damping") s.safe_damping = num(0, 200);
+    else throw std::invalid_argument("--set " + key + ": unknown sim_bridge setting");
+  }
+  return s;
+}
+
+class SimBridge {
+ public:
+  SimBridge(const NodeOptions& o, std::unique_ptr<sim::Plant> plant)
+      : rt_(o), settings_(settingsFrom(o)), plant_(std::move(plant)) {
+    const std::size_t n = plant_->numJoints();
+    state_writer_ = rt_.participant().makeWriter<msg::RobotState>(dds::topics::kRobotState, rt_.periodicProfile());
+    command_reader_ = rt_.participant().makeReader<msg::JointCommand>(dds::topics::kJointCommand,
+                                                                      rt_.periodicProfile(), &rt_.notifier());
+    node::reserveJointSequences(state_);
+    node::reserveJointSequences(command_);
+    plant_->sizeReadout(readout_);
+    torque_.assign(n, 0.0);
+    applied_.assign(n, 0.0);
+    damping_.assign(n, settings_.safe_damping);
+    limits_.num_joints = n;
+    limits_.max_tick_lag = o.mode == RunMode::Lockstep ? 0 : settings_.realtime_max_lag;
+    std::cerr << "sim_bridge: " << plant_->describe() << "; mode " << toString(o.mode) << ", domain " << o.domain
+              << "\n";
+  }
+
+  int run() {
+    const auto& o = rt_.options();
+    publishState();
+    std::int64_t waiting_since = monotonicNs(), last_send = waiting_since;
+    std::int64_t next_tick_ns = monotonicNs();
+    bool have_command_for_tick = false;
+    while (!shutdownRequested() && (o.ticks == 0 || tick_ < o.ticks)) {
+      if (o.mode == RunMode::Lockstep) {
+        rt_.notifier().waitFor(milliseconds(5));
+      } else {
+        next_tick_ns += static_cast<std::int64_t>(plant_->period() * 1e9);
+        timespec ts{static_cast<time_t>(next_tick_ns / 1'000'000'000), static_cast<long>(next_tick_ns % 1'000'000'000)};
+        clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+      }
+      have_command_for_tick |= drainCommands();
+      handleEvents();
+      rt_.pollOperatorRequests([this](const msg::OperatorRequest& r) { onRequest(r); });
+      const std::int64_t now = monotonicNs();
+
+      bool advance = false;
+      if (o.mode == RunMode::Lockstep) {
+        const std::int64_t timeout = ever_commanded_ ? settings_.command_timeout_ns : settings_.startup_timeout_ns;
+        if (have_command_for_tick) {
+          advance = true;
+        } else if (now - waiting_since > timeout) {
+          safety_.trip(ever_commanded_ ? bridge::kSafeCommandTimeout : bridge::kSafeStartup);
+          ++watchdog_trips_;
+          advance = true;
+        } else if (now - last_send > settings_.resend_ns) {
+          publishState();  // same tick again
+          last_send = now;
+        }
+      } else {
+        // Realtime watchdog on the newest command's tick.
+        if (ever_commanded_ && tick_ > last_command_tick_ + settings_.realtime_max_lag) {
+          if (!safety_.safe()) ++watchdog_trips_;
+          safety_.trip(bridge::kSafeCommandTimeout);
+        } else if (!ever_commanded_ && now - start_ns_ > settings_.startup_timeout_ns) {
+          safety_.trip(bridge::kSafeStartup);
+        }
+        advance = true;
+      }
+
+      if (advance) {
+        const auto t0 = monotonicNs();
+        applyAndStep();
+        ++tick_;
+        rt_.stepStats().record(monotonicNs() - t0);
+        if (o.ticks == 0 || tick_ < o.ticks) publishState();
+        waiting_since = last_send = monotonicNs();
+        have_command_for_tick = false;
+      }
+      rt_.publishHealth(safety_.safe() ? msg::PROCESS_SAFE : msg::PROCESS_RUNNING, safety_.reasons(), tick_,
+                        tick_, status());
+    }
+    rt_.finish(safety_.safe() ? msg::PROCESS_SAFE : msg::PROCESS_STOPPING, safety_.reasons(), tick_, tick_,
+               status());
+    std::cerr << "sim_bridge: stopped at tick " << tick_ << " (" << status() << ")\n";
+    return 0;
+  }
+
+ private:
+  // Takes every pending command; keeps the valid one for the current tick (lockstep) or the newest valid
+  // one (realtime). Any malformed command trips safe mode and is never applied.
+  bool drainCommands() {
+    bool ready = false;
+    while (command_reader_->take(command_)) {
+      const std::uint64_t k = command_.header().tick();
+      if (rt_.options().mode == RunMode::Lockstep && k < tick_) {
+        ++late_commands_;  // a late answer to a tick that already timed out: ignored, counted
+        continue;
+      }
+      const auto verdict = bridge::checkCommand(command_.torque(), command_.damping(), k, tick_, limits_);
+      if (verdict != bridge::CommandVerdict::Ok) {
+        if (!(safety_.reasons() & bridge::kSafeMalformedCommand)) {
+          std::cerr << "sim_bridge: malformed JointCommand for tick " << k << " at tick " << tick_ << ": "
+                    << bridge::toString(verdict) << " -> safe mode\n";
+        }
+        safety_.trip(bridge::kSafeMalformedCommand);
+        ++malformed_commands_;
+        continue;
+      }
+      std::copy(command_.torque().begin(), command_.torque().end(), torque_.begin());
+      use_damping_mode_ = command_.mode() == msg::COMMAND_DAMPING;
+      if (!command_.damping().empty()) std::copy(command_.damping().begin(), command_.damping().end(), damping_.begin());
+      last_command_tick_ = k;
+      ever_commanded_ = true;
+      ready = true;
+    }
+    return ready;
+  }
+
+  void handleEvents() {
+    for (dds::EndpointBase* e : rt_.participant().endpoints()) {
+      const std::uint32_t ev = e->takeEvents();
+      if (e == command_reader_.get() && (ev & dds::kEventDeadlineMissed) && ever_commanded_) {
+        if (!(safety_.reasons() & bridge::kSafeDeadlineMissed)) {
+          std::cerr << "sim_bridge: JointCommand deadline missed -> safe mode\n";
+        }
+        safety_.trip(bridge::kSafeDeadlineMissed);
+      }
+    }
+  }
+
+  void onRequest(const msg::OperatorRequest& r) {
+    if (r.command() == msg::OP_SAFE_MODE) {
+      safety_.trip(bridge::kSafeOperator);
+      std::cerr << "sim_bridge: operator requested safe mode\n";
+    } else if (r.command() == msg::OP_REARM) {
+      const bool was = safety_.rearm();
+      std::cerr << "sim_bridge: re-armed by operator" << (was ? "" : " (was not in safe mode)") << "\n";
+    }
+  }
+
+  void applyAndStep() {
+    plant_->read(readout_);
+    if (safety_.safe() || use_damping_mode_ || !ever_commanded_) {
+      bridge::safeDampingTorque(readout_.joint_velocity, damping_, plant_->effortLimits(), applied_);
+    } else {
+      bridge::clampTorque(torque_, plant_->effortLimits(), applied_);
+    }
+    plant_->step(applied_);
+  }
+
+  void publishState() {
+    plant_->read(readout_);
+    auto& h = state_.header();
+    h.tick(tick_);
+    h.time(plant_->time());
+    const std::int64_t now = monotonicNs();
+    h.bridge_stamp_ns(now);
+    h.source_stamp_ns(now);
+    state_.joint_position().assign(readout_.joint_position.begin(), readout_.joint_position.end());
+    state_.joint_velocity().assign(readout_.joint_velocity.begin(), readout_.joint_velocity.end());
+    state_.joint_torque().assign(readout_.joint_torque.begin(), readout_.joint_torque.end());
+    auto& imu = state_.imu();
+    imu.orientation().x(readout_.imu_orientation.x);
+    imu.orientation().y(readout_.imu_orientation.y);
+    imu.orientation().z(readout_.imu_orientation.z);
+    imu.orientation().w(readout_.imu_orientation.w);
+    imu.angular_velocity().x(readout_.imu_angular_velocity.x);
+    imu.angular_velocity().y(readout_.imu_angular_velocity.y);
+    imu.angular_velocity().z(readout_.imu_angular_velocity.z);
+    imu.linear_acceleration().x(readout_.imu_linear_acceleration.x);
+    imu.linear_acceleration().y(readout_.imu_linear_acceleration.y);
+    imu.linear_acceleration().z(readout_.imu_linear_acceleration.z);
+    for (std::size_t c = 0; c < kNumContacts; ++c) {
+      auto& s = state_.contacts()[c];
+      const auto& w = readout_.contact_wrench[c];
+      s.measured_wrench().force().x(w.force.x);
+      s.measured_wrench().force().y(w.force.y);
+      s.measured_wrench().force().z(w.force.z);
+      s.measured_wrench().torque().x(w.torque.x);
+      s.measured_wrench().torque().y(w.torque.y);
+      s.measured_wrench().torque().z(w.torque.z);
+      s.in_contact(readout_.in_contact[c]);
+    }
+    state_.bridge_state(safety_.safe() ? msg::BRIDGE_SAFE : msg::BRIDGE_RUNNING);
+    state_.safe_reason(safety_.reasons());
+    state_writer_->write(state_);
+  }
+
+  std::string status() const {
+    return std::string(safety_.safe() ? "SAFE" : "running") + " reasons=" + std::to_string(safety_.reasons()) +
+           " malformed=" + std::to_string(malformed_commands_) + " late=" + std::to_string(late_commands_) +
+           " watchdog=" + std::to_string(watchdog_trips_) + " rearms=" + std::to_string(safety_.rearmCount());
+  }
+
+  node::Runtime rt_;
+  BridgeSettings settings_;
+  std::unique_ptr<sim::Plant> plant_;
+  std::unique_ptr<dds::Writer<msg::RobotState>> state_writer_;
+  std::unique_ptr<dds::Reader<msg::JointCommand>> command_reader_;
+  msg::RobotState state_;
+  msg::JointCommand command_;
+  sim::SensorReadout readout_;
+  std::vector<double> torque_, damping_, applied_;
+  bridge::CommandLimits limits_;
+  bridge::SafetySupervisor safety_;
+  std::uint64_t tick_ = 0, last_command_tick_ = 0;
+  bool ever_commanded_ = false, use_damping_mode_ = false;
+  std::uint64_t malformed_commands_ = 0, late_commands_ = 0, watchdog_trips_ = 0;
+  std::int64_t start_ns_ = monotonicNs();
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return toro::node::runMain("sim_bridge", argc, argv, true, [](const toro::NodeOptions& o) {
+    auto plant = std::make_unique<toro::sim::PlaceholderJointPlant>(toro::sim::PlaceholderJointPlant::Config{});
+    SimBridge bridge(o, std::move(plant));
+    return bridge.run();
+  });
+}

@@ -1,0 +1,52 @@
+#pragma once
+// What the sim bridge steps: the robot and its world behind one small interface, so the bridge node does
+// not care whether it is the Bullet world or the placeholder plant used before the simulator existed.
+#include <array>
+#include <cstddef>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "toro/core/robot_layout.hpp"
+#include "toro/core/types.hpp"
+
+namespace toro::sim {
+
+using toro::Quat;
+using toro::Vec3;
+using WrenchReading = toro::Wrench;
+
+/// One tick of sensor data, sized once at start-up (the vectors have the plant's joint count).
+struct SensorReadout {
+  std::vector<double> joint_position, joint_velocity, joint_torque;
+  Quat imu_orientation;
+  Vec3 imu_angular_velocity, imu_linear_acceleration;
+  std::array<WrenchReading, kNumContacts> contact_wrench{};
+  std::array<bool, kNumContacts> in_contact{};
+};
+
+class Plant {
+ public:
+  virtual ~Plant() = default;
+  virtual std::size_t numJoints() const noexcept = 0;
+  /// Per-joint effort limits [N·m] (the bridge clamps every torque to them).
+  virtual std::span<const double> effortLimits() const noexcept = 0;
+  /// Simulated time [s].
+  virtual double time() const noexcept = 0;
+  /// Control period [s] advanced by one step().
+  virtual double period() const noexcept = 0;
+  /// Applies `torque` (already checked and clamped, numJoints() long) for one control period.
+  /// Real-time path: no allocation, no exceptions.
+  virtual void step(std::span<const double> torque) noexcept = 0;
+  /// Fills `out` (preallocated with sizeReadout()) with the sensors after the last step. Real-time path.
+  virtual void read(SensorReadout& out) const noexcept = 0;
+  virtual std::string describe() const = 0;
+
+  void sizeReadout(SensorReadout& out) const {
+    out.joint_position.assign(numJoints(), 0.0);
+    out.joint_velocity.assign(numJoints(), 0.0);
+    out.joint_torque.assign(numJoints(), 0.0);
+  }
+};
+
+}  // namespace toro::sim
