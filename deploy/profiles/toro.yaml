@@ -30,8 +30,13 @@ variables:
     env: TORO_DOMAIN_ID
     description: DDS domain (exported to every process as TORO_DOMAIN_ID)
 
+  qos_file:
+    default: ../qos/toro_qos.xml
+    env: FASTRTPS_DEFAULT_PROFILES_FILE
+    description: Fast DDS XML profiles; a relative path is relative to this profile's folder
+
 run_dir: runs/${utc_timestamp}_${bridge}_${scenario:slug}_${mode}
-qos_profiles_file: ../qos/toro_qos.xml
+qos_profiles_file: ${qos_file}
 
 defaults:
   restart: never

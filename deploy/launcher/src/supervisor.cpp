@@ -604,8 +604,19 @@ class Supervisor {
     // Reap anything left (e.g. grandchildren handed to us as subreaper) so no zombie remains.
     for (auto& c : children_)
       if (c.fd >= 0) read_pipe(c, true);
-    int status = 0;
-    while (::waitpid(-1, &status, WNOHANG) > 0) {
+    // Groups were SIGKILLed as their leaders were reaped (on_exit); a bounded wait (1 s) for the last
+    // SIGKILLed grandchildren, woken by SIGCHLD, not by polling.
+    const auto give_up = Clock::now() + std::chrono::seconds(1);
+    while (true) {
+      int status = 0;
+      const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+      if (pid > 0) continue;
+      if (pid < 0 || Clock::now() >= give_up) break;  // ECHILD: nothing left to reap
+      pollfd p{signal_fd_, POLLIN, 0};
+      ::poll(&p, 1, 100);
+      signalfd_siginfo info{};
+      while (::read(signal_fd_, &info, sizeof info) == static_cast<ssize_t>(sizeof info)) {
+      }
     }
     int code = kExitClean;
     std::string status_text = "ended";

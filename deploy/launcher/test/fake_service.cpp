@@ -113,9 +113,17 @@ long count_start(const Options& o) {
 }
 
 [[noreturn]] void crash(const Options& o) {
-  for (long i = 0; i < o.burst; ++i) std::printf("burst line %ld\n", i);
-  std::printf("last words of %s before %s\n", o.name.c_str(), o.crash_how.c_str());
+  // One write() for the burst and the last words, then death at once: the launcher gets the data
+  // and the SIGCHLD together and must still relay every line before reporting the crash.
+  std::string text;
+  for (long i = 0; i < o.burst; ++i) text += "burst line " + std::to_string(i) + "\n";
+  text += "last words of " + o.name + " before " + o.crash_how + "\n";
   std::fflush(stdout);
+  for (size_t off = 0; off < text.size();) {
+    const ssize_t n = ::write(STDOUT_FILENO, text.data() + off, text.size() - off);
+    if (n <= 0) break;
+    off += static_cast<size_t>(n);
+  }
   if (o.crash_how == "abort") std::abort();
   if (o.crash_how.rfind("exit:", 0) == 0) std::_Exit(std::atoi(o.crash_how.c_str() + 5));
   ::signal(SIGSEGV, SIG_DFL);

@@ -257,11 +257,12 @@ TEST(Launcher, DefaultRunDirIsTimestampedWithVariablesUnderCwd) {
 TEST(Launcher, CrashStopsAllAndNamesProcessAndSignalWithLastLines) {
   TempDir tmp;
   const fs::path run = tmp.path() / "run";
-  Launcher l(system_args(run, {"--ticks", "400", "--set", "beta_crash_at=4", "--set", "beta_burst=300"}));
+  Launcher l(system_args(run, {"--ticks", "400", "--set", "beta_crash_at=4", "--set", "beta_burst=3000"}));
   EXPECT_EQ(l.wait(), 1) << l.out() << l.err();
   EXPECT_TRUE(contains(l.err(), "process 'beta' (pid ")) << l.err();
   EXPECT_TRUE(contains(l.err(), "died unexpectedly: signal SIGSEGV")) << l.err();
-  EXPECT_TRUE(contains(l.out(), "[beta] burst line 299\n[beta] last words of beta before segv\n")) << l.out();
+  EXPECT_TRUE(contains(l.out(), "[beta] burst line 2999\n[beta] last words of beta before segv\n"))
+      << l.out();
   EXPECT_TRUE(contains(read_file(run / "logs" / "beta.log"), "Z last words of beta before segv\n"));
   // The crash is reported only after the last lines were relayed.
   EXPECT_LT(l.out().find("last words of beta"), l.out().find("died unexpectedly"));

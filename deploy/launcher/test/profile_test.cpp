@@ -134,6 +134,15 @@ TEST(Profile, DomainComesFromCommandLineThenEnvironmentThenDefault) {
   }
 }
 
+TEST(Profile, QosFileDefaultsNextToProfilesAndFollowsEnvironment) {
+  const Profile p = load_profile(kToroProfile);
+  const ResolvedLaunch from_env =
+      resolve_launch(p, options_with(), {{"FASTRTPS_DEFAULT_PROFILES_FILE", "/etc/toro/qos/robot.xml"}});
+  EXPECT_EQ(env_of(from_env.env, "FASTRTPS_DEFAULT_PROFILES_FILE"), "/etc/toro/qos/robot.xml");
+  const ResolvedLaunch from_set = resolve_launch(p, options_with({{"qos_file", "/srv/q.xml"}}), {});
+  EXPECT_EQ(from_set.qos_profiles_file, fs::path("/srv/q.xml"));
+}
+
 TEST(Profile, SubstitutesVariablesSlugsAndDollarEscapes) {
   const std::map<std::string, std::string> v{{"a", "1"}, {"b", "scen/push recovery.yaml"}};
   EXPECT_EQ(substitute("${a}-${b:slug}-$$x-${a}", v, "ctx"), "1-push_recovery-$x-1");
