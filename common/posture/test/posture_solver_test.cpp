@@ -1,0 +1,192 @@
+// Whole-body IK on the project's robot: every scenario solves, and the solution is checked with the
+// model's own forward kinematics (not with the solver's internal bookkeeping).
+#include <toro/model/model.hpp>
+#include <toro/posture/scenario.hpp>
+#include <toro/posture/solver.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+namespace {
+
+using toro::posture::PostureSolution;
+using toro::posture::PostureSolver;
+using toro::posture::Scenario;
+using toro::posture::ScenarioError;
+namespace tm = toro::model;
+
+const std::string kDir = TORO_POSTURE_SCENARIO_DIR;
+constexpr double kDeg = M_PI / 180.0;
+
+const tm::Model& robot() {
+  static const tm::Model m = tm::loadModelFromUrdfFile(TORO_URDF_PATH);
+  return m;
+}
+
+double joint(const PostureSolution& s, const std::string& name) {
+  return s.q(robot().jointIdxQ(robot().jointId(name)));
+}
+
+// Checks every hard task and bound of `sc` on `sol` with an independent FK pass.
+void expectSolves(const Scenario& sc, const PostureSolution& sol) {
+  SCOPED_TRACE(sc.name);
+  const tm::Model& m = robot();
+  ASSERT_EQ(sol.q.size(), m.nq);
+  EXPECT_TRUE(sol.converged);
+  for (const auto& r : sol.residuals) {
+    EXPECT_LT(r.value, 1e-3) << r.name;  // the requirement: every task residual below 1 mm (or 1 mrad)
+    EXPECT_LT(r.value, 1e-5) << r.name;  // what the solver actually reaches
+  }
+  EXPECT_NEAR(sol.q.segment<4>(3).norm(), 1.0, 1e-12);
+  for (int j = 0; j < m.njoints; ++j) {
+    const double q = sol.q(m.jointIdxQ(j));
+    EXPECT_GE(q, m.lower_position_limit(j) + sc.solver.limit_margin - 1e-9) << m.joint_names[j];
+    EXPECT_LE(q, m.upper_position_limit(j) - sc.solver.limit_margin + 1e-9) << m.joint_names[j];
+  }
+
+  tm::Data d(m);
+  tm::forwardKinematics(m, d, sol.q);
+  for (const auto& f : sc.feet) {
+    const Eigen::Isometry3d& X = tm::framePose(m, d, m.frameId(f.frame));
+    EXPECT_LT((X.translation() - f.position).norm(), 1e-5) << f.frame;
+    EXPECT_NEAR(X.translation().z(), 0.0, 1e-5) << f.frame << " is not on the ground";
+    EXPECT_GT(X.linear().col(2).dot(Eigen::Vector3d::UnitZ()), std::cos(1e-5)) << f.frame << " is not flat";
+    EXPECT_GT(X.linear().col(0).dot(Eigen::Vector3d::UnitX()), std::cos(1e-5))
+        << f.frame << " does not head +x";
+  }
+  const Eigen::Vector3d com = tm::centerOfMass(m, d);
+  for (int a = 0; a < 3; ++a) {
+    if (sc.com_axes[static_cast<std::size_t>(a)]) {
+      EXPECT_NEAR(com(a), sc.com(a), 1e-5) << "CoM axis " << a;
+    }
+  }
+  for (const auto& h : sc.hands) {
+    EXPECT_LT((tm::framePose(m, d, m.frameId(h.frame)).translation() - h.position).norm(), 1e-5) << h.frame;
+  }
+  // Human-like: trunk within 50 deg of upright, head above the pelvis, mirrored limbs nearly mirrored.
+  const Eigen::Matrix3d R_torso = tm::framePose(m, d, m.frameId("torso")).linear();
+  EXPECT_GT(R_torso.col(2).z(), std::cos(50 * kDeg));
+  EXPECT_GT(tm::framePose(m, d, m.frameId("head")).translation().z(),
+            tm::framePose(m, d, m.frameId("pelvis")).translation().z() + 0.25);
+  for (int j = 0; j < m.njoints; ++j) {
+    const std::string& n = m.joint_names[static_cast<std::size_t>(j)];
+    if (n.rfind("r_", 0) != 0) continue;
+    EXPECT_NEAR(joint(sol, n), joint(sol, "l_" + n.substr(2)), 3 * kDeg) << n;
+  }
+}
+
+PostureSolution solveFile(const std::string& file, Scenario* out = nullptr) {
+  const Scenario sc = toro::posture::loadScenarioFile(kDir + "/" + file);
+  if (out) *out = sc;
+  return PostureSolver(robot()).solve(sc);
+}
+
+}  // namespace
+
+TEST(posture_solver, WallLean) {
+  Scenario sc;
+  const PostureSolution s = solveFile("wall.yaml", &sc);
+  expectSolves(sc, s);
+  for (const char* e : {"r_elbow", "l_elbow"})
+    EXPECT_GT(joint(s, e), 40 * kDeg) << "above the singularity threshold";
+  for (const char* k : {"r_knee", "l_knee"}) EXPECT_GT(joint(s, k), 20 * kDeg);
+}
+
+TEST(posture_solver, ChairSitting) {
+  Scenario sc;
+  const PostureSolution s = solveFile("chair.yaml", &sc);
+  expectSolves(sc, s);
+  for (const char* k : {"r_knee", "l_knee"}) EXPECT_GT(joint(s, k), 60 * kDeg) << "seated knees are flexed";
+  for (const char* h : {"r_hip_pitch", "l_hip_pitch"})
+    EXPECT_LT(joint(s, h), -60 * kDeg) << "seated hips are flexed";
+  for (const char* e : {"r_elbow", "l_elbow"}) EXPECT_GT(joint(s, e), 40 * kDeg);
+  // The pelvis is behind the feet and above the knees (it rests on a seat).
+  tm::Data d(robot());
+  tm::forwardKinematics(robot(), d, s.q);
+  const Eigen::Vector3d pelvis = tm::framePose(robot(), d, robot().frameId("pelvis")).translation();
+  const Eigen::Vector3d knee = tm::framePose(robot(), d, robot().frameId("r_shank")).translation();
+  EXPECT_LT(pelvis.x(), -0.15);
+  EXPECT_GT(pelvis.z(), knee.z());
+}
+
+TEST(posture_solver, HardwareLike) {
+  Scenario sc;
+  const PostureSolution s = solveFile("hardware_like.yaml", &sc);
+  expectSolves(sc, s);
+  for (const char* e : {"r_elbow", "l_elbow"}) EXPECT_GT(joint(s, e), 40 * kDeg);
+}
+
+TEST(posture_solver, NominalStandingFromFileAndBuiltIn) {
+  Scenario sc;
+  const PostureSolution file = solveFile("stand.yaml", &sc);
+  expectSolves(sc, file);
+  const PostureSolution builtin = PostureSolver(robot()).solve(toro::posture::standingScenario());
+  expectSolves(toro::posture::standingScenario(), builtin);
+  EXPECT_LT((file.q - builtin.q).lpNorm<Eigen::Infinity>(), 1e-9);
+  // Slightly bent knees, so the CoM is lower than at q = 0 (0.9984 m above the soles, robot README) but
+  // still above the middle of the feet.
+  for (const char* k : {"r_knee", "l_knee"}) {
+    EXPECT_GT(joint(file, k), 10 * kDeg);
+    EXPECT_LT(joint(file, k), 45 * kDeg);
+  }
+  const double h = toro::posture::comHeightAboveSoles(robot(), file.q);
+  EXPECT_LT(h, 0.9984);
+  EXPECT_GT(h, 0.90);
+  EXPECT_NEAR(file.com.x(), 0.0, 1e-6);
+  EXPECT_NEAR(file.com.y(), 0.0, 1e-6);
+}
+
+TEST(posture_solver, NominalOutsideTheLimitsStillGivesAnInsideSolution) {
+  Scenario sc = toro::posture::standingScenario();
+  sc.name = "limits";
+  sc.nominal_joints = {
+      {"r_knee", -30 * kDeg}, {"l_knee", -30 * kDeg}, {"r_elbow", 170 * kDeg}, {"l_elbow", 170 * kDeg}};
+  const PostureSolution s = PostureSolver(robot()).solve(sc);
+  expectSolves(sc, s);
+  EXPECT_NEAR(joint(s, "r_knee"), sc.solver.limit_margin, 1e-9) << "pulled onto the knee stop";
+  EXPECT_NEAR(joint(s, "r_elbow"),
+              robot().upper_position_limit(robot().jointId("r_elbow")) - sc.solver.limit_margin, 1e-9);
+}
+
+TEST(posture_solver, UnreachableTargetReportsResidualWithoutThrowing) {
+  Scenario sc = toro::posture::loadScenarioFile(kDir + "/wall.yaml");
+  sc.hands[0].position = Eigen::Vector3d(3.0, -0.3, 1.0);
+  sc.solver.max_iterations = 60;
+  const PostureSolution s = PostureSolver(robot()).solve(sc);
+  EXPECT_FALSE(s.converged);
+  EXPECT_GT(s.max_position_residual, 1.0);
+  for (int j = 0; j < robot().njoints; ++j) {
+    EXPECT_GE(s.q(robot().jointIdxQ(j)), robot().lower_position_limit(j));
+    EXPECT_LE(s.q(robot().jointIdxQ(j)), robot().upper_position_limit(j));
+  }
+}
+
+TEST(posture_solver, UnknownNamesAreReportedWithTheScenarioSource) {
+  Scenario sc = toro::posture::standingScenario();
+  sc.source = "my.yaml";
+  sc.feet[1].frame = "left_sole";
+  try {
+    PostureSolver(robot()).solve(sc);
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("my.yaml"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("feet[1].frame"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("left_sole"), std::string::npos) << msg;
+  }
+  sc = toro::posture::standingScenario();
+  sc.nominal_joints.emplace_back("r_kne", 0.3);
+  try {
+    PostureSolver(robot()).solve(sc);
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("r_kne"), std::string::npos) << e.what();
+  }
+}
+
+TEST(posture_solver, FixedBaseModelIsRefused) {
+  const tm::Model fixed = tm::loadModelFromUrdfFile(TORO_URDF_PATH, tm::BaseType::kFixed);
+  EXPECT_THROW(PostureSolver{fixed}, ScenarioError);
+}
