@@ -19,6 +19,17 @@ bool is_nan(double v) {
   return std::isnan(v);
 }
 
+// Columns (a, b) ← (c·a + s·b, −s·a + c·b).
+void rotate_columns(Eigen::MatrixXd& m, int a, int b, double c, double s) {
+  double* pa = m.col(a).data();
+  double* pb = m.col(b).data();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    const double t1 = pa[i], t2 = pb[i];
+    pa[i] = c * t1 + s * t2;
+    pb[i] = -s * t1 + c * t2;
+  }
+}
+
 // Constraint entries that keep a sign constraint on their multiplier (u ≥ 0).
 bool is_inequality(const ActiveConstraint& e) {
   return e.kind != ConstraintKind::Equality && e.side != ActiveSide::Equal;
@@ -117,19 +128,31 @@ bool QpSolver::validate(const QpProblem& p) {
       !std::isfinite(s.regularization)) {
     return fail(QpStatus::InvalidInput, Detail::BadSettings, -1), false;
   }
+  // Whole-matrix checks first (contiguous, fast); the offending entry is only located on failure.
   for (Eigen::Index j = 0; j < n; ++j) {
-    for (Eigen::Index i = j; i < n; ++i) {
-      if (!std::isfinite(p.H(i, j)))
-        return fail(QpStatus::InvalidInput, Detail::NonFiniteH, int(i * n + j)), false;
+    if (!p.H.col(j).tail(n - j).allFinite()) {
+      for (Eigen::Index i = j; i < n; ++i) {
+        if (!std::isfinite(p.H(i, j)))
+          return fail(QpStatus::InvalidInput, Detail::NonFiniteH, int(i * n + j)), false;
+      }
     }
     if (!std::isfinite(p.g(j))) return fail(QpStatus::InvalidInput, Detail::NonFiniteG, int(j)), false;
   }
+  if (!p.A_eq.allFinite()) {
+    for (Eigen::Index i = 0; i < n_eq_; ++i) {
+      if (!p.A_eq.row(i).allFinite())
+        return fail(QpStatus::InvalidInput, Detail::NonFiniteAeq, int(i)), false;
+    }
+  }
   for (Eigen::Index i = 0; i < n_eq_; ++i) {
-    if (!p.A_eq.row(i).allFinite()) return fail(QpStatus::InvalidInput, Detail::NonFiniteAeq, int(i)), false;
     if (!std::isfinite(p.b_eq(i))) return fail(QpStatus::InvalidInput, Detail::NonFiniteBeq, int(i)), false;
   }
+  if (!p.C.allFinite()) {
+    for (Eigen::Index i = 0; i < n_ineq_; ++i) {
+      if (!p.C.row(i).allFinite()) return fail(QpStatus::InvalidInput, Detail::NonFiniteC, int(i)), false;
+    }
+  }
   for (Eigen::Index i = 0; i < n_ineq_; ++i) {
-    if (!p.C.row(i).allFinite()) return fail(QpStatus::InvalidInput, Detail::NonFiniteC, int(i)), false;
     const double l = p.lower(i), u = p.upper(i);
     if (is_nan(l) || l == kInf) return fail(QpStatus::InvalidInput, Detail::BadLower, int(i)), false;
     if (is_nan(u) || u == -kInf) return fail(QpStatus::InvalidInput, Detail::BadUpper, int(i)), false;
@@ -152,31 +175,48 @@ bool QpSolver::factorize(const QpProblem& p) {
   double max_diag = 0.0;
   for (int i = 0; i < n; ++i) max_diag = std::max(max_diag, p.H(i, i) + rho);
   const double min_pivot = settings_.pd_tolerance * max_diag;
-  Eigen::MatrixXd& L = R_;
+  // Raw column-major loops: at these sizes (n ≲ 60) per-call overhead of vector expressions on short
+  // segments dominates the flops.
+  double* L = R_.data();
+  double* J = J_.data();
+  const double* H = p.H.data();
+  const std::size_t ld = static_cast<std::size_t>(n);
+  // Left-looking Cholesky, column j of L from column j of H's lower triangle.
   for (int j = 0; j < n; ++j) {
-    double pivot = p.H(j, j) + rho;
-    for (int k = 0; k < j; ++k) pivot -= L(j, k) * L(j, k);
+    double* lj = L + ld * j;
+    const double* hj = H + ld * j;
+    for (int i = j; i < n; ++i) lj[i] = hj[i];
+    lj[j] += rho;
+    for (int k = 0; k < j; ++k) {
+      const double* lk = L + ld * k;
+      const double a = lk[j];
+      for (int i = j; i < n; ++i) lj[i] -= a * lk[i];
+    }
+    const double pivot = lj[j];
     if (!(pivot > min_pivot) || !(pivot > 0.0)) {
       fail(QpStatus::NotPositiveDefinite, Detail::NotPd, j);
       return false;
     }
     const double ljj = std::sqrt(pivot);
-    L(j, j) = ljj;
-    for (int i = j + 1; i < n; ++i) {
-      double v = p.H(i, j);
-      for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
-      L(i, j) = v / ljj;
+    const double inv = 1.0 / ljj;
+    lj[j] = ljj;
+    work_(j) = inv;  // 1/L_jj: the substitution below would otherwise be bound by division latency
+    for (int i = j + 1; i < n; ++i) lj[i] *= inv;
+  }
+  // Column c of L⁻¹ by forward substitution (column-oriented), then J = L⁻ᵀ by an in-place transpose.
+  for (int c = 0; c < n; ++c) {
+    double* y = J + ld * c;
+    for (int i = 0; i < n; ++i) y[i] = 0.0;
+    y[c] = 1.0;
+    for (int k = c; k < n; ++k) {
+      const double* lk = L + ld * k;
+      const double yk = y[k] * work_(k);
+      y[k] = yk;
+      for (int i = k + 1; i < n; ++i) y[i] -= yk * lk[i];
     }
   }
-  // Column j of Y = L⁻¹ by forward substitution, stored transposed as row j of J.
-  J_.setZero();
-  for (int j = 0; j < n; ++j) {
-    J_(j, j) = 1.0 / L(j, j);
-    for (int i = j + 1; i < n; ++i) {
-      double v = 0.0;
-      for (int k = j; k < i; ++k) v -= L(i, k) * J_(j, k);
-      J_(j, i) = v / L(i, i);
-    }
+  for (int c = 0; c < n; ++c) {
+    for (int i = c + 1; i < n; ++i) std::swap(J[ld * c + i], J[ld * i + c]);
   }
   R_.setZero();
   return true;
@@ -243,15 +283,11 @@ void QpSolver::add_active(const ActiveConstraint& e, double multiplier) {
   for (int j = n - 1; j > q_; --j) {
     const double a = d_(j - 1), b = d_(j);
     if (b == 0.0) continue;
-    const double h = std::hypot(a, b);
+    const double h = std::sqrt(a * a + b * b);  // entries are O(‖H⁻½‖·‖n‖): no overflow concern
     const double c = a / h, s = b / h;
     d_(j - 1) = h;
     d_(j) = 0.0;
-    for (int i = 0; i < n; ++i) {
-      const double t1 = J_(i, j - 1), t2 = J_(i, j);
-      J_(i, j - 1) = c * t1 + s * t2;
-      J_(i, j) = -s * t1 + c * t2;
-    }
+    rotate_columns(J_, j - 1, j, c, s);
   }
   for (int i = 0; i <= q_; ++i) R_(i, q_) = d_(i);
   for (int i = q_ + 1; i < n; ++i) R_(i, q_) = 0.0;
@@ -275,7 +311,7 @@ void QpSolver::drop_active(int k) {
   for (int j = k; j < q - 1; ++j) {
     const double a = R_(j, j), b = R_(j + 1, j);
     if (b == 0.0) continue;
-    const double h = std::hypot(a, b);
+    const double h = std::sqrt(a * a + b * b);  // entries are O(‖H⁻½‖·‖n‖): no overflow concern
     const double c = a / h, s = b / h;
     for (int col = j; col < q - 1; ++col) {
       const double t1 = R_(j, col), t2 = R_(j + 1, col);
@@ -283,11 +319,7 @@ void QpSolver::drop_active(int k) {
       R_(j + 1, col) = -s * t1 + c * t2;
     }
     R_(j + 1, j) = 0.0;
-    for (int i = 0; i < n_; ++i) {
-      const double t1 = J_(i, j), t2 = J_(i, j + 1);
-      J_(i, j) = c * t1 + s * t2;
-      J_(i, j + 1) = -s * t1 + c * t2;
-    }
+    rotate_columns(J_, j, j + 1, c, s);
   }
   --q_;
 }
