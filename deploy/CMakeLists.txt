@@ -1,1 +1,2 @@
-add_subdirectory(launcher)
+# deploy/: launcher, topic tool, QoS profiles, systemd units, run scripts.
+toro_add_subdirs()

@@ -141,7 +141,8 @@ const char* periodicProfile(RunMode mode) noexcept {
   return mode == RunMode::Lockstep ? "lockstep.periodic" : "realtime.periodic";
 }
 
-Participant::Participant(const std::string& name, int domain, const std::string& qos_file)
+Participant::Participant(const std::string& name, int domain, const std::string& qos_file,
+                         fdds::DomainParticipantListener* listener)
     : name_(name), domain_(domain) {
   const std::string path = resolveQosFile(qos_file);
   loadProfilesOnce(path);
@@ -151,7 +152,7 @@ Participant::Participant(const std::string& name, int domain, const std::string&
     throw std::runtime_error("QoS file '" + path + "' has no participant profile 'toro_participant'");
   }
   qos.name(name);
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos);
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos, listener);
   if (participant_ == nullptr) {
     throw std::runtime_error("could not create DDS participant '" + name + "' on domain " + std::to_string(domain));
   }

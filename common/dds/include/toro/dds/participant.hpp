@@ -22,6 +22,7 @@
 
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
+class DomainParticipantListener;
 class Publisher;
 class Subscriber;
 class Topic;
@@ -165,7 +166,8 @@ class Participant {
   /// Loads the QoS profiles (qos_file, else $FASTRTPS_DEFAULT_PROFILES_FILE, else the repository's
   /// deploy/qos/toro_qos.xml) and creates the participant. Throws std::runtime_error naming the file or
   /// profile on failure. Start-up only.
-  Participant(const std::string& name, int domain, const std::string& qos_file = "");
+  Participant(const std::string& name, int domain, const std::string& qos_file = "",
+              eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
