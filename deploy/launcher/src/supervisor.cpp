@@ -462,11 +462,14 @@ class Supervisor {
         reap();
         continue;
       }
+      ++signals_received_;
       if (end_ == EndReason::kNone) {
         begin_stop(EndReason::kSignal, "received " + signal_name(sig));
+      } else if (signals_received_ == 1) {
+        note("received " + signal_name(sig) + " while already stopping; send another to kill everything now");
       } else if (!escalated_) {
         escalated_ = true;
-        note("received " + signal_name(sig) + " while stopping: killing every remaining process now");
+        note("received " + signal_name(sig) + " again while stopping: killing every remaining process now");
         for (auto& c : children_) {
           if (c.state == State::kRunning && !c.sigkill_sent) send_kill(c);
         }
@@ -516,8 +519,10 @@ class Supervisor {
 
     if (end_ != EndReason::kNone) {
       if (c.sigkill_sent) {
-        unclean_.push_back(name + " did not stop within " + std::to_string(c.spec->stop_timeout_ms) +
-                           " ms and was killed");
+        unclean_.push_back(name + (escalated_
+                                       ? std::string(" was killed on a second signal")
+                                       : " did not stop within " + std::to_string(c.spec->stop_timeout_ms) +
+                                             " ms and was killed"));
         note(name + " killed (" + how + ")", &c);
       } else if (!clean) {
         unclean_.push_back(name + " stopped with " + how);
@@ -716,6 +721,7 @@ class Supervisor {
   std::string failure_;
   std::vector<std::string> unclean_;
   bool escalated_ = false;
+  int signals_received_ = 0;  // SIGINT/SIGTERM/SIGHUP so far
   std::string start_utc_;
   std::string stop_utc_;
 };

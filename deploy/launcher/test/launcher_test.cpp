@@ -171,6 +171,17 @@ pid_t read_pid(const fs::path& file) {
   return pid;
 }
 
+// Waits (up to 10 s) until `file` contains `text`, e.g. a service's first line: by then it has
+// installed its signal handlers.
+bool wait_for_text(const fs::path& file, const std::string& text) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!contains(read_file(file), text)) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
 // All pids that launch.json recorded for any run of any process.
 std::vector<pid_t> recorded_pids(const fs::path& run_dir) {
   const std::string json = read_file(run_dir / "launch.json");
@@ -333,11 +344,8 @@ TEST(Launcher, SigintStopsEveryChildAndExits130) {
   const fs::path run = tmp.path() / "run";
   // mode realtime disables sim_main in the test profile: nothing ends the run but the signal.
   Launcher l(system_args(run, {"--mode", "realtime"}));
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!(fs::exists(run / "pids" / "alpha.pid") && fs::exists(run / "pids" / "beta.pid")) &&
-         std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  ASSERT_TRUE(wait_for_text(run / "logs" / "alpha.log", "alpha start 1"));
+  ASSERT_TRUE(wait_for_text(run / "logs" / "beta.log", "beta start 1"));
   const pid_t alpha = read_pid(run / "pids" / "alpha.pid");
   const pid_t beta = read_pid(run / "pids" / "beta.pid");
   ASSERT_GT(alpha, 0);
@@ -345,7 +353,6 @@ TEST(Launcher, SigintStopsEveryChildAndExits130) {
   EXPECT_EQ(read_pid(run / "pids" / "toro_launch.pid"), l.pid());
   EXPECT_TRUE(pid_alive(alpha));
   EXPECT_TRUE(pid_alive(beta));
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // let them print their start lines
   ASSERT_EQ(::kill(l.pid(), SIGINT), 0);
   EXPECT_EQ(l.wait(), 130) << l.out() << l.err();
   EXPECT_FALSE(pid_alive(alpha));
@@ -360,10 +367,8 @@ TEST(Launcher, SigtermAlsoStopsCleanly) {
   TempDir tmp;
   const fs::path run = tmp.path() / "run";
   Launcher l(system_args(run, {"--mode", "realtime"}));
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!fs::exists(run / "pids" / "beta.pid") && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  ASSERT_TRUE(wait_for_text(run / "logs" / "alpha.log", "alpha start 1"));
+  ASSERT_TRUE(wait_for_text(run / "logs" / "beta.log", "beta start 1"));
   const pid_t beta = read_pid(run / "pids" / "beta.pid");
   ASSERT_GT(beta, 0);
   ASSERT_EQ(::kill(l.pid(), SIGTERM), 0);
@@ -389,6 +394,26 @@ TEST(Launcher, StubbornProcessIsKilledAfterTimeoutAndItsGroupWithIt) {
   EXPECT_FALSE(pid_alive(grandchild));
   for (const pid_t p : recorded_pids(run)) EXPECT_FALSE(pid_alive(p)) << p;
   EXPECT_TRUE(contains(read_file(run / "launch.json"), "\"killed_after_timeout\": true"));
+}
+
+TEST(Launcher, SecondSignalWhileStoppingKillsAtOnce) {
+  TempDir tmp;
+  const fs::path run = tmp.path() / "run";
+  Launcher l({"--profile", (kProfiles / "escalate.yaml").string(), "--bin-dir", kFake.parent_path().string(),
+              "--run-dir", run.string()});
+  // Both have installed their signal handlers once they have printed their first line.
+  ASSERT_TRUE(wait_for_text(run / "logs" / "main.log", "main start 1"));
+  ASSERT_TRUE(wait_for_text(run / "logs" / "stubborn.log", "stubborn start 1"));
+  ASSERT_EQ(::kill(l.pid(), SIGINT), 0);
+  // main stops at once; stubborn ignores SIGINT and has a 20 s stop timeout.
+  ASSERT_TRUE(wait_for_text(run / "logs" / "toro_launch.log", "stopping stubborn"));
+  ASSERT_EQ(::kill(l.pid(), SIGINT), 0);
+  EXPECT_EQ(l.wait(), 130) << l.out() << l.err();
+  EXPECT_TRUE(contains(l.out(), "again while stopping: killing every remaining process now")) << l.out();
+  EXPECT_TRUE(contains(l.out(), "stubborn killed (signal SIGKILL)")) << l.out();
+  EXPECT_FALSE(contains(l.out(), "still running 20000 ms after SIGINT")) << l.out();
+  EXPECT_TRUE(contains(l.out(), "warning: stubborn was killed on a second signal")) << l.out();
+  EXPECT_TRUE(contains(l.out(), "[main] main stopping on SIGINT")) << l.out();
 }
 
 TEST(Launcher, DryRunPrintsResolvedCommandsAndStartsNothing) {
