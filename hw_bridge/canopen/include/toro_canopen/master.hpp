@@ -1,0 +1,195 @@
+#pragma once
+// CANopen master for CiA 402 torque-controlled drives over one or more buses.
+//
+// Start-up (may allocate, block and throw, naming the node and object):
+//   CanopenMaster m(plan, buses);   // buses[i] is the endpoint of plan.buses[i]
+//   m.configure();                  // NMT pre-op, SDO: 0x1000 check, 0x6060 = 10, PDO mapping,
+//                                   // 0x6072, heartbeat producer 0x1017 / consumer 0x1016
+//   m.start(now);                   // NMT start; state Enabling
+// Per tick (1 kHz), allocation-free, exception-free, bounded, non-blocking:
+//   m.poll(now);                    // drain TPDOs / heartbeats / EMCY / error frames, check timeouts
+//   m.feedback()                    // joint positions [rad], velocities [rad/s], torques [N·m]
+//   m.command(tau, now);            // clamp + encode RPDOs for every drive, then SYNC on every bus
+// A fault (drive fault/EMCY, heartbeat loss, PDO timeout, bus-off, drive leaving NMT operational,
+// enable timeout) latches state Fault: the master outputs the safe state (damping torque or quick
+// stop, from the plan) until rearm() succeeds.
+//
+// Joint index space: plan.jointNames() order (bus by bus, drive by drive).
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "toro_can/can_bus.hpp"
+#include "toro_canopen/bus_config.hpp"
+#include "toro_canopen/cia301.hpp"
+#include "toro_canopen/cia402.hpp"
+#include "toro_canopen/pdo.hpp"
+#include "toro_canopen/sensors.hpp"
+
+namespace toro::canopen {
+
+enum class MasterState : uint8_t { Unconfigured, Configured, Enabling, Running, Fault };
+const char* toString(MasterState s) noexcept;
+
+/// Fault reasons (bit set).
+enum FaultReason : uint32_t {
+  kFaultNone = 0,
+  kFaultDrive = 1u << 0,      ///< statusword Fault / FaultReactionActive
+  kFaultEmergency = 1u << 1,  ///< EMCY with a non-zero error code
+  kFaultHeartbeatLoss = 1u << 2,
+  kFaultPdoTimeout = 1u << 3,
+  kFaultBusOff = 1u << 4,
+  kFaultNmtState = 1u << 5,  ///< heartbeat says not operational (or boot-up: drive reset)
+  kFaultEnableTimeout = 1u << 6,
+  kFaultSendFailed = 1u << 7,  ///< bus refused RPDO / SYNC
+};
+/// "drive fault|heartbeat loss" style text into buf (no allocation). Returns buf.
+const char* describeFaults(uint32_t reasons, char* buf, std::size_t size) noexcept;
+
+enum class CommandStatus : uint8_t {
+  Ok,                 ///< torques sent
+  Enabling,           ///< power state machine in progress: zero torque sent
+  SafeState,          ///< faulted: safe-state output sent
+  RejectedNonFinite,  ///< NaN/Inf in the command: nothing of it encoded, safe-state output sent
+  RejectedSize,       ///< wrong vector length: safe-state output sent
+  NotStarted,
+};
+const char* toString(CommandStatus s) noexcept;
+
+struct DriveStatus {
+  uint16_t statusword = 0;
+  PowerState power = PowerState::Unknown;
+  NmtState nmt = NmtState::BootUp;
+  bool heartbeatSeen = false;
+  std::chrono::steady_clock::time_point lastHeartbeat{};
+  std::chrono::steady_clock::time_point lastTpdo{};
+  uint64_t tpdoCount = 0;
+  uint16_t lastEmergencyCode = 0;
+  uint32_t faults = 0;  ///< latched reasons for this drive
+  uint16_t lastControlword = 0;
+  uint64_t badFrames = 0;  ///< TPDO / EMCY / heartbeat frames of this node that failed to decode
+  int16_t lastTargetPermille = 0;
+};
+
+struct SensorStatus {
+  std::chrono::steady_clock::time_point lastPdo{};
+  std::chrono::steady_clock::time_point lastHeartbeat{};
+  uint64_t pdoCount = 0;
+  uint64_t badFrames = 0;
+  uint32_t faults = 0;
+};
+
+/// Joint-space feedback, preallocated to jointCount() at construction.
+struct JointFeedback {
+  std::vector<double> position;  ///< rad
+  std::vector<double> velocity;  ///< rad/s
+  std::vector<double> torque;    ///< N·m (measured)
+  std::vector<uint8_t> fresh;    ///< 1 when a TPDO arrived in the last poll()
+};
+
+struct FaultRecord {
+  uint32_t reasons = 0;
+  int bus = -1;
+  int joint = -1;  ///< joint index, -1 for bus-level faults
+  int sensor = -1;
+  std::chrono::steady_clock::time_point when{};
+};
+
+class CanopenMaster {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  /// Validates the plan against the buses (same count) and preallocates everything.
+  CanopenMaster(const BusPlan& plan, std::vector<std::unique_ptr<toro::can::CanBus>> buses);
+
+  /// Start-up SDO configuration of every drive and sensor (blocking). Throws std::runtime_error naming
+  /// the bus, node, joint and object on failure (abort code decoded).
+  void configure();
+  /// NMT start all nodes, begin enabling. Real-time safe but meant for start-up.
+  void start(Clock::time_point now) noexcept;
+
+  /// Per-tick receive and supervision. Real-time: no allocation, no exceptions, no blocking; at most
+  /// 8 x (devices + 4) frames per bus are read per call.
+  void poll(Clock::time_point now) noexcept;
+  /// Per-tick transmit: one RPDO per drive, then SYNC per bus (and the master heartbeat when due).
+  /// `tauNm` has jointCount() entries in plan order. Each entry is clamped to +-torque_limit_nm.
+  /// Non-finite entries reject the whole vector before anything is encoded. Real-time: no
+  /// allocation, no exceptions, no blocking.
+  CommandStatus command(std::span<const double> tauNm, Clock::time_point now) noexcept;
+  /// Explicit re-arm after a fault. Succeeds (true) only when no bus is off and every device's
+  /// heartbeat is fresh. Then faults clear, NMT start is re-sent, faulted drives get a fault reset
+  /// and the enable sequence runs again with a fresh PDO grace period (a PDO loss that persists
+  /// faults again after pdo_timeout_ms). Real-time safe.
+  bool rearm(Clock::time_point now) noexcept;
+  /// NMT pre-operational to all nodes after disable voltage. Real-time safe.
+  void shutdown() noexcept;
+
+  MasterState state() const noexcept { return state_; }
+  uint32_t activeFaults() const noexcept { return faults_; }
+  const FaultRecord& firstFault() const noexcept { return firstFault_; }
+  const JointFeedback& feedback() const noexcept { return feedback_; }
+  const DriveStatus& drive(std::size_t joint) const noexcept { return drives_[joint].status; }
+  std::size_t jointCount() const noexcept { return drives_.size(); }
+  const std::vector<std::string>& jointNames() const noexcept { return jointNames_; }
+  std::chrono::nanoseconds heartbeatAge(std::size_t joint, Clock::time_point now) const noexcept;
+  std::chrono::nanoseconds pdoAge(std::size_t joint, Clock::time_point now) const noexcept;
+  /// Sensors in plan order (bus by bus).
+  std::size_t sensorCount() const noexcept { return sensors_.size(); }
+  const std::string& sensorName(std::size_t i) const noexcept { return sensors_[i].cfg.name; }
+  SensorType sensorType(std::size_t i) const noexcept { return sensors_[i].cfg.type; }
+  const ImuSample& imu(std::size_t i) const noexcept { return sensors_[i].imu; }
+  const FtSample& ft(std::size_t i) const noexcept { return sensors_[i].ft; }
+  const SensorStatus& sensorStatus(std::size_t i) const noexcept { return sensors_[i].status; }
+  toro::can::CanBus& bus(std::size_t i) noexcept { return *buses_[i].bus; }
+  std::size_t busCount() const noexcept { return buses_.size(); }
+  uint64_t rejectedCommands() const noexcept { return rejectedCommands_; }
+  uint64_t clampedCommands() const noexcept { return clampedCommands_; }
+  const BusPlan& plan() const noexcept { return plan_; }
+
+ private:
+  struct Drive {
+    DriveConfig cfg;
+    std::size_t bus;
+    DriveStatus status;
+  };
+  struct Sensor {
+    SensorConfig cfg;
+    std::size_t bus;
+    SensorStatus status;
+    ImuSample imu;
+    FtSample ft;
+  };
+  struct Bus {
+    std::unique_ptr<toro::can::CanBus> bus;
+    std::vector<int16_t> routeDrive;   // COB-ID (11 bit) -> joint index, -1 none
+    std::vector<int16_t> routeSensor;  // COB-ID -> sensor index
+    uint32_t faults = 0;
+    std::size_t rxBudget = 0;
+  };
+  void latch(uint32_t reasons, int bus, int joint, int sensor, Clock::time_point now) noexcept;
+  void handleFrame(std::size_t bus, const toro::can::RxFrame& rx, Clock::time_point now) noexcept;
+  void supervise(Clock::time_point now) noexcept;
+  void sendAll(Clock::time_point now, bool useTau, std::span<const double> tau) noexcept;
+  void configureBus(std::size_t b);
+
+  BusPlan plan_;
+  std::vector<Bus> buses_;
+  std::vector<Drive> drives_;
+  std::vector<Sensor> sensors_;
+  std::vector<std::string> jointNames_;
+  JointFeedback feedback_;
+  MasterState state_ = MasterState::Unconfigured;
+  uint32_t faults_ = 0;
+  FaultRecord firstFault_;
+  Clock::time_point enableStart_{};
+  Clock::time_point lastMasterHeartbeat_{};
+  uint64_t rejectedCommands_ = 0;
+  uint64_t clampedCommands_ = 0;
+  std::chrono::nanoseconds hbTimeout_, pdoTimeout_, enableTimeout_;
+};
+
+}  // namespace toro::canopen

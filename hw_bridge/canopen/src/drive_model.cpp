@@ -1,0 +1,484 @@
+#include "toro_canopen/drive_model.hpp"
+
+#include <cstring>
+
+#include "toro_canopen/pdo.hpp"
+
+namespace toro::canopen {
+
+namespace {
+constexpr uint32_t kCobInvalid = 0x80000000u;
+constexpr uint16_t kEmcyHeartbeat = 0x8130;  // CiA 301: life guard / heartbeat error
+constexpr uint16_t kEmcyPdoLength = 0x8210;  // PDO not processed due to length error
+}  // namespace
+
+Cia402Drive::Cia402Drive(const DriveModelConfig& cfg) : cfg_(cfg) {
+  const uint8_t n = cfg.nodeId;
+  add(0x1000, 0, 4, CONST, false, cfg.deviceType);
+  add(0x1001, 0, 1, RO, false, 0);
+  add(0x1008, 0, 0, CONST, false, 0);  // visible string, served by segmented upload
+  add(0x1016, 0, 1, CONST, false, 1);
+  add(0x1016, 1, 4, RW, false, 0);
+  add(0x1017, 0, 2, RW, false, 0);
+  add(0x1018, 0, 1, CONST, false, 2);
+  add(0x1018, 1, 4, CONST, false, cfg.vendorId);
+  add(0x1018, 2, 4, CONST, false, cfg.productCode);
+  add(0x1400, 0, 1, CONST, false, 2);
+  add(0x1400, 1, 4, RW, false, rpdoCobId(1, n));
+  add(0x1400, 2, 1, RW, false, 0xFF);
+  add(0x1600, 0, 1, RW, false, 0);
+  for (uint8_t s = 1; s <= 8; ++s) add(0x1600, s, 4, RW, false, 0);
+  add(0x1800, 0, 1, CONST, false, 2);
+  add(0x1800, 1, 4, RW, false, tpdoCobId(1, n) | kCobInvalid);
+  add(0x1800, 2, 1, RW, false, 0xFF);
+  add(0x1A00, 0, 1, RW, false, 0);
+  for (uint8_t s = 1; s <= 8; ++s) add(0x1A00, s, 4, RW, false, 0);
+  add(0x603F, 0, 2, RO, true, 0);
+  add(0x6040, 0, 2, RW, true, 0);
+  add(0x6041, 0, 2, RO, true, 0);
+  add(0x605A, 0, 2, RW, false, 2, true);  // quick stop option code: 2 = stop, then switch on disabled
+  add(0x6060, 0, 1, RW, true, 0, true);
+  add(0x6061, 0, 1, RO, true, 0, true);
+  add(0x6064, 0, 4, RO, true, 0, true);
+  add(0x606C, 0, 4, RO, true, 0, true);
+  add(0x6071, 0, 2, RW, true, 0, true);
+  add(0x6072, 0, 2, RW, true, 1000);
+  add(0x6076, 0, 4, RW, false, cfg.ratedTorqueMilliNm);
+  add(0x6077, 0, 2, RO, true, 0, true);
+  add(0x6502, 0, 4, CONST, false, 1u << 9);  // supported drive modes: cyclic synchronous torque only
+}
+
+void Cia402Drive::add(uint16_t idx, uint8_t sub, uint8_t size, Access a, bool mappable, uint32_t v,
+                      bool isSigned) {
+  if (odCount_ < kMaxEntries) od_[odCount_++] = Entry{idx, sub, size, a, mappable, isSigned, v};
+}
+
+Cia402Drive::Entry* Cia402Drive::find(uint16_t idx, uint8_t sub) noexcept {
+  for (std::size_t i = 0; i < odCount_; ++i)
+    if (od_[i].index == idx && od_[i].sub == sub) return &od_[i];
+  return nullptr;
+}
+const Cia402Drive::Entry* Cia402Drive::find(uint16_t idx, uint8_t sub) const noexcept {
+  for (std::size_t i = 0; i < odCount_; ++i)
+    if (od_[i].index == idx && od_[i].sub == sub) return &od_[i];
+  return nullptr;
+}
+uint32_t Cia402Drive::value(uint16_t idx, uint8_t sub) const noexcept {
+  const Entry* e = find(idx, sub);
+  return e ? e->value : 0;
+}
+void Cia402Drive::setValue(uint16_t idx, uint8_t sub, uint32_t v) noexcept {
+  if (Entry* e = find(idx, sub)) e->value = v;
+}
+
+bool Cia402Drive::readObject(uint16_t index, uint8_t sub, uint32_t& v) const noexcept {
+  const Entry* e = find(index, sub);
+  if (!e) return false;
+  v = index == 0x6041 ? statusword() : e->value;
+  return true;
+}
+
+uint16_t Cia402Drive::statusword() const noexcept {
+  uint16_t s = encodeStatusword(power_) | sw::kRemote;
+  if (power_ == PowerState::OperationEnabled) s |= sw::kTargetReached;
+  return s;
+}
+
+int16_t Cia402Drive::appliedTorquePermille() const noexcept {
+  if (power_ != PowerState::OperationEnabled) return 0;
+  const int32_t t = static_cast<int16_t>(value(0x6071, 0));
+  const int32_t maxT = static_cast<int32_t>(value(0x6072, 0) & 0xFFFF);
+  return static_cast<int16_t>(t > maxT ? maxT : (t < -maxT ? -maxT : t));
+}
+
+void Cia402Drive::setFeedback(int32_t pos, int32_t vel, int16_t torque) noexcept {
+  setValue(0x6064, 0, static_cast<uint32_t>(pos));
+  setValue(0x606C, 0, static_cast<uint32_t>(vel));
+  setValue(0x6077, 0, static_cast<uint16_t>(torque));
+}
+
+void Cia402Drive::enterFault(uint16_t code) noexcept {
+  errorCode_ = code;
+  emcyCode_ = code;
+  emcyPending_ = true;
+  setValue(0x603F, 0, code);
+  setValue(0x1001, 0, 0x01);                                                  // generic error
+  if (power_ != PowerState::Fault) power_ = PowerState::FaultReactionActive;  // 13
+}
+
+void Cia402Drive::injectFault(uint16_t errorCode) noexcept {
+  enterFault(errorCode);
+}
+
+void Cia402Drive::resetCommunication() noexcept {
+  setValue(0x1400, 1, rpdoCobId(1, cfg_.nodeId));
+  setValue(0x1400, 2, 0xFF);
+  setValue(0x1800, 1, tpdoCobId(1, cfg_.nodeId) | kCobInvalid);
+  setValue(0x1800, 2, 0xFF);
+  setValue(0x1600, 0, 0);
+  setValue(0x1A00, 0, 0);
+  setValue(0x1017, 0, 0);
+  setValue(0x1016, 1, 0);
+  consumerArmed_ = false;
+  segActive_ = false;
+  rpdoPending_ = false;
+  syncCount_ = 0;
+}
+
+void Cia402Drive::resetApplication() noexcept {
+  setValue(0x6060, 0, 0);
+  setValue(0x6061, 0, 0);
+  setValue(0x6040, 0, 0);
+  setValue(0x6071, 0, 0);
+  setValue(0x6072, 0, 1000);
+  setValue(0x605A, 0, 2);
+  prevControlword_ = 0;
+  errorCode_ = 0;
+  setValue(0x603F, 0, 0);
+  setValue(0x1001, 0, 0);
+  power_ = PowerState::NotReadyToSwitchOn;
+}
+
+std::size_t Cia402Drive::powerOn(Clock::time_point now, OutFrame* out, std::size_t cap) noexcept {
+  resetApplication();
+  resetCommunication();
+  power_ = PowerState::SwitchOnDisabled;  // 0, 1: self-test done
+  nmt_ = NmtState::PreOperational;
+  lastHeartbeatSent_ = now;
+  if (muted_ || cap == 0) return 0;
+  encodeHeartbeat(cfg_.nodeId, NmtState::BootUp, out[0].frame);
+  out[0].format = FrameFormat::Classic;
+  return 1;
+}
+
+uint32_t Cia402Drive::checkMappingWrite(uint16_t idx, uint8_t sub, uint32_t v) const noexcept {
+  const bool rx = idx == 0x1600;
+  const uint32_t cob = value(rx ? 0x1400 : 0x1800, 1);
+  // CiA 301 §7.5.2.36: mapping may only change while the PDO is invalid.
+  if (!(cob & kCobInvalid)) return static_cast<uint32_t>(SdoAbortCode::DeviceState);
+  if (sub == 0) {
+    if (v > 8) return static_cast<uint32_t>(SdoAbortCode::ValueTooHigh);
+    uint32_t bits = 0;
+    for (uint8_t s = 1; s <= v; ++s) {
+      const uint32_t m = value(idx, s);
+      const Entry* e = find(static_cast<uint16_t>(m >> 16), static_cast<uint8_t>(m >> 8));
+      if (!e || !e->mappable || (m & 0xFF) != e->size * 8u)
+        return static_cast<uint32_t>(SdoAbortCode::NotMappable);
+      bits += m & 0xFF;
+    }
+    const uint32_t maxBytes = cfg_.canFd ? 64 : 8;
+    if (bits > maxBytes * 8) return static_cast<uint32_t>(SdoAbortCode::PdoLengthExceeded);
+    return 0;
+  }
+  if (value(idx, 0) != 0) return static_cast<uint32_t>(SdoAbortCode::DeviceState);  // sub0 must be 0 first
+  const Entry* e = find(static_cast<uint16_t>(v >> 16), static_cast<uint8_t>(v >> 8));
+  if (!e) return static_cast<uint32_t>(SdoAbortCode::NoObject);
+  if (!e->mappable || (v & 0xFF) != e->size * 8u) return static_cast<uint32_t>(SdoAbortCode::NotMappable);
+  if (rx && e->access != RW) return static_cast<uint32_t>(SdoAbortCode::NotMappable);
+  return 0;
+}
+
+uint32_t Cia402Drive::writeObject(uint16_t idx, uint8_t sub, uint32_t v, uint8_t size) noexcept {
+  Entry* e = find(idx, sub);
+  if (!e) {
+    for (std::size_t i = 0; i < odCount_; ++i)
+      if (od_[i].index == idx) return static_cast<uint32_t>(SdoAbortCode::NoSubIndex);
+    return static_cast<uint32_t>(SdoAbortCode::NoObject);
+  }
+  if (e->access != RW) return static_cast<uint32_t>(SdoAbortCode::ReadOnly);
+  if (size != 0 && size != e->size)
+    return static_cast<uint32_t>(size > e->size ? SdoAbortCode::LengthTooHigh : SdoAbortCode::LengthTooLow);
+  if (e->size < 4) v &= (1u << (8 * e->size)) - 1u;
+  switch (idx) {
+    case 0x6060:
+      if (v != 10) return static_cast<uint32_t>(SdoAbortCode::InvalidValue);  // only CST supported
+      setValue(0x6061, 0, v);
+      break;
+    case 0x6072:
+      if (v > 32767) return static_cast<uint32_t>(SdoAbortCode::ValueTooHigh);
+      break;
+    case 0x605A:
+      if (v != 1 && v != 2 && v != 5 && v != 6) return static_cast<uint32_t>(SdoAbortCode::InvalidValue);
+      break;
+    case 0x1600:
+    case 0x1A00:
+      if (const uint32_t a = checkMappingWrite(idx, sub, v)) return a;
+      break;
+    case 0x1400:
+    case 0x1800:
+      if (sub == 1) {
+        if ((v & 0x1FFFF800u) != 0 || (v & 0x7FF) == 0)
+          return static_cast<uint32_t>(SdoAbortCode::InvalidValue);
+        // Changing the id of a valid PDO is not allowed (CiA 301): invalidate first.
+        if (!(e->value & kCobInvalid) && !(v & kCobInvalid) && (v & 0x7FF) != (e->value & 0x7FF))
+          return static_cast<uint32_t>(SdoAbortCode::InvalidValue);
+      } else if (sub == 2 && v > 240 && v < 254) {
+        return static_cast<uint32_t>(SdoAbortCode::InvalidValue);
+      }
+      break;
+    case 0x1016:
+      if (((v >> 16) & 0xFF) > 127) return static_cast<uint32_t>(SdoAbortCode::InvalidValue);
+      consumerArmed_ = false;
+      break;
+    default:
+      break;
+  }
+  e->value = v;
+  return 0;
+}
+
+std::size_t Cia402Drive::handleSdo(const canfd_frame& f, OutFrame* out, std::size_t cap) noexcept {
+  if (cap == 0) return 0;
+  const uint8_t n = cfg_.nodeId;
+  out[0].format = FrameFormat::Classic;
+  canfd_frame& r = out[0].frame;
+  const SdoMessage m = decodeSdo(f, false);
+  auto abort = [&](uint16_t idx, uint8_t sub, uint32_t code) {
+    segActive_ = false;
+    encodeSdoAbort(n, idx, sub, code, true, r);
+    return std::size_t{1};
+  };
+  switch (m.kind) {
+    case SdoMessage::Kind::DownloadInitiate: {
+      if (!m.expedited)
+        return abort(m.index, m.subIndex, static_cast<uint32_t>(SdoAbortCode::InvalidCommand));
+      const uint32_t code =
+          writeObject(m.index, m.subIndex, m.value(), m.sizeIndicated ? static_cast<uint8_t>(m.size) : 0);
+      if (code) return abort(m.index, m.subIndex, code);
+      encodeSdoDownloadAck(n, m.index, m.subIndex, r);
+      return 1;
+    }
+    case SdoMessage::Kind::UploadInitiate: {
+      const Entry* e = find(m.index, m.subIndex);
+      if (!e) {
+        for (std::size_t i = 0; i < odCount_; ++i)
+          if (od_[i].index == m.index)
+            return abort(m.index, m.subIndex, static_cast<uint32_t>(SdoAbortCode::NoSubIndex));
+        return abort(m.index, m.subIndex, static_cast<uint32_t>(SdoAbortCode::NoObject));
+      }
+      if (m.index == 0x1008) {
+        segActive_ = true;
+        segToggle_ = false;
+        segOffset_ = 0;
+        encodeSdoUploadSegmentedInit(n, m.index, m.subIndex, static_cast<uint32_t>(cfg_.deviceName.size()),
+                                     r);
+        return 1;
+      }
+      uint32_t v = 0;
+      readObject(m.index, m.subIndex, v);
+      encodeSdoUploadExpedited(n, m.index, m.subIndex, v, e->size, r);
+      return 1;
+    }
+    case SdoMessage::Kind::UploadSegmentRequest: {
+      if (!segActive_) return abort(0, 0, static_cast<uint32_t>(SdoAbortCode::InvalidCommand));
+      if (m.toggle != segToggle_) return abort(0x1008, 0, static_cast<uint32_t>(SdoAbortCode::ToggleBit));
+      const std::size_t left = cfg_.deviceName.size() - segOffset_;
+      const uint8_t k = static_cast<uint8_t>(left > 7 ? 7 : left);
+      const bool last = left <= 7;
+      encodeSdoUploadSegment(
+          n, segToggle_, reinterpret_cast<const uint8_t*>(cfg_.deviceName.data()) + segOffset_, k, last, r);
+      segOffset_ += k;
+      segToggle_ = !segToggle_;
+      if (last) segActive_ = false;
+      return 1;
+    }
+    case SdoMessage::Kind::Abort:
+      segActive_ = false;
+      return 0;
+    case SdoMessage::Kind::DownloadSegment:
+    case SdoMessage::Kind::Invalid:
+    default:
+      return abort(m.index, m.subIndex, static_cast<uint32_t>(SdoAbortCode::InvalidCommand));
+  }
+}
+
+void Cia402Drive::applyControlword(uint16_t c) noexcept {
+  setValue(0x6040, 0, c);
+  const int16_t qsOption = static_cast<int16_t>(value(0x605A, 0));
+  const PowerState next = nextPowerState(power_, c, prevControlword_, qsOption >= 5);
+  if (power_ == PowerState::Fault && next == PowerState::SwitchOnDisabled) {
+    errorCode_ = 0;  // 15: fault reset clears the error and reports it with EMCY 0x0000
+    setValue(0x603F, 0, 0);
+    setValue(0x1001, 0, 0);
+    emcyCode_ = 0;
+    emcyPending_ = true;
+  }
+  power_ = next;
+  prevControlword_ = c;
+}
+
+void Cia402Drive::applyRpdo(const canfd_frame& f) noexcept {
+  // Generic decoding through the mapping in 0x1600.
+  const uint32_t count = value(0x1600, 0);
+  uint32_t bits = 0;
+  for (uint8_t s = 1; s <= count; ++s) bits += value(0x1600, s) & 0xFF;
+  if (count == 0 || f.len * 8u < bits) {
+    emcyCode_ = kEmcyPdoLength;
+    emcyPending_ = true;
+    return;
+  }
+  std::size_t off = 0;
+  uint16_t cwNew = static_cast<uint16_t>(value(0x6040, 0));
+  bool haveCw = false;
+  for (uint8_t s = 1; s <= count; ++s) {
+    const uint32_t m = value(0x1600, s);
+    const uint16_t idx = static_cast<uint16_t>(m >> 16);
+    const std::size_t bytes = (m & 0xFF) / 8;
+    uint32_t v = 0;
+    for (std::size_t i = 0; i < bytes; ++i) v |= static_cast<uint32_t>(f.data[off + i]) << (8 * i);
+    off += bytes;
+    if (idx == 0x6040) {
+      cwNew = static_cast<uint16_t>(v);
+      haveCw = true;
+    } else {
+      setValue(idx, static_cast<uint8_t>(m >> 8), v);
+    }
+  }
+  pendingControlword_ = cwNew;
+  rpdoPending_ = haveCw;
+}
+
+std::size_t Cia402Drive::emitPending(OutFrame* out, std::size_t cap) noexcept {
+  if (!emcyPending_ || cap == 0 || muted_) return 0;
+  emcyPending_ = false;
+  Emergency e;
+  e.node = cfg_.nodeId;
+  e.errorCode = emcyCode_;
+  e.errorRegister = static_cast<uint8_t>(value(0x1001, 0));
+  encodeEmergency(e, out[0].frame);
+  out[0].format = FrameFormat::Classic;
+  return 1;
+}
+
+std::size_t Cia402Drive::handleSync(Clock::time_point, OutFrame* out, std::size_t cap) noexcept {
+  ++syncCount_;
+  if (power_ == PowerState::FaultReactionActive) power_ = PowerState::Fault;  // 14
+  if (power_ == PowerState::QuickStopActive && static_cast<int16_t>(value(0x605A, 0)) < 5)
+    power_ = PowerState::SwitchOnDisabled;  // quick stop finished (option codes 1, 2)
+  const uint32_t rxType = value(0x1400, 2);
+  if (rpdoPending_ && rxType <= 240) {
+    applyControlword(pendingControlword_);
+    rpdoPending_ = false;
+  }
+  std::size_t n = emitPending(out, cap);
+  const uint32_t cob = value(0x1800, 1);
+  const uint32_t txType = value(0x1800, 2);
+  if (nmt_ != NmtState::Operational || (cob & kCobInvalid) || txType == 0 || txType > 240 || muted_) return n;
+  if (syncCount_ % txType != 0 || n >= cap) return n;
+  OutFrame& o = out[n];
+  std::memset(&o.frame, 0, sizeof(o.frame));
+  o.frame.can_id = cob & 0x7FF;
+  const uint32_t count = value(0x1A00, 0);
+  std::size_t off = 0;
+  for (uint8_t s = 1; s <= count; ++s) {
+    const uint32_t m = value(0x1A00, s);
+    uint32_t v = 0;
+    readObject(static_cast<uint16_t>(m >> 16), static_cast<uint8_t>(m >> 8), v);
+    const std::size_t bytes = (m & 0xFF) / 8;
+    for (std::size_t i = 0; i < bytes; ++i) o.frame.data[off + i] = static_cast<uint8_t>(v >> (8 * i));
+    off += bytes;
+  }
+  if (off > 8) {
+    o.format = FrameFormat::Fd;
+    o.frame.flags = CANFD_FDF | CANFD_BRS;
+    o.frame.len = static_cast<uint8_t>(toro::can::fdPaddedLength(off));
+  } else {
+    o.format = FrameFormat::Classic;
+    o.frame.len = static_cast<uint8_t>(off);
+  }
+  return n + 1;
+}
+
+std::size_t Cia402Drive::onFrame(const canfd_frame& f, FrameFormat fmt, Clock::time_point now, OutFrame* out,
+                                 std::size_t cap) noexcept {
+  (void)fmt;
+  if (f.can_id & (CAN_ERR_FLAG | CAN_EFF_FLAG | CAN_RTR_FLAG)) return 0;
+  const canid_t id = f.can_id & CAN_SFF_MASK;
+  std::size_t n = emitPending(out, cap);
+  if (id == kNmtCobId) {
+    NmtCommand cmd;
+    uint8_t node;
+    if (!decodeNmt(f, cmd, node) || (node != 0 && node != cfg_.nodeId)) return n;
+    switch (cmd) {
+      case NmtCommand::Start:
+        nmt_ = NmtState::Operational;
+        break;
+      case NmtCommand::Stop:
+        nmt_ = NmtState::Stopped;
+        break;
+      case NmtCommand::EnterPreOperational:
+        nmt_ = NmtState::PreOperational;
+        break;
+      case NmtCommand::ResetNode:
+        return n + powerOn(now, out + n, cap - n);
+      case NmtCommand::ResetCommunication: {
+        resetCommunication();
+        nmt_ = NmtState::PreOperational;
+        if (!muted_ && n < cap) {
+          encodeHeartbeat(cfg_.nodeId, NmtState::BootUp, out[n].frame);
+          out[n].format = FrameFormat::Classic;
+          ++n;
+        }
+        break;
+      }
+    }
+    return n;
+  }
+  if (id == kSyncCobId && f.len <= 1) return n + handleSync(now, out + n, cap - n);
+  if (id == sdoRxCobId(cfg_.nodeId)) {
+    if (nmt_ == NmtState::Stopped || nmt_ == NmtState::BootUp || muted_) return n;
+    return n + handleSdo(f, out + n, cap - n);
+  }
+  const uint32_t rxCob = value(0x1400, 1);
+  if (!(rxCob & kCobInvalid) && id == (rxCob & 0x7FF)) {
+    if (nmt_ != NmtState::Operational) return n;
+    applyRpdo(f);
+    if (value(0x1400, 2) >= 254 && rpdoPending_) {  // event-driven: act at once
+      applyControlword(pendingControlword_);
+      rpdoPending_ = false;
+    }
+    return n;
+  }
+  const uint32_t consumer = value(0x1016, 1);
+  if (consumer != 0 && id == heartbeatCobId(static_cast<uint8_t>((consumer >> 16) & 0x7F))) {
+    uint8_t node;
+    NmtState st;
+    if (decodeHeartbeat(f, node, st)) {
+      consumerArmed_ = true;  // CiA 301: monitoring starts with the first heartbeat received
+      lastMasterHeartbeat_ = now;
+    }
+  }
+  return n;
+}
+
+std::size_t Cia402Drive::tick(Clock::time_point now, OutFrame* out, std::size_t cap) noexcept {
+  std::size_t n = 0;
+  if (power_ == PowerState::FaultReactionActive) power_ = PowerState::Fault;  // 14: reaction done
+  const uint32_t consumer = value(0x1016, 1);
+  const uint32_t consumerMs = consumer & 0xFFFF;
+  if (consumerArmed_ && consumerMs != 0 &&
+      now - lastMasterHeartbeat_ > std::chrono::milliseconds(consumerMs)) {
+    consumerArmed_ = false;
+    const bool powered = power_ == PowerState::SwitchedOn || power_ == PowerState::OperationEnabled ||
+                         power_ == PowerState::QuickStopActive;
+    if (powered) {
+      enterFault(kEmcyHeartbeat);  // 0x6007 abort connection option 1: fault
+    } else {
+      emcyCode_ = kEmcyHeartbeat;
+      emcyPending_ = true;
+    }
+  }
+  n += emitPending(out + n, cap - n);
+  const uint32_t hbMs = value(0x1017, 0);
+  if (hbMs != 0 && now - lastHeartbeatSent_ >= std::chrono::milliseconds(hbMs)) {
+    lastHeartbeatSent_ = now;
+    if (!muted_ && n < cap) {
+      encodeHeartbeat(cfg_.nodeId, nmt_, out[n].frame);
+      out[n].format = FrameFormat::Classic;
+      ++n;
+    }
+  }
+  return n;
+}
+
+}  // namespace toro::canopen

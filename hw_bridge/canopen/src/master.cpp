@@ -1,0 +1,464 @@
+#include "toro_canopen/master.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+#include "toro_canopen/sdo_client.hpp"
+
+namespace toro::canopen {
+
+using toro::can::CanStatus;
+using toro::can::FrameFormat;
+
+const char* toString(MasterState s) noexcept {
+  switch (s) {
+    case MasterState::Unconfigured:
+      return "unconfigured";
+    case MasterState::Configured:
+      return "configured";
+    case MasterState::Enabling:
+      return "enabling";
+    case MasterState::Running:
+      return "running";
+    case MasterState::Fault:
+      return "fault";
+  }
+  return "unknown";
+}
+
+const char* toString(CommandStatus s) noexcept {
+  switch (s) {
+    case CommandStatus::Ok:
+      return "ok";
+    case CommandStatus::Enabling:
+      return "enabling";
+    case CommandStatus::SafeState:
+      return "safe state";
+    case CommandStatus::RejectedNonFinite:
+      return "rejected: non-finite torque";
+    case CommandStatus::RejectedSize:
+      return "rejected: wrong vector size";
+    case CommandStatus::NotStarted:
+      return "not started";
+  }
+  return "unknown";
+}
+
+const char* describeFaults(uint32_t r, char* buf, std::size_t size) noexcept {
+  static const char* const names[] = {"drive fault", "emergency",      "heartbeat loss", "PDO timeout",
+                                      "bus-off",     "NMT state lost", "enable timeout", "send failed"};
+  if (size == 0) return buf;
+  buf[0] = '\0';
+  std::size_t used = 0;
+  for (int i = 0; i < 8; ++i) {
+    if (!(r & (1u << i))) continue;
+    const int w = std::snprintf(buf + used, size - used, "%s%s", used ? "|" : "", names[i]);
+    if (w < 0 || static_cast<std::size_t>(w) >= size - used) break;
+    used += static_cast<std::size_t>(w);
+  }
+  if (used == 0) std::snprintf(buf, size, "none");
+  return buf;
+}
+
+CanopenMaster::CanopenMaster(const BusPlan& plan, std::vector<std::unique_ptr<toro::can::CanBus>> buses)
+    : plan_(plan),
+      hbTimeout_(std::chrono::milliseconds(plan.heartbeatTimeoutMs)),
+      pdoTimeout_(std::chrono::milliseconds(plan.pdoTimeoutMs)),
+      enableTimeout_(std::chrono::milliseconds(plan.enableTimeoutMs)) {
+  if (buses.size() != plan.buses.size())
+    throw std::runtime_error(plan.sourceFile + ": CanopenMaster: " + std::to_string(buses.size()) +
+                             " bus endpoints given for " + std::to_string(plan.buses.size()) +
+                             " buses in the plan");
+  for (std::size_t b = 0; b < buses.size(); ++b) {
+    if (!buses[b])
+      throw std::runtime_error(plan.sourceFile + ": CanopenMaster: bus endpoint " + std::to_string(b) +
+                               " is null");
+    Bus bus;
+    bus.bus = std::move(buses[b]);
+    bus.routeDrive.assign(0x800, -1);
+    bus.routeSensor.assign(0x800, -1);
+    const BusDescription& bd = plan.buses[b];
+    for (const DriveConfig& d : bd.drives) {
+      const auto j = static_cast<int16_t>(drives_.size());
+      for (canid_t id : {tpdoCobId(1, d.nodeId), emcyCobId(d.nodeId), heartbeatCobId(d.nodeId)})
+        bus.routeDrive[id] = j;
+      drives_.push_back(Drive{d, b, DriveStatus{}});
+      jointNames_.push_back(d.joint);
+    }
+    for (const SensorConfig& s : bd.sensors) {
+      const auto k = static_cast<int16_t>(sensors_.size());
+      for (canid_t id : {tpdoCobId(1, s.nodeId), emcyCobId(s.nodeId), heartbeatCobId(s.nodeId)})
+        bus.routeSensor[id] = k;
+      sensors_.push_back(Sensor{s, b, SensorStatus{}, ImuSample{}, FtSample{}});
+    }
+    bus.rxBudget = 8 * (bd.drives.size() + bd.sensors.size() + 4);
+    buses_.push_back(std::move(bus));
+  }
+  const std::size_t n = drives_.size();
+  feedback_.position.assign(n, 0.0);
+  feedback_.velocity.assign(n, 0.0);
+  feedback_.torque.assign(n, 0.0);
+  feedback_.fresh.assign(n, 0);
+}
+
+void CanopenMaster::configureBus(std::size_t b) {
+  Bus& bus = buses_[b];
+  const BusDescription& bd = plan_.buses[b];
+  canfd_frame f;
+  encodeNmt(NmtCommand::EnterPreOperational, 0, f);
+  if (bus.bus->send(f, FrameFormat::Classic) != CanStatus::Ok)
+    throw std::runtime_error("CAN bus '" + bd.name + "' (" + bd.interface +
+                             "): cannot send NMT pre-operational");
+  SdoClient sdo(*bus.bus, std::chrono::milliseconds(plan_.sdoTimeoutMs));
+  sdo.setOtherFrameSink([this, b](const toro::can::RxFrame& rx) { handleFrame(b, rx, Clock::now()); });
+  auto check = [&](const SdoResult& r, const std::string& who, uint8_t node, uint16_t idx, uint8_t sub,
+                   const char* what) {
+    if (!r.ok())
+      throw std::runtime_error("CAN bus '" + bd.name + "' " + who + ": " + what + ": " +
+                               r.describe(node, idx, sub));
+  };
+  auto dl = [&](const std::string& who, uint8_t node, uint16_t idx, uint8_t sub, uint32_t v, uint8_t size,
+                const char* what) {
+    check(sdo.download(node, idx, sub, v, size), who, node, idx, sub, what);
+  };
+  const uint32_t hbConsumer =
+      plan_.driveConsumerTimeoutMs == 0
+          ? 0u
+          : (static_cast<uint32_t>(plan_.masterNodeId) << 16) | plan_.driveConsumerTimeoutMs;
+  for (const DriveConfig& d : bd.drives) {
+    const std::string who = "joint '" + d.joint + "' (node " + std::to_string(d.nodeId) + ")";
+    const uint8_t n = d.nodeId;
+    uint32_t deviceType = 0;
+    check(sdo.uploadU32(n, 0x1000, 0, deviceType), who, n, 0x1000, 0, "reading device type");
+    if ((deviceType & 0xFFFF) != 402) {
+      char buf[64];
+      std::snprintf(buf, sizeof(buf), "0x%08X", deviceType);
+      throw std::runtime_error("CAN bus '" + bd.name + "' " + who + ": device type 0x1000 = " + buf +
+                               " is not a CiA 402 drive (low word must be 402 = 0x0192)");
+    }
+    dl(who, n, 0x6060, 0, 10, 1, "setting mode of operation to cyclic synchronous torque (10)");
+    // RPDO1: invalidate, clear mapping, map, count, transmission type 1 (synchronous), validate.
+    dl(who, n, 0x1400, 1, 0x80000000u | rpdoCobId(1, n), 4, "disabling RPDO1");
+    dl(who, n, 0x1600, 0, 0, 1, "clearing RPDO1 mapping");
+    dl(who, n, 0x1600, 1, kMapControlword, 4, "mapping controlword to RPDO1");
+    dl(who, n, 0x1600, 2, kMapTargetTorque, 4, "mapping target torque to RPDO1");
+    dl(who, n, 0x1600, 0, 2, 1, "enabling RPDO1 mapping");
+    dl(who, n, 0x1400, 2, 1, 1, "setting RPDO1 synchronous");
+    dl(who, n, 0x1400, 1, rpdoCobId(1, n), 4, "enabling RPDO1");
+    dl(who, n, 0x1800, 1, 0x80000000u | tpdoCobId(1, n), 4, "disabling TPDO1");
+    dl(who, n, 0x1A00, 0, 0, 1, "clearing TPDO1 mapping");
+    dl(who, n, 0x1A00, 1, kMapStatusword, 4, "mapping statusword to TPDO1");
+    dl(who, n, 0x1A00, 2, kMapPositionActual, 4, "mapping position actual to TPDO1");
+    dl(who, n, 0x1A00, 3, kMapVelocityActual, 4, "mapping velocity actual to TPDO1");
+    dl(who, n, 0x1A00, 4, kMapTorqueActual, 4, "mapping torque actual to TPDO1");
+    dl(who, n, 0x1A00, 0, 4, 1, "enabling TPDO1 mapping");
+    dl(who, n, 0x1800, 2, 1, 1, "setting TPDO1 to every SYNC");
+    dl(who, n, 0x1800, 1, tpdoCobId(1, n), 4, "enabling TPDO1");
+    const double maxPermille = std::ceil(d.torqueLimitNm / d.scaling.ratedTorqueNm * 1000.0);
+    dl(who, n, 0x6072, 0, static_cast<uint32_t>(maxPermille), 2, "setting max torque");
+    dl(who, n, 0x1017, 0, plan_.driveHeartbeatMs, 2, "setting heartbeat producer time");
+    dl(who, n, 0x1016, 1, hbConsumer, 4, "setting heartbeat consumer of the master");
+  }
+  for (const SensorConfig& s : bd.sensors) {
+    const std::string who = "sensor '" + s.name + "' (node " + std::to_string(s.nodeId) + ")";
+    dl(who, s.nodeId, 0x1017, 0, plan_.driveHeartbeatMs, 2, "setting heartbeat producer time");
+  }
+}
+
+void CanopenMaster::configure() {
+  for (std::size_t b = 0; b < buses_.size(); ++b) configureBus(b);
+  state_ = MasterState::Configured;
+}
+
+void CanopenMaster::start(Clock::time_point now) noexcept {
+  canfd_frame f;
+  encodeNmt(NmtCommand::Start, 0, f);
+  for (Bus& b : buses_) b.bus->send(f, FrameFormat::Classic);
+  // Grace: supervision starts counting from now.
+  for (Drive& d : drives_) {
+    d.status.lastHeartbeat = now;
+    d.status.lastTpdo = now;
+    d.status.faults = 0;
+    d.status.nmt = NmtState::Operational;  // assumed until a heartbeat says otherwise
+  }
+  for (Sensor& s : sensors_) {
+    s.status.lastHeartbeat = now;
+    s.status.lastPdo = now;
+    s.status.faults = 0;
+  }
+  faults_ = 0;
+  firstFault_ = FaultRecord{};
+  enableStart_ = now;
+  lastMasterHeartbeat_ = now - std::chrono::milliseconds(plan_.masterHeartbeatMs);
+  state_ = MasterState::Enabling;
+}
+
+void CanopenMaster::latch(uint32_t reasons, int bus, int joint, int sensor, Clock::time_point now) noexcept {
+  if (state_ != MasterState::Enabling && state_ != MasterState::Running && state_ != MasterState::Fault)
+    return;
+  if (joint >= 0) drives_[static_cast<std::size_t>(joint)].status.faults |= reasons;
+  if (sensor >= 0) sensors_[static_cast<std::size_t>(sensor)].status.faults |= reasons;
+  if (bus >= 0 && joint < 0 && sensor < 0) buses_[static_cast<std::size_t>(bus)].faults |= reasons;
+  if (firstFault_.reasons == 0) firstFault_ = FaultRecord{reasons, bus, joint, sensor, now};
+  faults_ |= reasons;
+  state_ = MasterState::Fault;
+}
+
+void CanopenMaster::handleFrame(std::size_t b, const toro::can::RxFrame& rx, Clock::time_point now) noexcept {
+  if (rx.isError() || (rx.frame.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG))) return;
+  const canid_t id = rx.id();
+  if (id >= 0x800) return;
+  const Bus& bus = buses_[b];
+  const bool supervising = state_ == MasterState::Enabling || state_ == MasterState::Running;
+  if (const int16_t j = bus.routeDrive[id]; j >= 0) {
+    Drive& d = drives_[static_cast<std::size_t>(j)];
+    DriveStatus& st = d.status;
+    if (id == tpdoCobId(1, d.cfg.nodeId)) {
+      DriveTpdo t;
+      if (!decodeTpdo(rx.frame, t)) {
+        ++st.badFrames;
+        return;
+      }
+      st.statusword = t.statusword;
+      st.power = decodeStatusword(t.statusword);
+      st.lastTpdo = now;
+      ++st.tpdoCount;
+      const std::size_t k = static_cast<std::size_t>(j);
+      feedback_.position[k] = d.cfg.scaling.positionRad(t.position);
+      feedback_.velocity[k] = d.cfg.scaling.velocityRadS(t.velocity);
+      feedback_.torque[k] = d.cfg.scaling.torqueNm(t.torque);
+      feedback_.fresh[k] = 1;
+    } else if (id == emcyCobId(d.cfg.nodeId)) {
+      Emergency e;
+      if (!decodeEmergency(rx.frame, e)) {
+        ++st.badFrames;
+        return;
+      }
+      st.lastEmergencyCode = e.errorCode;
+      if (e.errorCode != 0 && supervising) latch(kFaultEmergency, static_cast<int>(b), j, -1, now);
+    } else {
+      uint8_t node;
+      NmtState s;
+      if (!decodeHeartbeat(rx.frame, node, s)) {
+        ++st.badFrames;
+        return;
+      }
+      st.nmt = s;
+      st.heartbeatSeen = true;
+      st.lastHeartbeat = now;
+      if (s != NmtState::Operational && supervising) latch(kFaultNmtState, static_cast<int>(b), j, -1, now);
+    }
+    return;
+  }
+  if (const int16_t k = bus.routeSensor[id]; k >= 0) {
+    Sensor& s = sensors_[static_cast<std::size_t>(k)];
+    if (id == tpdoCobId(1, s.cfg.nodeId)) {
+      const SensorDecodeStatus ds =
+          s.cfg.type == SensorType::Imu ? decodeImu(rx.frame, s.imu) : decodeFt(rx.frame, s.ft);
+      if (ds != SensorDecodeStatus::Ok) {
+        ++s.status.badFrames;
+        return;
+      }
+      s.status.lastPdo = now;
+      ++s.status.pdoCount;
+    } else if (id == heartbeatCobId(s.cfg.nodeId)) {
+      uint8_t node;
+      NmtState st;
+      if (decodeHeartbeat(rx.frame, node, st)) {
+        s.status.lastHeartbeat = now;
+        if (st != NmtState::Operational && supervising)
+          latch(kFaultNmtState, static_cast<int>(b), -1, k, now);
+      }
+    } else {
+      Emergency e;
+      if (decodeEmergency(rx.frame, e) && e.errorCode != 0 && supervising)
+        latch(kFaultEmergency, static_cast<int>(b), -1, k, now);
+    }
+  }
+}
+
+void CanopenMaster::poll(Clock::time_point now) noexcept {
+  if (state_ == MasterState::Unconfigured) return;
+  for (uint8_t& f : feedback_.fresh) f = 0;
+  toro::can::RxFrame rx;
+  for (std::size_t b = 0; b < buses_.size(); ++b) {
+    Bus& bus = buses_[b];
+    for (std::size_t k = 0; k < bus.rxBudget; ++k) {
+      if (bus.bus->receive(rx, std::chrono::nanoseconds{0}) != CanStatus::Ok) break;
+      handleFrame(b, rx, now);
+    }
+    const toro::can::BusState s = bus.bus->state();
+    if (s == toro::can::BusState::BusOff || s == toro::can::BusState::Restarted)
+      latch(kFaultBusOff, static_cast<int>(b), -1, -1, now);
+  }
+  supervise(now);
+}
+
+void CanopenMaster::supervise(Clock::time_point now) noexcept {
+  if (state_ != MasterState::Enabling && state_ != MasterState::Running && state_ != MasterState::Fault)
+    return;
+  bool allEnabled = true;
+  for (std::size_t j = 0; j < drives_.size(); ++j) {
+    DriveStatus& st = drives_[j].status;
+    const int b = static_cast<int>(drives_[j].bus);
+    if (now - st.lastHeartbeat > hbTimeout_) latch(kFaultHeartbeatLoss, b, static_cast<int>(j), -1, now);
+    if (now - st.lastTpdo > pdoTimeout_) latch(kFaultPdoTimeout, b, static_cast<int>(j), -1, now);
+    const bool faulted = st.power == PowerState::Fault || st.power == PowerState::FaultReactionActive;
+    // While enabling, a drive still in Fault is being reset; once running any drop-out is a fault.
+    if (state_ == MasterState::Running && (faulted || st.power != PowerState::OperationEnabled))
+      latch(kFaultDrive, b, static_cast<int>(j), -1, now);
+    allEnabled = allEnabled && st.power == PowerState::OperationEnabled;
+  }
+  for (std::size_t k = 0; k < sensors_.size(); ++k) {
+    SensorStatus& st = sensors_[k].status;
+    const int b = static_cast<int>(sensors_[k].bus);
+    if (now - st.lastHeartbeat > hbTimeout_) latch(kFaultHeartbeatLoss, b, -1, static_cast<int>(k), now);
+    if (now - st.lastPdo > pdoTimeout_) latch(kFaultPdoTimeout, b, -1, static_cast<int>(k), now);
+  }
+  if (state_ == MasterState::Enabling) {
+    if (allEnabled)
+      state_ = MasterState::Running;
+    else if (now - enableStart_ > enableTimeout_)
+      latch(kFaultEnableTimeout, -1, -1, -1, now);
+  }
+}
+
+CommandStatus CanopenMaster::command(std::span<const double> tau, Clock::time_point now) noexcept {
+  if (state_ == MasterState::Unconfigured || state_ == MasterState::Configured)
+    return CommandStatus::NotStarted;
+  CommandStatus status = CommandStatus::Ok;
+  if (tau.size() != drives_.size()) {
+    status = CommandStatus::RejectedSize;
+  } else {
+    for (double t : tau)
+      if (!std::isfinite(t)) {
+        status = CommandStatus::RejectedNonFinite;
+        break;
+      }
+  }
+  if (status != CommandStatus::Ok) ++rejectedCommands_;
+  if (status == CommandStatus::Ok && state_ == MasterState::Enabling) status = CommandStatus::Enabling;
+  if (status == CommandStatus::Ok && state_ == MasterState::Fault) status = CommandStatus::SafeState;
+  sendAll(now, status == CommandStatus::Ok, tau);
+  return status;
+}
+
+void CanopenMaster::sendAll(Clock::time_point now, bool useTau, std::span<const double> tau) noexcept {
+  const bool enabling = state_ == MasterState::Enabling;
+  canfd_frame f;
+  for (std::size_t j = 0; j < drives_.size(); ++j) {
+    Drive& d = drives_[j];
+    DriveStatus& st = d.status;
+    DriveRpdo p;
+    if (useTau) {
+      double t = tau[j];
+      const double lim = d.cfg.torqueLimitNm;
+      if (t > lim || t < -lim) {
+        t = t > lim ? lim : -lim;
+        ++clampedCommands_;
+      }
+      p.controlword = cw::kEnableOperationCmd;
+      p.targetTorque = d.cfg.scaling.torquePermille(t);
+    } else if (enabling) {
+      p.controlword = controlwordTowardEnabled(st.power, st.lastControlword);
+      p.targetTorque = 0;
+    } else if (plan_.safeState == SafeStateMode::QuickStop) {
+      p.controlword = cw::kQuickStopCmd;
+      p.targetTorque = 0;
+    } else if (st.power == PowerState::OperationEnabled) {
+      // Damping -kd * dq from the latest velocity; zero when that velocity is stale.
+      double t = 0.0;
+      if (now - st.lastTpdo <= pdoTimeout_) t = -d.cfg.dampingNmsPerRad * feedback_.velocity[j];
+      const double lim = d.cfg.torqueLimitNm;
+      t = t > lim ? lim : (t < -lim ? -lim : t);
+      p.controlword = cw::kEnableOperationCmd;
+      p.targetTorque = d.cfg.scaling.torquePermille(t);
+    } else {
+      p.controlword = cw::kDisableVoltage;  // never (re-)enable a drive while faulted
+      p.targetTorque = 0;
+    }
+    encodeRpdo(d.cfg.nodeId, p, FrameFormat::Fd, f);
+    const CanStatus s = buses_[d.bus].bus->send(f, FrameFormat::Fd);
+    if (s == CanStatus::BusOff)
+      latch(kFaultBusOff, static_cast<int>(d.bus), -1, -1, now);
+    else if (s != CanStatus::Ok)
+      latch(kFaultSendFailed, static_cast<int>(d.bus), static_cast<int>(j), -1, now);
+    st.lastControlword = p.controlword;
+    st.lastTargetPermille = p.targetTorque;
+  }
+  const bool hbDue = now - lastMasterHeartbeat_ >= std::chrono::milliseconds(plan_.masterHeartbeatMs);
+  if (hbDue) lastMasterHeartbeat_ = now;
+  for (std::size_t b = 0; b < buses_.size(); ++b) {
+    encodeSync(f);
+    const CanStatus s = buses_[b].bus->send(f, FrameFormat::Classic);
+    if (s == CanStatus::BusOff)
+      latch(kFaultBusOff, static_cast<int>(b), -1, -1, now);
+    else if (s != CanStatus::Ok)
+      latch(kFaultSendFailed, static_cast<int>(b), -1, -1, now);
+    if (hbDue) {
+      encodeHeartbeat(plan_.masterNodeId, NmtState::Operational, f);
+      buses_[b].bus->send(f, FrameFormat::Classic);
+    }
+  }
+}
+
+bool CanopenMaster::rearm(Clock::time_point now) noexcept {
+  if (state_ == MasterState::Running || state_ == MasterState::Enabling) return true;
+  if (state_ != MasterState::Fault) return false;
+  for (const Bus& b : buses_)
+    if (b.bus->state() == toro::can::BusState::BusOff) return false;
+  // Every device must be alive (fresh heartbeat). PDOs cannot be checked before NMT start is
+  // re-sent, so they get a fresh grace period and Enabling supervises them again.
+  for (const Drive& d : drives_)
+    if (now - d.status.lastHeartbeat > hbTimeout_) return false;
+  for (const Sensor& s : sensors_)
+    if (now - s.status.lastHeartbeat > hbTimeout_) return false;
+  canfd_frame f;
+  encodeNmt(NmtCommand::Start, 0, f);
+  for (Bus& b : buses_) {
+    b.bus->acknowledgeRestart();
+    b.faults = 0;
+    b.bus->send(f, FrameFormat::Classic);
+  }
+  for (Drive& d : drives_) {
+    d.status.faults = 0;
+    d.status.nmt = NmtState::Operational;
+    d.status.lastTpdo = now;
+  }
+  for (Sensor& s : sensors_) {
+    s.status.faults = 0;
+    s.status.lastPdo = now;
+  }
+  faults_ = 0;
+  firstFault_ = FaultRecord{};
+  enableStart_ = now;
+  state_ = MasterState::Enabling;
+  return true;
+}
+
+void CanopenMaster::shutdown() noexcept {
+  canfd_frame f;
+  for (Drive& d : drives_) {
+    encodeRpdo(d.cfg.nodeId, DriveRpdo{cw::kDisableVoltage, 0}, FrameFormat::Fd, f);
+    buses_[d.bus].bus->send(f, FrameFormat::Fd);
+    d.status.lastControlword = cw::kDisableVoltage;
+  }
+  for (Bus& b : buses_) {
+    encodeSync(f);
+    b.bus->send(f, FrameFormat::Classic);
+    encodeNmt(NmtCommand::EnterPreOperational, 0, f);
+    b.bus->send(f, FrameFormat::Classic);
+  }
+  state_ = MasterState::Configured;
+}
+
+std::chrono::nanoseconds CanopenMaster::heartbeatAge(std::size_t j, Clock::time_point now) const noexcept {
+  return now - drives_[j].status.lastHeartbeat;
+}
+std::chrono::nanoseconds CanopenMaster::pdoAge(std::size_t j, Clock::time_point now) const noexcept {
+  return now - drives_[j].status.lastTpdo;
+}
+
+}  // namespace toro::canopen

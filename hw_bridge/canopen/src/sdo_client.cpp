@@ -1,0 +1,136 @@
+#include "toro_canopen/sdo_client.hpp"
+
+#include <cstdio>
+
+namespace toro::canopen {
+
+using toro::can::CanStatus;
+using Clock = std::chrono::steady_clock;
+
+const char* toString(SdoStatus s) noexcept {
+  switch (s) {
+    case SdoStatus::Ok:
+      return "ok";
+    case SdoStatus::Timeout:
+      return "timeout";
+    case SdoStatus::Aborted:
+      return "aborted";
+    case SdoStatus::BusError:
+      return "bus error";
+    case SdoStatus::ProtocolError:
+      return "protocol error";
+  }
+  return "unknown";
+}
+
+std::string SdoResult::describe(uint8_t node, uint16_t index, uint8_t sub) const {
+  char buf[256];
+  if (status == SdoStatus::Ok) {
+    std::snprintf(buf, sizeof(buf), "node %u object 0x%04X:%02X: ok", node, index, sub);
+  } else {
+    std::snprintf(buf, sizeof(buf), "node %u object 0x%04X:%02X: %s 0x%08X (%s)", node, index, sub,
+                  toString(status), abortCode, sdoAbortDescription(abortCode));
+  }
+  return buf;
+}
+
+SdoClient::SdoClient(toro::can::CanBus& bus, std::chrono::milliseconds timeout)
+    : bus_(bus), timeout_(timeout) {}
+
+SdoStatus SdoClient::await(uint8_t node, SdoMessage& msg) {
+  const auto deadline = Clock::now() + timeout_;
+  toro::can::RxFrame rx;
+  for (;;) {
+    const auto now = Clock::now();
+    if (now >= deadline) return SdoStatus::Timeout;
+    const CanStatus s = bus_.receive(rx, deadline - now);
+    if (s == CanStatus::Timeout) return SdoStatus::Timeout;
+    if (s != CanStatus::Ok) return SdoStatus::BusError;
+    if (!rx.isError() && rx.id() == sdoTxCobId(node)) {
+      msg = decodeSdo(rx.frame, true);
+      return SdoStatus::Ok;
+    }
+    if (sink_) sink_(rx);
+  }
+}
+
+SdoResult SdoClient::download(uint8_t node, uint16_t index, uint8_t sub, uint32_t value, uint8_t size) {
+  canfd_frame f;
+  encodeSdoDownloadExpedited(node, index, sub, value, size, f);
+  if (bus_.send(f, toro::can::FrameFormat::Classic) != CanStatus::Ok) return {SdoStatus::BusError, 0};
+  SdoMessage m;
+  const SdoStatus st = await(node, m);
+  if (st == SdoStatus::Timeout) {
+    encodeSdoAbort(node, index, sub, static_cast<uint32_t>(SdoAbortCode::Timeout), false, f);
+    bus_.send(f, toro::can::FrameFormat::Classic);
+    return {SdoStatus::Timeout, static_cast<uint32_t>(SdoAbortCode::Timeout)};
+  }
+  if (st != SdoStatus::Ok) return {st, 0};
+  if (m.kind == SdoMessage::Kind::Abort) return {SdoStatus::Aborted, m.abortCode};
+  if (m.kind != SdoMessage::Kind::DownloadInitiateAck || m.index != index || m.subIndex != sub) {
+    encodeSdoAbort(node, index, sub, static_cast<uint32_t>(SdoAbortCode::InvalidCommand), false, f);
+    bus_.send(f, toro::can::FrameFormat::Classic);
+    return {SdoStatus::ProtocolError, static_cast<uint32_t>(SdoAbortCode::InvalidCommand)};
+  }
+  return {SdoStatus::Ok, 0};
+}
+
+SdoResult SdoClient::upload(uint8_t node, uint16_t index, uint8_t sub, std::vector<uint8_t>& data) {
+  data.clear();
+  canfd_frame f;
+  auto fail = [&](SdoStatus st, SdoAbortCode code) {
+    encodeSdoAbort(node, index, sub, static_cast<uint32_t>(code), false, f);
+    bus_.send(f, toro::can::FrameFormat::Classic);
+    return SdoResult{st, static_cast<uint32_t>(code)};
+  };
+  encodeSdoUploadRequest(node, index, sub, f);
+  if (bus_.send(f, toro::can::FrameFormat::Classic) != CanStatus::Ok) return {SdoStatus::BusError, 0};
+  SdoMessage m;
+  SdoStatus st = await(node, m);
+  if (st == SdoStatus::Timeout) return fail(SdoStatus::Timeout, SdoAbortCode::Timeout);
+  if (st != SdoStatus::Ok) return {st, 0};
+  if (m.kind == SdoMessage::Kind::Abort) return {SdoStatus::Aborted, m.abortCode};
+  if (m.kind != SdoMessage::Kind::UploadInitiateResponse || m.index != index || m.subIndex != sub)
+    return fail(SdoStatus::ProtocolError, SdoAbortCode::InvalidCommand);
+  if (m.expedited) {
+    data.assign(m.data, m.data + m.size);
+    return {SdoStatus::Ok, 0};
+  }
+  const uint32_t total = m.size;
+  bool toggle = false;
+  // Bounded: a segment carries >= 1 byte, and the announced size caps the transfer.
+  for (uint32_t guard = 0; guard < 1u + total; ++guard) {
+    encodeSdoUploadSegmentRequest(node, toggle, f);
+    if (bus_.send(f, toro::can::FrameFormat::Classic) != CanStatus::Ok) return {SdoStatus::BusError, 0};
+    st = await(node, m);
+    if (st == SdoStatus::Timeout) return fail(SdoStatus::Timeout, SdoAbortCode::Timeout);
+    if (st != SdoStatus::Ok) return {st, 0};
+    if (m.kind == SdoMessage::Kind::Abort) return {SdoStatus::Aborted, m.abortCode};
+    if (m.kind != SdoMessage::Kind::UploadSegment)
+      return fail(SdoStatus::ProtocolError, SdoAbortCode::InvalidCommand);
+    if (m.toggle != toggle) return fail(SdoStatus::ProtocolError, SdoAbortCode::ToggleBit);
+    data.insert(data.end(), m.data, m.data + m.segmentLength);
+    if (m.sizeIndicated && data.size() > total)
+      return fail(SdoStatus::ProtocolError, SdoAbortCode::LengthTooHigh);
+    if (m.last) {
+      if (total != 0 && data.size() != total)
+        return fail(SdoStatus::ProtocolError, SdoAbortCode::LengthMismatch);
+      return {SdoStatus::Ok, 0};
+    }
+    toggle = !toggle;
+  }
+  return fail(SdoStatus::ProtocolError, SdoAbortCode::LengthTooHigh);
+}
+
+SdoResult SdoClient::uploadU32(uint8_t node, uint16_t index, uint8_t sub, uint32_t& value) {
+  std::vector<uint8_t> d;
+  SdoResult r = upload(node, index, sub, d);
+  if (!r.ok()) return r;
+  if (d.empty() || d.size() > 4)
+    return {SdoStatus::ProtocolError, static_cast<uint32_t>(SdoAbortCode::LengthMismatch)};
+  value = 0;
+  for (std::size_t i = 0; i < d.size(); ++i) value |= static_cast<uint32_t>(d[i]) << (8 * i);
+  return r;
+}
+
+}  // namespace toro::canopen
