@@ -1,0 +1,8 @@
+# Benchmarks of the distributed backbone (not run by ctest).
+if(TORO_BUILD_BENCHMARKS)
+  add_executable(chain_bench chain_bench.cpp)
+  target_link_libraries(chain_bench PRIVATE toro_dds)
+  target_compile_definitions(chain_bench PRIVATE TORO_BENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  add_dependencies(chain_bench sim_bridge state_estimator dcm_planner cam_optimizer wbc)
+  toro_set_warnings(chain_bench)
+endif()

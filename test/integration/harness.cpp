@@ -1,0 +1,123 @@
+#include "harness.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <gtest/gtest.h>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+namespace toro::test {
+
+Child::Child(const std::string& exe, const std::vector<std::string>& args, const std::string& log_path) {
+  std::vector<std::string> argv_s{exe};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  pid_ = fork();
+  if (pid_ == 0) {
+    setpgid(0, 0);
+    const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, 1);
+      dup2(fd, 2);
+    }
+    std::vector<char*> argv;
+    for (auto& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(exe.c_str(), argv.data());
+    _exit(127);
+  }
+  setpgid(pid_, pid_);
+}
+
+Child::~Child() {
+  if (pid_ > 0 && !reaped_) {
+    kill(-pid_, SIGINT);
+    if (!wait(std::chrono::milliseconds(8000))) {
+      kill(-pid_, SIGKILL);
+      wait(std::chrono::milliseconds(2000));
+    }
+  }
+}
+
+std::optional<int> Child::wait(std::chrono::milliseconds timeout) {
+  if (reaped_) return std::nullopt;
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (true) {
+    int status = 0;
+    const pid_t r = waitpid(pid_, &status, WNOHANG);
+    if (r == pid_) {
+      reaped_ = true;
+      if (WIFEXITED(status)) return WEXITSTATUS(status);
+      if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+      return -1;
+    }
+    if (std::chrono::steady_clock::now() > end) return std::nullopt;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+void Child::signal(int sig) {
+  if (pid_ > 0 && !reaped_) kill(pid_, sig);
+}
+
+int uniqueDomain(int salt) { return 10 + static_cast<int>((getpid() * 7 + salt * 13) % 200); }
+
+std::string freshDir(const std::string& name) {
+  const auto dir = std::filesystem::path(::testing::TempDir()) /
+                   ("toro_" + name + "_" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+bool processAlive(pid_t pid) { return pid > 0 && kill(pid, 0) == 0; }
+
+std::optional<pid_t> readPid(const std::string& path) {
+  std::ifstream f(path);
+  long v = 0;
+  if (f >> v && v > 0) return static_cast<pid_t>(v);
+  return std::nullopt;
+}
+
+HealthReport readHealthReport(const std::string& run_dir, const std::string& process) {
+  HealthReport h;
+  const std::string text = readFile(run_dir + "/health/" + process + ".json");
+  if (text.empty()) return h;
+  h.found = true;
+  auto num = [&](const std::string& key) -> std::uint64_t {
+    std::smatch m;
+    if (std::regex_search(text, m, std::regex("\"" + key + "\": ([0-9]+)"))) return std::stoull(m[1]);
+    return 0;
+  };
+  h.safe_reason = num("safe_reason");
+  h.last_tick = num("last_tick");
+  h.ticks_processed = num("ticks_processed");
+  std::smatch m;
+  if (std::regex_search(text, m, std::regex("\"state\": \"([a-z]+)\""))) h.state = m[1];
+  if (std::regex_search(text, m, std::regex("\"message\": \"([^\"]*)\""))) h.message = m[1];
+  const std::regex topic_re(
+      "\\{\"topic\": \"([^\"]+)\", \"role\": \"(reader|writer)\", \"samples\": ([0-9]+), \"deadline_missed\": ([0-9]+)");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), topic_re); it != std::sregex_iterator(); ++it) {
+    TopicCounters c{std::stoull((*it)[3]), std::stoull((*it)[4])};
+    ((*it)[2] == "reader" ? h.readers : h.writers)[(*it)[1]] = c;
+  }
+  return h;
+}
+
+std::string binDir() { return TORO_TEST_BIN_DIR; }
+std::string launcherExe() { return binDir() + "/toro_launch"; }
+std::string repoDir() { return TORO_SOURCE_DIR; }
+
+}  // namespace toro::test

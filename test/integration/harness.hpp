@@ -1,0 +1,56 @@
+#pragma once
+// Helpers for tests that run the real executables: spawning the deploy launcher, reading the run folder,
+// watching ProcessHealth on the test's own DDS domain.
+#include <sys/types.h>
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace toro::test {
+
+/// A child process (the launcher) in its own process group.
+class Child {
+ public:
+  Child(const std::string& exe, const std::vector<std::string>& args, const std::string& log_path);
+  ~Child();  // kills the group if still running
+  pid_t pid() const { return pid_; }
+  /// Waits for exit up to `timeout`; returns the exit code, 128+signal, or nullopt on timeout.
+  std::optional<int> wait(std::chrono::milliseconds timeout);
+  void signal(int sig);
+
+ private:
+  pid_t pid_ = -1;
+  bool reaped_ = false;
+};
+
+/// A unique domain id per test process (so tests can run in parallel with each other and with a demo).
+int uniqueDomain(int salt);
+/// A fresh folder under the gtest temp dir.
+std::string freshDir(const std::string& name);
+std::string readFile(const std::string& path);
+bool processAlive(pid_t pid);
+std::optional<pid_t> readPid(const std::string& path);
+
+/// Counters of one topic from a health/<process>.json report.
+struct TopicCounters {
+  std::uint64_t samples = 0;
+  std::uint64_t deadline_missed = 0;
+};
+struct HealthReport {
+  bool found = false;
+  std::string state;
+  std::uint64_t safe_reason = 0, last_tick = 0, ticks_processed = 0;
+  std::map<std::string, TopicCounters> readers, writers;  // by topic
+  std::string message;
+};
+HealthReport readHealthReport(const std::string& run_dir, const std::string& process);
+
+std::string launcherExe();
+std::string binDir();
+std::string repoDir();
+
+}  // namespace toro::test
