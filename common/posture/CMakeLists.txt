@@ -29,7 +29,12 @@ if(TORO_BUILD_TESTS)
   toro_add_gtest(posture_scenario_test SOURCES test/posture_scenario_test.cpp LIBS toro_posture TIMEOUT 60
                  LABELS posture)
   target_compile_definitions(posture_scenario_test PRIVATE ${_posture_test_defs})
-  toro_add_gtest(posture_solver_test SOURCES test/posture_solver_test.cpp LIBS toro_posture toro_model TIMEOUT 120
+  if(NOT TARGET urdfdom::urdfdom_model)
+    find_package(urdfdom REQUIRED)
+  endif()
+  # urdfdom only to read the collision primitives for the self-clearance test.
+  toro_add_gtest(posture_solver_test SOURCES test/posture_solver_test.cpp LIBS toro_posture toro_model
+                 urdfdom::urdfdom_model TIMEOUT 120
                  LABELS posture)
   target_compile_definitions(posture_solver_test PRIVATE ${_posture_test_defs})
 

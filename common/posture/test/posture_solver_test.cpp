@@ -5,9 +5,14 @@
 #include <toro/posture/solver.hpp>
 
 #include <gtest/gtest.h>
+#include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -189,4 +194,109 @@ TEST(posture_solver, UnknownNamesAreReportedWithTheScenarioSource) {
 TEST(posture_solver, FixedBaseModelIsRefused) {
   const tm::Model fixed = tm::loadModelFromUrdfFile(TORO_URDF_PATH, tm::BaseType::kFixed);
   EXPECT_THROW(PostureSolver{fixed}, ScenarioError);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Self-clearance of the shipped postures, from the URDF collision primitives: cylinders as capsules
+// (conservative), spheres, boxes. The pairs are the ones a multi-contact posture could plausibly get wrong.
+namespace {
+
+struct Shape {
+  enum Kind { kCapsule, kBox } kind = kCapsule;
+  Eigen::Vector3d a, b;  // capsule segment (world)
+  double radius = 0;
+  Eigen::Isometry3d box_pose;  // box centre pose (world)
+  Eigen::Vector3d half;        // box half extents
+};
+
+Shape shapeOf(const urdf::ModelInterface& urdf_model, const tm::Data& d, const std::string& link) {
+  const auto l = urdf_model.getLink(link);
+  EXPECT_TRUE(l && !l->collision_array.empty()) << link;
+  const auto& c = *l->collision_array.front();
+  Eigen::Isometry3d local = Eigen::Isometry3d::Identity();
+  local.translation() << c.origin.position.x, c.origin.position.y, c.origin.position.z;
+  local.linear() =
+      Eigen::Quaterniond(c.origin.rotation.w, c.origin.rotation.x, c.origin.rotation.y, c.origin.rotation.z)
+          .toRotationMatrix();
+  const Eigen::Isometry3d X = tm::framePose(robot(), d, robot().frameId(link)) * local;
+  Shape s;
+  switch (c.geometry->type) {
+    case urdf::Geometry::CYLINDER: {
+      const auto& g = static_cast<const urdf::Cylinder&>(*c.geometry);
+      s.a = X * Eigen::Vector3d(0, 0, -g.length / 2);
+      s.b = X * Eigen::Vector3d(0, 0, g.length / 2);
+      s.radius = g.radius;
+      break;
+    }
+    case urdf::Geometry::SPHERE:
+      s.a = s.b = X.translation();
+      s.radius = static_cast<const urdf::Sphere&>(*c.geometry).radius;
+      break;
+    case urdf::Geometry::BOX: {
+      const auto& g = static_cast<const urdf::Box&>(*c.geometry);
+      s.kind = Shape::kBox;
+      s.box_pose = X;
+      s.half = Eigen::Vector3d(g.dim.x, g.dim.y, g.dim.z) / 2;
+      break;
+    }
+    default:
+      ADD_FAILURE() << link << ": unexpected collision geometry";
+  }
+  return s;
+}
+
+double pointBoxDistance(const Eigen::Vector3d& p, const Shape& box) {
+  const Eigen::Vector3d local = box.box_pose.inverse() * p;
+  return (local.cwiseAbs() - box.half).cwiseMax(0.0).norm();
+}
+
+// Clearance (negative = penetration) between a capsule and a capsule or box, by dense sampling of the
+// capsule's segment (accurate to about the sampling step times the segment length, well under 1 mm).
+double clearance(const Shape& cap, const Shape& other) {
+  double best = std::numeric_limits<double>::infinity();
+  constexpr int kSamples = 200;
+  for (int i = 0; i <= kSamples; ++i) {
+    const Eigen::Vector3d p = cap.a + (cap.b - cap.a) * (static_cast<double>(i) / kSamples);
+    double dist = 0;
+    if (other.kind == Shape::kBox) {
+      dist = pointBoxDistance(p, other);
+    } else {
+      const Eigen::Vector3d ab = other.b - other.a;
+      const double t =
+          ab.squaredNorm() > 0 ? std::clamp((p - other.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+      dist = (p - (other.a + t * ab)).norm() - other.radius;
+    }
+    best = std::min(best, dist - cap.radius);
+  }
+  return best;
+}
+
+}  // namespace
+
+TEST(posture_solver, ShippedPosturesKeepTheLimbsClearOfTheBody) {
+  const auto urdf_model = urdf::parseURDFFile(TORO_URDF_PATH);
+  ASSERT_NE(urdf_model, nullptr);
+  struct Pair {
+    const char* limb;  // capsule or sphere
+    const char* body;
+  };
+  const std::vector<Pair> pairs = {
+      {"r_hand", "r_thigh"},    {"l_hand", "l_thigh"},    {"r_hand", "torso"},      {"l_hand", "torso"},
+      {"r_hand", "pelvis"},     {"l_hand", "pelvis"},     {"r_hand", "r_shank"},    {"l_hand", "l_shank"},
+      {"r_forearm", "r_thigh"}, {"l_forearm", "l_thigh"}, {"r_forearm", "torso"},   {"l_forearm", "torso"},
+      {"r_forearm", "pelvis"},  {"l_forearm", "pelvis"},  {"r_upper_arm", "torso"}, {"l_upper_arm", "torso"},
+      {"r_thigh", "l_thigh"},   {"r_shank", "l_shank"},   {"r_hand", "l_hand"},     {"head", "r_hand"},
+  };
+  for (const char* file : {"wall.yaml", "chair.yaml", "hardware_like.yaml", "stand.yaml"}) {
+    SCOPED_TRACE(file);
+    const PostureSolution s = solveFile(file);
+    tm::Data d(robot());
+    tm::forwardKinematics(robot(), d, s.q);
+    for (const Pair& p : pairs) {
+      const Shape limb = shapeOf(*urdf_model, d, p.limb);
+      const Shape body = shapeOf(*urdf_model, d, p.body);
+      ASSERT_EQ(limb.kind, Shape::kCapsule) << p.limb;
+      EXPECT_GT(clearance(limb, body), 0.0) << p.limb << " penetrates " << p.body;
+    }
+  }
 }
