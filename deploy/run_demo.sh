@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# The main job: installs, builds and runs the stack once through the deploy launcher, leaving a run folder
+# (logs of every process, health reports, launch.json) under runs/.
+#   deploy/run_demo.sh [extra toro_launch flags, e.g. --mode realtime --ticks 20000]
+set -euo pipefail
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${TORO_BUILD_DIR:-$repo/build/release}"
+"$repo/deploy/install_deps.sh"
+cmake -S "$repo" -B "$build" -DCMAKE_BUILD_TYPE=Release -DTORO_BUILD_TESTS=OFF -DTORO_BUILD_BENCHMARKS=OFF
+cmake --build "$build" -j "$(nproc)"
+exec "$build/bin/toro_launch" --profile "$repo/deploy/profiles/toro.yaml" --bin-dir "$build/bin" \
+  --ticks "${TORO_DEMO_TICKS:-10000}" "$@"

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Installs the dependencies (Debian packages), builds everything and runs every test with ctest.
+#   deploy/run_tests.sh            build dir: build/ci (override with TORO_BUILD_DIR)
+set -euo pipefail
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${TORO_BUILD_DIR:-$repo/build/ci}"
+jobs="${TORO_JOBS:-$(nproc)}"
+
+"$repo/deploy/install_deps.sh"
+# A crashed Fast DDS process leaves shared-memory segments behind; clear the stale ones first.
+if command -v fastdds >/dev/null 2>&1; then fastdds shm clean >/dev/null 2>&1 || true; fi
+
+cmake -S "$repo" -B "$build" -DCMAKE_BUILD_TYPE=Release -DTORO_BUILD_TESTS=ON -DTORO_BUILD_BENCHMARKS=ON \
+  -DTORO_SKIP_DIRS=""
+cmake --build "$build" -j "$jobs"
+cd "$build"
+# Unit tests in parallel; the multi-process tests are marked RUN_SERIAL and run alone.
+ctest --output-on-failure --timeout 600 -j "$jobs"
