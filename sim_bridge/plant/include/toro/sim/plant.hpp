@@ -25,6 +25,18 @@ struct SensorReadout {
   std::array<bool, kNumContacts> in_contact{};
 };
 
+/// Simulator-only truth, for evaluation and recording (published on toro/ground_truth, never used by
+/// controllers).
+struct GroundTruthReadout {
+  Vec3 base_position;
+  Quat base_orientation;
+  Vec3 base_linear_velocity, base_angular_velocity;  // world
+  Vec3 com_position, com_velocity;                   // world
+  std::array<WrenchReading, kNumContacts> contact_wrench_world{};  // world axes, about the contact point
+  std::array<bool, kNumContacts> in_contact{};
+  Vec3 external_force;                               // perturbation being applied (world) [N]
+};
+
 class Plant {
  public:
   virtual ~Plant() = default;
@@ -41,6 +53,15 @@ class Plant {
   /// Fills `out` (preallocated with sizeReadout()) with the sensors after the last step. Real-time path.
   virtual void read(SensorReadout& out) const noexcept = 0;
   virtual std::string describe() const = 0;
+
+  /// Whether readGroundTruth() fills anything (the placeholder plant has no truth to give).
+  virtual bool hasGroundTruth() const noexcept { return false; }
+  /// Simulator truth after the last step. Real-time path.
+  virtual void readGroundTruth(GroundTruthReadout& out) const noexcept { out = GroundTruthReadout{}; }
+  /// Starts an external push: `force` (world, [N]) at the origin of link `body` for `duration` seconds of
+  /// simulated time. Returns false (and applies nothing) for an unknown body or a non-finite/negative
+  /// input. Called between ticks on an operator request, not on the per-tick path.
+  virtual bool startPush(const std::string& /*body*/, const Vec3& /*force*/, double /*duration*/) { return false; }
 
   void sizeReadout(SensorReadout& out) const {
     out.joint_position.assign(numJoints(), 0.0);
