@@ -108,25 +108,52 @@ TEST(QpSolver, RandomFeasibleProblemsSatisfyKkt) {
 TEST(QpSolver, MatchesBruteForceEnumerationOnSmallProblems) {
   std::mt19937_64 rng(777);
   std::uniform_int_distribution<int> pick(0, 1 << 30);
-  int compared = 0;
-  for (int trial = 0; trial < 400; ++trial) {
+  int compared = 0, skipped = 0;
+  for (int trial = 0; trial < 600; ++trial) {
     RandomProblemSpec spec;
     spec.n = 1 + pick(rng) % 4;
     spec.n_eq = pick(rng) % 2 == 0 ? 0 : pick(rng) % (spec.n / 2 + 1);
-    spec.n_ineq = pick(rng) % 5;
+    spec.n_ineq = pick(rng) % 6;
     spec.bounds = pick(rng) % 2 == 0;
-    spec.degenerate = false;  // the enumeration needs linearly independent equalities
+    spec.degenerate = trial % 3 == 0;  // duplicated rows, lower == upper rows, fixed variables
     spec.hessian_cond = 1e2;
     const QpProblem p = random_feasible_problem(rng, spec);
     const auto reference = test::brute_force_solve(p);
-    ASSERT_TRUE(reference.has_value()) << "trial " << trial;
     QpSolver s(spec.n, spec.n_eq, spec.n_ineq);
     ASSERT_EQ(s.solve(p), QpStatus::Optimal) << "trial " << trial << ": " << s.status_message();
+    if (!reference.has_value()) {
+      // Only possible when the equalities alone are linearly dependent: every KKT matrix is singular.
+      ASSERT_TRUE(spec.degenerate) << "trial " << trial;
+      ++skipped;
+      continue;
+    }
     EXPECT_LT((s.x() - *reference).lpNorm<Eigen::Infinity>(), 1e-9) << "trial " << trial;
     EXPECT_NEAR(s.objective(), test::qp_cost(p, *reference), 1e-9 * (1.0 + std::abs(s.objective())));
     ++compared;
   }
-  EXPECT_EQ(compared, 400);
+  EXPECT_GE(compared, 550);
+  EXPECT_EQ(compared + skipped, 600);
+}
+
+// Every row passes through one point and the cost pulls onto it: heavily degenerate vertex, many
+// duplicated rows (sign patterns), the classic setting for cycling.
+TEST(QpSolver, HeavilyDegenerateVertex) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  for (int trial = 0; trial < 400; ++trial) {
+    const int n = 2 + trial % 20, m = 3 * n;
+    QpProblem p(n, 0, m);
+    QpSolver s(n, 0, m);
+    Eigen::VectorXd xf(n);
+    for (int i = 0; i < n; ++i) xf(i) = gauss(rng);
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < n; ++j) p.C(i, j) = trial % 2 == 0 ? gauss(rng) : (gauss(rng) > 0 ? 1.0 : -1.0);
+      p.lower(i) = p.C.row(i).dot(xf);
+    }
+    for (int i = 0; i < n; ++i) p.g(i) = 5.0 * gauss(rng) - xf(i);
+    ASSERT_EQ(s.solve(p), QpStatus::Optimal) << "trial " << trial << ": " << s.status_message();
+    expect_kkt(p, s, 1e-9, "degenerate vertex trial " + std::to_string(trial));
+  }
 }
 
 TEST(QpSolver, DegenerateDuplicateConstraintsAtTheOptimum) {
@@ -323,13 +350,22 @@ TEST(QpSolver, WarmStartMatchesColdWithFewerIterations) {
     spec.n_eq = family % 3;
     spec.n_ineq = 2 * spec.n;
     spec.degenerate = false;
-    QpProblem p = random_feasible_problem(rng, spec);
-    const Eigen::VectorXd g0 = p.g;
-    const Eigen::VectorXd dir = Eigen::VectorXd::NullaryExpr(spec.n, [&] { return gauss(rng); });
+    Eigen::VectorXd xf;
+    QpProblem p = random_feasible_problem(rng, spec, &xf);
+    // Drift the cost, the constraint rows (like Jacobians along a motion) and the bounds, keeping xf
+    // feasible by keeping each side's margin to it.
+    const QpProblem p0 = p;
+    const Eigen::VectorXd margin_lo = p0.C * xf - p0.lower, margin_hi = p0.upper - p0.C * xf;
+    const Eigen::VectorXd g_dir = Eigen::VectorXd::NullaryExpr(spec.n, [&] { return gauss(rng); });
+    const Eigen::MatrixXd c_dir =
+        Eigen::MatrixXd::NullaryExpr(spec.n_ineq, spec.n, [&] { return gauss(rng); });
     QpSolver cold(spec.n, spec.n_eq, spec.n_ineq), warm(spec.n, spec.n_eq, spec.n_ineq);
     int cold_total = 0, warm_total = 0;
     for (int step = 0; step < 50; ++step) {
-      p.g = g0 + 0.02 * step * dir.cwiseProduct(g0.cwiseAbs() + Eigen::VectorXd::Ones(spec.n));
+      p.g = p0.g + 0.02 * step * g_dir.cwiseProduct(p0.g.cwiseAbs() + Eigen::VectorXd::Ones(spec.n));
+      p.C = p0.C + 0.002 * step * c_dir;
+      p.lower = p.C * xf - margin_lo;  // -inf stays -inf
+      p.upper = p.C * xf + margin_hi;
       ASSERT_EQ(cold.solve(p), QpStatus::Optimal);
       ASSERT_EQ(step == 0 ? warm.solve(p) : warm.solve_warm(p), QpStatus::Optimal);
       EXPECT_LT((warm.x() - cold.x()).lpNorm<Eigen::Infinity>(),

@@ -28,7 +28,14 @@
 // Real-time use: size a QpSolver and a QpProblem once with resize(n, n_eq, n_ineq); after that
 // solve() performs no heap allocation, throws no exception, takes no lock and runs a bounded number of
 // iterations (QpSettings::max_iterations), each O((n_ineq + n)·n + n²) flops, plus an O(n³)
-// Cholesky factorisation per solve.
+// Cholesky factorisation per solve. (Filling the QpProblem without allocating is the caller's job:
+// assign into the sized members, e.g. p.C.block(...) = ..., p.H.noalias() = ...) An instance is not
+// thread-safe; separate instances are independent.
+//
+// Results after a solve: Optimal → x() is the solution. Infeasible / IterationLimit → x(), the
+// multipliers and active_set() describe the last iterate (not a feasible point; the active set is a
+// valid warm start for a retry). InvalidInput / NotPositiveDefinite → nothing was computed: x(), the
+// multipliers and active_set() keep the values of the previous solve.
 #pragma once
 
 #include <Eigen/Core>
