@@ -51,6 +51,9 @@ if(TORO_BUILD_TESTS)
   add_test(NAME posture_cli_info_stand
            COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:toro_model_cli>;info;${TORO_POSTURE_URDF};--posture;stand"
                    -DEXPECT_RC=0 -DMAX_RESIDUAL=1e-3 "-DEXPECT_REGEX=CoM height above the soles" -P ${_cli_check})
+  add_test(NAME posture_cli_info_scenario
+           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:toro_model_cli>;info;${TORO_POSTURE_URDF};--posture;${TORO_POSTURE_SCENARIO_DIR}/chair.yaml"
+                   -DEXPECT_RC=0 -DMAX_RESIDUAL=1e-3 "-DEXPECT_REGEX=CoM height above the soles: 0\\.8600 m" -P ${_cli_check})
   # Not a scenario: a clear error naming the file, exit code 1.
   add_test(NAME posture_cli_bad_scenario
            COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:toro_model_cli>;ik;${TORO_POSTURE_URDF};${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt"
@@ -62,6 +65,6 @@ if(TORO_BUILD_TESTS)
            COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:toro_model_cli>;info;${TORO_POSTURE_URDF};--posture;sitting"
                    -DEXPECT_RC=NONZERO "-DEXPECT_REGEX=sitting" -P ${_cli_check})
   set_tests_properties(posture_cli_ik_wall posture_cli_ik_chair posture_cli_ik_hardware_like posture_cli_ik_stand
-                       posture_cli_info_zero posture_cli_info_stand posture_cli_bad_scenario posture_cli_missing_urdf
+                       posture_cli_info_zero posture_cli_info_stand posture_cli_info_scenario posture_cli_bad_scenario posture_cli_missing_urdf
                        posture_cli_bad_posture_flag PROPERTIES TIMEOUT 60 LABELS posture)
 endif()

@@ -300,3 +300,19 @@ TEST(posture_solver, ShippedPosturesKeepTheLimbsClearOfTheBody) {
     }
   }
 }
+
+// What every consumer of toro_model + toro.urdf relies on: the model library reads the URDF in the
+// project's joint order (common/robot/README.md) with the full 79.2 kg.
+TEST(posture_solver, ModelReadsTheRobotInTheProjectJointOrder) {
+  const std::vector<std::string> order = {
+      "r_hip_roll",      "r_hip_pitch",    "r_hip_yaw",   "r_knee",           "r_ankle_roll",
+      "r_ankle_pitch",   "l_hip_roll",     "l_hip_pitch", "l_hip_yaw",        "l_knee",
+      "l_ankle_roll",    "l_ankle_pitch",  "waist_yaw",   "r_shoulder_pitch", "r_shoulder_roll",
+      "r_shoulder_yaw",  "r_elbow",        "r_wrist_yaw", "r_wrist_roll",     "l_shoulder_pitch",
+      "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",     "l_wrist_yaw",      "l_wrist_roll",
+      "neck_yaw",        "neck_pitch"};
+  EXPECT_EQ(robot().joint_names, order);
+  EXPECT_NEAR(robot().total_mass, 79.2, 1e-6);
+  for (const char* f : {"r_sole", "l_sole", "r_hand_contact", "l_hand_contact", "imu"})
+    EXPECT_GE(robot().findFrame(f), 0) << f;
+}
