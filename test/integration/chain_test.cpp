@@ -59,6 +59,27 @@ TEST(ChainIntegration, LockstepTicksTravelTheWholeChainWithNothingLost) {
   }
 }
 
+// Realtime mode: the bridge ticks on the wall clock and the chain keeps up. On a loaded 2-core machine
+// individual ticks can be late (that is what the watchdog is for), so this checks that the chain ran at
+// the wall-clock rate and answered most ticks, not that no tick was ever late.
+TEST(ChainIntegration, RealtimeChainFollowsTheWallClock) {
+  constexpr int kTicks = 2000;
+  const std::string run_dir = freshDir("chain_realtime");
+  const auto t0 = std::chrono::steady_clock::now();
+  Child launcher(launcherExe(), launchArgs(run_dir, uniqueDomain(3), "realtime", kTicks), run_dir + "/launcher.out");
+  const auto code = launcher.wait(60s);
+  ASSERT_TRUE(code.has_value());
+  ASSERT_EQ(*code, 0) << readFile(run_dir + "/launcher.out");
+  const auto bridge = readHealthReport(run_dir, "sim_bridge");
+  ASSERT_TRUE(bridge.found);
+  EXPECT_EQ(bridge.last_tick, static_cast<std::uint64_t>(kTicks));
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_GT(wall, kTicks * 1e-3) << "realtime ticks must not run faster than 1 kHz";
+  const auto wbc = readHealthReport(run_dir, "wbc");
+  EXPECT_GT(wbc.ticks_processed, static_cast<std::uint64_t>(kTicks / 2)) << "the wbc answered too few ticks";
+  EXPECT_GT(bridge.readers.at("toro/joint_command").samples, static_cast<std::uint64_t>(kTicks / 2));
+}
+
 // Watches ProcessHealth of every process on a domain.
 class HealthWatcher {
  public:
