@@ -307,7 +307,9 @@ void CanopenMaster::supervise(Clock::time_point now) noexcept {
     if (now - st.lastTpdo > pdoTimeout_) latch(kFaultPdoTimeout, b, static_cast<int>(j), -1, now);
     const bool faulted = st.power == PowerState::Fault || st.power == PowerState::FaultReactionActive;
     // While enabling, a drive still in Fault is being reset; once running any drop-out is a fault.
-    if (state_ == MasterState::Running && (faulted || st.power != PowerState::OperationEnabled))
+    // In Fault only real drive faults are added (safe-state outputs may disable healthy drives).
+    if ((state_ == MasterState::Running && (faulted || st.power != PowerState::OperationEnabled)) ||
+        (state_ == MasterState::Fault && faulted))
       latch(kFaultDrive, b, static_cast<int>(j), -1, now);
     allEnabled = allEnabled && st.power == PowerState::OperationEnabled;
   }

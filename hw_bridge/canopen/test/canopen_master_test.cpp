@@ -1,0 +1,363 @@
+// CanopenMaster against Cia402Drive models on in-memory buses: SDO start-up configuration, enable
+// sequence, torque scaling/clamping/signs, NaN rejection, heartbeat loss, PDO timeout, drive fault,
+// bus-off, explicit re-arm, safe-state outputs, sensors.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include "toro_can/memory_bus.hpp"
+#include "toro_canopen/drive_model.hpp"
+#include "toro_canopen/master.hpp"
+
+using namespace toro::canopen;
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+const char* kPlan = R"(
+rate_hz: 1000
+timing: {drive_heartbeat_ms: 20, master_heartbeat_ms: 20, drive_consumer_timeout_ms: 100,
+         heartbeat_timeout_ms: 60, pdo_timeout_ms: 5, sdo_timeout_ms: 200, enable_timeout_ms: 50}
+safe_state: SAFE
+drive_defaults: {counts_per_rev: 524288, damping_nms_per_rad: 5}
+buses:
+  - name: bus_a
+    interface: a
+    drives:
+      - {joint: j0, node_id: 1, torque_limit_nm: 100, rated_torque_nm: 50}
+      - {joint: j1, node_id: 2, torque_limit_nm: 100, rated_torque_nm: 50, sign: -1}
+  - name: bus_b
+    interface: b
+    drives:
+      - {joint: j2, node_id: 1, torque_limit_nm: 10, rated_torque_nm: 5}
+)";
+
+struct BusEmu {
+  std::unique_ptr<toro::can::MemoryBus> ep;
+  std::vector<std::unique_ptr<Cia402Drive>> drives;
+  void pump(Clock::time_point now) {
+    toro::can::RxFrame rx;
+    OutFrame out[8];
+    while (ep->receive(rx, 0ns) == toro::can::CanStatus::Ok)
+      for (auto& d : drives) {
+        const std::size_t n = d->onFrame(rx.frame, rx.format, now, out, 8);
+        for (std::size_t i = 0; i < n; ++i) ep->send(out[i].frame, out[i].format);
+      }
+    for (auto& d : drives) {
+      const std::size_t n = d->tick(now, out, 8);
+      for (std::size_t i = 0; i < n; ++i) ep->send(out[i].frame, out[i].format);
+    }
+  }
+};
+
+class MasterTest : public ::testing::Test {
+ protected:
+  void build(const std::string& safe = "damping", uint32_t j1DeviceType = 0x00020192,
+             bool extraNode = false) {
+    std::string text = kPlan;
+    text.replace(text.find("SAFE"), 4, safe);
+    if (extraNode)
+      text.replace(text.find("  - name: bus_b"), 0, "      - {joint: j3, node_id: 3, torque_limit_nm: 10}\n");
+    plan = parseBusPlan(text, "test_plan.yaml");
+    std::vector<std::unique_ptr<toro::can::CanBus>> eps;
+    for (std::size_t b = 0; b < plan.buses.size(); ++b) {
+      media.push_back(toro::can::MemoryBusMedium::create());
+      eps.push_back(media[b]->attach("master"));
+      emus.emplace_back();
+      emus[b].ep = media[b]->attach("drives");
+      for (const auto& d : plan.buses[b].drives) {
+        if (d.joint == "j3") continue;  // absent node
+        DriveModelConfig c;
+        c.nodeId = d.nodeId;
+        if (d.joint == "j1") c.deviceType = j1DeviceType;
+        emus[b].drives.push_back(std::make_unique<Cia402Drive>(c));
+        OutFrame out[8];
+        emus[b].drives.back()->powerOn(t, out, 8);
+      }
+    }
+    master = std::make_unique<CanopenMaster>(plan, std::move(eps));
+  }
+  Cia402Drive& drive(int joint) {
+    static const std::pair<int, int> where[] = {{0, 0}, {0, 1}, {1, 0}};
+    return *emus[where[joint].first].drives[where[joint].second];
+  }
+  void configureThreaded() {
+    std::atomic<bool> stop{false};
+    std::thread th([&] {
+      while (!stop) {
+        for (auto& e : emus) e.pump(t);
+        std::this_thread::sleep_for(100us);
+      }
+    });
+    try {
+      master->configure();
+    } catch (...) {
+      stop = true;
+      th.join();
+      throw;
+    }
+    stop = true;
+    th.join();
+  }
+  CommandStatus step(const std::vector<double>& tau) {
+    t += 1ms;
+    const CommandStatus s = master->command(tau, t);
+    for (auto& e : emus) e.pump(t);
+    master->poll(t);
+    return s;
+  }
+  void bringUp() {
+    configureThreaded();
+    master->start(t);
+    for (int i = 0; i < 10 && master->state() != MasterState::Running; ++i) step(zero);
+    ASSERT_EQ(master->state(), MasterState::Running);
+  }
+
+  Clock::time_point t = Clock::time_point{} + 1000s;
+  BusPlan plan;
+  std::vector<std::shared_ptr<toro::can::MemoryBusMedium>> media;
+  std::vector<BusEmu> emus;
+  std::unique_ptr<CanopenMaster> master;
+  std::vector<double> zero = {0, 0, 0};
+};
+
+}  // namespace
+
+TEST_F(MasterTest, ConfigureProgramsDrives) {
+  build();
+  configureThreaded();
+  EXPECT_EQ(master->state(), MasterState::Configured);
+  for (int j = 0; j < 3; ++j) {
+    uint32_t v = 0;
+    EXPECT_EQ(drive(j).modeOfOperation(), 10);
+    ASSERT_TRUE(drive(j).readObject(0x1A00, 0, v));
+    EXPECT_EQ(v, 4u);
+    ASSERT_TRUE(drive(j).readObject(0x1A00, 3, v));
+    EXPECT_EQ(v, 0x606C0020u);
+    ASSERT_TRUE(drive(j).readObject(0x1600, 2, v));
+    EXPECT_EQ(v, 0x60710010u);
+    ASSERT_TRUE(drive(j).readObject(0x1017, 0, v));
+    EXPECT_EQ(v, 20u);
+    ASSERT_TRUE(drive(j).readObject(0x1016, 1, v));
+    EXPECT_EQ(v, (127u << 16) | 100u);
+    ASSERT_TRUE(drive(j).readObject(0x6072, 0, v));
+    EXPECT_EQ(v, 2000u);  // limit / rated = 2 -> 2000 per mille
+  }
+}
+
+TEST_F(MasterTest, ConfigureErrorsNameTheDevice) {
+  build("damping", 0x00020191);
+  try {
+    configureThreaded();
+    FAIL() << "configure accepted a device that is not CiA 402";
+  } catch (const std::runtime_error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("joint 'j1' (node 2)"), std::string::npos) << m;
+    EXPECT_NE(m.find("0x1000"), std::string::npos) << m;
+  }
+}
+
+TEST_F(MasterTest, ConfigureTimesOutOnAbsentNode) {
+  build("damping", 0x00020192, true);
+  try {
+    configureThreaded();
+    FAIL() << "configure succeeded without node 3";
+  } catch (const std::runtime_error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("joint 'j3' (node 3)"), std::string::npos) << m;
+    EXPECT_NE(m.find("timeout 0x05040000"), std::string::npos) << m;
+  }
+}
+
+TEST_F(MasterTest, EnableSequenceAndTorqueScaling) {
+  build();
+  configureThreaded();
+  master->start(t);
+  EXPECT_EQ(master->state(), MasterState::Enabling);
+  EXPECT_EQ(step({5, 5, 5}), CommandStatus::Enabling);
+  EXPECT_EQ(drive(0).appliedTorquePermille(), 0) << "no torque before the drives are enabled";
+  for (int i = 0; i < 10 && master->state() != MasterState::Running; ++i) step(zero);
+  ASSERT_EQ(master->state(), MasterState::Running);
+  for (int j = 0; j < 3; ++j) EXPECT_EQ(drive(j).powerState(), PowerState::OperationEnabled);
+  // j0: 10 / 50 Nm -> 200 per mille; j1 (sign -1): -5 -> +100; j2: 1000 clamped to 10 -> 2000.
+  EXPECT_EQ(step({10, -5, 1000}), CommandStatus::Ok);
+  EXPECT_EQ(drive(0).appliedTorquePermille(), 200);
+  EXPECT_EQ(drive(1).appliedTorquePermille(), 100);
+  EXPECT_EQ(drive(2).appliedTorquePermille(), 2000);
+  EXPECT_EQ(master->clampedCommands(), 1u);
+  // Feedback of j1 (sign -1): quarter turn, one turn/s, 250 per mille of 50 Nm.
+  drive(1).setFeedback(131072, 524288, 250);
+  step({10, -5, 1});
+  EXPECT_NEAR(master->feedback().position[1], -M_PI / 2, 1e-9);
+  EXPECT_NEAR(master->feedback().velocity[1], -2 * M_PI, 1e-9);
+  EXPECT_NEAR(master->feedback().torque[1], -12.5, 1e-9);
+  EXPECT_EQ(master->feedback().fresh[1], 1);
+  EXPECT_EQ(master->pdoAge(1, t), 0ns);
+}
+
+TEST_F(MasterTest, NonFiniteCommandNeverReachesDrives) {
+  build();
+  bringUp();
+  step({10, -5, 1});
+  ASSERT_EQ(drive(0).appliedTorquePermille(), 200);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(step({nan, 1, 1}), CommandStatus::RejectedNonFinite);
+  // Nothing of the rejected vector is encoded, not even its finite entries: damping at zero speed.
+  EXPECT_EQ(drive(0).appliedTorquePermille(), 0);
+  EXPECT_EQ(drive(1).appliedTorquePermille(), 0);
+  EXPECT_EQ(drive(2).appliedTorquePermille(), 0);
+  EXPECT_EQ(step({1, std::numeric_limits<double>::infinity(), 1}), CommandStatus::RejectedNonFinite);
+  EXPECT_EQ(step({1, 1}), CommandStatus::RejectedSize);
+  EXPECT_EQ(master->rejectedCommands(), 3u);
+  EXPECT_EQ(master->state(), MasterState::Running) << "a rejected command is reported, not latched";
+  EXPECT_EQ(step({10, 0, 0}), CommandStatus::Ok);
+  EXPECT_EQ(drive(0).appliedTorquePermille(), 200);
+}
+
+TEST_F(MasterTest, LostDriveLatchesFaultDampsOthersAndNeedsRearm) {
+  build();
+  bringUp();
+  drive(0).setFeedback(0, 83443, 0);  // ~1 rad/s
+  drive(2).setMuted(true);
+  for (int i = 0; i < 7; ++i) step({10, 10, 1});
+  ASSERT_EQ(master->state(), MasterState::Fault);
+  EXPECT_EQ(master->firstFault().reasons, kFaultPdoTimeout);
+  EXPECT_EQ(master->firstFault().joint, 2);
+  EXPECT_EQ(master->firstFault().bus, 1);
+  EXPECT_EQ(step({10, 10, 1}), CommandStatus::SafeState);
+  // Damping -5 N·m·s/rad x 1 rad/s = -5 N·m = -100 per mille of 50 N·m; j1 at rest: 0.
+  EXPECT_EQ(drive(0).appliedTorquePermille(), -100);
+  EXPECT_EQ(drive(1).appliedTorquePermille(), 0);
+  for (int i = 0; i < 70; ++i) step(zero);
+  EXPECT_NE(master->activeFaults() & kFaultHeartbeatLoss, 0u);
+  EXPECT_GT(master->heartbeatAge(2, t), 60ms);
+  char buf[128];
+  EXPECT_STREQ(describeFaults(master->activeFaults(), buf, sizeof buf), "heartbeat loss|PDO timeout");
+  EXPECT_FALSE(master->rearm(t)) << "cause still present";
+  drive(2).setMuted(false);
+  for (int i = 0; i < 25; ++i) step(zero);  // next heartbeat within 20 ms
+  EXPECT_EQ(master->state(), MasterState::Fault) << "faults stay latched until rearm";
+  ASSERT_TRUE(master->rearm(t));
+  EXPECT_EQ(master->activeFaults(), 0u);
+  for (int i = 0; i < 10 && master->state() != MasterState::Running; ++i) step(zero);
+  EXPECT_EQ(master->state(), MasterState::Running);
+  EXPECT_EQ(step({10, 0, 0}), CommandStatus::Ok);
+  EXPECT_EQ(drive(0).appliedTorquePermille(), 200);
+}
+
+TEST_F(MasterTest, DriveFaultResetOnRearm) {
+  build();
+  bringUp();
+  drive(1).injectFault(0x2310);
+  step(zero);
+  step(zero);
+  ASSERT_EQ(master->state(), MasterState::Fault);
+  EXPECT_NE(master->activeFaults() & kFaultEmergency, 0u);
+  EXPECT_NE(master->activeFaults() & kFaultDrive, 0u);
+  EXPECT_EQ(master->firstFault().joint, 1);
+  EXPECT_EQ(master->drive(1).lastEmergencyCode, 0x2310);
+  EXPECT_EQ(master->drive(1).power, PowerState::Fault);
+  step(zero);
+  EXPECT_EQ(master->drive(1).lastControlword, cw::kDisableVoltage) << "a faulted drive is never re-enabled";
+  ASSERT_TRUE(master->rearm(t));
+  for (int i = 0; i < 10 && master->state() != MasterState::Running; ++i) step(zero);
+  EXPECT_EQ(master->state(), MasterState::Running);
+  EXPECT_EQ(drive(1).powerState(), PowerState::OperationEnabled);
+  EXPECT_EQ(master->drive(1).lastEmergencyCode, 0x0000) << "fault reset reported by EMCY 0000";
+}
+
+TEST_F(MasterTest, BusOffLatchesAndRecoversAfterRestart) {
+  build();
+  bringUp();
+  media[1]->setBusOff(true);
+  step(zero);
+  ASSERT_EQ(master->state(), MasterState::Fault);
+  EXPECT_EQ(master->firstFault().reasons, kFaultBusOff);
+  EXPECT_EQ(master->firstFault().bus, 1);
+  EXPECT_FALSE(master->rearm(t));
+  media[1]->setBusOff(false);
+  bool rearmed = false;
+  for (int i = 0; i < 100 && !rearmed; ++i) {
+    step(zero);
+    rearmed = master->rearm(t);
+  }
+  ASSERT_TRUE(rearmed);
+  EXPECT_EQ(master->bus(1).state(), toro::can::BusState::ErrorActive) << "restart acknowledged by rearm";
+  for (int i = 0; i < 10 && master->state() != MasterState::Running; ++i) step(zero);
+  EXPECT_EQ(master->state(), MasterState::Running);
+}
+
+TEST_F(MasterTest, QuickStopSafeState) {
+  build("quick_stop");
+  bringUp();
+  step({10, 10, 1});
+  drive(2).setMuted(true);
+  for (int i = 0; i < 8; ++i) step({10, 10, 1});
+  ASSERT_EQ(master->state(), MasterState::Fault);
+  EXPECT_EQ(master->drive(0).lastControlword, cw::kQuickStopCmd);
+  EXPECT_EQ(drive(0).appliedTorquePermille(), 0);
+  EXPECT_TRUE(drive(0).powerState() == PowerState::QuickStopActive ||
+              drive(0).powerState() == PowerState::SwitchOnDisabled);
+}
+
+TEST_F(MasterTest, MasterSilenceFaultsDrivesThroughConsumerHeartbeat) {
+  build();
+  bringUp();
+  // The master stops commanding (no heartbeat, no SYNC): the drives' 0x1016 consumer (100 ms) trips.
+  for (int i = 0; i < 120; ++i) {
+    t += 1ms;
+    for (auto& e : emus) e.pump(t);
+  }
+  EXPECT_EQ(drive(0).lastEmergencyCode(), 0x8130);
+  EXPECT_TRUE(drive(0).powerState() == PowerState::Fault ||
+              drive(0).powerState() == PowerState::FaultReactionActive);
+}
+
+TEST(CanopenMasterSensors, ImuAndFtDecodedAndSupervised) {
+  const char* text = R"(
+timing: {pdo_timeout_ms: 5}
+buses:
+  - name: torso
+    interface: t
+    sensors:
+      - {name: imu, type: imu, node_id: 40}
+      - {name: ft, type: ft, node_id: 41}
+)";
+  const BusPlan plan = parseBusPlan(text, "sensors.yaml");
+  auto medium = toro::can::MemoryBusMedium::create();
+  std::vector<std::unique_ptr<toro::can::CanBus>> eps;
+  eps.push_back(medium->attach("master"));
+  auto dev = medium->attach("sensors");
+  CanopenMaster m(plan, std::move(eps));
+  auto t = Clock::time_point{} + 10s;
+  m.start(t);
+  ImuSample s;
+  s.quaternion[0] = std::sqrt(0.5);
+  s.quaternion[3] = std::sqrt(0.5);
+  s.gyro[2] = -0.25;
+  FtSample f;
+  f.force[2] = 400.5;
+  canfd_frame fr;
+  encodeImu(40, s, fr);
+  dev->send(fr, FrameFormat::Fd);
+  encodeFt(41, f, fr);
+  dev->send(fr, FrameFormat::Fd);
+  t += 1ms;
+  m.poll(t);
+  ASSERT_EQ(m.sensorCount(), 2u);
+  EXPECT_EQ(m.sensorName(0), "imu");
+  EXPECT_NEAR(m.imu(0).quaternion[3], std::sqrt(0.5), 1e-9);
+  EXPECT_NEAR(m.imu(0).gyro[2], -0.25, 1e-6);
+  EXPECT_NEAR(m.ft(1).force[2], 400.5, 1e-3);
+  EXPECT_EQ(m.sensorStatus(0).pdoCount, 1u);
+  EXPECT_EQ(m.state(), MasterState::Running) << "no drives: running once started";
+  t += 6ms;
+  m.poll(t);
+  EXPECT_EQ(m.state(), MasterState::Fault);
+  EXPECT_EQ(m.firstFault().reasons, kFaultPdoTimeout);
+  EXPECT_EQ(m.firstFault().sensor, 0);
+}
