@@ -74,6 +74,9 @@ void QpSolver::resize(int n, int n_eq, int n_ineq) {
   n_ineq_ = n_ineq;
   J_.setZero(n, n);
   R_.setZero(n, n);
+  factor_j_.setZero(n, n);
+  factor_h_.setZero(n, n);
+  factor_valid_ = false;
   for (Eigen::VectorXd* v : {&x_, &x0_, &d_, &z_, &r_, &np_, &work_, &u_, &lambda_bound_}) v->setZero(n);
   cx_.setZero(n_ineq);
   row_norm_.setZero(n_ineq);
@@ -172,6 +175,19 @@ bool QpSolver::validate(const QpProblem& p) {
 bool QpSolver::factorize(const QpProblem& p) {
   const int n = n_;
   const double rho = settings_.regularization;
+  // Same H (lower triangle, bit for bit) and ρ as the last factorisation: reuse J = L⁻ᵀ. The O(n²)
+  // comparison is cheap next to the O(n³) factorisation, and constant Hessians are common (motion
+  // optimizer, fixed contact sets).
+  if (factor_valid_ && rho == factor_rho_ && settings_.pd_tolerance == factor_pd_tolerance_) {
+    bool same = true;
+    for (int j = 0; j < n && same; ++j) same = p.H.col(j).tail(n - j) == factor_h_.col(j).tail(n - j);
+    if (same) {
+      J_ = factor_j_;
+      R_.setZero();
+      return true;
+    }
+  }
+  factor_valid_ = false;
   double max_diag = 0.0;
   for (int i = 0; i < n; ++i) max_diag = std::max(max_diag, p.H(i, i) + rho);
   const double min_pivot = settings_.pd_tolerance * max_diag;
@@ -219,6 +235,11 @@ bool QpSolver::factorize(const QpProblem& p) {
     for (int i = c + 1; i < n; ++i) std::swap(J[ld * c + i], J[ld * i + c]);
   }
   R_.setZero();
+  for (int j = 0; j < n; ++j) factor_h_.col(j).tail(n - j) = p.H.col(j).tail(n - j);
+  factor_j_ = J_;
+  factor_rho_ = rho;
+  factor_pd_tolerance_ = settings_.pd_tolerance;
+  factor_valid_ = true;
   return true;
 }
 

@@ -104,6 +104,7 @@ TEST(QpAlloc, SolveDoesNotAllocateOnceSized) {
       AllocationCounter counter;
       cold = s.solve(p);
       p.g *= 1.01;
+      p.H *= 1.01;  // a new factorisation (the cached one no longer matches)
       warm = s.solve_warm(p);
       explicit_warm = s.solve(p, previous);
       s.settings().max_iterations = 1;

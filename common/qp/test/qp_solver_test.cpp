@@ -319,6 +319,44 @@ TEST(QpSolver, ReportsNonPositiveDefiniteHessian) {
   EXPECT_LT((s.x() - expected).norm(), 1e-9 * expected.norm());
 }
 
+// The solver reuses its Cholesky factor when H is unchanged; any change to H's lower triangle (or
+// to the regularisation) must be seen. A fresh solver never has a cached factor.
+TEST(QpSolver, FactorisationCacheFollowsChangesOfH) {
+  std::mt19937_64 rng(8);
+  RandomProblemSpec spec;
+  spec.n = 8;
+  spec.n_eq = 2;
+  spec.n_ineq = 0;  // the solution depends on every entry of H
+  spec.bounds = false;
+  QpProblem p = random_feasible_problem(rng, spec);
+  QpSolver reused(8, 2, 0);
+  ASSERT_EQ(reused.solve(p), QpStatus::Optimal);
+  auto fresh_x = [&](const QpProblem& q, double rho) {
+    QpSolver fresh(8, 2, 0);
+    fresh.settings().regularization = rho;
+    EXPECT_EQ(fresh.solve(q), QpStatus::Optimal);
+    return Eigen::VectorXd(fresh.x());
+  };
+  ASSERT_EQ(reused.solve(p), QpStatus::Optimal);  // cache hit: identical result
+  EXPECT_EQ(reused.x(), fresh_x(p, 0.0));
+  const Eigen::VectorXd original = reused.x();
+  p.H(5, 2) += 0.05 * p.H(2, 2);
+  p.H(2, 5) = p.H(5, 2);
+  ASSERT_EQ(reused.solve(p), QpStatus::Optimal);
+  const Eigen::VectorXd changed = fresh_x(p, 0.0);
+  EXPECT_EQ(reused.x(), changed);
+  EXPECT_GT((changed - original).norm(), 1e-6);
+  reused.settings().regularization = 0.5;
+  ASSERT_EQ(reused.solve(p), QpStatus::Optimal);
+  EXPECT_EQ(reused.x(), fresh_x(p, 0.5));
+  EXPECT_GT((reused.x() - changed).norm(), 1e-6);
+  // Upper triangle is never read: changing it alone changes nothing.
+  reused.settings().regularization = 0.0;
+  p.H(0, 7) += 1.0;
+  ASSERT_EQ(reused.solve(p), QpStatus::Optimal);
+  EXPECT_EQ(reused.x(), changed);
+}
+
 TEST(QpSolver, StopsAtIterationLimit) {
   // min ½‖x − a‖² with a = (-1, ..., -1) and x ≥ 0 through rows: n active constraints needed.
   const int n = 6;

@@ -28,8 +28,9 @@
 // Real-time use: size a QpSolver and a QpProblem once with resize(n, n_eq, n_ineq); after that
 // solve() performs no heap allocation, throws no exception, takes no lock and runs a bounded number of
 // iterations (QpSettings::max_iterations), each O((n_ineq + n)·n + n²) flops, plus an O(n³)
-// Cholesky factorisation per solve. (Filling the QpProblem without allocating is the caller's job:
-// assign into the sized members, e.g. p.C.block(...) = ..., p.H.noalias() = ...) An instance is not
+// Cholesky factorisation per solve, skipped (O(n²) check) when H and the regularisation are
+// unchanged since the last solve of the instance. (Filling the QpProblem without allocating is the caller's
+// job: assign into the sized members, e.g. p.C.block(...) = ..., p.H.noalias() = ...) An instance is not
 // thread-safe; separate instances are independent.
 //
 // Results after a solve: Optimal → x() is the solution. Infeasible / IterationLimit → x(), the
@@ -214,6 +215,11 @@ class QpSolver {
 
   Eigen::MatrixXd J_;  // n x n, J = L⁻ᵀQ
   Eigen::MatrixXd R_;  // n x n, top-left q x q upper triangular
+  // Factorisation cache: lower triangle of the last factorised H, its L⁻ᵀ and the settings used.
+  Eigen::MatrixXd factor_h_, factor_j_;
+  double factor_rho_ = 0.0;
+  double factor_pd_tolerance_ = 0.0;
+  bool factor_valid_ = false;
   Eigen::VectorXd x_, x0_, d_, z_, r_, np_, work_, u_;
   Eigen::VectorXd cx_, row_norm_;
   Eigen::VectorXd lambda_eq_, lambda_ineq_, lambda_bound_;
