@@ -108,6 +108,42 @@ void difference(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q0,
   v_out.tail(model.njoints) = q1.tail(model.njoints) - q0.tail(model.njoints);
 }
 
+std::string describeInvalidState(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                 const Eigen::Ref<const Eigen::VectorXd>& v) {
+  if (q.size() != model.nq)
+    return "q has size " + std::to_string(q.size()) + ", model '" + model.name +
+           "' needs nq = " + std::to_string(model.nq);
+  if (v.size() != model.nv)
+    return "v has size " + std::to_string(v.size()) + ", model '" + model.name +
+           "' needs nv = " + std::to_string(model.nv);
+  static const char* kBaseQ[] = {
+      "base x",           "base y", "base z", "base quaternion x", "base quaternion y", "base quaternion z",
+      "base quaternion w"};
+  static const char* kBaseV[] = {"base linear velocity x",  "base linear velocity y",
+                                 "base linear velocity z",  "base angular velocity x",
+                                 "base angular velocity y", "base angular velocity z"};
+  for (Eigen::Index i = 0; i < q.size(); ++i) {
+    if (!std::isfinite(q(i))) {
+      const std::string what =
+          i < model.baseNq() ? std::string(kBaseQ[i])
+                             : "joint '" + model.joint_names[static_cast<size_t>(i - model.baseNq())] + "'";
+      return "q[" + std::to_string(i) + "] (" + what + ") is not finite";
+    }
+  }
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v(i))) {
+      const std::string what =
+          i < model.baseNv() ? std::string(kBaseV[i])
+                             : "joint '" + model.joint_names[static_cast<size_t>(i - model.baseNv())] + "'";
+      return "v[" + std::to_string(i) + "] (" + what + ") is not finite";
+    }
+  }
+  if (model.base_type == BaseType::kFloating && std::abs(q.segment<4>(3).norm() - 1.0) > 1e-6) {
+    return "base quaternion q[3:7] has norm " + std::to_string(q.segment<4>(3).norm()) + ", expected 1";
+  }
+  return {};
+}
+
 void normalizeConfiguration(const Model& model, Eigen::Ref<Eigen::VectorXd> q) {
   if (model.base_type == BaseType::kFloating) q.segment<4>(3).normalize();
 }

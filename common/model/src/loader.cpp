@@ -212,6 +212,25 @@ Model buildModel(const std::string& xml, BaseType base_type, const ErrorContext&
     if (link_line.count(name)) ctx.fail(e->GetLineNum(), std::string("duplicate link name '") + name + "'");
     link_line[name] = e->GetLineNum();
     links.push_back({name, e->GetLineNum()});
+    // Numeric inertial values are checked here, where the line is known (urdfdom's own parser may
+    // silently map unparsable numbers).
+    if (const tinyxml2::XMLElement* inertial = e->FirstChildElement("inertial")) {
+      const auto check = [&](const tinyxml2::XMLElement* el, const char* attr, const char* what) {
+        const char* text = el ? el->Attribute(attr) : nullptr;
+        if (!text) return;
+        double value = 0.0;
+        if (el->QueryDoubleAttribute(attr, &value) != tinyxml2::XML_SUCCESS || !std::isfinite(value))
+          ctx.fail(el->GetLineNum(),
+                   std::string("link '") + name + "': " + what + " '" + text + "' is not a finite number");
+      };
+      const tinyxml2::XMLElement* mass = inertial->FirstChildElement("mass");
+      if (!mass || !mass->Attribute("value"))
+        ctx.fail(inertial->GetLineNum(),
+                 std::string("link '") + name + "': <inertial> without <mass value=...>");
+      check(mass, "value", "mass");
+      const tinyxml2::XMLElement* inertia = inertial->FirstChildElement("inertia");
+      for (const char* a : {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}) check(inertia, a, a);
+    }
   }
   if (links.empty()) ctx.fail(robot->GetLineNum(), "no <link> in <robot>");
   for (const tinyxml2::XMLElement* e = robot->FirstChildElement("joint"); e;

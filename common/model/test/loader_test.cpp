@@ -4,6 +4,8 @@
 
 #include <cstdio>
 #include <fstream>
+#include <limits>
+#include <string>
 
 #include "test_util.hpp"
 
@@ -190,6 +192,38 @@ TEST(Loader, JointValueProblems) {
   // Not-a-number values.
   expectError(robot(link("a") + link("b") + joint("j1", "revolute", "a", "b", "<origin xyz=\"0 zero 0\"/>")),
               {"urdfdom"});
+}
+
+TEST(Loader, NonFiniteInertial) {
+  const std::string nan_mass =
+      "<inertial><mass value=\"nan\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" "
+      "izz=\"0.1\"/></inertial>";
+  expectError(robot(link("a") + link("b", nan_mass) + joint("j1", "revolute", "a", "b")),
+              {"link 'b'", "mass 'nan' is not a finite number", ":4:"});
+  const std::string inf_inertia =
+      "<inertial><mass value=\"1\"/><inertia ixx=\"inf\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" "
+      "izz=\"0.1\"/></inertial>";
+  expectError(robot(link("a") + link("b", inf_inertia) + joint("j1", "revolute", "a", "b")),
+              {"link 'b'", "ixx 'inf' is not a finite number"});
+  expectError(robot(link("a") + link("b", "<inertial><inertia ixx=\"1\"/></inertial>") +
+                    joint("j1", "revolute", "a", "b")),
+              {"link 'b'", "without <mass"});
+}
+
+TEST(StateCheck, NamesTheOffendingEntry) {
+  const Model m =
+      loadModelFromUrdfString(robot(link("a") + link("b") + joint("elbow", "revolute", "a", "b")));
+  Eigen::VectorXd q = neutral(m), v = Eigen::VectorXd::Zero(m.nv);
+  EXPECT_EQ(describeInvalidState(m, q, v), "");
+  q(7) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(describeInvalidState(m, q, v).find("joint 'elbow'"), std::string::npos);
+  q = neutral(m);
+  v(4) = std::numeric_limits<double>::infinity();
+  EXPECT_NE(describeInvalidState(m, q, v).find("base angular velocity y"), std::string::npos);
+  v.setZero();
+  q(6) = 2.0;
+  EXPECT_NE(describeInvalidState(m, q, v).find("quaternion"), std::string::npos);
+  EXPECT_NE(describeInvalidState(m, Eigen::VectorXd::Zero(3), v).find("nq = 8"), std::string::npos);
 }
 
 }  // namespace

@@ -143,6 +143,12 @@ void integrate(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q,
 // v_out (nv) such that integrate(q0, v_out, 1) == q1 (base rotation by the log map, shortest way).
 void difference(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q0,
                 const Eigen::Ref<const Eigen::VectorXd>& q1, Eigen::Ref<Eigen::VectorXd> v_out);
+// Input check for states coming from outside (sensors, files, CLI; not real-time: builds a string).
+// Returns "" if q (nq) and v (nv) have the right sizes, are finite and the quaternion has unit norm
+// within 1e-6; otherwise a message naming the offending entry (joint name or base component).
+// Joint limits are not checked (a simulated or measured state may exceed them slightly).
+std::string describeInvalidState(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                 const Eigen::Ref<const Eigen::VectorXd>& v);
 // Normalizes the quaternion part of q (nq) in place (no-op for a fixed base).
 void normalizeConfiguration(const Model& model, Eigen::Ref<Eigen::VectorXd> q);
 
