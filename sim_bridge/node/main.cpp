@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <vector>
@@ -22,7 +23,9 @@
 #include "toro/bridge/safety.hpp"
 #include "toro/core/shutdown.hpp"
 #include "toro/node/runtime.hpp"
+#include "toro/node/convert.hpp"
 #include "toro/node/stage.hpp"
+#include "toro/recording/csv_recorder.hpp"
 #include "toro/sim/placeholder_plant.hpp"
 
 namespace {
@@ -89,8 +92,18 @@ class SimBridge {
     damping_.assign(n, settings_.safe_damping);
     limits_.num_joints = n;
     limits_.max_tick_lag = o.mode == RunMode::Lockstep ? 0 : settings_.realtime_max_lag;
+    if (plant_->hasGroundTruth()) {
+      truth_writer_ = rt_.participant().makeWriter<msg::GroundTruth>(dds::topics::kGroundTruth, rt_.periodicProfile());
+    }
+    if (!o.run_dir.empty()) openRecording(o.run_dir + "/recording");
     std::cerr << "sim_bridge: " << plant_->describe() << "; mode " << toString(o.mode) << ", domain " << o.domain
               << "\n";
+  }
+
+  ~SimBridge() {
+    if (recorder_ && recorder_->droppedRows() > 0) {
+      std::cerr << "sim_bridge: recording dropped " << recorder_->droppedRows() << " rows (disk too slow)\n";
+    }
   }
 
   int run() {
@@ -201,6 +214,12 @@ class SimBridge {
     if (r.command() == msg::OP_SAFE_MODE) {
       safety_.trip(bridge::kSafeOperator);
       std::cerr << "sim_bridge: operator requested safe mode\n";
+    } else if (r.command() == msg::OP_PUSH) {
+      const Vec3 f{r.force().x(), r.force().y(), r.force().z()};
+      const bool ok = plant_->startPush(r.body().to_string(), f, r.duration());
+      std::cerr << "sim_bridge: push on '" << r.body().to_string() << "' [" << f.x << ", " << f.y << ", " << f.z
+                << "] N for " << r.duration() << " s " << (ok ? "started" : "REJECTED (unknown body or bad values)")
+                << "\n";
     } else if (r.command() == msg::OP_REARM) {
       const bool was = safety_.rearm();
       std::cerr << "sim_bridge: re-armed by operator" << (was ? "" : " (was not in safe mode)") << "\n";
@@ -214,7 +233,81 @@ class SimBridge {
     } else {
       bridge::clampTorque(torque_, plant_->effortLimits(), applied_);
     }
+    if (recorder_) recordRow();
     plant_->step(applied_);
+  }
+
+  // Recording: one row per tick with the state the tick started from and the torque applied during it.
+  // Columns are documented in README.md ("Run folder").
+  void openRecording(const std::string& dir) {
+    std::filesystem::create_directories(dir);
+    std::vector<std::string> cols{"tick", "time", "safe_reason"};
+    const std::size_t n = plant_->numJoints();
+    for (const char* group : {"q", "qd", "tau_measured", "tau_applied"}) {
+      for (std::size_t i = 0; i < n; ++i) cols.push_back(std::string(group) + "_" + std::string(kJointNames[i]));
+    }
+    for (std::size_t c = 0; c < kNumContacts; ++c) {
+      const std::string name(kContactNames[c]);
+      for (const char* a : {"fx", "fy", "fz", "tx", "ty", "tz"}) cols.push_back(name + "_" + a);
+      cols.push_back(name + "_contact");
+    }
+    if (plant_->hasGroundTruth()) {
+      for (const char* g : {"gt_base_x", "gt_base_y", "gt_base_z", "gt_base_qx", "gt_base_qy", "gt_base_qz", "gt_base_qw",
+                            "gt_base_vx", "gt_base_vy", "gt_base_vz", "gt_base_wx", "gt_base_wy", "gt_base_wz",
+                            "gt_com_x", "gt_com_y", "gt_com_z", "gt_com_vx", "gt_com_vy", "gt_com_vz",
+                            "gt_ext_fx", "gt_ext_fy", "gt_ext_fz"}) {
+        cols.push_back(g);
+      }
+    }
+    row_.assign(cols.size(), 0.0);
+    recorder_ = std::make_unique<recording::CsvRecorder>(dir + "/bridge.csv", cols);
+  }
+
+  void recordRow() noexcept {
+    std::size_t i = 0;
+    row_[i++] = static_cast<double>(tick_);
+    row_[i++] = plant_->time();
+    row_[i++] = static_cast<double>(safety_.reasons());
+    for (const auto* v : {&readout_.joint_position, &readout_.joint_velocity, &readout_.joint_torque, &applied_}) {
+      for (double x : *v) row_[i++] = x;
+    }
+    for (std::size_t c = 0; c < kNumContacts; ++c) {
+      const auto& w = readout_.contact_wrench[c];
+      for (double x : {w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z}) row_[i++] = x;
+      row_[i++] = readout_.in_contact[c] ? 1.0 : 0.0;
+    }
+    if (plant_->hasGroundTruth()) {
+      plant_->readGroundTruth(truth_);
+      const auto& t = truth_;
+      for (double x : {t.base_position.x, t.base_position.y, t.base_position.z, t.base_orientation.x,
+                       t.base_orientation.y, t.base_orientation.z, t.base_orientation.w, t.base_linear_velocity.x,
+                       t.base_linear_velocity.y, t.base_linear_velocity.z, t.base_angular_velocity.x,
+                       t.base_angular_velocity.y, t.base_angular_velocity.z, t.com_position.x, t.com_position.y,
+                       t.com_position.z, t.com_velocity.x, t.com_velocity.y, t.com_velocity.z, t.external_force.x,
+                       t.external_force.y, t.external_force.z}) {
+        row_[i++] = x;
+      }
+    }
+    recorder_->record(row_);
+  }
+
+  void publishTruth() {
+    plant_->readGroundTruth(truth_);
+    auto& g = truth_msg_;
+    g.header() = state_.header();
+    node::set(g.base_position(), truth_.base_position);
+    node::set(g.base_orientation(), truth_.base_orientation);
+    node::set(g.base_linear_velocity(), truth_.base_linear_velocity);
+    node::set(g.base_angular_velocity(), truth_.base_angular_velocity);
+    node::set(g.com_position(), truth_.com_position);
+    node::set(g.com_velocity(), truth_.com_velocity);
+    for (std::size_t c = 0; c < kNumContacts; ++c) {
+      node::set(g.contact_wrenches()[c].force(), truth_.contact_wrench_world[c].force);
+      node::set(g.contact_wrenches()[c].torque(), truth_.contact_wrench_world[c].torque);
+      g.contact_flags()[c] = truth_.in_contact[c];
+    }
+    node::set(g.external_force(), truth_.external_force);
+    truth_writer_->write(g);
   }
 
   void publishState() {
@@ -252,6 +345,7 @@ class SimBridge {
     }
     state_.bridge_state(safety_.safe() ? msg::BRIDGE_SAFE : msg::BRIDGE_RUNNING);
     state_.safe_reason(safety_.reasons());
+    if (truth_writer_) publishTruth();  // before the state, so a stage joining both never waits on truth
     state_writer_->write(state_);
   }
 
@@ -266,6 +360,11 @@ class SimBridge {
   std::unique_ptr<sim::Plant> plant_;
   std::unique_ptr<dds::Writer<msg::RobotState>> state_writer_;
   std::unique_ptr<dds::Reader<msg::JointCommand>> command_reader_;
+  std::unique_ptr<dds::Writer<msg::GroundTruth>> truth_writer_;
+  msg::GroundTruth truth_msg_;
+  sim::GroundTruthReadout truth_;
+  std::unique_ptr<recording::CsvRecorder> recorder_;
+  std::vector<double> row_;
   msg::RobotState state_;
   msg::JointCommand command_;
   sim::SensorReadout readout_;

@@ -1,0 +1,67 @@
+#pragma once
+// Per-tick CSV recording that is safe to call from a control loop.
+//
+// Format (documented for users in README.md): a header line with the column names, then one line per
+// row, comma-separated, numbers printed with std::to_chars in their shortest round-trip form (so two runs
+// that computed bit-identical doubles produce byte-identical files, and every value can be read back
+// exactly). Readers: pandas.read_csv, numpy.genfromtxt(names=True), gnuplot, LibreOffice, toro_report.
+//
+// Real-time design: rows are formatted into one of two preallocated buffers; when the active buffer is
+// full (or on flush()), it is handed to a writer thread and the loop continues in the other one. The
+// per-row call never allocates, never blocks on I/O and never throws. If the writer falls behind so much
+// that both buffers are full, the row is counted as dropped (reported by droppedRows()); nothing is
+// silently lost. The destructor flushes and joins: a clean stop keeps every row.
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <mutex>
+#include <span>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace toro::recording {
+
+class CsvRecorder {
+ public:
+  /// Opens (truncates) `path` and writes the header. Throws std::runtime_error naming the path on failure.
+  /// `buffer_bytes` per buffer; rows larger than that are rejected at construction by max_row_bytes.
+  CsvRecorder(const std::string& path, const std::vector<std::string>& columns,
+              std::size_t buffer_bytes = 4u << 20);
+  ~CsvRecorder();
+  CsvRecorder(const CsvRecorder&) = delete;
+  CsvRecorder& operator=(const CsvRecorder&) = delete;
+
+  /// Appends one row; `values` must have columns() entries (extra are ignored, missing become empty).
+  /// Real-time safe: no allocation, no blocking I/O, no exceptions.
+  void record(std::span<const double> values) noexcept;
+  /// Hands the current buffer to the writer thread (non-blocking).
+  void flush() noexcept;
+  /// Blocks until everything recorded so far is on disk (not for the control loop).
+  void sync();
+
+  std::size_t columns() const noexcept { return columns_; }
+  std::uint64_t rows() const noexcept { return rows_; }
+  std::uint64_t droppedRows() const noexcept { return dropped_; }
+  const std::string& path() const noexcept { return path_; }
+
+ private:
+  void writerLoop();
+
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  std::size_t columns_;
+  std::size_t max_row_bytes_;
+  std::vector<char> buffers_[2];
+  std::size_t used_[2] = {0, 0};
+  int active_ = 0;
+  bool pending_[2] = {false, false};  // handed to the writer, not yet written
+  std::mutex mutex_;
+  std::condition_variable cv_, done_cv_;
+  bool stop_ = false;
+  std::uint64_t rows_ = 0, dropped_ = 0;
+  std::thread writer_;
+};
+
+}  // namespace toro::recording

@@ -1,0 +1,226 @@
+// toro_report RUN_DIR: turns a run folder into summary.json and plots/*.svg.
+//
+// Reads health/<process>.json (each process's final counters) and recording/bridge.csv (the bridge's
+// per-tick recording) and writes:
+//   summary.json   fell or not, CoM figures (when ground truth was recorded), per-process ticks, deadline
+//                  misses and step times, safe-mode reasons, recording size
+//   plots/*.svg    joint positions and torques over time, CoM and base height (ground truth), safe reason
+// Exit codes: 0 written, 2 the run folder or its recording is missing or malformed (the message says which).
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Table {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> cols;
+  const std::vector<double>* col(const std::string& n) const {
+    auto it = std::find(names.begin(), names.end(), n);
+    return it == names.end() ? nullptr : &cols[static_cast<std::size_t>(it - names.begin())];
+  }
+};
+
+Table readCsv(const fs::path& p) {
+  std::ifstream f(p);
+  if (!f) throw std::runtime_error("cannot read " + p.string());
+  Table t;
+  std::string line;
+  if (!std::getline(f, line)) throw std::runtime_error(p.string() + ": empty file (no header)");
+  std::stringstream h(line);
+  for (std::string c; std::getline(h, c, ',');) t.names.push_back(c);
+  t.cols.resize(t.names.size());
+  std::size_t row = 1;
+  while (std::getline(f, line)) {
+    ++row;
+    std::size_t start = 0, k = 0;
+    for (; k < t.names.size(); ++k) {
+      const std::size_t end = line.find(',', start);
+      const std::string cell = line.substr(start, end == std::string::npos ? std::string::npos : end - start);
+      t.cols[k].push_back(cell.empty() ? NAN : std::strtod(cell.c_str(), nullptr));
+      if (end == std::string::npos) break;
+      start = end + 1;
+    }
+    if (k + 1 != t.names.size()) {
+      throw std::runtime_error(p.string() + ":" + std::to_string(row) + ": expected " + std::to_string(t.names.size()) +
+                               " columns");
+    }
+  }
+  return t;
+}
+
+// A minimal SVG line chart: one panel, several series against a shared x.
+void plot(const fs::path& path, const std::string& title, const std::string& ylabel, const std::vector<double>& x,
+          const std::vector<std::pair<std::string, const std::vector<double>*>>& series) {
+  const double W = 900, H = 420, L = 70, R = 170, T = 40, B = 50;
+  double xmin = x.empty() ? 0 : x.front(), xmax = x.empty() ? 1 : x.back(), ymin = INFINITY, ymax = -INFINITY;
+  for (const auto& [n, s] : series) {
+    for (double v : *s) {
+      if (std::isfinite(v)) {
+        ymin = std::min(ymin, v);
+        ymax = std::max(ymax, v);
+      }
+    }
+  }
+  if (!std::isfinite(ymin)) ymin = 0, ymax = 1;
+  if (ymax - ymin < 1e-12) ymin -= 0.5, ymax += 0.5;
+  if (xmax <= xmin) xmax = xmin + 1;
+  auto X = [&](double v) { return L + (v - xmin) / (xmax - xmin) * (W - L - R); };
+  auto Y = [&](double v) { return H - B - (v - ymin) / (ymax - ymin) * (H - T - B); };
+  static const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+  std::ofstream f(path);
+  f << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "' font-family='sans-serif' font-size='12'>\n"
+    << "<rect width='100%' height='100%' fill='white'/>\n<text x='" << W / 2 << "' y='22' text-anchor='middle' font-size='15'>" << title << "</text>\n"
+    << "<rect x='" << L << "' y='" << T << "' width='" << W - L - R << "' height='" << H - T - B << "' fill='none' stroke='#444'/>\n";
+  for (int i = 0; i <= 4; ++i) {
+    const double yv = ymin + (ymax - ymin) * i / 4, xv = xmin + (xmax - xmin) * i / 4;
+    f << "<text x='" << L - 6 << "' y='" << Y(yv) + 4 << "' text-anchor='end'>" << std::setprecision(4) << yv << "</text>\n"
+      << "<line x1='" << L << "' x2='" << W - R << "' y1='" << Y(yv) << "' y2='" << Y(yv) << "' stroke='#ddd'/>\n"
+      << "<text x='" << X(xv) << "' y='" << H - B + 16 << "' text-anchor='middle'>" << std::setprecision(4) << xv << "</text>\n";
+  }
+  f << "<text x='" << (L + W - R) / 2 << "' y='" << H - 12 << "' text-anchor='middle'>time [s]</text>\n"
+    << "<text x='16' y='" << H / 2 << "' transform='rotate(-90 16 " << H / 2 << ")' text-anchor='middle'>" << ylabel << "</text>\n";
+  const std::size_t stride = std::max<std::size_t>(1, x.size() / 2000);
+  for (std::size_t s = 0; s < series.size(); ++s) {
+    const auto& v = *series[s].second;
+    f << "<polyline fill='none' stroke-width='1.3' stroke='" << colors[s % 8] << "' points='";
+    for (std::size_t i = 0; i < v.size() && i < x.size(); i += stride) {
+      if (std::isfinite(v[i])) f << X(x[i]) << "," << Y(v[i]) << " ";
+    }
+    f << "'/>\n<text x='" << W - R + 10 << "' y='" << T + 14 + 16 * s << "' fill='" << colors[s % 8] << "'>" << series[s].first << "</text>\n";
+  }
+  f << "</svg>\n";
+}
+
+std::string jsonEscape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2 || std::string(argv[1]) == "--help") {
+    std::cerr << "usage: toro_report RUN_DIR\n";
+    return argc == 2 ? 0 : 2;
+  }
+  const fs::path run = argv[1];
+  if (!fs::is_directory(run)) {
+    std::cerr << "toro_report: '" << run.string() << "' is not a run folder\n";
+    return 2;
+  }
+  std::ostringstream js;
+  js << std::setprecision(9) << "{\n  \"run_dir\": \"" << jsonEscape(fs::absolute(run).string()) << "\",\n";
+
+  // Processes.
+  js << "  \"processes\": {";
+  std::uint64_t total_misses = 0;
+  bool first = true;
+  if (fs::is_directory(run / "health")) {
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(run / "health")) {
+      if (e.path().extension() == ".json") files.push_back(e.path());
+    }
+    std::sort(files.begin(), files.end());
+    for (const auto& p : files) {
+      std::stringstream s;
+      s << std::ifstream(p).rdbuf();
+      const std::string text = s.str();
+      auto num = [&](const char* key) {
+        std::smatch m;
+        return std::regex_search(text, m, std::regex(std::string("\"") + key + "\": ([-0-9.e+]+)")) ? m[1].str() : std::string("0");
+      };
+      std::uint64_t misses = 0;
+      const std::regex r("\"role\": \"reader\", \"samples\": [0-9]+, \"deadline_missed\": ([0-9]+)");
+      for (auto it = std::sregex_iterator(text.begin(), text.end(), r); it != std::sregex_iterator(); ++it) {
+        misses += std::stoull((*it)[1]);
+      }
+      total_misses += misses;
+      js << (first ? "" : ",") << "\n    \"" << p.stem().string() << "\": {\"ticks_processed\": " << num("ticks_processed")
+         << ", \"last_tick\": " << num("last_tick") << ", \"safe_reason\": " << num("safe_reason")
+         << ", \"reader_deadline_misses\": " << misses << ", \"step_time_us_p50\": " << num("step_time_us_p50")
+         << ", \"step_time_us_p99\": " << num("step_time_us_p99") << ", \"step_time_us_max\": " << num("step_time_us_max") << "}";
+      first = false;
+    }
+  }
+  js << "\n  },\n  \"deadline_misses\": " << total_misses << ",\n";
+
+  // Recording.
+  const fs::path rec = run / "recording" / "bridge.csv";
+  if (!fs::exists(rec)) {
+    std::cerr << "toro_report: no recording at " << rec.string() << "\n";
+    return 2;
+  }
+  Table t;
+  try {
+    t = readCsv(rec);
+  } catch (const std::exception& e) {
+    std::cerr << "toro_report: " << e.what() << "\n";
+    return 2;
+  }
+  const auto* time = t.col("time");
+  if (!time || time->empty()) {
+    std::cerr << "toro_report: " << rec.string() << " has no 'time' column or no rows\n";
+    return 2;
+  }
+  js << "  \"recording\": {\"file\": \"recording/bridge.csv\", \"rows\": " << time->size() << ", \"columns\": " << t.names.size()
+     << ", \"duration_s\": " << time->back() - time->front() << "},\n";
+  const auto* safe = t.col("safe_reason");
+  double safe_ticks = 0;
+  if (safe) for (double v : *safe) safe_ticks += v != 0;
+  js << "  \"safe_mode_ticks\": " << safe_ticks << ",\n";
+
+  const auto *cx = t.col("gt_com_x"), *cy = t.col("gt_com_y"), *cz = t.col("gt_com_z"), *bz = t.col("gt_base_z");
+  if (cx && cy && cz && bz && !cx->empty()) {
+    double max_dev = 0, min_base = INFINITY;
+    for (std::size_t i = 0; i < cx->size(); ++i) {
+      const double d = std::hypot((*cx)[i] - cx->front(), (*cy)[i] - cy->front(), (*cz)[i] - cz->front());
+      max_dev = std::max(max_dev, d);
+      min_base = std::min(min_base, (*bz)[i]);
+    }
+    const bool fell = min_base < 0.5 * bz->front();
+    js << "  \"ground_truth\": true,\n  \"fell\": " << (fell ? "true" : "false") << ",\n  \"com_initial\": [" << cx->front()
+       << ", " << cy->front() << ", " << cz->front() << "],\n  \"com_final\": [" << cx->back() << ", " << cy->back() << ", "
+       << cz->back() << "],\n  \"com_max_deviation_from_initial_m\": " << max_dev << ",\n  \"base_height_min_m\": " << min_base << "\n";
+  } else {
+    js << "  \"ground_truth\": false,\n  \"fell\": null\n";
+  }
+  js << "}\n";
+  std::ofstream(run / "summary.json") << js.str();
+
+  fs::create_directories(run / "plots");
+  auto pick = [&](const std::string& prefix, const std::vector<std::string>& joints) {
+    std::vector<std::pair<std::string, const std::vector<double>*>> s;
+    for (const auto& j : joints) {
+      if (const auto* c = t.col(prefix + j)) s.emplace_back(j, c);
+    }
+    return s;
+  };
+  const std::vector<std::string> legs = {"r_hip_pitch", "r_knee", "r_ankle_pitch", "l_hip_pitch", "l_knee", "l_ankle_pitch"};
+  const std::vector<std::string> arms = {"waist_yaw", "r_shoulder_pitch", "r_elbow", "l_shoulder_pitch", "l_elbow"};
+  plot(run / "plots" / "leg_joints.svg", "Leg joint positions", "q [rad]", *time, pick("q_", legs));
+  plot(run / "plots" / "arm_joints.svg", "Waist and arm joint positions", "q [rad]", *time, pick("q_", arms));
+  plot(run / "plots" / "leg_torques.svg", "Applied leg torques", "tau [N m]", *time, pick("tau_applied_", legs));
+  plot(run / "plots" / "arm_torques.svg", "Applied waist and arm torques", "tau [N m]", *time, pick("tau_applied_", arms));
+  if (cx) {
+    plot(run / "plots" / "com.svg", "CoM and base height (ground truth)", "[m]", *time,
+         {{"com x", cx}, {"com y", cy}, {"com z", cz}, {"base z", bz}});
+  }
+  if (safe) plot(run / "plots" / "safe_reason.svg", "Bridge safe-mode reason bits", "bits", *time, {{"safe_reason", safe}});
+  std::cout << "toro_report: wrote " << (run / "summary.json").string() << " and " << (run / "plots").string() << "/\n";
+  return 0;
+}
