@@ -307,25 +307,33 @@ void Cia402Drive::applyControlword(uint16_t c) noexcept {
   prevControlword_ = c;
 }
 
-void Cia402Drive::applyRpdo(const canfd_frame& f) noexcept {
-  // Generic decoding through the mapping in 0x1600.
-  const uint32_t count = value(0x1600, 0);
+void Cia402Drive::receiveRpdo(const canfd_frame& f) noexcept {
   uint32_t bits = 0;
+  const uint32_t count = value(0x1600, 0);
   for (uint8_t s = 1; s <= count; ++s) bits += value(0x1600, s) & 0xFF;
   if (count == 0 || f.len * 8u < bits) {
     emcyCode_ = kEmcyPdoLength;
     emcyPending_ = true;
     return;
   }
+  pendingRpdo_ = f;
+  rpdoPending_ = true;
+}
+
+void Cia402Drive::commitRpdo() noexcept {
+  // Generic decoding through the mapping in 0x1600; the controlword goes through the state machine.
+  rpdoPending_ = false;
+  const uint32_t count = value(0x1600, 0);
   std::size_t off = 0;
-  uint16_t cwNew = static_cast<uint16_t>(value(0x6040, 0));
   bool haveCw = false;
+  uint16_t cwNew = 0;
   for (uint8_t s = 1; s <= count; ++s) {
     const uint32_t m = value(0x1600, s);
     const uint16_t idx = static_cast<uint16_t>(m >> 16);
     const std::size_t bytes = (m & 0xFF) / 8;
     uint32_t v = 0;
-    for (std::size_t i = 0; i < bytes; ++i) v |= static_cast<uint32_t>(f.data[off + i]) << (8 * i);
+    for (std::size_t i = 0; i < bytes && off + i < sizeof(pendingRpdo_.data); ++i)
+      v |= static_cast<uint32_t>(pendingRpdo_.data[off + i]) << (8 * i);
     off += bytes;
     if (idx == 0x6040) {
       cwNew = static_cast<uint16_t>(v);
@@ -334,8 +342,7 @@ void Cia402Drive::applyRpdo(const canfd_frame& f) noexcept {
       setValue(idx, static_cast<uint8_t>(m >> 8), v);
     }
   }
-  pendingControlword_ = cwNew;
-  rpdoPending_ = haveCw;
+  if (haveCw) applyControlword(cwNew);
 }
 
 std::size_t Cia402Drive::emitPending(OutFrame* out, std::size_t cap) noexcept {
@@ -356,10 +363,7 @@ std::size_t Cia402Drive::handleSync(Clock::time_point, OutFrame* out, std::size_
   if (power_ == PowerState::QuickStopActive && static_cast<int16_t>(value(0x605A, 0)) < 5)
     power_ = PowerState::SwitchOnDisabled;  // quick stop finished (option codes 1, 2)
   const uint32_t rxType = value(0x1400, 2);
-  if (rpdoPending_ && rxType <= 240) {
-    applyControlword(pendingControlword_);
-    rpdoPending_ = false;
-  }
+  if (rpdoPending_ && rxType <= 240) commitRpdo();
   std::size_t n = emitPending(out, cap);
   const uint32_t cob = value(0x1800, 1);
   const uint32_t txType = value(0x1800, 2);
@@ -432,11 +436,8 @@ std::size_t Cia402Drive::onFrame(const canfd_frame& f, FrameFormat fmt, Clock::t
   const uint32_t rxCob = value(0x1400, 1);
   if (!(rxCob & kCobInvalid) && id == (rxCob & 0x7FF)) {
     if (nmt_ != NmtState::Operational) return n;
-    applyRpdo(f);
-    if (value(0x1400, 2) >= 254 && rpdoPending_) {  // event-driven: act at once
-      applyControlword(pendingControlword_);
-      rpdoPending_ = false;
-    }
+    receiveRpdo(f);
+    if (value(0x1400, 2) >= 254 && rpdoPending_) commitRpdo();  // event-driven: act at once
     return n;
   }
   const uint32_t consumer = value(0x1016, 1);

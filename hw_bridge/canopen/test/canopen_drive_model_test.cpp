@@ -185,8 +185,14 @@ TEST(CanopenDriveModel, SyncDrivenPdosAndStateMachine) {
   EXPECT_EQ(h.drive.appliedTorquePermille(), 1200);
   h.cycle(0x000F, -2000);
   EXPECT_EQ(h.drive.appliedTorquePermille(), -1500) << "clamped to 0x6072";
-  // RPDO alone does not act before SYNC (synchronous transmission type 1).
+  // RPDO alone does not act before SYNC (synchronous transmission type 1): neither torque nor state.
   canfd_frame f;
+  encodeRpdo(5, DriveRpdo{0x000F, 700}, FrameFormat::Fd, f);
+  h.feed(f, FrameFormat::Fd);
+  EXPECT_EQ(h.drive.appliedTorquePermille(), -1500);
+  encodeSync(f);
+  h.feed(f);
+  EXPECT_EQ(h.drive.appliedTorquePermille(), 700);
   encodeRpdo(5, DriveRpdo{0x0002, 0}, FrameFormat::Fd, f);
   h.feed(f, FrameFormat::Fd);
   EXPECT_EQ(h.drive.powerState(), PowerState::OperationEnabled);

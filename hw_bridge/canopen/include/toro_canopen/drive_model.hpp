@@ -98,7 +98,8 @@ class Cia402Drive {
   void resetApplication() noexcept;
   std::size_t handleSdo(const canfd_frame& f, OutFrame* out, std::size_t cap) noexcept;
   std::size_t handleSync(Clock::time_point now, OutFrame* out, std::size_t cap) noexcept;
-  void applyRpdo(const canfd_frame& f) noexcept;
+  void receiveRpdo(const canfd_frame& f) noexcept;
+  void commitRpdo() noexcept;
   void applyControlword(uint16_t c) noexcept;
   std::size_t emitPending(OutFrame* out, std::size_t cap) noexcept;
   uint32_t checkMappingWrite(uint16_t idx, uint8_t sub, uint32_t v) const noexcept;
@@ -111,8 +112,7 @@ class Cia402Drive {
   PowerState power_ = PowerState::NotReadyToSwitchOn;
   uint16_t prevControlword_ = 0;
   bool rpdoPending_ = false;
-  uint16_t pendingControlword_ = 0;
-  int16_t pendingTorque_ = 0;
+  canfd_frame pendingRpdo_{};  // synchronous RPDO: buffered until the next SYNC (CiA 301)
   uint32_t syncCount_ = 0;
   bool muted_ = false;
   bool emcyPending_ = false;
