@@ -7,7 +7,9 @@
 //                   pyramid and 0 ≤ f⊥ ≤ 1000 N, torque rows (22) for all 27 joints (the 2 neck rows
 //                   carry no contact term and are zero rows).
 //   cam_optimizer   motion optimizer QP (8)-(10), (19): 16 velocities (waist yaw, 12 arm joints, 3 torso
-//                   angular rates), 3 CAM equality rows, joint velocity bounds.
+//                   angular rates), 3 CAM equality rows, joint velocity bounds. Its H (the weights) is
+//                   constant, so every solve after the first reuses the cached Cholesky factor; the
+//                   two wrench QPs get a new H every tick (the CoM moves).
 //
 // Each family is a periodic sequence of 1000 problems (one per 1 ms tick of a smooth 1 s motion); the
 // benchmark cycles through it, solving every problem cold or warm-started from the previous one.
@@ -114,6 +116,13 @@ Eigen::Matrix<double, 1, 6> jt_row(const Joint& j, const Eigen::Vector3d& p) {
   return row;
 }
 
+// The CoM drifts by ±1 cm along the period, so the wrench map G, and with it H, changes every tick
+// (as in the controller) and no solve can reuse the previous Cholesky factor.
+Eigen::Vector3d com_at(const Eigen::Vector3d& com, int tick) {
+  const double ph = 2.0 * M_PI * tick / kTicks;
+  return com + Eigen::Vector3d(0.01 * std::sin(ph), 0.0, 0.005 * std::cos(ph));
+}
+
 // Smooth periodic CoM wrench reference over one period of kTicks ticks: force = m·(a + g) with a
 // sagittal acceleration of amplitude accel_x (offset push_x), moments of amplitude moment (Nm).
 Eigen::Matrix<double, 6, 1> desired_wrench(int tick, double push_x, double accel_x, double moment) {
@@ -176,13 +185,13 @@ std::vector<QpProblem> double_support_sequence() {
   pose.com = Eigen::Vector3d(0.03, 0.0, 0.85);  // rising phase: CoM above the feet
   const int n = 12, n_ineq = 20 + 12;
   Eigen::MatrixXd G = Eigen::MatrixXd::Zero(6, n);
-  for (int s = 0; s < 2; ++s) {
-    G.block<3, 3>(0, 6 * s).setIdentity();
-    G.block<3, 3>(3, 6 * s) = skew(pose.feet[s] - pose.com);
-    G.block<3, 3>(3, 6 * s + 3).setIdentity();
-  }
   std::vector<QpProblem> seq;
   for (int t = 0; t < kTicks; ++t) {
+    for (int s = 0; s < 2; ++s) {
+      G.block<3, 3>(0, 6 * s).setIdentity();
+      G.block<3, 3>(3, 6 * s) = skew(pose.feet[s] - com_at(pose.com, t));
+      G.block<3, 3>(3, 6 * s + 3).setIdentity();
+    }
     QpProblem p(n, 0, n_ineq);
     set_cost(p, G, desired_wrench(t, 0.0, 3.0, 50.0));  // rising phase
     int row = add_foot_rows(p, 0, 0);
@@ -205,15 +214,16 @@ std::vector<QpProblem> four_contacts_sequence() {
   const Posture pose;
   const int n = 18, n_ineq = 20 + 8 + 27;
   Eigen::MatrixXd G = Eigen::MatrixXd::Zero(6, n);
-  for (int s = 0; s < 2; ++s) {
-    G.block<3, 3>(0, 6 * s).setIdentity();
-    G.block<3, 3>(3, 6 * s) = skew(pose.feet[s] - pose.com);
-    G.block<3, 3>(3, 6 * s + 3).setIdentity();
-    G.block<3, 3>(0, 12 + 3 * s).setIdentity();
-    G.block<3, 3>(3, 12 + 3 * s) = skew(pose.hands[s] - pose.com);
-  }
   std::vector<QpProblem> seq;
   for (int t = 0; t < kTicks; ++t) {
+    const Eigen::Vector3d com = com_at(pose.com, t);
+    for (int s = 0; s < 2; ++s) {
+      G.block<3, 3>(0, 6 * s).setIdentity();
+      G.block<3, 3>(3, 6 * s) = skew(pose.feet[s] - com);
+      G.block<3, 3>(3, 6 * s + 3).setIdentity();
+      G.block<3, 3>(0, 12 + 3 * s).setIdentity();
+      G.block<3, 3>(3, 12 + 3 * s) = skew(pose.hands[s] - com);
+    }
     QpProblem p(n, 0, n_ineq);
     set_cost(p, G, desired_wrench(t, -4.5, 1.0, 30.0));  // push phase: −sign(x_c0)·K, K = 5 m/s²
     int row = add_foot_rows(p, 0, 0);

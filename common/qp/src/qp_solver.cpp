@@ -19,6 +19,18 @@ bool is_nan(double v) {
   return std::isnan(v);
 }
 
+// True when no entry is NaN or ±inf: x·0 is 0 for finite x and NaN otherwise. Branch-free with
+// independent accumulators, several times faster than Eigen's allFinite() (which evaluates x − x).
+bool all_finite(const double* data, Eigen::Index count) {
+  double acc[4] = {0.0, 0.0, 0.0, 0.0};
+  Eigen::Index k = 0;
+  for (; k + 4 <= count; k += 4) {
+    for (int a = 0; a < 4; ++a) acc[a] += data[k + a] * 0.0;
+  }
+  for (; k < count; ++k) acc[0] += data[k] * 0.0;
+  return acc[0] + acc[1] + acc[2] + acc[3] == 0.0;
+}
+
 // Columns (a, b) ← (c·a + s·b, −s·a + c·b).
 void rotate_columns(Eigen::MatrixXd& m, int a, int b, double c, double s) {
   double* pa = m.col(a).data();
@@ -133,7 +145,7 @@ bool QpSolver::validate(const QpProblem& p) {
   }
   // Whole-matrix checks first (contiguous, fast); the offending entry is only located on failure.
   for (Eigen::Index j = 0; j < n; ++j) {
-    if (!p.H.col(j).tail(n - j).allFinite()) {
+    if (!all_finite(p.H.col(j).data() + j, n - j)) {
       for (Eigen::Index i = j; i < n; ++i) {
         if (!std::isfinite(p.H(i, j)))
           return fail(QpStatus::InvalidInput, Detail::NonFiniteH, int(i * n + j)), false;
@@ -141,7 +153,7 @@ bool QpSolver::validate(const QpProblem& p) {
     }
     if (!std::isfinite(p.g(j))) return fail(QpStatus::InvalidInput, Detail::NonFiniteG, int(j)), false;
   }
-  if (!p.A_eq.allFinite()) {
+  if (!all_finite(p.A_eq.data(), p.A_eq.size())) {
     for (Eigen::Index i = 0; i < n_eq_; ++i) {
       if (!p.A_eq.row(i).allFinite())
         return fail(QpStatus::InvalidInput, Detail::NonFiniteAeq, int(i)), false;
@@ -150,7 +162,7 @@ bool QpSolver::validate(const QpProblem& p) {
   for (Eigen::Index i = 0; i < n_eq_; ++i) {
     if (!std::isfinite(p.b_eq(i))) return fail(QpStatus::InvalidInput, Detail::NonFiniteBeq, int(i)), false;
   }
-  if (!p.C.allFinite()) {
+  if (!all_finite(p.C.data(), p.C.size())) {
     for (Eigen::Index i = 0; i < n_ineq_; ++i) {
       if (!p.C.row(i).allFinite()) return fail(QpStatus::InvalidInput, Detail::NonFiniteC, int(i)), false;
     }
