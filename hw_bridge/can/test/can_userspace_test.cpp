@@ -260,3 +260,34 @@ TEST(CanUserSpace, AttachWithoutHubFailsClearly) {
     EXPECT_NE(std::string(e.what()).find("no hub"), std::string::npos) << e.what();
   }
 }
+
+// In-process medium used by the CANopen tests: same broadcast / bus-off semantics, no timing.
+#include "toro_can/memory_bus.hpp"
+
+TEST(CanMemoryBus, BroadcastBusOffAndFilters) {
+  auto m = MemoryBusMedium::create(4);
+  auto a = m->attach("a");
+  auto b = m->attach("b");
+  auto c = m->attach("c");
+  c->setFilters({can_filter{0x200, 0x700}}, 0);
+  RxFrame rx;
+  ASSERT_EQ(a->send(frameWith(0x181, 12, 1, FrameFormat::Fd), FrameFormat::Fd), CanStatus::Ok);
+  ASSERT_EQ(b->receive(rx, 0ms), CanStatus::Ok);
+  EXPECT_EQ(rx.frame.len, 12);
+  EXPECT_EQ(a->receive(rx, 0ms), CanStatus::Timeout) << "not delivered to the sender";
+  EXPECT_EQ(c->receive(rx, 0ms), CanStatus::Timeout) << "0x181 filtered";
+  for (int i = 0; i < 6; ++i)
+    a->send(frameWith(0x201, 1, static_cast<uint8_t>(i), FrameFormat::Classic), FrameFormat::Classic);
+  int got = 0;
+  while (c->receive(rx, 0ms) == CanStatus::Ok) ++got;
+  EXPECT_EQ(got, 4) << "bounded queue of 4 keeps the first 4";
+  while (b->receive(rx, 0ms) == CanStatus::Ok) {  // b's queue is full of 0x201 frames
+  }
+  m->setBusOff(true);
+  ASSERT_EQ(b->receive(rx, 0ms), CanStatus::Ok);
+  EXPECT_TRUE(rx.isError());
+  EXPECT_EQ(b->state(), BusState::BusOff);
+  EXPECT_EQ(b->send(frameWith(0x100, 1, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::BusOff);
+  EXPECT_EQ(c->send(frameWith(0x100, 1, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::BusOff)
+      << "the medium refuses even for endpoints that masked the error frame";
+}

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "toro_canopen/bus_planner.hpp"
 #include "toro_canopen/sdo_client.hpp"
 
 namespace toro::canopen {
@@ -67,6 +68,7 @@ CanopenMaster::CanopenMaster(const BusPlan& plan, std::vector<std::unique_ptr<to
       hbTimeout_(std::chrono::milliseconds(plan.heartbeatTimeoutMs)),
       pdoTimeout_(std::chrono::milliseconds(plan.pdoTimeoutMs)),
       enableTimeout_(std::chrono::milliseconds(plan.enableTimeoutMs)) {
+  checkBusLoad(plan);  // refuse a plan whose buses cannot hold the rate (throws BusConfigError)
   if (buses.size() != plan.buses.size())
     throw std::runtime_error(plan.sourceFile + ": CanopenMaster: " + std::to_string(buses.size()) +
                              " bus endpoints given for " + std::to_string(plan.buses.size()) +

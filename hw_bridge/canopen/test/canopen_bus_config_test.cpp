@@ -5,7 +5,9 @@
 #include <fstream>
 #include <string>
 
+#include "toro_can/memory_bus.hpp"
 #include "toro_canopen/bus_planner.hpp"
+#include "toro_canopen/master.hpp"
 
 using namespace toro::canopen;
 
@@ -118,6 +120,16 @@ TEST(CanopenBusConfig, OverloadedPlanIsRefusedNamingBusAndMargin) {
     EXPECT_NE(m.find("bus 'torso' load 70.9% exceeds the limit 70.0% by 0.9 percentage points"),
               std::string::npos)
         << m;
+  }
+  // The master refuses the same plan at construction.
+  std::vector<std::unique_ptr<toro::can::CanBus>> eps;
+  auto medium = toro::can::MemoryBusMedium::create();
+  for (std::size_t i = 0; i < p.buses.size(); ++i) eps.push_back(medium->attach("m"));
+  try {
+    CanopenMaster m(p, std::move(eps));
+    FAIL() << "master accepted an overloaded plan";
+  } catch (const BusConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("bus 'right_leg' load 72.9%"), std::string::npos) << e.what();
   }
 }
 

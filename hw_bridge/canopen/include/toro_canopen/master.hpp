@@ -103,7 +103,8 @@ class CanopenMaster {
  public:
   using Clock = std::chrono::steady_clock;
 
-  /// Validates the plan against the buses (same count) and preallocates everything.
+  /// Refuses a plan above its bus-load limit (checkBusLoad, throws BusConfigError), validates the
+  /// plan against the buses (same count) and preallocates everything.
   CanopenMaster(const BusPlan& plan, std::vector<std::unique_ptr<toro::can::CanBus>> buses);
 
   /// Start-up SDO configuration of every drive and sensor (blocking). Throws std::runtime_error naming
