@@ -9,6 +9,7 @@
 #include "toro_canopen/cia402.hpp"
 #include "toro_canopen/drive_model.hpp"
 #include "toro_canopen/pdo.hpp"
+#include "toro_canopen/sensor_device.hpp"
 #include "toro_canopen/sensors.hpp"
 
 namespace toro::canopen::fuzz {
@@ -82,6 +83,8 @@ int frameFuzzOne(const uint8_t* data, std::size_t size) {
   OutFrame out[8];
   auto now = Cia402Drive::Clock::time_point{} + std::chrono::seconds(1);
   drive.powerOn(now, out, 8);
+  CanSensorDevice imuDev(SensorDeviceConfig{.nodeId = 5, .type = SensorType::Imu});
+  imuDev.powerOn(now, out, 8);
   std::size_t pos = 0;
   int records = 0;
   while (pos + 7 <= size && records < 256) {
@@ -105,6 +108,12 @@ int frameFuzzOne(const uint8_t* data, std::size_t size) {
     if (selector & 2) now += std::chrono::milliseconds(selector >> 2);
     if (selector & 0x80) drive.injectFault(static_cast<uint16_t>(f.can_id));
     require(drive.tick(now, out, 8) <= 8);
+    const std::size_t ks = imuDev.onFrame(f, fmt, now, out, 8);
+    require(ks <= 1);
+    if (ks == 1 && out[0].format == FrameFormat::Fd) {
+      ImuSample back;
+      require(decodeImu(out[0].frame, back) != SensorDecodeStatus::BadLength);
+    }
     const int16_t tq = drive.appliedTorquePermille();
     uint32_t maxT = 0;
     drive.readObject(0x6072, 0, maxT);

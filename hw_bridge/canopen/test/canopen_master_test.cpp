@@ -11,6 +11,7 @@
 #include "toro_can/memory_bus.hpp"
 #include "toro_canopen/drive_model.hpp"
 #include "toro_canopen/master.hpp"
+#include "toro_canopen/sensor_device.hpp"
 
 using namespace toro::canopen;
 using namespace std::chrono_literals;
@@ -54,7 +55,7 @@ struct BusEmu {
   }
 };
 
-class MasterTest : public ::testing::Test {
+class CanopenMasterTest : public ::testing::Test {
  protected:
   void build(const std::string& safe = "damping", uint32_t j1DeviceType = 0x00020192,
              bool extraNode = false) {
@@ -127,7 +128,7 @@ class MasterTest : public ::testing::Test {
 
 }  // namespace
 
-TEST_F(MasterTest, ConfigureProgramsDrives) {
+TEST_F(CanopenMasterTest, ConfigureProgramsDrives) {
   build();
   configureThreaded();
   EXPECT_EQ(master->state(), MasterState::Configured);
@@ -149,7 +150,7 @@ TEST_F(MasterTest, ConfigureProgramsDrives) {
   }
 }
 
-TEST_F(MasterTest, ConfigureErrorsNameTheDevice) {
+TEST_F(CanopenMasterTest, ConfigureErrorsNameTheDevice) {
   build("damping", 0x00020191);
   try {
     configureThreaded();
@@ -161,7 +162,7 @@ TEST_F(MasterTest, ConfigureErrorsNameTheDevice) {
   }
 }
 
-TEST_F(MasterTest, ConfigureTimesOutOnAbsentNode) {
+TEST_F(CanopenMasterTest, ConfigureTimesOutOnAbsentNode) {
   build("damping", 0x00020192, true);
   try {
     configureThreaded();
@@ -173,7 +174,7 @@ TEST_F(MasterTest, ConfigureTimesOutOnAbsentNode) {
   }
 }
 
-TEST_F(MasterTest, EnableSequenceAndTorqueScaling) {
+TEST_F(CanopenMasterTest, EnableSequenceAndTorqueScaling) {
   build();
   configureThreaded();
   master->start(t);
@@ -199,7 +200,7 @@ TEST_F(MasterTest, EnableSequenceAndTorqueScaling) {
   EXPECT_EQ(master->pdoAge(1, t), 0ns);
 }
 
-TEST_F(MasterTest, NonFiniteCommandNeverReachesDrives) {
+TEST_F(CanopenMasterTest, NonFiniteCommandNeverReachesDrives) {
   build();
   bringUp();
   step({10, -5, 1});
@@ -218,7 +219,7 @@ TEST_F(MasterTest, NonFiniteCommandNeverReachesDrives) {
   EXPECT_EQ(drive(0).appliedTorquePermille(), 200);
 }
 
-TEST_F(MasterTest, LostDriveLatchesFaultDampsOthersAndNeedsRearm) {
+TEST_F(CanopenMasterTest, LostDriveLatchesFaultDampsOthersAndNeedsRearm) {
   build();
   bringUp();
   drive(0).setFeedback(0, 83443, 0);  // ~1 rad/s
@@ -249,7 +250,7 @@ TEST_F(MasterTest, LostDriveLatchesFaultDampsOthersAndNeedsRearm) {
   EXPECT_EQ(drive(0).appliedTorquePermille(), 200);
 }
 
-TEST_F(MasterTest, DriveFaultResetOnRearm) {
+TEST_F(CanopenMasterTest, DriveFaultResetOnRearm) {
   build();
   bringUp();
   drive(1).injectFault(0x2310);
@@ -270,7 +271,7 @@ TEST_F(MasterTest, DriveFaultResetOnRearm) {
   EXPECT_EQ(master->drive(1).lastEmergencyCode, 0x0000) << "fault reset reported by EMCY 0000";
 }
 
-TEST_F(MasterTest, BusOffLatchesAndRecoversAfterRestart) {
+TEST_F(CanopenMasterTest, BusOffLatchesAndRecoversAfterRestart) {
   build();
   bringUp();
   media[1]->setBusOff(true);
@@ -291,7 +292,7 @@ TEST_F(MasterTest, BusOffLatchesAndRecoversAfterRestart) {
   EXPECT_EQ(master->state(), MasterState::Running);
 }
 
-TEST_F(MasterTest, QuickStopSafeState) {
+TEST_F(CanopenMasterTest, QuickStopSafeState) {
   build("quick_stop");
   bringUp();
   step({10, 10, 1});
@@ -304,7 +305,7 @@ TEST_F(MasterTest, QuickStopSafeState) {
               drive(0).powerState() == PowerState::SwitchOnDisabled);
 }
 
-TEST_F(MasterTest, MasterSilenceFaultsDrivesThroughConsumerHeartbeat) {
+TEST_F(CanopenMasterTest, MasterSilenceFaultsDrivesThroughConsumerHeartbeat) {
   build();
   bringUp();
   // The master stops commanding (no heartbeat, no SYNC): the drives' 0x1016 consumer (100 ms) trips.
@@ -360,4 +361,92 @@ buses:
   EXPECT_EQ(m.state(), MasterState::Fault);
   EXPECT_EQ(m.firstFault().reasons, kFaultPdoTimeout);
   EXPECT_EQ(m.firstFault().sensor, 0);
+}
+
+TEST(CanopenMasterSensors, SensorDevicesConfiguredAndStreaming) {
+  const char* text = R"(
+timing: {drive_heartbeat_ms: 20, master_heartbeat_ms: 20, heartbeat_timeout_ms: 60, pdo_timeout_ms: 5}
+buses:
+  - name: torso
+    interface: t
+    drives:
+      - {joint: waist_yaw, node_id: 1, torque_limit_nm: 100}
+    sensors:
+      - {name: pelvis_imu, type: imu, node_id: 40}
+      - {name: r_foot_ft, type: ft, node_id: 41}
+)";
+  const BusPlan plan = parseBusPlan(text, "torso.yaml");
+  auto medium = toro::can::MemoryBusMedium::create();
+  std::vector<std::unique_ptr<toro::can::CanBus>> eps;
+  eps.push_back(medium->attach("master"));
+  auto ep = medium->attach("devices");
+  Cia402Drive drive(DriveModelConfig{.nodeId = 1});
+  CanSensorDevice imu(SensorDeviceConfig{.nodeId = 40, .type = SensorType::Imu});
+  CanSensorDevice ft(SensorDeviceConfig{.nodeId = 41, .type = SensorType::ForceTorque});
+  ImuSample s;
+  s.quaternion[0] = 0.6;
+  s.quaternion[1] = 0.8;
+  s.accel[2] = 9.81;
+  imu.setImu(s);
+  FtSample w;
+  w.force[2] = -392.0;
+  w.torque[0] = 1.25;
+  ft.setFt(w);
+  auto t = Clock::time_point{} + 100s;
+  auto pump = [&](Clock::time_point now) {
+    toro::can::RxFrame rx;
+    OutFrame out[8];
+    auto emit = [&](std::size_t n) {
+      for (std::size_t i = 0; i < n; ++i) ep->send(out[i].frame, out[i].format);
+    };
+    while (ep->receive(rx, 0ns) == toro::can::CanStatus::Ok) {
+      emit(drive.onFrame(rx.frame, rx.format, now, out, 8));
+      emit(imu.onFrame(rx.frame, rx.format, now, out, 8));
+      emit(ft.onFrame(rx.frame, rx.format, now, out, 8));
+    }
+    emit(drive.tick(now, out, 8));
+    emit(imu.tick(now, out, 8));
+    emit(ft.tick(now, out, 8));
+  };
+  OutFrame boot[8];
+  drive.powerOn(t, boot, 8);
+  imu.powerOn(t, boot, 8);
+  ft.powerOn(t, boot, 8);
+  CanopenMaster m(plan, std::move(eps));
+  std::atomic<bool> stop{false};
+  std::thread th([&] {
+    while (!stop) {
+      pump(t);
+      std::this_thread::sleep_for(100us);
+    }
+  });
+  m.configure();
+  stop = true;
+  th.join();
+  EXPECT_EQ(imu.heartbeatMs(), 20);
+  EXPECT_EQ(ft.heartbeatMs(), 20);
+  m.start(t);
+  const std::vector<double> zero = {0.0};
+  for (int i = 0; i < 200; ++i) {
+    t += 1ms;
+    m.command(zero, t);
+    pump(t);
+    m.poll(t);
+  }
+  EXPECT_EQ(m.state(), MasterState::Running) << "sensor heartbeats and PDOs keep the master healthy";
+  EXPECT_NEAR(m.imu(0).quaternion[1], 0.8, 1e-9);
+  EXPECT_NEAR(m.imu(0).accel[2], 9.81, 1e-5);
+  EXPECT_GT(m.imu(0).sequence, 100);
+  EXPECT_NEAR(m.ft(1).force[2], -392.0, 1e-3);
+  EXPECT_NEAR(m.ft(1).torque[0], 1.25, 1e-4);
+  ft.setMuted(true);
+  for (int i = 0; i < 7; ++i) {
+    t += 1ms;
+    m.command(zero, t);
+    pump(t);
+    m.poll(t);
+  }
+  EXPECT_EQ(m.state(), MasterState::Fault);
+  EXPECT_EQ(m.firstFault().sensor, 1);
+  EXPECT_EQ(m.firstFault().reasons, kFaultPdoTimeout);
 }

@@ -1,0 +1,93 @@
+#include "toro_canopen/sensor_device.hpp"
+
+namespace toro::canopen {
+
+std::size_t CanSensorDevice::powerOn(Clock::time_point now, OutFrame* out, std::size_t cap) noexcept {
+  nmt_ = NmtState::PreOperational;
+  heartbeatMs_ = 0;
+  lastHeartbeat_ = now;
+  if (muted_ || cap == 0) return 0;
+  encodeHeartbeat(cfg_.nodeId, NmtState::BootUp, out[0].frame);
+  out[0].format = FrameFormat::Classic;
+  return 1;
+}
+
+std::size_t CanSensorDevice::onFrame(const canfd_frame& f, FrameFormat, Clock::time_point now, OutFrame* out,
+                                     std::size_t cap) noexcept {
+  if (cap == 0 || (f.can_id & (CAN_ERR_FLAG | CAN_EFF_FLAG | CAN_RTR_FLAG))) return 0;
+  const canid_t id = f.can_id & CAN_SFF_MASK;
+  const uint8_t n = cfg_.nodeId;
+  if (id == kNmtCobId) {
+    NmtCommand cmd;
+    uint8_t node;
+    if (!decodeNmt(f, cmd, node) || (node != 0 && node != n)) return 0;
+    switch (cmd) {
+      case NmtCommand::Start:
+        nmt_ = NmtState::Operational;
+        return 0;
+      case NmtCommand::Stop:
+        nmt_ = NmtState::Stopped;
+        return 0;
+      case NmtCommand::EnterPreOperational:
+        nmt_ = NmtState::PreOperational;
+        return 0;
+      case NmtCommand::ResetNode:
+      case NmtCommand::ResetCommunication:
+        return powerOn(now, out, cap);
+    }
+    return 0;
+  }
+  if (muted_) return 0;
+  if (id == kSyncCobId && nmt_ == NmtState::Operational) {
+    if (cfg_.type == SensorType::Imu) {
+      imu_.sequence = sequence_++;
+      encodeImu(n, imu_, out[0].frame);
+    } else {
+      encodeFt(n, ft_, out[0].frame);
+    }
+    out[0].format = FrameFormat::Fd;
+    return 1;
+  }
+  if (id != sdoRxCobId(n) || nmt_ == NmtState::Stopped) return 0;
+  const SdoMessage m = decodeSdo(f, false);
+  out[0].format = FrameFormat::Classic;
+  auto abort = [&](uint32_t code) {
+    encodeSdoAbort(n, m.index, m.subIndex, code, true, out[0].frame);
+    return std::size_t{1};
+  };
+  if (m.kind == SdoMessage::Kind::UploadInitiate) {
+    if (m.index == 0x1000 && m.subIndex == 0)
+      encodeSdoUploadExpedited(n, 0x1000, 0, cfg_.deviceType, 4, out[0].frame);
+    else if (m.index == 0x1017 && m.subIndex == 0)
+      encodeSdoUploadExpedited(n, 0x1017, 0, heartbeatMs_, 2, out[0].frame);
+    else if (m.index == 0x1018 && m.subIndex == 1)
+      encodeSdoUploadExpedited(n, 0x1018, 1, cfg_.vendorId, 4, out[0].frame);
+    else
+      return abort(static_cast<uint32_t>(SdoAbortCode::NoObject));
+    return 1;
+  }
+  if (m.kind == SdoMessage::Kind::DownloadInitiate && m.expedited) {
+    if (m.index == 0x1017 && m.subIndex == 0) {
+      if (m.sizeIndicated && m.size != 2) return abort(static_cast<uint32_t>(SdoAbortCode::LengthMismatch));
+      heartbeatMs_ = static_cast<uint16_t>(m.value());
+      lastHeartbeat_ = now;
+      encodeSdoDownloadAck(n, m.index, m.subIndex, out[0].frame);
+      return 1;
+    }
+    if (m.index == 0x1000 || m.index == 0x1018) return abort(static_cast<uint32_t>(SdoAbortCode::ReadOnly));
+    return abort(static_cast<uint32_t>(SdoAbortCode::NoObject));
+  }
+  if (m.kind == SdoMessage::Kind::Abort) return 0;
+  return abort(static_cast<uint32_t>(SdoAbortCode::InvalidCommand));
+}
+
+std::size_t CanSensorDevice::tick(Clock::time_point now, OutFrame* out, std::size_t cap) noexcept {
+  if (heartbeatMs_ == 0 || now - lastHeartbeat_ < std::chrono::milliseconds(heartbeatMs_)) return 0;
+  lastHeartbeat_ = now;
+  if (muted_ || cap == 0) return 0;
+  encodeHeartbeat(cfg_.nodeId, nmt_, out[0].frame);
+  out[0].format = FrameFormat::Classic;
+  return 1;
+}
+
+}  // namespace toro::canopen
