@@ -9,7 +9,12 @@
 //
 // Extension point for the simulator: collision shapes are not built here. Attach colliders to the
 // Bullet links with `mapping.link_of_body[b]` (-1 = base) and place shapes given in the model body
-// frame with `mapping.com_frame_in_body[b].inverse()` (body frame -> Bullet link frame).
+// frame with `mapping.com_frame_in_body[b].inverse()` (body frame -> Bullet link frame). Links merged
+// by fixed joints (feet soles, hands, IMU) have no Bullet link of their own: a shape given in URDF
+// link frame f goes on body model.frames[f].body at pose
+// com_frame_in_body[body].inverse() * model.frames[f].placement * shape_origin.
+// Joint limits are not added here (btMultiBodyJointLimitConstraint needs the world); Bullet joint j
+// = model joint j, limits in model.lower/upper_position_limit.
 #pragma once
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
@@ -55,7 +60,8 @@ void getMultiBodyState(const toro::model::Model& model, const MultiBodyRobot& ro
 // Clears Bullet's applied forces, then applies generalized forces tau (nv, our convention: base part
 // = (force, torque about the base origin) in world axes, ignored for a fixed base) and, when
 // `with_gravity`, model.gravity as a force m_i g at every link CoM (what btMultiBodyDynamicsWorld
-// does).
+// does itself: pass false when stepping a world whose gravity is set). Bullet clears applied forces
+// after every world step, so re-apply them before each step.
 void applyGeneralizedForces(const toro::model::Model& model, const MultiBodyRobot& robot,
                             const Eigen::Ref<const Eigen::VectorXd>& tau, bool with_gravity);
 
