@@ -52,6 +52,14 @@ std::unique_ptr<CanBus> attachRetry(const BusConfig& c) {
   return nullptr;
 }
 
+// The hub accepts connections asynchronously; frames sent before a receiver is attached are not
+// delivered to it (broadcast medium), so tests wait until the hub has seen every endpoint.
+void waitForClients(CanBus& hubOwner, std::size_t n) {
+  UserSpaceBusHub& hub = *static_cast<UserSpaceBus&>(hubOwner).hub();
+  for (int i = 0; i < 1000 && hub.stats().clients < n; ++i) std::this_thread::sleep_for(5ms);
+  ASSERT_GE(hub.stats().clients, n) << "hub did not accept all endpoints";
+}
+
 // Receive data frames until `count` arrived or 2 s without traffic.
 std::vector<RxFrame> receiveN(CanBus& bus, std::size_t count) {
   std::vector<RxFrame> out;
@@ -70,6 +78,14 @@ TEST(CanUserSpace, TwoProcessesKeepFrameBoundariesBothWays) {
   if (pid == 0) {
     auto bus = attachRetry(cfgFor(name, false));
     if (!bus) ::_exit(10);
+    // Handshake: announce (0x7E5) until the parent answers (0x7E6), so that it is attached.
+    RxFrame hs;
+    bool go = false;
+    for (int i = 0; i < 1000 && !go; ++i) {
+      bus->send(frameWith(0x7E5, 0, 0, FrameFormat::Classic), FrameFormat::Classic);
+      go = bus->receive(hs, 5ms) == CanStatus::Ok && hs.id() == 0x7E6;
+    }
+    if (!go) ::_exit(9);
     // Three different sizes back to back: classic 3 bytes, FD 12, FD 64.
     if (bus->send(frameWith(0x181, 3, 1, FrameFormat::Classic), FrameFormat::Classic) != CanStatus::Ok)
       ::_exit(11);
@@ -89,7 +105,13 @@ TEST(CanUserSpace, TwoProcessesKeepFrameBoundariesBothWays) {
     ::_exit(0);
   }
   auto bus = makeBus(cfgFor(name, true));
-  auto got = receiveN(*bus, 3);
+  RxFrame hs;
+  ASSERT_EQ(bus->receive(hs, 10s), CanStatus::Ok);
+  ASSERT_EQ(hs.id(), 0x7E5u);
+  ASSERT_EQ(bus->send(frameWith(0x7E6, 0, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
+  std::vector<RxFrame> got;
+  while (got.size() < 3 && bus->receive(hs, 5s) == CanStatus::Ok)
+    if (hs.id() != 0x7E5) got.push_back(hs);
   ASSERT_EQ(got.size(), 3u);
   EXPECT_EQ(got[0].id(), 0x181u);
   EXPECT_EQ(got[0].format, FrameFormat::Classic);
@@ -119,7 +141,7 @@ TEST(CanUserSpace, BroadcastToAllOthersNotToSender) {
   auto a = makeBus(cfgFor(name, true));
   auto b = makeBus(cfgFor(name, false));
   auto c = makeBus(cfgFor(name, false));
-  std::this_thread::sleep_for(20ms);  // let the hub accept both
+  waitForClients(*a, 3);
   ASSERT_EQ(a->send(frameWith(0x100, 8, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
   RxFrame rx;
   ASSERT_EQ(b->receive(rx, 2s), CanStatus::Ok);
@@ -133,7 +155,7 @@ TEST(CanUserSpace, BusTimeAccountingFollowsBitTimeModel) {
   const std::string name = uniqueName("pace");
   auto a = makeBus(cfgFor(name, true));
   auto b = makeBus(cfgFor(name, false));
-  std::this_thread::sleep_for(20ms);
+  waitForClients(*a, 2);
   constexpr int kFrames = 20;
   for (int i = 0; i < kFrames; ++i)
     ASSERT_EQ(a->send(frameWith(0x181, 12, static_cast<uint8_t>(i), FrameFormat::Fd), FrameFormat::Fd),
@@ -157,7 +179,7 @@ TEST(CanUserSpace, DropEveryNthIsExact) {
   hc.faults.dropEveryNth = 3;
   auto a = makeBus(hc);
   auto b = makeBus(cfgFor(name, false));
-  std::this_thread::sleep_for(20ms);
+  waitForClients(*a, 2);
   for (int i = 1; i <= 31; ++i)  // frame 31 is not a multiple of 3: it ends the run
     ASSERT_EQ(
         a->send(frameWith(0x181, 1, static_cast<uint8_t>(i), FrameFormat::Classic), FrameFormat::Classic),
@@ -183,7 +205,7 @@ TEST(CanUserSpace, RandomDropIsDeterministicPerSeed) {
     hc.faults.seed = seed;
     auto a = makeBus(hc);
     auto b = makeBus(cfgFor(name, false));
-    std::this_thread::sleep_for(20ms);
+    waitForClients(*a, 2);
     for (int i = 0; i < 100; ++i)
       EXPECT_EQ(
           a->send(frameWith(0x181, 1, static_cast<uint8_t>(i), FrameFormat::Classic), FrameFormat::Classic),
@@ -207,7 +229,7 @@ TEST(CanUserSpace, InjectedErrorFramesAndBusOffRecovery) {
   BusConfig quiet = cfgFor(name, false);
   quiet.errorMask = 0;  // this endpoint does not subscribe to error frames
   auto b = makeBus(quiet);
-  std::this_thread::sleep_for(20ms);
+  waitForClients(*a, 2);
   UserSpaceBusHub& hub = *static_cast<UserSpaceBus&>(*a).hub();
   const uint8_t passive[CAN_ERR_DLC] = {0, CAN_ERR_CRTL_TX_PASSIVE, 0, 0, 0, 0, 130, 0};
   hub.injectErrorFrame(CAN_ERR_CRTL | CAN_ERR_CNT, passive);
@@ -243,7 +265,7 @@ TEST(CanUserSpace, FiltersApplyOnEndpoint) {
   BusConfig fc = cfgFor(name, false);
   fc.filters = {can_filter{0x181, CAN_SFF_MASK}};
   auto b = makeBus(fc);
-  std::this_thread::sleep_for(20ms);
+  waitForClients(*a, 2);
   ASSERT_EQ(a->send(frameWith(0x182, 1, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
   ASSERT_EQ(a->send(frameWith(0x181, 1, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
   RxFrame rx;
