@@ -178,7 +178,9 @@ TEST(ChainIntegration, KillingAStageTripsSafeModeAndRestartResumesTheChain) {
   EXPECT_TRUE(*code == 0 || *code == 130) << "launcher exit " << *code;
   for (const auto& p : {"sim_bridge", "state_estimator", "dcm_planner", "cam_optimizer", "wbc"}) {
     const auto pid = readPid(run_dir + "/pids/" + std::string(p) + ".pid");
-    if (pid) EXPECT_FALSE(processAlive(*pid)) << p << " still running after the launcher stopped";
+    if (pid) {
+      EXPECT_FALSE(processAlive(*pid)) << p << " still running after the launcher stopped";
+    }
   }
 }
 
