@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job: installs, builds and runs the stack once through the deploy launcher, leaving a run folder
-# (logs of every process, health reports, launch.json) under runs/.
+# (logs of every process, health reports, launch.json, recording/bridge.csv, summary.json, plots/) under runs/.
 #   deploy/run_demo.sh [extra toro_launch flags, e.g. --mode realtime --ticks 20000]
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -8,5 +8,11 @@ build="${TORO_BUILD_DIR:-$repo/build/release}"
 "$repo/deploy/install_deps.sh"
 cmake -S "$repo" -B "$build" -DCMAKE_BUILD_TYPE=Release -DTORO_BUILD_TESTS=OFF -DTORO_BUILD_BENCHMARKS=OFF
 cmake --build "$build" -j "$(nproc)"
-exec "$build/bin/toro_launch" --profile "$repo/deploy/profiles/toro.yaml" --bin-dir "$build/bin" \
-  --ticks "${TORO_DEMO_TICKS:-10000}" "$@"
+run_dir="${TORO_RUN_DIR:-$repo/runs/$(date -u +%Y%m%dT%H%M%SZ)_demo}"
+status=0
+"$build/bin/toro_launch" --profile "$repo/deploy/profiles/toro.yaml" --bin-dir "$build/bin" \
+  --run-dir "$run_dir" --ticks "${TORO_DEMO_TICKS:-10000}" "$@" || status=$?
+# The report is written even when the run failed: what was recorded is never thrown away.
+"$build/bin/toro_report" "$run_dir" || true
+echo "run folder: $run_dir (launcher exit $status)"
+exit "$status"

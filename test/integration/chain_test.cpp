@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <thread>
 
@@ -57,6 +58,24 @@ TEST(ChainIntegration, LockstepTicksTravelTheWholeChainWithNothingLost) {
   for (const auto& p : {"sim_bridge", "state_estimator", "dcm_planner", "cam_optimizer", "wbc"}) {
     EXPECT_TRUE(std::filesystem::exists(run_dir + "/logs/" + std::string(p) + ".log")) << p;
   }
+}
+
+// Lockstep runs are deterministic: the same scenario twice gives byte-identical recordings, whatever
+// the scheduling of the five processes was.
+TEST(ChainIntegration, LockstepRecordingsAreBitIdentical) {
+  std::string recordings[2];
+  for (int run = 0; run < 2; ++run) {
+    const std::string run_dir = freshDir("chain_determinism_" + std::to_string(run));
+    Child launcher(launcherExe(), launchArgs(run_dir, uniqueDomain(4 + run), "lockstep", 1500),
+                   run_dir + "/launcher.out");
+    const auto code = launcher.wait(120s);
+    ASSERT_TRUE(code.has_value());
+    ASSERT_EQ(*code, 0) << readFile(run_dir + "/launcher.out");
+    recordings[run] = readFile(run_dir + "/recording/bridge.csv");
+  }
+  ASSERT_GT(recordings[0].size(), 100000u) << "the bridge recorded nothing";
+  EXPECT_EQ(std::count(recordings[0].begin(), recordings[0].end(), '\n'), 1501);
+  EXPECT_TRUE(recordings[0] == recordings[1]) << "two lockstep runs of the same scenario differ";
 }
 
 // Realtime mode: the bridge ticks on the wall clock and the chain keeps up. On a loaded 2-core machine
