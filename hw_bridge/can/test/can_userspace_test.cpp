@@ -210,9 +210,20 @@ TEST(CanUserSpace, RandomDropIsDeterministicPerSeed) {
       EXPECT_EQ(
           a->send(frameWith(0x181, 1, static_cast<uint8_t>(i), FrameFormat::Classic), FrameFormat::Classic),
           CanStatus::Ok);
+    // Wait (bounded) until the hub has put all 100 frames on the bus and delivered or dropped each,
+    // then collect exactly the delivered ones: no timing assumption.
+    UserSpaceBusHub& hub = *static_cast<UserSpaceBus&>(*a).hub();
+    for (int i = 0; i < 2000; ++i) {
+      const HubStats st = hub.stats();
+      if (st.framesOnBus == 100 && st.framesDelivered + st.framesDropped == 100) break;
+      std::this_thread::sleep_for(2ms);
+    }
+    const HubStats st = hub.stats();
+    EXPECT_EQ(st.framesDelivered + st.framesDropped, 100u);
     std::vector<int> seen;
     RxFrame rx;
-    while (b->receive(rx, 300ms) == CanStatus::Ok) seen.push_back(rx.frame.data[0]);
+    while (seen.size() < st.framesDelivered && b->receive(rx, 5s) == CanStatus::Ok)
+      seen.push_back(rx.frame.data[0]);
     return seen;
   };
   const auto r1 = run(42), r2 = run(42), r3 = run(7);

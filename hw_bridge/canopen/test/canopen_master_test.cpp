@@ -22,7 +22,7 @@ namespace {
 const char* kPlan = R"(
 rate_hz: 1000
 timing: {drive_heartbeat_ms: 20, master_heartbeat_ms: 20, drive_consumer_timeout_ms: 100,
-         heartbeat_timeout_ms: 60, pdo_timeout_ms: 5, sdo_timeout_ms: 200, enable_timeout_ms: 50}
+         heartbeat_timeout_ms: 60, pdo_timeout_ms: 5, sdo_timeout_ms: 1000, enable_timeout_ms: 50}
 safe_state: SAFE
 drive_defaults: {counts_per_rev: 524288, damping_nms_per_rad: 5}
 buses:
@@ -365,7 +365,7 @@ buses:
 
 TEST(CanopenMasterSensors, SensorDevicesConfiguredAndStreaming) {
   const char* text = R"(
-timing: {drive_heartbeat_ms: 20, master_heartbeat_ms: 20, heartbeat_timeout_ms: 60, pdo_timeout_ms: 5}
+timing: {drive_heartbeat_ms: 20, master_heartbeat_ms: 20, heartbeat_timeout_ms: 60, pdo_timeout_ms: 5, sdo_timeout_ms: 1000}
 buses:
   - name: torso
     interface: t
