@@ -1,13 +1,50 @@
-# wbc: algorithm library (no DDS) + thin node.
-add_library(toro_wbc STATIC src/controller.cpp)
-target_include_directories(toro_wbc PUBLIC include)
-target_link_libraries(toro_wbc PUBLIC toro_core)
+# wbc: passivity-based whole-body controller library toro_wbc (no DDS) + the wbc node.
+if(NOT TARGET yaml-cpp)
+  find_package(yaml-cpp REQUIRED)
+endif()
+
+# The robot (exported by common/robot, configured before services/).
+if(TORO_URDF_PATH)
+  set(_wbc_urdf ${TORO_URDF_PATH})
+else()
+  set(_wbc_urdf ${TORO_SOURCE_DIR}/common/robot/toro.urdf)
+endif()
+set(TORO_WBC_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/config CACHE PATH "wbc scenario configuration files" FORCE)
+
+add_library(toro_wbc STATIC src/config.cpp src/whole_body_controller.cpp)
+add_library(toro::wbc ALIAS toro_wbc)
+target_include_directories(toro_wbc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(toro_wbc PUBLIC toro_model toro_qp toro_core Eigen3::Eigen PRIVATE yaml-cpp)
+target_compile_features(toro_wbc PUBLIC cxx_std_20)
 toro_set_warnings(toro_wbc)
 
 add_executable(wbc node/main.cpp)
 target_link_libraries(wbc PRIVATE toro_wbc toro_node)
+target_compile_definitions(wbc PRIVATE TORO_URDF_PATH="${_wbc_urdf}" TORO_WBC_CONFIG_DIR="${TORO_WBC_CONFIG_DIR}")
 toro_set_warnings(wbc)
 
 if(TORO_BUILD_TESTS)
-  toro_add_gtest(wbc_test SOURCES test/controller_test.cpp LIBS toro_wbc)
+  set(_wbc_test_defs TORO_URDF_PATH="${_wbc_urdf}" TORO_WBC_CONFIG_DIR="${TORO_WBC_CONFIG_DIR}"
+                     TORO_POSTURE_SCENARIO_DIR="${TORO_SOURCE_DIR}/common/posture/scenarios")
+  add_library(toro_wbc_test_support STATIC test/wbc_test_support.cpp)
+  target_include_directories(toro_wbc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/test)
+  target_link_libraries(toro_wbc_test_support PUBLIC toro_wbc toro_posture)
+  target_compile_definitions(toro_wbc_test_support PUBLIC ${_wbc_test_defs})
+  toro_set_warnings(toro_wbc_test_support)
+
+  toro_add_gtest(wbc_controller_test SOURCES test/wbc_controller_test.cpp LIBS toro_wbc_test_support TIMEOUT 120
+                 LABELS wbc)
+  toro_add_gtest(wbc_config_test SOURCES test/wbc_config_test.cpp LIBS toro_wbc_test_support TIMEOUT 60
+                 LABELS wbc)
+  # Own executable: it interposes malloc & co. to count allocations made inside step().
+  toro_add_gtest(wbc_alloc_test SOURCES test/wbc_alloc_test.cpp LIBS toro_wbc_test_support TIMEOUT 60
+                 LABELS wbc)
+endif()
+
+if(TORO_BUILD_BENCHMARKS)
+  add_executable(wbc_bench bench/wbc_bench.cpp test/wbc_test_support.cpp)
+  target_include_directories(wbc_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
+  target_link_libraries(wbc_bench PRIVATE toro_wbc toro_posture benchmark::benchmark)
+  target_compile_definitions(wbc_bench PRIVATE ${_wbc_test_defs})
+  toro_set_warnings(wbc_bench)
 endif()

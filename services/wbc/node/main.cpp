@@ -1,36 +1,120 @@
 // wbc node: EstimatedState(k) + MotionCommand(k) -> WbcStatus(k), JointCommand(k). WbcStatus is written
 // first: the estimator of tick k+1 waits for it, and the bridge starts tick k+1 on the JointCommand.
-// The controller is a PLACEHOLDER for now, see toro/wbc/controller.hpp.
+// The controller is toro::wbc::WholeBodyController (passivity-based WBC, paper §II-B, (22)).
+//
+// Configuration: --config FILE if given, else --scenario: a name selects services/wbc/config/<name>.yaml,
+// a value containing '/' or ending in .yaml is read as a wbc configuration file.
+// Safety: until EstimatedState.valid is true, and whenever the controller fails (QP failure beyond the
+// fallback ticks, invalid input) or the sample sizes do not match the robot, the node commands
+// COMMAND_DAMPING with zero torques and the configured damping gains.
+#include <algorithm>
 #include <iostream>
+#include <string>
+
+#include <toro/core/robot_layout.hpp>
+#include <toro/model/model.hpp>
 
 #include "toro/node/convert.hpp"
 #include "toro/node/stage.hpp"
-#include "toro/wbc/controller.hpp"
+#include "toro/wbc/whole_body_controller.hpp"
 
 namespace {
 using namespace toro;
 
+std::string configPath(const NodeOptions& o) {
+  if (!o.config.empty()) return o.config;
+  const std::string& s = o.scenario;
+  const bool is_file = s.find('/') != std::string::npos || (s.size() > 5 && s.compare(s.size() - 5, 5, ".yaml") == 0);
+  if (is_file) return s;
+  if (s.empty() || s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
+                       std::string::npos) {
+    throw std::invalid_argument("wbc: --scenario '" + s + "' is neither a scenario name nor a .yaml file");
+  }
+  return std::string(TORO_WBC_CONFIG_DIR) + "/" + s + ".yaml";
+}
+
+msg::QpStatus toMsg(qp::QpStatus s) {
+  switch (s) {
+    case qp::QpStatus::Optimal:
+      return msg::QP_OPTIMAL;
+    case qp::QpStatus::Infeasible:
+      return msg::QP_INFEASIBLE;
+    case qp::QpStatus::IterationLimit:
+      return msg::QP_ITERATION_LIMIT;
+    case qp::QpStatus::NotPositiveDefinite:
+      return msg::QP_NOT_POSITIVE_DEFINITE;
+    case qp::QpStatus::InvalidInput:
+      return msg::QP_INVALID_INPUT;
+  }
+  return msg::QP_INVALID_INPUT;
+}
+
+void setWrench(msg::Wrench& out, const model::Vector6d& w) {
+  out.force().x(w[0]);
+  out.force().y(w[1]);
+  out.force().z(w[2]);
+  out.torque().x(w[3]);
+  out.torque().y(w[4]);
+  out.torque().z(w[5]);
+}
+
 int run(const NodeOptions& o) {
+  // Start-up (may throw: bad URDF, bad config -> exit code 2 with the message).
+  const model::Model model = model::loadModelFromUrdfFile(TORO_URDF_PATH);
+  if (model.njoints != static_cast<int>(kNumJoints)) {
+    throw std::invalid_argument(std::string("wbc: ") + TORO_URDF_PATH + " has " + std::to_string(model.njoints) +
+                                " joints, the message layout " + std::to_string(kNumJoints));
+  }
+  for (std::size_t j = 0; j < kNumJoints; ++j) {
+    if (model.joint_names[j] != kJointNames[j]) {
+      throw std::invalid_argument(std::string("wbc: joint ") + std::to_string(j) + " of " + TORO_URDF_PATH + " is '" +
+                                  model.joint_names[j] + "', the message layout expects '" +
+                                  std::string(kJointNames[j]) + "'");
+    }
+  }
+  const std::string config_path = configPath(o);
+  wbc::WholeBodyController controller(model, wbc::loadWbcConfigFile(config_path));
+  std::cerr << "wbc: passivity-based whole-body controller, config " << config_path << "\n";
+
   node::Runtime rt(o);
   node::Input<msg::EstimatedState> estimate(rt, dds::topics::kEstimatedState);
   node::Input<msg::MotionCommand> motion(rt, dds::topics::kMotionCommand);
   auto command_writer = rt.participant().makeWriter<msg::JointCommand>(dds::topics::kJointCommand, rt.periodicProfile());
   auto status_writer = rt.participant().makeWriter<msg::WbcStatus>(dds::topics::kWbcStatus, rt.periodicProfile());
-  constexpr double kPlaceholderDamping = 5.0;  // [N m s/rad]
-  wbc::DampingPlaceholderController controller(kPlaceholderDamping);
-  wbc::WbcInput in;
-  wbc::WbcOutput res;
+  wbc::WbcInput in(model);
+  wbc::WbcOutput res(model);
   msg::JointCommand command;
   msg::WbcStatus status;
   node::reserveJointSequences(command);
   node::reserveJointSequences(status);
   node::TickProgress progress;
-  std::cerr << "wbc: PLACEHOLDER joint damping (passivity-based QP controller not implemented yet)\n";
+  const auto n = static_cast<std::size_t>(model.njoints);
+  const Eigen::VectorXd& safe_damping = controller.safeDamping();
+  bool logged_invalid_estimate = false, logged_bad_sizes = false, logged_no_joint_cmd = false, logged_failure = false;
+  // Health message: short literals (fit std::string's small buffer: no allocation per loop).
+  const char* stage_message = "";
 
   auto publish = [&] {
     status_writer->write(status);
     command_writer->write(command);
   };
+  // Zero torques, damping mode; the status says why through qp_status.
+  auto commandDamping = [&](msg::QpStatus qp_status) {
+    command.torque().assign(n, 0.0);
+    command.damping().assign(safe_damping.data(), safe_damping.data() + n);
+    command.mode(msg::COMMAND_DAMPING);
+    status.qp_status(qp_status);
+    status.qp_iterations(0);
+    status.qp_solve_time_us(0.0);
+    status.torque_saturated().assign(n, false);
+    for (std::size_t c = 0; c < kNumContacts; ++c) {
+      setWrench(status.contact_wrenches()[c], model::Vector6d::Zero());
+      status.contact_active()[c] = false;
+    }
+    setWrench(status.com_wrench_desired(), model::Vector6d::Zero());
+    setWrench(status.com_wrench_achieved(), model::Vector6d::Zero());
+  };
+
   auto on_wake = [&] {
     const bool fresh = motion.drain();
     estimate.drain();
@@ -46,24 +130,112 @@ int run(const NodeOptions& o) {
     if (!estimate.has()) return;
     const auto t0 = monotonicNs();
     const auto& e = estimate.latest();
-    in.num_joints = std::min<std::size_t>(e.joint_velocity().size(), kNumJoints);
-    std::copy_n(e.joint_position().begin(), std::min(in.num_joints, e.joint_position().size()), in.q.begin());
-    std::copy_n(e.joint_velocity().begin(), in.num_joints, in.qd.begin());
-    controller.step(in, res);
-    command.torque().assign(res.torque.begin(), res.torque.begin() + static_cast<std::ptrdiff_t>(res.num_joints));
-    command.damping().assign(res.num_joints, controller.damping());
-    command.mode(msg::COMMAND_TORQUE);
-    status.qp_status(res.qp_run ? msg::QP_OPTIMAL : msg::QP_NOT_RUN);
-    status.qp_iterations(0);
-    status.torque_saturated().assign(res.num_joints, false);
-    node::carryHeader(motion.latest().header(), status.header());
-    node::carryHeader(motion.latest().header(), command.header());
+    const auto& mc = motion.latest();
+    status.fallback_ticks(0);
+    if (!e.valid()) {
+      // No QP on an unconverged estimate (the estimator's centroidal part may not be running yet).
+      if (!logged_invalid_estimate) {
+        std::cerr << "wbc: EstimatedState.valid is false: commanding joint damping, QP not run\n";
+        logged_invalid_estimate = true;
+      }
+      commandDamping(msg::QP_NOT_RUN);
+      stage_message = "no estimate";
+    } else if (e.joint_position().size() != n || e.joint_velocity().size() != n) {
+      if (!logged_bad_sizes) {
+        std::cerr << "wbc: EstimatedState carries " << e.joint_position().size() << "/" << e.joint_velocity().size()
+                  << " joint positions/velocities, the robot has " << n << ": commanding joint damping\n";
+        logged_bad_sizes = true;
+      }
+      commandDamping(msg::QP_NOT_RUN);
+      stage_message = "bad joint count";
+    } else {
+      in.q[0] = e.base_position().x();
+      in.q[1] = e.base_position().y();
+      in.q[2] = e.base_position().z();
+      in.q[3] = e.base_orientation().x();
+      in.q[4] = e.base_orientation().y();
+      in.q[5] = e.base_orientation().z();
+      in.q[6] = e.base_orientation().w();
+      in.v[0] = e.base_linear_velocity().x();
+      in.v[1] = e.base_linear_velocity().y();
+      in.v[2] = e.base_linear_velocity().z();
+      in.v[3] = e.base_angular_velocity().x();
+      in.v[4] = e.base_angular_velocity().y();
+      in.v[5] = e.base_angular_velocity().z();
+      for (std::size_t j = 0; j < n; ++j) {
+        in.q[static_cast<Eigen::Index>(7 + j)] = e.joint_position()[j];
+        in.v[static_cast<Eigen::Index>(6 + j)] = e.joint_velocity()[j];
+      }
+      const Vec3 xc = node::toVec3(mc.com_position_cmd()), vc = node::toVec3(mc.com_velocity_cmd()),
+                 ac = node::toVec3(mc.com_acceleration_cmd()), wc = node::toVec3(mc.waist_angular_velocity_cmd());
+      in.com_position_cmd = Eigen::Vector3d(xc.x, xc.y, xc.z);
+      in.com_velocity_cmd = Eigen::Vector3d(vc.x, vc.y, vc.z);
+      in.com_acceleration_cmd = Eigen::Vector3d(ac.x, ac.y, ac.z);
+      const Quat qc = node::toQuat(mc.waist_orientation_cmd());
+      in.waist_orientation_cmd = Eigen::Quaterniond(qc.w, qc.x, qc.y, qc.z);
+      in.waist_angular_velocity_cmd = Eigen::Vector3d(wc.x, wc.y, wc.z);
+      for (std::size_t a = 0; a < 3; ++a) in.com_impedance_mask[a] = mc.com_impedance_mask()[a];
+      for (std::size_t c = 0; c < kNumContacts; ++c) in.active_contacts[c] = mc.active_contacts()[c];
+      if (mc.joint_position_cmd().size() == n && mc.joint_velocity_cmd().size() == n) {
+        for (std::size_t j = 0; j < n; ++j) {
+          in.joint_position_cmd[static_cast<Eigen::Index>(j)] = mc.joint_position_cmd()[j];
+          in.joint_velocity_cmd[static_cast<Eigen::Index>(j)] = mc.joint_velocity_cmd()[j];
+        }
+      } else {
+        // No joint command: hold the current posture of the free joints (stiffness inactive, damping on).
+        if (!logged_no_joint_cmd) {
+          std::cerr << "wbc: MotionCommand has no " << n
+                    << "-joint position/velocity command: free joints hold their current position\n";
+          logged_no_joint_cmd = true;
+        }
+        in.joint_position_cmd = in.q.tail(static_cast<Eigen::Index>(n));
+        in.joint_velocity_cmd.setZero();
+      }
+
+      const wbc::WbcStepStatus st = controller.step(in, res);
+      const bool ok = st == wbc::WbcStepStatus::kOk || st == wbc::WbcStepStatus::kFallback;
+      if (ok) {
+        command.torque().assign(res.tau.data(), res.tau.data() + n);
+        command.damping().assign(safe_damping.data(), safe_damping.data() + n);
+        command.mode(msg::COMMAND_TORQUE);
+        status.qp_status(toMsg(res.qp_status));
+        status.qp_iterations(static_cast<std::uint32_t>(res.qp_iterations));
+        status.qp_solve_time_us(res.qp_solve_time_us);
+        status.torque_saturated().resize(n);
+        for (std::size_t j = 0; j < n; ++j) status.torque_saturated()[j] = res.torque_saturated[j] != 0;
+        for (std::size_t c = 0; c < kNumContacts; ++c) {
+          setWrench(status.contact_wrenches()[c], res.contact_wrenches[c]);
+          status.contact_active()[c] = res.contact_in_qp[c];
+        }
+        setWrench(status.com_wrench_desired(), res.com_wrench_desired);
+        setWrench(status.com_wrench_achieved(), res.com_wrench_achieved);
+        stage_message = st == wbc::WbcStepStatus::kOk ? "" : "qp fallback";
+      } else {
+        if (!logged_failure) {
+          std::cerr << "wbc: controller " << wbc::to_string(st) << " (QP " << qp::to_string(res.qp_status)
+                    << ") at tick " << k << ": commanding joint damping until restarted\n";
+          logged_failure = true;
+        }
+        commandDamping(res.qp_run ? toMsg(res.qp_status)
+                                  : (st == wbc::WbcStepStatus::kInvalidInput ? msg::QP_INVALID_INPUT : msg::QP_NOT_RUN));
+        setWrench(status.com_wrench_desired(), res.com_wrench_desired);
+        stage_message = st == wbc::WbcStepStatus::kInvalidInput ? "invalid input" : "failed: damping";
+      }
+      status.fallback_ticks(static_cast<std::uint32_t>(res.fallback_ticks));
+    }
+    node::carryHeader(mc.header(), status.header());
+    node::carryHeader(mc.header(), command.header());
     publish();
     rt.stepStats().record(monotonicNs() - t0);
     progress.done(k);
   };
   node::runStageLoop(rt, progress, on_wake, [](const msg::OperatorRequest&) {},
-                     [] { return node::StageReport{}; }, std::chrono::milliseconds(5));
+                     [&] {
+                       node::StageReport r;
+                       r.message = stage_message;
+                       return r;
+                     },
+                     std::chrono::milliseconds(5));
   return 0;
 }
 }  // namespace

@@ -1,0 +1,383 @@
+// wbc controller tests on the real robot (common/robot/toro.urdf) at postures solved by toro_posture.
+#include <gtest/gtest.h>
+
+#include <toro/core/robot_layout.hpp>
+
+#include <cmath>
+#include <string>
+
+#include "wbc_test_support.hpp"
+
+namespace toro::wbc {
+namespace {
+
+using test::restInput;
+using test::scenarioConfig;
+using test::toroModel;
+
+constexpr double kG = 9.81;
+
+// Wrench of contact c in its sole frame (feet) or the world (hands).
+struct FootWrench {
+  Eigen::Vector3d f, tau;
+};
+FootWrench inSoleFrame(const WholeBodyController& wbc, const WbcOutput& out, int c) {
+  const Eigen::Matrix3d R = wbc.data().frame_pose[static_cast<std::size_t>(toroModel().frameId(kContactFrames[c]))].linear();
+  return {R.transpose() * out.contact_wrenches[c].head<3>(), R.transpose() * out.contact_wrenches[c].tail<3>()};
+}
+
+// Foot constraints of the QP (friction pyramid, unilateral, CoP, yaw) checked from the solution.
+void expectFootConstraints(const WholeBodyController& wbc, const WbcOutput& out, int c, double tol = 1e-6) {
+  const FootContactConfig& cfg = wbc.config().feet;
+  const FootWrench w = inSoleFrame(wbc, out, c);
+  const double fz = w.f.z();
+  EXPECT_GE(fz, out.contact_ramp[c] * cfg.min_normal_force - tol) << "contact " << c;
+  EXPECT_LE(fz, out.contact_ramp[c] * cfg.max_normal_force + tol) << "contact " << c;
+  const double mu = cfg.friction / std::sqrt(2.0);
+  EXPECT_LE(std::abs(w.f.x()), mu * fz + tol) << "contact " << c;
+  EXPECT_LE(std::abs(w.f.y()), mu * fz + tol) << "contact " << c;
+  ASSERT_GT(fz, 0.0);
+  const double cop_x = -w.tau.y() / fz, cop_y = w.tau.x() / fz;
+  EXPECT_LE(std::abs(cop_x), 0.5 * cfg.sole_length - cfg.cop_margin + 1e-6) << "contact " << c;
+  EXPECT_LE(std::abs(cop_y), 0.5 * cfg.sole_width - cfg.cop_margin + 1e-6) << "contact " << c;
+  EXPECT_LE(std::abs(w.tau.z()), cfg.yaw_torque_coefficient * fz + tol) << "contact " << c;
+}
+
+void expectTorqueLimits(const WholeBodyController& wbc, const WbcOutput& out) {
+  const Eigen::VectorXd& lim = wbc.torqueLimits();
+  for (int j = 0; j < toroModel().njoints; ++j) {
+    EXPECT_LE(std::abs(out.tau[j]), lim[j] + 1e-9) << toroModel().joint_names[static_cast<std::size_t>(j)];
+    // 75 % of the URDF effort (22).
+    EXPECT_NEAR(lim[j], 0.75 * toroModel().effort_limit[j], 1e-12);
+  }
+}
+
+// Residual of the static equilibrium in the model's own coordinates: g(q) − Sᵀτ − Σ J_iᵀ w_i (nv),
+// computed independently of the controller's CoM-coordinate transformation.
+Eigen::VectorXd staticResidual(const Eigen::VectorXd& q, const WbcOutput& out) {
+  const model::Model& m = toroModel();
+  model::Data d(m);
+  model::forwardKinematics(m, d, q);
+  Eigen::VectorXd r = model::computeGeneralizedGravity(m, d);
+  r.tail(m.njoints) -= out.tau;
+  Eigen::MatrixXd J(6, m.nv);
+  for (int c = 0; c < kContactCount; ++c) {
+    model::frameJacobian(m, d, m.frameId(kContactFrames[c]), J);
+    r -= J.transpose() * out.contact_wrenches[c];
+  }
+  return r;
+}
+
+TEST(WbcChains, ContactChainsAreTheLimbJoints) {
+  const model::Model& m = toroModel();
+  WholeBodyController wbc(m, scenarioConfig("stand"));
+  auto names = [&](int c) {
+    std::vector<std::string> out;
+    for (int j : wbc.chainJoints(c)) out.push_back(m.joint_names[static_cast<std::size_t>(j)]);
+    return out;
+  };
+  EXPECT_EQ(names(kRightSole), (std::vector<std::string>{"r_hip_roll", "r_hip_pitch", "r_hip_yaw", "r_knee",
+                                                         "r_ankle_roll", "r_ankle_pitch"}));
+  EXPECT_EQ(names(kLeftHand), (std::vector<std::string>{"l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw",
+                                                        "l_elbow", "l_wrist_yaw", "l_wrist_roll"}));
+  EXPECT_EQ(wbc.chainJoints(kLeftSole).size(), 6u);
+  EXPECT_EQ(wbc.chainJoints(kRightHand).size(), 6u);
+}
+
+// (a) At rest with the CoM on its target: the contacts carry the weight, the joint rows balance.
+TEST(WbcStanding, AtRestTheFeetCarryTheWeightInStaticEquilibrium) {
+  const model::Model& m = toroModel();
+  const Eigen::VectorXd& q = test::standingConfiguration();
+  WholeBodyController wbc(m, scenarioConfig("stand"));
+  const WbcInput in = restInput(m, q, false);
+  WbcOutput out(m);
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  EXPECT_EQ(out.qp_status, qp::QpStatus::Optimal);
+  EXPECT_TRUE(out.qp_run);
+
+  const double weight = m.total_mass * kG;
+  model::Vector6d expected = model::Vector6d::Zero();
+  expected[2] = weight;
+  EXPECT_LT((out.com_wrench_desired - expected).norm(), 1e-6 * weight) << out.com_wrench_desired.transpose();
+  EXPECT_LT((out.com_wrench_achieved - out.com_wrench_desired).head<3>().norm(), 1e-3 * weight)
+      << out.com_wrench_achieved.transpose();
+  EXPECT_LT((out.com_wrench_achieved - out.com_wrench_desired).tail<3>().norm(), 0.05);
+
+  // Feet only; the hands carry nothing.
+  EXPECT_TRUE(out.contact_in_qp[kRightSole] && out.contact_in_qp[kLeftSole]);
+  EXPECT_FALSE(out.contact_in_qp[kRightHand] || out.contact_in_qp[kLeftHand]);
+  EXPECT_EQ(out.contact_wrenches[kRightHand].norm(), 0.0);
+  const double fr = inSoleFrame(wbc, out, kRightSole).f.z(), fl = inSoleFrame(wbc, out, kLeftSole).f.z();
+  EXPECT_NEAR(fr + fl, weight, 1e-3 * weight);
+  EXPECT_NEAR(fr, fl, 0.2 * weight);  // the CoM is between the feet
+  expectFootConstraints(wbc, out, kRightSole);
+  expectFootConstraints(wbc, out, kLeftSole);
+  expectTorqueLimits(wbc, out);
+
+  // Joint rows: τ + (J_q)ᵀ w − g_q ≈ 0 (the static robot stays still); base rows: ≈ the wrench error.
+  const Eigen::VectorXd r = staticResidual(q, out);
+  EXPECT_LT(r.tail(m.njoints).cwiseAbs().maxCoeff(), 0.05) << r.transpose();
+  EXPECT_LT(r.head<3>().norm(), 1e-3 * weight);
+  // The legs do the work: the knees carry a real load.
+  EXPECT_GT(std::abs(out.tau[m.jointId("r_knee")]), 5.0);
+}
+
+TEST(WbcStanding, LinearFeedforwardGivesTheSameStaticSolution) {
+  const model::Model& m = toroModel();
+  WbcConfig cfg = scenarioConfig("stand");
+  cfg.feedforward = FeedforwardMode::kLinear;
+  WholeBodyController wbc(m, cfg);
+  WbcInput in = restInput(m, test::standingConfiguration(), false);
+  in.com_acceleration_cmd = Eigen::Vector3d(0.5, 0.0, 0.0);
+  WbcOutput out(m);
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  EXPECT_NEAR(out.feedforward_wrench[0], m.total_mass * 0.5, 1e-9);
+  EXPECT_NEAR(out.com_wrench_desired[0], m.total_mass * 0.5, 1e-9);
+  EXPECT_EQ(out.tau_feedforward.norm(), 0.0);
+  EXPECT_NEAR(out.com_wrench_achieved[0], m.total_mass * 0.5, 1.0);
+}
+
+TEST(WbcStanding, FullFeedforwardOfACommandedCoMAccelerationIsMassTimesAcceleration) {
+  const model::Model& m = toroModel();
+  WholeBodyController wbc(m, scenarioConfig("stand"));
+  WbcInput in = restInput(m, test::standingConfiguration(), false);
+  in.com_acceleration_cmd = Eigen::Vector3d(-0.8, 0.3, 0.2);
+  WbcOutput out(m);
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  // M_c's CoM block is m I and decoupled; ν = 0 so C_c ν^cmd = 0.
+  EXPECT_LT((out.feedforward_wrench.head<3>() - m.total_mass * in.com_acceleration_cmd).norm(), 1e-6);
+  EXPECT_LT(out.feedforward_wrench.tail<3>().norm(), 1e-6);
+  EXPECT_LT((out.com_wrench_achieved - out.com_wrench_desired).head<3>().norm(), 1.0);
+}
+
+// (b) CoM displaced from its command: restoring impedance force K Δx + D Δẋ, masked axes give zero.
+TEST(WbcImpedance, DisplacedCoMGivesARestoringForceAndMaskedAxesNone) {
+  const model::Model& m = toroModel();
+  const WbcConfig cfg = scenarioConfig("stand");
+  WholeBodyController wbc(m, cfg);
+  WbcInput in = restInput(m, test::standingConfiguration(), false);
+  const Eigen::Vector3d dx(0.01, -0.01, 0.015), dv(0.05, -0.02, -0.02);
+  in.com_position_cmd -= dx;  // the CoM sits dx ahead of its command
+  in.com_velocity_cmd = -dv;  // and moves dv faster
+  WbcOutput out(m);
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  const Eigen::Vector3d expected_imp = cfg.com_stiffness.cwiseProduct(dx) + cfg.com_damping.cwiseProduct(dv);
+  EXPECT_LT((out.impedance_wrench.head<3>() - expected_imp).norm(), 1e-9);
+  // Desired: the contacts push the CoM back (opposite signs to dx on x and y), weight on z.
+  const Eigen::Vector3d desired = out.com_wrench_desired.head<3>();
+  EXPECT_NEAR(desired.x(), -expected_imp.x(), 1e-6);
+  EXPECT_LT(desired.x(), -30.0);
+  EXPECT_GT(desired.y(), 10.0);
+  EXPECT_NEAR(desired.z(), m.total_mass * kG - expected_imp.z(), 1e-6);
+  EXPECT_LT((out.com_wrench_achieved - out.com_wrench_desired).head<3>().norm(), 1.0);
+
+  // Mask x (push phase): no impedance force along x, y and z unchanged.
+  in.com_impedance_mask = {false, true, true};
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  EXPECT_EQ(out.impedance_wrench.x(), 0.0);
+  EXPECT_NEAR(out.com_wrench_desired.x(), 0.0, 1e-9);
+  EXPECT_NEAR(out.impedance_wrench.y(), expected_imp.y(), 1e-9);
+  EXPECT_NEAR(out.impedance_wrench.z(), expected_imp.z(), 1e-9);
+  in.com_impedance_mask = {false, false, false};
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  EXPECT_EQ(out.impedance_wrench.head<3>().norm(), 0.0);
+}
+
+TEST(WbcImpedance, WaistOrientationErrorGivesARestoringTorque) {
+  const model::Model& m = toroModel();
+  const WbcConfig cfg = scenarioConfig("stand");
+  WholeBodyController wbc(m, cfg);
+  WbcInput in = restInput(m, test::standingConfiguration(), false);
+  const double theta = 0.05;
+  const Eigen::Quaterniond qb = in.waist_orientation_cmd;
+  // Command rotated by −θ about the base's y axis: the base is θ ahead of its command.
+  in.waist_orientation_cmd = qb * Eigen::Quaterniond(Eigen::AngleAxisd(-theta, Eigen::Vector3d::UnitY()));
+  WbcOutput out(m);
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  const Eigen::Vector3d axis_world = qb * Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d expected = cfg.waist_stiffness.cwiseProduct(std::sin(theta) * axis_world);
+  EXPECT_LT((out.impedance_wrench.tail<3>() - expected).norm(), 1e-9) << out.impedance_wrench.transpose();
+  // Restoring: the desired moment opposes the error.
+  EXPECT_LT(out.com_wrench_desired.tail<3>().dot(axis_world), -0.9 * cfg.waist_stiffness.y() * std::sin(theta));
+  // The opposite sign of the quaternion is the same rotation.
+  in.waist_orientation_cmd.coeffs() = -in.waist_orientation_cmd.coeffs();
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  EXPECT_LT((out.impedance_wrench.tail<3>() - expected).norm(), 1e-9);
+  // Damping on the base angular velocity error.
+  in.waist_orientation_cmd = qb;
+  in.waist_angular_velocity_cmd = Eigen::Vector3d(0.0, 0.0, 0.2);
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  EXPECT_NEAR(out.impedance_wrench[5], -cfg.waist_damping.z() * 0.2, 1e-9);
+}
+
+TEST(WbcImpedance, FreeJointsTrackTheirCommandAndContactChainsDoNot) {
+  const model::Model& m = toroModel();
+  const WbcConfig cfg = scenarioConfig("stand");
+  WholeBodyController wbc(m, cfg);
+  WbcInput in = restInput(m, test::standingConfiguration(), false);
+  const int elbow = m.jointId("r_elbow"), knee = m.jointId("r_knee"), neck = m.jointId("neck_pitch");
+  in.joint_position_cmd[elbow] -= 0.1;
+  in.joint_position_cmd[knee] -= 0.1;
+  in.joint_position_cmd[neck] -= 0.1;
+  WbcOutput out(m);
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  EXPECT_NEAR(out.tau_impedance[elbow], wbc.jointStiffness()[elbow] * 0.1, 1e-9);
+  EXPECT_NEAR(out.tau_impedance[neck], wbc.jointStiffness()[neck] * 0.1, 1e-9);
+  EXPECT_EQ(out.tau_impedance[knee], 0.0);  // the leg is a contact chain
+  EXPECT_NEAR(wbc.jointStiffness()[neck], 10.0, 1e-12);  // override from stand.yaml
+}
+
+// (c) Four contacts on the wall posture: hand normal forces within [0, f_max], for 1000 N and 50 N.
+TEST(WbcWall, HandNormalForcesRespectTheirLimit) {
+  const model::Model& m = toroModel();
+  const Eigen::VectorXd& q = test::wallConfiguration();
+  const WbcInput in = restInput(m, q, true);
+  std::array<double, 2> fn_sim{}, fn_hw{};
+  for (const std::string name : {"wall", "hardware_like"}) {
+    const WbcConfig cfg = scenarioConfig(name);
+    WholeBodyController wbc(m, cfg);
+    WbcOutput out(m);
+    ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk) << name;
+    for (int h = 0; h < 2; ++h) {
+      const int c = kRightHand + h;
+      const Eigen::Vector3d f = out.contact_wrenches[c].head<3>();
+      const Eigen::Vector3d n = cfg.hands[h].normal;
+      const double fn = n.dot(f);
+      EXPECT_GE(fn, -1e-6) << name;
+      EXPECT_LE(fn, cfg.hands[h].max_normal_force + 1e-6) << name;
+      EXPECT_LE((f - fn * n).norm(), cfg.hands[h].friction * fn + 1e-6) << name;  // inside the pyramid
+      EXPECT_EQ(out.contact_wrenches[c].tail<3>().norm(), 0.0);
+      (name == "wall" ? fn_sim : fn_hw)[h] = fn;
+      EXPECT_NEAR(wbc.normalForceBounds(c)[1], cfg.hands[h].max_normal_force, 1e-12);
+    }
+    expectFootConstraints(wbc, out, kRightSole);
+    expectFootConstraints(wbc, out, kLeftSole);
+    expectTorqueLimits(wbc, out);
+    if (name == "wall") {
+      // CoM 0.25 m ahead of the feet: with 1000 N available the hands hold it, the wrench is achieved.
+      EXPECT_LT((out.com_wrench_achieved - out.com_wrench_desired).norm(), 2.0);
+      EXPECT_LT(staticResidual(q, out).tail(m.njoints).cwiseAbs().maxCoeff(), 1.0);
+    }
+  }
+  // The wall posture needs more than 50 N per hand: the 1000 N case uses it, the 50 N case is capped.
+  EXPECT_GT(fn_sim[0] + fn_sim[1], 110.0);
+  EXPECT_NEAR(fn_hw[0], 50.0, 1e-3);
+  EXPECT_NEAR(fn_hw[1], 50.0, 1e-3);
+}
+
+// (d) Contact ramp: the force bounds go linearly between 0 and full over the ramp time.
+TEST(WbcRamp, ForceBoundsRampLinearlyOnActivationAndRelease) {
+  const model::Model& m = toroModel();
+  const WbcConfig cfg = scenarioConfig("stand");
+  WholeBodyController wbc(m, cfg);
+  WbcInput in = restInput(m, test::standingConfiguration(), false);
+  WbcOutput out(m);
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  EXPECT_EQ(wbc.normalForceBounds(kRightHand)[1], 0.0);
+  const int ramp_steps = static_cast<int>(std::lround(cfg.contact_ramp_time / cfg.control_period));
+  ASSERT_EQ(ramp_steps, 100);
+  const double fmax = cfg.hands[0].max_normal_force;
+  in.active_contacts[kRightHand] = true;
+  for (int k = 1; k <= ramp_steps + 20; ++k) {
+    ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk) << k;
+    const double s = std::min(1.0, k * cfg.control_period / cfg.contact_ramp_time);
+    ASSERT_NEAR(wbc.normalForceBounds(kRightHand)[1], s * fmax, 1e-9) << k;
+    ASSERT_NEAR(out.contact_ramp[kRightHand], s, 1e-12);
+    ASSERT_LE(cfg.hands[0].normal.dot(out.contact_wrenches[kRightHand].head<3>()), s * fmax + 1e-6);
+  }
+  // Release: down to 0 over the same time, in the QP until the bound reaches 0.
+  in.active_contacts[kRightHand] = false;
+  for (int k = 1; k <= ramp_steps; ++k) {
+    ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk) << k;
+    const double s = std::max(0.0, 1.0 - k * cfg.control_period / cfg.contact_ramp_time);
+    ASSERT_NEAR(wbc.normalForceBounds(kRightHand)[1], s * fmax, 1e-9) << k;
+    ASSERT_EQ(out.contact_in_qp[kRightHand], k < ramp_steps) << k;
+  }
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  EXPECT_FALSE(out.contact_in_qp[kRightHand]);
+  EXPECT_EQ(out.contact_wrenches[kRightHand].norm(), 0.0);
+  // A sole ramps its unilateral lower bound (f_min) the same way.
+  in.active_contacts[kLeftSole] = false;
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  EXPECT_NEAR(wbc.normalForceBounds(kLeftSole)[0], (1.0 - 0.01) * cfg.feet.min_normal_force, 1e-9);
+  EXPECT_NEAR(wbc.normalForceBounds(kLeftSole)[1], (1.0 - 0.01) * cfg.feet.max_normal_force, 1e-9);
+}
+
+TEST(WbcRamp, ArmJointImpedanceFadesInAsTheHandIsReleased) {
+  const model::Model& m = toroModel();
+  const WbcConfig cfg = scenarioConfig("wall");
+  WholeBodyController wbc(m, cfg);
+  WbcInput in = restInput(m, test::wallConfiguration(), true);
+  const int elbow = m.jointId("r_elbow");
+  in.joint_position_cmd[elbow] -= 0.1;
+  WbcOutput out(m);
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  EXPECT_EQ(out.tau_impedance[elbow], 0.0);  // hand in contact: no joint impedance on the arm
+  in.active_contacts[kRightHand] = false;
+  for (int k = 1; k <= 50; ++k) ASSERT_NE(wbc.step(in, out), WbcStepStatus::kFailed);
+  EXPECT_NEAR(out.tau_impedance[elbow], 0.5 * wbc.jointStiffness()[elbow] * 0.1, 1e-9);
+}
+
+// (e) Infeasible QP: the last good solution is kept for max_fallback_ticks, then the step fails.
+TEST(WbcFallback, InfeasibleQpFallsBackThenFailsAndLatches) {
+  const model::Model& m = toroModel();
+  WbcConfig cfg = scenarioConfig("stand");
+  // Joint torques of at most 1e-6 of the effort, and soles that must push at least 100 N once active:
+  // no wrench satisfies both (the leg Jacobian is invertible), so the QP is infeasible.
+  cfg.torque_limit_fraction = 1e-6;
+  cfg.feet.min_normal_force = 100.0;
+  cfg.max_fallback_ticks = 5;
+  WholeBodyController wbc(m, cfg);
+  WbcInput in = restInput(m, test::standingConfiguration(), false);
+  in.active_contacts = {false, false, false, false};  // airborne: w = 0 is the (feasible) solution
+  WbcOutput out(m);
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  in.active_contacts[kRightSole] = true;  // the ramp asks for 1 N at once: infeasible
+  for (int k = 1; k <= cfg.max_fallback_ticks; ++k) {
+    ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kFallback) << k;
+    EXPECT_EQ(out.qp_status, qp::QpStatus::Infeasible);
+    EXPECT_EQ(out.fallback_ticks, k);
+    EXPECT_EQ(out.contact_wrenches[kRightSole].norm(), 0.0);  // the last good solution (airborne)
+  }
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kFailed);
+  EXPECT_EQ(out.tau.norm(), 0.0);
+  // Latched even when the problem becomes feasible again.
+  in.active_contacts[kRightSole] = false;
+  EXPECT_EQ(wbc.step(in, out), WbcStepStatus::kFailed);
+  EXPECT_FALSE(out.qp_run);
+  wbc.reset();
+  EXPECT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  EXPECT_EQ(out.fallback_ticks, 0);
+}
+
+TEST(WbcFallback, FailureOnTheFirstStepHasNothingToFallBackOn) {
+  const model::Model& m = toroModel();
+  WbcConfig cfg = scenarioConfig("stand");
+  cfg.torque_limit_fraction = 1e-6;
+  cfg.feet.min_normal_force = 100.0;
+  WholeBodyController wbc(m, cfg);
+  WbcOutput out(m);
+  EXPECT_EQ(wbc.step(restInput(m, test::standingConfiguration(), false), out), WbcStepStatus::kFailed);
+  EXPECT_EQ(out.qp_status, qp::QpStatus::Infeasible);
+}
+
+TEST(WbcInputCheck, NonFiniteOrBadQuaternionInputIsRejected) {
+  const model::Model& m = toroModel();
+  WholeBodyController wbc(m, scenarioConfig("stand"));
+  WbcOutput out(m);
+  WbcInput in = restInput(m, test::standingConfiguration(), false);
+  in.v[10] = std::nan("");
+  EXPECT_EQ(wbc.step(in, out), WbcStepStatus::kInvalidInput);
+  EXPECT_EQ(out.tau.norm(), 0.0);
+  in = restInput(m, test::standingConfiguration(), false);
+  in.q.segment<4>(3) *= 1.5;
+  EXPECT_EQ(wbc.step(in, out), WbcStepStatus::kInvalidInput);
+  in = restInput(m, test::standingConfiguration(), false);
+  in.joint_position_cmd[3] = INFINITY;
+  EXPECT_EQ(wbc.step(in, out), WbcStepStatus::kInvalidInput);
+  // Not latched: a good input works again.
+  EXPECT_EQ(wbc.step(restInput(m, test::standingConfiguration(), false), out), WbcStepStatus::kOk);
+}
+
+}  // namespace
+}  // namespace toro::wbc
