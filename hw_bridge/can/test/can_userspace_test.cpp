@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <thread>
 #include <vector>
@@ -323,4 +324,25 @@ TEST(CanMemoryBus, BroadcastBusOffAndFilters) {
   EXPECT_EQ(b->send(frameWith(0x100, 1, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::BusOff);
   EXPECT_EQ(c->send(frameWith(0x100, 1, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::BusOff)
       << "the medium refuses even for endpoints that masked the error frame";
+}
+
+TEST(CanUserSpace, RunDirSocketPath) {
+  char tmpl[] = "/tmp/toro_can_test_XXXXXX";
+  ASSERT_NE(::mkdtemp(tmpl), nullptr);
+  BusConfig hc = cfgFor("rundir_bus", true);
+  hc.runDir = tmpl;
+  {
+    auto a = makeBus(hc);
+    BusConfig cc = hc;
+    cc.startHub = false;
+    auto b = makeBus(cc);
+    waitForClients(*a, 2);
+    EXPECT_TRUE(std::filesystem::exists(std::string(tmpl) + "/rundir_bus.canbus"));
+    ASSERT_EQ(a->send(frameWith(0x123, 2, 7, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
+    RxFrame rx;
+    ASSERT_EQ(b->receive(rx, 2s), CanStatus::Ok);
+    EXPECT_EQ(rx.id(), 0x123u);
+  }
+  EXPECT_FALSE(std::filesystem::exists(std::string(tmpl) + "/rundir_bus.canbus")) << "hub removes its socket";
+  std::filesystem::remove_all(tmpl);
 }
