@@ -11,6 +11,10 @@ variables:
     default: sim
     choices: [sim, can]
     description: sim = Bullet sim_bridge; can = hw_bridge on SocketCAN plus the drive emulator
+  controller:
+    default: chain
+    choices: [chain, pd_hold]
+    description: chain = the four control services; pd_hold = the PD + gravity TEST FIXTURE alone (bridge tests)
   mode:
     default: lockstep
     choices: [lockstep, realtime]
@@ -55,19 +59,29 @@ processes:
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
 
   - name: state_estimator
+    when: controller == chain
     exe: state_estimator
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
 
   - name: dcm_planner
+    when: controller == chain
     exe: dcm_planner
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
 
   - name: cam_optimizer
+    when: controller == chain
     exe: cam_optimizer
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
 
   - name: wbc
+    when: controller == chain
     exe: wbc
+    args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
+
+  - name: pd_hold
+    description: TEST FIXTURE standing in for the controller chain
+    when: controller == pd_hold
+    exe: pd_hold
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
 
   - name: sim_bridge
