@@ -1,0 +1,17 @@
+# chair.yaml: sitting on a chair, hands on the armrests (paper Sec. V-A2): x_c0 = [-0.2, 0, 0.86],
+# hands [-0.2, -/+0.35, 0.84].
+name: chair
+urdf: ../../../common/robot/toro.urdf
+posture: ../../../common/posture/scenarios/chair.yaml
+scene:
+  ground: {friction: 0.9}
+  chair:
+    friction: 0.8
+    seat:
+      height: contact          # raised until it touches the thighs/pelvis; or a number [m] (top)
+      center_xy: [-0.42, 0.0]  # [m]
+      size: [0.45, 0.50, 0.05] # [m] front edge at x = -0.195
+    armrests:
+      height: hands            # tops at the solved hand-sphere bottoms (z = 0.80); or a number [m]
+      size: [0.30, 0.08, 0.04] # [m] centred under each hand
+  spawn_gap: 0.0002

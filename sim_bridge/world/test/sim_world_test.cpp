@@ -1,0 +1,259 @@
+// toro_sim_world physics tests. Horizons are short where the property shows early (see each test).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "test_support.hpp"
+#include "toro/sim/bullet_world_plant.hpp"
+
+namespace toro::sim {
+namespace {
+
+namespace tm = toro::model;
+using test::PostureHoldController;
+using test::shippedPhysics;
+using test::shippedScenario;
+
+constexpr int kRSole = 0, kLSole = 1, kRHand = 2, kLHand = 3;
+
+Eigen::Vector3d e(const toro::Vec3& v) { return {v.x, v.y, v.z}; }
+
+struct Sim {
+  std::unique_ptr<BulletWorldPlant> plant;
+  Eigen::VectorXd q, v;
+  std::vector<double> tau;
+  SensorReadout s;
+  GroundTruthReadout gt;
+  explicit Sim(std::unique_ptr<BulletWorldPlant> p) : plant(std::move(p)) {
+    q.resize(plant->model().nq);
+    v.resize(plant->model().nv);
+    tau.assign(plant->numJoints(), 0.0);
+    plant->sizeReadout(s);
+    plant->state(q, v);
+  }
+  void step() {
+    plant->step(tau);
+    plant->state(q, v);
+    plant->read(s);
+    plant->readGroundTruth(gt);
+  }
+};
+
+PhysicsConfig noGravity() {
+  PhysicsConfig p = shippedPhysics();
+  p.gravity.setZero();
+  p.default_joint_friction = JointFriction{};  // friction is internal too, but keep the check about joints
+  return p;
+}
+
+TEST(SimWorld, SameScenarioAndTorquesGiveBitIdenticalReadouts) {
+  // 300 ticks with noise on every sensor and a torque sequence that varies (0.3 s is enough for contacts
+  // to make and break and the noise generator to be exercised).
+  PhysicsConfig phys = shippedPhysics();
+  phys.noise.joint_position_noise = 1e-4;
+  phys.noise.imu.gyro_noise = 1e-3;
+  phys.noise.imu.accel_noise = 1e-2;
+  phys.noise.imu.orientation_noise = 1e-3;
+  phys.noise.wrench_force_noise = 0.5;
+  auto run = [&] {
+    Sim sim(makeBulletWorldPlant(shippedScenario("stand"), phys));
+    std::vector<SensorReadout> out;
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-20.0, 20.0);
+    for (int k = 0; k < 300; ++k) {
+      for (auto& t : sim.tau) t = u(rng);
+      sim.step();
+      out.push_back(sim.s);
+    }
+    return out;
+  };
+  const auto a = run();
+  const auto b = run();
+  ASSERT_EQ(a.size(), b.size());
+  bool any_noise = false;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    ASSERT_EQ(0, std::memcmp(a[k].joint_position.data(), b[k].joint_position.data(), a[k].joint_position.size() * 8));
+    ASSERT_EQ(0, std::memcmp(a[k].joint_velocity.data(), b[k].joint_velocity.data(), a[k].joint_velocity.size() * 8));
+    ASSERT_EQ(0, std::memcmp(a[k].joint_torque.data(), b[k].joint_torque.data(), a[k].joint_torque.size() * 8));
+    ASSERT_EQ(0, std::memcmp(&a[k].imu_orientation, &b[k].imu_orientation, sizeof(Quat)));
+    ASSERT_EQ(0, std::memcmp(&a[k].imu_angular_velocity, &b[k].imu_angular_velocity, sizeof(Vec3)));
+    ASSERT_EQ(0, std::memcmp(&a[k].imu_linear_acceleration, &b[k].imu_linear_acceleration, sizeof(Vec3)));
+    ASSERT_EQ(0, std::memcmp(a[k].contact_wrench.data(), b[k].contact_wrench.data(), sizeof(a[k].contact_wrench)));
+    ASSERT_EQ(a[k].in_contact, b[k].in_contact);
+    any_noise = any_noise || a[k].contact_wrench[0].force.x != 0.0;
+  }
+  EXPECT_TRUE(any_noise);
+}
+
+TEST(SimWorld, ZeroTorquesCollapseWithoutEnergyGainOrExplosion) {
+  // 2 s: the robot falls from standing onto the floor. Joint friction and the joint limits dissipate;
+  // contacts with restitution 0 must not inject energy.
+  Sim sim(makeBulletWorldPlant(shippedScenario("stand"), shippedPhysics()));
+  const tm::Model& m = sim.plant->model();
+  tm::Data d(m);
+  const double e0 = test::totalEnergy(m, d, sim.q, sim.v);
+  double max_gain = 0, max_speed = 0, max_joint_speed = 0;
+  for (int k = 0; k < 2000; ++k) {
+    sim.step();
+    max_gain = std::max(max_gain, test::totalEnergy(m, d, sim.q, sim.v) - e0);
+    max_speed = std::max(max_speed, sim.v.head<3>().norm());
+    max_joint_speed = std::max(max_joint_speed, sim.v.tail(m.njoints).cwiseAbs().maxCoeff());
+  }
+  const double e_end = test::totalEnergy(m, d, sim.q, sim.v);
+  EXPECT_LT(max_gain, 1.0) << "J";                 // vs ~760 J of potential energy at the start
+  EXPECT_LT(e_end, e0 - 100.0) << "it must have fallen";  // the CoM dropped by more than 0.13 m
+  EXPECT_LT(max_speed, 5.0);                       // free fall from 1 m: ~4.4 m/s at most
+  EXPECT_LT(max_joint_speed, 30.0);
+  EXPECT_TRUE(sim.q.allFinite());
+  EXPECT_GT(sim.q(2), 0.0);  // still above the floor
+}
+
+TEST(SimWorld, FreeFloatingRobotConservesMomentumUnderJointTorques) {
+  // No gravity, no ground, 1 s of random joint torques (internal forces only).
+  Sim sim(makeBulletWorldPlant(shippedScenario("free_floating"), noGravity()));
+  const tm::Model& m = sim.plant->model();
+  tm::Data d(m);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double max_lin = 0, max_ang = 0, max_joint_speed = 0;
+  for (int k = 0; k < 1000; ++k) {
+    if (k % 50 == 0)
+      for (std::size_t j = 0; j < sim.tau.size(); ++j) sim.tau[j] = 0.2 * m.effort_limit(static_cast<int>(j)) * u(rng);
+    sim.step();
+    tm::forwardKinematics(m, d, sim.q, sim.v);
+    tm::computeCentroidalMapTimeVariation(m, d);
+    max_lin = std::max(max_lin, d.hg.head<3>().norm());
+    max_ang = std::max(max_ang, d.hg.tail<3>().norm());
+    max_joint_speed = std::max(max_joint_speed, sim.v.tail(m.njoints).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(max_joint_speed, 1.0) << "the torques must actually move the robot";
+  EXPECT_LT(max_lin, 1e-6) << "kg m/s";
+  EXPECT_LT(max_ang, 1e-4) << "kg m^2/s";
+}
+
+TEST(SimWorld, PushOnTheFreeFloatingPelvisGivesImpulseFt) {
+  Sim sim(makeBulletWorldPlant(shippedScenario("free_floating"), noGravity()));
+  const tm::Model& m = sim.plant->model();
+  tm::Data d(m);
+  EXPECT_FALSE(sim.plant->startPush("no_such_link", Vec3{1, 0, 0}, 0.1));
+  EXPECT_FALSE(sim.plant->startPush("pelvis", Vec3{NAN, 0, 0}, 0.1));
+  EXPECT_FALSE(sim.plant->startPush("pelvis", Vec3{1, 0, 0}, -1.0));
+  ASSERT_TRUE(sim.plant->startPush("pelvis", Vec3{100.0, 0.0, 0.0}, 0.1));
+  for (int k = 0; k < 100; ++k) {
+    sim.step();
+    EXPECT_NEAR(sim.gt.external_force.x, 100.0, 1e-12) << k;
+  }
+  for (int k = 0; k < 50; ++k) sim.step();
+  EXPECT_EQ(sim.gt.external_force.x, 0.0);
+  tm::forwardKinematics(m, d, sim.q, sim.v);
+  tm::computeCentroidalMapTimeVariation(m, d);
+  EXPECT_NEAR(d.hg(0), 10.0, 0.2) << "F t = 100 N * 0.1 s";
+  EXPECT_NEAR(d.hg(1), 0.0, 0.05);
+  EXPECT_NEAR(d.hg(2), 0.0, 0.05);
+  EXPECT_NEAR(e(sim.gt.com_velocity).x(), 10.0 / m.total_mass, 0.003);
+}
+
+TEST(SimWorld, PdGravityCompensationHoldsTheStandingPostureAndSolesCarryTheWeight) {
+  // 10 s of standing; the sole wrenches are averaged over the last 0.5 s.
+  Sim sim(makeBulletWorldPlant(shippedScenario("stand"), shippedPhysics()));
+  const tm::Model& m = sim.plant->model();
+  PostureHoldController ctl(m, sim.plant->initialConfiguration(), {"r_sole", "l_sole"});
+  const Eigen::Vector3d p0 = sim.q.head<3>();
+  double max_dev = 0;
+  Eigen::Vector3d f_sum = Eigen::Vector3d::Zero(), f_sum_world = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (int k = 0; k < 10000; ++k) {
+    ctl.compute(sim.q, sim.v, sim.tau);
+    sim.step();
+    max_dev = std::max(max_dev, (sim.q.head<3>() - p0).norm());
+    if (k >= 9500) {
+      // Soles are flat: their frame z is vertical, so the frame normal force is the vertical force.
+      f_sum += e(sim.s.contact_wrench[kRSole].force) + e(sim.s.contact_wrench[kLSole].force);
+      f_sum_world += e(sim.gt.contact_wrench_world[kRSole].force) + e(sim.gt.contact_wrench_world[kLSole].force);
+      ++n;
+      EXPECT_TRUE(sim.s.in_contact[kRSole] && sim.s.in_contact[kLSole]);
+      EXPECT_FALSE(sim.s.in_contact[kRHand] || sim.s.in_contact[kLHand]);
+    }
+  }
+  EXPECT_LT(max_dev, 0.01) << "pelvis moved";
+  const double weight = m.total_mass * 9.81;
+  EXPECT_NEAR(m.total_mass, 79.2, 1e-9);
+  EXPECT_NEAR(f_sum.z() / n, weight, 0.01 * weight);
+  EXPECT_NEAR(f_sum_world.z() / n, weight, 0.01 * weight);
+  EXPECT_LT(std::abs(f_sum_world.x() / n) + std::abs(f_sum_world.y() / n), 0.01 * weight);
+  // IMU at rest: specific force = -g in IMU axes (magnitude g), no rotation.
+  EXPECT_NEAR(e(sim.s.imu_linear_acceleration).norm(), 9.81, 0.05);
+  EXPECT_LT(e(sim.s.imu_angular_velocity).norm(), 1e-3);
+}
+
+TEST(SimWorld, WallScenarioSpawnsAtRestWithBothHandsOnTheWall) {
+  // 0.2 s holding the IK posture.
+  Sim sim(makeBulletWorldPlant(shippedScenario("wall"), shippedPhysics()));
+  const tm::Model& m = sim.plant->model();
+  const ScenePlacement& pl = sim.plant->placement();
+  ASSERT_TRUE(pl.has_wall);
+  EXPECT_NEAR(pl.wall_x, 0.94, 1e-4) << "hand sphere centres at x = 0.9, radius 0.04";
+  EXPECT_GT(pl.min_clearance, -1e-4);
+  PostureHoldController ctl(m, sim.plant->initialConfiguration(), {"r_sole", "l_sole", "r_hand_contact", "l_hand_contact"});
+  tm::Data d0(m), d1(m);
+  tm::forwardKinematics(m, d0, sim.plant->initialConfiguration());
+  for (int k = 0; k < 200; ++k) {
+    ctl.compute(sim.q, sim.v, sim.tau);
+    sim.step();
+  }
+  tm::forwardKinematics(m, d1, sim.q);
+  double max_move = 0;
+  for (std::size_t f = 0; f < m.frames.size(); ++f)
+    max_move = std::max(max_move, (d1.frame_pose[f].translation() - d0.frame_pose[f].translation()).norm());
+  EXPECT_LT(max_move, 0.005) << "m";
+  for (int c : {kRSole, kLSole, kRHand, kLHand}) EXPECT_TRUE(sim.s.in_contact[c]) << kContactNames[c];
+  for (int c : {kRHand, kLHand}) {
+    // The wall pushes the hand back (-x), in world axes.
+    EXPECT_LT(sim.gt.contact_wrench_world[c].force.x, -1.0) << kContactNames[c];
+  }
+}
+
+TEST(SimWorld, ChairScenarioSpawnsSeatedAtRestWithHandsOnTheArmrests) {
+  // 0.2 s holding the IK posture.
+  Sim sim(makeBulletWorldPlant(shippedScenario("chair"), shippedPhysics()));
+  const tm::Model& m = sim.plant->model();
+  const ScenePlacement& pl = sim.plant->placement();
+  ASSERT_TRUE(pl.has_chair);
+  EXPECT_NEAR(pl.armrest_top[0], 0.80, 1e-4);
+  EXPECT_NEAR(pl.armrest_top[1], 0.80, 1e-4);
+  EXPECT_GT(pl.seat_top, 0.4);
+  EXPECT_LT(pl.seat_top, 0.62);
+  EXPECT_GT(pl.min_clearance, -1e-4);
+  PostureHoldController ctl(m, sim.plant->initialConfiguration(), {});
+  tm::Data d0(m), d1(m);
+  tm::forwardKinematics(m, d0, sim.plant->initialConfiguration());
+  double seat_force = 0;
+  for (int k = 0; k < 200; ++k) {
+    ctl.compute(sim.q, sim.v, sim.tau);
+    sim.step();
+  }
+  tm::forwardKinematics(m, d1, sim.q);
+  double max_move = 0;
+  for (std::size_t f = 0; f < m.frames.size(); ++f)
+    max_move = std::max(max_move, (d1.frame_pose[f].translation() - d0.frame_pose[f].translation()).norm());
+  EXPECT_LT(max_move, 0.005) << "m";
+  double contact_z = 0;
+  for (int c = 0; c < 4; ++c) contact_z += sim.gt.contact_wrench_world[c].force.z;
+  seat_force = m.total_mass * 9.81 - contact_z;  // what the seat carries (the robot is at rest)
+  EXPECT_GT(seat_force, 100.0) << "the seat must carry part of the weight";
+  for (int c : {kRHand, kLHand}) {
+    EXPECT_TRUE(sim.s.in_contact[c]) << kContactNames[c];
+    EXPECT_GT(sim.gt.contact_wrench_world[c].force.z, 1.0) << kContactNames[c];
+  }
+}
+
+TEST(SimWorld, HardwareLikeScenarioPlacesTheWallAtTheHands) {
+  auto plant = makeBulletWorldPlant(shippedScenario("hardware_like"), shippedPhysics());
+  EXPECT_NEAR(plant->placement().wall_x, 0.69, 1e-4);
+  EXPECT_GT(plant->placement().min_clearance, -1e-4);
+}
+
+}  // namespace
+}  // namespace toro::sim
