@@ -19,6 +19,7 @@ add_library(toro_canopen
   src/sdo_client.cpp
   src/drive_model.cpp
   src/sensor_device.cpp
+  src/bus_emulator.cpp
   src/master.cpp)
 target_include_directories(toro_canopen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(toro_canopen PUBLIC toro_can PRIVATE ${TORO_CANOPEN_YAML})

@@ -3,6 +3,7 @@
 // exchanges torque commands and feedback through SYNC-driven PDOs.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -10,7 +11,7 @@
 #include <thread>
 
 #include "toro_can/userspace_bus.hpp"
-#include "toro_canopen/drive_model.hpp"
+#include "toro_canopen/bus_emulator.hpp"
 #include "toro_canopen/master.hpp"
 
 using namespace toro::canopen;
@@ -19,7 +20,7 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-[[noreturn]] void runEmulator(toro::can::BusConfig cfg) {
+[[noreturn]] void runEmulator(const BusPlan& plan, toro::can::BusConfig cfg) {
   std::unique_ptr<toro::can::CanBus> bus;
   for (int i = 0; i < 1000 && !bus; ++i) {
     try {
@@ -29,27 +30,18 @@ namespace {
     }
   }
   if (!bus) ::_exit(3);
-  std::vector<std::unique_ptr<Cia402Drive>> drives;
-  OutFrame out[8];
-  for (uint8_t n = 1; n <= 3; ++n) {
-    DriveModelConfig c;
-    c.nodeId = n;
-    drives.push_back(std::make_unique<Cia402Drive>(c));
-    const std::size_t k = drives.back()->powerOn(Clock::now(), out, 8);
-    for (std::size_t i = 0; i < k; ++i) bus->send(out[i].frame, out[i].format);
-  }
-  toro::can::RxFrame rx;
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // never outlive the test process
+  BusDeviceSet devices(plan, 0);
+  devices.powerOn(*bus, Clock::now());
+  ImuSample imu;
+  imu.quaternion[0] = 0.6;
+  imu.quaternion[2] = -0.8;
+  devices.sensor(0).setImu(imu);
   for (;;) {
-    const toro::can::CanStatus s = bus->receive(rx, 1ms);
-    if (s == toro::can::CanStatus::Closed) ::_exit(0);
-    const auto now = Clock::now();
-    for (auto& d : drives) {
-      // Physics stand-in: the feedback echoes the applied torque so the master can see it.
-      d->setFeedback(1000 * d->nodeId(), -50 * d->nodeId(), d->appliedTorquePermille());
-      std::size_t k = s == toro::can::CanStatus::Ok ? d->onFrame(rx.frame, rx.format, now, out, 8) : 0;
-      k += d->tick(now, out + k, 8 - k);
-      for (std::size_t i = 0; i < k; ++i) bus->send(out[i].frame, out[i].format);
-    }
+    // Physics stand-in: joint i at 0.1 (i + 1) rad, measured torque echoes the applied one.
+    for (std::size_t i = 0; i < devices.driveCount(); ++i)
+      devices.setJointState(i, 0.1 * static_cast<double>(i + 1), -0.2, devices.appliedTorqueNm(i));
+    devices.service(*bus, Clock::now(), 1ms);
   }
 }
 
@@ -69,12 +61,14 @@ buses:
       - {joint: a, node_id: 1, torque_limit_nm: 100, rated_torque_nm: 50}
       - {joint: b, node_id: 2, torque_limit_nm: 100, rated_torque_nm: 50, sign: -1}
       - {joint: c, node_id: 3, torque_limit_nm: 100, rated_torque_nm: 50}
+    sensors:
+      - {name: imu, type: imu, node_id: 40}
 )";
   const BusPlan plan = parseBusPlan(yaml, "e2e.yaml");
   toro::can::BusConfig cfg = makeBusConfig(plan, 0);
   const pid_t pid = ::fork();  // before any thread (the hub) exists
   ASSERT_GE(pid, 0);
-  if (pid == 0) runEmulator(cfg);
+  if (pid == 0) runEmulator(plan, cfg);
   cfg.startHub = true;
   std::vector<std::unique_ptr<toro::can::CanBus>> buses;
   buses.push_back(toro::can::makeBus(cfg));
@@ -105,13 +99,15 @@ buses:
   }
   EXPECT_EQ(m.state(), MasterState::Running);
   EXPECT_EQ(last, CommandStatus::Ok);
-  // Feedback from the other process: position 1000 counts x node, torque echoes the command.
-  const double cpr = 524288.0 / (2 * M_PI);
-  EXPECT_NEAR(m.feedback().position[0], 1000 / cpr, 1e-12);
-  EXPECT_NEAR(m.feedback().position[1], -2000 / cpr, 1e-12) << "sign -1";
-  EXPECT_NEAR(m.feedback().torque[0], 10.0, 1e-9);
-  EXPECT_NEAR(m.feedback().torque[1], 10.0, 1e-9) << "sign applied both ways";
-  EXPECT_NEAR(m.feedback().torque[2], -20.0, 1e-9);
+  // Feedback from the other process, through the plan's scaling both ways (encoder resolution
+  // 2 pi / 524288 rad, torque resolution 1 per mille of 50 N·m).
+  EXPECT_NEAR(m.feedback().position[0], 0.1, 1e-5);
+  EXPECT_NEAR(m.feedback().position[1], 0.2, 1e-5) << "sign -1 applied on both sides";
+  EXPECT_NEAR(m.feedback().velocity[2], -0.2, 1e-5);
+  EXPECT_NEAR(m.feedback().torque[0], 10.0, 0.05);
+  EXPECT_NEAR(m.feedback().torque[1], 10.0, 0.05);
+  EXPECT_NEAR(m.feedback().torque[2], -20.0, 0.05);
+  EXPECT_NEAR(m.imu(0).quaternion[2], -0.8, 1e-9);
   const auto s = hub->stats();
   EXPECT_GT(s.framesOnBus, 100u);
   EXPECT_EQ(s.framesDropped, 0u);
