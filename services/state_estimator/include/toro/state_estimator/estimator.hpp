@@ -1,17 +1,54 @@
 #pragma once
-// State estimation of the floating base and the centroidal quantities (paper §II-D, §IV-A (23)-(24)).
-// Knows nothing of DDS: the node converts samples to SensorFrame and EstimateFrame.
+// State estimation of the floating base and the centroidal quantities (Zambella et al., RA-L 2023,
+// §II-D, §IV-A (23)-(24)). Knows nothing of DDS: the node converts samples to SensorFrame/TruthFrame and
+// EstimateFrame.
 //
-// Computed now: joint state pass-through, base orientation and world angular velocity from the pelvis
-// IMU, contact states from the normal force of each contact sensor with hysteresis.
-// NOT computed yet (issue 5, needs the model library): base position/velocity from leg kinematics fused
-// with the IMU acceleration, CoM via the model, the CoM observer (23)-(24), DCM, VRP, CAM. Until then
-// EstimateFrame::centroidal_valid stays false and those fields are zero.
+// Frames and conventions
+//   World = the paper's {I}: z up, origin on the ground midway between the sole centres (r_sole/l_sole
+//   frame origins) at initialisation. Vectors in world axes unless a field says otherwise.
+//   Base = the URDF root (pelvis). The IMU frame `imu` is rigidly attached to the base (toro.urdf: at the
+//   pelvis origin, pelvis-aligned); its orientation in the world and its angular velocity give the base's.
+//
+// What one estimation step computes (StateEstimator::step)
+//   1. Contacts: normal force (contact-frame z) with hysteresis (ContactHysteresis).
+//   2. Base orientation R_b = R_imu R_bi^T (R_bi: imu placement in the base), ω_b = R_imu ω_imu.
+//   3. Forward kinematics with the base at the world origin, orientation R_b, measured q, and velocity
+//      (0, ω_b, q̇): for each sole i, d_i = R_b r_i (sole position relative to the base, world axes) and
+//      ḋ_i = ω_b × d_i + J_i,q q̇ (its velocity if the base origin stood still).
+//   4. Initialisation, at the first tick with both soles in contact: p_b = -(d_r + d_l)/2, so the sole
+//      midpoint is the world origin and the soles' mean height is 0; each sole is anchored at
+//      a_i = p_b + d_i. Before that the estimate is not valid.
+//   5. A sole that touches down later is anchored at a_i = p̂_b + d_i (current estimate).
+//   6. Leg kinematics, each sole in contact stationary (a_i = p_b + d_i, 0 = ṗ_b + ḋ_i), averaged with
+//      normal-force weights w_i = max(f_n,i, min_foot_weight):
+//        p_kin = Σ w_i (a_i - d_i) / Σ w_i,   v_kin = -Σ w_i ḋ_i / Σ w_i.
+//   7. Complementary filter (no correction while no sole is in contact):
+//        a = R_imu f_imu + g                                        (IMU specific force f_imu)
+//        v̂⁺ = v̂ + T (a + L_v (v_kin - v̂))
+//        p̂⁺ = p̂ + T ((v̂ + v̂⁺)/2 + L_p (p_kin - p̂))
+//   8. CoM: x_c = com(q) = p̂_b + c_rel, ẋ_c = J_com v = v̂_b + ċ_rel (translation invariance of the
+//      CoM Jacobian: its base-linear block is the identity), CAM = angular part of A_G v (about the CoM,
+//      invariant to a uniform translation).
+//   9. CoM observer (23)-(24) (CoMObserver) with ẍ_c^est = (f_c + m g)/m, f_c the CoM force achieved by
+//      the whole-body controller in the previous tick (the sum of its contact forces, which includes the
+//      support against gravity; g = (0, 0, -9.81)); ẍ_c^est = 0 without a controller.
+//  10. DCM ξ = x̂_c + b ẋ̂_c, VRP v = x̂_c - b² ẍ_c^est, b = sqrt(Δz/g), Δz from the configuration or the
+//      CoM height at initialisation (§II-D).
+//
+// Truth mode (StateEstimator::stepFromTruth), FOR DIAGNOSIS ONLY: base pose/twist, CoM and CoM velocity
+// are the simulator's ground truth; the CoM acceleration is (Σ f_contact + f_ext)/m + g from the true
+// contact forces; DCM/VRP/CAM are computed from them. Contacts, validity and b follow the same rules.
 #include <array>
 #include <cstddef>
+#include <cstdint>
+
+#include <Eigen/Core>
 
 #include "toro/core/robot_layout.hpp"
 #include "toro/core/types.hpp"
+#include "toro/model/model.hpp"
+#include "toro/state_estimator/com_observer.hpp"
+#include "toro/state_estimator/config.hpp"
 
 namespace toro::estimation {
 
@@ -19,45 +56,115 @@ using toro::Quat;
 using toro::Vec3;
 
 struct SensorFrame {
-  double time = 0;                                  // [s]
-  std::size_t num_joints = 0;
+  double time = 0;                                  // [s] sim/robot time of the tick
+  std::size_t num_joints = 0;                       // must equal the model's (kNumJoints)
   std::array<double, kNumJoints> q{}, qd{}, tau{};  // [rad], [rad/s], [N m]
-  Quat imu_orientation;                             // IMU (= pelvis) frame in world
+  Quat imu_orientation;                             // IMU frame in world
   Vec3 imu_angular_velocity;                        // [rad/s], IMU frame
-  Vec3 imu_linear_acceleration;                     // [m/s^2] specific force, IMU frame
+  Vec3 imu_linear_acceleration;                     // [m/s^2] specific force (gravity included), IMU frame
   std::array<Vec3, kNumContacts> contact_force{};   // [N], contact frame (z = surface normal)
 };
 
+/// The CoM force the whole-body controller achieved in the previous tick (WbcStatus(k-1)
+/// com_wrench_achieved.force: Ad^T w of its QP solution, world). `available` false when the controller
+/// is not running or gave no solution.
+struct CoMForceFeedback {
+  bool available = false;
+  Vec3 force;  // [N] world, sum of the contact forces (includes the support against gravity)
+};
+
+/// Simulator ground truth of a tick (truth mode and error evaluation only).
+struct TruthFrame {
+  Vec3 base_position;                                    // [m] world
+  Quat base_orientation;                                 // base in world
+  Vec3 base_linear_velocity, base_angular_velocity;      // [m/s], [rad/s] world
+  Vec3 com, com_velocity;                                // [m], [m/s] world
+  std::array<Vec3, kNumContacts> contact_force_world{};  // [N] force of the environment on the robot
+  Vec3 external_force;                                   // [N] perturbation applied (world)
+};
+
+enum class EstimateSource : std::uint8_t { kEstimated, kTruth };
+
+/// Why a step rejected its input (the estimate then keeps its previous value, see StateEstimator::step).
+enum class InputFault : std::uint8_t {
+  kNone,
+  kJointCount,      // num_joints differs from the model's
+  kJointPosition,   // non-finite q (fault_index = joint)
+  kJointVelocity,   // non-finite q̇ (fault_index = joint)
+  kImuOrientation,  // non-finite or not a unit quaternion (|q| off by more than 1e-3)
+  kImuAngularVelocity,
+  kImuAcceleration,
+  kContactForce,  // non-finite force (fault_index = contact)
+  kTruth,         // non-finite ground truth (truth mode)
+};
+const char* toString(InputFault f) noexcept;
+
 struct EstimateFrame {
+  double time = 0;
+  EstimateSource source = EstimateSource::kEstimated;
   std::size_t num_joints = 0;
   std::array<double, kNumJoints> q{}, qd{};
   Quat base_orientation;
-  Vec3 base_angular_velocity;                       // world [rad/s]
+  Vec3 base_position, base_linear_velocity, base_angular_velocity;  // world [m], [m/s], [rad/s]
+  Vec3 com, com_velocity, com_acceleration;  // observer outputs x̂_c (24), ẋ̂_c (23), ẍ_c^est [m, m/s, m/s^2]
+  Vec3 com_measured, com_velocity_measured;  // x_c^meas, ẋ_c^meas (kinematics + base filter)
+  Vec3 dcm, vrp;                             // [m]
+  double dcm_time_constant = 0;              // b [s]
+  Vec3 cam;                                  // centroidal angular momentum, about the CoM [kg m^2/s]
+  Vec3 base_position_kinematic, base_velocity_kinematic;  // p_kin, v_kin (valid while a sole is in contact)
   std::array<bool, kNumContacts> contact{};
-  bool centroidal_valid = false;                    // false until base position, CoM, DCM... are estimated
-  Vec3 base_position, base_linear_velocity, com, com_velocity, com_acceleration, dcm, vrp, cam;
-};
-
-/// Contact state from the measured normal force with hysteresis, so that a contact near the threshold
-/// does not chatter: on above `on_force`, off below `off_force`.
-struct ContactHysteresis {
-  double on_force = 30.0;   // [N]
-  double off_force = 10.0;  // [N]
+  int soles_in_contact = 0;
+  bool com_force_used = false;  // ẍ_c^est came from the controller this tick
+  bool valid = false;           // initialised (both soles were in contact at least once) and input accepted
+  InputFault fault = InputFault::kNone;
+  std::size_t fault_index = 0;
 };
 
 class StateEstimator {
  public:
-  struct Config {
-    std::array<ContactHysteresis, kNumContacts> contacts{};
-  };
-  explicit StateEstimator(const Config& config);
+  /// Copies the model (floating base, 27 joints in the kJointNames order, frames r_sole, l_sole, imu with
+  /// the imu at the base origin). Throws std::invalid_argument naming the problem otherwise. Start-up only.
+  StateEstimator(const model::Model& model, const EstimatorConfig& config);
 
-  /// One estimation step. Real-time safe: fixed-size data, no allocation, no exceptions.
-  void step(const SensorFrame& in, EstimateFrame& out) noexcept;
+  /// One estimation step (see the file comment). Real-time: no allocation, no exceptions, bounded loops
+  /// (O(bodies)). Bad input (InputFault) leaves the internal state untouched and returns the previous
+  /// estimate with `fault` set and `valid` false for this tick.
+  void step(const SensorFrame& in, const CoMForceFeedback& com_force, EstimateFrame& out) noexcept;
+
+  /// Truth mode, FOR DIAGNOSIS ONLY: see the file comment. Same real-time promise as step().
+  void stepFromTruth(const SensorFrame& in, const TruthFrame& truth, EstimateFrame& out) noexcept;
+
+  bool initialised() const noexcept { return initialised_; }
+  /// Anchored world position of sole i (0 = r_sole, 1 = l_sole) [m].
+  const Eigen::Vector3d& soleAnchor(int i) const noexcept { return anchor_[static_cast<std::size_t>(i)]; }
+  double dcmTimeConstantValue() const noexcept { return b_; }
+  const EstimatorConfig& config() const noexcept { return config_; }
+  const model::Model& model() const noexcept { return model_; }
 
  private:
-  Config config_;
+  bool checkInput(const SensorFrame& in, EstimateFrame& out) const noexcept;
+  void updateContacts(const SensorFrame& in) noexcept;
+  double timeStep(double time) noexcept;
+  void copyCommon(const SensorFrame& in, EstimateFrame& out) const noexcept;
+  void initialise(double com_height_above_soles) noexcept;
+
+  model::Model model_;
+  model::Data data_;
+  EstimatorConfig config_;
+  CoMObserver observer_;
+  int frame_sole_[2] = {0, 0};
+  Eigen::Matrix3d R_base_imu_ = Eigen::Matrix3d::Identity();  // imu orientation in the base frame
+  Eigen::VectorXd q_, v_;                                     // nq, nv workspaces
   std::array<bool, kNumContacts> contact_{};
+  std::array<bool, 2> sole_was_in_contact_{};
+  std::array<Eigen::Vector3d, 2> anchor_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  bool initialised_ = false;
+  bool have_time_ = false;
+  double last_time_ = 0;
+  double b_ = 0;
+  Eigen::Matrix3d R_yaw_ = Eigen::Matrix3d::Identity();  // align_yaw_to_feet: world <- IMU-reference yaw
+  Eigen::Vector3d p_ = Eigen::Vector3d::Zero(), v_base_ = Eigen::Vector3d::Zero();  // p̂_b, v̂_b
+  EstimateFrame last_{};
 };
 
 }  // namespace toro::estimation
