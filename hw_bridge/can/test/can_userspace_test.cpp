@@ -346,3 +346,20 @@ TEST(CanUserSpace, RunDirSocketPath) {
   EXPECT_FALSE(std::filesystem::exists(std::string(tmpl) + "/rundir_bus.canbus")) << "hub removes its socket";
   std::filesystem::remove_all(tmpl);
 }
+
+TEST(CanUserSpace, ExtraDelayHoldsFramesBack) {
+  // Robust in both directions under load: the frame may not arrive early (hub holds it), and it
+  // arrives eventually; no upper bound on lateness is asserted.
+  BusConfig hc = cfgFor(uniqueName("delay"), true);
+  hc.faults.extraDelay = 300ms;
+  auto a = makeBus(hc);
+  BusConfig cc = hc;
+  cc.startHub = false;
+  auto b = makeBus(cc);
+  waitForClients(*a, 2);
+  const auto sent = std::chrono::steady_clock::now();
+  ASSERT_EQ(a->send(frameWith(0x181, 1, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
+  RxFrame rx;
+  ASSERT_EQ(b->receive(rx, 5s), CanStatus::Ok);
+  EXPECT_GE(rx.stamp - sent, 300ms);
+}
