@@ -1,13 +1,20 @@
-# dcm_planner: algorithm library (no DDS) + thin node.
-add_library(toro_dcm_planner STATIC src/planner.cpp)
+# dcm_planner: algorithm library (no DDS) + thin node + tests.
+if(NOT TARGET yaml-cpp)
+  find_package(yaml-cpp REQUIRED)
+endif()
+set(_toro_planner_config_dir ${CMAKE_CURRENT_SOURCE_DIR}/config)
+
+add_library(toro_dcm_planner STATIC src/planner.cpp src/config.cpp)
 target_include_directories(toro_dcm_planner PUBLIC include)
-target_link_libraries(toro_dcm_planner PUBLIC toro_core)
+target_link_libraries(toro_dcm_planner PUBLIC toro_core PRIVATE yaml-cpp)
 toro_set_warnings(toro_dcm_planner)
 
 add_executable(dcm_planner node/main.cpp)
 target_link_libraries(dcm_planner PRIVATE toro_dcm_planner toro_node)
+target_compile_definitions(dcm_planner PRIVATE TORO_PLANNER_CONFIG_DIR="${_toro_planner_config_dir}")
 toro_set_warnings(dcm_planner)
 
 if(TORO_BUILD_TESTS)
-  toro_add_gtest(dcm_planner_test SOURCES test/planner_test.cpp LIBS toro_dcm_planner)
+  toro_add_gtest(dcm_planner_test SOURCES test/planner_test.cpp LIBS toro_dcm_planner TIMEOUT 60 LABELS dcm_planner)
+  target_compile_definitions(dcm_planner_test PRIVATE TORO_PLANNER_CONFIG_DIR="${_toro_planner_config_dir}")
 endif()
