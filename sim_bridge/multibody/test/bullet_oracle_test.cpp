@@ -26,6 +26,8 @@ OracleResult compareWithBullet(const Model& model, int n_states, std::uint32_t s
   std::mt19937 rng(seed);
   OracleResult res;
   Eigen::VectorXd vdot_bullet(model.nv), q_back(model.nq), v_back(model.nv);
+  btAlignedObjectArray<btQuaternion> world_to_local;
+  btAlignedObjectArray<btVector3> local_origin;
   for (int s = 0; s < n_states; ++s) {
     const Eigen::VectorXd q = randomConfiguration(model, rng);
     const Eigen::VectorXd v = randomVector(model.nv, rng, 2.0);
@@ -48,6 +50,18 @@ OracleResult compareWithBullet(const Model& model, int n_states, std::uint32_t s
       EXPECT_NEAR(std::abs(q_back.segment<4>(3).dot(q.segment<4>(3))), 1.0, 1e-12);  // same rotation (±quat)
     }
     EXPECT_LT((q_back.tail(model.njoints) - q.tail(model.njoints)).norm(), 1e-15);
+    // Geometry: Bullet's link frames (CoM, principal axes) coincide with ours.
+    robot.body->forwardKinematics(world_to_local, local_origin);
+    for (int b = 0; b < model.nbodies; ++b) {
+      const Eigen::Isometry3d expected = data.body_pose[b] * robot.mapping.com_frame_in_body[b];
+      const btVector3& o = local_origin[b];
+      const btQuaternion& wl = world_to_local[b];
+      const Eigen::Matrix3d R_bullet =
+          Eigen::Quaterniond(wl.w(), wl.x(), wl.y(), wl.z()).toRotationMatrix().transpose();
+      EXPECT_LT((Eigen::Vector3d(o.x(), o.y(), o.z()) - expected.translation()).norm(), 1e-12)
+          << "body " << b;
+      EXPECT_LT((R_bullet - expected.linear()).norm(), 1e-12) << "body " << b;
+    }
     applyGeneralizedForces(model, robot, tau, /*with_gravity=*/true);
     computeBulletAccelerations(model, robot, scratch, vdot_bullet);
     const double err = (vdot - vdot_bullet).norm() / std::max(vdot_bullet.norm(), 1.0);
