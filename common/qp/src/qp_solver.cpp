@@ -14,6 +14,10 @@ namespace toro::qp {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Safety factor on the rounding error estimate of an infeasibility certificate (see run()).
+constexpr double kCertificateNoiseFactor = 100.0;
+// ineq_state_ / bound_active_ values.
+constexpr std::uint8_t kFree = 0, kActive = 1, kZeroRow = 2, kExcused = 3;
 
 bool is_nan(double v) {
   return std::isnan(v);
@@ -305,8 +309,9 @@ bool QpSolver::is_dependent() const {
 }
 
 void QpSolver::set_row_active(const ActiveConstraint& e, bool active) {
-  if (e.kind == ConstraintKind::Inequality) ineq_state_[static_cast<std::size_t>(e.index)] = active ? 1 : 0;
-  if (e.kind == ConstraintKind::Bound) bound_active_[static_cast<std::size_t>(e.index)] = active ? 1 : 0;
+  const std::uint8_t v = active ? kActive : kFree;
+  if (e.kind == ConstraintKind::Inequality) ineq_state_[static_cast<std::size_t>(e.index)] = v;
+  if (e.kind == ConstraintKind::Bound) bound_active_[static_cast<std::size_t>(e.index)] = v;
 }
 
 // Appends e (with d_ = Jᵀn already computed) to the active set: Givens rotations zero d_(q+1..n-1)
@@ -376,6 +381,35 @@ void QpSolver::point_from_active(const QpProblem& p) {
   }
 }
 
+void QpSolver::set_excused(const ActiveConstraint& e, bool excused) {
+  const std::uint8_t v = excused ? kExcused : kFree;
+  if (e.kind == ConstraintKind::Inequality) ineq_state_[static_cast<std::size_t>(e.index)] = v;
+  if (e.kind == ConstraintKind::Bound) bound_active_[static_cast<std::size_t>(e.index)] = v;
+  num_excused_ += excused ? 1 : -1;
+}
+
+// Returns true (and frees them for the violation scan) when excused constraints are violated by
+// more than the noise level they were excused at.
+bool QpSolver::recheck_excused(const QpProblem& p) {
+  bool freed = false;
+  for (int i = 0; i < n_ineq_; ++i) {
+    if (ineq_state_[static_cast<std::size_t>(i)] != kExcused) continue;
+    const double v = p.C.row(i).dot(x_);
+    if (p.lower(i) - v > excused_tolerance_ || v - p.upper(i) > excused_tolerance_) {
+      set_excused({ConstraintKind::Inequality, i, ActiveSide::Lower}, false);
+      freed = true;
+    }
+  }
+  for (int i = 0; i < n_; ++i) {
+    if (bound_active_[static_cast<std::size_t>(i)] != kExcused) continue;
+    if (p.lb(i) - x_(i) > excused_tolerance_ || x_(i) - p.ub(i) > excused_tolerance_) {
+      set_excused({ConstraintKind::Bound, i, ActiveSide::Lower}, false);
+      freed = true;
+    }
+  }
+  return freed;
+}
+
 void QpSolver::finish(const QpProblem& p) {
   lambda_eq_.setZero();
   lambda_ineq_.setZero();
@@ -404,6 +438,20 @@ void QpSolver::finish(const QpProblem& p) {
     obj += x_(j) * (hx + p.g(j));
   }
   objective_ = obj;
+
+  // Largest residual in the units of the violation test (residual / max(1, ‖row‖)).
+  double worst = 0.0;
+  for (int i = 0; i < n_eq_; ++i) {
+    const double residual = std::abs(p.A_eq.row(i).dot(x_) - p.b_eq(i));
+    worst = std::max(worst, residual / std::max(1.0, p.A_eq.row(i).norm()));
+  }
+  if (n_ineq_ > 0) cx_.noalias() = p.C * x_;
+  for (int i = 0; i < n_ineq_; ++i) {
+    const double residual = std::max(p.lower(i) - cx_(i), cx_(i) - p.upper(i));
+    worst = std::max(worst, residual / std::max(1.0, row_norm_(i)));
+  }
+  for (int i = 0; i < n_; ++i) worst = std::max({worst, p.lb(i) - x_(i), x_(i) - p.ub(i)});
+  max_violation_ = worst;
 }
 
 QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
@@ -418,6 +466,8 @@ QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
   const double feas_tol = settings_.feasibility_tolerance;
   q_ = 0;
   num_skipped_ = 0;
+  num_excused_ = 0;
+  excused_tolerance_ = 0.0;
   std::fill(ineq_state_.begin(), ineq_state_.end(), 0);
   std::fill(bound_active_.begin(), bound_active_.end(), 0);
 
@@ -437,7 +487,7 @@ QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
   for (int i = 0; i < n_ineq_; ++i) {
     row_norm_(i) = p.C.row(i).norm();
     if (row_norm_(i) == 0.0) {
-      ineq_state_[static_cast<std::size_t>(i)] = 2;
+      ineq_state_[static_cast<std::size_t>(i)] = kZeroRow;
       if (p.lower(i) > feas_tol || p.upper(i) < -feas_tol)
         return stop(QpStatus::Infeasible, Detail::ZeroRowInfeasible, i);
     }
@@ -455,7 +505,7 @@ QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
   };
   for (int i = 0; i < n_eq_; ++i) add_equality({ConstraintKind::Equality, i, ActiveSide::Equal});
   for (int i = 0; i < n_ineq_; ++i) {
-    if (ineq_state_[static_cast<std::size_t>(i)] == 0 && p.lower(i) == p.upper(i)) {
+    if (ineq_state_[static_cast<std::size_t>(i)] == kFree && p.lower(i) == p.upper(i)) {
       add_equality({ConstraintKind::Inequality, i, ActiveSide::Equal});
     }
   }
@@ -468,11 +518,12 @@ QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
     const ActiveConstraint e = warm_[static_cast<std::size_t>(w)];
     if (e.side == ActiveSide::Equal || q_ >= n) continue;
     if (e.kind == ConstraintKind::Inequality) {
-      if (e.index < 0 || e.index >= n_ineq_ || ineq_state_[static_cast<std::size_t>(e.index)] != 0) continue;
+      if (e.index < 0 || e.index >= n_ineq_ || ineq_state_[static_cast<std::size_t>(e.index)] != kFree)
+        continue;
       const double bound = e.side == ActiveSide::Lower ? p.lower(e.index) : p.upper(e.index);
       if (!std::isfinite(bound)) continue;
     } else if (e.kind == ConstraintKind::Bound) {
-      if (e.index < 0 || e.index >= n || bound_active_[static_cast<std::size_t>(e.index)] != 0) continue;
+      if (e.index < 0 || e.index >= n || bound_active_[static_cast<std::size_t>(e.index)] != kFree) continue;
       const double bound = e.side == ActiveSide::Lower ? p.lb(e.index) : p.ub(e.index);
       if (!std::isfinite(bound)) continue;
     } else {
@@ -524,7 +575,7 @@ QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
     bool found = false;
     if (n_ineq_ > 0) cx_.noalias() = p.C * x_;
     for (int i = 0; i < n_ineq_; ++i) {
-      if (ineq_state_[static_cast<std::size_t>(i)] != 0) continue;
+      if (ineq_state_[static_cast<std::size_t>(i)] != kFree) continue;
       const double tol = feas_tol * std::max(1.0, row_norm_(i));
       const double vl = p.lower(i) - cx_(i), vu = cx_(i) - p.upper(i);
       if (vl > tol && vl / row_norm_(i) > best) {
@@ -538,7 +589,7 @@ QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
       }
     }
     for (int i = 0; i < n; ++i) {
-      if (bound_active_[static_cast<std::size_t>(i)] != 0) continue;
+      if (bound_active_[static_cast<std::size_t>(i)] != kFree) continue;
       const double vl = p.lb(i) - x_(i), vu = x_(i) - p.ub(i);
       if (vl > feas_tol && vl > best) {
         best = vl;
@@ -550,7 +601,11 @@ QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
         found = true;
       }
     }
-    if (!found) break;
+    if (!found) {
+      // Constraints excused as rounding noise must still hold to that noise level at the end.
+      if (num_excused_ == 0 || !recheck_excused(p)) break;
+      continue;
+    }
 
     // Step 2: add cand, possibly after dropping constraints whose multipliers reach zero.
     double u_plus = 0.0;
@@ -587,6 +642,23 @@ QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
         t2 = std::max(0.0, -s) / (d2_norm * d2_norm);
       }
       if (!has_primal_step && k_drop < 0) {
+        // n⁺ = N r with r ≤ 0 on the inequalities is a Farkas certificate of infeasibility, unless
+        // the violation is within the rounding error of that certificate. That happens on
+        // ill-conditioned active sets (nearly parallel normals, multipliers ≫ 1): then the
+        // constraint is accepted as satisfied for this solve instead of reporting Infeasible.
+        const double violation = rhs(p, cand) - normal_dot(p, cand, x_);
+        double noise = std::abs(rhs(p, cand)) + std::abs(normal_dot(p, cand, x_));
+        for (int j = 0; j < q; ++j) {
+          const ActiveConstraint& e = active_[static_cast<std::size_t>(j)];
+          noise += std::abs(r_(j)) * (std::abs(rhs(p, e)) + std::abs(normal_dot(p, e, x_)));
+        }
+        noise *= kCertificateNoiseFactor * std::numeric_limits<double>::epsilon();
+        if (violation <= noise) {
+          set_excused(cand, true);
+          excused_tolerance_ = std::max(excused_tolerance_, noise);
+          ++iterations_;
+          break;
+        }
         const int index = cand.kind == ConstraintKind::Inequality ? cand.index : n_ineq_ + cand.index;
         return stop(QpStatus::Infeasible, Detail::DualUnbounded, index);
       }

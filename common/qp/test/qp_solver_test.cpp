@@ -25,6 +25,7 @@ void expect_kkt(const QpProblem& p, const QpSolver& s, double tol, const std::st
       kkt_residuals(p, s.x(), s.eq_multipliers(), s.ineq_multipliers(), s.bound_multipliers());
   EXPECT_LE(r.stationarity, tol) << what;
   EXPECT_LE(r.primal, tol) << what;
+  EXPECT_LE(s.max_violation(), s.settings().feasibility_tolerance) << what;
   EXPECT_LE(r.dual, tol) << what;
   EXPECT_LE(r.complementarity, tol) << what;
 }
@@ -156,6 +157,58 @@ TEST(QpSolver, HeavilyDegenerateVertex) {
   }
 }
 
+// Nearly parallel rows (relative difference 1e-6 .. 1e-9) both active make the active set
+// ill-conditioned (multipliers up to ~1e9). The infeasibility certificate is then dominated by
+// rounding; the solver must not call such feasible problems Infeasible, and the residuals must stay
+// at the rounding level of the multipliers.
+TEST(QpSolver, NearlyParallelActiveRowsAreNotReportedInfeasible) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  int ill_conditioned = 0;
+  for (double eps : {1e-6, 1e-9}) {
+    for (int trial = 0; trial < 600; ++trial) {
+      RandomProblemSpec spec;
+      spec.n = 3 + trial % 25;
+      spec.n_eq = trial % 3;
+      spec.n_ineq = 2 * spec.n;
+      spec.degenerate = false;
+      Eigen::VectorXd xf;
+      QpProblem p = random_feasible_problem(rng, spec, &xf);
+      const int half = spec.n_ineq / 2;
+      for (int i = half; i < spec.n_ineq; ++i) {  // row i ≈ 1.3 · row (i − half), still feasible at xf
+        for (int k = 0; k < spec.n; ++k) p.C(i, k) = 1.3 * p.C(i - half, k) + eps * gauss(rng);
+        const double cx = p.C.row(i).dot(xf);
+        p.lower(i) = cx - (trial % 2 == 1 ? 0.0 : 0.1);
+        p.upper(i) = trial % 3 == 0 ? cx + 0.2 : kInf;
+      }
+      QpSolver s(spec.n, spec.n_eq, spec.n_ineq);
+      ASSERT_EQ(s.solve(p), QpStatus::Optimal)
+          << "eps " << eps << " trial " << trial << ": " << s.status_message();
+      const double lambda_max = std::max({1.0, s.ineq_multipliers().lpNorm<Eigen::Infinity>(),
+                                          s.eq_multipliers().lpNorm<Eigen::Infinity>(),
+                                          s.bound_multipliers().lpNorm<Eigen::Infinity>()});
+      if (lambda_max > 1e4) ++ill_conditioned;
+      const test::KktResiduals r =
+          kkt_residuals(p, s.x(), s.eq_multipliers(), s.ineq_multipliers(), s.bound_multipliers());
+      const std::string what = "eps " + std::to_string(eps) + " trial " + std::to_string(trial);
+      // Rounding bounds for an active set of condition ~1/eps: multipliers carry a relative error of
+      // about cond·1e-16 (≤ 1e-6 here, times the row norms ≲ 10); constraints may be accepted up to
+      // the certificate's rounding level, ~1e-14·|multipliers|·|bounds|.
+      const Eigen::MatrixXd H = p.H.selfadjointView<Eigen::Lower>();
+      const double stat_scale = 1.0 + p.g.lpNorm<Eigen::Infinity>() + (H * s.x()).lpNorm<Eigen::Infinity>();
+      const double relative_error = 1e-16 / eps;
+      EXPECT_LE(r.stationarity * stat_scale, 1e-9 + 10.0 * relative_error * lambda_max) << what;
+      // A residual above the feasibility tolerance is only allowed at rounding level and must be
+      // reported by max_violation().
+      EXPECT_LE(r.primal, 1e-4) << what;
+      EXPECT_GE(s.max_violation() * 10.0 * (1.0 + p.C.lpNorm<Eigen::Infinity>()), r.primal) << what;
+      EXPECT_LE(r.dual, 0.0) << what;
+      EXPECT_LE(r.complementarity, 1e-9 + 10.0 * relative_error * lambda_max) << what;
+    }
+  }
+  EXPECT_GT(ill_conditioned, 100);  // the family really is ill-conditioned
+}
+
 TEST(QpSolver, DegenerateDuplicateConstraintsAtTheOptimum) {
   // x0 ≥ 0 stated three times (bound, row, scaled row) plus x0 + x1 ≥ 0, cost pulls to (-1, -1).
   QpProblem p(2, 0, 3);
@@ -225,19 +278,21 @@ TEST(QpSolver, DetectsInfeasibleProblems) {
   }
 }
 
-// Random Farkas certificates: cᵢᵀx ≤ 1 for random cᵢ and Σαᵢcᵢᵀx ≥ Σαᵢ + 1 with αᵢ > 0 cannot
-// hold together, whatever the cost.
+// Random Farkas certificates: cᵢᵀx ≤ 1 for random cᵢ and Σαᵢcᵢᵀx ≥ Σαᵢ + gap with αᵢ > 0 cannot
+// hold together, whatever the cost. A gap of 1e-6 is far above rounding, so it must not be
+// mistaken for the rounding-level acceptance of ill-conditioned active sets.
 TEST(QpSolver, DetectsRandomEmptyPolytopes) {
   std::mt19937_64 rng(99);
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> unit(0.1, 1.0);
-  for (int trial = 0; trial < 300; ++trial) {
+  for (int trial = 0; trial < 400; ++trial) {
+    const double gap = trial % 2 == 0 ? 1.0 : 1e-6;
     const int n = 2 + trial % 15;
     const int m = 1 + trial % 20;
     QpProblem p(n, 0, m + 1);
     QpSolver s(n, 0, m + 1);
     Eigen::VectorXd combo = Eigen::VectorXd::Zero(n);
-    double combo_rhs = 1.0;
+    double combo_rhs = gap;
     for (int i = 0; i < m; ++i) {
       for (int j = 0; j < n; ++j) p.C(i, j) = gauss(rng);
       p.upper(i) = 1.0;

@@ -22,6 +22,11 @@
 // with λ_ineq[i] ≥ 0 when row i sits on its lower side, ≤ 0 on its upper side, 0 when inactive
 // (likewise λ_bound); λ_eq and the multipliers of rows with lower == upper have either sign.
 //
+// Ill-conditioned active sets (nearly parallel active normals, multipliers ≫ 1): when a violated
+// constraint cannot be added and the infeasibility certificate n⁺ = Σ rⱼnⱼ is no larger than its own
+// rounding error (100·ε·Σ|rⱼ|(|bⱼ| + |nⱼᵀx|)), the constraint is accepted as satisfied for this
+// solve rather than reporting a false Infeasible; max_violation() reports the residual left.
+//
 // Simple bounds are handled as constraints with normal ±e_i, so their cost per iteration is O(n)
 // instead of O(n²) for a general row. Rows (and bounds) with lower == upper exactly are equalities.
 //
@@ -153,6 +158,11 @@ class QpSolver {
   const Eigen::VectorXd& x() const { return x_; }
   /// ½ xᵀHx + gᵀx at x() (without the regularisation term).
   double objective() const { return objective_; }
+  /// Largest constraint residual of x(), each divided by max(1, ‖row‖) (0 when x() is feasible).
+  /// Optimal guarantees ≤ feasibility_tolerance except on ill-conditioned active sets, where a
+  /// constraint violated by less than the rounding error of its infeasibility certificate is
+  /// accepted (instead of a false Infeasible); this value then shows the residual left.
+  double max_violation() const { return max_violation_; }
   /// Multipliers, sign convention in the file comment: n_eq, n_ineq and n entries.
   const Eigen::VectorXd& eq_multipliers() const { return lambda_eq_; }
   const Eigen::VectorXd& ineq_multipliers() const { return lambda_ineq_; }
@@ -202,6 +212,8 @@ class QpSolver {
   void drop_active(int k);
   void point_from_active(const QpProblem& p);
   void set_row_active(const ActiveConstraint& e, bool active);
+  void set_excused(const ActiveConstraint& e, bool excused);
+  bool recheck_excused(const QpProblem& p);
   void finish(const QpProblem& p);
   QpStatus fail(QpStatus s, Detail d, int index) {
     status_ = s;
@@ -227,11 +239,13 @@ class QpSolver {
   std::vector<ActiveConstraint> warm_;        // capacity n
   std::vector<ActiveConstraint> skipped_eq_;  // dependent equalities to check, capacity n_eq+n_ineq+n
   std::vector<ActiveConstraint> active_out_;  // capacity n
-  std::vector<std::uint8_t> ineq_state_;      // per C row: 0 free, 1 active, 2 zero row (ignored)
+  std::vector<std::uint8_t> ineq_state_;      // per C row: free, active, zero row, excused (see .cpp)
   std::vector<std::uint8_t> bound_active_;    // per variable
   int q_ = 0;
   int num_skipped_ = 0;
   int num_active_out_ = 0;
+  int num_excused_ = 0;             // constraints accepted as satisfied up to rounding (see run())
+  double excused_tolerance_ = 0.0;  // the largest rounding level they were accepted at
 
   QpStatus status_ = QpStatus::InvalidInput;
   Detail detail_ = Detail::NotSized;
@@ -239,6 +253,7 @@ class QpSolver {
   int iterations_ = 0;
   int warm_added_ = 0;
   double objective_ = 0.0;
+  double max_violation_ = 0.0;
 };
 
 }  // namespace toro::qp
