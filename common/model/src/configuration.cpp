@@ -82,7 +82,7 @@ Eigen::VectorXd neutral(const Model& model) {
 void integrate(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q,
                const Eigen::Ref<const Eigen::VectorXd>& v, double dt, Eigen::Ref<Eigen::VectorXd> q_out) {
   assert(q.size() == model.nq && v.size() == model.nv && q_out.size() == model.nq);
-  const int bq = model.baseNq(), bv = model.baseNv();
+  const int bv = model.baseNv();
   if (model.base_type == BaseType::kFloating) {
     const Eigen::Quaterniond quat(q(6), q(3), q(4), q(5));
     const Eigen::Quaterniond next = (quaternionExp(dt * v.segment<3>(3)) * quat).normalized();
@@ -93,7 +93,6 @@ void integrate(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q,
     q_out(6) = next.w();
   }
   q_out.tail(model.njoints) = q.tail(model.njoints) + dt * v.segment(bv, model.njoints);
-  (void)bq;
 }
 
 void difference(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q0,

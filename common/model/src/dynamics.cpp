@@ -13,16 +13,14 @@ void rneaPass(const Model& model, Data& data, const Vector6d& a0, const double* 
               Eigen::VectorXd& out) {
   const int bv = model.baseNv();
   data.body_acceleration[0] = a0;
-  const auto body0 = [&]() {
+  {
     const Matrix6d& I = data.body_inertia_world[0];
+    data.body_force[0].noalias() = I * a0;
     if (use_velocity) {
       const Vector6d& v = data.body_velocity[0];
-      data.body_force[0] = I * a0 + detail::crossForce(v, I * v);
-    } else {
-      data.body_force[0] = I * a0;
+      data.body_force[0] += detail::crossForce(v, I * v);
     }
-  };
-  body0();
+  }
   for (int b = 1; b < model.nbodies; ++b) {
     const auto k = static_cast<size_t>(b);
     const auto p = static_cast<size_t>(model.parent[k]);

@@ -78,7 +78,6 @@ struct Builder {
   const ErrorContext& ctx;
   const urdf::ModelInterface& urdf;
   const std::map<std::string, int>& link_line;
-  const std::map<std::string, int>& joint_line;
   const std::map<std::string, std::vector<const XmlJoint*>>& children;  // file order
   Model& model;
   // Per body accumulators: Σ m, Σ m c, Σ (R I Rᵀ + m (|c|² 1 - c cᵀ)) about the body origin.
@@ -140,7 +139,7 @@ struct Builder {
   }
 
   // Depth-first walk; movable joints open a new body, fixed joints merge into `body`.
-  void visit(const std::string& link_name, int body, const Eigen::Isometry3d& X_body_link, int depth) {
+  void visit(const std::string& link_name, int body, const Eigen::Isometry3d& X_body_link) {
     const urdf::LinkConstSharedPtr link = urdf.getLink(link_name);
     frames[link_name] = Frame{link_name, body, X_body_link};
     addLinkInertia(*link, body, X_body_link);
@@ -154,7 +153,7 @@ struct Builder {
       if (!finite(origin)) ctx.fail(line, where + ": origin is not finite");
       const Eigen::Isometry3d X_body_joint = X_body_link * origin;
       if (joint->type == urdf::Joint::FIXED) {
-        visit(xj->child, body, X_body_joint, depth + 1);
+        visit(xj->child, body, X_body_joint);
         continue;
       }
       Eigen::Vector3d axis(joint->axis.x, joint->axis.y, joint->axis.z);
@@ -184,7 +183,7 @@ struct Builder {
       const int child_body = newBody(body, xj->child, X_body_joint, type, axis);
       model.joint_names.push_back(xj->name);
       lims.push_back({lower, upper, velocity, effort});
-      visit(xj->child, child_body, Eigen::Isometry3d::Identity(), depth + 1);
+      visit(xj->child, child_body, Eigen::Isometry3d::Identity());
     }
   }
   struct Limits {
@@ -320,10 +319,10 @@ Model buildModel(const std::string& xml, BaseType base_type, const ErrorContext&
   Model model;
   model.name = urdf->getName();
   model.base_type = base_type;
-  Builder b{ctx, *urdf, link_line, joint_line, children, model, {}, {}, {}, {}, {}};
+  Builder b{ctx, *urdf, link_line, children, model, {}, {}, {}, {}, {}};
   b.newBody(-1, roots[0]->name, Eigen::Isometry3d::Identity(), JointType::kRevolute,
             Eigen::Vector3d::UnitZ());
-  b.visit(roots[0]->name, 0, Eigen::Isometry3d::Identity(), 0);
+  b.visit(roots[0]->name, 0, Eigen::Isometry3d::Identity());
 
   model.nbodies = static_cast<int>(model.parent.size());
   model.njoints = model.nbodies - 1;
