@@ -6,6 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -392,6 +393,9 @@ Model loadModelFromUrdfString(const std::string& urdf_xml, BaseType base_type,
 }
 
 Model loadModelFromUrdfFile(const std::string& path, BaseType base_type) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw ModelError(path + ": not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ModelError(path + ": cannot open URDF file (missing or unreadable)");
   std::ostringstream ss;

@@ -74,6 +74,15 @@ TEST(Loader, MissingFile) {
   }
 }
 
+TEST(Loader, DirectoryIsNotAUrdf) {
+  try {
+    loadModelFromUrdfFile(::testing::TempDir());
+    FAIL();
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Loader, MalformedXmlReportsLine) {
   expectError("<?xml version=\"1.0\"?>\n<robot name=\"r\">\n<link name=\"a\">\n</robot>\n",
               {"malformed XML", ":3:", "link"});
