@@ -128,6 +128,8 @@ struct Model {
 // joint, after merging) whose total mass is zero, and invalid limits (lower > upper, negative
 // velocity/effort). Links without <inertial> are massless; they are fine only if merged into a body
 // with mass (e.g. sole or tool frames).
+// Loading is not real-time and not safe to run concurrently with other urdfdom users (urdfdom logs
+// through console_bridge's process-wide handler, which the loader borrows to report urdfdom's reason).
 Model loadModelFromUrdfFile(const std::string& path, BaseType base_type = BaseType::kFloating);
 // `source_name` is used in error messages in place of a file path.
 Model loadModelFromUrdfString(const std::string& urdf_xml, BaseType base_type = BaseType::kFloating,
