@@ -15,6 +15,10 @@ variables:
     default: chain
     choices: [chain, pd_hold]
     description: chain = the four control services; pd_hold = the PD + gravity TEST FIXTURE alone (bridge tests)
+  plant:
+    default: bullet
+    choices: [bullet, placeholder]
+    description: sim_bridge only; placeholder = the PLACEHOLDER joint plant (DDS plumbing tests, no Bullet)
   mode:
     default: lockstep
     choices: [lockstep, realtime]
@@ -91,7 +95,7 @@ processes:
     start_delay_ms: 300
     stop_timeout_ms: 5000
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
-           --ticks, "${ticks}"]
+           --ticks, "${ticks}", --set, "plant=${plant}"]
 
   - name: hw_bridge
     when: bridge == can

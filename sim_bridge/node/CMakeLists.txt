@@ -1,3 +1,3 @@
 add_executable(sim_bridge main.cpp)
-target_link_libraries(sim_bridge PRIVATE toro_node toro_bridge_core toro_sim_plant toro_recording)
+target_link_libraries(sim_bridge PRIVATE toro_node toro_bridge_core toro_sim_plant toro_sim_world toro_recording)
 toro_set_warnings(sim_bridge)

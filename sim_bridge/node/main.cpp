@@ -10,7 +10,9 @@
 //
 // Safe mode is sticky: only an OP_REARM operator request leaves it. Nothing malformed is ever applied.
 //
-// NOT YET (issue 4): the Bullet world. Until it lands the bridge steps the PLACEHOLDER joint plant.
+// Plant: the Bullet world of the scenario (`--scenario NAME_OR_FILE`, physics from `--config FILE`, default
+// sim_bridge/config/physics.yaml). `--set plant=placeholder` steps the PLACEHOLDER joint plant instead
+// (no Bullet, for tests of the DDS plumbing only).
 #include <time.h>
 
 #include <algorithm>
@@ -26,6 +28,7 @@
 #include "toro/node/convert.hpp"
 #include "toro/node/stage.hpp"
 #include "toro/recording/csv_recorder.hpp"
+#include "toro/sim/bullet_world_plant.hpp"
 #include "toro/sim/placeholder_plant.hpp"
 
 namespace {
@@ -71,6 +74,11 @@ BridgeSettings settingsFrom(const NodeOptions& o) {
     else if (key == "resend_ms") s.resend_ns = static_cast<std::int64_t>(num(1, 10000) * 1e6);
     else if (key == "realtime_max_lag") s.realtime_max_lag = static_cast<std::uint64_t>(num(1, 1000));
     else if (key == "safe_damping") s.safe_damping = num(0, 200);
+    else if (key == "plant") {
+      if (value != "bullet" && value != "placeholder") {
+        throw std::invalid_argument("--set plant=" + value + ": expected bullet or placeholder");
+      }
+    }
     else throw std::invalid_argument("--set " + key + ": unknown sim_bridge setting");
   }
   return s;
@@ -377,12 +385,24 @@ class SimBridge {
   std::int64_t start_ns_ = monotonicNs();
 };
 
+std::unique_ptr<sim::Plant> makePlant(const NodeOptions& o) {
+  bool placeholder = false;
+  for (const auto& kv : o.extra) placeholder |= kv == "plant=placeholder";
+  if (placeholder) return std::make_unique<sim::PlaceholderJointPlant>(sim::PlaceholderJointPlant::Config{});
+  try {
+    const auto scenario = sim::loadScenario(sim::resolveScenarioPath(o.scenario));
+    const auto physics = sim::loadPhysicsConfig(o.config.empty() ? sim::defaultPhysicsConfigPath() : o.config);
+    return sim::makeBulletWorldPlant(scenario, physics);
+  } catch (const sim::WorldConfigError& e) {
+    throw std::invalid_argument(e.what());  // bad scenario/physics input: exit code 2
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   return toro::node::runMain("sim_bridge", argc, argv, true, [](const toro::NodeOptions& o) {
-    auto plant = std::make_unique<toro::sim::PlaceholderJointPlant>(toro::sim::PlaceholderJointPlant::Config{});
-    SimBridge bridge(o, std::move(plant));
+    SimBridge bridge(o, makePlant(o));
     return bridge.run();
   });
 }

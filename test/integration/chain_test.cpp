@@ -17,9 +17,12 @@ namespace {
 
 const std::vector<std::string> kStages = {"state_estimator", "dcm_planner", "cam_optimizer", "wbc"};
 
-std::vector<std::string> launchArgs(const std::string& run_dir, int domain, const std::string& mode, int ticks) {
+// The backbone tests run the PLACEHOLDER plant: they test the plumbing, not the physics, and stay fast.
+std::vector<std::string> launchArgs(const std::string& run_dir, int domain, const std::string& mode, int ticks,
+                                    const std::string& plant = "placeholder") {
   return {"--profile", repoDir() + "/deploy/profiles/toro.yaml", "--bin-dir", binDir(), "--run-dir", run_dir,
-          "--domain", std::to_string(domain), "--mode", mode, "--ticks", std::to_string(ticks), "--scenario", "stand"};
+          "--domain", std::to_string(domain), "--mode", mode, "--ticks", std::to_string(ticks), "--scenario", "stand",
+          "--set", "plant=" + plant};
 }
 
 // (a) + (c): a tick travels bridge -> estimator -> planner -> CAM -> wbc -> bridge in lockstep, thousands
@@ -62,11 +65,13 @@ TEST(ChainIntegration, LockstepTicksTravelTheWholeChainWithNothingLost) {
 
 // Lockstep runs are deterministic: the same scenario twice gives byte-identical recordings, whatever
 // the scheduling of the five processes was.
-TEST(ChainIntegration, LockstepRecordingsAreBitIdentical) {
+class ChainDeterminism : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ChainDeterminism, LockstepRecordingsAreBitIdentical) {
   std::string recordings[2];
   for (int run = 0; run < 2; ++run) {
-    const std::string run_dir = freshDir("chain_determinism_" + std::to_string(run));
-    Child launcher(launcherExe(), launchArgs(run_dir, uniqueDomain(4 + run), "lockstep", 1500),
+    const std::string run_dir = freshDir("chain_determinism_" + GetParam() + std::to_string(run));
+    Child launcher(launcherExe(), launchArgs(run_dir, uniqueDomain(4 + run), "lockstep", 1500, GetParam()),
                    run_dir + "/launcher.out");
     const auto code = launcher.wait(120s);
     ASSERT_TRUE(code.has_value());
@@ -77,6 +82,8 @@ TEST(ChainIntegration, LockstepRecordingsAreBitIdentical) {
   EXPECT_EQ(std::count(recordings[0].begin(), recordings[0].end(), '\n'), 1501);
   EXPECT_TRUE(recordings[0] == recordings[1]) << "two lockstep runs of the same scenario differ";
 }
+
+INSTANTIATE_TEST_SUITE_P(Plants, ChainDeterminism, ::testing::Values("placeholder", "bullet"));
 
 // Realtime mode: the bridge ticks on the wall clock and the chain keeps up. On a loaded 2-core machine
 // individual ticks can be late (that is what the watchdog is for), so this checks that the chain ran at
