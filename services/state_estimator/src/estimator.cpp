@@ -256,9 +256,11 @@ void StateEstimator::step(const SensorFrame& in, const CoMForceFeedback& com_for
     initialised_now = true;
   }
 
-  // Touch-down: anchor the sole where the current estimate puts it (step 5).
+  // A sole that touches down now is anchored after this tick's filter update (step 5) and is not yet
+  // part of the kinematic average; the soles anchored before carry the estimate.
+  std::array<bool, 2> touchdown{};
   for (std::size_t i = 0; i < 2; ++i) {
-    if (contact_[i] && !sole_was_in_contact_[i] && !initialised_now) anchor_[i] = p_ + d[i];
+    touchdown[i] = contact_[i] && !sole_was_in_contact_[i] && !initialised_now;
     sole_was_in_contact_[i] = contact_[i];
   }
 
@@ -266,7 +268,7 @@ void StateEstimator::step(const SensorFrame& in, const CoMForceFeedback& com_for
   Eigen::Vector3d p_kin = Eigen::Vector3d::Zero(), v_kin = Eigen::Vector3d::Zero();
   double w_sum = 0;
   for (std::size_t i = 0; i < 2; ++i) {
-    if (!contact_[i]) continue;
+    if (!contact_[i] || touchdown[i]) continue;
     p_kin += weight[i] * (anchor_[i] - d[i]);
     v_kin -= weight[i] * dd[i];
     w_sum += weight[i];
@@ -287,6 +289,9 @@ void StateEstimator::step(const SensorFrame& in, const CoMForceFeedback& com_for
     if (have_kin) p_new += dt * config_.base_position_gain * (p_kin - p_);
     p_ = p_new;
     v_base_ = v_new;
+  }
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (touchdown[i]) anchor_[i] = p_ + d[i];
   }
 
   // CoM and CAM (step 8), from the same kinematics (base at the origin, zero base linear velocity).

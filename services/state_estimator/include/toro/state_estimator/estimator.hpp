@@ -18,7 +18,8 @@
 //   4. Initialisation, at the first tick with both soles in contact: p_b = -(d_r + d_l)/2, so the sole
 //      midpoint is the world origin and the soles' mean height is 0; each sole is anchored at
 //      a_i = p_b + d_i. Before that the estimate is not valid.
-//   5. A sole that touches down later is anchored at a_i = p̂_b + d_i (current estimate).
+//   5. A sole that touches down later is anchored at a_i = p̂_b + d_i with p̂_b after this tick's filter
+//      update (step 7), which the soles anchored before carry; it joins the average from the next tick.
 //   6. Leg kinematics, each sole in contact stationary (a_i = p_b + d_i, 0 = ṗ_b + ḋ_i), averaged with
 //      normal-force weights w_i = max(f_n,i, min_foot_weight):
 //        p_kin = Σ w_i (a_i - d_i) / Σ w_i,   v_kin = -Σ w_i ḋ_i / Σ w_i.
