@@ -14,4 +14,4 @@ scene:
     armrests:
       height: hands            # tops at the solved hand-sphere bottoms (z = 0.80); or a number [m]
       size: [0.30, 0.08, 0.04] # [m] centred under each hand
-  spawn_gap: 0.0002
+  spawn_gap: 0.0             # feet and seat both touching exactly

@@ -17,7 +17,7 @@ struct Fixture {
   explicit Fixture(const std::string& scenario) {
     plant = makeBulletWorldPlant(test::shippedScenario(scenario), test::shippedPhysics());
     ctl = std::make_unique<test::PostureHoldController>(plant->model(), plant->initialConfiguration(),
-                                                       std::vector<std::string>{"r_sole", "l_sole"});
+                                                       std::vector<test::Support>{{"r_sole"}, {"l_sole"}});
     q.resize(plant->model().nq);
     v.resize(plant->model().nv);
     tau.assign(plant->numJoints(), 0.0);

@@ -216,6 +216,13 @@ BulletWorldPlantImpl::BulletWorldPlantImpl(const ScenarioConfig& scenario, const
   sizeReadout(readout_);
   tm::forwardKinematics(model_, data_, q_, v_);
   imu_velocity_prev_.setZero();
+  // Eigen vectors are not zeroed by value-initialisation: clear the impulse sums before the first
+  // readout, or tick 0 reports whatever the heap held (and runs stop being reproducible).
+  for (std::size_t c = 0; c < kNumContacts; ++c) {
+    impulse_force_[c].setZero();
+    impulse_moment_[c].setZero();
+    impulse_normal_[c] = 0.0;
+  }
   updateSensors();
 }
 
@@ -380,6 +387,10 @@ void BulletWorldPlantImpl::buildWorld() {
   world_ = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher_.get(), broadphase_.get(), solver_.get(),
                                                       collision_config_.get());
   world_->setGravity(bt(physics_.gravity));
+  // Overlapping pairs are otherwise processed in an order that depends on heap addresses, which differ
+  // between processes: contact sums then differ in the last bits and lockstep runs stop being
+  // bit-reproducible across processes.
+  world_->getDispatchInfo().m_deterministicOverlappingPairs = true;
   btContactSolverInfo& info = world_->getSolverInfo();
   info.m_numIterations = physics_.solver_iterations;
   info.m_erp = physics_.joint_limit_erp;

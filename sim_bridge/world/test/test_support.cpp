@@ -1,6 +1,8 @@
 #include "test_support.hpp"
 
+#include <Eigen/LU>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 
 namespace toro::sim::test {
@@ -13,22 +15,28 @@ ScenarioConfig shippedScenario(const std::string& name) {
 PhysicsConfig shippedPhysics() { return loadPhysicsConfig(std::string(TORO_SIM_CONFIG_DIR) + "/physics.yaml"); }
 
 PostureHoldController::PostureHoldController(const tm::Model& model, const Eigen::VectorXd& q_ref,
-                                             std::vector<std::string> support_frames, double kp_per_effort,
+                                             std::vector<Support> supports, double kp_per_effort,
                                              double zeta)
     : model_(model), data_(model), q_ref_(q_ref) {
   tm::forwardKinematics(model_, data_, q_ref_);
   tm::crba(model_, data_);
+  // Articulated (effective) inertia of each joint with the rest of the robot free: 1 / (M^-1)_jj. The
+  // gains are held for one control period, so the closed loop of the lightest joints (wrists) needs
+  // omega * dt well below 1: Kp <= (0.25 / dt)^2 m_eff with dt = 1 ms.
+  const Eigen::MatrixXd Minv = data_.M.inverse();
   const int n = model_.njoints;
   kp_.resize(n);
   kd_.resize(n);
   for (int j = 0; j < n; ++j) {
-    kp_(j) = kp_per_effort * model_.effort_limit(j);
-    const double m = data_.M(model_.jointIdxV(j), model_.jointIdxV(j));
-    kd_(j) = 2.0 * zeta * std::sqrt(kp_(j) * m);
+    const int i = model_.jointIdxV(j);
+    const double m_eff = 1.0 / Minv(i, i);
+    kp_(j) = std::min(kp_per_effort * model_.effort_limit(j), 250.0 * 250.0 * m_eff);
+    kd_(j) = 2.0 * zeta * std::sqrt(kp_(j) * m_eff);
   }
-  for (const auto& f : support_frames) {
-    frames_.push_back(model_.frameId(f));
-    six_d_.push_back(f.find("sole") != std::string::npos);
+  for (const auto& s : supports) {
+    frames_.push_back(model_.frameId(s.frame));
+    six_d_.push_back(s.frame.find("sole") != std::string::npos);
+    normals_.push_back(s.normal);
   }
 }
 
@@ -48,8 +56,23 @@ void PostureHoldController::compute(const Eigen::VectorXd& q, const Eigen::Vecto
       Jc.middleRows(r, k) = J.topRows(k);
       r += k;
     }
-    const Eigen::MatrixXd JbT = Jc.leftCols(6).transpose();  // 6 x rows
-    const Eigen::VectorXd F = JbT.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(g.head<6>());
+    // Weighted minimum norm F = B y, min |y|: B scales the components that should stay small by 0.1.
+    Eigen::MatrixXd B = Eigen::MatrixXd::Identity(rows, rows);
+    r = 0;
+    for (std::size_t i = 0; i < frames_.size(); ++i) {
+      if (six_d_[i]) {
+        B.block<3, 3>(r + 3, r + 3) *= 0.1;
+      } else if (normals_[i].norm() > 0) {
+        const Eigen::Vector3d n = normals_[i].normalized();
+        const Eigen::Vector3d t1 = n.unitOrthogonal(), t2 = n.cross(t1);
+        B.block<3, 1>(r, r) = n;
+        B.block<3, 1>(r, r + 1) = 0.1 * t1;
+        B.block<3, 1>(r, r + 2) = 0.1 * t2;
+      }
+      r += six_d_[i] ? 6 : 3;
+    }
+    const Eigen::MatrixXd A = Jc.leftCols(6).transpose() * B;  // 6 x rows
+    const Eigen::VectorXd F = B * A.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(g.head<6>());
     tg -= Jc.rightCols(model_.njoints).transpose() * F;
   }
   tau.resize(static_cast<std::size_t>(model_.njoints));

@@ -18,11 +18,19 @@ PhysicsConfig shippedPhysics();
 // with the base part of the gravity wrench carried by `support_frames` (6-D for sole frames, 3-D point
 // forces otherwise) by the minimum-norm contact forces F: J_b^T F = g_b, τ_g = g_j - J_j^T F. With no
 // support frames, τ_g = g_j (the base-fixed gravity torques).
-// Gains: Kp_j = kp_per_effort * effort_j, Kd_j = 2 ζ sqrt(Kp_j M_jj(q_ref)) (M: joint-space inertia).
+// Gains: Kp_j = min(kp_per_effort * effort_j, 250² m_j), Kd_j = 2 ζ sqrt(Kp_j m_j), m_j = 1 / (M⁻¹)_jj the
+// articulated inertia of joint j at q_ref (M: joint-space inertia with the floating base).
+// A support in the gravity distribution: a sole frame (6-D, moments cost 100x) or a point (3-D); a point
+// with a `normal` has its tangential force components cost 100x (a hand pushing on a wall).
+struct Support {
+  std::string frame;
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+};
+
 class PostureHoldController {
  public:
   PostureHoldController(const toro::model::Model& model, const Eigen::VectorXd& q_ref,
-                        std::vector<std::string> support_frames, double kp_per_effort = 20.0, double zeta = 0.7);
+                        std::vector<Support> supports, double kp_per_effort = 20.0, double zeta = 0.7);
   // q (nq), v (nv) -> tau (njoints).
   void compute(const Eigen::VectorXd& q, const Eigen::VectorXd& v, std::vector<double>& tau);
 
@@ -32,6 +40,7 @@ class PostureHoldController {
   Eigen::VectorXd q_ref_, kp_, kd_;
   std::vector<int> frames_;
   std::vector<bool> six_d_;
+  std::vector<Eigen::Vector3d> normals_;
 };
 
 // Total mechanical energy (kinetic + potential w.r.t. z = 0, with model.gravity) of state (q, v).
