@@ -36,7 +36,8 @@ Family family(bool four_contacts) {
 // Tick k of a smooth motion command around the rest input.
 void command(const WbcInput& rest, int k, bool push, WbcInput& in) {
   const double ph = 2.0 * M_PI * k / kSequence;
-  in.com_position_cmd = rest.com_position_cmd + Eigen::Vector3d(0.01 * std::sin(ph), 0.005 * std::cos(ph), 0.0);
+  in.com_position_cmd =
+      rest.com_position_cmd + Eigen::Vector3d(0.01 * std::sin(ph), 0.005 * std::cos(ph), 0.0);
   in.com_velocity_cmd = Eigen::Vector3d(0.05 * std::cos(ph), 0.0, 0.0);
   in.com_acceleration_cmd = Eigen::Vector3d(push ? -2.0 - 2.0 * std::sin(ph) : 0.3 * std::sin(ph), 0.0, 0.0);
   in.com_impedance_mask = {!push, true, true};
@@ -103,10 +104,10 @@ void BM_Step(benchmark::State& state, bool four_contacts) {
   state.counters["qp_us"] = qp_us / static_cast<double>(steps);
 }
 
-BENCHMARK_CAPTURE(BM_QpSolve, double_support/cold, false, false)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_QpSolve, double_support/warm, false, true)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_QpSolve, four_contacts/cold, true, false)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_QpSolve, four_contacts/warm, true, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_QpSolve, double_support / cold, false, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_QpSolve, double_support / warm, false, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_QpSolve, four_contacts / cold, true, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_QpSolve, four_contacts / warm, true, true)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Step, double_support, false)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Step, four_contacts, true)->Unit(benchmark::kMicrosecond);
 

@@ -9,7 +9,9 @@
 // COMMAND_DAMPING with zero torques and the configured damping gains.
 #include <algorithm>
 #include <iostream>
+#include <stdexcept>
 #include <string>
+#include <utility>
 
 #include <toro/core/robot_layout.hpp>
 #include <toro/model/model.hpp>
@@ -24,7 +26,8 @@ using namespace toro;
 std::string configPath(const NodeOptions& o) {
   if (!o.config.empty()) return o.config;
   const std::string& s = o.scenario;
-  const bool is_file = s.find('/') != std::string::npos || (s.size() > 5 && s.compare(s.size() - 5, 5, ".yaml") == 0);
+  const bool is_file =
+      s.find('/') != std::string::npos || (s.size() > 5 && s.compare(s.size() - 5, 5, ".yaml") == 0);
   if (is_file) return s;
   if (s.empty() || s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
                        std::string::npos) {
@@ -62,25 +65,34 @@ int run(const NodeOptions& o) {
   // Start-up (may throw: bad URDF, bad config -> exit code 2 with the message).
   const model::Model model = model::loadModelFromUrdfFile(TORO_URDF_PATH);
   if (model.njoints != static_cast<int>(kNumJoints)) {
-    throw std::invalid_argument(std::string("wbc: ") + TORO_URDF_PATH + " has " + std::to_string(model.njoints) +
-                                " joints, the message layout " + std::to_string(kNumJoints));
+    throw std::invalid_argument(std::string("wbc: ") + TORO_URDF_PATH + " has " +
+                                std::to_string(model.njoints) + " joints, the message layout " +
+                                std::to_string(kNumJoints));
   }
   for (std::size_t j = 0; j < kNumJoints; ++j) {
     if (model.joint_names[j] != kJointNames[j]) {
-      throw std::invalid_argument(std::string("wbc: joint ") + std::to_string(j) + " of " + TORO_URDF_PATH + " is '" +
-                                  model.joint_names[j] + "', the message layout expects '" +
+      throw std::invalid_argument(std::string("wbc: joint ") + std::to_string(j) + " of " + TORO_URDF_PATH +
+                                  " is '" + model.joint_names[j] + "', the message layout expects '" +
                                   std::string(kJointNames[j]) + "'");
     }
   }
   const std::string config_path = configPath(o);
-  wbc::WholeBodyController controller(model, wbc::loadWbcConfigFile(config_path));
+  wbc::WbcConfig config;
+  try {
+    config = wbc::loadWbcConfigFile(config_path);
+  } catch (const wbc::WbcConfigError& e) {
+    throw std::invalid_argument(e.what());  // bad input: exit code 2
+  }
+  wbc::WholeBodyController controller(model, std::move(config));
   std::cerr << "wbc: passivity-based whole-body controller, config " << config_path << "\n";
 
   node::Runtime rt(o);
   node::Input<msg::EstimatedState> estimate(rt, dds::topics::kEstimatedState);
   node::Input<msg::MotionCommand> motion(rt, dds::topics::kMotionCommand);
-  auto command_writer = rt.participant().makeWriter<msg::JointCommand>(dds::topics::kJointCommand, rt.periodicProfile());
-  auto status_writer = rt.participant().makeWriter<msg::WbcStatus>(dds::topics::kWbcStatus, rt.periodicProfile());
+  auto command_writer =
+      rt.participant().makeWriter<msg::JointCommand>(dds::topics::kJointCommand, rt.periodicProfile());
+  auto status_writer =
+      rt.participant().makeWriter<msg::WbcStatus>(dds::topics::kWbcStatus, rt.periodicProfile());
   wbc::WbcInput in(model);
   wbc::WbcOutput res(model);
   msg::JointCommand command;
@@ -90,7 +102,8 @@ int run(const NodeOptions& o) {
   node::TickProgress progress;
   const auto n = static_cast<std::size_t>(model.njoints);
   const Eigen::VectorXd& safe_damping = controller.safeDamping();
-  bool logged_invalid_estimate = false, logged_bad_sizes = false, logged_no_joint_cmd = false, logged_failure = false;
+  bool logged_invalid_estimate = false, logged_bad_sizes = false, logged_no_joint_cmd = false,
+       logged_failure = false;
   // Health message: short literals (fit std::string's small buffer: no allocation per loop).
   const char* stage_message = "";
 
@@ -142,8 +155,9 @@ int run(const NodeOptions& o) {
       stage_message = "no estimate";
     } else if (e.joint_position().size() != n || e.joint_velocity().size() != n) {
       if (!logged_bad_sizes) {
-        std::cerr << "wbc: EstimatedState carries " << e.joint_position().size() << "/" << e.joint_velocity().size()
-                  << " joint positions/velocities, the robot has " << n << ": commanding joint damping\n";
+        std::cerr << "wbc: EstimatedState carries " << e.joint_position().size() << "/"
+                  << e.joint_velocity().size() << " joint positions/velocities, the robot has " << n
+                  << ": commanding joint damping\n";
         logged_bad_sizes = true;
       }
       commandDamping(msg::QP_NOT_RUN);
@@ -167,7 +181,8 @@ int run(const NodeOptions& o) {
         in.v[static_cast<Eigen::Index>(6 + j)] = e.joint_velocity()[j];
       }
       const Vec3 xc = node::toVec3(mc.com_position_cmd()), vc = node::toVec3(mc.com_velocity_cmd()),
-                 ac = node::toVec3(mc.com_acceleration_cmd()), wc = node::toVec3(mc.waist_angular_velocity_cmd());
+                 ac = node::toVec3(mc.com_acceleration_cmd()),
+                 wc = node::toVec3(mc.waist_angular_velocity_cmd());
       in.com_position_cmd = Eigen::Vector3d(xc.x, xc.y, xc.z);
       in.com_velocity_cmd = Eigen::Vector3d(vc.x, vc.y, vc.z);
       in.com_acceleration_cmd = Eigen::Vector3d(ac.x, ac.y, ac.z);
@@ -216,8 +231,9 @@ int run(const NodeOptions& o) {
                     << ") at tick " << k << ": commanding joint damping until restarted\n";
           logged_failure = true;
         }
-        commandDamping(res.qp_run ? toMsg(res.qp_status)
-                                  : (st == wbc::WbcStepStatus::kInvalidInput ? msg::QP_INVALID_INPUT : msg::QP_NOT_RUN));
+        commandDamping(
+            res.qp_run ? toMsg(res.qp_status)
+                       : (st == wbc::WbcStepStatus::kInvalidInput ? msg::QP_INVALID_INPUT : msg::QP_NOT_RUN));
         setWrench(status.com_wrench_desired(), res.com_wrench_desired);
         stage_message = st == wbc::WbcStepStatus::kInvalidInput ? "invalid input" : "failed: damping";
       }
@@ -229,15 +245,18 @@ int run(const NodeOptions& o) {
     rt.stepStats().record(monotonicNs() - t0);
     progress.done(k);
   };
-  node::runStageLoop(rt, progress, on_wake, [](const msg::OperatorRequest&) {},
-                     [&] {
-                       node::StageReport r;
-                       r.message = stage_message;
-                       return r;
-                     },
-                     std::chrono::milliseconds(5));
+  node::runStageLoop(
+      rt, progress, on_wake, [](const msg::OperatorRequest&) {},
+      [&] {
+        node::StageReport r;
+        r.message = stage_message;
+        return r;
+      },
+      std::chrono::milliseconds(5));
   return 0;
 }
 }  // namespace
 
-int main(int argc, char** argv) { return toro::node::runMain("wbc", argc, argv, false, run); }
+int main(int argc, char** argv) {
+  return toro::node::runMain("wbc", argc, argv, false, run);
+}

@@ -87,8 +87,8 @@ class Reader {
   }
   // A list of exactly N numbers, each >= 0 (gains) unless allow_negative.
   template <int N>
-  Eigen::Matrix<double, N, 1> vector(const YAML::Node& parent, const std::string& parent_key, const std::string& name,
-                                     bool allow_negative) const {
+  Eigen::Matrix<double, N, 1> vector(const YAML::Node& parent, const std::string& parent_key,
+                                     const std::string& name, bool allow_negative) const {
     const std::string key = join(parent_key, name);
     const YAML::Node n = child(parent, parent_key, name);
     if (!n.IsSequence() || static_cast<int>(n.size()) != N) {
@@ -119,7 +119,8 @@ FootContactConfig readFeet(const Reader& r, const YAML::Node& node, const std::s
   f.sole_width = r.number(node, key, "sole_width", 0.0, false, 1.0);
   f.cop_margin = r.number(node, key, "cop_margin", 0.0, true);
   if (2.0 * f.cop_margin >= std::min(f.sole_length, f.sole_width)) {
-    r.fail(Reader::join(key, "cop_margin"), node["cop_margin"], "leaves no admissible CoP region inside the sole");
+    r.fail(Reader::join(key, "cop_margin"), node["cop_margin"],
+           "leaves no admissible CoP region inside the sole");
   }
   f.yaw_torque_coefficient = r.number(node, key, "yaw_torque_coefficient", 0.0, true);
   return f;
@@ -142,8 +143,8 @@ WbcConfig parseRoot(const YAML::Node& root, const std::string& source) {
   const Reader r(source);
   r.requireMap(root, "");
   r.onlyKeys(root, "",
-             {"control_period", "torque_limit_fraction", "com_impedance", "waist_impedance", "feedforward", "qp",
-              "contacts", "joint_impedance", "safe_damping"});
+             {"control_period", "torque_limit_fraction", "com_impedance", "waist_impedance", "feedforward",
+              "qp", "contacts", "joint_impedance", "safe_damping"});
   WbcConfig c;
   c.source = source;
   c.control_period = r.number(root, "", "control_period", 0.0, false, 1.0);
@@ -173,10 +174,12 @@ WbcConfig parseRoot(const YAML::Node& root, const std::string& source) {
 
   const YAML::Node qp = r.child(root, "", "qp");
   r.requireMap(qp, "qp");
-  r.onlyKeys(qp, "qp",
-             {"wrench_weights", "regularization", "even_split_weight", "max_iterations", "max_fallback_ticks"});
+  r.onlyKeys(
+      qp, "qp",
+      {"wrench_weights", "regularization", "even_split_weight", "max_iterations", "max_fallback_ticks"});
   c.wrench_weights = r.vector<6>(qp, "qp", "wrench_weights", false);
-  if (c.wrench_weights.minCoeff() <= 0.0) r.fail("qp.wrench_weights", qp["wrench_weights"], "every weight must be > 0");
+  if (c.wrench_weights.minCoeff() <= 0.0)
+    r.fail("qp.wrench_weights", qp["wrench_weights"], "every weight must be > 0");
   c.regularization = r.number(qp, "qp", "regularization", 0.0, false);
   c.even_split_weight = qp["even_split_weight"] ? r.number(qp, "qp", "even_split_weight", 0.0, true) : 0.0;
   c.max_iterations = r.integer(qp, "qp", "max_iterations", 1, 100000);

@@ -63,7 +63,8 @@ WbcOutput::WbcOutput(const model::Model& model)
 WholeBodyController::WholeBodyController(const model::Model& model, WbcConfig config)
     : model_(model), config_(std::move(config)), data_(model), n_(model.njoints) {
   if (model.base_type != model::BaseType::kFloating) {
-    throw std::invalid_argument("WholeBodyController: the model '" + model.name + "' must have a floating base");
+    throw std::invalid_argument("WholeBodyController: the model '" + model.name +
+                                "' must have a floating base");
   }
   const int nv = model.nv;
   std::array<std::vector<int>, kContactCount> paths;
@@ -71,7 +72,8 @@ WholeBodyController::WholeBodyController(const model::Model& model, WbcConfig co
     const int f = model.findFrame(kContactFrames[static_cast<std::size_t>(c)]);
     if (f < 0) {
       throw std::invalid_argument(std::string("WholeBodyController: the model '") + model.name +
-                                  "' has no contact frame '" + kContactFrames[static_cast<std::size_t>(c)] + "'");
+                                  "' has no contact frame '" + kContactFrames[static_cast<std::size_t>(c)] +
+                                  "'");
     }
     frame_[static_cast<std::size_t>(c)] = f;
     paths[static_cast<std::size_t>(c)] = pathJoints(model, model.frames[static_cast<std::size_t>(f)].body);
@@ -107,14 +109,17 @@ WholeBodyController::WholeBodyController(const model::Model& model, WbcConfig co
   dq_ = Eigen::VectorXd::Constant(n_, config_.joint_damping_default);
   for (const auto& [name, gains] : config_.joint_overrides) {
     const int j = model.findJoint(name);
-    if (j < 0) throw WbcConfigError(config_.source + ": joint_impedance.joints." + name + ": no such joint in the model");
+    if (j < 0)
+      throw WbcConfigError(config_.source + ": joint_impedance.joints." + name +
+                           ": no such joint in the model");
     kq_[j] = gains[0];
     dq_[j] = gains[1];
   }
   safe_damping_ = Eigen::VectorXd::Constant(n_, config_.safe_damping_default);
   for (const auto& [name, gain] : config_.safe_damping_overrides) {
     const int j = model.findJoint(name);
-    if (j < 0) throw WbcConfigError(config_.source + ": safe_damping.joints." + name + ": no such joint in the model");
+    if (j < 0)
+      throw WbcConfigError(config_.source + ": safe_damping.joints." + name + ": no such joint in the model");
     safe_damping_[j] = gain;
   }
 
@@ -241,7 +246,8 @@ void WholeBodyController::computeDesiredWrench(const WbcInput& in, WbcOutput& ou
 void WholeBodyController::computeJointImpedance(const WbcInput& in, WbcOutput& out) noexcept {
   for (int j = 0; j < n_; ++j) {
     const int iq = model_.jointIdxQ(j), iv = model_.jointIdxV(j);
-    double t = kq_[j] * (q_[iq] - in.joint_position_cmd[j]) + dq_[j] * (data_.v[iv] - in.joint_velocity_cmd[j]);
+    double t =
+        kq_[j] * (q_[iq] - in.joint_position_cmd[j]) + dq_[j] * (data_.v[iv] - in.joint_velocity_cmd[j]);
     // The impedance alone never asks for more than the joint may give: keeps rows (22) consistent.
     t = std::clamp(t, -tau_max_[j], tau_max_[j]);
     tau_imp_[j] = free_weight_[j] * t;
@@ -291,8 +297,8 @@ void WholeBodyController::buildQp(const WbcOutput&) noexcept {
       p.upper[r] = hi;
       ++r;
       // Each limited component a·(f or τ) with |a·x| ≤ k n·f, as ±a·x − k n·f ≤ 0.
-      const std::array<std::pair<Eigen::Vector3d, double>, 5> limited{{{tx, mu}, {ty, mu}, {tx, cop_y},
-                                                                       {ty, cop_x}, {nz, feet.yaw_torque_coefficient}}};
+      const std::array<std::pair<Eigen::Vector3d, double>, 5> limited{
+          {{tx, mu}, {ty, mu}, {tx, cop_y}, {ty, cop_x}, {nz, feet.yaw_torque_coefficient}}};
       for (int k = 0; k < 5; ++k) {
         const int off = k < 2 ? 0 : 3;  // friction rows act on f, the others on τ
         for (double sign : {1.0, -1.0}) {
@@ -329,8 +335,10 @@ void WholeBodyController::buildQp(const WbcOutput&) noexcept {
   p.H.diagonal().array() += config_.regularization;
   if (config_.even_split_weight > 0.0 && in_qp_[kRightSole] && in_qp_[kLeftSole]) {
     Eigen::Matrix<double, kNumQpVariables, 1> a = Eigen::Matrix<double, kNumQpVariables, 1>::Zero();
-    a.segment<3>(col_[kRightSole]) = data_.frame_pose[static_cast<std::size_t>(frame_[kRightSole])].linear().col(2);
-    a.segment<3>(col_[kLeftSole]) = -data_.frame_pose[static_cast<std::size_t>(frame_[kLeftSole])].linear().col(2);
+    a.segment<3>(col_[kRightSole]) =
+        data_.frame_pose[static_cast<std::size_t>(frame_[kRightSole])].linear().col(2);
+    a.segment<3>(col_[kLeftSole]) =
+        -data_.frame_pose[static_cast<std::size_t>(frame_[kLeftSole])].linear().col(2);
     p.H.noalias() += config_.even_split_weight * a * a.transpose();
   }
   p.g.noalias() = WG_.transpose() * w_des_;  // then negated in place: -(A*b) would evaluate into a temporary
@@ -343,7 +351,8 @@ void WholeBodyController::buildQp(const WbcOutput&) noexcept {
 }
 
 void WholeBodyController::finishTorques(const Eigen::Ref<const Eigen::VectorXd>& w, WbcOutput& out) noexcept {
-  // (7): τ = τ_ff − J'ᵀ w − S_fᵀ τ_f^imp, then clamped to ±τ̄ (a no-op up to tolerance when the QP is optimal).
+  // (7): τ = τ_ff − J'ᵀ w − S_fᵀ τ_f^imp, then clamped to ±τ̄ (a no-op up to tolerance when the QP is
+  // optimal).
   tau_raw_ = tau_ff_ - tau_imp_;
   tau_raw_.noalias() -= JtT_ * w;
   for (int j = 0; j < n_; ++j) {

@@ -50,7 +50,9 @@ int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
   *out = __libc_memalign(alignment, size);
   return *out != nullptr ? 0 : 12;  // ENOMEM
 }
-void free(void* ptr) { __libc_free(ptr); }
+void free(void* ptr) {
+  __libc_free(ptr);
+}
 }
 
 namespace toro::wbc {

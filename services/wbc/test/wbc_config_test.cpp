@@ -14,7 +14,9 @@ std::string readFile(const std::string& path) {
   std::ifstream in(path);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
-std::string standText() { return readFile(std::string(TORO_WBC_CONFIG_DIR) + "/stand.yaml"); }
+std::string standText() {
+  return readFile(std::string(TORO_WBC_CONFIG_DIR) + "/stand.yaml");
+}
 
 // Replaces the first match of `pattern` in the stand config and expects an error matching `expected`.
 void expectError(const std::string& pattern, const std::string& replacement, const std::string& expected) {
@@ -78,7 +80,8 @@ TEST(WbcConfig, BadValuesNameTheKey) {
               "com_impedance.stiffness.*list of 3 numbers");
   expectError("stiffness: \\[1500.0, 1500.0, 1500.0\\]", "stiffness: [1500.0, -1.0, 1500.0]",
               "com_impedance.stiffness\\[1\\].*>= 0");
-  expectError("damping: \\[50.0, 50.0, 50.0\\]", "damping: [50.0, .nan, 50.0]", "waist_impedance.damping\\[1\\].*finite");
+  expectError("damping: \\[50.0, 50.0, 50.0\\]", "damping: [50.0, .nan, 50.0]",
+              "waist_impedance.damping\\[1\\].*finite");
   expectError("feedforward: full", "feedforward: fancy", "feedforward.*'full' or 'linear'");
   expectError("max_iterations: 200", "max_iterations: lots", "qp.max_iterations.*integer");
   expectError("regularization: 1.0e-4", "regularization: 0", "qp.regularization.*> 0");
@@ -86,7 +89,8 @@ TEST(WbcConfig, BadValuesNameTheKey) {
   expectError("ramp_time: 0.1", "ramp_time: abc", "contacts.ramp_time.*expected a number, got 'abc'");
   expectError("cop_margin: 0.01", "cop_margin: 0.06", "contacts.feet.cop_margin.*no admissible CoP");
   expectError("normal: \\[-1.0, 0.0, 0.0\\]", "normal: [0.0, 0.0, 0.0]", "contacts.r_hand.normal.*non-zero");
-  expectError("max_normal_force: 1000.0", "max_normal_force: -5", "contacts.r_hand.max_normal_force.*must be >");
+  expectError("max_normal_force: 1000.0", "max_normal_force: -5",
+              "contacts.r_hand.max_normal_force.*must be >");
   expectError("  feet:", "  fet:", "contacts.fet.*unknown key");
   expectError("friction: 0.7 ", "frictoin: 0.7 ", "contacts.feet.frictoin.*unknown key");
   expectError("default: 5.0", "default: 0", "safe_damping.default.*> 0");
@@ -99,7 +103,8 @@ TEST(WbcConfig, UnknownJointNamesAreReportedByTheController) {
     WholeBodyController wbc(test::toroModel(), c);
     FAIL();
   } catch (const WbcConfigError& e) {
-    EXPECT_TRUE(std::regex_search(e.what(), std::regex("^joints.yaml: joint_impedance.joints.r_tail: no such joint")))
+    EXPECT_TRUE(
+        std::regex_search(e.what(), std::regex("^joints.yaml: joint_impedance.joints.r_tail: no such joint")))
         << e.what();
   }
 }

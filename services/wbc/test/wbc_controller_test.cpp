@@ -22,8 +22,10 @@ struct FootWrench {
   Eigen::Vector3d f, tau;
 };
 FootWrench inSoleFrame(const WholeBodyController& wbc, const WbcOutput& out, int c) {
-  const Eigen::Matrix3d R = wbc.data().frame_pose[static_cast<std::size_t>(toroModel().frameId(kContactFrames[c]))].linear();
-  return {R.transpose() * out.contact_wrenches[c].head<3>(), R.transpose() * out.contact_wrenches[c].tail<3>()};
+  const Eigen::Matrix3d R =
+      wbc.data().frame_pose[static_cast<std::size_t>(toroModel().frameId(kContactFrames[c]))].linear();
+  return {R.transpose() * out.contact_wrenches[c].head<3>(),
+          R.transpose() * out.contact_wrenches[c].tail<3>()};
 }
 
 // Foot constraints of the QP (friction pyramid, unilateral, CoP, yaw) checked from the solution.
@@ -78,8 +80,9 @@ TEST(WbcChains, ContactChainsAreTheLimbJoints) {
   };
   EXPECT_EQ(names(kRightSole), (std::vector<std::string>{"r_hip_roll", "r_hip_pitch", "r_hip_yaw", "r_knee",
                                                          "r_ankle_roll", "r_ankle_pitch"}));
-  EXPECT_EQ(names(kLeftHand), (std::vector<std::string>{"l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw",
-                                                        "l_elbow", "l_wrist_yaw", "l_wrist_roll"}));
+  EXPECT_EQ(names(kLeftHand),
+            (std::vector<std::string>{"l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",
+                                      "l_wrist_yaw", "l_wrist_roll"}));
   EXPECT_EQ(wbc.chainJoints(kLeftSole).size(), 6u);
   EXPECT_EQ(wbc.chainJoints(kRightHand).size(), 6u);
 }
@@ -150,6 +153,50 @@ TEST(WbcStanding, FullFeedforwardOfACommandedCoMAccelerationIsMassTimesAccelerat
   EXPECT_LT((out.com_wrench_achieved - out.com_wrench_desired).head<3>().norm(), 1.0);
 }
 
+// Full feedforward (6)/(7) with Coriolis terms: with the command equal to the current motion
+// (ν^cmd = T v, no impedance error) and the wrench achieved, the robot's forward dynamics under τ and
+// the contact wrenches must give the commanded CoM-coordinate acceleration (ẍ_c^cmd, ω̇_b = 0, q̈ = 0).
+// This checks T, M_c, C_c and the Ad/J' split against the model's own ABA-free forward dynamics.
+TEST(WbcStanding, FullFeedforwardReproducesTheCommandedAccelerationInMotion) {
+  const model::Model& m = toroModel();
+  WbcConfig cfg = scenarioConfig("stand");
+  cfg.regularization = 1e-8;  // the identity holds when Ad^T w equals w_des exactly
+  WholeBodyController wbc(m, cfg);
+  const Eigen::VectorXd& q = test::standingConfiguration();
+  WbcInput in = restInput(m, q, false);
+  for (int i = 0; i < m.nv; ++i) in.v[i] = 0.3 * std::sin(1.7 * i + 0.4);  // a generic motion
+  in.v.head<3>() *= 0.2;
+  model::Data d(m);
+  model::forwardKinematics(m, d, q, in.v);
+  model::centerOfMass(m, d);
+  in.com_velocity_cmd = d.com_velocity;
+  in.waist_angular_velocity_cmd = in.v.segment<3>(3);
+  in.joint_velocity_cmd = in.v.tail(m.njoints);
+  in.com_acceleration_cmd = Eigen::Vector3d(0.4, -0.2, 0.3);
+  WbcOutput out(m);
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  ASSERT_LT((out.com_wrench_achieved - out.com_wrench_desired).norm(), 1e-3);
+  EXPECT_GT(out.tau_feedforward.norm(), 0.1);  // the Coriolis feedforward is really there
+
+  // v̇ = M⁻¹ (Sᵀτ + Σ J_iᵀ w_i − h).
+  model::crba(m, d);
+  model::nonLinearEffects(m, d);
+  Eigen::VectorXd tau_gen = Eigen::VectorXd::Zero(m.nv);
+  tau_gen.tail(m.njoints) = out.tau;
+  Eigen::MatrixXd J(6, m.nv);
+  for (int c = 0; c < kContactCount; ++c) {
+    model::frameJacobian(m, d, m.frameId(kContactFrames[c]), J);
+    tau_gen += J.transpose() * out.contact_wrenches[c];
+  }
+  const Eigen::VectorXd a = model::forwardDynamics(m, d, tau_gen);
+  model::computeCentroidalMap(m, d);
+  model::computeCentroidalMapTimeVariation(m, d);
+  const Eigen::Vector3d com_acc = (d.Ag * a + d.dAg_v).head<3>() / m.total_mass;
+  EXPECT_LT((com_acc - in.com_acceleration_cmd).norm(), 1e-4) << com_acc.transpose();
+  EXPECT_LT(a.segment<3>(3).norm(), 1e-3) << a.segment<3>(3).transpose();                     // ω̇_b
+  EXPECT_LT(a.tail(m.njoints).cwiseAbs().maxCoeff(), 1e-2) << a.tail(m.njoints).transpose();  // q̈
+}
+
 // (b) CoM displaced from its command: restoring impedance force K Δx + D Δẋ, masked axes give zero.
 TEST(WbcImpedance, DisplacedCoMGivesARestoringForceAndMaskedAxesNone) {
   const model::Model& m = toroModel();
@@ -198,7 +245,8 @@ TEST(WbcImpedance, WaistOrientationErrorGivesARestoringTorque) {
   const Eigen::Vector3d expected = cfg.waist_stiffness.cwiseProduct(std::sin(theta) * axis_world);
   EXPECT_LT((out.impedance_wrench.tail<3>() - expected).norm(), 1e-9) << out.impedance_wrench.transpose();
   // Restoring: the desired moment opposes the error.
-  EXPECT_LT(out.com_wrench_desired.tail<3>().dot(axis_world), -0.9 * cfg.waist_stiffness.y() * std::sin(theta));
+  EXPECT_LT(out.com_wrench_desired.tail<3>().dot(axis_world),
+            -0.9 * cfg.waist_stiffness.y() * std::sin(theta));
   // The opposite sign of the quaternion is the same rotation.
   in.waist_orientation_cmd.coeffs() = -in.waist_orientation_cmd.coeffs();
   ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
@@ -223,7 +271,7 @@ TEST(WbcImpedance, FreeJointsTrackTheirCommandAndContactChainsDoNot) {
   ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
   EXPECT_NEAR(out.tau_impedance[elbow], wbc.jointStiffness()[elbow] * 0.1, 1e-9);
   EXPECT_NEAR(out.tau_impedance[neck], wbc.jointStiffness()[neck] * 0.1, 1e-9);
-  EXPECT_EQ(out.tau_impedance[knee], 0.0);  // the leg is a contact chain
+  EXPECT_EQ(out.tau_impedance[knee], 0.0);               // the leg is a contact chain
   EXPECT_NEAR(wbc.jointStiffness()[neck], 10.0, 1e-12);  // override from stand.yaml
 }
 
@@ -316,6 +364,54 @@ TEST(WbcRamp, ArmJointImpedanceFadesInAsTheHandIsReleased) {
   in.active_contacts[kRightHand] = false;
   for (int k = 1; k <= 50; ++k) ASSERT_NE(wbc.step(in, out), WbcStepStatus::kFailed);
   EXPECT_NEAR(out.tau_impedance[elbow], 0.5 * wbc.jointStiffness()[elbow] * 0.1, 1e-9);
+}
+
+// (22) binding: with 3 % of the effort the legs cannot hold the posture as asked; the QP stays feasible,
+// every torque is within its bound and the saturated joints are flagged.
+TEST(WbcTorqueLimits, BindingTorqueLimitsAreRespectedAndFlagged) {
+  const model::Model& m = toroModel();
+  WbcConfig cfg = scenarioConfig("stand");
+  cfg.torque_limit_fraction = 0.03;
+  WholeBodyController wbc(m, cfg);
+  WbcOutput out(m);
+  ASSERT_EQ(wbc.step(restInput(m, test::standingConfiguration(), false), out), WbcStepStatus::kOk);
+  int flagged = 0;
+  for (int j = 0; j < m.njoints; ++j) {
+    const double lim = wbc.torqueLimits()[j];
+    EXPECT_NEAR(lim, 0.03 * m.effort_limit[j], 1e-12);
+    EXPECT_LE(std::abs(out.tau[j]), lim + 1e-9) << m.joint_names[static_cast<std::size_t>(j)];
+    if (out.torque_saturated[static_cast<std::size_t>(j)] != 0) {
+      ++flagged;
+      EXPECT_GT(std::abs(out.tau[j]), lim * (1.0 - 1e-5)) << m.joint_names[static_cast<std::size_t>(j)];
+    } else {
+      EXPECT_LT(std::abs(out.tau[j]), lim) << m.joint_names[static_cast<std::size_t>(j)];
+    }
+  }
+  EXPECT_GT(flagged, 0);
+  // With the full limits nothing saturates at rest.
+  WholeBodyController full(m, scenarioConfig("stand"));
+  ASSERT_EQ(full.step(restInput(m, test::standingConfiguration(), false), out), WbcStepStatus::kOk);
+  for (int j = 0; j < m.njoints; ++j) EXPECT_EQ(out.torque_saturated[static_cast<std::size_t>(j)], 0);
+}
+
+TEST(WbcQp, EvenSplitWeightEqualisesTheSoleNormalForces) {
+  const model::Model& m = toroModel();
+  WbcInput in = restInput(m, test::standingConfiguration(), false);
+  // A 0.1 rad roll error of the waist asks for about 50 N m of roll moment, more than the two ankles give
+  // within the CoP bounds: the rest comes from a difference of the sole normal forces.
+  in.waist_orientation_cmd =
+      in.waist_orientation_cmd * Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()));
+  auto split = [&](double weight) {
+    WbcConfig cfg = scenarioConfig("stand");
+    cfg.even_split_weight = weight;
+    WholeBodyController wbc(m, cfg);
+    WbcOutput out(m);
+    EXPECT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+    return std::abs(inSoleFrame(wbc, out, kRightSole).f.z() - inSoleFrame(wbc, out, kLeftSole).f.z());
+  };
+  const double free_split = split(0.0), even_split = split(100.0);
+  EXPECT_GT(free_split, 50.0);
+  EXPECT_LT(even_split, 0.5 * free_split);
 }
 
 // (e) Infeasible QP: the last good solution is kept for max_fallback_ticks, then the step fails.

@@ -29,19 +29,19 @@ enum class FeedforwardMode {
 
 /// Surface contact of a sole (frames r_sole / l_sole: centre of the sole's bottom face, z normal).
 struct FootContactConfig {
-  double friction = 0.7;               ///< μ [-], Coulomb; the QP uses the inscribed pyramid μ/√2
-  double min_normal_force = 10.0;      ///< f_min [N] ≥ 0, unilateral bound f_z ≥ f_min when fully active
-  double max_normal_force = 2000.0;    ///< [N] > f_min
-  double sole_length = 0.19;           ///< [m] along the sole x axis (frame centred)
-  double sole_width = 0.10;            ///< [m] along the sole y axis
-  double cop_margin = 0.01;            ///< [m] the CoP stays this far inside every sole edge
+  double friction = 0.7;             ///< μ [-], Coulomb; the QP uses the inscribed pyramid μ/√2
+  double min_normal_force = 10.0;    ///< f_min [N] ≥ 0, unilateral bound f_z ≥ f_min when fully active
+  double max_normal_force = 2000.0;  ///< [N] > f_min
+  double sole_length = 0.19;         ///< [m] along the sole x axis (frame centred)
+  double sole_width = 0.10;          ///< [m] along the sole y axis
+  double cop_margin = 0.01;          ///< [m] the CoP stays this far inside every sole edge
   double yaw_torque_coefficient = 0.02;  ///< γ [m]: |τ_z| ≤ γ f_z in the sole frame
 };
 
 /// Point contact of a hand (frames r_hand_contact / l_hand_contact: centre of the contact sphere).
 struct HandContactConfig {
-  double friction = 0.5;           ///< μ [-]; the QP uses the inscribed pyramid μ/√2
-  double min_normal_force = 0.0;   ///< [N] ≥ 0
+  double friction = 0.5;             ///< μ [-]; the QP uses the inscribed pyramid μ/√2
+  double min_normal_force = 0.0;     ///< [N] ≥ 0
   double max_normal_force = 1000.0;  ///< f_⊥ max [N] (paper §IV-A: 1000 sim, 50 hardware)
   /// Unit contact normal in world (normalised on load): the direction in which the environment pushes
   /// the hand. Wall in front of the robot (x toward the wall): (-1, 0, 0); armrest below: (0, 0, 1).
@@ -51,8 +51,8 @@ struct HandContactConfig {
 struct WbcConfig {
   std::string source;  ///< file path or "<string>": for messages
 
-  double control_period = 0.001;         ///< [s] > 0: time step of the contact ramps
-  double torque_limit_fraction = 0.75;   ///< (22): τ̄ = fraction · URDF effort, in (0, 1]
+  double control_period = 0.001;        ///< [s] > 0: time step of the contact ramps
+  double torque_limit_fraction = 0.75;  ///< (22): τ̄ = fraction · URDF effort, in (0, 1]
 
   // CoM impedance (5), world axes.
   Eigen::Vector3d com_stiffness{1000, 1000, 1000};  ///< K_c diag [N/m]
@@ -75,8 +75,8 @@ struct WbcConfig {
   std::array<HandContactConfig, 2> hands;  ///< [right, left]
 
   // Joint impedance τ_f^imp = K_q (q − q^cmd) + D_q (q̇ − q̇^cmd) of the free joints.
-  double joint_stiffness_default = 100.0;  ///< [N m/rad]
-  double joint_damping_default = 10.0;     ///< [N m s/rad]
+  double joint_stiffness_default = 100.0;                                ///< [N m/rad]
+  double joint_damping_default = 10.0;                                   ///< [N m s/rad]
   std::vector<std::pair<std::string, Eigen::Vector2d>> joint_overrides;  ///< name -> (K_q, D_q)
 
   double safe_damping_default = 5.0;  ///< [N m s/rad] damping gains sent with every JointCommand

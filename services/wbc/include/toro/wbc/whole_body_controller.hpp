@@ -36,8 +36,8 @@
 // Wrench distribution QP (6) over x = [w_r_sole (6), w_l_sole (6), f_r_hand (3), f_l_hand (3)] (18):
 //   min ‖Ad_cᵀ x − w_des‖²_W + ε‖x‖² + ρ (f_n,r_sole − f_n,l_sole)²
 //   feet (sole frame axes t_x, t_y, n):  s f_min ≤ n·f ≤ s f_max;  |t·f| ≤ (μ/√2) n·f (inscribed
-//        pyramid); CoP inside the sole shrunk by the margin: |t_x·τ| ≤ (W/2 − m) n·f, |t_y·τ| ≤ (L/2 − m) n·f;
-//        yaw torque |n·τ| ≤ γ n·f
+//        pyramid); CoP inside the sole shrunk by the margin: |t_x·τ| ≤ (W/2 − m) n·f, |t_y·τ| ≤ (L/2 − m)
+//        n·f; yaw torque |n·τ| ≤ γ n·f
 //   hands (point contacts, configured world normal n): s f_min ≤ n·f ≤ s f_max (f_⊥ limit, §IV-A);
 //        |t_k·f| ≤ (μ/√2) n·f for the two tangents t_k
 //   torques (22): −τ̄ − τ_ff + S_fᵀτ_f^imp ≤ −J'ᵀ x ≤ τ̄ − τ_ff + S_fᵀτ_f^imp,  τ̄ = fraction · URDF effort
@@ -73,8 +73,8 @@ namespace toro::wbc {
 inline constexpr int kContactCount = 4;
 inline constexpr int kRightSole = 0, kLeftSole = 1, kRightHand = 2, kLeftHand = 3;
 /// Model frames of the contacts, in contact order.
-inline constexpr std::array<const char*, kContactCount> kContactFrames = {"r_sole", "l_sole", "r_hand_contact",
-                                                                          "l_hand_contact"};
+inline constexpr std::array<const char*, kContactCount> kContactFrames = {"r_sole", "l_sole",
+                                                                          "r_hand_contact", "l_hand_contact"};
 /// Variables per contact in the QP: 6-D wrench for the soles, 3-D force for the hands.
 inline constexpr std::array<int, kContactCount> kContactDims = {6, 6, 3, 3};
 inline constexpr int kNumQpVariables = 18;
@@ -110,19 +110,19 @@ struct WbcOutput {
   Eigen::VectorXd tau;  ///< n: joint torques (7) [N m], within ±τ̄
   /// Contact wrenches (environment on robot), world axes about the contact point; hands (f, 0).
   std::array<model::Vector6d, kContactCount> contact_wrenches;
-  std::array<bool, kContactCount> contact_in_qp{};   ///< active or still ramping down
-  std::array<double, kContactCount> contact_ramp{};  ///< s ∈ [0, 1]
-  model::Vector6d com_wrench_desired = model::Vector6d::Zero();   ///< w_des = w_ff − w_g − w_imp (6), at CoM
+  std::array<bool, kContactCount> contact_in_qp{};               ///< active or still ramping down
+  std::array<double, kContactCount> contact_ramp{};              ///< s ∈ [0, 1]
+  model::Vector6d com_wrench_desired = model::Vector6d::Zero();  ///< w_des = w_ff − w_g − w_imp (6), at CoM
   model::Vector6d com_wrench_achieved = model::Vector6d::Zero();  ///< Ad_cᵀ w of the wrenches used
   model::Vector6d impedance_wrench = model::Vector6d::Zero();     ///< w_imp (5)
   model::Vector6d feedforward_wrench = model::Vector6d::Zero();   ///< w_ff (6)
-  Eigen::VectorXd tau_feedforward;  ///< n: τ_ff (7)
-  Eigen::VectorXd tau_impedance;    ///< n: S_fᵀ τ_f^imp (scaled by the free weights)
+  Eigen::VectorXd tau_feedforward;                                ///< n: τ_ff (7)
+  Eigen::VectorXd tau_impedance;  ///< n: S_fᵀ τ_f^imp (scaled by the free weights)
   qp::QpStatus qp_status = qp::QpStatus::InvalidInput;
-  bool qp_run = false;          ///< false when the step stopped before the QP (invalid input, latched failure)
+  bool qp_run = false;  ///< false when the step stopped before the QP (invalid input, latched failure)
   int qp_iterations = 0;
-  double qp_solve_time_us = 0.0;  ///< CLOCK_MONOTONIC around the solve (diagnostics only)
-  int fallback_ticks = 0;         ///< consecutive steps on the last good solution
+  double qp_solve_time_us = 0.0;               ///< CLOCK_MONOTONIC around the solve (diagnostics only)
+  int fallback_ticks = 0;                      ///< consecutive steps on the last good solution
   std::vector<std::uint8_t> torque_saturated;  ///< n: 1 where |τ_j| reached τ̄_j (constraint (22) active)
 };
 
@@ -191,9 +191,9 @@ class WholeBodyController {
   Eigen::VectorXd tau_max_, kq_, dq_, safe_damping_;
   Eigen::VectorXd free_weight_;  // n
   Eigen::VectorXd q_, nu_, nu_cmd_, nu_dot_cmd_, tau_ff_, tau_imp_, tau_raw_;
-  Eigen::MatrixXd J6_, Jc_;        // 6 x nv
-  Eigen::MatrixXd G_, WG_;         // 6 x 18: Ad_cᵀ, W Ad_cᵀ
-  Eigen::MatrixXd JtT_;            // n x 18: J'ᵀ
+  Eigen::MatrixXd J6_, Jc_;  // 6 x nv
+  Eigen::MatrixXd G_, WG_;   // 6 x 18: Ad_cᵀ, W Ad_cᵀ
+  Eigen::MatrixXd JtT_;      // n x 18: J'ᵀ
   model::Vector6d w_des_ = model::Vector6d::Zero();
   Eigen::VectorXd w_used_, last_good_;  // 18
 
