@@ -17,6 +17,10 @@ if(TORO_BUILD_TESTS)
   # Own executable: it interposes malloc/free to count allocations made inside solve().
   toro_add_gtest(qp_alloc_test SOURCES test/qp_alloc_test.cpp LIBS toro_qp_test_support TIMEOUT 60
                  LABELS qp)
+  # Long random campaign, run by hand (not registered with ctest).
+  add_executable(qp_stress test/qp_stress.cpp)
+  target_link_libraries(qp_stress PRIVATE toro_qp_test_support)
+  toro_set_warnings(qp_stress)
 endif()
 
 if(TORO_BUILD_BENCHMARKS)

@@ -120,6 +120,41 @@ TEST(QpAlloc, SolveDoesNotAllocateOnceSized) {
   }
 }
 
+// Nearly parallel active rows drive the solver into its rounding-level acceptance path (visible as
+// max_violation() above the feasibility tolerance); that path must not allocate either.
+TEST(QpAlloc, IllConditionedActiveSetsDoNotAllocate) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  int accepted_at_rounding_level = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    test::RandomProblemSpec spec;
+    spec.n = 3 + trial % 25;
+    spec.n_eq = trial % 3;
+    spec.n_ineq = 2 * spec.n;
+    spec.degenerate = false;
+    Eigen::VectorXd xf;
+    QpProblem p = test::random_feasible_problem(rng, spec, &xf);
+    const int half = spec.n_ineq / 2;
+    for (int i = half; i < spec.n_ineq; ++i) {
+      for (int k = 0; k < spec.n; ++k) p.C(i, k) = 1.3 * p.C(i - half, k) + 1e-6 * gauss(rng);
+      p.lower(i) = p.C.row(i).dot(xf) - (trial % 2 == 1 ? 0.0 : 0.1);
+      p.upper(i) = std::numeric_limits<double>::infinity();
+    }
+    QpSolver s(spec.n, spec.n_eq, spec.n_ineq);
+    QpStatus status;
+    long allocations = 0;
+    {
+      AllocationCounter counter;
+      status = s.solve(p);
+      allocations = counter.count();
+    }
+    ASSERT_EQ(allocations, 0) << "trial " << trial;
+    ASSERT_EQ(status, QpStatus::Optimal) << "trial " << trial;
+    if (s.max_violation() > s.settings().feasibility_tolerance) ++accepted_at_rounding_level;
+  }
+  EXPECT_GT(accepted_at_rounding_level, 0);
+}
+
 TEST(QpAlloc, FailureStatusesDoNotAllocate) {
   QpSolver s(2, 1, 2);
   QpProblem infeasible(2, 1, 2), invalid(2, 1, 2), indefinite(2, 1, 2), wrong_size(3, 1, 2);

@@ -109,7 +109,7 @@ struct QpSettings {
   double feasibility_tolerance = 1e-9;
   /// A constraint normal n is linearly dependent on the active set when ‖J₂ᵀn‖ ≤ this · ‖Jᵀn‖,
   /// i.e. relative to its H⁻¹-norm, which makes the test invariant to the scaling of n.
-  double dependence_tolerance = 1e-10;
+  double dependence_tolerance = 1e-12;
   /// Cholesky pivot (before the square root) ≤ this · max_i H_ii (or ≤ 0) → NotPositiveDefinite.
   double pd_tolerance = 1e-13;
   /// Added to the diagonal of H before factorising (0 = off). With ρ > 0 the solver minimises
