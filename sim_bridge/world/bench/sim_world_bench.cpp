@@ -1,6 +1,6 @@
 // sim_world_bench: cost of one 1 ms control tick of the Bullet world (standing scenario, the configured
 // substeps, a PD + gravity-compensation hold computed outside the timed region) and of the readouts.
-// Run: <build>/bin/sim_world_bench [--benchmark_min_time=2s]
+// Run: <build>/bin/sim_world_bench [--benchmark_min_time=2]
 #include <benchmark/benchmark.h>
 
 #include "../test/test_support.hpp"
@@ -17,7 +17,7 @@ struct Fixture {
   explicit Fixture(const std::string& scenario) {
     plant = makeBulletWorldPlant(test::shippedScenario(scenario), test::shippedPhysics());
     ctl = std::make_unique<test::PostureHoldController>(plant->model(), plant->initialConfiguration(),
-                                                       std::vector<test::Support>{{"r_sole"}, {"l_sole"}});
+                                                        std::vector<test::Support>{{"r_sole"}, {"l_sole"}});
     q.resize(plant->model().nq);
     v.resize(plant->model().nv);
     tau.assign(plant->numJoints(), 0.0);
@@ -33,12 +33,16 @@ void stepTick(benchmark::State& state, const std::string& scenario) {
     state.ResumeTiming();
     f.plant->step(f.tau);
   }
-  state.counters["sim_s_per_wall_s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * f.plant->period(), benchmark::Counter::kIsRate);
+  state.counters["sim_s_per_wall_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * f.plant->period(), benchmark::Counter::kIsRate);
 }
 
-void BM_StepStand(benchmark::State& state) { stepTick(state, "stand"); }
-void BM_StepWall(benchmark::State& state) { stepTick(state, "wall"); }
+void BM_StepStand(benchmark::State& state) {
+  stepTick(state, "stand");
+}
+void BM_StepWall(benchmark::State& state) {
+  stepTick(state, "wall");
+}
 
 void BM_ReadSensors(benchmark::State& state) {
   Fixture f("stand");

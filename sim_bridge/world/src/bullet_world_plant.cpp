@@ -27,10 +27,18 @@ using Eigen::Matrix3d;
 using Eigen::Vector3d;
 namespace tm = toro::model;
 
-btVector3 bt(const Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
-Vector3d eig(const btVector3& v) { return Vector3d(v.x(), v.y(), v.z()); }
-toro::Vec3 vec(const Vector3d& v) { return toro::Vec3{v.x(), v.y(), v.z()}; }
-toro::Quat quat(const Eigen::Quaterniond& q) { return toro::Quat{q.x(), q.y(), q.z(), q.w()}; }
+btVector3 bt(const Vector3d& v) {
+  return btVector3(v.x(), v.y(), v.z());
+}
+Vector3d eig(const btVector3& v) {
+  return Vector3d(v.x(), v.y(), v.z());
+}
+toro::Vec3 vec(const Vector3d& v) {
+  return toro::Vec3{v.x(), v.y(), v.z()};
+}
+toro::Quat quat(const Eigen::Quaterniond& q) {
+  return toro::Quat{q.x(), q.y(), q.z(), q.w()};
+}
 
 // Contact frame names in kContactNames order.
 constexpr std::array<const char*, kNumContacts> kContactFrames = {"r_sole", "l_sole", "r_hand_contact",
@@ -66,18 +74,21 @@ class GaussianNoise {
 // Broadphase filter: the usual group/mask test plus a table of robot collider pairs that never collide.
 struct SelfCollisionFilter : public btOverlapFilterCallback {
   const btMultiBody* body = nullptr;
-  int nlinks = 0;                 // Bullet links; table index = link + 1 (base = 0)
-  std::vector<char> excluded;     // (nlinks + 1)^2
+  int nlinks = 0;              // Bullet links; table index = link + 1 (base = 0)
+  std::vector<char> excluded;  // (nlinks + 1)^2
 
   bool needBroadphaseCollision(btBroadphaseProxy* p0, btBroadphaseProxy* p1) const override {
     if (!((p0->m_collisionFilterGroup & p1->m_collisionFilterMask) &&
           (p1->m_collisionFilterGroup & p0->m_collisionFilterMask)))
       return false;
-    const auto* c0 = btMultiBodyLinkCollider::upcast(static_cast<const btCollisionObject*>(p0->m_clientObject));
-    const auto* c1 = btMultiBodyLinkCollider::upcast(static_cast<const btCollisionObject*>(p1->m_clientObject));
+    const auto* c0 =
+        btMultiBodyLinkCollider::upcast(static_cast<const btCollisionObject*>(p0->m_clientObject));
+    const auto* c1 =
+        btMultiBodyLinkCollider::upcast(static_cast<const btCollisionObject*>(p1->m_clientObject));
     if (c0 && c1 && c0->m_multiBody == body && c1->m_multiBody == body) {
       const auto n = static_cast<std::size_t>(nlinks + 1);
-      return !excluded[static_cast<std::size_t>(c0->m_link + 1) * n + static_cast<std::size_t>(c1->m_link + 1)];
+      return !excluded[static_cast<std::size_t>(c0->m_link + 1) * n +
+                       static_cast<std::size_t>(c1->m_link + 1)];
     }
     return true;
   }
@@ -115,7 +126,9 @@ class BulletWorldPlantImpl final : public BulletWorldPlant {
   const ScenePlacement& placement() const noexcept override { return placement_; }
 
  private:
-  [[noreturn]] void fail(const std::string& what) const { throw WorldConfigError(scenario_.source + ": " + what); }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw WorldConfigError(scenario_.source + ": " + what);
+  }
   Eigen::VectorXd solveInitialPosture();
   void placeScene(tm::Data& data);
   void buildWorld();
@@ -165,7 +178,7 @@ class BulletWorldPlantImpl final : public BulletWorldPlant {
   GroundTruthReadout truth_;
 
   // Push.
-  int push_link_ = -2;  // Bullet link (-1 base), -2 none
+  int push_link_ = -2;                            // Bullet link (-1 base), -2 none
   Vector3d push_point_local_ = Vector3d::Zero();  // in the Bullet link frame
   Vector3d push_force_ = Vector3d::Zero();
   std::int64_t push_substeps_left_ = 0;
@@ -194,14 +207,16 @@ BulletWorldPlantImpl::BulletWorldPlantImpl(const ScenarioConfig& scenario, const
   friction_.assign(nj, physics_.default_joint_friction);
   for (const auto& [name, f] : physics_.joint_friction) {
     const int j = model_.findJoint(name);
-    if (j < 0) throw WorldConfigError(physics_.source + ": joint_friction.joints." + name + ": no such joint in " +
-                                      scenario_.urdf_path);
+    if (j < 0)
+      throw WorldConfigError(physics_.source + ": joint_friction.joints." + name + ": no such joint in " +
+                             scenario_.urdf_path);
     friction_[static_cast<std::size_t>(j)] = f;
   }
   motor_torque_.assign(nj, 0.0);
   for (std::size_t c = 0; c < kNumContacts; ++c) {
     contact_frame_[c] = model_.findFrame(kContactFrames[c]);
-    if (contact_frame_[c] < 0) fail(std::string("urdf: the robot has no contact frame '") + kContactFrames[c] + "'");
+    if (contact_frame_[c] < 0)
+      fail(std::string("urdf: the robot has no contact frame '") + kContactFrames[c] + "'");
   }
   imu_frame_ = model_.findFrame("imu");
   if (imu_frame_ < 0) fail("urdf: the robot has no 'imu' frame");
@@ -253,8 +268,8 @@ Eigen::VectorXd BulletWorldPlantImpl::solveInitialPosture() {
   }
   if (!sol.converged) {
     std::ostringstream os;
-    os << "posture: the initial-posture IK of " << posture.source << " did not converge (max position residual "
-       << sol.max_position_residual << " m)";
+    os << "posture: the initial-posture IK of " << posture.source
+       << " did not converge (max position residual " << sol.max_position_residual << " m)";
     fail(os.str());
   }
   Eigen::VectorXd q = sol.q;
@@ -287,10 +302,12 @@ void BulletWorldPlantImpl::placeScene(tm::Data& data) {
         hand_radius[static_cast<std::size_t>(h)] = p.dims.x();
       }
     }
-    if (!std::isfinite(best)) fail(std::string("urdf: no contact sphere on the body of ") + kContactFrames[2 + h]);
+    if (!std::isfinite(best))
+      fail(std::string("urdf: no contact sphere on the body of ") + kContactFrames[2 + h]);
   }
 
-  if (sc.ground.enabled) addSceneBox("ground", Vector3d(20.0, 20.0, 1.0), Vector3d(0, 0, -0.5), sc.ground.friction);
+  if (sc.ground.enabled)
+    addSceneBox("ground", Vector3d(20.0, 20.0, 1.0), Vector3d(0, 0, -0.5), sc.ground.friction);
   if (sc.wall.enabled) {
     double x = sc.wall.distance;
     if (sc.wall.at_hands) {
@@ -300,16 +317,19 @@ void BulletWorldPlantImpl::placeScene(tm::Data& data) {
     }
     placement_.has_wall = true;
     placement_.wall_x = x;
-    addSceneBox("wall", sc.wall.size, Vector3d(x + sc.wall.size.x() / 2, 0.0, sc.wall.size.z() / 2), sc.wall.friction);
+    addSceneBox("wall", sc.wall.size, Vector3d(x + sc.wall.size.x() / 2, 0.0, sc.wall.size.z() / 2),
+                sc.wall.friction);
   }
   if (sc.chair.enabled) {
     const ChairConfig& ch = sc.chair;
     placement_.has_chair = true;
     for (int h = 0; h < 2; ++h) {
       placement_.armrest_xy[h] = hand_center[h].head<2>();
-      placement_.armrest_top[h] = ch.armrests_at_hands ? hand_center[h].z() - hand_radius[h] : ch.armrest_height;
+      placement_.armrest_top[h] =
+          ch.armrests_at_hands ? hand_center[h].z() - hand_radius[h] : ch.armrest_height;
       addSceneBox(h == 0 ? "right armrest" : "left armrest", ch.armrest_size,
-                  Vector3d(hand_center[h].x(), hand_center[h].y(), placement_.armrest_top[h] - ch.armrest_size.z() / 2),
+                  Vector3d(hand_center[h].x(), hand_center[h].y(),
+                           placement_.armrest_top[h] - ch.armrest_size.z() / 2),
                   ch.friction);
     }
     double top = ch.seat_height;
@@ -328,20 +348,23 @@ void BulletWorldPlantImpl::placeScene(tm::Data& data) {
       top = 0.0;
       double gap = 1.0;
       for (int it = 0; it < 500 && gap > 1e-7; ++it) {
-        const btTransform ts(btQuaternion::getIdentity(),
-                             btVector3(ch.seat_center_xy.x(), ch.seat_center_xy.y(), top - ch.seat_size.z() / 2));
+        const btTransform ts(
+            btQuaternion::getIdentity(),
+            btVector3(ch.seat_center_xy.x(), ch.seat_center_xy.y(), top - ch.seat_size.z() / 2));
         gap = std::numeric_limits<double>::infinity();
         for (std::size_t i = 0; i < shapes.size(); ++i)
           gap = std::min(gap, detail::signedDistance(seat, ts, *shapes[i], poses[i]));
         if (gap < 0) fail("scene.chair.seat: the seat footprint starts inside the robot");
         top += gap;
-        if (top > 3.0) fail("scene.chair.seat.height: 'contact' but no robot part is above the seat footprint");
+        if (top > 3.0)
+          fail("scene.chair.seat.height: 'contact' but no robot part is above the seat footprint");
       }
       if (gap > 1e-6) fail("scene.chair.seat.height: could not bring the seat into contact with the robot");
     }
     placement_.seat_top = top;
     addSceneBox("seat", ch.seat_size,
-                Vector3d(ch.seat_center_xy.x(), ch.seat_center_xy.y(), top - ch.seat_size.z() / 2), ch.friction);
+                Vector3d(ch.seat_center_xy.x(), ch.seat_center_xy.y(), top - ch.seat_size.z() / 2),
+                ch.friction);
   }
 
   // Nothing may start interpenetrating (a contact may touch: distance >= -0.1 mm).
@@ -350,8 +373,8 @@ void BulletWorldPlantImpl::placeScene(tm::Data& data) {
     for (int b = 0; b < model_.nbodies; ++b) {
       for (const auto& p : primitives_[static_cast<std::size_t>(b)]) {
         const auto s = detail::makeShape(p, physics_.collision_margin);
-        const double d =
-            detail::signedDistance(*obj.shape, detail::toBt(obj.pose), *s, detail::toBt(primitiveWorldPose(data, b, p)));
+        const double d = detail::signedDistance(*obj.shape, detail::toBt(obj.pose), *s,
+                                                detail::toBt(primitiveWorldPose(data, b, p)));
         placement_.min_clearance = std::min(placement_.min_clearance, d);
         if (d < -1e-4) {
           std::ostringstream os;
@@ -457,14 +480,15 @@ void BulletWorldPlantImpl::buildWorld() {
   for (std::size_t b = 1; b < nb; ++b) {
     if (!collider_of_body[b]) continue;
     int a = model_.parent[b];
-    while (a >= 0 && !collider_of_body[static_cast<std::size_t>(a)]) a = model_.parent[static_cast<std::size_t>(a)];
+    while (a >= 0 && !collider_of_body[static_cast<std::size_t>(a)])
+      a = model_.parent[static_cast<std::size_t>(a)];
     if (a >= 0) exclude(b, static_cast<std::size_t>(a));
   }
   for (const auto& [l0, l1] : physics_.self_collision_exclude) {
     const int f0 = model_.findFrame(l0), f1 = model_.findFrame(l1);
     if (f0 < 0 || f1 < 0)
-      throw WorldConfigError(physics_.source + ": self_collision.exclude: no link '" + (f0 < 0 ? l0 : l1) + "' in " +
-                             scenario_.urdf_path);
+      throw WorldConfigError(physics_.source + ": self_collision.exclude: no link '" + (f0 < 0 ? l0 : l1) +
+                             "' in " + scenario_.urdf_path);
     exclude(static_cast<std::size_t>(model_.frames[static_cast<std::size_t>(f0)].body),
             static_cast<std::size_t>(model_.frames[static_cast<std::size_t>(f1)].body));
   }
@@ -475,7 +499,6 @@ void BulletWorldPlantImpl::buildWorld() {
   for (auto& s : scene_)
     world_->addCollisionObject(s.object.get(), btBroadphaseProxy::StaticFilter,
                                btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
-
 
   // Joint limits as unilateral constraints (finite limits only).
   for (int j = 0; j < model_.njoints; ++j) {
@@ -490,7 +513,8 @@ void BulletWorldPlantImpl::buildWorld() {
   for (std::size_t c = 0; c < kNumContacts; ++c) {
     const int body = model_.frames[static_cast<std::size_t>(contact_frame_[c])].body;
     contact_collider_[c] = collider_of_body[static_cast<std::size_t>(body)];
-    if (!contact_collider_[c]) fail(std::string("urdf: the body of ") + kContactFrames[c] + " has no collision shape");
+    if (!contact_collider_[c])
+      fail(std::string("urdf: the body of ") + kContactFrames[c] + " has no collision shape");
   }
   world_->updateAabbs();
 }
@@ -537,10 +561,12 @@ void BulletWorldPlantImpl::accumulateContacts() noexcept {
       if (!robot_is_a && b1 != contact_collider_[c]) continue;
       for (int i = 0; i < man->getNumContacts(); ++i) {
         const btManifoldPoint& cp = man->getContactPoint(i);
-        if (cp.m_appliedImpulse == 0.0 && cp.m_appliedImpulseLateral1 == 0.0 && cp.m_appliedImpulseLateral2 == 0.0)
+        if (cp.m_appliedImpulse == 0.0 && cp.m_appliedImpulseLateral1 == 0.0 &&
+            cp.m_appliedImpulseLateral2 == 0.0)
           continue;
         // The solver applies +impulse along the normal (on B, pointing to A) and the lateral directions to A.
-        btVector3 f = cp.m_normalWorldOnB * cp.m_appliedImpulse + cp.m_lateralFrictionDir1 * cp.m_appliedImpulseLateral1 +
+        btVector3 f = cp.m_normalWorldOnB * cp.m_appliedImpulse +
+                      cp.m_lateralFrictionDir1 * cp.m_appliedImpulseLateral1 +
                       cp.m_lateralFrictionDir2 * cp.m_appliedImpulseLateral2;
         btVector3 p = cp.getPositionWorldOnA();
         if (!robot_is_a) {
@@ -603,10 +629,12 @@ void BulletWorldPlantImpl::updateSensors() noexcept {
   }
   readout_.imu_orientation = quat(q_imu.normalized());
   const ImuNoise& in = nz.imu;
-  readout_.imu_angular_velocity = vec(R.transpose() * v_imu.tail<3>() + in.gyro_bias +
-                                      Vector3d(noise_(in.gyro_noise), noise_(in.gyro_noise), noise_(in.gyro_noise)));
-  readout_.imu_linear_acceleration = vec(R.transpose() * (acc - model_.gravity) + in.accel_bias +
-                                         Vector3d(noise_(in.accel_noise), noise_(in.accel_noise), noise_(in.accel_noise)));
+  readout_.imu_angular_velocity =
+      vec(R.transpose() * v_imu.tail<3>() + in.gyro_bias +
+          Vector3d(noise_(in.gyro_noise), noise_(in.gyro_noise), noise_(in.gyro_noise)));
+  readout_.imu_linear_acceleration =
+      vec(R.transpose() * (acc - model_.gravity) + in.accel_bias +
+          Vector3d(noise_(in.accel_noise), noise_(in.accel_noise), noise_(in.accel_noise)));
   // Contacts.
   for (std::size_t c = 0; c < kNumContacts; ++c) {
     const Isometry3d& X = data_.frame_pose[static_cast<std::size_t>(contact_frame_[c])];
@@ -663,9 +691,10 @@ bool BulletWorldPlantImpl::startPush(const std::string& body, const Vec3& force,
 
 std::string BulletWorldPlantImpl::describe() const {
   std::ostringstream os;
-  os << "Bullet world (btMultiBody, float64): scenario '" << scenario_.name << "' (" << scenario_.source << "), "
-     << model_.njoints << " joints, " << model_.total_mass << " kg, control period " << physics_.control_period
-     << " s, " << physics_.substeps << " substeps, " << physics_.solver_iterations << " solver iterations";
+  os << "Bullet world (btMultiBody, float64): scenario '" << scenario_.name << "' (" << scenario_.source
+     << "), " << model_.njoints << " joints, " << model_.total_mass << " kg, control period "
+     << physics_.control_period << " s, " << physics_.substeps << " substeps, " << physics_.solver_iterations
+     << " solver iterations";
   if (placement_.has_wall) os << ", wall at x = " << placement_.wall_x << " m";
   if (placement_.has_chair)
     os << ", seat top " << placement_.seat_top << " m, armrests " << placement_.armrest_top[0] << "/"
@@ -684,7 +713,8 @@ int BulletWorldPlant::contactIndex(const std::string& name) {
   return -1;
 }
 
-std::unique_ptr<BulletWorldPlant> makeBulletWorldPlant(const ScenarioConfig& scenario, const PhysicsConfig& physics) {
+std::unique_ptr<BulletWorldPlant> makeBulletWorldPlant(const ScenarioConfig& scenario,
+                                                       const PhysicsConfig& physics) {
   return std::make_unique<BulletWorldPlantImpl>(scenario, physics);
 }
 

@@ -88,7 +88,8 @@ btTransform toBt(const Eigen::Isometry3d& X) {
                      btVector3(X.translation().x(), X.translation().y(), X.translation().z()));
 }
 
-double signedDistance(const btConvexShape& a, const btTransform& ta, const btConvexShape& b, const btTransform& tb) {
+double signedDistance(const btConvexShape& a, const btTransform& ta, const btConvexShape& b,
+                      const btTransform& tb) {
   btVoronoiSimplexSolver simplex;
   btGjkEpaPenetrationDepthSolver epa;
   btGjkPairDetector gjk(&a, &b, &simplex, &epa);

@@ -16,7 +16,8 @@ namespace toro::sim::detail {
 struct Primitive {
   enum class Kind { kBox, kCylinder, kSphere };
   Kind kind = Kind::kBox;
-  Eigen::Vector3d dims = Eigen::Vector3d::Zero();  // box: full size; cylinder: (radius, length, 0); sphere: (radius, 0, 0)
+  Eigen::Vector3d dims =
+      Eigen::Vector3d::Zero();  // box: full size; cylinder: (radius, length, 0); sphere: (radius, 0, 0)
   Eigen::Isometry3d in_body = Eigen::Isometry3d::Identity();  // shape frame in the model body frame
   std::string link;                                           // URDF link that declares it
 };
@@ -33,7 +34,8 @@ std::unique_ptr<btConvexShape> makeShape(const Primitive& p, double margin);
 btTransform toBt(const Eigen::Isometry3d& X);
 
 // Signed distance between two convex shapes (< 0: penetration depth), by GJK (EPA when overlapping).
-double signedDistance(const btConvexShape& a, const btTransform& ta, const btConvexShape& b, const btTransform& tb);
+double signedDistance(const btConvexShape& a, const btTransform& ta, const btConvexShape& b,
+                      const btTransform& tb);
 
 // Lowest z of a primitive posed at X_world.
 double lowestPoint(const Primitive& p, const Eigen::Isometry3d& X_world);

@@ -45,7 +45,8 @@ struct Reader {
       }
     }
   }
-  YAML::Node required(const YAML::Node& parent, const std::string& parent_key, const std::string& name) const {
+  YAML::Node required(const YAML::Node& parent, const std::string& parent_key,
+                      const std::string& name) const {
     const YAML::Node n = parent[name];
     if (!n) fail(join(parent_key, name), parent, "missing required key");
     return n;
@@ -120,7 +121,8 @@ struct Reader {
     return {number(node[0], key + "[0]"), number(node[1], key + "[1]")};
   }
   // A number, or the keyword `word` (returns nullopt for the keyword).
-  std::optional<double> numberOr(const YAML::Node& node, const std::string& key, const std::string& word) const {
+  std::optional<double> numberOr(const YAML::Node& node, const std::string& key,
+                                 const std::string& word) const {
     if (node.IsScalar() && node.Scalar() == word) return std::nullopt;
     if (!node.IsScalar()) fail(key, node, "expected a number or '" + word + "'");
     double v = 0;
@@ -138,7 +140,8 @@ YAML::Node parseYaml(const std::string& text, const std::string& source) {
   try {
     return YAML::Load(text);
   } catch (const YAML::ParserException& e) {
-    throw WorldConfigError(source + ": YAML syntax error (line " + std::to_string(e.mark.line + 1) + "): " + e.msg);
+    throw WorldConfigError(source + ": YAML syntax error (line " + std::to_string(e.mark.line + 1) +
+                           "): " + e.msg);
   }
 }
 
@@ -171,23 +174,28 @@ PhysicsConfig parsePhysicsConfig(const std::string& yaml_text, const std::string
   const Reader r{source_name};
   const YAML::Node root = parseYaml(yaml_text, source_name);
   r.requireMap(root, "");
-  r.onlyKeys(root, "", {"control_period", "substeps", "gravity", "solver", "contact", "self_collision",
-                        "joint_friction", "sensors"});
+  r.onlyKeys(root, "",
+             {"control_period", "substeps", "gravity", "solver", "contact", "self_collision",
+              "joint_friction", "sensors"});
   PhysicsConfig c;
   c.source = source_name;
-  if (root["control_period"]) c.control_period = r.numberIn(root["control_period"], "control_period", 1e-5, 0.1);
+  if (root["control_period"])
+    c.control_period = r.numberIn(root["control_period"], "control_period", 1e-5, 0.1);
   if (root["substeps"]) c.substeps = static_cast<int>(r.integer(root["substeps"], "substeps", 1, 100));
   if (root["gravity"]) c.gravity = r.vec3(root["gravity"], "gravity");
 
   if (const YAML::Node s = root["solver"]) {
     r.requireMap(s, "solver");
-    r.onlyKeys(s, "solver", {"iterations", "contact_erp", "contact_cfm", "friction_erp", "joint_limit_erp",
-                             "linear_slop", "max_constraint_impulse", "cone_friction", "articulated_warmstart"});
-    if (s["iterations"]) c.solver_iterations = static_cast<int>(r.integer(s["iterations"], "solver.iterations", 1, 10000));
+    r.onlyKeys(s, "solver",
+               {"iterations", "contact_erp", "contact_cfm", "friction_erp", "joint_limit_erp", "linear_slop",
+                "max_constraint_impulse", "cone_friction", "articulated_warmstart"});
+    if (s["iterations"])
+      c.solver_iterations = static_cast<int>(r.integer(s["iterations"], "solver.iterations", 1, 10000));
     if (s["contact_erp"]) c.contact_erp = r.numberIn(s["contact_erp"], "solver.contact_erp", 0.0, 1.0);
     if (s["contact_cfm"]) c.contact_cfm = r.numberIn(s["contact_cfm"], "solver.contact_cfm", 0.0, 1.0);
     if (s["friction_erp"]) c.friction_erp = r.numberIn(s["friction_erp"], "solver.friction_erp", 0.0, 1.0);
-    if (s["joint_limit_erp"]) c.joint_limit_erp = r.numberIn(s["joint_limit_erp"], "solver.joint_limit_erp", 0.0, 1.0);
+    if (s["joint_limit_erp"])
+      c.joint_limit_erp = r.numberIn(s["joint_limit_erp"], "solver.joint_limit_erp", 0.0, 1.0);
     if (s["linear_slop"]) c.linear_slop = r.numberIn(s["linear_slop"], "solver.linear_slop", 0.0, 0.01);
     if (s["max_constraint_impulse"])
       c.max_constraint_impulse = r.positive(s["max_constraint_impulse"], "solver.max_constraint_impulse");
@@ -199,7 +207,8 @@ PhysicsConfig parsePhysicsConfig(const std::string& yaml_text, const std::string
     r.requireMap(s, "contact");
     r.onlyKeys(s, "contact", {"restitution", "force_threshold", "collision_margin"});
     if (s["restitution"]) c.restitution = r.numberIn(s["restitution"], "contact.restitution", 0.0, 1.0);
-    if (s["force_threshold"]) c.contact_force_threshold = r.nonNegative(s["force_threshold"], "contact.force_threshold");
+    if (s["force_threshold"])
+      c.contact_force_threshold = r.nonNegative(s["force_threshold"], "contact.force_threshold");
     if (s["collision_margin"])
       c.collision_margin = r.numberIn(s["collision_margin"], "contact.collision_margin", 1e-5, 0.04);
   }
@@ -220,7 +229,8 @@ PhysicsConfig parsePhysicsConfig(const std::string& yaml_text, const std::string
     r.requireMap(s, "joint_friction");
     r.onlyKeys(s, "joint_friction", {"default", "coulomb_velocity", "joints"});
     if (s["default"]) c.default_joint_friction = readFriction(r, s["default"], "joint_friction.default");
-    if (s["coulomb_velocity"]) c.coulomb_velocity = r.positive(s["coulomb_velocity"], "joint_friction.coulomb_velocity");
+    if (s["coulomb_velocity"])
+      c.coulomb_velocity = r.positive(s["coulomb_velocity"], "joint_friction.coulomb_velocity");
     if (const YAML::Node j = s["joints"]) {
       r.requireMap(j, "joint_friction.joints");
       for (const auto& kv : j) {
@@ -231,21 +241,29 @@ PhysicsConfig parsePhysicsConfig(const std::string& yaml_text, const std::string
   }
   if (const YAML::Node s = root["sensors"]) {
     r.requireMap(s, "sensors");
-    r.onlyKeys(s, "sensors", {"seed", "joint_position_noise", "joint_velocity_noise", "joint_torque_noise",
-                              "wrench_force_noise", "wrench_torque_noise", "imu"});
+    r.onlyKeys(s, "sensors",
+               {"seed", "joint_position_noise", "joint_velocity_noise", "joint_torque_noise",
+                "wrench_force_noise", "wrench_torque_noise", "imu"});
     SensorNoise& n = c.noise;
     if (s["seed"]) n.seed = static_cast<std::uint64_t>(r.integer(s["seed"], "sensors.seed", 0, (1LL << 62)));
-    if (s["joint_position_noise"]) n.joint_position_noise = r.nonNegative(s["joint_position_noise"], "sensors.joint_position_noise");
-    if (s["joint_velocity_noise"]) n.joint_velocity_noise = r.nonNegative(s["joint_velocity_noise"], "sensors.joint_velocity_noise");
-    if (s["joint_torque_noise"]) n.joint_torque_noise = r.nonNegative(s["joint_torque_noise"], "sensors.joint_torque_noise");
-    if (s["wrench_force_noise"]) n.wrench_force_noise = r.nonNegative(s["wrench_force_noise"], "sensors.wrench_force_noise");
-    if (s["wrench_torque_noise"]) n.wrench_torque_noise = r.nonNegative(s["wrench_torque_noise"], "sensors.wrench_torque_noise");
+    if (s["joint_position_noise"])
+      n.joint_position_noise = r.nonNegative(s["joint_position_noise"], "sensors.joint_position_noise");
+    if (s["joint_velocity_noise"])
+      n.joint_velocity_noise = r.nonNegative(s["joint_velocity_noise"], "sensors.joint_velocity_noise");
+    if (s["joint_torque_noise"])
+      n.joint_torque_noise = r.nonNegative(s["joint_torque_noise"], "sensors.joint_torque_noise");
+    if (s["wrench_force_noise"])
+      n.wrench_force_noise = r.nonNegative(s["wrench_force_noise"], "sensors.wrench_force_noise");
+    if (s["wrench_torque_noise"])
+      n.wrench_torque_noise = r.nonNegative(s["wrench_torque_noise"], "sensors.wrench_torque_noise");
     if (const YAML::Node imu = s["imu"]) {
       r.requireMap(imu, "sensors.imu");
-      r.onlyKeys(imu, "sensors.imu", {"gyro_noise", "gyro_bias", "accel_noise", "accel_bias", "orientation_noise"});
+      r.onlyKeys(imu, "sensors.imu",
+                 {"gyro_noise", "gyro_bias", "accel_noise", "accel_bias", "orientation_noise"});
       if (imu["gyro_noise"]) n.imu.gyro_noise = r.nonNegative(imu["gyro_noise"], "sensors.imu.gyro_noise");
       if (imu["gyro_bias"]) n.imu.gyro_bias = r.vec3(imu["gyro_bias"], "sensors.imu.gyro_bias");
-      if (imu["accel_noise"]) n.imu.accel_noise = r.nonNegative(imu["accel_noise"], "sensors.imu.accel_noise");
+      if (imu["accel_noise"])
+        n.imu.accel_noise = r.nonNegative(imu["accel_noise"], "sensors.imu.accel_noise");
       if (imu["accel_bias"]) n.imu.accel_bias = r.vec3(imu["accel_bias"], "sensors.imu.accel_bias");
       if (imu["orientation_noise"])
         n.imu.orientation_noise = r.nonNegative(imu["orientation_noise"], "sensors.imu.orientation_noise");
@@ -289,7 +307,8 @@ ScenarioConfig parseScenario(const std::string& yaml_text, const std::string& so
     r.requireMap(w, "scene.wall");
     r.onlyKeys(w, "scene.wall", {"distance", "friction", "size"});
     s.wall.enabled = true;
-    const std::optional<double> d = r.numberOr(r.required(w, "scene.wall", "distance"), "scene.wall.distance", "hands");
+    const std::optional<double> d =
+        r.numberOr(r.required(w, "scene.wall", "distance"), "scene.wall.distance", "hands");
     s.wall.at_hands = !d.has_value();
     if (d) {
       if (*d <= 0) r.fail("scene.wall.distance", w["distance"], "must be > 0 (the wall is along +x)");
@@ -306,8 +325,8 @@ ScenarioConfig parseScenario(const std::string& yaml_text, const std::string& so
     const YAML::Node seat = r.required(ch, "scene.chair", "seat");
     r.requireMap(seat, "scene.chair.seat");
     r.onlyKeys(seat, "scene.chair.seat", {"height", "center_xy", "size"});
-    const std::optional<double> h = r.numberOr(r.required(seat, "scene.chair.seat", "height"),
-                                               "scene.chair.seat.height", "contact");
+    const std::optional<double> h =
+        r.numberOr(r.required(seat, "scene.chair.seat", "height"), "scene.chair.seat.height", "contact");
     s.chair.seat_at_contact = !h.has_value();
     if (h) {
       if (*h <= 0) r.fail("scene.chair.seat.height", seat["height"], "must be > 0");
@@ -330,7 +349,8 @@ ScenarioConfig parseScenario(const std::string& yaml_text, const std::string& so
       r.fail("scene.chair.armrests", ch, "missing required key");
     }
   }
-  if (s.wall.enabled && s.chair.enabled) r.fail("scene", scene, "a scene has either a wall or a chair, not both");
+  if (s.wall.enabled && s.chair.enabled)
+    r.fail("scene", scene, "a scene has either a wall or a chair, not both");
   return c;
 }
 
@@ -339,8 +359,12 @@ ScenarioConfig loadScenario(const std::string& path) {
   return parseScenario(text, path, fs::path(path).parent_path().string());
 }
 
-std::string defaultConfigDir() { return TORO_SIM_CONFIG_DIR; }
-std::string defaultPhysicsConfigPath() { return defaultConfigDir() + "/physics.yaml"; }
+std::string defaultConfigDir() {
+  return TORO_SIM_CONFIG_DIR;
+}
+std::string defaultPhysicsConfigPath() {
+  return defaultConfigDir() + "/physics.yaml";
+}
 
 std::string resolveScenarioPath(const std::string& name_or_file) {
   if (fs::is_regular_file(name_or_file)) return name_or_file;
@@ -354,8 +378,8 @@ std::string resolveScenarioPath(const std::string& name_or_file) {
   }
   std::sort(list.begin(), list.end());
   for (const auto& n : list) names += (names.empty() ? "" : ", ") + n;
-  throw WorldConfigError("scenario '" + name_or_file + "': no such file and not a shipped scenario name (shipped: " +
-                         names + ")");
+  throw WorldConfigError("scenario '" + name_or_file +
+                         "': no such file and not a shipped scenario name (shipped: " + names + ")");
 }
 
 }  // namespace toro::sim

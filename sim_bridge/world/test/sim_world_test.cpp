@@ -3,11 +3,30 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <new>
 #include <random>
 
 #include "test_support.hpp"
 #include "toro/sim/bullet_world_plant.hpp"
+
+// Counts operator new calls while enabled (read() must not allocate).
+namespace {
+thread_local bool g_count_allocations = false;
+thread_local long g_allocations = 0;
+}  // namespace
+void* operator new(std::size_t n) {
+  if (g_count_allocations) ++g_allocations;
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace toro::sim {
 namespace {
@@ -19,7 +38,9 @@ using test::shippedScenario;
 
 constexpr int kRSole = 0, kLSole = 1, kRHand = 2, kLHand = 3;
 
-Eigen::Vector3d e(const toro::Vec3& v) { return {v.x, v.y, v.z}; }
+Eigen::Vector3d e(const toro::Vec3& v) {
+  return {v.x, v.y, v.z};
+}
 
 struct Sim {
   std::unique_ptr<BulletWorldPlant> plant;
@@ -75,13 +96,17 @@ TEST(SimWorld, SameScenarioAndTorquesGiveBitIdenticalReadouts) {
   ASSERT_EQ(a.size(), b.size());
   bool any_noise = false;
   for (std::size_t k = 0; k < a.size(); ++k) {
-    ASSERT_EQ(0, std::memcmp(a[k].joint_position.data(), b[k].joint_position.data(), a[k].joint_position.size() * 8));
-    ASSERT_EQ(0, std::memcmp(a[k].joint_velocity.data(), b[k].joint_velocity.data(), a[k].joint_velocity.size() * 8));
-    ASSERT_EQ(0, std::memcmp(a[k].joint_torque.data(), b[k].joint_torque.data(), a[k].joint_torque.size() * 8));
+    ASSERT_EQ(0, std::memcmp(a[k].joint_position.data(), b[k].joint_position.data(),
+                             a[k].joint_position.size() * 8));
+    ASSERT_EQ(0, std::memcmp(a[k].joint_velocity.data(), b[k].joint_velocity.data(),
+                             a[k].joint_velocity.size() * 8));
+    ASSERT_EQ(0,
+              std::memcmp(a[k].joint_torque.data(), b[k].joint_torque.data(), a[k].joint_torque.size() * 8));
     ASSERT_EQ(0, std::memcmp(&a[k].imu_orientation, &b[k].imu_orientation, sizeof(Quat)));
     ASSERT_EQ(0, std::memcmp(&a[k].imu_angular_velocity, &b[k].imu_angular_velocity, sizeof(Vec3)));
     ASSERT_EQ(0, std::memcmp(&a[k].imu_linear_acceleration, &b[k].imu_linear_acceleration, sizeof(Vec3)));
-    ASSERT_EQ(0, std::memcmp(a[k].contact_wrench.data(), b[k].contact_wrench.data(), sizeof(a[k].contact_wrench)));
+    ASSERT_EQ(
+        0, std::memcmp(a[k].contact_wrench.data(), b[k].contact_wrench.data(), sizeof(a[k].contact_wrench)));
     ASSERT_EQ(a[k].in_contact, b[k].in_contact);
     any_noise = any_noise || a[k].contact_wrench[0].force.x != 0.0;
   }
@@ -103,17 +128,17 @@ TEST(SimWorld, ZeroTorquesCollapseWithoutEnergyGainOrExplosion) {
     max_joint_speed = std::max(max_joint_speed, sim.v.tail(m.njoints).cwiseAbs().maxCoeff());
   }
   const double e_end = test::totalEnergy(m, d, sim.q, sim.v);
-  EXPECT_LT(max_gain, 1.0) << "J";                 // vs ~760 J of potential energy at the start
+  EXPECT_LT(max_gain, 1.0) << "J";                        // vs ~760 J of potential energy at the start
   EXPECT_LT(e_end, e0 - 100.0) << "it must have fallen";  // the CoM dropped by more than 0.13 m
-  EXPECT_LT(max_speed, 5.0);                       // free fall from 1 m: ~4.4 m/s at most
-  EXPECT_LT(max_joint_speed, 50.0);  // light wrists hitting the floor
+  EXPECT_LT(max_speed, 5.0);                              // free fall from 1 m: ~4.4 m/s at most
+  EXPECT_LT(max_joint_speed, 50.0);                       // light wrists hitting the floor
   EXPECT_TRUE(sim.q.allFinite());
   EXPECT_GT(sim.q(2), 0.0);  // still above the floor
 }
 
 struct MomentumRun {
-  double max_lin = 0, max_ang = 0;   // max |linear|, |angular| centroidal momentum
-  double max_lin_ratio = 0;          // max |p| / sqrt(2 M KE): fraction of the motion that is net translation
+  double max_lin = 0, max_ang = 0;  // max |linear|, |angular| centroidal momentum
+  double max_lin_ratio = 0;         // max |p| / sqrt(2 M KE): fraction of the motion that is net translation
   double max_joint_speed = 0;
 };
 
@@ -128,14 +153,16 @@ MomentumRun runFreeFloatingWithJointTorques(int substeps) {
   MomentumRun r;
   for (int k = 0; k < 500; ++k) {
     if (k % 50 == 0)
-      for (std::size_t j = 0; j < sim.tau.size(); ++j) sim.tau[j] = 0.02 * m.effort_limit(static_cast<int>(j)) * u(rng);
+      for (std::size_t j = 0; j < sim.tau.size(); ++j)
+        sim.tau[j] = 0.02 * m.effort_limit(static_cast<int>(j)) * u(rng);
     sim.step();
     tm::forwardKinematics(m, d, sim.q, sim.v);
     tm::computeCentroidalMapTimeVariation(m, d);
     const double ke = tm::kineticEnergy(m, d);
     r.max_lin = std::max(r.max_lin, d.hg.head<3>().norm());
     r.max_ang = std::max(r.max_ang, d.hg.tail<3>().norm());
-    if (ke > 1e-6) r.max_lin_ratio = std::max(r.max_lin_ratio, d.hg.head<3>().norm() / std::sqrt(2 * m.total_mass * ke));
+    if (ke > 1e-6)
+      r.max_lin_ratio = std::max(r.max_lin_ratio, d.hg.head<3>().norm() / std::sqrt(2 * m.total_mass * ke));
     r.max_joint_speed = std::max(r.max_joint_speed, sim.v.tail(m.njoints).cwiseAbs().maxCoeff());
   }
   return r;
@@ -154,8 +181,8 @@ TEST(SimWorld, FreeFloatingRobotConservesMomentumUnderJointTorques) {
   EXPECT_LT(fine.max_lin, 0.4 * coarse.max_lin) << coarse.max_lin << " -> " << fine.max_lin << " kg m/s";
   EXPECT_LT(fine.max_ang, 0.4 * coarse.max_ang) << coarse.max_ang << " -> " << fine.max_ang << " kg m^2/s";
   EXPECT_GT(fine.max_lin, 0.1 * coarse.max_lin) << "O(dt), not a solver artefact";
-  std::printf("momentum: 2 substeps |p| %.3e |L| %.3e (ratio %.2e), 8 substeps |p| %.3e |L| %.3e\n", coarse.max_lin,
-              coarse.max_ang, coarse.max_lin_ratio, fine.max_lin, fine.max_ang);
+  std::printf("momentum: 2 substeps |p| %.3e |L| %.3e (ratio %.2e), 8 substeps |p| %.3e |L| %.3e\n",
+              coarse.max_lin, coarse.max_ang, coarse.max_lin_ratio, fine.max_lin, fine.max_ang);
 }
 
 TEST(SimWorld, PushOnTheFreeFloatingPelvisGivesImpulseFt) {
@@ -196,7 +223,8 @@ TEST(SimWorld, PdGravityCompensationHoldsTheStandingPostureAndSolesCarryTheWeigh
     if (k >= 9500) {
       // Soles are flat: their frame z is vertical, so the frame normal force is the vertical force.
       f_sum += e(sim.s.contact_wrench[kRSole].force) + e(sim.s.contact_wrench[kLSole].force);
-      f_sum_world += e(sim.gt.contact_wrench_world[kRSole].force) + e(sim.gt.contact_wrench_world[kLSole].force);
+      f_sum_world +=
+          e(sim.gt.contact_wrench_world[kRSole].force) + e(sim.gt.contact_wrench_world[kLSole].force);
       ++n;
       EXPECT_TRUE(sim.s.in_contact[kRSole] && sim.s.in_contact[kLSole]);
       EXPECT_FALSE(sim.s.in_contact[kRHand] || sim.s.in_contact[kLHand]);
@@ -223,7 +251,9 @@ TEST(SimWorld, WallScenarioSpawnsAtRestWithBothHandsOnTheWall) {
   EXPECT_GT(pl.min_clearance, -1e-4);
   // Stiffer arms: the elbows carry the lean near their 40 N m limit.
   PostureHoldController ctl(m, sim.plant->initialConfiguration(),
-                            {{"r_sole"}, {"l_sole"}, {"r_hand_contact", -Eigen::Vector3d::UnitX()},
+                            {{"r_sole"},
+                             {"l_sole"},
+                             {"r_hand_contact", -Eigen::Vector3d::UnitX()},
                              {"l_hand_contact", -Eigen::Vector3d::UnitX()}},
                             50.0);
   tm::Data d0(m), d1(m);
@@ -262,8 +292,9 @@ TEST(SimWorld, ChairScenarioSpawnsSeatedAtRestWithHandsOnTheArmrests) {
   EXPECT_LT(pl.seat_top, 0.62);
   EXPECT_GT(pl.min_clearance, -1e-4);
   // Seat support enters the gravity distribution as point forces at the hip points (thigh frames).
-  PostureHoldController ctl(m, sim.plant->initialConfiguration(),
-                            {{"r_sole"}, {"l_sole"}, {"r_hand_contact"}, {"l_hand_contact"}, {"r_thigh"}, {"l_thigh"}});
+  PostureHoldController ctl(
+      m, sim.plant->initialConfiguration(),
+      {{"r_sole"}, {"l_sole"}, {"r_hand_contact"}, {"l_hand_contact"}, {"r_thigh"}, {"l_thigh"}});
   tm::Data d0(m), d1(m);
   tm::forwardKinematics(m, d0, sim.plant->initialConfiguration());
   double seat_force = 0;
@@ -290,6 +321,38 @@ TEST(SimWorld, ChairScenarioSpawnsSeatedAtRestWithHandsOnTheArmrests) {
     EXPECT_TRUE(sim.s.in_contact[c]) << kContactNames[c];
     EXPECT_GT(sim.gt.contact_wrench_world[c].force.z, 1.0) << kContactNames[c];
   }
+}
+
+TEST(SimWorld, ReadoutsDoNotAllocate) {
+  Sim sim(makeBulletWorldPlant(shippedScenario("stand"), shippedPhysics()));
+  for (int k = 0; k < 20; ++k) sim.step();
+  g_allocations = 0;
+  g_count_allocations = true;
+  for (int k = 0; k < 100; ++k) {
+    sim.plant->read(sim.s);
+    sim.plant->readGroundTruth(sim.gt);
+  }
+  g_count_allocations = false;
+  EXPECT_EQ(g_allocations, 0);
+  // The readout is a copy of the state after the last step: reading twice gives the same values.
+  SensorReadout again;
+  sim.plant->sizeReadout(again);
+  sim.plant->read(again);
+  EXPECT_EQ(0, std::memcmp(again.joint_position.data(), sim.s.joint_position.data(),
+                           8 * again.joint_position.size()));
+  EXPECT_NEAR(sim.plant->time(), 0.020, 1e-15);
+  EXPECT_EQ(sim.plant->numJoints(), 27u);
+  EXPECT_DOUBLE_EQ(sim.plant->effortLimits()[3], 165.0);  // r_knee
+}
+
+TEST(SimWorld, TorquesAreClampedToTheEffortLimitsAndMeasuredAsApplied) {
+  Sim sim(makeBulletWorldPlant(shippedScenario("free_floating"), noGravity()));
+  std::fill(sim.tau.begin(), sim.tau.end(), 1e4);
+  sim.tau[0] = NAN;
+  sim.step();
+  EXPECT_EQ(sim.s.joint_torque[0], 0.0) << "non-finite torque -> 0";
+  for (std::size_t j = 1; j < sim.tau.size(); ++j)
+    EXPECT_EQ(sim.s.joint_torque[j], sim.plant->effortLimits()[j]);
 }
 
 TEST(SimWorld, HardwareLikeScenarioPlacesTheWallAtTheHands) {

@@ -12,11 +12,12 @@ namespace tm = toro::model;
 ScenarioConfig shippedScenario(const std::string& name) {
   return loadScenario(std::string(TORO_SIM_CONFIG_DIR) + "/scenarios/" + name + ".yaml");
 }
-PhysicsConfig shippedPhysics() { return loadPhysicsConfig(std::string(TORO_SIM_CONFIG_DIR) + "/physics.yaml"); }
+PhysicsConfig shippedPhysics() {
+  return loadPhysicsConfig(std::string(TORO_SIM_CONFIG_DIR) + "/physics.yaml");
+}
 
 PostureHoldController::PostureHoldController(const tm::Model& model, const Eigen::VectorXd& q_ref,
-                                             std::vector<Support> supports, double kp_per_effort,
-                                             double zeta)
+                                             std::vector<Support> supports, double kp_per_effort, double zeta)
     : model_(model), data_(model), q_ref_(q_ref) {
   tm::forwardKinematics(model_, data_, q_ref_);
   tm::crba(model_, data_);
@@ -40,7 +41,8 @@ PostureHoldController::PostureHoldController(const tm::Model& model, const Eigen
   }
 }
 
-void PostureHoldController::compute(const Eigen::VectorXd& q, const Eigen::VectorXd& v, std::vector<double>& tau) {
+void PostureHoldController::compute(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                    std::vector<double>& tau) {
   tm::forwardKinematics(model_, data_, q);
   const Eigen::VectorXd g = tm::computeGeneralizedGravity(model_, data_);
   Eigen::VectorXd tg = g.tail(model_.njoints);
@@ -82,7 +84,8 @@ void PostureHoldController::compute(const Eigen::VectorXd& q, const Eigen::Vecto
   }
 }
 
-double totalEnergy(const tm::Model& model, tm::Data& data, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+double totalEnergy(const tm::Model& model, tm::Data& data, const Eigen::VectorXd& q,
+                   const Eigen::VectorXd& v) {
   tm::forwardKinematics(model, data, q, v);
   return tm::kineticEnergy(model, data) + tm::potentialEnergy(model, data);
 }

@@ -41,8 +41,8 @@ struct ScenePlacement {
   bool has_wall = false;
   double wall_x = 0.0;  // [m] wall face
   bool has_chair = false;
-  double seat_top = 0.0;                   // [m]
-  std::array<double, 2> armrest_top{};     // [m] right, left
+  double seat_top = 0.0;                // [m]
+  std::array<double, 2> armrest_top{};  // [m] right, left
   std::array<Eigen::Vector2d, 2> armrest_xy{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
   double min_clearance = 0.0;  // [m] smallest signed distance robot-scene at spawn (< 0: penetration)
 };
@@ -65,6 +65,7 @@ class BulletWorldPlant : public Plant {
 // Builds the world: loads the URDF, solves the scenario's initial posture (toro_posture IK), places the
 // robot and the scene, checks nothing interpenetrates. Throws WorldConfigError (naming the scenario
 // file) on any problem: IK not converged, penetration at spawn, bad URDF (the model's message).
-std::unique_ptr<BulletWorldPlant> makeBulletWorldPlant(const ScenarioConfig& scenario, const PhysicsConfig& physics);
+std::unique_ptr<BulletWorldPlant> makeBulletWorldPlant(const ScenarioConfig& scenario,
+                                                       const PhysicsConfig& physics);
 
 }  // namespace toro::sim

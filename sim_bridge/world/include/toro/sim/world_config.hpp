@@ -1,5 +1,6 @@
 // toro_sim_world configuration: physics parameters, scenes and scenarios, read from YAML
-// (sim_bridge/config/physics.yaml, sim_bridge/config/scenarios/*.yaml; schema in sim_bridge/config/README.md).
+// (sim_bridge/config/physics.yaml, sim_bridge/config/scenarios/*.yaml; schema in
+// sim_bridge/config/README.md).
 //
 // Frame: the paper's inertial frame {I} (origin in the middle of the feet, z up, x toward the wall).
 // Units: SI (m, s, N, rad). Not real-time: parsing allocates and throws.
@@ -30,11 +31,11 @@ struct JointFriction {
 };
 
 struct ImuNoise {
-  double gyro_noise = 0.0;                                  // white noise std dev per axis [rad/s]
-  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();      // constant [rad/s], IMU axes
-  double accel_noise = 0.0;                                 // [m/s^2]
-  Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();     // [m/s^2], IMU axes
-  double orientation_noise = 0.0;                           // small-angle rotation noise per axis [rad]
+  double gyro_noise = 0.0;                               // white noise std dev per axis [rad/s]
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();   // constant [rad/s], IMU axes
+  double accel_noise = 0.0;                              // [m/s^2]
+  Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();  // [m/s^2], IMU axes
+  double orientation_noise = 0.0;                        // small-angle rotation noise per axis [rad]
 };
 
 struct SensorNoise {
@@ -55,18 +56,18 @@ struct PhysicsConfig {
 
   // Sequential-impulse (PGS) solver of btMultiBodyConstraintSolver.
   int solver_iterations = 50;
-  double contact_erp = 0.2;         // Baumgarte factor of contact penetration per physics step [-]
-  double contact_cfm = 0.0;         // constraint force mixing of contacts [-]
-  double friction_erp = 0.2;        // [-]
-  double joint_limit_erp = 0.2;     // btContactSolverInfo::m_erp used by the joint-limit rows [-]
-  double linear_slop = 0.0;         // allowed penetration [m]
+  double contact_erp = 0.2;             // Baumgarte factor of contact penetration per physics step [-]
+  double contact_cfm = 0.0;             // constraint force mixing of contacts [-]
+  double friction_erp = 0.2;            // [-]
+  double joint_limit_erp = 0.2;         // btContactSolverInfo::m_erp used by the joint-limit rows [-]
+  double linear_slop = 0.0;             // allowed penetration [m]
   double max_constraint_impulse = 1e4;  // btMultiBodyConstraint::setMaxAppliedImpulse of joint limits [N s]
-  bool cone_friction = false;       // false: SOLVER_DISABLE_IMPLICIT_CONE_FRICTION (friction pyramid)
+  bool cone_friction = false;           // false: SOLVER_DISABLE_IMPLICIT_CONE_FRICTION (friction pyramid)
   bool articulated_warmstart = true;    // SOLVER_USE_ARTICULATED_WARMSTARTING
-  double collision_margin = 0.001;  // margin of the box/cylinder collision shapes [m]
+  double collision_margin = 0.001;      // margin of the box/cylinder collision shapes [m]
 
-  double restitution = 0.0;             // [-] for every collider
-  double contact_force_threshold = 1.0; // [N] in_contact = normal force above this
+  double restitution = 0.0;              // [-] for every collider
+  double contact_force_threshold = 1.0;  // [N] in_contact = normal force above this
 
   bool self_collision = true;
   // Collider pairs (URDF link names) that never collide, on top of the parent-child collider pairs
@@ -98,14 +99,14 @@ struct ChairConfig {
   // Seat: a box; its top at `seat_height`, or (seat_at_contact) raised from the floor until it touches
   // the robot (the pelvis/thighs) in the solved posture.
   bool seat_at_contact = true;
-  double seat_height = 0.0;                           // [m] top of the seat when !seat_at_contact
-  Eigen::Vector2d seat_center_xy{-0.4, 0.0};          // [m]
-  Eigen::Vector3d seat_size{0.45, 0.5, 0.05};         // [m]
+  double seat_height = 0.0;                    // [m] top of the seat when !seat_at_contact
+  Eigen::Vector2d seat_center_xy{-0.4, 0.0};   // [m]
+  Eigen::Vector3d seat_size{0.45, 0.5, 0.05};  // [m]
   // Armrests: one box per hand, centred under the hand sphere, top at its lowest point (at_hands) or
   // at `armrest_height`.
   bool armrests_at_hands = true;
-  double armrest_height = 0.0;                        // [m]
-  Eigen::Vector3d armrest_size{0.3, 0.08, 0.04};      // [m]
+  double armrest_height = 0.0;                    // [m]
+  Eigen::Vector3d armrest_size{0.3, 0.08, 0.04};  // [m]
   double friction = 0.8;
 };
 
