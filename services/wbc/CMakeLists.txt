@@ -39,6 +39,20 @@ if(TORO_BUILD_TESTS)
   # Own executable: it interposes malloc & co. to count allocations made inside step().
   toro_add_gtest(wbc_alloc_test SOURCES test/wbc_alloc_test.cpp LIBS toro_wbc_test_support TIMEOUT 60
                  LABELS wbc)
+
+  # The node refuses bad configuration before touching DDS: exit code 2 and a message naming the input.
+  set(_wbc_cli ${CMAKE_CURRENT_SOURCE_DIR}/test/check_node_cli.cmake)
+  add_test(NAME wbc_node_missing_config
+           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:wbc>;--scenario;no_such_scenario" -DEXPECT_RC=2
+                   "-DEXPECT_REGEX=config/no_such_scenario.yaml: cannot open" -P ${_wbc_cli})
+  add_test(NAME wbc_node_bad_config
+           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:wbc>;--config;${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt"
+                   -DEXPECT_RC=2 "-DEXPECT_REGEX=CMakeLists.txt: " -P ${_wbc_cli})
+  add_test(NAME wbc_node_bad_scenario_name
+           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:wbc>;--scenario;a b" -DEXPECT_RC=2
+                   "-DEXPECT_REGEX=--scenario 'a b'" -P ${_wbc_cli})
+  set_tests_properties(wbc_node_missing_config wbc_node_bad_config wbc_node_bad_scenario_name
+                       PROPERTIES TIMEOUT 60 LABELS wbc)
 endif()
 
 if(TORO_BUILD_BENCHMARKS)

@@ -313,6 +313,30 @@ TEST(WbcWall, HandNormalForcesRespectTheirLimit) {
   EXPECT_NEAR(fn_hw[1], 50.0, 1e-3);
 }
 
+// Chair posture (hands on the armrests, which push up): the hands carry part of the weight along +z.
+TEST(WbcChair, ArmrestsPushTheHandsUpWithinTheirLimit) {
+  const model::Model& m = toroModel();
+  const WbcConfig cfg = scenarioConfig("chair");
+  WholeBodyController wbc(m, cfg);
+  const Eigen::VectorXd& q = test::chairConfiguration();
+  WbcOutput out(m);
+  ASSERT_EQ(wbc.step(restInput(m, q, true), out), WbcStepStatus::kOk);
+  double up = 0.0;
+  for (int h = 0; h < 2; ++h) {
+    const Eigen::Vector3d f = out.contact_wrenches[kRightHand + h].head<3>();
+    EXPECT_GE(f.z(), -1e-6);
+    EXPECT_LE(f.z(), cfg.hands[h].max_normal_force + 1e-6);
+    EXPECT_LE(f.head<2>().norm(), cfg.hands[h].friction * f.z() + 1e-6);
+    up += f.z();
+  }
+  // The CoM is 0.2 m behind the feet (no seat in the model of the contacts): the armrests hold it.
+  EXPECT_GT(up, 100.0);
+  EXPECT_LT((out.com_wrench_achieved - out.com_wrench_desired).norm(), 2.0);
+  expectFootConstraints(wbc, out, kRightSole);
+  expectFootConstraints(wbc, out, kLeftSole);
+  expectTorqueLimits(wbc, out);
+}
+
 // (d) Contact ramp: the force bounds go linearly between 0 and full over the ramp time.
 TEST(WbcRamp, ForceBoundsRampLinearlyOnActivationAndRelease) {
   const model::Model& m = toroModel();

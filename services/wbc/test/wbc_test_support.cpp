@@ -32,6 +32,12 @@ const Eigen::VectorXd& wallConfiguration() {
   return q;
 }
 
+const Eigen::VectorXd& chairConfiguration() {
+  static const Eigen::VectorXd q =
+      solvePosture(posture::loadScenarioFile(std::string(TORO_POSTURE_SCENARIO_DIR) + "/chair.yaml"));
+  return q;
+}
+
 WbcConfig scenarioConfig(const std::string& name) {
   return loadWbcConfigFile(std::string(TORO_WBC_CONFIG_DIR) + "/" + name + ".yaml");
 }

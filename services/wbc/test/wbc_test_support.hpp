@@ -18,6 +18,8 @@ const model::Model& toroModel();
 const Eigen::VectorXd& standingConfiguration();
 /// Wall-leaning posture of common/posture/scenarios/wall.yaml (hands on the wall at x = 0.9).
 const Eigen::VectorXd& wallConfiguration();
+/// Chair posture of common/posture/scenarios/chair.yaml (hands on the armrests).
+const Eigen::VectorXd& chairConfiguration();
 /// services/wbc/config/<name>.yaml
 WbcConfig scenarioConfig(const std::string& name);
 

@@ -1,0 +1,11 @@
+# Runs CMD (a ;-list), expects a non-zero exit code and stderr/stdout matching EXPECT_REGEX.
+execute_process(COMMAND ${CMD} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 30)
+if(rc EQUAL 0)
+  message(FATAL_ERROR "expected a failure, got exit code 0\n${out}${err}")
+endif()
+if(DEFINED EXPECT_RC AND NOT rc EQUAL EXPECT_RC)
+  message(FATAL_ERROR "expected exit code ${EXPECT_RC}, got ${rc}\n${out}${err}")
+endif()
+if(NOT "${out}${err}" MATCHES "${EXPECT_REGEX}")
+  message(FATAL_ERROR "output does not match '${EXPECT_REGEX}':\n${out}${err}")
+endif()
