@@ -13,8 +13,9 @@ variables:
     description: sim = Bullet sim_bridge; can = hw_bridge on SocketCAN plus the drive emulator
   controller:
     default: chain
-    choices: [chain, pd_hold]
-    description: chain = the four control services; pd_hold = the PD + gravity TEST FIXTURE alone (bridge tests)
+    choices: [chain, pd_hold, none]
+    description: chain = the four control services; pd_hold = the PD + gravity TEST FIXTURE alone (bridge
+      tests); none = only the bridge (a test or an external tool sends the commands)
   plant:
     default: bullet
     choices: [bullet, placeholder]

@@ -1,7 +1,15 @@
 # Multi-process integration tests: they need the launcher and every process executable.
 if(TORO_BUILD_TESTS AND TARGET toro_launch)
-  toro_add_gtest(integration_chain_test SOURCES chain_test.cpp harness.cpp LIBS toro_dds TIMEOUT 240 SERIAL
+  add_library(toro_test_harness STATIC harness.cpp)
+  target_link_libraries(toro_test_harness PUBLIC GTest::gtest)
+  target_compile_definitions(toro_test_harness PRIVATE TORO_TEST_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  target_link_libraries(toro_test_harness PUBLIC toro_core)
+  toro_set_warnings(toro_test_harness)
+
+  toro_add_gtest(integration_chain_test SOURCES chain_test.cpp LIBS toro_test_harness toro_dds TIMEOUT 240 SERIAL
                  LABELS integration)
-  target_compile_definitions(integration_chain_test PRIVATE TORO_TEST_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   add_dependencies(integration_chain_test toro_launch sim_bridge state_estimator dcm_planner cam_optimizer wbc)
+  toro_add_gtest(integration_bridge_test SOURCES bridge_test.cpp LIBS toro_test_harness toro_dds TIMEOUT 300 SERIAL
+                 LABELS integration)
+  add_dependencies(integration_bridge_test toro_launch sim_bridge pd_hold)
 endif()
