@@ -92,6 +92,12 @@ void commandPublisher(int domain, Fault fault, std::uint64_t fault_tick, std::at
 
 class MalformedCommand : public ::testing::TestWithParam<Fault> {};
 
+std::string faultName(const ::testing::TestParamInfo<Fault>& info) {
+  static const char* const names[] = {"None", "NanTorque", "InfTorque", "WrongSize",
+                                      "FutureTick", "NegativeDamping", "StaleTick"};
+  return names[static_cast<int>(info.param)];
+}
+
 TEST_P(MalformedCommand, TripsSafeModeAndOnlyDampingIsAppliedAfterwards) {
   constexpr int kTicks = 600;
   constexpr std::uint64_t kFaultTick = 300;
@@ -133,11 +139,7 @@ TEST_P(MalformedCommand, TripsSafeModeAndOnlyDampingIsAppliedAfterwards) {
 INSTANTIATE_TEST_SUITE_P(Cases, MalformedCommand,
                          ::testing::Values(Fault::NanTorque, Fault::InfTorque, Fault::WrongSize, Fault::FutureTick,
                                            Fault::NegativeDamping, Fault::StaleTick),
-                         [](const ::testing::TestParamInfo<Fault>& i) {
-                           static const char* names[] = {"None", "NanTorque", "InfTorque", "WrongSize",
-                                                         "FutureTick", "NegativeDamping", "StaleTick"};
-                           return std::string(names[static_cast<int>(i.param)]);
-                         });
+                         faultName);
 
 // Killing the command publisher (the pd_hold fixture) trips safe mode within the lockstep command
 // watchdog (500 ms, plus the 100 ms health period to observe it), and from then on the bridge applies
