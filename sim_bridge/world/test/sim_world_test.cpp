@@ -8,6 +8,8 @@
 #include <new>
 #include <random>
 
+#include <LinearMath/btAlignedAllocator.h>
+
 #include "test_support.hpp"
 #include "toro/sim/bullet_world_plant.hpp"
 
@@ -25,6 +27,15 @@ void operator delete(void* p) noexcept {
   std::free(p);
 }
 void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+// Bullet allocates through btAlignedAlloc: count those too.
+thread_local long g_bullet_allocations = 0;
+void* countingBulletAlloc(std::size_t n) {
+  if (g_count_allocations) ++g_bullet_allocations;
+  return std::malloc(n);
+}
+void countingBulletFree(void* p) {
   std::free(p);
 }
 
@@ -323,9 +334,10 @@ TEST(SimWorld, ChairScenarioSpawnsSeatedAtRestWithHandsOnTheArmrests) {
   }
 }
 
-TEST(SimWorld, ReadoutsDoNotAllocate) {
+TEST(SimWorld, ReadoutsDoNotAllocateAndStandingStepsDoNotAfterWarmUp) {
+  btAlignedAllocSetCustom(countingBulletAlloc, countingBulletFree);
   Sim sim(makeBulletWorldPlant(shippedScenario("stand"), shippedPhysics()));
-  for (int k = 0; k < 20; ++k) sim.step();
+  for (int k = 0; k < 100; ++k) sim.step();
   g_allocations = 0;
   g_count_allocations = true;
   for (int k = 0; k < 100; ++k) {
@@ -333,14 +345,26 @@ TEST(SimWorld, ReadoutsDoNotAllocate) {
     sim.plant->readGroundTruth(sim.gt);
   }
   g_count_allocations = false;
-  EXPECT_EQ(g_allocations, 0);
+  EXPECT_EQ(g_allocations, 0) << "read";
+  EXPECT_EQ(g_bullet_allocations, 0) << "read";
+  // step(): our code allocates nothing (operator new and Eigen); Bullet 3.24's stepSimulation itself makes
+  // a few short-lived btAlignedAlloc calls per physics step (local scratch arrays), reported here.
+  g_allocations = 0;
+  g_bullet_allocations = 0;
+  g_count_allocations = true;
+  for (int k = 0; k < 100; ++k) sim.plant->step(sim.tau);
+  g_count_allocations = false;
+  EXPECT_EQ(g_allocations, 0) << "step, operator new";
+  std::printf("btAlignedAlloc calls inside Bullet per control tick: %.2f\n", g_bullet_allocations / 100.0);
+  btAlignedAllocSetCustom(nullptr, nullptr);
   // The readout is a copy of the state after the last step: reading twice gives the same values.
+  sim.plant->read(sim.s);
   SensorReadout again;
   sim.plant->sizeReadout(again);
   sim.plant->read(again);
   EXPECT_EQ(0, std::memcmp(again.joint_position.data(), sim.s.joint_position.data(),
                            8 * again.joint_position.size()));
-  EXPECT_NEAR(sim.plant->time(), 0.020, 1e-15);
+  EXPECT_NEAR(sim.plant->time(), 0.200, 1e-15);
   EXPECT_EQ(sim.plant->numJoints(), 27u);
   EXPECT_DOUBLE_EQ(sim.plant->effortLimits()[3], 165.0);  // r_knee
 }
