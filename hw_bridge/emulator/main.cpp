@@ -1,0 +1,528 @@
+// drive_emulator: plays the robot's CAN devices on the user-space buses so that hw_bridge can run here.
+//
+// It runs the hub of every bus of the plan (the same bus file as hw_bridge, `--config FILE`), one
+// Cia402Drive per drive and one CanSensorDevice per IMU / F/T sensor, backed by the Bullet world of
+// the scenario (`--scenario`, physics from `--set physics=FILE`) — the same plant sim_bridge steps.
+// The physics is SYNC-driven: once the SYNC of every bus has arrived (or `sync_gather_us` after the
+// first one, e.g. when a bus is off), the drives commit their synchronous RPDOs, the plant steps one
+// period with the torques they apply, and the TPDOs and sensor PDOs go out carrying the state after
+// the step. Without SYNC the world waits (the bridge is not running).
+//
+// Fault injection: `--set fault=CMD@SECONDS` (repeatable, at emulator wall time since start) and a
+// datagram control socket <run_dir>/drive_emulator.ctl taking the same commands as text:
+//   drive_fault BUS NODE [CODE]   internal drive fault (EMCY, Fault state), default code 0x2310
+//   heartbeat_stop BUS NODE       the node goes silent (cable cut); heartbeat_resume BUS NODE
+//   bus_off BUS / bus_on BUS      the bus medium enters / leaves bus-off
+// BUS is the bus name (right_leg) or interface (can0); NODE the node id. Fields may be separated by
+// spaces or ':' (drive_fault:right_leg:4@2.5). Killing the emulator = just kill the process.
+//
+// DDS: only its health (10 Hz). Recording: <run_dir>/recording/drive_emulator.csv, one row per step:
+// step, time, base (pelvis) position and CoM height from the plant's ground truth, applied torques.
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <vector>
+
+#include "toro/core/robot_layout.hpp"
+#include "toro/core/shutdown.hpp"
+#include "toro/hw_bridge/bus_setup.hpp"
+#include "toro/node/runtime.hpp"
+#include "toro/recording/csv_recorder.hpp"
+#include "toro/sim/bullet_world_plant.hpp"
+#include "toro/sim/placeholder_plant.hpp"
+#include "toro/sim/world_config.hpp"
+#include "toro_can/userspace_bus.hpp"
+#include "toro_canopen/bus_emulator.hpp"
+#include "toro_canopen/cia301.hpp"
+#include "toro_canopen/pdo.hpp"
+
+namespace {
+
+using namespace toro;
+using Clock = std::chrono::steady_clock;
+
+struct FaultCommand {
+  enum Kind { DriveFault, HeartbeatStop, HeartbeatResume, BusOff, BusOn } kind = DriveFault;
+  std::size_t bus = 0;
+  int node = 0;
+  uint16_t code = 0x2310;
+  double at_s = 0.0;  // scheduled commands only
+  bool done = false;
+};
+
+// Parses "drive_fault BUS NODE [CODE]" etc. Throws std::invalid_argument naming the text and the problem.
+FaultCommand parseFault(const std::string& text, const canopen::BusPlan& plan) {
+  std::string t = text;
+  std::replace(t.begin(), t.end(), ':', ' ');
+  std::istringstream is(t);
+  std::string kind, bus;
+  is >> kind >> bus;
+  FaultCommand f;
+  if (kind == "drive_fault") f.kind = FaultCommand::DriveFault;
+  else if (kind == "heartbeat_stop") f.kind = FaultCommand::HeartbeatStop;
+  else if (kind == "heartbeat_resume") f.kind = FaultCommand::HeartbeatResume;
+  else if (kind == "bus_off") f.kind = FaultCommand::BusOff;
+  else if (kind == "bus_on") f.kind = FaultCommand::BusOn;
+  else throw std::invalid_argument("fault '" + text + "': unknown command '" + kind +
+                                   "' (drive_fault, heartbeat_stop, heartbeat_resume, bus_off, bus_on)");
+  bool found = false;
+  for (std::size_t b = 0; b < plan.buses.size(); ++b) {
+    if (plan.buses[b].name == bus || plan.buses[b].interface == bus) f.bus = b, found = true;
+  }
+  if (!found) throw std::invalid_argument("fault '" + text + "': no bus '" + bus + "' in " + plan.sourceFile);
+  if (f.kind == FaultCommand::BusOff || f.kind == FaultCommand::BusOn) return f;
+  if (!(is >> f.node)) throw std::invalid_argument("fault '" + text + "': expected a node id after the bus");
+  bool has_node = false;
+  for (const auto& d : plan.buses[f.bus].drives) has_node |= d.nodeId == f.node;
+  for (const auto& s : plan.buses[f.bus].sensors) has_node |= s.nodeId == f.node;
+  if (!has_node) {
+    throw std::invalid_argument("fault '" + text + "': bus '" + plan.buses[f.bus].name + "' has no node " +
+                                std::to_string(f.node));
+  }
+  std::string code;
+  if (is >> code) {
+    if (f.kind != FaultCommand::DriveFault) throw std::invalid_argument("fault '" + text + "': unexpected '" + code + "'");
+    std::size_t used = 0;
+    unsigned long v = 0;
+    try {
+      v = std::stoul(code, &used, 0);
+    } catch (...) {
+      used = 0;
+    }
+    if (used != code.size() || v == 0 || v > 0xFFFF) {
+      throw std::invalid_argument("fault '" + text + "': error code '" + code + "' is not in 1..0xFFFF");
+    }
+    f.code = static_cast<uint16_t>(v);
+  }
+  return f;
+}
+
+struct Settings {
+  std::string physics;
+  bool placeholder = false;
+  std::int64_t sync_gather_ns = 700'000;
+  std::vector<FaultCommand> scheduled;
+};
+
+Settings settingsFrom(const NodeOptions& o, const canopen::BusPlan& plan) {
+  Settings s;
+  for (const auto& kv : o.extra) {
+    const auto eq = kv.find('=');
+    const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
+    if (key == "physics") {
+      s.physics = value;
+    } else if (key == "plant") {
+      if (value != "bullet" && value != "placeholder") {
+        throw std::invalid_argument("--set plant=" + value + ": expected bullet or placeholder");
+      }
+      s.placeholder = value == "placeholder";
+    } else if (key == "sync_gather_us") {
+      char* end = nullptr;
+      const double v = std::strtod(value.c_str(), &end);
+      if (value.empty() || *end || !(v >= 50 && v <= 5000)) {
+        throw std::invalid_argument("--set sync_gather_us=" + value + ": expected a number in [50, 5000]");
+      }
+      s.sync_gather_ns = static_cast<std::int64_t>(v * 1e3);
+    } else if (key == "fault") {
+      const auto at = value.rfind('@');
+      if (at == std::string::npos) throw std::invalid_argument("--set fault=" + value + ": expected CMD@SECONDS");
+      FaultCommand f = parseFault(value.substr(0, at), plan);
+      char* end = nullptr;
+      f.at_s = std::strtod(value.c_str() + at + 1, &end);
+      if (*end || !(f.at_s >= 0) || at + 1 == value.size()) {
+        throw std::invalid_argument("--set fault=" + value + ": time after '@' must be seconds >= 0");
+      }
+      s.scheduled.push_back(f);
+    } else {
+      throw std::invalid_argument("--set " + key + ": unknown drive_emulator setting");
+    }
+  }
+  return s;
+}
+
+std::unique_ptr<sim::Plant> makePlant(const NodeOptions& o, const Settings& s) {
+  if (s.placeholder) return std::make_unique<sim::PlaceholderJointPlant>(sim::PlaceholderJointPlant::Config{});
+  try {
+    const auto scenario = sim::loadScenario(sim::resolveScenarioPath(o.scenario));
+    const auto physics = sim::loadPhysicsConfig(s.physics.empty() ? sim::defaultPhysicsConfigPath() : s.physics);
+    return sim::makeBulletWorldPlant(scenario, physics);
+  } catch (const sim::WorldConfigError& e) {
+    throw std::invalid_argument(e.what());
+  }
+}
+
+class DriveEmulator {
+ public:
+  DriveEmulator(const NodeOptions& o, canopen::BusPlan plan)
+      : rt_(o), plan_(std::move(plan)), settings_(settingsFrom(o, plan_)), plant_(makePlant(o, settings_)) {
+    if (plant_->numJoints() != kNumJoints) throw std::invalid_argument("drive_emulator: plant has the wrong joint count");
+    plant_->sizeReadout(readout_);
+    tau_.assign(kNumJoints, 0.0);
+    // The world first (slow), the buses last: hw_bridge waits for the hubs.
+    for (std::size_t b = 0; b < plan_.buses.size(); ++b) {
+      auto cfg = canopen::makeBusConfig(plan_, b);
+      cfg.startHub = true;
+      Bus bus{can::makeBus(cfg), nullptr, canopen::BusDeviceSet(plan_, b), {}, {}, {}, false, Clock::time_point{}};
+      bus.hub = dynamic_cast<can::UserSpaceBus*>(bus.bus.get());
+      if (!bus.hub) {
+        throw std::invalid_argument(plan_.sourceFile + ": transport is socketcan: the drive emulator plays user-space buses only");
+      }
+      for (std::size_t i = 0; i < bus.devices.driveCount(); ++i) {
+        const auto& name = bus.devices.driveConfig(i).joint;
+        const auto it = std::find(kJointNames.begin(), kJointNames.end(), name);
+        bus.joint.push_back(static_cast<int>(it - kJointNames.begin()));
+      }
+      for (std::size_t i = 0; i < bus.devices.sensorCount(); ++i) {
+        bus.contact.push_back(hw_bridge::contactOfSensor(bus.devices.sensorConfig(i).name));
+      }
+      bus.held.resize(64);
+      buses_.push_back(std::move(bus));
+    }
+    if (!o.run_dir.empty()) {
+      openRecording(o.run_dir + "/recording");
+      openControlSocket(o.run_dir + "/drive_emulator.ctl");
+    }
+    status_.reserve(256);
+    std::cerr << "drive_emulator: " << plant_->describe() << "\ndrive_emulator: " << hw_bridge::describePlan(plan_)
+              << "\n";
+  }
+
+  ~DriveEmulator() {
+    if (ctl_fd_ >= 0) {
+      ::close(ctl_fd_);
+      ::unlink(ctl_path_.c_str());
+    }
+  }
+
+  int run() {
+    const auto start = Clock::now();
+    for (auto& b : buses_) b.devices.powerOn(*b.bus, start);
+    plant_->read(readout_);
+    publishFeedback();
+    auto last_tick = start;
+    while (!shutdownRequested()) {
+      const auto now = Clock::now();
+      std::size_t got = 0;
+      for (auto& b : buses_) got += receive(b, now);
+      if (anySyncPending() && (allSyncPending() || now - firstSync() > std::chrono::nanoseconds(settings_.sync_gather_ns))) {
+        step(now);
+      }
+      if (now - last_tick >= std::chrono::milliseconds(1)) {
+        last_tick = now;
+        for (auto& b : buses_) tickDevices(b, now);
+        applyScheduledFaults(std::chrono::duration<double>(now - start).count());
+        pollControlSocket();
+        if (++loops_ % 100 == 0) {
+          refreshStatus();
+          rt_.publishHealth(msg::PROCESS_RUNNING, 0, steps_, steps_, status_);
+        }
+        rt_.pollOperatorRequests([](const msg::OperatorRequest&) {});
+      }
+      if (got == 0) {
+        timespec ts{0, 20'000};
+        clock_nanosleep(CLOCK_MONOTONIC, 0, &ts, nullptr);
+      }
+    }
+    refreshStatus();
+    rt_.finish(msg::PROCESS_STOPPING, 0, steps_, steps_, status_);
+    if (recorder_) recorder_->sync();
+    std::cerr << "drive_emulator: stopped after " << steps_ << " steps (" << status_ << ")\n";
+    return 0;
+  }
+
+ private:
+  struct Bus {
+    std::unique_ptr<can::CanBus> bus;
+    can::UserSpaceBus* hub;
+    canopen::BusDeviceSet devices;
+    std::vector<int> joint;    // robot joint of each drive
+    std::vector<int> contact;  // contact of each sensor (-1: IMU)
+    std::vector<canopen::OutFrame> held;
+    bool sync_pending;
+    Clock::time_point sync_at;
+  };
+
+  bool anySyncPending() const noexcept {
+    return std::any_of(buses_.begin(), buses_.end(), [](const Bus& b) { return b.sync_pending; });
+  }
+  bool allSyncPending() const noexcept {
+    return std::all_of(buses_.begin(), buses_.end(), [](const Bus& b) { return b.sync_pending; });
+  }
+  Clock::time_point firstSync() const noexcept {
+    auto t = Clock::time_point::max();
+    for (const auto& b : buses_) {
+      if (b.sync_pending) t = std::min(t, b.sync_at);
+    }
+    return t;
+  }
+
+  // Every frame but SYNC goes to the devices at once; SYNC is held for the step. Bounded: 256 frames.
+  std::size_t receive(Bus& b, Clock::time_point now) noexcept {
+    std::size_t n = 0;
+    can::RxFrame rx;
+    canopen::OutFrame out[8];
+    while (n < 256 && b.bus->receive(rx, std::chrono::nanoseconds(0)) == can::CanStatus::Ok) {
+      ++n;
+      if (rx.frame.can_id & CAN_ERR_FLAG) continue;  // the devices see the medium, not error frames
+      if ((rx.frame.can_id & CAN_SFF_MASK) == 0x080 && rx.frame.len == 0) {
+        if (b.sync_pending) step(now);  // a second SYNC before the step: do the late one first
+        b.sync_pending = true;
+        b.sync_at = now;
+        continue;
+      }
+      for (std::size_t i = 0; i < b.devices.driveCount(); ++i) {
+        send(b, out, b.devices.drive(i).onFrame(rx.frame, rx.format, now, out, 8));
+      }
+      for (std::size_t i = 0; i < b.devices.sensorCount(); ++i) {
+        send(b, out, b.devices.sensor(i).onFrame(rx.frame, rx.format, now, out, 8));
+      }
+    }
+    return n;
+  }
+
+  void send(Bus& b, const canopen::OutFrame* out, std::size_t n) noexcept {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (b.bus->send(out[i].frame, out[i].format) != can::CanStatus::Ok) ++send_failures_;
+    }
+  }
+
+  void tickDevices(Bus& b, Clock::time_point now) noexcept {
+    canopen::OutFrame out[8];
+    for (std::size_t i = 0; i < b.devices.driveCount(); ++i) send(b, out, b.devices.drive(i).tick(now, out, 8));
+    for (std::size_t i = 0; i < b.devices.sensorCount(); ++i) send(b, out, b.devices.sensor(i).tick(now, out, 8));
+  }
+
+  // One physics period: commit RPDOs (the drives see SYNC), step with the applied torques, answer
+  // with the state after the step. Real-time safe: no allocation.
+  void step(Clock::time_point now) noexcept {
+    canfd_frame sync{};
+    canopen::encodeSync(sync);
+    for (auto& b : buses_) {
+      std::size_t held = 0;
+      if (b.sync_pending) {
+        for (std::size_t i = 0; i < b.devices.driveCount(); ++i) {
+          held += b.devices.drive(i).onFrame(sync, can::FrameFormat::Classic, now, b.held.data() + held,
+                                             std::min<std::size_t>(8, b.held.size() - held));
+        }
+      }
+      heldCount_[&b - buses_.data()] = held;
+      for (std::size_t i = 0; i < b.devices.driveCount(); ++i) {
+        tau_[static_cast<std::size_t>(b.joint[i])] = b.devices.appliedTorqueNm(i);
+      }
+    }
+    const auto t0 = monotonicNs();
+    plant_->step(tau_);
+    plant_->read(readout_);
+    const auto dt = monotonicNs() - t0;
+    rt_.stepStats().record(dt);
+    max_step_ns_ = std::max(max_step_ns_, dt);
+    ++steps_;
+    publishFeedback();
+    canopen::OutFrame out[8];
+    for (auto& b : buses_) {
+      if (!b.sync_pending) continue;
+      b.sync_pending = false;
+      // The TPDOs were encoded at SYNC with the state before the step: re-encode the feedback fields.
+      for (std::size_t k = 0; k < heldCount_[&b - buses_.data()]; ++k) {
+        auto& f = b.held[k];
+        for (std::size_t i = 0; i < b.devices.driveCount(); ++i) {
+          auto& d = b.devices.drive(i);
+          canopen::DriveTpdo p;
+          if (f.frame.can_id == canopen::tpdoCobId(1, d.nodeId()) && canopen::decodeTpdo(f.frame, p)) {
+            uint32_t v = 0;
+            d.readObject(0x6064, 0, v);
+            p.position = static_cast<int32_t>(v);
+            d.readObject(0x606C, 0, v);
+            p.velocity = static_cast<int32_t>(v);
+            d.readObject(0x6077, 0, v);
+            p.torque = static_cast<int16_t>(v);
+            canopen::encodeTpdo(d.nodeId(), p, f.frame);
+          }
+        }
+      }
+      send(b, b.held.data(), heldCount_[&b - buses_.data()]);
+      for (std::size_t i = 0; i < b.devices.sensorCount(); ++i) {
+        send(b, out, b.devices.sensor(i).onFrame(sync, can::FrameFormat::Classic, now, out, 8));
+      }
+    }
+    if (recorder_) recordRow();
+  }
+
+  // Plant readout -> drive objects and sensor samples (sensor frame = contact frame / imu frame).
+  void publishFeedback() noexcept {
+    canopen::ImuSample imu;
+    imu.quaternion[0] = readout_.imu_orientation.w;
+    imu.quaternion[1] = readout_.imu_orientation.x;
+    imu.quaternion[2] = readout_.imu_orientation.y;
+    imu.quaternion[3] = readout_.imu_orientation.z;
+    imu.gyro[0] = readout_.imu_angular_velocity.x;
+    imu.gyro[1] = readout_.imu_angular_velocity.y;
+    imu.gyro[2] = readout_.imu_angular_velocity.z;
+    imu.accel[0] = readout_.imu_linear_acceleration.x;
+    imu.accel[1] = readout_.imu_linear_acceleration.y;
+    imu.accel[2] = readout_.imu_linear_acceleration.z;
+    imu.status = 1;
+    imu.sequence = static_cast<uint16_t>(steps_);
+    imu.sensorTimeUs = static_cast<uint32_t>(plant_->time() * 1e6);
+    for (auto& b : buses_) {
+      for (std::size_t i = 0; i < b.devices.driveCount(); ++i) {
+        const auto j = static_cast<std::size_t>(b.joint[i]);
+        b.devices.setJointState(i, readout_.joint_position[j], readout_.joint_velocity[j], readout_.joint_torque[j]);
+      }
+      for (std::size_t i = 0; i < b.devices.sensorCount(); ++i) {
+        if (b.devices.sensorConfig(i).type == canopen::SensorType::Imu) {
+          b.devices.sensor(i).setImu(imu);
+        } else if (b.contact[i] >= 0) {
+          const auto& w = readout_.contact_wrench[static_cast<std::size_t>(b.contact[i])];
+          canopen::FtSample ft;
+          ft.force[0] = w.force.x, ft.force[1] = w.force.y, ft.force[2] = w.force.z;
+          ft.torque[0] = w.torque.x, ft.torque[1] = w.torque.y, ft.torque[2] = w.torque.z;
+          b.devices.sensor(i).setFt(ft);
+        }
+      }
+    }
+  }
+
+  void apply(const FaultCommand& f) {
+    auto& b = buses_[f.bus];
+    const char* bus = plan_.buses[f.bus].name.c_str();
+    switch (f.kind) {
+      case FaultCommand::BusOff:
+      case FaultCommand::BusOn: {
+        can::HubControlMessage m;
+        m.op = can::HubControlMessage::SetBusOff;
+        m.arg = f.kind == FaultCommand::BusOff ? 1 : 0;
+        b.hub->sendHubControl(m);
+        std::fprintf(stderr, "drive_emulator: bus %s %s\n", bus, m.arg ? "OFF" : "on again");
+        return;
+      }
+      default: break;
+    }
+    for (std::size_t i = 0; i < b.devices.driveCount(); ++i) {
+      auto& d = b.devices.drive(i);
+      if (d.nodeId() != f.node) continue;
+      if (f.kind == FaultCommand::DriveFault) d.injectFault(f.code);
+      else d.setMuted(f.kind == FaultCommand::HeartbeatStop);
+    }
+    for (std::size_t i = 0; i < b.devices.sensorCount(); ++i) {
+      if (b.devices.sensorConfig(i).nodeId == f.node && f.kind != FaultCommand::DriveFault) {
+        b.devices.sensor(i).setMuted(f.kind == FaultCommand::HeartbeatStop);
+      }
+    }
+    static const char* kNames[] = {"drive fault", "heartbeat stop", "heartbeat resume"};
+    std::fprintf(stderr, "drive_emulator: %s on bus %s node %d (code 0x%04X)\n", kNames[f.kind], bus, f.node, f.code);
+  }
+
+  void applyScheduledFaults(double t) {
+    for (auto& f : settings_.scheduled) {
+      if (!f.done && t >= f.at_s) {
+        f.done = true;
+        apply(f);
+      }
+    }
+  }
+
+  void openControlSocket(const std::string& path) {
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    if (path.size() >= sizeof(addr.sun_path)) {
+      std::cerr << "drive_emulator: control socket path too long, no control socket: " << path << "\n";
+      return;
+    }
+    std::memcpy(addr.sun_path, path.c_str(), path.size());
+    ctl_fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+    ::unlink(path.c_str());
+    if (ctl_fd_ < 0 || ::bind(ctl_fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+      throw std::runtime_error("drive_emulator: cannot bind control socket " + path + ": " + std::strerror(errno));
+    }
+    ctl_path_ = path;
+  }
+
+  // Between steps; a command is rare, its parsing may allocate.
+  void pollControlSocket() {
+    if (ctl_fd_ < 0) return;
+    char buf[256];
+    ssize_t n;
+    while ((n = ::recv(ctl_fd_, buf, sizeof buf - 1, 0)) > 0) {
+      buf[n] = '\0';
+      std::string text(buf);
+      while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+      try {
+        apply(parseFault(text, plan_));
+      } catch (const std::exception& e) {
+        std::cerr << "drive_emulator: control socket: " << e.what() << "\n";
+      }
+    }
+  }
+
+  void openRecording(const std::string& dir) {
+    std::filesystem::create_directories(dir);
+    std::vector<std::string> cols{"step", "time", "gt_base_x", "gt_base_y", "gt_base_z", "gt_com_z"};
+    for (auto j : kJointNames) cols.push_back("tau_applied_" + std::string(j));
+    row_.assign(cols.size(), 0.0);
+    recorder_ = std::make_unique<recording::CsvRecorder>(dir + "/drive_emulator.csv", cols);
+  }
+
+  void recordRow() noexcept {
+    std::size_t i = 0;
+    row_[i++] = static_cast<double>(steps_);
+    row_[i++] = plant_->time();
+    plant_->readGroundTruth(truth_);
+    row_[i++] = truth_.base_position.x;
+    row_[i++] = truth_.base_position.y;
+    row_[i++] = truth_.base_position.z;
+    row_[i++] = truth_.com_position.z;
+    for (double t : tau_) row_[i++] = t;
+    recorder_->record(row_);
+  }
+
+  void refreshStatus() noexcept {
+    plant_->readGroundTruth(truth_);
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "steps=%llu sim_time=%.3f base_z=%.4f send_failures=%llu max_step_us=%.0f",
+                  static_cast<unsigned long long>(steps_), plant_->time(), truth_.base_position.z,
+                  static_cast<unsigned long long>(send_failures_), max_step_ns_ * 1e-3);
+    status_.assign(buf);
+  }
+
+  node::Runtime rt_;
+  canopen::BusPlan plan_;
+  Settings settings_;
+  std::unique_ptr<sim::Plant> plant_;
+  sim::SensorReadout readout_;
+  sim::GroundTruthReadout truth_;
+  std::vector<Bus> buses_;
+  std::array<std::size_t, 16> heldCount_{};
+  std::vector<double> tau_, row_;
+  std::unique_ptr<recording::CsvRecorder> recorder_;
+  int ctl_fd_ = -1;
+  std::string ctl_path_, status_;
+  std::uint64_t steps_ = 0, loops_ = 0, send_failures_ = 0;
+  std::int64_t max_step_ns_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return toro::node::runMain("drive_emulator", argc, argv, false, [](const toro::NodeOptions& o) {
+    toro::canopen::BusPlan plan;
+    try {
+      plan = toro::hw_bridge::loadPlanForRun(o.config, o.run_dir);
+    } catch (const toro::canopen::BusConfigError& e) {
+      throw std::invalid_argument(std::string("drive_emulator: ") + e.what());
+    }
+    if (plan.buses.size() > 16) throw std::invalid_argument("drive_emulator: at most 16 buses");
+    DriveEmulator emulator(o, std::move(plan));
+    return emulator.run();
+  });
+}

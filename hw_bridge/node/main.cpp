@@ -1,0 +1,495 @@
+// hw_bridge: the robot's CAN buses on the DDS bus (realtime only: hardware cannot be stepped).
+//
+// Start-up: bus file (`--config FILE`, default hw_bridge/canopen/config/toro_buses.yaml; transport
+// socketcan|userspace is in the file), joint coverage and bus-load check (refused above the limit,
+// exit 2), one bus endpoint per plan bus, SDO configuration and NMT start of every drive and sensor.
+// Then every 1 ms on CLOCK_MONOTONIC (clock_nanosleep TIMER_ABSTIME): poll the master, publish
+// RobotState (robot joint order, IMU, F/T -> contact wrenches), take the newest JointCommand, check it
+// (bridge::checkCommand), send torques (or the safe-state output) to the drives.
+//
+// Safe mode (sticky, only OP_REARM leaves it): malformed command, command watchdog on the header tick,
+// DDS deadline, operator request, no first command within the start-up timeout, and every master
+// fault (drive fault, EMCY, heartbeat loss, PDO timeout, bus-off, NMT state) as SAFE_DRIVE_FAULT with
+// the master's fault text in the health message. The output in safe mode is the plan's safe state:
+// joint damping -kd*dq within the torque limits (the master's own output while it is faulted).
+// OP_REARM re-arms the master first and the supervisor only when that succeeds.
+//
+// Every tick's output to the drives (target torque and controlword as encoded by the master) is
+// recorded in <run_dir>/recording/hw_bridge.csv. SIGINT/SIGTERM: safe-state output for
+// `stop_cycles`, then the drives are disabled and put to NMT pre-operational, exit 0.
+#include <time.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "toro/bridge/safety.hpp"
+#include "toro/core/robot_layout.hpp"
+#include "toro/core/shutdown.hpp"
+#include "toro/hw_bridge/bus_setup.hpp"
+#include "toro/node/runtime.hpp"
+#include "toro/recording/csv_recorder.hpp"
+#include "toro_canopen/bus_planner.hpp"
+#include "toro_canopen/master.hpp"
+
+namespace {
+
+using namespace toro;
+using Clock = std::chrono::steady_clock;
+
+static_assert(bridge::kSafeDriveFault == msg::SAFE_DRIVE_FAULT);
+static_assert(bridge::kSafeCommandTimeout == msg::SAFE_COMMAND_TIMEOUT);
+static_assert(bridge::kSafeMalformedCommand == msg::SAFE_MALFORMED_COMMAND);
+
+struct HwSettings {
+  std::uint64_t realtime_max_lag = 3;                // command watchdog [ticks]
+  std::int64_t startup_timeout_ns = 15'000'000'000;  // no first command -> safe mode
+  std::int64_t connect_timeout_ns = 30'000'000'000;  // waiting for the buses (emulator start-up)
+  std::uint64_t stop_cycles = 50;                    // safe-state output before NMT stop on exit
+  double contact_threshold_n = 20.0;                 // F/T normal force above which a contact is "in contact"
+};
+
+HwSettings settingsFrom(const NodeOptions& o) {
+  HwSettings s;
+  for (const auto& kv : o.extra) {
+    const auto eq = kv.find('=');
+    const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
+    auto num = [&](double lo, double hi) {
+      std::size_t used = 0;
+      double v = 0;
+      try {
+        v = std::stod(value, &used);
+      } catch (...) {
+        used = 0;
+      }
+      if (used != value.size() || value.empty() || !(v >= lo && v <= hi)) {
+        throw std::invalid_argument("--set " + key + "=" + value + ": expected a number in [" + std::to_string(lo) +
+                                    ", " + std::to_string(hi) + "]");
+      }
+      return v;
+    };
+    if (key == "realtime_max_lag") s.realtime_max_lag = static_cast<std::uint64_t>(num(1, 1000));
+    else if (key == "startup_timeout_ms") s.startup_timeout_ns = static_cast<std::int64_t>(num(1, 600000) * 1e6);
+    else if (key == "connect_timeout_ms") s.connect_timeout_ns = static_cast<std::int64_t>(num(0, 600000) * 1e6);
+    else if (key == "stop_cycles") s.stop_cycles = static_cast<std::uint64_t>(num(1, 10000));
+    else if (key == "contact_threshold_n") s.contact_threshold_n = num(0, 10000);
+    else if (key == "plant") continue;  // sim_bridge variable the launcher may pass to every bridge
+    else throw std::invalid_argument("--set " + key + ": unknown hw_bridge setting");
+  }
+  return s;
+}
+
+std::vector<std::unique_ptr<can::CanBus>> openBuses(const canopen::BusPlan& plan, std::int64_t timeout_ns) {
+  std::vector<std::unique_ptr<can::CanBus>> buses;
+  const auto deadline = Clock::now() + std::chrono::nanoseconds(timeout_ns);
+  for (std::size_t b = 0; b < plan.buses.size(); ++b) {
+    for (;;) {
+      try {
+        buses.push_back(can::makeBus(canopen::makeBusConfig(plan, b)));
+        break;
+      } catch (const std::runtime_error& e) {
+        // The user-space hubs are up only once the drive emulator has built its world: wait for them.
+        if (plan.transport != can::BusConfig::Kind::UserSpace || Clock::now() > deadline) {
+          throw std::runtime_error(std::string("hw_bridge: cannot open CAN bus '") + plan.buses[b].name + "': " + e.what());
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+    }
+  }
+  return buses;
+}
+
+class HwBridge {
+ public:
+  HwBridge(const NodeOptions& o, canopen::BusPlan plan)
+      : rt_(o), settings_(settingsFrom(o)), plan_(std::move(plan)) {
+    std::cerr << "hw_bridge: " << hw_bridge::describePlan(plan_) << "\n";
+    master_ = std::make_unique<canopen::CanopenMaster>(plan_, openBuses(plan_, settings_.connect_timeout_ns));
+    map_ = hw_bridge::makeJointMap(master_->jointNames());
+    const std::size_t n = master_->jointCount();
+    limit_robot_.assign(kNumJoints, 0.0);
+    damping_plan_.assign(n, 0.0);
+    for (std::size_t b = 0, p = 0; b < plan_.buses.size(); ++b) {
+      for (const auto& d : plan_.buses[b].drives) {
+        limit_robot_[map_.robot_of_plan[p]] = d.torqueLimitNm;
+        damping_plan_[p] = d.dampingNmsPerRad;
+        scaling_.push_back(d.scaling);
+        ++p;
+      }
+    }
+    imu_index_ = -1;
+    contact_sensor_.fill(-1);
+    for (std::size_t i = 0; i < master_->sensorCount(); ++i) {
+      if (master_->sensorType(i) == canopen::SensorType::Imu && imu_index_ < 0) imu_index_ = static_cast<int>(i);
+      if (master_->sensorType(i) == canopen::SensorType::ForceTorque) {
+        const int c = hw_bridge::contactOfSensor(master_->sensorName(i));
+        if (c < 0) {
+          throw std::invalid_argument(plan_.sourceFile + ": F/T sensor '" + master_->sensorName(i) +
+                                      "': no contact of that name (expected r_foot_ft, l_foot_ft, r_hand_ft, l_hand_ft)");
+        }
+        contact_sensor_[c] = static_cast<int>(i);
+      }
+    }
+    if (imu_index_ < 0) throw std::invalid_argument(plan_.sourceFile + ": the bus plan has no IMU");
+
+    tau_robot_.assign(kNumJoints, 0.0);
+    cmd_damping_.assign(kNumJoints, 0.0);
+    tau_plan_.assign(n, 0.0);
+    limits_.num_joints = kNumJoints;
+    limits_.max_tick_lag = settings_.realtime_max_lag;
+    state_writer_ = rt_.participant().makeWriter<msg::RobotState>(dds::topics::kRobotState, rt_.periodicProfile());
+    command_reader_ = rt_.participant().makeReader<msg::JointCommand>(dds::topics::kJointCommand,
+                                                                      rt_.periodicProfile(), &rt_.notifier());
+    node::reserveJointSequences(state_);
+    node::reserveJointSequences(command_);
+    state_.joint_position().resize(kNumJoints);
+    state_.joint_velocity().resize(kNumJoints);
+    state_.joint_torque().resize(kNumJoints);
+    status_.reserve(256);
+    if (!o.run_dir.empty()) openRecording(o.run_dir + "/recording");
+
+    try {
+      master_->configure();
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("hw_bridge: CAN start-up configuration failed: ") + e.what());
+    }
+    drainStartupFrames();
+    started_ = Clock::now();
+    master_->start(started_);
+    std::cerr << "hw_bridge: " << n << " drives and " << master_->sensorCount() << " sensors configured, started\n";
+  }
+
+  int run() {
+    const auto& o = rt_.options();
+    const std::int64_t period_ns = static_cast<std::int64_t>(std::llround(1e9 / plan_.rateHz));
+    std::int64_t next_ns = monotonicNs();
+    const std::int64_t start_ns = next_ns;
+    std::uint64_t stopping = 0;  // cycles of safe-state output left after a stop request
+    bool stop_requested = false;
+    while (true) {
+      next_ns += period_ns;
+      timespec ts{static_cast<time_t>(next_ns / 1'000'000'000), static_cast<long>(next_ns % 1'000'000'000)};
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+      const auto t0 = monotonicNs();
+      const auto now = Clock::now();
+
+      master_->poll(now);
+      superviseMaster(now);
+      drainCommands();
+      handleEvents();
+      rt_.pollOperatorRequests([this, now](const msg::OperatorRequest& r) { onRequest(r, now); });
+      if (ever_commanded_ && tick_ > last_command_tick_ + settings_.realtime_max_lag) {
+        if (!(safety_.reasons() & bridge::kSafeCommandTimeout)) ++watchdog_trips_;
+        safety_.trip(bridge::kSafeCommandTimeout);
+      } else if (!ever_commanded_ && t0 - start_ns > settings_.startup_timeout_ns) {
+        safety_.trip(bridge::kSafeStartup);
+      }
+      if (!stop_requested && (shutdownRequested() || (o.ticks != 0 && tick_ >= o.ticks))) {
+        stop_requested = true;
+        stopping = settings_.stop_cycles;
+        std::cerr << "hw_bridge: stopping at tick " << tick_ << ": safe-state output for " << stopping << " cycles\n";
+      }
+      // Nothing is published before every device has reported once: a controller must never see
+      // the zeros of a feedback that has not arrived yet.
+      if (feedbackComplete()) publishState();
+      sendCommand(now, stop_requested);
+      if (recorder_) recordRow();
+      rt_.stepStats().record(monotonicNs() - t0);
+      ++tick_;
+      if (tick_ % 100 == 0) {
+        refreshStatus();
+        rt_.publishHealth(processState(), safety_.reasons(), tick_, tick_, status_);
+      }
+      if (stop_requested && --stopping == 0) break;
+    }
+    master_->shutdown();
+    refreshStatus();
+    rt_.finish(safety_.safe() ? msg::PROCESS_SAFE : msg::PROCESS_STOPPING, safety_.reasons(), tick_, tick_, status_);
+    if (recorder_) recorder_->sync();
+    std::cerr << "hw_bridge: drives disabled, NMT pre-operational; stopped at tick " << tick_ << " (" << status_ << ")\n";
+    return 0;
+  }
+
+ private:
+  // Heartbeats the devices produced in pre-operational while the SDO configuration ran are still
+  // queued; read after NMT start they would look like devices that left operational.
+  void drainStartupFrames() {
+    can::RxFrame rx;
+    const auto quiet = std::chrono::milliseconds(20);  // hub queues are paced: let the last ones arrive
+    for (auto last = Clock::now(); Clock::now() - last < quiet;) {
+      for (std::size_t b = 0; b < master_->busCount(); ++b) {
+        while (master_->bus(b).receive(rx, std::chrono::nanoseconds(0)) == can::CanStatus::Ok) last = Clock::now();
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+  }
+
+  bool feedbackComplete() noexcept {
+    if (feedback_complete_) return true;
+    for (std::size_t p = 0; p < master_->jointCount(); ++p) {
+      if (master_->drive(p).tpdoCount == 0) return false;
+    }
+    for (std::size_t i = 0; i < master_->sensorCount(); ++i) {
+      if (master_->sensorStatus(i).pdoCount == 0) return false;
+    }
+    feedback_complete_ = true;
+    return true;
+  }
+
+  msg::ProcessState processState() const {
+    return safety_.safe() ? msg::PROCESS_SAFE : msg::PROCESS_RUNNING;
+  }
+
+  // A latched master fault is a drive fault for the rest of the system. Real-time safe.
+  void superviseMaster(Clock::time_point now) noexcept {
+    if (master_->state() != canopen::MasterState::Fault) return;
+    // A pre-operational heartbeat produced just before the device saw NMT start can arrive after
+    // it. Within the first heartbeat periods after start, that alone is not a fault: re-arm (bounded).
+    if (master_->activeFaults() == canopen::kFaultNmtState && startup_rearms_ < 3 && !ever_commanded_ &&
+        now - started_ < std::chrono::milliseconds(2 * plan_.driveHeartbeatMs) && master_->rearm(now)) {
+      ++startup_rearms_;
+      std::fprintf(stderr, "hw_bridge: start-up: stale pre-operational heartbeat after NMT start, master re-armed\n");
+      return;
+    }
+    if (!(safety_.reasons() & bridge::kSafeDriveFault)) {
+      describeMasterFault();
+      std::fprintf(stderr, "hw_bridge: tick %llu: %s -> safe mode\n", static_cast<unsigned long long>(tick_),
+                   fault_text_.data());
+    }
+    safety_.trip(bridge::kSafeDriveFault);
+  }
+
+  void describeMasterFault() noexcept {
+    const auto& f = master_->firstFault();
+    char reasons[128];
+    canopen::describeFaults(f.reasons, reasons, sizeof reasons);
+    const char* bus = f.bus >= 0 ? plan_.buses[static_cast<std::size_t>(f.bus)].name.c_str() : "-";
+    const char* where = f.joint >= 0 ? master_->jointNames()[static_cast<std::size_t>(f.joint)].c_str()
+                        : f.sensor >= 0 ? master_->sensorName(static_cast<std::size_t>(f.sensor)).c_str()
+                                        : "bus";
+    std::snprintf(fault_text_.data(), fault_text_.size(), "CAN fault: %s (bus %s, %s)", reasons, bus, where);
+  }
+
+  // Newest valid command wins; any malformed one trips safe mode and none of it is ever used.
+  void drainCommands() noexcept {
+    while (command_reader_->take(command_)) {
+      const std::uint64_t k = command_.header().tick();
+      const auto verdict = bridge::checkCommand(command_.torque(), command_.damping(), k, tick_, limits_);
+      if (verdict != bridge::CommandVerdict::Ok) {
+        if (!(safety_.reasons() & bridge::kSafeMalformedCommand)) {
+          std::fprintf(stderr, "hw_bridge: malformed JointCommand for tick %llu at tick %llu: %s -> safe mode\n",
+                       static_cast<unsigned long long>(k), static_cast<unsigned long long>(tick_),
+                       bridge::toString(verdict));
+        }
+        safety_.trip(bridge::kSafeMalformedCommand);
+        ++malformed_commands_;
+        continue;
+      }
+      std::copy(command_.torque().begin(), command_.torque().end(), tau_robot_.begin());
+      damping_mode_ = command_.mode() == msg::COMMAND_DAMPING;
+      has_cmd_damping_ = !command_.damping().empty();
+      if (has_cmd_damping_) std::copy(command_.damping().begin(), command_.damping().end(), cmd_damping_.begin());
+      last_command_tick_ = k;
+      ever_commanded_ = true;
+    }
+  }
+
+  void handleEvents() noexcept {
+    for (dds::EndpointBase* e : rt_.participant().endpoints()) {
+      const std::uint32_t ev = e->takeEvents();
+      if (e == command_reader_.get() && (ev & dds::kEventDeadlineMissed) && ever_commanded_) {
+        if (!(safety_.reasons() & bridge::kSafeDeadlineMissed)) {
+          std::fprintf(stderr, "hw_bridge: JointCommand deadline missed -> safe mode\n");
+        }
+        safety_.trip(bridge::kSafeDeadlineMissed);
+      }
+    }
+  }
+
+  void onRequest(const msg::OperatorRequest& r, Clock::time_point now) {
+    if (r.command() == msg::OP_SAFE_MODE) {
+      safety_.trip(bridge::kSafeOperator);
+      std::cerr << "hw_bridge: operator requested safe mode\n";
+    } else if (r.command() == msg::OP_REARM) {
+      if (master_->state() == canopen::MasterState::Fault && !master_->rearm(now)) {
+        std::cerr << "hw_bridge: re-arm REFUSED: the CAN fault is still present (" << fault_text_.data() << ")\n";
+        return;
+      }
+      // A command older than the re-arm must not restart the watchdog in a tripped state.
+      last_command_tick_ = std::max(last_command_tick_, tick_);
+      const bool was = safety_.rearm();
+      fault_text_[0] = '\0';
+      std::cerr << "hw_bridge: re-armed by operator" << (was ? "" : " (was not in safe mode)") << "\n";
+    }
+  }
+
+  // The drives get the command only when the bridge is armed, a command was ever received and the
+  // sender did not ask for damping; otherwise the plan's safe state. Real-time safe.
+  void sendCommand(Clock::time_point now, bool stopping) noexcept {
+    const auto& fb = master_->feedback();
+    const bool safe_output = stopping || safety_.safe() || !ever_commanded_ || damping_mode_;
+    for (std::size_t p = 0; p < tau_plan_.size(); ++p) {
+      const std::size_t r = static_cast<std::size_t>(map_.robot_of_plan[p]);
+      if (!safe_output) {
+        tau_plan_[p] = tau_robot_[r];  // the master clamps to the drive's limit
+      } else {
+        const bool use_sender = damping_mode_ && has_cmd_damping_ && !safety_.safe() && !stopping;
+        const double kd = use_sender ? cmd_damping_[r] : damping_plan_[p];
+        const double dq = fb.fresh[p] ? fb.velocity[p] : 0.0;  // stale velocity: no damping from it
+        const double lim = limit_robot_[r];
+        tau_plan_[p] = plan_.safeState == canopen::SafeStateMode::QuickStop && !use_sender
+                           ? 0.0
+                           : std::clamp(-kd * dq, -lim, lim);
+      }
+    }
+    last_status_ = master_->command(tau_plan_, now);
+  }
+
+  void publishState() noexcept {
+    const auto& fb = master_->feedback();
+    auto& h = state_.header();
+    h.tick(tick_);
+    h.time(static_cast<double>(tick_) / plan_.rateHz);
+    const std::int64_t stamp = monotonicNs();
+    h.bridge_stamp_ns(stamp);
+    h.source_stamp_ns(stamp);
+    for (std::size_t r = 0; r < kNumJoints; ++r) {
+      const std::size_t p = static_cast<std::size_t>(map_.plan_of_robot[r]);
+      state_.joint_position()[r] = fb.position[p];
+      state_.joint_velocity()[r] = fb.velocity[p];
+      state_.joint_torque()[r] = fb.torque[p];
+    }
+    const auto& s = master_->imu(static_cast<std::size_t>(imu_index_));
+    auto& imu = state_.imu();
+    imu.orientation().w(s.quaternion[0]);
+    imu.orientation().x(s.quaternion[1]);
+    imu.orientation().y(s.quaternion[2]);
+    imu.orientation().z(s.quaternion[3]);
+    imu.angular_velocity().x(s.gyro[0]);
+    imu.angular_velocity().y(s.gyro[1]);
+    imu.angular_velocity().z(s.gyro[2]);
+    imu.linear_acceleration().x(s.accel[0]);
+    imu.linear_acceleration().y(s.accel[1]);
+    imu.linear_acceleration().z(s.accel[2]);
+    for (std::size_t c = 0; c < kNumContacts; ++c) {
+      auto& cs = state_.contacts()[c];
+      if (contact_sensor_[c] < 0) {
+        cs.in_contact(false);
+        continue;
+      }
+      // The F/T frame is the contact frame (z = contact normal).
+      const auto& w = master_->ft(static_cast<std::size_t>(contact_sensor_[c]));
+      cs.measured_wrench().force().x(w.force[0]);
+      cs.measured_wrench().force().y(w.force[1]);
+      cs.measured_wrench().force().z(w.force[2]);
+      cs.measured_wrench().torque().x(w.torque[0]);
+      cs.measured_wrench().torque().y(w.torque[1]);
+      cs.measured_wrench().torque().z(w.torque[2]);
+      cs.in_contact(w.force[2] > settings_.contact_threshold_n);
+    }
+    state_.bridge_state(safety_.safe() ? msg::BRIDGE_SAFE
+                        : master_->state() == canopen::MasterState::Running ? msg::BRIDGE_RUNNING
+                                                                            : msg::BRIDGE_STARTING);
+    state_.safe_reason(safety_.reasons());
+    state_writer_->write(state_);
+  }
+
+  // Columns: tick, time, safe_reason, master_state, master_faults, command_status, then per joint
+  // (robot order) tau_requested_<j> (what the bridge passed to the master), tau_sent_<j> (the target
+  // torque the master encoded, N·m), cw_<j> (controlword sent), qd_<j> (velocity the output used).
+  void openRecording(const std::string& dir) {
+    std::filesystem::create_directories(dir);
+    std::vector<std::string> cols{"tick", "time", "safe_reason", "master_state", "master_faults", "command_status"};
+    for (const char* g : {"tau_requested", "tau_sent", "cw", "qd"}) {
+      for (auto j : kJointNames) cols.push_back(std::string(g) + "_" + std::string(j));
+    }
+    row_.assign(cols.size(), 0.0);
+    recorder_ = std::make_unique<recording::CsvRecorder>(dir + "/hw_bridge.csv", cols);
+  }
+
+  void recordRow() noexcept {
+    std::size_t i = 0;
+    row_[i++] = static_cast<double>(tick_);
+    row_[i++] = static_cast<double>(tick_) / plan_.rateHz;
+    row_[i++] = static_cast<double>(safety_.reasons());
+    row_[i++] = static_cast<double>(static_cast<int>(master_->state()));
+    row_[i++] = static_cast<double>(master_->activeFaults());
+    row_[i++] = static_cast<double>(static_cast<int>(last_status_));
+    const auto& fb = master_->feedback();
+    for (int g = 0; g < 4; ++g) {
+      for (std::size_t r = 0; r < kNumJoints; ++r) {
+        const std::size_t p = static_cast<std::size_t>(map_.plan_of_robot[r]);
+        const auto& d = master_->drive(p);
+        switch (g) {
+          case 0: row_[i++] = tau_plan_[p]; break;
+          case 1: row_[i++] = scaling_[p].torqueNm(d.lastTargetPermille); break;
+          case 2: row_[i++] = d.lastControlword; break;
+          default: row_[i++] = fb.fresh[p] ? fb.velocity[p] : 0.0; break;
+        }
+      }
+    }
+    recorder_->record(row_);
+  }
+
+  // Health text, formatted into preallocated storage (no allocation at 10 Hz).
+  void refreshStatus() noexcept {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%s master=%s reasons=%u malformed=%llu watchdog=%llu rearms=%u%s%s",
+                  safety_.safe() ? "SAFE" : "running", canopen::toString(master_->state()), safety_.reasons(),
+                  static_cast<unsigned long long>(malformed_commands_),
+                  static_cast<unsigned long long>(watchdog_trips_), safety_.rearmCount(),
+                  fault_text_[0] ? " " : "", fault_text_.data());
+    status_.assign(buf);
+  }
+
+  node::Runtime rt_;
+  HwSettings settings_;
+  canopen::BusPlan plan_;
+  std::unique_ptr<canopen::CanopenMaster> master_;
+  hw_bridge::JointMap map_;
+  std::vector<canopen::JointScaling> scaling_;  // plan order
+  std::vector<double> limit_robot_, damping_plan_, tau_robot_, cmd_damping_, tau_plan_, row_;
+  int imu_index_ = -1;
+  std::array<int, kNumContacts> contact_sensor_{};
+  std::unique_ptr<dds::Writer<msg::RobotState>> state_writer_;
+  std::unique_ptr<dds::Reader<msg::JointCommand>> command_reader_;
+  msg::RobotState state_;
+  msg::JointCommand command_;
+  bridge::CommandLimits limits_;
+  bridge::SafetySupervisor safety_;
+  std::unique_ptr<recording::CsvRecorder> recorder_;
+  canopen::CommandStatus last_status_ = canopen::CommandStatus::NotStarted;
+  std::array<char, 160> fault_text_{};
+  std::string status_;
+  Clock::time_point started_;
+  int startup_rearms_ = 0;
+  std::uint64_t tick_ = 0, last_command_tick_ = 0, malformed_commands_ = 0, watchdog_trips_ = 0;
+  bool ever_commanded_ = false, damping_mode_ = false, has_cmd_damping_ = false, feedback_complete_ = false;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return toro::node::runMain("hw_bridge", argc, argv, true, [](const toro::NodeOptions& o) {
+    if (o.mode == toro::RunMode::Lockstep) {
+      throw std::invalid_argument(
+          "--mode lockstep: hw_bridge runs realtime only (hardware cannot be stepped); use --mode realtime");
+    }
+    toro::canopen::BusPlan plan;
+    try {
+      plan = toro::hw_bridge::loadPlanForRun(o.config, o.run_dir);
+      toro::canopen::checkBusLoad(plan);  // refuses a plan that cannot hold the rate
+    } catch (const toro::canopen::BusConfigError& e) {
+      throw std::invalid_argument(std::string("hw_bridge: ") + e.what());  // bad bus file: exit code 2
+    }
+    HwBridge bridge(o, std::move(plan));
+    return bridge.run();
+  });
+}
