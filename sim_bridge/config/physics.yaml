@@ -19,8 +19,9 @@ contact:
   collision_margin: 0.001      # [m] margin of the box and cylinder shapes
 self_collision:
   enabled: true
-  # Parent-child collider pairs are always excluded; these kinematic neighbours come close at deep
-  # flexion (common/robot/README.md, "Collision shapes").
+  # Each collider is always excluded with its nearest collider-carrying ancestor (pelvis-thigh through
+  # the hip links, thigh-shank, shank-foot, torso-upper arm, ...); the pairs below, the neighbours
+  # common/robot/README.md names, are therefore already covered and listed to be explicit. Add pairs here.
   exclude:
     - [pelvis, r_thigh]
     - [pelvis, l_thigh]

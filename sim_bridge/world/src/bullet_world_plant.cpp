@@ -493,6 +493,35 @@ void BulletWorldPlantImpl::buildWorld() {
             static_cast<std::size_t>(model_.frames[static_cast<std::size_t>(f1)].body));
   }
   world_->getPairCache()->setOverlapFilterCallback(&filter_);
+  // The robot must not start interpenetrating itself on a pair that collides (Bullet would push the links
+  // apart violently on the first step).
+  if (physics_.self_collision) {
+    tm::forwardKinematics(model_, data_, q_);
+    for (std::size_t b0 = 0; b0 < nb; ++b0) {
+      for (std::size_t b1 = b0 + 1; b1 < nb; ++b1) {
+        if (!collider_of_body[b0] || !collider_of_body[b1]) continue;
+        const auto i = static_cast<std::size_t>(robot_.mapping.link_of_body[b0] + 1);
+        const auto k = static_cast<std::size_t>(robot_.mapping.link_of_body[b1] + 1);
+        if (filter_.excluded[i * n + k]) continue;
+        for (const auto& p0 : primitives_[b0]) {
+          for (const auto& p1 : primitives_[b1]) {
+            const auto s0 = detail::makeShape(p0, physics_.collision_margin);
+            const auto s1 = detail::makeShape(p1, physics_.collision_margin);
+            const double d = detail::signedDistance(
+                *s0, detail::toBt(primitiveWorldPose(data_, static_cast<int>(b0), p0)), *s1,
+                detail::toBt(primitiveWorldPose(data_, static_cast<int>(b1), p1)));
+            if (d < -1e-4) {
+              std::ostringstream os;
+              os << "self-collision: links '" << p0.link << "' and '" << p1.link << "' interpenetrate by "
+                 << -d << " m in the initial posture (exclude the pair in " << physics_.source
+                 << " self_collision.exclude, or fix the posture)";
+              fail(os.str());
+            }
+          }
+        }
+      }
+    }
+  }
   mb->updateCollisionObjectWorldTransforms(w2l, lo);
   for (auto& c : colliders_)
     world_->addCollisionObject(c.get(), btBroadphaseProxy::DefaultFilter, btBroadphaseProxy::AllFilter);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "toro/sim/bullet_world_plant.hpp"
@@ -135,6 +136,27 @@ TEST(SimWorldConfig, BadReferencedFilesAreRefusedByTheFactory) {
   bad_pair.self_collision_exclude.emplace_back("pelvis", "tail");
   expectError([&] { makeBulletWorldPlant(loadScenario(resolveScenarioPath("stand")), bad_pair); },
               {"phys.yaml", "self_collision.exclude", "tail"});
+  // Arms adducted into the thighs (shoulder roll -14 deg, elbows straight): the arms start inside the
+  // pelvis and thighs, colliding pairs. Refused, naming the links; accepted with self-collision off.
+  const std::string posture = ::testing::TempDir() + "/sim_world_arms_in_thighs.yaml";
+  {
+    std::ifstream in(std::string(TORO_SIM_CONFIG_DIR) + "/../../common/posture/scenarios/stand.yaml");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string text = ss.str();
+    const auto at = text.find("shoulder_roll: 8.0");
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, 18, "shoulder_roll: -14.0");
+    text.replace(text.find("elbow: 20.0"), 11, "elbow: 0.0");
+    std::ofstream(posture) << text;
+  }
+  s = loadScenario(resolveScenarioPath("stand"));
+  s.posture_path = posture;
+  expectError([&] { makeBulletWorldPlant(s, phys); },
+              {s.source, "self-collision: links", "interpenetrate", "self_collision.exclude"});
+  PhysicsConfig no_self = phys;
+  no_self.self_collision = false;
+  EXPECT_NO_THROW(makeBulletWorldPlant(s, no_self));
   // A wall placed through the robot: refused as interpenetration, naming the scene object.
   s = loadScenario(resolveScenarioPath("wall"));
   s.scene.wall.at_hands = false;
