@@ -61,7 +61,9 @@ processes:
     description: emulated CiA 402 drives on the CAN bus, for hw_bridge tests on this machine
     when: bridge == can
     exe: drive_emulator
-    args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
+    # Runs the user-space bus hubs (<run_dir>/can) and the plant of the scenario (plant=placeholder: no Bullet).
+    args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
+           --set, "plant=${plant}"]
 
   - name: state_estimator
     when: controller == chain

@@ -175,6 +175,12 @@ class HwBridge {
     bool stop_requested = false;
     while (true) {
       next_ns += period_ns;
+      // After an overrun, skip the missed ticks instead of bursting them onto the buses: a burst
+      // would delay every frame behind it (heartbeats included) by its bus time.
+      if (const std::int64_t late = monotonicNs() - next_ns; late > period_ns) {
+        next_ns += (late / period_ns) * period_ns;
+        ++overruns_;
+      }
       timespec ts{static_cast<time_t>(next_ns / 1'000'000'000), static_cast<long>(next_ns % 1'000'000'000)};
       clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
       const auto t0 = monotonicNs();
@@ -200,7 +206,7 @@ class HwBridge {
       // the zeros of a feedback that has not arrived yet.
       if (feedbackComplete()) publishState();
       sendCommand(now, stop_requested);
-      if (recorder_) recordRow();
+      if (recorder_) recordRow(now);
       rt_.stepStats().record(monotonicNs() - t0);
       ++tick_;
       if (tick_ % 100 == 0) {
@@ -342,7 +348,8 @@ class HwBridge {
       } else {
         const bool use_sender = damping_mode_ && has_cmd_damping_ && !safety_.safe() && !stopping;
         const double kd = use_sender ? cmd_damping_[r] : damping_plan_[p];
-        const double dq = fb.fresh[p] ? fb.velocity[p] : 0.0;  // stale velocity: no damping from it
+        // Same rule as the master's own safe state: no damping from a velocity older than the PDO timeout.
+        const double dq = master_->pdoAge(p, now) <= pdo_timeout_ ? fb.velocity[p] : 0.0;
         const double lim = limit_robot_[r];
         tau_plan_[p] = plan_.safeState == canopen::SafeStateMode::QuickStop && !use_sender
                            ? 0.0
@@ -403,7 +410,8 @@ class HwBridge {
 
   // Columns: tick, time, safe_reason, master_state, master_faults, command_status, then per joint
   // (robot order) tau_requested_<j> (what the bridge passed to the master), tau_sent_<j> (the target
-  // torque the master encoded, N·m), cw_<j> (controlword sent), qd_<j> (velocity the output used).
+  // torque the master encoded, N·m), cw_<j> (controlword sent), qd_<j> (velocity a damping output
+  // uses: the last one, 0 when older than the PDO timeout).
   void openRecording(const std::string& dir) {
     std::filesystem::create_directories(dir);
     std::vector<std::string> cols{"tick", "time", "safe_reason", "master_state", "master_faults", "command_status"};
@@ -414,7 +422,7 @@ class HwBridge {
     recorder_ = std::make_unique<recording::CsvRecorder>(dir + "/hw_bridge.csv", cols);
   }
 
-  void recordRow() noexcept {
+  void recordRow(Clock::time_point now) noexcept {
     std::size_t i = 0;
     row_[i++] = static_cast<double>(tick_);
     row_[i++] = static_cast<double>(tick_) / plan_.rateHz;
@@ -431,7 +439,7 @@ class HwBridge {
           case 0: row_[i++] = tau_plan_[p]; break;
           case 1: row_[i++] = scaling_[p].torqueNm(d.lastTargetPermille); break;
           case 2: row_[i++] = d.lastControlword; break;
-          default: row_[i++] = fb.fresh[p] ? fb.velocity[p] : 0.0; break;
+          default: row_[i++] = master_->pdoAge(p, now) <= pdo_timeout_ ? fb.velocity[p] : 0.0; break;
         }
       }
     }
@@ -441,10 +449,11 @@ class HwBridge {
   // Health text, formatted into preallocated storage (no allocation at 10 Hz).
   void refreshStatus() noexcept {
     char buf[256];
-    std::snprintf(buf, sizeof buf, "%s master=%s reasons=%u malformed=%llu watchdog=%llu rearms=%u%s%s",
+    std::snprintf(buf, sizeof buf, "%s master=%s reasons=%u malformed=%llu watchdog=%llu overruns=%llu rearms=%u%s%s",
                   safety_.safe() ? "SAFE" : "running", canopen::toString(master_->state()), safety_.reasons(),
                   static_cast<unsigned long long>(malformed_commands_),
-                  static_cast<unsigned long long>(watchdog_trips_), safety_.rearmCount(),
+                  static_cast<unsigned long long>(watchdog_trips_), static_cast<unsigned long long>(overruns_),
+                  safety_.rearmCount(),
                   fault_text_[0] ? " " : "", fault_text_.data());
     status_.assign(buf);
   }
@@ -470,7 +479,8 @@ class HwBridge {
   std::string status_;
   Clock::time_point started_;
   int startup_rearms_ = 0;
-  std::uint64_t tick_ = 0, last_command_tick_ = 0, malformed_commands_ = 0, watchdog_trips_ = 0;
+  std::chrono::nanoseconds pdo_timeout_{std::chrono::milliseconds(plan_.pdoTimeoutMs)};
+  std::uint64_t tick_ = 0, last_command_tick_ = 0, malformed_commands_ = 0, watchdog_trips_ = 0, overruns_ = 0;
   bool ever_commanded_ = false, damping_mode_ = false, has_cmd_damping_ = false, feedback_complete_ = false;
 };
 

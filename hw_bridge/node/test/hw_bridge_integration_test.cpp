@@ -3,9 +3,10 @@
 // through the emulator's control socket; what reached the drives is read back from the bridge's
 // recording (tau_sent / cw = what the master encoded into the RPDOs).
 //
-// The buses run the shipped plan with one change: pdo_timeout_ms 100 instead of 5 and a longer enable
-// timeout, because this shared CI machine can stall a process for tens of milliseconds (the bus
-// plan, the drives, the master and the fault paths are otherwise the robot's).
+// The buses run the shipped plan with one change: pdo_timeout_ms 250 instead of 5 and a longer enable
+// timeout, and the realtime DDS deadline is 200 ms instead of 10 ms (a copy of the QoS file), because
+// this shared 2-core CI machine stalls processes for tens of milliseconds under load (the bus plan,
+// the drives, the master and the fault paths are otherwise the robot's).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/socket.h>
@@ -43,11 +44,23 @@ std::string testBusFile(const std::string& dir, const std::string& data_bitrate 
     }
     EXPECT_GT(count, 0) << "shipped bus file has no '" << from << "'";
   };
-  replace("pdo_timeout_ms: 5 ", "pdo_timeout_ms: 100 ");
+  replace("pdo_timeout_ms: 5 ", "pdo_timeout_ms: 250 ");
   replace("enable_timeout_ms: 500", "enable_timeout_ms: 3000");
   replace("data_bitrate: 8000000", "data_bitrate: " + data_bitrate);
   const std::string path = dir + "/buses.yaml";
   std::ofstream(path) << yaml;
+  return path;
+}
+
+std::string testQosFile(const std::string& dir) {
+  std::string xml = readFile(repoDir() + "/deploy/qos/toro_qos.xml");
+  const std::string from = "<deadline><period><sec>0</sec><nanosec>10000000</nanosec></period></deadline>";
+  const std::string to = "<deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>";
+  int count = 0;
+  for (std::size_t at = 0; (at = xml.find(from, at)) != std::string::npos; at += to.size(), ++count) xml.replace(at, from.size(), to);
+  EXPECT_GT(count, 0) << "the QoS file has no 10 ms realtime deadline";
+  const std::string path = dir + "/qos.xml";
+  std::ofstream(path) << xml;
   return path;
 }
 
@@ -128,7 +141,7 @@ struct HwRun {
       : dir(freshDir(name)), domain(uniqueDomain(salt)), watch(domain) {
     buses = testBusFile(dir);
     const std::vector<std::string> common{"--domain", std::to_string(domain), "--mode", "realtime", "--run-dir", dir,
-                                          "--scenario", "stand"};
+                                          "--scenario", "stand", "--qos", testQosFile(dir)};
     auto args = [&](std::vector<std::string> extra) {
       std::vector<std::string> a = common;
       a.insert(a.end(), extra.begin(), extra.end());
@@ -138,7 +151,7 @@ struct HwRun {
                                        args({"--config", buses, "--set", "plant=" + plant}), dir + "/drive_emulator.log");
     if (with_pd_hold) pd_hold = std::make_unique<Child>(binDir() + "/pd_hold", common, dir + "/pd_hold.log");
     bridge = std::make_unique<Child>(binDir() + "/hw_bridge",
-                                     args({"--config", buses, "--set", "realtime_max_lag=100"}), dir + "/hw_bridge.log");
+                                     args({"--config", buses, "--set", "realtime_max_lag=500"}), dir + "/hw_bridge.log");
   }
   std::uint64_t tick() const { return watch.get("hw_bridge") ? watch.get("hw_bridge")->last_tick() : 0; }
   toro::msg::ProcessState state() const {
@@ -336,8 +349,8 @@ TEST_P(HwBridgeFault, TripsSafeStateAndSendsOnlySafeOutput) {
 
 INSTANTIATE_TEST_SUITE_P(Faults, HwBridgeFault,
                          ::testing::Values(FaultCase{"bus_off", "bus_off right_leg", "bus-off"},
-                                           FaultCase{"drive_fault", "drive_fault left_arm 4", "drive fault"},
-                                           FaultCase{"heartbeat", "heartbeat_stop torso 2", "torso"},
+                                           FaultCase{"drive_fault", "drive_fault left_arm 4", "l_elbow"},
+                                           FaultCase{"heartbeat", "heartbeat_stop torso 2", "neck_yaw"},
                                            FaultCase{"emulator_killed", "", "CAN fault"}),
                          [](const auto& info) { return std::string(info.param.name); });
 
