@@ -68,13 +68,19 @@ FaultCommand parseFault(const std::string& text, const canopen::BusPlan& plan) {
   std::string kind, bus;
   is >> kind >> bus;
   FaultCommand f;
-  if (kind == "drive_fault") f.kind = FaultCommand::DriveFault;
-  else if (kind == "heartbeat_stop") f.kind = FaultCommand::HeartbeatStop;
-  else if (kind == "heartbeat_resume") f.kind = FaultCommand::HeartbeatResume;
-  else if (kind == "bus_off") f.kind = FaultCommand::BusOff;
-  else if (kind == "bus_on") f.kind = FaultCommand::BusOn;
-  else throw std::invalid_argument("fault '" + text + "': unknown command '" + kind +
-                                   "' (drive_fault, heartbeat_stop, heartbeat_resume, bus_off, bus_on)");
+  if (kind == "drive_fault")
+    f.kind = FaultCommand::DriveFault;
+  else if (kind == "heartbeat_stop")
+    f.kind = FaultCommand::HeartbeatStop;
+  else if (kind == "heartbeat_resume")
+    f.kind = FaultCommand::HeartbeatResume;
+  else if (kind == "bus_off")
+    f.kind = FaultCommand::BusOff;
+  else if (kind == "bus_on")
+    f.kind = FaultCommand::BusOn;
+  else
+    throw std::invalid_argument("fault '" + text + "': unknown command '" + kind +
+                                "' (drive_fault, heartbeat_stop, heartbeat_resume, bus_off, bus_on)");
   bool found = false;
   for (std::size_t b = 0; b < plan.buses.size(); ++b) {
     if (plan.buses[b].name == bus || plan.buses[b].interface == bus) f.bus = b, found = true;
@@ -91,7 +97,8 @@ FaultCommand parseFault(const std::string& text, const canopen::BusPlan& plan) {
   }
   std::string code;
   if (is >> code) {
-    if (f.kind != FaultCommand::DriveFault) throw std::invalid_argument("fault '" + text + "': unexpected '" + code + "'");
+    if (f.kind != FaultCommand::DriveFault)
+      throw std::invalid_argument("fault '" + text + "': unexpected '" + code + "'");
     std::size_t used = 0;
     unsigned long v = 0;
     try {
@@ -135,7 +142,8 @@ Settings settingsFrom(const NodeOptions& o, const canopen::BusPlan& plan) {
       s.sync_gather_ns = static_cast<std::int64_t>(v * 1e3);
     } else if (key == "fault") {
       const auto at = value.rfind('@');
-      if (at == std::string::npos) throw std::invalid_argument("--set fault=" + value + ": expected CMD@SECONDS");
+      if (at == std::string::npos)
+        throw std::invalid_argument("--set fault=" + value + ": expected CMD@SECONDS");
       FaultCommand f = parseFault(value.substr(0, at), plan);
       char* end = nullptr;
       f.at_s = std::strtod(value.c_str() + at + 1, &end);
@@ -151,10 +159,12 @@ Settings settingsFrom(const NodeOptions& o, const canopen::BusPlan& plan) {
 }
 
 std::unique_ptr<sim::Plant> makePlant(const NodeOptions& o, const Settings& s) {
-  if (s.placeholder) return std::make_unique<sim::PlaceholderJointPlant>(sim::PlaceholderJointPlant::Config{});
+  if (s.placeholder)
+    return std::make_unique<sim::PlaceholderJointPlant>(sim::PlaceholderJointPlant::Config{});
   try {
     const auto scenario = sim::loadScenario(sim::resolveScenarioPath(o.scenario));
-    const auto physics = sim::loadPhysicsConfig(s.physics.empty() ? sim::defaultPhysicsConfigPath() : s.physics);
+    const auto physics =
+        sim::loadPhysicsConfig(s.physics.empty() ? sim::defaultPhysicsConfigPath() : s.physics);
     return sim::makeBulletWorldPlant(scenario, physics);
   } catch (const sim::WorldConfigError& e) {
     throw std::invalid_argument(e.what());
@@ -165,17 +175,20 @@ class DriveEmulator {
  public:
   DriveEmulator(const NodeOptions& o, canopen::BusPlan plan)
       : rt_(o), plan_(std::move(plan)), settings_(settingsFrom(o, plan_)), plant_(makePlant(o, settings_)) {
-    if (plant_->numJoints() != kNumJoints) throw std::invalid_argument("drive_emulator: plant has the wrong joint count");
+    if (plant_->numJoints() != kNumJoints)
+      throw std::invalid_argument("drive_emulator: plant has the wrong joint count");
     plant_->sizeReadout(readout_);
     tau_.assign(kNumJoints, 0.0);
     // The world first (slow), the buses last: hw_bridge waits for the hubs.
     for (std::size_t b = 0; b < plan_.buses.size(); ++b) {
       auto cfg = canopen::makeBusConfig(plan_, b);
       cfg.startHub = true;
-      Bus bus{can::makeBus(cfg), nullptr, canopen::BusDeviceSet(plan_, b), {}, {}, {}, false, Clock::time_point{}};
+      Bus bus{can::makeBus(cfg),  nullptr, canopen::BusDeviceSet(plan_, b), {}, {}, {}, false,
+              Clock::time_point{}};
       bus.hub = dynamic_cast<can::UserSpaceBus*>(bus.bus.get());
       if (!bus.hub) {
-        throw std::invalid_argument(plan_.sourceFile + ": transport is socketcan: the drive emulator plays user-space buses only");
+        throw std::invalid_argument(
+            plan_.sourceFile + ": transport is socketcan: the drive emulator plays user-space buses only");
       }
       for (std::size_t i = 0; i < bus.devices.driveCount(); ++i) {
         const auto& name = bus.devices.driveConfig(i).joint;
@@ -193,8 +206,8 @@ class DriveEmulator {
       openControlSocket(o.run_dir + "/drive_emulator.ctl");
     }
     status_.reserve(256);
-    std::cerr << "drive_emulator: " << plant_->describe() << "\ndrive_emulator: " << hw_bridge::describePlan(plan_)
-              << "\n";
+    std::cerr << "drive_emulator: " << plant_->describe()
+              << "\ndrive_emulator: " << hw_bridge::describePlan(plan_) << "\n";
   }
 
   ~DriveEmulator() {
@@ -214,7 +227,8 @@ class DriveEmulator {
       const auto now = Clock::now();
       std::size_t got = 0;
       for (auto& b : buses_) got += receive(b, now);
-      if (anySyncPending() && (allSyncPending() || now - firstSync() > std::chrono::nanoseconds(settings_.sync_gather_ns))) {
+      if (anySyncPending() &&
+          (allSyncPending() || now - firstSync() > std::chrono::nanoseconds(settings_.sync_gather_ns))) {
         step(now);
       }
       if (now - last_tick >= std::chrono::milliseconds(1)) {
@@ -298,8 +312,10 @@ class DriveEmulator {
 
   void tickDevices(Bus& b, Clock::time_point now) noexcept {
     canopen::OutFrame out[8];
-    for (std::size_t i = 0; i < b.devices.driveCount(); ++i) send(b, out, b.devices.drive(i).tick(now, out, 8));
-    for (std::size_t i = 0; i < b.devices.sensorCount(); ++i) send(b, out, b.devices.sensor(i).tick(now, out, 8));
+    for (std::size_t i = 0; i < b.devices.driveCount(); ++i)
+      send(b, out, b.devices.drive(i).tick(now, out, 8));
+    for (std::size_t i = 0; i < b.devices.sensorCount(); ++i)
+      send(b, out, b.devices.sensor(i).tick(now, out, 8));
   }
 
   // One physics period: commit RPDOs (the drives see SYNC), step with the applied torques, answer
@@ -377,7 +393,8 @@ class DriveEmulator {
     for (auto& b : buses_) {
       for (std::size_t i = 0; i < b.devices.driveCount(); ++i) {
         const auto j = static_cast<std::size_t>(b.joint[i]);
-        b.devices.setJointState(i, readout_.joint_position[j], readout_.joint_velocity[j], readout_.joint_torque[j]);
+        b.devices.setJointState(i, readout_.joint_position[j], readout_.joint_velocity[j],
+                                readout_.joint_torque[j]);
       }
       for (std::size_t i = 0; i < b.devices.sensorCount(); ++i) {
         if (b.devices.sensorConfig(i).type == canopen::SensorType::Imu) {
@@ -406,13 +423,16 @@ class DriveEmulator {
         std::fprintf(stderr, "drive_emulator: bus %s %s\n", bus, m.arg ? "OFF" : "on again");
         return;
       }
-      default: break;
+      default:
+        break;
     }
     for (std::size_t i = 0; i < b.devices.driveCount(); ++i) {
       auto& d = b.devices.drive(i);
       if (d.nodeId() != f.node) continue;
-      if (f.kind == FaultCommand::DriveFault) d.injectFault(f.code);
-      else d.setMuted(f.kind == FaultCommand::HeartbeatStop);
+      if (f.kind == FaultCommand::DriveFault)
+        d.injectFault(f.code);
+      else
+        d.setMuted(f.kind == FaultCommand::HeartbeatStop);
     }
     for (std::size_t i = 0; i < b.devices.sensorCount(); ++i) {
       if (b.devices.sensorConfig(i).nodeId == f.node && f.kind != FaultCommand::DriveFault) {
@@ -420,7 +440,8 @@ class DriveEmulator {
       }
     }
     static const char* kNames[] = {"drive fault", "heartbeat stop", "heartbeat resume"};
-    std::fprintf(stderr, "drive_emulator: %s on bus %s node %d (code 0x%04X)\n", kNames[f.kind], bus, f.node, f.code);
+    std::fprintf(stderr, "drive_emulator: %s on bus %s node %d (code 0x%04X)\n", kNames[f.kind], bus, f.node,
+                 f.code);
   }
 
   void applyScheduledFaults(double t) {
@@ -443,7 +464,8 @@ class DriveEmulator {
     ctl_fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
     ::unlink(path.c_str());
     if (ctl_fd_ < 0 || ::bind(ctl_fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-      throw std::runtime_error("drive_emulator: cannot bind control socket " + path + ": " + std::strerror(errno));
+      throw std::runtime_error("drive_emulator: cannot bind control socket " + path + ": " +
+                               std::strerror(errno));
     }
     ctl_path_ = path;
   }

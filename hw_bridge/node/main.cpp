@@ -70,18 +70,25 @@ HwSettings settingsFrom(const NodeOptions& o) {
         used = 0;
       }
       if (used != value.size() || value.empty() || !(v >= lo && v <= hi)) {
-        throw std::invalid_argument("--set " + key + "=" + value + ": expected a number in [" + std::to_string(lo) +
-                                    ", " + std::to_string(hi) + "]");
+        throw std::invalid_argument("--set " + key + "=" + value + ": expected a number in [" +
+                                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
       }
       return v;
     };
-    if (key == "realtime_max_lag") s.realtime_max_lag = static_cast<std::uint64_t>(num(1, 1000));
-    else if (key == "startup_timeout_ms") s.startup_timeout_ns = static_cast<std::int64_t>(num(1, 600000) * 1e6);
-    else if (key == "connect_timeout_ms") s.connect_timeout_ns = static_cast<std::int64_t>(num(0, 600000) * 1e6);
-    else if (key == "stop_cycles") s.stop_cycles = static_cast<std::uint64_t>(num(1, 10000));
-    else if (key == "contact_threshold_n") s.contact_threshold_n = num(0, 10000);
-    else if (key == "plant") continue;  // sim_bridge variable the launcher may pass to every bridge
-    else throw std::invalid_argument("--set " + key + ": unknown hw_bridge setting");
+    if (key == "realtime_max_lag")
+      s.realtime_max_lag = static_cast<std::uint64_t>(num(1, 1000));
+    else if (key == "startup_timeout_ms")
+      s.startup_timeout_ns = static_cast<std::int64_t>(num(1, 600000) * 1e6);
+    else if (key == "connect_timeout_ms")
+      s.connect_timeout_ns = static_cast<std::int64_t>(num(0, 600000) * 1e6);
+    else if (key == "stop_cycles")
+      s.stop_cycles = static_cast<std::uint64_t>(num(1, 10000));
+    else if (key == "contact_threshold_n")
+      s.contact_threshold_n = num(0, 10000);
+    else if (key == "plant")
+      continue;  // sim_bridge variable the launcher may pass to every bridge
+    else
+      throw std::invalid_argument("--set " + key + ": unknown hw_bridge setting");
   }
   return s;
 }
@@ -97,7 +104,8 @@ std::vector<std::unique_ptr<can::CanBus>> openBuses(const canopen::BusPlan& plan
       } catch (const std::runtime_error& e) {
         // The user-space hubs are up only once the drive emulator has built its world: wait for them.
         if (plan.transport != can::BusConfig::Kind::UserSpace || Clock::now() > deadline) {
-          throw std::runtime_error(std::string("hw_bridge: cannot open CAN bus '") + plan.buses[b].name + "': " + e.what());
+          throw std::runtime_error(std::string("hw_bridge: cannot open CAN bus '") + plan.buses[b].name +
+                                   "': " + e.what());
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
       }
@@ -127,12 +135,14 @@ class HwBridge {
     imu_index_ = -1;
     contact_sensor_.fill(-1);
     for (std::size_t i = 0; i < master_->sensorCount(); ++i) {
-      if (master_->sensorType(i) == canopen::SensorType::Imu && imu_index_ < 0) imu_index_ = static_cast<int>(i);
+      if (master_->sensorType(i) == canopen::SensorType::Imu && imu_index_ < 0)
+        imu_index_ = static_cast<int>(i);
       if (master_->sensorType(i) == canopen::SensorType::ForceTorque) {
         const int c = hw_bridge::contactOfSensor(master_->sensorName(i));
         if (c < 0) {
-          throw std::invalid_argument(plan_.sourceFile + ": F/T sensor '" + master_->sensorName(i) +
-                                      "': no contact of that name (expected r_foot_ft, l_foot_ft, r_hand_ft, l_hand_ft)");
+          throw std::invalid_argument(
+              plan_.sourceFile + ": F/T sensor '" + master_->sensorName(i) +
+              "': no contact of that name (expected r_foot_ft, l_foot_ft, r_hand_ft, l_hand_ft)");
         }
         contact_sensor_[c] = static_cast<int>(i);
       }
@@ -144,7 +154,8 @@ class HwBridge {
     tau_plan_.assign(n, 0.0);
     limits_.num_joints = kNumJoints;
     limits_.max_tick_lag = settings_.realtime_max_lag;
-    state_writer_ = rt_.participant().makeWriter<msg::RobotState>(dds::topics::kRobotState, rt_.periodicProfile());
+    state_writer_ =
+        rt_.participant().makeWriter<msg::RobotState>(dds::topics::kRobotState, rt_.periodicProfile());
     command_reader_ = rt_.participant().makeReader<msg::JointCommand>(dds::topics::kJointCommand,
                                                                       rt_.periodicProfile(), &rt_.notifier());
     node::reserveJointSequences(state_);
@@ -163,7 +174,8 @@ class HwBridge {
     drainStartupFrames();
     started_ = Clock::now();
     master_->start(started_);
-    std::cerr << "hw_bridge: " << n << " drives and " << master_->sensorCount() << " sensors configured, started\n";
+    std::cerr << "hw_bridge: " << n << " drives and " << master_->sensorCount()
+              << " sensors configured, started\n";
   }
 
   int run() {
@@ -200,7 +212,8 @@ class HwBridge {
       if (!stop_requested && (shutdownRequested() || (o.ticks != 0 && tick_ >= o.ticks))) {
         stop_requested = true;
         stopping = settings_.stop_cycles;
-        std::cerr << "hw_bridge: stopping at tick " << tick_ << ": safe-state output for " << stopping << " cycles\n";
+        std::cerr << "hw_bridge: stopping at tick " << tick_ << ": safe-state output for " << stopping
+                  << " cycles\n";
       }
       // Nothing is published before every device has reported once: a controller must never see
       // the zeros of a feedback that has not arrived yet.
@@ -217,9 +230,11 @@ class HwBridge {
     }
     master_->shutdown();
     refreshStatus();
-    rt_.finish(safety_.safe() ? msg::PROCESS_SAFE : msg::PROCESS_STOPPING, safety_.reasons(), tick_, tick_, status_);
+    rt_.finish(safety_.safe() ? msg::PROCESS_SAFE : msg::PROCESS_STOPPING, safety_.reasons(), tick_, tick_,
+               status_);
     if (recorder_) recorder_->sync();
-    std::cerr << "hw_bridge: drives disabled, NMT pre-operational; stopped at tick " << tick_ << " (" << status_ << ")\n";
+    std::cerr << "hw_bridge: drives disabled, NMT pre-operational; stopped at tick " << tick_ << " ("
+              << status_ << ")\n";
     return 0;
   }
 
@@ -231,7 +246,8 @@ class HwBridge {
     const auto quiet = std::chrono::milliseconds(20);  // hub queues are paced: let the last ones arrive
     for (auto last = Clock::now(); Clock::now() - last < quiet;) {
       for (std::size_t b = 0; b < master_->busCount(); ++b) {
-        while (master_->bus(b).receive(rx, std::chrono::nanoseconds(0)) == can::CanStatus::Ok) last = Clock::now();
+        while (master_->bus(b).receive(rx, std::chrono::nanoseconds(0)) == can::CanStatus::Ok)
+          last = Clock::now();
       }
       std::this_thread::sleep_for(std::chrono::microseconds(500));
     }
@@ -249,9 +265,7 @@ class HwBridge {
     return true;
   }
 
-  msg::ProcessState processState() const {
-    return safety_.safe() ? msg::PROCESS_SAFE : msg::PROCESS_RUNNING;
-  }
+  msg::ProcessState processState() const { return safety_.safe() ? msg::PROCESS_SAFE : msg::PROCESS_RUNNING; }
 
   // A latched master fault is a drive fault for the rest of the system. Real-time safe.
   void superviseMaster(Clock::time_point now) noexcept {
@@ -261,7 +275,8 @@ class HwBridge {
     if (master_->activeFaults() == canopen::kFaultNmtState && startup_rearms_ < 3 && !ever_commanded_ &&
         now - started_ < std::chrono::milliseconds(2 * plan_.driveHeartbeatMs) && master_->rearm(now)) {
       ++startup_rearms_;
-      std::fprintf(stderr, "hw_bridge: start-up: stale pre-operational heartbeat after NMT start, master re-armed\n");
+      std::fprintf(stderr,
+                   "hw_bridge: start-up: stale pre-operational heartbeat after NMT start, master re-armed\n");
       return;
     }
     if (!(safety_.reasons() & bridge::kSafeDriveFault)) {
@@ -277,7 +292,7 @@ class HwBridge {
     char reasons[128];
     canopen::describeFaults(f.reasons, reasons, sizeof reasons);
     const char* bus = f.bus >= 0 ? plan_.buses[static_cast<std::size_t>(f.bus)].name.c_str() : "-";
-    const char* where = f.joint >= 0 ? master_->jointNames()[static_cast<std::size_t>(f.joint)].c_str()
+    const char* where = f.joint >= 0    ? master_->jointNames()[static_cast<std::size_t>(f.joint)].c_str()
                         : f.sensor >= 0 ? master_->sensorName(static_cast<std::size_t>(f.sensor)).c_str()
                                         : "bus";
     std::snprintf(fault_text_.data(), fault_text_.size(), "CAN fault: %s (bus %s, %s)", reasons, bus, where);
@@ -290,7 +305,8 @@ class HwBridge {
       const auto verdict = bridge::checkCommand(command_.torque(), command_.damping(), k, tick_, limits_);
       if (verdict != bridge::CommandVerdict::Ok) {
         if (!(safety_.reasons() & bridge::kSafeMalformedCommand)) {
-          std::fprintf(stderr, "hw_bridge: malformed JointCommand for tick %llu at tick %llu: %s -> safe mode\n",
+          std::fprintf(stderr,
+                       "hw_bridge: malformed JointCommand for tick %llu at tick %llu: %s -> safe mode\n",
                        static_cast<unsigned long long>(k), static_cast<unsigned long long>(tick_),
                        bridge::toString(verdict));
         }
@@ -301,7 +317,8 @@ class HwBridge {
       std::copy(command_.torque().begin(), command_.torque().end(), tau_robot_.begin());
       damping_mode_ = command_.mode() == msg::COMMAND_DAMPING;
       has_cmd_damping_ = !command_.damping().empty();
-      if (has_cmd_damping_) std::copy(command_.damping().begin(), command_.damping().end(), cmd_damping_.begin());
+      if (has_cmd_damping_)
+        std::copy(command_.damping().begin(), command_.damping().end(), cmd_damping_.begin());
       last_command_tick_ = k;
       ever_commanded_ = true;
     }
@@ -325,7 +342,8 @@ class HwBridge {
       std::cerr << "hw_bridge: operator requested safe mode\n";
     } else if (r.command() == msg::OP_REARM) {
       if (master_->state() == canopen::MasterState::Fault && !master_->rearm(now)) {
-        std::cerr << "hw_bridge: re-arm REFUSED: the CAN fault is still present (" << fault_text_.data() << ")\n";
+        std::cerr << "hw_bridge: re-arm REFUSED: the CAN fault is still present (" << fault_text_.data()
+                  << ")\n";
         return;
       }
       // A command older than the re-arm must not restart the watchdog in a tripped state.
@@ -401,7 +419,7 @@ class HwBridge {
       cs.measured_wrench().torque().z(w.torque[2]);
       cs.in_contact(w.force[2] > settings_.contact_threshold_n);
     }
-    state_.bridge_state(safety_.safe() ? msg::BRIDGE_SAFE
+    state_.bridge_state(safety_.safe()                                      ? msg::BRIDGE_SAFE
                         : master_->state() == canopen::MasterState::Running ? msg::BRIDGE_RUNNING
                                                                             : msg::BRIDGE_STARTING);
     state_.safe_reason(safety_.reasons());
@@ -414,7 +432,8 @@ class HwBridge {
   // uses: the last one, 0 when older than the PDO timeout).
   void openRecording(const std::string& dir) {
     std::filesystem::create_directories(dir);
-    std::vector<std::string> cols{"tick", "time", "safe_reason", "master_state", "master_faults", "command_status"};
+    std::vector<std::string> cols{"tick",         "time",          "safe_reason",
+                                  "master_state", "master_faults", "command_status"};
     for (const char* g : {"tau_requested", "tau_sent", "cw", "qd"}) {
       for (auto j : kJointNames) cols.push_back(std::string(g) + "_" + std::string(j));
     }
@@ -436,10 +455,18 @@ class HwBridge {
         const std::size_t p = static_cast<std::size_t>(map_.plan_of_robot[r]);
         const auto& d = master_->drive(p);
         switch (g) {
-          case 0: row_[i++] = tau_plan_[p]; break;
-          case 1: row_[i++] = scaling_[p].torqueNm(d.lastTargetPermille); break;
-          case 2: row_[i++] = d.lastControlword; break;
-          default: row_[i++] = master_->pdoAge(p, now) <= pdo_timeout_ ? fb.velocity[p] : 0.0; break;
+          case 0:
+            row_[i++] = tau_plan_[p];
+            break;
+          case 1:
+            row_[i++] = scaling_[p].torqueNm(d.lastTargetPermille);
+            break;
+          case 2:
+            row_[i++] = d.lastControlword;
+            break;
+          default:
+            row_[i++] = master_->pdoAge(p, now) <= pdo_timeout_ ? fb.velocity[p] : 0.0;
+            break;
         }
       }
     }
@@ -449,12 +476,12 @@ class HwBridge {
   // Health text, formatted into preallocated storage (no allocation at 10 Hz).
   void refreshStatus() noexcept {
     char buf[256];
-    std::snprintf(buf, sizeof buf, "%s master=%s reasons=%u malformed=%llu watchdog=%llu overruns=%llu rearms=%u%s%s",
-                  safety_.safe() ? "SAFE" : "running", canopen::toString(master_->state()), safety_.reasons(),
-                  static_cast<unsigned long long>(malformed_commands_),
-                  static_cast<unsigned long long>(watchdog_trips_), static_cast<unsigned long long>(overruns_),
-                  safety_.rearmCount(),
-                  fault_text_[0] ? " " : "", fault_text_.data());
+    std::snprintf(
+        buf, sizeof buf, "%s master=%s reasons=%u malformed=%llu watchdog=%llu overruns=%llu rearms=%u%s%s",
+        safety_.safe() ? "SAFE" : "running", canopen::toString(master_->state()), safety_.reasons(),
+        static_cast<unsigned long long>(malformed_commands_),
+        static_cast<unsigned long long>(watchdog_trips_), static_cast<unsigned long long>(overruns_),
+        safety_.rearmCount(), fault_text_[0] ? " " : "", fault_text_.data());
     status_.assign(buf);
   }
 
@@ -480,7 +507,8 @@ class HwBridge {
   Clock::time_point started_;
   int startup_rearms_ = 0;
   std::chrono::nanoseconds pdo_timeout_{std::chrono::milliseconds(plan_.pdoTimeoutMs)};
-  std::uint64_t tick_ = 0, last_command_tick_ = 0, malformed_commands_ = 0, watchdog_trips_ = 0, overruns_ = 0;
+  std::uint64_t tick_ = 0, last_command_tick_ = 0, malformed_commands_ = 0, watchdog_trips_ = 0,
+                overruns_ = 0;
   bool ever_commanded_ = false, damping_mode_ = false, has_cmd_damping_ = false, feedback_complete_ = false;
 };
 

@@ -29,12 +29,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 void BM_BridgeCycle(benchmark::State& state) {
-  const std::string run_dir = std::filesystem::temp_directory_path() / ("hw_bridge_bench_" + std::to_string(::getpid()));
+  const std::string run_dir =
+      std::filesystem::temp_directory_path() / ("hw_bridge_bench_" + std::to_string(::getpid()));
   std::filesystem::create_directories(run_dir);
   const auto plan = toro::hw_bridge::loadPlanForRun("", run_dir);
   const std::string exe = std::filesystem::path(TORO_HW_BENCH_BIN_DIR) / "drive_emulator";
-  std::vector<std::string> args{exe, "--mode", "realtime", "--run-dir", run_dir, "--set", "plant=placeholder",
-                                "--domain", "231"};
+  std::vector<std::string> args{
+      exe, "--mode", "realtime", "--run-dir", run_dir, "--set", "plant=placeholder", "--domain", "231"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -95,7 +96,8 @@ void BM_BridgeCycle(benchmark::State& state) {
       robot[2 * toro::kNumJoints + r] = fb.torque[p];
     }
     for (std::size_t i = 0; i < master.sensorCount(); ++i) {
-      imu_sink += master.sensorType(i) == toro::canopen::SensorType::Imu ? master.imu(i).quaternion[0] : master.ft(i).force[2];
+      imu_sink += master.sensorType(i) == toro::canopen::SensorType::Imu ? master.imu(i).quaternion[0]
+                                                                         : master.ft(i).force[2];
     }
     benchmark::DoNotOptimize(robot);
     benchmark::DoNotOptimize(imu_sink);

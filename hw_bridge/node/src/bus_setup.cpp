@@ -8,7 +8,9 @@
 
 namespace toro::hw_bridge {
 
-std::string defaultBusFile() { return TORO_HW_DEFAULT_BUS_FILE; }
+std::string defaultBusFile() {
+  return TORO_HW_DEFAULT_BUS_FILE;
+}
 
 canopen::BusPlan loadPlanForRun(const std::string& path, const std::string& run_dir) {
   canopen::BusPlan plan = canopen::loadBusPlan(path.empty() ? defaultBusFile() : path);
@@ -34,7 +36,8 @@ JointMap makeJointMap(const std::vector<std::string>& plan_joint_names) {
       }
     }
     if (m.robot_of_plan[p] < 0) {
-      throw canopen::BusConfigError("bus plan joint '" + plan_joint_names[p] + "' is not a joint of the robot");
+      throw canopen::BusConfigError("bus plan joint '" + plan_joint_names[p] +
+                                    "' is not a joint of the robot");
     }
   }
   for (std::size_t r = 0; r < kNumJoints; ++r) {
@@ -65,8 +68,8 @@ std::string describePlan(const canopen::BusPlan& plan) {
   for (std::size_t b = 0; b < plan.buses.size(); ++b) {
     const auto& bus = plan.buses[b];
     char load[96];
-    std::snprintf(load, sizeof load, " %zu frames/cycle, %.1f us/cycle, load %.1f %%", loads[b].framesPerCycle,
-                  loads[b].busTimePerCycleUs, loads[b].load * 100);
+    std::snprintf(load, sizeof load, " %zu frames/cycle, %.1f us/cycle, load %.1f %%",
+                  loads[b].framesPerCycle, loads[b].busTimePerCycleUs, loads[b].load * 100);
     os << "\n  " << bus.name << " [" << bus.interface << "] " << bus.drives.size() << " drives, "
        << bus.sensors.size() << " sensors," << load;
   }
