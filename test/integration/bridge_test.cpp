@@ -208,4 +208,40 @@ TEST(BridgeSafeMode, KilledCommandPublisherTripsSafeModeWithinOneWatchdogPeriod)
   }
 }
 
+// The PD + gravity TEST FIXTURE keeps the Bullet robot in its nominal standing posture for 10 s through
+// the real processes (lockstep): the pelvis stays within 1 cm and, at rest, the measured sole wrenches
+// carry the robot's weight within 1 %.
+TEST(BridgeBullet, PdFixtureHoldsTheNominalStandingPostureForTenSeconds) {
+  constexpr int kTicks = 10000;
+  const std::string run_dir = freshDir("bridge_pd_stand");
+  Child launcher(launcherExe(), bridgeArgs(run_dir, uniqueDomain(21), "pd_hold", "bullet", "stand", kTicks),
+                 run_dir + "/launcher.out");
+  const auto code = launcher.wait(240s);
+  ASSERT_TRUE(code.has_value());
+  ASSERT_EQ(*code, 0) << readFile(run_dir + "/launcher.out");
+  const auto rec = readRecording(run_dir + "/recording/bridge.csv");
+  ASSERT_EQ(rec.rows.size(), static_cast<std::size_t>(kTicks));
+  const int bx = rec.col("gt_base_x"), by = rec.col("gt_base_y"), bz = rec.col("gt_base_z");
+  ASSERT_GE(bx, 0) << "no ground truth in the recording: is the Bullet plant running?";
+  const auto& r0 = rec.rows.front();
+  double max_dev = 0;
+  for (const auto& r : rec.rows) {
+    const double d = std::hypot(r[static_cast<std::size_t>(bx)] - r0[static_cast<std::size_t>(bx)],
+                                r[static_cast<std::size_t>(by)] - r0[static_cast<std::size_t>(by)],
+                                r[static_cast<std::size_t>(bz)] - r0[static_cast<std::size_t>(bz)]);
+    max_dev = std::max(max_dev, d);
+  }
+  EXPECT_LT(max_dev, 0.01) << "the pelvis left its 1 cm ball";
+  double fz = 0;
+  const int rf = rec.col("r_sole_fz"), lf = rec.col("l_sole_fz");
+  for (std::size_t k = rec.rows.size() - 1000; k < rec.rows.size(); ++k) {
+    fz += rec.rows[k][static_cast<std::size_t>(rf)] + rec.rows[k][static_cast<std::size_t>(lf)];
+  }
+  fz /= 1000.0;
+  const double weight = 79.2 * 9.81;
+  EXPECT_NEAR(fz, weight, 0.01 * weight) << "sole wrenches must carry the robot's weight at rest";
+  const auto bridge = readHealthReport(run_dir, "sim_bridge");
+  EXPECT_EQ(bridge.safe_reason, 0u) << bridge.message;
+}
+
 }  // namespace
