@@ -14,7 +14,8 @@ contacts:
   l_hand: {on_force: 15.0, off_force: 5.0}    # [N]
 
 # Base position/velocity: complementary filter. Predict with the IMU acceleration R a_imu + g, correct
-# toward the leg-kinematics position/velocity of the soles in contact (each sole stationary).
+# toward the leg-kinematics position/velocity of the soles in contact (the sole point under the centre of
+# pressure stationary: exact for a flat sole and for a sole rolling about its heel or toe edge).
 base_filter:
   position_gain: 20.0          # L_p [1/s], in (0, 0.5/period]
   velocity_gain: 30.0          # L_v [1/s], in (0, 0.5/period]
@@ -22,6 +23,8 @@ base_filter:
   min_foot_weight: 1.0         # [N] a sole in contact weighs at least this much in the average
   align_yaw_to_feet: false     # true: at initialisation turn the world about z so the feet head +x
                                # (hardware, where the IMU yaw is arbitrary); the simulator's world is {I}
+  sole_half_length: 0.095      # [m] half the sole length (x): the centre of pressure is clamped to the sole
+  sole_half_width: 0.05        # [m] half the sole width (y); toro.urdf sole box 0.19 x 0.10 m
 
 # CoM observer, paper (23)-(24).
 com_observer:

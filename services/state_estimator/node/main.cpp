@@ -98,6 +98,7 @@ void toFrame(const msg::RobotState& s, estimation::SensorFrame& f) noexcept {
   f.imu_linear_acceleration = node::toVec3(s.imu().linear_acceleration());
   for (std::size_t c = 0; c < kNumContacts; ++c) {
     f.contact_force[c] = node::toVec3(s.contacts()[c].measured_wrench().force());
+    f.contact_torque[c] = node::toVec3(s.contacts()[c].measured_wrench().torque());
   }
 }
 
@@ -309,12 +310,18 @@ int run(const NodeOptions& o) {
       if (!truth_current && !lockstep) ++steps_without_truth;
     } else {
       estimation::CoMForceFeedback feedback;
-      if (wbc.has() && wbc.tick() + 1 == k &&
-          (wbc.latest().qp_status() == msg::QP_OPTIMAL ||
-           wbc.latest().qp_status() == msg::QP_ITERATION_LIMIT)) {
-        feedback.available = true;
-        feedback.force = node::toVec3(wbc.latest().com_wrench_achieved().force());
-        ++wbc_used;
+      if (wbc.has() && wbc.tick() + 1 == k) {
+        // The achieved force is the applied solution's when the QP solved, or when the wbc fell back on its
+        // last good solution; a damping fallback reports zero, which is no support and must not be read
+        // as free fall.
+        const msg::WbcStatus& st = wbc.latest();
+        const bool solved = st.qp_status() == msg::QP_OPTIMAL || st.qp_status() == msg::QP_ITERATION_LIMIT;
+        const Vec3 f = node::toVec3(st.com_wrench_achieved().force());
+        if ((solved || st.fallback_ticks() > 0) && (f.x != 0.0 || f.y != 0.0 || f.z != 0.0)) {
+          feedback.available = true;
+          feedback.force = f;
+          ++wbc_used;
+        }
       }
       estimator.step(frame, feedback, estimate);
     }

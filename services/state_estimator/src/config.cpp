@@ -119,14 +119,16 @@ EstimatorConfig parseEstimatorConfig(const std::string& yaml_text, const std::st
   // An explicit-Euler correction gain K is stable (no overshoot) only while K * period < 1.
   const double max_gain = 0.5 / c.period;
   const YAML::Node base = r.required(root, "", "base_filter");
-  r.onlyKeys(
-      base, "base_filter",
-      {"position_gain", "velocity_gain", "use_imu_acceleration", "min_foot_weight", "align_yaw_to_feet"});
+  r.onlyKeys(base, "base_filter",
+             {"position_gain", "velocity_gain", "use_imu_acceleration", "min_foot_weight",
+              "align_yaw_to_feet", "sole_half_length", "sole_half_width"});
   c.base_position_gain = r.number(base, "base_filter", "position_gain", 0.0, max_gain, true);
   c.base_velocity_gain = r.number(base, "base_filter", "velocity_gain", 0.0, max_gain, true);
   c.use_imu_acceleration = r.boolean(base, "base_filter", "use_imu_acceleration");
   c.min_foot_weight = r.number(base, "base_filter", "min_foot_weight", 0.0, 1e4, true);
   c.align_yaw_to_feet = r.boolean(base, "base_filter", "align_yaw_to_feet");
+  c.sole_half_length = r.number(base, "base_filter", "sole_half_length", 0.0, 0.5, true);
+  c.sole_half_width = r.number(base, "base_filter", "sole_half_width", 0.0, 0.5, true);
 
   const YAML::Node obs = r.required(root, "", "com_observer");
   r.onlyKeys(obs, "com_observer", {"kd", "kp"});

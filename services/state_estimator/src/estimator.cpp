@@ -1,5 +1,6 @@
 #include "toro/state_estimator/estimator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -143,7 +144,7 @@ bool StateEstimator::checkInput(const SensorFrame& in, EstimateFrame& out) const
   if (fault == InputFault::kNone && !finite(in.imu_angular_velocity)) fault = InputFault::kImuAngularVelocity;
   if (fault == InputFault::kNone && !finite(in.imu_linear_acceleration)) fault = InputFault::kImuAcceleration;
   for (std::size_t c = 0; fault == InputFault::kNone && c < kNumContacts; ++c) {
-    if (!finite(in.contact_force[c])) {
+    if (!finite(in.contact_force[c]) || !finite(in.contact_torque[c])) {
       fault = InputFault::kContactForce;
       index = c;
     }
@@ -207,7 +208,8 @@ void StateEstimator::step(const SensorFrame& in, const CoMForceFeedback& com_for
   // the initialisation tick when the world yaw is re-aligned to the feet.
   Eigen::Matrix3d R_world_imu, R_b;
   Eigen::Vector3d omega;
-  std::array<Eigen::Vector3d, 2> d, dd;
+  std::array<Eigen::Vector3d, 2> d, dd, w_sole;
+  std::array<Eigen::Matrix3d, 2> R_sole;
   auto kinematics = [&]() noexcept {
     R_world_imu = R_yaw_ * R_imu;
     R_b = R_world_imu * R_base_imu_.transpose();
@@ -219,7 +221,10 @@ void StateEstimator::step(const SensorFrame& in, const CoMForceFeedback& com_for
     model::forwardKinematics(model_, data_, q_, v_);
     for (std::size_t i = 0; i < 2; ++i) {
       d[i] = data_.frame_pose[static_cast<std::size_t>(frame_sole_[i])].translation();
-      dd[i] = model::frameVelocity(model_, data_, frame_sole_[i]).head<3>();
+      R_sole[i] = data_.frame_pose[static_cast<std::size_t>(frame_sole_[i])].linear();
+      const model::Vector6d twist = model::frameVelocity(model_, data_, frame_sole_[i]);
+      dd[i] = twist.head<3>();
+      w_sole[i] = twist.tail<3>();
     }
   };
   kinematics();
@@ -240,8 +245,7 @@ void StateEstimator::step(const SensorFrame& in, const CoMForceFeedback& com_for
       // Mean heading of the two soles' x axes; the world is turned so that it becomes 0 (x forward).
       double s = 0, c = 0;
       for (std::size_t i = 0; i < 2; ++i) {
-        const Eigen::Matrix3d& R_sole = data_.frame_pose[static_cast<std::size_t>(frame_sole_[i])].linear();
-        const double psi = std::atan2(R_sole(1, 0), R_sole(0, 0));
+        const double psi = std::atan2(R_sole[i](1, 0), R_sole[i](0, 0));
         s += std::sin(psi);
         c += std::cos(psi);
       }
@@ -251,7 +255,10 @@ void StateEstimator::step(const SensorFrame& in, const CoMForceFeedback& com_for
     // {I}: origin midway between the sole centres, the soles' mean height 0 (step 4).
     p_ = -0.5 * (d[0] + d[1]);
     v_base_ = -(weight[0] * dd[0] + weight[1] * dd[1]) / (weight[0] + weight[1]);
-    for (std::size_t i = 0; i < 2; ++i) anchor_[i] = p_ + d[i];
+    for (std::size_t i = 0; i < 2; ++i) {
+      anchor_[i] = p_ + d[i];
+      anchor_R_[i] = R_sole[i];
+    }
     initialised_ = true;
     initialised_now = true;
   }
@@ -269,8 +276,17 @@ void StateEstimator::step(const SensorFrame& in, const CoMForceFeedback& com_for
   double w_sum = 0;
   for (std::size_t i = 0; i < 2; ++i) {
     if (!contact_[i] || touchdown[i]) continue;
-    p_kin += weight[i] * (anchor_[i] - d[i]);
-    v_kin -= weight[i] * dd[i];
+    // Centre of pressure in the sole frame (torque about the frame origin on the sole surface).
+    const Vec3& f = in.contact_force[i];
+    const Vec3& tau = in.contact_torque[i];
+    Eigen::Vector3d cop = Eigen::Vector3d::Zero();
+    if (f.z > config_.min_foot_weight) {
+      cop.x() = std::clamp(-tau.y / f.z, -config_.sole_half_length, config_.sole_half_length);
+      cop.y() = std::clamp(tau.x / f.z, -config_.sole_half_width, config_.sole_half_width);
+    }
+    const Eigen::Vector3d r_cop = R_sole[i] * cop;
+    p_kin += weight[i] * (anchor_[i] + anchor_R_[i] * cop - d[i] - r_cop);
+    v_kin -= weight[i] * (dd[i] + w_sole[i].cross(r_cop));
     w_sum += weight[i];
   }
   const bool have_kin = w_sum > 0;
@@ -291,7 +307,10 @@ void StateEstimator::step(const SensorFrame& in, const CoMForceFeedback& com_for
     v_base_ = v_new;
   }
   for (std::size_t i = 0; i < 2; ++i) {
-    if (touchdown[i]) anchor_[i] = p_ + d[i];
+    if (touchdown[i]) {
+      anchor_[i] = p_ + d[i];
+      anchor_R_[i] = R_sole[i];
+    }
   }
 
   // CoM and CAM (step 8), from the same kinematics (base at the origin, zero base linear velocity).

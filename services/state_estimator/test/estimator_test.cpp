@@ -264,6 +264,60 @@ TEST_F(StateEstimatorTest, SoleIsReanchoredWhereItTouchesDown) {
   EXPECT_LT((est.soleAnchor(0) - robot_->solePosition(0)).norm(), 1e-5);  // never lifted
 }
 
+// Both heels lift: each sole rolls 0.2 rad about its toe edge, where the centre of pressure sits, while
+// the base rises. The sole point under the CoP is the stationary one.
+TEST_F(StateEstimatorTest, SolesRollingAboutTheirToeEdgeAreTracked) {
+  const model::Model& m = robotModel();
+  const Eigen::Vector3d p0 = robot_->standingBasePosition();
+  const double T = 1.0, theta_max = 0.2, half_length = shippedConfig().sole_half_length;
+  std::array<Eigen::Isometry3d, 2> sole0 = {robot_->soleTarget(0), robot_->soleTarget(1)};
+  for (const bool cop_sensed : {true, false}) {
+    StateEstimator est(m, shippedConfig());
+    EstimateFrame out;
+    double max_kin = 0, max_kin_v = 0, max_p = 0;
+    for (int k = 0; k < 1500; ++k) {
+      const double t = k * kT;
+      const double c = std::min(t / T, 1.0);
+      const double u = 0.5 * (1 - std::cos(M_PI * c)), du = t < T ? 0.5 * M_PI / T * std::sin(M_PI * c) : 0.0;
+      const double ddu = t < T ? 0.5 * M_PI * M_PI / (T * T) * std::cos(M_PI * c) : 0.0;
+      for (int i = 0; i < 2; ++i) {
+        const Eigen::Isometry3d& S0 = sole0[static_cast<std::size_t>(i)];
+        const Eigen::Vector3d edge = S0 * Eigen::Vector3d(half_length, 0, 0);
+        const Eigen::Matrix3d Ry =
+            Eigen::AngleAxisd(theta_max * u, Eigen::Vector3d::UnitY()).toRotationMatrix();
+        Eigen::Isometry3d S = Eigen::Isometry3d::Identity();
+        S.linear() = Ry * S0.linear();
+        S.translation() = edge + Ry * (S0.translation() - edge);
+        robot_->soleTarget(i) = S;
+        const Eigen::Vector3d w = Eigen::Vector3d::UnitY() * theta_max * du;
+        robot_->soleTwist(i) << w.cross(S.translation() - edge), w;
+        robot_->soleCop(i) = cop_sensed ? Eigen::Vector2d(half_length, 0.0) : Eigen::Vector2d::Zero();
+      }
+      BaseMotion b;
+      const Eigen::Vector3d rise(0.01, 0.0, 0.02);
+      b.p = p0 + rise * u;
+      b.pd = rise * du;
+      b.pdd = rise * ddu;
+      robot_->set(b);
+      est.step(robot_->sensors(t, standingForces(m)), CoMForceFeedback{}, out);
+      ASSERT_TRUE(out.valid);
+      const Eigen::Vector3d p_true = robot_->q().head<3>(), v_true = robot_->v().head<3>();
+      max_kin = std::max(max_kin, (E(out.base_position_kinematic) - p_true).norm());
+      max_kin_v = std::max(max_kin_v, (E(out.base_velocity_kinematic) - v_true).norm());
+      max_p = std::max(max_p, (E(out.base_position) - p_true).norm());
+    }
+    SCOPED_TRACE(cop_sensed ? "CoP at the toe edge" : "no torque sensed (CoP at the sole centre)");
+    if (cop_sensed) {
+      EXPECT_LT(max_kin, 1e-6);
+      EXPECT_LT(max_kin_v, 1e-6);
+      EXPECT_LT(max_p, 1e-3);
+    } else {
+      // Assuming the sole centre stationary misses the ~2 cm the centre rose by.
+      EXPECT_GT(max_kin, 0.01);
+    }
+  }
+}
+
 TEST_F(StateEstimatorTest, YawAlignmentPutsTheFeetAlongX) {
   robot_->yawWhole(0.5);  // the IMU reports a heading of 0.5 rad, as an uncalibrated yaw would
   EstimatorConfig c = shippedConfig();

@@ -70,7 +70,8 @@ void SyntheticRobot::set(const BaseMotion& m) {
     model::frameJacobian(model_, data_, sole_frame_[leg], J);
     const Eigen::Matrix<double, 6, 6> Jl = J.block<6, 6>(0, 6 + kLegJoints * leg);
     const Eigen::Matrix<double, 6, 1> base_part = J.leftCols<6>() * v_.head<6>();
-    v_.segment<kLegJoints>(6 + kLegJoints * leg) = Jl.partialPivLu().solve(-base_part);
+    v_.segment<kLegJoints>(6 + kLegJoints * leg) =
+        Jl.partialPivLu().solve(sole_twist_[static_cast<std::size_t>(leg)] - base_part);
   }
   pdd_ = m.pdd;
 }
@@ -102,6 +103,9 @@ SensorFrame SyntheticRobot::sensors(double time, const std::array<double, 4>& no
   f.imu_angular_velocity = {w.x(), w.y(), w.z()};
   f.imu_linear_acceleration = {a.x(), a.y(), a.z()};
   for (std::size_t c = 0; c < 4; ++c) f.contact_force[c] = {0.0, 0.0, normal_force[c]};
+  for (std::size_t c = 0; c < 2; ++c) {  // torque about the sole origin of a normal force at the CoP
+    f.contact_torque[c] = {sole_cop_[c].y() * normal_force[c], -sole_cop_[c].x() * normal_force[c], 0.0};
+  }
   return f;
 }
 

@@ -30,6 +30,10 @@ class SyntheticRobot {
   Eigen::Vector3d standingBasePosition() const { return q_stand_.head<3>(); }
   /// World pose of sole i (0 right, 1 left) the legs are solved for; defaults to the standing posture's.
   Eigen::Isometry3d& soleTarget(int i) { return sole_target_[static_cast<std::size_t>(i)]; }
+  /// World twist (linear velocity of the sole origin; angular velocity) of sole target i (default 0).
+  Eigen::Matrix<double, 6, 1>& soleTwist(int i) { return sole_twist_[static_cast<std::size_t>(i)]; }
+  /// Sole-frame centre of pressure of sole i used for the sensor torques (default: the sole centre).
+  Eigen::Vector2d& soleCop(int i) { return sole_cop_[static_cast<std::size_t>(i)]; }
   /// Whether leg i is solved to keep its sole on the target (true) or keeps its joints (false).
   void setLegTracked(int i, bool tracked) { tracked_[static_cast<std::size_t>(i)] = tracked; }
 
@@ -40,7 +44,8 @@ class SyntheticRobot {
 
   const Eigen::VectorXd& q() const noexcept { return q_; }
   const Eigen::VectorXd& v() const noexcept { return v_; }
-  /// Sensors at `time` with the given normal forces (contact frame z) [N]; hands 0 unless given.
+  /// Sensors at `time` with the given normal forces (contact frame z) [N]; hands 0 unless given. The sole
+  /// torques put each sole's centre of pressure at soleCop(i).
   SensorFrame sensors(double time, const std::array<double, 4>& normal_force) const;
   TruthFrame truth() const;
   Eigen::Vector3d com() const;
@@ -55,6 +60,9 @@ class SyntheticRobot {
   Eigen::Vector3d pdd_ = Eigen::Vector3d::Zero();
   std::array<Eigen::Isometry3d, 2> sole_target_;
   std::array<bool, 2> tracked_{true, true};
+  std::array<Eigen::Matrix<double, 6, 1>, 2> sole_twist_{Eigen::Matrix<double, 6, 1>::Zero(),
+                                                         Eigen::Matrix<double, 6, 1>::Zero()};
+  std::array<Eigen::Vector2d, 2> sole_cop_{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
   int sole_frame_[2];
 };
 

@@ -36,6 +36,8 @@ struct EstimatorConfig {
   bool use_imu_acceleration = true;  // false: predict with zero acceleration (kinematics only)
   double min_foot_weight = 1.0;      // [N] floor of a foot's normal-force weight while it is in contact
   bool align_yaw_to_feet = false;    // at initialisation, turn the world about z so the feet head +x
+  double sole_half_length = 0.095;   // [m] half of the sole x extent (centre-of-pressure clamp)
+  double sole_half_width = 0.05;     // [m] half of the sole y extent (centre-of-pressure clamp)
 
   // CoM observer (23)-(24).
   double observer_kd = 25.0;  // K_d [1/s] (23)

@@ -16,13 +16,17 @@
 //      (0, ω_b, q̇): for each sole i, d_i = R_b r_i (sole position relative to the base, world axes) and
 //      ḋ_i = ω_b × d_i + J_i,q q̇ (its velocity if the base origin stood still).
 //   4. Initialisation, at the first tick with both soles in contact: p_b = -(d_r + d_l)/2, so the sole
-//      midpoint is the world origin and the soles' mean height is 0; each sole is anchored at
-//      a_i = p_b + d_i. Before that the estimate is not valid.
+//      midpoint is the world origin and the soles' mean height is 0; each sole's pose is anchored:
+//      a_i = p_b + d_i, A_i = R_i (sole orientation). Before that the estimate is not valid.
 //   5. A sole that touches down later is anchored at a_i = p̂_b + d_i with p̂_b after this tick's filter
 //      update (step 7), which the soles anchored before carry; it joins the average from the next tick.
-//   6. Leg kinematics, each sole in contact stationary (a_i = p_b + d_i, 0 = ṗ_b + ḋ_i), averaged with
-//      normal-force weights w_i = max(f_n,i, min_foot_weight):
-//        p_kin = Σ w_i (a_i - d_i) / Σ w_i,   v_kin = -Σ w_i ḋ_i / Σ w_i.
+//   6. Leg kinematics. The material point of a sole in contact under its centre of pressure
+//      c_i = (-τ_y/f_z, τ_x/f_z, 0) (sole frame, clamped to the sole rectangle) is stationary: for a flat
+//      sole every point is, and a sole rolling about an edge (heel or toe lift) rolls about the edge the
+//      CoP sits on. With R_i, ω_i the sole's orientation and angular velocity from the same kinematics:
+//        p_kin,i = a_i + A_i c_i - (d_i + R_i c_i),   v_kin,i = -(ḋ_i + ω_i × R_i c_i)
+//      (for a flat sole R_i = A_i and p_kin,i = a_i - d_i), averaged with normal-force weights
+//      w_i = max(f_n,i, min_foot_weight): p_kin = Σ w_i p_kin,i / Σ w_i, v_kin = Σ w_i v_kin,i / Σ w_i.
 //   7. Complementary filter (no correction while no sole is in contact):
 //        a = R_imu f_imu + g                                        (IMU specific force f_imu)
 //        v̂⁺ = v̂ + T (a + L_v (v_kin - v̂))
@@ -64,6 +68,7 @@ struct SensorFrame {
   Vec3 imu_angular_velocity;                        // [rad/s], IMU frame
   Vec3 imu_linear_acceleration;                     // [m/s^2] specific force (gravity included), IMU frame
   std::array<Vec3, kNumContacts> contact_force{};   // [N], contact frame (z = surface normal)
+  std::array<Vec3, kNumContacts> contact_torque{};  // [N m], contact frame, about its origin
 };
 
 /// The CoM force the whole-body controller achieved in the previous tick (WbcStatus(k-1)
@@ -159,6 +164,7 @@ class StateEstimator {
   std::array<bool, kNumContacts> contact_{};
   std::array<bool, 2> sole_was_in_contact_{};
   std::array<Eigen::Vector3d, 2> anchor_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Eigen::Matrix3d, 2> anchor_R_{Eigen::Matrix3d::Identity(), Eigen::Matrix3d::Identity()};
   bool initialised_ = false;
   bool have_time_ = false;
   double last_time_ = 0;
