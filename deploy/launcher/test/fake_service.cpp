@@ -73,6 +73,8 @@ Options parse(int argc, char** argv) {
       o.scenario = value();
     else if (f == "--config")
       o.config = value();
+    else if (f == "--set")
+      (void)value();  // process-specific key=value settings: the real services take them, the fake ignores them
     else if (f == "--ticks")
       o.ticks = to_long(f, value());
     else if (f == "--name")

@@ -94,10 +94,12 @@ TEST(Profile, ToroProfileSimSelectsSimBridgeAsMainAndServicesFirst) {
       fs::absolute("runs/20260101T000000Z_sim_stand_lockstep").lexically_normal().string();
   EXPECT_EQ(bridge.argv,
             (std::vector<std::string>{"/opt/toro/bin/sim_bridge", "--domain", "0", "--mode", "lockstep",
-                                      "--run-dir", run_dir, "--scenario", "stand", "--ticks", "0"}));
-  ASSERT_EQ(r.skipped.size(), 2u);
+                                      "--run-dir", run_dir, "--scenario", "stand", "--ticks", "0", "--set",
+                                      "plant=bullet"}));
+  ASSERT_EQ(r.skipped.size(), 3u);
   EXPECT_EQ(r.skipped[0].name, "drive_emulator");
-  EXPECT_EQ(r.skipped[1].name, "hw_bridge");
+  EXPECT_EQ(r.skipped[1].name, "pd_hold");
+  EXPECT_EQ(r.skipped[2].name, "hw_bridge");
   EXPECT_EQ(env_of(r.env, "TORO_DOMAIN_ID"), "0");
   EXPECT_EQ(env_of(r.env, "TORO_RUN_DIR"), run_dir);
   EXPECT_EQ(env_of(r.env, "FASTRTPS_DEFAULT_PROFILES_FILE"),
