@@ -181,7 +181,15 @@ TEST(BridgeSafeMode, KilledCommandPublisherTripsSafeModeWithinOneWatchdogPeriod)
   const auto to_safe = std::chrono::steady_clock::now() - killed_at;
   ASSERT_EQ(state, toro::msg::PROCESS_SAFE);
   EXPECT_LT(to_safe, 500ms + 100ms + 400ms) << "safe mode took longer than one watchdog period (+ reporting)";
-  std::this_thread::sleep_for(2500ms);  // the launcher restarts pd_hold after 1 s; commands flow again
+  // The launcher restarts pd_hold after 1 s; wait until its commands drive the ticks again (in lockstep
+  // without commands the bridge only advances once per 500 ms watchdog period).
+  const std::uint64_t safe_tick = tick;
+  const auto wait_start = std::chrono::steady_clock::now();
+  while (tick < safe_tick + 100 && std::chrono::steady_clock::now() - wait_start < 20s) {
+    poll();
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_GE(tick, safe_tick + 100) << "the restarted publisher did not drive the chain again";
   launcher.signal(SIGINT);
   ASSERT_TRUE(launcher.wait(30s).has_value());
 
