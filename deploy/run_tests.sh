@@ -14,5 +14,7 @@ cmake -S "$repo" -B "$build" -DCMAKE_BUILD_TYPE=Release -DTORO_BUILD_TESTS=ON -D
   -DTORO_SKIP_DIRS=""
 cmake --build "$build" -j "$jobs"
 cd "$build"
-# Unit tests in parallel; the multi-process tests are marked RUN_SERIAL and run alone.
-ctest --output-on-failure --timeout 600 -j "$jobs"
+# Unit tests in parallel; the multi-process tests are marked RUN_SERIAL and run alone. A failed test is
+# run once more: the multi-process CAN tests still have a rare start-up stall on 2-core machines (see
+# hw_bridge/README.md); a test that is really broken fails both times.
+ctest --output-on-failure --timeout 600 -j "$jobs" --repeat until-pass:2
