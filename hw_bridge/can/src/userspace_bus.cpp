@@ -37,6 +37,17 @@ socklen_t makeAddress(const std::string& busName, const std::string& runDir, soc
   return static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + path.size() + (runDir.empty() ? 0 : 1));
 }
 
+// A frame waits in the sender's socket buffer until the receiver reads it (AF_UNIX charges the
+// sender). The default buffer (~212 kB) holds ~278 frames: 9 ticks of the master's 32 frames, less
+// than a hub thread starved on a loaded 2-core machine can miss, and then send() fails
+// (WouldBlock, "send failed" in the master). 1 MB (the kernel doubles it) holds ~2700 frames.
+// Best effort: SO_SNDBUFFORCE where permitted, else SO_SNDBUF up to net.core.wmem_max.
+void enlargeSendBuffer(int fd) {
+  const int bytes = kUserSpaceSendBufferBytes;
+  if (::setsockopt(fd, SOL_SOCKET, SO_SNDBUFFORCE, &bytes, sizeof bytes) != 0)
+    ::setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &bytes, sizeof bytes);
+}
+
 timespec toTimespec(std::chrono::nanoseconds d) {
   const auto ns = d.count() < 0 ? 0 : d.count();
   return timespec{static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
@@ -272,6 +283,7 @@ void UserSpaceBusHub::run() {
       for (;;) {
         const int c = ::accept4(listenFd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
         if (c < 0) break;
+        enlargeSendBuffer(c);  // deliveries to a receiver that is briefly not reading
         std::lock_guard lk(mu_);
         bool placed = false;
         for (int& slot : clients_)
@@ -322,6 +334,7 @@ UserSpaceBus::UserSpaceBus(const BusConfig& cfg)
   fd_ = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (fd_ < 0)
     throw std::runtime_error("user-space CAN bus '" + cfg.name + "': socket failed: " + errnoText(errno));
+  enlargeSendBuffer(fd_);
   if (::connect(fd_, reinterpret_cast<sockaddr*>(&addr), len) != 0) {
     const int e = errno;
     ::close(fd_);

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -362,4 +363,27 @@ TEST(CanUserSpace, ExtraDelayHoldsFramesBack) {
   RxFrame rx;
   ASSERT_EQ(b->receive(rx, 5s), CanStatus::Ok);
   EXPECT_GE(rx.stamp - sent, 300ms);
+}
+
+// A hub thread that does not read for a while (starved on a loaded machine) must not make the
+// endpoint refuse frames: 1000 frames (~30 ticks of the master's 32 RPDO + SYNC frames) queue up in
+// the socket. Here the hub is bound but its thread never runs.
+TEST(CanUserSpace, EndpointQueuesFramesWhileTheHubIsNotReading) {
+  std::FILE* f = std::fopen("/proc/sys/net/core/wmem_max", "r");
+  long wmemMax = 0;
+  if (f) {
+    if (std::fscanf(f, "%ld", &wmemMax) != 1) wmemMax = 0;
+    std::fclose(f);
+  }
+  if (::geteuid() != 0 && wmemMax < kUserSpaceSendBufferBytes)
+    GTEST_SKIP() << "net.core.wmem_max " << wmemMax << " < " << kUserSpaceSendBufferBytes
+                 << " and not root: the larger send buffer cannot be granted here";
+  const std::string name = uniqueName("stall");
+  UserSpaceBusHub hub(cfgFor(name, false));  // not started: nobody reads the endpoint's socket
+  UserSpaceBus ep(cfgFor(name, false));
+  const canfd_frame fr = frameWith(0x201, 8, 1, FrameFormat::Fd);
+  int sent = 0;
+  for (int i = 0; i < 1000 && ep.send(fr, FrameFormat::Fd) == CanStatus::Ok; ++i) ++sent;
+  EXPECT_EQ(sent, 1000);
+  EXPECT_EQ(ep.counters().txWouldBlock, 0u);
 }

@@ -23,6 +23,10 @@
 
 namespace toro::can {
 
+/// Socket send buffer requested for every user-space bus socket (endpoint -> hub and hub -> endpoint):
+/// frames a stalled receiver has not read yet stay queued instead of being refused (see the .cpp).
+inline constexpr int kUserSpaceSendBufferBytes = 1 << 20;
+
 /// Wire format of a hub control message (24 bytes, distinct from CAN_MTU / CANFD_MTU).
 struct HubControlMessage {
   static constexpr uint32_t kMagic = 0x42484354;  // "TCHB"
