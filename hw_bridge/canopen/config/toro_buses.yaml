@@ -15,6 +15,7 @@ timing:
   heartbeat_timeout_ms: 300       # master: device heartbeat older than this = heartbeat loss
   pdo_timeout_ms: 5               # master: TPDO older than this (5 cycles) = PDO timeout
   sdo_timeout_ms: 50
+  sdo_retries: 3                  # start-up SDO transfers re-sent after a timeout (then: error naming the node)
   enable_timeout_ms: 500
 safe_state: damping               # damping (-kd * dq within limits) or quick_stop
 drive_defaults:

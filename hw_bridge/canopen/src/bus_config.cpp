@@ -180,9 +180,10 @@ BusPlan parseBusPlan(const std::string& text, const std::string& source) {
   if (root["master_node_id"])
     p.masterNodeId = static_cast<uint8_t>(getInt(c, root["master_node_id"], "master_node_id", 1, 127));
   if (const YAML::Node t = root["timing"]) {
-    checkKeys(c, t, "timing",
-              {"drive_heartbeat_ms", "master_heartbeat_ms", "drive_consumer_timeout_ms",
-               "heartbeat_timeout_ms", "pdo_timeout_ms", "sdo_timeout_ms", "enable_timeout_ms"});
+    checkKeys(
+        c, t, "timing",
+        {"drive_heartbeat_ms", "master_heartbeat_ms", "drive_consumer_timeout_ms", "heartbeat_timeout_ms",
+         "pdo_timeout_ms", "sdo_timeout_ms", "sdo_retries", "enable_timeout_ms"});
     auto ms = [&](const char* k, auto& dst, long long lo, long long hi) {
       if (t[k])
         dst = static_cast<std::remove_reference_t<decltype(dst)>>(
@@ -194,6 +195,7 @@ BusPlan parseBusPlan(const std::string& text, const std::string& source) {
     ms("heartbeat_timeout_ms", p.heartbeatTimeoutMs, 1, 600000);
     ms("pdo_timeout_ms", p.pdoTimeoutMs, 1, 600000);
     ms("sdo_timeout_ms", p.sdoTimeoutMs, 1, 600000);
+    ms("sdo_retries", p.sdoRetries, 0, 10);
     ms("enable_timeout_ms", p.enableTimeoutMs, 1, 600000);
   }
   if (p.heartbeatTimeoutMs <= p.driveHeartbeatMs)

@@ -105,6 +105,11 @@ CanopenMaster::CanopenMaster(const BusPlan& plan, std::vector<std::unique_ptr<to
   feedback_.fresh.assign(n, 0);
 }
 
+CanopenMaster::~CanopenMaster() {
+  if (state_ == MasterState::Enabling || state_ == MasterState::Running || state_ == MasterState::Fault)
+    shutdown();
+}
+
 void CanopenMaster::configureBus(std::size_t b) {
   Bus& bus = buses_[b];
   const BusDescription& bd = plan_.buses[b];
@@ -113,8 +118,21 @@ void CanopenMaster::configureBus(std::size_t b) {
   if (bus.bus->send(f, FrameFormat::Classic) != CanStatus::Ok)
     throw std::runtime_error("CAN bus '" + bd.name + "' (" + bd.interface +
                              "): cannot send NMT pre-operational");
-  SdoClient sdo(*bus.bus, std::chrono::milliseconds(plan_.sdoTimeoutMs));
+  SdoClient sdo(*bus.bus, std::chrono::milliseconds(plan_.sdoTimeoutMs), plan_.sdoRetries);
   sdo.setOtherFrameSink([this, b](const toro::can::RxFrame& rx) { handleFrame(b, rx, Clock::now()); });
+  sdo.setRetryNotice([&](uint8_t node, uint16_t idx, uint8_t sub, int attempt, int of) {
+    const char* kind = "node";
+    const char* name = "?";
+    for (const DriveConfig& d : bd.drives)
+      if (d.nodeId == node) kind = "joint", name = d.joint.c_str();
+    for (const SensorConfig& s : bd.sensors)
+      if (s.nodeId == node) kind = "sensor", name = s.name.c_str();
+    std::fprintf(stderr,
+                 "CAN bus '%s' (%s) %s '%s' (node %u): no SDO answer for 0x%04X:%02X within %u ms, "
+                 "attempt %d of %d\n",
+                 bd.name.c_str(), bd.interface.c_str(), kind, name, node, idx, sub, plan_.sdoTimeoutMs,
+                 attempt, of);
+  });
   auto check = [&](const SdoResult& r, const std::string& who, uint8_t node, uint16_t idx, uint8_t sub,
                    const char* what) {
     if (!r.ok())
@@ -183,18 +201,57 @@ void CanopenMaster::start(Clock::time_point now) noexcept {
     d.status.lastHeartbeat = now;
     d.status.lastTpdo = now;
     d.status.faults = 0;
-    d.status.nmt = NmtState::Operational;  // assumed until a heartbeat says otherwise
   }
   for (Sensor& s : sensors_) {
     s.status.lastHeartbeat = now;
     s.status.lastPdo = now;
     s.status.faults = 0;
   }
+  for (Bus& b : buses_) b.faults = 0;
+  beginStartHandshake(now);
   faults_ = 0;
   firstFault_ = FaultRecord{};
   enableStart_ = now;
   lastMasterHeartbeat_ = now - std::chrono::milliseconds(plan_.masterHeartbeatMs);
   state_ = MasterState::Enabling;
+}
+
+void CanopenMaster::beginStartHandshake(Clock::time_point now) noexcept {
+  for (Drive& d : drives_) {
+    d.status.operationalSeen = false;
+    d.start = StartHandshake{now, 0};
+  }
+  for (Sensor& s : sensors_) {
+    s.status.operationalSeen = false;
+    s.start = StartHandshake{now, 0};
+  }
+}
+
+bool CanopenMaster::nmtStateIsFault(NmtState s, bool operationalSeen, const StartHandshake& h,
+                                    Clock::time_point now) noexcept {
+  if (s == NmtState::Operational) return false;
+  // Produced before the device saw the NMT start: superviseStart() decides when that is too long.
+  if (s == NmtState::PreOperational && !operationalSeen &&
+      (now - h.since <= hbTimeout_ || h.resends < kNmtStartResends)) {
+    ++staleHeartbeats_;
+    return false;
+  }
+  return true;
+}
+
+bool CanopenMaster::superviseStart(std::size_t bus, uint8_t node, NmtState nmt, bool operationalSeen,
+                                   bool heartbeatSeen, StartHandshake& h, Clock::time_point now) noexcept {
+  if (operationalSeen || now - h.since <= hbTimeout_) return false;
+  if (h.resends >= kNmtStartResends) return true;
+  // Silent since the start: heartbeat supervision latches it; otherwise the NMT start was lost.
+  if (!heartbeatSeen || nmt != NmtState::PreOperational) return false;
+  canfd_frame f;
+  encodeNmt(NmtCommand::Start, node, f);
+  buses_[bus].bus->send(f, FrameFormat::Classic);
+  h.since = now;
+  ++h.resends;
+  ++nmtStartResends_;
+  return false;
 }
 
 void CanopenMaster::latch(uint32_t reasons, int bus, int joint, int sensor, Clock::time_point now) noexcept {
@@ -226,6 +283,7 @@ void CanopenMaster::handleFrame(std::size_t b, const toro::can::RxFrame& rx, Clo
       st.statusword = t.statusword;
       st.power = decodeStatusword(t.statusword);
       st.lastTpdo = now;
+      st.operationalSeen = true;  // TPDOs flow only in NMT operational
       ++st.tpdoCount;
       const std::size_t k = static_cast<std::size_t>(j);
       feedback_.position[k] = d.cfg.scaling.positionRad(t.position);
@@ -250,7 +308,12 @@ void CanopenMaster::handleFrame(std::size_t b, const toro::can::RxFrame& rx, Clo
       st.nmt = s;
       st.heartbeatSeen = true;
       st.lastHeartbeat = now;
-      if (s != NmtState::Operational && supervising) latch(kFaultNmtState, static_cast<int>(b), j, -1, now);
+      if (supervising && nmtStateIsFault(s, st.operationalSeen, d.start, now))
+        latch(kFaultNmtState, static_cast<int>(b), j, -1, now);
+      if (s == NmtState::Operational && !st.operationalSeen) {
+        st.operationalSeen = true;
+        st.lastTpdo = now;  // PDO supervision starts when the device is operational
+      }
     }
     return;
   }
@@ -264,14 +327,23 @@ void CanopenMaster::handleFrame(std::size_t b, const toro::can::RxFrame& rx, Clo
         return;
       }
       s.status.lastPdo = now;
+      s.status.operationalSeen = true;
       ++s.status.pdoCount;
     } else if (id == heartbeatCobId(s.cfg.nodeId)) {
       uint8_t node;
       NmtState st;
       if (decodeHeartbeat(rx.frame, node, st)) {
         s.status.lastHeartbeat = now;
-        if (st != NmtState::Operational && supervising)
+        s.status.nmt = st;
+        s.status.heartbeatSeen = true;
+        if (supervising && nmtStateIsFault(st, s.status.operationalSeen, s.start, now))
           latch(kFaultNmtState, static_cast<int>(b), -1, k, now);
+        if (st == NmtState::Operational && !s.status.operationalSeen) {
+          s.status.operationalSeen = true;
+          s.status.lastPdo = now;
+        }
+      } else {
+        ++s.status.badFrames;
       }
     } else {
       Emergency e;
@@ -301,12 +373,20 @@ void CanopenMaster::poll(Clock::time_point now) noexcept {
 void CanopenMaster::supervise(Clock::time_point now) noexcept {
   if (state_ != MasterState::Enabling && state_ != MasterState::Running && state_ != MasterState::Fault)
     return;
+  const bool handshake = state_ != MasterState::Fault;
   bool allEnabled = true;
   for (std::size_t j = 0; j < drives_.size(); ++j) {
-    DriveStatus& st = drives_[j].status;
-    const int b = static_cast<int>(drives_[j].bus);
+    Drive& d = drives_[j];
+    DriveStatus& st = d.status;
+    const int b = static_cast<int>(d.bus);
     if (now - st.lastHeartbeat > hbTimeout_) latch(kFaultHeartbeatLoss, b, static_cast<int>(j), -1, now);
-    if (now - st.lastTpdo > pdoTimeout_) latch(kFaultPdoTimeout, b, static_cast<int>(j), -1, now);
+    if (handshake &&
+        superviseStart(d.bus, d.cfg.nodeId, st.nmt, st.operationalSeen, st.heartbeatSeen, d.start, now))
+      latch(kFaultNmtState, b, static_cast<int>(j), -1, now);
+    // PDOs flow only in NMT operational: until the device reported it, the start handshake (and the
+    // enable timeout) supervise it instead.
+    if (st.operationalSeen && now - st.lastTpdo > pdoTimeout_)
+      latch(kFaultPdoTimeout, b, static_cast<int>(j), -1, now);
     const bool faulted = st.power == PowerState::Fault || st.power == PowerState::FaultReactionActive;
     // While enabling, a drive still in Fault is being reset; once running any drop-out is a fault.
     // In Fault only real drive faults are added (safe-state outputs may disable healthy drives).
@@ -316,10 +396,15 @@ void CanopenMaster::supervise(Clock::time_point now) noexcept {
     allEnabled = allEnabled && st.power == PowerState::OperationEnabled;
   }
   for (std::size_t k = 0; k < sensors_.size(); ++k) {
-    SensorStatus& st = sensors_[k].status;
-    const int b = static_cast<int>(sensors_[k].bus);
+    Sensor& sn = sensors_[k];
+    SensorStatus& st = sn.status;
+    const int b = static_cast<int>(sn.bus);
     if (now - st.lastHeartbeat > hbTimeout_) latch(kFaultHeartbeatLoss, b, -1, static_cast<int>(k), now);
-    if (now - st.lastPdo > pdoTimeout_) latch(kFaultPdoTimeout, b, -1, static_cast<int>(k), now);
+    if (handshake &&
+        superviseStart(sn.bus, sn.cfg.nodeId, st.nmt, st.operationalSeen, st.heartbeatSeen, sn.start, now))
+      latch(kFaultNmtState, b, -1, static_cast<int>(k), now);
+    if (st.operationalSeen && now - st.lastPdo > pdoTimeout_)
+      latch(kFaultPdoTimeout, b, -1, static_cast<int>(k), now);
   }
   if (state_ == MasterState::Enabling) {
     if (allEnabled)
@@ -349,6 +434,13 @@ CommandStatus CanopenMaster::command(std::span<const double> tau, Clock::time_po
   return status;
 }
 
+CommandStatus CanopenMaster::commandSafeState(Clock::time_point now) noexcept {
+  if (state_ == MasterState::Unconfigured || state_ == MasterState::Configured)
+    return CommandStatus::NotStarted;
+  sendAll(now, false, {});
+  return state_ == MasterState::Enabling ? CommandStatus::Enabling : CommandStatus::SafeState;
+}
+
 void CanopenMaster::sendAll(Clock::time_point now, bool useTau, std::span<const double> tau) noexcept {
   const bool enabling = state_ == MasterState::Enabling;
   canfd_frame f;
@@ -368,8 +460,11 @@ void CanopenMaster::sendAll(Clock::time_point now, bool useTau, std::span<const 
     } else if (enabling) {
       p.controlword = controlwordTowardEnabled(st.power, st.lastControlword);
       p.targetTorque = 0;
-    } else if (plan_.safeState == SafeStateMode::QuickStop) {
+    } else if (plan_.safeState == SafeStateMode::QuickStop && state_ == MasterState::Fault) {
       p.controlword = cw::kQuickStopCmd;
+      p.targetTorque = 0;
+    } else if (plan_.safeState == SafeStateMode::QuickStop && st.power == PowerState::OperationEnabled) {
+      p.controlword = cw::kEnableOperationCmd;  // no fault: hold zero torque, stay enabled
       p.targetTorque = 0;
     } else if (st.power == PowerState::OperationEnabled) {
       // Damping -kd * dq from the latest velocity; zero when that velocity is stale.
@@ -428,13 +523,13 @@ bool CanopenMaster::rearm(Clock::time_point now) noexcept {
   }
   for (Drive& d : drives_) {
     d.status.faults = 0;
-    d.status.nmt = NmtState::Operational;
     d.status.lastTpdo = now;
   }
   for (Sensor& s : sensors_) {
     s.status.faults = 0;
     s.status.lastPdo = now;
   }
+  beginStartHandshake(now);
   faults_ = 0;
   firstFault_ = FaultRecord{};
   enableStart_ = now;

@@ -34,10 +34,10 @@ std::string SdoResult::describe(uint8_t node, uint16_t index, uint8_t sub) const
   return buf;
 }
 
-SdoClient::SdoClient(toro::can::CanBus& bus, std::chrono::milliseconds timeout)
-    : bus_(bus), timeout_(timeout) {}
+SdoClient::SdoClient(toro::can::CanBus& bus, std::chrono::milliseconds timeout, int retries)
+    : bus_(bus), timeout_(timeout), retries_(retries < 0 ? 0 : retries) {}
 
-SdoStatus SdoClient::await(uint8_t node, SdoMessage& msg) {
+SdoStatus SdoClient::await(uint8_t node, uint16_t index, uint8_t sub, Expect expect, SdoMessage& msg) {
   const auto deadline = Clock::now() + timeout_;
   toro::can::RxFrame rx;
   for (;;) {
@@ -46,20 +46,66 @@ SdoStatus SdoClient::await(uint8_t node, SdoMessage& msg) {
     const CanStatus s = bus_.receive(rx, deadline - now);
     if (s == CanStatus::Timeout) return SdoStatus::Timeout;
     if (s != CanStatus::Ok) return SdoStatus::BusError;
-    if (!rx.isError() && rx.id() == sdoTxCobId(node)) {
-      msg = decodeSdo(rx.frame, true);
-      return SdoStatus::Ok;
+    if (rx.isError() || rx.id() != sdoTxCobId(node)) {
+      if (sink_) sink_(rx);
+      continue;
     }
-    if (sink_) sink_(rx);
+    const SdoMessage m = decodeSdo(rx.frame, true);
+    bool fits = false;
+    switch (m.kind) {
+      case SdoMessage::Kind::Abort:
+        // In a segmented transfer the server may abort with its own idea of the object.
+        fits = expect == Expect::UploadSegment || (m.index == index && m.subIndex == sub);
+        break;
+      case SdoMessage::Kind::DownloadInitiateAck:
+        fits = expect == Expect::DownloadAck && m.index == index && m.subIndex == sub;
+        break;
+      case SdoMessage::Kind::UploadInitiateResponse:
+        fits = expect == Expect::UploadInitiate && m.index == index && m.subIndex == sub;
+        break;
+      case SdoMessage::Kind::UploadSegment:
+        fits = expect == Expect::UploadSegment;
+        break;
+      default:
+        fits = true;  // not an answer we know: the caller reports a protocol error
+        break;
+    }
+    if (!fits) {
+      ++staleAnswers_;  // late answer to an earlier (timed-out) request
+      continue;
+    }
+    msg = m;
+    return SdoStatus::Ok;
   }
 }
 
+bool SdoClient::retry(uint8_t node, uint16_t index, uint8_t sub, const SdoResult& r, int attempt) {
+  if (r.status != SdoStatus::Timeout || attempt > retries_) return false;
+  ++retriesDone_;
+  if (notice_) notice_(node, index, sub, attempt + 1, retries_ + 1);
+  return true;
+}
+
 SdoResult SdoClient::download(uint8_t node, uint16_t index, uint8_t sub, uint32_t value, uint8_t size) {
+  for (int attempt = 1;; ++attempt) {
+    const SdoResult r = downloadOnce(node, index, sub, value, size);
+    if (!retry(node, index, sub, r, attempt)) return r;
+  }
+}
+
+SdoResult SdoClient::upload(uint8_t node, uint16_t index, uint8_t sub, std::vector<uint8_t>& data) {
+  for (int attempt = 1;; ++attempt) {
+    const SdoResult r = uploadOnce(node, index, sub, data);
+    if (!retry(node, index, sub, r, attempt)) return r;
+  }
+}
+
+SdoResult SdoClient::downloadOnce(uint8_t node, uint16_t index, uint8_t sub, uint32_t value, uint8_t size) {
   canfd_frame f;
   encodeSdoDownloadExpedited(node, index, sub, value, size, f);
   if (bus_.send(f, toro::can::FrameFormat::Classic) != CanStatus::Ok) return {SdoStatus::BusError, 0};
   SdoMessage m;
-  const SdoStatus st = await(node, m);
+  const SdoStatus st = await(node, index, sub, Expect::DownloadAck, m);
   if (st == SdoStatus::Timeout) {
     encodeSdoAbort(node, index, sub, static_cast<uint32_t>(SdoAbortCode::Timeout), false, f);
     bus_.send(f, toro::can::FrameFormat::Classic);
@@ -67,7 +113,7 @@ SdoResult SdoClient::download(uint8_t node, uint16_t index, uint8_t sub, uint32_
   }
   if (st != SdoStatus::Ok) return {st, 0};
   if (m.kind == SdoMessage::Kind::Abort) return {SdoStatus::Aborted, m.abortCode};
-  if (m.kind != SdoMessage::Kind::DownloadInitiateAck || m.index != index || m.subIndex != sub) {
+  if (m.kind != SdoMessage::Kind::DownloadInitiateAck) {
     encodeSdoAbort(node, index, sub, static_cast<uint32_t>(SdoAbortCode::InvalidCommand), false, f);
     bus_.send(f, toro::can::FrameFormat::Classic);
     return {SdoStatus::ProtocolError, static_cast<uint32_t>(SdoAbortCode::InvalidCommand)};
@@ -75,7 +121,7 @@ SdoResult SdoClient::download(uint8_t node, uint16_t index, uint8_t sub, uint32_
   return {SdoStatus::Ok, 0};
 }
 
-SdoResult SdoClient::upload(uint8_t node, uint16_t index, uint8_t sub, std::vector<uint8_t>& data) {
+SdoResult SdoClient::uploadOnce(uint8_t node, uint16_t index, uint8_t sub, std::vector<uint8_t>& data) {
   data.clear();
   canfd_frame f;
   auto fail = [&](SdoStatus st, SdoAbortCode code) {
@@ -86,11 +132,11 @@ SdoResult SdoClient::upload(uint8_t node, uint16_t index, uint8_t sub, std::vect
   encodeSdoUploadRequest(node, index, sub, f);
   if (bus_.send(f, toro::can::FrameFormat::Classic) != CanStatus::Ok) return {SdoStatus::BusError, 0};
   SdoMessage m;
-  SdoStatus st = await(node, m);
+  SdoStatus st = await(node, index, sub, Expect::UploadInitiate, m);
   if (st == SdoStatus::Timeout) return fail(SdoStatus::Timeout, SdoAbortCode::Timeout);
   if (st != SdoStatus::Ok) return {st, 0};
   if (m.kind == SdoMessage::Kind::Abort) return {SdoStatus::Aborted, m.abortCode};
-  if (m.kind != SdoMessage::Kind::UploadInitiateResponse || m.index != index || m.subIndex != sub)
+  if (m.kind != SdoMessage::Kind::UploadInitiateResponse)
     return fail(SdoStatus::ProtocolError, SdoAbortCode::InvalidCommand);
   if (m.expedited) {
     data.assign(m.data, m.data + m.size);
@@ -102,7 +148,7 @@ SdoResult SdoClient::upload(uint8_t node, uint16_t index, uint8_t sub, std::vect
   for (uint32_t guard = 0; guard < 1u + total; ++guard) {
     encodeSdoUploadSegmentRequest(node, toggle, f);
     if (bus_.send(f, toro::can::FrameFormat::Classic) != CanStatus::Ok) return {SdoStatus::BusError, 0};
-    st = await(node, m);
+    st = await(node, index, sub, Expect::UploadSegment, m);
     if (st == SdoStatus::Timeout) return fail(SdoStatus::Timeout, SdoAbortCode::Timeout);
     if (st != SdoStatus::Ok) return {st, 0};
     if (m.kind == SdoMessage::Kind::Abort) return {SdoStatus::Aborted, m.abortCode};

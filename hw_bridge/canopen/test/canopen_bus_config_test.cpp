@@ -43,6 +43,7 @@ TEST(CanopenBusConfig, DefaultPlanCoversTheRobot) {
   EXPECT_NO_THROW(checkJointCoverage(p, kRobotJoints));
   EXPECT_EQ(p.buses.size(), 5u);
   EXPECT_DOUBLE_EQ(p.rateHz, 1000.0);
+  EXPECT_EQ(p.sdoRetries, 3);
   // Efforts from the reference sheet: r_hip_roll 176, r_wrist_roll 35, l_wrist_roll 40, neck 8.4 N·m.
   for (const auto& b : p.buses)
     for (const auto& d : b.drives) {
@@ -169,6 +170,8 @@ TEST(CanopenBusConfig, YamlErrorsNameFileKeyAndProblem) {
       {"timing: {drive_heartbeat_ms: 100, heartbeat_timeout_ms: 50}\n" + base +
            "{joint: j, node_id: 1, torque_limit_nm: 1}\n",
        "timing.heartbeat_timeout_ms: must be longer than timing.drive_heartbeat_ms (100)"},
+      {"timing: {sdo_retries: 11}\n" + base + "{joint: j, node_id: 1, torque_limit_nm: 1}\n",
+       "timing.sdo_retries: 11 is out of range [0, 10]"},
       {"buses:\n  - name: b\n    interface: can9\n    data_bitrate: 500000\n    drives:\n      - {joint: j, "
        "node_id: 1, "
        "torque_limit_nm: 1}\n",

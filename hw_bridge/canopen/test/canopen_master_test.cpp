@@ -1,6 +1,7 @@
 // CanopenMaster against Cia402Drive models on in-memory buses: SDO start-up configuration, enable
 // sequence, torque scaling/clamping/signs, NaN rejection, heartbeat loss, PDO timeout, drive fault,
-// bus-off, explicit re-arm, safe-state outputs, sensors.
+// bus-off, explicit re-arm, safe-state outputs (with and without a fault), sensors, the NMT start
+// handshake (stale pre-operational heartbeats, a lost NMT start), shutdown and destruction.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -40,14 +41,20 @@ buses:
 struct BusEmu {
   std::unique_ptr<toro::can::MemoryBus> ep;
   std::vector<std::unique_ptr<Cia402Drive>> drives;
+  int loseNmtStarts = 0;  // the next this many NMT start frames never reach the drives
   void pump(Clock::time_point now) {
     toro::can::RxFrame rx;
     OutFrame out[8];
-    while (ep->receive(rx, 0ns) == toro::can::CanStatus::Ok)
+    while (ep->receive(rx, 0ns) == toro::can::CanStatus::Ok) {
+      if (loseNmtStarts > 0 && rx.id() == kNmtCobId && rx.frame.data[0] == 0x01) {
+        --loseNmtStarts;
+        continue;
+      }
       for (auto& d : drives) {
         const std::size_t n = d->onFrame(rx.frame, rx.format, now, out, 8);
         for (std::size_t i = 0; i < n; ++i) ep->send(out[i].frame, out[i].format);
       }
+    }
     for (auto& d : drives) {
       const std::size_t n = d->tick(now, out, 8);
       for (std::size_t i = 0; i < n; ++i) ep->send(out[i].frame, out[i].format);
@@ -57,10 +64,11 @@ struct BusEmu {
 
 class CanopenMasterTest : public ::testing::Test {
  protected:
-  void build(const std::string& safe = "damping", uint32_t j1DeviceType = 0x00020192,
-             bool extraNode = false) {
+  void build(const std::string& safe = "damping", uint32_t j1DeviceType = 0x00020192, bool extraNode = false,
+             const std::string& enableTimeoutMs = "50") {
     std::string text = kPlan;
     text.replace(text.find("SAFE"), 4, safe);
+    text.replace(text.find("enable_timeout_ms: 50"), 21, "enable_timeout_ms: " + enableTimeoutMs);
     if (extraNode)
       text.replace(text.find("  - name: bus_b"), 0, "      - {joint: j3, node_id: 3, torque_limit_nm: 10}\n");
     plan = parseBusPlan(text, "test_plan.yaml");
@@ -111,6 +119,20 @@ class CanopenMasterTest : public ::testing::Test {
     master->poll(t);
     return s;
   }
+  CommandStatus stepSafe() {
+    t += 1ms;
+    const CommandStatus s = master->commandSafeState(t);
+    for (auto& e : emus) e.pump(t);
+    master->poll(t);
+    return s;
+  }
+  // The drives run for `d` while the master reads nothing: their heartbeats queue up at the master.
+  void devicesOnly(std::chrono::milliseconds d) {
+    for (auto end = t + d; t < end;) {
+      t += 1ms;
+      for (auto& e : emus) e.pump(t);
+    }
+  }
   void bringUp() {
     configureThreaded();
     master->start(t);
@@ -124,6 +146,7 @@ class CanopenMasterTest : public ::testing::Test {
   std::vector<BusEmu> emus;
   std::unique_ptr<CanopenMaster> master;
   std::vector<double> zero = {0, 0, 0};
+  char buf[128];
 };
 
 }  // namespace
@@ -449,4 +472,161 @@ buses:
   EXPECT_EQ(m.state(), MasterState::Fault);
   EXPECT_EQ(m.firstFault().sensor, 1);
   EXPECT_EQ(m.firstFault().reasons, kFaultPdoTimeout);
+}
+
+// Pre-operational heartbeats the drives produced while the master was busy elsewhere (e.g. the SDO
+// configuration of the other buses) are still queued when the master sends NMT start: reading them
+// afterwards is not a fault, and the master runs without any re-arm.
+TEST_F(CanopenMasterTest, StalePreOperationalHeartbeatsAfterStartAreNoFault) {
+  build();
+  configureThreaded();
+  devicesOnly(45ms);  // two pre-operational heartbeats per drive (20 ms) queued at the master
+  ASSERT_GT(media[0]->framesOnBus(), 0u);
+  master->start(t);
+  for (int i = 0; i < 10 && master->state() != MasterState::Running; ++i) step(zero);
+  ASSERT_EQ(master->state(), MasterState::Running) << describeFaults(master->activeFaults(), buf, sizeof buf);
+  EXPECT_GE(master->staleHeartbeats(), 3u);
+  for (int i = 0; i < 100; ++i) step(zero);  // operational heartbeats from now on
+  EXPECT_EQ(master->state(), MasterState::Running);
+  EXPECT_EQ(master->nmtStartResends(), 0u);
+}
+
+// Once a device reported operational, a pre-operational heartbeat is a fault again.
+TEST_F(CanopenMasterTest, PreOperationalAfterOperationalIsAFault) {
+  build();
+  bringUp();
+  for (int i = 0; i < 30; ++i) step(zero);  // an operational heartbeat of every drive
+  auto probe = media[0]->attach("probe");
+  canfd_frame f;
+  encodeHeartbeat(2, NmtState::PreOperational, f);  // j1 (node 2 on bus a) says it left operational
+  probe->send(f, FrameFormat::Classic);
+  step(zero);
+  ASSERT_EQ(master->state(), MasterState::Fault);
+  EXPECT_NE(master->activeFaults() & kFaultNmtState, 0u);
+  EXPECT_EQ(master->firstFault().joint, 1);
+}
+
+// The NMT start is lost on bus a: its drives stay pre-operational; once the heartbeat timeout has
+// passed the master sends them NMT start again (node-addressed) and they come up.
+TEST_F(CanopenMasterTest, LostNmtStartIsSentAgain) {
+  build("damping", 0x00020192, false, "500");
+  configureThreaded();
+  emus[0].loseNmtStarts = 1;
+  master->start(t);
+  for (int i = 0; i < 200 && master->state() != MasterState::Running; ++i) step(zero);
+  ASSERT_EQ(master->state(), MasterState::Running) << describeFaults(master->activeFaults(), buf, sizeof buf);
+  EXPECT_EQ(master->nmtStartResends(), 2u) << "one per node of bus a";
+  EXPECT_EQ(drive(0).nmtState(), NmtState::Operational);
+  EXPECT_EQ(drive(1).nmtState(), NmtState::Operational);
+}
+
+// A drive that never enters operational: NMT start is re-sent a bounded number of times, then the
+// master latches an NMT-state fault naming the drive.
+TEST_F(CanopenMasterTest, DeviceStayingPreOperationalFaultsAfterBoundedResends) {
+  build("damping", 0x00020192, false, "5000");
+  configureThreaded();
+  emus[1].loseNmtStarts = 1 + CanopenMaster::kNmtStartResends;
+  master->start(t);
+  for (int i = 0; i < 400 && master->state() != MasterState::Fault; ++i) step(zero);
+  ASSERT_EQ(master->state(), MasterState::Fault);
+  EXPECT_EQ(master->firstFault().reasons, kFaultNmtState)
+      << describeFaults(master->firstFault().reasons, buf, sizeof buf);
+  EXPECT_EQ(master->firstFault().joint, 2);
+  EXPECT_EQ(master->nmtStartResends(), static_cast<uint64_t>(CanopenMaster::kNmtStartResends));
+  EXPECT_EQ(drive(2).nmtState(), NmtState::PreOperational);
+  EXPECT_GE(t - Clock::time_point{} - 1000s, 3 * 60ms) << "not before the resends had their time";
+}
+
+// The caller's own safe mode (e.g. its command watchdog): damping -kd*dq to the enabled drives
+// without a fault; a later command() sends torques again.
+TEST_F(CanopenMasterTest, SafeStateWithoutFault) {
+  build();
+  bringUp();
+  drive(0).setFeedback(0, 83443, 0);  // ~1 rad/s
+  step({10, -5, 1});
+  EXPECT_EQ(stepSafe(), CommandStatus::SafeState);
+  EXPECT_EQ(drive(0).appliedTorquePermille(), -100);  // -5 N·m·s/rad x 1 rad/s of 50 N·m rated
+  EXPECT_EQ(drive(1).appliedTorquePermille(), 0);
+  EXPECT_EQ(drive(2).appliedTorquePermille(), 0);
+  for (int i = 0; i < 50; ++i) stepSafe();
+  EXPECT_EQ(master->state(), MasterState::Running) << "no fault latched";
+  EXPECT_EQ(master->activeFaults(), 0u);
+  for (int j = 0; j < 3; ++j) EXPECT_EQ(drive(j).powerState(), PowerState::OperationEnabled);
+  EXPECT_EQ(step({10, -5, 1}), CommandStatus::Ok);
+  EXPECT_EQ(drive(0).appliedTorquePermille(), 200);
+}
+
+TEST_F(CanopenMasterTest, SafeStateWithoutFaultQuickStopPlanHoldsZeroTorque) {
+  build("quick_stop");
+  bringUp();
+  drive(0).setFeedback(0, 83443, 0);
+  step({10, -5, 1});
+  ASSERT_EQ(drive(0).appliedTorquePermille(), 200);
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(stepSafe(), CommandStatus::SafeState);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_EQ(drive(j).appliedTorquePermille(), 0);
+    EXPECT_EQ(drive(j).powerState(), PowerState::OperationEnabled);
+  }
+  EXPECT_EQ(master->state(), MasterState::Running);
+}
+
+TEST_F(CanopenMasterTest, SafeStateBeforeStartAndWhileEnabling) {
+  build();
+  configureThreaded();
+  EXPECT_EQ(master->commandSafeState(t), CommandStatus::NotStarted);
+  master->start(t);
+  EXPECT_EQ(stepSafe(), CommandStatus::Enabling);
+  for (int i = 0; i < 10 && master->state() != MasterState::Running; ++i) stepSafe();
+  EXPECT_EQ(master->state(), MasterState::Running) << "the enable sequence goes on in the safe state";
+}
+
+// Shutdown: disable voltage reaches every drive (committed by the SYNC that follows), then NMT
+// pre-operational: no torque, no more TPDOs.
+TEST_F(CanopenMasterTest, ShutdownDisablesDrivesAndLeavesOperational) {
+  build();
+  bringUp();
+  step({10, -5, 1});
+  ASSERT_EQ(drive(0).appliedTorquePermille(), 200);
+  master->shutdown();
+  EXPECT_EQ(master->state(), MasterState::Configured);
+  for (auto& e : emus) e.pump(t);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_EQ(drive(j).powerState(), PowerState::SwitchOnDisabled) << j;
+    EXPECT_EQ(drive(j).nmtState(), NmtState::PreOperational) << j;
+    EXPECT_EQ(drive(j).appliedTorquePermille(), 0) << j;
+  }
+  EXPECT_EQ(master->command(zero, t), CommandStatus::NotStarted);
+  // A SYNC from elsewhere gets no TPDO answer any more.
+  auto probe = media[0]->attach("probe");
+  canfd_frame sync;
+  encodeSync(sync);
+  probe->send(sync, FrameFormat::Classic);
+  emus[0].pump(t);
+  toro::can::RxFrame rx;
+  while (probe->receive(rx, 0ns) == toro::can::CanStatus::Ok)
+    EXPECT_NE(rx.id() & 0x780u, 0x180u) << "TPDO after shutdown: id " << rx.id();
+}
+
+TEST_F(CanopenMasterTest, DestroyingAStartedMasterShutsTheDrivesDown) {
+  build();
+  bringUp();
+  step({10, -5, 1});
+  ASSERT_EQ(drive(1).appliedTorquePermille(), 100);
+  master.reset();
+  for (auto& e : emus) e.pump(t);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_EQ(drive(j).powerState(), PowerState::SwitchOnDisabled) << j;
+    EXPECT_EQ(drive(j).nmtState(), NmtState::PreOperational) << j;
+    EXPECT_EQ(drive(j).appliedTorquePermille(), 0) << j;
+  }
+}
+
+TEST_F(CanopenMasterTest, DestroyingAnUnstartedMasterSendsNothing) {
+  build();
+  configureThreaded();
+  for (auto& e : emus) e.pump(t);  // the configuration's answers
+  auto probe = media[0]->attach("probe");
+  master.reset();
+  toro::can::RxFrame rx;
+  EXPECT_NE(probe->receive(rx, 0ns), toro::can::CanStatus::Ok) << "frame id " << rx.id();
 }

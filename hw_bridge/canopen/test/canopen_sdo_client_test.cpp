@@ -1,5 +1,6 @@
 // SDO client against the drive model served from a thread over an in-memory bus: expedited and
-// segmented transfers, abort decoding, timeout with abort 0x05040000 on the wire.
+// segmented transfers, abort decoding, timeout with abort 0x05040000 on the wire, retries after a
+// lost answer, late answers never taken for the next request.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -13,20 +14,33 @@ using namespace toro::canopen;
 using namespace std::chrono_literals;
 
 namespace {
+// Decides per SDO request (counted from 1) what the server does with its answer.
+struct AnswerPolicy {
+  int drop = 0;   ///< this request's answer is lost
+  int delay = 0;  ///< this request's answer is sent late
+  std::chrono::milliseconds lateBy{0};
+};
+
 struct Server {
-  explicit Server(std::shared_ptr<toro::can::MemoryBusMedium> medium) : bus(medium->attach("drive")) {
+  explicit Server(std::shared_ptr<toro::can::MemoryBusMedium> medium, AnswerPolicy policy = {})
+      : bus(medium->attach("drive")) {
     DriveModelConfig c;
     c.nodeId = 7;
     c.deviceName = "segmented name of thirty bytes";
     drive = std::make_unique<Cia402Drive>(c);
     OutFrame out[8];
     drive->powerOn(Cia402Drive::Clock::now(), out, 8);
-    th = std::thread([this] {
+    th = std::thread([this, policy] {
       toro::can::RxFrame rx;
       OutFrame out[8];
       while (!stop) {
         if (bus->receive(rx, 5ms) != toro::can::CanStatus::Ok) continue;
+        const bool request =
+            rx.id() == sdoRxCobId(7) && decodeSdo(rx.frame, false).kind != SdoMessage::Kind::Abort;
+        const int k = request ? ++requests : 0;
         const std::size_t n = drive->onFrame(rx.frame, rx.format, Cia402Drive::Clock::now(), out, 8);
+        if (k != 0 && k == policy.drop) continue;
+        if (k != 0 && k == policy.delay) std::this_thread::sleep_for(policy.lateBy);
         for (std::size_t i = 0; i < n; ++i) bus->send(out[i].frame, out[i].format);
       }
     });
@@ -37,6 +51,7 @@ struct Server {
   }
   std::unique_ptr<toro::can::MemoryBus> bus;
   std::unique_ptr<Cia402Drive> drive;
+  std::atomic<int> requests{0};
   std::atomic<bool> stop{false};
   std::thread th;
 };
@@ -101,4 +116,82 @@ TEST(CanopenSdoClient, OtherFramesGoToSink) {
   other->send(hb, FrameFormat::Classic);
   EXPECT_EQ(sdo.download(9, 0x1017, 0, 100, 2).status, SdoStatus::Timeout);
   EXPECT_EQ(seen, 1);
+}
+
+// The answer to the first request is lost on the bus: the client times out, aborts, starts the same
+// transfer again and succeeds, telling the caller about the retry.
+TEST(CanopenSdoClient, LostAnswerIsRetried) {
+  auto medium = toro::can::MemoryBusMedium::create();
+  auto master = medium->attach("master");
+  Server server(medium, AnswerPolicy{.drop = 1});
+  SdoClient sdo(*master, 30ms, 2);
+  std::vector<int> attempts;
+  sdo.setRetryNotice([&](uint8_t node, uint16_t index, uint8_t sub, int attempt, int of) {
+    EXPECT_EQ(node, 7);
+    EXPECT_EQ(index, 0x6060);
+    EXPECT_EQ(sub, 0);
+    EXPECT_EQ(of, 3);
+    attempts.push_back(attempt);
+  });
+  const SdoResult r = sdo.download(7, 0x6060, 0, 10, 1);
+  ASSERT_TRUE(r.ok()) << r.describe(7, 0x6060, 0);
+  EXPECT_EQ(server.drive->modeOfOperation(), 10);
+  EXPECT_EQ(sdo.retriesDone(), 1u);
+  EXPECT_EQ(attempts, std::vector<int>{2});
+  EXPECT_EQ(server.requests, 2);
+}
+
+TEST(CanopenSdoClient, LostUploadAnswerIsRetried) {
+  auto medium = toro::can::MemoryBusMedium::create();
+  auto master = medium->attach("master");
+  Server server(medium, AnswerPolicy{.drop = 1});
+  SdoClient sdo(*master, 30ms, 1);
+  uint32_t v = 0;
+  const SdoResult r = sdo.uploadU32(7, 0x1000, 0, v);
+  ASSERT_TRUE(r.ok()) << r.describe(7, 0x1000, 0);
+  EXPECT_EQ(v, 0x00020192u);
+  EXPECT_EQ(sdo.retriesDone(), 1u);
+  EXPECT_EQ(server.requests, 2);
+}
+
+// With retries, an absent node still ends in a timeout after retries + 1 requests, each aborted.
+TEST(CanopenSdoClient, RetriesAreBounded) {
+  auto medium = toro::can::MemoryBusMedium::create();
+  auto master = medium->attach("master");
+  auto sniffer = medium->attach("sniffer");
+  SdoClient sdo(*master, 10ms, 2);
+  int notices = 0;
+  sdo.setRetryNotice([&](uint8_t, uint16_t, uint8_t, int, int) { ++notices; });
+  uint32_t v = 0;
+  const SdoResult r = sdo.uploadU32(9, 0x1000, 0, v);
+  EXPECT_EQ(r.status, SdoStatus::Timeout);
+  EXPECT_EQ(notices, 2);
+  int requests = 0, aborts = 0;
+  toro::can::RxFrame rx;
+  while (sniffer->receive(rx, 0ms) == toro::can::CanStatus::Ok) {
+    ASSERT_EQ(rx.id(), 0x609u);
+    const SdoMessage m = decodeSdo(rx.frame, false);
+    requests += m.kind == SdoMessage::Kind::UploadInitiate;
+    aborts += m.kind == SdoMessage::Kind::Abort;
+  }
+  EXPECT_EQ(requests, 3);
+  EXPECT_EQ(aborts, 3);
+}
+
+// The first answer comes after the client gave up: the retry takes it (same object), and the
+// server's answer to the retry, arriving later, is skipped instead of being taken for the answer of
+// the next request (another object).
+TEST(CanopenSdoClient, LateAnswerIsNotTakenForTheNextRequest) {
+  auto medium = toro::can::MemoryBusMedium::create();
+  auto master = medium->attach("master");
+  Server server(medium, AnswerPolicy{.delay = 1, .lateBy = 60ms});
+  SdoClient sdo(*master, 40ms, 3);
+  ASSERT_TRUE(sdo.download(7, 0x6060, 0, 10, 1).ok());
+  EXPECT_EQ(sdo.retriesDone(), 1u);
+  uint32_t v = 0;
+  const SdoResult r = sdo.uploadU32(7, 0x6061, 0, v);
+  ASSERT_TRUE(r.ok()) << r.describe(7, 0x6061, 0);
+  EXPECT_EQ(v, 10u);
+  EXPECT_EQ(sdo.staleAnswers(), 1u);
+  EXPECT_EQ(sdo.retriesDone(), 1u) << "the second transfer needed no retry";
 }

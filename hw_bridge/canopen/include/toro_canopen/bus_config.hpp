@@ -55,6 +55,7 @@ struct BusPlan {
   uint32_t heartbeatTimeoutMs = 300;      ///< master: device heartbeat older than this = loss
   uint32_t pdoTimeoutMs = 5;              ///< master: TPDO older than this = PDO timeout
   uint32_t sdoTimeoutMs = 50;
+  uint8_t sdoRetries = 3;          ///< start-up SDO transfers re-sent this often after a timeout
   uint32_t enableTimeoutMs = 500;  ///< power state machine must reach OperationEnabled within
   SafeStateMode safeState = SafeStateMode::Damping;
   toro::can::BusConfig::Kind transport = toro::can::BusConfig::Kind::UserSpace;

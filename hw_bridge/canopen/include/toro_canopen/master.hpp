@@ -4,17 +4,30 @@
 // Start-up (may allocate, block and throw, naming the node and object):
 //   CanopenMaster m(plan, buses);   // buses[i] is the endpoint of plan.buses[i]
 //   m.configure();                  // NMT pre-op, SDO: 0x1000 check, 0x6060 = 10, PDO mapping,
-//                                   // 0x6072, heartbeat producer 0x1017 / consumer 0x1016
+//                                   // 0x6072, heartbeat producer 0x1017 / consumer 0x1016; every
+//                                   // transfer retried sdo_retries times after sdo_timeout_ms
 //   m.start(now);                   // NMT start; state Enabling
 // Per tick (1 kHz), allocation-free, exception-free, bounded, non-blocking:
 //   m.poll(now);                    // drain TPDOs / heartbeats / EMCY / error frames, check timeouts
 //   m.feedback()                    // joint positions [rad], velocities [rad/s], torques [N·m]
 //   m.command(tau, now);            // clamp + encode RPDOs for every drive, then SYNC on every bus
+//   m.commandSafeState(now);        // or: the plan's safe-state output, without latching a fault
 // A fault (drive fault/EMCY, heartbeat loss, PDO timeout, bus-off, drive leaving NMT operational,
 // enable timeout) latches state Fault: the master outputs the safe state (damping torque or quick
 // stop, from the plan) until rearm() succeeds.
 //
 // Joint index space: plan.jointNames() order (bus by bus, drive by drive).
+//
+// NMT start handshake: after start() / rearm() a device has `heartbeat_timeout_ms` to report
+// operational (heartbeat 05 or, for a drive, a TPDO). A pre-operational heartbeat inside that window
+// is one it produced before it saw the NMT start (e.g. still queued in the master's receive queue
+// after the SDO configuration) and is not a fault. A device still pre-operational after the window
+// gets the NMT start again (node-addressed, at most kNmtStartResends times, nmtStartResends()), then
+// latches kFaultNmtState. Boot-up or stopped heartbeats, and pre-operational ones after the device
+// reported operational, latch kFaultNmtState at once.
+//
+// Destruction while started (Enabling, Running, Fault) runs shutdown(): the drives never keep the
+// last torque when the master's process leaves without a clean stop (exception, early return).
 
 #include <chrono>
 #include <cstdint>
@@ -65,6 +78,7 @@ struct DriveStatus {
   PowerState power = PowerState::Unknown;
   NmtState nmt = NmtState::BootUp;
   bool heartbeatSeen = false;
+  bool operationalSeen = false;  ///< reported operational since the last NMT start
   std::chrono::steady_clock::time_point lastHeartbeat{};
   std::chrono::steady_clock::time_point lastTpdo{};
   uint64_t tpdoCount = 0;
@@ -76,6 +90,9 @@ struct DriveStatus {
 };
 
 struct SensorStatus {
+  NmtState nmt = NmtState::BootUp;
+  bool heartbeatSeen = false;
+  bool operationalSeen = false;  ///< reported operational since the last NMT start
   std::chrono::steady_clock::time_point lastPdo{};
   std::chrono::steady_clock::time_point lastHeartbeat{};
   uint64_t pdoCount = 0;
@@ -106,9 +123,18 @@ class CanopenMaster {
   /// Refuses a plan above its bus-load limit (checkBusLoad, throws BusConfigError), validates the
   /// plan against the buses (same count) and preallocates everything.
   CanopenMaster(const BusPlan& plan, std::vector<std::unique_ptr<toro::can::CanBus>> buses);
+  /// shutdown() when started (Enabling, Running or Fault).
+  ~CanopenMaster();
+  CanopenMaster(const CanopenMaster&) = delete;
+  CanopenMaster& operator=(const CanopenMaster&) = delete;
 
-  /// Start-up SDO configuration of every drive and sensor (blocking). Throws std::runtime_error naming
-  /// the bus, node, joint and object on failure (abort code decoded).
+  /// NMT start re-sent to a device that is still pre-operational this often before it is a fault.
+  static constexpr int kNmtStartResends = 2;
+
+  /// Start-up SDO configuration of every drive and sensor (blocking, bounded: at most
+  /// (sdo_retries + 1) x sdo_timeout_ms per transfer). Throws std::runtime_error naming the bus, node,
+  /// joint and object on failure (abort code decoded). Every retry is reported on stderr with the bus,
+  /// device, node and object.
   void configure();
   /// NMT start all nodes, begin enabling. Real-time safe but meant for start-up.
   void start(Clock::time_point now) noexcept;
@@ -121,12 +147,22 @@ class CanopenMaster {
   /// Non-finite entries reject the whole vector before anything is encoded. Real-time: no
   /// allocation, no exceptions, no blocking.
   CommandStatus command(std::span<const double> tauNm, Clock::time_point now) noexcept;
+  /// Per-tick transmit of the plan's safe-state output without a fault (the caller's own safe mode,
+  /// e.g. a command watchdog): `damping` sends -kd*dq within the limits to the enabled drives (zero
+  /// torque when the velocity is older than pdo_timeout_ms); `quick_stop` sends zero torque (a quick
+  /// stop would take the drives out of Operation enabled, which only a fault does). While enabling,
+  /// the enable sequence goes on with zero torque; while faulted it is the fault's safe state.
+  /// Nothing is latched: a later command() sends torques again. Returns SafeState, Enabling or
+  /// NotStarted. Real-time: no allocation, no exceptions, no blocking.
+  CommandStatus commandSafeState(Clock::time_point now) noexcept;
   /// Explicit re-arm after a fault. Succeeds (true) only when no bus is off and every device's
   /// heartbeat is fresh. Then faults clear, NMT start is re-sent, faulted drives get a fault reset
   /// and the enable sequence runs again with a fresh PDO grace period (a PDO loss that persists
   /// faults again after pdo_timeout_ms). Real-time safe.
   bool rearm(Clock::time_point now) noexcept;
-  /// NMT pre-operational to all nodes after disable voltage. Real-time safe.
+  /// Disable voltage to every drive (committed by a SYNC), then NMT pre-operational to all nodes:
+  /// the drives apply no torque and stop their PDOs; state Configured (start() again to resume).
+  /// Real-time safe. Also run by the destructor when started.
   void shutdown() noexcept;
 
   MasterState state() const noexcept { return state_; }
@@ -149,13 +185,23 @@ class CanopenMaster {
   std::size_t busCount() const noexcept { return buses_.size(); }
   uint64_t rejectedCommands() const noexcept { return rejectedCommands_; }
   uint64_t clampedCommands() const noexcept { return clampedCommands_; }
+  /// Pre-operational heartbeats after NMT start that were taken as produced before it (no fault).
+  uint64_t staleHeartbeats() const noexcept { return staleHeartbeats_; }
+  /// Node-addressed NMT starts re-sent to devices that stayed pre-operational.
+  uint64_t nmtStartResends() const noexcept { return nmtStartResends_; }
   const BusPlan& plan() const noexcept { return plan_; }
 
  private:
+  // NMT start handshake of one device (see the header comment).
+  struct StartHandshake {
+    Clock::time_point since{};  // last NMT start sent to the device
+    int resends = 0;
+  };
   struct Drive {
     DriveConfig cfg;
     std::size_t bus;
     DriveStatus status;
+    StartHandshake start{};
   };
   struct Sensor {
     SensorConfig cfg;
@@ -163,6 +209,7 @@ class CanopenMaster {
     SensorStatus status;
     ImuSample imu;
     FtSample ft;
+    StartHandshake start{};
   };
   struct Bus {
     std::unique_ptr<toro::can::CanBus> bus;
@@ -176,6 +223,13 @@ class CanopenMaster {
   void supervise(Clock::time_point now) noexcept;
   void sendAll(Clock::time_point now, bool useTau, std::span<const double> tau) noexcept;
   void configureBus(std::size_t b);
+  void beginStartHandshake(Clock::time_point now) noexcept;
+  // A non-operational heartbeat of a device: true when it is a fault (see the header comment).
+  bool nmtStateIsFault(NmtState s, bool operationalSeen, const StartHandshake& h,
+                       Clock::time_point now) noexcept;
+  // Still pre-operational after the window: re-send NMT start (bounded); true when it is a fault.
+  bool superviseStart(std::size_t bus, uint8_t node, NmtState nmt, bool operationalSeen, bool heartbeatSeen,
+                      StartHandshake& h, Clock::time_point now) noexcept;
 
   BusPlan plan_;
   std::vector<Bus> buses_;
@@ -190,6 +244,8 @@ class CanopenMaster {
   Clock::time_point lastMasterHeartbeat_{};
   uint64_t rejectedCommands_ = 0;
   uint64_t clampedCommands_ = 0;
+  uint64_t staleHeartbeats_ = 0;
+  uint64_t nmtStartResends_ = 0;
   std::chrono::nanoseconds hbTimeout_, pdoTimeout_, enableTimeout_;
 };
 
