@@ -123,11 +123,9 @@ class HwBridge {
     map_ = hw_bridge::makeJointMap(master_->jointNames());
     const std::size_t n = master_->jointCount();
     limit_robot_.assign(kNumJoints, 0.0);
-    damping_plan_.assign(n, 0.0);
     for (std::size_t b = 0, p = 0; b < plan_.buses.size(); ++b) {
       for (const auto& d : plan_.buses[b].drives) {
         limit_robot_[map_.robot_of_plan[p]] = d.torqueLimitNm;
-        damping_plan_[p] = d.dampingNmsPerRad;
         scaling_.push_back(d.scaling);
         ++p;
       }
@@ -171,7 +169,8 @@ class HwBridge {
     } catch (const std::exception& e) {
       throw std::runtime_error(std::string("hw_bridge: CAN start-up configuration failed: ") + e.what());
     }
-    drainStartupFrames();
+    // Pre-operational heartbeats still queued from the configuration are handled by the master's
+    // NMT start handshake (no fault); nothing to drain here.
     started_ = Clock::now();
     master_->start(started_);
     std::cerr << "hw_bridge: " << n << " drives and " << master_->sensorCount()
@@ -199,7 +198,7 @@ class HwBridge {
       const auto now = Clock::now();
 
       master_->poll(now);
-      superviseMaster(now);
+      superviseMaster();
       drainCommands();
       handleEvents();
       rt_.pollOperatorRequests([this, now](const msg::OperatorRequest& r) { onRequest(r, now); });
@@ -217,7 +216,10 @@ class HwBridge {
       }
       // Nothing is published before every device has reported once: a controller must never see
       // the zeros of a feedback that has not arrived yet.
-      if (feedbackComplete()) publishState();
+      if (feedbackComplete())
+        publishState();
+      else if (!silent_reported_ && tick_ >= kSilentReportTicks)
+        reportSilentDevices();
       sendCommand(now, stop_requested);
       if (recorder_) recordRow(now);
       rt_.stepStats().record(monotonicNs() - t0);
@@ -239,20 +241,6 @@ class HwBridge {
   }
 
  private:
-  // Heartbeats the devices produced in pre-operational while the SDO configuration ran are still
-  // queued; read after NMT start they would look like devices that left operational.
-  void drainStartupFrames() {
-    can::RxFrame rx;
-    const auto quiet = std::chrono::milliseconds(20);  // hub queues are paced: let the last ones arrive
-    for (auto last = Clock::now(); Clock::now() - last < quiet;) {
-      for (std::size_t b = 0; b < master_->busCount(); ++b) {
-        while (master_->bus(b).receive(rx, std::chrono::nanoseconds(0)) == can::CanStatus::Ok)
-          last = Clock::now();
-      }
-      std::this_thread::sleep_for(std::chrono::microseconds(500));
-    }
-  }
-
   bool feedbackComplete() noexcept {
     if (feedback_complete_) return true;
     for (std::size_t p = 0; p < master_->jointCount(); ++p) {
@@ -265,20 +253,41 @@ class HwBridge {
     return true;
   }
 
+  // Once, when some device has sent no PDO kSilentReportTicks after the start (no RobotState is
+  // published until every one has): which ones, with bus, name, node and NMT state. Rare, may print.
+  void reportSilentDevices() {
+    silent_reported_ = true;
+    std::string who;
+    std::size_t p = 0, s = 0;
+    for (const auto& bus : plan_.buses) {
+      for (const auto& d : bus.drives) {
+        const auto& st = master_->drive(p++);
+        if (st.tpdoCount != 0) continue;
+        who += " bus '" + bus.name + "' joint '" + d.joint + "' (node " + std::to_string(d.nodeId) +
+               ", NMT " + (st.heartbeatSeen ? canopen::toString(st.nmt) : "no heartbeat") + ");";
+      }
+      for (const auto& sc : bus.sensors) {
+        const auto& st = master_->sensorStatus(s++);
+        if (st.pdoCount != 0) continue;
+        who += " bus '" + bus.name + "' sensor '" + sc.name + "' (node " + std::to_string(sc.nodeId) +
+               ", NMT " + (st.heartbeatSeen ? canopen::toString(st.nmt) : "no heartbeat") + ");";
+      }
+    }
+    std::fprintf(stderr, "hw_bridge: tick %llu: no RobotState yet, no PDO from:%s\n",
+                 static_cast<unsigned long long>(tick_), who.c_str());
+  }
+
   msg::ProcessState processState() const { return safety_.safe() ? msg::PROCESS_SAFE : msg::PROCESS_RUNNING; }
 
   // A latched master fault is a drive fault for the rest of the system. Real-time safe.
-  void superviseMaster(Clock::time_point now) noexcept {
-    if (master_->state() != canopen::MasterState::Fault) return;
-    // A pre-operational heartbeat produced just before the device saw NMT start can arrive after
-    // it. Within the first heartbeat periods after start, that alone is not a fault: re-arm (bounded).
-    if (master_->activeFaults() == canopen::kFaultNmtState && startup_rearms_ < 3 && !ever_commanded_ &&
-        now - started_ < std::chrono::milliseconds(2 * plan_.driveHeartbeatMs) && master_->rearm(now)) {
-      ++startup_rearms_;
+  void superviseMaster() noexcept {
+    if (master_->nmtStartResends() != nmt_resends_) {
+      nmt_resends_ = master_->nmtStartResends();
       std::fprintf(stderr,
-                   "hw_bridge: start-up: stale pre-operational heartbeat after NMT start, master re-armed\n");
-      return;
+                   "hw_bridge: tick %llu: a device stayed pre-operational: NMT start sent again (%llu)\n",
+                   static_cast<unsigned long long>(tick_), static_cast<unsigned long long>(nmt_resends_));
     }
+    if (master_->state() != canopen::MasterState::Fault) return;
     if (!(safety_.reasons() & bridge::kSafeDriveFault)) {
       describeMasterFault();
       std::fprintf(stderr, "hw_bridge: tick %llu: %s -> safe mode\n", static_cast<unsigned long long>(tick_),
@@ -356,22 +365,27 @@ class HwBridge {
 
   // The drives get the command only when the bridge is armed, a command was ever received and the
   // sender did not ask for damping; otherwise the plan's safe state. Real-time safe.
+  // The plan's safe state (no command yet, safe mode, stopping, or a damping request without gains)
+  // is the master's own output (commandSafeState: nothing latched in the master). A damping request
+  // with the sender's gains is computed here: -kd*dq within the limits, no damping from a velocity
+  // older than the PDO timeout (the master's rule).
   void sendCommand(Clock::time_point now, bool stopping) noexcept {
     const auto& fb = master_->feedback();
     const bool safe_output = stopping || safety_.safe() || !ever_commanded_ || damping_mode_;
+    const bool use_sender = damping_mode_ && has_cmd_damping_ && !safety_.safe() && !stopping;
+    if (safe_output && !use_sender) {
+      for (std::size_t p = 0; p < tau_plan_.size(); ++p) tau_plan_[p] = 0.0;  // recorded: nothing requested
+      last_status_ = master_->commandSafeState(now);
+      return;
+    }
     for (std::size_t p = 0; p < tau_plan_.size(); ++p) {
       const std::size_t r = static_cast<std::size_t>(map_.robot_of_plan[p]);
       if (!safe_output) {
         tau_plan_[p] = tau_robot_[r];  // the master clamps to the drive's limit
       } else {
-        const bool use_sender = damping_mode_ && has_cmd_damping_ && !safety_.safe() && !stopping;
-        const double kd = use_sender ? cmd_damping_[r] : damping_plan_[p];
-        // Same rule as the master's own safe state: no damping from a velocity older than the PDO timeout.
         const double dq = master_->pdoAge(p, now) <= pdo_timeout_ ? fb.velocity[p] : 0.0;
         const double lim = limit_robot_[r];
-        tau_plan_[p] = plan_.safeState == canopen::SafeStateMode::QuickStop && !use_sender
-                           ? 0.0
-                           : std::clamp(-kd * dq, -lim, lim);
+        tau_plan_[p] = std::clamp(-cmd_damping_[r] * dq, -lim, lim);
       }
     }
     last_status_ = master_->command(tau_plan_, now);
@@ -491,7 +505,7 @@ class HwBridge {
   std::unique_ptr<canopen::CanopenMaster> master_;
   hw_bridge::JointMap map_;
   std::vector<canopen::JointScaling> scaling_;  // plan order
-  std::vector<double> limit_robot_, damping_plan_, tau_robot_, cmd_damping_, tau_plan_, row_;
+  std::vector<double> limit_robot_, tau_robot_, cmd_damping_, tau_plan_, row_;
   int imu_index_ = -1;
   std::array<int, kNumContacts> contact_sensor_{};
   std::unique_ptr<dds::Writer<msg::RobotState>> state_writer_;
@@ -505,7 +519,9 @@ class HwBridge {
   std::array<char, 160> fault_text_{};
   std::string status_;
   Clock::time_point started_;
-  int startup_rearms_ = 0;
+  std::uint64_t nmt_resends_ = 0;
+  static constexpr std::uint64_t kSilentReportTicks = 2000;
+  bool silent_reported_ = false;
   std::chrono::nanoseconds pdo_timeout_{std::chrono::milliseconds(plan_.pdoTimeoutMs)};
   std::uint64_t tick_ = 0, last_command_tick_ = 0, malformed_commands_ = 0, watchdog_trips_ = 0,
                 overruns_ = 0;
