@@ -21,9 +21,9 @@ if(TORO_BUILD_TESTS)
 endif()
 
 if(TORO_BUILD_BENCHMARKS)
-  # Bridge cycle against the drive_emulator process (not in ctest).
+  # Bridge cycle against the drive_emulator process (not in ctest; plain program, bounded run time).
   add_executable(hw_bridge_bench bench/hw_bridge_bench.cpp)
-  target_link_libraries(hw_bridge_bench PRIVATE toro_hw_bridge_support benchmark::benchmark)
+  target_link_libraries(hw_bridge_bench PRIVATE toro_hw_bridge_support)
   target_compile_definitions(hw_bridge_bench PRIVATE TORO_HW_BENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   add_dependencies(hw_bridge_bench drive_emulator)
   toro_set_warnings(hw_bridge_bench)

@@ -1,93 +1,300 @@
-// hw_bridge_bench (not in ctest): the bridge's CAN cycle against the drive emulator process on the
-// user-space buses. Per iteration, paced at the plan rate like the node: master poll, the RobotState
-// fields in robot order (joints, IMU, F/T), command encode + SYNC. Reported: the CPU time of that
-// cycle, frames per tick (sent + received, all buses) and the planner's bus load per bus.
+// hw_bridge_bench (not in ctest): the bridge's CAN cycle against a drive_emulator process on the
+// user-space buses, paced at the plan rate like the node (CLOCK_MONOTONIC, TIMER_ABSTIME).
 //
-//   hw_bridge_bench [--benchmark_...]      (starts <bin>/drive_emulator --set plant=placeholder itself)
-#include <benchmark/benchmark.h>
+// One measured cycle = what hw_bridge does on CAN every tick: master poll (drain TPDOs / heartbeats
+// / sensor PDOs, supervision), the RobotState fields in robot order (joints, IMU, F/T), command
+// encode + send (27 RPDOs, one SYNC per bus). DDS publishing is not part of it.
+//
+// Reported: cycle time p50 / p99 / max in wall time and in thread CPU time (the wall time includes
+// being preempted, e.g. by the emulator's hub threads that each send wakes on a 2-core machine), poll
+// and command separately, wake-up lateness, frames per
+// tick per bus (sent + received), bus load per bus: the planner's worst-case figure and the one
+// measured from the frames that crossed the bench's endpoints (same bit-time model), overruns.
+//
+//   hw_bridge_bench [--ticks N] [--warmup N] [--config FILE] [--emulator PATH] [--shipped-timing]
+//
+// Bounded run time: connecting waits at most 30 s for the emulator's hubs, the SDO configuration is
+// bounded by the plan's timeout and retries, the enable phase by 5 s, then N ticks (default 5000 =
+// 5 s at 1 kHz). The emulator (placeholder plant, its output in <tmp>/drive_emulator.log) is killed
+// on every exit path (and by the kernel if the bench dies: PR_SET_PDEATHSIG), so the bench can never
+// leave a process behind that holds a pipe open.
+//
+// The default timing copies the integration tests' supervision times (PDO 1 s, heartbeat 2 s, enable
+// 3 s, SDO 1 s): on a loaded machine the shipped 5 ms PDO timeout trips, and a faulted master sends
+// the safe state instead of the command path being measured. `--shipped-timing` keeps the plan's.
+#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <stdexcept>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "toro/hw_bridge/bus_setup.hpp"
 #include "toro_canopen/bus_planner.hpp"
 #include "toro_canopen/master.hpp"
 
-extern char** environ;
-
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-void BM_BridgeCycle(benchmark::State& state) {
+std::int64_t monoNs() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+std::int64_t cpuNs() {  // this thread's CPU time: the cycle's cost without the time it was preempted
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+// Forwards to a real bus and adds up the bus time of every frame that crosses it (sent or received),
+// with the planner's bit-time model. A few additions per frame: part of the measured cycle.
+class MeteredBus final : public toro::can::CanBus {
+ public:
+  MeteredBus(std::unique_ptr<toro::can::CanBus> inner, std::uint32_t nominal, std::uint32_t data)
+      : CanBus(inner->name()), inner_(std::move(inner)), nominal_(nominal), data_(data) {}
+  toro::can::CanStatus send(const canfd_frame& f, toro::can::FrameFormat fmt) noexcept override {
+    const auto s = inner_->send(f, fmt);
+    if (s == toro::can::CanStatus::Ok) {
+      ++counters_.txFrames;
+      busTime_ += toro::can::frameDuration(toro::can::frameBits(f, fmt), nominal_, data_);
+    }
+    return s;
+  }
+  toro::can::CanStatus receive(toro::can::RxFrame& out, std::chrono::nanoseconds timeout) noexcept override {
+    const auto s = inner_->receive(out, timeout);
+    if (s == toro::can::CanStatus::Ok && !out.isError()) {
+      ++counters_.rxFrames;
+      busTime_ += toro::can::frameDuration(toro::can::frameBits(out.frame, out.format), nominal_, data_);
+    }
+    return s;
+  }
+  toro::can::BusState state() const noexcept override { return inner_->state(); }
+  void acknowledgeRestart() noexcept override { inner_->acknowledgeRestart(); }
+  std::chrono::nanoseconds busTime() const noexcept { return busTime_; }
+
+ private:
+  std::unique_ptr<toro::can::CanBus> inner_;
+  std::uint32_t nominal_, data_;
+  std::chrono::nanoseconds busTime_{0};
+};
+
+// The drive emulator child: killed and reaped on every exit path.
+class Emulator {
+ public:
+  Emulator(const std::string& exe, const std::vector<std::string>& args, const std::string& log) {
+    std::vector<char*> argv;
+    std::vector<std::string> all{exe};
+    all.insert(all.end(), args.begin(), args.end());
+    for (auto& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const pid_t parent = ::getpid();
+    pid_ = ::fork();
+    if (pid_ < 0) throw std::runtime_error("fork failed: " + std::string(std::strerror(errno)));
+    if (pid_ == 0) {
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (::getppid() != parent) ::_exit(127);
+      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+      if (fd >= 0) {
+        ::dup2(fd, STDOUT_FILENO);
+        ::dup2(fd, STDERR_FILENO);
+      }
+      ::execv(exe.c_str(), argv.data());
+      ::_exit(127);
+    }
+  }
+  ~Emulator() { stop(); }
+  bool alive() {
+    if (pid_ <= 0) return false;
+    int st = 0;
+    if (::waitpid(pid_, &st, WNOHANG) == pid_) {
+      pid_ = -1;
+      return false;
+    }
+    return true;
+  }
+  void stop() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGTERM);
+    for (int i = 0; i < 100; ++i) {
+      int st = 0;
+      if (::waitpid(pid_, &st, WNOHANG) == pid_) {
+        pid_ = -1;
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ::kill(pid_, SIGKILL);
+    int st = 0;
+    ::waitpid(pid_, &st, 0);
+    pid_ = -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+struct Stats {
+  double p50, p99, max;
+};
+Stats stats(std::vector<std::int64_t> v) {
+  if (v.empty()) return {0, 0, 0};
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) {
+    return static_cast<double>(v[static_cast<std::size_t>(q * (v.size() - 1))]) * 1e-3;
+  };
+  return {at(0.50), at(0.99), static_cast<double>(v.back()) * 1e-3};
+}
+
+struct Options {
+  long ticks = 5000;
+  long warmup = 500;
+  std::string config;
+  std::string emulator = std::string(TORO_HW_BENCH_BIN_DIR) + "/drive_emulator";
+  bool shippedTiming = false;
+};
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::invalid_argument(a + ": missing value");
+      return argv[++i];
+    };
+    if (a == "--ticks")
+      o.ticks = std::stol(value());
+    else if (a == "--warmup")
+      o.warmup = std::stol(value());
+    else if (a == "--config")
+      o.config = value();
+    else if (a == "--emulator")
+      o.emulator = value();
+    else if (a == "--shipped-timing")
+      o.shippedTiming = true;
+    else
+      throw std::invalid_argument(
+          "unknown option " + a +
+          " (--ticks N, --warmup N, --config FILE, --emulator PATH, --shipped-timing)");
+  }
+  if (o.ticks < 100 || o.ticks > 600000) throw std::invalid_argument("--ticks must be in [100, 600000]");
+  if (o.warmup < 0 || o.warmup > 60000) throw std::invalid_argument("--warmup must be in [0, 60000]");
+  return o;
+}
+
+int run(const Options& o) {
   const std::string run_dir =
       std::filesystem::temp_directory_path() / ("hw_bridge_bench_" + std::to_string(::getpid()));
   std::filesystem::create_directories(run_dir);
-  const auto plan = toro::hw_bridge::loadPlanForRun("", run_dir);
-  const std::string exe = std::filesystem::path(TORO_HW_BENCH_BIN_DIR) / "drive_emulator";
-  std::vector<std::string> args{
-      exe, "--mode", "realtime", "--run-dir", run_dir, "--set", "plant=placeholder", "--domain", "231"};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t emu = -1;
-  if (posix_spawn(&emu, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
-    state.SkipWithError(("cannot start " + exe).c_str());
-    return;
+  struct Cleanup {
+    std::string dir;
+    ~Cleanup() {
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+    }
+  } cleanup{run_dir};
+
+  auto plan = toro::hw_bridge::loadPlanForRun(o.config, run_dir);
+  if (!o.shippedTiming) {
+    plan.pdoTimeoutMs = 1000;
+    plan.heartbeatTimeoutMs = 2000;
+    plan.driveConsumerTimeoutMs = 2000;
+    plan.enableTimeoutMs = 3000;
+    plan.sdoTimeoutMs = 1000;
   }
+  const int domain = 200 + static_cast<int>(::getpid() % 30);
+  std::vector<std::string> args{"--mode", "realtime",          "--run-dir", run_dir,
+                                "--set",  "plant=placeholder", "--domain",  std::to_string(domain)};
+  if (!o.config.empty()) args.insert(args.end(), {"--config", o.config});
+  Emulator emu(o.emulator, args, run_dir + "/drive_emulator.log");
+  auto emulatorLog = [&] {
+    std::FILE* f = std::fopen((run_dir + "/drive_emulator.log").c_str(), "r");
+    std::string s;
+    if (f) {
+      char buf[4096];
+      std::size_t n;
+      while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
+      std::fclose(f);
+    }
+    return s;
+  };
+
+  // Connect (bounded) to the emulator's hubs.
+  const auto t_connect = Clock::now();
   std::vector<std::unique_ptr<toro::can::CanBus>> buses;
+  std::vector<MeteredBus*> metered;
   for (std::size_t b = 0; b < plan.buses.size(); ++b) {
-    for (int tries = 0;; ++tries) {
+    for (;;) {
       try {
-        buses.push_back(toro::can::makeBus(toro::canopen::makeBusConfig(plan, b)));
+        auto inner = toro::can::makeBus(toro::canopen::makeBusConfig(plan, b));
+        auto m = std::make_unique<MeteredBus>(std::move(inner), plan.buses[b].nominalBitrate,
+                                              plan.buses[b].dataBitrate);
+        metered.push_back(m.get());
+        buses.push_back(std::move(m));
         break;
       } catch (const std::exception& e) {
-        if (tries > 600) {
-          state.SkipWithError(e.what());
-          ::kill(emu, SIGTERM);
-          return;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        if (!emu.alive())
+          throw std::runtime_error("drive_emulator exited during start-up:\n" + emulatorLog());
+        if (Clock::now() - t_connect > std::chrono::seconds(30))
+          throw std::runtime_error(std::string("no hub within 30 s: ") + e.what());
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
     }
   }
-  std::vector<toro::can::CanBus*> raw;
-  for (auto& b : buses) raw.push_back(b.get());
   toro::canopen::CanopenMaster master(plan, std::move(buses));
-  master.configure();
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  master.start(Clock::now());
+  const auto t_configure = Clock::now();
+  master.configure();  // bounded: (sdo_retries + 1) x sdo_timeout_ms per transfer; throws naming the node
+  const auto t_start = Clock::now();
+  master.start(t_start);
+  std::fprintf(stderr, "hw_bridge_bench: hubs after %.0f ms, SDO configuration %.0f ms\n",
+               std::chrono::duration<double, std::milli>(t_configure - t_connect).count(),
+               std::chrono::duration<double, std::milli>(t_start - t_configure).count());
+
   const auto map = toro::hw_bridge::makeJointMap(master.jointNames());
   std::vector<double> tau(master.jointCount(), 0.0);
   std::array<double, toro::kNumJoints * 3> robot{};
-  double imu_sink = 0;
-  auto counted = [&] {
-    std::uint64_t n = 0;
-    for (auto* b : raw) n += b->counters().txFrames + b->counters().rxFrames;
-    return n;
-  };
-  const std::uint64_t frames0 = counted();
+  double sensor_sink = 0;
   const std::int64_t period = static_cast<std::int64_t>(1e9 / plan.rateHz);
-  timespec next;
-  clock_gettime(CLOCK_MONOTONIC, &next);
-  std::uint64_t ticks = 0;
-  for (auto _ : state) {
-    state.PauseTiming();
-    next.tv_nsec += period;
-    while (next.tv_nsec >= 1'000'000'000) next.tv_nsec -= 1'000'000'000, ++next.tv_sec;
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
-    state.ResumeTiming();
+  const std::size_t n = static_cast<std::size_t>(o.ticks);
+  std::vector<std::int64_t> cycle(n), cycle_cpu(n), poll_ns(n), command_ns(n), late_ns(n);
+  const std::size_t nb = plan.buses.size();
+  std::vector<std::uint64_t> tx0(nb), rx0(nb);
+  std::vector<std::chrono::nanoseconds> bus0(nb);
+  std::uint64_t overruns = 0, not_ok = 0;
+
+  std::int64_t next = monoNs();
+  long warm = 0;
+  bool measuring = false;
+  std::size_t k = 0;
+  std::int64_t measure_start = 0;
+  const std::int64_t enable_deadline = next + 5'000'000'000;
+  while (k < n) {
+    next += period;
+    if (const std::int64_t late = monoNs() - next; late > period) {  // as hw_bridge: skip missed ticks
+      next += (late / period) * period;
+      if (measuring) ++overruns;
+    }
+    const timespec ts{static_cast<time_t>(next / 1'000'000'000), static_cast<long>(next % 1'000'000'000)};
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+    const std::int64_t c0 = cpuNs();
+    const std::int64_t t0 = monoNs();
     const auto now = Clock::now();
     master.poll(now);
+    const std::int64_t t1 = monoNs();
     const auto& fb = master.feedback();
     for (std::size_t r = 0; r < toro::kNumJoints; ++r) {
       const auto p = static_cast<std::size_t>(map.plan_of_robot[r]);
@@ -96,27 +303,91 @@ void BM_BridgeCycle(benchmark::State& state) {
       robot[2 * toro::kNumJoints + r] = fb.torque[p];
     }
     for (std::size_t i = 0; i < master.sensorCount(); ++i) {
-      imu_sink += master.sensorType(i) == toro::canopen::SensorType::Imu ? master.imu(i).quaternion[0]
-                                                                         : master.ft(i).force[2];
+      sensor_sink += master.sensorType(i) == toro::canopen::SensorType::Imu ? master.imu(i).quaternion[0]
+                                                                            : master.ft(i).force[2];
     }
-    benchmark::DoNotOptimize(robot);
-    benchmark::DoNotOptimize(imu_sink);
-    for (std::size_t p = 0; p < tau.size(); ++p) tau[p] = -0.5 * fb.velocity[p];
-    benchmark::DoNotOptimize(master.command(tau, now));
-    ++ticks;
+    for (std::size_t p = 0; p < tau.size(); ++p)
+      tau[p] = -0.5 * robot[toro::kNumJoints + map.robot_of_plan[p]];
+    const std::int64_t t2 = monoNs();
+    const auto status = master.command(tau, now);
+    const std::int64_t t3 = monoNs();
+    const std::int64_t c3 = cpuNs();
+    if (!measuring) {
+      if (master.state() == toro::canopen::MasterState::Running && ++warm >= o.warmup) {
+        measuring = true;
+        measure_start = monoNs();
+        for (std::size_t b = 0; b < nb; ++b) {
+          tx0[b] = metered[b]->counters().txFrames;
+          rx0[b] = metered[b]->counters().rxFrames;
+          bus0[b] = metered[b]->busTime();
+        }
+      } else if (master.state() == toro::canopen::MasterState::Fault || t0 > enable_deadline) {
+        char why[128];
+        toro::canopen::describeFaults(master.activeFaults(), why, sizeof why);
+        const auto& f = master.firstFault();
+        throw std::runtime_error(
+            std::string("master not running before the measurement: ") +
+            toro::canopen::toString(master.state()) + ", faults " + why + " (bus " +
+            (f.bus >= 0 ? plan.buses[static_cast<std::size_t>(f.bus)].name : "-") + ", joint " +
+            (f.joint >= 0 ? master.jointNames()[static_cast<std::size_t>(f.joint)] : "-") + ", sensor " +
+            (f.sensor >= 0 ? master.sensorName(static_cast<std::size_t>(f.sensor)) : "-") + ")");
+      }
+      continue;
+    }
+    cycle[k] = t3 - t0;
+    cycle_cpu[k] = c3 - c0;
+    poll_ns[k] = t1 - t0;
+    command_ns[k] = t3 - t2;
+    late_ns[k] = t0 - next;
+    if (status != toro::canopen::CommandStatus::Ok) ++not_ok;
+    ++k;
   }
-  state.counters["frames_per_tick"] = static_cast<double>(counted() - frames0) / static_cast<double>(ticks);
-  state.counters["master_running"] = master.state() == toro::canopen::MasterState::Running ? 1 : 0;
-  const auto loads = toro::canopen::computeBusLoad(plan);
-  for (const auto& l : loads) state.counters["load_pct_" + l.bus] = l.load * 100;
+  const double elapsed_s = static_cast<double>(monoNs() - measure_start) * 1e-9;
+  const double ticks_run = static_cast<double>(n);  // executed cycles (each sends one SYNC per bus)
+  const bool running = master.state() == toro::canopen::MasterState::Running;
+  const char* final_state = toro::canopen::toString(master.state());
+  char faults[128];
+  toro::canopen::describeFaults(master.activeFaults(), faults, sizeof faults);
   master.shutdown();
-  ::kill(emu, SIGTERM);
-  int status = 0;
-  ::waitpid(emu, &status, 0);
-  std::filesystem::remove_all(run_dir);
+  emu.stop();
+
+  const Stats c = stats(cycle), cc = stats(cycle_cpu), pl = stats(poll_ns), cm = stats(command_ns),
+              lt = stats(late_ns);
+  const auto planned = toro::canopen::computeBusLoad(plan);
+  std::printf("hw_bridge_bench: %zu measured ticks at %.0f Hz (%.2f s), %s timing (PDO timeout %u ms)\n", n,
+              plan.rateHz, elapsed_s, o.shippedTiming ? "shipped" : "CI-load", plan.pdoTimeoutMs);
+  std::printf("bridge cycle (poll + decode + command encode + send) [us]: p50 %.1f  p99 %.1f  max %.1f\n",
+              c.p50, c.p99, c.max);
+  std::printf("  the same in thread CPU time [us]: p50 %.1f  p99 %.1f  max %.1f\n", cc.p50, cc.p99, cc.max);
+  std::printf("  poll [us]: p50 %.1f  p99 %.1f  max %.1f;  command [us]: p50 %.1f  p99 %.1f  max %.1f\n",
+              pl.p50, pl.p99, pl.max, cm.p50, cm.p99, cm.max);
+  std::printf("  wake-up lateness [us]: p50 %.1f  p99 %.1f  max %.1f;  overruns (ticks skipped) %llu\n",
+              lt.p50, lt.p99, lt.max, static_cast<unsigned long long>(overruns));
+  std::printf("master %s at the end (faults: %s), ticks whose command was not sent as torque: %llu\n",
+              final_state, faults, static_cast<unsigned long long>(not_ok));
+  std::printf("%-10s %9s %9s %9s %10s %12s %12s\n", "bus", "tx/tick", "rx/tick", "frames", "planned",
+              "planned load", "measured load");
+  double total = 0;
+  for (std::size_t b = 0; b < nb; ++b) {
+    const double tx = static_cast<double>(metered[b]->counters().txFrames - tx0[b]) / ticks_run;
+    const double rx = static_cast<double>(metered[b]->counters().rxFrames - rx0[b]) / ticks_run;
+    const double busy = std::chrono::duration<double>(metered[b]->busTime() - bus0[b]).count();
+    total += tx + rx;
+    std::printf("%-10s %9.2f %9.2f %9.2f %10zu %11.1f%% %12.1f%%\n", plan.buses[b].name.c_str(), tx, rx,
+                tx + rx, planned[b].framesPerCycle, planned[b].load * 100, busy / elapsed_s * 100);
+  }
+  std::printf("all buses: %.2f frames per tick\n", total);
+  std::fprintf(stderr, "(sensor checksum %g)\n", sensor_sink);
+  return running ? 0 : 1;
 }
-BENCHMARK(BM_BridgeCycle)->Iterations(5000)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  try {
+    return run(parse(argc, argv));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hw_bridge_bench: %s\n", e.what());
+    return 1;
+  }
+}
