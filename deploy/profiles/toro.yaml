@@ -39,6 +39,16 @@ variables:
     env: TORO_DOMAIN_ID
     description: DDS domain (exported to every process as TORO_DOMAIN_ID)
 
+  estimator_source:
+    default: estimate
+    choices: [estimate, truth]
+    description: state_estimator; truth = pass the simulator's ground truth through (DIAGNOSIS ONLY, sim)
+
+  push:
+    default: none
+    description: sim_bridge only; pushes on the simulation clock, START_S:FX,FY,FZ:DURATION_S[:FRAME] separated
+      by ';' (e.g. 1:100,0,0:0.1 = 100 N in +x on the pelvis at t = 1 s for 0.1 s), or none
+
   qos_file:
     default: ../qos/toro_qos.xml
     env: FASTRTPS_DEFAULT_PROFILES_FILE
@@ -68,7 +78,8 @@ processes:
   - name: state_estimator
     when: controller == chain
     exe: state_estimator
-    args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
+    args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
+           --set, "source=${estimator_source}"]
 
   - name: dcm_planner
     when: controller == chain
@@ -98,7 +109,7 @@ processes:
     start_delay_ms: 300
     stop_timeout_ms: 5000
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
-           --ticks, "${ticks}", --set, "plant=${plant}"]
+           --ticks, "${ticks}", --set, "plant=${plant}", --set, "push=${push}"]
 
   - name: hw_bridge
     when: bridge == can

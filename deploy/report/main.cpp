@@ -3,7 +3,10 @@
 // Reads health/<process>.json (each process's final counters) and recording/bridge.csv (the bridge's
 // per-tick recording) and writes:
 //   summary.json   fell or not, CoM figures (when ground truth was recorded), per-process ticks, deadline
-//                  misses and step times, safe-mode reasons, recording size
+//                  misses and step times, safe-mode reasons, recording size; from recording/wbc.csv the QP
+//                  failures and the CoM error against the command; from estimator.csv the estimator's
+//                  error against ground truth; from bridge_timing.csv the state -> torque latency, missed
+//                  ticks and ticks/s
 //   plots/*.svg    joint positions and torques over time, CoM and base height (ground truth), safe reason
 // Exit codes: 0 written, 2 the run folder or its recording is missing or malformed (the message says which).
 #include <algorithm>
@@ -13,6 +16,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -100,6 +104,29 @@ void plot(const fs::path& path, const std::string& title, const std::string& yla
     f << "'/>\n<text x='" << W - R + 10 << "' y='" << T + 14 + 16 * s << "' fill='" << colors[s % 8] << "'>" << series[s].first << "</text>\n";
   }
   f << "</svg>\n";
+}
+
+// Percentile q in [0, 1] of the values (nearest rank); NaN when empty.
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) ;
+  return v[std::min(v.size() - 1, i == 0 ? 0 : i - 1)];
+}
+
+// A JSON number, or null for NaN/Inf (JSON has no NaN).
+std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream o;
+  o << std::setprecision(9) << v;
+  return o.str();
+}
+
+// An optional recording: nullopt when the file does not exist (the process did not run or record);
+// a malformed file is an error.
+std::optional<Table> readOptionalCsv(const fs::path& p) {
+  if (!fs::exists(p)) return std::nullopt;
+  return readCsv(p);
 }
 
 std::string jsonEscape(const std::string& s) {
@@ -195,9 +222,125 @@ int main(int argc, char** argv) {
     const bool fell = min_base < 0.5 * bz->front();
     js << "  \"ground_truth\": true,\n  \"fell\": " << (fell ? "true" : "false") << ",\n  \"com_initial\": [" << cx->front()
        << ", " << cy->front() << ", " << cz->front() << "],\n  \"com_final\": [" << cx->back() << ", " << cy->back() << ", "
-       << cz->back() << "],\n  \"com_max_deviation_from_initial_m\": " << max_dev << ",\n  \"base_height_min_m\": " << min_base << "\n";
+       << cz->back() << "],\n  \"com_max_deviation_from_initial_m\": " << max_dev << ",\n  \"base_height_min_m\": " << min_base << ",\n";
   } else {
-    js << "  \"ground_truth\": false,\n  \"fell\": null\n";
+    js << "  \"ground_truth\": false,\n  \"fell\": null,\n";
+  }
+
+  // The optional recordings: a malformed one is reported (exit 2) after summary.json is written with
+  // everything else, so nothing recorded is lost.
+  std::string errors;
+  auto optional = [&](const char* name) -> std::optional<Table> {
+    try {
+      return readOptionalCsv(run / "recording" / name);
+    } catch (const std::exception& e) {
+      errors += std::string(e.what()) + "\n";
+      return std::nullopt;
+    }
+  };
+
+  // Controller (wbc.csv): QP failures and the CoM error against the commanded CoM (ground truth).
+  const auto wbc = optional("wbc.csv");
+  std::vector<double> com_error_t, com_error;  // per tick where the wbc computed torques
+  if (wbc && wbc->col("step_status") && !wbc->cols[0].empty()) {
+    const auto &st = *wbc->col("step_status"), &qs = *wbc->col("qp_status"), &it = *wbc->col("qp_iterations");
+    std::size_t not_ok = 0, fallback = 0, failed = 0, no_estimate = 0, computed = 0;
+    double max_it = 0;
+    for (std::size_t i = 0; i < st.size(); ++i) {
+      const int code = static_cast<int>(st[i]);
+      not_ok += code == 1 || code == 2 || code == 3;
+      fallback += code == 1;
+      failed += code == 2 || code == 3;
+      no_estimate += code == 4;
+      computed += code == 0 || code == 1;
+      max_it = std::max(max_it, it[i]);
+    }
+    (void)qs;
+    js << "  \"controller\": {\"ticks\": " << st.size() << ", \"ticks_computed\": " << computed
+       << ", \"ticks_without_estimate\": " << no_estimate << ", \"qp_failures\": " << not_ok
+       << ", \"qp_fallback_ticks\": " << fallback << ", \"failed_ticks\": " << failed
+       << ", \"qp_iterations_max\": " << max_it << "},\n";
+    js << "  \"qp_failures\": " << not_ok << ",\n";
+    const auto *tick_b = t.col("tick"), *tick_w = wbc->col("tick");
+    const auto *ccx = wbc->col("com_cmd_x"), *ccy = wbc->col("com_cmd_y"), *ccz = wbc->col("com_cmd_z");
+    if (cx && tick_b && tick_w && ccx) {
+      std::map<long long, std::size_t> row_of_tick;  // bridge.csv row of each tick
+      for (std::size_t i = 0; i < tick_b->size(); ++i) row_of_tick[std::llround((*tick_b)[i])] = i;
+      for (std::size_t i = 0; i < tick_w->size(); ++i) {
+        const int code = static_cast<int>(st[i]);
+        const auto r = row_of_tick.find(std::llround((*tick_w)[i]));
+        if ((code != 0 && code != 1) || r == row_of_tick.end()) continue;
+        const std::size_t b = r->second;
+        com_error_t.push_back((*time)[b]);
+        com_error.push_back(std::hypot((*cx)[b] - (*ccx)[i], (*cy)[b] - (*ccy)[i], (*cz)[b] - (*ccz)[i]));
+      }
+    }
+  } else {
+    js << "  \"controller\": null,\n  \"qp_failures\": null,\n";
+  }
+  if (!com_error.empty()) {
+    // Settled: from 1 s after the first controlled tick (the impedance's transient from the spawn).
+    double settled_max = NAN;
+    for (std::size_t i = 0; i < com_error.size(); ++i) {
+      if (com_error_t[i] >= com_error_t.front() + 1.0) settled_max = std::isfinite(settled_max) ? std::max(settled_max, com_error[i]) : com_error[i];
+    }
+    js << "  \"com_error_final_m\": " << num(com_error.back()) << ",\n  \"com_error_max_m\": "
+       << num(*std::max_element(com_error.begin(), com_error.end())) << ",\n  \"com_error_max_settled_m\": "
+       << num(settled_max) << ",\n";
+  } else {
+    js << "  \"com_error_final_m\": null,\n  \"com_error_max_m\": null,\n  \"com_error_max_settled_m\": null,\n";
+  }
+
+  // Estimator (estimator.csv): error of the estimate against ground truth while valid.
+  const auto est = optional("estimator.csv");
+  if (est && est->col("valid") && est->col("true_com_x")) {
+    const auto& valid = *est->col("valid");
+    double max_p = 0, max_v = 0, sp = 0, sv = 0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < valid.size(); ++i) {
+      if (valid[i] == 0) continue;
+      auto d = [&](const char* a, const char* b) { return (*est->col(a))[i] - (*est->col(b))[i]; };
+      const double ep = std::hypot(d("com_x", "true_com_x"), d("com_y", "true_com_y"), d("com_z", "true_com_z"));
+      const double ev = std::hypot(d("com_vx", "true_com_vx"), d("com_vy", "true_com_vy"), d("com_vz", "true_com_vz"));
+      if (!std::isfinite(ep) || !std::isfinite(ev)) continue;
+      max_p = std::max(max_p, ep);
+      max_v = std::max(max_v, ev);
+      sp += ep * ep;
+      sv += ev * ev;
+      ++n;
+    }
+    js << "  \"estimator\": {\"ticks_valid\": " << n << ", \"com_error_max_m\": " << num(n ? max_p : NAN)
+       << ", \"com_error_rms_m\": " << num(n ? std::sqrt(sp / n) : NAN) << ", \"com_velocity_error_max_mps\": "
+       << num(n ? max_v : NAN) << ", \"com_velocity_error_rms_mps\": " << num(n ? std::sqrt(sv / n) : NAN) << "},\n";
+  } else {
+    js << "  \"estimator\": null,\n";
+  }
+
+  // Timing (bridge_timing.csv): state -> torque latency, missed ticks, throughput.
+  const auto timing = optional("bridge_timing.csv");
+  if (timing && timing->col("fresh_command") && !timing->cols[0].empty()) {
+    const auto &fresh = *timing->col("fresh_command"), &lat = *timing->col("latency_us"),
+               &late = *timing->col("wake_late_us"), &wall = *timing->col("wall_s");
+    std::vector<double> latencies, lateness(late.begin(), late.end());
+    std::size_t first = fresh.size(), missed = 0;
+    for (std::size_t i = 0; i < fresh.size(); ++i) {
+      if (fresh[i] != 0) {
+        latencies.push_back(lat[i]);
+        if (first == fresh.size()) first = i;
+      } else if (first != fresh.size()) {
+        ++missed;  // a tick after the first command without a command that arrived for it
+      }
+    }
+    const double span = wall.back() - wall.front();
+    js << "  \"timing\": {\"ticks\": " << fresh.size() << ", \"ticks_per_s\": "
+       << num(span > 0 ? static_cast<double>(fresh.size() - 1) / span : NAN) << ", \"missed_ticks\": " << missed
+       << ", \"latency_us_p50\": " << num(percentile(latencies, 0.5)) << ", \"latency_us_p99\": "
+       << num(percentile(latencies, 0.99)) << ", \"latency_us_max\": "
+       << num(latencies.empty() ? NAN : *std::max_element(latencies.begin(), latencies.end()))
+       << ", \"wake_late_us_p99\": " << num(percentile(lateness, 0.99)) << ", \"wake_late_us_max\": "
+       << num(lateness.empty() ? NAN : *std::max_element(lateness.begin(), lateness.end())) << "}\n";
+  } else {
+    js << "  \"timing\": null\n";
   }
   js << "}\n";
   std::ofstream(run / "summary.json") << js.str();
@@ -221,6 +364,11 @@ int main(int argc, char** argv) {
          {{"com x", cx}, {"com y", cy}, {"com z", cz}, {"base z", bz}});
   }
   if (safe) plot(run / "plots" / "safe_reason.svg", "Bridge safe-mode reason bits", "bits", *time, {{"safe_reason", safe}});
+  if (!com_error.empty()) plot(run / "plots" / "com_error.svg", "CoM error vs command (ground truth)", "[m]", com_error_t, {{"|x_c - x_c^cmd|", &com_error}});
   std::cout << "toro_report: wrote " << (run / "summary.json").string() << " and " << (run / "plots").string() << "/\n";
+  if (!errors.empty()) {
+    std::cerr << "toro_report: " << errors;
+    return 2;
+  }
   return 0;
 }

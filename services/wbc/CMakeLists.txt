@@ -19,7 +19,7 @@ target_compile_features(toro_wbc PUBLIC cxx_std_20)
 toro_set_warnings(toro_wbc)
 
 add_executable(wbc node/main.cpp)
-target_link_libraries(wbc PRIVATE toro_wbc toro_node)
+target_link_libraries(wbc PRIVATE toro_wbc toro_node toro_recording)
 target_compile_definitions(wbc PRIVATE TORO_URDF_PATH="${_wbc_urdf}" TORO_WBC_CONFIG_DIR="${TORO_WBC_CONFIG_DIR}")
 toro_set_warnings(wbc)
 

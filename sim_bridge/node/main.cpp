@@ -16,10 +16,13 @@
 #include <time.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "toro/bridge/safety.hpp"
@@ -42,12 +45,71 @@ static_assert(bridge::kSafeMalformedCommand == msg::SAFE_MALFORMED_COMMAND);
 static_assert(bridge::kSafeOperator == msg::SAFE_OPERATOR);
 static_assert(bridge::kSafeStartup == msg::SAFE_STARTUP);
 
+// A push scheduled on the simulation clock (--set push=...): deterministic in lockstep, unlike OP_PUSH,
+// whose arrival tick depends on the process timing.
+struct ScheduledPush {
+  double start_s = 0.0;
+  Vec3 force{};
+  double duration_s = 0.0;
+  std::string body = "pelvis";
+  bool done = false;
+};
+
+// --set push=T:FX,FY,FZ:DUR[:BODY][;T:...]  (start [s] of simulation time, world force [N], duration [s],
+// frame, default pelvis), or push=none.
+ScheduledPush parsePush(const std::string& value) {
+  const std::string what = "--set push=" + value + ": ";
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i <= value.size(); ++i) {
+    if (i == value.size() || value[i] == ':') {
+      parts.push_back(value.substr(start, i - start));
+      start = i + 1;
+    }
+  }
+  if (parts.size() != 3 && parts.size() != 4) {
+    throw std::invalid_argument(what + "expected START_S:FX,FY,FZ:DURATION_S[:BODY]");
+  }
+  auto number = [&](const std::string& text, const char* name) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(text, &used);
+    } catch (...) {
+      used = 0;
+    }
+    if (text.empty() || used != text.size() || !std::isfinite(v)) {
+      throw std::invalid_argument(what + name + " '" + text + "' is not a finite number");
+    }
+    return v;
+  };
+  ScheduledPush p;
+  p.start_s = number(parts[0], "start");
+  double f[3];
+  std::size_t b = 0;
+  for (int k = 0; k < 3; ++k) {
+    const std::size_t e = k < 2 ? parts[1].find(',', b) : parts[1].size();
+    if (e == std::string::npos) throw std::invalid_argument(what + "force needs three components FX,FY,FZ");
+    f[k] = number(parts[1].substr(b, e - b), "force component");
+    b = e + 1;
+  }
+  if (b <= parts[1].size()) throw std::invalid_argument(what + "force needs exactly three components FX,FY,FZ");
+  p.force = Vec3{f[0], f[1], f[2]};
+  p.duration_s = number(parts[2], "duration");
+  if (p.start_s < 0 || p.duration_s <= 0 || p.duration_s > 60) {
+    throw std::invalid_argument(what + "start must be >= 0 s and duration in (0, 60] s");
+  }
+  if (parts.size() == 4) p.body = parts[3];
+  return p;
+}
+
 struct BridgeSettings {
   std::int64_t resend_ns = 100'000'000;           // lockstep: re-publish the waiting tick
   std::int64_t command_timeout_ns = 500'000'000;  // lockstep: no command for the tick -> safe mode
   std::int64_t startup_timeout_ns = 15'000'000'000;  // no first command -> safe mode (reader timer not started)
   std::uint64_t realtime_max_lag = 3;             // realtime watchdog [ticks]
   double safe_damping = 20.0;                     // [N m s/rad]
+  std::vector<ScheduledPush> pushes;              // in start order
 };
 
 BridgeSettings settingsFrom(const NodeOptions& o) {
@@ -74,6 +136,17 @@ BridgeSettings settingsFrom(const NodeOptions& o) {
     else if (key == "resend_ms") s.resend_ns = static_cast<std::int64_t>(num(1, 10000) * 1e6);
     else if (key == "realtime_max_lag") s.realtime_max_lag = static_cast<std::uint64_t>(num(1, 1000));
     else if (key == "safe_damping") s.safe_damping = num(0, 200);
+    else if (key == "push") {
+      // "none", or pushes separated by ';' (the deploy profile always passes the variable).
+      if (value == "none") continue;
+      std::size_t b = 0;
+      for (std::size_t i = 0; i <= value.size(); ++i) {
+        if (i == value.size() || value[i] == ';') {
+          s.pushes.push_back(parsePush(value.substr(b, i - b)));
+          b = i + 1;
+        }
+      }
+    }
     else if (key == "plant") {
       if (value != "bullet" && value != "placeholder") {
         throw std::invalid_argument("--set plant=" + value + ": expected bullet or placeholder");
@@ -81,6 +154,8 @@ BridgeSettings settingsFrom(const NodeOptions& o) {
     }
     else throw std::invalid_argument("--set " + key + ": unknown sim_bridge setting");
   }
+  std::stable_sort(s.pushes.begin(), s.pushes.end(),
+                   [](const ScheduledPush& a, const ScheduledPush& b) { return a.start_s < b.start_s; });
   return s;
 }
 
@@ -102,6 +177,13 @@ class SimBridge {
     limits_.max_tick_lag = o.mode == RunMode::Lockstep ? 0 : settings_.realtime_max_lag;
     if (plant_->hasGroundTruth()) {
       truth_writer_ = rt_.participant().makeWriter<msg::GroundTruth>(dds::topics::kGroundTruth, rt_.periodicProfile());
+    }
+    for (const auto& p : settings_.pushes) {
+      // A zero push of no duration only checks that the plant can push this frame.
+      if (!plant_->startPush(p.body, Vec3{0.0, 0.0, 0.0}, 0.0)) {
+        throw std::invalid_argument("--set push: the plant cannot push frame '" + p.body +
+                                    "' (no such robot frame, or the placeholder plant)");
+      }
     }
     if (!o.run_dir.empty()) openRecording(o.run_dir + "/recording");
     std::cerr << "sim_bridge: " << plant_->describe() << "; mode " << toString(o.mode) << ", domain " << o.domain
@@ -161,13 +243,17 @@ class SimBridge {
         const auto t0 = monotonicNs();
         applyAndStep();
         ++tick_;
-        rt_.stepStats().record(monotonicNs() - t0);
+        const auto t1 = monotonicNs();
+        rt_.stepStats().record(t1 - t0);
+        recordTiming(o.mode == RunMode::Realtime ? t0 - next_tick_ns : 0, t1 - t0);
         if (o.ticks == 0 || tick_ < o.ticks) publishState();
         waiting_since = last_send = monotonicNs();
         have_command_for_tick = false;
       }
-      rt_.publishHealth(safety_.safe() ? msg::PROCESS_SAFE : msg::PROCESS_RUNNING, safety_.reasons(), tick_,
-                        tick_, status());
+      if (rt_.healthDue()) {  // status() formats a string: only at the 10 Hz health rate
+        rt_.publishHealth(safety_.safe() ? msg::PROCESS_SAFE : msg::PROCESS_RUNNING, safety_.reasons(), tick_,
+                          tick_, status());
+      }
     }
     rt_.finish(safety_.safe() ? msg::PROCESS_SAFE : msg::PROCESS_STOPPING, safety_.reasons(), tick_, tick_,
                status());
@@ -200,6 +286,10 @@ class SimBridge {
       use_damping_mode_ = command_.mode() == msg::COMMAND_DAMPING;
       if (!command_.damping().empty()) std::copy(command_.damping().begin(), command_.damping().end(), damping_.begin());
       last_command_tick_ = k;
+      // State -> torque latency of this command: from the publication of the RobotState it answers
+      // (bridge stamp carried through every stage) to its arrival here. Diagnostics only.
+      command_latency_ns_ = monotonicNs() - command_.header().bridge_stamp_ns();
+      fresh_command_ = true;
       ever_commanded_ = true;
       ready = true;
     }
@@ -234,7 +324,21 @@ class SimBridge {
     }
   }
 
+  // Starts every scheduled push whose time has come (simulation clock, so lockstep runs are
+  // reproducible). Real-time safe: bounded by the number of pushes, no allocation.
+  void startScheduledPushes() noexcept {
+    for (auto& p : settings_.pushes) {
+      if (p.done || plant_->time() + 1e-9 < p.start_s) continue;
+      p.done = true;
+      const bool ok = plant_->startPush(p.body, p.force, p.duration_s);
+      std::fprintf(stderr, "sim_bridge: scheduled push on '%s' [%g, %g, %g] N for %g s at t = %.3f s %s\n",
+                   p.body.c_str(), p.force.x, p.force.y, p.force.z, p.duration_s, plant_->time(),
+                   ok ? "started" : "REJECTED");
+    }
+  }
+
   void applyAndStep() {
+    startScheduledPushes();
     plant_->read(readout_);
     if (safety_.safe() || use_damping_mode_ || !ever_commanded_) {
       bridge::safeDampingTorque(readout_.joint_velocity, damping_, plant_->effortLimits(), applied_);
@@ -266,9 +370,35 @@ class SimBridge {
                             "gt_ext_fx", "gt_ext_fy", "gt_ext_fz"}) {
         cols.push_back(g);
       }
+      // Contact forces in world axes (environment on robot), comparable with the wbc's commanded ones.
+      for (std::size_t c = 0; c < kNumContacts; ++c) {
+        for (const char* a : {"fx", "fy", "fz"}) cols.push_back("gt_" + std::string(kContactNames[c]) + "_" + a);
+      }
     }
     row_.assign(cols.size(), 0.0);
     recorder_ = std::make_unique<recording::CsvRecorder>(dir + "/bridge.csv", cols);
+    // Wall-clock figures live in their own file so that bridge.csv stays bit-reproducible in lockstep.
+    timing_recorder_ = std::make_unique<recording::CsvRecorder>(
+        dir + "/bridge_timing.csv",
+        std::vector<std::string>{"tick", "wall_s", "command_tick", "fresh_command", "latency_us", "wake_late_us",
+                                 "step_us"},
+        1u << 20);
+  }
+
+  // One row per tick of bridge_timing.csv: the tick applied, monotonic seconds since start, the tick of the command applied during it,
+  // whether that command arrived since the previous tick (0 = a missed tick in realtime), its state ->
+  // torque latency [us] (-1 when not fresh), how late the realtime loop woke [us], the step time [us].
+  // Real-time safe (CsvRecorder::record).
+  void recordTiming(std::int64_t wake_late_ns, std::int64_t step_ns) noexcept {
+    if (!timing_recorder_) return;
+    const std::array<double, 7> row{static_cast<double>(tick_ - 1),
+                                    static_cast<double>(monotonicNs() - start_ns_) * 1e-9,
+                                    static_cast<double>(last_command_tick_),
+                                    fresh_command_ ? 1.0 : 0.0,
+                                    fresh_command_ ? static_cast<double>(command_latency_ns_) * 1e-3 : -1.0,
+                                    static_cast<double>(wake_late_ns) * 1e-3, static_cast<double>(step_ns) * 1e-3};
+    timing_recorder_->record(row);
+    fresh_command_ = false;
   }
 
   void recordRow() noexcept {
@@ -294,6 +424,10 @@ class SimBridge {
                        t.com_position.z, t.com_velocity.x, t.com_velocity.y, t.com_velocity.z, t.external_force.x,
                        t.external_force.y, t.external_force.z}) {
         row_[i++] = x;
+      }
+      for (std::size_t c = 0; c < kNumContacts; ++c) {
+        const auto& f = t.contact_wrench_world[c].force;
+        for (double x : {f.x, f.y, f.z}) row_[i++] = x;
       }
     }
     recorder_->record(row_);
@@ -371,8 +505,10 @@ class SimBridge {
   std::unique_ptr<dds::Writer<msg::GroundTruth>> truth_writer_;
   msg::GroundTruth truth_msg_;
   sim::GroundTruthReadout truth_;
-  std::unique_ptr<recording::CsvRecorder> recorder_;
+  std::unique_ptr<recording::CsvRecorder> recorder_, timing_recorder_;
   std::vector<double> row_;
+  std::int64_t command_latency_ns_ = 0;
+  bool fresh_command_ = false;
   msg::RobotState state_;
   msg::JointCommand command_;
   sim::SensorReadout readout_;

@@ -12,4 +12,8 @@ if(TORO_BUILD_TESTS AND TARGET toro_launch)
   toro_add_gtest(integration_bridge_test SOURCES bridge_test.cpp LIBS toro_test_harness toro_dds TIMEOUT 300 SERIAL
                  LABELS integration)
   add_dependencies(integration_bridge_test toro_launch sim_bridge pd_hold)
+  toro_add_gtest(integration_balance_test SOURCES balance_test.cpp LIBS toro_test_harness TIMEOUT 900 SERIAL
+                 LABELS integration)
+  add_dependencies(integration_balance_test toro_launch toro_report sim_bridge state_estimator dcm_planner
+                   cam_optimizer wbc)
 endif()

@@ -28,33 +28,6 @@ std::vector<std::string> bridgeArgs(const std::string& run_dir, int domain, cons
           "--scenario", scenario, "--set", "plant=" + plant, "--set", "controller=" + controller};
 }
 
-struct Recording {
-  std::vector<std::string> names;
-  std::vector<std::vector<double>> rows;
-  int col(const std::string& n) const {
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      if (names[i] == n) return static_cast<int>(i);
-    }
-    return -1;
-  }
-};
-
-Recording readRecording(const std::string& path) {
-  Recording r;
-  std::ifstream f(path);
-  std::string line;
-  std::getline(f, line);
-  std::stringstream h(line);
-  for (std::string c; std::getline(h, c, ',');) r.names.push_back(c);
-  while (std::getline(f, line)) {
-    std::vector<double> row;
-    std::stringstream s(line);
-    for (std::string c; std::getline(s, c, ',');) row.push_back(std::strtod(c.c_str(), nullptr));
-    r.rows.push_back(row);
-  }
-  return r;
-}
-
 enum class Fault { None, NanTorque, InfTorque, WrongSize, FutureTick, NegativeDamping, StaleTick };
 
 // Answers RobotState(k) with JointCommand(k): 2 N m on every joint, damping gains 3 N m s/rad; at

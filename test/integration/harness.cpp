@@ -5,9 +5,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <gtest/gtest.h>
+#include <limits>
 #include <regex>
 #include <sstream>
 #include <thread>
@@ -114,6 +116,47 @@ HealthReport readHealthReport(const std::string& run_dir, const std::string& pro
     ((*it)[2] == "reader" ? h.readers : h.writers)[(*it)[1]] = c;
   }
   return h;
+}
+
+int Recording::col(const std::string& name) const {
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+double Recording::at(std::size_t row, const std::string& name) const {
+  const int c = col(name);
+  return c < 0 ? std::numeric_limits<double>::quiet_NaN() : rows.at(row).at(static_cast<std::size_t>(c));
+}
+
+Recording readRecording(const std::string& path) {
+  Recording r;
+  std::ifstream f(path);
+  std::string line;
+  std::getline(f, line);
+  std::stringstream h(line);
+  for (std::string c; std::getline(h, c, ',');) r.names.push_back(c);
+  while (std::getline(f, line)) {
+    std::vector<double> row;
+    row.reserve(r.names.size());
+    std::stringstream s(line);
+    for (std::string c; std::getline(s, c, ',');) row.push_back(std::strtod(c.c_str(), nullptr));
+    row.resize(r.names.size(), std::numeric_limits<double>::quiet_NaN());
+    r.rows.push_back(std::move(row));
+  }
+  return r;
+}
+
+std::optional<double> jsonNumber(const std::string& json, const std::string& key) {
+  const std::string needle = "\"" + key + "\":";
+  const std::size_t at = json.find(needle);
+  if (at == std::string::npos) return std::nullopt;
+  const char* begin = json.c_str() + at + needle.size();
+  char* end = nullptr;
+  const double v = std::strtod(begin, &end);
+  if (end == begin) return std::nullopt;
+  return v;
 }
 
 std::string binDir() { return TORO_TEST_BIN_DIR; }

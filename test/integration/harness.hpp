@@ -49,6 +49,21 @@ struct HealthReport {
 };
 HealthReport readHealthReport(const std::string& run_dir, const std::string& process);
 
+/// A CSV recording (header + numeric rows) read whole: columns by name.
+struct Recording {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> rows;
+  /// Column index of `name`, -1 when absent.
+  int col(const std::string& name) const;
+  /// Value of column `name` in row `row` (NaN when the column is absent).
+  double at(std::size_t row, const std::string& name) const;
+};
+Recording readRecording(const std::string& path);
+
+/// The number after "key": in a JSON text (first occurrence at any depth); nullopt when the key is
+/// missing or its value is not a number (e.g. null).
+std::optional<double> jsonNumber(const std::string& json, const std::string& key);
+
 std::string launcherExe();
 std::string binDir();
 std::string repoDir();

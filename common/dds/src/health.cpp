@@ -57,6 +57,8 @@ void HealthPublisher::fill(msg::ProcessHealth& h, msg::ProcessState state, std::
   h.message(message.substr(0, 127));
 }
 
+bool HealthPublisher::due() const noexcept { return monotonicNs() - last_publish_ns_ >= 100'000'000; }
+
 void HealthPublisher::update(msg::ProcessState state, std::uint32_t safe_reason, std::uint64_t last_tick,
                              std::uint64_t ticks_processed, StepStats& step_stats, const std::string& message) {
   const std::int64_t now = monotonicNs();

@@ -25,6 +25,8 @@ void runStageLoop(Runtime& rt, TickProgress& progress, const std::function<void(
       }
     }
     rt.pollOperatorRequests(on_request);
+    // The report formats strings: build it only when a health sample is due (10 Hz), not per tick.
+    if (!rt.healthDue()) continue;
     const StageReport r = report();
     msg::ProcessState state = !progress.any ? msg::PROCESS_STARTING : msg::PROCESS_RUNNING;
     if (monotonicNs() < degraded_until_ns) state = msg::PROCESS_DEGRADED;

@@ -28,3 +28,7 @@ nominal:                            # human-like lean: bent hips and knees, arms
     elbow: 60.0                     # bent, well away from the 40 deg singularity threshold
   weights:                          # [-] keep the waist straight
     waist_yaw: 10.0
+solver:
+  # The ankles would otherwise end 0.3 deg from their -45 deg dorsiflexion stop: a joint resting on its
+  # stop in the simulator passes torque the controller does not command (the feet roll onto the toes).
+  limit_margin: 0.1                 # [rad] every joint at least 5.7 deg inside its limits

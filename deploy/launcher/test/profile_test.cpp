@@ -95,7 +95,7 @@ TEST(Profile, ToroProfileSimSelectsSimBridgeAsMainAndServicesFirst) {
   EXPECT_EQ(bridge.argv,
             (std::vector<std::string>{"/opt/toro/bin/sim_bridge", "--domain", "0", "--mode", "lockstep",
                                       "--run-dir", run_dir, "--scenario", "stand", "--ticks", "0", "--set",
-                                      "plant=bullet"}));
+                                      "plant=bullet", "--set", "push=none"}));
   ASSERT_EQ(r.skipped.size(), 3u);
   EXPECT_EQ(r.skipped[0].name, "drive_emulator");
   EXPECT_EQ(r.skipped[1].name, "pd_hold");

@@ -91,8 +91,16 @@ void PhasePlanner::step(const PlannerInput& in, PlannerOutput& out) noexcept {
     } else {
       segment_.goal = in.com;
     }
-    const double yaw = yawOf(in.base_orientation);
-    waist_ref_ = {0.0, 0.0, std::sin(0.5 * yaw), std::cos(0.5 * yaw)};
+    if (config_.stand_mode == StandMode::kTransition) {
+      const double yaw = yawOf(in.base_orientation);
+      waist_ref_ = {0.0, 0.0, std::sin(0.5 * yaw), std::cos(0.5 * yaw)};
+    } else {
+      // Hold the whole posture, the pelvis's lean included: an upright reference would make the waist
+      // spring pull a robot leaning on a wall (pelvis pitched ~45 deg) off its hands.
+      const Quat& b = in.base_orientation;
+      const double norm = std::sqrt(b.x * b.x + b.y * b.y + b.z * b.z + b.w * b.w);
+      waist_ref_ = {b.x / norm, b.y / norm, b.z / norm, b.w / norm};
+    }
     num_joints_ = in.num_joints;
     q0_ = in.q;
   }

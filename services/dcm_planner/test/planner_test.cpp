@@ -140,8 +140,14 @@ TEST(DcmPlanner, HoldScenariosHoldTheFirstValidState) {
     PhasePlanner p(loadPlannerConfig(configPath(s)));
     PlannerOutput out;
     const Vec3 com0{0.251, 0.01, 0.79};
-    const double yaw0 = 0.2;
-    const PlannerInput first = validInput(0.5, com0, yaw0);
+    // A leaning pelvis (pitch 0.7 rad, yaw 0.2 rad), not normalised: the reference is the unit
+    // quaternion of that orientation, lean included.
+    PlannerInput first = validInput(0.5, com0);
+    const double pitch = 0.7, yaw0 = 0.2;
+    const double cp = std::cos(0.5 * pitch), sp = std::sin(0.5 * pitch), cy = std::cos(0.5 * yaw0),
+                 sy = std::sin(0.5 * yaw0);
+    const Quat lean{-sy * sp, cy * sp, sy * cp, cy * cp};  // yaw * pitch
+    first.base_orientation = {2 * lean.x, 2 * lean.y, 2 * lean.z, 2 * lean.w};
     p.step(first, out);
     for (int k = 1; k < 2000; k += 97) {
       // The estimate moves on; the references do not.
@@ -155,9 +161,10 @@ TEST(DcmPlanner, HoldScenariosHoldTheFirstValidState) {
       EXPECT_EQ(out.com_impedance_mask, (std::array<bool, 3>{true, true, true}));
       EXPECT_EQ(out.active_contacts, (std::array<bool, 4>{true, true, true, true}));
       EXPECT_EQ(out.joint_position_ref, first.q);
-      EXPECT_NEAR(2.0 * std::atan2(out.waist_orientation_ref.z, out.waist_orientation_ref.w), yaw0, 1e-12);
-      EXPECT_EQ(out.waist_orientation_ref.x, 0.0);
-      EXPECT_EQ(out.waist_orientation_ref.y, 0.0);
+      EXPECT_NEAR(out.waist_orientation_ref.x, lean.x, 1e-15);
+      EXPECT_NEAR(out.waist_orientation_ref.y, lean.y, 1e-15);
+      EXPECT_NEAR(out.waist_orientation_ref.z, lean.z, 1e-15);
+      EXPECT_NEAR(out.waist_orientation_ref.w, lean.w, 1e-15);
       EXPECT_EQ(out.cam_ref.y, 0.0);
     }
   }

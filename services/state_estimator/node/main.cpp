@@ -346,6 +346,8 @@ int run(const NodeOptions& o) {
     r.dcm = estimate.dcm;
     r.vrp = estimate.vrp;
     r.base_position = estimate.base_position;
+    r.com_measured = estimate.com_measured;
+    r.com_velocity_measured = estimate.com_velocity_measured;
     pending.push(r);
     settle(k, false);
   };

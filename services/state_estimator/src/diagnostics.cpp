@@ -16,7 +16,7 @@ double distance(const Vec3& a, const Vec3& b) noexcept {
 const char* const kHeader =
     "tick,time,valid,com_x,com_y,com_z,com_vx,com_vy,com_vz,true_com_x,true_com_y,true_com_z,"
     "true_com_vx,true_com_vy,true_com_vz,dcm_x,dcm_y,dcm_z,vrp_x,vrp_y,vrp_z,base_x,base_y,base_z,"
-    "true_base_x,true_base_y,true_base_z\n";
+    "true_base_x,true_base_y,true_base_z,com_meas_x,com_meas_y,com_meas_z,com_meas_vx,com_meas_vy,com_meas_vz\n";
 
 }  // namespace
 
@@ -76,11 +76,13 @@ void EstimatorCsvRecorder::append(const EstimatorRecord& r) noexcept {
       std::snprintf(buffer_.data() + used_, kMaxRowChars,
                     "%llu,%.6f,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,"
                     "%.9g,%.9g,%.9g,"
-                    "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
+                    "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
                     static_cast<unsigned long long>(r.tick), r.time, r.valid ? 1 : 0, r.com.x, r.com.y,
                     r.com.z, r.com_velocity.x, r.com_velocity.y, r.com_velocity.z, tc.x, tc.y, tc.z, tv.x,
                     tv.y, tv.z, r.dcm.x, r.dcm.y, r.dcm.z, r.vrp.x, r.vrp.y, r.vrp.z, r.base_position.x,
-                    r.base_position.y, r.base_position.z, tb.x, tb.y, tb.z);
+                    r.base_position.y, r.base_position.z, tb.x, tb.y, tb.z, r.com_measured.x, r.com_measured.y,
+                    r.com_measured.z, r.com_velocity_measured.x, r.com_velocity_measured.y,
+                    r.com_velocity_measured.z);
   if (w <= 0 || static_cast<std::size_t>(w) >= kMaxRowChars) {
     ++rows_dropped_;
     return;

@@ -70,9 +70,10 @@ TEST(StateEstimatorDiagnostics, CsvRowsAreFlushedPeriodicallyAndOnDestruction) {
   const auto l = lines(path);
   ASSERT_EQ(l.size(), 8u);  // the destructor flushed the last row
   const auto header = split(l[0]);
-  ASSERT_EQ(header.size(), 27u);
+  ASSERT_EQ(header.size(), 33u);
   EXPECT_EQ(header[0], "tick");
   EXPECT_EQ(header[9], "true_com_x");
+  EXPECT_EQ(header[27], "com_meas_x");
   const auto row2 = split(l[3]);  // tick 2: with truth
   ASSERT_EQ(row2.size(), header.size());
   EXPECT_EQ(row2[0], "2");

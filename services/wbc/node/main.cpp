@@ -7,7 +7,15 @@
 // Safety: until EstimatedState.valid is true, and whenever the controller fails (QP failure beyond the
 // fallback ticks, invalid input) or the sample sizes do not match the robot, the node commands
 // COMMAND_DAMPING with zero torques and the configured damping gains.
+// Recording (with --run-dir): <run_dir>/recording/wbc.csv, one row per computed tick: tick, step status
+// (0 ok, 1 QP fallback, 2 failed, 3 invalid input, 4 no valid estimate), QP status (msg::QpStatus),
+// iterations, fallback ticks, the CoM command, desired and achieved CoM wrench (6) and every contact's
+// commanded wrench (environment on robot, world axes; hands: force, zero torque) with its QP flag. Only
+// simulation-time values, so lockstep recordings are reproducible (solve times are in the health report).
 #include <algorithm>
+#include <array>
+#include <filesystem>
+#include <memory>
 #include <iostream>
 #include <stdexcept>
 #include <string>
@@ -18,6 +26,7 @@
 
 #include "toro/node/convert.hpp"
 #include "toro/node/stage.hpp"
+#include "toro/recording/csv_recorder.hpp"
 #include "toro/wbc/whole_body_controller.hpp"
 
 namespace {
@@ -59,6 +68,21 @@ void setWrench(msg::Wrench& out, const model::Vector6d& w) {
   out.torque().x(w[3]);
   out.torque().y(w[4]);
   out.torque().z(w[5]);
+}
+
+// Columns of wbc.csv (see the file comment).
+std::vector<std::string> recordingColumns() {
+  std::vector<std::string> c{"tick", "step_status", "qp_status", "qp_iterations", "fallback_ticks",
+                             "com_cmd_x", "com_cmd_y", "com_cmd_z"};
+  for (const char* w : {"des", "ach"}) {
+    for (const char* a : {"fx", "fy", "fz", "tx", "ty", "tz"}) c.push_back(std::string("com_wrench_") + w + "_" + a);
+  }
+  for (std::size_t k = 0; k < kNumContacts; ++k) {
+    const std::string name(kContactNames[k]);
+    for (const char* a : {"fx", "fy", "fz", "tx", "ty", "tz"}) c.push_back("cmd_" + name + "_" + a);
+    c.push_back("qp_" + name);
+  }
+  return c;
 }
 
 int run(const NodeOptions& o) {
@@ -104,6 +128,39 @@ int run(const NodeOptions& o) {
   const Eigen::VectorXd& safe_damping = controller.safeDamping();
   bool logged_invalid_estimate = false, logged_bad_sizes = false, logged_no_joint_cmd = false,
        logged_failure = false;
+  std::unique_ptr<recording::CsvRecorder> recorder;
+  std::vector<double> row;
+  if (!o.run_dir.empty()) {
+    std::filesystem::create_directories(o.run_dir + "/recording");
+    const auto cols = recordingColumns();
+    row.assign(cols.size(), 0.0);
+    recorder = std::make_unique<recording::CsvRecorder>(o.run_dir + "/recording/wbc.csv", cols, 1u << 20);
+  }
+  // One wbc.csv row from the status just filled. Real-time safe (preallocated row, CsvRecorder::record).
+  auto record = [&](std::uint64_t k, double step_status) {
+    if (!recorder) return;
+    std::size_t i = 0;
+    row[i++] = static_cast<double>(k);
+    row[i++] = step_status;
+    row[i++] = static_cast<double>(status.qp_status());
+    row[i++] = static_cast<double>(status.qp_iterations());
+    row[i++] = static_cast<double>(status.fallback_ticks());
+    for (int a = 0; a < 3; ++a) row[i++] = in.com_position_cmd[a];
+    for (const msg::Wrench* w : {&status.com_wrench_desired(), &status.com_wrench_achieved()}) {
+      for (double x : {w->force().x(), w->force().y(), w->force().z(), w->torque().x(), w->torque().y(),
+                       w->torque().z()}) {
+        row[i++] = x;
+      }
+    }
+    for (std::size_t c = 0; c < kNumContacts; ++c) {
+      const msg::Wrench& w = status.contact_wrenches()[c];
+      for (double x : {w.force().x(), w.force().y(), w.force().z(), w.torque().x(), w.torque().y(), w.torque().z()}) {
+        row[i++] = x;
+      }
+      row[i++] = status.contact_active()[c] ? 1.0 : 0.0;
+    }
+    recorder->record(row);
+  };
   // Health message: short literals (fit std::string's small buffer: no allocation per loop).
   const char* stage_message = "";
 
@@ -145,6 +202,7 @@ int run(const NodeOptions& o) {
     const auto& e = estimate.latest();
     const auto& mc = motion.latest();
     status.fallback_ticks(0);
+    double step_status = 4.0;  // recording code, see the file comment
     if (!e.valid()) {
       // No QP on an unconverged estimate (the estimator's centroidal part may not be running yet).
       if (!logged_invalid_estimate) {
@@ -209,6 +267,7 @@ int run(const NodeOptions& o) {
 
       const wbc::WbcStepStatus st = controller.step(in, res);
       const bool ok = st == wbc::WbcStepStatus::kOk || st == wbc::WbcStepStatus::kFallback;
+      step_status = static_cast<double>(st);
       if (ok) {
         command.torque().assign(res.tau.data(), res.tau.data() + n);
         command.damping().assign(safe_damping.data(), safe_damping.data() + n);
@@ -242,6 +301,7 @@ int run(const NodeOptions& o) {
     node::carryHeader(mc.header(), status.header());
     node::carryHeader(mc.header(), command.header());
     publish();
+    record(k, step_status);
     rt.stepStats().record(monotonicNs() - t0);
     progress.done(k);
   };

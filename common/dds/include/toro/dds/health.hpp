@@ -23,6 +23,10 @@ class HealthPublisher {
   void writeFinalReport(msg::ProcessState state, std::uint32_t safe_reason, std::uint64_t last_tick,
                         std::uint64_t ticks_processed, StepStats& step_stats, const std::string& message) const;
 
+  /// True when the next update() would publish (100 ms since the last sample). Lets a node loop build
+  /// its health message only at 10 Hz instead of formatting (and allocating) it every tick.
+  bool due() const noexcept;
+
   /// Sum of deadline-missed events over this process's readers (writers excluded: offered misses are
   /// the writer's own lateness, reported separately in the per-topic list).
   std::uint32_t readerDeadlineMisses() const;

@@ -39,6 +39,9 @@ class Runtime {
   /// process name), in arrival order. OP_STOP is handled here (requests shutdown) and also passed on.
   void pollOperatorRequests(const std::function<void(const msg::OperatorRequest&)>& handle);
 
+  /// True when publishHealth() would publish now: build the health message only then (10 Hz), never
+  /// per tick.
+  bool healthDue() const noexcept { return health_->due(); }
   /// Health at 10 Hz (see dds::HealthPublisher). Call between ticks.
   void publishHealth(msg::ProcessState state, std::uint32_t safe_reason, std::uint64_t last_tick,
                      std::uint64_t ticks_processed, const std::string& message);

@@ -3,14 +3,16 @@
 //
 // Computed now: the "stand" behaviour. PHASE_IDLE (no CoM task: impedance mask all false, zero
 // references) until the state estimate is valid; at the first valid tick t0 the planner latches the CoM
-// x_0, the joint positions q_0 and the base (waist) yaw ψ_0, and from then on publishes PHASE_STAND:
+// x_0, the joint positions q_0 and the base (waist) orientation, and from then on publishes PHASE_STAND:
 //   mode transition (scenario "stand"): CoM reference on a quintic from x_0 to the target x_f,
 //     x_ref(t) = x_0 + (x_f - x_0) s(τ), τ = clamp((t - t0)/T, 0, 1), s = 10τ³ - 15τ⁴ + 6τ⁵,
 //     ẋ_ref = (x_f - x_0) ṡ/T, ẍ_ref = (x_f - x_0) s̈/T² (zero velocity and acceleration at both ends),
 //     x_f = (target x, target y, target height or the CoM height at t0);
-//   mode hold (wall, chair, hardware_like until their push/rise phases exist): x_ref = x_0, ẋ = ẍ = 0.
-// Both: impedance mask all true, waist orientation reference upright with yaw ψ_0 and zero angular
-// velocity, CAM reference and its rate zero, joint posture reference q_0, the scenario's contact set.
+//     with the waist orientation reference upright with the yaw ψ_0;
+//   mode hold (wall, chair, hardware_like until their push/rise phases exist): x_ref = x_0, ẋ = ẍ = 0,
+//     waist orientation reference = the base orientation at t0 (the whole posture is held).
+// Both: impedance mask all true, zero waist angular velocity, CAM reference and its rate zero, joint
+// posture reference q_0, the scenario's contact set.
 // If the estimate becomes invalid after t0 the planner latches PHASE_ABORT (references frozen): an
 // estimator that loses its state is not something to keep balancing on silently.
 //

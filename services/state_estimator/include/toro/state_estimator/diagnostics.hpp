@@ -35,7 +35,8 @@ struct EstimatorRecord {
   std::uint64_t tick = 0;
   double time = 0;  // [s]
   bool valid = false;
-  Vec3 com, com_velocity, dcm, vrp, base_position;  // estimate [m], [m/s]
+  Vec3 com, com_velocity, dcm, vrp, base_position;  // estimate [m], [m/s] (CoM: the observer (23)-(24))
+  Vec3 com_measured, com_velocity_measured;         // the observer's input: kinematics + IMU [m], [m/s]
   bool has_truth = false;
   Vec3 com_true, com_velocity_true, base_position_true;  // ground truth [m], [m/s]
 };
@@ -45,7 +46,7 @@ struct EstimatorRecord {
 /// destructor flushes, so nothing is lost on a clean stop.
 class EstimatorCsvRecorder {
  public:
-  static constexpr std::size_t kMaxRowChars = 640;  // a row is ~25 numbers of at most 24 characters
+  static constexpr std::size_t kMaxRowChars = 800;  // a row is ~33 numbers of at most 24 characters
 
   /// Creates (truncates) `path` and writes the header line. Throws std::runtime_error naming the path
   /// when the file cannot be opened. flush_rows > 0: rows buffered before flushDue() turns true.

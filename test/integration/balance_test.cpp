@@ -1,0 +1,320 @@
+// Balance through the real processes (issue 5): sim_bridge (Bullet) -> state_estimator -> dcm_planner ->
+// cam_optimizer -> wbc -> sim_bridge over Fast DDS, started by the deploy launcher in lockstep (and once
+// in realtime). The figures are computed here from the recordings (bridge.csv: ground truth and the
+// measured contact wrenches; wbc.csv: the commanded CoM and the QP's contact wrenches; estimator.csv:
+// the estimate against ground truth), independently of toro_report, whose summary.json is checked to
+// carry the same verdicts.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include "harness.hpp"
+
+using namespace std::chrono_literals;
+using namespace toro::test;
+
+namespace {
+
+constexpr double kPushStart = 1.0;     // [s] simulation time of a push
+constexpr double kPushDuration = 0.1;  // [s]
+
+struct ChainRun {
+  std::string dir;
+  Recording bridge, wbc, estimator, timing;
+  std::string summary;
+};
+
+// Runs the chain on the Bullet plant and writes the report. `extra` are more launcher arguments.
+ChainRun runChain(const std::string& name, int domain_salt, const std::string& scenario, int ticks,
+             const std::vector<std::string>& extra = {}, const std::string& mode = "lockstep",
+             std::chrono::seconds timeout = 300s) {
+  ChainRun r;
+  r.dir = freshDir(name);
+  std::vector<std::string> args = {"--profile", repoDir() + "/deploy/profiles/toro.yaml", "--bin-dir", binDir(),
+                                   "--run-dir", r.dir, "--domain", std::to_string(uniqueDomain(domain_salt)),
+                                   "--mode", mode, "--ticks", std::to_string(ticks), "--scenario", scenario,
+                                   "--set", "plant=bullet", "--set", "controller=chain"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  Child launcher(launcherExe(), args, r.dir + "/launcher.out");
+  const auto code = launcher.wait(timeout);
+  EXPECT_TRUE(code.has_value()) << "the launcher did not finish in time; run folder " << r.dir;
+  if (!code) return r;
+  EXPECT_EQ(*code, 0) << readFile(r.dir + "/launcher.out");
+  Child report(binDir() + "/toro_report", {r.dir}, r.dir + "/report.out");
+  const auto rc = report.wait(60s);
+  EXPECT_TRUE(rc.has_value() && *rc == 0) << readFile(r.dir + "/report.out");
+  r.bridge = readRecording(r.dir + "/recording/bridge.csv");
+  r.wbc = readRecording(r.dir + "/recording/wbc.csv");
+  r.estimator = readRecording(r.dir + "/recording/estimator.csv");
+  r.timing = readRecording(r.dir + "/recording/bridge_timing.csv");
+  r.summary = readFile(r.dir + "/summary.json");
+  return r;
+}
+
+// |ground-truth CoM - commanded CoM| per bridge tick where the wbc computed torques (tick -> error).
+std::map<long long, double> comErrorByTick(const ChainRun& r) {
+  std::map<long long, std::size_t> bridge_row;
+  for (std::size_t i = 0; i < r.bridge.rows.size(); ++i) bridge_row[std::llround(r.bridge.at(i, "tick"))] = i;
+  std::map<long long, double> e;
+  for (std::size_t i = 0; i < r.wbc.rows.size(); ++i) {
+    const double st = r.wbc.at(i, "step_status");
+    if (st != 0.0 && st != 1.0) continue;
+    const auto b = bridge_row.find(std::llround(r.wbc.at(i, "tick")));
+    if (b == bridge_row.end()) continue;
+    const std::size_t k = b->second;
+    e[b->first] = std::hypot(r.bridge.at(k, "gt_com_x") - r.wbc.at(i, "com_cmd_x"),
+                             r.bridge.at(k, "gt_com_y") - r.wbc.at(i, "com_cmd_y"),
+                             r.bridge.at(k, "gt_com_z") - r.wbc.at(i, "com_cmd_z"));
+  }
+  return e;
+}
+
+// Largest CoM error over the ticks with time >= t0 [s] (1 kHz ticks: tick = time / 1 ms).
+double maxComErrorFrom(const std::map<long long, double>& e, double t0) {
+  double m = 0;
+  for (auto it = e.lower_bound(std::llround(t0 * 1000.0)); it != e.end(); ++it) m = std::max(m, it->second);
+  return m;
+}
+
+int countQpProblems(const ChainRun& r) {
+  int n = 0;
+  for (std::size_t i = 0; i < r.wbc.rows.size(); ++i) {
+    const double st = r.wbc.at(i, "step_status");
+    n += st == 1.0 || st == 2.0 || st == 3.0;
+  }
+  return n;
+}
+
+// Largest estimator errors against ground truth over the valid ticks, optionally excluding a time
+// window [skip_from, skip_to) for the observer's velocity (see the push test).
+struct EstimatorError {
+  double position = 0;           // observer (23)-(24) CoM, the published estimate [m]
+  double velocity = 0;           // observer CoM velocity [m/s]
+  double velocity_in_window = 0; // observer CoM velocity inside the skipped window [m/s]
+  double position_in_window = 0; // observer CoM inside the skipped window [m]
+  double kinematic_position = 0, kinematic_velocity = 0;  // the observer's input (kinematics + IMU)
+  std::size_t valid_ticks = 0;
+};
+EstimatorError estimatorError(const ChainRun& r, double skip_from = 1e9, double skip_to = 1e9) {
+  EstimatorError out;
+  for (std::size_t i = 0; i < r.estimator.rows.size(); ++i) {
+    if (r.estimator.at(i, "valid") == 0.0) continue;
+    auto d = [&](const char* a, const char* b) { return r.estimator.at(i, a) - r.estimator.at(i, b); };
+    const double t = r.estimator.at(i, "time");
+    const double ep = std::hypot(d("com_x", "true_com_x"), d("com_y", "true_com_y"), d("com_z", "true_com_z"));
+    const double ev = std::hypot(d("com_vx", "true_com_vx"), d("com_vy", "true_com_vy"), d("com_vz", "true_com_vz"));
+    if (t >= skip_from && t < skip_to) {
+      out.velocity_in_window = std::max(out.velocity_in_window, ev);
+      out.position_in_window = std::max(out.position_in_window, ep);
+    } else {
+      out.velocity = std::max(out.velocity, ev);
+      out.position = std::max(out.position, ep);
+    }
+    out.kinematic_position =
+        std::max(out.kinematic_position,
+                 std::hypot(d("com_meas_x", "true_com_x"), d("com_meas_y", "true_com_y"), d("com_meas_z", "true_com_z")));
+    out.kinematic_velocity = std::max(out.kinematic_velocity, std::hypot(d("com_meas_vx", "true_com_vx"),
+                                                                         d("com_meas_vy", "true_com_vy"),
+                                                                         d("com_meas_vz", "true_com_vz")));
+    ++out.valid_ticks;
+  }
+  return out;
+}
+
+// The robot stayed up: the pelvis never dropped by more than 15 cm and the feet never left the ground.
+void expectUpright(const ChainRun& r, bool hands_may_touch) {
+  ASSERT_FALSE(r.bridge.rows.empty());
+  const double z0 = r.bridge.at(0, "gt_base_z");
+  double zmin = z0;
+  std::size_t sole_lost = 0, hand_touch = 0;
+  bool landed = false;  // the robot spawns 0.2 mm above the ground: soles count once both touched
+  for (std::size_t i = 0; i < r.bridge.rows.size(); ++i) {
+    zmin = std::min(zmin, r.bridge.at(i, "gt_base_z"));
+    const bool both = r.bridge.at(i, "r_sole_contact") != 0.0 && r.bridge.at(i, "l_sole_contact") != 0.0;
+    landed |= both;
+    sole_lost += landed && !both;
+    hand_touch += r.bridge.at(i, "r_hand_contact") != 0.0 || r.bridge.at(i, "l_hand_contact") != 0.0;
+  }
+  EXPECT_GT(zmin, z0 - 0.15) << "the pelvis dropped: the robot fell (" << r.dir << ")";
+  EXPECT_EQ(sole_lost, 0u) << "a sole left the ground (" << r.dir << ")";
+  if (!hands_may_touch) {
+    EXPECT_EQ(hand_touch, 0u) << "a hand touched something (" << r.dir << ")";
+  }
+  EXPECT_EQ(jsonNumber(r.summary, "safe_mode_ticks").value_or(-1), 0.0) << r.summary;
+  EXPECT_NE(r.summary.find("\"fell\": false"), std::string::npos) << r.summary;
+}
+
+// Standing: 10 s in double support; CoM within 5 mm of its target after settling; no QP failure; the
+// estimator within 5 mm / 2 cm/s of ground truth.
+TEST(BalanceChain, StandsTenSecondsWithTheCoMOnTarget) {
+  const ChainRun r = runChain("balance_stand", 31, "stand", 10000);
+  ASSERT_EQ(r.bridge.rows.size(), 10000u) << r.dir;
+  ASSERT_GT(r.wbc.rows.size(), 9000u) << "the wbc computed too few ticks: " << r.dir;
+  expectUpright(r, false);
+  const auto e = comErrorByTick(r);
+  ASSERT_GT(e.size(), 9000u);
+  const double settled = maxComErrorFrom(e, 1.0);
+  EXPECT_LT(settled, 0.005) << "CoM error after settling";
+  EXPECT_EQ(countQpProblems(r), 0);
+  const auto est = estimatorError(r);
+  EXPECT_GT(est.valid_ticks, 9000u);
+  EXPECT_LT(est.position, 0.005);
+  EXPECT_LT(est.velocity, 0.02);
+  EXPECT_LT(est.kinematic_position, 0.005);
+  EXPECT_LT(est.kinematic_velocity, 0.02);
+  EXPECT_EQ(jsonNumber(r.summary, "qp_failures").value_or(-1), 0.0) << r.summary;
+  EXPECT_NEAR(jsonNumber(r.summary, "com_error_max_settled_m").value_or(1.0), settled, 1e-3) << r.summary;
+  EXPECT_EQ(jsonNumber(r.summary, "deadline_misses").value_or(-1), 0.0) << r.summary;
+  RecordProperty("com_error_settled_max_mm", std::to_string(settled * 1e3));
+  RecordProperty("estimator_com_error_max_mm", std::to_string(est.position * 1e3));
+  RecordProperty("estimator_com_velocity_error_max_mm_s", std::to_string(est.velocity * 1e3));
+  std::cout << "stand: CoM error settled max " << settled * 1e3 << " mm; estimator CoM error max "
+            << est.position * 1e3 << " mm, velocity " << est.velocity * 1e3 << " mm/s\n";
+}
+
+// Pushes on the pelvis, 0.1 s each: the robot stays up on its soles and the CoM returns within 1 cm of
+// its target within 3 s of the end of the push; the estimator stays within 5 mm / 2 cm/s throughout.
+struct Push {
+  const char* name;
+  double fx, fy;
+};
+void PrintTo(const Push& p, std::ostream* os) { *os << p.name << " (" << p.fx << ", " << p.fy << ") N"; }
+class BalancePush : public ::testing::TestWithParam<Push> {};
+
+TEST_P(BalancePush, SurvivesAndReturnsWithinOneCentimetre) {
+  const Push p = GetParam();
+  std::ostringstream push;
+  push << "push=" << kPushStart << ":" << p.fx << "," << p.fy << ",0:" << kPushDuration;
+  const double settle_by = kPushStart + kPushDuration + 3.0;
+  const int ticks = static_cast<int>(std::lround((settle_by + 0.5) * 1000));
+  const ChainRun r = runChain(std::string("balance_push_") + p.name, 40 + static_cast<int>(p.fx + 3 * p.fy) % 50, "stand",
+                         ticks, {"--set", push.str()});
+  ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(ticks)) << r.dir;
+  // The push was applied: the ground-truth external force shows it for 0.1 s.
+  double fmax = 0;
+  std::size_t pushed_ticks = 0;
+  for (std::size_t i = 0; i < r.bridge.rows.size(); ++i) {
+    const double f = std::hypot(r.bridge.at(i, "gt_ext_fx"), r.bridge.at(i, "gt_ext_fy"));
+    fmax = std::max(fmax, f);
+    pushed_ticks += f > 1.0;
+  }
+  EXPECT_NEAR(fmax, std::hypot(p.fx, p.fy), 1e-6) << "the push was not applied: " << r.dir;
+  EXPECT_NEAR(static_cast<double>(pushed_ticks), kPushDuration * 1000, 1.0);
+  expectUpright(r, false);
+  const auto e = comErrorByTick(r);
+  const double before = maxComErrorFrom(e, 0.5) - 0;  // includes the push
+  const double after = maxComErrorFrom(e, settle_by);
+  EXPECT_LT(after, 0.01) << "CoM not back within 1 cm 3 s after the push";
+  EXPECT_EQ(countQpProblems(r), 0);
+  // The observer (23)-(24) integrates the CoM acceleration of the QP's wrench, which cannot contain the
+  // unmeasured push: while the push lasts its velocity lags by a/K_d = F/(m K_d) (46 mm/s for 100 N with
+  // the paper's K_d = 25 1/s) and recovers with the time constant 1/K_d = 40 ms after it. So: < 2 cm/s
+  // outside [push start, push end + 0.3 s], within 1.5 F/(m K_d) + 2 cm/s inside it, and its position
+  // (integrating that lag, K_p = 10 1/s) < 5 mm outside, < 5 mm + the lag times the push duration inside;
+  // its input, the kinematic CoM (what the wbc's model uses), < 5 mm and < 2 cm/s throughout.
+  const auto est = estimatorError(r, kPushStart, kPushStart + kPushDuration + 0.3);
+  const double lag = std::hypot(p.fx, p.fy) / (79.2 * 25.0);
+  const double lag_bound = 1.5 * lag + 0.02;
+  EXPECT_LT(est.position, 0.005) << "estimator (observer) CoM error outside the push";
+  EXPECT_LT(est.position_in_window, 0.005 + lag * kPushDuration) << "estimator (observer) CoM error while pushed";
+  EXPECT_LT(est.kinematic_position, 0.005) << "kinematic CoM error during the push";
+  EXPECT_LT(est.velocity, 0.02) << "observer CoM velocity error outside the push";
+  EXPECT_LT(est.velocity_in_window, lag_bound) << "observer CoM velocity error while pushed";
+  EXPECT_LT(est.kinematic_velocity, 0.02) << "kinematic CoM velocity error during the push";
+  RecordProperty("com_error_peak_mm", std::to_string(before * 1e3));
+  std::cout << "push " << p.name << ": CoM error peak " << before * 1e3 << " mm, after 3 s " << after * 1e3
+            << " mm; estimator max " << est.position * 1e3 << " mm, velocity " << est.velocity * 1e3
+            << " mm/s (while pushed " << est.position_in_window * 1e3 << " mm, " << est.velocity_in_window * 1e3
+            << " mm/s); kinematic "
+            << est.kinematic_position * 1e3 << " mm, " << est.kinematic_velocity * 1e3 << " mm/s\n";
+}
+
+std::string pushName(const ::testing::TestParamInfo<Push>& info) { return info.param.name; }
+
+INSTANTIATE_TEST_SUITE_P(Pelvis, BalancePush,
+                         ::testing::Values(Push{"x100", 100, 0}, Push{"minus_x100", -100, 0}, Push{"y100", 0, 100},
+                                           Push{"minus_y100", 0, -100}, Push{"x200", 200, 0},
+                                           Push{"minus_x200", -200, 0}),
+                         pushName);
+
+// Multi-contact hold: a scenario's IK posture held still for 5 s on all four contacts; the hand forces
+// the simulator measures (world axes) agree with the ones the QP commanded within 10 % (averaged over
+// 100 ms windows, the command of tick k against the force measured after its step), the CoM stays within
+// 1 cm of its target and nearly at rest, no QP failure.
+void expectMultiContactHold(const std::string& scenario, int salt) {
+  constexpr int kTicks = 5000;
+  const ChainRun r = runChain("balance_hold_" + scenario, salt, scenario, kTicks);
+  ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(kTicks)) << r.dir;
+  expectUpright(r, true);
+  EXPECT_EQ(countQpProblems(r), 0);
+  const auto e = comErrorByTick(r);
+  const double com_error = maxComErrorFrom(e, 0.5);
+  EXPECT_LT(com_error, 0.01) << "CoM moved off its target";
+  double max_speed = 0;
+  for (std::size_t i = 500; i < r.bridge.rows.size(); ++i) {
+    max_speed = std::max(max_speed, std::hypot(r.bridge.at(i, "gt_com_vx"), r.bridge.at(i, "gt_com_vy"),
+                                               r.bridge.at(i, "gt_com_vz")));
+  }
+  EXPECT_LT(max_speed, 0.02) << "the CoM is not still";
+  std::map<long long, std::size_t> wbc_row;
+  for (std::size_t i = 0; i < r.wbc.rows.size(); ++i) wbc_row[std::llround(r.wbc.at(i, "tick"))] = i;
+  double worst = 0, mean_norm = 0;
+  int windows = 0;
+  for (const char* hand : {"r_hand", "l_hand"}) {
+    const std::string h(hand);
+    for (std::size_t w0 = 500; w0 + 101 < r.bridge.rows.size(); w0 += 100) {
+      double cmd[3] = {0, 0, 0}, meas[3] = {0, 0, 0};
+      int n = 0;
+      for (std::size_t i = w0; i < w0 + 100; ++i) {
+        const auto it = wbc_row.find(std::llround(r.bridge.at(i, "tick")));
+        if (it == wbc_row.end()) continue;
+        const char* axes[3] = {"fx", "fy", "fz"};
+        for (int a = 0; a < 3; ++a) {
+          cmd[a] += r.wbc.at(it->second, "cmd_" + h + "_" + axes[a]);
+          meas[a] += r.bridge.at(i + 1, "gt_" + h + "_" + axes[a]);
+        }
+        ++n;
+      }
+      ASSERT_GT(n, 90) << "the wbc did not compute this window";
+      const double dn = std::hypot(cmd[0] - meas[0], cmd[1] - meas[1], cmd[2] - meas[2]) / n;
+      const double cn = std::hypot(cmd[0], cmd[1], cmd[2]) / n;
+      ASSERT_GT(cn, 5.0) << h << ": the QP commands no hand force at tick " << w0;
+      worst = std::max(worst, dn / cn);
+      mean_norm += cn;
+      ++windows;
+    }
+  }
+  EXPECT_LT(worst, 0.10) << "measured hand forces differ from the commanded ones by more than 10 %";
+  ::testing::Test::RecordProperty("hand_force_relative_error_max", std::to_string(worst));
+  std::cout << scenario << " hold: CoM error max " << com_error * 1e3 << " mm, CoM speed max " << max_speed * 1e3
+            << " mm/s, hand force |measured - commanded| / |commanded| max " << worst * 100 << " % (mean |f| "
+            << mean_norm / windows << " N)\n";
+}
+
+// Realtime: the standing test on the wall clock for 30 s. Timing figures (missed ticks, deadline misses,
+// state -> torque latency) are reported, not asserted (they measure the machine); the behaviour is: the
+// robot stays up on its soles, the bridge never needs its safe mode, the CoM stays on target.
+TEST(BalanceRealtime, StandsThirtySecondsOnTheWallClock) {
+  constexpr int kTicks = 30000;
+  const ChainRun r = runChain("balance_realtime", 71, "stand", kTicks, {}, "realtime", 180s);
+  ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(kTicks)) << r.dir;
+  expectUpright(r, false);
+  const auto e = comErrorByTick(r);
+  EXPECT_LT(maxComErrorFrom(e, 1.0), 0.005);
+  EXPECT_EQ(countQpProblems(r), 0);
+  for (const char* k : {"missed_ticks", "deadline_misses", "latency_us_p50", "latency_us_p99", "latency_us_max",
+                        "ticks_per_s"}) {
+    const auto v = jsonNumber(r.summary, k);
+    ASSERT_TRUE(v.has_value()) << k << " missing from summary.json";
+    RecordProperty(k, std::to_string(*v));
+    std::cout << "realtime " << k << " = " << *v << "\n";
+  }
+}
+
+TEST(BalanceHold, WallLeanIsHeldWithTheCommandedHandForces) { expectMultiContactHold("wall", 61); }
+
+}  // namespace
