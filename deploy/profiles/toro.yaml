@@ -44,6 +44,13 @@ variables:
     choices: [estimate, truth]
     description: state_estimator; truth = pass the simulator's ground truth through (DIAGNOSIS ONLY, sim)
 
+  realtime_max_lag:
+    default: 3
+    type: int
+    min: 1
+    max: 1000
+    description: sim_bridge realtime watchdog [ticks]; the newest valid command lagging more trips safe mode
+
   push:
     default: none
     description: sim_bridge only; pushes on the simulation clock, START_S:FX,FY,FZ:DURATION_S[:FRAME] separated
@@ -109,7 +116,8 @@ processes:
     start_delay_ms: 300
     stop_timeout_ms: 5000
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
-           --ticks, "${ticks}", --set, "plant=${plant}", --set, "push=${push}"]
+           --ticks, "${ticks}", --set, "plant=${plant}", --set, "push=${push}",
+           --set, "realtime_max_lag=${realtime_max_lag}"]
 
   - name: hw_bridge
     when: bridge == can

@@ -322,8 +322,16 @@ int main(int argc, char** argv) {
     const auto &fresh = *timing->col("fresh_command"), &lat = *timing->col("latency_us"),
                &late = *timing->col("wake_late_us"), &wall = *timing->col("wall_s");
     std::vector<double> latencies, lateness(late.begin(), late.end());
-    std::size_t first = fresh.size(), missed = 0;
+    std::size_t first = fresh.size(), missed = 0, lag_over_3 = 0;
+    double lag_max = 0;
+    const auto &tick_col = *timing->col("tick"), &cmd_tick = *timing->col("command_tick");
     for (std::size_t i = 0; i < fresh.size(); ++i) {
+      if (first != fresh.size() || fresh[i] != 0) {
+        // Age of the command applied during the tick (0 in lockstep; realtime: the chain's delay).
+        const double lag = tick_col[i] - cmd_tick[i];
+        lag_max = std::max(lag_max, lag);
+        lag_over_3 += lag > 3;
+      }
       if (fresh[i] != 0) {
         latencies.push_back(lat[i]);
         if (first == fresh.size()) first = i;
@@ -334,6 +342,7 @@ int main(int argc, char** argv) {
     const double span = wall.back() - wall.front();
     js << "  \"timing\": {\"ticks\": " << fresh.size() << ", \"ticks_per_s\": "
        << num(span > 0 ? static_cast<double>(fresh.size() - 1) / span : NAN) << ", \"missed_ticks\": " << missed
+       << ", \"command_lag_max_ticks\": " << lag_max << ", \"ticks_command_lag_over_3\": " << lag_over_3
        << ", \"latency_us_p50\": " << num(percentile(latencies, 0.5)) << ", \"latency_us_p99\": "
        << num(percentile(latencies, 0.99)) << ", \"latency_us_max\": "
        << num(latencies.empty() ? NAN : *std::max_element(latencies.begin(), latencies.end()))

@@ -273,6 +273,12 @@ class SimBridge {
         continue;
       }
       const auto verdict = bridge::checkCommand(command_.torque(), command_.damping(), k, tick_, limits_);
+      if (verdict == bridge::CommandVerdict::StaleTick) {
+        // Realtime: a command older than the allowed lag is late, not malformed. It is never applied; if
+        // no fresh command follows, the watchdog on the newest command's tick trips COMMAND_TIMEOUT.
+        ++late_commands_;
+        continue;
+      }
       if (verdict != bridge::CommandVerdict::Ok) {
         if (!(safety_.reasons() & bridge::kSafeMalformedCommand)) {
           std::cerr << "sim_bridge: malformed JointCommand for tick " << k << " at tick " << tick_ << ": "

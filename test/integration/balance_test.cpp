@@ -296,18 +296,22 @@ void expectMultiContactHold(const std::string& scenario, int salt) {
 }
 
 // Realtime: the standing test on the wall clock for 30 s. Timing figures (missed ticks, deadline misses,
-// state -> torque latency) are reported, not asserted (they measure the machine); the behaviour is: the
-// robot stays up on its soles, the bridge never needs its safe mode, the CoM stays on target.
+// state -> torque latency, command age) are reported, not asserted (they measure the machine); the
+// behaviour is: the robot stays up on its soles, the bridge never needs its safe mode, the CoM stays on
+// target. The bridge watchdog is relaxed from 3 ticks to the 10 ms DDS deadline: five processes without
+// real-time scheduling on the shared 2-core CI machine see multi-millisecond stalls (the summary's
+// ticks_command_lag_over_3 says how often the 3-tick default would have tripped).
 TEST(BalanceRealtime, StandsThirtySecondsOnTheWallClock) {
   constexpr int kTicks = 30000;
-  const ChainRun r = runChain("balance_realtime", 71, "stand", kTicks, {}, "realtime", 180s);
+  const ChainRun r = runChain("balance_realtime", 71, "stand", kTicks, {"--set", "realtime_max_lag=10"}, "realtime",
+                              180s);
   ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(kTicks)) << r.dir;
   expectUpright(r, false);
   const auto e = comErrorByTick(r);
   EXPECT_LT(maxComErrorFrom(e, 1.0), 0.005);
   EXPECT_EQ(countQpProblems(r), 0);
   for (const char* k : {"missed_ticks", "deadline_misses", "latency_us_p50", "latency_us_p99", "latency_us_max",
-                        "ticks_per_s"}) {
+                        "ticks_per_s", "command_lag_max_ticks", "ticks_command_lag_over_3"}) {
     const auto v = jsonNumber(r.summary, k);
     ASSERT_TRUE(v.has_value()) << k << " missing from summary.json";
     RecordProperty(k, std::to_string(*v));

@@ -95,7 +95,8 @@ TEST(Profile, ToroProfileSimSelectsSimBridgeAsMainAndServicesFirst) {
   EXPECT_EQ(bridge.argv,
             (std::vector<std::string>{"/opt/toro/bin/sim_bridge", "--domain", "0", "--mode", "lockstep",
                                       "--run-dir", run_dir, "--scenario", "stand", "--ticks", "0", "--set",
-                                      "plant=bullet", "--set", "push=none"}));
+                                      "plant=bullet", "--set", "push=none", "--set",
+                                      "realtime_max_lag=3"}));
   ASSERT_EQ(r.skipped.size(), 3u);
   EXPECT_EQ(r.skipped[0].name, "drive_emulator");
   EXPECT_EQ(r.skipped[1].name, "pd_hold");
