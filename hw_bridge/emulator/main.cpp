@@ -3,10 +3,14 @@
 // It runs the hub of every bus of the plan (the same bus file as hw_bridge, `--config FILE`), one
 // Cia402Drive per drive and one CanSensorDevice per IMU / F/T sensor, backed by the Bullet world of
 // the scenario (`--scenario`, physics from `--set physics=FILE`) — the same plant sim_bridge steps.
-// The physics is SYNC-driven: once the SYNC of every bus has arrived (or `sync_gather_us` after the
-// first one, e.g. when a bus is off), the drives commit their synchronous RPDOs, the plant steps one
-// period with the torques they apply, and the TPDOs and sensor PDOs go out carrying the state after
-// the step. Without SYNC the world waits (the bridge is not running).
+// The physics is SYNC-driven: once the SYNC of every bus that is not off has arrived (or
+// `sync_gather_us`, default 3000, after the first one: a SYNC that never comes), the drives commit
+// their synchronous RPDOs, the plant steps one period with the torques they apply, and the TPDOs and
+// sensor PDOs go out carrying the state after the step. Without SYNC the world waits (the bridge is
+// not running). One step per bridge cycle: the buses deliver their SYNCs up to a bus time apart, and
+// more on a loaded machine; stepping on a partial set (the former 700 us gather, and a step for every
+// further SYNC read from one bus) let the physics run up to one step per bus per cycle ahead of the
+// controller, and a late emulator never caught up (five steps per cycle of backlog).
 //
 // Fault injection: `--set fault=CMD@SECONDS` (repeatable, at emulator wall time since start) and a
 // datagram control socket <run_dir>/drive_emulator.ctl taking the same commands as text:
@@ -117,7 +121,7 @@ FaultCommand parseFault(const std::string& text, const canopen::BusPlan& plan) {
 struct Settings {
   std::string physics;
   bool placeholder = false;
-  std::int64_t sync_gather_ns = 700'000;
+  std::int64_t sync_gather_ns = 3'000'000;
   std::vector<FaultCommand> scheduled;
 };
 
@@ -269,8 +273,11 @@ class DriveEmulator {
   bool anySyncPending() const noexcept {
     return std::any_of(buses_.begin(), buses_.end(), [](const Bus& b) { return b.sync_pending; });
   }
+  // Every bus that can carry a SYNC has one (a bus in bus-off carries none).
   bool allSyncPending() const noexcept {
-    return std::all_of(buses_.begin(), buses_.end(), [](const Bus& b) { return b.sync_pending; });
+    return std::all_of(buses_.begin(), buses_.end(), [](const Bus& b) {
+      return b.sync_pending || b.bus->state() == can::BusState::BusOff;
+    });
   }
   Clock::time_point firstSync() const noexcept {
     auto t = Clock::time_point::max();
@@ -280,19 +287,22 @@ class DriveEmulator {
     return t;
   }
 
-  // Every frame but SYNC goes to the devices at once; SYNC is held for the step. Bounded: 256 frames.
+  // Every frame but SYNC goes to the devices at once; SYNC is held for the step, and the bus is not
+  // read further until that step: the frames behind it (the next cycle's RPDOs and SYNC) belong to
+  // the next step. So a backlog (the emulator late on a loaded machine) is worked off one cycle per
+  // step on all buses together, never one step per bus and SYNC. Bounded: 256 frames.
   std::size_t receive(Bus& b, Clock::time_point now) noexcept {
     std::size_t n = 0;
     can::RxFrame rx;
     canopen::OutFrame out[8];
-    while (n < 256 && b.bus->receive(rx, std::chrono::nanoseconds(0)) == can::CanStatus::Ok) {
+    while (n < 256 && !b.sync_pending &&
+           b.bus->receive(rx, std::chrono::nanoseconds(0)) == can::CanStatus::Ok) {
       ++n;
       if (rx.frame.can_id & CAN_ERR_FLAG) continue;  // the devices see the medium, not error frames
       if ((rx.frame.can_id & CAN_SFF_MASK) == 0x080 && rx.frame.len == 0) {
-        if (b.sync_pending) step(now);  // a second SYNC before the step: do the late one first
         b.sync_pending = true;
         b.sync_at = now;
-        continue;
+        break;
       }
       for (std::size_t i = 0; i < b.devices.driveCount(); ++i) {
         send(b, out, b.devices.drive(i).onFrame(rx.frame, rx.format, now, out, 8));
