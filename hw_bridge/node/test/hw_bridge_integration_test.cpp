@@ -143,7 +143,8 @@ class HealthWatcher {
 
 // One run: emulator, (optionally) pd_hold, bridge, all on a fresh domain and run folder.
 struct HwRun {
-  HwRun(const std::string& name, int salt, const std::string& plant, bool with_pd_hold = true)
+  HwRun(const std::string& name, int salt, const std::string& plant, bool with_pd_hold = true,
+        const std::vector<std::string>& pd_hold_settings = {})
       : dir(freshDir(name)), domain(uniqueDomain(salt)), watch(domain, testQosFile(dir)) {
     buses = testBusFile(dir);
     const std::vector<std::string> common{
@@ -157,7 +158,11 @@ struct HwRun {
     emulator = std::make_unique<Child>(binDir() + "/drive_emulator",
                                        args({"--config", buses, "--set", "plant=" + plant}),
                                        dir + "/drive_emulator.log");
-    if (with_pd_hold) pd_hold = std::make_unique<Child>(binDir() + "/pd_hold", common, dir + "/pd_hold.log");
+    if (with_pd_hold) {
+      std::vector<std::string> a = common;
+      for (const auto& kv : pd_hold_settings) a.insert(a.end(), {"--set", kv});
+      pd_hold = std::make_unique<Child>(binDir() + "/pd_hold", a, dir + "/pd_hold.log");
+    }
     bridge = std::make_unique<Child>(binDir() + "/hw_bridge",
                                      args({"--config", buses, "--set", "realtime_max_lag=500"}),
                                      dir + "/hw_bridge.log");
@@ -321,21 +326,52 @@ TEST(HwBridgeIntegration, PdHoldCommandsReachTheDrivesThroughTheCanPath) {
   EXPECT_GT(largest, 10.0) << "pd_hold's gravity compensation never reached the drives";
 }
 
-// KNOWN FAILURE, disabled: on the loaded 2-core machine the pd_hold loop through CAN (several ticks of
-// transport + scheduling latency, emulator slower than the wall clock) goes unstable: the torques
-// saturate and the pelvis oscillates between 0.13 m and 1.5 m. Run with --gtest_also_run_disabled_tests.
-TEST(HwBridgeIntegration, DISABLED_PdHoldKeepsThePelvisHeightThroughTheCanPath) {
-  HwRun run("hw_hold_height", 23, "bullet");
-  ASSERT_TRUE(run.waitRunning(3000)) << "state " << run.state() << " " << run.message() << "\n" << run.logs();
+// The robot stands 10 s in Bullet through the CAN path with the pd_hold fixture: the pelvis stays
+// within 1 cm of its start height while the bridge is armed and sends pd_hold's torques.
+//
+// Gains: Kp = 2·effort, Kd = 0.015·effort instead of the fixture's defaults (15·effort, 0.3·effort,
+// tuned for sim_bridge's lockstep, where the state a command is computed from is that of the step
+// it is applied in). Through CAN there are two cycles from measurement to torque (TPDO after step
+// k−1, RobotState(k), JointCommand(k) used at tick k+1, applied during step k+1). With the default
+// Kd the light distal joints go unstable at once: wrist roll I ≈ 0.004 kg·m², Kd = 10.5 N·m·s/rad,
+// Kd/I·delay ≈ 5 (~80 Hz oscillation, ±25 rad/s), which then shakes the whole robot. The static
+// gravity compensation from the measured posture carries the load; the PD only has to hold it.
+TEST(HwBridgeIntegration, PdHoldKeepsThePelvisHeightThroughTheCanPath) {
+  HwRun run("hw_hold_height", 23, "bullet", true, {"kp_per_effort=2", "kd_per_effort=0.05"});
+  ASSERT_TRUE(run.waitRunning(10000)) << "state " << run.state() << " " << run.message() << "\n"
+                                      << run.logs();
+  EXPECT_EQ(run.reason(), 0u) << run.message();
   ASSERT_EQ(run.stop(), 0) << run.logs();
-  // The emulator's ground truth: the pelvis stays within a few cm of its start height.
+
+  // The bridge sent pd_hold's torques (status Ok, not safe) for 10 s.
+  const auto bridge = readCsv(run.dir + "/recording/hw_bridge.csv");
+  const int status = bridge.col("command_status"), safe = bridge.col("safe_reason");
+  double first_ok = -1, last_ok = -1;
+  for (const auto& r : bridge.rows) {
+    if (r[safe] != 0) break;
+    if (r[status] != 0) continue;
+    if (first_ok < 0) first_ok = r[0];
+    last_ok = r[0];
+  }
+  ASSERT_GE(first_ok, 0) << "no command reached the drives";
+  EXPECT_GE(last_ok - first_ok, 9900) << "armed with commands from tick " << first_ok << " to " << last_ok;
+
+  // The emulator's ground truth (one physics step per bridge cycle): the pelvis height while armed.
   const auto emu = readCsv(run.dir + "/recording/drive_emulator.csv");
-  ASSERT_GT(emu.rows.size(), 2000u);
-  const int z = emu.col("gt_base_z");
+  ASSERT_GT(emu.rows.size(), 10000u);
+  const int step = emu.col("step"), z = emu.col("gt_base_z");
   const double z0 = emu.rows.front()[z];
-  double lowest = z0;
-  for (const auto& r : emu.rows) lowest = std::min(lowest, r[z]);
-  EXPECT_GT(lowest, z0 - 0.05) << "pelvis dropped from " << z0 << " to " << lowest;
+  double lowest = z0, highest = z0;
+  std::size_t checked = 0;
+  for (const auto& r : emu.rows) {
+    if (r[step] > last_ok) break;
+    lowest = std::min(lowest, r[z]);
+    highest = std::max(highest, r[z]);
+    ++checked;
+  }
+  EXPECT_GT(checked, 9900u);
+  EXPECT_GT(lowest, z0 - 0.01) << "pelvis dropped from " << z0 << " to " << lowest;
+  EXPECT_LT(highest, z0 + 0.01) << "pelvis rose from " << z0 << " to " << highest;
 }
 
 // Each CAN fault puts the bridge in its safe state (SAFE_DRIVE_FAULT with the master's fault text), and
