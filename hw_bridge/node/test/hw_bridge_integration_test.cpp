@@ -329,15 +329,17 @@ TEST(HwBridgeIntegration, PdHoldCommandsReachTheDrivesThroughTheCanPath) {
 // The robot stands 10 s in Bullet through the CAN path with the pd_hold fixture: the pelvis stays
 // within 1 cm of its start height while the bridge is armed and sends pd_hold's torques.
 //
-// Gains: Kp = 2·effort, Kd = 0.015·effort instead of the fixture's defaults (15·effort, 0.3·effort,
+// Gains: Kp = 2·effort, Kd = 0.08·effort instead of the fixture's defaults (15·effort, 0.3·effort,
 // tuned for sim_bridge's lockstep, where the state a command is computed from is that of the step
 // it is applied in). Through CAN there are two cycles from measurement to torque (TPDO after step
 // k−1, RobotState(k), JointCommand(k) used at tick k+1, applied during step k+1). With the default
 // Kd the light distal joints go unstable at once: wrist roll I ≈ 0.004 kg·m², Kd = 10.5 N·m·s/rad,
-// Kd/I·delay ≈ 5 (~80 Hz oscillation, ±25 rad/s), which then shakes the whole robot. The static
+// Kd/I·delay ≈ 5 (~80 Hz oscillation, ±25 rad/s), which then shakes the whole robot; with
+// Kd = 0.015·effort the legs are underdamped (a 5 Hz sagittal mode that grows), with 0.05·effort it
+// still grew in 1 of 6 runs; 0.08·effort: 8 of 8, joint speeds < 0.05 rad/s after 0.2 s. The static
 // gravity compensation from the measured posture carries the load; the PD only has to hold it.
 TEST(HwBridgeIntegration, PdHoldKeepsThePelvisHeightThroughTheCanPath) {
-  HwRun run("hw_hold_height", 23, "bullet", true, {"kp_per_effort=2", "kd_per_effort=0.05"});
+  HwRun run("hw_hold_height", 23, "bullet", true, {"kp_per_effort=2", "kd_per_effort=0.08"});
   ASSERT_TRUE(run.waitRunning(10000)) << "state " << run.state() << " " << run.message() << "\n"
                                       << run.logs();
   EXPECT_EQ(run.reason(), 0u) << run.message();
