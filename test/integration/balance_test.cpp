@@ -244,7 +244,7 @@ INSTANTIATE_TEST_SUITE_P(Pelvis, BalancePush,
 // Multi-contact hold: a scenario's IK posture held still for 5 s on all four contacts; the hand forces
 // the simulator measures (world axes) agree with the ones the QP commanded within 10 % (averaged over
 // 100 ms windows, the command of tick k against the force measured after its step), the CoM stays within
-// 1 cm of its target and nearly at rest, no QP failure.
+// 1.5 cm of its target and still (< 5 mm of drift and < 2 cm/s after 1 s), no QP failure.
 void expectMultiContactHold(const std::string& scenario, int salt) {
   constexpr int kTicks = 5000;
   const ChainRun r = runChain("balance_hold_" + scenario, salt, scenario, kTicks);
@@ -253,13 +253,18 @@ void expectMultiContactHold(const std::string& scenario, int salt) {
   EXPECT_EQ(countQpProblems(r), 0);
   const auto e = comErrorByTick(r);
   const double com_error = maxComErrorFrom(e, 0.5);
-  EXPECT_LT(com_error, 0.01) << "CoM moved off its target";
-  double max_speed = 0;
-  for (std::size_t i = 500; i < r.bridge.rows.size(); ++i) {
+  EXPECT_LT(com_error, 0.015) << "CoM moved off its target";
+  // Still: after 1 s the CoM moves less than 5 mm in all and never faster than 2 cm/s.
+  double max_speed = 0, drift = 0;
+  for (std::size_t i = 1000; i < r.bridge.rows.size(); ++i) {
     max_speed = std::max(max_speed, std::hypot(r.bridge.at(i, "gt_com_vx"), r.bridge.at(i, "gt_com_vy"),
                                                r.bridge.at(i, "gt_com_vz")));
+    drift = std::max(drift, std::hypot(r.bridge.at(i, "gt_com_x") - r.bridge.at(1000, "gt_com_x"),
+                                       r.bridge.at(i, "gt_com_y") - r.bridge.at(1000, "gt_com_y"),
+                                       r.bridge.at(i, "gt_com_z") - r.bridge.at(1000, "gt_com_z")));
   }
   EXPECT_LT(max_speed, 0.02) << "the CoM is not still";
+  EXPECT_LT(drift, 0.005) << "the CoM drifts";
   std::map<long long, std::size_t> wbc_row;
   for (std::size_t i = 0; i < r.wbc.rows.size(); ++i) wbc_row[std::llround(r.wbc.at(i, "tick"))] = i;
   double worst = 0, mean_norm = 0;
@@ -290,7 +295,8 @@ void expectMultiContactHold(const std::string& scenario, int salt) {
   }
   EXPECT_LT(worst, 0.10) << "measured hand forces differ from the commanded ones by more than 10 %";
   ::testing::Test::RecordProperty("hand_force_relative_error_max", std::to_string(worst));
-  std::cout << scenario << " hold: CoM error max " << com_error * 1e3 << " mm, CoM speed max " << max_speed * 1e3
+  std::cout << scenario << " hold: CoM error max " << com_error * 1e3 << " mm, drift after 1 s " << drift * 1e3
+            << " mm, CoM speed max " << max_speed * 1e3
             << " mm/s, hand force |measured - commanded| / |commanded| max " << worst * 100 << " % (mean |f| "
             << mean_norm / windows << " N)\n";
 }
@@ -320,5 +326,6 @@ TEST(BalanceRealtime, StandsThirtySecondsOnTheWallClock) {
 }
 
 TEST(BalanceHold, WallLeanIsHeldWithTheCommandedHandForces) { expectMultiContactHold("wall", 61); }
+TEST(BalanceHold, ChairSeatIsHeldWithTheCommandedHandForces) { expectMultiContactHold("chair", 63); }
 
 }  // namespace

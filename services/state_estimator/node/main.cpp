@@ -15,7 +15,8 @@
 // (bounded, truth_wait_ms) for GroundTruth(k).
 //
 // Settings (--set key=value): source=estimate|truth, urdf=PATH, wbc_wait_ms, truth_wait_ms,
-// csv_flush_rows. --config FILE: estimator YAML (default services/state_estimator/config/estimator.yaml).
+// csv_flush_rows. --config FILE: estimator YAML (default services/state_estimator/config/<scenario>.yaml
+// when that file exists, else services/state_estimator/config/estimator.yaml).
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -43,7 +44,16 @@ struct NodeSettings {
 
 NodeSettings settingsFrom(const NodeOptions& o) {
   NodeSettings s;
-  if (!o.config.empty()) s.config_path = o.config;
+  if (!o.config.empty()) {
+    s.config_path = o.config;
+  } else if (!o.scenario.empty() && o.scenario.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") ==
+                                        std::string::npos) {
+    // A scenario may bring its own estimator settings (e.g. contact thresholds for a seated robot whose
+    // feet carry little): <config dir>/<scenario>.yaml when it exists, else the default file.
+    const std::filesystem::path dir = std::filesystem::path(TORO_ESTIMATOR_DEFAULT_CONFIG).parent_path();
+    const std::filesystem::path own = dir / (o.scenario + ".yaml");
+    if (std::filesystem::exists(own)) s.config_path = own.string();
+  }
   for (const auto& kv : o.extra) {
     const auto eq = kv.find('=');
     const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);

@@ -130,6 +130,7 @@ WholeBodyController::WholeBodyController(const model::Model& model, WbcConfig co
   nu_dot_cmd_ = Eigen::VectorXd::Zero(nv);
   tau_ff_ = Eigen::VectorXd::Zero(n_);
   tau_imp_ = Eigen::VectorXd::Zero(n_);
+  chain_impedance_ = Eigen::VectorXd::Zero(n_);
   tau_raw_ = Eigen::VectorXd::Zero(n_);
   J6_ = Eigen::MatrixXd::Zero(6, nv);
   Jc_ = Eigen::MatrixXd::Zero(6, nv);
@@ -250,9 +251,10 @@ void WholeBodyController::computeJointImpedance(const WbcInput& in, WbcOutput& o
         kq_[j] * (q_[iq] - in.joint_position_cmd[j]) + dq_[j] * (data_.v[iv] - in.joint_velocity_cmd[j]);
     // The impedance alone never asks for more than the joint may give: keeps rows (22) consistent.
     t = std::clamp(t, -tau_max_[j], tau_max_[j]);
+    chain_impedance_[j] = t;
     tau_imp_[j] = free_weight_[j] * t;
   }
-  out.tau_impedance = tau_imp_;
+  (void)out;  // out.tau_impedance is set after buildQp() added the hand chains' null-space part
 }
 
 void WholeBodyController::buildQp(const WbcOutput&) noexcept {
@@ -344,10 +346,42 @@ void WholeBodyController::buildQp(const WbcOutput&) noexcept {
   p.g.noalias() = WG_.transpose() * w_des_;  // then negated in place: -(A*b) would evaluate into a temporary
   p.g = -p.g;
 
+  addHandChainNullspaceImpedance();
+
   // (22): −τ̄ − τ_ff + τ_imp ≤ −J'ᵀ x ≤ τ̄ − τ_ff + τ_imp.
   p.C.middleRows(torque_row_begin_, n_) = -JtT_;
   p.lower.segment(torque_row_begin_, n_) = -tau_max_ - tau_ff_ + tau_imp_;
   p.upper.segment(torque_row_begin_, n_) = tau_max_ - tau_ff_ + tau_imp_;
+}
+
+void WholeBodyController::addHandChainNullspaceImpedance() noexcept {
+  // A hand is a 3-D point contact on a 6-joint arm: three of the arm's motions (the wrist, the elbow's
+  // swivel) move no contact and are driven by no wrench of the QP, so nothing would hold them (seated on
+  // the armrests the wrists turned onto their limits within 0.4 s). Their joint impedance is projected
+  // into the null space of the hand's contact Jacobian, P = I − J_hᵀ (J_h J_hᵀ + λ I)⁻¹ J_h with J_h the
+  // hand rows of J' on the arm's joints: a torque P t is balanced by no hand force (J_h P ≈ 0), so it
+  // moves the arm along its self-motion without disturbing the wrench balance (6). Scaled by the ramp s
+  // (the (1 − s) part of the plain impedance fades out as the contact comes in).
+  constexpr double kLambda = 1e-6;
+  for (int c : {kRightHand, kLeftHand}) {
+    const auto i = static_cast<std::size_t>(c);
+    const double s = ramp_[i];
+    const auto& chain = chain_[i];
+    const int k = static_cast<int>(chain.size());
+    if (!in_qp_[i] || s <= 0.0 || k == 0 || k > kMaxChainJoints) continue;
+    Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxChainJoints> Jh(3, k);
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxChainJoints, 1> t(k);
+    for (int a = 0; a < k; ++a) {
+      const int j = chain[static_cast<std::size_t>(a)];
+      Jh.col(a) = JtT_.block<1, 3>(j, col_[i]).transpose();
+      t[a] = chain_impedance_[j];
+    }
+    const Eigen::Matrix3d A = Jh * Jh.transpose() + kLambda * Eigen::Matrix3d::Identity();
+    const Eigen::Vector3d y = A.ldlt().solve(Jh * t);
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxChainJoints, 1> tn = t;
+    tn.noalias() -= Jh.transpose() * y;
+    for (int a = 0; a < k; ++a) tau_imp_[chain[static_cast<std::size_t>(a)]] += s * tn[a];
+  }
 }
 
 void WholeBodyController::finishTorques(const Eigen::Ref<const Eigen::VectorXd>& w, WbcOutput& out) noexcept {
@@ -414,6 +448,7 @@ WbcStepStatus WholeBodyController::step(const WbcInput& in, WbcOutput& out) noex
   computeDesiredWrench(in, out);
   computeJointImpedance(in, out);
   buildQp(out);
+  out.tau_impedance = tau_imp_;
 
   const std::int64_t t0 = monotonicNs();
   const qp::QpStatus st = cold_start_ ? solver_.solve(problem_) : solver_.solve_warm(problem_);

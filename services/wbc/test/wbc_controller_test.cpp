@@ -384,10 +384,54 @@ TEST(WbcRamp, ArmJointImpedanceFadesInAsTheHandIsReleased) {
   in.joint_position_cmd[elbow] -= 0.1;
   WbcOutput out(m);
   ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
-  EXPECT_EQ(out.tau_impedance[elbow], 0.0);  // hand in contact: no joint impedance on the arm
+  // Hand in contact: only the null-space part of the arm's impedance (the plain one is faded out).
+  EXPECT_LT(std::abs(out.tau_impedance[elbow]), 0.5 * wbc.jointStiffness()[elbow] * 0.1);
   in.active_contacts[kRightHand] = false;
+  const double t = wbc.jointStiffness()[elbow] * 0.1;
   for (int k = 1; k <= 50; ++k) ASSERT_NE(wbc.step(in, out), WbcStepStatus::kFailed);
-  EXPECT_NEAR(out.tau_impedance[elbow], 0.5 * wbc.jointStiffness()[elbow] * 0.1, 1e-9);
+  // Half-way: (1 − s) t plus s times the null-space part (|P t| ≤ |t|).
+  EXPECT_NEAR(out.tau_impedance[elbow], 0.5 * t, 0.5 * t + 1e-9);
+  EXPECT_GT(out.tau_impedance[elbow], 0.4 * t);
+  for (int k = 51; k <= 120; ++k) ASSERT_NE(wbc.step(in, out), WbcStepStatus::kFailed);
+  EXPECT_NEAR(out.tau_impedance[elbow], t, 1e-9);  // released: the plain joint impedance alone
+}
+
+// A hand in contact leaves three arm motions free: their joint impedance acts in the null space of the
+// hand's contact Jacobian. A wrist posture error gives arm torques that no hand force balances
+// (J_h Δτ ≈ 0 on the arm joints), and the QP's contact wrenches do not change.
+TEST(WbcNullspace, HandChainImpedanceActsOnlyInTheContactNullSpace) {
+  const model::Model& m = toroModel();
+  const WbcConfig cfg = scenarioConfig("wall");
+  WholeBodyController ref(m, cfg), wbc(m, cfg);
+  WbcInput in = restInput(m, test::wallConfiguration(), true);
+  WbcOutput out_ref(m), out(m);
+  ASSERT_EQ(ref.step(in, out_ref), WbcStepStatus::kOk);
+  const int wrist = m.jointId("r_wrist_yaw");
+  in.joint_position_cmd[wrist] += 0.3;  // the wrist turned 0.3 rad away from its command
+  ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+  const auto& chain = wbc.chainJoints(kRightHand);
+  ASSERT_EQ(chain.size(), 6u);
+  const qp::QpProblem& p = wbc.qpProblem();
+  const int col = wbc.contactColumn(kRightHand), row0 = wbc.torqueRowBegin();
+  Eigen::Vector3d jh_dtau = Eigen::Vector3d::Zero();
+  double dtau_norm = 0;
+  for (int j : chain) {
+    const double dtau = out.tau[j] - out_ref.tau[j];
+    dtau_norm += dtau * dtau;
+    // J'ᵀ rows of the torque constraints are −C; the hand's J' block is the transpose of its columns.
+    for (int a = 0; a < 3; ++a) jh_dtau[a] += -p.C(row0 + j, col + a) * dtau;
+  }
+  dtau_norm = std::sqrt(dtau_norm);
+  EXPECT_GT(dtau_norm, 0.5) << "the wrist error must give arm torques";
+  EXPECT_GT(out.tau[wrist] - out_ref.tau[wrist], 0.0) << "restoring (toward the command)";
+  for (int j = 0; j < m.njoints; ++j) ASSERT_EQ(out.torque_saturated[j], 0) << "(22) must not bind here";
+  EXPECT_LT(jh_dtau.norm(), 1e-6 * dtau_norm + 1e-9) << "the torques must move no hand force";
+  for (int c = 0; c < kContactCount; ++c) {
+    EXPECT_LT((out.contact_wrenches[static_cast<std::size_t>(c)] - out_ref.contact_wrenches[static_cast<std::size_t>(c)])
+                  .norm(),
+              1e-6)
+        << "contact " << c;
+  }
 }
 
 // (22) binding: with 3 % of the effort the legs cannot hold the posture as asked; the QP stays feasible,

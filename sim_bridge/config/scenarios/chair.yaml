@@ -8,10 +8,13 @@ scene:
   chair:
     friction: 0.8
     seat:
-      height: contact          # raised until it touches the thighs/pelvis; or a number [m] (top)
+      # [m] top, or "contact" (raised until it touches the thighs/pelvis: 0.5566 for the shipped posture).
+      # 4.6 mm below the thighs: the robot starts on its feet and hands, the controller's contacts (the
+      # seat is not one), as at the start of the paper's push phase; the seat catches it if it sags.
+      height: 0.552
       center_xy: [-0.42, 0.0]  # [m]
       size: [0.45, 0.50, 0.05] # [m] front edge at x = -0.195
     armrests:
       height: hands            # tops at the solved hand-sphere bottoms (z = 0.80); or a number [m]
       size: [0.30, 0.08, 0.04] # [m] centred under each hand
-  spawn_gap: 0.0             # feet and seat both touching exactly
+  spawn_gap: 0.0             # feet touching exactly

@@ -42,8 +42,9 @@ TEST(SimWorldConfig, ShippedFilesLoadWithTheirValues) {
   EXPECT_TRUE(wall.scene.wall.enabled && wall.scene.wall.at_hands);
   EXPECT_DOUBLE_EQ(wall.scene.wall.friction, 0.8);
   const ScenarioConfig chair = loadScenario(resolveScenarioPath("chair"));
-  EXPECT_TRUE(chair.scene.chair.enabled && chair.scene.chair.seat_at_contact &&
+  EXPECT_TRUE(chair.scene.chair.enabled && !chair.scene.chair.seat_at_contact &&
               chair.scene.chair.armrests_at_hands);
+  EXPECT_DOUBLE_EQ(chair.scene.chair.seat_height, 0.552);
   EXPECT_FALSE(loadScenario(resolveScenarioPath("free_floating")).scene.ground.enabled);
   EXPECT_TRUE(loadScenario(resolveScenarioPath("free_floating")).posture_path.empty());
 }

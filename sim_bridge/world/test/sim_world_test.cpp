@@ -292,8 +292,12 @@ TEST(SimWorld, WallScenarioSpawnsAtRestWithBothHandsOnTheWall) {
 }
 
 TEST(SimWorld, ChairScenarioSpawnsSeatedAtRestWithHandsOnTheArmrests) {
-  // 0.2 s holding the IK posture.
-  Sim sim(makeBulletWorldPlant(shippedScenario("chair"), shippedPhysics()));
+  // 0.2 s holding the IK posture, with the seat raised until it touches the robot (the shipped scenario
+  // lowers it by 4.6 mm so that the controller's contacts carry the robot; here the seat's contact
+  // placement itself is checked).
+  ScenarioConfig seated = shippedScenario("chair");
+  seated.scene.chair.seat_at_contact = true;
+  Sim sim(makeBulletWorldPlant(seated, shippedPhysics()));
   const tm::Model& m = sim.plant->model();
   const ScenePlacement& pl = sim.plant->placement();
   ASSERT_TRUE(pl.has_chair);

@@ -29,7 +29,11 @@
 // (g_c has no joint rows in CoM coordinates: the joints' gravity load is carried through −J'ᵀ w), with
 // τ_f^imp = K_q (q − q^cmd) + D_q (q̇ − q̇^cmd) on the free joints: every joint not on the chain of a
 // contact in the QP (chain of a contact = the joints between the root and its frame that are not also
-// on another contact's chain, so the waist is free: 6 joints per leg and per arm as in (2)).
+// on another contact's chain, so the waist is free: 6 joints per leg and per arm as in (2)). A hand (3-D
+// point contact) leaves three of its arm's motions free of any contact: on a hand chain the joint
+// impedance is also applied projected into the null space of the hand's J' rows, P = I − J_hᵀ(J_h J_hᵀ +
+// λI)⁻¹J_h (scaled by the ramp s), which no hand force balances, so it holds the wrist and the elbow's
+// swivel without disturbing (6) (not in the paper, which does not say how the arms' redundancy is held).
 // Commanded motion: ν^cmd = (ẋ_c^cmd, ω_b^cmd, q̇^cmd), ν̇^cmd = (ẍ_c^cmd, 0, 0) (the command carries no
 // angular or joint accelerations). FeedforwardMode::kLinear uses w_ff = (m ẍ_c^cmd, 0), τ_ff = 0.
 //
@@ -173,6 +177,7 @@ class WholeBodyController {
   void computeDesiredWrench(const WbcInput& in, WbcOutput& out) noexcept;
   void computeJointImpedance(const WbcInput& in, WbcOutput& out) noexcept;
   void buildQp(const WbcOutput& out) noexcept;
+  void addHandChainNullspaceImpedance() noexcept;
   void finishTorques(const Eigen::Ref<const Eigen::VectorXd>& w, WbcOutput& out) noexcept;
   void fail(WbcOutput& out) noexcept;
 
@@ -190,6 +195,8 @@ class WholeBodyController {
 
   Eigen::VectorXd tau_max_, kq_, dq_, safe_damping_;
   Eigen::VectorXd free_weight_;  // n
+  Eigen::VectorXd chain_impedance_;  // n: unweighted joint impedance t (for the hand chains' null space)
+  static constexpr int kMaxChainJoints = 12;
   Eigen::VectorXd q_, nu_, nu_cmd_, nu_dot_cmd_, tau_ff_, tau_imp_, tau_raw_;
   Eigen::MatrixXd J6_, Jc_;  // 6 x nv
   Eigen::MatrixXd G_, WG_;   // 6 x 18: Ad_cᵀ, W Ad_cᵀ
