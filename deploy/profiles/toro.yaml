@@ -49,7 +49,8 @@ variables:
     type: int
     min: 1
     max: 1000
-    description: sim_bridge realtime watchdog [ticks]; the newest valid command lagging more trips safe mode
+    description: sim_bridge / hw_bridge realtime watchdog [ticks]; the newest valid command lagging more
+      trips safe mode
 
   push:
     default: none
@@ -127,4 +128,4 @@ processes:
     # The bridge ramps the drives to joint damping before it exits: give it time.
     stop_timeout_ms: 5000
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
-           --ticks, "${ticks}"]
+           --ticks, "${ticks}", --set, "realtime_max_lag=${realtime_max_lag}"]

@@ -312,6 +312,12 @@ class HwBridge {
     while (command_reader_->take(command_)) {
       const std::uint64_t k = command_.header().tick();
       const auto verdict = bridge::checkCommand(command_.torque(), command_.damping(), k, tick_, limits_);
+      if (verdict == bridge::CommandVerdict::StaleTick) {
+        // Older than the allowed lag: late, not malformed. Never used; the watchdog on the newest
+        // command's tick decides (and is armed only by a command that arrived in time).
+        ++late_commands_;
+        continue;
+      }
       if (verdict != bridge::CommandVerdict::Ok) {
         if (!(safety_.reasons() & bridge::kSafeMalformedCommand)) {
           std::fprintf(stderr,
@@ -491,9 +497,10 @@ class HwBridge {
   void refreshStatus() noexcept {
     char buf[256];
     std::snprintf(
-        buf, sizeof buf, "%s master=%s reasons=%u malformed=%llu watchdog=%llu overruns=%llu rearms=%u%s%s",
+        buf, sizeof buf,
+        "%s master=%s reasons=%u malformed=%llu late=%llu watchdog=%llu overruns=%llu rearms=%u%s%s",
         safety_.safe() ? "SAFE" : "running", canopen::toString(master_->state()), safety_.reasons(),
-        static_cast<unsigned long long>(malformed_commands_),
+        static_cast<unsigned long long>(malformed_commands_), static_cast<unsigned long long>(late_commands_),
         static_cast<unsigned long long>(watchdog_trips_), static_cast<unsigned long long>(overruns_),
         safety_.rearmCount(), fault_text_[0] ? " " : "", fault_text_.data());
     status_.assign(buf);
@@ -524,7 +531,7 @@ class HwBridge {
   bool silent_reported_ = false;
   std::chrono::nanoseconds pdo_timeout_{std::chrono::milliseconds(plan_.pdoTimeoutMs)};
   std::uint64_t tick_ = 0, last_command_tick_ = 0, malformed_commands_ = 0, watchdog_trips_ = 0,
-                overruns_ = 0;
+                overruns_ = 0, late_commands_ = 0;
   bool ever_commanded_ = false, damping_mode_ = false, has_cmd_damping_ = false, feedback_complete_ = false;
 };
 
