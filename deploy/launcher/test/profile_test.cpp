@@ -115,7 +115,9 @@ TEST(Profile, ToroProfileCanSelectsDriveEmulatorFirstAndHwBridgeLast) {
                                                 "cam_optimizer", "wbc", "hw_bridge"}));
   const auto& bridge = process(r, "hw_bridge");
   EXPECT_EQ(bridge.role, Role::kMain);
-  EXPECT_EQ(bridge.argv.back(), "500");
+  ASSERT_GE(bridge.argv.size(), 3u);
+  EXPECT_EQ(bridge.argv[bridge.argv.size() - 3], "500");  // --ticks 500, then --set realtime_max_lag=3
+  EXPECT_EQ(bridge.argv.back(), "realtime_max_lag=3");
   EXPECT_EQ(bridge.argv[4], "realtime");
   EXPECT_EQ(process(r, "wbc").role, Role::kService);
 }
