@@ -61,20 +61,7 @@ HwSettings settingsFrom(const NodeOptions& o) {
   for (const auto& kv : o.extra) {
     const auto eq = kv.find('=');
     const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
-    auto num = [&](double lo, double hi) {
-      std::size_t used = 0;
-      double v = 0;
-      try {
-        v = std::stod(value, &used);
-      } catch (...) {
-        used = 0;
-      }
-      if (used != value.size() || value.empty() || !(v >= lo && v <= hi)) {
-        throw std::invalid_argument("--set " + key + "=" + value + ": expected a number in [" +
-                                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
-      }
-      return v;
-    };
+    auto num = [&](double lo, double hi) { return settingNumber(key, value, lo, hi); };
     if (key == "realtime_max_lag")
       s.realtime_max_lag = static_cast<std::uint64_t>(num(1, 1000));
     else if (key == "startup_timeout_ms")

@@ -17,11 +17,11 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -71,17 +71,9 @@ ScheduledPush parsePush(const std::string& value) {
     throw std::invalid_argument(what + "expected START_S:FX,FY,FZ:DURATION_S[:BODY]");
   }
   auto number = [&](const std::string& text, const char* name) {
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(text, &used);
-    } catch (...) {
-      used = 0;
-    }
-    if (text.empty() || used != text.size() || !std::isfinite(v)) {
-      throw std::invalid_argument(what + name + " '" + text + "' is not a finite number");
-    }
-    return v;
+    const std::optional<double> v = parseFiniteNumber(text);
+    if (!v) throw std::invalid_argument(what + name + " '" + text + "' is not a finite number");
+    return *v;
   };
   ScheduledPush p;
   p.start_s = number(parts[0], "start");
@@ -117,20 +109,7 @@ BridgeSettings settingsFrom(const NodeOptions& o) {
   for (const auto& kv : o.extra) {
     const auto eq = kv.find('=');
     const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
-    auto num = [&](double lo, double hi) {
-      std::size_t used = 0;
-      double v = 0;
-      try {
-        v = std::stod(value, &used);
-      } catch (...) {
-        used = 0;
-      }
-      if (used != value.size() || !(v >= lo && v <= hi)) {
-        throw std::invalid_argument("--set " + key + "=" + value + ": expected a number in [" + std::to_string(lo) +
-                                    ", " + std::to_string(hi) + "]");
-      }
-      return v;
-    };
+    auto num = [&](double lo, double hi) { return settingNumber(key, value, lo, hi); };
     if (key == "command_timeout_ms") s.command_timeout_ns = static_cast<std::int64_t>(num(1, 60000) * 1e6);
     else if (key == "startup_timeout_ms") s.startup_timeout_ns = static_cast<std::int64_t>(num(1, 600000) * 1e6);
     else if (key == "resend_ms") s.resend_ns = static_cast<std::int64_t>(num(1, 10000) * 1e6);

@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -326,17 +325,8 @@ void expectMultiContactHold(const std::string& scenario, int salt) {
 // tripped.
 TEST(BalanceRealtime, StandsThirtySecondsOnTheWallClock) {
   constexpr int kTicks = 30000;
-  std::string xml = readFile(repoDir() + "/deploy/qos/toro_qos.xml");
-  const std::string from = "<deadline><period><sec>0</sec><nanosec>10000000</nanosec></period></deadline>";
-  const std::string to = "<deadline><period><sec>0</sec><nanosec>100000000</nanosec></period></deadline>";
-  int replaced = 0;
-  for (std::size_t at = xml.find(from); at != std::string::npos; at = xml.find(from, at + to.size())) {
-    xml.replace(at, from.size(), to);
-    ++replaced;
-  }
-  ASSERT_GT(replaced, 0) << "the QoS file has no 10 ms realtime deadline";
   const std::string qos = freshDir("balance_realtime_qos") + "/qos.xml";
-  std::ofstream(qos) << xml;
+  ASSERT_GT(writeQosWithRealtimeDeadline(qos, 100'000'000), 0) << "the QoS file has no 10 ms realtime deadline";
   const ChainRun r =
       runChain("balance_realtime", 71, "stand", kTicks,
                {"--set", "realtime_max_lag=100", "--set", "qos_file=" + qos}, "realtime", 180s);

@@ -165,6 +165,21 @@ std::optional<double> jsonNumber(const std::string& json, const std::string& key
   return v;
 }
 
+int writeQosWithRealtimeDeadline(const std::string& path, long long deadline_ns) {
+  std::string xml = readFile(repoDir() + "/deploy/qos/toro_qos.xml");
+  const std::string from = "<deadline><period><sec>0</sec><nanosec>10000000</nanosec></period></deadline>";
+  const std::string to = "<deadline><period><sec>" + std::to_string(deadline_ns / 1'000'000'000) +
+                         "</sec><nanosec>" + std::to_string(deadline_ns % 1'000'000'000) +
+                         "</nanosec></period></deadline>";
+  int count = 0;
+  for (std::size_t at = xml.find(from); at != std::string::npos; at = xml.find(from, at + to.size())) {
+    xml.replace(at, from.size(), to);
+    ++count;
+  }
+  std::ofstream(path) << xml;
+  return count;
+}
+
 std::string binDir() { return TORO_TEST_BIN_DIR; }
 std::string launcherExe() { return binDir() + "/toro_launch"; }
 std::string repoDir() { return TORO_SOURCE_DIR; }

@@ -64,6 +64,10 @@ Recording readRecording(const std::string& path);
 /// missing or its value is not a number (e.g. null).
 std::optional<double> jsonNumber(const std::string& json, const std::string& key);
 
+/// Writes to `path` a copy of deploy/qos/toro_qos.xml whose 10 ms realtime deadlines are `deadline_ns`
+/// (relaxed supervision for tests on a shared machine). Returns how many deadlines were replaced.
+int writeQosWithRealtimeDeadline(const std::string& path, long long deadline_ns);
+
 std::string launcherExe();
 std::string binDir();
 std::string repoDir();

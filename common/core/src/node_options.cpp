@@ -1,6 +1,7 @@
 #include "toro/core/node_options.hpp"
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <stdexcept>
@@ -8,6 +9,27 @@
 namespace toro {
 
 const char* toString(RunMode mode) noexcept { return mode == RunMode::Lockstep ? "lockstep" : "realtime"; }
+
+std::optional<double> parseFiniteNumber(const std::string& text) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (...) {
+    return std::nullopt;
+  }
+  if (used != text.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+double settingNumber(const std::string& key, const std::string& value, double lo, double hi) {
+  const std::optional<double> v = parseFiniteNumber(value);
+  if (!v || !(*v >= lo && *v <= hi)) {
+    throw std::invalid_argument("--set " + key + "=" + value + ": expected a number in [" + std::to_string(lo) +
+                                ", " + std::to_string(hi) + "]");
+  }
+  return *v;
+}
 
 int domainFromEnvironment() {
   const char* env = std::getenv("TORO_DOMAIN_ID");

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <stdexcept>
+#include <string>
 
 #include "toro/core/node_options.hpp"
 #include "toro/core/step_stats.hpp"
@@ -47,6 +48,23 @@ TEST(CoreNodeOptions, RejectsBadFlags) {
   EXPECT_THROW(parse({"--ticks", "10"}, false), std::invalid_argument);  // only bridges take --ticks
   EXPECT_THROW(parse({"--set", "novalue"}), std::invalid_argument);
   EXPECT_THROW(parse({"--unknown"}), std::invalid_argument);
+}
+
+TEST(CoreNodeOptions, SettingNumbersAreWholeFiniteAndInRange) {
+  EXPECT_EQ(toro::parseFiniteNumber("2.5"), 2.5);
+  EXPECT_EQ(toro::parseFiniteNumber("-1e3"), -1000.0);
+  for (const char* bad : {"", "abc", "1.5x", " ", "nan", "inf", "-inf", "1e999"}) {
+    EXPECT_FALSE(toro::parseFiniteNumber(bad).has_value()) << "'" << bad << "'";
+  }
+  EXPECT_EQ(toro::settingNumber("resend_ms", "100", 1, 10000), 100.0);
+  try {
+    toro::settingNumber("resend_ms", "0", 1, 10000);
+    FAIL() << "out of range accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("--set resend_ms=0: expected a number in [1"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(toro::settingNumber("resend_ms", "", 0, 10), std::invalid_argument);
+  EXPECT_THROW(toro::settingNumber("resend_ms", "5ms", 0, 10), std::invalid_argument);
 }
 
 TEST(CoreStepStats, PercentilesOfKnownDistribution) {

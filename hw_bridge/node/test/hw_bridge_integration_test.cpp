@@ -57,15 +57,8 @@ std::string testBusFile(const std::string& dir, const std::string& data_bitrate 
 }
 
 std::string testQosFile(const std::string& dir) {
-  std::string xml = readFile(repoDir() + "/deploy/qos/toro_qos.xml");
-  const std::string from = "<deadline><period><sec>0</sec><nanosec>10000000</nanosec></period></deadline>";
-  const std::string to = "<deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>";
-  int count = 0;
-  for (std::size_t at = 0; (at = xml.find(from, at)) != std::string::npos; at += to.size(), ++count)
-    xml.replace(at, from.size(), to);
-  EXPECT_GT(count, 0) << "the QoS file has no 10 ms realtime deadline";
   const std::string path = dir + "/qos.xml";
-  std::ofstream(path) << xml;
+  EXPECT_GT(writeQosWithRealtimeDeadline(path, 200'000'000), 0) << "the QoS file has no 10 ms realtime deadline";
   return path;
 }
 

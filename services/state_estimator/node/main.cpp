@@ -57,20 +57,7 @@ NodeSettings settingsFrom(const NodeOptions& o) {
   for (const auto& kv : o.extra) {
     const auto eq = kv.find('=');
     const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
-    auto num = [&](double lo, double hi) {
-      std::size_t used = 0;
-      double v = 0;
-      try {
-        v = std::stod(value, &used);
-      } catch (...) {
-        used = 0;
-      }
-      if (used != value.size() || !(v >= lo && v <= hi)) {
-        throw std::invalid_argument("--set " + key + "=" + value + ": expected a number in [" +
-                                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
-      }
-      return v;
-    };
+    auto num = [&](double lo, double hi) { return settingNumber(key, value, lo, hi); };
     if (key == "source") {
       if (value != "estimate" && value != "truth") {
         throw std::invalid_argument("--set source=" + value + ": expected 'estimate' or 'truth'");

@@ -28,6 +28,14 @@ struct NodeOptions {
 std::optional<NodeOptions> parseNodeOptions(const std::string& process_name, int argc, char** argv,
                                             bool is_bridge);
 
+/// The whole of `text` as a finite number; nullopt for an empty text, trailing characters, NaN or Inf.
+/// Start-up only (the --set settings of the nodes).
+std::optional<double> parseFiniteNumber(const std::string& text);
+
+/// The value of the setting `--set key=value` as a number in [lo, hi]. Throws std::invalid_argument
+/// "--set key=value: expected a number in [lo, hi]" otherwise. Start-up only.
+double settingNumber(const std::string& key, const std::string& value, double lo, double hi);
+
 /// TORO_DOMAIN_ID parsed and range-checked (0..232, the RTPS port mapping limit). Throws on a bad value.
 int domainFromEnvironment();
 
