@@ -57,6 +57,11 @@ variables:
     description: sim_bridge only; pushes on the simulation clock, START_S:FX,FY,FZ:DURATION_S[:FRAME] separated
       by ';' (e.g. 1:100,0,0:0.1 = 100 N in +x on the pelvis at t = 1 s for 0.1 s), or none
 
+  bus_file:
+    default: ""
+    description: hw_bridge and drive_emulator (bridge=can); the CAN bus plan (YAML), "" = the shipped
+      hw_bridge/canopen/config/toro_buses.yaml; a relative path is relative to the current directory
+
   qos_file:
     default: ../qos/toro_qos.xml
     env: FASTRTPS_DEFAULT_PROFILES_FILE
@@ -81,7 +86,7 @@ processes:
     exe: drive_emulator
     # Runs the user-space bus hubs (<run_dir>/can) and the plant of the scenario (plant=placeholder: no Bullet).
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
-           --set, "plant=${plant}"]
+           --config, "${bus_file}", --set, "plant=${plant}"]
 
   - name: state_estimator
     when: controller == chain
@@ -128,4 +133,4 @@ processes:
     # The bridge ramps the drives to joint damping before it exits: give it time.
     stop_timeout_ms: 5000
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
-           --ticks, "${ticks}", --set, "realtime_max_lag=${realtime_max_lag}"]
+           --ticks, "${ticks}", --config, "${bus_file}", --set, "realtime_max_lag=${realtime_max_lag}"]

@@ -1,7 +1,7 @@
 // toro_report RUN_DIR: turns a run folder into summary.json and plots/*.svg.
 //
 // Reads health/<process>.json (each process's final counters) and recording/bridge.csv (the bridge's
-// per-tick recording) and writes:
+// per-tick recording; for CAN runs joined by tick with the drive emulator's ground_truth.csv) and writes:
 //   summary.json   fell or not, CoM figures (when ground truth was recorded), per-process ticks, deadline
 //                  misses and step times, safe-mode reasons, recording size; from recording/wbc.csv the QP
 //                  failures and the CoM error against the command; from estimator.csv the estimator's
@@ -56,15 +56,16 @@ Table readCsv(const fs::path& p) {
       start = end + 1;
     }
     if (k + 1 != t.names.size()) {
-      throw std::runtime_error(p.string() + ":" + std::to_string(row) + ": expected " + std::to_string(t.names.size()) +
-                               " columns");
+      throw std::runtime_error(p.string() + ":" + std::to_string(row) + ": expected " +
+                               std::to_string(t.names.size()) + " columns");
     }
   }
   return t;
 }
 
 // A minimal SVG line chart: one panel, several series against a shared x.
-void plot(const fs::path& path, const std::string& title, const std::string& ylabel, const std::vector<double>& x,
+void plot(const fs::path& path, const std::string& title, const std::string& ylabel,
+          const std::vector<double>& x,
           const std::vector<std::pair<std::string, const std::vector<double>*>>& series) {
   const double W = 900, H = 420, L = 70, R = 170, T = 40, B = 50;
   double xmin = x.empty() ? 0 : x.front(), xmax = x.empty() ? 1 : x.back(), ymin = INFINITY, ymax = -INFINITY;
@@ -81,19 +82,27 @@ void plot(const fs::path& path, const std::string& title, const std::string& yla
   if (xmax <= xmin) xmax = xmin + 1;
   auto X = [&](double v) { return L + (v - xmin) / (xmax - xmin) * (W - L - R); };
   auto Y = [&](double v) { return H - B - (v - ymin) / (ymax - ymin) * (H - T - B); };
-  static const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+  static const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e",
+                                 "#9467bd", "#8c564b", "#e377c2", "#17becf"};
   std::ofstream f(path);
-  f << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "' font-family='sans-serif' font-size='12'>\n"
-    << "<rect width='100%' height='100%' fill='white'/>\n<text x='" << W / 2 << "' y='22' text-anchor='middle' font-size='15'>" << title << "</text>\n"
-    << "<rect x='" << L << "' y='" << T << "' width='" << W - L - R << "' height='" << H - T - B << "' fill='none' stroke='#444'/>\n";
+  f << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H
+    << "' font-family='sans-serif' font-size='12'>\n"
+    << "<rect width='100%' height='100%' fill='white'/>\n<text x='" << W / 2
+    << "' y='22' text-anchor='middle' font-size='15'>" << title << "</text>\n"
+    << "<rect x='" << L << "' y='" << T << "' width='" << W - L - R << "' height='" << H - T - B
+    << "' fill='none' stroke='#444'/>\n";
   for (int i = 0; i <= 4; ++i) {
     const double yv = ymin + (ymax - ymin) * i / 4, xv = xmin + (xmax - xmin) * i / 4;
-    f << "<text x='" << L - 6 << "' y='" << Y(yv) + 4 << "' text-anchor='end'>" << std::setprecision(4) << yv << "</text>\n"
-      << "<line x1='" << L << "' x2='" << W - R << "' y1='" << Y(yv) << "' y2='" << Y(yv) << "' stroke='#ddd'/>\n"
-      << "<text x='" << X(xv) << "' y='" << H - B + 16 << "' text-anchor='middle'>" << std::setprecision(4) << xv << "</text>\n";
+    f << "<text x='" << L - 6 << "' y='" << Y(yv) + 4 << "' text-anchor='end'>" << std::setprecision(4) << yv
+      << "</text>\n"
+      << "<line x1='" << L << "' x2='" << W - R << "' y1='" << Y(yv) << "' y2='" << Y(yv)
+      << "' stroke='#ddd'/>\n"
+      << "<text x='" << X(xv) << "' y='" << H - B + 16 << "' text-anchor='middle'>" << std::setprecision(4)
+      << xv << "</text>\n";
   }
   f << "<text x='" << (L + W - R) / 2 << "' y='" << H - 12 << "' text-anchor='middle'>time [s]</text>\n"
-    << "<text x='16' y='" << H / 2 << "' transform='rotate(-90 16 " << H / 2 << ")' text-anchor='middle'>" << ylabel << "</text>\n";
+    << "<text x='16' y='" << H / 2 << "' transform='rotate(-90 16 " << H / 2 << ")' text-anchor='middle'>"
+    << ylabel << "</text>\n";
   const std::size_t stride = std::max<std::size_t>(1, x.size() / 2000);
   for (std::size_t s = 0; s < series.size(); ++s) {
     const auto& v = *series[s].second;
@@ -101,7 +110,8 @@ void plot(const fs::path& path, const std::string& title, const std::string& yla
     for (std::size_t i = 0; i < v.size() && i < x.size(); i += stride) {
       if (std::isfinite(v[i])) f << X(x[i]) << "," << Y(v[i]) << " ";
     }
-    f << "'/>\n<text x='" << W - R + 10 << "' y='" << T + 14 + 16 * s << "' fill='" << colors[s % 8] << "'>" << series[s].first << "</text>\n";
+    f << "'/>\n<text x='" << W - R + 10 << "' y='" << T + 14 + 16 * s << "' fill='" << colors[s % 8] << "'>"
+      << series[s].first << "</text>\n";
   }
   f << "</svg>\n";
 }
@@ -110,7 +120,7 @@ void plot(const fs::path& path, const std::string& title, const std::string& yla
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) ;
+  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
   return v[std::min(v.size() - 1, i == 0 ? 0 : i - 1)];
 }
 
@@ -169,7 +179,9 @@ int main(int argc, char** argv) {
       const std::string text = s.str();
       auto num = [&](const char* key) {
         std::smatch m;
-        return std::regex_search(text, m, std::regex(std::string("\"") + key + "\": ([-0-9.e+]+)")) ? m[1].str() : std::string("0");
+        return std::regex_search(text, m, std::regex(std::string("\"") + key + "\": ([-0-9.e+]+)"))
+                   ? m[1].str()
+                   : std::string("0");
       };
       std::uint64_t misses = 0;
       const std::regex r("\"role\": \"reader\", \"samples\": [0-9]+, \"deadline_missed\": ([0-9]+)");
@@ -177,10 +189,12 @@ int main(int argc, char** argv) {
         misses += std::stoull((*it)[1]);
       }
       total_misses += misses;
-      js << (first ? "" : ",") << "\n    \"" << p.stem().string() << "\": {\"ticks_processed\": " << num("ticks_processed")
-         << ", \"last_tick\": " << num("last_tick") << ", \"safe_reason\": " << num("safe_reason")
-         << ", \"reader_deadline_misses\": " << misses << ", \"step_time_us_p50\": " << num("step_time_us_p50")
-         << ", \"step_time_us_p99\": " << num("step_time_us_p99") << ", \"step_time_us_max\": " << num("step_time_us_max") << "}";
+      js << (first ? "" : ",") << "\n    \"" << p.stem().string()
+         << "\": {\"ticks_processed\": " << num("ticks_processed") << ", \"last_tick\": " << num("last_tick")
+         << ", \"safe_reason\": " << num("safe_reason") << ", \"reader_deadline_misses\": " << misses
+         << ", \"step_time_us_p50\": " << num("step_time_us_p50")
+         << ", \"step_time_us_p99\": " << num("step_time_us_p99")
+         << ", \"step_time_us_max\": " << num("step_time_us_max") << "}";
       first = false;
     }
   }
@@ -199,19 +213,46 @@ int main(int argc, char** argv) {
     std::cerr << "toro_report: " << e.what() << "\n";
     return 2;
   }
+  // CAN runs: hw_bridge has no ground truth, the drive emulator records it (ground_truth.csv, one row
+  // per bridge tick): joined here by tick, NaN where a tick has none.
+  if (!t.col("gt_com_x") && t.col("tick") && fs::exists(run / "recording" / "ground_truth.csv")) {
+    try {
+      const Table g = readCsv(run / "recording" / "ground_truth.csv");
+      const auto* gtick = g.col("tick");
+      std::map<long long, std::size_t> row_of_tick;
+      if (gtick) {
+        for (std::size_t i = 0; i < gtick->size(); ++i) row_of_tick[std::llround((*gtick)[i])] = i;
+      }
+      for (std::size_t c = 0; c < g.names.size() && gtick; ++c) {
+        if (g.names[c].rfind("gt_", 0) != 0) continue;
+        std::vector<double> v;
+        v.reserve(t.col("tick")->size());
+        for (double k : *t.col("tick")) {
+          const auto it = row_of_tick.find(std::llround(k));
+          v.push_back(it == row_of_tick.end() ? NAN : g.cols[c][it->second]);
+        }
+        t.names.push_back(g.names[c]);
+        t.cols.push_back(std::move(v));
+      }
+    } catch (const std::exception& e) {
+      std::cerr << "toro_report: " << e.what() << " (no ground truth in the summary)\n";
+    }
+  }
   const auto* time = t.col("time");
   if (!time || time->empty()) {
     std::cerr << "toro_report: " << rec.string() << " has no 'time' column or no rows\n";
     return 2;
   }
-  js << "  \"recording\": {\"file\": \"recording/bridge.csv\", \"rows\": " << time->size() << ", \"columns\": " << t.names.size()
-     << ", \"duration_s\": " << time->back() - time->front() << "},\n";
+  js << "  \"recording\": {\"file\": \"recording/bridge.csv\", \"rows\": " << time->size()
+     << ", \"columns\": " << t.names.size() << ", \"duration_s\": " << time->back() - time->front() << "},\n";
   const auto* safe = t.col("safe_reason");
   double safe_ticks = 0;
-  if (safe) for (double v : *safe) safe_ticks += v != 0;
+  if (safe)
+    for (double v : *safe) safe_ticks += v != 0;
   js << "  \"safe_mode_ticks\": " << safe_ticks << ",\n";
 
-  const auto *cx = t.col("gt_com_x"), *cy = t.col("gt_com_y"), *cz = t.col("gt_com_z"), *bz = t.col("gt_base_z");
+  const auto *cx = t.col("gt_com_x"), *cy = t.col("gt_com_y"), *cz = t.col("gt_com_z"),
+             *bz = t.col("gt_base_z");
   if (cx && cy && cz && bz && !cx->empty()) {
     double max_dev = 0, min_base = INFINITY;
     for (std::size_t i = 0; i < cx->size(); ++i) {
@@ -220,9 +261,11 @@ int main(int argc, char** argv) {
       min_base = std::min(min_base, (*bz)[i]);
     }
     const bool fell = min_base < 0.5 * bz->front();
-    js << "  \"ground_truth\": true,\n  \"fell\": " << (fell ? "true" : "false") << ",\n  \"com_initial\": [" << cx->front()
-       << ", " << cy->front() << ", " << cz->front() << "],\n  \"com_final\": [" << cx->back() << ", " << cy->back() << ", "
-       << cz->back() << "],\n  \"com_max_deviation_from_initial_m\": " << max_dev << ",\n  \"base_height_min_m\": " << min_base << ",\n";
+    js << "  \"ground_truth\": true,\n  \"fell\": " << (fell ? "true" : "false") << ",\n  \"com_initial\": ["
+       << cx->front() << ", " << cy->front() << ", " << cz->front() << "],\n  \"com_final\": [" << cx->back()
+       << ", " << cy->back() << ", " << cz->back()
+       << "],\n  \"com_max_deviation_from_initial_m\": " << max_dev
+       << ",\n  \"base_height_min_m\": " << min_base << ",\n";
   } else {
     js << "  \"ground_truth\": false,\n  \"fell\": null,\n";
   }
@@ -282,13 +325,15 @@ int main(int argc, char** argv) {
     // Settled: from 1 s after the first controlled tick (the impedance's transient from the spawn).
     double settled_max = NAN;
     for (std::size_t i = 0; i < com_error.size(); ++i) {
-      if (com_error_t[i] >= com_error_t.front() + 1.0) settled_max = std::isfinite(settled_max) ? std::max(settled_max, com_error[i]) : com_error[i];
+      if (com_error_t[i] >= com_error_t.front() + 1.0)
+        settled_max = std::isfinite(settled_max) ? std::max(settled_max, com_error[i]) : com_error[i];
     }
-    js << "  \"com_error_final_m\": " << num(com_error.back()) << ",\n  \"com_error_max_m\": "
-       << num(*std::max_element(com_error.begin(), com_error.end())) << ",\n  \"com_error_max_settled_m\": "
-       << num(settled_max) << ",\n";
+    js << "  \"com_error_final_m\": " << num(com_error.back())
+       << ",\n  \"com_error_max_m\": " << num(*std::max_element(com_error.begin(), com_error.end()))
+       << ",\n  \"com_error_max_settled_m\": " << num(settled_max) << ",\n";
   } else {
-    js << "  \"com_error_final_m\": null,\n  \"com_error_max_m\": null,\n  \"com_error_max_settled_m\": null,\n";
+    js << "  \"com_error_final_m\": null,\n  \"com_error_max_m\": null,\n  \"com_error_max_settled_m\": "
+          "null,\n";
   }
 
   // Estimator (estimator.csv): error of the estimate against ground truth while valid.
@@ -300,8 +345,10 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < valid.size(); ++i) {
       if (valid[i] == 0) continue;
       auto d = [&](const char* a, const char* b) { return (*est->col(a))[i] - (*est->col(b))[i]; };
-      const double ep = std::hypot(d("com_x", "true_com_x"), d("com_y", "true_com_y"), d("com_z", "true_com_z"));
-      const double ev = std::hypot(d("com_vx", "true_com_vx"), d("com_vy", "true_com_vy"), d("com_vz", "true_com_vz"));
+      const double ep =
+          std::hypot(d("com_x", "true_com_x"), d("com_y", "true_com_y"), d("com_z", "true_com_z"));
+      const double ev =
+          std::hypot(d("com_vx", "true_com_vx"), d("com_vy", "true_com_vy"), d("com_vz", "true_com_vz"));
       if (!std::isfinite(ep) || !std::isfinite(ev)) continue;
       max_p = std::max(max_p, ep);
       max_v = std::max(max_v, ev);
@@ -310,8 +357,9 @@ int main(int argc, char** argv) {
       ++n;
     }
     js << "  \"estimator\": {\"ticks_valid\": " << n << ", \"com_error_max_m\": " << num(n ? max_p : NAN)
-       << ", \"com_error_rms_m\": " << num(n ? std::sqrt(sp / n) : NAN) << ", \"com_velocity_error_max_mps\": "
-       << num(n ? max_v : NAN) << ", \"com_velocity_error_rms_mps\": " << num(n ? std::sqrt(sv / n) : NAN) << "},\n";
+       << ", \"com_error_rms_m\": " << num(n ? std::sqrt(sp / n) : NAN)
+       << ", \"com_velocity_error_max_mps\": " << num(n ? max_v : NAN)
+       << ", \"com_velocity_error_rms_mps\": " << num(n ? std::sqrt(sv / n) : NAN) << "},\n";
   } else {
     js << "  \"estimator\": null,\n";
   }
@@ -340,11 +388,12 @@ int main(int argc, char** argv) {
       }
     }
     const double span = wall.back() - wall.front();
-    js << "  \"timing\": {\"ticks\": " << fresh.size() << ", \"ticks_per_s\": "
-       << num(span > 0 ? static_cast<double>(fresh.size() - 1) / span : NAN) << ", \"missed_ticks\": " << missed
-       << ", \"command_lag_max_ticks\": " << lag_max << ", \"ticks_command_lag_over_3\": " << lag_over_3
-       << ", \"latency_us_p50\": " << num(percentile(latencies, 0.5)) << ", \"latency_us_p99\": "
-       << num(percentile(latencies, 0.99)) << ", \"latency_us_max\": "
+    js << "  \"timing\": {\"ticks\": " << fresh.size()
+       << ", \"ticks_per_s\": " << num(span > 0 ? static_cast<double>(fresh.size() - 1) / span : NAN)
+       << ", \"missed_ticks\": " << missed << ", \"command_lag_max_ticks\": " << lag_max
+       << ", \"ticks_command_lag_over_3\": " << lag_over_3
+       << ", \"latency_us_p50\": " << num(percentile(latencies, 0.5))
+       << ", \"latency_us_p99\": " << num(percentile(latencies, 0.99)) << ", \"latency_us_max\": "
        << num(latencies.empty() ? NAN : *std::max_element(latencies.begin(), latencies.end()))
        << ", \"wake_late_us_p99\": " << num(percentile(lateness, 0.99)) << ", \"wake_late_us_max\": "
        << num(lateness.empty() ? NAN : *std::max_element(lateness.begin(), lateness.end())) << "}\n";
@@ -362,19 +411,28 @@ int main(int argc, char** argv) {
     }
     return s;
   };
-  const std::vector<std::string> legs = {"r_hip_pitch", "r_knee", "r_ankle_pitch", "l_hip_pitch", "l_knee", "l_ankle_pitch"};
-  const std::vector<std::string> arms = {"waist_yaw", "r_shoulder_pitch", "r_elbow", "l_shoulder_pitch", "l_elbow"};
+  const std::vector<std::string> legs = {"r_hip_pitch", "r_knee", "r_ankle_pitch",
+                                         "l_hip_pitch", "l_knee", "l_ankle_pitch"};
+  const std::vector<std::string> arms = {"waist_yaw", "r_shoulder_pitch", "r_elbow", "l_shoulder_pitch",
+                                         "l_elbow"};
   plot(run / "plots" / "leg_joints.svg", "Leg joint positions", "q [rad]", *time, pick("q_", legs));
   plot(run / "plots" / "arm_joints.svg", "Waist and arm joint positions", "q [rad]", *time, pick("q_", arms));
-  plot(run / "plots" / "leg_torques.svg", "Applied leg torques", "tau [N m]", *time, pick("tau_applied_", legs));
-  plot(run / "plots" / "arm_torques.svg", "Applied waist and arm torques", "tau [N m]", *time, pick("tau_applied_", arms));
+  plot(run / "plots" / "leg_torques.svg", "Applied leg torques", "tau [N m]", *time,
+       pick("tau_applied_", legs));
+  plot(run / "plots" / "arm_torques.svg", "Applied waist and arm torques", "tau [N m]", *time,
+       pick("tau_applied_", arms));
   if (cx) {
     plot(run / "plots" / "com.svg", "CoM and base height (ground truth)", "[m]", *time,
          {{"com x", cx}, {"com y", cy}, {"com z", cz}, {"base z", bz}});
   }
-  if (safe) plot(run / "plots" / "safe_reason.svg", "Bridge safe-mode reason bits", "bits", *time, {{"safe_reason", safe}});
-  if (!com_error.empty()) plot(run / "plots" / "com_error.svg", "CoM error vs command (ground truth)", "[m]", com_error_t, {{"|x_c - x_c^cmd|", &com_error}});
-  std::cout << "toro_report: wrote " << (run / "summary.json").string() << " and " << (run / "plots").string() << "/\n";
+  if (safe)
+    plot(run / "plots" / "safe_reason.svg", "Bridge safe-mode reason bits", "bits", *time,
+         {{"safe_reason", safe}});
+  if (!com_error.empty())
+    plot(run / "plots" / "com_error.svg", "CoM error vs command (ground truth)", "[m]", com_error_t,
+         {{"|x_c - x_c^cmd|", &com_error}});
+  std::cout << "toro_report: wrote " << (run / "summary.json").string() << " and " << (run / "plots").string()
+            << "/\n";
   if (!errors.empty()) {
     std::cerr << "toro_report: " << errors;
     return 2;

@@ -6,8 +6,8 @@
 // The physics is SYNC-driven: once the SYNC of every bus that is not off has arrived (or
 // `sync_gather_us`, default 3000, after the first one: a SYNC that never comes), the drives commit
 // their synchronous RPDOs, the plant steps one period with the torques they apply, and the TPDOs and
-// sensor PDOs go out carrying the state after the step. Without SYNC the world waits (the bridge is
-// not running). One step per bridge cycle: the buses deliver their SYNCs up to a bus time apart, and
+// sensor PDOs go out carrying the state after the step (see step()). Without SYNC the world waits.
+// One step per bridge cycle: the buses deliver their SYNCs up to a bus time apart, and
 // more on a loaded machine; stepping on a partial set (the former 700 us gather, and a step for every
 // further SYNC read from one bus) let the physics run up to one step per bus per cycle ahead of the
 // controller, and a late emulator never caught up (five steps per cycle of backlog).
@@ -20,14 +20,19 @@
 // BUS is the bus name (right_leg) or interface (can0); NODE the node id. Fields may be separated by
 // spaces or ':' (drive_fault:right_leg:4@2.5). Killing the emulator = just kill the process.
 //
-// DDS: only its health (10 Hz). Recording: <run_dir>/recording/drive_emulator.csv, one row per step:
-// step, time, base (pelvis) position and CoM height from the plant's ground truth, applied torques.
+// DDS: only its health (10 Hz). Recording: <run_dir>/recording/ground_truth.csv, one row per step:
+// tick (the bridge cycle whose SYNC started the step: its RobotState carries the state after the
+// step), time (simulated, after the step), the plant's ground truth in sim_bridge's gt_* columns
+// (toro/sim/truth_columns.hpp; toro_report joins them to the bridge's recording by tick), and the
+// torque every drive applied during the step (tau_applied_<joint>).
+#include <poll.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -44,6 +49,7 @@
 #include "toro/recording/csv_recorder.hpp"
 #include "toro/sim/bullet_world_plant.hpp"
 #include "toro/sim/placeholder_plant.hpp"
+#include "toro/sim/truth_columns.hpp"
 #include "toro/sim/world_config.hpp"
 #include "toro_can/userspace_bus.hpp"
 #include "toro_canopen/bus_emulator.hpp"
@@ -246,10 +252,7 @@ class DriveEmulator {
         }
         rt_.pollOperatorRequests([](const msg::OperatorRequest&) {});
       }
-      if (got == 0) {
-        timespec ts{0, 20'000};
-        clock_nanosleep(CLOCK_MONOTONIC, 0, &ts, nullptr);
-      }
+      if (got == 0) waitForWork(last_tick + std::chrono::milliseconds(1));
     }
     refreshStatus();
     rt_.finish(msg::PROCESS_STOPPING, 0, steps_, steps_, status_);
@@ -269,6 +272,32 @@ class DriveEmulator {
     bool sync_pending;
     Clock::time_point sync_at;
   };
+
+  // Sleeps until a bus that is being read has a frame, the SYNC gather ends, or `next_tick` (the
+  // devices' 1 ms tick). The buses that hold a SYNC are not read until the step, so their sockets are
+  // left out (they stay readable). Was a 20 us sleep loop: ~85 % of a core, on a 2-core machine that
+  // runs the whole stack, the CPU the controllers needed. Bounded: one ppoll, at most 1 ms.
+  void waitForWork(Clock::time_point next_tick) noexcept {
+    std::array<pollfd, 16> fds{};
+    nfds_t n = 0;
+    for (const auto& b : buses_) {
+      if (b.sync_pending) continue;
+      const int fd = b.bus->pollFd();
+      if (fd < 0) {  // a bus without a descriptor: poll it again shortly
+        timespec ts{0, 20'000};
+        clock_nanosleep(CLOCK_MONOTONIC, 0, &ts, nullptr);
+        return;
+      }
+      fds[n++] = pollfd{fd, POLLIN, 0};
+    }
+    auto until = next_tick;
+    if (anySyncPending())
+      until = std::min(until, firstSync() + std::chrono::nanoseconds(settings_.sync_gather_ns));
+    const auto left = std::max(until - Clock::now(), Clock::duration::zero());
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(left).count();
+    const timespec ts{static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
+    ::ppoll(fds.data(), n, &ts, nullptr);
+  }
 
   bool anySyncPending() const noexcept {
     return std::any_of(buses_.begin(), buses_.end(), [](const Bus& b) { return b.sync_pending; });
@@ -329,7 +358,12 @@ class DriveEmulator {
   }
 
   // One physics period: commit RPDOs (the drives see SYNC), step with the applied torques, answer
-  // with the state after the step. Real-time safe: no allocation.
+  // with the state after the step, i.e. the state at the end of the period, sampled just before the
+  // next SYNC. Real CiA 402 drives sample at the SYNC, one period earlier: the emulator's plant is one
+  // period ahead of real hardware, which makes up for the emulation's own latency (hubs, physics, a
+  // shared CPU): answering at the SYNC (tried) put the answers ~0.7 ms after the SYNC with a state
+  // one period older, and the balance chain fell on this 2-core machine. Real-time safe: no
+  // allocation.
   void step(Clock::time_point now) noexcept {
     canfd_frame sync{};
     canopen::encodeSync(sync);
@@ -499,21 +533,20 @@ class DriveEmulator {
 
   void openRecording(const std::string& dir) {
     std::filesystem::create_directories(dir);
-    std::vector<std::string> cols{"step", "time", "gt_base_x", "gt_base_y", "gt_base_z", "gt_com_z"};
+    std::vector<std::string> cols{"tick", "time"};
+    sim::appendGroundTruthColumns(cols);
     for (auto j : kJointNames) cols.push_back("tau_applied_" + std::string(j));
     row_.assign(cols.size(), 0.0);
-    recorder_ = std::make_unique<recording::CsvRecorder>(dir + "/drive_emulator.csv", cols);
+    recorder_ = std::make_unique<recording::CsvRecorder>(dir + "/ground_truth.csv", cols);
   }
 
   void recordRow() noexcept {
     std::size_t i = 0;
-    row_[i++] = static_cast<double>(steps_);
+    row_[i++] = static_cast<double>(steps_ - 1);
     row_[i++] = plant_->time();
     plant_->readGroundTruth(truth_);
-    row_[i++] = truth_.base_position.x;
-    row_[i++] = truth_.base_position.y;
-    row_[i++] = truth_.base_position.z;
-    row_[i++] = truth_.com_position.z;
+    sim::writeGroundTruthRow(truth_, row_.data() + i);
+    i += sim::kGroundTruthColumnCount;
     for (double t : tau_) row_[i++] = t;
     recorder_->record(row_);
   }

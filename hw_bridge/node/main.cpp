@@ -3,9 +3,12 @@
 // Start-up: bus file (`--config FILE`, default hw_bridge/canopen/config/toro_buses.yaml; transport
 // socketcan|userspace is in the file), joint coverage and bus-load check (refused above the limit,
 // exit 2), one bus endpoint per plan bus, SDO configuration and NMT start of every drive and sensor.
-// Then every 1 ms on CLOCK_MONOTONIC (clock_nanosleep TIMER_ABSTIME): poll the master, publish
-// RobotState (robot joint order, IMU, F/T -> contact wrenches), take the newest JointCommand, check it
-// (bridge::checkCommand), send torques (or the safe-state output) to the drives.
+// Then every 1 ms on CLOCK_MONOTONIC (clock_nanosleep TIMER_ABSTIME): poll the master, take the newest
+// JointCommand, check it (bridge::checkCommand), send torques (or the safe-state output) to the drives
+// with SYNC, wait (on the bus sockets) until every drive and sensor has answered that SYNC, at most
+// `feedback_wait_us` (950) after the cycle start, and publish that answer as RobotState of the tick
+// (robot joint order, IMU, F/T -> contact wrenches). An incomplete answer is published as it is (the
+// devices that did not answer keep their previous value) and counted (late_feedback= in the health).
 //
 // Safe mode (sticky, only OP_REARM leaves it): malformed command, command watchdog on the header tick,
 // DDS deadline, operator request, no first command within the start-up timeout, and every master
@@ -14,9 +17,11 @@
 // joint damping -kd*dq within the torque limits (the master's own output while it is faulted).
 // OP_REARM re-arms the master first and the supervisor only when that succeeds.
 //
-// Every tick's output to the drives (target torque and controlword as encoded by the master) is
-// recorded in <run_dir>/recording/hw_bridge.csv. SIGINT/SIGTERM: safe-state output for
-// `stop_cycles`, then the drives are disabled and put to NMT pre-operational, exit 0.
+// Recording (<run_dir>/recording/): hw_bridge.csv, every tick's output to the drives (target torque
+// and controlword as encoded by the master); bridge.csv, the published state in sim_bridge's columns;
+// bridge_timing.csv, the cycle's timing (sim_bridge's columns + the SYNC -> answer time). SIGINT/SIGTERM:
+// safe-state output for `stop_cycles`, then the drives are disabled and put to NMT pre-operational, exit 0.
+#include <poll.h>
 #include <time.h>
 
 #include <algorithm>
@@ -54,6 +59,7 @@ struct HwSettings {
   std::int64_t connect_timeout_ns = 30'000'000'000;  // waiting for the buses (emulator start-up)
   std::uint64_t stop_cycles = 50;                    // safe-state output before NMT stop on exit
   double contact_threshold_n = 20.0;                 // F/T normal force above which a contact is "in contact"
+  std::int64_t feedback_wait_ns = 950'000;  // publish by this long after the cycle start at the latest
 };
 
 HwSettings settingsFrom(const NodeOptions& o) {
@@ -72,6 +78,8 @@ HwSettings settingsFrom(const NodeOptions& o) {
       s.stop_cycles = static_cast<std::uint64_t>(num(1, 10000));
     else if (key == "contact_threshold_n")
       s.contact_threshold_n = num(0, 10000);
+    else if (key == "feedback_wait_us")
+      s.feedback_wait_ns = static_cast<std::int64_t>(num(0, 100000) * 1e3);
     else if (key == "plant")
       continue;  // sim_bridge variable the launcher may pass to every bridge
     else
@@ -134,6 +142,17 @@ class HwBridge {
     }
     if (imu_index_ < 0) throw std::invalid_argument(plan_.sourceFile + ": the bus plan has no IMU");
 
+    tpdo_before_.assign(n, 0);
+    qd_used_.assign(n, 0.0);
+    pdo_before_.assign(master_->sensorCount(), 0);
+    for (std::size_t b = 0; b < master_->busCount(); ++b) {
+      const int fd = master_->bus(b).pollFd();
+      if (fd < 0) {
+        poll_fds_.clear();
+        break;
+      }
+      poll_fds_.push_back(pollfd{fd, POLLIN, 0});
+    }
     tau_robot_.assign(kNumJoints, 0.0);
     cmd_damping_.assign(kNumJoints, 0.0);
     tau_plan_.assign(n, 0.0);
@@ -169,6 +188,7 @@ class HwBridge {
     const std::int64_t period_ns = static_cast<std::int64_t>(std::llround(1e9 / plan_.rateHz));
     std::int64_t next_ns = monotonicNs();
     const std::int64_t start_ns = next_ns;
+    start_ns_ = start_ns;
     std::uint64_t stopping = 0;  // cycles of safe-state output left after a stop request
     bool stop_requested = false;
     while (true) {
@@ -201,15 +221,26 @@ class HwBridge {
         std::cerr << "hw_bridge: stopping at tick " << tick_ << ": safe-state output for " << stopping
                   << " cycles\n";
       }
+      // The command goes out with SYNC at the start of the cycle; the drives answer SYNC k with their
+      // PDOs, and the state published for tick k is that answer.
+      snapshotPdoCounts();
+      const std::int64_t sync_ns = monotonicNs();
+      sendCommand(now, stop_requested);
+      // Bounded from the scheduled cycle start, so that publishing and recording end within the period.
+      const bool answered = awaitFeedback(next_ns + settings_.feedback_wait_ns);
+      const std::int64_t feedback_ns = monotonicNs() - sync_ns;
+      if (!answered && feedback_complete_) ++late_feedback_;
+      superviseMaster();
       // Nothing is published before every device has reported once: a controller must never see
       // the zeros of a feedback that has not arrived yet.
       if (feedbackComplete())
         publishState();
       else if (!silent_reported_ && tick_ >= kSilentReportTicks)
         reportSilentDevices();
-      sendCommand(now, stop_requested);
-      if (recorder_) recordRow(now);
-      rt_.stepStats().record(monotonicNs() - t0);
+      if (recorder_) recordRow();
+      const std::int64_t t1 = monotonicNs();
+      rt_.stepStats().record(t1 - t0);
+      recordTiming(t0 - next_ns, t1 - t0, feedback_ns, answered);
       ++tick_;
       if (tick_ % 100 == 0) {
         refreshStatus();
@@ -222,12 +253,55 @@ class HwBridge {
     rt_.finish(safety_.safe() ? msg::PROCESS_SAFE : msg::PROCESS_STOPPING, safety_.reasons(), tick_, tick_,
                status_);
     if (recorder_) recorder_->sync();
+    if (timing_recorder_) timing_recorder_->sync();
+    if (state_recorder_) state_recorder_->sync();
     std::cerr << "hw_bridge: drives disabled, NMT pre-operational; stopped at tick " << tick_ << " ("
               << status_ << ")\n";
     return 0;
   }
 
  private:
+  // PDO counts of every device before the SYNC, so that awaitFeedback() can tell its answers.
+  void snapshotPdoCounts() noexcept {
+    for (std::size_t p = 0; p < master_->jointCount(); ++p) tpdo_before_[p] = master_->drive(p).tpdoCount;
+    for (std::size_t i = 0; i < master_->sensorCount(); ++i)
+      pdo_before_[i] = master_->sensorStatus(i).pdoCount;
+  }
+
+  bool allAnswered() const noexcept {
+    for (std::size_t p = 0; p < master_->jointCount(); ++p) {
+      if (master_->drive(p).tpdoCount == tpdo_before_[p]) return false;
+    }
+    for (std::size_t i = 0; i < master_->sensorCount(); ++i) {
+      if (master_->sensorStatus(i).pdoCount == pdo_before_[i]) return false;
+    }
+    return true;
+  }
+
+  // Waits until every drive and sensor has sent a PDO since the SYNC (their answer to it), sleeping on
+  // the bus sockets, at most until `deadline_ns` (monotonic). Returns whether all answered. Before,
+  // the answers were read only at the next cycle's start, and whether they had arrived by then (bus
+  // time ~0.6 ms, plus the emulator's physics step) was a coin toss: the state published was one or
+  // two cycles old at random. A PDO of the previous SYNC that arrives after the snapshot counts as an
+  // answer (the bus keeps frame order, so only a late one can). Real-time: bounded (deadline and 64
+  // polls), no allocation, no exceptions; blocks at most until the deadline.
+  bool awaitFeedback(std::int64_t deadline_ns) noexcept {
+    for (int guard = 0; guard < 64; ++guard) {
+      master_->poll(Clock::now());
+      if (allAnswered()) return true;
+      const std::int64_t left = deadline_ns - monotonicNs();
+      if (left <= 0) return false;
+      const timespec ts{static_cast<time_t>(left / 1'000'000'000), static_cast<long>(left % 1'000'000'000)};
+      if (poll_fds_.empty()) {  // a bus without a descriptor (in-process test bus): poll again shortly
+        const timespec nap{0, std::min<long>(ts.tv_nsec, 50'000)};
+        clock_nanosleep(CLOCK_MONOTONIC, 0, &nap, nullptr);
+      } else {
+        ::ppoll(poll_fds_.data(), poll_fds_.size(), &ts, nullptr);
+      }
+    }
+    return allAnswered();
+  }
+
   bool feedbackComplete() noexcept {
     if (feedback_complete_) return true;
     for (std::size_t p = 0; p < master_->jointCount(); ++p) {
@@ -322,6 +396,9 @@ class HwBridge {
       if (has_cmd_damping_)
         std::copy(command_.damping().begin(), command_.damping().end(), cmd_damping_.begin());
       last_command_tick_ = k;
+      // State -> torque latency (bridge stamp of the RobotState it answers -> arrival). Diagnostics.
+      command_latency_ns_ = monotonicNs() - command_.header().bridge_stamp_ns();
+      fresh_command_ = true;
       ever_commanded_ = true;
     }
   }
@@ -364,6 +441,10 @@ class HwBridge {
   // older than the PDO timeout (the master's rule).
   void sendCommand(Clock::time_point now, bool stopping) noexcept {
     const auto& fb = master_->feedback();
+    // The velocity a damping output uses this cycle (recorded as qd_<j>; the feedback is read again
+    // after the SYNC).
+    for (std::size_t p = 0; p < qd_used_.size(); ++p)
+      qd_used_[p] = master_->pdoAge(p, now) <= pdo_timeout_ ? fb.velocity[p] : 0.0;
     const bool safe_output = stopping || safety_.safe() || !ever_commanded_ || damping_mode_;
     const bool use_sender = damping_mode_ && has_cmd_damping_ && !safety_.safe() && !stopping;
     if (safe_output && !use_sender) {
@@ -431,6 +512,48 @@ class HwBridge {
                                                                             : msg::BRIDGE_STARTING);
     state_.safe_reason(safety_.reasons());
     state_writer_->write(state_);
+    if (state_recorder_) recordState();
+  }
+
+  // recording/bridge.csv, sim_bridge's columns without the ground truth (the drive emulator records
+  // that, toro_report joins it by tick): tick, time, safe_reason, q_/qd_/tau_measured_<j> as
+  // published for the tick, tau_applied_<j> = the torque sent to the drive this cycle (N·m, as
+  // encoded), then per contact fx..tz (sensor frame) and <contact>_contact. Only ticks with a
+  // published state have a row. Real-time safe (CsvRecorder::record).
+  void openStateRecording(const std::string& dir) {
+    std::vector<std::string> cols{"tick", "time", "safe_reason"};
+    for (const char* group : {"q", "qd", "tau_measured", "tau_applied"}) {
+      for (auto j : kJointNames) cols.push_back(std::string(group) + "_" + std::string(j));
+    }
+    for (std::size_t c = 0; c < kNumContacts; ++c) {
+      const std::string name(kContactNames[c]);
+      for (const char* a : {"fx", "fy", "fz", "tx", "ty", "tz"}) cols.push_back(name + "_" + a);
+      cols.push_back(name + "_contact");
+    }
+    state_row_.assign(cols.size(), 0.0);
+    state_recorder_ = std::make_unique<recording::CsvRecorder>(dir + "/bridge.csv", cols);
+  }
+
+  void recordState() noexcept {
+    std::size_t i = 0;
+    state_row_[i++] = static_cast<double>(tick_);
+    state_row_[i++] = state_.header().time();
+    state_row_[i++] = static_cast<double>(safety_.reasons());
+    for (const auto* v : {&state_.joint_position(), &state_.joint_velocity(), &state_.joint_torque()}) {
+      for (double x : *v) state_row_[i++] = x;
+    }
+    for (std::size_t r = 0; r < kNumJoints; ++r) {
+      const std::size_t p = static_cast<std::size_t>(map_.plan_of_robot[r]);
+      state_row_[i++] = scaling_[p].torqueNm(master_->drive(p).lastTargetPermille);
+    }
+    for (std::size_t c = 0; c < kNumContacts; ++c) {
+      const auto& w = state_.contacts()[c].measured_wrench();
+      for (double x :
+           {w.force().x(), w.force().y(), w.force().z(), w.torque().x(), w.torque().y(), w.torque().z()})
+        state_row_[i++] = x;
+      state_row_[i++] = state_.contacts()[c].in_contact() ? 1.0 : 0.0;
+    }
+    state_recorder_->record(state_row_);
   }
 
   // Columns: tick, time, safe_reason, master_state, master_faults, command_status, then per joint
@@ -446,9 +569,35 @@ class HwBridge {
     }
     row_.assign(cols.size(), 0.0);
     recorder_ = std::make_unique<recording::CsvRecorder>(dir + "/hw_bridge.csv", cols);
+    openStateRecording(dir);
+    // Same first seven columns as sim_bridge's bridge_timing.csv (toro_report reads them), then the
+    // CAN round trip: feedback_us = SYNC sent -> every PDO answering it read (or the wait ended),
+    // feedback_complete = 1 when all answered within feedback_wait_us.
+    timing_recorder_ = std::make_unique<recording::CsvRecorder>(
+        dir + "/bridge_timing.csv",
+        std::vector<std::string>{"tick", "wall_s", "command_tick", "fresh_command", "latency_us",
+                                 "wake_late_us", "step_us", "feedback_us", "feedback_complete"},
+        1u << 20);
   }
 
-  void recordRow(Clock::time_point now) noexcept {
+  // One row per cycle of bridge_timing.csv. Real-time safe (CsvRecorder::record).
+  void recordTiming(std::int64_t wake_late_ns, std::int64_t step_ns, std::int64_t feedback_ns,
+                    bool answered) noexcept {
+    if (!timing_recorder_) return;
+    const std::array<double, 9> row{static_cast<double>(tick_),
+                                    static_cast<double>(monotonicNs() - start_ns_) * 1e-9,
+                                    static_cast<double>(last_command_tick_),
+                                    fresh_command_ ? 1.0 : 0.0,
+                                    fresh_command_ ? static_cast<double>(command_latency_ns_) * 1e-3 : -1.0,
+                                    static_cast<double>(wake_late_ns) * 1e-3,
+                                    static_cast<double>(step_ns) * 1e-3,
+                                    static_cast<double>(feedback_ns) * 1e-3,
+                                    answered ? 1.0 : 0.0};
+    timing_recorder_->record(row);
+    fresh_command_ = false;
+  }
+
+  void recordRow() noexcept {
     std::size_t i = 0;
     row_[i++] = static_cast<double>(tick_);
     row_[i++] = static_cast<double>(tick_) / plan_.rateHz;
@@ -456,7 +605,6 @@ class HwBridge {
     row_[i++] = static_cast<double>(static_cast<int>(master_->state()));
     row_[i++] = static_cast<double>(master_->activeFaults());
     row_[i++] = static_cast<double>(static_cast<int>(last_status_));
-    const auto& fb = master_->feedback();
     for (int g = 0; g < 4; ++g) {
       for (std::size_t r = 0; r < kNumJoints; ++r) {
         const std::size_t p = static_cast<std::size_t>(map_.plan_of_robot[r]);
@@ -472,7 +620,7 @@ class HwBridge {
             row_[i++] = d.lastControlword;
             break;
           default:
-            row_[i++] = master_->pdoAge(p, now) <= pdo_timeout_ ? fb.velocity[p] : 0.0;
+            row_[i++] = qd_used_[p];
             break;
         }
       }
@@ -480,16 +628,19 @@ class HwBridge {
     recorder_->record(row_);
   }
 
-  // Health text, formatted into preallocated storage (no allocation at 10 Hz).
+  // Health text, formatted into preallocated storage (no allocation at 10 Hz). The fault text comes
+  // first: the health message is bounded and the counters matter less than the cause.
   void refreshStatus() noexcept {
     char buf[256];
     std::snprintf(
         buf, sizeof buf,
-        "%s master=%s reasons=%u malformed=%llu late=%llu watchdog=%llu overruns=%llu rearms=%u%s%s",
+        "%s master=%s reasons=%u%s%s malformed=%llu late=%llu watchdog=%llu overruns=%llu late_feedback=%llu "
+        "rearms=%u",
         safety_.safe() ? "SAFE" : "running", canopen::toString(master_->state()), safety_.reasons(),
-        static_cast<unsigned long long>(malformed_commands_), static_cast<unsigned long long>(late_commands_),
-        static_cast<unsigned long long>(watchdog_trips_), static_cast<unsigned long long>(overruns_),
-        safety_.rearmCount(), fault_text_[0] ? " " : "", fault_text_.data());
+        fault_text_[0] ? " " : "", fault_text_.data(), static_cast<unsigned long long>(malformed_commands_),
+        static_cast<unsigned long long>(late_commands_), static_cast<unsigned long long>(watchdog_trips_),
+        static_cast<unsigned long long>(overruns_), static_cast<unsigned long long>(late_feedback_),
+        safety_.rearmCount());
     status_.assign(buf);
   }
 
@@ -508,7 +659,13 @@ class HwBridge {
   msg::JointCommand command_;
   bridge::CommandLimits limits_;
   bridge::SafetySupervisor safety_;
-  std::unique_ptr<recording::CsvRecorder> recorder_;
+  std::unique_ptr<recording::CsvRecorder> recorder_, timing_recorder_, state_recorder_;
+  std::vector<double> state_row_, qd_used_;
+  std::vector<std::uint64_t> tpdo_before_, pdo_before_;
+  std::vector<pollfd> poll_fds_;
+  std::int64_t start_ns_ = 0, command_latency_ns_ = 0;
+  std::uint64_t late_feedback_ = 0;
+  bool fresh_command_ = false;
   canopen::CommandStatus last_status_ = canopen::CommandStatus::NotStarted;
   std::array<char, 160> fault_text_{};
   std::string status_;

@@ -27,12 +27,13 @@
 
 #include "toro/bridge/safety.hpp"
 #include "toro/core/shutdown.hpp"
-#include "toro/node/runtime.hpp"
 #include "toro/node/convert.hpp"
+#include "toro/node/runtime.hpp"
 #include "toro/node/stage.hpp"
 #include "toro/recording/csv_recorder.hpp"
 #include "toro/sim/bullet_world_plant.hpp"
 #include "toro/sim/placeholder_plant.hpp"
+#include "toro/sim/truth_columns.hpp"
 
 namespace {
 
@@ -85,7 +86,8 @@ ScheduledPush parsePush(const std::string& value) {
     f[k] = number(parts[1].substr(b, e - b), "force component");
     b = e + 1;
   }
-  if (b <= parts[1].size()) throw std::invalid_argument(what + "force needs exactly three components FX,FY,FZ");
+  if (b <= parts[1].size())
+    throw std::invalid_argument(what + "force needs exactly three components FX,FY,FZ");
   p.force = Vec3{f[0], f[1], f[2]};
   p.duration_s = number(parts[2], "duration");
   if (p.start_s < 0 || p.duration_s <= 0 || p.duration_s > 60) {
@@ -98,10 +100,11 @@ ScheduledPush parsePush(const std::string& value) {
 struct BridgeSettings {
   std::int64_t resend_ns = 100'000'000;           // lockstep: re-publish the waiting tick
   std::int64_t command_timeout_ns = 500'000'000;  // lockstep: no command for the tick -> safe mode
-  std::int64_t startup_timeout_ns = 15'000'000'000;  // no first command -> safe mode (reader timer not started)
-  std::uint64_t realtime_max_lag = 3;             // realtime watchdog [ticks]
-  double safe_damping = 20.0;                     // [N m s/rad]
-  std::vector<ScheduledPush> pushes;              // in start order
+  std::int64_t startup_timeout_ns =
+      15'000'000'000;                  // no first command -> safe mode (reader timer not started)
+  std::uint64_t realtime_max_lag = 3;  // realtime watchdog [ticks]
+  double safe_damping = 20.0;          // [N m s/rad]
+  std::vector<ScheduledPush> pushes;   // in start order
 };
 
 BridgeSettings settingsFrom(const NodeOptions& o) {
@@ -110,11 +113,16 @@ BridgeSettings settingsFrom(const NodeOptions& o) {
     const auto eq = kv.find('=');
     const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
     auto num = [&](double lo, double hi) { return settingNumber(key, value, lo, hi); };
-    if (key == "command_timeout_ms") s.command_timeout_ns = static_cast<std::int64_t>(num(1, 60000) * 1e6);
-    else if (key == "startup_timeout_ms") s.startup_timeout_ns = static_cast<std::int64_t>(num(1, 600000) * 1e6);
-    else if (key == "resend_ms") s.resend_ns = static_cast<std::int64_t>(num(1, 10000) * 1e6);
-    else if (key == "realtime_max_lag") s.realtime_max_lag = static_cast<std::uint64_t>(num(1, 1000));
-    else if (key == "safe_damping") s.safe_damping = num(0, 200);
+    if (key == "command_timeout_ms")
+      s.command_timeout_ns = static_cast<std::int64_t>(num(1, 60000) * 1e6);
+    else if (key == "startup_timeout_ms")
+      s.startup_timeout_ns = static_cast<std::int64_t>(num(1, 600000) * 1e6);
+    else if (key == "resend_ms")
+      s.resend_ns = static_cast<std::int64_t>(num(1, 10000) * 1e6);
+    else if (key == "realtime_max_lag")
+      s.realtime_max_lag = static_cast<std::uint64_t>(num(1, 1000));
+    else if (key == "safe_damping")
+      s.safe_damping = num(0, 200);
     else if (key == "push") {
       // "none", or pushes separated by ';' (the deploy profile always passes the variable).
       if (value == "none") continue;
@@ -125,13 +133,12 @@ BridgeSettings settingsFrom(const NodeOptions& o) {
           b = i + 1;
         }
       }
-    }
-    else if (key == "plant") {
+    } else if (key == "plant") {
       if (value != "bullet" && value != "placeholder") {
         throw std::invalid_argument("--set plant=" + value + ": expected bullet or placeholder");
       }
-    }
-    else throw std::invalid_argument("--set " + key + ": unknown sim_bridge setting");
+    } else
+      throw std::invalid_argument("--set " + key + ": unknown sim_bridge setting");
   }
   std::stable_sort(s.pushes.begin(), s.pushes.end(),
                    [](const ScheduledPush& a, const ScheduledPush& b) { return a.start_s < b.start_s; });
@@ -143,7 +150,8 @@ class SimBridge {
   SimBridge(const NodeOptions& o, std::unique_ptr<sim::Plant> plant)
       : rt_(o), settings_(settingsFrom(o)), plant_(std::move(plant)) {
     const std::size_t n = plant_->numJoints();
-    state_writer_ = rt_.participant().makeWriter<msg::RobotState>(dds::topics::kRobotState, rt_.periodicProfile());
+    state_writer_ =
+        rt_.participant().makeWriter<msg::RobotState>(dds::topics::kRobotState, rt_.periodicProfile());
     command_reader_ = rt_.participant().makeReader<msg::JointCommand>(dds::topics::kJointCommand,
                                                                       rt_.periodicProfile(), &rt_.notifier());
     node::reserveJointSequences(state_);
@@ -155,7 +163,8 @@ class SimBridge {
     limits_.num_joints = n;
     limits_.max_tick_lag = o.mode == RunMode::Lockstep ? 0 : settings_.realtime_max_lag;
     if (plant_->hasGroundTruth()) {
-      truth_writer_ = rt_.participant().makeWriter<msg::GroundTruth>(dds::topics::kGroundTruth, rt_.periodicProfile());
+      truth_writer_ =
+          rt_.participant().makeWriter<msg::GroundTruth>(dds::topics::kGroundTruth, rt_.periodicProfile());
     }
     for (const auto& p : settings_.pushes) {
       // A zero push of no duration only checks that the plant can push this frame.
@@ -165,8 +174,8 @@ class SimBridge {
       }
     }
     if (!o.run_dir.empty()) openRecording(o.run_dir + "/recording");
-    std::cerr << "sim_bridge: " << plant_->describe() << "; mode " << toString(o.mode) << ", domain " << o.domain
-              << "\n";
+    std::cerr << "sim_bridge: " << plant_->describe() << "; mode " << toString(o.mode) << ", domain "
+              << o.domain << "\n";
   }
 
   ~SimBridge() {
@@ -186,7 +195,8 @@ class SimBridge {
         rt_.notifier().waitFor(milliseconds(5));
       } else {
         next_tick_ns += static_cast<std::int64_t>(plant_->period() * 1e9);
-        timespec ts{static_cast<time_t>(next_tick_ns / 1'000'000'000), static_cast<long>(next_tick_ns % 1'000'000'000)};
+        timespec ts{static_cast<time_t>(next_tick_ns / 1'000'000'000),
+                    static_cast<long>(next_tick_ns % 1'000'000'000)};
         clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
       }
       have_command_for_tick |= drainCommands();
@@ -196,7 +206,8 @@ class SimBridge {
 
       bool advance = false;
       if (o.mode == RunMode::Lockstep) {
-        const std::int64_t timeout = ever_commanded_ ? settings_.command_timeout_ns : settings_.startup_timeout_ns;
+        const std::int64_t timeout =
+            ever_commanded_ ? settings_.command_timeout_ns : settings_.startup_timeout_ns;
         if (have_command_for_tick) {
           advance = true;
         } else if (now - waiting_since > timeout) {
@@ -269,7 +280,8 @@ class SimBridge {
       }
       std::copy(command_.torque().begin(), command_.torque().end(), torque_.begin());
       use_damping_mode_ = command_.mode() == msg::COMMAND_DAMPING;
-      if (!command_.damping().empty()) std::copy(command_.damping().begin(), command_.damping().end(), damping_.begin());
+      if (!command_.damping().empty())
+        std::copy(command_.damping().begin(), command_.damping().end(), damping_.begin());
       last_command_tick_ = k;
       // State -> torque latency of this command: from the publication of the RobotState it answers
       // (bridge stamp carried through every stage) to its arrival here. Diagnostics only.
@@ -300,9 +312,9 @@ class SimBridge {
     } else if (r.command() == msg::OP_PUSH) {
       const Vec3 f{r.force().x(), r.force().y(), r.force().z()};
       const bool ok = plant_->startPush(r.body().to_string(), f, r.duration());
-      std::cerr << "sim_bridge: push on '" << r.body().to_string() << "' [" << f.x << ", " << f.y << ", " << f.z
-                << "] N for " << r.duration() << " s " << (ok ? "started" : "REJECTED (unknown body or bad values)")
-                << "\n";
+      std::cerr << "sim_bridge: push on '" << r.body().to_string() << "' [" << f.x << ", " << f.y << ", "
+                << f.z << "] N for " << r.duration() << " s "
+                << (ok ? "started" : "REJECTED (unknown body or bad values)") << "\n";
     } else if (r.command() == msg::OP_REARM) {
       const bool was = safety_.rearm();
       std::cerr << "sim_bridge: re-armed by operator" << (was ? "" : " (was not in safe mode)") << "\n";
@@ -341,39 +353,30 @@ class SimBridge {
     std::vector<std::string> cols{"tick", "time", "safe_reason"};
     const std::size_t n = plant_->numJoints();
     for (const char* group : {"q", "qd", "tau_measured", "tau_applied"}) {
-      for (std::size_t i = 0; i < n; ++i) cols.push_back(std::string(group) + "_" + std::string(kJointNames[i]));
+      for (std::size_t i = 0; i < n; ++i)
+        cols.push_back(std::string(group) + "_" + std::string(kJointNames[i]));
     }
     for (std::size_t c = 0; c < kNumContacts; ++c) {
       const std::string name(kContactNames[c]);
       for (const char* a : {"fx", "fy", "fz", "tx", "ty", "tz"}) cols.push_back(name + "_" + a);
       cols.push_back(name + "_contact");
     }
-    if (plant_->hasGroundTruth()) {
-      for (const char* g : {"gt_base_x", "gt_base_y", "gt_base_z", "gt_base_qx", "gt_base_qy", "gt_base_qz", "gt_base_qw",
-                            "gt_base_vx", "gt_base_vy", "gt_base_vz", "gt_base_wx", "gt_base_wy", "gt_base_wz",
-                            "gt_com_x", "gt_com_y", "gt_com_z", "gt_com_vx", "gt_com_vy", "gt_com_vz",
-                            "gt_ext_fx", "gt_ext_fy", "gt_ext_fz"}) {
-        cols.push_back(g);
-      }
-      // Contact forces in world axes (environment on robot), comparable with the wbc's commanded ones.
-      for (std::size_t c = 0; c < kNumContacts; ++c) {
-        for (const char* a : {"fx", "fy", "fz"}) cols.push_back("gt_" + std::string(kContactNames[c]) + "_" + a);
-      }
-    }
+    // Ground truth, contact forces in world axes (environment on robot), comparable with the wbc's.
+    if (plant_->hasGroundTruth()) sim::appendGroundTruthColumns(cols);
     row_.assign(cols.size(), 0.0);
     recorder_ = std::make_unique<recording::CsvRecorder>(dir + "/bridge.csv", cols);
     // Wall-clock figures live in their own file so that bridge.csv stays bit-reproducible in lockstep.
     timing_recorder_ = std::make_unique<recording::CsvRecorder>(
         dir + "/bridge_timing.csv",
-        std::vector<std::string>{"tick", "wall_s", "command_tick", "fresh_command", "latency_us", "wake_late_us",
-                                 "step_us"},
+        std::vector<std::string>{"tick", "wall_s", "command_tick", "fresh_command", "latency_us",
+                                 "wake_late_us", "step_us"},
         1u << 20);
   }
 
-  // One row per tick of bridge_timing.csv: the tick applied, monotonic seconds since start, the tick of the command applied during it,
-  // whether that command arrived since the previous tick (0 = a missed tick in realtime), its state ->
-  // torque latency [us] (-1 when not fresh), how late the realtime loop woke [us], the step time [us].
-  // Real-time safe (CsvRecorder::record).
+  // One row per tick of bridge_timing.csv: the tick applied, monotonic seconds since start, the tick of the
+  // command applied during it, whether that command arrived since the previous tick (0 = a missed tick in
+  // realtime), its state -> torque latency [us] (-1 when not fresh), how late the realtime loop woke [us],
+  // the step time [us]. Real-time safe (CsvRecorder::record).
   void recordTiming(std::int64_t wake_late_ns, std::int64_t step_ns) noexcept {
     if (!timing_recorder_) return;
     const std::array<double, 7> row{static_cast<double>(tick_ - 1),
@@ -381,7 +384,8 @@ class SimBridge {
                                     static_cast<double>(last_command_tick_),
                                     fresh_command_ ? 1.0 : 0.0,
                                     fresh_command_ ? static_cast<double>(command_latency_ns_) * 1e-3 : -1.0,
-                                    static_cast<double>(wake_late_ns) * 1e-3, static_cast<double>(step_ns) * 1e-3};
+                                    static_cast<double>(wake_late_ns) * 1e-3,
+                                    static_cast<double>(step_ns) * 1e-3};
     timing_recorder_->record(row);
     fresh_command_ = false;
   }
@@ -391,7 +395,8 @@ class SimBridge {
     row_[i++] = static_cast<double>(tick_);
     row_[i++] = plant_->time();
     row_[i++] = static_cast<double>(safety_.reasons());
-    for (const auto* v : {&readout_.joint_position, &readout_.joint_velocity, &readout_.joint_torque, &applied_}) {
+    for (const auto* v :
+         {&readout_.joint_position, &readout_.joint_velocity, &readout_.joint_torque, &applied_}) {
       for (double x : *v) row_[i++] = x;
     }
     for (std::size_t c = 0; c < kNumContacts; ++c) {
@@ -401,19 +406,7 @@ class SimBridge {
     }
     if (plant_->hasGroundTruth()) {
       plant_->readGroundTruth(truth_);
-      const auto& t = truth_;
-      for (double x : {t.base_position.x, t.base_position.y, t.base_position.z, t.base_orientation.x,
-                       t.base_orientation.y, t.base_orientation.z, t.base_orientation.w, t.base_linear_velocity.x,
-                       t.base_linear_velocity.y, t.base_linear_velocity.z, t.base_angular_velocity.x,
-                       t.base_angular_velocity.y, t.base_angular_velocity.z, t.com_position.x, t.com_position.y,
-                       t.com_position.z, t.com_velocity.x, t.com_velocity.y, t.com_velocity.z, t.external_force.x,
-                       t.external_force.y, t.external_force.z}) {
-        row_[i++] = x;
-      }
-      for (std::size_t c = 0; c < kNumContacts; ++c) {
-        const auto& f = t.contact_wrench_world[c].force;
-        for (double x : {f.x, f.y, f.z}) row_[i++] = x;
-      }
+      sim::writeGroundTruthRow(truth_, row_.data() + i);
     }
     recorder_->record(row_);
   }
@@ -477,7 +470,8 @@ class SimBridge {
   }
 
   std::string status() const {
-    return std::string(safety_.safe() ? "SAFE" : "running") + " reasons=" + std::to_string(safety_.reasons()) +
+    return std::string(safety_.safe() ? "SAFE" : "running") +
+           " reasons=" + std::to_string(safety_.reasons()) +
            " malformed=" + std::to_string(malformed_commands_) + " late=" + std::to_string(late_commands_) +
            " watchdog=" + std::to_string(watchdog_trips_) + " rearms=" + std::to_string(safety_.rearmCount());
   }
@@ -512,7 +506,8 @@ std::unique_ptr<sim::Plant> makePlant(const NodeOptions& o) {
   if (placeholder) return std::make_unique<sim::PlaceholderJointPlant>(sim::PlaceholderJointPlant::Config{});
   try {
     const auto scenario = sim::loadScenario(sim::resolveScenarioPath(o.scenario));
-    const auto physics = sim::loadPhysicsConfig(o.config.empty() ? sim::defaultPhysicsConfigPath() : o.config);
+    const auto physics =
+        sim::loadPhysicsConfig(o.config.empty() ? sim::defaultPhysicsConfigPath() : o.config);
     return sim::makeBulletWorldPlant(scenario, physics);
   } catch (const sim::WorldConfigError& e) {
     throw std::invalid_argument(e.what());  // bad scenario/physics input: exit code 2

@@ -1,6 +1,8 @@
 // Profile loading, validation, variable resolution, substitution and `when:` filtering.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -95,8 +97,7 @@ TEST(Profile, ToroProfileSimSelectsSimBridgeAsMainAndServicesFirst) {
   EXPECT_EQ(bridge.argv,
             (std::vector<std::string>{"/opt/toro/bin/sim_bridge", "--domain", "0", "--mode", "lockstep",
                                       "--run-dir", run_dir, "--scenario", "stand", "--ticks", "0", "--set",
-                                      "plant=bullet", "--set", "push=none", "--set",
-                                      "realtime_max_lag=3"}));
+                                      "plant=bullet", "--set", "push=none", "--set", "realtime_max_lag=3"}));
   ASSERT_EQ(r.skipped.size(), 3u);
   EXPECT_EQ(r.skipped[0].name, "drive_emulator");
   EXPECT_EQ(r.skipped[1].name, "pd_hold");
@@ -115,10 +116,20 @@ TEST(Profile, ToroProfileCanSelectsDriveEmulatorFirstAndHwBridgeLast) {
                                                 "cam_optimizer", "wbc", "hw_bridge"}));
   const auto& bridge = process(r, "hw_bridge");
   EXPECT_EQ(bridge.role, Role::kMain);
-  ASSERT_GE(bridge.argv.size(), 3u);
-  EXPECT_EQ(bridge.argv[bridge.argv.size() - 3], "500");  // --ticks 500, then --set realtime_max_lag=3
+  // --ticks 500 --config "" (the shipped bus file) --set realtime_max_lag=3
+  const auto after = [](const std::vector<std::string>& argv, const std::string& flag) {
+    const auto it = std::find(argv.begin(), argv.end(), flag);
+    return it == argv.end() || it + 1 == argv.end() ? std::string("<missing>") : *(it + 1);
+  };
+  EXPECT_EQ(after(bridge.argv, "--ticks"), "500");
+  EXPECT_EQ(after(bridge.argv, "--config"), "");
   EXPECT_EQ(bridge.argv.back(), "realtime_max_lag=3");
   EXPECT_EQ(bridge.argv[4], "realtime");
+  // One bus plan for both ends of the buses.
+  const ResolvedLaunch custom = resolve_launch(
+      p, options_with({{"bridge", "can"}, {"mode", "realtime"}, {"bus_file", "/x/buses.yaml"}}), {});
+  EXPECT_EQ(after(process(custom, "hw_bridge").argv, "--config"), "/x/buses.yaml");
+  EXPECT_EQ(after(process(custom, "drive_emulator").argv, "--config"), "/x/buses.yaml");
   EXPECT_EQ(process(r, "wbc").role, Role::kService);
 }
 

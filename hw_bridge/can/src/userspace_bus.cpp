@@ -245,6 +245,7 @@ void UserSpaceBusHub::handleMessage(int slot, const uint8_t* buf, ssize_t n, Clo
 }
 
 void UserSpaceBusHub::deliverDueLocked(Clock::time_point now) {
+  if (!queue_.empty() && queue_.front().deliverAt <= now) lastDelivery_ = now;
   while (!queue_.empty() && queue_.front().deliverAt <= now) {
     const Pending& p = queue_.front();
     for (std::size_t i = 0; i < clients_.size(); ++i) {
@@ -270,7 +271,11 @@ void UserSpaceBusHub::run() {
     timespec ts = toTimespec(std::chrono::milliseconds(100));
     {
       std::lock_guard lk(mu_);
-      if (!queue_.empty()) ts = toTimespec(queue_.front().deliverAt - Clock::now());
+      if (!queue_.empty()) {
+        auto wake = queue_.front().deliverAt;
+        if (cfg_.deliveryQuantum.count() > 0) wake = std::max(wake, lastDelivery_ + cfg_.deliveryQuantum);
+        ts = toTimespec(wake - Clock::now());
+      }
     }
     const int r = ::ppoll(fds.data(), fds.size(), &ts, nullptr);
     if (r < 0 && errno != EINTR) break;

@@ -365,6 +365,31 @@ TEST(CanUserSpace, ExtraDelayHoldsFramesBack) {
   EXPECT_GE(rx.stamp - sent, 300ms);
 }
 
+// With a delivery quantum the hub delivers at most once per quantum: a frame due right after a
+// delivery waits for the quantum (never less), and the frames due by then come together. Lower
+// bounds only (robust under load), plus the batching: the two later frames arrive in one delivery.
+TEST(CanUserSpace, DeliveryQuantumBatchesFramesAndNeverDeliversEarly) {
+  BusConfig hc = cfgFor(uniqueName("quantum"), true);
+  hc.deliveryQuantum = 300ms;
+  auto a = makeBus(hc);
+  BusConfig cc = hc;
+  cc.startHub = false;
+  auto b = makeBus(cc);
+  waitForClients(*a, 2);
+  ASSERT_EQ(a->send(frameWith(0x181, 8, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
+  RxFrame first, second, third;
+  ASSERT_EQ(b->receive(first, 5s), CanStatus::Ok);
+  ASSERT_EQ(a->send(frameWith(0x182, 8, 1, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
+  ASSERT_EQ(a->send(frameWith(0x183, 8, 2, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
+  ASSERT_EQ(b->receive(second, 5s), CanStatus::Ok);
+  ASSERT_EQ(b->receive(third, 5s), CanStatus::Ok);
+  EXPECT_EQ(second.frame.can_id, 0x182u);
+  EXPECT_EQ(third.frame.can_id, 0x183u);
+  EXPECT_GE(second.stamp - first.stamp, 250ms) << "delivered before the quantum ended";
+  // Both were due (bus time ~0.1 ms each) when the quantum ended: one batch, not two quanta apart.
+  EXPECT_LT(third.stamp - second.stamp, 250ms);
+}
+
 // A hub thread that does not read for a while (starved on a loaded machine) must not make the
 // endpoint refuse frames: 1000 frames (~30 ticks of the master's 32 RPDO + SYNC frames) queue up in
 // the socket. Here the hub is bound but its thread never runs.

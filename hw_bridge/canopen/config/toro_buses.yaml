@@ -6,6 +6,8 @@
 rate_hz: 1000
 load_limit: 0.70
 transport: userspace        # socketcan on the robot; userspace (toro_can hub) on machines without CAN
+userspace_quantum_us: 200   # user-space hubs deliver frames in batches at most every 200 us (fewer wake-ups
+                            # on a small machine; up to 200 us later than the bus time); socketcan: unused
 run_dir: ""                 # user-space hub sockets: "" = abstract namespace @toro_can/<interface>
 master_node_id: 127
 timing:

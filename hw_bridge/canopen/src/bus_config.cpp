@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -151,8 +152,9 @@ std::vector<std::string> BusPlan::jointNames() const {
   return out;
 }
 
-BusPlan parseBusPlan(const std::string& text, const std::string& source) {
-  const Ctx c{source};
+namespace {
+
+YAML::Node loadYaml(const std::string& text, const Ctx& c) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -160,9 +162,59 @@ BusPlan parseBusPlan(const std::string& text, const std::string& source) {
     c.fail("<yaml>", std::string("parse error: ") + e.what());
   }
   if (!root || root.IsNull()) c.fail("<top level>", "file is empty");
+  if (!root.IsMap()) c.fail("<top level>", "expected a mapping");
+  return root;
+}
+
+std::string readText(const std::string& path, const std::string& what) {
+  std::ifstream in(path);
+  if (!in) throw BusConfigError(path + ": cannot open " + what);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// `base: FILE` (relative to the including file): the base plan with this file's keys on top; the
+// `timing` and `drive_defaults` maps are merged key by key, every other key replaces the base's.
+YAML::Node resolveBase(YAML::Node root, const std::string& path, int depth) {
+  const Ctx c{path};
+  if (!root["base"]) return root;
+  if (depth >= 4) c.fail("base", "more than 4 levels of base files");
+  std::filesystem::path base = root["base"].as<std::string>();
+  if (base.is_relative()) base = std::filesystem::path(path).parent_path() / base;
+  const std::string base_path = base.lexically_normal().string();
+  YAML::Node merged =
+      resolveBase(loadYaml(readText(base_path, "base bus file (base: of " + path + ")"), Ctx{base_path}),
+                  base_path, depth + 1);
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    if (key == "base") continue;
+    if ((key == "timing" || key == "drive_defaults") && kv.second.IsMap() && merged[key] &&
+        merged[key].IsMap()) {
+      for (const auto& inner : kv.second) merged[key][inner.first.as<std::string>()] = inner.second;
+    } else {
+      merged[key] = kv.second;
+    }
+  }
+  return merged;
+}
+
+}  // namespace
+
+BusPlan parseBusPlanNode(const YAML::Node& root, const std::string& source);
+
+BusPlan parseBusPlan(const std::string& text, const std::string& source) {
+  const Ctx c{source};
+  const YAML::Node root = loadYaml(text, c);
+  if (root["base"]) c.fail("base", "a base file is resolved only when the bus file is loaded from a path");
+  return parseBusPlanNode(root, source);
+}
+
+BusPlan parseBusPlanNode(const YAML::Node& root, const std::string& source) {
+  const Ctx c{source};
   checkKeys(c, root, "",
-            {"rate_hz", "load_limit", "transport", "run_dir", "master_node_id", "timing", "safe_state",
-             "drive_defaults", "buses"});
+            {"rate_hz", "load_limit", "transport", "run_dir", "userspace_quantum_us", "master_node_id",
+             "timing", "safe_state", "drive_defaults", "buses"});
   BusPlan p;
   p.sourceFile = source;
   if (root["rate_hz"]) p.rateHz = getDouble(c, root["rate_hz"], "rate_hz", 1, 10000);
@@ -177,6 +229,9 @@ BusPlan parseBusPlan(const std::string& text, const std::string& source) {
       c.fail("transport", "'" + t + "' is not one of socketcan, userspace");
   }
   if (root["run_dir"] && !root["run_dir"].IsNull()) p.runDir = root["run_dir"].as<std::string>();
+  if (root["userspace_quantum_us"])
+    p.userspaceQuantumUs =
+        static_cast<uint32_t>(getInt(c, root["userspace_quantum_us"], "userspace_quantum_us", 0, 1000));
   if (root["master_node_id"])
     p.masterNodeId = static_cast<uint8_t>(getInt(c, root["master_node_id"], "master_node_id", 1, 127));
   if (const YAML::Node t = root["timing"]) {
@@ -281,11 +336,8 @@ BusPlan parseBusPlan(const std::string& text, const std::string& source) {
 }
 
 BusPlan loadBusPlan(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw BusConfigError(path + ": cannot open bus file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parseBusPlan(ss.str(), path);
+  const YAML::Node root = resolveBase(loadYaml(readText(path, "bus file"), Ctx{path}), path, 0);
+  return parseBusPlanNode(root, path);
 }
 
 void checkJointCoverage(const BusPlan& plan, const std::vector<std::string>& expected) {
@@ -310,6 +362,7 @@ toro::can::BusConfig makeBusConfig(const BusPlan& plan, std::size_t i) {
   c.nominalBitrate = b.nominalBitrate;
   c.dataBitrate = b.dataBitrate;
   c.runDir = plan.runDir;
+  c.deliveryQuantum = std::chrono::microseconds(plan.userspaceQuantumUs);
   return c;
 }
 

@@ -199,3 +199,51 @@ TEST(CanopenBusConfig, BusConfigForTransport) {
   EXPECT_EQ(c.runDir, "/tmp/x");
   EXPECT_EQ(c.dataBitrate, 5000000u);
 }
+
+TEST(CanopenBusConfig, UserSpaceQuantumReachesTheHubConfig) {
+  const BusPlan p = parseBusPlan(std::string("userspace_quantum_us: 150\n") + kMinimal, "q.yaml");
+  EXPECT_EQ(makeBusConfig(p, 0).deliveryQuantum, std::chrono::microseconds(150));
+  EXPECT_EQ(makeBusConfig(parseBusPlan(kMinimal, "m.yaml"), 0).deliveryQuantum.count(), 0);
+  EXPECT_NE(errorOf(std::string("userspace_quantum_us: 5000\n") + kMinimal).find("userspace_quantum_us"),
+            std::string::npos);
+}
+
+// The emulated plan is the robot's with other timeouts: same buses, drives and loads.
+TEST(CanopenBusConfig, EmulatedPlanIsTheRobotPlanWithRelaxedTimeouts) {
+  const std::string dir =
+      std::string(TORO_CANOPEN_DEFAULT_BUSES).substr(0, std::string(TORO_CANOPEN_DEFAULT_BUSES).rfind('/'));
+  const BusPlan robot = loadBusPlan(TORO_CANOPEN_DEFAULT_BUSES);
+  const BusPlan emulated = loadBusPlan(dir + "/toro_buses_emulated.yaml");
+  EXPECT_EQ(emulated.jointNames(), robot.jointNames());
+  EXPECT_EQ(emulated.buses.size(), robot.buses.size());
+  EXPECT_EQ(emulated.pdoTimeoutMs, 1000);
+  EXPECT_EQ(emulated.heartbeatTimeoutMs, 2000);
+  EXPECT_EQ(emulated.driveHeartbeatMs, robot.driveHeartbeatMs);  // not overridden: the base's
+  EXPECT_EQ(emulated.sdoRetries, robot.sdoRetries);
+  EXPECT_EQ(emulated.userspaceQuantumUs, robot.userspaceQuantumUs);
+  const auto a = checkBusLoad(robot), b = checkBusLoad(emulated);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_DOUBLE_EQ(a[i].load, b[i].load);
+}
+
+TEST(CanopenBusConfig, BaseFileErrorsNameTheFiles) {
+  const std::string dir = ::testing::TempDir();
+  std::ofstream(dir + "/over.yaml") << "base: missing.yaml\ntiming: {pdo_timeout_ms: 10}\n";
+  try {
+    loadBusPlan(dir + "/over.yaml");
+    ADD_FAILURE() << "a missing base file was accepted";
+  } catch (const BusConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("over.yaml"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir + "/base.yaml") << kMinimal;
+  std::ofstream(dir + "/over2.yaml") << "base: base.yaml\ntiming: {pdo_timeout_ms: 0}\n";
+  try {
+    loadBusPlan(dir + "/over2.yaml");
+    ADD_FAILURE() << "an out-of-range override was accepted";
+  } catch (const BusConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("timing.pdo_timeout_ms"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir + "/loop.yaml") << "base: loop.yaml\n";
+  EXPECT_THROW(loadBusPlan(dir + "/loop.yaml"), BusConfigError);
+}

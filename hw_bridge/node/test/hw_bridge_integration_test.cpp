@@ -357,9 +357,9 @@ TEST(HwBridgeIntegration, DISABLED_PdHoldKeepsThePelvisHeightThroughTheCanPath) 
   EXPECT_GE(last_ok - first_ok, 9900) << "armed with commands from tick " << first_ok << " to " << last_ok;
 
   // The emulator's ground truth (one physics step per bridge cycle): the pelvis height while armed.
-  const auto emu = readCsv(run.dir + "/recording/drive_emulator.csv");
+  const auto emu = readCsv(run.dir + "/recording/ground_truth.csv");
   ASSERT_GT(emu.rows.size(), 10000u);
-  const int step = emu.col("step"), z = emu.col("gt_base_z");
+  const int step = emu.col("tick"), z = emu.col("gt_base_z");
   const double z0 = emu.rows.front()[z];
   double lowest = z0, highest = z0;
   std::size_t checked = 0;

@@ -38,6 +38,10 @@ class CanBus {
   /// most `timeout` (0 = just poll). Error frames that pass the error mask update state() before
   /// they are returned; masked ones are invisible (as with SocketCAN).
   virtual CanStatus receive(RxFrame& out, std::chrono::nanoseconds timeout) noexcept = 0;
+  /// The file descriptor that becomes readable (poll POLLIN) when receive() has something, so that a
+  /// process serving several buses can sleep on all of them at once; -1 when there is none (the
+  /// in-process memory bus): such a caller must poll receive() instead.
+  virtual int pollFd() const noexcept { return -1; }
   /// Controller state decoded from the error frames seen so far.
   virtual BusState state() const noexcept { return tracker_.state(); }
   virtual void acknowledgeRestart() noexcept { tracker_.acknowledgeRestart(); }
@@ -80,6 +84,10 @@ struct BusConfig {
   /// User-space: run a hub thread inside this process (the bus medium); other processes attach.
   bool startHub = false;
   FaultConfig faults;  ///< user-space hub faults (only when startHub)
+  /// User-space hub: deliver due frames at most once per quantum (0 = each at the end of its bus
+  /// time). Fewer wake-ups of the hub and of every receiver (they get frames in batches), at the cost
+  /// of up to one quantum of extra latency per frame; the bus-time accounting is unchanged.
+  std::chrono::nanoseconds deliveryQuantum{0};
   std::size_t hubQueueCapacity = 4096;
 };
 

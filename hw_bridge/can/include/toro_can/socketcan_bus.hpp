@@ -17,6 +17,7 @@ class SocketCanBus final : public CanBus {
 
   CanStatus send(const canfd_frame& frame, FrameFormat fmt) noexcept override;
   CanStatus receive(RxFrame& out, std::chrono::nanoseconds timeout) noexcept override;
+  int pollFd() const noexcept override { return fd_; }
 
   /// True when this kernel can create AF_CAN sockets (tests use it to skip).
   static bool kernelSupportsCan(std::string* whyNot = nullptr);

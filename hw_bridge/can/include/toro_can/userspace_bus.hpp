@@ -103,6 +103,7 @@ class UserSpaceBusHub {
   uint64_t frameCounter_ = 0;
   bool busOff_ = false;
   std::chrono::steady_clock::time_point busFreeAt_{};
+  std::chrono::steady_clock::time_point lastDelivery_{};
   HubStats stats_;
   std::atomic<bool> running_{false};
   std::thread thread_;
@@ -120,6 +121,7 @@ class UserSpaceBus final : public CanBus {
 
   CanStatus send(const canfd_frame& frame, FrameFormat fmt) noexcept override;
   CanStatus receive(RxFrame& out, std::chrono::nanoseconds timeout) noexcept override;
+  int pollFd() const noexcept override { return fd_; }
 
   /// Fault injection from any attached process (e.g. a test or the drive emulator). Real-time safe.
   CanStatus sendHubControl(const HubControlMessage& msg) noexcept;

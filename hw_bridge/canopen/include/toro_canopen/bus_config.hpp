@@ -60,6 +60,9 @@ struct BusPlan {
   SafeStateMode safeState = SafeStateMode::Damping;
   toro::can::BusConfig::Kind transport = toro::can::BusConfig::Kind::UserSpace;
   std::string runDir;  ///< user-space hub socket dir ("" = abstract namespace)
+  /// User-space hubs: frames are delivered in batches at most this often [us] (0 = each one at the end
+  /// of its bus time). An emulation granularity: a frame arrives up to this much after its bus time.
+  uint32_t userspaceQuantumUs = 0;
   std::vector<BusDescription> buses;
 
   std::size_t jointCount() const;
@@ -67,7 +70,10 @@ struct BusPlan {
   std::vector<std::string> jointNames() const;
 };
 
-/// Parse and validate a bus file. Throws BusConfigError ("<file>: <key>: <problem>").
+/// Parse and validate a bus file. Throws BusConfigError ("<file>: <key>: <problem>"). A file with
+/// `base: OTHER.yaml` (relative to the file) is that plan with the file's keys on top: `timing` and
+/// `drive_defaults` merged key by key, every other key replaced (e.g. relaxed supervision times for a
+/// loaded test machine over the robot's plan).
 BusPlan loadBusPlan(const std::string& path);
 /// Same, from YAML text; `sourceName` is used in messages.
 BusPlan parseBusPlan(const std::string& yamlText, const std::string& sourceName);

@@ -1,0 +1,12 @@
+# The robot's bus plan (toro_buses.yaml) with the supervision times relaxed for the drive emulator on a
+# shared 2-core machine that also runs the whole control stack without real-time scheduling: there a
+# process can stall for tens to hundreds of milliseconds, which on the robot would be a fault. The
+# buses, drives, sensors, frames and loads are the robot's; only the timeouts differ.
+# Used by deploy/run_demo_can.sh and the CAN integration tests; never on the robot.
+base: toro_buses.yaml
+timing:
+  pdo_timeout_ms: 1000
+  drive_consumer_timeout_ms: 2000
+  heartbeat_timeout_ms: 2000
+  enable_timeout_ms: 3000
+  sdo_timeout_ms: 1000
