@@ -6,9 +6,10 @@
 // Then every 1 ms on CLOCK_MONOTONIC (clock_nanosleep TIMER_ABSTIME): poll the master, take the newest
 // JointCommand, check it (bridge::checkCommand), send torques (or the safe-state output) to the drives
 // with SYNC, wait (on the bus sockets) until every drive and sensor has answered that SYNC, at most
-// `feedback_wait_us` (950) after the cycle start, and publish that answer as RobotState of the tick
-// (robot joint order, IMU, F/T -> contact wrenches). An incomplete answer is published as it is (the
-// devices that did not answer keep their previous value) and counted (late_feedback= in the health).
+// the plan's timing.feedback_wait_us (950; --set feedback_wait_us overrides) after the cycle start, and
+// publish that answer as RobotState of the tick (robot joint order, IMU, F/T -> contact wrenches). An
+// incomplete answer is published as it is (the devices that did not answer keep their previous value) and
+// counted (late_feedback= in the health).
 //
 // Safe mode (sticky, only OP_REARM leaves it): malformed command, command watchdog on the header tick,
 // DDS deadline, operator request, no first command within the start-up timeout, and every master
@@ -59,7 +60,7 @@ struct HwSettings {
   std::int64_t connect_timeout_ns = 30'000'000'000;  // waiting for the buses (emulator start-up)
   std::uint64_t stop_cycles = 50;                    // safe-state output before NMT stop on exit
   double contact_threshold_n = 20.0;                 // F/T normal force above which a contact is "in contact"
-  std::int64_t feedback_wait_ns = 950'000;  // publish by this long after the cycle start at the latest
+  std::int64_t feedback_wait_ns = -1;  // publish by this long after the cycle start; -1: the bus plan's
 };
 
 HwSettings settingsFrom(const NodeOptions& o) {
@@ -142,6 +143,15 @@ class HwBridge {
     }
     if (imu_index_ < 0) throw std::invalid_argument(plan_.sourceFile + ": the bus plan has no IMU");
 
+    feedback_wait_ns_ = settings_.feedback_wait_ns >= 0
+                            ? settings_.feedback_wait_ns
+                            : static_cast<std::int64_t>(plan_.feedbackWaitUs) * 1000;
+    if (feedback_wait_ns_ > static_cast<std::int64_t>(1e9 / plan_.rateHz)) {
+      std::cerr
+          << "hw_bridge: feedback wait " << feedback_wait_ns_ / 1000
+          << " us is longer than the cycle: the cycle stretches until the drives answer (EMULATION ONLY, "
+             "never on the robot)\n";
+    }
     tpdo_before_.assign(n, 0);
     qd_used_.assign(n, 0.0);
     pdo_before_.assign(master_->sensorCount(), 0);
@@ -227,8 +237,14 @@ class HwBridge {
       const std::int64_t sync_ns = monotonicNs();
       sendCommand(now, stop_requested);
       // Bounded from the scheduled cycle start, so that publishing and recording end within the period.
-      const bool answered = awaitFeedback(next_ns + settings_.feedback_wait_ns);
+      const bool answered = awaitFeedback(next_ns + feedback_wait_ns_);
       const std::int64_t feedback_ns = monotonicNs() - sync_ns;
+      // A wait longer than the period (emulation only, see BusPlan::feedbackWaitUs) stretches the
+      // cycle: the next one starts now, not as an overrun.
+      if (feedback_wait_ns_ > period_ns && monotonicNs() > next_ns + period_ns) {
+        next_ns = monotonicNs() - period_ns;
+        ++stretched_cycles_;
+      }
       if (!answered && feedback_complete_) ++late_feedback_;
       superviseMaster();
       // Nothing is published before every device has reported once: a controller must never see
@@ -631,16 +647,16 @@ class HwBridge {
   // Health text, formatted into preallocated storage (no allocation at 10 Hz). The fault text comes
   // first: the health message is bounded and the counters matter less than the cause.
   void refreshStatus() noexcept {
-    char buf[256];
+    char buf[320];
     std::snprintf(
         buf, sizeof buf,
         "%s master=%s reasons=%u%s%s malformed=%llu late=%llu watchdog=%llu overruns=%llu late_feedback=%llu "
-        "rearms=%u",
+        "stretched=%llu rearms=%u",
         safety_.safe() ? "SAFE" : "running", canopen::toString(master_->state()), safety_.reasons(),
         fault_text_[0] ? " " : "", fault_text_.data(), static_cast<unsigned long long>(malformed_commands_),
         static_cast<unsigned long long>(late_commands_), static_cast<unsigned long long>(watchdog_trips_),
         static_cast<unsigned long long>(overruns_), static_cast<unsigned long long>(late_feedback_),
-        safety_.rearmCount());
+        static_cast<unsigned long long>(stretched_cycles_), safety_.rearmCount());
     status_.assign(buf);
   }
 
@@ -664,7 +680,8 @@ class HwBridge {
   std::vector<std::uint64_t> tpdo_before_, pdo_before_;
   std::vector<pollfd> poll_fds_;
   std::int64_t start_ns_ = 0, command_latency_ns_ = 0;
-  std::uint64_t late_feedback_ = 0;
+  std::uint64_t late_feedback_ = 0, stretched_cycles_ = 0;
+  std::int64_t feedback_wait_ns_ = 0;
   bool fresh_command_ = false;
   canopen::CommandStatus last_status_ = canopen::CommandStatus::NotStarted;
   std::array<char, 160> fault_text_{};

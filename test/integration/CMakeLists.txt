@@ -16,4 +16,7 @@ if(TORO_BUILD_TESTS AND TARGET toro_launch)
                  LABELS integration)
   add_dependencies(integration_balance_test toro_launch toro_report sim_bridge state_estimator dcm_planner
                    cam_optimizer wbc)
+  if(TARGET hw_bridge AND TARGET drive_emulator)
+    add_dependencies(integration_balance_test hw_bridge drive_emulator)
+  endif()
 endif()

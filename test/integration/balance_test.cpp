@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "harness.hpp"
+#include "toro/core/robot_layout.hpp"
 
 using namespace std::chrono_literals;
 using namespace toro::test;
@@ -25,6 +26,7 @@ constexpr double kPushDuration = 0.1;  // [s]
 struct ChainRun {
   std::string dir;
   Recording bridge, wbc, estimator, timing;
+  Recording hw, truth;  // CAN runs: hw_bridge.csv and the drive emulator's ground_truth.csv
   std::string summary;
 };
 
@@ -53,6 +55,11 @@ ChainRun runChain(const std::string& name, int domain_salt, const std::string& s
   const auto rc = report.wait(60s);
   EXPECT_TRUE(rc.has_value() && *rc == 0) << readFile(r.dir + "/report.out");
   r.bridge = readRecording(r.dir + "/recording/bridge.csv");
+  if (std::filesystem::exists(r.dir + "/recording/ground_truth.csv")) {  // CAN: truth from the emulator
+    r.truth = readRecording(r.dir + "/recording/ground_truth.csv");
+    r.hw = readRecording(r.dir + "/recording/hw_bridge.csv");
+    EXPECT_EQ(joinByTick(r.bridge, r.truth, "gt_"), r.bridge.rows.size()) << "ticks without ground truth";
+  }
   r.wbc = readRecording(r.dir + "/recording/wbc.csv");
   r.estimator = readRecording(r.dir + "/recording/estimator.csv");
   r.timing = readRecording(r.dir + "/recording/bridge_timing.csv");
@@ -326,7 +333,8 @@ void expectMultiContactHold(const std::string& scenario, int salt) {
 TEST(BalanceRealtime, StandsThirtySecondsOnTheWallClock) {
   constexpr int kTicks = 30000;
   const std::string qos = freshDir("balance_realtime_qos") + "/qos.xml";
-  ASSERT_GT(writeQosWithRealtimeDeadline(qos, 100'000'000), 0) << "the QoS file has no 10 ms realtime deadline";
+  ASSERT_GT(writeQosWithRealtimeDeadline(qos, 100'000'000), 0)
+      << "the QoS file has no 10 ms realtime deadline";
   const ChainRun r =
       runChain("balance_realtime", 71, "stand", kTicks,
                {"--set", "realtime_max_lag=100", "--set", "qos_file=" + qos}, "realtime", 180s);
@@ -355,6 +363,102 @@ TEST(BalanceRealtime, StandsThirtySecondsOnTheWallClock) {
     ASSERT_TRUE(v.has_value()) << k << " missing from summary.json";
     RecordProperty(k, std::to_string(*v));
     std::cout << "realtime " << k << " = " << *v << "\n";
+  }
+}
+
+// Standing 10 s through the CAN path (issue 6): hw_bridge on the five user-space CAN FD buses of the
+// robot's plan, the drive emulator playing the 27 CiA 402 drives, the IMU and the F/T sensors on the
+// same Bullet world, the same four services. Realtime (hardware cannot be stepped), with the
+// supervision relaxed for a shared 2-core machine (toro_buses_emulated.yaml: PDO/heartbeat timeouts;
+// 200 ms DDS deadline; 100-tick command watchdog); the buses, frames and loads are the robot's.
+TEST(BalanceCan, StandsTenSecondsThroughTheCanBusesAndTheDriveEmulator) {
+  constexpr int kTicks = 10000;
+  const std::string qos = freshDir("balance_can_qos") + "/qos.xml";
+  ASSERT_GT(writeQosWithRealtimeDeadline(qos, 200'000'000), 0)
+      << "the QoS file has no 10 ms realtime deadline";
+  const ChainRun r = runChain("balance_can", 73, "stand", kTicks,
+                              {"--set", "bridge=can", "--set",
+                               "bus_file=" + repoDir() + "/hw_bridge/canopen/config/toro_buses_emulated.yaml",
+                               "--set", "realtime_max_lag=100", "--set", "qos_file=" + qos},
+                              "realtime", 180s);
+  // A state is published from the first complete feedback on (a few ticks after the start).
+  ASSERT_GT(r.bridge.rows.size(), static_cast<std::size_t>(kTicks - 100)) << r.dir;
+  expectUpright(r, false);
+  const auto e = comErrorByTick(r);
+  ASSERT_GT(e.size(), 5000u) << "the wbc computed torques on too few ticks (" << r.dir << ")";
+  const double settled = maxComErrorFrom(e, 1.0);
+  EXPECT_LT(settled, 0.01) << r.dir;
+  int failed = 0;
+  for (std::size_t i = 0; i < r.wbc.rows.size(); ++i) {
+    const double st = r.wbc.at(i, "step_status");
+    failed += st == 2.0 || st == 3.0;
+  }
+  EXPECT_EQ(failed, 0) << "the wbc failed (beyond its fallback ticks)";
+  EXPECT_LT(countQpProblems(r), 50) << "QP fallback ticks";
+
+  // The controller's torques reached the drives: every tick after the first command sent the torques
+  // (command status Ok) and the encoded target is the requested torque within one per mille of the
+  // rated torque; what the emulated drives applied is what was encoded. The emulator's step count
+  // follows the bridge's tick only up to a few steps (a bridge stall spreads one cycle's SYNCs over
+  // the gather time), so an applied torque is looked up among the torques sent within 10 ticks.
+  ASSERT_FALSE(r.hw.rows.empty());
+  std::map<long long, std::size_t> hw_row;
+  std::size_t commanded = 0;
+  long long first = -1;
+  for (std::size_t i = 0; i < r.hw.rows.size(); ++i) {
+    const long long tick = std::llround(r.hw.at(i, "tick"));
+    hw_row[tick] = i;
+    if (tick >= kTicks) continue;  // stopping: safe-state output
+    if (r.hw.at(i, "command_status") != 0.0) {
+      EXPECT_LT(first, 0) << "tick " << tick << ": command status " << r.hw.at(i, "command_status")
+                          << " after the first command (tick " << first << ")";
+      continue;
+    }
+    if (first < 0) first = tick;
+    ++commanded;
+    for (auto j : toro::kJointNames) {
+      const std::string n(j);
+      ASSERT_LE(std::abs(r.hw.at(i, "tau_sent_" + n) - r.hw.at(i, "tau_requested_" + n)), 0.1)
+          << "tick " << tick << " " << n;
+    }
+  }
+  EXPECT_GT(commanded, static_cast<std::size_t>(kTicks - 1000)) << "commanded from tick " << first;
+  std::size_t applied_checked = 0;
+  for (std::size_t i = 0; i < r.truth.rows.size(); ++i) {
+    const long long tick = std::llround(r.truth.at(i, "tick"));
+    if (tick < first + 10 || tick >= kTicks - 10) continue;
+    for (auto j : toro::kJointNames) {
+      const std::string col = "tau_applied_" + std::string(j), sent = "tau_sent_" + std::string(j);
+      const double applied = r.truth.at(i, col);
+      bool found = false;
+      for (long long k = tick - 10; k <= tick + 10 && !found; ++k) {
+        const auto h = hw_row.find(k);
+        found = h != hw_row.end() && r.hw.at(h->second, sent) == applied;
+      }
+      ASSERT_TRUE(found) << "step of tick " << tick << ": " << j << " applied " << applied
+                         << " N·m, which the bridge did not send within 10 ticks";
+    }
+    ++applied_checked;
+  }
+  EXPECT_GT(applied_checked, commanded - 100);
+
+  std::vector<double> feedback;
+  std::size_t complete = 0;
+  for (std::size_t i = 0; i < r.timing.rows.size(); ++i) {
+    feedback.push_back(r.timing.at(i, "feedback_us"));
+    complete += r.timing.at(i, "feedback_complete") != 0.0;
+  }
+  std::sort(feedback.begin(), feedback.end());
+  std::cout << "can com_error_settled_max_mm = " << settled * 1e3
+            << ", qp_fallback_ticks = " << countQpProblems(r)
+            << ", sync_to_feedback_us p50 = " << feedback[feedback.size() / 2]
+            << " p99 = " << feedback[feedback.size() * 99 / 100] << ", feedback complete in time " << complete
+            << " of " << r.timing.rows.size() << "\n";
+  for (const char* k : {"ticks_per_s", "missed_ticks", "latency_us_p50", "latency_us_p99", "latency_us_max",
+                        "command_lag_max_ticks"}) {
+    const auto v = jsonNumber(r.summary, k);
+    ASSERT_TRUE(v.has_value()) << k << " missing from summary.json";
+    std::cout << "can " << k << " = " << *v << "\n";
   }
 }
 

@@ -6,11 +6,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <gtest/gtest.h>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <gtest/gtest.h>
 #include <limits>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <thread>
@@ -73,11 +75,13 @@ void Child::signal(int sig) {
   if (pid_ > 0 && !reaped_) kill(pid_, sig);
 }
 
-int uniqueDomain(int salt) { return 10 + static_cast<int>((getpid() * 7 + salt * 13) % 200); }
+int uniqueDomain(int salt) {
+  return 10 + static_cast<int>((getpid() * 7 + salt * 13) % 200);
+}
 
 std::string freshDir(const std::string& name) {
-  const auto dir = std::filesystem::path(::testing::TempDir()) /
-                   ("toro_" + name + "_" + std::to_string(getpid()));
+  const auto dir =
+      std::filesystem::path(::testing::TempDir()) / ("toro_" + name + "_" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir.string();
@@ -90,7 +94,9 @@ std::string readFile(const std::string& path) {
   return s.str();
 }
 
-bool processAlive(pid_t pid) { return pid > 0 && kill(pid, 0) == 0; }
+bool processAlive(pid_t pid) {
+  return pid > 0 && kill(pid, 0) == 0;
+}
 
 std::optional<pid_t> readPid(const std::string& path) {
   std::ifstream f(path);
@@ -116,8 +122,10 @@ HealthReport readHealthReport(const std::string& run_dir, const std::string& pro
   if (std::regex_search(text, m, std::regex("\"state\": \"([a-z]+)\""))) h.state = m[1];
   if (std::regex_search(text, m, std::regex("\"message\": \"([^\"]*)\""))) h.message = m[1];
   const std::regex topic_re(
-      "\\{\"topic\": \"([^\"]+)\", \"role\": \"(reader|writer)\", \"samples\": ([0-9]+), \"deadline_missed\": ([0-9]+)");
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), topic_re); it != std::sregex_iterator(); ++it) {
+      "\\{\"topic\": \"([^\"]+)\", \"role\": \"(reader|writer)\", \"samples\": ([0-9]+), "
+      "\"deadline_missed\": ([0-9]+)");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), topic_re); it != std::sregex_iterator();
+       ++it) {
     TopicCounters c{std::stoull((*it)[3]), std::stoull((*it)[4])};
     ((*it)[2] == "reader" ? h.readers : h.writers)[(*it)[1]] = c;
   }
@@ -154,6 +162,30 @@ Recording readRecording(const std::string& path) {
   return r;
 }
 
+std::size_t joinByTick(Recording& into, const Recording& from, const std::string& prefix) {
+  const int ti = into.col("tick"), tf = from.col("tick");
+  if (ti < 0 || tf < 0) return 0;
+  std::map<long long, std::size_t> row_of_tick;
+  for (std::size_t i = 0; i < from.rows.size(); ++i) row_of_tick[std::llround(from.rows[i][tf])] = i;
+  std::vector<int> cols;
+  for (std::size_t c = 0; c < from.names.size(); ++c) {
+    if (from.names[c].rfind(prefix, 0) == 0 && into.col(from.names[c]) < 0) {
+      cols.push_back(static_cast<int>(c));
+      into.names.push_back(from.names[c]);
+    }
+  }
+  std::size_t matched = 0;
+  for (auto& row : into.rows) {
+    const auto it = row_of_tick.find(std::llround(row[static_cast<std::size_t>(ti)]));
+    matched += it != row_of_tick.end();
+    for (int c : cols) {
+      row.push_back(it == row_of_tick.end() ? std::numeric_limits<double>::quiet_NaN()
+                                            : from.rows[it->second][static_cast<std::size_t>(c)]);
+    }
+  }
+  return matched;
+}
+
 std::optional<double> jsonNumber(const std::string& json, const std::string& key) {
   const std::string needle = "\"" + key + "\":";
   const std::size_t at = json.find(needle);
@@ -180,8 +212,14 @@ int writeQosWithRealtimeDeadline(const std::string& path, long long deadline_ns)
   return count;
 }
 
-std::string binDir() { return TORO_TEST_BIN_DIR; }
-std::string launcherExe() { return binDir() + "/toro_launch"; }
-std::string repoDir() { return TORO_SOURCE_DIR; }
+std::string binDir() {
+  return TORO_TEST_BIN_DIR;
+}
+std::string launcherExe() {
+  return binDir() + "/toro_launch";
+}
+std::string repoDir() {
+  return TORO_SOURCE_DIR;
+}
 
 }  // namespace toro::test

@@ -59,6 +59,10 @@ struct Recording {
   double at(std::size_t row, const std::string& name) const;
 };
 Recording readRecording(const std::string& path);
+/// Appends to `into` the columns of `from` whose names start with `prefix`, matched by the "tick"
+/// column of both (NaN where `from` has no row for a tick). Returns the number of rows matched. For
+/// CAN runs: hw_bridge's bridge.csv + the drive emulator's ground_truth.csv.
+std::size_t joinByTick(Recording& into, const Recording& from, const std::string& prefix);
 
 /// The number after "key": in a JSON text (first occurrence at any depth); nullopt when the key is
 /// missing or its value is not a number (e.g. null).

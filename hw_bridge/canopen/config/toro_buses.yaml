@@ -6,8 +6,8 @@
 rate_hz: 1000
 load_limit: 0.70
 transport: userspace        # socketcan on the robot; userspace (toro_can hub) on machines without CAN
-userspace_quantum_us: 200   # user-space hubs deliver frames in batches at most every 200 us (fewer wake-ups
-                            # on a small machine; up to 200 us later than the bus time); socketcan: unused
+userspace_quantum_us: 0     # user-space hubs: deliver frames in batches at most this often [us] (fewer
+                            # wake-ups, up to that much later than the bus time); 0 = exact; socketcan: unused
 run_dir: ""                 # user-space hub sockets: "" = abstract namespace @toro_can/<interface>
 master_node_id: 127
 timing:
@@ -19,6 +19,7 @@ timing:
   sdo_timeout_ms: 50
   sdo_retries: 3                  # start-up SDO transfers re-sent after a timeout (then: error naming the node)
   enable_timeout_ms: 500
+  feedback_wait_us: 950           # hw_bridge: publish the drives' answer to SYNC by this long after the cycle start
 safe_state: damping               # damping (-kd * dq within limits) or quick_stop
 drive_defaults:
   counts_per_rev: 524288          # 19-bit absolute encoder on the joint output

@@ -238,7 +238,7 @@ BusPlan parseBusPlanNode(const YAML::Node& root, const std::string& source) {
     checkKeys(
         c, t, "timing",
         {"drive_heartbeat_ms", "master_heartbeat_ms", "drive_consumer_timeout_ms", "heartbeat_timeout_ms",
-         "pdo_timeout_ms", "sdo_timeout_ms", "sdo_retries", "enable_timeout_ms"});
+         "pdo_timeout_ms", "sdo_timeout_ms", "sdo_retries", "enable_timeout_ms", "feedback_wait_us"});
     auto ms = [&](const char* k, auto& dst, long long lo, long long hi) {
       if (t[k])
         dst = static_cast<std::remove_reference_t<decltype(dst)>>(
@@ -252,6 +252,7 @@ BusPlan parseBusPlanNode(const YAML::Node& root, const std::string& source) {
     ms("sdo_timeout_ms", p.sdoTimeoutMs, 1, 600000);
     ms("sdo_retries", p.sdoRetries, 0, 10);
     ms("enable_timeout_ms", p.enableTimeoutMs, 1, 600000);
+    ms("feedback_wait_us", p.feedbackWaitUs, 0, 100000);
   }
   if (p.heartbeatTimeoutMs <= p.driveHeartbeatMs)
     c.fail("timing.heartbeat_timeout_ms",
