@@ -212,6 +212,7 @@ class HwBridge {
       timespec ts{static_cast<time_t>(next_ns / 1'000'000'000), static_cast<long>(next_ns % 1'000'000'000)};
       clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
       const auto t0 = monotonicNs();
+      const std::int64_t wake_late_ns = t0 - next_ns;
       const auto now = Clock::now();
 
       master_->poll(now);
@@ -256,7 +257,7 @@ class HwBridge {
       if (recorder_) recordRow();
       const std::int64_t t1 = monotonicNs();
       rt_.stepStats().record(t1 - t0);
-      recordTiming(t0 - next_ns, t1 - t0, feedback_ns, answered);
+      recordTiming(wake_late_ns, t1 - t0, feedback_ns, answered);
       ++tick_;
       if (tick_ % 100 == 0) {
         refreshStatus();
