@@ -162,6 +162,22 @@ void expectUpright(const ChainRun& r, bool hands_may_touch) {
   EXPECT_NE(r.summary.find("\"fell\": false"), std::string::npos) << r.summary;
 }
 
+// On the wall clock the controller sees stale and irregular states: the CoM stays within 1 cm of its
+// target after 1 s (lockstep: 5 mm), the QP may fall back on its last good solution for a few ticks
+// (the designed, bounded response) but the controller never fails. Returns the settled CoM error [m].
+double expectWallClockControl(const ChainRun& r) {
+  const double settled = maxComErrorFrom(comErrorByTick(r), 1.0);
+  EXPECT_LT(settled, 0.01) << r.dir;
+  int failed = 0;
+  for (std::size_t i = 0; i < r.wbc.rows.size(); ++i) {
+    const double st = r.wbc.at(i, "step_status");
+    failed += st == 2.0 || st == 3.0;
+  }
+  EXPECT_EQ(failed, 0) << "the wbc failed (beyond its fallback ticks) (" << r.dir << ")";
+  EXPECT_LT(countQpProblems(r), 50) << "QP fallback ticks (" << r.dir << ")";
+  return settled;
+}
+
 // Standing: 10 s in double support; CoM within 5 mm of its target after settling; no QP failure; the
 // estimator within 5 mm / 2 cm/s of ground truth.
 TEST(BalanceChain, StandsTenSecondsWithTheCoMOnTarget) {
@@ -344,16 +360,7 @@ TEST(BalanceRealtime, StandsThirtySecondsOnTheWallClock) {
   // the CI machine): the CoM stays within 1 cm (lockstep: 5 mm), the QP may fall back on its last good
   // solution for a few ticks (the designed, bounded response; one tick in one of four CI runs) but the
   // controller never fails.
-  const auto e = comErrorByTick(r);
-  const double settled = maxComErrorFrom(e, 1.0);
-  EXPECT_LT(settled, 0.01);
-  int failed = 0;
-  for (std::size_t i = 0; i < r.wbc.rows.size(); ++i) {
-    const double st = r.wbc.at(i, "step_status");
-    failed += st == 2.0 || st == 3.0;
-  }
-  EXPECT_EQ(failed, 0) << "the wbc failed (beyond its fallback ticks)";
-  EXPECT_LT(countQpProblems(r), 50) << "QP fallback ticks";
+  const double settled = expectWallClockControl(r);
   std::cout << "realtime com_error_settled_max_mm = " << settled * 1e3
             << ", qp_fallback_ticks = " << countQpProblems(r) << "\n";
   for (const char* k :
@@ -384,17 +391,8 @@ TEST(BalanceCan, StandsTenSecondsThroughTheCanBusesAndTheDriveEmulator) {
   // A state is published from the first complete feedback on (a few ticks after the start).
   ASSERT_GT(r.bridge.rows.size(), static_cast<std::size_t>(kTicks - 100)) << r.dir;
   expectUpright(r, false);
-  const auto e = comErrorByTick(r);
-  ASSERT_GT(e.size(), 5000u) << "the wbc computed torques on too few ticks (" << r.dir << ")";
-  const double settled = maxComErrorFrom(e, 1.0);
-  EXPECT_LT(settled, 0.01) << r.dir;
-  int failed = 0;
-  for (std::size_t i = 0; i < r.wbc.rows.size(); ++i) {
-    const double st = r.wbc.at(i, "step_status");
-    failed += st == 2.0 || st == 3.0;
-  }
-  EXPECT_EQ(failed, 0) << "the wbc failed (beyond its fallback ticks)";
-  EXPECT_LT(countQpProblems(r), 50) << "QP fallback ticks";
+  ASSERT_GT(comErrorByTick(r).size(), 5000u) << "the wbc computed torques on too few ticks (" << r.dir << ")";
+  const double settled = expectWallClockControl(r);
 
   // The controller's torques reached the drives: every tick after the first command sent the torques
   // (command status Ok) and the encoded target is the requested torque within one per mille of the
