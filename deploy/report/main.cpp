@@ -253,19 +253,30 @@ int main(int argc, char** argv) {
 
   const auto *cx = t.col("gt_com_x"), *cy = t.col("gt_com_y"), *cz = t.col("gt_com_z"),
              *bz = t.col("gt_base_z");
-  if (cx && cy && cz && bz && !cx->empty()) {
-    double max_dev = 0, min_base = INFINITY;
+  // Rows without ground truth (a CAN run's ticks the emulator has no step for) are skipped.
+  std::size_t first_gt = cx ? cx->size() : 0, last_gt = 0;
+  if (cx && cy && cz && bz) {
     for (std::size_t i = 0; i < cx->size(); ++i) {
-      const double d = std::hypot((*cx)[i] - cx->front(), (*cy)[i] - cy->front(), (*cz)[i] - cz->front());
+      if (!std::isfinite((*cx)[i]) || !std::isfinite((*bz)[i])) continue;
+      first_gt = std::min(first_gt, i);
+      last_gt = i;
+    }
+  }
+  if (cx && cy && cz && bz && first_gt < cx->size()) {
+    double max_dev = 0, min_base = INFINITY;
+    const std::size_t f = first_gt, l = last_gt;
+    for (std::size_t i = f; i <= l; ++i) {
+      if (!std::isfinite((*cx)[i]) || !std::isfinite((*bz)[i])) continue;
+      const double d = std::hypot((*cx)[i] - (*cx)[f], (*cy)[i] - (*cy)[f], (*cz)[i] - (*cz)[f]);
       max_dev = std::max(max_dev, d);
       min_base = std::min(min_base, (*bz)[i]);
     }
-    const bool fell = min_base < 0.5 * bz->front();
+    const bool fell = min_base < 0.5 * (*bz)[f];
     js << "  \"ground_truth\": true,\n  \"fell\": " << (fell ? "true" : "false") << ",\n  \"com_initial\": ["
-       << cx->front() << ", " << cy->front() << ", " << cz->front() << "],\n  \"com_final\": [" << cx->back()
-       << ", " << cy->back() << ", " << cz->back()
-       << "],\n  \"com_max_deviation_from_initial_m\": " << max_dev
-       << ",\n  \"base_height_min_m\": " << min_base << ",\n";
+       << num((*cx)[f]) << ", " << num((*cy)[f]) << ", " << num((*cz)[f]) << "],\n  \"com_final\": ["
+       << num((*cx)[l]) << ", " << num((*cy)[l]) << ", " << num((*cz)[l])
+       << "],\n  \"com_max_deviation_from_initial_m\": " << num(max_dev)
+       << ",\n  \"base_height_min_m\": " << num(min_base) << ",\n";
   } else {
     js << "  \"ground_truth\": false,\n  \"fell\": null,\n";
   }

@@ -8,8 +8,9 @@
 // with SYNC, wait (on the bus sockets) until every drive and sensor has answered that SYNC, at most
 // the plan's timing.feedback_wait_us (950; --set feedback_wait_us overrides) after the cycle start, and
 // publish that answer as RobotState of the tick (robot joint order, IMU, F/T -> contact wrenches). An
-// incomplete answer is published as it is (the devices that did not answer keep their previous value) and
-// counted (late_feedback= in the health).
+// answer incomplete at that deadline is published, as the state of its tick, at the start of the next
+// cycle with the frames that came since (late_feedback=), as it is if still incomplete (the devices
+// that did not answer keep their previous value; incomplete=).
 //
 // Safe mode (sticky, only OP_REARM leaves it): malformed command, command watchdog on the header tick,
 // DDS deadline, operator request, no first command within the start-up timeout, and every master
@@ -217,6 +218,15 @@ class HwBridge {
 
       master_->poll(now);
       superviseMaster();
+      // The previous cycle's answer, incomplete at its deadline: published now with the frames that
+      // came since, as the state of its own tick: one consistent answer a little late rather than
+      // two cycles mixed (mixed states made the balance chain's yaw joints oscillate). Still
+      // incomplete: published as it is (a silent device is the PDO timeout's business).
+      if (pending_publish_) {
+        pending_publish_ = false;
+        if (!allAnswered()) ++incomplete_feedback_;
+        publishState(tick_ - 1);
+      }
       drainCommands();
       handleEvents();
       rt_.pollOperatorRequests([this, now](const msg::OperatorRequest& r) { onRequest(r, now); });
@@ -250,9 +260,12 @@ class HwBridge {
       superviseMaster();
       // Nothing is published before every device has reported once: a controller must never see
       // the zeros of a feedback that has not arrived yet.
-      if (feedbackComplete())
-        publishState();
-      else if (!silent_reported_ && tick_ >= kSilentReportTicks)
+      if (feedbackComplete()) {
+        if (answered || stop_requested)
+          publishState(tick_);
+        else
+          pending_publish_ = true;  // at the next cycle's start
+      } else if (!silent_reported_ && tick_ >= kSilentReportTicks)
         reportSilentDevices();
       if (recorder_) recordRow();
       const std::int64_t t1 = monotonicNs();
@@ -457,6 +470,7 @@ class HwBridge {
   // with the sender's gains is computed here: -kd*dq within the limits, no damping from a velocity
   // older than the PDO timeout (the master's rule).
   void sendCommand(Clock::time_point now, bool stopping) noexcept {
+    sent_reasons_ = safety_.reasons();  // recorded with this output (a trip later in the cycle is the next's)
     const auto& fb = master_->feedback();
     // The velocity a damping output uses this cycle (recorded as qd_<j>; the feedback is read again
     // after the SYNC).
@@ -482,11 +496,12 @@ class HwBridge {
     last_status_ = master_->command(tau_plan_, now);
   }
 
-  void publishState() noexcept {
+  // RobotState of `tick` (this cycle's, or the previous one's when its answer came late). Real-time safe.
+  void publishState(std::uint64_t tick) noexcept {
     const auto& fb = master_->feedback();
     auto& h = state_.header();
-    h.tick(tick_);
-    h.time(static_cast<double>(tick_) / plan_.rateHz);
+    h.tick(tick);
+    h.time(static_cast<double>(tick) / plan_.rateHz);
     const std::int64_t stamp = monotonicNs();
     h.bridge_stamp_ns(stamp);
     h.source_stamp_ns(stamp);
@@ -553,7 +568,7 @@ class HwBridge {
 
   void recordState() noexcept {
     std::size_t i = 0;
-    state_row_[i++] = static_cast<double>(tick_);
+    state_row_[i++] = static_cast<double>(state_.header().tick());
     state_row_[i++] = state_.header().time();
     state_row_[i++] = static_cast<double>(safety_.reasons());
     for (const auto* v : {&state_.joint_position(), &state_.joint_velocity(), &state_.joint_torque()}) {
@@ -573,7 +588,8 @@ class HwBridge {
     state_recorder_->record(state_row_);
   }
 
-  // Columns: tick, time, safe_reason, master_state, master_faults, command_status, then per joint
+  // Columns: tick, time, safe_reason (in force when the output was sent), master_state, master_faults,
+  // command_status, then per joint
   // (robot order) tau_requested_<j> (what the bridge passed to the master), tau_sent_<j> (the target
   // torque the master encoded, N·m), cw_<j> (controlword sent), qd_<j> (velocity a damping output
   // uses: the last one, 0 when older than the PDO timeout).
@@ -618,7 +634,7 @@ class HwBridge {
     std::size_t i = 0;
     row_[i++] = static_cast<double>(tick_);
     row_[i++] = static_cast<double>(tick_) / plan_.rateHz;
-    row_[i++] = static_cast<double>(safety_.reasons());
+    row_[i++] = static_cast<double>(sent_reasons_);
     row_[i++] = static_cast<double>(static_cast<int>(master_->state()));
     row_[i++] = static_cast<double>(master_->activeFaults());
     row_[i++] = static_cast<double>(static_cast<int>(last_status_));
@@ -652,11 +668,12 @@ class HwBridge {
     std::snprintf(
         buf, sizeof buf,
         "%s master=%s reasons=%u%s%s malformed=%llu late=%llu watchdog=%llu overruns=%llu late_feedback=%llu "
-        "stretched=%llu rearms=%u",
+        "incomplete=%llu stretched=%llu rearms=%u",
         safety_.safe() ? "SAFE" : "running", canopen::toString(master_->state()), safety_.reasons(),
         fault_text_[0] ? " " : "", fault_text_.data(), static_cast<unsigned long long>(malformed_commands_),
         static_cast<unsigned long long>(late_commands_), static_cast<unsigned long long>(watchdog_trips_),
         static_cast<unsigned long long>(overruns_), static_cast<unsigned long long>(late_feedback_),
+        static_cast<unsigned long long>(incomplete_feedback_),
         static_cast<unsigned long long>(stretched_cycles_), safety_.rearmCount());
     status_.assign(buf);
   }
@@ -681,7 +698,9 @@ class HwBridge {
   std::vector<std::uint64_t> tpdo_before_, pdo_before_;
   std::vector<pollfd> poll_fds_;
   std::int64_t start_ns_ = 0, command_latency_ns_ = 0;
-  std::uint64_t late_feedback_ = 0, stretched_cycles_ = 0;
+  std::uint64_t late_feedback_ = 0, incomplete_feedback_ = 0, stretched_cycles_ = 0;
+  bool pending_publish_ = false;
+  std::uint32_t sent_reasons_ = 0;
   std::int64_t feedback_wait_ns_ = 0;
   bool fresh_command_ = false;
   canopen::CommandStatus last_status_ = canopen::CommandStatus::NotStarted;
