@@ -271,6 +271,7 @@ class DriveEmulator {
     std::vector<canopen::OutFrame> held;
     bool sync_pending;
     Clock::time_point sync_at;
+    std::uint64_t syncs_seen = 0;  // SYNCs read from this bus (the n-th belongs to step n)
   };
 
   // Sleeps until a bus that is being read has a frame, the SYNC gather ends, or `next_tick` (the
@@ -329,6 +330,17 @@ class DriveEmulator {
       ++n;
       if (rx.frame.can_id & CAN_ERR_FLAG) continue;  // the devices see the medium, not error frames
       if ((rx.frame.can_id & CAN_SFF_MASK) == 0x080 && rx.frame.len == 0) {
+        if (++b.syncs_seen <= steps_) {
+          // The step of this SYNC was taken without it (gather timeout: the bus was late): the
+          // drives commit and answer now, with the state after that step, and the bus is in step
+          // with the others again for the next SYNC. Holding it for the next step instead (before)
+          // left the bus one step behind the others for good: its drives applied every command one
+          // step late and the recording's tick labels drifted off the bridge's.
+          b.syncs_seen = steps_;
+          ++late_syncs_;
+          answerSync(b, now);
+          continue;
+        }
         b.sync_pending = true;
         b.sync_at = now;
         break;
@@ -341,6 +353,18 @@ class DriveEmulator {
       }
     }
     return n;
+  }
+
+  // A SYNC outside a step: the drives commit their RPDOs and answer, the sensors answer, all with the
+  // current state (the drive objects and sensor samples hold the state after the last step).
+  void answerSync(Bus& b, Clock::time_point now) noexcept {
+    canfd_frame sync{};
+    canopen::encodeSync(sync);
+    canopen::OutFrame out[8];
+    for (std::size_t i = 0; i < b.devices.driveCount(); ++i)
+      send(b, out, b.devices.drive(i).onFrame(sync, can::FrameFormat::Classic, now, out, 8));
+    for (std::size_t i = 0; i < b.devices.sensorCount(); ++i)
+      send(b, out, b.devices.sensor(i).onFrame(sync, can::FrameFormat::Classic, now, out, 8));
   }
 
   void send(Bus& b, const canopen::OutFrame* out, std::size_t n) noexcept {
@@ -554,9 +578,11 @@ class DriveEmulator {
   void refreshStatus() noexcept {
     plant_->readGroundTruth(truth_);
     char buf[200];
-    std::snprintf(buf, sizeof buf, "steps=%llu sim_time=%.3f base_z=%.4f send_failures=%llu max_step_us=%.0f",
+    std::snprintf(buf, sizeof buf,
+                  "steps=%llu sim_time=%.3f base_z=%.4f send_failures=%llu late_syncs=%llu max_step_us=%.0f",
                   static_cast<unsigned long long>(steps_), plant_->time(), truth_.base_position.z,
-                  static_cast<unsigned long long>(send_failures_), max_step_ns_ * 1e-3);
+                  static_cast<unsigned long long>(send_failures_),
+                  static_cast<unsigned long long>(late_syncs_), max_step_ns_ * 1e-3);
     status_.assign(buf);
   }
 
@@ -572,7 +598,7 @@ class DriveEmulator {
   std::unique_ptr<recording::CsvRecorder> recorder_;
   int ctl_fd_ = -1;
   std::string ctl_path_, status_;
-  std::uint64_t steps_ = 0, loops_ = 0, send_failures_ = 0;
+  std::uint64_t steps_ = 0, loops_ = 0, send_failures_ = 0, late_syncs_ = 0;
   std::int64_t max_step_ns_ = 0;
 };
 

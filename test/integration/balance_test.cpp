@@ -396,9 +396,9 @@ TEST(BalanceCan, StandsTenSecondsThroughTheCanBusesAndTheDriveEmulator) {
 
   // The controller's torques reached the drives: every tick after the first command sent the torques
   // (command status Ok) and the encoded target is the requested torque within one per mille of the
-  // rated torque; what the emulated drives applied is what was encoded. The emulator's step count
-  // follows the bridge's tick only up to a few steps (a bridge stall spreads one cycle's SYNCs over
-  // the gather time), so an applied torque is looked up among the torques sent within 10 ticks.
+  // rated torque; what the emulated drives applied during the step of tick k is what was encoded at
+  // tick k, or, on a step taken without a late SYNC of that bus (the emulator's gather timeout), the
+  // torque of tick k - 1 (rare: a few per run).
   ASSERT_FALSE(r.hw.rows.empty());
   std::map<long long, std::size_t> hw_row;
   std::size_t commanded = 0;
@@ -421,24 +421,28 @@ TEST(BalanceCan, StandsTenSecondsThroughTheCanBusesAndTheDriveEmulator) {
     }
   }
   EXPECT_GT(commanded, static_cast<std::size_t>(kTicks - 1000)) << "commanded from tick " << first;
-  std::size_t applied_checked = 0;
+  std::size_t applied_checked = 0, applied_previous = 0;
   for (std::size_t i = 0; i < r.truth.rows.size(); ++i) {
     const long long tick = std::llround(r.truth.at(i, "tick"));
-    if (tick < first + 10 || tick >= kTicks - 10) continue;
+    if (tick < first + 1 || tick >= kTicks) continue;
+    const auto now = hw_row.find(tick), before = hw_row.find(tick - 1);
+    ASSERT_TRUE(now != hw_row.end() && before != hw_row.end()) << "no bridge row for tick " << tick;
+    bool previous = false;
     for (auto j : toro::kJointNames) {
-      const std::string col = "tau_applied_" + std::string(j), sent = "tau_sent_" + std::string(j);
-      const double applied = r.truth.at(i, col);
-      bool found = false;
-      for (long long k = tick - 10; k <= tick + 10 && !found; ++k) {
-        const auto h = hw_row.find(k);
-        found = h != hw_row.end() && r.hw.at(h->second, sent) == applied;
-      }
-      ASSERT_TRUE(found) << "step of tick " << tick << ": " << j << " applied " << applied
-                         << " N·m, which the bridge did not send within 10 ticks";
+      const std::string n(j);
+      const double applied = r.truth.at(i, "tau_applied_" + n);
+      if (applied == r.hw.at(now->second, "tau_sent_" + n)) continue;
+      ASSERT_EQ(applied, r.hw.at(before->second, "tau_sent_" + n))
+          << "step of tick " << tick << ": " << n << " applied " << applied << " N·m, sent "
+          << r.hw.at(now->second, "tau_sent_" + n) << " (and " << r.hw.at(before->second, "tau_sent_" + n)
+          << " the tick before)";
+      previous = true;
     }
     ++applied_checked;
+    applied_previous += previous;
   }
   EXPECT_GT(applied_checked, commanded - 100);
+  EXPECT_LT(applied_previous, applied_checked / 100) << "steps that applied the previous tick's torque";
 
   std::vector<double> feedback;
   std::size_t complete = 0;
