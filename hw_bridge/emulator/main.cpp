@@ -20,11 +20,13 @@
 // BUS is the bus name (right_leg) or interface (can0); NODE the node id. Fields may be separated by
 // spaces or ':' (drive_fault:right_leg:4@2.5). Killing the emulator = just kill the process.
 //
-// DDS: only its health (10 Hz). Recording: <run_dir>/recording/ground_truth.csv, one row per step:
-// tick (the bridge cycle whose SYNC started the step: its RobotState carries the state after the
-// step), time (simulated, after the step), the plant's ground truth in sim_bridge's gt_* columns
-// (toro/sim/truth_columns.hpp; toro_report joins them to the bridge's recording by tick), and the
-// torque every drive applied during the step (tau_applied_<joint>).
+// DDS: its health (10 Hz) and, from the Bullet plant, toro/ground_truth after every step with the tick
+// of the bridge cycle whose SYNC started it (the RobotState of that tick carries the state after the
+// step), for the estimator's comparison as with sim_bridge; no controller may read it. Recording:
+// <run_dir>/recording/ground_truth.csv, one row per step: tick (the bridge cycle whose SYNC started the step:
+// its RobotState carries the state after the step), time (simulated, after the step), the plant's ground
+// truth in sim_bridge's gt_* columns (toro/sim/truth_columns.hpp; toro_report joins them to the bridge's
+// recording by tick), and the torque every drive applied during the step (tau_applied_<joint>).
 #include <poll.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -50,6 +52,7 @@
 #include "toro/sim/bullet_world_plant.hpp"
 #include "toro/sim/placeholder_plant.hpp"
 #include "toro/sim/truth_columns.hpp"
+#include "toro/sim/truth_msg.hpp"
 #include "toro/sim/world_config.hpp"
 #include "toro_can/userspace_bus.hpp"
 #include "toro_canopen/bus_emulator.hpp"
@@ -210,6 +213,10 @@ class DriveEmulator {
       }
       bus.held.resize(64);
       buses_.push_back(std::move(bus));
+    }
+    if (plant_->hasGroundTruth()) {
+      truth_writer_ =
+          rt_.participant().makeWriter<msg::GroundTruth>(dds::topics::kGroundTruth, rt_.periodicProfile());
     }
     if (!o.run_dir.empty()) {
       openRecording(o.run_dir + "/recording");
@@ -412,6 +419,7 @@ class DriveEmulator {
     max_step_ns_ = std::max(max_step_ns_, dt);
     ++steps_;
     publishFeedback();
+    publishTruth();
     canopen::OutFrame out[8];
     for (auto& b : buses_) {
       if (!b.sync_pending) continue;
@@ -564,6 +572,20 @@ class DriveEmulator {
     recorder_ = std::make_unique<recording::CsvRecorder>(dir + "/ground_truth.csv", cols);
   }
 
+  // toro/ground_truth of the step just taken (tick = steps_ - 1, see the header comment). Real-time safe.
+  void publishTruth() noexcept {
+    if (!truth_writer_) return;
+    plant_->readGroundTruth(truth_);
+    auto& h = truth_msg_.header();
+    h.tick(steps_ - 1);
+    h.time(static_cast<double>(steps_ - 1) * plant_->period());
+    const std::int64_t stamp = monotonicNs();
+    h.bridge_stamp_ns(stamp);
+    h.source_stamp_ns(stamp);
+    sim::fillGroundTruth(truth_, truth_msg_);
+    truth_writer_->write(truth_msg_);
+  }
+
   void recordRow() noexcept {
     std::size_t i = 0;
     row_[i++] = static_cast<double>(steps_ - 1);
@@ -596,6 +618,8 @@ class DriveEmulator {
   std::array<std::size_t, 16> heldCount_{};
   std::vector<double> tau_, row_;
   std::unique_ptr<recording::CsvRecorder> recorder_;
+  std::unique_ptr<dds::Writer<msg::GroundTruth>> truth_writer_;
+  msg::GroundTruth truth_msg_;
   int ctl_fd_ = -1;
   std::string ctl_path_, status_;
   std::uint64_t steps_ = 0, loops_ = 0, send_failures_ = 0, late_syncs_ = 0;

@@ -1,5 +1,11 @@
+# toro_sim_truth_msg: ground truth -> toro/ground_truth sample (header only; sim_bridge and drive_emulator).
+add_library(toro_sim_truth_msg INTERFACE)
+target_include_directories(toro_sim_truth_msg INTERFACE include)
+target_link_libraries(toro_sim_truth_msg INTERFACE toro_node toro_sim_plant)
+
 add_executable(sim_bridge main.cpp)
-target_link_libraries(sim_bridge PRIVATE toro_node toro_bridge_core toro_sim_plant toro_sim_world toro_recording)
+target_link_libraries(sim_bridge PRIVATE toro_node toro_bridge_core toro_sim_plant toro_sim_world toro_recording
+                                         toro_sim_truth_msg)
 toro_set_warnings(sim_bridge)
 
 if(TORO_BUILD_TESTS)

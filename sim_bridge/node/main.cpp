@@ -34,6 +34,7 @@
 #include "toro/sim/bullet_world_plant.hpp"
 #include "toro/sim/placeholder_plant.hpp"
 #include "toro/sim/truth_columns.hpp"
+#include "toro/sim/truth_msg.hpp"
 
 namespace {
 
@@ -415,18 +416,7 @@ class SimBridge {
     plant_->readGroundTruth(truth_);
     auto& g = truth_msg_;
     g.header() = state_.header();
-    node::set(g.base_position(), truth_.base_position);
-    node::set(g.base_orientation(), truth_.base_orientation);
-    node::set(g.base_linear_velocity(), truth_.base_linear_velocity);
-    node::set(g.base_angular_velocity(), truth_.base_angular_velocity);
-    node::set(g.com_position(), truth_.com_position);
-    node::set(g.com_velocity(), truth_.com_velocity);
-    for (std::size_t c = 0; c < kNumContacts; ++c) {
-      node::set(g.contact_wrenches()[c].force(), truth_.contact_wrench_world[c].force);
-      node::set(g.contact_wrenches()[c].torque(), truth_.contact_wrench_world[c].torque);
-      g.contact_flags()[c] = truth_.in_contact[c];
-    }
-    node::set(g.external_force(), truth_.external_force);
+    sim::fillGroundTruth(truth_, g);
     truth_writer_->write(g);
   }
 

@@ -444,6 +444,16 @@ TEST(BalanceCan, StandsTenSecondsThroughTheCanBusesAndTheDriveEmulator) {
   EXPECT_GT(applied_checked, commanded - 100);
   EXPECT_LT(applied_previous, applied_checked / 100) << "steps that applied the previous tick's torque";
 
+  // The estimator on the CAN sensor frames (IMU and F/T PDOs, encoder counts) against the emulator's
+  // ground truth (toro/ground_truth): as on sim_bridge, within 5 mm and 2 cm/s, up to the stop (the
+  // bridge's last 50 cycles send the safe state, which the observer's force input does not know).
+  const auto est = estimatorError(r, kTicks / 1000.0 - 0.01, 1e9);
+  EXPECT_GT(est.valid_ticks, static_cast<std::size_t>(kTicks - 1000))
+      << "no ground truth reached the estimator?";
+  EXPECT_LT(est.position, 0.005);
+  EXPECT_LT(est.velocity, 0.02);
+  EXPECT_LT(est.kinematic_position, 0.005);
+
   std::vector<double> feedback;
   std::size_t complete = 0;
   for (std::size_t i = 0; i < r.timing.rows.size(); ++i) {
@@ -451,6 +461,9 @@ TEST(BalanceCan, StandsTenSecondsThroughTheCanBusesAndTheDriveEmulator) {
     complete += r.timing.at(i, "feedback_complete") != 0.0;
   }
   std::sort(feedback.begin(), feedback.end());
+  std::cout << "can estimator com_error_max_mm = " << est.position * 1e3
+            << ", com_velocity_error_max_mm_s = " << est.velocity * 1e3
+            << ", kinematic com_error_max_mm = " << est.kinematic_position * 1e3 << "\n";
   std::cout << "can com_error_settled_max_mm = " << settled * 1e3
             << ", qp_fallback_ticks = " << countQpProblems(r)
             << ", sync_to_feedback_us p50 = " << feedback[feedback.size() / 2]
