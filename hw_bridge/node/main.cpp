@@ -260,17 +260,19 @@ class HwBridge {
       superviseMaster();
       // Nothing is published before every device has reported once: a controller must never see
       // the zeros of a feedback that has not arrived yet.
+      // Stopping (--ticks reached or a signal): no more states, as sim_bridge, while the drives get
+      // the safe-state output; the controllers are not asked to act on it.
       if (feedbackComplete()) {
-        if (answered || stop_requested)
+        if (!stop_requested && answered)
           publishState(tick_);
-        else
+        else if (!stop_requested)
           pending_publish_ = true;  // at the next cycle's start
       } else if (!silent_reported_ && tick_ >= kSilentReportTicks)
         reportSilentDevices();
       if (recorder_) recordRow();
       const std::int64_t t1 = monotonicNs();
       rt_.stepStats().record(t1 - t0);
-      recordTiming(wake_late_ns, t1 - t0, feedback_ns, answered);
+      if (!stop_requested) recordTiming(wake_late_ns, t1 - t0, feedback_ns, answered);  // control cycles only
       ++tick_;
       if (tick_ % 100 == 0) {
         refreshStatus();

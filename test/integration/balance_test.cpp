@@ -445,9 +445,8 @@ TEST(BalanceCan, StandsTenSecondsThroughTheCanBusesAndTheDriveEmulator) {
   EXPECT_LT(applied_previous, applied_checked / 100) << "steps that applied the previous tick's torque";
 
   // The estimator on the CAN sensor frames (IMU and F/T PDOs, encoder counts) against the emulator's
-  // ground truth (toro/ground_truth): as on sim_bridge, within 5 mm and 2 cm/s, up to the stop (the
-  // bridge's last 50 cycles send the safe state, which the observer's force input does not know).
-  const auto est = estimatorError(r, kTicks / 1000.0 - 0.01, 1e9);
+  // ground truth (toro/ground_truth): as on sim_bridge, within 5 mm and 2 cm/s.
+  const auto est = estimatorError(r);
   EXPECT_GT(est.valid_ticks, static_cast<std::size_t>(kTicks - 1000))
       << "no ground truth reached the estimator?";
   EXPECT_LT(est.position, 0.005);
