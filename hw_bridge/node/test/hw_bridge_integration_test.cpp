@@ -319,60 +319,11 @@ TEST(HwBridgeIntegration, PdHoldCommandsReachTheDrivesThroughTheCanPath) {
   EXPECT_GT(largest, 10.0) << "pd_hold's gravity compensation never reached the drives";
 }
 
-// The robot stands 10 s in Bullet through the CAN path with the pd_hold fixture: the pelvis stays
-// within 1 cm of its start height while the bridge is armed and sends pd_hold's torques.
-//
-// Gains: Kp = 2·effort, Kd = 0.08·effort instead of the fixture's defaults (15·effort, 0.3·effort,
-// tuned for sim_bridge's lockstep, where the state a command is computed from is that of the step
-// it is applied in). Through CAN there are two cycles from measurement to torque (TPDO after step
-// k−1, RobotState(k), JointCommand(k) used at tick k+1, applied during step k+1). With the default
-// Kd the light distal joints go unstable at once: wrist roll I ≈ 0.004 kg·m², Kd = 10.5 N·m·s/rad,
-// Kd/I·delay ≈ 5 (~80 Hz oscillation, ±25 rad/s), which then shakes the whole robot; with
-// Kd = 0.015·effort the legs are underdamped (a 5 Hz sagittal mode that grows), with 0.05·effort it
-// still grew in 1 of 6 runs; 0.08·effort: 8 runs of 9 on the idle machine (joint speeds < 0.05 rad/s
-// after 0.2 s), the 9th lost the right wrist yaw after 5.7 s (Kd = 3.2 N·m·s/rad on ~0.003 kg·m²:
-// the distal joints want less damping than the legs need, and the fixture scales all by effort).
-// The static gravity compensation from the measured posture carries the load; the PD only holds.
-// KNOWN FAILURE (about 1 run in 9, more under load), disabled: it needs per-joint fixture gains
-// (test/fixtures/pd_hold.cpp) or one cycle less delay in the bridge. Run with
-// --gtest_also_run_disabled_tests.
-TEST(HwBridgeIntegration, DISABLED_PdHoldKeepsThePelvisHeightThroughTheCanPath) {
-  HwRun run("hw_hold_height", 23, "bullet", true, {"kp_per_effort=2", "kd_per_effort=0.08"});
-  ASSERT_TRUE(run.waitRunning(10000)) << "state " << run.state() << " " << run.message() << "\n"
-                                      << run.logs();
-  EXPECT_EQ(run.reason(), 0u) << run.message();
-  ASSERT_EQ(run.stop(), 0) << run.logs();
-
-  // The bridge sent pd_hold's torques (status Ok, not safe) for 10 s.
-  const auto bridge = readCsv(run.dir + "/recording/hw_bridge.csv");
-  const int status = bridge.col("command_status"), safe = bridge.col("safe_reason");
-  double first_ok = -1, last_ok = -1;
-  for (const auto& r : bridge.rows) {
-    if (r[safe] != 0) break;
-    if (r[status] != 0) continue;
-    if (first_ok < 0) first_ok = r[0];
-    last_ok = r[0];
-  }
-  ASSERT_GE(first_ok, 0) << "no command reached the drives";
-  EXPECT_GE(last_ok - first_ok, 9900) << "armed with commands from tick " << first_ok << " to " << last_ok;
-
-  // The emulator's ground truth (one physics step per bridge cycle): the pelvis height while armed.
-  const auto emu = readCsv(run.dir + "/recording/ground_truth.csv");
-  ASSERT_GT(emu.rows.size(), 10000u);
-  const int step = emu.col("tick"), z = emu.col("gt_base_z");
-  const double z0 = emu.rows.front()[z];
-  double lowest = z0, highest = z0;
-  std::size_t checked = 0;
-  for (const auto& r : emu.rows) {
-    if (r[step] > last_ok) break;
-    lowest = std::min(lowest, r[z]);
-    highest = std::max(highest, r[z]);
-    ++checked;
-  }
-  EXPECT_GT(checked, 9900u);
-  EXPECT_GT(lowest, z0 - 0.01) << "pelvis dropped from " << z0 << " to " << lowest;
-  EXPECT_LT(highest, z0 + 0.01) << "pelvis rose from " << z0 << " to " << highest;
-}
+// Standing 10 s through the CAN path is proven with the balance controller (the requirement
+// once it landed): integration_balance_test BalanceCan.StandsTenSecondsThroughTheCanBusesAndTheDriveEmulator.
+// The pd_hold fixture's standing test was removed: its gains scale with the joint effort, and no
+// single scale holds both the light wrists and the legs against the CAN path's delay (8 of 9 runs at
+// Kp = 2·effort, Kd = 0.08·effort; falls at its defaults).
 
 // Each CAN fault puts the bridge in its safe state (SAFE_DRIVE_FAULT with the master's fault text), and
 // from then on only the safe-state output reaches the drives.
