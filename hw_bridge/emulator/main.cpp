@@ -339,11 +339,10 @@ class DriveEmulator {
       if ((rx.frame.can_id & CAN_SFF_MASK) == 0x080 && rx.frame.len == 0) {
         if (++b.syncs_seen <= steps_) {
           // The step of this SYNC was taken without it (gather timeout: the bus was late): the
-          // drives commit and answer now, with the state after that step, and the bus is in step
-          // with the others again for the next SYNC. Holding it for the next step instead (before)
-          // left the bus one step behind the others for good: its drives applied every command one
-          // step late and the recording's tick labels drifted off the bridge's.
-          b.syncs_seen = steps_;
+          // drives commit and answer now, with the state after that step; the bus is in step with
+          // the others again once it has caught up (one late SYNC per step it missed). Holding it
+          // for the next step instead (before) left the bus one step behind the others for good:
+          // its drives applied every command one step late and the tick labels drifted.
           ++late_syncs_;
           answerSync(b, now);
           continue;
@@ -418,6 +417,10 @@ class DriveEmulator {
     rt_.stepStats().record(dt);
     max_step_ns_ = std::max(max_step_ns_, dt);
     ++steps_;
+    // A bus in bus-off carries no SYNC: it is in step again with its first SYNC after bus-on.
+    for (auto& b : buses_) {
+      if (b.bus->state() == can::BusState::BusOff) b.syncs_seen = steps_;
+    }
     publishFeedback();
     publishTruth();
     canopen::OutFrame out[8];

@@ -6,7 +6,7 @@
 // Then every 1 ms on CLOCK_MONOTONIC (clock_nanosleep TIMER_ABSTIME): poll the master, take the newest
 // JointCommand, check it (bridge::checkCommand), send torques (or the safe-state output) to the drives
 // with SYNC, wait (on the bus sockets) until every drive and sensor has answered that SYNC, at most
-// the plan's timing.feedback_wait_us (950; --set feedback_wait_us overrides) after the cycle start, and
+// the plan's timing.feedback_wait_us (800; --set feedback_wait_us overrides) after the cycle start, and
 // publish that answer as RobotState of the tick (robot joint order, IMU, F/T -> contact wrenches). An
 // answer incomplete at that deadline is published, as the state of its tick, at the start of the next
 // cycle with the frames that came since (late_feedback=), as it is if still incomplete (the devices
@@ -148,6 +148,12 @@ class HwBridge {
                             ? settings_.feedback_wait_ns
                             : static_cast<std::int64_t>(plan_.feedbackWaitUs) * 1000;
     if (feedback_wait_ns_ > static_cast<std::int64_t>(1e9 / plan_.rateHz)) {
+      if (plan_.transport != can::BusConfig::Kind::UserSpace) {
+        throw std::invalid_argument(
+            plan_.sourceFile + ": feedback wait " + std::to_string(feedback_wait_ns_ / 1000) +
+            " us is longer than the cycle, which stretches it: refused on socketcan (drives "
+            "in cyclic synchronous mode need a fixed SYNC period; emulation only)");
+      }
       std::cerr
           << "hw_bridge: feedback wait " << feedback_wait_ns_ / 1000
           << " us is longer than the cycle: the cycle stretches until the drives answer (EMULATION ONLY, "
@@ -178,7 +184,7 @@ class HwBridge {
     state_.joint_position().resize(kNumJoints);
     state_.joint_velocity().resize(kNumJoints);
     state_.joint_torque().resize(kNumJoints);
-    status_.reserve(256);
+    status_.reserve(320);
     if (!o.run_dir.empty()) openRecording(o.run_dir + "/recording");
 
     try {
@@ -247,7 +253,8 @@ class HwBridge {
       snapshotPdoCounts();
       const std::int64_t sync_ns = monotonicNs();
       sendCommand(now, stop_requested);
-      // Bounded from the scheduled cycle start, so that publishing and recording end within the period.
+      // Bounded from the scheduled cycle start, leaving the rest of the period for publishing and
+      // recording (~0.2 ms); a later answer is published at the next cycle's start.
       const bool answered = awaitFeedback(next_ns + feedback_wait_ns_);
       const std::int64_t feedback_ns = monotonicNs() - sync_ns;
       // A wait longer than the period (emulation only, see BusPlan::feedbackWaitUs) stretches the
@@ -315,10 +322,10 @@ class HwBridge {
   // the answers were read only at the next cycle's start, and whether they had arrived by then (bus
   // time ~0.6 ms, plus the emulator's physics step) was a coin toss: the state published was one or
   // two cycles old at random. A PDO of the previous SYNC that arrives after the snapshot counts as an
-  // answer (the bus keeps frame order, so only a late one can). Real-time: bounded (deadline and 64
+  // answer (the bus keeps frame order, so only a late one can). Real-time: bounded (deadline and 256
   // polls), no allocation, no exceptions; blocks at most until the deadline.
   bool awaitFeedback(std::int64_t deadline_ns) noexcept {
-    for (int guard = 0; guard < 64; ++guard) {
+    for (int guard = 0; guard < 256; ++guard) {  // a wake-up per frame: 32 answers + heartbeats
       master_->poll(Clock::now());
       if (allAnswered()) return true;
       const std::int64_t left = deadline_ns - monotonicNs();
@@ -730,6 +737,14 @@ int main(int argc, char** argv) {
     try {
       plan = toro::hw_bridge::loadPlanForRun(o.config, o.run_dir);
       toro::canopen::checkBusLoad(plan);  // refuses a plan that cannot hold the rate
+      if (plan.feedbackWaitUs > 1e6 / plan.rateHz &&
+          plan.transport != toro::can::BusConfig::Kind::UserSpace) {
+        throw toro::canopen::BusConfigError(plan.sourceFile + ": timing.feedback_wait_us " +
+                                            std::to_string(plan.feedbackWaitUs) +
+                                            " is longer than the cycle, which stretches it: refused on "
+                                            "socketcan (drives in cyclic synchronous "
+                                            "mode need a fixed SYNC period; emulation only)");
+      }
     } catch (const toro::canopen::BusConfigError& e) {
       throw std::invalid_argument(std::string("hw_bridge: ") + e.what());  // bad bus file: exit code 2
     }

@@ -395,10 +395,10 @@ TEST(BalanceCan, StandsTenSecondsThroughTheCanBusesAndTheDriveEmulator) {
   const double settled = expectWallClockControl(r);
 
   // The controller's torques reached the drives: every tick after the first command sent the torques
-  // (command status Ok) and the encoded target is the requested torque within one per mille of the
-  // rated torque; what the emulated drives applied during the step of tick k is what was encoded at
-  // tick k, or, on a step taken without a late SYNC of that bus (the emulator's gather timeout), the
-  // torque of tick k - 1 (rare: a few per run).
+  // (command status Ok) and the encoded target is the requested torque within half a per mille of the
+  // largest rated torque (88 N·m: 0.044 N·m); what the emulated drives applied during the step of tick k is
+  // what was encoded at tick k, or, on a step taken without a late SYNC of that bus (the emulator's gather
+  // timeout), the torque of tick k - 1 (rare: a few per run).
   ASSERT_FALSE(r.hw.rows.empty());
   std::map<long long, std::size_t> hw_row;
   std::size_t commanded = 0;
@@ -416,7 +416,7 @@ TEST(BalanceCan, StandsTenSecondsThroughTheCanBusesAndTheDriveEmulator) {
     ++commanded;
     for (auto j : toro::kJointNames) {
       const std::string n(j);
-      ASSERT_LE(std::abs(r.hw.at(i, "tau_sent_" + n) - r.hw.at(i, "tau_requested_" + n)), 0.1)
+      ASSERT_LE(std::abs(r.hw.at(i, "tau_sent_" + n) - r.hw.at(i, "tau_requested_" + n)), 0.045)
           << "tick " << tick << " " << n;
     }
   }
@@ -459,6 +459,7 @@ TEST(BalanceCan, StandsTenSecondsThroughTheCanBusesAndTheDriveEmulator) {
     feedback.push_back(r.timing.at(i, "feedback_us"));
     complete += r.timing.at(i, "feedback_complete") != 0.0;
   }
+  ASSERT_FALSE(feedback.empty()) << "bridge_timing.csv has no rows (" << r.dir << ")";
   std::sort(feedback.begin(), feedback.end());
   std::cout << "can estimator com_error_max_mm = " << est.position * 1e3
             << ", com_velocity_error_max_mm_s = " << est.velocity * 1e3

@@ -245,6 +245,8 @@ void UserSpaceBusHub::handleMessage(int slot, const uint8_t* buf, ssize_t n, Clo
 }
 
 void UserSpaceBusHub::deliverDueLocked(Clock::time_point now) {
+  // At most one delivery per quantum, also when the hub woke for an incoming frame.
+  if (cfg_.deliveryQuantum.count() > 0 && now < lastDelivery_ + cfg_.deliveryQuantum) return;
   if (!queue_.empty() && queue_.front().deliverAt <= now) lastDelivery_ = now;
   while (!queue_.empty() && queue_.front().deliverAt <= now) {
     const Pending& p = queue_.front();

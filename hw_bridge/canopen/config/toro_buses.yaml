@@ -19,7 +19,8 @@ timing:
   sdo_timeout_ms: 50
   sdo_retries: 3                  # start-up SDO transfers re-sent after a timeout (then: error naming the node)
   enable_timeout_ms: 500
-  feedback_wait_us: 950           # hw_bridge: publish the drives' answer to SYNC by this long after the cycle start
+  feedback_wait_us: 800           # hw_bridge: wait this long after the cycle start for the answers to SYNC (the
+                                  # rest of the period publishes and records; a later answer: next cycle)
 safe_state: damping               # damping (-kd * dq within limits) or quick_stop
 drive_defaults:
   counts_per_rev: 524288          # 19-bit absolute encoder on the joint output

@@ -2,7 +2,8 @@
 # shared 2-core machine that also runs the whole control stack without real-time scheduling: there a
 # process can stall for tens to hundreds of milliseconds, which on the robot would be a fault. The
 # buses, drives, sensors, frames and loads are the robot's; only the timeouts and the cycle differ.
-# Used by deploy/run_demo_can.sh and the CAN integration tests; never on the robot.
+# Used by `TORO_DEMO_BRIDGE=can deploy/run_demo.sh` and the BalanceCan test; never on the robot
+# (hw_bridge refuses the stretched cycle on socketcan).
 base: toro_buses.yaml
 timing:
   pdo_timeout_ms: 1000

@@ -179,7 +179,8 @@ std::string readText(const std::string& path, const std::string& what) {
 YAML::Node resolveBase(YAML::Node root, const std::string& path, int depth) {
   const Ctx c{path};
   if (!root["base"]) return root;
-  if (depth >= 4) c.fail("base", "more than 4 levels of base files");
+  if (depth >= 4) c.fail("base", "more than 4 levels of base files (a loop?)");
+  if (!root["base"].IsScalar()) c.fail("base", "expected a file name");
   std::filesystem::path base = root["base"].as<std::string>();
   if (base.is_relative()) base = std::filesystem::path(path).parent_path() / base;
   const std::string base_path = base.lexically_normal().string();

@@ -221,6 +221,8 @@ TEST(CanopenBusConfig, EmulatedPlanIsTheRobotPlanWithRelaxedTimeouts) {
   EXPECT_EQ(emulated.driveHeartbeatMs, robot.driveHeartbeatMs);  // not overridden: the base's
   EXPECT_EQ(emulated.sdoRetries, robot.sdoRetries);
   EXPECT_EQ(emulated.userspaceQuantumUs, robot.userspaceQuantumUs);
+  EXPECT_EQ(robot.feedbackWaitUs, 800u);
+  EXPECT_EQ(emulated.feedbackWaitUs, 3000u);  // the stretched cycle of the emulation
   const auto a = checkBusLoad(robot), b = checkBusLoad(emulated);
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) EXPECT_DOUBLE_EQ(a[i].load, b[i].load);
@@ -245,5 +247,18 @@ TEST(CanopenBusConfig, BaseFileErrorsNameTheFiles) {
     EXPECT_NE(std::string(e.what()).find("timing.pdo_timeout_ms"), std::string::npos) << e.what();
   }
   std::ofstream(dir + "/loop.yaml") << "base: loop.yaml\n";
-  EXPECT_THROW(loadBusPlan(dir + "/loop.yaml"), BusConfigError);
+  try {
+    loadBusPlan(dir + "/loop.yaml");
+    ADD_FAILURE() << "a base loop was accepted";
+  } catch (const BusConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("loop.yaml: base"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir + "/list.yaml") << "base: [a.yaml, b.yaml]\n";
+  try {
+    loadBusPlan(dir + "/list.yaml");
+    ADD_FAILURE() << "a list as base was accepted";
+  } catch (const BusConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("list.yaml: base: expected a file name"), std::string::npos)
+        << e.what();
+  }
 }

@@ -58,7 +58,8 @@ std::string testBusFile(const std::string& dir, const std::string& data_bitrate 
 
 std::string testQosFile(const std::string& dir) {
   const std::string path = dir + "/qos.xml";
-  EXPECT_GT(writeQosWithRealtimeDeadline(path, 200'000'000), 0) << "the QoS file has no 10 ms realtime deadline";
+  EXPECT_GT(writeQosWithRealtimeDeadline(path, 200'000'000), 0)
+      << "the QoS file has no 10 ms realtime deadline";
   return path;
 }
 
@@ -285,6 +286,22 @@ TEST(HwBridgeIntegration, RefusesLockstepAndOverloadedPlans) {
     const std::string log = readFile(dir + "/overload.log");
     EXPECT_NE(log.find("right_arm"), std::string::npos) << log;
     EXPECT_NE(log.find("load"), std::string::npos) << log;
+  }
+  {
+    // The emulated plan's stretched cycle on real CAN: refused before any bus is opened.
+    const std::string real = dir + "/socketcan_stretched.yaml";
+    std::ofstream(real) << "base: "
+                        << toro::hw_bridge::defaultBusFile().substr(
+                               0, toro::hw_bridge::defaultBusFile().rfind('/'))
+                        << "/toro_buses_emulated.yaml\ntransport: socketcan\n";
+    Child c(binDir() + "/hw_bridge",
+            {"--mode", "realtime", "--config", real, "--domain", std::to_string(uniqueDomain(22))},
+            dir + "/stretched.log");
+    const auto code = c.wait(30s);
+    ASSERT_TRUE(code.has_value());
+    EXPECT_EQ(*code, 2);
+    const std::string log = readFile(dir + "/stretched.log");
+    EXPECT_NE(log.find("socketcan_stretched.yaml: timing.feedback_wait_us 3000"), std::string::npos) << log;
   }
 }
 

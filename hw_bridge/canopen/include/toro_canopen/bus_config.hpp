@@ -63,10 +63,11 @@ struct BusPlan {
   /// User-space hubs: frames are delivered in batches at most this often [us] (0 = each one at the end
   /// of its bus time). An emulation granularity: a frame arrives up to this much after its bus time.
   uint32_t userspaceQuantumUs = 0;
-  /// hw_bridge: the state of a cycle is the drives' answer to its SYNC, published as soon as complete
-  /// and at the latest this long after the cycle start [us]. Above the period the cycle stretches
-  /// until the answer is complete (emulation on a slow machine only: never on the robot).
-  uint32_t feedbackWaitUs = 950;
+  /// hw_bridge: the state of a cycle is the drives' answer to its SYNC, published as soon as it is
+  /// complete; the bridge waits for it at most this long after the cycle start [us], a later answer
+  /// is published at the next cycle's start. Above the period the cycle stretches until the answer
+  /// is complete (user-space buses only, refused on socketcan: emulation on a slow machine).
+  uint32_t feedbackWaitUs = 800;
   std::vector<BusDescription> buses;
 
   std::size_t jointCount() const;
