@@ -9,7 +9,7 @@ PACKAGES=(
   libeigen3-dev liburdfdom-dev liburdfdom-tools libbullet-dev
   libyaml-cpp-dev libspdlog-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  clang
+  clang libclang-rt-14-dev   # clang for the libFuzzer target (its runtime is only recommended by clang)
 )
 
 missing=()

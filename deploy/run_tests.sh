@@ -18,3 +18,7 @@ cd "$build"
 # run once more: the multi-process CAN tests still have a rare start-up stall on 2-core machines (see
 # hw_bridge/README.md); a test that is really broken fails both times.
 ctest --output-on-failure --timeout 600 -j "$jobs" --repeat until-pass:2
+# The libFuzzer target of CAN / CANopen frame decoding (hw_bridge/canopen/fuzz), bounded: its own clang
+# build of the two CAN libraries, then TORO_FUZZ_SECONDS (60) over a copy of the seed corpus. A crash,
+# leak or sanitizer report fails the run (libFuzzer exits non-zero and writes the input that did it).
+TORO_FUZZ_BUILD_DIR="$build-fuzz" bash "$repo/hw_bridge/canopen/run_fuzz.sh" "${TORO_FUZZ_SECONDS:-60}" -verbosity=0
