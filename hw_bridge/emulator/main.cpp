@@ -422,6 +422,7 @@ class DriveEmulator {
       if (b.bus->state() == can::BusState::BusOff) b.syncs_seen = steps_;
     }
     publishFeedback();
+    plant_->readGroundTruth(truth_);  // once per step, for the topic and the recording
     publishTruth();
     canopen::OutFrame out[8];
     for (auto& b : buses_) {
@@ -578,7 +579,6 @@ class DriveEmulator {
   // toro/ground_truth of the step just taken (tick = steps_ - 1, see the header comment). Real-time safe.
   void publishTruth() noexcept {
     if (!truth_writer_) return;
-    plant_->readGroundTruth(truth_);
     auto& h = truth_msg_.header();
     h.tick(steps_ - 1);
     h.time(static_cast<double>(steps_ - 1) * plant_->period());
@@ -593,7 +593,6 @@ class DriveEmulator {
     std::size_t i = 0;
     row_[i++] = static_cast<double>(steps_ - 1);
     row_[i++] = plant_->time();
-    plant_->readGroundTruth(truth_);
     sim::writeGroundTruthRow(truth_, row_.data() + i);
     i += sim::kGroundTruthColumnCount;
     for (double t : tau_) row_[i++] = t;

@@ -116,6 +116,23 @@ class HwBridge {
   HwBridge(const NodeOptions& o, canopen::BusPlan plan)
       : rt_(o), settings_(settingsFrom(o)), plan_(std::move(plan)) {
     std::cerr << "hw_bridge: " << hw_bridge::describePlan(plan_) << "\n";
+    // Before any bus is opened: a stretched cycle is for the emulator only.
+    feedback_wait_ns_ = settings_.feedback_wait_ns >= 0
+                            ? settings_.feedback_wait_ns
+                            : static_cast<std::int64_t>(plan_.feedbackWaitUs) * 1000;
+    if (feedback_wait_ns_ > static_cast<std::int64_t>(1e9 / plan_.rateHz)) {
+      if (plan_.transport != can::BusConfig::Kind::UserSpace) {
+        throw std::invalid_argument(
+            plan_.sourceFile + ": timing.feedback_wait_us " + std::to_string(feedback_wait_ns_ / 1000) +
+            (settings_.feedback_wait_ns >= 0 ? " (--set feedback_wait_us)" : "") +
+            " is longer than the cycle, which stretches it: refused on socketcan (drives in "
+            "cyclic synchronous mode need a fixed SYNC period; emulation only)");
+      }
+      std::cerr
+          << "hw_bridge: feedback wait " << feedback_wait_ns_ / 1000
+          << " us is longer than the cycle: the cycle stretches until the drives answer (EMULATION ONLY, "
+             "never on the robot)\n";
+    }
     master_ = std::make_unique<canopen::CanopenMaster>(plan_, openBuses(plan_, settings_.connect_timeout_ns));
     map_ = hw_bridge::makeJointMap(master_->jointNames());
     const std::size_t n = master_->jointCount();
@@ -144,21 +161,6 @@ class HwBridge {
     }
     if (imu_index_ < 0) throw std::invalid_argument(plan_.sourceFile + ": the bus plan has no IMU");
 
-    feedback_wait_ns_ = settings_.feedback_wait_ns >= 0
-                            ? settings_.feedback_wait_ns
-                            : static_cast<std::int64_t>(plan_.feedbackWaitUs) * 1000;
-    if (feedback_wait_ns_ > static_cast<std::int64_t>(1e9 / plan_.rateHz)) {
-      if (plan_.transport != can::BusConfig::Kind::UserSpace) {
-        throw std::invalid_argument(
-            plan_.sourceFile + ": feedback wait " + std::to_string(feedback_wait_ns_ / 1000) +
-            " us is longer than the cycle, which stretches it: refused on socketcan (drives "
-            "in cyclic synchronous mode need a fixed SYNC period; emulation only)");
-      }
-      std::cerr
-          << "hw_bridge: feedback wait " << feedback_wait_ns_ / 1000
-          << " us is longer than the cycle: the cycle stretches until the drives answer (EMULATION ONLY, "
-             "never on the robot)\n";
-    }
     tpdo_before_.assign(n, 0);
     qd_used_.assign(n, 0.0);
     pdo_before_.assign(master_->sensorCount(), 0);
@@ -270,10 +272,8 @@ class HwBridge {
       // Stopping (--ticks reached or a signal): no more states, as sim_bridge, while the drives get
       // the safe-state output; the controllers are not asked to act on it.
       if (feedbackComplete()) {
-        if (!stop_requested && answered)
-          publishState(tick_);
-        else if (!stop_requested)
-          pending_publish_ = true;  // at the next cycle's start
+        if (!stop_requested && answered) publishState(tick_);
+        pending_publish_ = !stop_requested && !answered;  // then at the next cycle's start
       } else if (!silent_reported_ && tick_ >= kSilentReportTicks)
         reportSilentDevices();
       if (recorder_) recordRow();
@@ -497,9 +497,8 @@ class HwBridge {
       if (!safe_output) {
         tau_plan_[p] = tau_robot_[r];  // the master clamps to the drive's limit
       } else {
-        const double dq = master_->pdoAge(p, now) <= pdo_timeout_ ? fb.velocity[p] : 0.0;
         const double lim = limit_robot_[r];
-        tau_plan_[p] = std::clamp(-cmd_damping_[r] * dq, -lim, lim);
+        tau_plan_[p] = std::clamp(-cmd_damping_[r] * qd_used_[p], -lim, lim);
       }
     }
     last_status_ = master_->command(tau_plan_, now);
@@ -737,14 +736,6 @@ int main(int argc, char** argv) {
     try {
       plan = toro::hw_bridge::loadPlanForRun(o.config, o.run_dir);
       toro::canopen::checkBusLoad(plan);  // refuses a plan that cannot hold the rate
-      if (plan.feedbackWaitUs > 1e6 / plan.rateHz &&
-          plan.transport != toro::can::BusConfig::Kind::UserSpace) {
-        throw toro::canopen::BusConfigError(plan.sourceFile + ": timing.feedback_wait_us " +
-                                            std::to_string(plan.feedbackWaitUs) +
-                                            " is longer than the cycle, which stretches it: refused on "
-                                            "socketcan (drives in cyclic synchronous "
-                                            "mode need a fixed SYNC period; emulation only)");
-      }
     } catch (const toro::canopen::BusConfigError& e) {
       throw std::invalid_argument(std::string("hw_bridge: ") + e.what());  // bad bus file: exit code 2
     }

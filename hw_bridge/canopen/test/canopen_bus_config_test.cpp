@@ -230,35 +230,26 @@ TEST(CanopenBusConfig, EmulatedPlanIsTheRobotPlanWithRelaxedTimeouts) {
 
 TEST(CanopenBusConfig, BaseFileErrorsNameTheFiles) {
   const std::string dir = ::testing::TempDir();
-  std::ofstream(dir + "/over.yaml") << "base: missing.yaml\ntiming: {pdo_timeout_ms: 10}\n";
-  try {
-    loadBusPlan(dir + "/over.yaml");
-    ADD_FAILURE() << "a missing base file was accepted";
-  } catch (const BusConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("missing.yaml"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("over.yaml"), std::string::npos) << e.what();
-  }
+  // Writes `yaml` to dir/name and returns loadBusPlan's error message ("" when it was accepted).
+  auto loadError = [&](const std::string& name, const std::string& yaml) {
+    std::ofstream(dir + "/" + name) << yaml;
+    try {
+      loadBusPlan(dir + "/" + name);
+    } catch (const BusConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string missing = loadError("over.yaml", "base: missing.yaml\ntiming: {pdo_timeout_ms: 10}\n");
+  EXPECT_NE(missing.find("missing.yaml"), std::string::npos)
+      << "a missing base file was accepted: " << missing;
+  EXPECT_NE(missing.find("over.yaml"), std::string::npos) << missing;
   std::ofstream(dir + "/base.yaml") << kMinimal;
-  std::ofstream(dir + "/over2.yaml") << "base: base.yaml\ntiming: {pdo_timeout_ms: 0}\n";
-  try {
-    loadBusPlan(dir + "/over2.yaml");
-    ADD_FAILURE() << "an out-of-range override was accepted";
-  } catch (const BusConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("timing.pdo_timeout_ms"), std::string::npos) << e.what();
-  }
-  std::ofstream(dir + "/loop.yaml") << "base: loop.yaml\n";
-  try {
-    loadBusPlan(dir + "/loop.yaml");
-    ADD_FAILURE() << "a base loop was accepted";
-  } catch (const BusConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("loop.yaml: base"), std::string::npos) << e.what();
-  }
-  std::ofstream(dir + "/list.yaml") << "base: [a.yaml, b.yaml]\n";
-  try {
-    loadBusPlan(dir + "/list.yaml");
-    ADD_FAILURE() << "a list as base was accepted";
-  } catch (const BusConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("list.yaml: base: expected a file name"), std::string::npos)
-        << e.what();
-  }
+  const std::string range = loadError("over2.yaml", "base: base.yaml\ntiming: {pdo_timeout_ms: 0}\n");
+  EXPECT_NE(range.find("timing.pdo_timeout_ms"), std::string::npos) << "out-of-range override: " << range;
+  const std::string loop = loadError("loop.yaml", "base: loop.yaml\n");
+  EXPECT_NE(loop.find("loop.yaml: base"), std::string::npos) << "a base loop: " << loop;
+  const std::string list = loadError("list.yaml", "base: [a.yaml, b.yaml]\n");
+  EXPECT_NE(list.find("list.yaml: base: expected a file name"), std::string::npos)
+      << "a list as base: " << list;
 }

@@ -266,43 +266,30 @@ std::size_t firstSafeRow(const Csv& csv) {
 // the load limit (the planner's message, naming the bus), both with exit code 2.
 TEST(HwBridgeIntegration, RefusesLockstepAndOverloadedPlans) {
   const std::string dir = freshDir("hw_refuse");
-  {
-    Child c(binDir() + "/hw_bridge", {"--mode", "lockstep", "--domain", std::to_string(uniqueDomain(20))},
-            dir + "/lockstep.log");
+  // Runs hw_bridge with `args`, expects exit code 2 and returns its log.
+  auto refusedLog = [&](std::vector<std::string> args, int salt, const std::string& log) {
+    args.insert(args.end(), {"--domain", std::to_string(uniqueDomain(salt))});
+    Child c(binDir() + "/hw_bridge", args, dir + "/" + log);
     const auto code = c.wait(30s);
-    ASSERT_TRUE(code.has_value());
-    EXPECT_EQ(*code, 2);
-    EXPECT_NE(readFile(dir + "/lockstep.log").find("realtime only"), std::string::npos)
-        << readFile(dir + "/lockstep.log");
-  }
-  {
-    const std::string slow = testBusFile(dir, "5000000");  // 5 Mbit/s data phase: arms above 70 %
-    Child c(binDir() + "/hw_bridge",
-            {"--mode", "realtime", "--config", slow, "--domain", std::to_string(uniqueDomain(21))},
-            dir + "/overload.log");
-    const auto code = c.wait(30s);
-    ASSERT_TRUE(code.has_value());
-    EXPECT_EQ(*code, 2);
-    const std::string log = readFile(dir + "/overload.log");
-    EXPECT_NE(log.find("right_arm"), std::string::npos) << log;
-    EXPECT_NE(log.find("load"), std::string::npos) << log;
-  }
-  {
-    // The emulated plan's stretched cycle on real CAN: refused before any bus is opened.
-    const std::string real = dir + "/socketcan_stretched.yaml";
-    std::ofstream(real) << "base: "
-                        << toro::hw_bridge::defaultBusFile().substr(
-                               0, toro::hw_bridge::defaultBusFile().rfind('/'))
-                        << "/toro_buses_emulated.yaml\ntransport: socketcan\n";
-    Child c(binDir() + "/hw_bridge",
-            {"--mode", "realtime", "--config", real, "--domain", std::to_string(uniqueDomain(22))},
-            dir + "/stretched.log");
-    const auto code = c.wait(30s);
-    ASSERT_TRUE(code.has_value());
-    EXPECT_EQ(*code, 2);
-    const std::string log = readFile(dir + "/stretched.log");
-    EXPECT_NE(log.find("socketcan_stretched.yaml: timing.feedback_wait_us 3000"), std::string::npos) << log;
-  }
+    EXPECT_TRUE(code.has_value() && *code == 2) << log << ": exit " << (code ? *code : -1);
+    return readFile(dir + "/" + log);
+  };
+  const std::string lockstep = refusedLog({"--mode", "lockstep"}, 20, "lockstep.log");
+  EXPECT_NE(lockstep.find("realtime only"), std::string::npos) << lockstep;
+
+  const std::string slow = testBusFile(dir, "5000000");  // 5 Mbit/s data phase: arms above 70 %
+  const std::string overload = refusedLog({"--mode", "realtime", "--config", slow}, 21, "overload.log");
+  EXPECT_NE(overload.find("right_arm"), std::string::npos) << overload;
+  EXPECT_NE(overload.find("load"), std::string::npos) << overload;
+
+  // The emulated plan's stretched cycle on real CAN: refused before any bus is opened.
+  const std::string real = dir + "/socketcan_stretched.yaml";
+  const std::string shipped = toro::hw_bridge::defaultBusFile();
+  std::ofstream(real) << "base: " << shipped.substr(0, shipped.rfind('/'))
+                      << "/toro_buses_emulated.yaml\ntransport: socketcan\n";
+  const std::string stretched = refusedLog({"--mode", "realtime", "--config", real}, 22, "stretched.log");
+  EXPECT_NE(stretched.find("socketcan_stretched.yaml: timing.feedback_wait_us 3000"), std::string::npos)
+      << stretched;
 }
 
 // The Bullet plant behind the emulated drives, pd_hold commanding through DDS and CAN: the drives get
