@@ -72,7 +72,7 @@ void reserveJointSequences(msg::RobotState& s) {
   reserveAll(s.joint_position(), s.joint_velocity(), s.joint_torque());
 }
 void reserveJointSequences(msg::EstimatedState& s) { reserveAll(s.joint_position(), s.joint_velocity()); }
-void reserveJointSequences(msg::PlannerCommand& s) { reserveAll(s.joint_position_ref()); }
+void reserveJointSequences(msg::PlannerCommand& s) { reserveAll(s.joint_position_ref(), s.joint_velocity_ref()); }
 void reserveJointSequences(msg::MotionCommand& s) { reserveAll(s.joint_position_cmd(), s.joint_velocity_cmd()); }
 void reserveJointSequences(msg::JointCommand& s) { reserveAll(s.torque(), s.damping()); }
 void reserveJointSequences(msg::WbcStatus& s) { reserveAll(s.torque_saturated()); }

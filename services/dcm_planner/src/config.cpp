@@ -70,6 +70,90 @@ class YamlReader {
   std::string source_;
 };
 
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+// The `standup:` section (services/dcm_planner/config/wall.yaml documents every key).
+void parseStandUp(const YamlReader& r, const YAML::Node& n, PlannerConfig& c) {
+  StandUpConfig& u = c.standup;
+  u.enabled = true;
+  r.onlyKeys(n, "standup", {"start_time", "mass", "push", "switch", "detach", "rise", "cam", "standing"});
+  if (!c.contacts[2] && !c.contacts[3]) {
+    r.fail("standup", n, "a stand-up needs the hands in the contact set (contacts: r_hand, l_hand)");
+  }
+  u.start_time = r.number(r.required(n, "standup", "start_time"), "standup.start_time", -1.0, 3600.0, false);
+  u.mass = r.number(r.required(n, "standup", "mass"), "standup.mass", 1.0, 500.0, false);
+
+  auto section = [&](const char* name, const std::set<std::string>& keys) {
+    const std::string key = std::string("standup.") + name;
+    const YAML::Node s = r.required(n, "standup", name);
+    r.onlyKeys(s, key, keys);
+    return s;
+  };
+  auto num = [&](const YAML::Node& s, const std::string& sec, const char* k, double lo, double hi, bool open) {
+    return r.number(r.required(s, "standup." + sec, k), "standup." + sec + "." + k, lo, hi, open);
+  };
+
+  const YAML::Node push = section("push", {"acceleration", "ramp_time", "saturation_tolerance",
+                                           "saturation_ticks", "max_duration"});
+  u.push_acceleration = num(push, "push", "acceleration", 0.0, 50.0, true);
+  u.push_ramp_time = num(push, "push", "ramp_time", 0.0, 10.0, true);
+  u.saturation_tolerance = num(push, "push", "saturation_tolerance", 0.0, 50.0, true);
+  u.saturation_ticks = static_cast<int>(num(push, "push", "saturation_ticks", 1.0, 10000.0, false));
+  u.push_max_duration = num(push, "push", "max_duration", 0.0, 10.0, true);
+
+  const YAML::Node sw = section("switch", {"mode", "horizon", "fixed_time"});
+  const std::string mode = r.text(r.required(sw, "standup.switch", "mode"), "standup.switch.mode");
+  if (mode == "dcm") {
+    u.switch_mode = SwitchMode::kDcmCondition;
+  } else if (mode == "fixed_time") {
+    u.switch_mode = SwitchMode::kFixedTime;
+  } else {
+    r.fail("standup.switch.mode", sw["mode"], "expected 'dcm' or 'fixed_time' (got '" + mode + "')");
+  }
+  u.horizon = num(sw, "switch", "horizon", 0.0, 10.0, true);
+  u.fixed_switch_time = num(sw, "switch", "fixed_time", 0.0, 10.0, true);
+  if (u.fixed_switch_time >= u.push_max_duration) {
+    r.fail("standup.switch.fixed_time", sw["fixed_time"], "must be below standup.push.max_duration");
+  }
+
+  const YAML::Node det = section("detach", {"elbow_threshold_deg", "arm_posture_deg", "arm_time"});
+  u.elbow_threshold = kDeg * num(det, "detach", "elbow_threshold_deg", 0.0, 180.0, false);
+  const YAML::Node arm = r.required(det, "standup.detach", "arm_posture_deg");
+  if (!arm.IsSequence() || arm.size() != 6) {
+    r.fail("standup.detach.arm_posture_deg", arm,
+           "expected 6 angles [deg]: shoulder pitch, roll, yaw, elbow, wrist yaw, wrist roll");
+  }
+  for (std::size_t k = 0; k < 6; ++k) {
+    u.arm_posture[k] =
+        kDeg * r.number(arm[k], "standup.detach.arm_posture_deg[" + std::to_string(k) + "]", -180.0, 180.0, false);
+  }
+  u.arm_time = num(det, "detach", "arm_time", 0.0, 10.0, true);
+
+  const YAML::Node rise = section("rise", {"duration", "min_height", "max_height", "upright_time"});
+  u.rise_duration = num(rise, "rise", "duration", 0.0, 10.0, true);
+  u.min_height = num(rise, "rise", "min_height", 0.0, 2.0, true);
+  u.max_height = num(rise, "rise", "max_height", 0.0, 2.0, true);
+  if (!(u.min_height < u.max_height)) r.fail("standup.rise.max_height", rise["max_height"], "must exceed min_height");
+  u.upright_time = num(rise, "rise", "upright_time", 0.0, 10.0, true);
+
+  const YAML::Node cam = section("cam", {"x_cor", "x_off", "x_th", "kd", "kp"});
+  u.cam.x_cor = num(cam, "cam", "x_cor", 0.0, 1.0, true);
+  u.cam.x_off = num(cam, "cam", "x_off", 0.0, 1.0, false);
+  u.cam.x_th = num(cam, "cam", "x_th", 0.0, 1.0, true);
+  u.cam.kd = num(cam, "cam", "kd", 0.0, 1000.0, true);
+  u.cam.kp = num(cam, "cam", "kp", 0.0, 100000.0, true);
+  if (!(u.cam.x_th < u.cam.x_cor - u.cam.x_off)) {
+    r.fail("standup.cam.x_th", cam["x_th"], "must be below x_cor - x_off (the three regions of (20)-(21))");
+  }
+
+  const YAML::Node st = section("standing", {"max_tilt_deg", "height_fraction", "xy_tolerance", "max_speed"});
+  u.standing_max_tilt = kDeg * num(st, "standing", "max_tilt_deg", 0.0, 90.0, true);
+  u.standing_height_fraction = num(st, "standing", "height_fraction", 0.0, 1.0, true);
+  u.standing_xy_tolerance = num(st, "standing", "xy_tolerance", 0.0, 1.0, true);
+  u.standing_max_speed = num(st, "standing", "max_speed", 0.0, 10.0, true);
+}
+
 }  // namespace
 
 std::string scenarioName(const std::string& scenario_option) {
@@ -88,7 +172,7 @@ PlannerConfig parsePlannerConfig(const std::string& yaml_text, const std::string
                       "): " + e.msg);
   }
   if (!root.IsDefined() || root.IsNull()) throw ConfigError(source_name + ": empty configuration");
-  r.onlyKeys(root, "", {"version", "scenario", "contacts", "stand"});
+  r.onlyKeys(root, "", {"version", "scenario", "contacts", "stand", "standup"});
   PlannerConfig c;
   c.source = source_name;
   r.number(r.required(root, "", "version"), "version", 1, 1, false);
@@ -135,6 +219,7 @@ PlannerConfig parsePlannerConfig(const std::string& yaml_text, const std::string
   } else {
     r.fail("stand.mode", stand["mode"], "expected 'transition' or 'hold' (got '" + mode + "')");
   }
+  if (root["standup"]) parseStandUp(r, root["standup"], c);
   return c;
 }
 

@@ -132,12 +132,14 @@ TEST(DcmPlanner, IdleWithoutACoMTaskUntilTheEstimateIsValid) {
   }
   in.estimate_valid = true;
   p.step(in, out);
-  EXPECT_EQ(out.phase, Phase::Stand);
+  EXPECT_EQ(out.phase, Phase::Hold);
 }
 
 TEST(DcmPlanner, HoldScenariosHoldTheFirstValidState) {
   for (const char* s : {"wall", "chair", "hardware_like"}) {
-    PhasePlanner p(loadPlannerConfig(configPath(s)));
+    PlannerConfig config = loadPlannerConfig(configPath(s));
+    config.standup.start_time = -1.0;  // held until commanded
+    PhasePlanner p(config);
     PlannerOutput out;
     const Vec3 com0{0.251, 0.01, 0.79};
     // A leaning pelvis (pitch 0.7 rad, yaw 0.2 rad), not normalised: the reference is the unit
@@ -152,7 +154,7 @@ TEST(DcmPlanner, HoldScenariosHoldTheFirstValidState) {
     for (int k = 1; k < 2000; k += 97) {
       // The estimate moves on; the references do not.
       p.step(validInput(0.5 + 0.001 * k, {0.1, -0.05, 0.85}, -0.3), out);
-      EXPECT_EQ(out.phase, Phase::Stand) << s;
+      EXPECT_EQ(out.phase, Phase::Hold) << s;
       EXPECT_EQ(out.com_position_ref.x, com0.x);
       EXPECT_EQ(out.com_position_ref.y, com0.y);
       EXPECT_EQ(out.com_position_ref.z, com0.z);
@@ -185,7 +187,7 @@ TEST(DcmPlanner, StandTransitionReachesTheTargetSmoothly) {
                             qy.w * qp.z + qy.x * qp.y - qy.y * qp.x + qy.z * qp.w,
                             qy.w * qp.w - qy.x * qp.x - qy.y * qp.y - qy.z * qp.z};
   p.step(first, out);
-  EXPECT_EQ(out.phase, Phase::Stand);
+  EXPECT_EQ(out.phase, Phase::Hold);
   EXPECT_NEAR(2.0 * std::atan2(out.waist_orientation_ref.z, out.waist_orientation_ref.w), yaw, 1e-12);
   // Starts at the first valid CoM at rest.
   EXPECT_EQ(out.com_position_ref.x, com0.x);
@@ -197,7 +199,7 @@ TEST(DcmPlanner, StandTransitionReachesTheTargetSmoothly) {
   for (int k = 1; k <= 1500; ++k) {
     const double t = t0 + k * dt;
     p.step(validInput(t, {0.5, 0.5, 0.5}), out);  // the estimate does not steer the reference
-    ASSERT_EQ(out.phase, Phase::Stand);
+    ASSERT_EQ(out.phase, Phase::Hold);
     for (int i = 0; i < 3; ++i) {
       // Consistency: finite differences of the position/velocity match velocity/acceleration (central,
       // O(dt^2)); the acceleration is continuous (no step larger than its bound times dt).
@@ -277,7 +279,7 @@ TEST(DcmPlanner, UnusableFirstEstimateIsNotLatched) {
   EXPECT_EQ(out.phase, Phase::Idle);
   EXPECT_EQ(p.rejectedInputs(), 2u);
   p.step(validInput(0.001, {0.02, 0.0, 0.85}), out);
-  EXPECT_EQ(out.phase, Phase::Stand);
+  EXPECT_EQ(out.phase, Phase::Hold);
   EXPECT_EQ(out.com_position_ref.x, 0.02);
 }
 

@@ -33,4 +33,4 @@ com_observer:
 
 # DCM xi = x_c + b xdot_c, VRP v = x_c - b^2 xddot_c, b = sqrt(dz / g) (paper Sec. II-D).
 dcm:
-  com_height: 0.0   # dz [m]; 0 = the CoM height above the soles at initialisation
+  com_height: 0.905  # dz [m]: the average CoM height of the stand-up (paper §II-D): (0.86 start + 0.95 standing) / 2

@@ -1,23 +1,53 @@
 #pragma once
 // dcm_planner: the stand-up phase machine (Zambella et al., RA-L 2023, §III). Knows nothing of DDS.
 //
-// Computed now: the "stand" behaviour. PHASE_IDLE (no CoM task: impedance mask all false, zero
-// references) until the state estimate is valid; at the first valid tick t0 the planner latches the CoM
-// x_0, the joint positions q_0 and the base (waist) orientation, and from then on publishes PHASE_STAND:
+//   IDLE ──valid estimate──▶ HOLD ──start (request or standup.start_time)──▶ PUSH ──switch──▶ RISE
+//                                                                   ──upright and still──▶ STANDING
+//   any phase after IDLE ──estimate invalid──▶ ABORT (references frozen, latched)
+//
+// IDLE: no CoM task (impedance mask all false, zero references) until the state estimate is valid; at
+// the first valid tick the planner latches the CoM x_0, the joint positions q_0 and the base (waist)
+// orientation.
+// HOLD (the former "stand" behaviour):
 //   mode transition (scenario "stand"): CoM reference on a quintic from x_0 to the target x_f,
 //     x_ref(t) = x_0 + (x_f - x_0) s(τ), τ = clamp((t - t0)/T, 0, 1), s = 10τ³ - 15τ⁴ + 6τ⁵,
-//     ẋ_ref = (x_f - x_0) ṡ/T, ẍ_ref = (x_f - x_0) s̈/T² (zero velocity and acceleration at both ends),
-//     x_f = (target x, target y, target height or the CoM height at t0);
 //     with the waist orientation reference upright with the yaw ψ_0;
-//   mode hold (wall, chair, hardware_like until their push/rise phases exist): x_ref = x_0, ẋ = ẍ = 0,
-//     waist orientation reference = the base orientation at t0 (the whole posture is held).
-// Both: impedance mask all true, zero waist angular velocity, CAM reference and its rate zero, joint
-// posture reference q_0, the scenario's contact set.
-// If the estimate becomes invalid after t0 the planner latches PHASE_ABORT (references frozen): an
-// estimator that loses its state is not something to keep balancing on silently.
-//
-// NOT computed yet (stand-up issue): the push phase (11)-(13), (25), the 3D-DCM switch condition
-// (16)-(17), the rising phase (18) and the CAM reference (20)-(21).
+//   mode hold (wall, chair, hardware_like): x_ref = x_0, ẋ = ẍ = 0, waist reference = the base
+//     orientation at t0 (the whole posture is held).
+//   Both: impedance mask all true, CAM reference zero, joint posture reference q_0, the scenario's
+//   contacts. A start request (OP_START_STANDUP) or standup.start_time ends HOLD; a start while not in
+//   HOLD, on an invalid estimate or without a stand-up configuration is refused and counted.
+// PUSH (§III-A), from the command time t_c:
+//   x: ẍ_ref from eq. (25) with the sign from x_c at t_c; the x CoM impedance nulled (mask false,
+//      position/velocity references = the current estimate); when the achieved CoM acceleration (the
+//      wbc's CoM wrench / m, EstimatedState.com_acceleration) stays more than saturation_tolerance
+//      below |ẍ_ref| for saturation_ticks ticks, ẍ_ref is held at its current value for the rest of the
+//      push ("saturated to the current value", §IV-A).
+//   z: the inverted pendulum eqs. (12)-(13) about the pivot = the origin of {I} (the middle of the feet
+//      on the ground, Fig. 3(a)); l = |x_c(t_c) − pivot| in the x-z plane, fixed at t_c.
+//   y: zero position, velocity, acceleration (impedance on).
+// Switch (§III-B), evaluated every tick from the first valid estimate on, on the estimator's DCM ξ,
+// VRP v and time constant b (b = sqrt(Δz/g), Δz the average CoM height of the stand-up, set in the
+// estimator's scenario file): α from switchAlpha(b, T̄), ξ_cutoff from eq. (16) with v_f = (0, 0, v^z),
+// and PUSH ends when eq. (17) holds (switch.mode dcm) or at t_c + switch.fixed_time (fixed_time, the
+// heuristic of the earlier energy-based method; everything else unchanged), or at the latest after
+// push.max_duration (cause SWITCH_PUSH_TIMEOUT: the condition was never met).
+// Hand detach: at the switch, or earlier in PUSH when an elbow angle falls below detach.elbow_threshold
+// (the arm singularity of §IV-B1); the hands leave the active set (the wbc ramps their force bounds to
+// zero) and their arms' posture reference moves on a quintic from the posture at the detach to
+// detach.arm_posture in detach.arm_time.
+// RISE (§III-C), from the switch tick t_s: z_f from eq. (18) on the DCM/VRP at t_s (clamped to
+// [rise.min_height, rise.max_height]); the x, y, z references are quintic blends (QuinticBlend) from the
+// state the push left — x: the estimate and ẍ_ref, z: the pendulum reference — to (0, 0, z_f) at rest
+// in rise.duration, with the impedance on all axes: the references start where the push left them, so
+// the impedance wrench starts at zero and no torque jumps at the switch.
+// Waist: from t_c the orientation reference turns from the start lean to upright (yaw kept) along a
+// quintic time scaling in waist.upright_time (the reference the CAM optimizer (10) tracks).
+// CAM (§III-D): l_c^ref = 0 in PUSH; in RISE and STANDING l_c,y^ref and τ_y^ref from CamReferenceLaw
+// (eqs. (20)-(21)) with w_c^z = m (ẍ_c^z + g) from the estimate; x and z components zero.
+// STANDING: from RISE when upright and still — pelvis tilt < standing.max_tilt, CoM height ≥
+// standing.height_fraction z_f, CoM within standing.xy_tolerance of (0, 0), |ẋ_c| < standing.max_speed
+// — and held from then on (references unchanged); standingTime() reports when.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -26,10 +56,11 @@
 
 #include "toro/core/robot_layout.hpp"
 #include "toro/core/types.hpp"
+#include "toro/dcm_planner/standup.hpp"
 
 namespace toro::planning {
 
-enum class Phase { Idle, Stand, Push, Rise, Abort };
+enum class Phase { Idle, Hold, Push, Rise, Standing, Abort };
 const char* toString(Phase p) noexcept;
 
 /// Thrown for bad configuration input; what() names the source (file) and the key (with the YAML line).
@@ -39,6 +70,43 @@ class ConfigError : public std::invalid_argument {
 };
 
 enum class StandMode { kTransition, kHold };
+enum class SwitchMode { kDcmCondition, kFixedTime };
+/// How the push phase ended / why the hands were released (IDL SwitchCause / DetachCause).
+enum class SwitchCause { kNotReached, kDcmCondition, kFixedTime, kPushTimeout };
+enum class DetachCause { kNotYet, kSingularity, kSwitch };
+const char* toString(SwitchCause c) noexcept;
+const char* toString(DetachCause c) noexcept;
+
+/// The stand-up section of a scenario file (`standup:`); absent = no stand-up (scenario "stand").
+struct StandUpConfig {
+  bool enabled = false;
+  double start_time = 0.1;  // [s] sim time of the automatic start; < 0: only on OP_START_STANDUP
+  double mass = 79.2;       // [kg] m of w_c^z = m (ẍ^z + g)
+  // push (§III-A, eq. (25))
+  double push_acceleration = 5.0;     // K [m/s^2]
+  double push_ramp_time = 0.05;       // K_t [s]
+  double saturation_tolerance = 0.5;  // [m/s^2]
+  int saturation_ticks = 10;          // [-]
+  double push_max_duration = 1.0;     // [s]
+  // switch (§III-B)
+  SwitchMode switch_mode = SwitchMode::kDcmCondition;
+  double horizon = 0.5;            // T̄ [s]
+  double fixed_switch_time = 0.3;  // [s] after the command (fixed_time mode)
+  // hand detach
+  double elbow_threshold = 0.6981317007977318;  // [rad] (40 deg)
+  std::array<double, 6> arm_posture{};          // [rad] shoulder pitch, roll, yaw, elbow, wrist yaw, roll
+  double arm_time = 1.0;                        // [s]
+  // rise (§III-C)
+  double rise_duration = 0.8;  // [s]
+  double min_height = 0.7, max_height = 1.0;  // [m] z_f clamp
+  double upright_time = 1.0;   // [s] waist reference lean -> upright
+  CamLawConfig cam;
+  // standing (upright and still)
+  double standing_max_tilt = 0.08726646259971647;  // [rad] (5 deg)
+  double standing_height_fraction = 0.95;
+  double standing_xy_tolerance = 0.02;  // [m]
+  double standing_max_speed = 0.02;     // [m/s]
+};
 
 struct PlannerConfig {
   std::string source = "<defaults>";  // file path, for messages
@@ -48,6 +116,7 @@ struct PlannerConfig {
   double target_x = 0.0, target_y = 0.0;  // [m] CoM target in {I} (transition)
   double target_height = 0.0;             // [m] CoM target height; 0 = the CoM height at the first valid tick
   double transition_time = 1.0;           // [s] T of the quintic (transition), > 0
+  StandUpConfig standup;
 };
 
 /// Reads and validates a planner configuration (services/dcm_planner/config/<scenario>.yaml documents
@@ -71,7 +140,8 @@ struct QuinticSegment {
 struct PlannerInput {
   double time = 0;  // [s]
   bool estimate_valid = false;
-  Vec3 com, com_velocity, dcm, vrp;  // world {I}
+  Vec3 com, com_velocity, com_acceleration, dcm, vrp;  // world {I}; acceleration: achieved (wbc wrench / m)
+  double dcm_time_constant = 0;                          // b [s]
   Quat base_orientation;             // pelvis (waist) in world
   std::size_t num_joints = 0;
   std::array<double, kNumJoints> q{};  // [rad]
@@ -86,7 +156,18 @@ struct PlannerOutput {
   Vec3 waist_angular_velocity_ref, cam_ref, cam_rate_ref;
   std::size_t num_joints = 0;
   std::array<double, kNumJoints> joint_position_ref{};  // [rad]
+  std::array<double, kNumJoints> joint_velocity_ref{};  // [rad/s]
+  // Diagnostics (SwitchDiagnostics): filled every tick.
+  Vec3 dcm_cutoff, vrp_final;
+  double alpha = 0, horizon = 0, condition = 0;
+  bool arm_singularity = false, push_saturated = false;
+  double elbow_angle_min = 0;
+  int cam_region = 0;  // 0 (no law), 1-3: region of (20)-(21)
 };
+
+/// Answer to a start request.
+enum class StartVerdict { kAccepted, kNotHolding, kInvalidEstimate, kNoStandUp };
+const char* toString(StartVerdict v) noexcept;
 
 class PhasePlanner {
  public:
@@ -97,14 +178,56 @@ class PhasePlanner {
   /// stays IDLE) and after t0 is ignored (the previous output is repeated); both are counted.
   void step(const PlannerInput& in, PlannerOutput& out) noexcept;
 
+  /// An operator's start request (OP_START_STANDUP), acted on at the next step(). Accepted only in HOLD
+  /// on a valid estimate with a stand-up configured; otherwise refused and counted (refusedStarts()).
+  /// Real-time safe.
+  StartVerdict requestStart() noexcept;
+
+  Phase phase() const noexcept { return phase_; }
   bool started() const noexcept { return started_; }
   double startTime() const noexcept { return t0_; }
   const QuinticSegment& comSegment() const noexcept { return segment_; }
   std::uint64_t rejectedInputs() const noexcept { return rejected_; }
+  std::uint64_t refusedStarts() const noexcept { return refused_starts_; }
   const PlannerConfig& config() const noexcept { return config_; }
+  /// Phase times [s] (−1 while not reached) and causes.
+  double commandTime() const noexcept { return command_time_; }
+  double switchTime() const noexcept { return switch_time_; }
+  double detachTime() const noexcept { return detach_time_; }
+  double standingTime() const noexcept { return standing_time_; }
+  SwitchCause switchCause() const noexcept { return switch_cause_; }
+  DetachCause detachCause() const noexcept { return detach_cause_; }
+  double riseHeightTarget() const noexcept { return z_final_; }  // z_f (18) after clamping, 0 before
 
  private:
+  void startPush(const PlannerInput& in) noexcept;
+  void startRise(const PlannerInput& in) noexcept;
+  void detachHands(const PlannerInput& in, DetachCause cause) noexcept;
+  void pushReferences(const PlannerInput& in, PlannerOutput& out) noexcept;
+  void riseReferences(const PlannerInput& in, double dt, PlannerOutput& out) noexcept;
+  void waistReference(double t, PlannerOutput& out) const noexcept;
+  void armReferences(double t, PlannerOutput& out) const noexcept;
+  void diagnostics(const PlannerInput& in, PlannerOutput& out) const noexcept;
+  bool uprightAndStill(const PlannerInput& in) const noexcept;
+
   PlannerConfig config_;
+  Phase phase_ = Phase::Idle;
+  bool start_requested_ = false, estimate_valid_ = false;
+  std::uint64_t refused_starts_ = 0;
+  double command_time_ = -1, switch_time_ = -1, detach_time_ = -1, standing_time_ = -1;
+  SwitchCause switch_cause_ = SwitchCause::kNotReached;
+  DetachCause detach_cause_ = DetachCause::kNotYet;
+  double push_direction_ = 0, pendulum_length_ = 1, last_push_acc_ = 0, held_push_acc_ = 0;
+  bool push_held_ = false;
+  int saturation_count_ = 0;
+  PendulumHeight last_pendulum_;
+  double z_final_ = 0;
+  QuinticBlend rise_[3];
+  Quat waist_start_, waist_upright_;
+  std::array<double, kNumJoints> arm_start_{};
+  CamReferenceLaw cam_law_;
+  double last_time_ = 0;
+  std::array<bool, kNumContacts> contacts_{};
   bool started_ = false, aborted_ = false;
   double t0_ = 0;
   QuinticSegment segment_;
