@@ -52,6 +52,11 @@ variables:
     description: sim_bridge / hw_bridge realtime watchdog [ticks]; the newest valid command lagging more
       trips safe mode
 
+  standup_start:
+    default: config
+    description: dcm_planner; sim time [s] at which the stand-up starts, -1 = only on an operator request
+      (toro_topic request start_standup), config = the scenario file's standup.start_time
+
   push:
     default: none
     description: sim_bridge only; pushes on the simulation clock, START_S:FX,FY,FZ:DURATION_S[:FRAME] separated
@@ -97,7 +102,8 @@ processes:
   - name: dcm_planner
     when: controller == chain
     exe: dcm_planner
-    args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
+    args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
+           --set, "standup_start=${standup_start}"]
 
   - name: cam_optimizer
     when: controller == chain

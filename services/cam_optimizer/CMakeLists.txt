@@ -1,13 +1,34 @@
-# cam_optimizer: algorithm library (no DDS) + thin node.
-add_library(toro_cam_optimizer STATIC src/optimizer.cpp)
+# cam_optimizer: whole-body motion optimizer of the CAM (8)-(10), (19): library toro_cam_optimizer
+# (no DDS) + the thin node + tests.
+if(NOT TARGET yaml-cpp)
+  find_package(yaml-cpp REQUIRED)
+endif()
+
+# The robot (exported by common/robot, configured before services/).
+if(TORO_URDF_PATH)
+  set(_cam_urdf ${TORO_URDF_PATH})
+else()
+  set(_cam_urdf ${TORO_SOURCE_DIR}/common/robot/toro.urdf)
+endif()
+set(_cam_config_dir ${CMAKE_CURRENT_SOURCE_DIR}/config)
+
+add_library(toro_cam_optimizer STATIC src/config.cpp src/task_map.cpp src/optimizer.cpp)
 target_include_directories(toro_cam_optimizer PUBLIC include)
-target_link_libraries(toro_cam_optimizer PUBLIC toro_core)
+target_link_libraries(toro_cam_optimizer PUBLIC toro_core toro_model toro_qp Eigen3::Eigen PRIVATE yaml-cpp)
+target_compile_features(toro_cam_optimizer PUBLIC cxx_std_20)
 toro_set_warnings(toro_cam_optimizer)
 
 add_executable(cam_optimizer node/main.cpp)
-target_link_libraries(cam_optimizer PRIVATE toro_cam_optimizer toro_node)
+target_link_libraries(cam_optimizer PRIVATE toro_cam_optimizer toro_node toro_recording)
+target_compile_definitions(cam_optimizer PRIVATE TORO_URDF_PATH="${_cam_urdf}"
+                                                 TORO_CAM_CONFIG_DIR="${_cam_config_dir}")
 toro_set_warnings(cam_optimizer)
 
 if(TORO_BUILD_TESTS)
-  toro_add_gtest(cam_optimizer_test SOURCES test/optimizer_test.cpp LIBS toro_cam_optimizer)
+  # One executable; it interposes malloc & co. to count the allocations made inside step().
+  toro_add_gtest(cam_optimizer_test SOURCES test/optimizer_test.cpp LIBS toro_cam_optimizer toro_posture
+                 TIMEOUT 120 LABELS cam_optimizer)
+  target_compile_definitions(cam_optimizer_test PRIVATE TORO_URDF_PATH="${_cam_urdf}"
+                             TORO_CAM_CONFIG_DIR="${_cam_config_dir}"
+                             TORO_POSTURE_SCENARIO_DIR="${TORO_SOURCE_DIR}/common/posture/scenarios")
 endif()

@@ -23,50 +23,6 @@ namespace {
 constexpr double kPushStart = 1.0;     // [s] simulation time of a push
 constexpr double kPushDuration = 0.1;  // [s]
 
-struct ChainRun {
-  std::string dir;
-  Recording bridge, wbc, estimator, timing;
-  Recording hw, truth;  // CAN runs: hw_bridge.csv and the drive emulator's ground_truth.csv
-  std::string summary;
-};
-
-// Runs the chain on the Bullet plant and writes the report. `extra` are more launcher arguments.
-ChainRun runChain(const std::string& name, int domain_salt, const std::string& scenario, int ticks,
-                  const std::vector<std::string>& extra = {}, const std::string& mode = "lockstep",
-                  std::chrono::seconds timeout = 300s) {
-  ChainRun r;
-  r.dir = freshDir(name);
-  std::vector<std::string> args = {"--profile",  repoDir() + "/deploy/profiles/toro.yaml",
-                                   "--bin-dir",  binDir(),
-                                   "--run-dir",  r.dir,
-                                   "--domain",   std::to_string(uniqueDomain(domain_salt)),
-                                   "--mode",     mode,
-                                   "--ticks",    std::to_string(ticks),
-                                   "--scenario", scenario,
-                                   "--set",      "plant=bullet",
-                                   "--set",      "controller=chain"};
-  args.insert(args.end(), extra.begin(), extra.end());
-  Child launcher(launcherExe(), args, r.dir + "/launcher.out");
-  const auto code = launcher.wait(timeout);
-  EXPECT_TRUE(code.has_value()) << "the launcher did not finish in time; run folder " << r.dir;
-  if (!code) return r;
-  EXPECT_EQ(*code, 0) << readFile(r.dir + "/launcher.out");
-  Child report(binDir() + "/toro_report", {r.dir}, r.dir + "/report.out");
-  const auto rc = report.wait(60s);
-  EXPECT_TRUE(rc.has_value() && *rc == 0) << readFile(r.dir + "/report.out");
-  r.bridge = readRecording(r.dir + "/recording/bridge.csv");
-  if (std::filesystem::exists(r.dir + "/recording/ground_truth.csv")) {  // CAN: truth from the emulator
-    r.truth = readRecording(r.dir + "/recording/ground_truth.csv");
-    r.hw = readRecording(r.dir + "/recording/hw_bridge.csv");
-    EXPECT_EQ(joinByTick(r.bridge, r.truth, "gt_"), r.bridge.rows.size()) << "ticks without ground truth";
-  }
-  r.wbc = readRecording(r.dir + "/recording/wbc.csv");
-  r.estimator = readRecording(r.dir + "/recording/estimator.csv");
-  r.timing = readRecording(r.dir + "/recording/bridge_timing.csv");
-  r.summary = readFile(r.dir + "/summary.json");
-  return r;
-}
-
 // |ground-truth CoM - commanded CoM| per bridge tick where the wbc computed torques (tick -> error).
 std::map<long long, double> comErrorByTick(const ChainRun& r) {
   std::map<long long, std::size_t> bridge_row;
@@ -283,7 +239,8 @@ INSTANTIATE_TEST_SUITE_P(Pelvis, BalancePush,
 // 1.5 cm of its target and still (< 5 mm of drift and < 2 cm/s after 1 s), no QP failure.
 void expectMultiContactHold(const std::string& scenario, int salt) {
   constexpr int kTicks = 5000;
-  const ChainRun r = runChain("balance_hold_" + scenario, salt, scenario, kTicks);
+  // The scenario's stand-up is not started: the start posture is held.
+  const ChainRun r = runChain("balance_hold_" + scenario, salt, scenario, kTicks, {"--set", "standup_start=-1"});
   ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(kTicks)) << r.dir;
   expectUpright(r, true);
   EXPECT_EQ(countQpProblems(r), 0);

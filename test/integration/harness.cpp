@@ -222,4 +222,44 @@ std::string repoDir() {
   return TORO_SOURCE_DIR;
 }
 
+// Runs the chain on the Bullet plant and writes the report. `extra` are more launcher arguments.
+ChainRun runChain(const std::string& name, int domain_salt, const std::string& scenario, int ticks,
+                  const std::vector<std::string>& extra, const std::string& mode,
+                  std::chrono::seconds timeout) {
+  ChainRun r;
+  r.dir = freshDir(name);
+  std::vector<std::string> args = {"--profile",  repoDir() + "/deploy/profiles/toro.yaml",
+                                   "--bin-dir",  binDir(),
+                                   "--run-dir",  r.dir,
+                                   "--domain",   std::to_string(uniqueDomain(domain_salt)),
+                                   "--mode",     mode,
+                                   "--ticks",    std::to_string(ticks),
+                                   "--scenario", scenario,
+                                   "--set",      "plant=bullet",
+                                   "--set",      "controller=chain"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  Child launcher(launcherExe(), args, r.dir + "/launcher.out");
+  const auto code = launcher.wait(timeout);
+  EXPECT_TRUE(code.has_value()) << "the launcher did not finish in time; run folder " << r.dir;
+  if (!code) return r;
+  EXPECT_EQ(*code, 0) << readFile(r.dir + "/launcher.out");
+  Child report(binDir() + "/toro_report", {r.dir}, r.dir + "/report.out");
+  const auto rc = report.wait(std::chrono::seconds(60));
+  EXPECT_TRUE(rc.has_value() && *rc == 0) << readFile(r.dir + "/report.out");
+  r.bridge = readRecording(r.dir + "/recording/bridge.csv");
+  if (std::filesystem::exists(r.dir + "/recording/ground_truth.csv")) {  // CAN: truth from the emulator
+    r.truth = readRecording(r.dir + "/recording/ground_truth.csv");
+    r.hw = readRecording(r.dir + "/recording/hw_bridge.csv");
+    EXPECT_EQ(joinByTick(r.bridge, r.truth, "gt_"), r.bridge.rows.size()) << "ticks without ground truth";
+  }
+  r.wbc = readRecording(r.dir + "/recording/wbc.csv");
+  r.estimator = readRecording(r.dir + "/recording/estimator.csv");
+  r.timing = readRecording(r.dir + "/recording/bridge_timing.csv");
+  if (std::filesystem::exists(r.dir + "/recording/planner.csv")) r.planner = readRecording(r.dir + "/recording/planner.csv");
+  if (std::filesystem::exists(r.dir + "/recording/cam.csv")) r.cam = readRecording(r.dir + "/recording/cam.csv");
+  r.summary = readFile(r.dir + "/summary.json");
+  return r;
+}
+
+
 }  // namespace toro::test

@@ -72,6 +72,20 @@ std::optional<double> jsonNumber(const std::string& json, const std::string& key
 /// (relaxed supervision for tests on a shared machine). Returns how many deadlines were replaced.
 int writeQosWithRealtimeDeadline(const std::string& path, long long deadline_ns);
 
+/// A run of the whole chain started by the launcher, with its recordings read back.
+struct ChainRun {
+  std::string dir;
+  Recording bridge, wbc, estimator, timing;
+  Recording hw, truth;  // CAN runs: hw_bridge.csv and the drive emulator's ground_truth.csv
+  Recording planner, cam;  // dcm_planner's planner.csv, cam_optimizer's cam.csv (when written)
+  std::string summary;
+};
+/// Runs the chain on the Bullet plant (launcher, toro_report) in `mode` for `ticks` and reads the run
+/// folder. `extra` are more launcher arguments. Failures are reported with gtest's EXPECT_*.
+ChainRun runChain(const std::string& name, int domain_salt, const std::string& scenario, int ticks,
+                  const std::vector<std::string>& extra = {}, const std::string& mode = "lockstep",
+                  std::chrono::seconds timeout = std::chrono::seconds(300));
+
 std::string launcherExe();
 std::string binDir();
 std::string repoDir();

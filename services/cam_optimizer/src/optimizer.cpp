@@ -1,12 +1,470 @@
 #include "toro/cam_optimizer/optimizer.hpp"
 
-namespace toro::cam {
+#include <Eigen/Eigenvalues>
 
-void MotionOptimizer::step(const MotionReference& in, MotionCommand& out) noexcept {
-  out.reference = in;
-  out.joint_velocity.fill(0.0);
-  out.cam_achieved = Vec3{};
-  out.optimized = false;
+#include <algorithm>
+#include <cmath>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace toro::cam {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kUnitTolerance = 1e-3;  // |‖q‖ − 1| beyond this: a corrupted quaternion, not rounding
+
+bool isUnit(const Eigen::Quaterniond& q) noexcept {
+  return q.coeffs().allFinite() && std::abs(q.norm() - 1.0) < kUnitTolerance;
+}
+
+// Rotation vector (log map, shortest way) of a unit quaternion.
+Eigen::Vector3d rotationVector(Eigen::Quaterniond q) noexcept {
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
+  const double s = q.vec().norm();
+  if (s < 1e-12) return 2.0 * q.vec();
+  return (2.0 * std::atan2(s, q.w()) / s) * q.vec();
+}
+
+// Unit quaternion of the rotation vector phi (exponential map).
+Eigen::Quaterniond fromRotationVector(const Eigen::Vector3d& phi) noexcept {
+  const double a = phi.norm();
+  const double k = a < 1e-12 ? 0.5 : std::sin(0.5 * a) / a;
+  return Eigen::Quaterniond(std::cos(0.5 * a), k * phi.x(), k * phi.y(), k * phi.z());
+}
+
+bool optimisedPhase(Phase p) noexcept { return p == Phase::kPush || p == Phase::kRise; }
+
+void setupProblem(qp::QpProblem& p, qp::QpSolver& s, int n, const OptimizerConfig& c) {
+  p.resize(n, 3, 0);
+  s.resize(n, 3, 0);
+  s.settings().max_iterations = c.qp_max_iterations;
+  // H = diag(w_i) + w_rate I is constant: the solver factorises it once.
+  p.H.setZero();
+  for (int i = 0; i < n; ++i) p.H(i, i) = (i < 3 ? c.weight_waist : c.weight_arms) + c.weight_rate;
+}
+
+}  // namespace
+
+const char* to_string(MotionStatus s) noexcept {
+  switch (s) {
+    case MotionStatus::kPassThrough:
+      return "passthrough";
+    case MotionStatus::kOptimal:
+      return "optimal";
+    case MotionStatus::kFallback:
+      return "fallback";
+    case MotionStatus::kFailed:
+      return "failed";
+  }
+  return "?";
+}
+
+const char* to_string(MotionNote n) noexcept {
+  switch (n) {
+    case MotionNote::kNone:
+      return "none";
+    case MotionNote::kDisabled:
+      return "disabled";
+    case MotionNote::kPhase:
+      return "phase";
+    case MotionNote::kStandingHandBack:
+      return "standing hand-back";
+    case MotionNote::kInvalidReference:
+      return "invalid reference";
+    case MotionNote::kInvalidEstimate:
+      return "invalid estimate";
+    case MotionNote::kInvalidCamReference:
+      return "invalid cam_ref";
+    case MotionNote::kInvalidTime:
+      return "invalid time";
+    case MotionNote::kTaskMapFailed:
+      return "A-bar failed";
+    case MotionNote::kQpFailed:
+      return "qp failed";
+  }
+  return "?";
+}
+
+MotionOptimizer::MotionOptimizer(const model::Model& model, OptimizerConfig config)
+    : config_(std::move(config)), map_(model, config_.jacobian_regularization) {
+  const OptimizerConfig& c = config_;
+  if (!(c.weight_waist > 0.0) || !(c.weight_arms > 0.0) || !(c.weight_rate >= 0.0) || !(c.kp_waist >= 0.0) ||
+      !(c.kp_arms >= 0.0) || !(c.waist_angular_velocity_limit > 0.0) || !(c.arm_velocity_fraction > 0.0) ||
+      !(c.dt_min > 0.0) || !(c.dt_max >= c.dt_min) || c.qp_max_iterations < 1) {
+    throw std::invalid_argument("MotionOptimizer: invalid configuration from " + c.source);
+  }
+  if (model.njoints != static_cast<int>(kNumJoints)) {
+    throw std::invalid_argument("MotionOptimizer: the model '" + model.name + "' has " +
+                                std::to_string(model.njoints) + " joints, the message layout " +
+                                std::to_string(kNumJoints));
+  }
+  for (std::size_t j = 0; j < kNumJoints; ++j) {
+    if (model.joint_names[j] != kJointNames[j]) {
+      throw std::invalid_argument("MotionOptimizer: joint " + std::to_string(j) + " of the model is '" +
+                                  model.joint_names[j] + "', the message layout expects '" +
+                                  std::string(kJointNames[j]) + "'");
+    }
+  }
+  for (std::size_t a = 0; a < kArmJointNames.size(); ++a) {
+    const int j = model.findJoint(kArmJointNames[a]);
+    if (j < 0) {
+      throw std::invalid_argument(std::string("MotionOptimizer: the model has no arm joint '") +
+                                  kArmJointNames[a] + "'");
+    }
+    arm_joint_[a] = j;
+    arm_vmax_[a] = c.arm_velocity_fraction * model.velocity_limit[j];
+    arm_qmin_[a] = model.lower_position_limit[j];
+    arm_qmax_[a] = model.upper_position_limit[j];
+  }
+  setupProblem(problem_contacts_, solver_contacts_, 3, c);
+  setupProblem(problem_double_, solver_double_, kMaxVariables, c);
+  q_ = model::neutral(model);
+  xu_ = Eigen::VectorXd::Zero(model.nv);
+}
+
+void MotionOptimizer::reset() noexcept {
+  have_state_ = false;
+  prev_double_ = false;
+  last_instance_ = 0;
+  fallback_consecutive_ = fallback_total_ = failed_total_ = 0;
+}
+
+bool MotionOptimizer::validReferences(const MotionInput& in) const noexcept {
+  return in.num_joint_refs == kNumJoints && in.com_position_ref.allFinite() &&
+         in.com_velocity_ref.allFinite() && in.com_acceleration_ref.allFinite() &&
+         isUnit(in.waist_orientation_ref) && in.waist_angular_velocity_ref.allFinite() &&
+         in.joint_position_ref.allFinite() && in.joint_velocity_ref.allFinite();
+}
+
+void MotionOptimizer::passReferences(const MotionInput& in, MotionOutput& out) const noexcept {
+  out.active_contacts = in.active_contacts;
+  out.com_position = in.com_position_ref;
+  out.com_velocity = in.com_velocity_ref;
+  out.com_acceleration = in.com_acceleration_ref;
+  out.com_impedance_mask = in.com_impedance_mask;
+  out.waist_orientation = in.waist_orientation_ref.normalized();
+  out.waist_angular_velocity = in.waist_angular_velocity_ref;
+  out.joint_position = in.joint_position_ref;
+  out.joint_velocity = in.joint_velocity_ref;
+  out.cam_ref = in.cam_ref.allFinite() ? in.cam_ref : Eigen::Vector3d::Zero();
+  out.cam_achieved.setZero();
+}
+
+void MotionOptimizer::handBack(const MotionInput& in, MotionOutput& out) noexcept {
+  // STANDING: from the last optimised command (R_opt, q_arm^opt) to the references along a quintic time
+  // scaling s(τ) in standing_hand_back_time; ω and q̇ carry the scaling's rate so the command is smooth.
+  if (!handing_back_) {
+    handing_back_ = true;
+    hand_back_t0_ = in.time;
+    R_hand_back_ = R_opt_;
+    q_hand_back_ = q_arm_;
+    if (!prev_double_) {  // the arms were never optimised: they hand back from their references
+      for (std::size_t a = 0; a < kArmJointNames.size(); ++a) {
+        q_hand_back_[a] = in.joint_position_ref[static_cast<Eigen::Index>(arm_joint_[a])];
+      }
+    }
+    have_state_ = false;  // a later optimised phase starts from the references
+  }
+  passReferences(in, out);
+  const double T = config_.standing_hand_back_time;
+  const double tau = std::clamp((in.time - hand_back_t0_) / T, 0.0, 1.0);
+  const double s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+  const double ds = 30.0 * tau * tau * (1.0 - 2.0 * tau + tau * tau) / T;
+  const Eigen::Quaterniond R_ref = in.waist_orientation_ref.normalized();
+  const Eigen::Vector3d phi = rotationVector(R_ref * R_hand_back_.conjugate());  // world axes
+  out.waist_orientation = (fromRotationVector(s * phi) * R_hand_back_).normalized();
+  out.waist_angular_velocity = ds * phi + s * in.waist_angular_velocity_ref;
+  for (std::size_t a = 0; a < kArmJointNames.size(); ++a) {
+    const auto j = static_cast<Eigen::Index>(arm_joint_[a]);
+    const double d = in.joint_position_ref[j] - q_hand_back_[a];
+    out.joint_position[j] = q_hand_back_[a] + s * d;
+    out.joint_velocity[j] = ds * d + s * in.joint_velocity_ref[j];
+  }
+  out.status = MotionStatus::kPassThrough;
+  out.note = MotionNote::kStandingHandBack;
+  fallback_consecutive_ = 0;
+  remember(out);
+}
+
+void MotionOptimizer::remember(MotionOutput& out) noexcept {
+  last_com_position_ = out.com_position;
+  last_waist_ = out.waist_orientation;
+  last_joint_position_ = out.joint_position;
+  out.fallback_consecutive = fallback_consecutive_;
+  out.fallback_total = fallback_total_;
+  out.failed_total = failed_total_;
+}
+
+void MotionOptimizer::fail(const MotionInput& in, MotionOutput& out) noexcept {
+  auto pick = [](double v, double held) { return std::isfinite(v) ? v : held; };
+  out.status = MotionStatus::kFailed;
+  out.note = MotionNote::kInvalidReference;
+  out.active_contacts = in.active_contacts;
+  out.com_impedance_mask = in.com_impedance_mask;
+  for (int a = 0; a < 3; ++a) {
+    out.com_position[a] = pick(in.com_position_ref[a], last_com_position_[a]);
+    out.com_velocity[a] = pick(in.com_velocity_ref[a], 0.0);
+    out.com_acceleration[a] = pick(in.com_acceleration_ref[a], 0.0);
+    out.waist_angular_velocity[a] = pick(in.waist_angular_velocity_ref[a], 0.0);
+    out.cam_ref[a] = pick(in.cam_ref[a], 0.0);
+  }
+  out.waist_orientation =
+      isUnit(in.waist_orientation_ref) ? in.waist_orientation_ref.normalized() : last_waist_;
+  const std::size_t n = std::min(in.num_joint_refs, kNumJoints);
+  for (std::size_t k = 0; k < kNumJoints; ++k) {
+    const auto j = static_cast<Eigen::Index>(k);
+    out.joint_position[j] =
+        k < n ? pick(in.joint_position_ref[j], last_joint_position_[j]) : last_joint_position_[j];
+    out.joint_velocity[j] = k < n ? pick(in.joint_velocity_ref[j], 0.0) : 0.0;
+  }
+  out.cam_achieved.setZero();
+  have_state_ = false;
+  if (config_.enabled && optimisedPhase(in.phase)) {  // a fallback of the optimiser
+    ++fallback_consecutive_;
+    ++fallback_total_;
+  } else {
+    fallback_consecutive_ = 0;
+  }
+  ++failed_total_;
+  remember(out);
+}
+
+void MotionOptimizer::fallBack(const MotionInput& in, MotionNote note, const Eigen::Vector3d& cam,
+                               MotionOutput& out) noexcept {
+  passReferences(in, out);
+  out.cam_achieved = cam;
+  out.status = MotionStatus::kFallback;
+  out.note = note;
+  have_state_ = false;  // the next optimised tick starts from the references just commanded
+  ++fallback_consecutive_;
+  ++fallback_total_;
+  remember(out);
+}
+
+void MotionOptimizer::step(const MotionInput& in, MotionOutput& out) noexcept {
+  const OptimizerConfig& c = config_;
+  out.note = MotionNote::kNone;
+  out.qp_variables = 0;
+  out.qp_status = qp::QpStatus::Optimal;
+  out.qp_iterations = 0;
+  out.double_support = !in.active_contacts[2] && !in.active_contacts[3];
+  out.dt = 0.0;
+  out.cam_residual = 0.0;
+  out.rate_change = 0.0;
+  out.rate_change_bound = kInf;
+  out.xa_opt.setZero();
+  out.xa_desired.setZero();
+  out.xa_prev.setZero();
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+
+  if (!validReferences(in)) {
+    fail(in, out);
+    return;
+  }
+  if (c.enabled && in.phase == Phase::kStanding && (have_state_ || handing_back_)) {
+    handBack(in, out);
+    return;
+  }
+  handing_back_ = false;
+  if (!c.enabled || !optimisedPhase(in.phase)) {
+    passReferences(in, out);
+    out.status = MotionStatus::kPassThrough;
+    out.note = c.enabled ? MotionNote::kPhase : MotionNote::kDisabled;
+    have_state_ = false;  // the push starts from the references
+    fallback_consecutive_ = 0;
+    remember(out);
+    return;
+  }
+  if (!in.estimate_valid || in.num_joint_estimates != kNumJoints || !in.base_position.allFinite() ||
+      !isUnit(in.base_orientation) || !in.joint_position.allFinite()) {
+    fallBack(in, MotionNote::kInvalidEstimate, zero, out);
+    return;
+  }
+  if (!std::isfinite(in.time)) {
+    fallBack(in, MotionNote::kInvalidTime, zero, out);
+    return;
+  }
+  if (!in.cam_ref.allFinite()) {
+    fallBack(in, MotionNote::kInvalidCamReference, zero, out);
+    return;
+  }
+
+  // Ā at the estimated configuration, eq. (8).
+  const Eigen::Quaterniond qb = in.base_orientation.normalized();
+  q_.head<3>() = in.base_position;
+  q_[3] = qb.x();
+  q_[4] = qb.y();
+  q_[5] = qb.z();
+  q_[6] = qb.w();
+  q_.tail(static_cast<Eigen::Index>(kNumJoints)) = in.joint_position;
+  if (!map_.compute(q_, in.active_contacts)) {
+    fallBack(in, MotionNote::kTaskMapFailed, zero, out);
+    return;
+  }
+  const bool ds = out.double_support;
+  const int k = ds ? kMaxVariables : 3;
+  std::array<int, kMaxVariables> row{};  // row of ẋ of each adjusted variable
+  row[0] = 3;
+  row[1] = 4;
+  row[2] = 5;
+  if (ds) {
+    for (int a = 0; a < kNumArmJoints; ++a) {
+      row[static_cast<std::size_t>(3 + a)] = map_.freeJointRow(arm_joint_[static_cast<std::size_t>(a)]);
+      if (row[static_cast<std::size_t>(3 + a)] < 0) {  // cannot happen with both hands out of the set
+        fallBack(in, MotionNote::kTaskMapFailed, zero, out);
+        return;
+      }
+    }
+  }
+
+  // Integrated state x_a^opt (see the header).
+  const Eigen::Quaterniond R_ref = in.waist_orientation_ref.normalized();
+  if (have_state_) {
+    out.dt = std::clamp(in.time - t_prev_, c.dt_min, c.dt_max);
+    R_opt_ = fromRotationVector(out.dt * omega_prev_) * R_opt_;
+    R_opt_.normalize();
+    for (std::size_t a = 0; ds && a < kArmJointNames.size(); ++a) {
+      const auto j = static_cast<Eigen::Index>(arm_joint_[a]);
+      if (prev_double_) {
+        const double qd = qd_arm_prev_[a];
+        double qn = q_arm_[a] + out.dt * qd;
+        // Stay inside the URDF limits (never pushed further out when a reference started outside).
+        if (qd > 0.0) qn = std::min(qn, std::max(q_arm_[a], arm_qmax_[a]));
+        if (qd < 0.0) qn = std::max(qn, std::min(q_arm_[a], arm_qmin_[a]));
+        q_arm_[a] = qn;
+      } else {  // the hand-over: start from the references the command equalled until now
+        q_arm_[a] = in.joint_position_ref[j];
+        qd_arm_prev_[a] = in.joint_velocity_ref[j];
+      }
+    }
+  } else {
+    R_opt_ = R_ref;
+    omega_prev_ = in.waist_angular_velocity_ref;
+    for (std::size_t a = 0; a < kArmJointNames.size(); ++a) {
+      const auto j = static_cast<Eigen::Index>(arm_joint_[a]);
+      q_arm_[a] = in.joint_position_ref[j];
+      qd_arm_prev_[a] = in.joint_velocity_ref[j];
+    }
+  }
+
+  // ẋ_u^ref in the rows of ẋ (adjusted rows and contact rows 0) and the unchanged CAM Ā_u ẋ_u^ref.
+  xu_.setZero();
+  xu_.head<3>() = in.com_velocity_ref;
+  for (std::size_t jj = 0; jj < kNumJoints; ++jj) {
+    const int r = map_.freeJointRow(static_cast<int>(jj));
+    if (r >= 0) xu_[r] = in.joint_velocity_ref[static_cast<Eigen::Index>(jj)];
+  }
+  for (int i = 3; i < k; ++i) xu_[row[static_cast<std::size_t>(i)]] = 0.0;
+  const Eigen::MatrixXd& AbT = map_.abarTransposed();
+  Eigen::Vector3d cam_u;
+  cam_u.noalias() = AbT.transpose() * xu_;
+
+  // QP of eqs. (9), (10).
+  qp::QpProblem& p = ds ? problem_double_ : problem_contacts_;
+  qp::QpSolver& s = ds ? solver_double_ : solver_contacts_;
+  VariableVector xref = VariableVector::Zero();
+  VariableVector& d = out.xa_desired;
+  VariableVector& prev = out.xa_prev;
+  const Eigen::Vector3d e_R = rotationVector(R_ref * R_opt_.conjugate());
+  d.head<3>() = in.waist_angular_velocity_ref + c.kp_waist * e_R;
+  xref.head<3>() = in.waist_angular_velocity_ref;
+  prev.head<3>() = omega_prev_;
+  for (int i = 0; i < 3; ++i) {
+    p.lb[i] = -c.waist_angular_velocity_limit;
+    p.ub[i] = c.waist_angular_velocity_limit;
+  }
+  for (int a = 0; ds && a < kNumArmJoints; ++a) {
+    const auto ua = static_cast<std::size_t>(a);
+    const auto j = static_cast<Eigen::Index>(arm_joint_[ua]);
+    d[3 + a] = in.joint_velocity_ref[j] + c.kp_arms * (in.joint_position_ref[j] - q_arm_[ua]);
+    xref[3 + a] = in.joint_velocity_ref[j];
+    prev[3 + a] = qd_arm_prev_[ua];
+    p.lb[3 + a] = std::max(-arm_vmax_[ua], std::min(0.0, (arm_qmin_[ua] - q_arm_[ua]) / c.dt_max));
+    p.ub[3 + a] = std::min(arm_vmax_[ua], std::max(0.0, (arm_qmax_[ua] - q_arm_[ua]) / c.dt_max));
+  }
+  for (int i = 0; i < k; ++i) {
+    const double w = i < 3 ? c.weight_waist : c.weight_arms;
+    p.g[i] = -(w * d[i] + c.weight_rate * prev[i]);
+    p.A_eq.col(i) = AbT.row(row[static_cast<std::size_t>(i)]).transpose();
+  }
+  p.b_eq = in.cam_ref - cam_u;  // eq. (9): Ā_a ẋ_a = l_c^ref − Ā_u ẋ_u^ref
+
+  qp::QpStatus st;
+  if (last_instance_ == k) {
+    st = s.solve_warm(p);
+  } else if (last_instance_ != 0) {  // instance switch (§IV-A): seed with the other's active ω_b bounds
+    const qp::QpSolver& other = ds ? solver_contacts_ : solver_double_;
+    std::size_t nw = 0;
+    for (const qp::ActiveConstraint& a : other.active_set()) {
+      if (a.kind == qp::ConstraintKind::Bound && a.index < 3 && nw < warm_.size()) warm_[nw++] = a;
+    }
+    st = s.solve(p, std::span<const qp::ActiveConstraint>(warm_.data(), nw));
+  } else {
+    st = s.solve(p);
+  }
+  out.qp_variables = k;
+  out.qp_status = st;
+  out.qp_iterations = s.iterations();
+  const auto x = s.x().head(k);
+  if (st != qp::QpStatus::Optimal || !x.allFinite()) {
+    Eigen::Vector3d cam_refs = cam_u;  // the CAM the references imply
+    cam_refs.noalias() += p.A_eq * xref.head(k);
+    fallBack(in, MotionNote::kQpFailed, cam_refs.allFinite() ? cam_refs : zero, out);
+    return;
+  }
+
+  // The command.
+  passReferences(in, out);
+  out.waist_orientation = R_opt_;
+  out.waist_angular_velocity = x.head<3>();
+  for (int a = 0; ds && a < kNumArmJoints; ++a) {
+    const auto ua = static_cast<std::size_t>(a);
+    const auto j = static_cast<Eigen::Index>(arm_joint_[ua]);
+    out.joint_position[j] = q_arm_[ua];
+    out.joint_velocity[j] = x[3 + a];
+  }
+  out.cam_achieved = cam_u;
+  out.cam_achieved.noalias() += p.A_eq * x;
+  out.cam_residual = (out.cam_achieved - in.cam_ref).norm();
+  out.xa_opt.head(k) = x;
+  out.rate_change = (x - prev.head(k)).norm();
+
+  // The bound B of the header on ‖ẋ_a^opt − ẋ_a^prev‖ (valid while no box bound is active).
+  bool bound_active = false;
+  for (const qp::ActiveConstraint& a : s.active_set())
+    bound_active = bound_active || a.kind == qp::ConstraintKind::Bound;
+  if (!bound_active) {
+    Eigen::Matrix3d AAt;
+    AAt.noalias() = p.A_eq * p.A_eq.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+    eig.computeDirect(AAt, Eigen::EigenvaluesOnly);
+    const double sigma2 = eig.eigenvalues()[0];
+    const double wmin = ds ? std::min(c.weight_waist, c.weight_arms) : c.weight_waist;
+    const double wmax = ds ? std::max(c.weight_waist, c.weight_arms) : c.weight_waist;
+    const double hmin = wmin + c.weight_rate, hmax = wmax + c.weight_rate;
+    Eigen::Vector3d r = p.b_eq;
+    r.noalias() -= p.A_eq * prev.head(k);
+    double pull = 0.0;
+    for (int i = 0; i < k; ++i) {
+      const double w = i < 3 ? c.weight_waist : c.weight_arms;
+      const double e = d[i] - prev[i];
+      pull += w * w * e * e / (w + c.weight_rate);
+    }
+    if (sigma2 > 0.0)
+      out.rate_change_bound = std::sqrt(pull / hmin + r.squaredNorm() * hmax / (hmin * sigma2));
+  }
+
+  omega_prev_ = x.head<3>();
+  for (int a = 0; ds && a < kNumArmJoints; ++a) qd_arm_prev_[static_cast<std::size_t>(a)] = x[3 + a];
+  t_prev_ = in.time;
+  have_state_ = true;
+  prev_double_ = ds;
+  last_instance_ = k;
+  out.status = MotionStatus::kOptimal;
+  fallback_consecutive_ = 0;
+  remember(out);
 }
 
 }  // namespace toro::cam

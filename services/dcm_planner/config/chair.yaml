@@ -43,8 +43,6 @@ standup:
     x_th: 0.05               # [m] (paper)
     kd: 20.0                 # K_d^l [1/s] (paper)
     kp: 100.0                # K_p^l [1/s^2] (paper)
-  standing:                  # "upright and still": STANDING is entered when all hold
-    max_tilt_deg: 5.0        # [deg] pelvis tilt from vertical
-    height_fraction: 0.95    # [-] CoM height >= this * z_f
-    xy_tolerance: 0.02       # [m] CoM within this of the middle of the feet
-    max_speed: 0.02          # [m/s] |CoM velocity|
+  standing:                  # STANDING once the rise has settled: the rise blend over, |DCM x| < cam.x_th, and
+    xy_tolerance: 0.05       # [m] CoM within this of the middle of the feet
+    max_speed: 0.1           # [m/s] horizontal CoM speed

@@ -1,7 +1,8 @@
 // dcm_planner node: EstimatedState(k) -> PlannerCommand(k), OP_START_STANDUP -> the phase machine. What
 // is planned is in toro/dcm_planner/planner.hpp; this file only converts and wires.
 // Configuration: --config FILE, else services/dcm_planner/config/<scenario>.yaml, <scenario> being the
-// --scenario name (or the file stem of a scenario file).
+// --scenario name (or the file stem of a scenario file). Settings: --set standup_start=T overrides
+// standup.start_time [s] (-1: only on OP_START_STANDUP; "config": the file's value).
 // Recording (with --run-dir): <run_dir>/recording/planner.csv, one row per computed tick (sim-time values
 // only: lockstep recordings stay reproducible), columns in plannerColumns().
 #include <algorithm>
@@ -137,7 +138,16 @@ int run(const NodeOptions& o) {
   const std::string config_path = o.config.empty() ? std::string(TORO_PLANNER_CONFIG_DIR) + "/" +
                                                          planning::scenarioName(o.scenario) + ".yaml"
                                                    : o.config;
-  const planning::PlannerConfig config = planning::loadPlannerConfig(config_path);
+  planning::PlannerConfig config = planning::loadPlannerConfig(config_path);
+  for (const auto& kv : o.extra) {
+    const auto eq = kv.find('=');
+    const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
+    if (key == "standup_start") {
+      if (value != "config") config.standup.start_time = settingNumber(key, value, -1.0, 3600.0);
+    } else {
+      throw std::invalid_argument("dcm_planner: unknown setting --set " + kv + " (known: standup_start)");
+    }
+  }
   planning::PhasePlanner planner(config);
   planning::PlannerInput in;
   planning::PlannerOutput plan;

@@ -147,9 +147,7 @@ void parseStandUp(const YamlReader& r, const YAML::Node& n, PlannerConfig& c) {
     r.fail("standup.cam.x_th", cam["x_th"], "must be below x_cor - x_off (the three regions of (20)-(21))");
   }
 
-  const YAML::Node st = section("standing", {"max_tilt_deg", "height_fraction", "xy_tolerance", "max_speed"});
-  u.standing_max_tilt = kDeg * num(st, "standing", "max_tilt_deg", 0.0, 90.0, true);
-  u.standing_height_fraction = num(st, "standing", "height_fraction", 0.0, 1.0, true);
+  const YAML::Node st = section("standing", {"xy_tolerance", "max_speed"});
   u.standing_xy_tolerance = num(st, "standing", "xy_tolerance", 0.0, 1.0, true);
   u.standing_max_speed = num(st, "standing", "max_speed", 0.0, 10.0, true);
 }

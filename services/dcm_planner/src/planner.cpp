@@ -255,13 +255,10 @@ void PhasePlanner::diagnostics(const PlannerInput& in, PlannerOutput& out) const
   out.cam_region = cam_law_.region();
 }
 
-bool PhasePlanner::uprightAndStill(const PlannerInput& in) const noexcept {
+bool PhasePlanner::riseSettled(const PlannerInput& in) const noexcept {
   const StandUpConfig& u = config_.standup;
-  const Quat& b = in.base_orientation;
-  const double cos_tilt = std::clamp(1.0 - 2.0 * (b.x * b.x + b.y * b.y), -1.0, 1.0);
-  const double speed = std::sqrt(in.com_velocity.x * in.com_velocity.x + in.com_velocity.y * in.com_velocity.y +
-                                 in.com_velocity.z * in.com_velocity.z);
-  return std::acos(cos_tilt) < u.standing_max_tilt && in.com.z >= u.standing_height_fraction * z_final_ &&
+  const double speed = std::hypot(in.com_velocity.x, in.com_velocity.y);  // horizontal: z still settles
+  return in.time >= switch_time_ + u.rise_duration && std::abs(in.dcm.x) < u.cam.x_th &&
          std::hypot(in.com.x, in.com.y) < u.standing_xy_tolerance && speed < u.standing_max_speed;
 }
 
@@ -387,7 +384,7 @@ void PhasePlanner::step(const PlannerInput& in, PlannerOutput& out) noexcept {
     case Phase::Rise:
     case Phase::Standing:
       riseReferences(in, dt, out);
-      if (phase_ == Phase::Rise && uprightAndStill(in)) {
+      if (phase_ == Phase::Rise && riseSettled(in)) {
         phase_ = Phase::Standing;
         standing_time_ = in.time;
         out.phase = phase_;

@@ -356,7 +356,7 @@ TEST(StandUpConfigFile, EveryNewKeyIsValidated) {
   expectConfigError(replaced("[0.0, 10.0, 0.0, 20.0, 0.0, 0.0]", "[0.0, 10.0]"), "standup.detach.arm_posture_deg");
   expectConfigError(replaced("x_th: 0.05", "x_th: 0.09"), "standup.cam.x_th");
   expectConfigError(replaced("max_height: 0.96", "max_height: 0.5"), "standup.rise.max_height");
-  expectConfigError(replaced("max_speed: 0.02", "max_speed: fast"), "standup.standing.max_speed");
+  expectConfigError(replaced("max_speed: 0.1 ", "max_speed: fast "), "standup.standing.max_speed");
   expectConfigError(replaced("  mass: 79.2", "  mass: 79.2\n  extra: 1"), "standup.extra");
   expectConfigError(replaced("  cam:", "  camera:"), "standup.camera");
 }

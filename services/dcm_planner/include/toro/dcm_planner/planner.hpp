@@ -45,9 +45,12 @@
 // quintic time scaling in waist.upright_time (the reference the CAM optimizer (10) tracks).
 // CAM (§III-D): l_c^ref = 0 in PUSH; in RISE and STANDING l_c,y^ref and τ_y^ref from CamReferenceLaw
 // (eqs. (20)-(21)) with w_c^z = m (ẍ_c^z + g) from the estimate; x and z components zero.
-// STANDING: from RISE when upright and still — pelvis tilt < standing.max_tilt, CoM height ≥
-// standing.height_fraction z_f, CoM within standing.xy_tolerance of (0, 0), |ẋ_c| < standing.max_speed
-// — and held from then on (references unchanged); standingTime() reports when.
+// STANDING: from RISE when the rise has settled — the rise blend is over, the DCM is within x_th of the
+// middle of the feet (region 3 of the CAM law), the CoM within standing.xy_tolerance of (0, 0) and
+// its horizontal speed below standing.max_speed — and held from then on (references unchanged); standingTime() reports
+// when. The cam_optimizer then hands its waist/arm command back to these references. Whether the robot
+// is upright and still is judged on the simulator's ground truth (deploy/report/standup_report.py and
+// the integration tests), not here.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -101,9 +104,7 @@ struct StandUpConfig {
   double min_height = 0.7, max_height = 1.0;  // [m] z_f clamp
   double upright_time = 1.0;   // [s] waist reference lean -> upright
   CamLawConfig cam;
-  // standing (upright and still)
-  double standing_max_tilt = 0.08726646259971647;  // [rad] (5 deg)
-  double standing_height_fraction = 0.95;
+  // standing (the rise has settled)
   double standing_xy_tolerance = 0.02;  // [m]
   double standing_max_speed = 0.02;     // [m/s]
 };
@@ -208,7 +209,7 @@ class PhasePlanner {
   void waistReference(double t, PlannerOutput& out) const noexcept;
   void armReferences(double t, PlannerOutput& out) const noexcept;
   void diagnostics(const PlannerInput& in, PlannerOutput& out) const noexcept;
-  bool uprightAndStill(const PlannerInput& in) const noexcept;
+  bool riseSettled(const PlannerInput& in) const noexcept;
 
   PlannerConfig config_;
   Phase phase_ = Phase::Idle;

@@ -1,0 +1,52 @@
+#pragma once
+// Configuration of the whole-body motion optimizer of the CAM (paper §II-C, eqs. (8)-(10), (19)).
+// One YAML file, services/cam_optimizer/config/optimizer.yaml; every key is required, unknown keys
+// are errors, and every error names the file, the key and the YAML line.
+#include <stdexcept>
+#include <string>
+
+namespace toro::cam {
+
+/// Bad configuration. Derives from std::invalid_argument, so a node turns it into exit code 2.
+class ConfigError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+struct OptimizerConfig {
+  std::string source = "<defaults>";  ///< file the values came from (error messages)
+
+  /// false: every tick is a pass-through of the planner's references (MOTION_PASSTHROUGH).
+  bool enabled = true;
+
+  // ---- eq. (10): ẋ_a^d = ẋ_a^ref + K_p (x_a^ref − x_a^opt) ----
+  double kp_waist = 5.0;  ///< [1/s] on the waist orientation error (rotation vector, world axes)
+  double kp_arms = 5.0;   ///< [1/s] on the arm joint position errors (double support only)
+  /// [s] STANDING: the optimised waist/arm command is handed back to the planner's references in this time.
+  double standing_hand_back_time = 0.8;
+
+  // ---- QP cost ½ Σ w_i (ẋ_a,i − ẋ_a,i^d)² + ½ w_rate ‖ẋ_a − ẋ_a^prev‖² ----
+  double weight_waist = 1.0;  ///< w_i of the three waist angular velocity components
+  double weight_arms = 1.0;   ///< w_i of the twelve arm joint velocities
+  double weight_rate = 10.0;  ///< w_rate (>= 0); bounds the jump at the hand-over, see optimizer.hpp
+
+  // ---- box bounds on ẋ_a ----
+  double waist_angular_velocity_limit = 2.0;  ///< [rad/s] |ω_b,i| per world axis
+  double arm_velocity_fraction = 0.5;         ///< arm joint |q̇_j| ≤ this · URDF velocity limit
+
+  // ---- time step of the integration of x_a^opt (header time difference) ----
+  double dt_min = 1e-4;  ///< [s] smaller (or non-increasing) differences are clamped up to this
+  double dt_max = 0.02;  ///< [s] larger differences are clamped down to this
+
+  // ---- numerics ----
+  double jacobian_regularization = 1e-12;  ///< ε of Āᵀ = (J Jᵀ + ε I)⁻¹ J Aᵀ (eq. (8), pseudo-inverse)
+  int qp_max_iterations = 50;              ///< active-set changes per QP solve
+};
+
+/// Reads and validates `path`. Throws ConfigError "<path>: <key> (line N): <problem>".
+/// Not real-time (start-up).
+OptimizerConfig loadOptimizerConfigFile(const std::string& path);
+/// Same, from YAML text; `source_name` stands in for the path in error messages.
+OptimizerConfig parseOptimizerConfig(const std::string& yaml_text, const std::string& source_name);
+
+}  // namespace toro::cam

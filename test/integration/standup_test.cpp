@@ -1,0 +1,196 @@
+// The stand-up through the real processes (issue 11): sim_bridge (Bullet) -> state_estimator ->
+// dcm_planner (push, 3D-DCM switch, rise) -> cam_optimizer (CAM QP) -> wbc -> sim_bridge, started by the
+// deploy launcher. Every verdict is computed here from the recordings against the simulator's ground
+// truth (bridge.csv; CAN runs: the drive emulator's ground_truth.csv): what the controller believes
+// (planner.csv, wbc.csv) is only used for the times it reports (command, switch, detach) and z_f.
+//   upright and still = pelvis tilt < 5 deg, CoM height >= 95 % of z_f, CoM within 2 cm of (0, 0) in x/y,
+//   |CoM velocity| < 2 cm/s; it must hold within 2.5 s of the command and for the 3 s after.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <map>
+#include <string>
+
+#include <toro/model/model.hpp>
+
+#include "harness.hpp"
+#include "toro/core/robot_layout.hpp"
+
+using namespace std::chrono_literals;
+using namespace toro::test;
+
+namespace {
+
+constexpr double kWithin = 2.5;  // [s] after the command
+constexpr double kHold = 3.0;    // [s]
+constexpr double kMaxTilt = 5.0 * M_PI / 180.0;
+
+const toro::model::Model& robot() {
+  static const toro::model::Model m = toro::model::loadModelFromUrdfFile(TORO_URDF_PATH);
+  return m;
+}
+
+struct StandUpFigures {
+  double command = -1, switch_time = -1, detach = -1, zf = 0;
+  int switch_cause = 0, detach_cause = 0;
+  double upright_from = -1;         // [s] first time from which upright-and-still held kHold s
+  double max_push_force = 0;        // [N] max |w_c^x| achieved by the QP in the push
+  double max_push_speed = 0;        // [m/s] max |ẋ_c^x| (ground truth) in the push
+  double max_sole_slip = 0;         // [m] horizontal sole motion from the command on
+  double max_sole_slip_time = -1;   // [s] when it was largest
+  double max_sole_lift = 0;         // [m] sole height above its start
+  std::size_t sole_contact_lost = 0, hand_touch_after_release = 0;
+  std::size_t torque_violations = 0, wbc_not_ok = 0, cam_fallback_run = 0;
+  double final_com_error = 0;
+};
+
+// Everything from the recordings; ticks are 1 ms, rows of bridge.csv are in tick order.
+StandUpFigures figures(const ChainRun& r) {
+  StandUpFigures f;
+  const auto& m = robot();
+  EXPECT_FALSE(r.planner.rows.empty()) << "no planner.csv in " << r.dir;
+  if (r.planner.rows.empty() || r.bridge.rows.empty()) return f;
+  const std::size_t last = r.planner.rows.size() - 1;
+  f.command = r.planner.at(last, "command_time");
+  f.switch_time = r.planner.at(last, "switch_time");
+  f.detach = r.planner.at(last, "detach_time");
+  f.zf = r.planner.at(last, "z_f");
+  f.switch_cause = static_cast<int>(r.planner.at(last, "switch_cause"));
+  f.detach_cause = static_cast<int>(r.planner.at(last, "detach_cause"));
+
+  toro::model::Data data(m);
+  Eigen::VectorXd q = toro::model::neutral(m);
+  const int fr = m.findFrame("r_sole"), fl = m.findFrame("l_sole");
+  Eigen::Vector3d sole0[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  bool have0 = false;
+  std::map<long long, std::size_t> wbc_row;
+  for (std::size_t i = 0; i < r.wbc.rows.size(); ++i) wbc_row[std::llround(r.wbc.at(i, "tick"))] = i;
+  double run_start = -1;
+  for (std::size_t i = 0; i < r.bridge.rows.size(); ++i) {
+    const double t = r.bridge.at(i, "time");
+    const char* base[7] = {"gt_base_x", "gt_base_y", "gt_base_z", "gt_base_qx", "gt_base_qy", "gt_base_qz", "gt_base_qw"};
+    for (int k = 0; k < 7; ++k) q[k] = r.bridge.at(i, base[k]);
+    for (std::size_t j = 0; j < toro::kNumJoints; ++j) q[static_cast<Eigen::Index>(7 + j)] = r.bridge.at(i, "q_" + std::string(toro::kJointNames[j]));
+    q.segment<4>(3).normalize();
+    toro::model::forwardKinematics(m, data, q);
+    const Eigen::Vector3d s[2] = {data.frame_pose[static_cast<std::size_t>(fr)].translation(),
+                                  data.frame_pose[static_cast<std::size_t>(fl)].translation()};
+    if (t >= f.command && f.command >= 0) {
+      if (!have0) {
+        sole0[0] = s[0];
+        sole0[1] = s[1];
+        have0 = true;
+      }
+      for (int k = 0; k < 2; ++k) {
+        const double slip = (s[k] - sole0[k]).head<2>().norm();
+        if (std::getenv("TORO_DEBUG_SLIP") && i % 100 == 0) {
+          std::cout << "t " << t << " sole " << k << " d " << (s[k] - sole0[k]).transpose() << "\n";
+        }
+        if (slip > f.max_sole_slip) {
+          f.max_sole_slip = slip;
+          f.max_sole_slip_time = t;
+        }
+        f.max_sole_lift = std::max(f.max_sole_lift, s[k].z() - sole0[k].z());
+      }
+      f.sole_contact_lost += r.bridge.at(i, "r_sole_contact") == 0.0 || r.bridge.at(i, "l_sole_contact") == 0.0;
+    }
+    // Hands off the environment after the release + the wbc's 0.1 s ramp + 0.2 s.
+    if (f.detach >= 0 && t > f.detach + 0.3) {
+      f.hand_touch_after_release += r.bridge.at(i, "r_hand_contact") != 0.0 || r.bridge.at(i, "l_hand_contact") != 0.0;
+    }
+    // (22): every applied torque within 75 % of the joint's effort.
+    for (std::size_t j = 0; j < toro::kNumJoints; ++j) {
+      const double tau = r.bridge.at(i, "tau_applied_" + std::string(toro::kJointNames[j]));
+      f.torque_violations += std::abs(tau) > 0.75 * m.effort_limit[static_cast<Eigen::Index>(j)] * (1 + 1e-9);
+    }
+    const bool in_push = f.command >= 0 && t >= f.command && (f.switch_time < 0 || t < f.switch_time);
+    if (in_push) {
+      f.max_push_speed = std::max(f.max_push_speed, std::abs(r.bridge.at(i, "gt_com_vx")));
+      const auto w = wbc_row.find(std::llround(r.bridge.at(i, "tick")));
+      if (w != wbc_row.end()) f.max_push_force = std::max(f.max_push_force, std::abs(r.wbc.at(w->second, "com_wrench_ach_fx")));
+    }
+    // Upright and still, from the ground truth.
+    const double qx = q[3], qy = q[4];
+    const double tilt = std::acos(std::clamp(1.0 - 2.0 * (qx * qx + qy * qy), -1.0, 1.0));
+    const double vx = r.bridge.at(i, "gt_com_vx"), vy = r.bridge.at(i, "gt_com_vy"), vz = r.bridge.at(i, "gt_com_vz");
+    const double x = r.bridge.at(i, "gt_com_x"), y = r.bridge.at(i, "gt_com_y"), z = r.bridge.at(i, "gt_com_z");
+    const bool ok = f.command >= 0 && t >= f.command && f.zf > 0 && tilt < kMaxTilt && z >= 0.95 * f.zf &&
+                    std::hypot(x, y) < 0.02 && std::sqrt(vx * vx + vy * vy + vz * vz) < 0.02;
+    if (ok && run_start < 0) run_start = t;
+    if (!ok) run_start = -1;
+    if (run_start >= 0 && f.upright_from < 0 && t - run_start >= kHold - 1.5e-3) f.upright_from = run_start;
+    if (i + 1 == r.bridge.rows.size()) f.final_com_error = std::sqrt(x * x + y * y + (z - f.zf) * (z - f.zf));
+  }
+  for (std::size_t i = 0; i < r.wbc.rows.size(); ++i) {
+    const double st = r.wbc.at(i, "step_status");
+    f.wbc_not_ok += st != 0.0 && st != 4.0;  // 4: before the estimate is valid (damping, no QP)
+  }
+  std::size_t run = 0;
+  for (std::size_t i = 0; i < r.cam.rows.size(); ++i) {
+    run = r.cam.at(i, "status") == 2.0 ? run + 1 : 0;  // MOTION_FALLBACK
+    f.cam_fallback_run = std::max(f.cam_fallback_run, run);
+  }
+  return f;
+}
+
+void print(const std::string& what, const StandUpFigures& f) {
+  std::cout << what << ": command " << f.command << " s, switch " << f.switch_time << " s (cause " << f.switch_cause
+            << "), detach " << f.detach << " s (cause " << f.detach_cause << "), upright and still from "
+            << f.upright_from << " s (" << (f.upright_from >= 0 ? f.upright_from - f.command : -1)
+            << " s after the command), z_f " << f.zf << " m, max |w_c^x| push " << f.max_push_force
+            << " N (" << f.max_push_force / 79.2 << " m/s^2), max |xdot_c^x| push " << f.max_push_speed
+            << " m/s, sole slip " << f.max_sole_slip * 1e3 << " mm (at " << f.max_sole_slip_time << " s), lift " << f.max_sole_lift * 1e3
+            << " mm, final CoM error " << f.final_com_error * 1e3 << " mm, cam fallback run " << f.cam_fallback_run
+            << "\n";
+}
+
+// The "Done when" of issue 11 for one run.
+void expectStoodUp(const ChainRun& r, const StandUpFigures& f, bool by_condition = true) {
+  ASSERT_GE(f.command, 0.0) << "the stand-up was never commanded (" << r.dir << ")";
+  ASSERT_GT(f.switch_time, f.command) << r.dir;
+  if (by_condition) {
+    EXPECT_EQ(f.switch_cause, 1) << "the switch was not by condition (17) (" << r.dir << ")";
+  }
+  EXPECT_GE(f.detach, f.command) << "the hands were never released (" << r.dir << ")";
+  ASSERT_GE(f.upright_from, 0.0) << "never upright and still for " << kHold << " s (" << r.dir << ")";
+  EXPECT_LE(f.upright_from - f.command, kWithin) << r.dir;
+  EXPECT_LT(f.max_sole_slip, 0.01) << "a sole slipped (" << r.dir << ")";
+  EXPECT_LT(f.max_sole_lift, 0.005) << "a sole lifted (" << r.dir << ")";
+  EXPECT_EQ(f.sole_contact_lost, 0u) << "a sole lost contact (" << r.dir << ")";
+  EXPECT_EQ(f.hand_touch_after_release, 0u) << "a hand touched the environment after its release (" << r.dir << ")";
+  EXPECT_EQ(f.torque_violations, 0u) << "torques beyond (22) (" << r.dir << ")";
+  EXPECT_EQ(f.wbc_not_ok, 0u) << "wbc QP fallback/failure ticks (" << r.dir << ")";
+  EXPECT_LE(f.cam_fallback_run, 10u) << "cam_optimizer fell back more than 10 ticks in a row (" << r.dir << ")";
+  EXPECT_EQ(jsonNumber(r.summary, "safe_mode_ticks").value_or(-1), 0.0) << r.summary;
+}
+
+int ticksFor(double command = 0.1) { return static_cast<int>(std::lround((command + kWithin + kHold + 0.3) * 1000)); }
+
+TEST(StandUpLockstep, WallLeanWithBothHands) {
+  const ChainRun r = runChain("standup_wall", 81, "wall", ticksFor());
+  ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(ticksFor())) << r.dir;
+  const StandUpFigures f = figures(r);
+  print("wall lockstep", f);
+  expectStoodUp(r, f);
+}
+
+TEST(StandUpLockstep, ChairWithHandsOnTheArmrests) {
+  const ChainRun r = runChain("standup_chair", 83, "chair", ticksFor());
+  ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(ticksFor())) << r.dir;
+  const StandUpFigures f = figures(r);
+  print("chair lockstep", f);
+  expectStoodUp(r, f);
+}
+
+TEST(StandUpLockstep, HardwareLikeWithFiftyNewtonHands) {
+  const ChainRun r = runChain("standup_hardware_like", 85, "hardware_like", ticksFor());
+  ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(ticksFor())) << r.dir;
+  const StandUpFigures f = figures(r);
+  print("hardware_like lockstep", f);
+  expectStoodUp(r, f);
+}
+
+}  // namespace
