@@ -289,7 +289,7 @@ int cmdHealth(dds::Participant& p, double duration_s) {
 }
 
 int cmdRequest(dds::Participant& p, const std::string& command, const std::string& target, const std::string& body,
-               const std::vector<double>& force, double duration) {
+               const std::vector<double>& force, double duration, bool duration_given) {
   static const std::map<std::string, msg::OperatorCommand> commands = {
       {"start_standup", msg::OP_START_STANDUP}, {"stop", msg::OP_STOP}, {"safe_mode", msg::OP_SAFE_MODE},
       {"rearm", msg::OP_REARM}, {"push", msg::OP_PUSH}};
@@ -329,7 +329,8 @@ int cmdRequest(dds::Participant& p, const std::string& command, const std::strin
   r.force().x(force[0]);
   r.force().y(force[1]);
   r.force().z(force[2]);
-  r.duration(duration);
+  // The push duration default (0.1 s) belongs to pushes only: other requests carry what was given.
+  r.duration(it->second == msg::OP_PUSH || duration_given ? duration : 0.0);
   w->write(r);
   std::this_thread::sleep_for(300ms);  // reliable delivery before the participant goes away
   std::cout << "sent " << command << " to " << (target.empty() ? "every process" : target) << " (" << w->matched()
@@ -370,7 +371,7 @@ int main(int argc, char** argv) {
   req->add_option("--target", target, "process name (default: all)");
   req->add_option("--body", body, "push: link name");
   req->add_option("--force", force, "push: force x y z [N] (world)")->expected(3);
-  req->add_option("--duration", push_duration, "push: [s]");
+  auto* duration_option = req->add_option("--duration", push_duration, "push: [s] (default 0.1)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -385,7 +386,7 @@ int main(int argc, char** argv) {
     if (*hz_cmd) return dispatch<HzF>(p, topic, profile, duration_s);
     if (*lat) return cmdLatency(p, profile, duration_s);
     if (*health) return cmdHealth(p, duration_s);
-    if (*req) return cmdRequest(p, command, target, body, force, push_duration);
+    if (*req) return cmdRequest(p, command, target, body, force, push_duration, duration_option->count() > 0);
   } catch (const std::exception& e) {
     std::cerr << "toro_topic: " << e.what() << "\n";
     return 2;

@@ -13,6 +13,7 @@
 #include <iostream>
 #include <map>
 #include <string>
+#include <thread>
 
 #include <toro/model/model.hpp>
 
@@ -191,6 +192,75 @@ TEST(StandUpLockstep, HardwareLikeWithFiftyNewtonHands) {
   const StandUpFigures f = figures(r);
   print("hardware_like lockstep", f);
   expectStoodUp(r, f);
+}
+
+// On the wall clock (realtime mode) with the relaxed supervision of the balance realtime test (a 100 ms
+// DDS deadline, a 100-tick command watchdog: five processes without real-time scheduling on a shared
+// 2-core machine see stalls of 10-20 ms).
+TEST(StandUpRealtime, WallLeanOnTheWallClock) {
+  const std::string qos = freshDir("standup_realtime_qos") + "/qos.xml";
+  ASSERT_GT(writeQosWithRealtimeDeadline(qos, 100'000'000), 0);
+  const ChainRun r = runChain("standup_wall_realtime", 87, "wall", ticksFor(),
+                              {"--set", "realtime_max_lag=100", "--set", "qos_file=" + qos}, "realtime", 180s);
+  ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(ticksFor())) << r.dir;
+  const StandUpFigures f = figures(r);
+  print("wall realtime", f);
+  expectStoodUp(r, f);
+  for (const char* k : {"missed_ticks", "latency_us_p50", "latency_us_p99", "command_lag_max_ticks"}) {
+    std::cout << "wall realtime " << k << " = " << jsonNumber(r.summary, k).value_or(-1) << "\n";
+  }
+}
+
+// Through the CAN path: hw_bridge on the robot's five user-space CAN FD buses, the drive emulator playing
+// the drives and sensors on the same Bullet world; the emulated plan's stretched cycle and the relaxed
+// supervision of the CAN balance test (this 2-core machine cannot run the CAN path at 1 kHz).
+TEST(StandUpCan, WallLeanThroughTheCanBuses) {
+  const std::string qos = freshDir("standup_can_qos") + "/qos.xml";
+  ASSERT_GT(writeQosWithRealtimeDeadline(qos, 200'000'000), 0);
+  const ChainRun r = runChain("standup_wall_can", 89, "wall", ticksFor(),
+                              {"--set", "bridge=can", "--set",
+                               "bus_file=" + repoDir() + "/hw_bridge/canopen/config/toro_buses_emulated.yaml",
+                               "--set", "realtime_max_lag=100", "--set", "qos_file=" + qos},
+                              "realtime", 240s);
+  ASSERT_GT(r.bridge.rows.size(), static_cast<std::size_t>(ticksFor() - 100)) << r.dir;
+  ASSERT_FALSE(r.truth.rows.empty()) << "no ground truth from the drive emulator (" << r.dir << ")";
+  const StandUpFigures f = figures(r);
+  print("wall can", f);
+  expectStoodUp(r, f);
+}
+
+// The stand-up commanded by an operator (toro_topic request start_standup) instead of a configured time;
+// a second start while the stand-up runs and a malformed start (a push body on a start) are refused and
+// counted by the planner, never acted on.
+TEST(StandUpOperator, StartedByARequestRefusedWhileRunning) {
+  constexpr int kTicks = 12000;
+  constexpr int kSalt = 91;
+  const std::string domain = std::to_string(uniqueDomain(kSalt));
+  const std::string qos = repoDir() + "/deploy/qos/toro_qos.xml";
+  auto request = [&](const std::vector<std::string>& extra, const std::string& log) {
+    std::vector<std::string> args{"--domain", domain, "--qos", qos, "request", "start_standup"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    Child c(binDir() + "/toro_topic", args, freshDir("standup_operator_req") + "/" + log);
+    c.wait(20s);
+  };
+  std::thread operator_thread([&] {
+    std::this_thread::sleep_for(3s);  // the lockstep chain is in HOLD by then (about 1-2 s of sim time)
+    request({}, "start.out");
+    std::this_thread::sleep_for(1s);
+    request({}, "again.out");
+    request({"--body", "pelvis"}, "malformed.out");
+  });
+  const ChainRun r = runChain("standup_operator", kSalt, "wall", kTicks, {"--set", "standup_start=-1"});
+  operator_thread.join();
+  const StandUpFigures f = figures(r);
+  print("wall operator", f);
+  ASSERT_GT(f.command, 0.2) << "the stand-up started before the request (" << r.dir << ")";
+  ASSERT_LT(f.command + kWithin + kHold, kTicks * 1e-3) << "the request came too late to judge the run";
+  expectStoodUp(r, f);
+  const HealthReport h = readHealthReport(r.dir, "dcm_planner");
+  ASSERT_TRUE(h.found) << r.dir;
+  EXPECT_NE(h.message.find("refused starts 1"), std::string::npos) << h.message;
+  EXPECT_NE(h.message.find("malformed requests 1"), std::string::npos) << h.message;
 }
 
 }  // namespace

@@ -5,8 +5,10 @@ control_period: 0.001             # [s] control tick; the contact ramps advance 
 torque_limit_fraction: 0.75       # [-] (22): tau_max = 0.75 * URDF effort (paper §IV-A)
 
 com_impedance:                    # (5) linear part, world axes x, y, z
-  stiffness: [1500.0, 1500.0, 1500.0]   # K_c [N/m]
-  damping: [400.0, 400.0, 400.0]        # D_c [N s/m] (about 0.6 of critical for 79.2 kg)
+  stiffness: [2500.0, 2500.0, 2500.0]   # K_c [N/m]
+  damping: [600.0, 600.0, 600.0]        # D_c [N s/m] (about 0.7 of critical for 79.2 kg)
+                                        # (stand-up: 1500/400 left the CoM drifting 1.7 cm after the waist
+                                        # came upright, still only 2.2 s after the command; 2500/600: 1.6 s)
 waist_impedance:                  # (5) angular part on the base (pelvis) orientation, world axes
   stiffness: [500.0, 500.0, 500.0]      # rotational spring [N m/rad]
   damping: [50.0, 50.0, 50.0]           # B_b [N m s/rad]
