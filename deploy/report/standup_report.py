@@ -155,10 +155,18 @@ def plot(run, s):
     import matplotlib.pyplot as plt
     out = os.path.join(run, "plots")
     os.makedirs(out, exist_ok=True)
-    t, p, g = s["t"], s["planner"], s["g"]
+    t, p, g = s["t"], s["planner"].copy(), s["g"]
+    invalid = p["valid"] == 0  # IDLE ticks before the first valid estimate: no references, no DCM
+    for name in p.dtype.names:
+        if name not in ("tick", "time", "valid", "phase"):
+            p[name][invalid] = np.nan
+    t_end = min(t[-1], (s["command"] if s["command"] >= 0 else 0.0) + 3.5)
     written = []
 
     def save(fig, name):
+        for a in fig.axes:
+            if a.get_xlim()[1] > t_end + 0.2:
+                a.set_xlim(0.0, t_end)
         fig.tight_layout()
         path = os.path.join(out, name)
         fig.savefig(path, dpi=110)

@@ -166,6 +166,17 @@ void expectStoodUp(const ChainRun& r, const StandUpFigures& f, bool by_condition
   EXPECT_EQ(f.wbc_not_ok, 0u) << "wbc QP fallback/failure ticks (" << r.dir << ")";
   EXPECT_LE(f.cam_fallback_run, 10u) << "cam_optimizer fell back more than 10 ticks in a row (" << r.dir << ")";
   EXPECT_EQ(jsonNumber(r.summary, "safe_mode_ticks").value_or(-1), 0.0) << r.summary;
+  // The run's report (deploy/report/standup_report.py: summary.json "standup" block and figures) reaches
+  // the same verdict from the same recordings.
+  Child report("/usr/bin/python3", {repoDir() + "/deploy/report/standup_report.py", r.dir, "--verdict"},
+               r.dir + "/standup_report.out");
+  const auto rc = report.wait(120s);
+  EXPECT_TRUE(rc.has_value() && *rc == 0) << readFile(r.dir + "/standup_report.out");
+  const std::string summary = readFile(r.dir + "/summary.json");
+  EXPECT_NE(summary.find("\"success\": true"), std::string::npos) << summary;
+  const auto reported = jsonNumber(summary, "time_to_upright_s");
+  ASSERT_TRUE(reported.has_value()) << summary;
+  EXPECT_NEAR(*reported, f.upright_from - f.command, 2e-3) << summary;
 }
 
 int ticksFor(double command = 0.1) { return static_cast<int>(std::lround((command + kWithin + kHold + 0.3) * 1000)); }
