@@ -1,5 +1,5 @@
 # toro_node: the thin process shell shared by every service and bridge node.
 add_library(toro_node STATIC src/runtime.cpp src/stage.cpp)
 target_include_directories(toro_node PUBLIC include)
-target_link_libraries(toro_node PUBLIC toro_dds toro_core)
+target_link_libraries(toro_node PUBLIC toro_dds toro_core Eigen3::Eigen)
 toro_set_warnings(toro_node)

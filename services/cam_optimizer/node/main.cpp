@@ -18,6 +18,7 @@
 
 #include "toro/cam_optimizer/optimizer.hpp"
 #include "toro/node/convert.hpp"
+#include "toro/node/eigen_convert.hpp"
 #include "toro/node/stage.hpp"
 #include "toro/recording/csv_recorder.hpp"
 
@@ -29,15 +30,8 @@ static_assert(static_cast<int>(msg::PHASE_IDLE) == static_cast<int>(cam::Phase::
 static_assert(static_cast<int>(msg::MOTION_OPTIMAL) == static_cast<int>(cam::MotionStatus::kOptimal) &&
               static_cast<int>(msg::MOTION_FAILED) == static_cast<int>(cam::MotionStatus::kFailed));
 
-Eigen::Vector3d toEigen(const msg::Vector3& v) {
-  return {v.x(), v.y(), v.z()};
-}
-Eigen::Quaterniond toEigen(const msg::Quaternion& q) {
-  return {q.w(), q.x(), q.y(), q.z()};
-}
-void set(msg::Vector3& o, const Eigen::Vector3d& v) {
-  node::set(o, Vec3{v.x(), v.y(), v.z()});
-}
+using node::set;
+using node::toEigen;
 
 // PlannerCommand (+ the EstimatedState of the tick, nullptr if none) -> library input. Real-time safe.
 void toInput(const msg::PlannerCommand& p, const msg::EstimatedState* e, cam::MotionInput& in) {

@@ -25,6 +25,7 @@
 #include <toro/model/model.hpp>
 
 #include "toro/node/convert.hpp"
+#include "toro/node/eigen_convert.hpp"
 #include "toro/node/stage.hpp"
 #include "toro/recording/csv_recorder.hpp"
 #include "toro/wbc/whole_body_controller.hpp"
@@ -221,32 +222,12 @@ int run(const NodeOptions& o) {
       commandDamping(msg::QP_NOT_RUN);
       stage_message = "bad joint count";
     } else {
-      in.q[0] = e.base_position().x();
-      in.q[1] = e.base_position().y();
-      in.q[2] = e.base_position().z();
-      in.q[3] = e.base_orientation().x();
-      in.q[4] = e.base_orientation().y();
-      in.q[5] = e.base_orientation().z();
-      in.q[6] = e.base_orientation().w();
-      in.v[0] = e.base_linear_velocity().x();
-      in.v[1] = e.base_linear_velocity().y();
-      in.v[2] = e.base_linear_velocity().z();
-      in.v[3] = e.base_angular_velocity().x();
-      in.v[4] = e.base_angular_velocity().y();
-      in.v[5] = e.base_angular_velocity().z();
-      for (std::size_t j = 0; j < n; ++j) {
-        in.q[static_cast<Eigen::Index>(7 + j)] = e.joint_position()[j];
-        in.v[static_cast<Eigen::Index>(6 + j)] = e.joint_velocity()[j];
-      }
-      const Vec3 xc = node::toVec3(mc.com_position_cmd()), vc = node::toVec3(mc.com_velocity_cmd()),
-                 ac = node::toVec3(mc.com_acceleration_cmd()),
-                 wc = node::toVec3(mc.waist_angular_velocity_cmd());
-      in.com_position_cmd = Eigen::Vector3d(xc.x, xc.y, xc.z);
-      in.com_velocity_cmd = Eigen::Vector3d(vc.x, vc.y, vc.z);
-      in.com_acceleration_cmd = Eigen::Vector3d(ac.x, ac.y, ac.z);
-      const Quat qc = node::toQuat(mc.waist_orientation_cmd());
-      in.waist_orientation_cmd = Eigen::Quaterniond(qc.w, qc.x, qc.y, qc.z);
-      in.waist_angular_velocity_cmd = Eigen::Vector3d(wc.x, wc.y, wc.z);
+      node::toModelState(e, in.q, in.v);  // sizes checked above
+      in.com_position_cmd = node::toEigen(mc.com_position_cmd());
+      in.com_velocity_cmd = node::toEigen(mc.com_velocity_cmd());
+      in.com_acceleration_cmd = node::toEigen(mc.com_acceleration_cmd());
+      in.waist_orientation_cmd = node::toEigen(mc.waist_orientation_cmd());
+      in.waist_angular_velocity_cmd = node::toEigen(mc.waist_angular_velocity_cmd());
       for (std::size_t a = 0; a < 3; ++a) in.com_impedance_mask[a] = mc.com_impedance_mask()[a];
       for (std::size_t c = 0; c < kNumContacts; ++c) in.active_contacts[c] = mc.active_contacts()[c];
       if (mc.joint_position_cmd().size() == n && mc.joint_velocity_cmd().size() == n) {
