@@ -15,6 +15,10 @@ feedforward: full                 # full: w_ff = M_c nu_dot_cmd + C_c nu_cmd (6)
 
 qp:                               # wrench distribution QP (6)
   wrench_weights: [1.0, 1.0, 1.0, 10.0, 10.0, 10.0]   # [-] on (force [N]; torque [N m]) errors; angular higher (paper §IV-B)
+  # Kept at 10x for the chair (measured when its push failed, ~20 N of 100 N): the push was limited by
+  # the arm posture (elbows on (22) at rest, see common/posture/scenarios/chair.yaml), not by this
+  # weight. With 1x at the old posture the QP reached 65 of 100 N only by leaving a -42 N m pitch-back
+  # moment error (243 N with -187 N m at 5 m/s^2), i.e. it buys x force with a backward fall.
   regularization: 1.0e-4          # epsilon of epsilon*|w|^2 [-]
   even_split_weight: 0.0          # optional, [-] weight of (f_n right sole - f_n left sole)^2
   max_iterations: 200             # active-set changes per solve
