@@ -266,9 +266,7 @@ void PhasePlanner::pushReferences(const PlannerInput& in, PlannerOutput& out) no
   const StandUpConfig& u = config_.standup;
   // Saturation (§IV-A): the achieved acceleration (the wbc's CoM wrench / m, of the previous tick's
   // command) stays short of the reference: the reference is held where it is.
-  // Counted only after the first K_t of the ramp: the achieved acceleration lags the steep start of
-  // (25), and a hold there froze the hardware_like push at a third of what the hands could give.
-  if (!push_held_ && in.time - command_time_ > u.push_ramp_time) {
+  if (!push_held_) {
     const bool short_of = std::abs(in.com_acceleration.x) < std::abs(last_push_acc_) - u.saturation_tolerance;
     saturation_count_ = short_of ? saturation_count_ + 1 : 0;
     if (saturation_count_ >= u.saturation_ticks) {

@@ -21,9 +21,10 @@
 //   x: ẍ_ref from eq. (25) with the sign from x_c at t_c; the x CoM impedance nulled (mask false,
 //      position/velocity references = the current estimate); when the achieved CoM acceleration (the
 //      wbc's CoM wrench / m, EstimatedState.com_acceleration) stays more than saturation_tolerance
-//      below |ẍ_ref| for saturation_ticks ticks (counted from t_c + K_t on: the achieved acceleration
-//      lags the steep start of the ramp), ẍ_ref is held at its current value for the rest of the
-//      push ("saturated to the current value", §IV-A).
+//      below |ẍ_ref| for saturation_ticks ticks, ẍ_ref is held at its current value for the rest of the
+//      push (from the first tick on: the hardware_like start, whose 50 N hands lag the ramp's steep
+//      start, is held at 1.7 m/s^2; counting only after K_t let its push reach 1.6 m/s^2 achieved and
+//      0.32 m/s, and the rise then fell backward) ("saturated to the current value", §IV-A).
 //   z: the inverted pendulum eqs. (12)-(13) about the pivot = the origin of {I} (the middle of the feet
 //      on the ground, Fig. 3(a)); l = |x_c(t_c) − pivot| in the x-z plane, fixed at t_c.
 //   y: zero position, velocity, acceleration (impedance on).
