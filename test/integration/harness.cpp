@@ -255,11 +255,12 @@ ChainRun runChain(const std::string& name, int domain_salt, const std::string& s
   r.wbc = readRecording(r.dir + "/recording/wbc.csv");
   r.estimator = readRecording(r.dir + "/recording/estimator.csv");
   r.timing = readRecording(r.dir + "/recording/bridge_timing.csv");
-  if (std::filesystem::exists(r.dir + "/recording/planner.csv")) r.planner = readRecording(r.dir + "/recording/planner.csv");
-  if (std::filesystem::exists(r.dir + "/recording/cam.csv")) r.cam = readRecording(r.dir + "/recording/cam.csv");
+  if (std::filesystem::exists(r.dir + "/recording/planner.csv"))
+    r.planner = readRecording(r.dir + "/recording/planner.csv");
+  if (std::filesystem::exists(r.dir + "/recording/cam.csv"))
+    r.cam = readRecording(r.dir + "/recording/cam.csv");
   r.summary = readFile(r.dir + "/summary.json");
   return r;
 }
-
 
 }  // namespace toro::test

@@ -76,7 +76,7 @@ int writeQosWithRealtimeDeadline(const std::string& path, long long deadline_ns)
 struct ChainRun {
   std::string dir;
   Recording bridge, wbc, estimator, timing;
-  Recording hw, truth;  // CAN runs: hw_bridge.csv and the drive emulator's ground_truth.csv
+  Recording hw, truth;     // CAN runs: hw_bridge.csv and the drive emulator's ground_truth.csv
   Recording planner, cam;  // dcm_planner's planner.csv, cam_optimizer's cam.csv (when written)
   std::string summary;
 };

@@ -37,12 +37,12 @@ const toro::model::Model& robot() {
 struct StandUpFigures {
   double command = -1, switch_time = -1, detach = -1, zf = 0;
   int switch_cause = 0, detach_cause = 0;
-  double upright_from = -1;         // [s] first time from which upright-and-still held kHold s
-  double max_push_force = 0;        // [N] max |w_c^x| achieved by the QP in the push
-  double max_push_speed = 0;        // [m/s] max |ẋ_c^x| (ground truth) in the push
-  double max_sole_slip = 0;         // [m] horizontal sole motion from the command on
-  double max_sole_slip_time = -1;   // [s] when it was largest
-  double max_sole_lift = 0;         // [m] sole height above its start
+  double upright_from = -1;        // [s] first time from which upright-and-still held kHold s
+  double max_push_force = 0;       // [N] max |w_c^x| achieved by the QP in the push
+  double max_push_speed = 0;       // [m/s] max |ẋ_c^x| (ground truth) in the push
+  double max_sole_slip = 0;        // [m] horizontal sole motion from the command on
+  double max_sole_slip_time = -1;  // [s] when it was largest
+  double max_sole_lift = 0;        // [m] sole height above its start
   std::size_t sole_contact_lost = 0, hand_touch_after_release = 0;
   std::size_t torque_violations = 0, wbc_not_ok = 0, cam_fallback_run = 0;
   double final_com_error = 0;
@@ -72,9 +72,11 @@ StandUpFigures figures(const ChainRun& r) {
   double run_start = -1;
   for (std::size_t i = 0; i < r.bridge.rows.size(); ++i) {
     const double t = r.bridge.at(i, "time");
-    const char* base[7] = {"gt_base_x", "gt_base_y", "gt_base_z", "gt_base_qx", "gt_base_qy", "gt_base_qz", "gt_base_qw"};
+    const char* base[7] = {"gt_base_x",  "gt_base_y",  "gt_base_z", "gt_base_qx",
+                           "gt_base_qy", "gt_base_qz", "gt_base_qw"};
     for (int k = 0; k < 7; ++k) q[k] = r.bridge.at(i, base[k]);
-    for (std::size_t j = 0; j < toro::kNumJoints; ++j) q[static_cast<Eigen::Index>(7 + j)] = r.bridge.at(i, "q_" + std::string(toro::kJointNames[j]));
+    for (std::size_t j = 0; j < toro::kNumJoints; ++j)
+      q[static_cast<Eigen::Index>(7 + j)] = r.bridge.at(i, "q_" + std::string(toro::kJointNames[j]));
     q.segment<4>(3).normalize();
     toro::model::forwardKinematics(m, data, q);
     const Eigen::Vector3d s[2] = {data.frame_pose[static_cast<std::size_t>(fr)].translation(),
@@ -96,11 +98,13 @@ StandUpFigures figures(const ChainRun& r) {
         }
         f.max_sole_lift = std::max(f.max_sole_lift, s[k].z() - sole0[k].z());
       }
-      f.sole_contact_lost += r.bridge.at(i, "r_sole_contact") == 0.0 || r.bridge.at(i, "l_sole_contact") == 0.0;
+      f.sole_contact_lost +=
+          r.bridge.at(i, "r_sole_contact") == 0.0 || r.bridge.at(i, "l_sole_contact") == 0.0;
     }
     // Hands off the environment after the release + the wbc's 0.1 s ramp + 0.2 s.
     if (f.detach >= 0 && t > f.detach + 0.3) {
-      f.hand_touch_after_release += r.bridge.at(i, "r_hand_contact") != 0.0 || r.bridge.at(i, "l_hand_contact") != 0.0;
+      f.hand_touch_after_release +=
+          r.bridge.at(i, "r_hand_contact") != 0.0 || r.bridge.at(i, "l_hand_contact") != 0.0;
     }
     // (22): every applied torque within 75 % of the joint's effort.
     for (std::size_t j = 0; j < toro::kNumJoints; ++j) {
@@ -111,13 +115,16 @@ StandUpFigures figures(const ChainRun& r) {
     if (in_push) {
       f.max_push_speed = std::max(f.max_push_speed, std::abs(r.bridge.at(i, "gt_com_vx")));
       const auto w = wbc_row.find(std::llround(r.bridge.at(i, "tick")));
-      if (w != wbc_row.end()) f.max_push_force = std::max(f.max_push_force, std::abs(r.wbc.at(w->second, "com_wrench_ach_fx")));
+      if (w != wbc_row.end())
+        f.max_push_force = std::max(f.max_push_force, std::abs(r.wbc.at(w->second, "com_wrench_ach_fx")));
     }
     // Upright and still, from the ground truth.
     const double qx = q[3], qy = q[4];
     const double tilt = std::acos(std::clamp(1.0 - 2.0 * (qx * qx + qy * qy), -1.0, 1.0));
-    const double vx = r.bridge.at(i, "gt_com_vx"), vy = r.bridge.at(i, "gt_com_vy"), vz = r.bridge.at(i, "gt_com_vz");
-    const double x = r.bridge.at(i, "gt_com_x"), y = r.bridge.at(i, "gt_com_y"), z = r.bridge.at(i, "gt_com_z");
+    const double vx = r.bridge.at(i, "gt_com_vx"), vy = r.bridge.at(i, "gt_com_vy"),
+                 vz = r.bridge.at(i, "gt_com_vz");
+    const double x = r.bridge.at(i, "gt_com_x"), y = r.bridge.at(i, "gt_com_y"),
+                 z = r.bridge.at(i, "gt_com_z");
     const bool ok = f.command >= 0 && t >= f.command && f.zf > 0 && tilt < kMaxTilt && z >= 0.95 * f.zf &&
                     std::hypot(x, y) < 0.02 && std::sqrt(vx * vx + vy * vy + vz * vz) < 0.02;
     if (ok && run_start < 0) run_start = t;
@@ -138,14 +145,15 @@ StandUpFigures figures(const ChainRun& r) {
 }
 
 void print(const std::string& what, const StandUpFigures& f) {
-  std::cout << what << ": command " << f.command << " s, switch " << f.switch_time << " s (cause " << f.switch_cause
-            << "), detach " << f.detach << " s (cause " << f.detach_cause << "), upright and still from "
-            << f.upright_from << " s (" << (f.upright_from >= 0 ? f.upright_from - f.command : -1)
-            << " s after the command), z_f " << f.zf << " m, max |w_c^x| push " << f.max_push_force
-            << " N (" << f.max_push_force / 79.2 << " m/s^2), max |xdot_c^x| push " << f.max_push_speed
-            << " m/s, sole slip " << f.max_sole_slip * 1e3 << " mm (at " << f.max_sole_slip_time << " s), lift " << f.max_sole_lift * 1e3
-            << " mm, final CoM error " << f.final_com_error * 1e3 << " mm, cam fallback run " << f.cam_fallback_run
-            << "\n";
+  std::cout << what << ": command " << f.command << " s, switch " << f.switch_time << " s (cause "
+            << f.switch_cause << "), detach " << f.detach << " s (cause " << f.detach_cause
+            << "), upright and still from " << f.upright_from << " s ("
+            << (f.upright_from >= 0 ? f.upright_from - f.command : -1) << " s after the command), z_f "
+            << f.zf << " m, max |w_c^x| push " << f.max_push_force << " N (" << f.max_push_force / 79.2
+            << " m/s^2), max |xdot_c^x| push " << f.max_push_speed << " m/s, sole slip "
+            << f.max_sole_slip * 1e3 << " mm (at " << f.max_sole_slip_time << " s), lift "
+            << f.max_sole_lift * 1e3 << " mm, final CoM error " << f.final_com_error * 1e3
+            << " mm, cam fallback run " << f.cam_fallback_run << "\n";
 }
 
 // The "Done when" of issue 11 for one run.
@@ -161,10 +169,12 @@ void expectStoodUp(const ChainRun& r, const StandUpFigures& f, bool by_condition
   EXPECT_LT(f.max_sole_slip, 0.01) << "a sole slipped (" << r.dir << ")";
   EXPECT_LT(f.max_sole_lift, 0.005) << "a sole lifted (" << r.dir << ")";
   EXPECT_EQ(f.sole_contact_lost, 0u) << "a sole lost contact (" << r.dir << ")";
-  EXPECT_EQ(f.hand_touch_after_release, 0u) << "a hand touched the environment after its release (" << r.dir << ")";
+  EXPECT_EQ(f.hand_touch_after_release, 0u)
+      << "a hand touched the environment after its release (" << r.dir << ")";
   EXPECT_EQ(f.torque_violations, 0u) << "torques beyond (22) (" << r.dir << ")";
   EXPECT_EQ(f.wbc_not_ok, 0u) << "wbc QP fallback/failure ticks (" << r.dir << ")";
-  EXPECT_LE(f.cam_fallback_run, 10u) << "cam_optimizer fell back more than 10 ticks in a row (" << r.dir << ")";
+  EXPECT_LE(f.cam_fallback_run, 10u) << "cam_optimizer fell back more than 10 ticks in a row (" << r.dir
+                                     << ")";
   EXPECT_EQ(jsonNumber(r.summary, "safe_mode_ticks").value_or(-1), 0.0) << r.summary;
   // The run's report (deploy/report/standup_report.py: summary.json "standup" block and figures) reaches
   // the same verdict from the same recordings.
@@ -179,7 +189,9 @@ void expectStoodUp(const ChainRun& r, const StandUpFigures& f, bool by_condition
   EXPECT_NEAR(*reported, f.upright_from - f.command, 2e-3) << summary;
 }
 
-int ticksFor(double command = 0.1) { return static_cast<int>(std::lround((command + kWithin + kHold + 0.3) * 1000)); }
+int ticksFor(double command = 0.1) {
+  return static_cast<int>(std::lround((command + kWithin + kHold + 0.3) * 1000));
+}
 
 TEST(StandUpLockstep, WallLeanWithBothHands) {
   const ChainRun r = runChain("standup_wall", 81, "wall", ticksFor());
@@ -211,8 +223,9 @@ TEST(StandUpLockstep, HardwareLikeWithFiftyNewtonHands) {
 TEST(StandUpRealtime, WallLeanOnTheWallClock) {
   const std::string qos = freshDir("standup_realtime_qos") + "/qos.xml";
   ASSERT_GT(writeQosWithRealtimeDeadline(qos, 100'000'000), 0);
-  const ChainRun r = runChain("standup_wall_realtime", 87, "wall", ticksFor(),
-                              {"--set", "realtime_max_lag=100", "--set", "qos_file=" + qos}, "realtime", 180s);
+  const ChainRun r =
+      runChain("standup_wall_realtime", 87, "wall", ticksFor(),
+               {"--set", "realtime_max_lag=100", "--set", "qos_file=" + qos}, "realtime", 180s);
   ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(ticksFor())) << r.dir;
   const StandUpFigures f = figures(r);
   print("wall realtime", f);

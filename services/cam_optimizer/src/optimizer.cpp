@@ -34,7 +34,9 @@ Eigen::Quaterniond fromRotationVector(const Eigen::Vector3d& phi) noexcept {
   return Eigen::Quaterniond(std::cos(0.5 * a), k * phi.x(), k * phi.y(), k * phi.z());
 }
 
-bool optimisedPhase(Phase p) noexcept { return p == Phase::kPush || p == Phase::kRise; }
+bool optimisedPhase(Phase p) noexcept {
+  return p == Phase::kPush || p == Phase::kRise;
+}
 
 void setupProblem(qp::QpProblem& p, qp::QpSolver& s, int n, const OptimizerConfig& c) {
   p.resize(n, 3, 0);

@@ -880,12 +880,13 @@ TEST(CamConfig, ErrorsNameFileKeyAndLine) {
   const std::string t = shippedText();
   // Missing key: named with the line of its mapping.
   std::string e = errorOf(replaced(t, "  rate: 10.0", "  # rate removed"));
-  EXPECT_NE(
-      e.find("bad.yaml: weights.rate (line " + std::to_string(lineOf(t, "  waist: 10.0               # w of")) + "): required"),
-      std::string::npos)
+  EXPECT_NE(e.find("bad.yaml: weights.rate (line " +
+                   std::to_string(lineOf(t, "  waist: 10.0               # w of")) + "): required"),
+            std::string::npos)
       << e;
   // Unknown key.
-  const std::string with_extra = replaced(t, "  arms: 1.0                 # w of", "  arms: 1.0\n  extra: 3\n  # w of");
+  const std::string with_extra =
+      replaced(t, "  arms: 1.0                 # w of", "  arms: 1.0\n  extra: 3\n  # w of");
   e = errorOf(with_extra);
   EXPECT_NE(e.find("bad.yaml: weights.extra (line " + std::to_string(lineOf(with_extra, "extra: 3")) +
                    "): unknown key"),
@@ -895,7 +896,8 @@ TEST(CamConfig, ErrorsNameFileKeyAndLine) {
   EXPECT_NE(e.find("bad.yaml: surprise (line"), std::string::npos) << e;
   // Out of range, wrong type.
   e = errorOf(replaced(t, "waist: 10.0               # [1/s]", "waist: -1 # [1/s]"));
-  EXPECT_NE(e.find("bad.yaml: kp.waist (line " + std::to_string(lineOf(t, "waist: 10.0               # [1/s]")) + "): must be in"),
+  EXPECT_NE(e.find("bad.yaml: kp.waist (line " +
+                   std::to_string(lineOf(t, "waist: 10.0               # [1/s]")) + "): must be in"),
             std::string::npos)
       << e;
   e = errorOf(replaced(t, "enabled: true", "enabled: maybe"));

@@ -51,7 +51,8 @@ void toInput(const msg::EstimatedState& e, planning::PlannerInput& in) noexcept 
   std::copy_n(e.joint_position().begin(), std::min(in.num_joints, kNumJoints), in.q.begin());
 }
 
-void toMsg(const planning::PlannerOutput& p, const planning::PhasePlanner& planner, msg::PlannerCommand& out) {
+void toMsg(const planning::PlannerOutput& p, const planning::PhasePlanner& planner,
+           msg::PlannerCommand& out) {
   out.phase(toMsg(p.phase));
   for (std::size_t c = 0; c < kNumContacts; ++c) out.active_contacts()[c] = p.active_contacts[c];
   node::set(out.com_position_ref(), p.com_position_ref);
@@ -85,13 +86,33 @@ void toMsg(const planning::PlannerOutput& p, const planning::PhasePlanner& plann
 
 std::vector<std::string> plannerColumns() {
   std::vector<std::string> c{"tick", "time", "phase", "valid"};
-  for (const char* v : {"com", "com_v", "com_a", "dcm", "vrp", "com_ref", "com_v_ref", "com_a_ref", "dcm_cutoff"}) {
+  for (const char* v :
+       {"com", "com_v", "com_a", "dcm", "vrp", "com_ref", "com_v_ref", "com_a_ref", "dcm_cutoff"}) {
     for (const char* a : {"x", "y", "z"}) c.push_back(std::string(v) + "_" + a);
   }
-  for (const char* v : {"mask_x", "condition", "alpha", "b", "elbow_min", "arm_singularity", "push_saturated",
-                        "cam_ref_y", "cam_rate_ref_y", "cam_region", "r_hand_active", "l_hand_active",
-                        "waist_ref_qx", "waist_ref_qy", "waist_ref_qz", "waist_ref_qw", "command_time",
-                        "switch_time", "switch_cause", "detach_time", "detach_cause", "standing_time", "z_f"}) {
+  for (const char* v : {"mask_x",
+                        "condition",
+                        "alpha",
+                        "b",
+                        "elbow_min",
+                        "arm_singularity",
+                        "push_saturated",
+                        "cam_ref_y",
+                        "cam_rate_ref_y",
+                        "cam_region",
+                        "r_hand_active",
+                        "l_hand_active",
+                        "waist_ref_qx",
+                        "waist_ref_qy",
+                        "waist_ref_qz",
+                        "waist_ref_qw",
+                        "command_time",
+                        "switch_time",
+                        "switch_cause",
+                        "detach_time",
+                        "detach_cause",
+                        "standing_time",
+                        "z_f"}) {
     c.emplace_back(v);
   }
   return c;
@@ -105,19 +126,34 @@ void fillRow(std::uint64_t k, const planning::PlannerInput& in, const planning::
   row[i++] = in.time;
   row[i++] = static_cast<double>(toMsg(p.phase));
   row[i++] = in.estimate_valid ? 1.0 : 0.0;
-  for (const Vec3* v : {&in.com, &in.com_velocity, &in.com_acceleration, &in.dcm, &in.vrp, &p.com_position_ref,
-                        &p.com_velocity_ref, &p.com_acceleration_ref, &p.dcm_cutoff}) {
+  for (const Vec3* v : {&in.com, &in.com_velocity, &in.com_acceleration, &in.dcm, &in.vrp,
+                        &p.com_position_ref, &p.com_velocity_ref, &p.com_acceleration_ref, &p.dcm_cutoff}) {
     row[i++] = v->x;
     row[i++] = v->y;
     row[i++] = v->z;
   }
-  for (double v : {p.com_impedance_mask[0] ? 1.0 : 0.0, p.condition, p.alpha, in.dcm_time_constant,
-                   p.elbow_angle_min, p.arm_singularity ? 1.0 : 0.0, p.push_saturated ? 1.0 : 0.0, p.cam_ref.y,
-                   p.cam_rate_ref.y, static_cast<double>(p.cam_region), p.active_contacts[2] ? 1.0 : 0.0,
-                   p.active_contacts[3] ? 1.0 : 0.0, p.waist_orientation_ref.x, p.waist_orientation_ref.y,
-                   p.waist_orientation_ref.z, p.waist_orientation_ref.w, planner.commandTime(),
-                   planner.switchTime(), static_cast<double>(planner.switchCause()), planner.detachTime(),
-                   static_cast<double>(planner.detachCause()), planner.standingTime(),
+  for (double v : {p.com_impedance_mask[0] ? 1.0 : 0.0,
+                   p.condition,
+                   p.alpha,
+                   in.dcm_time_constant,
+                   p.elbow_angle_min,
+                   p.arm_singularity ? 1.0 : 0.0,
+                   p.push_saturated ? 1.0 : 0.0,
+                   p.cam_ref.y,
+                   p.cam_rate_ref.y,
+                   static_cast<double>(p.cam_region),
+                   p.active_contacts[2] ? 1.0 : 0.0,
+                   p.active_contacts[3] ? 1.0 : 0.0,
+                   p.waist_orientation_ref.x,
+                   p.waist_orientation_ref.y,
+                   p.waist_orientation_ref.z,
+                   p.waist_orientation_ref.w,
+                   planner.commandTime(),
+                   planner.switchTime(),
+                   static_cast<double>(planner.switchCause()),
+                   planner.detachTime(),
+                   static_cast<double>(planner.detachCause()),
+                   planner.standingTime(),
                    planner.riseHeightTarget()}) {
     row[i++] = v;
   }
@@ -189,8 +225,8 @@ int run(const NodeOptions& o) {
     rt.stepStats().record(monotonicNs() - t0);
     progress.done(k);
     if (plan.phase != last_phase) {  // after the publication: a phase change is rare and worth a line
-      std::cerr << "dcm_planner: tick " << k << " t " << in.time << " s: phase " << planning::toString(last_phase)
-                << " -> " << planning::toString(plan.phase) << "\n";
+      std::cerr << "dcm_planner: tick " << k << " t " << in.time << " s: phase "
+                << planning::toString(last_phase) << " -> " << planning::toString(plan.phase) << "\n";
       last_phase = plan.phase;
     }
   };
@@ -216,14 +252,16 @@ int run(const NodeOptions& o) {
   node::runStageLoop(
       rt, progress, on_wake, on_request,
       [&] {
-        return node::StageReport{0, std::string("phase ") + planning::toString(last_phase) + ", refused starts " +
-                                        std::to_string(planner.refusedStarts()) + ", malformed requests " +
-                                        std::to_string(malformed_requests) + ", rejected estimates " +
-                                        std::to_string(planner.rejectedInputs())};
+        return node::StageReport{0, std::string("phase ") + planning::toString(last_phase) +
+                                        ", refused starts " + std::to_string(planner.refusedStarts()) +
+                                        ", malformed requests " + std::to_string(malformed_requests) +
+                                        ", rejected estimates " + std::to_string(planner.rejectedInputs())};
       },
       std::chrono::milliseconds(5));
   return 0;
 }
 }  // namespace
 
-int main(int argc, char** argv) { return toro::node::runMain("dcm_planner", argc, argv, false, run); }
+int main(int argc, char** argv) {
+  return toro::node::runMain("dcm_planner", argc, argv, false, run);
+}

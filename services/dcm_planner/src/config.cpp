@@ -70,7 +70,6 @@ class YamlReader {
   std::string source_;
 };
 
-
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 // The `standup:` section (services/dcm_planner/config/wall.yaml documents every key).
@@ -90,12 +89,13 @@ void parseStandUp(const YamlReader& r, const YAML::Node& n, PlannerConfig& c) {
     r.onlyKeys(s, key, keys);
     return s;
   };
-  auto num = [&](const YAML::Node& s, const std::string& sec, const char* k, double lo, double hi, bool open) {
+  auto num = [&](const YAML::Node& s, const std::string& sec, const char* k, double lo, double hi,
+                 bool open) {
     return r.number(r.required(s, "standup." + sec, k), "standup." + sec + "." + k, lo, hi, open);
   };
 
-  const YAML::Node push = section("push", {"acceleration", "ramp_time", "saturation_tolerance",
-                                           "saturation_ticks", "max_duration"});
+  const YAML::Node push = section(
+      "push", {"acceleration", "ramp_time", "saturation_tolerance", "saturation_ticks", "max_duration"});
   u.push_acceleration = num(push, "push", "acceleration", 0.0, 50.0, true);
   u.push_ramp_time = num(push, "push", "ramp_time", 0.0, 10.0, true);
   u.saturation_tolerance = num(push, "push", "saturation_tolerance", 0.0, 50.0, true);
@@ -125,8 +125,8 @@ void parseStandUp(const YamlReader& r, const YAML::Node& n, PlannerConfig& c) {
            "expected 6 angles [deg]: shoulder pitch, roll, yaw, elbow, wrist yaw, wrist roll");
   }
   for (std::size_t k = 0; k < 6; ++k) {
-    u.arm_posture[k] =
-        kDeg * r.number(arm[k], "standup.detach.arm_posture_deg[" + std::to_string(k) + "]", -180.0, 180.0, false);
+    u.arm_posture[k] = kDeg * r.number(arm[k], "standup.detach.arm_posture_deg[" + std::to_string(k) + "]",
+                                       -180.0, 180.0, false);
   }
   u.arm_time = num(det, "detach", "arm_time", 0.0, 10.0, true);
 
@@ -134,7 +134,8 @@ void parseStandUp(const YamlReader& r, const YAML::Node& n, PlannerConfig& c) {
   u.rise_duration = num(rise, "rise", "duration", 0.0, 10.0, true);
   u.min_height = num(rise, "rise", "min_height", 0.0, 2.0, true);
   u.max_height = num(rise, "rise", "max_height", 0.0, 2.0, true);
-  if (!(u.min_height < u.max_height)) r.fail("standup.rise.max_height", rise["max_height"], "must exceed min_height");
+  if (!(u.min_height < u.max_height))
+    r.fail("standup.rise.max_height", rise["max_height"], "must exceed min_height");
   u.upright_time = num(rise, "rise", "upright_time", 0.0, 10.0, true);
 
   const YAML::Node cam = section("cam", {"x_cor", "x_off", "x_th", "kd", "kp"});

@@ -99,7 +99,6 @@ void QuinticSegment::sample(double t, Vec3& p, Vec3& v, Vec3& a) const noexcept 
   a = {d.x * dds, d.y * dds, d.z * dds};
 }
 
-
 namespace {
 
 constexpr std::size_t kRightElbow = 16, kLeftElbow = 22;  // kJointNames indices
@@ -109,7 +108,9 @@ Quat mul(const Quat& a, const Quat& b) noexcept {
   return {a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y, a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
           a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w, a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z};
 }
-Quat conj(const Quat& q) noexcept { return {-q.x, -q.y, -q.z, q.w}; }
+Quat conj(const Quat& q) noexcept {
+  return {-q.x, -q.y, -q.z, q.w};
+}
 Quat normalized(const Quat& q) noexcept {
   const double n = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
   return {q.x / n, q.y / n, q.z / n, q.w / n};
@@ -131,10 +132,11 @@ PhasePlanner::PhasePlanner(const PlannerConfig& config) : config_(config), cam_l
       !std::isfinite(config_.target_y) || !std::isfinite(config_.target_height)) {
     throw std::invalid_argument("PhasePlanner: configuration from " + config_.source + " out of range");
   }
-  if (u.enabled && (!(u.horizon > 0) || !(u.rise_duration > 0) || !(u.upright_time > 0) || !(u.arm_time > 0) ||
-                    !(u.push_ramp_time > 0) || !(u.mass > 0) || !(u.min_height < u.max_height) ||
-                    !(u.cam.x_th < u.cam.x_cor - u.cam.x_off))) {
-    throw std::invalid_argument("PhasePlanner: stand-up configuration from " + config_.source + " out of range");
+  if (u.enabled && (!(u.horizon > 0) || !(u.rise_duration > 0) || !(u.upright_time > 0) ||
+                    !(u.arm_time > 0) || !(u.push_ramp_time > 0) || !(u.mass > 0) ||
+                    !(u.min_height < u.max_height) || !(u.cam.x_th < u.cam.x_cor - u.cam.x_off))) {
+    throw std::invalid_argument("PhasePlanner: stand-up configuration from " + config_.source +
+                                " out of range");
   }
   contacts_ = config_.contacts;
 }
@@ -218,8 +220,8 @@ void PhasePlanner::waistReference(double t, PlannerOutput& out) const noexcept {
   }
   const Vec3 n{d.x / sn, d.y / sn, d.z / sn};
   const double h = 0.5 * s * theta;
-  out.waist_orientation_ref =
-      normalized(mul(waist_start_, Quat{n.x * std::sin(h), n.y * std::sin(h), n.z * std::sin(h), std::cos(h)}));
+  out.waist_orientation_ref = normalized(
+      mul(waist_start_, Quat{n.x * std::sin(h), n.y * std::sin(h), n.z * std::sin(h), std::cos(h)}));
   const Vec3 nw = rotate(waist_start_, n);
   out.waist_angular_velocity_ref = {nw.x * theta * ds, nw.y * theta * ds, nw.z * theta * ds};
 }
@@ -247,7 +249,7 @@ void PhasePlanner::diagnostics(const PlannerInput& in, PlannerOutput& out) const
   if (!std::isfinite(out.alpha)) out.alpha = 0.0;  // no DCM time constant yet: nothing to switch on
   // v_f = (0, 0, v^z): the rise ends over the middle of the feet; only x enters (17).
   out.vrp_final = {0.0, 0.0, in.vrp.z};
-  out.dcm_cutoff = dcmCutoff(out.alpha, in.vrp, out.vrp_final);                    // eq. (16)
+  out.dcm_cutoff = dcmCutoff(out.alpha, in.vrp, out.vrp_final);                  // eq. (16)
   out.condition = switchCondition(out.dcm_cutoff.x, in.dcm.x, out.vrp_final.x);  // eq. (17)
   out.elbow_angle_min = std::min(in.q[kRightElbow], in.q[kLeftElbow]);
   out.arm_singularity = out.elbow_angle_min < u.elbow_threshold;

@@ -187,7 +187,8 @@ struct Sim {
     planner.step(in, out);
     base = out.waist_orientation_ref;
     xdd = gain * out.com_acceleration_ref.x;
-    if (out.com_impedance_mask[0]) xdd += 100.0 * (out.com_position_ref.x - x) + 20.0 * (out.com_velocity_ref.x - xd);
+    if (out.com_impedance_mask[0])
+      xdd += 100.0 * (out.com_position_ref.x - x) + 20.0 * (out.com_velocity_ref.x - xd);
     xd += 1e-3 * xdd;
     x += 1e-3 * xd;
     z = out.com_position_ref.z > 0 ? out.com_position_ref.z : z;
@@ -353,7 +354,8 @@ TEST(StandUpConfigFile, EveryNewKeyIsValidated) {
   expectConfigError(replaced("horizon: 0.1", "horizon: 0"), "standup.switch.horizon");
   expectConfigError(replaced("elbow_threshold_deg: 40.0", "elbow_threshold_deg: 400"),
                     "standup.detach.elbow_threshold_deg");
-  expectConfigError(replaced("[0.0, 10.0, 0.0, 20.0, 0.0, 0.0]", "[0.0, 10.0]"), "standup.detach.arm_posture_deg");
+  expectConfigError(replaced("[0.0, 10.0, 0.0, 20.0, 0.0, 0.0]", "[0.0, 10.0]"),
+                    "standup.detach.arm_posture_deg");
   expectConfigError(replaced("x_th: 0.05", "x_th: 0.09"), "standup.cam.x_th");
   expectConfigError(replaced("max_height: 0.96", "max_height: 0.5"), "standup.rise.max_height");
   expectConfigError(replaced("max_speed: 0.1 ", "max_speed: fast "), "standup.standing.max_speed");

@@ -9,9 +9,13 @@
 
 namespace toro::node {
 
-inline Eigen::Vector3d toEigen(const msg::Vector3& v) noexcept { return {v.x(), v.y(), v.z()}; }
+inline Eigen::Vector3d toEigen(const msg::Vector3& v) noexcept {
+  return {v.x(), v.y(), v.z()};
+}
 /// Hamilton quaternion; msg order (x, y, z, w), Eigen's constructor (w, x, y, z).
-inline Eigen::Quaterniond toEigen(const msg::Quaternion& q) noexcept { return {q.w(), q.x(), q.y(), q.z()}; }
+inline Eigen::Quaterniond toEigen(const msg::Quaternion& q) noexcept {
+  return {q.w(), q.x(), q.y(), q.z()};
+}
 inline void set(msg::Vector3& out, const Eigen::Vector3d& v) noexcept {
   out.x(v.x());
   out.y(v.y());
@@ -24,7 +28,8 @@ inline void set(msg::Vector3& out, const Eigen::Vector3d& v) noexcept {
 inline bool toModelState(const msg::EstimatedState& e, Eigen::Ref<Eigen::VectorXd> q,
                          Eigen::Ref<Eigen::VectorXd> v) noexcept {
   const auto n = static_cast<std::size_t>(q.size() - 7);
-  if (e.joint_position().size() != n || e.joint_velocity().size() != n || static_cast<std::size_t>(v.size()) != n + 6) {
+  if (e.joint_position().size() != n || e.joint_velocity().size() != n ||
+      static_cast<std::size_t>(v.size()) != n + 6) {
     return false;
   }
   q.head<3>() = toEigen(e.base_position());

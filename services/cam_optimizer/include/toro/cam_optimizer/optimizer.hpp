@@ -112,8 +112,8 @@ enum class MotionNote : std::uint8_t {
   kInvalidEstimate,   ///< estimate_valid false, wrong joint count, non-finite or non-unit base quaternion
   kInvalidCamReference,
   kInvalidTime,
-  kTaskMapFailed,  ///< Ā not computable (non-finite, factorisation failed)
-  kQpFailed,       ///< QP status not Optimal (MotionOutput::qp_status says which)
+  kTaskMapFailed,     ///< Ā not computable (non-finite, factorisation failed)
+  kQpFailed,          ///< QP status not Optimal (MotionOutput::qp_status says which)
   kStandingHandBack,  ///< STANDING: the optimised command handed back to the references (pass-through)
 };
 const char* to_string(MotionStatus s) noexcept;

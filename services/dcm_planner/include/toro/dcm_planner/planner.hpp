@@ -49,10 +49,10 @@
 // (eqs. (20)-(21)) with w_c^z = m (ẍ_c^z + g) from the estimate; x and z components zero.
 // STANDING: from RISE when the rise has settled — the rise blend is over, the DCM is within x_th of the
 // middle of the feet (region 3 of the CAM law), the CoM within standing.xy_tolerance of (0, 0) and
-// its horizontal speed below standing.max_speed — and held from then on (references unchanged); standingTime() reports
-// when. The cam_optimizer then hands its waist/arm command back to these references. Whether the robot
-// is upright and still is judged on the simulator's ground truth (deploy/report/standup_report.py and
-// the integration tests), not here.
+// its horizontal speed below standing.max_speed — and held from then on (references unchanged);
+// standingTime() reports when. The cam_optimizer then hands its waist/arm command back to these references.
+// Whether the robot is upright and still is judged on the simulator's ground truth
+// (deploy/report/standup_report.py and the integration tests), not here.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -102,9 +102,9 @@ struct StandUpConfig {
   std::array<double, 6> arm_posture{};          // [rad] shoulder pitch, roll, yaw, elbow, wrist yaw, roll
   double arm_time = 1.0;                        // [s]
   // rise (§III-C)
-  double rise_duration = 0.8;  // [s]
+  double rise_duration = 0.8;                 // [s]
   double min_height = 0.7, max_height = 1.0;  // [m] z_f clamp
-  double upright_time = 1.0;   // [s] waist reference lean -> upright
+  double upright_time = 1.0;                  // [s] waist reference lean -> upright
   CamLawConfig cam;
   // standing (the rise has settled)
   double standing_xy_tolerance = 0.02;  // [m]
@@ -144,8 +144,8 @@ struct PlannerInput {
   double time = 0;  // [s]
   bool estimate_valid = false;
   Vec3 com, com_velocity, com_acceleration, dcm, vrp;  // world {I}; acceleration: achieved (wbc wrench / m)
-  double dcm_time_constant = 0;                          // b [s]
-  Quat base_orientation;             // pelvis (waist) in world
+  double dcm_time_constant = 0;                        // b [s]
+  Quat base_orientation;                               // pelvis (waist) in world
   std::size_t num_joints = 0;
   std::array<double, kNumJoints> q{};  // [rad]
 };

@@ -77,9 +77,9 @@ class CamReferenceLaw {
   /// One tick: dcm_x = ξ^x [m], com_force_z = w_c^z [N] (the CoM force achieved by the wbc's QP),
   /// dt [s] > 0. Returns the region (1, 2, 3) used.
   int step(double dcm_x, double com_force_z, double dt) noexcept;
-  double torque() const noexcept { return tau_; }    // τ_y^ref [N m]
-  double momentum() const noexcept { return l_; }    // l_c,y^ref [kg m^2/s]
-  int region() const noexcept { return region_; }   // 0 before the first step
+  double torque() const noexcept { return tau_; }  // τ_y^ref [N m]
+  double momentum() const noexcept { return l_; }  // l_c,y^ref [kg m^2/s]
+  int region() const noexcept { return region_; }  // 0 before the first step
   const CamLawConfig& config() const noexcept { return c_; }
 
  private:
