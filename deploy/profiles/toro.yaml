@@ -62,6 +62,35 @@ variables:
     description: sim_bridge only; pushes on the simulation clock, START_S:FX,FY,FZ:DURATION_S[:FRAME] separated
       by ';' (e.g. 1:100,0,0:0.1 = 100 N in +x on the pelvis at t = 1 s for 0.1 s), or none
 
+  planner_config:
+    default: ""
+    description: dcm_planner; its configuration file (passed as --config), "" = the scenario's
+      services/dcm_planner/config/<scenario>.yaml; a relative path is relative to the current directory
+      (e.g. a copy with standup.switch.mode fixed_time, as test/campaigns/standup_campaign.sh writes)
+
+  # Campaign knobs on the simulated world (sim_bridge only, Bullet plant; the defaults change nothing;
+  # sim_bridge refuses a malformed or out-of-range value at start-up, exit code 2; see
+  # sim_bridge/config/README.md "World overrides").
+  start_com_dx:
+    default: "0"
+    description: sim_bridge; [m] in [-0.15, 0.15], added to the scenario's start CoM x target before the
+      initial-posture IK (hands and feet stay where the scenario puts them)
+  mass_scale:
+    default: "1"
+    description: sim_bridge; in [0.8, 1.2], every body's mass and inertia in the SIMULATED robot (the
+      controllers keep the URDF's)
+  com_offset:
+    default: "0,0,0"
+    description: sim_bridge; DX,DY,DZ [m], each in [-0.05, 0.05], added to every body's CoM (body frame) in
+      the SIMULATED robot
+  friction:
+    default: scenario
+    description: sim_bridge; ground friction coefficient in [0.1, 2], or scenario = the scenario file's
+  sensor_noise:
+    default: config
+    description: sim_bridge; S in [0, 10] = S x the reference sensor noise level (IMU, encoders, joint
+      torques, F/T), or config = physics.yaml's noise (none in the shipped file)
+
   bus_file:
     default: ""
     description: hw_bridge and drive_emulator (bridge=can); the CAN bus plan (YAML), "" = the shipped
@@ -103,7 +132,7 @@ processes:
     when: controller == chain
     exe: dcm_planner
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
-           --set, "standup_start=${standup_start}"]
+           --set, "standup_start=${standup_start}", --config, "${planner_config}"]
 
   - name: cam_optimizer
     when: controller == chain
@@ -129,7 +158,9 @@ processes:
     stop_timeout_ms: 5000
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
            --ticks, "${ticks}", --set, "plant=${plant}", --set, "push=${push}",
-           --set, "realtime_max_lag=${realtime_max_lag}"]
+           --set, "realtime_max_lag=${realtime_max_lag}", --set, "start_com_dx=${start_com_dx}",
+           --set, "mass_scale=${mass_scale}", --set, "com_offset=${com_offset}", --set, "friction=${friction}",
+           --set, "sensor_noise=${sensor_noise}"]
 
   - name: hw_bridge
     when: bridge == can

@@ -13,15 +13,22 @@
 // Plant: the Bullet world of the scenario (`--scenario NAME_OR_FILE`, physics from `--config FILE`, default
 // sim_bridge/config/physics.yaml). `--set plant=placeholder` steps the PLACEHOLDER joint plant instead
 // (no Bullet, for tests of the DDS plumbing only).
+//
+// Campaign knobs on the simulated world (sim::WorldOverrides; Bullet plant only; the defaults, which the
+// deploy profile always passes, change nothing): start_com_dx=M (start CoM x target shift before the IK),
+// mass_scale=S and com_offset=DX,DY,DZ (the simulated robot's inertial parameters; the controllers keep
+// the URDF's), friction=MU|scenario (ground), sensor_noise=S|config (S x the reference noise level).
 #include <time.h>
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -98,6 +105,93 @@ ScheduledPush parsePush(const std::string& value) {
   return p;
 }
 
+// ---- campaign knobs on the simulated world (--set start_com_dx= mass_scale= com_offset= friction=
+// sensor_noise=) ----
+
+bool isWorldOverrideKey(const std::string& key) {
+  return key == "start_com_dx" || key == "mass_scale" || key == "com_offset" || key == "friction" ||
+         key == "sensor_noise";
+}
+
+std::string formatNumber(double x) {
+  std::ostringstream os;
+  os << x;
+  return os.str();
+}
+
+// `value` as a finite number in [lo, hi]; the message names the key, the value and the range.
+double worldNumber(const std::string& key, const std::string& value, double lo, double hi,
+                   const std::string& what, const std::string& keyword = "") {
+  const std::optional<double> v = parseFiniteNumber(value);
+  if (!v || !(*v >= lo && *v <= hi)) {
+    std::ostringstream os;
+    os << "--set " << key << "=" << value << ": expected ";
+    if (!keyword.empty()) os << "'" << keyword << "' or ";
+    os << what << " in [" << lo << ", " << hi << "]";
+    throw std::invalid_argument(os.str());
+  }
+  return *v;
+}
+
+using Override = sim::WorldOverrides;
+
+// Parses the world knobs among the --set settings; `given` receives the keys set to non-default values.
+sim::WorldOverrides worldOverridesFrom(const NodeOptions& o, std::vector<std::string>& given) {
+  sim::WorldOverrides w;
+  for (const auto& kv : o.extra) {
+    const auto eq = kv.find('=');
+    const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
+    if (!isWorldOverrideKey(key)) continue;
+    if (key == "start_com_dx") {
+      w.start_com_dx =
+          worldNumber(key, value, -Override::kStartComDxMax, Override::kStartComDxMax, "a CoM x offset [m]");
+    } else if (key == "mass_scale") {
+      w.mass_scale =
+          worldNumber(key, value, Override::kMassScaleMin, Override::kMassScaleMax, "a mass factor");
+    } else if (key == "com_offset") {
+      std::vector<std::string> parts;
+      std::size_t b = 0;
+      for (std::size_t i = 0; i <= value.size(); ++i) {
+        if (i == value.size() || value[i] == ',') {
+          parts.push_back(value.substr(b, i - b));
+          b = i + 1;
+        }
+      }
+      std::ostringstream range_text;
+      range_text << "[" << -Override::kComOffsetMax << ", " << Override::kComOffsetMax << "] m";
+      const std::string range = range_text.str();
+      if (parts.size() != 3)
+        throw std::invalid_argument("--set com_offset=" + value +
+                                    ": expected DX,DY,DZ (three numbers, each in " + range + ")");
+      for (int k = 0; k < 3; ++k) {
+        const std::optional<double> v = parseFiniteNumber(parts[static_cast<std::size_t>(k)]);
+        if (!v || !(std::abs(*v) <= Override::kComOffsetMax)) {
+          throw std::invalid_argument("--set com_offset=" + value + ": component " +
+                                      std::string(1, "xyz"[k]) + " '" + parts[static_cast<std::size_t>(k)] +
+                                      "' is not a finite number in " + range);
+        }
+        w.com_offset(k) = *v;
+      }
+    } else if (key == "friction") {
+      if (value != "scenario")
+        w.ground_friction = worldNumber(key, value, Override::kFrictionMin, Override::kFrictionMax,
+                                        "a ground friction coefficient", "scenario");
+    } else if (key == "sensor_noise") {
+      if (value != "config")
+        w.sensor_noise_scale = worldNumber(key, value, 0.0, Override::kSensorNoiseScaleMax,
+                                           "a factor of the reference noise level", "config");
+    }
+  }
+  // Keys whose value changes the world (for the placeholder plant's refusal).
+  const sim::WorldOverrides d;
+  if (w.start_com_dx != d.start_com_dx) given.push_back("start_com_dx");
+  if (w.mass_scale != d.mass_scale) given.push_back("mass_scale");
+  if (w.com_offset != d.com_offset) given.push_back("com_offset");
+  if (w.ground_friction) given.push_back("friction");
+  if (w.sensor_noise_scale) given.push_back("sensor_noise");
+  return w;
+}
+
 struct BridgeSettings {
   std::int64_t resend_ns = 100'000'000;           // lockstep: re-publish the waiting tick
   std::int64_t command_timeout_ns = 500'000'000;  // lockstep: no command for the tick -> safe mode
@@ -124,6 +218,8 @@ BridgeSettings settingsFrom(const NodeOptions& o) {
       s.realtime_max_lag = static_cast<std::uint64_t>(num(1, 1000));
     else if (key == "safe_damping")
       s.safe_damping = num(0, 200);
+    else if (isWorldOverrideKey(key))
+      continue;  // the plant's (worldOverridesFrom)
     else if (key == "push") {
       // "none", or pushes separated by ';' (the deploy profile always passes the variable).
       if (value == "none") continue;
@@ -493,12 +589,24 @@ class SimBridge {
 std::unique_ptr<sim::Plant> makePlant(const NodeOptions& o) {
   bool placeholder = false;
   for (const auto& kv : o.extra) placeholder |= kv == "plant=placeholder";
-  if (placeholder) return std::make_unique<sim::PlaceholderJointPlant>(sim::PlaceholderJointPlant::Config{});
+  std::vector<std::string> given;
+  const sim::WorldOverrides overrides = worldOverridesFrom(o, given);
+  if (placeholder) {
+    if (!given.empty())
+      throw std::invalid_argument("--set " + given.front() +
+                                  ": only with the Bullet plant (plant=placeholder has no simulated world)");
+    return std::make_unique<sim::PlaceholderJointPlant>(sim::PlaceholderJointPlant::Config{});
+  }
   try {
     const auto scenario = sim::loadScenario(sim::resolveScenarioPath(o.scenario));
     const auto physics =
         sim::loadPhysicsConfig(o.config.empty() ? sim::defaultPhysicsConfigPath() : o.config);
-    return sim::makeBulletWorldPlant(scenario, physics);
+    if (overrides.ground_friction && !scenario.scene.ground.enabled) {
+      throw std::invalid_argument("--set friction=" + formatNumber(*overrides.ground_friction) +
+                                  ": the scenario '" + scenario.name + "' (" + scenario.source +
+                                  ") has no ground");
+    }
+    return sim::makeBulletWorldPlant(scenario, physics, overrides);
   } catch (const sim::WorldConfigError& e) {
     throw std::invalid_argument(e.what());  // bad scenario/physics input: exit code 2
   }

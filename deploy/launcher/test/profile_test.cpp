@@ -97,7 +97,15 @@ TEST(Profile, ToroProfileSimSelectsSimBridgeAsMainAndServicesFirst) {
   EXPECT_EQ(bridge.argv,
             (std::vector<std::string>{"/opt/toro/bin/sim_bridge", "--domain", "0", "--mode", "lockstep",
                                       "--run-dir", run_dir, "--scenario", "stand", "--ticks", "0", "--set",
-                                      "plant=bullet", "--set", "push=none", "--set", "realtime_max_lag=3"}));
+                                      "plant=bullet", "--set", "push=none", "--set", "realtime_max_lag=3",
+                                      "--set", "start_com_dx=0", "--set", "mass_scale=1", "--set",
+                                      "com_offset=0,0,0", "--set", "friction=scenario", "--set",
+                                      "sensor_noise=config"}));
+  // dcm_planner: --config "" = the scenario's planner file (planner_config).
+  const auto& planner = process(r, "dcm_planner");
+  ASSERT_GE(planner.argv.size(), 2u);
+  EXPECT_EQ(planner.argv[planner.argv.size() - 2], "--config");
+  EXPECT_EQ(planner.argv.back(), "");
   ASSERT_EQ(r.skipped.size(), 3u);
   EXPECT_EQ(r.skipped[0].name, "drive_emulator");
   EXPECT_EQ(r.skipped[1].name, "pd_hold");
@@ -106,6 +114,31 @@ TEST(Profile, ToroProfileSimSelectsSimBridgeAsMainAndServicesFirst) {
   EXPECT_EQ(env_of(r.env, "TORO_RUN_DIR"), run_dir);
   EXPECT_EQ(env_of(r.env, "FASTRTPS_DEFAULT_PROFILES_FILE"),
             (kToroProfile.parent_path() / "../qos/toro_qos.xml").lexically_normal().string());
+}
+
+TEST(Profile, ToroProfilePassesTheCampaignKnobsToSimBridgeAndThePlannerConfigToDcmPlanner) {
+  const Profile p = load_profile(kToroProfile);
+  const ResolvedLaunch r = resolve_launch(
+      p,
+      options_with({{"planner_config", "/tmp/run/dcm_planner_fixed_time.yaml"},
+                    {"start_com_dx", "-0.03"},
+                    {"mass_scale", "1.1"},
+                    {"com_offset", "0.01,0,-0.02"},
+                    {"friction", "0.5"},
+                    {"sensor_noise", "2"}}),
+      {});
+  const auto& planner = process(r, "dcm_planner").argv;
+  const auto config = std::find(planner.begin(), planner.end(), "--config");
+  ASSERT_NE(config, planner.end());
+  ASSERT_NE(config + 1, planner.end());
+  EXPECT_EQ(*(config + 1), "/tmp/run/dcm_planner_fixed_time.yaml");
+  const auto& bridge = process(r, "sim_bridge").argv;
+  for (const char* kv : {"start_com_dx=-0.03", "mass_scale=1.1", "com_offset=0.01,0,-0.02", "friction=0.5",
+                         "sensor_noise=2"}) {
+    const auto it = std::find(bridge.begin(), bridge.end(), kv);
+    ASSERT_NE(it, bridge.end()) << kv;
+    EXPECT_EQ(*(it - 1), "--set") << kv;
+  }
 }
 
 TEST(Profile, ToroProfileCanSelectsDriveEmulatorFirstAndHwBridgeLast) {

@@ -103,7 +103,8 @@ struct SceneObject {
 
 class BulletWorldPlantImpl final : public BulletWorldPlant {
  public:
-  BulletWorldPlantImpl(const ScenarioConfig& scenario, const PhysicsConfig& physics);
+  BulletWorldPlantImpl(const ScenarioConfig& scenario, const PhysicsConfig& physics,
+                       const WorldOverrides& overrides);
   ~BulletWorldPlantImpl() override;
 
   std::size_t numJoints() const noexcept override { return static_cast<std::size_t>(model_.njoints); }
@@ -127,9 +128,14 @@ class BulletWorldPlantImpl final : public BulletWorldPlant {
 
  private:
   [[noreturn]] void fail(const std::string& what) const {
-    throw WorldConfigError(scenario_.source + ": " + what);
+    throw WorldConfigError(
+        scenario_.source + ": " + what +
+        (overrides_.isDefault() ? std::string() : " (world overrides:" + overridesText() + ")"));
   }
+  std::string overridesText() const;
+  void checkAndApplyConfigOverrides();
   Eigen::VectorXd solveInitialPosture();
+  void applyInertialOverrides();
   void placeScene(tm::Data& data);
   void buildWorld();
   void addSceneBox(const std::string& name, const Vector3d& size, const Vector3d& center, double friction);
@@ -142,6 +148,7 @@ class BulletWorldPlantImpl final : public BulletWorldPlant {
 
   ScenarioConfig scenario_;
   PhysicsConfig physics_;
+  WorldOverrides overrides_;
   tm::Model model_;
   tm::Data data_;
   std::vector<std::vector<Primitive>> primitives_;
@@ -185,9 +192,11 @@ class BulletWorldPlantImpl final : public BulletWorldPlant {
   Vector3d last_push_force_ = Vector3d::Zero();
 };
 
-BulletWorldPlantImpl::BulletWorldPlantImpl(const ScenarioConfig& scenario, const PhysicsConfig& physics)
+BulletWorldPlantImpl::BulletWorldPlantImpl(const ScenarioConfig& scenario, const PhysicsConfig& physics,
+                                           const WorldOverrides& overrides)
     : scenario_(scenario),
       physics_(physics),
+      overrides_(overrides),
       model_([&] {
         try {
           return tm::loadModelFromUrdfFile(scenario.urdf_path);
@@ -197,6 +206,7 @@ BulletWorldPlantImpl::BulletWorldPlantImpl(const ScenarioConfig& scenario, const
       }()),
       data_(model_),
       noise_(physics.noise.seed) {
+  checkAndApplyConfigOverrides();
   try {
     primitives_ = detail::loadCollisionPrimitives(scenario_.urdf_path, model_);
   } catch (const std::runtime_error& e) {
@@ -222,7 +232,8 @@ BulletWorldPlantImpl::BulletWorldPlantImpl(const ScenarioConfig& scenario, const
   if (imu_frame_ < 0) fail("urdf: the robot has no 'imu' frame");
   model_.gravity = physics_.gravity;  // potential energy, gravity terms and the specific force use it
 
-  q_init_ = solveInitialPosture();
+  q_init_ = solveInitialPosture();  // on the nominal (URDF) model
+  applyInertialOverrides();         // from here on model_ is the simulated robot
   q_ = q_init_;
   v_ = Eigen::VectorXd::Zero(model_.nv);
   tm::forwardKinematics(model_, data_, q_, v_);
@@ -251,6 +262,56 @@ BulletWorldPlantImpl::~BulletWorldPlantImpl() {
   world_.reset();
 }
 
+void BulletWorldPlantImpl::checkAndApplyConfigOverrides() {
+  const WorldOverrides& o = overrides_;
+  auto bad = [&](const std::string& field, const std::string& range, double value) {
+    std::ostringstream os;
+    os << "overrides." << field << ": must be " << range << " (got " << value << ")";
+    fail(os.str());
+  };
+  if (!(std::abs(o.start_com_dx) <= WorldOverrides::kStartComDxMax))
+    bad("start_com_dx", "in [-0.15, 0.15] m", o.start_com_dx);
+  if (!(o.mass_scale >= WorldOverrides::kMassScaleMin && o.mass_scale <= WorldOverrides::kMassScaleMax))
+    bad("mass_scale", "in [0.8, 1.2]", o.mass_scale);
+  for (int k = 0; k < 3; ++k)
+    if (!(std::abs(o.com_offset(k)) <= WorldOverrides::kComOffsetMax))
+      bad("com_offset", "in [-0.05, 0.05] m per component", o.com_offset(k));
+  if (o.ground_friction) {
+    const double mu = *o.ground_friction;
+    if (!(mu >= WorldOverrides::kFrictionMin && mu <= WorldOverrides::kFrictionMax))
+      bad("ground_friction", "in [0.1, 2]", mu);
+    if (!scenario_.scene.ground.enabled) fail("overrides.ground_friction: the scenario has no ground");
+    scenario_.scene.ground.friction = mu;
+  }
+  if (o.sensor_noise_scale) {
+    const double k = *o.sensor_noise_scale;
+    if (!(k >= 0.0 && k <= WorldOverrides::kSensorNoiseScaleMax)) bad("sensor_noise_scale", "in [0, 10]", k);
+    const SensorNoise ref = referenceSensorNoise();
+    SensorNoise& n = physics_.noise;  // seed and biases stay
+    n.joint_position_noise = k * ref.joint_position_noise;
+    n.joint_velocity_noise = k * ref.joint_velocity_noise;
+    n.joint_torque_noise = k * ref.joint_torque_noise;
+    n.wrench_force_noise = k * ref.wrench_force_noise;
+    n.wrench_torque_noise = k * ref.wrench_torque_noise;
+    n.imu.gyro_noise = k * ref.imu.gyro_noise;
+    n.imu.accel_noise = k * ref.imu.accel_noise;
+    n.imu.orientation_noise = k * ref.imu.orientation_noise;
+  }
+}
+
+void BulletWorldPlantImpl::applyInertialOverrides() {
+  // Only when set: the defaults leave the URDF's numbers untouched, bit for bit.
+  if (overrides_.mass_scale != 1.0) {
+    for (auto& m : model_.body_mass) m *= overrides_.mass_scale;
+    for (auto& I : model_.body_inertia) I *= overrides_.mass_scale;
+    model_.total_mass = 0.0;
+    for (double m : model_.body_mass) model_.total_mass += m;
+  }
+  if (overrides_.com_offset != Vector3d::Zero()) {
+    for (auto& c : model_.body_com) c += overrides_.com_offset;
+  }
+}
+
 Eigen::VectorXd BulletWorldPlantImpl::solveInitialPosture() {
   posture::Scenario posture;
   try {
@@ -258,6 +319,11 @@ Eigen::VectorXd BulletWorldPlantImpl::solveInitialPosture() {
                                              : posture::loadScenarioFile(scenario_.posture_path);
   } catch (const posture::ScenarioError& e) {
     fail(std::string("posture: ") + e.what());
+  }
+  if (overrides_.start_com_dx != 0.0) {
+    if (!posture.com_axes[0])
+      fail("overrides.start_com_dx: the posture problem " + posture.source + " has no CoM x target");
+    posture.com.x() += overrides_.start_com_dx;
   }
   posture::PostureSolution sol;
   try {
@@ -729,7 +795,23 @@ std::string BulletWorldPlantImpl::describe() const {
     os << ", seat top " << placement_.seat_top << " m, armrests " << placement_.armrest_top[0] << "/"
        << placement_.armrest_top[1] << " m";
   if (!scenario_.scene.ground.enabled) os << ", no ground";
+  if (!overrides_.isDefault()) os << "; world overrides:" << overridesText();
   return os.str();
+}
+
+std::string BulletWorldPlantImpl::overridesText() const {
+  std::ostringstream os;
+  const WorldOverrides& o = overrides_;
+  if (o.start_com_dx != 0.0) os << " start CoM x target shifted by " << o.start_com_dx << " m;";
+  if (o.mass_scale != 1.0) os << " simulated masses and inertias x " << o.mass_scale << ";";
+  if (o.com_offset != Vector3d::Zero())
+    os << " simulated body CoMs shifted by (" << o.com_offset.x() << ", " << o.com_offset.y() << ", "
+       << o.com_offset.z() << ") m;";
+  if (o.ground_friction) os << " ground friction " << *o.ground_friction << ";";
+  if (o.sensor_noise_scale) os << " sensor noise " << *o.sensor_noise_scale << " x the reference level;";
+  std::string text = os.str();
+  if (!text.empty()) text.pop_back();  // the last ';'
+  return text;
 }
 
 }  // namespace
@@ -743,8 +825,9 @@ int BulletWorldPlant::contactIndex(const std::string& name) {
 }
 
 std::unique_ptr<BulletWorldPlant> makeBulletWorldPlant(const ScenarioConfig& scenario,
-                                                       const PhysicsConfig& physics) {
-  return std::make_unique<BulletWorldPlantImpl>(scenario, physics);
+                                                       const PhysicsConfig& physics,
+                                                       const WorldOverrides& overrides) {
+  return std::make_unique<BulletWorldPlantImpl>(scenario, physics, overrides);
 }
 
 }  // namespace toro::sim

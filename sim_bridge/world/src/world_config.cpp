@@ -359,6 +359,19 @@ ScenarioConfig loadScenario(const std::string& path) {
   return parseScenario(text, path, fs::path(path).parent_path().string());
 }
 
+SensorNoise referenceSensorNoise() {
+  SensorNoise n;
+  n.joint_position_noise = 5e-5;
+  n.joint_velocity_noise = 0.01;
+  n.joint_torque_noise = 0.2;
+  n.wrench_force_noise = 1.0;
+  n.wrench_torque_noise = 0.05;
+  n.imu.gyro_noise = 2e-3;
+  n.imu.accel_noise = 0.02;
+  n.imu.orientation_noise = 1e-3;
+  return n;
+}
+
 std::string defaultConfigDir() {
   return TORO_SIM_CONFIG_DIR;
 }

@@ -389,5 +389,200 @@ TEST(SimWorld, HardwareLikeScenarioPlacesTheWallAtTheHands) {
   EXPECT_GT(plant->placement().min_clearance, -1e-4);
 }
 
+// ---- WorldOverrides (sim_bridge --set start_com_dx= mass_scale= com_offset= friction= sensor_noise=) ----
+
+TEST(SimWorldOverrides, StartComDxShiftsTheSpawnCoMAndKeepsTheHandsAndTheWall) {
+  const auto nominal = makeBulletWorldPlant(shippedScenario("wall"), shippedPhysics());
+  WorldOverrides o;
+  o.start_com_dx = -0.05;
+  const auto shifted = makeBulletWorldPlant(shippedScenario("wall"), shippedPhysics(), o);
+  const tm::Model& m = shifted->model();
+  tm::Data d0(m), d1(m);
+  tm::forwardKinematics(m, d0, nominal->initialConfiguration());
+  tm::forwardKinematics(m, d1, shifted->initialConfiguration());
+  const Eigen::Vector3d c0 = tm::centerOfMass(m, d0), c1 = tm::centerOfMass(m, d1);
+  EXPECT_NEAR(c0.x(), 0.251, 1e-5);
+  EXPECT_NEAR(c1.x(), 0.251 - 0.05, 1e-5);
+  EXPECT_NEAR(c1.y(), c0.y(), 1e-5);
+  for (const char* f : {"r_hand_contact", "l_hand_contact", "r_sole", "l_sole"}) {
+    const auto i = static_cast<std::size_t>(m.frameId(f));
+    EXPECT_LT((d1.frame_pose[i].translation() - d0.frame_pose[i].translation()).norm(), 1e-5) << f;
+  }
+  EXPECT_NEAR(shifted->placement().wall_x, nominal->placement().wall_x, 1e-5);
+  EXPECT_NE(shifted->describe().find("start CoM x target shifted by -0.05 m"), std::string::npos);
+}
+
+TEST(SimWorldOverrides, MassScaleReachesBullet) {
+  // Free floating, no gravity: 100 N x 0.1 s on the pelvis gives the CoM F t / (s M); the CoM velocity of
+  // the truth does not depend on a uniform mass scale, so this shows Bullet's bodies are scaled.
+  WorldOverrides o;
+  o.mass_scale = 1.2;
+  Sim sim(makeBulletWorldPlant(shippedScenario("free_floating"), noGravity(), o));
+  EXPECT_NEAR(sim.plant->model().total_mass, 1.2 * 79.2, 1e-9);
+  ASSERT_TRUE(sim.plant->startPush("pelvis", Vec3{100.0, 0.0, 0.0}, 0.1));
+  for (int k = 0; k < 150; ++k) sim.step();
+  EXPECT_NEAR(e(sim.gt.com_velocity).x(), 10.0 / (1.2 * 79.2), 0.003);
+}
+
+struct ComDrift {
+  double simulated = 0;  // max |CoM(t) - CoM(0)|, ground truth (simulated model)
+  double nominal = 0;    // the same with the CoM computed by the nominal (URDF) model
+  double offset = 0;     // |simulated CoM - nominal CoM| at spawn
+};
+
+ComDrift comDriftUnderJointTorques(const Eigen::Vector3d& com_offset) {
+  WorldOverrides o;
+  o.com_offset = com_offset;
+  Sim sim(makeBulletWorldPlant(shippedScenario("free_floating"), noGravity(), o));
+  const tm::Model nominal = tm::loadModelFromUrdfFile(shippedScenario("free_floating").urdf_path);
+  const tm::Model& m = sim.plant->model();
+  for (std::size_t b = 0; b < m.body_com.size(); ++b)
+    EXPECT_LT((m.body_com[b] - nominal.body_com[b] - com_offset).norm(), 1e-15) << b;
+  tm::Data dn(nominal);
+  tm::forwardKinematics(nominal, dn, sim.q);
+  sim.plant->readGroundTruth(sim.gt);
+  const Eigen::Vector3d cn0 = tm::centerOfMass(nominal, dn), c0 = e(sim.gt.com_position);
+  ComDrift r;
+  r.offset = (c0 - cn0).norm();
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 300; ++k) {
+    if (k % 50 == 0)
+      for (std::size_t j = 0; j < sim.tau.size(); ++j)
+        sim.tau[j] = 0.02 * m.effort_limit(static_cast<int>(j)) * u(rng);
+    sim.step();
+    tm::forwardKinematics(nominal, dn, sim.q);
+    r.simulated = std::max(r.simulated, (e(sim.gt.com_position) - c0).norm());
+    r.nominal = std::max(r.nominal, (tm::centerOfMass(nominal, dn) - cn0).norm());
+  }
+  return r;
+}
+
+TEST(SimWorldOverrides, ComOffsetReachesBulletAndTheGroundTruth) {
+  // Free floating, no gravity, 0.3 s of random joint torques: the CoM stays put (momentum conservation)
+  // up to the integrator's O(dt) error, which holds only if Bullet and the ground truth share the shifted
+  // CoMs; the CoM computed with the nominal (URDF) model drifts by millimetres as the links rotate.
+  const ComDrift ref = comDriftUnderJointTorques(Eigen::Vector3d::Zero());
+  const ComDrift r = comDriftUnderJointTorques(Eigen::Vector3d(0.03, -0.02, 0.04));
+  std::printf(
+      "com_offset: CoM drift %.2e m (simulated model; %.2e m without offset), %.2e m (nominal model)\n",
+      r.simulated, ref.simulated, r.nominal);
+  EXPECT_EQ(ref.offset, 0.0);
+  EXPECT_GT(r.offset, 0.01) << "the simulated CoM is not the nominal one";
+  EXPECT_LT(r.simulated, 2.0 * ref.simulated + 1e-5);
+  EXPECT_GT(r.nominal, 10.0 * r.simulated);
+}
+
+// Largest x displacement of the right sole over 0.4 s of standing under the PD hold, pushed at the right
+// foot by 120 N in +x for 0.2 s from 0.1 s (half the weight on each sole: mu 0.1 holds ~39 N).
+double rightSoleSlide(const WorldOverrides& o) {
+  Sim sim(makeBulletWorldPlant(shippedScenario("stand"), shippedPhysics(), o));
+  const tm::Model& m = sim.plant->model();
+  PostureHoldController ctl(m, sim.plant->initialConfiguration(), {{"r_sole"}, {"l_sole"}});
+  tm::Data d(m);
+  const auto sole = static_cast<std::size_t>(m.frameId("r_sole"));
+  tm::forwardKinematics(m, d, sim.q);
+  const double x0 = d.frame_pose[sole].translation().x();
+  double slide = 0;
+  for (int k = 0; k < 400; ++k) {
+    if (k == 100) {
+      EXPECT_TRUE(sim.plant->startPush("r_foot", Vec3{120.0, 0.0, 0.0}, 0.2));
+    }
+    ctl.compute(sim.q, sim.v, sim.tau);
+    sim.step();
+    tm::forwardKinematics(m, d, sim.q);
+    slide = std::max(slide, std::abs(d.frame_pose[sole].translation().x() - x0));
+  }
+  return slide;
+}
+
+TEST(SimWorldOverrides, GroundFrictionOverrideLetsTheFootSlideOrHoldsIt) {
+  WorldOverrides slippery, sticky;
+  slippery.ground_friction = 0.1;
+  sticky.ground_friction = 2.0;
+  const double slide_slippery = rightSoleSlide(slippery), slide_sticky = rightSoleSlide(sticky);
+  std::printf("friction: right sole moved %.4f m (mu 0.1), %.4f m (mu 2)\n", slide_slippery, slide_sticky);
+  EXPECT_GT(slide_slippery, 0.01);
+  EXPECT_LT(slide_sticky, 0.002);
+}
+
+TEST(SimWorldOverrides, SensorNoiseScalesTheReferenceLevel) {
+  // Free floating at rest without gravity or torques: every readout minus the (constant) truth is noise.
+  WorldOverrides o;
+  o.sensor_noise_scale = 3.0;
+  Sim sim(makeBulletWorldPlant(shippedScenario("free_floating"), noGravity(), o));
+  const SensorNoise ref = referenceSensorNoise();
+  const tm::Model& m = sim.plant->model();
+  double sq_q = 0, sq_qd = 0, sq_gyro = 0, sq_acc = 0;
+  int n_joint = 0, n_imu = 0;
+  for (int k = 0; k < 400; ++k) {
+    sim.step();
+    for (int j = 0; j < m.njoints; ++j) {
+      const auto i = static_cast<std::size_t>(j);
+      sq_q += std::pow(sim.s.joint_position[i] - sim.q(m.jointIdxQ(j)), 2);
+      sq_qd += std::pow(sim.s.joint_velocity[i] - sim.v(m.jointIdxV(j)), 2);
+      ++n_joint;
+    }
+    sq_gyro += e(sim.s.imu_angular_velocity).squaredNorm();
+    sq_acc += e(sim.s.imu_linear_acceleration).squaredNorm();
+    n_imu += 3;
+  }
+  EXPECT_NEAR(std::sqrt(sq_q / n_joint), 3.0 * ref.joint_position_noise,
+              0.05 * 3.0 * ref.joint_position_noise);
+  EXPECT_NEAR(std::sqrt(sq_qd / n_joint), 3.0 * ref.joint_velocity_noise,
+              0.05 * 3.0 * ref.joint_velocity_noise);
+  EXPECT_NEAR(std::sqrt(sq_gyro / n_imu), 3.0 * ref.imu.gyro_noise, 0.1 * 3.0 * ref.imu.gyro_noise);
+  EXPECT_NEAR(std::sqrt(sq_acc / n_imu), 3.0 * ref.imu.accel_noise, 0.1 * 3.0 * ref.imu.accel_noise);
+}
+
+TEST(SimWorldOverrides, ZeroSensorNoiseAndUnitScalesGiveTheDefaultReadoutsBitForBit) {
+  // mass_scale 1, com_offset 0, start_com_dx 0 are the defaults; sensor_noise 0 x the reference is no
+  // noise, like the shipped physics.yaml.
+  WorldOverrides o;
+  o.sensor_noise_scale = 0.0;
+  Sim a(makeBulletWorldPlant(shippedScenario("wall"), shippedPhysics()));
+  Sim b(makeBulletWorldPlant(shippedScenario("wall"), shippedPhysics(), o));
+  for (int k = 0; k < 100; ++k) {
+    a.step();
+    b.step();
+    ASSERT_EQ(0, std::memcmp(a.q.data(), b.q.data(), sizeof(double) * static_cast<std::size_t>(a.q.size())));
+    ASSERT_EQ(0, std::memcmp(a.s.joint_position.data(), b.s.joint_position.data(),
+                             sizeof(double) * a.s.joint_position.size()));
+    ASSERT_EQ(0,
+              std::memcmp(a.s.contact_wrench.data(), b.s.contact_wrench.data(), sizeof(a.s.contact_wrench)));
+  }
+}
+
+TEST(SimWorldOverrides, OutOfRangeValuesAndAFrictionWithoutGroundAreRefusedNamingTheField) {
+  auto refused = [](const std::string& scenario, const WorldOverrides& o) -> std::string {
+    try {
+      makeBulletWorldPlant(shippedScenario(scenario), shippedPhysics(), o);
+    } catch (const WorldConfigError& e) {
+      return e.what();
+    }
+    return "<accepted>";
+  };
+  WorldOverrides o;
+  o.mass_scale = 1.5;
+  EXPECT_NE(refused("stand", o).find("overrides.mass_scale: must be in [0.8, 1.2] (got 1.5)"),
+            std::string::npos)
+      << refused("stand", o);
+  o = {};
+  o.com_offset = Eigen::Vector3d(0, 0, NAN);
+  EXPECT_NE(refused("stand", o).find("overrides.com_offset"), std::string::npos);
+  o = {};
+  o.start_com_dx = 0.2;
+  EXPECT_NE(refused("stand", o).find("overrides.start_com_dx"), std::string::npos);
+  o = {};
+  o.ground_friction = 0.05;
+  EXPECT_NE(refused("stand", o).find("overrides.ground_friction"), std::string::npos);
+  o.ground_friction = 0.5;
+  EXPECT_NE(refused("free_floating", o).find("overrides.ground_friction: the scenario has no ground"),
+            std::string::npos);
+  o = {};
+  o.sensor_noise_scale = -1.0;
+  EXPECT_NE(refused("stand", o).find("overrides.sensor_noise_scale"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace toro::sim

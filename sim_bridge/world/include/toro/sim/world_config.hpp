@@ -48,6 +48,13 @@ struct SensorNoise {
   ImuNoise imu;
 };
 
+// The reference sensor noise level that sim_bridge's `--set sensor_noise=S` scales (physics.yaml ships
+// with no noise): white noise std devs per 1 kHz sample of a torque-controlled humanoid's sensors,
+// joint position 5e-5 rad (17-bit encoder: 4.8e-5 rad LSB), joint velocity 0.01 rad/s, joint torque
+// 0.2 N m, F/T force 1 N and torque 0.05 N m, gyro 2e-3 rad/s, accelerometer 0.02 m/s^2, orientation
+// 1e-3 rad; seed 1, no biases.
+SensorNoise referenceSensorNoise();
+
 struct PhysicsConfig {
   std::string source = "<default physics>";  // file path, used in messages
   double control_period = 0.001;             // [s] one Plant::step()
