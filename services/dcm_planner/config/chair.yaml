@@ -25,9 +25,10 @@ standup:
     max_duration: 1.0        # [s] the push ends here at the latest (switch cause push_timeout)
   switch:                    # §III-B
     mode: dcm                # dcm: condition (17); fixed_time: at the command + fixed_time (baseline)
-    horizon: 0.1            # T_bar [s] of alpha and (16) (the paper gives none): 0.1 s puts the wall switch
-                             #   at 0.29 s (paper 0.32 s); with 0.5 s alpha = 0.52 and (17) held 40 ms after
-                             #   the command, as soon as the push acceleration moved the VRP out
+    horizon: 0.05           # T_bar [s] of alpha and (16) (the paper gives none): 0.05 s puts the wall switch
+                             #   at 0.32 s as in the paper; 0.1 s switched at 0.29 s and stood up from 2 of 5
+                             #   start offsets (-6..+6 cm), 0.05 s from 3 of 5; with 0.5 s alpha = 0.52 and
+                             #   (17) held 40 ms after the command, as soon as the push moved the VRP out
     fixed_time: 0.47         # [s] after the command (fixed_time mode; the paper's switch - 0.1 s)
   detach:                    # hand release: at the switch, or earlier at the arm singularity
     elbow_threshold_deg: 40.0  # [deg] an elbow below this releases both hands (paper §IV-B1)

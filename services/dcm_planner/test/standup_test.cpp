@@ -351,7 +351,7 @@ TEST(StandUpConfigFile, EveryNewKeyIsValidated) {
   expectConfigError(replaced("acceleration: 5.0", "acceleration: -5.0"), "standup.push.acceleration");
   expectConfigError(replaced("ramp_time: 0.05", "ramp_time: .nan"), "standup.push.ramp_time");
   expectConfigError(replaced("mode: dcm", "mode: energy"), "standup.switch.mode");
-  expectConfigError(replaced("horizon: 0.1", "horizon: 0"), "standup.switch.horizon");
+  expectConfigError(replaced("horizon: 0.05", "horizon: 0"), "standup.switch.horizon");
   expectConfigError(replaced("elbow_threshold_deg: 40.0", "elbow_threshold_deg: 400"),
                     "standup.detach.elbow_threshold_deg");
   expectConfigError(replaced("[0.0, 10.0, 0.0, 20.0, 0.0, 0.0]", "[0.0, 10.0]"),
