@@ -15,7 +15,7 @@ if(TORO_BUILD_TESTS)
   toro_add_gtest(qp_solver_test SOURCES test/qp_solver_test.cpp LIBS toro_qp_test_support TIMEOUT 120
                  LABELS qp)
   # Own executable: it interposes malloc/free to count allocations made inside solve().
-  toro_add_gtest(qp_alloc_test SOURCES test/qp_alloc_test.cpp LIBS toro_qp_test_support TIMEOUT 60
+  toro_add_gtest(qp_alloc_test SOURCES test/qp_alloc_test.cpp LIBS toro_qp_test_support toro_alloc_counter TIMEOUT 60
                  LABELS qp)
   # Long random campaign, run by hand (not registered with ctest).
   add_executable(qp_stress test/qp_stress.cpp)

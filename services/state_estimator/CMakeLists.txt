@@ -31,7 +31,7 @@ if(TORO_BUILD_TESTS)
   target_compile_definitions(state_estimator_test PRIVATE ${_toro_se_defs})
   # Separate executable: it interposes malloc for the whole process.
   toro_add_gtest(state_estimator_alloc_test SOURCES test/alloc_test.cpp test/synthetic_robot.cpp
-                 LIBS toro_state_estimator toro_posture TIMEOUT 120 LABELS state_estimator)
+                 LIBS toro_state_estimator toro_posture toro_alloc_counter TIMEOUT 120 LABELS state_estimator)
   target_compile_definitions(state_estimator_alloc_test PRIVATE ${_toro_se_defs})
 endif()
 

@@ -37,7 +37,7 @@ if(TORO_BUILD_TESTS)
   toro_add_gtest(wbc_config_test SOURCES test/wbc_config_test.cpp LIBS toro_wbc_test_support TIMEOUT 60
                  LABELS wbc)
   # Own executable: it interposes malloc & co. to count allocations made inside step().
-  toro_add_gtest(wbc_alloc_test SOURCES test/wbc_alloc_test.cpp LIBS toro_wbc_test_support TIMEOUT 60
+  toro_add_gtest(wbc_alloc_test SOURCES test/wbc_alloc_test.cpp LIBS toro_wbc_test_support toro_alloc_counter TIMEOUT 60
                  LABELS wbc)
 
   # The node refuses bad configuration before touching DDS: exit code 2 and a message naming the input.

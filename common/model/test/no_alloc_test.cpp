@@ -2,57 +2,15 @@
 // interposing malloc/calloc/realloc/free (glibc: Eigen allocates through malloc, operator new too).
 #include <gtest/gtest.h>
 
+#include "toro/testing/alloc_counter.hpp"
+
 #include <atomic>
 #include <cstdlib>
 
 #include "test_util.hpp"
 
-extern "C" {
-void* __libc_malloc(size_t);
-void* __libc_calloc(size_t, size_t);
-void* __libc_realloc(void*, size_t);
-void* __libc_memalign(size_t, size_t);
-void __libc_free(void*);
-}
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-void count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-extern "C" {
-void* malloc(size_t n) {
-  count();
-  return __libc_malloc(n);
-}
-void* calloc(size_t n, size_t s) {
-  count();
-  return __libc_calloc(n, s);
-}
-void* realloc(void* p, size_t n) {
-  count();
-  return __libc_realloc(p, n);
-}
-void* memalign(size_t a, size_t n) {
-  count();
-  return __libc_memalign(a, n);
-}
-void* aligned_alloc(size_t a, size_t n) {
-  count();
-  return __libc_memalign(a, n);
-}
-int posix_memalign(void** p, size_t a, size_t n) {
-  count();
-  *p = __libc_memalign(a, n);
-  return *p ? 0 : 12;
-}
-void free(void* p) {
-  __libc_free(p);
-}
-}
+using toro::testing::g_allocations;
+using toro::testing::g_counting;
 
 namespace toro::model::testing {
 namespace {

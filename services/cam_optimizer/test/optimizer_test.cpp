@@ -9,6 +9,8 @@
 //   (g) step() does not allocate (this executable interposes malloc & co.)
 #include <gtest/gtest.h>
 
+#include "toro/testing/alloc_counter.hpp"
+
 #include <toro/posture/scenario.hpp>
 #include <toro/posture/solver.hpp>
 
@@ -28,50 +30,8 @@
 #include "toro/cam_optimizer/optimizer.hpp"
 
 // ---- allocation counting (g): forwards to glibc, counts while g_counting is set ----
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* ptr, std::size_t size);
-void* __libc_memalign(std::size_t alignment, std::size_t size);
-void __libc_free(void* ptr);
-}
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-void countAllocation() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-extern "C" {
-void* malloc(std::size_t size) {
-  countAllocation();
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t n, std::size_t size) {
-  countAllocation();
-  return __libc_calloc(n, size);
-}
-void* realloc(void* ptr, std::size_t size) {
-  countAllocation();
-  return __libc_realloc(ptr, size);
-}
-void* aligned_alloc(std::size_t alignment, std::size_t size) {
-  countAllocation();
-  return __libc_memalign(alignment, size);
-}
-void* memalign(std::size_t alignment, std::size_t size) {
-  countAllocation();
-  return __libc_memalign(alignment, size);
-}
-int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
-  countAllocation();
-  *out = __libc_memalign(alignment, size);
-  return *out != nullptr ? 0 : 12;  // ENOMEM
-}
-void free(void* ptr) {
-  __libc_free(ptr);
-}
-}
+using toro::testing::g_allocations;
+using toro::testing::g_counting;
 
 namespace toro::cam {
 namespace {
