@@ -116,7 +116,7 @@ TEST_F(Kinematics, IntegrateAndDifferenceAreInverse) {
 }
 
 TEST(ModelLayout, ToroJointOrderIsFileOrderDepthFirst) {
-  if (!toroUrdfExists()) GTEST_SKIP() << "toro.urdf not found at " << toroUrdfPath() << " (not authored yet)";
+  ASSERT_TRUE(toroUrdfExists()) << "toro.urdf not found at " << toroUrdfPath();
   const Model model = loadModelFromUrdfFile(toroUrdfPath());
   const std::vector<std::string> expected = {
       "r_hip_roll",      "r_hip_pitch",    "r_hip_yaw",   "r_knee",           "r_ankle_roll",

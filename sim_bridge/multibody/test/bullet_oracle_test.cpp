@@ -74,9 +74,8 @@ OracleResult compareWithBullet(const Model& model, int n_states, std::uint32_t s
 }
 
 TEST(BulletOracle, ToroUrdfFloatingBase) {
-  if (!toro::model::testing::toroUrdfExists())
-    GTEST_SKIP() << "toro.urdf not found at " << toro::model::testing::toroUrdfPath()
-                 << " (not authored yet)";
+  ASSERT_TRUE(toro::model::testing::toroUrdfExists())
+      << "toro.urdf not found at " << toro::model::testing::toroUrdfPath();
   const Model model = loadModelFromUrdfFile(toro::model::testing::toroUrdfPath());
   const OracleResult r = compareWithBullet(model, 200, 11);
   EXPECT_EQ(r.states, 200);
@@ -84,7 +83,8 @@ TEST(BulletOracle, ToroUrdfFloatingBase) {
 }
 
 TEST(BulletOracle, ToroUrdfFixedBase) {
-  if (!toro::model::testing::toroUrdfExists()) GTEST_SKIP() << "toro.urdf not found (not authored yet)";
+  ASSERT_TRUE(toro::model::testing::toroUrdfExists())
+      << "toro.urdf not found at " << toro::model::testing::toroUrdfPath();
   const Model model = loadModelFromUrdfFile(toro::model::testing::toroUrdfPath(), BaseType::kFixed);
   const OracleResult r = compareWithBullet(model, 50, 12);
   std::cout << "toro.urdf fixed base: max relative error " << r.max_relative_error << "\n";
