@@ -101,6 +101,14 @@ variables:
     env: FASTRTPS_DEFAULT_PROFILES_FILE
     description: Fast DDS XML profiles; a relative path is relative to this profile's folder
 
+  realtime_scheduling:
+    default: "off"
+    choices: ["on", "off"]
+    description: on = apply every process's scheduling entry (SCHED_FIFO priority, CPU affinity,
+      mlockall); off = ignore them, every process inherits the launcher's scheduling. Needs root,
+      CAP_SYS_NICE (+ CAP_IPC_LOCK for mlockall) or RLIMIT_RTPRIO/RLIMIT_MEMLOCK; when refused the
+      process runs with normal scheduling, its log says so and launch.json records what it got
+
 run_dir: runs/${utc_timestamp}_${bridge}_${scenario:slug}_${mode}
 qos_profiles_file: ${qos_file}
 
@@ -110,6 +118,23 @@ defaults:
   restart_delay_ms: 1000
   stop_timeout_ms: 3000
 
+# Real-time scheduling (with --set realtime_scheduling=on; see deploy/profiles/README.md): every process
+# of the tick chain at the same SCHED_FIFO priority 80. Measured on the 2-core machine, the wall stand-up
+# on the wall clock (ctest -R StandUpRealtime, 3 runs each): a ladder (bridge 80, wbc/estimator 75,
+# planner/cam_optimizer 70) stood up in 1 of 3 (the bridge preempting the chain mid-tick left the
+# controllers' feedback late: the push saturation hold fired early, the switch came 30-100 ms late);
+# one priority for all (the chain then runs in its data order, like FIFO-equal threads do) stood up in
+# 3 of 3 with the switch at 0.321 s, lockstep's 0.320 s. On a robot PC with a core per stage a ladder may
+# pay off again: measure before changing.
+# All below 99 (kernel watchdog/migration threads) and above PREEMPT_RT's default IRQ-thread priority 50:
+# on the robot PC raise the CAN adapter's IRQ threads above the bridge (~85), it waits on them. Fast DDS threads
+# inherit their process's priority. mlockall everywhere: no page fault in the control loop (MCL_FUTURE
+# also locks each thread's whole stack: budget ~10 MB per thread).
+# No CPU is pinned: this profile also runs on 2-core test machines, where pinning would only serialise
+# the chain. On a robot PC with isolated cores (isolcpus=2,3 nohz_full=2,3), add e.g.
+#   bridge + wbc: cpus: [2]; state_estimator, dcm_planner, cam_optimizer: cpus: [3]
+# (a CPU the machine does not have is an error at start-up, naming the process).
+#
 # Started in this order; stopped in the reverse order. The bridge comes last so every subscriber is
 # up when the first RobotState is published, and it is stopped first so nothing drives the robot
 # while the controllers go away.
@@ -117,6 +142,7 @@ processes:
   - name: drive_emulator
     description: emulated CiA 402 drives on the CAN bus, for hw_bridge tests on this machine
     when: bridge == can
+    scheduling: {policy: fifo, priority: 80, mlockall: true}
     exe: drive_emulator
     # Runs the user-space bus hubs (<run_dir>/can) and the plant of the scenario (plant=placeholder: no Bullet).
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
@@ -124,35 +150,41 @@ processes:
 
   - name: state_estimator
     when: controller == chain
+    scheduling: {policy: fifo, priority: 80, mlockall: true}
     exe: state_estimator
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
            --set, "source=${estimator_source}"]
 
   - name: dcm_planner
     when: controller == chain
+    scheduling: {policy: fifo, priority: 80, mlockall: true}
     exe: dcm_planner
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
            --set, "standup_start=${standup_start}", --config, "${planner_config}"]
 
   - name: cam_optimizer
     when: controller == chain
+    scheduling: {policy: fifo, priority: 80, mlockall: true}
     exe: cam_optimizer
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
 
   - name: wbc
     when: controller == chain
+    scheduling: {policy: fifo, priority: 80, mlockall: true}
     exe: wbc
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
 
   - name: pd_hold
     description: TEST FIXTURE standing in for the controller chain
     when: controller == pd_hold
+    scheduling: {policy: fifo, priority: 80, mlockall: true}
     exe: pd_hold
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
 
   - name: sim_bridge
     when: bridge == sim
     role: main
+    scheduling: {policy: fifo, priority: 80, mlockall: true}
     exe: sim_bridge
     start_delay_ms: 300
     stop_timeout_ms: 5000
@@ -165,6 +197,7 @@ processes:
   - name: hw_bridge
     when: bridge == can
     role: main
+    scheduling: {policy: fifo, priority: 80, mlockall: true}
     exe: hw_bridge
     start_delay_ms: 300
     # The bridge ramps the drives to joint damping before it exits: give it time.

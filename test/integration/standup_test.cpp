@@ -220,18 +220,18 @@ TEST(StandUpLockstep, HardwareLikeWithFiftyNewtonHands) {
 }
 
 // On the wall clock (realtime mode) with the relaxed supervision of the balance realtime test (a 100 ms
-// DDS deadline, a 100-tick command watchdog) and, as on the robot PC, real-time scheduling: the launcher
-// and every process it starts under SCHED_FIFO (chrt -f 20) where the machine allows it. Measured on the
-// 2-core machine: without it the chain missed ~40 % of the ticks (command lag up to 11 ticks), the switch
-// came 15-70 ms late on stale estimates and one run in three slid a sole 12-13 mm; with it 5-9 % missed
-// ticks, the switch within 5 ms of lockstep's.
+// DDS deadline, a 100-tick command watchdog) and, as on the robot PC, real-time scheduling: the profile's
+// SCHED_FIFO priorities and mlockall (--set realtime_scheduling=on; where the system refuses, the run goes
+// on with a warning). Measured on the 2-core machine: without it the chain missed ~40 % of the ticks
+// (command lag up to 11 ticks), the switch came 15-70 ms late on stale estimates and one run in three slid
+// a sole 12-13 mm; under SCHED_FIFO 5-9 % missed ticks, the switch within 5 ms of lockstep's.
 TEST(StandUpRealtime, WallLeanOnTheWallClock) {
   const std::string qos = freshDir("standup_realtime_qos") + "/qos.xml";
   ASSERT_GT(writeQosWithRealtimeDeadline(qos, 100'000'000), 0);
   const ChainRun r =
       runChain("standup_wall_realtime", 87, "wall", ticksFor(),
-               {"--set", "realtime_max_lag=100", "--set", "qos_file=" + qos}, "realtime", 180s,
-               realtimeSchedulingPrefix(20));
+               {"--set", "realtime_max_lag=100", "--set", "qos_file=" + qos, "--set", "realtime_scheduling=on"},
+               "realtime", 180s);
   ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(ticksFor())) << r.dir;
   const StandUpFigures f = figures(r);
   print("wall realtime", f);

@@ -1,5 +1,10 @@
 #include "toro/node/runtime.hpp"
 
+#include <sys/mman.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <stdexcept>
 
@@ -39,9 +44,30 @@ void Runtime::finish(msg::ProcessState state, std::uint32_t safe_reason, std::ui
   health_->writeFinalReport(state, safe_reason, last_tick, ticks_processed, step_stats_, message);
 }
 
+namespace {
+// TORO_MLOCKALL=1 (set by toro_launch from a profile's scheduling.mlockall; mlockall does not survive
+// exec, so the launcher cannot do it for us): lock the current and future pages so that the control
+// loop never takes a major page fault. A refusal is a warning; the process goes on unlocked.
+void lockMemoryIfRequested(const std::string& process_name) {
+  const char* request = std::getenv("TORO_MLOCKALL");
+  if (request == nullptr || std::strcmp(request, "1") != 0) return;
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    const int err = errno;
+    std::cerr << process_name << ": warning: TORO_MLOCKALL=1 but mlockall(MCL_CURRENT|MCL_FUTURE) failed: "
+              << std::strerror(err)
+              << (err == ENOMEM || err == EPERM ? " (needs root, CAP_IPC_LOCK or a larger RLIMIT_MEMLOCK)"
+                                                : "")
+              << "; memory stays pageable" << std::endl;
+    return;
+  }
+  std::cerr << process_name << ": memory locked (mlockall, TORO_MLOCKALL=1)" << std::endl;
+}
+}  // namespace
+
 int runMain(const std::string& process_name, int argc, char** argv, bool is_bridge,
             const std::function<int(const NodeOptions&)>& body) {
   installShutdownHandlers();
+  lockMemoryIfRequested(process_name);
   std::optional<NodeOptions> options;
   try {
     options = parseNodeOptions(process_name, argc, argv, is_bridge);
@@ -71,10 +97,20 @@ void reserveAll(Seq&... s) {
 void reserveJointSequences(msg::RobotState& s) {
   reserveAll(s.joint_position(), s.joint_velocity(), s.joint_torque());
 }
-void reserveJointSequences(msg::EstimatedState& s) { reserveAll(s.joint_position(), s.joint_velocity()); }
-void reserveJointSequences(msg::PlannerCommand& s) { reserveAll(s.joint_position_ref(), s.joint_velocity_ref()); }
-void reserveJointSequences(msg::MotionCommand& s) { reserveAll(s.joint_position_cmd(), s.joint_velocity_cmd()); }
-void reserveJointSequences(msg::JointCommand& s) { reserveAll(s.torque(), s.damping()); }
-void reserveJointSequences(msg::WbcStatus& s) { reserveAll(s.torque_saturated()); }
+void reserveJointSequences(msg::EstimatedState& s) {
+  reserveAll(s.joint_position(), s.joint_velocity());
+}
+void reserveJointSequences(msg::PlannerCommand& s) {
+  reserveAll(s.joint_position_ref(), s.joint_velocity_ref());
+}
+void reserveJointSequences(msg::MotionCommand& s) {
+  reserveAll(s.joint_position_cmd(), s.joint_velocity_cmd());
+}
+void reserveJointSequences(msg::JointCommand& s) {
+  reserveAll(s.torque(), s.damping());
+}
+void reserveJointSequences(msg::WbcStatus& s) {
+  reserveAll(s.torque_saturated());
+}
 
 }  // namespace toro::node

@@ -81,6 +81,16 @@ void print_dry_run(const ResolvedLaunch& r) {
     if (p.restart == RestartPolicy::kOnFailure) {
       std::cout << " max_restarts=" << p.max_restarts << " restart_delay_ms=" << p.restart_delay_ms;
     }
+    if (p.scheduling) {
+      std::cout << " scheduling=" << sched_policy_name(p.scheduling->policy);
+      if (p.scheduling->policy == SchedPolicy::kFifo) std::cout << ":" << p.scheduling->priority;
+      if (!p.scheduling->cpus.empty()) {
+        std::cout << " cpus=";
+        for (size_t i = 0; i < p.scheduling->cpus.size(); ++i)
+          std::cout << (i ? "," : "") << p.scheduling->cpus[i];
+      }
+      if (p.scheduling->mlockall) std::cout << " mlockall";
+    }
     if (!p.exe_found) std::cout << "  NOT FOUND: " << p.exe.string();
     std::cout << "\n";
   }

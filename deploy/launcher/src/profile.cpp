@@ -1,5 +1,6 @@
 #include "toro_launch/profile.hpp"
 
+#include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -224,6 +225,15 @@ class Loader {
       } else {
         fail(body, path, "expected a default value or a mapping {default: ..., choices: [...], ...}");
       }
+      if (v.name == kRealtimeSchedulingVariable) {
+        const std::set<std::string> choices(v.choices.begin(), v.choices.end());
+        if (v.type != VariableType::kString || choices != std::set<std::string>{"on", "off"} ||
+            v.choices.size() != 2) {
+          fail(kv.first, path,
+               "'" + v.name + "' switches the processes' scheduling entries and must be declared as " +
+                   "{default: off, choices: [on, off]}");
+        }
+      }
       // The default must itself be acceptable, so a profile cannot ship a broken default.
       try {
         check_value(v, v.default_value, "default");
@@ -275,6 +285,46 @@ class Loader {
     }
   }
 
+  SchedulingSpec load_scheduling(const YAML::Node& m, const std::string& path) const {
+    check_keys(m, path, {"policy", "priority", "cpus", "mlockall"});
+    if (m.size() == 0) fail(m, path, "expected at least one of policy, priority, cpus, mlockall");
+    SchedulingSpec s;
+    if (const auto n = m["policy"]) {
+      const std::string policy = scalar(n, path + ".policy");
+      if (policy == "fifo") {
+        s.policy = SchedPolicy::kFifo;
+      } else if (policy != "other") {
+        fail(n, path + ".policy", "invalid value '" + policy + "' (expected fifo|other)");
+      }
+    }
+    if (const auto n = m["priority"]) {
+      if (s.policy != SchedPolicy::kFifo)
+        fail(n, path + ".priority", "only allowed with policy: fifo (SCHED_OTHER has no static priority)");
+      s.priority = integer(n, path + ".priority", 1, 99);
+    } else if (s.policy == SchedPolicy::kFifo) {
+      fail(m, path, "policy: fifo needs a priority (1..99)");
+    }
+    if (const auto n = m["cpus"]) {
+      if (!n.IsSequence() || n.size() == 0)
+        fail(n, path + ".cpus", "expected a non-empty list of CPU indices");
+      for (size_t j = 0; j < n.size(); ++j) {
+        const std::string cpu_path = path + ".cpus[" + std::to_string(j) + "]";
+        const int cpu = integer(n[j], cpu_path, 0, CPU_SETSIZE - 1);
+        if (std::find(s.cpus.begin(), s.cpus.end(), cpu) != s.cpus.end())
+          fail(n[j], cpu_path, "CPU " + std::to_string(cpu) + " listed twice");
+        s.cpus.push_back(cpu);
+        s.cpu_where.push_back(where(n[j]) + ": " + cpu_path);
+      }
+    }
+    if (const auto n = m["mlockall"]) {
+      const std::string v = scalar(n, path + ".mlockall");
+      if (v != "true" && v != "false")
+        fail(n, path + ".mlockall", "invalid value '" + v + "' (expected true|false)");
+      s.mlockall = v == "true";
+    }
+    return s;
+  }
+
   void load_env(const YAML::Node& node, const std::string& path,
                 std::vector<std::pair<std::string, std::string>>& out) const {
     if (!node.IsMap()) fail(node, path, "expected a mapping of environment variable to value");
@@ -287,6 +337,9 @@ class Loader {
       if (name == kDomainEnv || name == kQosEnv || name == kRunDirEnv) {
         fail(kv.first, key_path,
              name + " is set by the launcher (from the domain variable, qos_profiles_file and the run dir)");
+      }
+      if (name == kMlockallEnv) {
+        fail(kv.first, key_path, name + " is set by the launcher (from scheduling.mlockall)");
       }
       if (!seen.insert(name).second) fail(kv.first, key_path, "key given twice");
       const std::string value = scalar(kv.second, key_path);
@@ -340,7 +393,7 @@ class Loader {
       std::string path = "processes[" + std::to_string(i) + "]";
       check_keys(m, path,
                  {"name", "exe", "args", "env", "when", "role", "start_delay_ms", "stop_timeout_ms",
-                  "restart", "max_restarts", "restart_delay_ms", "description"});
+                  "restart", "max_restarts", "restart_delay_ms", "scheduling", "description"});
       ProcessSpec s = defaults;
       if (!m["name"]) fail(m, path, "missing required key 'name'");
       s.name = scalar(m["name"], path + ".name");
@@ -384,6 +437,15 @@ class Loader {
         }
       }
       load_process_settings(m, path, s);
+      if (const auto n = m["scheduling"]) {
+        s.scheduling = load_scheduling(n, path + ".scheduling");
+        if (!p.find_variable(kRealtimeSchedulingVariable)) {
+          fail(n, path + ".scheduling",
+               std::string("scheduling entries are switched on by the variable '") +
+                   kRealtimeSchedulingVariable +
+                   "': declare it in variables: as {default: off, choices: [on, off]}");
+        }
+      }
       if (const auto d = m["description"]) s.description = scalar(d, path + ".description");
       p.processes.push_back(std::move(s));
     }
@@ -420,6 +482,10 @@ bool condition_holds(const Condition& c, const std::map<std::string, std::string
 }
 
 }  // namespace
+
+const char* sched_policy_name(SchedPolicy policy) {
+  return policy == SchedPolicy::kFifo ? "fifo" : "other";
+}
 
 const VariableSpec* Profile::find_variable(const std::string& n) const {
   for (const auto& v : variables)
@@ -550,6 +616,11 @@ ResolvedLaunch resolve_launch(const Profile& profile, const LaunchOptions& optio
     }
   }
 
+  const auto rt = values.find(kRealtimeSchedulingVariable);
+  const bool realtime_scheduling = rt != values.end() && rt->second == "on";
+  int cpu_count = options.cpu_count;
+  if (cpu_count <= 0) cpu_count = static_cast<int>(std::max(1L, ::sysconf(_SC_NPROCESSORS_CONF)));
+
   std::string main_process;  // name of the active role: main process, if any
   for (const auto& s : profile.processes) {
     std::vector<std::string> failed;
@@ -589,6 +660,19 @@ ResolvedLaunch resolve_launch(const Profile& profile, const LaunchOptions& optio
     }
     p.max_restarts = s.max_restarts;
     p.restart_delay_ms = s.restart_delay_ms;
+    if (realtime_scheduling && s.scheduling) {
+      const SchedulingSpec& sched = *s.scheduling;
+      for (size_t j = 0; j < sched.cpus.size(); ++j) {
+        if (sched.cpus[j] >= cpu_count) {
+          throw ProfileError(sched.cpu_where[j] + ": process '" + s.name + "' asks for CPU " +
+                             std::to_string(sched.cpus[j]) + ", which this machine does not have (it has " +
+                             std::to_string(cpu_count) + " CPU" + (cpu_count == 1 ? "" : "s") + ": 0.." +
+                             std::to_string(cpu_count - 1) + ")");
+        }
+      }
+      p.scheduling = sched;
+      if (sched.mlockall) p.env.emplace_back(kMlockallEnv, "1");
+    }
     r.processes.push_back(std::move(p));
     if (r.processes.back().role == Role::kMain) {
       if (!main_process.empty()) {

@@ -2,8 +2,8 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/prctl.h>
 #include <sys/signalfd.h>
 #include <sys/stat.h>
@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -107,8 +108,121 @@ std::string json_map(const std::vector<std::pair<std::string, std::string>>& m) 
   return o + "}";
 }
 
+// The scheduling a process actually got, read back from its pid once it has exec'd.
+struct ObtainedScheduling {
+  std::string policy;  // fifo, other, rr, batch, idle, deadline
+  int priority = 0;
+  std::vector<int> cpus;
+};
+
+std::string policy_name(int policy) {
+  switch (policy) {
+    case SCHED_FIFO:
+      return "fifo";
+    case SCHED_OTHER:
+      return "other";
+    case SCHED_RR:
+      return "rr";
+    case SCHED_BATCH:
+      return "batch";
+    case SCHED_IDLE:
+      return "idle";
+#ifdef SCHED_DEADLINE
+    case SCHED_DEADLINE:
+      return "deadline";
+#endif
+    default:
+      return "policy " + std::to_string(policy);
+  }
+}
+
+std::optional<ObtainedScheduling> read_scheduling(pid_t pid) {
+  ObtainedScheduling o;
+  const int policy = sched_getscheduler(pid);
+  sched_param param{};
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (policy < 0 || sched_getparam(pid, &param) != 0 || sched_getaffinity(pid, sizeof set, &set) != 0) {
+    return std::nullopt;
+  }
+  o.policy = policy_name(policy & ~SCHED_RESET_ON_FORK);
+  o.priority = param.sched_priority;
+  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
+    if (CPU_ISSET(cpu, &set)) o.cpus.push_back(cpu);
+  return o;
+}
+
+// "0-3,6" for the CPU list {0,1,2,3,6}.
+std::string cpu_list(const std::vector<int>& cpus) {
+  std::string o;
+  for (size_t i = 0; i < cpus.size();) {
+    size_t j = i;
+    while (j + 1 < cpus.size() && cpus[j + 1] == cpus[j] + 1) ++j;
+    if (!o.empty()) o += ",";
+    o += std::to_string(cpus[i]);
+    if (j > i) o += "-" + std::to_string(cpus[j]);
+    i = j + 1;
+  }
+  return o.empty() ? "none" : o;
+}
+
+std::string describe_scheduling(const std::string& policy, int priority, const std::vector<int>& cpus) {
+  std::string o = policy == "fifo" ? "SCHED_FIFO priority " + std::to_string(priority) : "SCHED_" + policy;
+  if (policy != "fifo") {
+    for (char& c : o) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  }
+  return o + " on CPUs " + (cpus.empty() ? std::string("(not pinned)") : cpu_list(cpus));
+}
+
+bool scheduling_matches(const SchedulingSpec& want, const ObtainedScheduling& got) {
+  if (got.policy != sched_policy_name(want.policy)) return false;
+  if (want.policy == SchedPolicy::kFifo && got.priority != want.priority) return false;
+  if (!want.cpus.empty()) {
+    std::vector<int> sorted = want.cpus;
+    std::sort(sorted.begin(), sorted.end());
+    if (sorted != got.cpus) return false;
+  }
+  return true;
+}
+
+// Writes a launcher warning on the child's stderr (the pipe to its log). Runs in the forked child.
+void child_warn(const char* fmt, const char* name, const char* what, int err, const char* consequence) {
+  char buf[512];
+  const int n = snprintf(buf, sizeof buf, fmt, name, what, strerror(err), consequence);
+  if (n > 0) write_all(STDERR_FILENO, std::string(buf, std::min(static_cast<size_t>(n), sizeof buf - 1)));
+}
+
+// Applies a scheduling entry to the calling (forked, not yet exec'd) process. Policy and affinity
+// survive exec; mlockall does not and travels as TORO_MLOCKALL in the environment. A refusal is a
+// warning in the process's log, and the process goes on with what it has.
+void apply_scheduling_in_child(const SchedulingSpec& s, const char* name, const char* policy_text,
+                               const char* cpus_text) {
+  if (!s.cpus.empty()) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    for (const int cpu : s.cpus) CPU_SET(cpu, &set);
+    if (sched_setaffinity(0, sizeof set, &set) != 0) {
+      child_warn(
+          "[toro_launch] warning: %s: cannot pin to CPUs %s: %s (CPU offline or outside this cgroup's "
+          "cpuset?); %s\n",
+          name, cpus_text, errno, "it runs on any CPU it is allowed");
+    }
+  }
+  sched_param param{};
+  param.sched_priority = s.policy == SchedPolicy::kFifo ? s.priority : 0;
+  const int policy = s.policy == SchedPolicy::kFifo ? SCHED_FIFO : SCHED_OTHER;
+  if (sched_setscheduler(0, policy, &param) != 0) {
+    const int err = errno;
+    child_warn(err == EPERM ? "[toro_launch] warning: %s: cannot set %s: %s (needs root, CAP_SYS_NICE or a "
+                              "high enough RLIMIT_RTPRIO); %s\n"
+                            : "[toro_launch] warning: %s: cannot set %s: %s; %s\n",
+               name, policy_text, err, "it runs with the launcher's (normal) scheduling");
+  }
+}
+
 struct RunRecord {
   pid_t pid = -1;
+  std::optional<ObtainedScheduling> scheduling;  // read back after the exec
   std::string start;
   std::string stop;
   std::optional<int> exit_code;
@@ -348,27 +462,18 @@ class Supervisor {
       fail_to_start(c, std::string("pipe: ") + strerror(errno));
       return;
     }
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-    // One pipe for stdout and stderr keeps the two streams in the order the child wrote them.
-    posix_spawn_file_actions_adddup2(&fa, fds[1], STDOUT_FILENO);
-    posix_spawn_file_actions_adddup2(&fa, fds[1], STDERR_FILENO);
-    posix_spawnattr_t attr;
-    posix_spawnattr_init(&attr);
-    sigset_t empty;
-    sigemptyset(&empty);
-    sigset_t defaults;
-    sigemptyset(&defaults);
-    for (const int s : kHandledSignals) sigaddset(&defaults, s);
-    sigaddset(&defaults, SIGPIPE);
-    posix_spawnattr_setsigmask(&attr, &empty);
-    posix_spawnattr_setsigdefault(&attr, &defaults);
-    // Own process group: a terminal's Ctrl-C reaches only the launcher, and the launcher can signal
-    // a service together with anything it started.
-    posix_spawnattr_setpgroup(&attr, 0);
-    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+    // The child reports a failed exec through this pipe; a successful exec closes it (O_CLOEXEC).
+    int exec_err[2];
+    if (pipe2(exec_err, O_CLOEXEC) != 0) {
+      const int err = errno;
+      ::close(fds[0]);
+      ::close(fds[1]);
+      fail_to_start(c, std::string("pipe: ") + strerror(err));
+      return;
+    }
 
+    // Everything the child needs is prepared before fork(); the launcher is single-threaded, so the
+    // child may still format its scheduling warnings with snprintf.
     std::vector<std::string> env = child_env(c);
     std::vector<char*> envp;
     for (auto& e : env) envp.push_back(e.data());
@@ -377,15 +482,61 @@ class Supervisor {
     std::vector<char*> argvp;
     for (auto& a : args) argvp.push_back(a.data());
     argvp.push_back(nullptr);
+    std::string policy_text;
+    std::string cpus_text;
+    if (p.scheduling) {
+      policy_text = p.scheduling->policy == SchedPolicy::kFifo
+                        ? "SCHED_FIFO priority " + std::to_string(p.scheduling->priority)
+                        : "SCHED_OTHER";
+      cpus_text = cpu_list(p.scheduling->cpus);
+    }
 
-    pid_t pid = -1;
-    const int rc = posix_spawn(&pid, p.exe.c_str(), &fa, &attr, argvp.data(), envp.data());
-    posix_spawn_file_actions_destroy(&fa);
-    posix_spawnattr_destroy(&attr);
+    const pid_t pid = fork();
+    if (pid == 0) {
+      // Own process group: a terminal's Ctrl-C reaches only the launcher, and the launcher can signal
+      // a service together with anything it started.
+      setpgid(0, 0);
+      for (const int s : kHandledSignals) ::signal(s, SIG_DFL);
+      ::signal(SIGPIPE, SIG_DFL);
+      sigset_t empty;
+      sigemptyset(&empty);
+      sigprocmask(SIG_SETMASK, &empty, nullptr);
+      const int null_fd = ::open("/dev/null", O_RDONLY);
+      if (null_fd >= 0 && null_fd != STDIN_FILENO) {
+        dup2(null_fd, STDIN_FILENO);
+        ::close(null_fd);
+      }
+      // One pipe for stdout and stderr keeps the two streams in the order the child wrote them.
+      dup2(fds[1], STDOUT_FILENO);
+      dup2(fds[1], STDERR_FILENO);
+      if (p.scheduling)
+        apply_scheduling_in_child(*p.scheduling, p.name.c_str(), policy_text.c_str(), cpus_text.c_str());
+      execve(p.exe.c_str(), argvp.data(), envp.data());
+      const int err = errno;
+      (void)!::write(exec_err[1], &err, sizeof err);
+      _exit(127);
+    }
+    const int fork_errno = errno;
     ::close(fds[1]);
-    if (rc != 0) {
+    ::close(exec_err[1]);
+    if (pid < 0) {
       ::close(fds[0]);
-      fail_to_start(c, std::string("cannot start ") + p.exe.string() + ": " + strerror(rc));
+      ::close(exec_err[0]);
+      fail_to_start(c, std::string("fork: ") + strerror(fork_errno));
+      return;
+    }
+    // Also from here, so the group exists whichever side runs first (EACCES after the exec is fine).
+    setpgid(pid, pid);
+    int exec_errno = 0;
+    ssize_t n;
+    do {
+      n = ::read(exec_err[0], &exec_errno, sizeof exec_errno);
+    } while (n < 0 && errno == EINTR);
+    ::close(exec_err[0]);
+    if (n == static_cast<ssize_t>(sizeof exec_errno)) {
+      ::close(fds[0]);
+      ::waitpid(pid, nullptr, 0);
+      fail_to_start(c, std::string("cannot start ") + p.exe.string() + ": " + strerror(exec_errno));
       return;
     }
     fcntl(fds[0], F_SETFL, fcntl(fds[0], F_GETFL) | O_NONBLOCK);
@@ -398,12 +549,32 @@ class Supervisor {
     RunRecord r;
     r.pid = pid;
     r.start = utc_now();
+    // The exec has happened, so whatever the child set for itself is in place.
+    r.scheduling = read_scheduling(pid);
     c.runs.push_back(r);
     write_pid_file(p.name, pid);
     note("started " + p.name + " (pid " + std::to_string(pid) + ")" +
              (c.restarts ? " restart " + std::to_string(c.restarts) + "/" + std::to_string(p.max_restarts)
                          : ""),
          &c);
+    if (p.scheduling) report_scheduling(c);
+  }
+
+  void report_scheduling(Child& c) {
+    const SchedulingSpec& want = *c.spec->scheduling;
+    const auto& got = c.runs.back().scheduling;
+    const std::string wanted = describe_scheduling(sched_policy_name(want.policy), want.priority, want.cpus) +
+                               (want.mlockall ? ", mlockall" : "");
+    if (!got) {
+      note("warning: " + c.spec->name + ": cannot read back its scheduling (asked for " + wanted + ")", &c);
+    } else if (scheduling_matches(want, *got)) {
+      note(c.spec->name + ": scheduling " + wanted + " (as requested)", &c);
+    } else {
+      note("warning: " + c.spec->name + " runs with " +
+               describe_scheduling(got->policy, got->priority, got->cpus) + ", not the requested " + wanted +
+               " (the system refused; see its log); going on",
+           &c);
+    }
   }
 
   void fail_to_start(Child& c, const std::string& why) {
@@ -653,6 +824,31 @@ class Supervisor {
     return code;
   }
 
+  static std::string json_cpus(const std::vector<int>& cpus) {
+    std::string o = "[";
+    for (size_t i = 0; i < cpus.size(); ++i) o += (i ? ", " : "") + std::to_string(cpus[i]);
+    return o + "]";
+  }
+
+  // What the profile asked for (null: no scheduling entry, or realtime_scheduling=off).
+  static std::string json_requested(const ResolvedProcess& p) {
+    if (!p.scheduling) return "null";
+    const SchedulingSpec& s = *p.scheduling;
+    return std::string("{\"policy\": \"") + sched_policy_name(s.policy) +
+           "\", \"priority\": " + std::to_string(s.priority) +
+           ", \"cpus\": " + (s.cpus.empty() ? "null" : json_cpus(s.cpus)) +
+           ", \"mlockall\": " + (s.mlockall ? "true" : "false") + "}";
+  }
+
+  // What the process got (always read back; as_requested is null when nothing was requested).
+  static std::string json_obtained(const ResolvedProcess& p, const RunRecord& r) {
+    if (!r.scheduling) return "null";
+    const ObtainedScheduling& g = *r.scheduling;
+    return "{\"policy\": " + json_str(g.policy) + ", \"priority\": " + std::to_string(g.priority) +
+           ", \"cpus\": " + json_cpus(g.cpus) + ", \"as_requested\": " +
+           (p.scheduling ? (scheduling_matches(*p.scheduling, g) ? "true" : "false") : "null") + "}";
+  }
+
   void write_launch_json(const std::string& status, std::optional<int> code = std::nullopt,
                          const std::string& message = "") {
     std::ostringstream o;
@@ -679,7 +875,8 @@ class Supervisor {
         << ", \"restart\": " << json_str(p.restart == RestartPolicy::kOnFailure ? "on-failure" : "never")
         << ", \"max_restarts\": " << p.max_restarts << ", \"restart_delay_ms\": " << p.restart_delay_ms
         << ", \"start_delay_ms\": " << p.start_delay_ms << ", \"stop_timeout_ms\": " << p.stop_timeout_ms
-        << ", \"restarts\": " << c.restarts << ",\n     \"runs\": [";
+        << ", \"restarts\": " << c.restarts << ",\n     \"scheduling_requested\": " << json_requested(p)
+        << ",\n     \"runs\": [";
       for (size_t j = 0; j < c.runs.size(); ++j) {
         const RunRecord& r = c.runs[j];
         o << (j ? ", " : "") << "{\"pid\": " << r.pid << ", \"start\": " << json_str(r.start)
@@ -688,7 +885,8 @@ class Supervisor {
           << ", \"signal\": " << (r.signal ? json_str(signal_name(*r.signal)) : "null")
           << ", \"core_dumped\": " << (r.core_dumped ? "true" : "false")
           << ", \"stop_requested\": " << (r.stop_requested ? "true" : "false")
-          << ", \"killed_after_timeout\": " << (r.killed_after_timeout ? "true" : "false") << "}";
+          << ", \"killed_after_timeout\": " << (r.killed_after_timeout ? "true" : "false")
+          << ", \"scheduling_obtained\": " << json_obtained(p, r) << "}";
       }
       o << "]}";
     }

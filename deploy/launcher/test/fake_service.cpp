@@ -2,6 +2,7 @@
 // launcher tests. It honours the services' common flags (--domain, --mode, --run-dir, --scenario,
 // --config, --ticks) and misbehaves on request (crash, ignore SIGINT, leave a grandchild behind).
 // It is not a service: it only prints lines.
+#include <sched.h>
 #include <signal.h>
 #include <sys/types.h>
 #include <unistd.h>
@@ -74,7 +75,8 @@ Options parse(int argc, char** argv) {
     else if (f == "--config")
       o.config = value();
     else if (f == "--set")
-      (void)value();  // process-specific key=value settings: the real services take them, the fake ignores them
+      (void)
+          value();  // process-specific key=value settings: the real services take them, the fake ignores them
     else if (f == "--ticks")
       o.ticks = to_long(f, value());
     else if (f == "--name")
@@ -160,6 +162,27 @@ int main(int argc, char** argv) {
               env_domain ? env_domain : "(unset)", env_run_dir ? env_run_dir : "(unset)",
               env_qos ? env_qos : "(unset)", env_extra ? env_extra : "(unset)");
   std::fprintf(stderr, "%s says hello on stderr\n", o.name.c_str());
+  {
+    // The scheduling the launcher gave us, seen from inside, and the mlockall request it passed on.
+    const int policy = sched_getscheduler(0);
+    sched_param param{};
+    sched_getparam(0, &param);
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    sched_getaffinity(0, sizeof set, &set);
+    std::string cpus;
+    for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
+      if (!CPU_ISSET(cpu, &set)) continue;
+      if (!cpus.empty()) cpus += ',';
+      cpus += std::to_string(cpu);
+    }
+    const char* mlock = std::getenv("TORO_MLOCKALL");
+    std::printf("sched policy=%s priority=%d cpus=%s TORO_MLOCKALL=%s\n",
+                policy == SCHED_FIFO    ? "fifo"
+                : policy == SCHED_OTHER ? "other"
+                                        : "?",
+                param.sched_priority, cpus.c_str(), mlock ? mlock : "(unset)");
+  }
 
   if (o.spawn_grandchild) {
     const pid_t child = fork();

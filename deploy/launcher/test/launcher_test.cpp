@@ -3,8 +3,11 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -64,8 +67,9 @@ bool pid_alive(pid_t pid) {
 // A running toro_launch with its stdout and stderr captured.
 class Launcher {
  public:
+  // `prefix` (e.g. setpriv ... --) runs the launcher through another program.
   explicit Launcher(std::vector<std::string> args, const std::optional<fs::path>& cwd = std::nullopt,
-                    std::vector<std::string> extra_env = {}) {
+                    std::vector<std::string> extra_env = {}, std::vector<std::string> prefix = {}) {
     int out[2];
     int err[2];
     EXPECT_EQ(pipe2(out, O_CLOEXEC), 0);
@@ -76,6 +80,8 @@ class Launcher {
     posix_spawn_file_actions_adddup2(&fa, err[1], 2);
     if (cwd) posix_spawn_file_actions_addchdir_np(&fa, cwd->c_str());
     args.insert(args.begin(), kLaunch.string());
+    args.insert(args.begin(), prefix.begin(), prefix.end());
+    const std::string exe = args.front();
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -87,7 +93,7 @@ class Launcher {
     std::vector<char*> envp;
     for (auto& e : env) envp.push_back(e.data());
     envp.push_back(nullptr);
-    EXPECT_EQ(posix_spawn(&pid_, kLaunch.c_str(), &fa, nullptr, argv.data(), envp.data()), 0);
+    EXPECT_EQ(posix_spawn(&pid_, exe.c_str(), &fa, nullptr, argv.data(), envp.data()), 0);
     posix_spawn_file_actions_destroy(&fa);
     ::close(out[1]);
     ::close(err[1]);
@@ -190,6 +196,54 @@ std::vector<pid_t> recorded_pids(const fs::path& run_dir) {
   for (std::sregex_iterator it(json.begin(), json.end(), re), end; it != end; ++it)
     pids.push_back(std::stoi((*it)[1]));
   return pids;
+}
+
+std::vector<std::string> sched_args(const fs::path& run_dir, std::vector<std::string> more = {}) {
+  std::vector<std::string> a{"--profile", (kProfiles / "sched.yaml").string(),
+                             "--bin-dir", kFake.parent_path().string(),
+                             "--run-dir", run_dir.string()};
+  a.insert(a.end(), more.begin(), more.end());
+  return a;
+}
+
+// Whether this test process may give a child SCHED_FIFO (root, CAP_SYS_NICE or RLIMIT_RTPRIO).
+bool fifo_permitted() {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    sched_param param{};
+    param.sched_priority = 1;
+    _exit(sched_setscheduler(0, SCHED_FIFO, &param) == 0 ? 0 : 1);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+std::vector<int> affinity_of(pid_t pid) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  std::vector<int> cpus;
+  if (sched_getaffinity(pid, sizeof set, &set) != 0) return cpus;
+  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
+    if (CPU_ISSET(cpu, &set)) cpus.push_back(cpu);
+  return cpus;
+}
+
+std::string cpus_text(const std::vector<int>& cpus) {
+  std::string o;
+  for (const int c : cpus) {
+    if (!o.empty()) o += ',';
+    o += std::to_string(c);
+  }
+  return o;
+}
+
+// The "policy" line of /proc/<pid>/sched (1 = SCHED_FIFO, 0 = SCHED_OTHER), -1 if unreadable.
+int proc_sched_policy(pid_t pid) {
+  const std::string text = read_file("/proc/" + std::to_string(pid) + "/sched");
+  std::smatch m;
+  if (!std::regex_search(text, m, std::regex(R"(\npolicy\s*:\s*(\d+))"))) return -1;
+  return std::stoi(m[1]);
 }
 
 }  // namespace
@@ -538,4 +592,134 @@ TEST(Launcher, BadInputExits2BeforeStartingAnything) {
     EXPECT_TRUE(contains(l.err(), "environment variable TORO_DOMAIN_ID")) << l.err();
   }
   EXPECT_FALSE(fs::exists(run)) << "a run folder was created for bad input";
+}
+
+TEST(LauncherScheduling, ProfileSchedulingIsAppliedAndRecordedInLaunchJson) {
+  if (geteuid() != 0)
+    GTEST_SKIP() << "needs root to give a process SCHED_FIFO (this test runs as uid " << geteuid() << ")";
+  if (!fifo_permitted())
+    GTEST_SKIP()
+        << "running as root but the kernel refuses SCHED_FIFO here (container without CAP_SYS_NICE?)";
+  TempDir tmp;
+  const fs::path run = tmp.path() / "run";
+  Launcher l(sched_args(run, {"--set", "realtime_scheduling=on", "--ticks", "400"}));
+  ASSERT_TRUE(wait_for_text(run / "logs" / "rt.log", "rt start 1")) << l.out();
+  ASSERT_TRUE(wait_for_text(run / "logs" / "plain.log", "plain start 1")) << l.out();
+  const pid_t rt = read_pid(run / "pids" / "rt.pid");
+  const pid_t plain = read_pid(run / "pids" / "plain.pid");
+  ASSERT_GT(rt, 0);
+  ASSERT_GT(plain, 0);
+  // What the kernel says about the running processes: what the profile asked for.
+  EXPECT_EQ(sched_getscheduler(rt), SCHED_FIFO);
+  EXPECT_EQ(proc_sched_policy(rt), SCHED_FIFO);
+  sched_param param{};
+  ASSERT_EQ(sched_getparam(rt, &param), 0);
+  EXPECT_EQ(param.sched_priority, 10);
+  EXPECT_EQ(affinity_of(rt), std::vector<int>{0});
+  // No scheduling entry: inherited from the launcher, as without realtime_scheduling.
+  EXPECT_EQ(sched_getscheduler(plain), sched_getscheduler(0));
+  EXPECT_EQ(affinity_of(plain), affinity_of(0));
+  ASSERT_EQ(l.wait(), 0) << l.out() << l.err();
+
+  const std::string& out = l.out();
+  EXPECT_TRUE(contains(out, "[rt] sched policy=fifo priority=10 cpus=0 TORO_MLOCKALL=1\n")) << out;
+  EXPECT_TRUE(contains(out, "[plain] sched policy=other priority=0 cpus=" + cpus_text(affinity_of(0)) +
+                                " TORO_MLOCKALL=(unset)\n"))
+      << out;
+  EXPECT_TRUE(
+      contains(out, "[toro_launch] rt: scheduling SCHED_FIFO priority 10 on CPUs 0, mlockall (as requested)"))
+      << out;
+  EXPECT_FALSE(contains(out, "warning")) << out;
+  const std::string json = read_file(run / "launch.json");
+  EXPECT_TRUE(contains(json,
+                       "\"scheduling_requested\": {\"policy\": \"fifo\", \"priority\": 10, \"cpus\": [0], "
+                       "\"mlockall\": true}"))
+      << json;
+  EXPECT_TRUE(contains(json,
+                       "\"scheduling_obtained\": {\"policy\": \"fifo\", \"priority\": 10, \"cpus\": [0], "
+                       "\"as_requested\": true}"))
+      << json;
+  EXPECT_TRUE(contains(json, "\"scheduling_requested\": null")) << json;  // plain
+  EXPECT_TRUE(contains(json, "\"scheduling_obtained\": {\"policy\": \"other\", \"priority\": 0, \"cpus\": [" +
+                                 std::regex_replace(cpus_text(affinity_of(0)), std::regex(","), ", ") +
+                                 "], \"as_requested\": null}"))
+      << json;
+}
+
+TEST(LauncherScheduling, RealtimeSchedulingOffLeavesEveryProcessAsBefore) {
+  TempDir tmp;
+  const fs::path run = tmp.path() / "run";
+  Launcher l(sched_args(run, {"--ticks", "20"}));
+  ASSERT_EQ(l.wait(), 0) << l.out() << l.err();
+  const std::string policy = sched_getscheduler(0) == SCHED_FIFO ? "fifo" : "other";
+  EXPECT_TRUE(contains(l.out(), "[rt] sched policy=" + policy)) << l.out();
+  EXPECT_TRUE(contains(l.out(), "cpus=" + cpus_text(affinity_of(0)) + " TORO_MLOCKALL=(unset)\n")) << l.out();
+  EXPECT_FALSE(contains(l.out(), "scheduling SCHED")) << l.out();
+  const std::string json = read_file(run / "launch.json");
+  EXPECT_FALSE(contains(json, "\"scheduling_requested\": {")) << json;
+  EXPECT_FALSE(contains(json, "\"as_requested\": true")) << json;
+  EXPECT_FALSE(contains(json, "TORO_MLOCKALL")) << json;
+}
+
+TEST(LauncherScheduling, RefusedSchedulingIsAWarningAndTheRunGoesOn) {
+  std::vector<std::string> prefix;
+  TempDir tmp;
+  if (geteuid() == 0) {
+    // Root may do anything: run the launcher as nobody (no capabilities, RLIMIT_RTPRIO 0 below).
+    if (!fs::exists("/usr/bin/setpriv"))
+      GTEST_SKIP() << "running as root and no /usr/bin/setpriv to drop privileges";
+    prefix = {"/usr/bin/setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", "--"};
+    ASSERT_EQ(::chmod(tmp.path().c_str(), 0777), 0);
+  } else if (fifo_permitted()) {
+    GTEST_SKIP() << "this user may use SCHED_FIFO (RLIMIT_RTPRIO or CAP_SYS_NICE): no refusal to provoke";
+  }
+  rlimit saved{};
+  ASSERT_EQ(getrlimit(RLIMIT_RTPRIO, &saved), 0);
+  rlimit none = saved;
+  none.rlim_cur = 0;
+  ASSERT_EQ(setrlimit(RLIMIT_RTPRIO, &none), 0);
+  const fs::path run = tmp.path() / "run";
+  Launcher l(sched_args(run, {"--set", "realtime_scheduling=on", "--ticks", "20"}), std::nullopt, {}, prefix);
+  setrlimit(RLIMIT_RTPRIO, &saved);
+  ASSERT_EQ(l.wait(), 0) << l.out() << l.err();
+  const std::string& out = l.out();
+  EXPECT_TRUE(contains(out,
+                       "[rt] [toro_launch] warning: rt: cannot set SCHED_FIFO priority 10: Operation not "
+                       "permitted (needs root, CAP_SYS_NICE or a high enough RLIMIT_RTPRIO); it runs with "
+                       "the launcher's (normal) scheduling\n"))
+      << out;
+  // The affinity needs no privilege: still applied.
+  EXPECT_TRUE(contains(out, "[rt] sched policy=other priority=0 cpus=0 TORO_MLOCKALL=1\n")) << out;
+  EXPECT_TRUE(contains(out,
+                       "[toro_launch] warning: rt runs with SCHED_OTHER on CPUs 0, not the requested "
+                       "SCHED_FIFO priority 10 on CPUs 0, mlockall (the system refused; see its log); "
+                       "going on"))
+      << out;
+  EXPECT_TRUE(
+      contains(read_file(run / "logs" / "rt.log"), "[toro_launch] warning: rt: cannot set SCHED_FIFO"));
+  EXPECT_TRUE(contains(out, "[rt] rt done after 20 ticks")) << out;
+  const std::string json = read_file(run / "launch.json");
+  EXPECT_TRUE(contains(json, "\"scheduling_requested\": {\"policy\": \"fifo\", \"priority\": 10")) << json;
+  EXPECT_TRUE(contains(json,
+                       "\"scheduling_obtained\": {\"policy\": \"other\", \"priority\": 0, \"cpus\": [0], "
+                       "\"as_requested\": false}"))
+      << json;
+}
+
+TEST(LauncherScheduling, CpuTheMachineDoesNotHaveIsBadInput) {
+  TempDir tmp;
+  const fs::path profile = tmp.path() / "p.yaml";
+  std::ofstream(profile)
+      << "version: 1\nvariables:\n  domain: 0\n  realtime_scheduling: {default: \"off\", "
+         "choices: [\"on\", \"off\"]}\nprocesses:\n  - name: rt\n    exe: launch_fake_service\n"
+         "    scheduling: {policy: fifo, priority: 10, cpus: [0, 1023]}\n";
+  const fs::path run = tmp.path() / "run";
+  Launcher l({"--profile", profile.string(), "--bin-dir", kFake.parent_path().string(), "--run-dir",
+              run.string(), "--set", "realtime_scheduling=on"});
+  EXPECT_EQ(l.wait(), 2);
+  EXPECT_TRUE(contains(l.err(), profile.string() +
+                                    ":8:56: processes[0] (rt).scheduling.cpus[1]: process 'rt' asks "
+                                    "for CPU 1023, which this machine does not have"))
+      << l.err();
+  EXPECT_FALSE(fs::exists(run));
 }

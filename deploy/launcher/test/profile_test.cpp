@@ -94,13 +94,33 @@ TEST(Profile, ToroProfileSimSelectsSimBridgeAsMainAndServicesFirst) {
   EXPECT_EQ(bridge.exe, fs::path("/opt/toro/bin/sim_bridge"));
   const std::string run_dir =
       fs::absolute("runs/20260101T000000Z_sim_stand_lockstep").lexically_normal().string();
-  EXPECT_EQ(bridge.argv,
-            (std::vector<std::string>{"/opt/toro/bin/sim_bridge", "--domain", "0", "--mode", "lockstep",
-                                      "--run-dir", run_dir, "--scenario", "stand", "--ticks", "0", "--set",
-                                      "plant=bullet", "--set", "push=none", "--set", "realtime_max_lag=3",
-                                      "--set", "start_com_dx=0", "--set", "mass_scale=1", "--set",
-                                      "com_offset=0,0,0", "--set", "friction=scenario", "--set",
-                                      "sensor_noise=config"}));
+  EXPECT_EQ(bridge.argv, (std::vector<std::string>{"/opt/toro/bin/sim_bridge",
+                                                   "--domain",
+                                                   "0",
+                                                   "--mode",
+                                                   "lockstep",
+                                                   "--run-dir",
+                                                   run_dir,
+                                                   "--scenario",
+                                                   "stand",
+                                                   "--ticks",
+                                                   "0",
+                                                   "--set",
+                                                   "plant=bullet",
+                                                   "--set",
+                                                   "push=none",
+                                                   "--set",
+                                                   "realtime_max_lag=3",
+                                                   "--set",
+                                                   "start_com_dx=0",
+                                                   "--set",
+                                                   "mass_scale=1",
+                                                   "--set",
+                                                   "com_offset=0,0,0",
+                                                   "--set",
+                                                   "friction=scenario",
+                                                   "--set",
+                                                   "sensor_noise=config"}));
   // dcm_planner: --config "" = the scenario's planner file (planner_config).
   const auto& planner = process(r, "dcm_planner");
   ASSERT_GE(planner.argv.size(), 2u);
@@ -118,15 +138,15 @@ TEST(Profile, ToroProfileSimSelectsSimBridgeAsMainAndServicesFirst) {
 
 TEST(Profile, ToroProfilePassesTheCampaignKnobsToSimBridgeAndThePlannerConfigToDcmPlanner) {
   const Profile p = load_profile(kToroProfile);
-  const ResolvedLaunch r = resolve_launch(
-      p,
-      options_with({{"planner_config", "/tmp/run/dcm_planner_fixed_time.yaml"},
-                    {"start_com_dx", "-0.03"},
-                    {"mass_scale", "1.1"},
-                    {"com_offset", "0.01,0,-0.02"},
-                    {"friction", "0.5"},
-                    {"sensor_noise", "2"}}),
-      {});
+  const ResolvedLaunch r =
+      resolve_launch(p,
+                     options_with({{"planner_config", "/tmp/run/dcm_planner_fixed_time.yaml"},
+                                   {"start_com_dx", "-0.03"},
+                                   {"mass_scale", "1.1"},
+                                   {"com_offset", "0.01,0,-0.02"},
+                                   {"friction", "0.5"},
+                                   {"sensor_noise", "2"}}),
+                     {});
   const auto& planner = process(r, "dcm_planner").argv;
   const auto config = std::find(planner.begin(), planner.end(), "--config");
   ASSERT_NE(config, planner.end());
@@ -385,6 +405,100 @@ INSTANTIATE_TEST_SUITE_P(
         BadProfileCase{"duplicate_key",
                        "version: 1\nprocesses:\n  - {name: a, exe: a, exe: b}\n",
                        {"processes[0].exe", "key given twice"}},
+        BadProfileCase{"scheduling_not_a_mapping",
+                       "version: 1\nvariables: {realtime_scheduling: {default: 'off', choices: ['on', "
+                       "'off']}}\nprocesses:\n"
+                       "  - {name: a, exe: a, scheduling: fifo}\n",
+                       {"bad.yaml:4:35: processes[0] (a).scheduling: expected a mapping"}},
+        BadProfileCase{"scheduling_empty",
+                       "version: 1\nvariables: {realtime_scheduling: {default: 'off', choices: ['on', "
+                       "'off']}}\nprocesses:\n"
+                       "  - {name: a, exe: a, scheduling: {}}\n",
+                       {"bad.yaml:4:35: processes[0] (a).scheduling: expected at least one of"}},
+        BadProfileCase{"scheduling_unknown_key",
+                       "version: 1\nvariables: {realtime_scheduling: {default: 'off', choices: ['on', "
+                       "'off']}}\nprocesses:\n"
+                       "  - name: a\n    exe: a\n    scheduling: {policy: fifo, priority: 5, nice: -5}\n",
+                       {"bad.yaml:6:45: processes[0] (a).scheduling.nice: unknown key 'nice'",
+                        "allowed: policy, priority, cpus, mlockall"}},
+        BadProfileCase{
+            "scheduling_bad_policy",
+            "version: 1\nvariables: {realtime_scheduling: {default: 'off', choices: ['on', "
+            "'off']}}\nprocesses:\n"
+            "  - {name: a, exe: a, scheduling: {policy: rr, priority: 5}}\n",
+            {"bad.yaml:4:44: processes[0] (a).scheduling.policy: invalid value 'rr' (expected fifo|other)"}},
+        BadProfileCase{"scheduling_fifo_without_priority",
+                       "version: 1\nvariables: {realtime_scheduling: {default: 'off', choices: ['on', "
+                       "'off']}}\nprocesses:\n"
+                       "  - {name: a, exe: a, scheduling: {policy: fifo}}\n",
+                       {"processes[0] (a).scheduling: policy: fifo needs a priority (1..99)"}},
+        BadProfileCase{"scheduling_priority_with_other",
+                       "version: 1\nvariables: {realtime_scheduling: {default: 'off', choices: ['on', "
+                       "'off']}}\nprocesses:\n"
+                       "  - {name: a, exe: a, scheduling: {priority: 5}}\n",
+                       {"processes[0] (a).scheduling.priority: only allowed with policy: fifo"}},
+        BadProfileCase{"scheduling_priority_too_high",
+                       "version: 1\nvariables: {realtime_scheduling: {default: 'off', choices: ['on', "
+                       "'off']}}\nprocesses:\n"
+                       "  - {name: a, exe: a, scheduling: {policy: fifo, priority: 100}}\n",
+                       {"bad.yaml:4:60: processes[0] (a).scheduling.priority: 100 is out of range [1, 99]"}},
+        BadProfileCase{"scheduling_priority_zero",
+                       "version: 1\nvariables: {realtime_scheduling: {default: 'off', choices: ['on', "
+                       "'off']}}\nprocesses:\n"
+                       "  - {name: a, exe: a, scheduling: {policy: fifo, priority: 0}}\n",
+                       {"processes[0] (a).scheduling.priority: 0 is out of range [1, 99]"}},
+        BadProfileCase{"scheduling_priority_not_int",
+                       "version: 1\nvariables: {realtime_scheduling: {default: 'off', choices: ['on', "
+                       "'off']}}\nprocesses:\n"
+                       "  - {name: a, exe: a, scheduling: {policy: fifo, priority: high}}\n",
+                       {"processes[0] (a).scheduling.priority: 'high' is not an integer"}},
+        BadProfileCase{"scheduling_cpus_not_a_list",
+                       "version: 1\nvariables: {realtime_scheduling: {default: 'off', choices: ['on', "
+                       "'off']}}\nprocesses:\n"
+                       "  - {name: a, exe: a, scheduling: {cpus: 1}}\n",
+                       {"processes[0] (a).scheduling.cpus: expected a non-empty list of CPU indices"}},
+        BadProfileCase{"scheduling_cpus_empty",
+                       "version: 1\nvariables: {realtime_scheduling: {default: 'off', choices: ['on', "
+                       "'off']}}\nprocesses:\n"
+                       "  - {name: a, exe: a, scheduling: {cpus: []}}\n",
+                       {"processes[0] (a).scheduling.cpus: expected a non-empty list"}},
+        BadProfileCase{"scheduling_cpu_negative",
+                       "version: 1\nvariables: {realtime_scheduling: {default: 'off', choices: ['on', "
+                       "'off']}}\nprocesses:\n"
+                       "  - {name: a, exe: a, scheduling: {cpus: [0, -1]}}\n",
+                       {"bad.yaml:4:46: processes[0] (a).scheduling.cpus[1]: -1 is out of range [0, 1023]"}},
+        BadProfileCase{"scheduling_cpu_twice",
+                       "version: 1\nvariables: {realtime_scheduling: {default: 'off', choices: ['on', "
+                       "'off']}}\nprocesses:\n"
+                       "  - {name: a, exe: a, scheduling: {cpus: [1, 1]}}\n",
+                       {"processes[0] (a).scheduling.cpus[1]: CPU 1 listed twice"}},
+        BadProfileCase{"scheduling_mlockall_not_bool",
+                       "version: 1\nvariables: {realtime_scheduling: {default: 'off', choices: ['on', "
+                       "'off']}}\nprocesses:\n"
+                       "  - {name: a, exe: a, scheduling: {mlockall: yes}}\n",
+                       {"processes[0] (a).scheduling.mlockall: invalid value 'yes' (expected true|false)"}},
+        BadProfileCase{"scheduling_without_realtime_scheduling_variable",
+                       "version: 1\nprocesses:\n  - {name: a, exe: a, scheduling: {mlockall: true}}\n",
+                       {"bad.yaml:3:35: processes[0] (a).scheduling:", "variable 'realtime_scheduling'",
+                        "{default: off, choices: [on, off]}"}},
+        BadProfileCase{
+            "realtime_scheduling_wrong_choices",
+            "version: 1\nvariables:\n  realtime_scheduling: {default: 'yes', choices: ['yes', 'no']}\n"
+            "processes: [{name: a, exe: a}]\n",
+            {"bad.yaml:3:3: variables.realtime_scheduling:", "{default: off, choices: [on, off]}"}},
+        BadProfileCase{
+            "realtime_scheduling_without_choices",
+            "version: 1\nvariables:\n  realtime_scheduling: 'off'\nprocesses: [{name: a, exe: a}]\n",
+            {"variables.realtime_scheduling:", "must be declared as"}},
+        BadProfileCase{
+            "env_sets_mlockall",
+            "version: 1\nprocesses: [{name: a, exe: a, env: {TORO_MLOCKALL: '1'}}]\n",
+            {"processes[0] (a).env.TORO_MLOCKALL", "set by the launcher (from scheduling.mlockall)"}},
+        BadProfileCase{
+            "scheduling_in_defaults",
+            "version: 1\nvariables: {realtime_scheduling: {default: 'off', choices: ['on', 'off']}}\n"
+            "defaults: {scheduling: {mlockall: true}}\nprocesses:\n  - {name: a, exe: a}\n",
+            {"defaults.scheduling", "unknown key"}},
         BadProfileCase{"yaml_syntax", "version: 1\nprocesses: [\n  {name: a\n", {"YAML syntax error"}},
         BadProfileCase{"not_a_mapping", "- just\n- a list\n", {"(top level)", "a profile is a mapping"}}),
     [](const ::testing::TestParamInfo<BadProfileCase>& info) { return std::string(info.param.label); });
@@ -457,4 +571,101 @@ TEST(Profile, ResolveRequiresDomainVariable) {
   EXPECT_THROW(resolve_launch(p, options_with(), {}), ProfileError);
   const Profile ok = load_profile(dir.write("ok.yaml", kMinimal));
   EXPECT_EQ(names(resolve_launch(ok, options_with(), {})), std::vector<std::string>{"a"});
+}
+
+TEST(Profile, ToroProfileSchedulingIsOffByDefaultAndPutsTheChainAtOneFifoPriority) {
+  const Profile p = load_profile(kToroProfile);
+  const ResolvedLaunch off = resolve_launch(p, options_with(), {});
+  for (const auto& proc : off.processes) {
+    EXPECT_FALSE(proc.scheduling) << proc.name;
+    EXPECT_EQ(env_of(proc.env, "TORO_MLOCKALL"), "(unset)") << proc.name;
+  }
+  for (const char* bridge : {"sim", "can"}) {
+    LaunchOptions o = options_with({{"realtime_scheduling", "on"}, {"bridge", bridge}});
+    o.cpu_count = 2;  // the profile must work on the 2-core test machines: it pins nothing
+    const ResolvedLaunch on = resolve_launch(p, o, {});
+    const std::string main = std::string(bridge) == "sim" ? "sim_bridge" : "hw_bridge";
+    ASSERT_TRUE(process(on, main).scheduling) << main;
+    const int top = process(on, main).scheduling->priority;
+    for (const auto& proc : on.processes) {
+      ASSERT_TRUE(proc.scheduling) << proc.name;
+      EXPECT_EQ(proc.scheduling->policy, SchedPolicy::kFifo) << proc.name;
+      EXPECT_TRUE(proc.scheduling->cpus.empty()) << proc.name;
+      EXPECT_TRUE(proc.scheduling->mlockall) << proc.name;
+      EXPECT_EQ(env_of(proc.env, "TORO_MLOCKALL"), "1") << proc.name;
+      // One priority for the whole tick chain (measured best on 2 cores, see toro.yaml), below 99.
+      EXPECT_EQ(proc.scheduling->priority, top) << proc.name;
+      EXPECT_LT(proc.scheduling->priority, 99) << proc.name;
+    }
+  }
+  try {
+    resolve_launch(p, options_with({{"realtime_scheduling", "yes"}}), {});
+    FAIL() << "realtime_scheduling=yes accepted";
+  } catch (const ProfileError& e) {
+    EXPECT_NE(std::string(e.what()).find("'realtime_scheduling' is not one of: on, off"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Profile, SchedulingEntriesAreParsedAndAppliedOnlyWithRealtimeSchedulingOn) {
+  TempDir dir;
+  const fs::path f = dir.write("rt.yaml", R"(version: 1
+variables:
+  domain: 0
+  realtime_scheduling: {default: "off", choices: ["on", "off"]}
+processes:
+  - name: fast
+    exe: a
+    scheduling: {policy: fifo, priority: 40, cpus: [1, 0], mlockall: true}
+  - name: pinned
+    exe: a
+    env: {X: y}
+    scheduling:
+      policy: other
+      cpus: [1]
+      mlockall: false
+  - name: plain
+    exe: a
+)");
+  const Profile p = load_profile(f);
+  ASSERT_TRUE(p.find_process("fast")->scheduling);
+  const SchedulingSpec& fast = *p.find_process("fast")->scheduling;
+  EXPECT_EQ(fast.policy, SchedPolicy::kFifo);
+  EXPECT_EQ(fast.priority, 40);
+  EXPECT_EQ(fast.cpus, (std::vector<int>{1, 0}));
+  EXPECT_TRUE(fast.mlockall);
+  EXPECT_FALSE(p.find_process("plain")->scheduling);
+
+  const ResolvedLaunch off = resolve_launch(p, options_with(), {});
+  for (const auto& proc : off.processes) EXPECT_FALSE(proc.scheduling) << proc.name;
+  EXPECT_EQ(env_of(process(off, "fast").env, "TORO_MLOCKALL"), "(unset)");
+
+  LaunchOptions o = options_with({{"realtime_scheduling", "on"}});
+  o.cpu_count = 2;
+  const ResolvedLaunch on = resolve_launch(p, o, {});
+  ASSERT_TRUE(process(on, "fast").scheduling);
+  EXPECT_EQ(process(on, "fast").scheduling->priority, 40);
+  EXPECT_EQ(env_of(process(on, "fast").env, "TORO_MLOCKALL"), "1");
+  ASSERT_TRUE(process(on, "pinned").scheduling);
+  EXPECT_EQ(process(on, "pinned").scheduling->policy, SchedPolicy::kOther);
+  EXPECT_EQ(process(on, "pinned").scheduling->priority, 0);
+  EXPECT_EQ(process(on, "pinned").scheduling->cpus, std::vector<int>{1});
+  EXPECT_EQ(process(on, "pinned").env, (std::vector<std::pair<std::string, std::string>>{{"X", "y"}}));
+  EXPECT_FALSE(process(on, "plain").scheduling);
+
+  // A CPU the machine does not have: an error naming the file, line, key, process and value -- but
+  // only when the entries are used.
+  o.cpu_count = 1;
+  try {
+    resolve_launch(p, o, {});
+    FAIL() << "CPU 1 accepted on a 1-CPU machine";
+  } catch (const ProfileError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              f.string() +
+                  ":8:53: processes[0] (fast).scheduling.cpus[0]: process 'fast' asks for CPU 1, "
+                  "which this machine does not have (it has 1 CPU: 0..0)");
+  }
+  LaunchOptions off_one_cpu = options_with();
+  off_one_cpu.cpu_count = 1;
+  EXPECT_NO_THROW(resolve_launch(p, off_one_cpu, {}));
 }

@@ -46,6 +46,17 @@ struct Condition {
 enum class RestartPolicy { kNever, kOnFailure };
 enum class Role { kService, kMain };
 
+enum class SchedPolicy { kOther, kFifo };
+
+// A process's `scheduling:` entry (applied only with realtime_scheduling=on).
+struct SchedulingSpec {
+  SchedPolicy policy = SchedPolicy::kOther;
+  int priority = 0;       // 1..99 with kFifo, 0 with kOther
+  std::vector<int> cpus;  // CPU indices for the affinity mask; empty = not pinned
+  bool mlockall = false;  // passed to the process as TORO_MLOCKALL=1 (mlockall does not survive exec)
+  std::vector<std::string> cpu_where;  // "file:line:col: key.path" of each cpus entry, for messages
+};
+
 struct ProcessSpec {
   std::string name;
   std::string exe;                                       // template; a bare name is looked up in the bin dir
@@ -58,6 +69,7 @@ struct ProcessSpec {
   RestartPolicy restart = RestartPolicy::kNever;
   int max_restarts = 3;
   int restart_delay_ms = 1000;
+  std::optional<SchedulingSpec> scheduling;
   std::string description;
   std::string where;  // "file:line:col: processes[i] (name)", for messages
 };
@@ -87,6 +99,14 @@ inline constexpr const char* kBuiltinVariables[] = {"run_dir", "bin_dir", "profi
 inline constexpr const char* kDomainEnv = "TORO_DOMAIN_ID";
 inline constexpr const char* kQosEnv = "FASTRTPS_DEFAULT_PROFILES_FILE";
 inline constexpr const char* kRunDirEnv = "TORO_RUN_DIR";
+// Set to "1" for a process whose scheduling entry asks for mlockall (common/node's runMain honours it).
+inline constexpr const char* kMlockallEnv = "TORO_MLOCKALL";
+
+// The profile variable (choices on|off) that switches every process's `scheduling:` entry on.
+inline constexpr const char* kRealtimeSchedulingVariable = "realtime_scheduling";
+
+// "fifo" / "other".
+const char* sched_policy_name(SchedPolicy policy);
 
 // What the command line adds to a profile.
 struct LaunchOptions {
@@ -101,6 +121,7 @@ struct LaunchOptions {
   std::filesystem::path bin_dir;           // absolute
   std::vector<std::string> force_restart;  // processes whose policy becomes on-failure
   std::string utc_timestamp;               // e.g. 20261213T132125Z, used by ${utc_timestamp}
+  int cpu_count = 0;                       // CPUs that scheduling.cpus may name; 0 = this machine's
 };
 
 struct ResolvedProcess {
@@ -114,6 +135,9 @@ struct ResolvedProcess {
   RestartPolicy restart = RestartPolicy::kNever;
   int max_restarts = 0;
   int restart_delay_ms = 0;
+  // Set only with realtime_scheduling=on and a `scheduling:` entry; otherwise the process inherits the
+  // launcher's scheduling, as without the entry.
+  std::optional<SchedulingSpec> scheduling;
   bool exe_found = false;
 };
 
@@ -138,7 +162,8 @@ struct ResolvedLaunch {
 // Applies the command line to a profile: variable values (command line > environment > default),
 // `when:` filtering, substitution, executable lookup. `getenv` is injectable for tests. Throws
 // ProfileError for unknown variables, values outside a variable's type/choices, unknown --restart
-// names and more than one active main process. Missing executables are reported through
+// names, more than one active main process and (with realtime_scheduling=on) scheduling.cpus entries
+// naming a CPU the machine does not have. Missing executables are reported through
 // ResolvedProcess::exe_found, not thrown, so that --dry-run can still print the command lines.
 ResolvedLaunch resolve_launch(const Profile& profile, const LaunchOptions& options,
                               const std::map<std::string, std::string>& environment);

@@ -62,7 +62,9 @@ class Runtime {
 };
 
 /// Runs `body` with the process's options, turning exceptions at start-up into a message on stderr and
-/// exit code 2 (bad input) or 1 (runtime failure). Installs the shutdown handlers.
+/// exit code 2 (bad input) or 1 (runtime failure). Installs the shutdown handlers. With TORO_MLOCKALL=1 in
+/// the environment (toro_launch sets it from a profile's scheduling.mlockall) it first calls
+/// mlockall(MCL_CURRENT | MCL_FUTURE), warning on stderr and going on if that is refused.
 int runMain(const std::string& process_name, int argc, char** argv, bool is_bridge,
             const std::function<int(const NodeOptions&)>& body);
 
