@@ -226,7 +226,7 @@ std::string repoDir() {
 // Runs the chain on the Bullet plant and writes the report. `extra` are more launcher arguments.
 ChainRun runChain(const std::string& name, int domain_salt, const std::string& scenario, int ticks,
                   const std::vector<std::string>& extra, const std::string& mode,
-                  std::chrono::seconds timeout, const std::vector<std::string>& launch_prefix) {
+                  std::chrono::seconds timeout) {
   ChainRun r;
   r.dir = freshDir(name);
   std::vector<std::string> args = {"--profile",  repoDir() + "/deploy/profiles/toro.yaml",
@@ -239,13 +239,7 @@ ChainRun runChain(const std::string& name, int domain_salt, const std::string& s
                                    "--set",      "plant=bullet",
                                    "--set",      "controller=chain"};
   args.insert(args.end(), extra.begin(), extra.end());
-  std::string exe = launcherExe();
-  if (!launch_prefix.empty()) {
-    args.insert(args.begin(), exe);
-    args.insert(args.begin(), launch_prefix.begin() + 1, launch_prefix.end());
-    exe = launch_prefix.front();
-  }
-  Child launcher(exe, args, r.dir + "/launcher.out");
+  Child launcher(launcherExe(), args, r.dir + "/launcher.out");
   const auto code = launcher.wait(timeout);
   EXPECT_TRUE(code.has_value()) << "the launcher did not finish in time; run folder " << r.dir;
   if (!code) return r;
@@ -268,18 +262,6 @@ ChainRun runChain(const std::string& name, int domain_salt, const std::string& s
     r.cam = readRecording(r.dir + "/recording/cam.csv");
   r.summary = readFile(r.dir + "/summary.json");
   return r;
-}
-
-std::vector<std::string> realtimeSchedulingPrefix(int priority) {
-  const std::string chrt = "/usr/bin/chrt";
-  if (std::filesystem::exists(chrt)) {
-    Child probe(chrt, {"-f", "1", "/bin/true"}, freshDir("chrt_probe") + "/probe.out");
-    const auto rc = probe.wait(std::chrono::seconds(10));
-    if (rc && *rc == 0) return {chrt, "-f", std::to_string(priority)};
-  }
-  std::cerr << "harness: SCHED_FIFO not available (no /usr/bin/chrt or no privilege): the realtime run goes on "
-               "with normal scheduling\n";
-  return {};
 }
 
 }  // namespace toro::test

@@ -84,13 +84,8 @@ struct ChainRun {
 /// folder. `extra` are more launcher arguments. Failures are reported with gtest's EXPECT_*.
 ChainRun runChain(const std::string& name, int domain_salt, const std::string& scenario, int ticks,
                   const std::vector<std::string>& extra = {}, const std::string& mode = "lockstep",
-                  std::chrono::seconds timeout = std::chrono::seconds(300),
-                  const std::vector<std::string>& launch_prefix = {});
+                  std::chrono::seconds timeout = std::chrono::seconds(300));
 
-/// {"/usr/bin/chrt", "-f", PRIORITY} when this process may use SCHED_FIFO (root, or CAP_SYS_NICE: checked
-/// by running `chrt -f 1 true`), else {} with a warning on stderr: the prefix that starts the launcher
-/// (and so every process it starts) with real-time scheduling, as on the robot PC.
-std::vector<std::string> realtimeSchedulingPrefix(int priority);
 
 std::string launcherExe();
 std::string binDir();
