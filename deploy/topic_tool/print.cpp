@@ -75,10 +75,50 @@ void print(std::ostream& os, const msg::EstimatedState& s) {
   seq(os, "joint_velocity", s.joint_velocity());
 }
 
+const char* phaseName(msg::StandUpPhase p) {
+  switch (p) {
+    case msg::PHASE_IDLE:
+      return "IDLE";
+    case msg::PHASE_HOLD:
+      return "HOLD";
+    case msg::PHASE_PUSH:
+      return "PUSH";
+    case msg::PHASE_RISE:
+      return "RISE";
+    case msg::PHASE_STANDING:
+      return "STANDING";
+    case msg::PHASE_ABORT:
+      return "ABORT";
+  }
+  return "?";
+}
+const char* switchCauseName(msg::SwitchCause c) {
+  switch (c) {
+    case msg::SWITCH_NOT_REACHED:
+      return "not_reached";
+    case msg::SWITCH_DCM_CONDITION:
+      return "dcm_condition";
+    case msg::SWITCH_FIXED_TIME:
+      return "fixed_time";
+  }
+  return "?";
+}
+const char* detachCauseName(msg::DetachCause c) {
+  switch (c) {
+    case msg::DETACH_NOT_YET:
+      return "not_yet";
+    case msg::DETACH_SINGULARITY:
+      return "singularity";
+    case msg::DETACH_SWITCH:
+      return "switch";
+  }
+  return "?";
+}
+
 void print(std::ostream& os, const msg::PlannerCommand& s) {
   prec(os);
   header(os, "PlannerCommand", s.header());
-  os << "  phase: " << static_cast<int>(s.phase()) << "\n";
+  os << "  phase: " << phaseName(s.phase()) << "\n";
   flags(os, "active_contacts", s.active_contacts());
   os << "  com_position_ref: " << s.com_position_ref() << "\n  com_velocity_ref: " << s.com_velocity_ref()
      << "\n  com_acceleration_ref: " << s.com_acceleration_ref() << "\n";
@@ -88,7 +128,12 @@ void print(std::ostream& os, const msg::PlannerCommand& s) {
   const auto& d = s.switch_diagnostics();
   os << "  switch: {dcm_cutoff: " << d.dcm_cutoff() << ", vrp_final: " << d.vrp_final() << ", alpha: " << d.alpha()
      << ", horizon: " << d.horizon() << ", condition: " << d.condition()
-     << ", arm_singularity: " << (d.arm_singularity() ? "true" : "false") << ", switch_time: " << d.switch_time() << "}\n";
+     << ", arm_singularity: " << (d.arm_singularity() ? "true" : "false") << ", elbow_angle_min: " << d.elbow_angle_min()
+     << ", command_time: " << d.command_time() << ", switch_time: " << d.switch_time()
+     << ", switch_cause: " << switchCauseName(d.switch_cause()) << ", detach_time: " << d.detach_time()
+     << ", detach_cause: " << detachCauseName(d.detach_cause()) << ", standing_time: " << d.standing_time()
+     << ", push_saturated: " << (d.push_saturated() ? "true" : "false") << ", rise_height: " << d.rise_height()
+     << "}\n";
   seq(os, "joint_position_ref", s.joint_position_ref());
 }
 

@@ -36,6 +36,21 @@ msg::StandUpPhase toMsg(planning::Phase p) noexcept {
   return msg::PHASE_ABORT;
 }
 
+// The IDL has no push-timeout cause: a push that ended by push.max_duration never met its condition
+// (SWITCH_NOT_REACHED on the topic; planner.csv and the report keep the timeout apart).
+msg::SwitchCause toMsg(planning::SwitchCause c) noexcept {
+  switch (c) {
+    case planning::SwitchCause::kDcmCondition:
+      return msg::SWITCH_DCM_CONDITION;
+    case planning::SwitchCause::kFixedTime:
+      return msg::SWITCH_FIXED_TIME;
+    case planning::SwitchCause::kNotReached:
+    case planning::SwitchCause::kPushTimeout:
+      return msg::SWITCH_NOT_REACHED;
+  }
+  return msg::SWITCH_NOT_REACHED;
+}
+
 void toInput(const msg::EstimatedState& e, planning::PlannerInput& in) noexcept {
   in.time = e.header().time();
   in.estimate_valid = e.valid();
@@ -76,7 +91,7 @@ void toMsg(const planning::PlannerOutput& p, const planning::PhasePlanner& plann
   d.elbow_angle_min(p.elbow_angle_min);
   d.command_time(planner.commandTime());
   d.switch_time(planner.switchTime());
-  d.switch_cause(static_cast<msg::SwitchCause>(planner.switchCause()));
+  d.switch_cause(toMsg(planner.switchCause()));
   d.detach_time(planner.detachTime());
   d.detach_cause(static_cast<msg::DetachCause>(planner.detachCause()));
   d.standing_time(planner.standingTime());
