@@ -149,6 +149,19 @@ def marks(ax, s):
         ax.axvline(standing, color="g", linestyle=":", linewidth=0.8, label="standing")
 
 
+def pitch_deg(qx, qy, qz, qw):
+    """Pitch [deg] of unit quaternions (x, y, z, w) (arrays): the y rotation of the z-y-x Euler angles."""
+    return np.degrees(np.arcsin(np.clip(2 * (qw * qy - qz * qx), -1, 1)))
+
+
+def finish(axes, s):
+    """Phase marks, the time label and the legend on every axis."""
+    for a in axes:
+        marks(a, s)
+        a.set_xlabel("time [s]")
+        a.legend(loc="best", fontsize=8)
+
+
 def plot(run, s):
     import matplotlib
     matplotlib.use("Agg")
@@ -219,31 +232,22 @@ def plot(run, s):
     ax[0].set_ylabel(r"$l_{c,y}$ [kg m$^2$/s]")
     ax[1].plot(t, p["cam_rate_ref_y"], "r", label=r"$\tau_y^{ref}$")
     ax[1].set_ylabel(r"$\tau_y^{ref}$ [N m]")
-    for a in ax:
-        marks(a, s)
-        a.set_xlabel("time [s]")
-        a.legend(loc="best", fontsize=8)
+    finish(ax, s)
     ax[0].set_title("Centroidal angular momentum (cf. Fig. 8)")
     save(fig, "fig8_cam.png")
 
     # Fig. 9: waist pitch and elbows: reference, command, measured.
     fig, ax = plt.subplots(2, 1, figsize=(8, 6))
-    qx, qy, qz, qw = (p["waist_ref_q" + c] for c in "xyzw")
-    ref_pitch = np.arcsin(np.clip(2 * (qw * qy - qz * qx), -1, 1))
-    mx, my, mz, mw = (g["base_q" + c] for c in "xyzw")
-    ax[0].plot(t, np.degrees(ref_pitch), "y--", label="reference")
+    ax[0].plot(t, pitch_deg(*(p["waist_ref_q" + c] for c in "xyzw")), "y--", label="reference")
     if cam is not None and "waist_cmd_qw" in cam.dtype.names:
-        cx, cy, cz, cw = (by_tick(cam, s["ticks"], "waist_cmd_q" + c) for c in "xyzw")
-        ax[0].plot(t, np.degrees(np.arcsin(np.clip(2 * (cw * cy - cz * cx), -1, 1))), "r", label="command (CAM QP)")
-    ax[0].plot(t, np.degrees(np.arcsin(np.clip(2 * (mw * my - mz * mx), -1, 1))), "b", label="measured")
+        ax[0].plot(t, pitch_deg(*(by_tick(cam, s["ticks"], "waist_cmd_q" + c) for c in "xyzw")), "r",
+                   label="command (CAM QP)")
+    ax[0].plot(t, pitch_deg(*(g["base_q" + c] for c in "xyzw")), "b", label="measured")
     ax[0].set_ylabel("waist pitch [deg]")
     ax[1].plot(t, np.degrees(p["elbow_min"]), "b", label="smaller elbow angle")
     ax[1].axhline(40.0, color="r", linestyle="--", label="singularity threshold")
     ax[1].set_ylabel("elbow [deg]")
-    for a in ax:
-        marks(a, s)
-        a.set_xlabel("time [s]")
-        a.legend(loc="best", fontsize=8)
+    finish(ax, s)
     ax[0].set_title("Waist and arms (cf. Fig. 9)")
     save(fig, "fig9_waist_elbows.png")
 

@@ -17,7 +17,6 @@
 #include <toro/model/model.hpp>
 
 #include "toro/cam_optimizer/optimizer.hpp"
-#include "toro/node/convert.hpp"
 #include "toro/node/eigen_convert.hpp"
 #include "toro/node/stage.hpp"
 #include "toro/recording/csv_recorder.hpp"
@@ -69,8 +68,7 @@ void toMsg(const cam::MotionOutput& r, msg::MotionCommand& out) {
   set(out.com_velocity_cmd(), r.com_velocity);
   set(out.com_acceleration_cmd(), r.com_acceleration);
   out.com_impedance_mask() = r.com_impedance_mask;
-  const Eigen::Quaterniond& w = r.waist_orientation;
-  node::set(out.waist_orientation_cmd(), Quat{w.x(), w.y(), w.z(), w.w()});
+  set(out.waist_orientation_cmd(), r.waist_orientation);
   set(out.waist_angular_velocity_cmd(), r.waist_angular_velocity);
   out.joint_position_cmd().assign(r.joint_position.data(), r.joint_position.data() + kNumJoints);
   out.joint_velocity_cmd().assign(r.joint_velocity.data(), r.joint_velocity.data() + kNumJoints);

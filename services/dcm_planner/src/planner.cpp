@@ -27,6 +27,12 @@ double yawOf(const Quat& q) noexcept {
   return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
 }
 
+// Upright (no roll, no pitch) with the heading of q.
+Quat uprightWithHeadingOf(const Quat& q) noexcept {
+  const double yaw = yawOf(q);
+  return {0.0, 0.0, std::sin(0.5 * yaw), std::cos(0.5 * yaw)};
+}
+
 }  // namespace
 
 const char* toString(Phase p) noexcept {
@@ -159,7 +165,6 @@ StartVerdict PhasePlanner::requestStart() noexcept {
 }
 
 void PhasePlanner::startPush(const PlannerInput& in) noexcept {
-  const StandUpConfig& u = config_.standup;
   phase_ = Phase::Push;
   command_time_ = in.time;
   // eq. (11): push toward the feet, against the side the CoM starts on.
@@ -171,10 +176,7 @@ void PhasePlanner::startPush(const PlannerInput& in) noexcept {
   saturation_count_ = 0;
   last_pendulum_ = pendulumHeight(pendulum_length_, in.com.x, in.com_velocity.x, 0.0);
   waist_start_ = waist_ref_;
-  const Quat& b = waist_ref_;
-  const double yaw = std::atan2(2.0 * (b.w * b.z + b.x * b.y), 1.0 - 2.0 * (b.y * b.y + b.z * b.z));
-  waist_upright_ = {0.0, 0.0, std::sin(0.5 * yaw), std::cos(0.5 * yaw)};
-  (void)u;
+  waist_upright_ = uprightWithHeadingOf(waist_ref_);
 }
 
 void PhasePlanner::detachHands(const PlannerInput& in, DetachCause cause) noexcept {
@@ -242,7 +244,7 @@ void PhasePlanner::armReferences(double t, PlannerOutput& out) const noexcept {
   }
 }
 
-void PhasePlanner::diagnostics(const PlannerInput& in, PlannerOutput& out) const noexcept {
+void PhasePlanner::switchDiagnostics(const PlannerInput& in, PlannerOutput& out) const noexcept {
   const StandUpConfig& u = config_.standup;
   out.horizon = u.horizon;
   out.alpha = switchAlpha(in.dcm_time_constant, u.horizon);
@@ -253,8 +255,6 @@ void PhasePlanner::diagnostics(const PlannerInput& in, PlannerOutput& out) const
   out.condition = switchCondition(out.dcm_cutoff.x, in.dcm.x, out.vrp_final.x);  // eq. (17)
   out.elbow_angle_min = std::min(in.q[kRightElbow], in.q[kLeftElbow]);
   out.arm_singularity = out.elbow_angle_min < u.elbow_threshold;
-  out.push_saturated = push_held_;
-  out.cam_region = cam_law_.region();
 }
 
 bool PhasePlanner::riseSettled(const PlannerInput& in) const noexcept {
@@ -330,8 +330,7 @@ void PhasePlanner::step(const PlannerInput& in, PlannerOutput& out) noexcept {
     if (config_.stand_mode == StandMode::kTransition) {
       segment_.goal = {config_.target_x, config_.target_y,
                        config_.target_height > 0 ? config_.target_height : in.com.z};
-      const double yaw = yawOf(in.base_orientation);
-      waist_ref_ = {0.0, 0.0, std::sin(0.5 * yaw), std::cos(0.5 * yaw)};
+      waist_ref_ = uprightWithHeadingOf(in.base_orientation);
     } else {
       segment_.goal = in.com;
       // Hold the whole posture, the pelvis's lean included: an upright reference would make the waist
@@ -362,12 +361,11 @@ void PhasePlanner::step(const PlannerInput& in, PlannerOutput& out) noexcept {
     start_requested_ = false;
     startPush(in);
   }
+  switchDiagnostics(in, out);  // from this tick's input only: evaluated every tick, used by the switch
   if (phase_ == Phase::Push) {
-    PlannerOutput probe;
-    diagnostics(in, probe);
     const double elapsed = in.time - command_time_;
-    if (probe.arm_singularity) detachHands(in, DetachCause::kSingularity);
-    const bool by_condition = u.switch_mode == SwitchMode::kDcmCondition && probe.condition > 0.0;
+    if (out.arm_singularity) detachHands(in, DetachCause::kSingularity);
+    const bool by_condition = u.switch_mode == SwitchMode::kDcmCondition && out.condition > 0.0;
     const bool by_time = u.switch_mode == SwitchMode::kFixedTime && elapsed >= u.fixed_switch_time;
     if (by_condition || by_time || elapsed >= u.push_max_duration) {
       switch_cause_ = by_condition ? SwitchCause::kDcmCondition
@@ -401,7 +399,8 @@ void PhasePlanner::step(const PlannerInput& in, PlannerOutput& out) noexcept {
   }
   waistReference(in.time, out);
   armReferences(in.time, out);
-  diagnostics(in, out);
+  out.push_saturated = push_held_;
+  out.cam_region = cam_law_.region();
   last_ = out;
 }
 

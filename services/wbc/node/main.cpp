@@ -24,7 +24,6 @@
 #include <toro/core/robot_layout.hpp>
 #include <toro/model/model.hpp>
 
-#include "toro/node/convert.hpp"
 #include "toro/node/eigen_convert.hpp"
 #include "toro/node/stage.hpp"
 #include "toro/recording/csv_recorder.hpp"

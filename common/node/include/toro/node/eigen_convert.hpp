@@ -21,6 +21,12 @@ inline void set(msg::Vector3& out, const Eigen::Vector3d& v) noexcept {
   out.y(v.y());
   out.z(v.z());
 }
+inline void set(msg::Quaternion& out, const Eigen::Quaterniond& q) noexcept {
+  out.x(q.x());
+  out.y(q.y());
+  out.z(q.z());
+  out.w(q.w());
+}
 
 /// The estimate as the model's state: q (7 + n) = [base position, base quaternion x y z w, joints],
 /// v (6 + n) = [base linear velocity (world), base angular velocity (world), joint rates]. Returns false

@@ -210,7 +210,7 @@ class PhasePlanner {
   void riseReferences(const PlannerInput& in, double dt, PlannerOutput& out) noexcept;
   void waistReference(double t, PlannerOutput& out) const noexcept;
   void armReferences(double t, PlannerOutput& out) const noexcept;
-  void diagnostics(const PlannerInput& in, PlannerOutput& out) const noexcept;
+  void switchDiagnostics(const PlannerInput& in, PlannerOutput& out) const noexcept;
   bool riseSettled(const PlannerInput& in) const noexcept;
 
   PlannerConfig config_;
