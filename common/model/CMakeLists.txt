@@ -11,9 +11,12 @@ add_library(toro_model
   src/configuration.cpp
   src/kinematics.cpp
   src/dynamics.cpp
-  src/centroidal.cpp)
+  src/centroidal.cpp
+  src/robot_model.cpp)
 target_include_directories(toro_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(toro_model PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2)
+# robot_model.cpp checks the URDF against the bus layout (header-only part of toro_core).
+target_include_directories(toro_model PRIVATE ${TORO_SOURCE_DIR}/common/core/include)
 set_target_properties(toro_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
 toro_set_warnings(toro_model)
 

@@ -11,15 +11,21 @@ else()
 endif()
 set(TORO_WBC_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/config CACHE PATH "wbc scenario configuration files" FORCE)
 
-add_library(toro_wbc STATIC src/config.cpp src/whole_body_controller.cpp)
+add_library(toro_wbc STATIC src/config.cpp src/whole_body_controller.cpp src/tick.cpp)
 add_library(toro::wbc ALIAS toro_wbc)
 target_include_directories(toro_wbc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(toro_wbc PUBLIC toro_model toro_qp toro_core Eigen3::Eigen PRIVATE yaml-cpp)
 target_compile_features(toro_wbc PUBLIC cxx_std_20)
 toro_set_warnings(toro_wbc)
 
+# The one conversion between the node's messages and the library's types (tested on its own).
+add_library(toro_wbc_convert STATIC node/convert.cpp)
+target_include_directories(toro_wbc_convert PUBLIC node)
+target_link_libraries(toro_wbc_convert PUBLIC toro_wbc toro_node)
+toro_set_warnings(toro_wbc_convert)
+
 add_executable(wbc node/main.cpp)
-target_link_libraries(wbc PRIVATE toro_wbc toro_node toro_recording)
+target_link_libraries(wbc PRIVATE toro_wbc_convert toro_recording)
 target_compile_definitions(wbc PRIVATE TORO_URDF_PATH="${_wbc_urdf}" TORO_WBC_CONFIG_DIR="${TORO_WBC_CONFIG_DIR}")
 toro_set_warnings(wbc)
 

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <stdexcept>
 
@@ -20,6 +21,26 @@ std::optional<double> parseFiniteNumber(const std::string& text) {
   }
   if (used != text.size() || !std::isfinite(v)) return std::nullopt;
   return v;
+}
+
+std::string scenarioName(const std::string& scenario_option) {
+  const std::filesystem::path p(scenario_option);
+  const bool is_file = scenario_option.find('/') != std::string::npos ||
+                       (scenario_option.size() > 5 && p.extension() == ".yaml");
+  const std::string name = is_file ? p.stem().string() : scenario_option;
+  if (name.empty() || name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
+                          std::string::npos) {
+    throw std::invalid_argument("--scenario '" + scenario_option +
+                                "' is neither a scenario name nor a .yaml file");
+  }
+  return name;
+}
+
+std::string serviceConfigPath(const NodeOptions& options, const std::string& dir, const std::string& fallback_file) {
+  if (!options.config.empty()) return options.config;
+  const std::string own = dir + "/" + scenarioName(options.scenario) + ".yaml";
+  if (fallback_file.empty() || std::filesystem::exists(own)) return own;
+  return dir + "/" + fallback_file;
 }
 
 double settingNumber(const std::string& key, const std::string& value, double lo, double hi) {

@@ -1,5 +1,7 @@
 #include "toro/recording/csv_recorder.hpp"
 
+#include <filesystem>
+
 #include <charconv>
 #include <cmath>
 #include <stdexcept>
@@ -107,6 +109,16 @@ void CsvRecorder::writerLoop() {
     done_cv_.notify_all();
     if (stop_ && !pending_[0] && !pending_[1]) return;
   }
+}
+
+std::unique_ptr<CsvRecorder> openRunRecording(const std::string& run_dir, const std::string& file,
+                                              const std::vector<std::string>& columns, std::size_t buffer_bytes) {
+  if (run_dir.empty()) return nullptr;
+  const std::filesystem::path dir = std::filesystem::path(run_dir) / "recording";
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create " + dir.string() + ": " + ec.message());
+  return std::make_unique<CsvRecorder>((dir / file).string(), columns, buffer_bytes);
 }
 
 }  // namespace toro::recording

@@ -36,6 +36,17 @@ std::optional<double> parseFiniteNumber(const std::string& text);
 /// "--set key=value: expected a number in [lo, hi]" otherwise. Start-up only.
 double settingNumber(const std::string& key, const std::string& value, double lo, double hi);
 
+/// The scenario's name, the one way every process reads `--scenario`: a name ([A-Za-z0-9_-]+) or a
+/// scenario file (a path or a name ending in .yaml), whose file stem is the name. Throws
+/// std::invalid_argument "--scenario 'VALUE' is neither a scenario name nor a .yaml file". Start-up only.
+std::string scenarioName(const std::string& scenario_option);
+
+/// A service's configuration file: `--config FILE` if given; else `<dir>/<scenario name>.yaml`, which must
+/// exist when `fallback_file` is named (else `<dir>/<fallback_file>` is used) and otherwise is returned as
+/// it is (the reader then names the missing file). Throws like scenarioName(). Start-up only.
+std::string serviceConfigPath(const NodeOptions& options, const std::string& dir,
+                              const std::string& fallback_file = "");
+
 /// TORO_DOMAIN_ID parsed and range-checked (0..232, the RTPS port mapping limit). Throws on a bad value.
 int domainFromEnvironment();
 

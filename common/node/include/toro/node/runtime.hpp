@@ -76,5 +76,6 @@ void reserveJointSequences(msg::PlannerCommand& s);
 void reserveJointSequences(msg::MotionCommand& s);
 void reserveJointSequences(msg::JointCommand& s);
 void reserveJointSequences(msg::WbcStatus& s);
+inline void reserveJointSequences(msg::GroundTruth&) noexcept {}  // fixed-size fields only
 
 }  // namespace toro::node

@@ -1,6 +1,10 @@
 #pragma once
-// Building blocks of a pipeline stage: an input that keeps the newest sample by tick, and the loop that
-// waits for data, steps, reacts to DDS events and reports health.
+// A pipeline stage, generically: inputs that keep the newest sample by tick, the join of secondary inputs
+// to the tick of the primary one, the answer to re-sent ticks, the loop that waits for data, steps, reacts
+// to DDS events and reports health. A service node only declares its inputs, outputs and hooks.
+#include <algorithm>
+#include <array>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -11,40 +15,62 @@
 
 namespace toro::node {
 
+/// The tick bookkeeping of an input, whatever its message type (what a Stage joins on).
+class InputBase {
+ public:
+  virtual ~InputBase() = default;
+  /// Takes every pending sample, keeps the newest tick. True if any sample arrived. Real-time safe.
+  virtual bool drain() noexcept = 0;
+  /// Writers currently matched with this input's reader.
+  virtual std::size_t matchedWriters() const noexcept = 0;
+  virtual const char* topic() const noexcept = 0;
+  bool has() const noexcept { return has_; }
+  std::uint64_t tick() const noexcept { return tick_; }
+  bool hasTick(std::uint64_t k) const noexcept { return has_ && tick_ == k; }
+
+ protected:
+  bool has_ = false;
+  std::uint64_t tick_ = 0;
+};
+
 /// A periodic input of a stage: drains its reader and keeps the sample with the highest tick.
 template <class Msg>
-class Input {
+class Input final : public InputBase {
  public:
-  Input(Runtime& rt, const char* topic)
-      : reader_(rt.participant().makeReader<Msg>(topic, rt.periodicProfile(), &rt.notifier())) {
+  /// `on_sample`, if given, sees every sample taken (oldest first), not only the newest. Start-up only.
+  Input(Runtime& rt, const char* topic, std::function<void(const Msg&)> on_sample = {})
+      : reader_(rt.participant().makeReader<Msg>(topic, rt.periodicProfile(), &rt.notifier())),
+        on_sample_(std::move(on_sample)) {
     reserveJointSequences(latest_);
     reserveJointSequences(scratch_);
   }
 
-  /// Takes every pending sample; keeps the newest tick. True if any sample arrived. Real-time safe once
-  /// sequences are reserved (samples are swapped, not copied).
-  bool drain() noexcept {
+  /// Real-time safe once sequences are reserved (samples are swapped, not copied).
+  bool drain() noexcept override {
     bool got = false;
     while (reader_->take(scratch_)) {
       got = true;
+      if (on_sample_) on_sample_(scratch_);
       if (!has_ || scratch_.header().tick() >= latest_.header().tick()) {
         std::swap(latest_, scratch_);
         has_ = true;
+        tick_ = latest_.header().tick();
       }
     }
     return got;
   }
-  bool has() const noexcept { return has_; }
-  std::uint64_t tick() const noexcept { return latest_.header().tick(); }
-  bool hasTick(std::uint64_t k) const noexcept { return has_ && tick() == k; }
+  std::size_t matchedWriters() const noexcept override {
+    return static_cast<std::size_t>(std::max(reader_->matched(), 0));
+  }
+  const char* topic() const noexcept override { return reader_->topic().c_str(); }
   const Msg& latest() const noexcept { return latest_; }
   dds::Reader<Msg>& reader() noexcept { return *reader_; }
 
  private:
   std::unique_ptr<dds::Reader<Msg>> reader_;
+  std::function<void(const Msg&)> on_sample_;
   Msg latest_;
   Msg scratch_;
-  bool has_ = false;
 };
 
 /// What a stage reports about itself each loop iteration.
@@ -68,10 +94,88 @@ struct TickProgress {
   }
 };
 
-/// Runs a stage until shutdown: wait for data (at most `idle_wait`), call `on_wake`, account DDS events
+/// How a stage joins a secondary input to tick k of its primary input.
+struct JoinRule {
+  /// Which tick of the input belongs to tick k: k itself (or later), or k - 1 (or later).
+  enum class Tick { kSame, kPrevious };
+  Tick tick = Tick::kSame;
+  /// Realtime: compute tick k only once this input has any sample (lockstep always waits for its tick).
+  bool required = false;
+  /// Lockstep: the longest wait for the input's tick; negative: wait until it comes. After a bounded wait
+  /// the stage computes without it (the timeout is counted).
+  std::chrono::nanoseconds lockstep_wait{-1};
+  /// Lockstep: wait only while a writer of the input is matched (a process that is not there is not
+  /// waited for).
+  bool only_while_matched = false;
+  /// False: the input is only drained each wake (its samples seen, its newest kept), never waited for.
+  bool wait = true;
+  /// After this many consecutive timeouts the stage stops waiting for the input until a current sample
+  /// arrives again (0: never): a silent writer costs a few bounded waits, not one per tick.
+  int give_up_after = 0;
+};
+
+/// The per-tick work of a stage. `compute` fills the outputs of tick k, `publish` writes them (also to
+/// answer a re-sent tick), `after` does the bookkeeping that is not on the tick's critical path (recording,
+/// log lines). All three are called from the stage loop and must be real-time safe.
+struct StageHooks {
+  std::function<void(std::uint64_t k)> compute;
+  std::function<void()> publish;
+  std::function<void(std::uint64_t k)> after;
+  std::function<void(const msg::OperatorRequest&)> on_request;
+  /// Health message and safe reason; called at 10 Hz and once at the end (shutdownRequested() is then true).
+  std::function<StageReport()> report;
+};
+
+/// A stage driven by the ticks of one primary input (see JoinRule for the others). Tick k is computed once:
+/// when the primary input brings it, the joined inputs are there (or waited for long enough) and it is
+/// newer than the last computed one; a re-sent tick k re-publishes the outputs.
+class Stage {
+ public:
+  static constexpr std::size_t kMaxJoins = 4;
+
+  Stage(Runtime& rt, InputBase& primary) : rt_(rt), primary_(primary) {}
+
+  /// Adds a joined input. Start-up only; returns the join's index (for timeouts()/silent()).
+  std::size_t join(InputBase& input, JoinRule rule);
+  /// Adds an input that is drained each wake but never waited for. Start-up only.
+  void drainAlso(InputBase& input) { join(input, JoinRule{.wait = false}); }
+
+  /// Runs until shutdown (then writes the final health report). `idle_wait`: the longest sleep without data.
+  void run(StageHooks hooks, std::chrono::nanoseconds idle_wait = std::chrono::milliseconds(5));
+
+  const TickProgress& progress() const noexcept { return progress_; }
+  /// Bounded waits of join `i` that timed out.
+  std::uint64_t timeouts(std::size_t i) const noexcept { return joins_[i].timeouts; }
+  /// Whether join `i` is given up on (JoinRule::give_up_after) until a current sample arrives.
+  bool silent(std::size_t i) const noexcept { return joins_[i].silent; }
+
+  /// One wake-up: drain, join, compute or re-publish. Real-time safe. Public for tests of the join logic.
+  void wake(const StageHooks& hooks) noexcept;
+
+ private:
+  struct Join {
+    InputBase* input = nullptr;
+    JoinRule rule;
+    std::uint64_t timeouts = 0;
+    int consecutive_timeouts = 0;
+    bool silent = false;
+  };
+  bool current(const Join& j, std::uint64_t k) const noexcept;
+
+  Runtime& rt_;
+  InputBase& primary_;
+  std::array<Join, kMaxJoins> joins_{};
+  std::size_t num_joins_ = 0;
+  TickProgress progress_;
+  bool waiting_ = false;
+  std::int64_t waiting_since_ns_ = 0;
+};
+
+/// Runs a stage loop until shutdown: wait for data (at most `idle_wait`), call `on_wake`, account DDS events
 /// of every endpoint (deadline misses and liveliness losses mark the process degraded for a second),
 /// pass operator requests to `on_request`, publish health. Returns after writing the final report.
-void runStageLoop(Runtime& rt, TickProgress& progress, const std::function<void()>& on_wake,
+/// (Stage::run uses it; processes that are no tick-driven stage may call it directly.)
+void runStageLoop(Runtime& rt, const TickProgress& progress, const std::function<void()>& on_wake,
                   const std::function<void(const msg::OperatorRequest&)>& on_request,
                   const std::function<StageReport()>& report,
                   std::chrono::nanoseconds idle_wait = std::chrono::milliseconds(20));

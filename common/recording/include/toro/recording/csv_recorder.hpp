@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <mutex>
 #include <span>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -63,5 +64,12 @@ class CsvRecorder {
   std::uint64_t rows_ = 0, dropped_ = 0;
   std::thread writer_;
 };
+
+/// The recorder of `<run_dir>/recording/<file>` (the folder is created), or nullptr when `run_dir` is empty
+/// (a run without a run folder records nothing). Throws std::runtime_error naming the path on failure.
+/// Start-up only.
+std::unique_ptr<CsvRecorder> openRunRecording(const std::string& run_dir, const std::string& file,
+                                              const std::vector<std::string>& columns,
+                                              std::size_t buffer_bytes = 1u << 20);
 
 }  // namespace toro::recording

@@ -1,0 +1,45 @@
+#include "toro/wbc/tick.hpp"
+
+namespace toro::wbc {
+
+const char* to_string(InputCheck check) noexcept {
+  switch (check) {
+    case InputCheck::kOk:
+      return "ok";
+    case InputCheck::kNoValidEstimate:
+      return "no valid estimate";
+    case InputCheck::kBadJointCount:
+      return "bad joint count";
+  }
+  return "?";
+}
+
+TickDecision runTick(WholeBodyController& controller, InputCheck check, const WbcInput& in,
+                     WbcOutput& out) noexcept {
+  TickDecision d;
+  if (check != InputCheck::kOk) {
+    d.message = check == InputCheck::kNoValidEstimate ? "no estimate" : "bad joint count";
+    return d;
+  }
+  const WbcStepStatus st = controller.step(in, out);
+  d.qp_run = true;
+  d.record_status = static_cast<std::uint8_t>(st);
+  switch (st) {
+    case WbcStepStatus::kOk:
+      d.torque = true;
+      break;
+    case WbcStepStatus::kFallback:
+      d.torque = true;
+      d.message = "qp fallback";
+      break;
+    case WbcStepStatus::kFailed:
+      d.message = "failed: damping";
+      break;
+    case WbcStepStatus::kInvalidInput:
+      d.message = "invalid input";
+      break;
+  }
+  return d;
+}
+
+}  // namespace toro::wbc
