@@ -32,7 +32,8 @@ toro_set_warnings(cam_optimizer)
 
 if(TORO_BUILD_TESTS)
   # One executable; it interposes malloc & co. to count the allocations made inside step().
-  toro_add_gtest(cam_optimizer_test SOURCES test/optimizer_test.cpp LIBS toro_cam_optimizer toro_posture toro_alloc_counter
+  toro_add_gtest(cam_optimizer_test SOURCES test/optimizer_test.cpp test/convert_test.cpp
+                 LIBS toro_cam_optimizer_convert toro_posture toro_alloc_counter
                  TIMEOUT 120 LABELS cam_optimizer)
   target_compile_definitions(cam_optimizer_test PRIVATE TORO_URDF_PATH="${_cam_urdf}"
                              TORO_CAM_CONFIG_DIR="${_cam_config_dir}"

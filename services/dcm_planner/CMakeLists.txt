@@ -21,6 +21,7 @@ target_compile_definitions(dcm_planner PRIVATE TORO_PLANNER_CONFIG_DIR="${_toro_
 toro_set_warnings(dcm_planner)
 
 if(TORO_BUILD_TESTS)
-  toro_add_gtest(dcm_planner_test SOURCES test/planner_test.cpp test/standup_test.cpp LIBS toro_dcm_planner TIMEOUT 60 LABELS dcm_planner)
+  toro_add_gtest(dcm_planner_test SOURCES test/planner_test.cpp test/standup_test.cpp test/convert_test.cpp
+                 LIBS toro_dcm_planner_convert TIMEOUT 60 LABELS dcm_planner)
   target_compile_definitions(dcm_planner_test PRIVATE TORO_PLANNER_CONFIG_DIR="${_toro_planner_config_dir}")
 endif()

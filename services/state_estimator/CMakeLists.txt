@@ -33,8 +33,8 @@ if(TORO_BUILD_TESTS)
   set(_toro_se_defs TORO_URDF_PATH="${_toro_se_urdf}" TORO_ESTIMATOR_CONFIG="${_toro_se_config}")
   toro_add_gtest(state_estimator_test
                  SOURCES test/estimator_test.cpp test/observer_test.cpp test/config_test.cpp
-                         test/diagnostics_test.cpp test/synthetic_robot.cpp
-                 LIBS toro_state_estimator toro_posture TIMEOUT 120 LABELS state_estimator)
+                         test/diagnostics_test.cpp test/synthetic_robot.cpp test/convert_test.cpp
+                 LIBS toro_state_estimator_convert toro_posture TIMEOUT 120 LABELS state_estimator)
   target_compile_definitions(state_estimator_test PRIVATE ${_toro_se_defs})
   # Separate executable: it interposes malloc for the whole process.
   toro_add_gtest(state_estimator_alloc_test SOURCES test/alloc_test.cpp test/synthetic_robot.cpp

@@ -40,6 +40,8 @@ if(TORO_BUILD_TESTS)
 
   toro_add_gtest(wbc_controller_test SOURCES test/wbc_controller_test.cpp LIBS toro_wbc_test_support TIMEOUT 120
                  LABELS wbc)
+  toro_add_gtest(wbc_convert_test SOURCES test/wbc_convert_test.cpp LIBS toro_wbc_test_support toro_wbc_convert
+                 TIMEOUT 60 LABELS wbc)
   toro_add_gtest(wbc_config_test SOURCES test/wbc_config_test.cpp LIBS toro_wbc_test_support TIMEOUT 60
                  LABELS wbc)
   # Own executable: it interposes malloc & co. to count allocations made inside step().

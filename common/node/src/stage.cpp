@@ -7,81 +7,87 @@
 
 namespace toro::node {
 
-std::size_t Stage::join(InputBase& input, JoinRule rule) {
-  if (num_joins_ == kMaxJoins) throw std::logic_error("Stage::join: more than kMaxJoins joined inputs");
+std::size_t TickJoin::join(InputBase& input, JoinRule rule) {
+  if (num_joins_ == kMaxJoins) throw std::logic_error("TickJoin::join: more than kMaxJoins joined inputs");
   joins_[num_joins_] = Join{&input, rule, 0, 0, false};
   return num_joins_++;
 }
 
-bool Stage::current(const Join& j, std::uint64_t k) const noexcept {
+bool TickJoin::current(const Join& j, std::uint64_t k) noexcept {
   if (!j.input->has()) return false;
   return j.rule.tick == JoinRule::Tick::kSame ? j.input->tick() >= k : j.input->tick() + 1 >= k;
 }
 
-void Stage::wake(const StageHooks& hooks) noexcept {
+bool TickJoin::pending(const Join& j, std::uint64_t k) const noexcept {
+  if (!j.rule.wait || j.silent || current(j, k)) return false;
+  if (j.rule.tick == JoinRule::Tick::kPrevious && k == 0) return false;  // tick 0 has no previous tick
+  return !(j.rule.only_while_matched && j.input->matchedWriters() == 0);
+}
+
+TickJoin::Action TickJoin::next() noexcept {
   const bool fresh = primary_.drain();
   for (std::size_t i = 0; i < num_joins_; ++i) {
     Join& j = joins_[i];
-    // A current sample ends a give-up: the writer is back.
-    if (j.input->drain() && current(j, primary_.tick())) {
+    if (j.input->drain() && current(j, primary_.tick())) {  // a current sample ends a give-up
       j.consecutive_timeouts = 0;
       j.silent = false;
     }
   }
-  if (!primary_.has()) return;
+  if (!primary_.has()) return Action::kNone;
   const std::uint64_t k = primary_.tick();
-  if (progress_.isRepeat(k)) {  // a re-sent tick: answer again, downstream may have missed it
-    if (fresh) hooks.publish();
-    return;
-  }
-  if (!progress_.isNew(k)) return;
+  if (progress_.isRepeat(k)) return fresh ? Action::kRepublish : Action::kNone;
+  if (!progress_.isNew(k)) return Action::kNone;
 
-  const bool lockstep = rt_.options().mode == RunMode::Lockstep;
-  bool bounded_wait = false;  // some joined input is waited for, with a bound
-  bool timed_out = true;      // every bounded wait needed has run out
-  std::int64_t waited_ns = 0;
+  if (mode_ == RunMode::Realtime) {
+    for (std::size_t i = 0; i < num_joins_; ++i) {
+      if (joins_[i].rule.wait && joins_[i].rule.required && !joins_[i].input->has()) return Action::kNone;
+    }
+    return Action::kCompute;
+  }
+  bool bounded = false;   // some input is waited for with a bound
+  bool timed_out = true;  // ... and every such bound has run out
   for (std::size_t i = 0; i < num_joins_; ++i) {
     const Join& j = joins_[i];
-    if (!j.rule.wait) continue;
-    if (!lockstep) {
-      if (j.rule.required && !j.input->has()) return;
-      continue;
-    }
-    const bool first_tick_previous = j.rule.tick == JoinRule::Tick::kPrevious && k == 0;
-    if (first_tick_previous || current(j, k) || j.silent) continue;
-    if (j.rule.only_while_matched && j.input->matchedWriters() == 0) continue;
-    if (j.rule.lockstep_wait.count() < 0) return;  // waits until it comes
+    if (!pending(j, k)) continue;
+    if (j.rule.lockstep_wait.count() < 0) return Action::kNone;  // waits until it comes
     if (!waiting_) {
       waiting_ = true;
       waiting_since_ns_ = monotonicNs();
     }
-    waited_ns = monotonicNs() - waiting_since_ns_;
-    bounded_wait = true;
-    if (waited_ns < j.rule.lockstep_wait.count()) timed_out = false;
+    bounded = true;
+    if (monotonicNs() - waiting_since_ns_ < j.rule.lockstep_wait.count()) timed_out = false;
   }
-  if (bounded_wait) {
-    if (!timed_out) return;
-    for (std::size_t i = 0; i < num_joins_; ++i) {  // count the waits that ran out
-      Join& j = joins_[i];
-      if (!j.rule.wait) continue;
-      const bool first_tick_previous = j.rule.tick == JoinRule::Tick::kPrevious && k == 0;
-      if (first_tick_previous || current(j, k) || j.silent) continue;
-      if (j.rule.only_while_matched && j.input->matchedWriters() == 0) continue;
-      ++j.timeouts;
-      if (j.rule.give_up_after > 0 && ++j.consecutive_timeouts >= j.rule.give_up_after) {
-        j.silent = true;
-        std::cerr << rt_.options().process_name << ": no " << j.input->topic() << " for "
-                  << j.rule.give_up_after << " ticks in a row; not waiting for it until one arrives\n";
-      }
+  if (bounded && !timed_out) return Action::kNone;
+  for (std::size_t i = 0; bounded && i < num_joins_; ++i) {  // count the waits that ran out
+    Join& j = joins_[i];
+    if (!pending(j, k)) continue;
+    ++j.timeouts;
+    if (j.rule.give_up_after > 0 && ++j.consecutive_timeouts >= j.rule.give_up_after) {
+      j.silent = true;
+      std::cerr << process_name_ << ": no " << j.input->topic() << " for " << j.rule.give_up_after
+                << " ticks in a row; not waiting for it until one arrives\n";
     }
   }
   waiting_ = false;
+  return Action::kCompute;
+}
 
+void Stage::wake(const StageHooks& hooks) noexcept {
+  switch (join_.next()) {
+    case TickJoin::Action::kNone:
+      return;
+    case TickJoin::Action::kRepublish:  // a re-sent tick: answer again, downstream may have missed it
+      hooks.publish();
+      return;
+    case TickJoin::Action::kCompute:
+      break;
+  }
+  const std::uint64_t k = join_.primary().tick();
   const auto t0 = monotonicNs();
   hooks.compute(k);
   hooks.publish();
   rt_.stepStats().record(monotonicNs() - t0);
-  progress_.done(k);
+  join_.done(k);
   if (hooks.after) hooks.after(k);
 }
 
@@ -89,7 +95,7 @@ void Stage::run(StageHooks hooks, std::chrono::nanoseconds idle_wait) {
   if (!hooks.on_request) hooks.on_request = [](const msg::OperatorRequest&) {};
   if (!hooks.report) hooks.report = [] { return StageReport{}; };
   runStageLoop(
-      rt_, progress_, [&] { wake(hooks); }, hooks.on_request, hooks.report, idle_wait);
+      rt_, join_.progress(), [&] { wake(hooks); }, hooks.on_request, hooks.report, idle_wait);
 }
 
 void runStageLoop(Runtime& rt, const TickProgress& progress, const std::function<void()>& on_wake,

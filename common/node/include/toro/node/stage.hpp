@@ -126,31 +126,36 @@ struct StageHooks {
   std::function<StageReport()> report;
 };
 
-/// A stage driven by the ticks of one primary input (see JoinRule for the others). Tick k is computed once:
-/// when the primary input brings it, the joined inputs are there (or waited for long enough) and it is
-/// newer than the last computed one; a re-sent tick k re-publishes the outputs.
-class Stage {
+/// The join of a stage, without DDS: which tick is computed when. Tick k is computed once: when the
+/// primary input brings it, the joined inputs are there (or were waited for long enough, JoinRule) and it
+/// is newer than the last computed one; a re-sent tick k is answered by re-publishing.
+class TickJoin {
  public:
   static constexpr std::size_t kMaxJoins = 4;
+  enum class Action : std::uint8_t { kNone, kRepublish, kCompute };
 
-  Stage(Runtime& rt, InputBase& primary) : rt_(rt), primary_(primary) {}
+  /// `process_name` names the process in the give-up line on stderr.
+  TickJoin(RunMode mode, std::string process_name, InputBase& primary)
+      : mode_(mode), process_name_(std::move(process_name)), primary_(primary) {}
 
-  /// Adds a joined input. Start-up only; returns the join's index (for timeouts()/silent()).
+  /// Adds a joined input. Start-up only; returns the join's index (for timeouts()/silent()). Throws
+  /// std::logic_error beyond kMaxJoins.
   std::size_t join(InputBase& input, JoinRule rule);
   /// Adds an input that is drained each wake but never waited for. Start-up only.
   void drainAlso(InputBase& input) { join(input, JoinRule{.wait = false}); }
 
-  /// Runs until shutdown (then writes the final health report). `idle_wait`: the longest sleep without data.
-  void run(StageHooks hooks, std::chrono::nanoseconds idle_wait = std::chrono::milliseconds(5));
+  /// Drains every input and says what to do now; kCompute means tick primary().tick(), to be confirmed
+  /// with done() once computed and published. Real-time safe (bounded: kMaxJoins inputs; one stderr line
+  /// per give-up, which is rare).
+  Action next() noexcept;
+  void done(std::uint64_t k) noexcept { progress_.done(k); }
 
+  const InputBase& primary() const noexcept { return primary_; }
   const TickProgress& progress() const noexcept { return progress_; }
   /// Bounded waits of join `i` that timed out.
   std::uint64_t timeouts(std::size_t i) const noexcept { return joins_[i].timeouts; }
   /// Whether join `i` is given up on (JoinRule::give_up_after) until a current sample arrives.
   bool silent(std::size_t i) const noexcept { return joins_[i].silent; }
-
-  /// One wake-up: drain, join, compute or re-publish. Real-time safe. Public for tests of the join logic.
-  void wake(const StageHooks& hooks) noexcept;
 
  private:
   struct Join {
@@ -160,15 +165,45 @@ class Stage {
     int consecutive_timeouts = 0;
     bool silent = false;
   };
-  bool current(const Join& j, std::uint64_t k) const noexcept;
+  static bool current(const Join& j, std::uint64_t k) noexcept;
+  /// Lockstep: join j still has to be waited for at tick k.
+  bool pending(const Join& j, std::uint64_t k) const noexcept;
 
-  Runtime& rt_;
+  RunMode mode_;
+  std::string process_name_;
   InputBase& primary_;
   std::array<Join, kMaxJoins> joins_{};
   std::size_t num_joins_ = 0;
   TickProgress progress_;
   bool waiting_ = false;
   std::int64_t waiting_since_ns_ = 0;
+};
+
+/// A stage of the tick chain: a TickJoin on its inputs and the hooks that compute and publish.
+class Stage {
+ public:
+  static constexpr std::size_t kMaxJoins = TickJoin::kMaxJoins;
+
+  Stage(Runtime& rt, InputBase& primary)
+      : rt_(rt), join_(rt.options().mode, rt.options().process_name, primary) {}
+
+  /// See TickJoin::join / drainAlso. Start-up only.
+  std::size_t join(InputBase& input, JoinRule rule) { return join_.join(input, rule); }
+  void drainAlso(InputBase& input) { join_.drainAlso(input); }
+
+  /// Runs until shutdown (then writes the final health report). `idle_wait`: the longest sleep without data.
+  void run(StageHooks hooks, std::chrono::nanoseconds idle_wait = std::chrono::milliseconds(5));
+
+  const TickProgress& progress() const noexcept { return join_.progress(); }
+  std::uint64_t timeouts(std::size_t i) const noexcept { return join_.timeouts(i); }
+  bool silent(std::size_t i) const noexcept { return join_.silent(i); }
+
+ private:
+  /// One wake-up: compute (timed) or re-publish. Real-time safe.
+  void wake(const StageHooks& hooks) noexcept;
+
+  Runtime& rt_;
+  TickJoin join_;
 };
 
 /// Runs a stage loop until shutdown: wait for data (at most `idle_wait`), call `on_wake`, account DDS events
