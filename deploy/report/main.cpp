@@ -1,4 +1,5 @@
-// toro_report RUN_DIR: turns a run folder into summary.json and plots/*.svg.
+// toro_report RUN_DIR: turns a run folder into summary.json, and through the plotting step
+// (deploy/report/report.py, matplotlib) into plots/ and report.html.
 //
 // Reads health/<process>.json (each process's final counters) and recording/bridge.csv (the bridge's
 // per-tick recording; for CAN runs joined by tick with the drive emulator's ground_truth.csv) and writes:
@@ -7,10 +8,18 @@
 //                  failures and the CoM error against the command; from estimator.csv the estimator's
 //                  error against ground truth; from bridge_timing.csv the state -> torque latency, missed
 //                  ticks and ticks/s
-//   plots/*.svg    joint positions and torques over time, CoM and base height (ground truth), safe reason
-// Exit codes: 0 written, 2 the run folder or its recording is missing or malformed (the message says which).
+// then runs report.py (interpreter: $TORO_PYTHON, else the one found at configure time, Debian's
+// /usr/bin/python3), which adds the stand-up block to summary.json (stand-up runs), draws every figure
+// (plots/*.png, *.svg) and writes report.html. The (22) torque limits and the hands' contact normals it
+// draws come from the wbc configuration the run's wbc logged (logs/wbc.log) and the robot's URDF.
+// Exit codes: 0 written; 2 the run folder or its recording is missing or malformed (the message says
+// which); 3 summary.json written but the plotting step failed (Python or matplotlib missing: the message
+// names it).
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -21,6 +30,14 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include "toro/model/model.hpp"
+#include "toro/wbc/config.hpp"
+
+extern char** environ;
 
 namespace fs = std::filesystem;
 
@@ -63,59 +80,6 @@ Table readCsv(const fs::path& p) {
   return t;
 }
 
-// A minimal SVG line chart: one panel, several series against a shared x.
-void plot(const fs::path& path, const std::string& title, const std::string& ylabel,
-          const std::vector<double>& x,
-          const std::vector<std::pair<std::string, const std::vector<double>*>>& series) {
-  const double W = 900, H = 420, L = 70, R = 170, T = 40, B = 50;
-  double xmin = x.empty() ? 0 : x.front(), xmax = x.empty() ? 1 : x.back(), ymin = INFINITY, ymax = -INFINITY;
-  for (const auto& [n, s] : series) {
-    for (double v : *s) {
-      if (std::isfinite(v)) {
-        ymin = std::min(ymin, v);
-        ymax = std::max(ymax, v);
-      }
-    }
-  }
-  if (!std::isfinite(ymin)) ymin = 0, ymax = 1;
-  if (ymax - ymin < 1e-12) ymin -= 0.5, ymax += 0.5;
-  if (xmax <= xmin) xmax = xmin + 1;
-  auto X = [&](double v) { return L + (v - xmin) / (xmax - xmin) * (W - L - R); };
-  auto Y = [&](double v) { return H - B - (v - ymin) / (ymax - ymin) * (H - T - B); };
-  static const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e",
-                                 "#9467bd", "#8c564b", "#e377c2", "#17becf"};
-  std::ofstream f(path);
-  f << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H
-    << "' font-family='sans-serif' font-size='12'>\n"
-    << "<rect width='100%' height='100%' fill='white'/>\n<text x='" << W / 2
-    << "' y='22' text-anchor='middle' font-size='15'>" << title << "</text>\n"
-    << "<rect x='" << L << "' y='" << T << "' width='" << W - L - R << "' height='" << H - T - B
-    << "' fill='none' stroke='#444'/>\n";
-  for (int i = 0; i <= 4; ++i) {
-    const double yv = ymin + (ymax - ymin) * i / 4, xv = xmin + (xmax - xmin) * i / 4;
-    f << "<text x='" << L - 6 << "' y='" << Y(yv) + 4 << "' text-anchor='end'>" << std::setprecision(4) << yv
-      << "</text>\n"
-      << "<line x1='" << L << "' x2='" << W - R << "' y1='" << Y(yv) << "' y2='" << Y(yv)
-      << "' stroke='#ddd'/>\n"
-      << "<text x='" << X(xv) << "' y='" << H - B + 16 << "' text-anchor='middle'>" << std::setprecision(4)
-      << xv << "</text>\n";
-  }
-  f << "<text x='" << (L + W - R) / 2 << "' y='" << H - 12 << "' text-anchor='middle'>time [s]</text>\n"
-    << "<text x='16' y='" << H / 2 << "' transform='rotate(-90 16 " << H / 2 << ")' text-anchor='middle'>"
-    << ylabel << "</text>\n";
-  const std::size_t stride = std::max<std::size_t>(1, x.size() / 2000);
-  for (std::size_t s = 0; s < series.size(); ++s) {
-    const auto& v = *series[s].second;
-    f << "<polyline fill='none' stroke-width='1.3' stroke='" << colors[s % 8] << "' points='";
-    for (std::size_t i = 0; i < v.size() && i < x.size(); i += stride) {
-      if (std::isfinite(v[i])) f << X(x[i]) << "," << Y(v[i]) << " ";
-    }
-    f << "'/>\n<text x='" << W - R + 10 << "' y='" << T + 14 + 16 * s << "' fill='" << colors[s % 8] << "'>"
-      << series[s].first << "</text>\n";
-  }
-  f << "</svg>\n";
-}
-
 // Percentile q in [0, 1] of the values (nearest rank); NaN when empty.
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return NAN;
@@ -146,6 +110,78 @@ std::string jsonEscape(const std::string& s) {
     o += c;
   }
   return o;
+}
+
+// The wbc's limits for the figures, as JSON for report.py: τ̄ = torque_limit_fraction · URDF effort of
+// (22) and the hands' contact normals and f_⊥ max, from the configuration file the run's wbc says it used
+// (its start-up line in logs/wbc.log; the file read by the wbc's own reader). Empty, with `note` saying
+// why, when the run had no wbc or the file cannot be read: the figures are then drawn without limits.
+std::string wbcLimitsJson(const fs::path& run, std::string& note) {
+  std::ifstream log(run / "logs" / "wbc.log");
+  const std::string marker = "wbc: passivity-based whole-body controller, config ";
+  std::string config_path;
+  for (std::string line; std::getline(log, line);) {
+    const auto at = line.find(marker);
+    if (at != std::string::npos) config_path = line.substr(at + marker.size());
+  }
+  if (config_path.empty()) {
+    note = "no wbc configuration named in " + (run / "logs" / "wbc.log").string();
+    return {};
+  }
+  toro::wbc::WbcConfig config;
+  toro::model::Model model;
+  try {
+    config = toro::wbc::loadWbcConfigFile(config_path);
+    model = toro::model::loadModelFromUrdfFile(TORO_URDF_PATH);
+  } catch (const std::exception& e) {
+    note = std::string("limits not drawn: ") + e.what();
+    return {};
+  }
+  std::ostringstream o;
+  o << std::setprecision(9) << "{\"source\": \"" << jsonEscape(config_path) << "\", \"urdf\": \""
+    << jsonEscape(TORO_URDF_PATH) << "\", \"torque_limit_fraction\": " << num(config.torque_limit_fraction)
+    << ", \"tau_max\": {";
+  for (std::size_t j = 0; j < model.joint_names.size(); ++j) {
+    o << (j ? ", " : "") << "\"" << jsonEscape(model.joint_names[j])
+      << "\": " << num(config.torque_limit_fraction * model.effort_limit[static_cast<Eigen::Index>(j)]);
+  }
+  o << "}, \"hands\": {";
+  const char* hands[] = {"r_hand", "l_hand"};  // WbcConfig::hands is [right, left]
+  for (std::size_t h = 0; h < 2; ++h) {
+    const auto& c = config.hands[h];
+    o << (h ? ", " : "") << "\"" << hands[h] << "\": {\"normal\": [" << num(c.normal.x()) << ", "
+      << num(c.normal.y()) << ", " << num(c.normal.z())
+      << "], \"max_normal_force\": " << num(c.max_normal_force) << "}";
+  }
+  o << "}}";
+  return o.str();
+}
+
+// Runs the plotting step and returns its exit code, or -1 when the interpreter cannot be started
+// (the message names it). Its output goes to ours.
+int runPlottingStep(const fs::path& run, const std::string& limits_json) {
+  const char* env_python = std::getenv("TORO_PYTHON");
+  const std::string python = env_python && *env_python ? env_python : TORO_REPORT_PYTHON;
+  std::vector<std::string> args = {python, TORO_REPORT_SCRIPT, run.string()};
+  if (!limits_json.empty()) args.insert(args.end(), {"--wbc-limits", limits_json});
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int err = posix_spawnp(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ);
+  if (err != 0) {
+    std::cerr << "toro_report: cannot run the plotting step: Python '" << python << "' ("
+              << (env_python && *env_python ? "TORO_PYTHON" : "found at configure time")
+              << "): " << std::strerror(err) << "\n";
+    return -1;
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  std::cerr << "toro_report: the plotting step (" << python << " " << TORO_REPORT_SCRIPT
+            << ") was killed by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0) << "\n";
+  return 128;
 }
 
 }  // namespace
@@ -414,39 +450,22 @@ int main(int argc, char** argv) {
   js << "}\n";
   std::ofstream(run / "summary.json") << js.str();
 
-  fs::create_directories(run / "plots");
-  auto pick = [&](const std::string& prefix, const std::vector<std::string>& joints) {
-    std::vector<std::pair<std::string, const std::vector<double>*>> s;
-    for (const auto& j : joints) {
-      if (const auto* c = t.col(prefix + j)) s.emplace_back(j, c);
-    }
-    return s;
-  };
-  const std::vector<std::string> legs = {"r_hip_pitch", "r_knee", "r_ankle_pitch",
-                                         "l_hip_pitch", "l_knee", "l_ankle_pitch"};
-  const std::vector<std::string> arms = {"waist_yaw", "r_shoulder_pitch", "r_elbow", "l_shoulder_pitch",
-                                         "l_elbow"};
-  plot(run / "plots" / "leg_joints.svg", "Leg joint positions", "q [rad]", *time, pick("q_", legs));
-  plot(run / "plots" / "arm_joints.svg", "Waist and arm joint positions", "q [rad]", *time, pick("q_", arms));
-  plot(run / "plots" / "leg_torques.svg", "Applied leg torques", "tau [N m]", *time,
-       pick("tau_applied_", legs));
-  plot(run / "plots" / "arm_torques.svg", "Applied waist and arm torques", "tau [N m]", *time,
-       pick("tau_applied_", arms));
-  if (cx) {
-    plot(run / "plots" / "com.svg", "CoM and base height (ground truth)", "[m]", *time,
-         {{"com x", cx}, {"com y", cy}, {"com z", cz}, {"base z", bz}});
-  }
-  if (safe)
-    plot(run / "plots" / "safe_reason.svg", "Bridge safe-mode reason bits", "bits", *time,
-         {{"safe_reason", safe}});
-  if (!com_error.empty())
-    plot(run / "plots" / "com_error.svg", "CoM error vs command (ground truth)", "[m]", com_error_t,
-         {{"|x_c - x_c^cmd|", &com_error}});
-  std::cout << "toro_report: wrote " << (run / "summary.json").string() << " and " << (run / "plots").string()
-            << "/\n";
+  std::cout << "toro_report: wrote " << (run / "summary.json").string() << "\n" << std::flush;
+
+  // The figures and report.html: summary.json is written first, so a missing Python or matplotlib
+  // loses nothing recorded.
+  std::string limits_note;
+  const std::string limits = wbcLimitsJson(run, limits_note);
+  if (!limits_note.empty()) std::cout << "toro_report: " << limits_note << "\n" << std::flush;
+  const int plotting = runPlottingStep(run, limits);
   if (!errors.empty()) {
     std::cerr << "toro_report: " << errors;
     return 2;
+  }
+  if (plotting != 0) {
+    std::cerr << "toro_report: summary.json written, figures and report.html not complete (plotting step "
+              << (plotting < 0 ? "not started" : "exit code " + std::to_string(plotting)) << ")\n";
+    return 3;
   }
   return 0;
 }
