@@ -17,3 +17,11 @@ target_compile_definitions(toro_report PRIVATE TORO_REPORT_PYTHON="${TORO_REPORT
                                                TORO_REPORT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/report.py"
                                                TORO_URDF_PATH="${TORO_URDF_PATH}")
 toro_set_warnings(toro_report)
+
+if(TORO_BUILD_TESTS)
+  # The figures and report.html on a small recorded run; the missing-matplotlib and missing-Python cases.
+  add_test(NAME toro_report_test
+           COMMAND ${TORO_REPORT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py $<TARGET_FILE:toro_report>
+                   ${TORO_SOURCE_DIR}/test/fixtures/report_wall_run ${TORO_WBC_CONFIG_DIR}/wall.yaml)
+  set_tests_properties(toro_report_test PROPERTIES TIMEOUT 600 LABELS report)
+endif()
