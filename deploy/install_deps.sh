@@ -11,10 +11,13 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev   # clang for the libFuzzer target (its runtime is only recommended by clang)
   python3-numpy python3-matplotlib   # the stand-up report and its figures (deploy/report/standup_report.py)
+  nodejs npm chromium   # the replay viewer (deploy/viewer: npm ci from its lockfile) and its headless test
 )
 
 missing=()
 for p in "${PACKAGES[@]}"; do
+  # A nodejs build that bundles npm (NodeSource's: Provides/Conflicts npm) stands for Debian's npm.
+  if [[ "$p" == npm ]] && command -v npm >/dev/null; then continue; fi
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
     missing+=("$p")
   fi

@@ -1,7 +1,7 @@
 // Unit tests of the page's data layer (web/data.js): node --test test/data.test.mjs
 import assert from 'node:assert/strict';
 import test from 'node:test';
-import { parseCsv, joinByTick, indexAtTime, phaseTimeline, buildReplay, decimate } from '../web/data.js';
+import { parseCsv, joinByTick, indexAtTime, phaseTimeline, buildReplay, decimate, holdValid } from '../web/data.js';
 
 const csv = (header, rows) => `${header.join(',')}\n${rows.map((r) => r.join(',')).join('\n')}\n`;
 
@@ -131,4 +131,11 @@ test('decimate keeps the last sample and blanks non-finite values', () => {
   assert.deepEqual(y, [0, 6, 12, 18]);
   const [, z] = decimate(time, [Float64Array.from({ length: 10 }, (_, i) => (i === 3 ? NaN : i))], 4);
   assert.equal(z[1], null);
+});
+
+test('holdValid back-fills before the first valid row and holds the last one after', () => {
+  const [x] = holdValid([Float64Array.from([0, 0, 3, 4, 0, 6])], Float64Array.from([0, 0, 1, 1, 0, 1]));
+  assert.deepEqual([...x], [3, 3, 3, 4, 4, 6]);
+  const [y] = holdValid([Float64Array.from([1, 2])], Float64Array.from([0, NaN]));
+  assert.ok(y.every(Number.isNaN));
 });

@@ -147,7 +147,8 @@ async function main() {
     check(v.base !== null, 'a base pose source', `${v.base}`);
     check(v.timeline.segments.length > 0, 'a phase timeline', v.timeline.segments.map((s) => s.phase).join(' → '));
     const logged = await page.evaluate(() => fetch('/api/run.json').then((r) => r.json()));
-    if (v.placement.wall_x_fk !== null && logged.logged_placement.wall_x !== null) {
+    // With the ground-truth base the first pose is the simulator's spawn pose: its rule must give its wall.
+    if (v.base === 'truth' && v.placement.wall_x_fk !== null && logged.logged_placement.wall_x !== null) {
       const d = Math.abs(v.placement.wall_x_fk - logged.logged_placement.wall_x);
       check(
         d < 0.003,
@@ -189,6 +190,35 @@ async function main() {
       'nothing changed away from the robot',
       `${d.outside} of ${d.outsideTotal} pixels outside${d.outsideSamples.length ? `, e.g. ${JSON.stringify(d.outsideSamples)}` : ''}`,
     );
+
+    // The estimator's base pose (what a run on the robot has): its position, the right sole flat.
+    const sources = await page.evaluate(() => window.viewer.baseSources);
+    if (sources.includes('estimate')) {
+      const tm = (v.t0 + v.tEnd) / 2;
+      const est = await page.evaluate((tt) => {
+        window.viewer.setBaseSource('estimate');
+        window.viewer.seek(tt);
+        return window.viewer.pose();
+      }, tm);
+      const rows = fs.readFileSync(path.join(opts.run, 'recording', 'estimator.csv'), 'utf8').trim().split('\n');
+      const head = rows[0].split(',');
+      const tick = await page.evaluate((r) => window.viewer.tickOf(r), est.row);
+      // The estimator's row of that tick (the page holds the last valid estimate where it had none).
+      const line = rows
+        .slice(1)
+        .filter((l) => Number(l.split(',')[0]) <= tick && l.split(',')[head.indexOf('valid')] === '1')
+        .pop();
+      const want = line ? ['base_x', 'base_y', 'base_z'].map((c) => Number(line.split(',')[head.indexOf(c)])) : null;
+      const err = want ? Math.max(...want.map((w, k) => Math.abs(w - est.base[k]))) : Infinity;
+      const q = est.r_sole_quat;
+      const tilt = 2 * Math.acos(Math.min(1, Math.abs(q[3])));
+      check(
+        err < 1e-6 && tilt < 1e-6,
+        "with the estimator's base pose the pelvis is at its base position, the right sole flat",
+        `tick ${tick}: position error ${err.toExponential(1)} m, sole tilt ${tilt.toExponential(1)} rad`,
+      );
+      if (sources[0] !== 'estimate') await page.evaluate((id) => window.viewer.setBaseSource(id), sources[0]);
+    }
 
     // The picture kept in the run folder: the whole page, halfway through the run.
     await page.evaluate((tt) => window.viewer.seek(tt), (v.t0 + v.tEnd) / 2);

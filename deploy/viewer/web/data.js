@@ -158,11 +158,13 @@ export function buildReplay(tables) {
       });
     }
   }
-  const estPos = vec('estimator.csv', 'base_');
+  const estPos = holdValid(vec('estimator.csv', 'base_'), joined('estimator.csv', 'valid'));
   if (estPos) {
     baseSources.push({
       id: 'estimate',
-      label: "estimator's base position (estimator.csv); orientation not recorded: feet assumed flat",
+      label:
+        "estimator's base position (estimator.csv; held where it had no valid estimate); orientation not " +
+        'recorded: the right sole is drawn flat with zero yaw',
       pos: estPos,
       quat: null,
     });
@@ -202,6 +204,25 @@ export function buildReplay(tables) {
     timeline: phaseTimeline(tables['planner.csv'], tEnd),
     planner: tables['planner.csv'] || null,
   };
+}
+
+/**
+ * The series with the rows where `valid` is 0 or missing replaced by the last valid row (the rows before
+ * the first valid one by that one): the estimator records zeros until its first estimate. All NaN when
+ * no row is valid; `series` unchanged without a validity column.
+ */
+export function holdValid(series, valid) {
+  if (!series || !valid) return series;
+  const first = valid.findIndex((v) => v === 1);
+  return series.map((s) => {
+    const out = new Float64Array(s.length);
+    let last = first < 0 ? NaN : s[first];
+    for (let i = 0; i < s.length; ++i) {
+      if (valid[i] === 1) last = s[i];
+      out[i] = last;
+    }
+    return out;
+  });
 }
 
 /** Every `step`-th sample (and the last) of each series: the charts need ~2000 points, not 6000. */

@@ -732,6 +732,7 @@ async function main() {
     jointNames: viewer.jointNames,
     recordedJoints: replay.jointNames,
     rows: replay.rows,
+    tickOf: (row) => replay.ticks[row],
     t0: replay.t0,
     tEnd: replay.tEnd,
     timeline: replay.timeline,
@@ -752,6 +753,12 @@ async function main() {
       select.value = String(k);
       select.dispatchEvent(new Event('change'));
       viewer.render();
+    },
+    /** The pelvis position and the right sole's world orientation (x, y, z, w) as now shown. */
+    pose() {
+      const q = new THREE.Quaternion();
+      viewer.robot.links.r_sole.getWorldQuaternion(q);
+      return { base: viewer.robot.position.toArray(), r_sole_quat: q.toArray(), row: viewer.index };
     },
     visibleArrows: () => CONTACTS.filter((c) => viewer.arrows[c].visible),
     supportHullSize: () => viewer.hullSize,
