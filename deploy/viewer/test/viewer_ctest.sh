@@ -27,6 +27,10 @@ case "$mode" in
   browser)
     bin="${2:?BIN_DIR missing}"
     work="${3:?WORK_DIR missing}"
+    if [[ -n "${CHROMIUM:-}" && ! -x "$CHROMIUM" ]]; then
+      echo "viewer_ctest: CHROMIUM='$CHROMIUM' is not an executable" >&2
+      exit 1
+    fi
     if [[ -z "${CHROMIUM:-}" ]] && ! command -v chromium >/dev/null && ! command -v chromium-browser >/dev/null; then
       echo "SKIPPED: no Chromium (apt-get install chromium; deploy/install_deps.sh installs it; or set CHROMIUM=PATH)"
       exit 77

@@ -4,7 +4,8 @@
 // waits for the page's explicit ready flag, and checks: no console errors or failed requests, the robot
 // has the 27 joints bridge.csv records, a slider move moves the robot (two screenshots of the 3D view
 // differ where the robot and its overlays are and nowhere else), the scene placement agrees with the
-// simulator's log. Screenshots go to OUT (default RUN_DIR/viewer/): screenshot.png (the whole page),
+// simulator's log. Screenshots go to OUT (default RUN_DIR/viewer/): screenshot.png (the whole page at
+// the switch, or halfway through a run without one),
 // frame_a.png, frame_b.png (the 3D view at t0 and t1). Exit 0 = every check passed.
 // Exit 77 (ctest's skip) when no Chromium is found: set CHROMIUM to its path if it is elsewhere.
 import fs from 'node:fs';
@@ -34,8 +35,11 @@ function parseArgs(argv) {
 }
 
 function findChromium() {
-  const candidates = [process.env.CHROMIUM, '/usr/bin/chromium', '/usr/bin/chromium-browser'].filter(Boolean);
-  for (const c of candidates) if (fs.existsSync(c)) return c;
+  if (process.env.CHROMIUM) {
+    if (fs.existsSync(process.env.CHROMIUM)) return process.env.CHROMIUM;
+    throw new Error(`CHROMIUM='${process.env.CHROMIUM}' does not exist`);
+  }
+  for (const c of ['/usr/bin/chromium', '/usr/bin/chromium-browser']) if (fs.existsSync(c)) return c;
   try {
     return execFileSync('sh', ['-c', 'command -v chromium || command -v chromium-browser'], { encoding: 'utf8' }).trim() || null;
   } catch {
@@ -172,6 +176,18 @@ async function main() {
       fs.writeFileSync(path.join(outDir, file), buf);
       return { row, box, png: PNG.sync.read(Buffer.from(buf)) };
     };
+    // At the switch (else halfway) the robot is on its feet: a support polygon and the sole forces.
+    const sw = v.timeline.events.find((e) => e.kind === 'switch');
+    const shotTime = sw && sw.t <= v.tEnd ? sw.t : (v.t0 + v.tEnd) / 2;
+    const feet = await page.evaluate((tt) => {
+      window.viewer.seek(tt);
+      return { hull: window.viewer.supportHullSize(), arrows: window.viewer.visibleArrows() };
+    }, shotTime);
+    check(
+      feet.hull >= 4 && feet.arrows.includes('r_sole') && feet.arrows.includes('l_sole'),
+      'the support polygon and the sole forces are drawn',
+      `${feet.hull} hull vertices, force arrows at ${feet.arrows.join(', ') || 'no contact'}`,
+    );
     const a = await shot(t0, 'frame_a.png');
     const b = await shot(t1, 'frame_b.png');
     check(b.row > a.row, 'the slider moved to a later row', `rows ${a.row} → ${b.row}`);
@@ -220,12 +236,12 @@ async function main() {
       if (sources[0] !== 'estimate') await page.evaluate((id) => window.viewer.setBaseSource(id), sources[0]);
     }
 
-    // The picture kept in the run folder: the whole page, halfway through the run.
-    await page.evaluate((tt) => window.viewer.seek(tt), (v.t0 + v.tEnd) / 2);
+    // The picture kept in the run folder: the whole page at the switch.
+    await page.evaluate((tt) => window.viewer.seek(tt), shotTime);
     await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
     const file = path.join(outDir, 'screenshot.png');
     fs.writeFileSync(file, await page.screenshot({ type: 'png' }));
-    check(fs.statSync(file).size > 10000, 'a screenshot saved in the run folder', file);
+    check(fs.statSync(file).size > 10000, 'a screenshot saved in the run folder', `${file} (t = ${shotTime.toFixed(3)} s)`);
     check(errors.length === 0, 'no console errors or failed requests', errors.slice(0, 5).join(' | '));
   } finally {
     if (browser) await browser.close();

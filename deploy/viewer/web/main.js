@@ -373,7 +373,7 @@ class Viewer {
       if (!inContact) continue;
       const foot = this.robot.links[FOOT_LINK[c]];
       foot.traverse((o) => {
-        if (!o.isMesh || !o.geometry.isBoxGeometry) return;
+        if (!o.isMesh || o.geometry.type !== 'BoxGeometry') return;
         for (const sx of [-0.5, 0.5]) {
           for (const sy of [-0.5, 0.5]) {
             for (const sz of [-0.5, 0.5]) {
