@@ -236,6 +236,23 @@ async function main() {
       if (sources[0] !== 'estimate') await page.evaluate((id) => window.viewer.setBaseSource(id), sources[0]);
     }
 
+    // Play advances the replay by itself (the animation loop), pause stops it.
+    await page.evaluate(() => window.viewer.seek(window.viewer.t0));
+    await page.click('#play');
+    let played = true;
+    try {
+      await page.waitForFunction('window.viewer.row > 50', { timeout: 20000, polling: 50 });
+    } catch {
+      played = false;
+    }
+    await page.click('#play');
+    const paused = await page.evaluate(async () => {
+      const r0 = window.viewer.row;
+      await new Promise((r) => setTimeout(r, 300));
+      return { r0, r1: window.viewer.row };
+    });
+    check(played && paused.r0 === paused.r1, 'play advances the replay, pause holds it', `paused at row ${paused.r0}`);
+
     // The picture kept in the run folder: the whole page at the switch.
     await page.evaluate((tt) => window.viewer.seek(tt), shotTime);
     await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));

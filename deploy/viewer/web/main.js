@@ -764,6 +764,9 @@ async function main() {
     supportHullSize: () => viewer.hullSize,
     dynamicScreenBox: () => viewer.dynamicScreenBox(),
     setPlaying,
+    get row() {
+      return viewer.index;
+    },
   };
   setStatus(`ready: ${replay.rows} rows, ${replay.t0.toFixed(3)}–${replay.tEnd.toFixed(3)} s`);
   window.__viewerReady = true;
