@@ -1,15 +1,19 @@
 #include "toro/core/node_options.hpp"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 #include <stdexcept>
 
 namespace toro {
 
-const char* toString(RunMode mode) noexcept { return mode == RunMode::Lockstep ? "lockstep" : "realtime"; }
+const char* toString(RunMode mode) noexcept {
+  return mode == RunMode::Lockstep ? "lockstep" : "realtime";
+}
 
 std::optional<double> parseFiniteNumber(const std::string& text) {
   std::size_t used = 0;
@@ -23,20 +27,75 @@ std::optional<double> parseFiniteNumber(const std::string& text) {
   return v;
 }
 
+Settings& Settings::number(const std::string& key, double lo, double hi, const std::string& unit,
+                           std::function<void(double)> set) {
+  entries_.push_back({key, [=, set = std::move(set)](const std::string& k, const std::string& v) {
+                        const std::optional<double> x = parseFiniteNumber(v);
+                        if (!x || *x < lo || *x > hi) {
+                          std::ostringstream os;
+                          os << "--set " << k << "=" << v << ": expected a number in [" << lo << ", " << hi
+                             << "]" << (unit.empty() ? "" : " " + unit);
+                          throw std::invalid_argument(os.str());
+                        }
+                        set(*x);
+                      }});
+  return *this;
+}
+
+Settings& Settings::choice(const std::string& key, std::vector<std::string> choices,
+                           std::function<void(const std::string&)> set) {
+  entries_.push_back(
+      {key, [choices = std::move(choices), set = std::move(set)](const std::string& k, const std::string& v) {
+         if (std::find(choices.begin(), choices.end(), v) == choices.end()) {
+           std::string list;
+           for (const auto& c : choices) list += (list.empty() ? "'" : ", '") + c + "'";
+           throw std::invalid_argument("--set " + k + "=" + v + ": expected one of " + list);
+         }
+         set(v);
+       }});
+  return *this;
+}
+
+Settings& Settings::text(const std::string& key, std::function<void(const std::string&)> set) {
+  entries_.push_back({key, [set = std::move(set)](const std::string& k, const std::string& v) {
+                        if (v.empty()) throw std::invalid_argument("--set " + k + "=: expected a value");
+                        set(v);
+                      }});
+  return *this;
+}
+
+void Settings::apply(const std::vector<std::string>& extra) const {
+  for (const std::string& kv : extra) {
+    const auto eq = kv.find('=');
+    const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
+    const auto it =
+        std::find_if(entries_.begin(), entries_.end(), [&](const Entry& e) { return e.key == key; });
+    if (it == entries_.end()) {
+      std::string known;
+      for (const Entry& e : entries_) known += (known.empty() ? "" : ", ") + e.key;
+      throw std::invalid_argument("--set " + key + ": unknown " + process_ +
+                                  " setting (known: " + (known.empty() ? "none" : known) + ")");
+    }
+    it->apply(key, value);
+  }
+}
+
 std::string scenarioName(const std::string& scenario_option) {
   const std::filesystem::path p(scenario_option);
   const bool is_file = scenario_option.find('/') != std::string::npos ||
                        (scenario_option.size() > 5 && p.extension() == ".yaml");
   const std::string name = is_file ? p.stem().string() : scenario_option;
-  if (name.empty() || name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
-                          std::string::npos) {
+  if (name.empty() ||
+      name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
+          std::string::npos) {
     throw std::invalid_argument("--scenario '" + scenario_option +
                                 "' is neither a scenario name nor a .yaml file");
   }
   return name;
 }
 
-std::string serviceConfigPath(const NodeOptions& options, const std::string& dir, const std::string& fallback_file) {
+std::string serviceConfigPath(const NodeOptions& options, const std::string& dir,
+                              const std::string& fallback_file) {
   if (!options.config.empty()) return options.config;
   const std::string own = dir + "/" + scenarioName(options.scenario) + ".yaml";
   if (fallback_file.empty() || std::filesystem::exists(own)) return own;
@@ -46,8 +105,8 @@ std::string serviceConfigPath(const NodeOptions& options, const std::string& dir
 double settingNumber(const std::string& key, const std::string& value, double lo, double hi) {
   const std::optional<double> v = parseFiniteNumber(value);
   if (!v || !(*v >= lo && *v <= hi)) {
-    throw std::invalid_argument("--set " + key + "=" + value + ": expected a number in [" + std::to_string(lo) +
-                                ", " + std::to_string(hi) + "]");
+    throw std::invalid_argument("--set " + key + "=" + value + ": expected a number in [" +
+                                std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }
   return *v;
 }
@@ -71,7 +130,8 @@ std::optional<NodeOptions> parseNodeOptions(const std::string& process_name, int
   CLI::App app{process_name + ": a toro-standup process"};
   std::optional<int> domain;
   std::string mode = "lockstep";
-  app.add_option("--domain", domain, "DDS domain id (default: $TORO_DOMAIN_ID or 0)")->check(CLI::Range(0, 232));
+  app.add_option("--domain", domain, "DDS domain id (default: $TORO_DOMAIN_ID or 0)")
+      ->check(CLI::Range(0, 232));
   app.add_option("--mode", mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--run-dir", o.run_dir, "run folder (default: $TORO_RUN_DIR)");
   app.add_option("--scenario", o.scenario, "scenario name or file");

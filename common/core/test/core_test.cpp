@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
@@ -61,7 +64,8 @@ TEST(CoreNodeOptions, SettingNumbersAreWholeFiniteAndInRange) {
     toro::settingNumber("resend_ms", "0", 1, 10000);
     FAIL() << "out of range accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("--set resend_ms=0: expected a number in [1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--set resend_ms=0: expected a number in [1"), std::string::npos)
+        << e.what();
   }
   EXPECT_THROW(toro::settingNumber("resend_ms", "", 0, 10), std::invalid_argument);
   EXPECT_THROW(toro::settingNumber("resend_ms", "5ms", 0, 10), std::invalid_argument);
@@ -83,6 +87,54 @@ TEST(CoreStepStats, WindowForgetsOldSamplesButMaxEverRemembers) {
   for (std::size_t i = 0; i < toro::StepStats::kWindow; ++i) s.record(1000);
   EXPECT_DOUBLE_EQ(s.summarize().max_us, 1.0);
   EXPECT_DOUBLE_EQ(s.maxEverUs(), 1000.0);
+}
+
+TEST(CoreSettings, EachKeyIsCheckedAndUnknownKeysNameTheKnownOnes) {
+  double wait = 0;
+  std::string source, path;
+  toro::Settings s("proc");
+  s.number("wait_ms", 0, 100, "ms", [&](double v) { wait = v; })
+      .choice("source", {"estimate", "truth"}, [&](const std::string& v) { source = v; })
+      .text("urdf", [&](const std::string& v) { path = v; });
+  s.apply({"wait_ms=12.5", "source=truth", "urdf=/x.urdf"});
+  EXPECT_DOUBLE_EQ(wait, 12.5);
+  EXPECT_EQ(source, "truth");
+  EXPECT_EQ(path, "/x.urdf");
+  auto message = [&](const std::string& kv) {
+    try {
+      s.apply({kv});
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message("wait_ms=101"), "--set wait_ms=101: expected a number in [0, 100] ms");
+  EXPECT_EQ(message("wait_ms=nan"), "--set wait_ms=nan: expected a number in [0, 100] ms");
+  EXPECT_EQ(message("source=guess"), "--set source=guess: expected one of 'estimate', 'truth'");
+  EXPECT_EQ(message("urdf="), "--set urdf=: expected a value");
+  EXPECT_EQ(message("speed=3"), "--set speed: unknown proc setting (known: wait_ms, source, urdf)");
+  EXPECT_DOUBLE_EQ(wait, 12.5);  // nothing bad was applied
+}
+
+TEST(CoreScenario, NameOrFileStemAndTheServiceConfigFile) {
+  EXPECT_EQ(toro::scenarioName("wall"), "wall");
+  EXPECT_EQ(toro::scenarioName("sim_bridge/config/scenarios/chair.yaml"), "chair");
+  EXPECT_EQ(toro::scenarioName("hardware_like.yaml"), "hardware_like");
+  EXPECT_THROW(toro::scenarioName("a b"), std::invalid_argument);
+  EXPECT_THROW(toro::scenarioName(""), std::invalid_argument);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "toro_core_scenario_test";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "wall.yaml") << "x: 1\n";
+  toro::NodeOptions o;
+  o.scenario = "wall";
+  EXPECT_EQ(toro::serviceConfigPath(o, dir.string(), "default.yaml"), (dir / "wall.yaml").string());
+  o.scenario = "chair";  // no own file: the default
+  EXPECT_EQ(toro::serviceConfigPath(o, dir.string(), "default.yaml"), (dir / "default.yaml").string());
+  // Without a default the scenario's file is named as it is (its reader then says it is missing).
+  EXPECT_EQ(toro::serviceConfigPath(o, dir.string()), (dir / "chair.yaml").string());
+  o.config = "/given.yaml";
+  EXPECT_EQ(toro::serviceConfigPath(o, dir.string()), "/given.yaml");
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

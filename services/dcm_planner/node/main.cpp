@@ -19,14 +19,12 @@ using namespace toro;
 
 planning::PlannerConfig configFrom(const NodeOptions& o) {
   planning::PlannerConfig config = planning::loadPlannerConfig(serviceConfigPath(o, TORO_PLANNER_CONFIG_DIR));
-  for (const auto& kv : o.extra) {
-    const auto eq = kv.find('=');
-    const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
-    if (key != "standup_start") {
-      throw std::invalid_argument("dcm_planner: unknown setting --set " + kv + " (known: standup_start)");
-    }
-    if (value != "config") config.standup.start_time = settingNumber(key, value, -1.0, 3600.0);
-  }
+  Settings("dcm_planner")
+      .text("standup_start",
+            [&](const std::string& v) {  // a time, -1 (only on request) or "config" (the file's value)
+              if (v != "config") config.standup.start_time = settingNumber("standup_start", v, -1.0, 3600.0);
+            })
+      .apply(o.extra);
   return config;
 }
 

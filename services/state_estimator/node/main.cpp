@@ -1,23 +1,12 @@
 // state_estimator node: RobotState(k) [+ WbcStatus(k-1)] [+ GroundTruth(k)] -> EstimatedState(k).
-//
-// Lockstep: the step of tick k waits (bounded, wbc_wait_ms) for the wbc's status of tick k-1, whose
-// achieved CoM force feeds the CoM observer (23)-(24) (wbc_feedback.hpp says when), so that runs stay
-// deterministic. It waits only while a WbcStatus writer is matched, and stops waiting after three
-// consecutive timeouts until a status arrives again (node::JoinRule). Realtime: the newest status is used
-// when it is the one of tick k-1.
-//
-// Ground truth (toro/ground_truth, simulator only, optional): each published estimate is compared with
-// the truth of its tick (truth_comparison.hpp; CoM errors in the health message and the final report) and
-// recorded in <run_dir>/recording/estimator.csv (flushed every csv_flush_rows ticks and on exit).
-//
-// --set source=truth: TRUTH MODE, FOR DIAGNOSIS ONLY. The estimate is the simulator's ground truth
-// (base pose/twist, CoM, CoM velocity; DCM/VRP/CAM from them). In lockstep the step of tick k waits
-// (bounded, truth_wait_ms) for GroundTruth(k).
-//
-// Settings (--set key=value): source=estimate|truth, urdf=PATH, wbc_wait_ms, truth_wait_ms,
-// csv_flush_rows. --config FILE: estimator YAML (default services/state_estimator/config/<scenario>.yaml
-// when that file exists, else services/state_estimator/config/estimator.yaml).
-#include <cstdio>
+// Lockstep: tick k waits (bounded, wbc_wait_ms) for the wbc's status of tick k-1, whose achieved CoM force
+// feeds the CoM observer (23)-(24) (wbc_feedback.hpp says when): runs stay deterministic. Only while a
+// WbcStatus writer is matched, and not after three timeouts in a row until one arrives (node::JoinRule).
+// Ground truth (simulator only, optional): compared with each estimate of its tick and recorded in
+// <run_dir>/recording/estimator.csv (truth_comparison.hpp). --set source=truth: TRUTH MODE, FOR DIAGNOSIS
+// ONLY: the estimate is the simulator's truth; lockstep waits (bounded, truth_wait_ms) for GroundTruth(k).
+// Settings (--set): source=estimate|truth, urdf=PATH, wbc_wait_ms, truth_wait_ms, csv_flush_rows.
+// --config FILE, else services/state_estimator/config/<scenario>.yaml if it exists, else estimator.yaml.
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -44,32 +33,17 @@ struct NodeSettings {
 
 NodeSettings settingsFrom(const NodeOptions& o) {
   NodeSettings s;
-  for (const auto& kv : o.extra) {
-    const auto eq = kv.find('=');
-    const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
-    auto ms = [&] {
-      return std::chrono::nanoseconds(static_cast<std::int64_t>(settingNumber(key, value, 0, 10000) * 1e6));
-    };
-    if (key == "source") {
-      if (value != "estimate" && value != "truth") {
-        throw std::invalid_argument("--set source=" + value + ": expected 'estimate' or 'truth'");
-      }
-      s.truth_mode = value == "truth";
-    } else if (key == "urdf") {
-      s.urdf_path = value;
-    } else if (key == "wbc_wait_ms") {
-      s.wbc_wait = ms();
-    } else if (key == "truth_wait_ms") {
-      s.truth_wait = ms();
-    } else if (key == "csv_flush_rows") {
-      s.csv_flush_rows = static_cast<std::size_t>(settingNumber(key, value, 1, 100000));
-    } else {
-      throw std::invalid_argument(
-          "--set " + key +
-          ": unknown state_estimator setting (source, urdf, wbc_wait_ms, truth_wait_ms, "
-          "csv_flush_rows)");
-    }
-  }
+  auto ms = [](std::chrono::nanoseconds& out) {
+    return [&out](double v) { out = std::chrono::nanoseconds(static_cast<std::int64_t>(v * 1e6)); };
+  };
+  Settings("state_estimator")
+      .choice("source", {"estimate", "truth"}, [&](const std::string& v) { s.truth_mode = v == "truth"; })
+      .text("urdf", [&](const std::string& v) { s.urdf_path = v; })
+      .number("wbc_wait_ms", 0, 10000, "ms", ms(s.wbc_wait))
+      .number("truth_wait_ms", 0, 10000, "ms", ms(s.truth_wait))
+      .number("csv_flush_rows", 1, 100000, "rows",
+              [&](double v) { s.csv_flush_rows = static_cast<std::size_t>(v); })
+      .apply(o.extra);
   return s;
 }
 
@@ -80,15 +54,7 @@ int run(const NodeOptions& o) {
       estimation::loadEstimatorConfig(serviceConfigPath(o, config_dir.string(), "estimator.yaml"));
   const model::Model model = model::loadRobotModel(settings.urdf_path);
   estimation::StateEstimator estimator(model, config);
-  std::unique_ptr<estimation::EstimatorCsvRecorder> recorder;
-  if (!o.run_dir.empty()) {
-    const std::filesystem::path dir = std::filesystem::path(o.run_dir) / "recording";
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) throw std::runtime_error("cannot create " + dir.string() + ": " + ec.message());
-    recorder = std::make_unique<estimation::EstimatorCsvRecorder>((dir / "estimator.csv").string(),
-                                                                  settings.csv_flush_rows);
-  }
+  const auto recorder = estimation::openEstimatorRecording(o.run_dir, settings.csv_flush_rows);
   estimation::TruthComparison comparison(recorder.get());
   std::cerr << "state_estimator: "
             << (settings.truth_mode ? "SOURCE=TRUTH (ground truth, DIAGNOSIS ONLY)" : "source=estimate")
@@ -126,14 +92,9 @@ int run(const NodeOptions& o) {
   hooks.compute = [&](std::uint64_t k) {
     estimation::toFrame(robot.latest(), frame);
     if (settings.truth_mode) {
-      if (truth.has()) {
-        estimation::toTruth(truth.latest(), truth_frame);
-        estimator.stepFromTruth(frame, truth_frame, estimate);
-        if (truth.tick() != k) estimate.valid = false;  // a stale truth is no estimate
-      } else {
-        estimate = estimation::EstimateFrame{};
-        estimate.time = frame.time;
-      }
+      if (truth.has()) estimation::toTruth(truth.latest(), truth_frame);
+      estimation::estimateFromTruth(estimator, frame, truth.has() ? &truth_frame : nullptr, truth.hasTick(k),
+                                    estimate);
       if (o.mode == RunMode::Realtime && !(truth.has() && truth.tick() >= k)) ++truth_missing_realtime;
     } else {
       estimation::CoMForceFeedback feedback;
@@ -156,30 +117,14 @@ int run(const NodeOptions& o) {
     comparison.settle(k, false);
   };
   auto describe = [&](bool full) {
-    const estimation::EstimationErrorStats& errors = comparison.errors();
-    const std::uint64_t wbc_timeouts = stage.timeouts(wbc_join);
-    std::string s = settings.truth_mode ? "TRUTH MODE (diagnosis only); " : "";
-    s += estimator.initialised() ? "" : "not initialised; ";
-    if (full) {
-      const std::uint64_t truth_missing =
-          truth_missing_realtime + (settings.truth_mode ? stage.timeouts(truth_join) : 0);
-      s += errors.summary() + "; WbcStatus used " + std::to_string(wbc_used) + ", waits timed out " +
-           std::to_string(wbc_timeouts) + "; GroundTruth missing " + std::to_string(truth_missing) +
-           "; rejected inputs " + std::to_string(faults) +
-           (recorder ? "; recorded " + std::to_string(recorder->rowsWritten()) + " rows (dropped " +
-                           std::to_string(recorder->rowsDropped()) + ", write errors " +
-                           std::to_string(recorder->writeErrors()) + ") to " + recorder->path()
-                     : "");
-      return s;
-    }
-    char buf[128];
-    if (errors.count() > 0) {
-      std::snprintf(buf, sizeof buf, "CoM err max %.1f rms %.1f mm, vel max %.1f rms %.1f mm/s; ",
-                    1e3 * errors.maxComError(), 1e3 * errors.rmsComError(),
-                    1e3 * errors.maxComVelocityError(), 1e3 * errors.rmsComVelocityError());
-      s += buf;
-    }
-    return s + "wbc timeouts " + std::to_string(wbc_timeouts) + ", rejected " + std::to_string(faults);
+    estimation::EstimatorHealth h;
+    h.truth_mode = settings.truth_mode;
+    h.initialised = estimator.initialised();
+    h.wbc_used = wbc_used;
+    h.wbc_timeouts = stage.timeouts(wbc_join);
+    h.truth_missing = truth_missing_realtime + (settings.truth_mode ? stage.timeouts(truth_join) : 0);
+    h.rejected = faults;
+    return estimation::describe(h, comparison, recorder.get(), full);
   };
   std::string message;
   std::uint64_t message_at = ~0ull;

@@ -1,5 +1,9 @@
 #include "toro/state_estimator/truth_comparison.hpp"
 
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
 namespace toro::estimation {
 
 EstimatorRecord recordOf(std::uint64_t tick, const EstimateFrame& e) noexcept {
@@ -39,6 +43,53 @@ void TruthComparison::settle(std::uint64_t newest_tick, bool all) noexcept {
     pending_.pop();
   }
   if (recorder_ && (all || recorder_->flushDue())) recorder_->flush();
+}
+
+void estimateFromTruth(StateEstimator& estimator, const SensorFrame& frame, const TruthFrame* truth,
+                       bool truth_of_tick, EstimateFrame& out) noexcept {
+  if (truth == nullptr) {
+    out = EstimateFrame{};
+    out.time = frame.time;
+    return;
+  }
+  estimator.stepFromTruth(frame, *truth, out);
+  if (!truth_of_tick) out.valid = false;
+}
+
+std::unique_ptr<EstimatorCsvRecorder> openEstimatorRecording(const std::string& run_dir,
+                                                             std::size_t flush_rows) {
+  if (run_dir.empty()) return nullptr;
+  const std::filesystem::path dir = std::filesystem::path(run_dir) / "recording";
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create " + dir.string() + ": " + ec.message());
+  return std::make_unique<EstimatorCsvRecorder>((dir / "estimator.csv").string(), flush_rows);
+}
+
+std::string describe(const EstimatorHealth& h, const TruthComparison& c, const EstimatorCsvRecorder* recorder,
+                     bool full) {
+  const EstimationErrorStats& errors = c.errors();
+  std::string s = h.truth_mode ? "TRUTH MODE (diagnosis only); " : "";
+  s += h.initialised ? "" : "not initialised; ";
+  if (full) {
+    s += errors.summary() + "; WbcStatus used " + std::to_string(h.wbc_used) + ", waits timed out " +
+         std::to_string(h.wbc_timeouts) + "; GroundTruth missing " + std::to_string(h.truth_missing) +
+         "; rejected inputs " + std::to_string(h.rejected);
+    if (recorder) {
+      s += "; recorded " + std::to_string(recorder->rowsWritten()) + " rows (dropped " +
+           std::to_string(recorder->rowsDropped()) + ", write errors " +
+           std::to_string(recorder->writeErrors()) + ") to " + recorder->path();
+    }
+    return s;
+  }
+  char buf[128];
+  if (errors.count() > 0) {
+    std::snprintf(buf, sizeof buf, "CoM err max %.1f rms %.1f mm, vel max %.1f rms %.1f mm/s; ",
+                  1e3 * errors.maxComError(), 1e3 * errors.rmsComError(), 1e3 * errors.maxComVelocityError(),
+                  1e3 * errors.rmsComVelocityError());
+    s += buf;
+  }
+  return s + "wbc timeouts " + std::to_string(h.wbc_timeouts) + ", rejected " + std::to_string(h.rejected);
 }
 
 }  // namespace toro::estimation

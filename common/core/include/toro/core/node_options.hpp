@@ -1,6 +1,7 @@
 #pragma once
 // Command-line options common to every toro process (the deploy launcher passes them).
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,8 +13,8 @@ enum class RunMode { Lockstep, Realtime };
 const char* toString(RunMode mode) noexcept;
 
 struct NodeOptions {
-  std::string process_name;        // e.g. "state_estimator"
-  int domain = 0;                  // --domain, else $TORO_DOMAIN_ID, else 0
+  std::string process_name;  // e.g. "state_estimator"
+  int domain = 0;            // --domain, else $TORO_DOMAIN_ID, else 0
   RunMode mode = RunMode::Lockstep;
   std::string run_dir;             // --run-dir, else $TORO_RUN_DIR, else "" (no files written)
   std::string scenario = "stand";  // --scenario name or file
@@ -35,6 +36,32 @@ std::optional<double> parseFiniteNumber(const std::string& text);
 /// The value of the setting `--set key=value` as a number in [lo, hi]. Throws std::invalid_argument
 /// "--set key=value: expected a number in [lo, hi]" otherwise. Start-up only.
 double settingNumber(const std::string& key, const std::string& value, double lo, double hi);
+
+/// The `--set key=value` settings of one process, each key declared once with its check: the one way a
+/// process reads them. Start-up only.
+class Settings {
+ public:
+  explicit Settings(std::string process_name) : process_(std::move(process_name)) {}
+  /// A number in [lo, hi] (unit in `unit`, for the messages, may be empty).
+  Settings& number(const std::string& key, double lo, double hi, const std::string& unit,
+                   std::function<void(double)> set);
+  /// One of `choices`.
+  Settings& choice(const std::string& key, std::vector<std::string> choices,
+                   std::function<void(const std::string&)> set);
+  /// Any non-empty text (a path, a list parsed by the caller, ...).
+  Settings& text(const std::string& key, std::function<void(const std::string&)> set);
+  /// Applies every `key=value` of `extra` in order. Throws std::invalid_argument "--set key=value: <problem>"
+  /// for a bad value, "--set key: unknown <process> setting (known: ...)" for an unknown key.
+  void apply(const std::vector<std::string>& extra) const;
+
+ private:
+  struct Entry {
+    std::string key;
+    std::function<void(const std::string& key, const std::string& value)> apply;
+  };
+  std::string process_;
+  std::vector<Entry> entries_;
+};
 
 /// The scenario's name, the one way every process reads `--scenario`: a name ([A-Za-z0-9_-]+) or a
 /// scenario file (a path or a name ending in .yaml), whose file stem is the name. Throws

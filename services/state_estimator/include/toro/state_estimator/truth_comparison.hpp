@@ -2,6 +2,8 @@
 // The estimator against the simulator's ground truth, tick by tick: each estimate waits (a few ticks at
 // most) for the truth of its tick, then its errors are accumulated and its estimator.csv row recorded.
 #include <cstdint>
+#include <memory>
+#include <string>
 
 #include "toro/core/ring.hpp"
 #include "toro/state_estimator/diagnostics.hpp"
@@ -41,5 +43,30 @@ class TruthComparison {
   Ring<EstimatorRecord, 16> pending_;
   EstimationErrorStats errors_;
 };
+
+/// TRUTH MODE (diagnosis only): the estimate of a tick from the simulator's truth. `truth` nullptr (none
+/// arrived yet): an invalid, empty estimate; a truth that is not of this tick (`truth_of_tick` false): the
+/// estimate is computed but marked invalid (a stale truth is no estimate). Real-time safe.
+void estimateFromTruth(StateEstimator& estimator, const SensorFrame& frame, const TruthFrame* truth,
+                       bool truth_of_tick, EstimateFrame& out) noexcept;
+
+/// The recorder of <run_dir>/recording/estimator.csv (folder created), nullptr without a run dir. Throws
+/// std::runtime_error naming the path on failure. Start-up only.
+std::unique_ptr<EstimatorCsvRecorder> openEstimatorRecording(const std::string& run_dir,
+                                                             std::size_t flush_rows);
+
+/// What the estimator process reports about itself (health message and final report).
+struct EstimatorHealth {
+  bool truth_mode = false;
+  bool initialised = false;
+  std::uint64_t wbc_used = 0;       ///< ticks whose WbcStatus fed the observer
+  std::uint64_t wbc_timeouts = 0;   ///< lockstep waits for a WbcStatus that ran out
+  std::uint64_t truth_missing = 0;  ///< ticks without the truth of their tick (truth mode)
+  std::uint64_t rejected = 0;       ///< RobotStates the estimator rejected
+};
+/// The health message (short) or the final report (`full`: every count, the recording's totals). Not
+/// real-time: call it at the health rate.
+std::string describe(const EstimatorHealth& h, const TruthComparison& c, const EstimatorCsvRecorder* recorder,
+                     bool full);
 
 }  // namespace toro::estimation
