@@ -1,7 +1,4 @@
 # common/posture: toro_posture (whole-body IK for initial postures, YAML scenarios) and the toro_model CLI.
-if(NOT TARGET yaml-cpp)
-  find_package(yaml-cpp REQUIRED)
-endif()
 if(NOT TARGET CLI11::CLI11)
   find_package(CLI11 CONFIG REQUIRED)
 endif()
@@ -14,7 +11,7 @@ set(TORO_POSTURE_SCENARIO_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scenarios CACHE PATH "
 
 add_library(toro_posture src/scenario.cpp src/solver.cpp)
 target_include_directories(toro_posture PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(toro_posture PUBLIC toro_model Eigen3::Eigen PRIVATE yaml-cpp)
+target_link_libraries(toro_posture PUBLIC toro_core toro_model Eigen3::Eigen)
 set_target_properties(toro_posture PROPERTIES POSITION_INDEPENDENT_CODE ON)
 toro_set_warnings(toro_posture)
 

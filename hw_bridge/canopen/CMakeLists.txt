@@ -1,14 +1,5 @@
 # toro_canopen: CANopen CiA 301/402 master, device-side drive model (for the drive emulator), bus
 # plan (YAML) and bus-load planner. Knows nothing of DDS.
-if(NOT TARGET yaml-cpp AND NOT TARGET yaml-cpp::yaml-cpp)
-  find_package(yaml-cpp REQUIRED)
-endif()
-if(TARGET yaml-cpp::yaml-cpp)
-  set(TORO_CANOPEN_YAML yaml-cpp::yaml-cpp)
-else()
-  set(TORO_CANOPEN_YAML yaml-cpp)
-endif()
-
 add_library(toro_canopen
   src/cia301.cpp
   src/cia402.cpp
@@ -22,7 +13,7 @@ add_library(toro_canopen
   src/bus_emulator.cpp
   src/master.cpp)
 target_include_directories(toro_canopen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(toro_canopen PUBLIC toro_can PRIVATE ${TORO_CANOPEN_YAML})
+target_link_libraries(toro_canopen PUBLIC toro_can toro_core)
 target_compile_features(toro_canopen PUBLIC cxx_std_20)
 toro_set_warnings(toro_canopen)
 set(TORO_CANOPEN_DEFAULT_BUSES ${CMAKE_CURRENT_SOURCE_DIR}/config/toro_buses.yaml CACHE INTERNAL "")

@@ -1,8 +1,5 @@
 # cam_optimizer: whole-body motion optimizer of the CAM (8)-(10), (19): library toro_cam_optimizer
 # (no DDS) + the thin node + tests.
-if(NOT TARGET yaml-cpp)
-  find_package(yaml-cpp REQUIRED)
-endif()
 
 # The robot (exported by common/robot, configured before services/).
 if(TORO_URDF_PATH)
@@ -14,7 +11,7 @@ set(_cam_config_dir ${CMAKE_CURRENT_SOURCE_DIR}/config)
 
 add_library(toro_cam_optimizer STATIC src/config.cpp src/task_map.cpp src/optimizer.cpp)
 target_include_directories(toro_cam_optimizer PUBLIC include)
-target_link_libraries(toro_cam_optimizer PUBLIC toro_core toro_model toro_qp Eigen3::Eigen PRIVATE yaml-cpp)
+target_link_libraries(toro_cam_optimizer PUBLIC toro_core toro_model toro_qp Eigen3::Eigen)
 target_compile_features(toro_cam_optimizer PUBLIC cxx_std_20)
 toro_set_warnings(toro_cam_optimizer)
 

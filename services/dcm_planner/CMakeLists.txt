@@ -1,12 +1,9 @@
 # dcm_planner: algorithm library (no DDS) + thin node + tests.
-if(NOT TARGET yaml-cpp)
-  find_package(yaml-cpp REQUIRED)
-endif()
 set(_toro_planner_config_dir ${CMAKE_CURRENT_SOURCE_DIR}/config)
 
 add_library(toro_dcm_planner STATIC src/planner.cpp src/config.cpp src/standup.cpp)
 target_include_directories(toro_dcm_planner PUBLIC include)
-target_link_libraries(toro_dcm_planner PUBLIC toro_core PRIVATE yaml-cpp)
+target_link_libraries(toro_dcm_planner PUBLIC toro_core)
 toro_set_warnings(toro_dcm_planner)
 
 add_executable(dcm_planner node/main.cpp)

@@ -1,7 +1,4 @@
 # state_estimator: algorithm library (no DDS) + thin node + tests + benchmark.
-if(NOT TARGET yaml-cpp)
-  find_package(yaml-cpp REQUIRED)
-endif()
 
 # The robot (common/robot exports TORO_URDF_PATH; fall back to the source tree if it is skipped).
 if(TORO_URDF_PATH)
@@ -13,7 +10,7 @@ set(_toro_se_config ${CMAKE_CURRENT_SOURCE_DIR}/config/estimator.yaml)
 
 add_library(toro_state_estimator STATIC src/estimator.cpp src/com_observer.cpp src/config.cpp src/diagnostics.cpp)
 target_include_directories(toro_state_estimator PUBLIC include)
-target_link_libraries(toro_state_estimator PUBLIC toro_core toro_model Eigen3::Eigen PRIVATE yaml-cpp)
+target_link_libraries(toro_state_estimator PUBLIC toro_core toro_model Eigen3::Eigen)
 toro_set_warnings(toro_state_estimator)
 
 add_executable(state_estimator node/main.cpp)

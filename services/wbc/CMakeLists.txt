@@ -1,7 +1,4 @@
 # wbc: passivity-based whole-body controller library toro_wbc (no DDS) + the wbc node.
-if(NOT TARGET yaml-cpp)
-  find_package(yaml-cpp REQUIRED)
-endif()
 
 # The robot (exported by common/robot, configured before services/).
 if(TORO_URDF_PATH)
@@ -14,7 +11,7 @@ set(TORO_WBC_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/config CACHE PATH "wbc scena
 add_library(toro_wbc STATIC src/config.cpp src/whole_body_controller.cpp)
 add_library(toro::wbc ALIAS toro_wbc)
 target_include_directories(toro_wbc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(toro_wbc PUBLIC toro_model toro_qp toro_core Eigen3::Eigen PRIVATE yaml-cpp)
+target_link_libraries(toro_wbc PUBLIC toro_model toro_qp toro_core Eigen3::Eigen)
 target_compile_features(toro_wbc PUBLIC cxx_std_20)
 toro_set_warnings(toro_wbc)
 

@@ -3,9 +3,6 @@
 if(NOT TARGET PkgConfig::BULLET)
   pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 endif()
-if(NOT TARGET yaml-cpp)
-  find_package(yaml-cpp REQUIRED)
-endif()
 if(NOT TARGET urdfdom::urdfdom_model)
   find_package(urdfdom REQUIRED)
 endif()
@@ -14,8 +11,8 @@ set(TORO_SIM_CONFIG_DIR ${TORO_SOURCE_DIR}/sim_bridge/config)
 
 add_library(toro_sim_world STATIC src/world_config.cpp src/collision_geometry.cpp src/bullet_world_plant.cpp)
 target_include_directories(toro_sim_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(toro_sim_world PUBLIC toro_sim_plant toro_sim_multibody toro_model Eigen3::Eigen PkgConfig::BULLET
-                      PRIVATE toro_posture yaml-cpp urdfdom::urdfdom_model)
+target_link_libraries(toro_sim_world PUBLIC toro_core toro_sim_plant toro_sim_multibody toro_model Eigen3::Eigen PkgConfig::BULLET
+                      PRIVATE toro_posture urdfdom::urdfdom_model)
 target_compile_definitions(toro_sim_world PRIVATE TORO_SIM_CONFIG_DIR="${TORO_SIM_CONFIG_DIR}")
 toro_set_warnings(toro_sim_world)
 

@@ -1,152 +1,63 @@
 #include "toro/state_estimator/config.hpp"
 
-#include <yaml-cpp/yaml.h>
-
-#include <cmath>
-#include <fstream>
-#include <set>
-#include <sstream>
-
 namespace toro::estimation {
 namespace {
 
-// Reads YAML with error context: the source name plus the dotted key of the node being read.
-class YamlReader {
- public:
-  explicit YamlReader(std::string source) : source_(std::move(source)) {}
+using core::Param;
+using core::Range;
+namespace units = core::units;
 
-  [[noreturn]] void fail(const std::string& key, const YAML::Node& node, const std::string& what) const {
-    std::ostringstream os;
-    os << source_ << ": " << (key.empty() ? "<document>" : key);
-    if (node.IsDefined() && node.Mark().line >= 0) os << " (line " << node.Mark().line + 1 << ")";
-    os << ": " << what;
-    throw ConfigError(os.str());
+EstimatorConfig parseRoot(const Param& root) {
+  root.allowOnly({"version", "period", "max_time_step", "contacts", "base_filter", "com_observer", "dcm"});
+
+  EstimatorConfig c;
+  c.source = root.file();
+  root.at("version").integer(1, 1);  // only version 1 exists
+  c.period = root.at("period").number(Range::closed(1e-5, 0.1), units::kSecond);
+  c.max_time_step = root.at("max_time_step").number(Range::closed(c.period, 1.0), units::kSecond);
+
+  const Param contacts = root.at("contacts");
+  contacts.allowOnly(std::vector<std::string>(kContactNames.begin(), kContactNames.end()));
+  for (std::size_t i = 0; i < kNumContacts; ++i) {
+    const Param n = contacts.at(kContactNames[i]);
+    n.allowOnly({"on_force", "off_force"});
+    c.contacts[i].off_force = n.at("off_force").number(Range::closed(0.0, 1e5), units::kNewton);
+    c.contacts[i].on_force =
+        n.at("on_force").number(Range::openClosed(c.contacts[i].off_force, 1e5), units::kNewton);
   }
 
-  void requireMap(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsMap()) fail(key, node, "expected a mapping");
-  }
+  // An explicit-Euler correction gain K is stable (no overshoot) only while K * period < 1.
+  const Range gain = Range::openClosed(0.0, 0.5 / c.period);
+  const Param base = root.at("base_filter");
+  base.allowOnly({"position_gain", "velocity_gain", "use_imu_acceleration", "min_foot_weight",
+                  "align_yaw_to_feet", "sole_half_length", "sole_half_width"});
+  c.base_position_gain = base.at("position_gain").number(gain, units::kPerSecond);
+  c.base_velocity_gain = base.at("velocity_gain").number(gain, units::kPerSecond);
+  c.use_imu_acceleration = base.at("use_imu_acceleration").boolean();
+  c.min_foot_weight = base.at("min_foot_weight").number(Range::openClosed(0.0, 1e4), units::kNewton);
+  c.align_yaw_to_feet = base.at("align_yaw_to_feet").boolean();
+  c.sole_half_length = base.at("sole_half_length").number(Range::openClosed(0.0, 0.5), units::kMeter);
+  c.sole_half_width = base.at("sole_half_width").number(Range::openClosed(0.0, 0.5), units::kMeter);
 
-  // Every key must be known: a typo would otherwise silently leave a default in force.
-  void onlyKeys(const YAML::Node& node, const std::string& key, const std::set<std::string>& allowed) const {
-    requireMap(node, key);
-    for (const auto& kv : node) {
-      const std::string k = kv.first.as<std::string>();
-      if (!allowed.count(k)) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(join(key, k), kv.first, "unknown key (allowed: " + list + ")");
-      }
-    }
-  }
+  const Param obs = root.at("com_observer");
+  obs.allowOnly({"kd", "kp"});
+  c.observer_kd = obs.at("kd").number(gain, units::kPerSecond);
+  c.observer_kp = obs.at("kp").number(gain, units::kPerSecond);
 
-  YAML::Node required(const YAML::Node& parent, const std::string& parent_key,
-                      const std::string& name) const {
-    const YAML::Node n = parent[name];
-    if (!n) fail(join(parent_key, name), parent, "missing required key");
-    return n;
-  }
-
-  double number(const YAML::Node& parent, const std::string& parent_key, const std::string& name, double lo,
-                double hi, bool lo_open) const {
-    const std::string key = join(parent_key, name);
-    const YAML::Node n = required(parent, parent_key, name);
-    if (!n.IsScalar()) fail(key, n, "expected a number");
-    double v = 0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(key, n, "expected a number, got '" + n.Scalar() + "'");
-    }
-    if (!std::isfinite(v)) fail(key, n, "must be finite (got " + n.Scalar() + ")");
-    if ((lo_open ? !(v > lo) : !(v >= lo)) || !(v <= hi)) {
-      std::ostringstream os;
-      os << "must be in " << (lo_open ? "(" : "[") << lo << ", " << hi << "] (got " << n.Scalar() << ")";
-      fail(key, n, os.str());
-    }
-    return v;
-  }
-
-  bool boolean(const YAML::Node& parent, const std::string& parent_key, const std::string& name) const {
-    const std::string key = join(parent_key, name);
-    const YAML::Node n = required(parent, parent_key, name);
-    bool b = false;
-    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, b)) fail(key, n, "expected true or false");
-    return b;
-  }
-
-  static std::string join(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
-
- private:
-  std::string source_;
-};
+  const Param dcm = root.at("dcm");
+  dcm.allowOnly({"com_height"});
+  c.com_height = dcm.at("com_height").number(Range::closed(0.0, 3.0), units::kMeter);
+  return c;
+}
 
 }  // namespace
 
 EstimatorConfig parseEstimatorConfig(const std::string& yaml_text, const std::string& source_name) {
-  const YamlReader r(source_name);
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(source_name + ": YAML syntax error (line " + std::to_string(e.mark.line + 1) +
-                      "): " + e.msg);
-  }
-  if (!root.IsDefined() || root.IsNull()) throw ConfigError(source_name + ": empty configuration");
-  r.onlyKeys(root, "",
-             {"version", "period", "max_time_step", "contacts", "base_filter", "com_observer", "dcm"});
-
-  EstimatorConfig c;
-  c.source = source_name;
-  const double version = r.number(root, "", "version", 1, 1, false);
-  (void)version;  // only version 1 exists; the range check rejects anything else
-  c.period = r.number(root, "", "period", 1e-5, 0.1, false);
-  c.max_time_step = r.number(root, "", "max_time_step", c.period, 1.0, false);
-
-  const YAML::Node contacts = r.required(root, "", "contacts");
-  std::set<std::string> names;
-  for (const auto& n : kContactNames) names.insert(std::string(n));
-  r.onlyKeys(contacts, "contacts", names);
-  for (std::size_t i = 0; i < kNumContacts; ++i) {
-    const std::string name(kContactNames[i]);
-    const std::string key = "contacts." + name;
-    const YAML::Node n = r.required(contacts, "contacts", name);
-    r.onlyKeys(n, key, {"on_force", "off_force"});
-    c.contacts[i].off_force = r.number(n, key, "off_force", 0.0, 1e5, false);
-    c.contacts[i].on_force = r.number(n, key, "on_force", c.contacts[i].off_force, 1e5, true);
-  }
-
-  // An explicit-Euler correction gain K is stable (no overshoot) only while K * period < 1.
-  const double max_gain = 0.5 / c.period;
-  const YAML::Node base = r.required(root, "", "base_filter");
-  r.onlyKeys(base, "base_filter",
-             {"position_gain", "velocity_gain", "use_imu_acceleration", "min_foot_weight",
-              "align_yaw_to_feet", "sole_half_length", "sole_half_width"});
-  c.base_position_gain = r.number(base, "base_filter", "position_gain", 0.0, max_gain, true);
-  c.base_velocity_gain = r.number(base, "base_filter", "velocity_gain", 0.0, max_gain, true);
-  c.use_imu_acceleration = r.boolean(base, "base_filter", "use_imu_acceleration");
-  c.min_foot_weight = r.number(base, "base_filter", "min_foot_weight", 0.0, 1e4, true);
-  c.align_yaw_to_feet = r.boolean(base, "base_filter", "align_yaw_to_feet");
-  c.sole_half_length = r.number(base, "base_filter", "sole_half_length", 0.0, 0.5, true);
-  c.sole_half_width = r.number(base, "base_filter", "sole_half_width", 0.0, 0.5, true);
-
-  const YAML::Node obs = r.required(root, "", "com_observer");
-  r.onlyKeys(obs, "com_observer", {"kd", "kp"});
-  c.observer_kd = r.number(obs, "com_observer", "kd", 0.0, max_gain, true);
-  c.observer_kp = r.number(obs, "com_observer", "kp", 0.0, max_gain, true);
-
-  const YAML::Node dcm = r.required(root, "", "dcm");
-  r.onlyKeys(dcm, "dcm", {"com_height"});
-  c.com_height = r.number(dcm, "dcm", "com_height", 0.0, 3.0, false);
-  return c;
+  return parseRoot(core::parseParams(yaml_text, source_name));
 }
 
 EstimatorConfig loadEstimatorConfig(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw ConfigError(path + ": cannot open the estimator configuration file");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return parseEstimatorConfig(ss.str(), path);
+  return parseRoot(core::loadParams(path, "the estimator configuration file"));
 }
 
 }  // namespace toro::estimation

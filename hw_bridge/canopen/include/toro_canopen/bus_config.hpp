@@ -7,16 +7,15 @@
 #include <string>
 #include <vector>
 
+#include "toro/core/params.hpp"
+
 #include "toro_can/can_bus.hpp"
 #include "toro_canopen/pdo.hpp"
 
 namespace toro::canopen {
 
 /// Thrown for every problem in a bus file; what() names the file, the key and the problem.
-class BusConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using BusConfigError = core::ConfigError;
 
 struct DriveConfig {
   std::string joint;
@@ -75,12 +74,12 @@ struct BusPlan {
   std::vector<std::string> jointNames() const;
 };
 
-/// Parse and validate a bus file. Throws BusConfigError ("<file>: <key>: <problem>"). A file with
-/// `base: OTHER.yaml` (relative to the file) is that plan with the file's keys on top: `timing` and
-/// `drive_defaults` merged key by key, every other key replaced (e.g. relaxed supervision times for a
+/// Parse and validate a bus file. Throws BusConfigError ("<file>: <key>: <problem> (line N)"). A file with
+/// `base: OTHER.yaml` (relative to the file) is that plan with the file's keys on top: mappings (`timing`,
+/// `drive_defaults`) merged key by key, every other key replaced (e.g. relaxed supervision times for a
 /// loaded test machine over the robot's plan).
 BusPlan loadBusPlan(const std::string& path);
-/// Same, from YAML text; `sourceName` is used in messages.
+/// Same, from YAML text; `sourceName` is used in messages (and a `base:` is looked for next to it).
 BusPlan parseBusPlan(const std::string& yamlText, const std::string& sourceName);
 /// Check that the plan drives exactly `expectedJoints` (every one once, nothing else). Throws
 /// BusConfigError naming missing / unknown joints.

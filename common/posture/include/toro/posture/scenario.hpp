@@ -14,14 +14,13 @@
 #include <utility>
 #include <vector>
 
+#include "toro/core/params.hpp"
+
 namespace toro::posture {
 
 // Thrown for bad scenario input. what() names the source (file path) and the offending key, with the
-// YAML line where known, e.g. "scenarios/wall.yaml: com.position (line 9): expected 3 numbers".
-class ScenarioError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+// YAML line where known, e.g. "scenarios/wall.yaml: com.position (line 9): expected a list of 3 numbers [m]".
+using ScenarioError = core::ConfigError;
 
 // A sole frame placed flat on the ground plane z = target.z (its z axis vertical), heading `yaw`.
 struct FootTarget {

@@ -5,13 +5,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "toro/core/params.hpp"
+
 namespace toro::cam {
 
 /// Bad configuration. Derives from std::invalid_argument, so a node turns it into exit code 2.
-class ConfigError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
+using ConfigError = core::ConfigError;
 
 struct OptimizerConfig {
   std::string source = "<defaults>";  ///< file the values came from (error messages)

@@ -59,6 +59,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "toro/core/params.hpp"
 #include "toro/core/robot_layout.hpp"
 #include "toro/core/types.hpp"
 #include "toro/dcm_planner/standup.hpp"
@@ -69,10 +70,7 @@ enum class Phase { Idle, Hold, Push, Rise, Standing, Abort };
 const char* toString(Phase p) noexcept;
 
 /// Thrown for bad configuration input; what() names the source (file) and the key (with the YAML line).
-class ConfigError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
+using ConfigError = core::ConfigError;
 
 enum class StandMode { kTransition, kHold };
 enum class SwitchMode { kDcmCondition, kFixedTime };

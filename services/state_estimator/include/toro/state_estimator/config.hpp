@@ -5,16 +5,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "toro/core/params.hpp"
 #include "toro/core/robot_layout.hpp"
 
 namespace toro::estimation {
 
 /// Thrown for bad configuration input. what() names the source (file path) and the dotted key, with the
-/// YAML line where known, e.g. "estimator.yaml: com_observer.kd (line 12): must be > 0 (got -1)".
-class ConfigError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
+/// YAML line where known, e.g. "estimator.yaml: com_observer.kd (line 12): must be > 0; ...".
+using ConfigError = core::ConfigError;
 
 /// Contact state from the measured normal force with hysteresis, so that a contact near the threshold
 /// does not chatter: on above `on_force`, off below `off_force`.

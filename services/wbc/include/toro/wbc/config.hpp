@@ -12,14 +12,14 @@
 #include <utility>
 #include <vector>
 
+#include "toro/core/params.hpp"
+
 namespace toro::wbc {
 
 /// Bad configuration. what() names the source (file path or "<string>") and the dotted key, with the
-/// YAML line where known, e.g. "config/wall.yaml: contacts.hands.max_normal_force (line 40): must be > 0".
-class WbcConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+/// YAML line where known, e.g. "config/wall.yaml: contacts.r_hand.max_normal_force (line 40): must be > 0 [N]
+/// (got -5)".
+using WbcConfigError = core::ConfigError;
 
 /// How the feedforward CoM wrench w_c^ff of (6) and the joint feedforward τ_ff of (7) are formed.
 enum class FeedforwardMode {

@@ -16,14 +16,13 @@
 #include <utility>
 #include <vector>
 
+#include "toro/core/params.hpp"
+
 namespace toro::sim {
 
 // Thrown for bad configuration. what() names the file and the offending key, with the YAML line where
 // known, e.g. "physics.yaml: solver.iterations (line 7): must be >= 1 (got 0)".
-class WorldConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using WorldConfigError = core::ConfigError;
 
 struct JointFriction {
   double viscous = 0.0;  // [N m s/rad]  tau = -viscous * qd
