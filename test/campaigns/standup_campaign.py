@@ -2,7 +2,7 @@
 """Helper of test/campaigns/standup_campaign.sh (grid, planner configs, CSV, success map).
 
     standup_campaign.py plan GRID_FILE PLAN_TSV      expand the grid into one line per run
-    standup_campaign.py planner-config SRC MODE DST  copy a dcm_planner config with standup.switch.mode = MODE
+    standup_campaign.py planner-config SRC MODE DST  a dcm_planner config: SRC with standup.switch.mode = MODE
     standup_campaign.py collect OUT_DIR              OUT_DIR/campaign.csv and OUT_DIR/success_map.png
 
 The grid format is documented in test/campaigns/README.md. Uses only the standard library for `plan` and
@@ -224,35 +224,25 @@ def cmd_plan(grid, plan_tsv):
 
 # ------------------------------------------------------------------------------------ planner config
 
+def has_standup(path, depth=0):
+    """Whether the dcm_planner config PATH (or a file it names with `base:`) has a `standup:` section."""
+    with open(path) as f:
+        text = f.read()
+    if re.search(r"^standup:", text, re.M):
+        return True
+    m = re.search(r"^base:\s*(\S+)", text, re.M)
+    return bool(m) and depth < 8 and has_standup(os.path.join(os.path.dirname(path), m.group(1)), depth + 1)
+
+
 def cmd_planner_config(src, mode, dst):
-    """Copies SRC with standup.switch.mode set to MODE (text edit: comments and layout kept)."""
+    """Writes DST: SRC (as its `base:`) with standup.switch.mode set to MODE."""
     if mode not in ("dcm", "fixed_time"):
         raise GridError("planner-config: mode '%s' is not dcm or fixed_time" % mode)
-    with open(src) as f:
-        lines = f.readlines()
-    path = []  # (indent, key) of the enclosing mappings
-    done = False
-    for i, raw in enumerate(lines):
-        line = strip_comment(raw).rstrip()
-        if not line.strip():
-            continue
-        indent = len(line) - len(line.lstrip())
-        m = re.match(r"^\s*([A-Za-z_][A-Za-z0-9_]*):(.*)$", line)
-        if not m:
-            continue
-        while path and path[-1][0] >= indent:
-            path.pop()
-        key, rest = m.group(1), m.group(2).strip()
-        if [k for _, k in path] == ["standup", "switch"] and key == "mode":
-            lines[i] = re.sub(r"^(\s*mode:\s*)[A-Za-z_]+", lambda mm: mm.group(1) + mode, raw, count=1)
-            done = True
-        if not rest:
-            path.append((indent, key))
-    if not done:
+    if not has_standup(src):
         raise GridError("planner-config: %s has no standup.switch.mode" % src)
     with open(dst, "w") as f:
-        f.write("# standup_campaign.py: a copy of %s with standup.switch.mode = %s\n" % (src, mode))
-        f.writelines(lines)
+        f.write("# standup_campaign.py: %s with standup.switch.mode = %s\n" % (src, mode))
+        f.write("base: %s\nstandup:\n  switch:\n    mode: %s\n" % (os.path.abspath(src), mode))
     return 0
 
 

@@ -1,5 +1,6 @@
 # dcm_planner configuration of the scenario "wall" (every key is required unless marked optional;
-# unknown keys are errors). Leaning on a wall with both hands (paper §IV-B1).
+# unknown keys are errors). Leaning on a wall with both hands (paper §IV-B1). chair.yaml and
+# hardware_like.yaml start from this file (`base: wall.yaml`) and change only what differs.
 version: 1
 scenario: wall
 

@@ -1,5 +1,6 @@
 # state_estimator configuration (every key is required; unknown keys are errors).
-# Read by the state_estimator node (default path; --config FILE overrides it).
+# Read by the state_estimator node (default path; --config FILE overrides it); the scenario files
+# (wall.yaml, chair.yaml, hardware_like.yaml) start from it with `base: estimator.yaml`.
 version: 1
 
 period: 0.001          # [s] nominal control period; used when two samples' times give no usable step

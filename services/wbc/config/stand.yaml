@@ -58,3 +58,6 @@ safe_damping:                     # JointCommand.damping: gains the bridge appli
   joints:                         # optional overrides [N m s/rad]
     neck_yaw: 1.0
     neck_pitch: 1.0
+
+# wall.yaml, chair.yaml and hardware_like.yaml start from this file (`base: stand.yaml`) and change only
+# what differs.

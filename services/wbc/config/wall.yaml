@@ -1,62 +1,10 @@
 # wbc configuration: wall-assisted standing-up (paper §V-A): hands on a wall ahead (x = 0.94 m),
-# the wall pushes the hands toward -x; f_perp <= 1000 N (simulation). Schema: stand.yaml.
-# Frames: world {I} (origin between the feet, z up, x toward the wall / chair direction).
-control_period: 0.001             # [s] control tick; the contact ramps advance by this per step
-torque_limit_fraction: 0.75       # [-] (22): tau_max = 0.75 * URDF effort (paper §IV-A)
+# the wall pushes the hands toward -x; f_perp <= 1000 N (simulation). The standing configuration
+# (stand.yaml, which documents every key) with a stiffer CoM impedance.
+base: stand.yaml
 
-com_impedance:                    # (5) linear part, world axes x, y, z
+com_impedance:
   stiffness: [2500.0, 2500.0, 2500.0]   # K_c [N/m]
   damping: [600.0, 600.0, 600.0]        # D_c [N s/m] (about 0.7 of critical for 79.2 kg)
                                         # (stand-up: 1500/400 left the CoM drifting 1.7 cm after the waist
                                         # came upright, still only 2.2 s after the command; 2500/600: 1.6 s)
-waist_impedance:                  # (5) angular part on the base (pelvis) orientation, world axes
-  stiffness: [500.0, 500.0, 500.0]      # rotational spring [N m/rad]
-  damping: [50.0, 50.0, 50.0]           # B_b [N m s/rad]
-
-feedforward: full                 # full: w_ff = M_c nu_dot_cmd + C_c nu_cmd (6), tau_ff (7); linear: m*xdd_cmd only
-
-qp:                               # wrench distribution QP (6)
-  wrench_weights: [1.0, 1.0, 1.0, 10.0, 10.0, 10.0]   # [-] on (force [N]; torque [N m]) errors; angular higher (paper §IV-B)
-  regularization: 1.0e-4          # epsilon of epsilon*|w|^2 [-]
-  even_split_weight: 0.0          # optional, [-] weight of (f_n right sole - f_n left sole)^2
-  max_iterations: 200             # active-set changes per solve
-  max_fallback_ticks: 10          # ticks on the last good solution before the controller fails
-
-contacts:
-  ramp_time: 0.1                  # [s] force bounds ramp between 0 and full over this time
-  feet:                           # surface contacts (r_sole, l_sole)
-    friction: 0.7                 # mu [-] (inscribed pyramid mu/sqrt(2) in the QP); ground is 0.9 in sim
-    min_normal_force: 10.0        # [N] f_z >= this when the contact is fully active
-    max_normal_force: 2000.0      # [N]
-    sole_length: 0.19             # [m] along the sole x axis, frame centred
-    sole_width: 0.10              # [m] along the sole y axis
-    cop_margin: 0.01              # [m] CoP kept this far inside every edge
-    yaw_torque_coefficient: 0.02  # [m] |tau_z| <= this * f_z
-  r_hand:                         # point contact at r_hand_contact (sphere centre)
-    friction: 0.6                 # mu [-]
-    min_normal_force: 0.0         # [N]
-    max_normal_force: 1000.0      # [N] f_perp limit (paper: 1000 N sim, 50 N hardware)
-    normal: [-1.0, 0.0, 0.0]      # world direction in which the environment pushes the hand (wall ahead)
-  l_hand:
-    friction: 0.6
-    min_normal_force: 0.0
-    max_normal_force: 1000.0
-    normal: [-1.0, 0.0, 0.0]
-
-joint_impedance:                  # tau_f^imp = K_q (q - q_cmd) + D_q (qd - qd_cmd), free joints only
-  stiffness: 50.0                 # [N m/rad] default
-  damping: 3.0                    # [N m s/rad] default
-  joints:                         # optional per-joint overrides
-    waist_yaw: {stiffness: 200.0, damping: 10.0}
-    neck_yaw: {stiffness: 10.0, damping: 0.5}
-    neck_pitch: {stiffness: 10.0, damping: 0.5}
-    r_wrist_yaw: {stiffness: 20.0, damping: 1.0}
-    r_wrist_roll: {stiffness: 20.0, damping: 1.0}
-    l_wrist_yaw: {stiffness: 20.0, damping: 1.0}
-    l_wrist_roll: {stiffness: 20.0, damping: 1.0}
-
-safe_damping:                     # JointCommand.damping: gains the bridge applies in safe mode
-  default: 5.0                    # [N m s/rad]
-  joints:                         # optional overrides [N m s/rad]
-    neck_yaw: 1.0
-    neck_pitch: 1.0
