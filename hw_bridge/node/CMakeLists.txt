@@ -7,7 +7,7 @@ target_compile_definitions(toro_hw_bridge_support PRIVATE
 toro_set_warnings(toro_hw_bridge_support)
 
 add_executable(hw_bridge main.cpp)
-target_link_libraries(hw_bridge PRIVATE toro_hw_bridge_support toro_node toro_bridge_core toro_recording)
+target_link_libraries(hw_bridge PRIVATE toro_bridge_node toro_hw_backend)
 toro_set_warnings(hw_bridge)
 
 if(TORO_BUILD_TESTS)

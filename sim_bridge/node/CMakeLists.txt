@@ -1,11 +1,5 @@
-# toro_sim_truth_msg: ground truth -> toro/ground_truth sample (header only; sim_bridge and drive_emulator).
-add_library(toro_sim_truth_msg INTERFACE)
-target_include_directories(toro_sim_truth_msg INTERFACE include)
-target_link_libraries(toro_sim_truth_msg INTERFACE toro_node toro_sim_plant)
-
 add_executable(sim_bridge main.cpp)
-target_link_libraries(sim_bridge PRIVATE toro_node toro_bridge_core toro_sim_plant toro_sim_world toro_recording
-                                         toro_sim_truth_msg)
+target_link_libraries(sim_bridge PRIVATE toro_bridge_node toro_sim_backend)
 toro_set_warnings(sim_bridge)
 
 if(TORO_BUILD_TESTS)

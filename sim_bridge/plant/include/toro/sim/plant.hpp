@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "toro/bridge/readout.hpp"
 #include "toro/core/robot_layout.hpp"
 #include "toro/core/types.hpp"
 
@@ -16,26 +17,9 @@ using toro::Quat;
 using toro::Vec3;
 using WrenchReading = toro::Wrench;
 
-/// One tick of sensor data, sized once at start-up (the vectors have the plant's joint count).
-struct SensorReadout {
-  std::vector<double> joint_position, joint_velocity, joint_torque;
-  Quat imu_orientation;
-  Vec3 imu_angular_velocity, imu_linear_acceleration;
-  std::array<WrenchReading, kNumContacts> contact_wrench{};
-  std::array<bool, kNumContacts> in_contact{};
-};
-
-/// Simulator-only truth, for evaluation and recording (published on toro/ground_truth, never used by
-/// controllers).
-struct GroundTruthReadout {
-  Vec3 base_position;
-  Quat base_orientation;
-  Vec3 base_linear_velocity, base_angular_velocity;  // world
-  Vec3 com_position, com_velocity;                   // world
-  std::array<WrenchReading, kNumContacts> contact_wrench_world{};  // world axes, about the contact point
-  std::array<bool, kNumContacts> in_contact{};
-  Vec3 external_force;                               // perturbation being applied (world) [N]
-};
+/// The readouts are the bridge's (common/bridge): the sim back-end hands them to the bridge core as they are.
+using SensorReadout = bridge::SensorReadout;
+using GroundTruthReadout = bridge::GroundTruthReadout;
 
 class Plant {
  public:
@@ -61,7 +45,9 @@ class Plant {
   /// Starts an external push: `force` (world, [N]) at the origin of link `body` for `duration` seconds of
   /// simulated time. Returns false (and applies nothing) for an unknown body or a non-finite/negative
   /// input. Called between ticks on an operator request, not on the per-tick path.
-  virtual bool startPush(const std::string& /*body*/, const Vec3& /*force*/, double /*duration*/) { return false; }
+  virtual bool startPush(const std::string& /*body*/, const Vec3& /*force*/, double /*duration*/) {
+    return false;
+  }
 
   void sizeReadout(SensorReadout& out) const {
     out.joint_position.assign(numJoints(), 0.0);

@@ -1,10 +1,11 @@
 #pragma once
-// The simulator's ground truth as a toro/ground_truth sample: one definition for sim_bridge and the
-// drive emulator (the CAN path's plant), so that the estimator is checked the same way on both.
+// The simulator's ground truth as a toro/ground_truth sample: one definition for the bridge node (a
+// simulator back-end's truth) and the drive emulator (the CAN path's plant), so that the estimator is
+// checked the same way on both.
+#include "toro/bridge/readout.hpp"
 #include "toro/node/convert.hpp"
-#include "toro/sim/plant.hpp"
 
-namespace toro::sim {
+namespace toro::bridge {
 
 /// Fills every field of `out` but the header from `t`. Real-time safe (no allocation).
 inline void fillGroundTruth(const GroundTruthReadout& t, msg::GroundTruth& out) noexcept {
@@ -22,4 +23,4 @@ inline void fillGroundTruth(const GroundTruthReadout& t, msg::GroundTruth& out) 
   node::set(out.external_force(), t.external_force);
 }
 
-}  // namespace toro::sim
+}  // namespace toro::bridge

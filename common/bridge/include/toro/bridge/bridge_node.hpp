@@ -1,0 +1,82 @@
+#pragma once
+// The bridge process around a back-end: DDS (RobotState out, JointCommand and operator requests in,
+// ground truth from a simulator), the recordings (bridge.csv, bridge_timing.csv), health, and the loop.
+//
+// Lockstep (stepped back-ends only): publishes RobotState(k), waits for JointCommand(k), applies it,
+// steps, publishes RobotState(k+1). While waiting it re-publishes RobotState(k) every resend period, so
+// that stages that joined late (or were restarted) pick the tick up; stages answer a repeated tick with
+// their last output. If no valid command arrives within the command timeout (start-up timeout for the
+// first), the bridge enters safe mode and steps with the safe output.
+// Realtime: a cycle every period on CLOCK_MONOTONIC (clock_nanosleep TIMER_ABSTIME) applying the newest
+// valid command; an application watchdog on the command's header tick trips safe mode when it lags
+// more than the allowed number of ticks, faster than the DDS deadline (kept as a backstop).
+//
+// Safe mode is sticky: only an OP_REARM operator request leaves it. Nothing malformed is ever applied.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "toro/bridge/backend.hpp"
+#include "toro/bridge/core.hpp"
+#include "toro/node/runtime.hpp"
+#include "toro/recording/csv_recorder.hpp"
+
+namespace toro::bridge {
+
+class BridgeNode final : private BridgeContext {
+ public:
+  /// Creates the DDS endpoints and the recordings (<run_dir>/recording), then starts the back-end.
+  /// `runtime` is created by the caller before the back-end (its participant comes up first). Start-up.
+  BridgeNode(const char* name, node::Runtime& runtime, const CoreSettings& settings, BridgeBackend& backend);
+  ~BridgeNode() override;
+
+  /// The loop, until --ticks or a stop request (then the back-end's stop cycles). Returns the exit code.
+  int run();
+
+  const BridgeCore& core() const noexcept { return core_; }
+
+ private:
+  // BridgeContext
+  std::uint64_t tick() const noexcept override { return core_.tick(); }
+  std::uint32_t safeReasons() const noexcept override { return core_.safety().reasons(); }
+  void trip(std::uint32_t reason) noexcept override { core_.safety().trip(reason); }
+  std::int64_t cycleStartNs() const noexcept override { return next_ns_; }
+  void restartCycleClock(std::int64_t now_ns) noexcept override;
+  void publishState(std::uint64_t tick, std::span<const double> record_applied = {}) noexcept override;
+  void recordState(double time, const SensorReadout& state, std::span<const double> applied,
+                   std::span<const double> extras) noexcept override;
+
+  bool drainCommands() noexcept;
+  void handleEvents() noexcept;
+  void onRequest(const msg::OperatorRequest& r);
+  /// Lockstep: whether to step now (publishes a resend). Realtime: the watchdog; always steps.
+  bool decide(bool have_command, std::int64_t now) noexcept;
+  void sleepUntilNextCycle(std::int64_t period_ns) noexcept;
+  void openRecording(const std::string& dir);
+  void recordRow(std::uint64_t tick, double time, const SensorReadout& state, std::span<const double> applied,
+                 std::span<const double> extras) noexcept;
+  void recordTiming(std::int64_t wake_late_ns, std::int64_t step_ns) noexcept;
+  void publishHealth(bool final_report);
+
+  const char* name_;
+  node::Runtime& rt_;
+  BridgeBackend& backend_;
+  BridgeCore core_;
+  std::unique_ptr<dds::Writer<msg::RobotState>> state_writer_;
+  std::unique_ptr<dds::Reader<msg::JointCommand>> command_reader_;
+  std::unique_ptr<dds::Writer<msg::GroundTruth>> truth_writer_;
+  msg::RobotState state_;
+  msg::JointCommand command_;
+  msg::GroundTruth truth_msg_;
+  SensorReadout readout_;
+  GroundTruthReadout truth_;
+  std::unique_ptr<recording::CsvRecorder> recorder_, timing_recorder_;
+  std::vector<double> row_, timing_row_;
+  std::string status_;
+  std::int64_t start_ns_ = 0, next_ns_ = 0, period_ns_ = 0;
+  std::uint64_t overruns_ = 0;
+};
+
+}  // namespace toro::bridge

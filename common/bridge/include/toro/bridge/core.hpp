@@ -1,0 +1,110 @@
+#pragma once
+// The bridge's decisions, the same for every back-end and free of DDS, so that they are tested with a
+// fake back-end: which commands are taken (nothing malformed ever reaches an actuator), the sticky
+// safe-mode latch (only an operator re-arm leaves it), the lockstep wait (resend, command timeout), the
+// realtime watchdog on the command's header tick, and what output the back-end applies each cycle.
+// The bridge node (bridge_node.hpp) does the DDS side and the loop around it.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "toro/bridge/backend.hpp"
+#include "toro/bridge/safety.hpp"
+
+namespace toro::bridge {
+
+struct CoreSettings {
+  bool lockstep = true;
+  std::int64_t resend_ns = 100'000'000;              // lockstep: re-publish the waiting tick
+  std::int64_t command_timeout_ns = 500'000'000;     // lockstep: no command for the tick -> safe mode
+  std::int64_t startup_timeout_ns = 15'000'000'000;  // no first command -> safe mode
+  std::uint64_t realtime_max_lag = 3;                // realtime watchdog on the command's tick [ticks]
+  double default_damping = 0.0;                      // damping gains before a sender gave its own [N m s/rad]
+  double max_damping = 200.0;                        // largest damping gain accepted from a sender
+};
+
+/// Parses the --set keys every bridge has (realtime_max_lag, startup_timeout_ms) into `s`. Returns false
+/// for another key. Throws std::invalid_argument naming the flag for a bad value. Start-up only.
+bool parseCoreSetting(const std::string& key, const std::string& value, CoreSettings& s);
+
+/// A JointCommand as the core reads it (views into the received sample, no copy).
+struct CommandView {
+  std::span<const double> torque, damping;
+  std::uint64_t tick = 0;
+  bool damping_mode = false;         // COMMAND_DAMPING
+  std::int64_t bridge_stamp_ns = 0;  // of the RobotState the command answers (latency diagnostics)
+};
+
+enum class Intake { Applied, Late, Malformed };
+enum class LockstepAction { Wait, Resend, Advance };
+
+class BridgeCore {
+ public:
+  /// `name` prefixes the messages on stderr. Start-up (allocates the command buffers).
+  BridgeCore(const char* name, const CoreSettings& settings, BridgeBackend& backend);
+
+  /// Takes one received command at the current tick. A malformed one (wrong size, NaN/Inf, damping out of
+  /// range, future tick) trips kSafeMalformedCommand and none of it is kept; a late one (lockstep: for a
+  /// tick already passed; realtime: older than realtime_max_lag) is counted and ignored. Real-time safe.
+  Intake offer(const CommandView& c, std::int64_t now_ns) noexcept;
+  /// The DDS deadline on JointCommand was missed (counts only once a command was received).
+  void deadlineMissed() noexcept;
+
+  /// Lockstep: (re)starts the wait for the command of the current tick (after publishing its state).
+  void startWaiting(std::int64_t now_ns) noexcept { waiting_since_ns_ = last_send_ns_ = now_ns; }
+  /// Lockstep: Advance once the tick's command is in, or after the command timeout (start-up timeout
+  /// before the first command), which trips safe mode; Resend (re-publish the tick's state) every
+  /// resend period while waiting; else Wait. Real-time safe.
+  LockstepAction lockstepStep(bool have_command, std::int64_t now_ns) noexcept;
+  /// Realtime: trips kSafeCommandTimeout when the newest command's tick lags the bridge tick by more than
+  /// realtime_max_lag, kSafeStartup when no command came within the start-up timeout. Real-time safe.
+  void realtimeWatchdog(std::int64_t since_start_ns) noexcept;
+
+  /// What the back-end is to apply this cycle. Real-time safe.
+  TickOutput output(bool stopping) const noexcept;
+  /// Runs one cycle of the back-end with output(stopping). Real-time safe.
+  void cycle(bool stopping, BridgeContext& ctx) noexcept { backend_.applyOutput(output(stopping), ctx); }
+  /// After a cycle (and its timing row): the next tick; the command taken is no longer fresh.
+  void advance() noexcept {
+    ++tick_;
+    fresh_ = false;
+  }
+
+  /// Operator requests (between ticks; print on stderr).
+  void requestSafeMode();
+  /// Re-arms the back-end first (its latched faults) and the latch only when that succeeds.
+  bool requestRearm();
+
+  SafetySupervisor& safety() noexcept { return safety_; }
+  const SafetySupervisor& safety() const noexcept { return safety_; }
+  std::uint64_t tick() const noexcept { return tick_; }
+  bool everCommanded() const noexcept { return ever_commanded_; }
+  std::uint64_t lastCommandTick() const noexcept { return last_command_tick_; }
+  bool freshCommand() const noexcept { return fresh_; }
+  std::int64_t commandLatencyNs() const noexcept { return latency_ns_; }
+  std::uint64_t malformedCommands() const noexcept { return malformed_; }
+  std::uint64_t lateCommands() const noexcept { return late_; }
+  std::uint64_t watchdogTrips() const noexcept { return watchdog_trips_; }
+  const CoreSettings& settings() const noexcept { return settings_; }
+  const char* name() const noexcept { return name_; }
+
+  /// "<SAFE|running> <back-end text> reasons=.. malformed=.. late=.. watchdog=.. overruns=.. rearms=.."
+  /// into `buf` (no allocation; at the health rate).
+  void formatStatus(char* buf, std::size_t size, std::uint64_t overruns) const noexcept;
+
+ private:
+  const char* name_;
+  CoreSettings settings_;
+  BridgeBackend& backend_;
+  CommandLimits limits_;
+  SafetySupervisor safety_;
+  std::vector<double> torque_, damping_;
+  bool damping_mode_ = false, has_sender_damping_ = false, ever_commanded_ = false, fresh_ = false;
+  std::uint64_t tick_ = 0, last_command_tick_ = 0;
+  std::int64_t latency_ns_ = 0, waiting_since_ns_ = 0, last_send_ns_ = 0;
+  std::uint64_t malformed_ = 0, late_ = 0, watchdog_trips_ = 0;
+};
+
+}  // namespace toro::bridge

@@ -1,0 +1,307 @@
+#include "toro/bridge/bridge_node.hpp"
+
+#include <time.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <span>
+#include <stdexcept>
+
+#include "toro/bridge/truth_msg.hpp"
+#include "toro/core/shutdown.hpp"
+#include "toro/node/convert.hpp"
+
+namespace toro::bridge {
+
+static_assert(kSafeCommandTimeout == msg::SAFE_COMMAND_TIMEOUT);
+static_assert(kSafeDeadlineMissed == msg::SAFE_DEADLINE_MISSED);
+static_assert(kSafeMalformedCommand == msg::SAFE_MALFORMED_COMMAND);
+static_assert(kSafeOperator == msg::SAFE_OPERATOR);
+static_assert(kSafeDriveFault == msg::SAFE_DRIVE_FAULT);
+static_assert(kSafeStartup == msg::SAFE_STARTUP);
+
+BridgeNode::BridgeNode(const char* name, node::Runtime& runtime, const CoreSettings& settings,
+                       BridgeBackend& backend)
+    : name_(name), rt_(runtime), backend_(backend), core_(name, settings, backend) {
+  if (settings.lockstep && !backend_.stepped()) {
+    throw std::invalid_argument(std::string("--mode lockstep: ") + name_ +
+                                " runs realtime only (hardware cannot be stepped); use --mode realtime");
+  }
+  const std::size_t n = backend_.numJoints();
+  state_writer_ =
+      rt_.participant().makeWriter<msg::RobotState>(dds::topics::kRobotState, rt_.periodicProfile());
+  command_reader_ = rt_.participant().makeReader<msg::JointCommand>(dds::topics::kJointCommand,
+                                                                    rt_.periodicProfile(), &rt_.notifier());
+  if (backend_.hasGroundTruth()) {
+    truth_writer_ =
+        rt_.participant().makeWriter<msg::GroundTruth>(dds::topics::kGroundTruth, rt_.periodicProfile());
+  }
+  node::reserveJointSequences(state_);
+  node::reserveJointSequences(command_);
+  state_.joint_position().resize(n);
+  state_.joint_velocity().resize(n);
+  state_.joint_torque().resize(n);
+  readout_.joint_position.assign(n, 0.0);
+  readout_.joint_velocity.assign(n, 0.0);
+  readout_.joint_torque.assign(n, 0.0);
+  status_.reserve(512);
+  period_ns_ = static_cast<std::int64_t>(std::llround(backend_.period() * 1e9));
+  if (!rt_.options().run_dir.empty()) openRecording(rt_.options().run_dir + "/recording");
+  backend_.start();
+}
+
+BridgeNode::~BridgeNode() {
+  if (recorder_ && recorder_->droppedRows() > 0) {
+    std::fprintf(stderr, "%s: recording dropped %llu rows (disk too slow)\n", name_,
+                 static_cast<unsigned long long>(recorder_->droppedRows()));
+  }
+}
+
+int BridgeNode::run() {
+  const auto& o = rt_.options();
+  const bool lockstep = o.mode == RunMode::Lockstep;
+  const bool stepped = backend_.stepped();
+  start_ns_ = next_ns_ = monotonicNs();
+  if (stepped) publishState(core_.tick());
+  core_.startWaiting(monotonicNs());
+  bool have_command = false, stop_requested = false;
+  std::uint64_t stopping = 0;  // cycles of safe output left after a stop request
+  while (true) {
+    if (!stop_requested && (shutdownRequested() || (o.ticks != 0 && core_.tick() >= o.ticks))) {
+      stop_requested = true;
+      stopping = backend_.stopCycles();
+      if (stopping == 0) break;
+      std::fprintf(stderr, "%s: stopping at tick %llu: safe output for %llu cycles\n", name_,
+                   static_cast<unsigned long long>(core_.tick()), static_cast<unsigned long long>(stopping));
+    }
+    if (lockstep) {
+      rt_.notifier().waitFor(std::chrono::milliseconds(5));
+      next_ns_ = monotonicNs();
+    } else {
+      sleepUntilNextCycle(period_ns_);
+    }
+    const std::int64_t wake_ns = monotonicNs();
+    backend_.beginCycle(*this);
+    have_command |= drainCommands();
+    handleEvents();
+    rt_.pollOperatorRequests([this](const msg::OperatorRequest& r) { onRequest(r); });
+    if (decide(have_command, monotonicNs())) {
+      // Step time: the back-end's cycle in lockstep; realtime, the whole cycle from the wake-up.
+      const std::int64_t t0 = lockstep ? monotonicNs() : wake_ns;
+      core_.cycle(stop_requested, *this);
+      const std::int64_t t1 = monotonicNs();
+      rt_.stepStats().record(t1 - t0);
+      if (!stop_requested) recordTiming(lockstep ? 0 : wake_ns - next_ns_, t1 - t0);  // control cycles only
+      core_.advance();
+      if (stepped && (o.ticks == 0 || core_.tick() < o.ticks)) publishState(core_.tick());
+      core_.startWaiting(monotonicNs());
+      have_command = false;
+    }
+    if (rt_.healthDue()) publishHealth(false);
+    if (stop_requested && --stopping == 0) break;
+  }
+  backend_.finish();
+  publishHealth(true);
+  if (recorder_) recorder_->sync();
+  if (timing_recorder_) timing_recorder_->sync();
+  std::fprintf(stderr, "%s: stopped at tick %llu (%s)\n", name_,
+               static_cast<unsigned long long>(core_.tick()), status_.c_str());
+  return 0;
+}
+
+bool BridgeNode::decide(bool have_command, std::int64_t now) noexcept {
+  if (rt_.options().mode == RunMode::Realtime) {
+    core_.realtimeWatchdog(now - start_ns_);
+    return true;
+  }
+  switch (core_.lockstepStep(have_command, now)) {
+    case LockstepAction::Advance:
+      return true;
+    case LockstepAction::Resend:
+      publishState(core_.tick());
+      return false;  // same tick again
+    case LockstepAction::Wait:
+      return false;
+  }
+  return false;
+}
+
+void BridgeNode::sleepUntilNextCycle(std::int64_t period_ns) noexcept {
+  next_ns_ += period_ns;
+  if (backend_.skipsMissedCycles()) {
+    // After an overrun, skip the missed cycles instead of bursting them out.
+    if (const std::int64_t late = monotonicNs() - next_ns_; late > period_ns) {
+      next_ns_ += (late / period_ns) * period_ns;
+      ++overruns_;
+    }
+  }
+  const timespec ts{static_cast<time_t>(next_ns_ / 1'000'000'000),
+                    static_cast<long>(next_ns_ % 1'000'000'000)};
+  clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+}
+
+void BridgeNode::restartCycleClock(std::int64_t now_ns) noexcept {
+  next_ns_ = now_ns - period_ns_;
+}
+
+// Takes every pending command (newest valid one wins; lockstep: the one for the current tick). Returns
+// whether a valid one was taken. Real-time safe: the sample is preallocated, the views copy nothing.
+bool BridgeNode::drainCommands() noexcept {
+  bool taken = false;
+  while (command_reader_->take(command_)) {
+    const CommandView view{command_.torque(), command_.damping(), command_.header().tick(),
+                           command_.mode() == msg::COMMAND_DAMPING, command_.header().bridge_stamp_ns()};
+    taken |= core_.offer(view, monotonicNs()) == Intake::Applied;
+  }
+  return taken;
+}
+
+void BridgeNode::handleEvents() noexcept {
+  for (dds::EndpointBase* e : rt_.participant().endpoints()) {
+    const std::uint32_t ev = e->takeEvents();
+    if (e == command_reader_.get() && (ev & dds::kEventDeadlineMissed)) core_.deadlineMissed();
+  }
+}
+
+void BridgeNode::onRequest(const msg::OperatorRequest& r) {
+  if (r.command() == msg::OP_SAFE_MODE) {
+    core_.requestSafeMode();
+  } else if (r.command() == msg::OP_REARM) {
+    core_.requestRearm();
+  } else if (r.command() == msg::OP_PUSH) {
+    const Vec3 f{r.force().x(), r.force().y(), r.force().z()};
+    const bool ok = backend_.push(r.body().to_string(), f, r.duration());
+    std::fprintf(stderr, "%s: push on '%s' [%g, %g, %g] N for %g s %s\n", name_, r.body().to_string().c_str(),
+                 f.x, f.y, f.z, r.duration(), ok ? "started" : "REJECTED (unknown body or bad values)");
+  }
+}
+
+// RobotState of `tick` from the back-end's readout; a simulator's ground truth goes first, so that a
+// stage joining both never waits on truth. Real-time safe (sequences sized at start-up).
+void BridgeNode::publishState(std::uint64_t tick, std::span<const double> record_applied) noexcept {
+  backend_.readState(readout_);
+  auto& h = state_.header();
+  h.tick(tick);
+  h.time(backend_.stateTime(tick));
+  const std::int64_t stamp = monotonicNs();
+  h.bridge_stamp_ns(stamp);
+  h.source_stamp_ns(stamp);
+  std::copy(readout_.joint_position.begin(), readout_.joint_position.end(), state_.joint_position().begin());
+  std::copy(readout_.joint_velocity.begin(), readout_.joint_velocity.end(), state_.joint_velocity().begin());
+  std::copy(readout_.joint_torque.begin(), readout_.joint_torque.end(), state_.joint_torque().begin());
+  auto& imu = state_.imu();
+  node::set(imu.orientation(), readout_.imu_orientation);
+  node::set(imu.angular_velocity(), readout_.imu_angular_velocity);
+  node::set(imu.linear_acceleration(), readout_.imu_linear_acceleration);
+  for (std::size_t c = 0; c < kNumContacts; ++c) {
+    auto& s = state_.contacts()[c];
+    node::set(s.measured_wrench().force(), readout_.contact_wrench[c].force);
+    node::set(s.measured_wrench().torque(), readout_.contact_wrench[c].torque);
+    s.in_contact(readout_.in_contact[c]);
+  }
+  const bool safe = core_.safety().safe();
+  state_.bridge_state(safe               ? msg::BRIDGE_SAFE
+                      : backend_.ready() ? msg::BRIDGE_RUNNING
+                                         : msg::BRIDGE_STARTING);
+  state_.safe_reason(core_.safety().reasons());
+  if (truth_writer_) {
+    backend_.readGroundTruth(truth_);
+    truth_msg_.header() = state_.header();
+    fillGroundTruth(truth_, truth_msg_);
+    truth_writer_->write(truth_msg_);
+  }
+  state_writer_->write(state_);
+  if (!record_applied.empty()) recordRow(tick, h.time(), readout_, record_applied, {});
+}
+
+void BridgeNode::recordState(double time, const SensorReadout& state, std::span<const double> applied,
+                             std::span<const double> extras) noexcept {
+  recordRow(core_.tick(), time, state, applied, extras);
+}
+
+// Recording: bridge.csv, one row per tick: tick, time, safe_reason, q_/qd_/tau_measured_<j> of the
+// state, tau_applied_<j> the torque applied during the cycle, per contact fx..tz and <contact>_contact,
+// then the back-end's columns (a simulator's ground truth). Wall-clock figures live in
+// bridge_timing.csv, so that bridge.csv stays bit-reproducible in lockstep. Columns are documented in
+// README.md ("Run folder").
+void BridgeNode::openRecording(const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  std::vector<std::string> cols{"tick", "time", "safe_reason"};
+  const std::size_t n = backend_.numJoints();
+  for (const char* group : {"q", "qd", "tau_measured", "tau_applied"}) {
+    for (std::size_t i = 0; i < n; ++i)
+      cols.push_back(std::string(group) + "_" + std::string(kJointNames[i]));
+  }
+  for (std::size_t c = 0; c < kNumContacts; ++c) {
+    const std::string name(kContactNames[c]);
+    for (const char* a : {"fx", "fy", "fz", "tx", "ty", "tz"}) cols.push_back(name + "_" + a);
+    cols.push_back(name + "_contact");
+  }
+  backend_.appendRecordingColumns(cols);
+  row_.assign(cols.size(), 0.0);
+  recorder_ = std::make_unique<recording::CsvRecorder>(dir + "/bridge.csv", cols);
+  // tick, monotonic seconds since the start, the tick of the command applied during the cycle, whether
+  // it arrived since the previous cycle (0 = a missed tick in realtime), its state -> torque latency
+  // [us] (-1 when not fresh), how late the realtime loop woke [us], the step time [us]; then the
+  // back-end's columns (toro_report reads the first seven).
+  std::vector<std::string> timing{"tick",       "wall_s",       "command_tick", "fresh_command",
+                                  "latency_us", "wake_late_us", "step_us"};
+  backend_.appendTimingColumns(timing);
+  timing_row_.assign(timing.size(), 0.0);
+  timing_recorder_ = std::make_unique<recording::CsvRecorder>(dir + "/bridge_timing.csv", timing, 1u << 20);
+}
+
+// Real-time safe (CsvRecorder::record, row preallocated).
+void BridgeNode::recordRow(std::uint64_t tick, double time, const SensorReadout& state,
+                           std::span<const double> applied, std::span<const double> extras) noexcept {
+  if (!recorder_) return;
+  std::size_t i = 0;
+  row_[i++] = static_cast<double>(tick);
+  row_[i++] = time;
+  row_[i++] = static_cast<double>(core_.safety().reasons());
+  for (const auto* v : {&state.joint_position, &state.joint_velocity, &state.joint_torque}) {
+    for (double x : *v) row_[i++] = x;
+  }
+  for (double x : applied) row_[i++] = x;
+  for (std::size_t c = 0; c < kNumContacts; ++c) {
+    const auto& w = state.contact_wrench[c];
+    for (double x : {w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z}) row_[i++] = x;
+    row_[i++] = state.in_contact[c] ? 1.0 : 0.0;
+  }
+  for (double x : extras) row_[i++] = x;
+  recorder_->record(row_);
+}
+
+// One row per control cycle of bridge_timing.csv. Real-time safe (CsvRecorder::record).
+void BridgeNode::recordTiming(std::int64_t wake_late_ns, std::int64_t step_ns) noexcept {
+  if (!timing_recorder_) return;
+  const bool fresh = core_.freshCommand();
+  timing_row_[0] = static_cast<double>(core_.tick());
+  timing_row_[1] = static_cast<double>(monotonicNs() - start_ns_) * 1e-9;
+  timing_row_[2] = static_cast<double>(core_.lastCommandTick());
+  timing_row_[3] = fresh ? 1.0 : 0.0;
+  timing_row_[4] = fresh ? static_cast<double>(core_.commandLatencyNs()) * 1e-3 : -1.0;
+  timing_row_[5] = static_cast<double>(wake_late_ns) * 1e-3;
+  timing_row_[6] = static_cast<double>(step_ns) * 1e-3;
+  backend_.writeTimingExtras(std::span<double>(timing_row_).subspan(7));
+  timing_recorder_->record(timing_row_);
+}
+
+// Health at 10 Hz, the text formatted into preallocated storage (no allocation).
+void BridgeNode::publishHealth(bool final_report) {
+  char buf[512];
+  core_.formatStatus(buf, sizeof buf, overruns_);
+  status_.assign(buf);
+  const bool safe = core_.safety().safe();
+  const std::uint32_t reasons = core_.safety().reasons();
+  const std::uint64_t tick = core_.tick();
+  if (final_report) {
+    rt_.finish(safe ? msg::PROCESS_SAFE : msg::PROCESS_STOPPING, reasons, tick, tick, status_);
+  } else {
+    rt_.publishHealth(safe ? msg::PROCESS_SAFE : msg::PROCESS_RUNNING, reasons, tick, tick, status_);
+  }
+}
+
+}  // namespace toro::bridge

@@ -1,0 +1,6 @@
+# toro_hw_backend: the CAN back-end of the bridge core (the CANopen master behind bridge::BridgeBackend),
+# hw_bridge's --set settings and its bus plan.
+add_library(toro_hw_backend STATIC src/hw_backend.cpp src/hw_feedback.cpp src/hw_settings.cpp)
+target_include_directories(toro_hw_backend PUBLIC include)
+target_link_libraries(toro_hw_backend PUBLIC toro_bridge_core toro_hw_bridge_support toro_recording)
+toro_set_warnings(toro_hw_backend)

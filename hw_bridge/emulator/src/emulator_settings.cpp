@@ -1,0 +1,102 @@
+// drive_emulator's fault commands and --set settings. Start-up (and the rare control-socket command):
+// allocates, throws std::invalid_argument naming the input and the problem.
+#include <algorithm>
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
+
+#include "toro/hw_bridge/drive_emulator.hpp"
+
+namespace toro::hw_bridge {
+
+FaultCommand parseFault(const std::string& text, const canopen::BusPlan& plan) {
+  std::string t = text;
+  std::replace(t.begin(), t.end(), ':', ' ');
+  std::istringstream is(t);
+  std::string kind, bus;
+  is >> kind >> bus;
+  FaultCommand f;
+  if (kind == "drive_fault")
+    f.kind = FaultCommand::DriveFault;
+  else if (kind == "heartbeat_stop")
+    f.kind = FaultCommand::HeartbeatStop;
+  else if (kind == "heartbeat_resume")
+    f.kind = FaultCommand::HeartbeatResume;
+  else if (kind == "bus_off")
+    f.kind = FaultCommand::BusOff;
+  else if (kind == "bus_on")
+    f.kind = FaultCommand::BusOn;
+  else
+    throw std::invalid_argument("fault '" + text + "': unknown command '" + kind +
+                                "' (drive_fault, heartbeat_stop, heartbeat_resume, bus_off, bus_on)");
+  bool found = false;
+  for (std::size_t b = 0; b < plan.buses.size(); ++b) {
+    if (plan.buses[b].name == bus || plan.buses[b].interface == bus) f.bus = b, found = true;
+  }
+  if (!found) throw std::invalid_argument("fault '" + text + "': no bus '" + bus + "' in " + plan.sourceFile);
+  if (f.kind == FaultCommand::BusOff || f.kind == FaultCommand::BusOn) return f;
+  if (!(is >> f.node)) throw std::invalid_argument("fault '" + text + "': expected a node id after the bus");
+  bool has_node = false;
+  for (const auto& d : plan.buses[f.bus].drives) has_node |= d.nodeId == f.node;
+  for (const auto& s : plan.buses[f.bus].sensors) has_node |= s.nodeId == f.node;
+  if (!has_node) {
+    throw std::invalid_argument("fault '" + text + "': bus '" + plan.buses[f.bus].name + "' has no node " +
+                                std::to_string(f.node));
+  }
+  std::string code;
+  if (is >> code) {
+    if (f.kind != FaultCommand::DriveFault)
+      throw std::invalid_argument("fault '" + text + "': unexpected '" + code + "'");
+    std::size_t used = 0;
+    unsigned long v = 0;
+    try {
+      v = std::stoul(code, &used, 0);
+    } catch (...) {
+      used = 0;
+    }
+    if (used != code.size() || v == 0 || v > 0xFFFF) {
+      throw std::invalid_argument("fault '" + text + "': error code '" + code + "' is not in 1..0xFFFF");
+    }
+    f.code = static_cast<uint16_t>(v);
+  }
+  return f;
+}
+
+EmulatorSettings emulatorSettingsFrom(const NodeOptions& o, const canopen::BusPlan& plan) {
+  EmulatorSettings s;
+  for (const auto& kv : o.extra) {
+    const auto eq = kv.find('=');
+    const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
+    if (key == "physics") {
+      s.physics = value;
+    } else if (key == "plant") {
+      if (value != "bullet" && value != "placeholder") {
+        throw std::invalid_argument("--set plant=" + value + ": expected bullet or placeholder");
+      }
+      s.placeholder = value == "placeholder";
+    } else if (key == "sync_gather_us") {
+      char* end = nullptr;
+      const double v = std::strtod(value.c_str(), &end);
+      if (value.empty() || *end || !(v >= 50 && v <= 5000)) {
+        throw std::invalid_argument("--set sync_gather_us=" + value + ": expected a number in [50, 5000]");
+      }
+      s.sync_gather_ns = static_cast<std::int64_t>(v * 1e3);
+    } else if (key == "fault") {
+      const auto at = value.rfind('@');
+      if (at == std::string::npos)
+        throw std::invalid_argument("--set fault=" + value + ": expected CMD@SECONDS");
+      FaultCommand f = parseFault(value.substr(0, at), plan);
+      char* end = nullptr;
+      f.at_s = std::strtod(value.c_str() + at + 1, &end);
+      if (*end || !(f.at_s >= 0) || at + 1 == value.size()) {
+        throw std::invalid_argument("--set fault=" + value + ": time after '@' must be seconds >= 0");
+      }
+      s.scheduled.push_back(f);
+    } else {
+      throw std::invalid_argument("--set " + key + ": unknown drive_emulator setting");
+    }
+  }
+  return s;
+}
+
+}  // namespace toro::hw_bridge
