@@ -379,7 +379,7 @@ int main(int argc, char** argv) {
   }
   try {
     const int d = domain ? *domain : domainFromEnvironment();
-    const std::string profile = dds::periodicProfile(mode == "realtime" ? RunMode::Realtime : RunMode::Lockstep);
+    const std::string profile = dds::periodicProfile(mode == "realtime" ? RunMode::kRealtime : RunMode::kLockstep);
     if (*list) return cmdList(d, qos, wait_s);
     dds::Participant p("toro_topic", d, qos);
     if (*echo_cmd) return dispatch<EchoF>(p, topic, profile, count, timeout_s);

@@ -17,7 +17,7 @@
 
 int main(int argc, char** argv) {
   return toro::node::runMain("hw_bridge", argc, argv, true, [](const toro::NodeOptions& o) {
-    if (o.mode == toro::RunMode::Lockstep) {
+    if (o.mode == toro::RunMode::kLockstep) {
       throw std::invalid_argument(
           "--mode lockstep: hw_bridge runs realtime only (hardware cannot be stepped); use --mode realtime");
     }

@@ -28,7 +28,7 @@ std::vector<std::string> bridgeArgs(const std::string& run_dir, int domain, cons
           "--scenario", scenario, "--set", "plant=" + plant, "--set", "controller=" + controller};
 }
 
-enum class Fault { None, NanTorque, InfTorque, WrongSize, FutureTick, NegativeDamping, StaleTick };
+enum class Fault { kNone, kNanTorque, kInfTorque, kWrongSize, kFutureTick, kNegativeDamping, kStaleTick };
 
 // Answers RobotState(k) with JointCommand(k): 2 N m on every joint, damping gains 3 N m s/rad; at
 // `fault_tick` it sends the malformed variant instead, then valid commands again.
@@ -49,13 +49,13 @@ void commandPublisher(int domain, Fault fault, std::uint64_t fault_tick, std::at
       c.mode(toro::msg::COMMAND_TORQUE);
       if (k == fault_tick) {
         switch (fault) {
-          case Fault::NanTorque: c.torque()[5] = std::numeric_limits<double>::quiet_NaN(); break;
-          case Fault::InfTorque: c.torque()[20] = -std::numeric_limits<double>::infinity(); break;
-          case Fault::WrongSize: c.torque().resize(26); break;
-          case Fault::FutureTick: c.header().tick(k + 5); break;
-          case Fault::NegativeDamping: c.damping()[0] = -1.0; break;
-          case Fault::StaleTick: c.header().tick(k - 3); break;
-          case Fault::None: break;
+          case Fault::kNanTorque: c.torque()[5] = std::numeric_limits<double>::quiet_NaN(); break;
+          case Fault::kInfTorque: c.torque()[20] = -std::numeric_limits<double>::infinity(); break;
+          case Fault::kWrongSize: c.torque().resize(26); break;
+          case Fault::kFutureTick: c.header().tick(k + 5); break;
+          case Fault::kNegativeDamping: c.damping()[0] = -1.0; break;
+          case Fault::kStaleTick: c.header().tick(k - 3); break;
+          case Fault::kNone: break;
         }
       }
       commands->write(c);
@@ -90,7 +90,7 @@ TEST_P(MalformedCommand, TripsSafeModeAndOnlyDampingIsAppliedAfterwards) {
   ASSERT_EQ(rec.rows.size(), static_cast<std::size_t>(kTicks));
   const int safe = rec.col("safe_reason");
   const std::uint32_t expected_reason =
-      GetParam() == Fault::StaleTick ? toro::msg::SAFE_COMMAND_TIMEOUT : toro::msg::SAFE_MALFORMED_COMMAND;
+      GetParam() == Fault::kStaleTick ? toro::msg::SAFE_COMMAND_TIMEOUT : toro::msg::SAFE_MALFORMED_COMMAND;
   for (std::size_t k = 0; k < rec.rows.size(); ++k) {
     const auto& row = rec.rows[k];
     const auto reason = static_cast<std::uint32_t>(row[static_cast<std::size_t>(safe)]);
@@ -110,8 +110,8 @@ TEST_P(MalformedCommand, TripsSafeModeAndOnlyDampingIsAppliedAfterwards) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, MalformedCommand,
-                         ::testing::Values(Fault::NanTorque, Fault::InfTorque, Fault::WrongSize, Fault::FutureTick,
-                                           Fault::NegativeDamping, Fault::StaleTick),
+                         ::testing::Values(Fault::kNanTorque, Fault::kInfTorque, Fault::kWrongSize, Fault::kFutureTick,
+                                           Fault::kNegativeDamping, Fault::kStaleTick),
                          faultName);
 
 // Killing the command publisher (the pd_hold fixture) trips safe mode within the lockstep command

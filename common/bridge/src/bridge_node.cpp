@@ -62,7 +62,7 @@ BridgeNode::~BridgeNode() {
 
 int BridgeNode::run() {
   const auto& o = rt_.options();
-  const bool lockstep = o.mode == RunMode::Lockstep;
+  const bool lockstep = o.mode == RunMode::kLockstep;
   const bool stepped = backend_.stepped();
   start_ns_ = next_ns_ = monotonicNs();
   if (stepped) publishState(core_.tick());
@@ -113,17 +113,17 @@ int BridgeNode::run() {
 }
 
 bool BridgeNode::decide(bool have_command, std::int64_t now) noexcept {
-  if (rt_.options().mode == RunMode::Realtime) {
+  if (rt_.options().mode == RunMode::kRealtime) {
     core_.realtimeWatchdog(now - start_ns_);
     return true;
   }
   switch (core_.lockstepStep(have_command, now)) {
-    case LockstepAction::Advance:
+    case LockstepAction::kAdvance:
       return true;
-    case LockstepAction::Resend:
+    case LockstepAction::kResend:
       publishState(core_.tick());
       return false;  // same tick again
-    case LockstepAction::Wait:
+    case LockstepAction::kWait:
       return false;
   }
   return false;
@@ -154,7 +154,7 @@ bool BridgeNode::drainCommands() noexcept {
   while (command_reader_->take(command_)) {
     const CommandView view{command_.torque(), command_.damping(), command_.header().tick(),
                            command_.mode() == msg::COMMAND_DAMPING, command_.header().bridge_stamp_ns()};
-    taken |= core_.offer(view, monotonicNs()) == Intake::Applied;
+    taken |= core_.offer(view, monotonicNs()) == Intake::kApplied;
   }
   return taken;
 }

@@ -33,16 +33,16 @@ Intake BridgeCore::offer(const CommandView& c, std::int64_t now_ns) noexcept {
   const std::uint64_t k = c.tick;
   if (settings_.lockstep && k < tick_) {
     ++late_;  // a late answer to a tick that already timed out: ignored, counted
-    return Intake::Late;
+    return Intake::kLate;
   }
   const CommandVerdict verdict = checkCommand(c.torque, c.damping, k, tick_, limits_);
-  if (verdict == CommandVerdict::StaleTick) {
+  if (verdict == CommandVerdict::kStaleTick) {
     // Realtime: older than the allowed lag is late, not malformed. Never used; the watchdog on the
     // newest command's tick decides (and is armed only by a command that arrived in time).
     ++late_;
-    return Intake::Late;
+    return Intake::kLate;
   }
-  if (verdict != CommandVerdict::Ok) {
+  if (verdict != CommandVerdict::kOk) {
     if (!(safety_.reasons() & kSafeMalformedCommand)) {
       std::fprintf(stderr, "%s: malformed JointCommand for tick %llu at tick %llu: %s -> safe mode\n", name_,
                    static_cast<unsigned long long>(k), static_cast<unsigned long long>(tick_),
@@ -50,7 +50,7 @@ Intake BridgeCore::offer(const CommandView& c, std::int64_t now_ns) noexcept {
     }
     safety_.trip(kSafeMalformedCommand);
     ++malformed_;
-    return Intake::Malformed;
+    return Intake::kMalformed;
   }
   std::copy(c.torque.begin(), c.torque.end(), torque_.begin());
   damping_mode_ = c.damping_mode;
@@ -62,7 +62,7 @@ Intake BridgeCore::offer(const CommandView& c, std::int64_t now_ns) noexcept {
   latency_ns_ = now_ns - c.bridge_stamp_ns;
   fresh_ = true;
   ever_commanded_ = true;
-  return Intake::Applied;
+  return Intake::kApplied;
 }
 
 void BridgeCore::deadlineMissed() noexcept {
@@ -73,18 +73,18 @@ void BridgeCore::deadlineMissed() noexcept {
 }
 
 LockstepAction BridgeCore::lockstepStep(bool have_command, std::int64_t now_ns) noexcept {
-  if (have_command) return LockstepAction::Advance;
+  if (have_command) return LockstepAction::kAdvance;
   const std::int64_t timeout = ever_commanded_ ? settings_.command_timeout_ns : settings_.startup_timeout_ns;
   if (now_ns - waiting_since_ns_ > timeout) {
     safety_.trip(ever_commanded_ ? kSafeCommandTimeout : kSafeStartup);
     ++watchdog_trips_;
-    return LockstepAction::Advance;  // steps with the safe output
+    return LockstepAction::kAdvance;  // steps with the safe output
   }
   if (now_ns - last_send_ns_ > settings_.resend_ns) {
     last_send_ns_ = now_ns;
-    return LockstepAction::Resend;
+    return LockstepAction::kResend;
   }
-  return LockstepAction::Wait;
+  return LockstepAction::kWait;
 }
 
 void BridgeCore::realtimeWatchdog(std::int64_t since_start_ns) noexcept {
@@ -104,11 +104,11 @@ TickOutput BridgeCore::output(bool stopping) const noexcept {
   out.stopping = stopping;
   const bool armed = !safety_.safe() && !stopping && ever_commanded_;
   if (armed && !damping_mode_)
-    out.kind = TickOutput::Kind::Command;
+    out.kind = TickOutput::Kind::kCommand;
   else if (armed && has_sender_damping_)
-    out.kind = TickOutput::Kind::SenderDamping;
+    out.kind = TickOutput::Kind::kSenderDamping;
   else
-    out.kind = TickOutput::Kind::SafeState;
+    out.kind = TickOutput::Kind::kSafeState;
   return out;
 }
 

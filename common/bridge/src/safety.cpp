@@ -7,13 +7,13 @@ namespace toro::bridge {
 
 const char* toString(CommandVerdict v) noexcept {
   switch (v) {
-    case CommandVerdict::Ok: return "ok";
-    case CommandVerdict::WrongSize: return "wrong number of joints";
-    case CommandVerdict::NonFiniteTorque: return "non-finite torque";
-    case CommandVerdict::NonFiniteDamping: return "non-finite damping";
-    case CommandVerdict::DampingOutOfRange: return "damping out of range";
-    case CommandVerdict::StaleTick: return "stale tick";
-    case CommandVerdict::FutureTick: return "tick from the future";
+    case CommandVerdict::kOk: return "ok";
+    case CommandVerdict::kWrongSize: return "wrong number of joints";
+    case CommandVerdict::kNonFiniteTorque: return "non-finite torque";
+    case CommandVerdict::kNonFiniteDamping: return "non-finite damping";
+    case CommandVerdict::kDampingOutOfRange: return "damping out of range";
+    case CommandVerdict::kStaleTick: return "stale tick";
+    case CommandVerdict::kFutureTick: return "tick from the future";
   }
   return "unknown";
 }
@@ -21,18 +21,18 @@ const char* toString(CommandVerdict v) noexcept {
 CommandVerdict checkCommand(std::span<const double> torque, std::span<const double> damping,
                             std::uint64_t command_tick, std::uint64_t bridge_tick,
                             const CommandLimits& limits) noexcept {
-  if (torque.size() != limits.num_joints) return CommandVerdict::WrongSize;
-  if (!damping.empty() && damping.size() != limits.num_joints) return CommandVerdict::WrongSize;
+  if (torque.size() != limits.num_joints) return CommandVerdict::kWrongSize;
+  if (!damping.empty() && damping.size() != limits.num_joints) return CommandVerdict::kWrongSize;
   for (double t : torque) {
-    if (!std::isfinite(t)) return CommandVerdict::NonFiniteTorque;
+    if (!std::isfinite(t)) return CommandVerdict::kNonFiniteTorque;
   }
   for (double d : damping) {
-    if (!std::isfinite(d)) return CommandVerdict::NonFiniteDamping;
-    if (d < 0.0 || d > limits.max_damping) return CommandVerdict::DampingOutOfRange;
+    if (!std::isfinite(d)) return CommandVerdict::kNonFiniteDamping;
+    if (d < 0.0 || d > limits.max_damping) return CommandVerdict::kDampingOutOfRange;
   }
-  if (command_tick > bridge_tick) return CommandVerdict::FutureTick;
-  if (bridge_tick - command_tick > limits.max_tick_lag) return CommandVerdict::StaleTick;
-  return CommandVerdict::Ok;
+  if (command_tick > bridge_tick) return CommandVerdict::kFutureTick;
+  if (bridge_tick - command_tick > limits.max_tick_lag) return CommandVerdict::kStaleTick;
+  return CommandVerdict::kOk;
 }
 
 void safeDampingTorque(std::span<const double> joint_velocity, std::span<const double> damping,

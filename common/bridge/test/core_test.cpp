@@ -96,10 +96,10 @@ TEST_F(CoreTest, ValidCommandIsAppliedAsSent) {
   BridgeCore core("test", lockstepSettings(), backend);
   Cmd c;
   c.torque = {1.0, -2.0, 3.5};
-  ASSERT_EQ(core.offer(c.view(0), 0), Intake::Applied);
+  ASSERT_EQ(core.offer(c.view(0), 0), Intake::kApplied);
   runCycle(core);
   ASSERT_EQ(backend.applied.size(), 1u);
-  EXPECT_EQ(backend.applied[0].kind, Kind::Command);
+  EXPECT_EQ(backend.applied[0].kind, Kind::kCommand);
   EXPECT_EQ(backend.applied[0].torque, (std::vector<double>{1.0, -2.0, 3.5}));
   EXPECT_EQ(backend.applied[0].reasons, 0u);
 }
@@ -108,7 +108,7 @@ TEST_F(CoreTest, BeforeAnyCommandOnlyTheSafeOutputWithTheDefaultDamping) {
   BridgeCore core("test", lockstepSettings(), backend);
   runCycle(core);
   ASSERT_EQ(backend.applied.size(), 1u);
-  EXPECT_EQ(backend.applied[0].kind, Kind::SafeState);
+  EXPECT_EQ(backend.applied[0].kind, Kind::kSafeState);
   EXPECT_EQ(backend.applied[0].damping, std::vector<double>(kJoints, 20.0));
 }
 
@@ -134,19 +134,19 @@ TEST_F(CoreTest, MalformedCommandTripsSafeModeAndIsNeverApplied) {
     FakeBackend be;
     BridgeCore core("test", lockstepSettings(), be);
     Cmd good;
-    ASSERT_EQ(core.offer(good.view(0), 0), Intake::Applied);
+    ASSERT_EQ(core.offer(good.view(0), 0), Intake::kApplied);
     core.cycle(false, ctx);
     core.advance();
     Cmd bad;  // distinguishable from the good command wherever it is not spoilt
     bad.torque.assign(kJoints, 9.0);
     bad.damping.assign(kJoints, 7.0);
     k.spoil(bad);
-    EXPECT_EQ(core.offer(bad.view(core.tick() + k.tick_offset), 0), Intake::Malformed);
+    EXPECT_EQ(core.offer(bad.view(core.tick() + k.tick_offset), 0), Intake::kMalformed);
     EXPECT_TRUE(core.safety().reasons() & kSafeMalformedCommand);
     EXPECT_EQ(core.malformedCommands(), 1u);
     core.cycle(false, ctx);
     ASSERT_EQ(be.applied.size(), 2u);
-    EXPECT_EQ(be.applied[1].kind, Kind::SafeState);
+    EXPECT_EQ(be.applied[1].kind, Kind::kSafeState);
     EXPECT_EQ(be.applied[1].torque, std::vector<double>(kJoints, 2.0)) << "the bad torques were copied";
     EXPECT_EQ(be.applied[1].damping, std::vector<double>(kJoints, 3.0)) << "the bad gains were copied";
   }
@@ -160,11 +160,11 @@ TEST_F(CoreTest, SafeModeIsStickyUntilRearm) {
   runCycle(core);
   // Valid commands keep coming: the latch holds, only damping is applied.
   for (int i = 0; i < 5; ++i) {
-    ASSERT_EQ(core.offer(c.view(core.tick()), 0), Intake::Applied);
+    ASSERT_EQ(core.offer(c.view(core.tick()), 0), Intake::kApplied);
     runCycle(core);
   }
   for (const auto& a : backend.applied) {
-    EXPECT_EQ(a.kind, Kind::SafeState);
+    EXPECT_EQ(a.kind, Kind::kSafeState);
     EXPECT_EQ(a.reasons, static_cast<std::uint32_t>(kSafeOperator));
   }
   EXPECT_TRUE(core.requestRearm());
@@ -172,7 +172,7 @@ TEST_F(CoreTest, SafeModeIsStickyUntilRearm) {
   EXPECT_EQ(core.safety().rearmCount(), 1u);
   core.offer(c.view(core.tick()), 0);
   runCycle(core);
-  EXPECT_EQ(backend.applied.back().kind, Kind::Command);
+  EXPECT_EQ(backend.applied.back().kind, Kind::kCommand);
 }
 
 TEST_F(CoreTest, RearmRefusedWhileTheBackendFaultIsPresent) {
@@ -194,41 +194,41 @@ TEST_F(CoreTest, DampingModeUsesTheSendersGainsAndWithoutGainsTheSafeOutput) {
   c.damping = {4.0, 5.0, 6.0};
   core.offer(c.view(0), 0);
   runCycle(core);
-  EXPECT_EQ(backend.applied.back().kind, Kind::SenderDamping);
+  EXPECT_EQ(backend.applied.back().kind, Kind::kSenderDamping);
   EXPECT_EQ(backend.applied.back().damping, (std::vector<double>{4.0, 5.0, 6.0}));
   c.damping.clear();
   core.offer(c.view(core.tick()), 0);
   runCycle(core);
-  EXPECT_EQ(backend.applied.back().kind, Kind::SafeState);
+  EXPECT_EQ(backend.applied.back().kind, Kind::kSafeState);
   runCycle(core, true);  // stopping: never the sender's output
-  EXPECT_EQ(backend.applied.back().kind, Kind::SafeState);
+  EXPECT_EQ(backend.applied.back().kind, Kind::kSafeState);
 }
 
 TEST_F(CoreTest, LockstepResendsWhileWaitingThenTimesOutIntoSafeMode) {
   BridgeCore core("test", lockstepSettings(), backend);
   Cmd c;
   core.offer(c.view(0), 0);
-  EXPECT_EQ(core.lockstepStep(true, 0), LockstepAction::Advance);
+  EXPECT_EQ(core.lockstepStep(true, 0), LockstepAction::kAdvance);
   runCycle(core);
   core.startWaiting(1000 * kMs);
-  EXPECT_EQ(core.lockstepStep(false, 1050 * kMs), LockstepAction::Wait);
-  EXPECT_EQ(core.lockstepStep(false, 1101 * kMs), LockstepAction::Resend);
-  EXPECT_EQ(core.lockstepStep(false, 1150 * kMs), LockstepAction::Wait) << "resend period restarts";
-  EXPECT_EQ(core.lockstepStep(false, 1202 * kMs), LockstepAction::Resend);
+  EXPECT_EQ(core.lockstepStep(false, 1050 * kMs), LockstepAction::kWait);
+  EXPECT_EQ(core.lockstepStep(false, 1101 * kMs), LockstepAction::kResend);
+  EXPECT_EQ(core.lockstepStep(false, 1150 * kMs), LockstepAction::kWait) << "resend period restarts";
+  EXPECT_EQ(core.lockstepStep(false, 1202 * kMs), LockstepAction::kResend);
   EXPECT_FALSE(core.safety().safe());
-  EXPECT_EQ(core.lockstepStep(false, 1501 * kMs), LockstepAction::Advance);
+  EXPECT_EQ(core.lockstepStep(false, 1501 * kMs), LockstepAction::kAdvance);
   EXPECT_EQ(core.safety().reasons(), static_cast<std::uint32_t>(kSafeCommandTimeout));
   EXPECT_EQ(core.watchdogTrips(), 1u);
   runCycle(core);
-  EXPECT_EQ(backend.applied.back().kind, Kind::SafeState);
+  EXPECT_EQ(backend.applied.back().kind, Kind::kSafeState);
 }
 
 TEST_F(CoreTest, LockstepStartupTimeoutBeforeTheFirstCommand) {
   BridgeCore core("test", lockstepSettings(), backend);
   core.startWaiting(0);
-  EXPECT_NE(core.lockstepStep(false, 1000 * kMs), LockstepAction::Advance)
+  EXPECT_NE(core.lockstepStep(false, 1000 * kMs), LockstepAction::kAdvance)
       << "command timeout is not the first's";
-  EXPECT_EQ(core.lockstepStep(false, 2001 * kMs), LockstepAction::Advance);
+  EXPECT_EQ(core.lockstepStep(false, 2001 * kMs), LockstepAction::kAdvance);
   EXPECT_EQ(core.safety().reasons(), static_cast<std::uint32_t>(kSafeStartup));
 }
 
@@ -240,7 +240,7 @@ TEST_F(CoreTest, LockstepLateAnswerIsIgnored) {
   runCycle(core);
   runCycle(core);
   c.torque.assign(kJoints, 9.0);
-  EXPECT_EQ(core.offer(c.view(0), 0), Intake::Late);
+  EXPECT_EQ(core.offer(c.view(0), 0), Intake::kLate);
   EXPECT_EQ(core.lateCommands(), 1u);
   EXPECT_FALSE(core.safety().safe());
   runCycle(core);
@@ -264,7 +264,7 @@ TEST_F(CoreTest, RealtimeWatchdogTripsWhenTheCommandTickLags) {
   // A fresh command does not leave safe mode.
   core.offer(c.view(core.tick()), 0);
   runCycle(core);
-  EXPECT_EQ(backend.applied.back().kind, Kind::SafeState);
+  EXPECT_EQ(backend.applied.back().kind, Kind::kSafeState);
 }
 
 TEST_F(CoreTest, RealtimeStaleCommandIsLateNotMalformedAndNeverApplied) {
@@ -274,10 +274,10 @@ TEST_F(CoreTest, RealtimeStaleCommandIsLateNotMalformedAndNeverApplied) {
   for (int k = 0; k < 10; ++k) runCycle(core);
   Cmd stale;
   stale.torque.assign(kJoints, 9.0);
-  EXPECT_EQ(core.offer(stale.view(core.tick() - 4), 0), Intake::Late);
+  EXPECT_EQ(core.offer(stale.view(core.tick() - 4), 0), Intake::kLate);
   EXPECT_EQ(core.malformedCommands(), 0u);
   EXPECT_EQ(core.lastCommandTick(), 0u) << "a stale command must not re-arm the watchdog";
-  EXPECT_EQ(core.offer(stale.view(core.tick() - 3), 0), Intake::Applied) << "within the lag";
+  EXPECT_EQ(core.offer(stale.view(core.tick() - 3), 0), Intake::kApplied) << "within the lag";
 }
 
 TEST_F(CoreTest, RealtimeStartupTimeout) {

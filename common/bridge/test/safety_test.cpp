@@ -20,23 +20,23 @@ CommandLimits limits3() {
 
 TEST(BridgeSafety, AcceptsAWellFormedCommandWithinTheTickWindow) {
   const std::vector<double> tau{1.0, -2.0, 3.0}, d{1.0, 2.0, 3.0};
-  EXPECT_EQ(checkCommand(tau, d, 10, 10, limits3()), CommandVerdict::Ok);
-  EXPECT_EQ(checkCommand(tau, d, 8, 10, limits3()), CommandVerdict::Ok);
-  EXPECT_EQ(checkCommand(tau, {}, 10, 10, limits3()), CommandVerdict::Ok);
+  EXPECT_EQ(checkCommand(tau, d, 10, 10, limits3()), CommandVerdict::kOk);
+  EXPECT_EQ(checkCommand(tau, d, 8, 10, limits3()), CommandVerdict::kOk);
+  EXPECT_EQ(checkCommand(tau, {}, 10, 10, limits3()), CommandVerdict::kOk);
 }
 
 TEST(BridgeSafety, RejectsEveryMalformedCase) {
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
   const std::vector<double> ok{0, 0, 0};
-  EXPECT_EQ(checkCommand(std::vector<double>{0, 0}, ok, 1, 1, limits3()), CommandVerdict::WrongSize);
-  EXPECT_EQ(checkCommand(ok, std::vector<double>{0}, 1, 1, limits3()), CommandVerdict::WrongSize);
-  EXPECT_EQ(checkCommand(std::vector<double>{0, nan, 0}, ok, 1, 1, limits3()), CommandVerdict::NonFiniteTorque);
-  EXPECT_EQ(checkCommand(std::vector<double>{0, 0, -inf}, ok, 1, 1, limits3()), CommandVerdict::NonFiniteTorque);
-  EXPECT_EQ(checkCommand(ok, std::vector<double>{nan, 0, 0}, 1, 1, limits3()), CommandVerdict::NonFiniteDamping);
-  EXPECT_EQ(checkCommand(ok, std::vector<double>{-1, 0, 0}, 1, 1, limits3()), CommandVerdict::DampingOutOfRange);
-  EXPECT_EQ(checkCommand(ok, std::vector<double>{51, 0, 0}, 1, 1, limits3()), CommandVerdict::DampingOutOfRange);
-  EXPECT_EQ(checkCommand(ok, ok, 7, 10, limits3()), CommandVerdict::StaleTick);
-  EXPECT_EQ(checkCommand(ok, ok, 11, 10, limits3()), CommandVerdict::FutureTick);
+  EXPECT_EQ(checkCommand(std::vector<double>{0, 0}, ok, 1, 1, limits3()), CommandVerdict::kWrongSize);
+  EXPECT_EQ(checkCommand(ok, std::vector<double>{0}, 1, 1, limits3()), CommandVerdict::kWrongSize);
+  EXPECT_EQ(checkCommand(std::vector<double>{0, nan, 0}, ok, 1, 1, limits3()), CommandVerdict::kNonFiniteTorque);
+  EXPECT_EQ(checkCommand(std::vector<double>{0, 0, -inf}, ok, 1, 1, limits3()), CommandVerdict::kNonFiniteTorque);
+  EXPECT_EQ(checkCommand(ok, std::vector<double>{nan, 0, 0}, 1, 1, limits3()), CommandVerdict::kNonFiniteDamping);
+  EXPECT_EQ(checkCommand(ok, std::vector<double>{-1, 0, 0}, 1, 1, limits3()), CommandVerdict::kDampingOutOfRange);
+  EXPECT_EQ(checkCommand(ok, std::vector<double>{51, 0, 0}, 1, 1, limits3()), CommandVerdict::kDampingOutOfRange);
+  EXPECT_EQ(checkCommand(ok, ok, 7, 10, limits3()), CommandVerdict::kStaleTick);
+  EXPECT_EQ(checkCommand(ok, ok, 11, 10, limits3()), CommandVerdict::kFutureTick);
 }
 
 TEST(BridgeSafety, SupervisorIsStickyUntilRearm) {

@@ -12,7 +12,7 @@
 namespace toro {
 
 const char* toString(RunMode mode) noexcept {
-  return mode == RunMode::Lockstep ? "lockstep" : "realtime";
+  return mode == RunMode::kLockstep ? "lockstep" : "realtime";
 }
 
 std::optional<double> parseFiniteNumber(const std::string& text) {
@@ -147,7 +147,7 @@ std::optional<NodeOptions> parseNodeOptions(const std::string& process_name, int
   } catch (const CLI::ParseError& e) {
     throw std::invalid_argument(process_name + ": bad command line: " + e.what());
   }
-  o.mode = mode == "realtime" ? RunMode::Realtime : RunMode::Lockstep;
+  o.mode = mode == "realtime" ? RunMode::kRealtime : RunMode::kLockstep;
   o.domain = domain ? *domain : domainFromEnvironment();
   if (o.run_dir.empty()) {
     if (const char* env = std::getenv("TORO_RUN_DIR")) o.run_dir = env;

@@ -23,7 +23,7 @@ std::optional<toro::NodeOptions> parse(std::vector<std::string> args, bool bridg
 TEST(CoreNodeOptions, ParsesModeDomainAndTicks) {
   auto o = parse({"--mode", "realtime", "--domain", "42", "--ticks", "500", "--run-dir", "/tmp/x"}, true);
   ASSERT_TRUE(o);
-  EXPECT_EQ(o->mode, toro::RunMode::Realtime);
+  EXPECT_EQ(o->mode, toro::RunMode::kRealtime);
   EXPECT_EQ(o->domain, 42);
   EXPECT_EQ(o->ticks, 500u);
   EXPECT_EQ(o->run_dir, "/tmp/x");

@@ -138,7 +138,7 @@ std::string resolveQosFile(const std::string& qos_file) {
 }
 
 const char* periodicProfile(RunMode mode) noexcept {
-  return mode == RunMode::Lockstep ? "lockstep.periodic" : "realtime.periodic";
+  return mode == RunMode::kLockstep ? "lockstep.periodic" : "realtime.periodic";
 }
 
 Participant::Participant(const std::string& name, int domain, const std::string& qos_file,

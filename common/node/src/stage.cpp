@@ -38,7 +38,7 @@ TickJoin::Action TickJoin::next() noexcept {
   if (progress_.isRepeat(k)) return fresh ? Action::kRepublish : Action::kNone;
   if (!progress_.isNew(k)) return Action::kNone;
 
-  if (mode_ == RunMode::Realtime) {
+  if (mode_ == RunMode::kRealtime) {
     for (std::size_t i = 0; i < num_joins_; ++i) {
       if (joins_[i].rule.wait && joins_[i].rule.required && !joins_[i].input->has()) return Action::kNone;
     }

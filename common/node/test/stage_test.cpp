@@ -46,7 +46,7 @@ Action step(TickJoin& j) {
 
 TEST(TickJoin, ComputesEachNewTickOnceAndAnswersResentTicks) {
   FakeInput primary;
-  TickJoin j(RunMode::Lockstep, "test", primary);
+  TickJoin j(RunMode::kLockstep, "test", primary);
   EXPECT_EQ(step(j), Action::kNone);  // nothing yet
   primary.send(3);
   EXPECT_EQ(step(j), Action::kCompute);
@@ -63,7 +63,7 @@ TEST(TickJoin, ComputesEachNewTickOnceAndAnswersResentTicks) {
 
 TEST(TickJoin, LockstepWaitsForTheSameTickOfAJoinedInputUntilItComes) {
   FakeInput primary, estimate;
-  TickJoin j(RunMode::Lockstep, "test", primary);
+  TickJoin j(RunMode::kLockstep, "test", primary);
   j.join(estimate, {});
   estimate.send(4);
   primary.send(5);
@@ -76,7 +76,7 @@ TEST(TickJoin, LockstepWaitsForTheSameTickOfAJoinedInputUntilItComes) {
 
 TEST(TickJoin, RealtimeNeverWaitsButARequiredInputMustHaveArrivedOnce) {
   FakeInput primary, optional_in, required_in;
-  TickJoin j(RunMode::Realtime, "test", primary);
+  TickJoin j(RunMode::kRealtime, "test", primary);
   j.join(optional_in, {});
   j.join(required_in, {.required = true});
   primary.send(1);
@@ -89,7 +89,7 @@ TEST(TickJoin, RealtimeNeverWaitsButARequiredInputMustHaveArrivedOnce) {
 
 TEST(TickJoin, BoundedWaitTimesOutCountsAndGivesUpOnASilentWriterUntilItIsBack) {
   FakeInput primary, status;
-  TickJoin j(RunMode::Lockstep, "test", primary);
+  TickJoin j(RunMode::kLockstep, "test", primary);
   const std::size_t i = j.join(status, {.tick = JoinRule::Tick::kPrevious,
                                         .lockstep_wait = 0ns,
                                         .only_while_matched = true,
@@ -117,7 +117,7 @@ TEST(TickJoin, BoundedWaitTimesOutCountsAndGivesUpOnASilentWriterUntilItIsBack) 
 
 TEST(TickJoin, BoundedWaitHoldsTheTickWhileTheBoundHasNotRunOut) {
   FakeInput primary, truth;
-  TickJoin j(RunMode::Lockstep, "test", primary);
+  TickJoin j(RunMode::kLockstep, "test", primary);
   j.join(truth, {.lockstep_wait = 3600s});
   primary.send(1);
   EXPECT_EQ(step(j), Action::kNone);
@@ -129,7 +129,7 @@ TEST(TickJoin, BoundedWaitHoldsTheTickWhileTheBoundHasNotRunOut) {
 TEST(TickJoin, AnInputWithoutMatchedWriterIsNotWaitedForWhenTheRuleSaysSo) {
   FakeInput primary, status;
   status.matched = 0;
-  TickJoin j(RunMode::Lockstep, "test", primary);
+  TickJoin j(RunMode::kLockstep, "test", primary);
   j.join(status, {.tick = JoinRule::Tick::kPrevious, .lockstep_wait = 3600s, .only_while_matched = true});
   primary.send(8);
   EXPECT_EQ(step(j), Action::kCompute);
@@ -141,7 +141,7 @@ TEST(TickJoin, AnInputWithoutMatchedWriterIsNotWaitedForWhenTheRuleSaysSo) {
 
 TEST(TickJoin, DrainedOnlyInputsAreTakenButNeverWaitedFor) {
   FakeInput primary, truth;
-  TickJoin j(RunMode::Lockstep, "test", primary);
+  TickJoin j(RunMode::kLockstep, "test", primary);
   j.drainAlso(truth);
   truth.send(1);
   truth.send(2);
@@ -154,7 +154,7 @@ TEST(TickJoin, DrainedOnlyInputsAreTakenButNeverWaitedFor) {
 TEST(TickJoin, MoreThanMaxJoinsIsAProgrammingError) {
   FakeInput primary;
   std::vector<FakeInput> others(TickJoin::kMaxJoins + 1);
-  TickJoin j(RunMode::Lockstep, "test", primary);
+  TickJoin j(RunMode::kLockstep, "test", primary);
   for (std::size_t i = 0; i < TickJoin::kMaxJoins; ++i) j.join(others[i], {});
   EXPECT_THROW(j.join(others.back(), {}), std::logic_error);
 }

@@ -289,9 +289,9 @@ std::vector<QpProblem> cam_sequence() {
 
 void run_sequence(benchmark::State& state, const std::vector<QpProblem>& seq, bool warm) {
   const QpProblem& first = seq.front();
-  QpSolver solver(first.num_variables(), first.num_equalities(), first.num_inequalities());
-  if (solver.solve(first) != QpStatus::Optimal) {
-    state.SkipWithError(solver.status_message().c_str());
+  QpSolver solver(first.numVariables(), first.numEqualities(), first.numInequalities());
+  if (solver.solve(first) != QpStatus::kOptimal) {
+    state.SkipWithError(solver.statusMessage().c_str());
     return;
   }
   std::size_t k = 1;
@@ -299,14 +299,14 @@ void run_sequence(benchmark::State& state, const std::vector<QpProblem>& seq, bo
   for (auto _ : state) {
     const QpProblem& p = seq[k];
     k = k + 1 == seq.size() ? 0 : k + 1;
-    const QpStatus status = warm ? solver.solve_warm(p) : solver.solve(p);
-    if (status != QpStatus::Optimal) {
-      state.SkipWithError(solver.status_message().c_str());
+    const QpStatus status = warm ? solver.solveWarm(p) : solver.solve(p);
+    if (status != QpStatus::kOptimal) {
+      state.SkipWithError(solver.statusMessage().c_str());
       break;
     }
     iterations += solver.iterations();
     max_iterations = std::max<long>(max_iterations, solver.iterations());
-    active += static_cast<long>(solver.active_set().size());
+    active += static_cast<long>(solver.activeSet().size());
     ++solves;
   }
   if (solves > 0) {

@@ -47,23 +47,23 @@ void rotate_columns(Eigen::MatrixXd& m, int a, int b, double c, double s) {
 }
 
 // Constraint entries that keep a sign constraint on their multiplier (u ≥ 0).
-bool is_inequality(const ActiveConstraint& e) {
-  return e.kind != ConstraintKind::Equality && e.side != ActiveSide::Equal;
+bool isInequality(const ActiveConstraint& e) {
+  return e.kind != ConstraintKind::kEquality && e.side != ActiveSide::kEqual;
 }
 
 }  // namespace
 
-const char* to_string(QpStatus status) noexcept {
+const char* toString(QpStatus status) noexcept {
   switch (status) {
-    case QpStatus::Optimal:
+    case QpStatus::kOptimal:
       return "Optimal";
-    case QpStatus::Infeasible:
+    case QpStatus::kInfeasible:
       return "Infeasible";
-    case QpStatus::IterationLimit:
+    case QpStatus::kIterationLimit:
       return "IterationLimit";
-    case QpStatus::NotPositiveDefinite:
+    case QpStatus::kNotPositiveDefinite:
       return "NotPositiveDefinite";
-    case QpStatus::InvalidInput:
+    case QpStatus::kInvalidInput:
       return "InvalidInput";
   }
   return "Unknown";
@@ -110,8 +110,8 @@ void QpSolver::resize(int n, int n_eq, int n_ineq) {
   iterations_ = 0;
   warm_added_ = 0;
   objective_ = 0.0;
-  status_ = QpStatus::InvalidInput;
-  detail_ = Detail::NotSized;
+  status_ = QpStatus::kInvalidInput;
+  detail_ = Detail::kNotSized;
   detail_index_ = -1;
 }
 
@@ -119,7 +119,7 @@ QpStatus QpSolver::solve(const QpProblem& problem) {
   return run(problem, 0);
 }
 
-QpStatus QpSolver::solve_warm(const QpProblem& problem) {
+QpStatus QpSolver::solveWarm(const QpProblem& problem) {
   const int count = std::min(num_active_out_, n_);
   std::copy_n(active_out_.begin(), count, warm_.begin());
   return run(problem, count);
@@ -133,55 +133,55 @@ QpStatus QpSolver::solve(const QpProblem& problem, std::span<const ActiveConstra
 }
 
 bool QpSolver::validate(const QpProblem& p) {
-  if (n_ < 0) return fail(QpStatus::InvalidInput, Detail::NotSized, -1), false;
+  if (n_ < 0) return fail(QpStatus::kInvalidInput, Detail::kNotSized, -1), false;
   const Eigen::Index n = n_;
   if (p.H.rows() != n || p.H.cols() != n || p.g.size() != n || p.A_eq.rows() != n_eq_ || p.A_eq.cols() != n ||
       p.b_eq.size() != n_eq_ || p.C.rows() != n_ineq_ || p.C.cols() != n || p.lower.size() != n_ineq_ ||
       p.upper.size() != n_ineq_ || p.lb.size() != n || p.ub.size() != n) {
-    return fail(QpStatus::InvalidInput, Detail::DimensionMismatch, -1), false;
+    return fail(QpStatus::kInvalidInput, Detail::kDimensionMismatch, -1), false;
   }
   const QpSettings& s = settings_;
   if (s.max_iterations < 0 || !(s.feasibility_tolerance >= 0.0) || !(s.dependence_tolerance >= 0.0) ||
       !(s.pd_tolerance >= 0.0) || !(s.regularization >= 0.0) || !std::isfinite(s.feasibility_tolerance) ||
       !std::isfinite(s.dependence_tolerance) || !std::isfinite(s.pd_tolerance) ||
       !std::isfinite(s.regularization)) {
-    return fail(QpStatus::InvalidInput, Detail::BadSettings, -1), false;
+    return fail(QpStatus::kInvalidInput, Detail::kBadSettings, -1), false;
   }
   // Whole-matrix checks first (contiguous, fast); the offending entry is only located on failure.
   for (Eigen::Index j = 0; j < n; ++j) {
     if (!all_finite(p.H.col(j).data() + j, n - j)) {
       for (Eigen::Index i = j; i < n; ++i) {
         if (!std::isfinite(p.H(i, j)))
-          return fail(QpStatus::InvalidInput, Detail::NonFiniteH, int(i * n + j)), false;
+          return fail(QpStatus::kInvalidInput, Detail::kNonFiniteH, int(i * n + j)), false;
       }
     }
-    if (!std::isfinite(p.g(j))) return fail(QpStatus::InvalidInput, Detail::NonFiniteG, int(j)), false;
+    if (!std::isfinite(p.g(j))) return fail(QpStatus::kInvalidInput, Detail::kNonFiniteG, int(j)), false;
   }
   if (!all_finite(p.A_eq.data(), p.A_eq.size())) {
     for (Eigen::Index i = 0; i < n_eq_; ++i) {
       if (!p.A_eq.row(i).allFinite())
-        return fail(QpStatus::InvalidInput, Detail::NonFiniteAeq, int(i)), false;
+        return fail(QpStatus::kInvalidInput, Detail::kNonFiniteAeq, int(i)), false;
     }
   }
   for (Eigen::Index i = 0; i < n_eq_; ++i) {
-    if (!std::isfinite(p.b_eq(i))) return fail(QpStatus::InvalidInput, Detail::NonFiniteBeq, int(i)), false;
+    if (!std::isfinite(p.b_eq(i))) return fail(QpStatus::kInvalidInput, Detail::kNonFiniteBeq, int(i)), false;
   }
   if (!all_finite(p.C.data(), p.C.size())) {
     for (Eigen::Index i = 0; i < n_ineq_; ++i) {
-      if (!p.C.row(i).allFinite()) return fail(QpStatus::InvalidInput, Detail::NonFiniteC, int(i)), false;
+      if (!p.C.row(i).allFinite()) return fail(QpStatus::kInvalidInput, Detail::kNonFiniteC, int(i)), false;
     }
   }
   for (Eigen::Index i = 0; i < n_ineq_; ++i) {
     const double l = p.lower(i), u = p.upper(i);
-    if (is_nan(l) || l == kInf) return fail(QpStatus::InvalidInput, Detail::BadLower, int(i)), false;
-    if (is_nan(u) || u == -kInf) return fail(QpStatus::InvalidInput, Detail::BadUpper, int(i)), false;
-    if (l > u) return fail(QpStatus::InvalidInput, Detail::LowerAboveUpper, int(i)), false;
+    if (is_nan(l) || l == kInf) return fail(QpStatus::kInvalidInput, Detail::kBadLower, int(i)), false;
+    if (is_nan(u) || u == -kInf) return fail(QpStatus::kInvalidInput, Detail::kBadUpper, int(i)), false;
+    if (l > u) return fail(QpStatus::kInvalidInput, Detail::kLowerAboveUpper, int(i)), false;
   }
   for (Eigen::Index i = 0; i < n; ++i) {
     const double l = p.lb(i), u = p.ub(i);
-    if (is_nan(l) || l == kInf) return fail(QpStatus::InvalidInput, Detail::BadLb, int(i)), false;
-    if (is_nan(u) || u == -kInf) return fail(QpStatus::InvalidInput, Detail::BadUb, int(i)), false;
-    if (l > u) return fail(QpStatus::InvalidInput, Detail::LbAboveUb, int(i)), false;
+    if (is_nan(l) || l == kInf) return fail(QpStatus::kInvalidInput, Detail::kBadLb, int(i)), false;
+    if (is_nan(u) || u == -kInf) return fail(QpStatus::kInvalidInput, Detail::kBadUb, int(i)), false;
+    if (l > u) return fail(QpStatus::kInvalidInput, Detail::kLbAboveUb, int(i)), false;
   }
   return true;
 }
@@ -226,7 +226,7 @@ bool QpSolver::factorize(const QpProblem& p) {
     }
     const double pivot = lj[j];
     if (!(pivot > min_pivot) || !(pivot > 0.0)) {
-      fail(QpStatus::NotPositiveDefinite, Detail::NotPd, j);
+      fail(QpStatus::kNotPositiveDefinite, Detail::kNotPd, j);
       return false;
     }
     const double ljj = std::sqrt(pivot);
@@ -259,32 +259,32 @@ bool QpSolver::factorize(const QpProblem& p) {
   return true;
 }
 
-void QpSolver::compute_d(const QpProblem& p, const ActiveConstraint& e) {
-  const double sign = e.side == ActiveSide::Upper ? -1.0 : 1.0;
+void QpSolver::computeD(const QpProblem& p, const ActiveConstraint& e) {
+  const double sign = e.side == ActiveSide::kUpper ? -1.0 : 1.0;
   switch (e.kind) {
-    case ConstraintKind::Equality:
+    case ConstraintKind::kEquality:
       np_ = p.A_eq.row(e.index).transpose();
       d_.noalias() = J_.transpose() * np_;
       break;
-    case ConstraintKind::Inequality:
+    case ConstraintKind::kInequality:
       np_ = sign * p.C.row(e.index).transpose();
       d_.noalias() = J_.transpose() * np_;
       break;
-    case ConstraintKind::Bound:
+    case ConstraintKind::kBound:
       // Jᵀe_i is row i of J: O(n) instead of a matrix-vector product.
       d_ = sign * J_.row(e.index).transpose();
       break;
   }
 }
 
-double QpSolver::normal_dot(const QpProblem& p, const ActiveConstraint& e, const Eigen::VectorXd& v) const {
-  const double sign = e.side == ActiveSide::Upper ? -1.0 : 1.0;
+double QpSolver::normalDot(const QpProblem& p, const ActiveConstraint& e, const Eigen::VectorXd& v) const {
+  const double sign = e.side == ActiveSide::kUpper ? -1.0 : 1.0;
   switch (e.kind) {
-    case ConstraintKind::Equality:
+    case ConstraintKind::kEquality:
       return p.A_eq.row(e.index).dot(v);
-    case ConstraintKind::Inequality:
+    case ConstraintKind::kInequality:
       return sign * p.C.row(e.index).dot(v);
-    case ConstraintKind::Bound:
+    case ConstraintKind::kBound:
       return sign * v(e.index);
   }
   return 0.0;
@@ -292,31 +292,31 @@ double QpSolver::normal_dot(const QpProblem& p, const ActiveConstraint& e, const
 
 double QpSolver::rhs(const QpProblem& p, const ActiveConstraint& e) const {
   switch (e.kind) {
-    case ConstraintKind::Equality:
+    case ConstraintKind::kEquality:
       return p.b_eq(e.index);
-    case ConstraintKind::Inequality:
-      return e.side == ActiveSide::Upper ? -p.upper(e.index) : p.lower(e.index);
-    case ConstraintKind::Bound:
-      return e.side == ActiveSide::Upper ? -p.ub(e.index) : p.lb(e.index);
+    case ConstraintKind::kInequality:
+      return e.side == ActiveSide::kUpper ? -p.upper(e.index) : p.lower(e.index);
+    case ConstraintKind::kBound:
+      return e.side == ActiveSide::kUpper ? -p.ub(e.index) : p.lb(e.index);
   }
   return 0.0;
 }
 
-bool QpSolver::is_dependent() const {
+bool QpSolver::isDependent() const {
   const int m = n_ - q_;
   const double d2 = m > 0 ? d_.tail(m).norm() : 0.0;
   return d2 <= settings_.dependence_tolerance * d_.norm();
 }
 
-void QpSolver::set_row_active(const ActiveConstraint& e, bool active) {
+void QpSolver::setRowActive(const ActiveConstraint& e, bool active) {
   const std::uint8_t v = active ? kActive : kFree;
-  if (e.kind == ConstraintKind::Inequality) ineq_state_[static_cast<std::size_t>(e.index)] = v;
-  if (e.kind == ConstraintKind::Bound) bound_active_[static_cast<std::size_t>(e.index)] = v;
+  if (e.kind == ConstraintKind::kInequality) ineq_state_[static_cast<std::size_t>(e.index)] = v;
+  if (e.kind == ConstraintKind::kBound) bound_active_[static_cast<std::size_t>(e.index)] = v;
 }
 
 // Appends e (with d_ = Jᵀn already computed) to the active set: Givens rotations zero d_(q+1..n-1)
 // while rotating the same columns of J, so that d_(0..q) becomes the new last column of R.
-void QpSolver::add_active(const ActiveConstraint& e, double multiplier) {
+void QpSolver::addActive(const ActiveConstraint& e, double multiplier) {
   const int n = n_;
   for (int j = n - 1; j > q_; --j) {
     const double a = d_(j - 1), b = d_(j);
@@ -332,13 +332,13 @@ void QpSolver::add_active(const ActiveConstraint& e, double multiplier) {
   active_[static_cast<std::size_t>(q_)] = e;
   u_(q_) = multiplier;
   ++q_;
-  set_row_active(e, true);
+  setRowActive(e, true);
 }
 
 // Removes entry k: its column leaves R, which becomes upper Hessenberg from column k; Givens
 // rotations on rows (j, j+1) restore the triangle, and the same rotations act on columns of J.
-void QpSolver::drop_active(int k) {
-  set_row_active(active_[static_cast<std::size_t>(k)], false);
+void QpSolver::dropActive(int k) {
+  setRowActive(active_[static_cast<std::size_t>(k)], false);
   const int q = q_;
   for (int col = k; col < q - 1; ++col) {
     for (int i = 0; i <= col + 1; ++i) R_(i, col) = R_(i, col + 1);
@@ -364,11 +364,11 @@ void QpSolver::drop_active(int k) {
 
 // Minimum of the QP with the active constraints held as equalities, from the current factors:
 // with x0 = -H⁻¹g and v = b_A - N_Aᵀx0,  x = x0 + J₁R⁻ᵀv  and  u = R⁻¹R⁻ᵀv.
-void QpSolver::point_from_active(const QpProblem& p) {
+void QpSolver::pointFromActive(const QpProblem& p) {
   const int q = q_;
   for (int j = 0; j < q; ++j) {
     const ActiveConstraint& e = active_[static_cast<std::size_t>(j)];
-    double v = rhs(p, e) - normal_dot(p, e, x0_);
+    double v = rhs(p, e) - normalDot(p, e, x0_);
     for (int k = 0; k < j; ++k) v -= R_(k, j) * r_(k);
     r_(j) = v / R_(j, j);
   }
@@ -381,29 +381,29 @@ void QpSolver::point_from_active(const QpProblem& p) {
   }
 }
 
-void QpSolver::set_excused(const ActiveConstraint& e, bool excused) {
+void QpSolver::setExcused(const ActiveConstraint& e, bool excused) {
   const std::uint8_t v = excused ? kExcused : kFree;
-  if (e.kind == ConstraintKind::Inequality) ineq_state_[static_cast<std::size_t>(e.index)] = v;
-  if (e.kind == ConstraintKind::Bound) bound_active_[static_cast<std::size_t>(e.index)] = v;
+  if (e.kind == ConstraintKind::kInequality) ineq_state_[static_cast<std::size_t>(e.index)] = v;
+  if (e.kind == ConstraintKind::kBound) bound_active_[static_cast<std::size_t>(e.index)] = v;
   num_excused_ += excused ? 1 : -1;
 }
 
 // Returns true (and frees them for the violation scan) when excused constraints are violated by
 // more than the noise level they were excused at.
-bool QpSolver::recheck_excused(const QpProblem& p) {
+bool QpSolver::recheckExcused(const QpProblem& p) {
   bool freed = false;
   for (int i = 0; i < n_ineq_; ++i) {
     if (ineq_state_[static_cast<std::size_t>(i)] != kExcused) continue;
     const double v = p.C.row(i).dot(x_);
     if (p.lower(i) - v > excused_tolerance_ || v - p.upper(i) > excused_tolerance_) {
-      set_excused({ConstraintKind::Inequality, i, ActiveSide::Lower}, false);
+      setExcused({ConstraintKind::kInequality, i, ActiveSide::kLower}, false);
       freed = true;
     }
   }
   for (int i = 0; i < n_; ++i) {
     if (bound_active_[static_cast<std::size_t>(i)] != kExcused) continue;
     if (p.lb(i) - x_(i) > excused_tolerance_ || x_(i) - p.ub(i) > excused_tolerance_) {
-      set_excused({ConstraintKind::Bound, i, ActiveSide::Lower}, false);
+      setExcused({ConstraintKind::kBound, i, ActiveSide::kLower}, false);
       freed = true;
     }
   }
@@ -417,15 +417,15 @@ void QpSolver::finish(const QpProblem& p) {
   num_active_out_ = 0;
   for (int j = 0; j < q_; ++j) {
     const ActiveConstraint& e = active_[static_cast<std::size_t>(j)];
-    const double value = e.side == ActiveSide::Upper ? -u_(j) : u_(j);
+    const double value = e.side == ActiveSide::kUpper ? -u_(j) : u_(j);
     switch (e.kind) {
-      case ConstraintKind::Equality:
+      case ConstraintKind::kEquality:
         lambda_eq_(e.index) = value;
         continue;
-      case ConstraintKind::Inequality:
+      case ConstraintKind::kInequality:
         lambda_ineq_(e.index) = value;
         break;
-      case ConstraintKind::Bound:
+      case ConstraintKind::kBound:
         lambda_bound_(e.index) = value;
         break;
     }
@@ -457,7 +457,7 @@ void QpSolver::finish(const QpProblem& p) {
 QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
   iterations_ = 0;
   warm_added_ = 0;
-  detail_ = Detail::None;
+  detail_ = Detail::kNone;
   detail_index_ = -1;
   if (!validate(p)) return status_;
   if (!factorize(p)) return status_;
@@ -489,63 +489,63 @@ QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
     if (row_norm_(i) == 0.0) {
       ineq_state_[static_cast<std::size_t>(i)] = kZeroRow;
       if (p.lower(i) > feas_tol || p.upper(i) < -feas_tol)
-        return stop(QpStatus::Infeasible, Detail::ZeroRowInfeasible, i);
+        return stop(QpStatus::kInfeasible, Detail::kZeroRowInfeasible, i);
     }
   }
 
   // Equalities first; one dependent on earlier ones is only checked for consistency below.
   auto add_equality = [&](const ActiveConstraint& e) {
-    compute_d(p, e);
-    if (is_dependent()) {
+    computeD(p, e);
+    if (isDependent()) {
       skipped_eq_[static_cast<std::size_t>(num_skipped_++)] = e;
-      set_row_active(e, true);  // keeps it out of the violation scan
+      setRowActive(e, true);  // keeps it out of the violation scan
     } else {
-      add_active(e, 0.0);
+      addActive(e, 0.0);
     }
   };
-  for (int i = 0; i < n_eq_; ++i) add_equality({ConstraintKind::Equality, i, ActiveSide::Equal});
+  for (int i = 0; i < n_eq_; ++i) add_equality({ConstraintKind::kEquality, i, ActiveSide::kEqual});
   for (int i = 0; i < n_ineq_; ++i) {
     if (ineq_state_[static_cast<std::size_t>(i)] == kFree && p.lower(i) == p.upper(i)) {
-      add_equality({ConstraintKind::Inequality, i, ActiveSide::Equal});
+      add_equality({ConstraintKind::kInequality, i, ActiveSide::kEqual});
     }
   }
   for (int i = 0; i < n; ++i) {
-    if (p.lb(i) == p.ub(i)) add_equality({ConstraintKind::Bound, i, ActiveSide::Equal});
+    if (p.lb(i) == p.ub(i)) add_equality({ConstraintKind::kBound, i, ActiveSide::kEqual});
   }
 
   // Warm start: previously active inequalities enter the factorisation in their given order.
   for (int w = 0; w < num_warm; ++w) {
     const ActiveConstraint e = warm_[static_cast<std::size_t>(w)];
-    if (e.side == ActiveSide::Equal || q_ >= n) continue;
-    if (e.kind == ConstraintKind::Inequality) {
+    if (e.side == ActiveSide::kEqual || q_ >= n) continue;
+    if (e.kind == ConstraintKind::kInequality) {
       if (e.index < 0 || e.index >= n_ineq_ || ineq_state_[static_cast<std::size_t>(e.index)] != kFree)
         continue;
-      const double bound = e.side == ActiveSide::Lower ? p.lower(e.index) : p.upper(e.index);
+      const double bound = e.side == ActiveSide::kLower ? p.lower(e.index) : p.upper(e.index);
       if (!std::isfinite(bound)) continue;
-    } else if (e.kind == ConstraintKind::Bound) {
+    } else if (e.kind == ConstraintKind::kBound) {
       if (e.index < 0 || e.index >= n || bound_active_[static_cast<std::size_t>(e.index)] != kFree) continue;
-      const double bound = e.side == ActiveSide::Lower ? p.lb(e.index) : p.ub(e.index);
+      const double bound = e.side == ActiveSide::kLower ? p.lb(e.index) : p.ub(e.index);
       if (!std::isfinite(bound)) continue;
     } else {
       continue;
     }
-    compute_d(p, e);
-    if (is_dependent()) continue;
-    add_active(e, 0.0);
+    computeD(p, e);
+    if (isDependent()) continue;
+    addActive(e, 0.0);
     ++warm_added_;
   }
-  point_from_active(p);
+  pointFromActive(p);
 
   for (int k = 0; k < num_skipped_; ++k) {
     const ActiveConstraint& e = skipped_eq_[static_cast<std::size_t>(k)];
-    const double scale = e.kind == ConstraintKind::Equality     ? p.A_eq.row(e.index).norm()
-                         : e.kind == ConstraintKind::Inequality ? row_norm_(e.index)
+    const double scale = e.kind == ConstraintKind::kEquality     ? p.A_eq.row(e.index).norm()
+                         : e.kind == ConstraintKind::kInequality ? row_norm_(e.index)
                                                                 : 1.0;
-    if (std::abs(normal_dot(p, e, x_) - rhs(p, e)) > feas_tol * std::max(1.0, scale)) {
-      const int index = e.kind == ConstraintKind::Equality     ? e.index
-                        : e.kind == ConstraintKind::Inequality ? n_eq_ + e.index
+    if (std::abs(normalDot(p, e, x_) - rhs(p, e)) > feas_tol * std::max(1.0, scale)) {
+      const int index = e.kind == ConstraintKind::kEquality     ? e.index
+                        : e.kind == ConstraintKind::kInequality ? n_eq_ + e.index
                                                                : n_eq_ + n_ineq_ + e.index;
-      return stop(QpStatus::Infeasible, Detail::InconsistentEquality, index);
+      return stop(QpStatus::kInfeasible, Detail::kInconsistentEquality, index);
     }
   }
 
@@ -554,17 +554,17 @@ QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
     int worst = -1;
     double worst_u = 0.0;
     for (int j = 0; j < q_; ++j) {
-      if (is_inequality(active_[static_cast<std::size_t>(j)]) && u_(j) < worst_u) {
+      if (isInequality(active_[static_cast<std::size_t>(j)]) && u_(j) < worst_u) {
         worst_u = u_(j);
         worst = j;
       }
     }
     if (worst < 0) break;
     if (iterations_ >= settings_.max_iterations)
-      return stop(QpStatus::IterationLimit, Detail::IterationLimit, -1);
-    drop_active(worst);
+      return stop(QpStatus::kIterationLimit, Detail::kIterationLimit, -1);
+    dropActive(worst);
     ++iterations_;
-    point_from_active(p);
+    pointFromActive(p);
   }
 
   // Main loop of the dual method.
@@ -580,11 +580,11 @@ QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
       const double vl = p.lower(i) - cx_(i), vu = cx_(i) - p.upper(i);
       if (vl > tol && vl / row_norm_(i) > best) {
         best = vl / row_norm_(i);
-        cand = {ConstraintKind::Inequality, i, ActiveSide::Lower};
+        cand = {ConstraintKind::kInequality, i, ActiveSide::kLower};
         found = true;
       } else if (vu > tol && vu / row_norm_(i) > best) {
         best = vu / row_norm_(i);
-        cand = {ConstraintKind::Inequality, i, ActiveSide::Upper};
+        cand = {ConstraintKind::kInequality, i, ActiveSide::kUpper};
         found = true;
       }
     }
@@ -593,17 +593,17 @@ QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
       const double vl = p.lb(i) - x_(i), vu = x_(i) - p.ub(i);
       if (vl > feas_tol && vl > best) {
         best = vl;
-        cand = {ConstraintKind::Bound, i, ActiveSide::Lower};
+        cand = {ConstraintKind::kBound, i, ActiveSide::kLower};
         found = true;
       } else if (vu > feas_tol && vu > best) {
         best = vu;
-        cand = {ConstraintKind::Bound, i, ActiveSide::Upper};
+        cand = {ConstraintKind::kBound, i, ActiveSide::kUpper};
         found = true;
       }
     }
     if (!found) {
       // Constraints excused as rounding noise must still hold to that noise level at the end.
-      if (num_excused_ == 0 || !recheck_excused(p)) break;
+      if (num_excused_ == 0 || !recheckExcused(p)) break;
       continue;
     }
 
@@ -611,8 +611,8 @@ QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
     double u_plus = 0.0;
     for (;;) {
       if (iterations_ >= settings_.max_iterations)
-        return stop(QpStatus::IterationLimit, Detail::IterationLimit, -1);
-      compute_d(p, cand);
+        return stop(QpStatus::kIterationLimit, Detail::kIterationLimit, -1);
+      computeD(p, cand);
       const int q = q_;
       const int m = n - q;
       const double d2_norm = m > 0 ? d_.tail(m).norm() : 0.0;
@@ -626,7 +626,7 @@ QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
       double t1 = kInf;
       int k_drop = -1;
       for (int j = 0; j < q; ++j) {
-        if (is_inequality(active_[static_cast<std::size_t>(j)]) && r_(j) > 0.0) {
+        if (isInequality(active_[static_cast<std::size_t>(j)]) && r_(j) > 0.0) {
           const double ratio = u_(j) / r_(j);
           if (ratio < t1) {
             t1 = ratio;
@@ -638,7 +638,7 @@ QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
       double t2 = kInf;
       if (has_primal_step) {
         z_.noalias() = J_.rightCols(m) * d_.tail(m);
-        const double s = normal_dot(p, cand, x_) - rhs(p, cand);
+        const double s = normalDot(p, cand, x_) - rhs(p, cand);
         t2 = std::max(0.0, -s) / (d2_norm * d2_norm);
       }
       if (!has_primal_step && k_drop < 0) {
@@ -646,98 +646,98 @@ QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
         // the violation is within the rounding error of that certificate. That happens on
         // ill-conditioned active sets (nearly parallel normals, multipliers ≫ 1): then the
         // constraint is accepted as satisfied for this solve instead of reporting Infeasible.
-        const double violation = rhs(p, cand) - normal_dot(p, cand, x_);
-        double noise = std::abs(rhs(p, cand)) + std::abs(normal_dot(p, cand, x_));
+        const double violation = rhs(p, cand) - normalDot(p, cand, x_);
+        double noise = std::abs(rhs(p, cand)) + std::abs(normalDot(p, cand, x_));
         for (int j = 0; j < q; ++j) {
           const ActiveConstraint& e = active_[static_cast<std::size_t>(j)];
-          noise += std::abs(r_(j)) * (std::abs(rhs(p, e)) + std::abs(normal_dot(p, e, x_)));
+          noise += std::abs(r_(j)) * (std::abs(rhs(p, e)) + std::abs(normalDot(p, e, x_)));
         }
         noise *= kCertificateNoiseFactor * std::numeric_limits<double>::epsilon();
         if (violation <= noise) {
-          set_excused(cand, true);
+          setExcused(cand, true);
           excused_tolerance_ = std::max(excused_tolerance_, noise);
           ++iterations_;
           break;
         }
-        const int index = cand.kind == ConstraintKind::Inequality ? cand.index : n_ineq_ + cand.index;
-        return stop(QpStatus::Infeasible, Detail::DualUnbounded, index);
+        const int index = cand.kind == ConstraintKind::kInequality ? cand.index : n_ineq_ + cand.index;
+        return stop(QpStatus::kInfeasible, Detail::kDualUnbounded, index);
       }
       const double t = std::min(t1, t2);
       if (has_primal_step) x_ += t * z_;
       for (int j = 0; j < q; ++j) {
         u_(j) -= t * r_(j);
-        if (is_inequality(active_[static_cast<std::size_t>(j)])) u_(j) = std::max(u_(j), 0.0);
+        if (isInequality(active_[static_cast<std::size_t>(j)])) u_(j) = std::max(u_(j), 0.0);
       }
       u_plus += t;
       ++iterations_;
       if (has_primal_step && t2 <= t1) {
-        add_active(cand, u_plus);  // d_ is still Jᵀn⁺: J has not changed since compute_d
+        addActive(cand, u_plus);  // d_ is still Jᵀn⁺: J has not changed since computeD
         break;
       }
       u_(k_drop) = 0.0;
-      drop_active(k_drop);
+      dropActive(k_drop);
     }
   }
 
-  fail(QpStatus::Optimal, Detail::None, -1);
+  fail(QpStatus::kOptimal, Detail::kNone, -1);
   finish(p);
   return status_;
 }
 
-std::string QpSolver::status_message() const {
+std::string QpSolver::statusMessage() const {
   std::ostringstream os;
-  os << to_string(status_);
+  os << toString(status_);
   const int i = detail_index_;
   switch (detail_) {
-    case Detail::None:
+    case Detail::kNone:
       break;
-    case Detail::NotSized:
+    case Detail::kNotSized:
       os << ": solver not sized (call resize(n, n_eq, n_ineq) first)";
       break;
-    case Detail::DimensionMismatch:
+    case Detail::kDimensionMismatch:
       os << ": problem dimensions differ from the solver's (n=" << n_ << ", n_eq=" << n_eq_
          << ", n_ineq=" << n_ineq_ << ")";
       break;
-    case Detail::NonFiniteH:
+    case Detail::kNonFiniteH:
       os << ": H(" << (n_ > 0 ? i / n_ : 0) << "," << (n_ > 0 ? i % n_ : 0) << ") is NaN or Inf";
       break;
-    case Detail::NonFiniteG:
+    case Detail::kNonFiniteG:
       os << ": g(" << i << ") is NaN or Inf";
       break;
-    case Detail::NonFiniteAeq:
+    case Detail::kNonFiniteAeq:
       os << ": row " << i << " of A_eq holds NaN or Inf";
       break;
-    case Detail::NonFiniteBeq:
+    case Detail::kNonFiniteBeq:
       os << ": b_eq(" << i << ") is NaN or Inf";
       break;
-    case Detail::NonFiniteC:
+    case Detail::kNonFiniteC:
       os << ": row " << i << " of C holds NaN or Inf";
       break;
-    case Detail::BadLower:
+    case Detail::kBadLower:
       os << ": lower(" << i << ") is NaN or +inf";
       break;
-    case Detail::BadUpper:
+    case Detail::kBadUpper:
       os << ": upper(" << i << ") is NaN or -inf";
       break;
-    case Detail::LowerAboveUpper:
+    case Detail::kLowerAboveUpper:
       os << ": lower(" << i << ") > upper(" << i << ")";
       break;
-    case Detail::BadLb:
+    case Detail::kBadLb:
       os << ": lb(" << i << ") is NaN or +inf";
       break;
-    case Detail::BadUb:
+    case Detail::kBadUb:
       os << ": ub(" << i << ") is NaN or -inf";
       break;
-    case Detail::LbAboveUb:
+    case Detail::kLbAboveUb:
       os << ": lb(" << i << ") > ub(" << i << ")";
       break;
-    case Detail::BadSettings:
+    case Detail::kBadSettings:
       os << ": QpSettings hold a negative or non-finite value";
       break;
-    case Detail::NotPd:
+    case Detail::kNotPd:
       os << ": H (+ regularization) is not positive definite (Cholesky pivot " << i << ")";
       break;
-    case Detail::InconsistentEquality:
+    case Detail::kInconsistentEquality:
       if (i < n_eq_) {
         os << ": row " << i << " of A_eq contradicts the other equalities";
       } else if (i < n_eq_ + n_ineq_) {
@@ -746,10 +746,10 @@ std::string QpSolver::status_message() const {
         os << ": bound of x(" << (i - n_eq_ - n_ineq_) << ") (lb == ub) contradicts the other equalities";
       }
       break;
-    case Detail::ZeroRowInfeasible:
+    case Detail::kZeroRowInfeasible:
       os << ": row " << i << " of C is zero but 0 is outside [lower, upper]";
       break;
-    case Detail::DualUnbounded:
+    case Detail::kDualUnbounded:
       if (i < n_ineq_) {
         os << ": row " << i << " of C cannot be satisfied together with the active constraints";
       } else {
@@ -757,7 +757,7 @@ std::string QpSolver::status_message() const {
            << ") cannot be satisfied together with the active constraints";
       }
       break;
-    case Detail::IterationLimit:
+    case Detail::kIterationLimit:
       os << ": " << settings_.max_iterations << " iterations reached";
       break;
   }

@@ -51,19 +51,19 @@ TEST(QpAlloc, SolveDoesNotAllocateOnceSized) {
     spec.n = 2 + trial % 40;
     spec.n_eq = trial % (spec.n / 2 + 1);
     spec.n_ineq = (trial * 7) % (3 * spec.n + 1);
-    QpProblem p = test::random_feasible_problem(rng, spec);
+    QpProblem p = test::randomFeasibleProblem(rng, spec);
     QpSolver s(spec.n, spec.n_eq, spec.n_ineq);
     const QpStatus first = s.solve(p);
-    ASSERT_EQ(first, QpStatus::Optimal);
+    ASSERT_EQ(first, QpStatus::kOptimal);
     QpStatus cold, warm, explicit_warm, limited;
     long allocations = 0;
-    std::vector<ActiveConstraint> previous(s.active_set().begin(), s.active_set().end());
+    std::vector<ActiveConstraint> previous(s.activeSet().begin(), s.activeSet().end());
     {
       AllocationCounter counter;
       cold = s.solve(p);
       p.g *= 1.01;
       p.H *= 1.01;  // a new factorisation (the cached one no longer matches)
-      warm = s.solve_warm(p);
+      warm = s.solveWarm(p);
       explicit_warm = s.solve(p, previous);
       s.settings().max_iterations = 1;
       limited = s.solve(p);
@@ -71,15 +71,15 @@ TEST(QpAlloc, SolveDoesNotAllocateOnceSized) {
       allocations = counter.count();
     }
     EXPECT_EQ(allocations, 0) << "trial " << trial;
-    EXPECT_EQ(cold, QpStatus::Optimal);
-    EXPECT_EQ(warm, QpStatus::Optimal);
-    EXPECT_EQ(explicit_warm, QpStatus::Optimal);
-    EXPECT_TRUE(limited == QpStatus::IterationLimit || limited == QpStatus::Optimal);
+    EXPECT_EQ(cold, QpStatus::kOptimal);
+    EXPECT_EQ(warm, QpStatus::kOptimal);
+    EXPECT_EQ(explicit_warm, QpStatus::kOptimal);
+    EXPECT_TRUE(limited == QpStatus::kIterationLimit || limited == QpStatus::kOptimal);
   }
 }
 
 // Nearly parallel active rows drive the solver into its rounding-level acceptance path (visible as
-// max_violation() above the feasibility tolerance); that path must not allocate either.
+// maxViolation() above the feasibility tolerance); that path must not allocate either.
 TEST(QpAlloc, IllConditionedActiveSetsDoNotAllocate) {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> gauss(0.0, 1.0);
@@ -91,7 +91,7 @@ TEST(QpAlloc, IllConditionedActiveSetsDoNotAllocate) {
     spec.n_ineq = 2 * spec.n;
     spec.degenerate = false;
     Eigen::VectorXd xf;
-    QpProblem p = test::random_feasible_problem(rng, spec, &xf);
+    QpProblem p = test::randomFeasibleProblem(rng, spec, &xf);
     const int half = spec.n_ineq / 2;
     for (int i = half; i < spec.n_ineq; ++i) {
       for (int k = 0; k < spec.n; ++k) p.C(i, k) = 1.3 * p.C(i - half, k) + 1e-6 * gauss(rng);
@@ -107,8 +107,8 @@ TEST(QpAlloc, IllConditionedActiveSetsDoNotAllocate) {
       allocations = counter.count();
     }
     ASSERT_EQ(allocations, 0) << "trial " << trial;
-    ASSERT_EQ(status, QpStatus::Optimal) << "trial " << trial;
-    if (s.max_violation() > s.settings().feasibility_tolerance) ++accepted_at_rounding_level;
+    ASSERT_EQ(status, QpStatus::kOptimal) << "trial " << trial;
+    if (s.maxViolation() > s.settings().feasibility_tolerance) ++accepted_at_rounding_level;
   }
   EXPECT_GT(accepted_at_rounding_level, 0);
 }
@@ -128,14 +128,14 @@ TEST(QpAlloc, FailureStatusesDoNotAllocate) {
     a = s.solve(infeasible);
     b = s.solve(invalid);
     c = s.solve(indefinite);
-    d = s.solve_warm(wrong_size);
+    d = s.solveWarm(wrong_size);
     allocations = counter.count();
   }
   EXPECT_EQ(allocations, 0);
-  EXPECT_EQ(a, QpStatus::Infeasible);
-  EXPECT_EQ(b, QpStatus::InvalidInput);
-  EXPECT_EQ(c, QpStatus::NotPositiveDefinite);
-  EXPECT_EQ(d, QpStatus::InvalidInput);
+  EXPECT_EQ(a, QpStatus::kInfeasible);
+  EXPECT_EQ(b, QpStatus::kInvalidInput);
+  EXPECT_EQ(c, QpStatus::kNotPositiveDefinite);
+  EXPECT_EQ(d, QpStatus::kInvalidInput);
 }
 
 }  // namespace

@@ -13,8 +13,8 @@
 namespace toro::qp {
 namespace {
 
-using test::kkt_residuals;
-using test::random_feasible_problem;
+using test::kktResiduals;
+using test::randomFeasibleProblem;
 using test::RandomProblemSpec;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -22,10 +22,10 @@ constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
 void expect_kkt(const QpProblem& p, const QpSolver& s, double tol, const std::string& what) {
   const test::KktResiduals r =
-      kkt_residuals(p, s.x(), s.eq_multipliers(), s.ineq_multipliers(), s.bound_multipliers());
+      kktResiduals(p, s.x(), s.eqMultipliers(), s.ineqMultipliers(), s.boundMultipliers());
   EXPECT_LE(r.stationarity, tol) << what;
   EXPECT_LE(r.primal, tol) << what;
-  EXPECT_LE(s.max_violation(), s.settings().feasibility_tolerance) << what;
+  EXPECT_LE(s.maxViolation(), s.settings().feasibility_tolerance) << what;
   EXPECT_LE(r.dual, tol) << what;
   EXPECT_LE(r.complementarity, tol) << what;
 }
@@ -40,20 +40,20 @@ TEST(QpSolver, ProjectionHasDocumentedMultiplierSigns) {
   p.C.setIdentity();
   p.upper << 1.0, 1.0, 1.0;  // x ≤ 1 through C
   QpSolver s(3, 0, 3);
-  ASSERT_EQ(s.solve(p), QpStatus::Optimal) << s.status_message();
+  ASSERT_EQ(s.solve(p), QpStatus::kOptimal) << s.statusMessage();
   EXPECT_NEAR(s.x()(0), 1.0, 1e-14);
   EXPECT_NEAR(s.x()(1), 0.0, 1e-14);
   EXPECT_NEAR(s.x()(2), 0.25, 1e-14);
-  EXPECT_NEAR(s.bound_multipliers()(1), 2.0, 1e-14);  // lower side active: ≥ 0
-  EXPECT_NEAR(s.ineq_multipliers()(0), -0.5, 1e-14);  // upper side active: ≤ 0
-  EXPECT_EQ(s.bound_multipliers()(0), 0.0);
-  EXPECT_EQ(s.ineq_multipliers()(2), 0.0);
+  EXPECT_NEAR(s.boundMultipliers()(1), 2.0, 1e-14);  // lower side active: ≥ 0
+  EXPECT_NEAR(s.ineqMultipliers()(0), -0.5, 1e-14);  // upper side active: ≤ 0
+  EXPECT_EQ(s.boundMultipliers()(0), 0.0);
+  EXPECT_EQ(s.ineqMultipliers()(2), 0.0);
   EXPECT_NEAR(s.objective(), 0.5 * (1.0 + 0.0 + 0.0625) - (1.5 + 0.0625), 1e-14);
-  ASSERT_EQ(s.active_set().size(), 2u);
-  const ActiveConstraint lower_x1{ConstraintKind::Bound, 1, ActiveSide::Lower};
-  const ActiveConstraint upper_row0{ConstraintKind::Inequality, 0, ActiveSide::Upper};
-  EXPECT_NE(std::find(s.active_set().begin(), s.active_set().end(), lower_x1), s.active_set().end());
-  EXPECT_NE(std::find(s.active_set().begin(), s.active_set().end(), upper_row0), s.active_set().end());
+  ASSERT_EQ(s.activeSet().size(), 2u);
+  const ActiveConstraint lower_x1{ConstraintKind::kBound, 1, ActiveSide::kLower};
+  const ActiveConstraint upper_row0{ConstraintKind::kInequality, 0, ActiveSide::kUpper};
+  EXPECT_NE(std::find(s.activeSet().begin(), s.activeSet().end(), lower_x1), s.activeSet().end());
+  EXPECT_NE(std::find(s.activeSet().begin(), s.activeSet().end(), upper_row0), s.activeSet().end());
 }
 
 // Equality-constrained least distance: min ½‖x‖² s.t. aᵀx = b has x = a b/‖a‖², λ = b/‖a‖².
@@ -63,9 +63,9 @@ TEST(QpSolver, EqualityOnlyMatchesClosedForm) {
   p.A_eq.row(0) = a.transpose();
   p.b_eq(0) = 2.0;
   QpSolver s(4, 1, 0);
-  ASSERT_EQ(s.solve(p), QpStatus::Optimal);
+  ASSERT_EQ(s.solve(p), QpStatus::kOptimal);
   EXPECT_LT((s.x() - a * 2.0 / a.squaredNorm()).norm(), 1e-14);
-  EXPECT_NEAR(s.eq_multipliers()(0), 2.0 / a.squaredNorm(), 1e-14);
+  EXPECT_NEAR(s.eqMultipliers()(0), 2.0 / a.squaredNorm(), 1e-14);
   EXPECT_EQ(s.iterations(), 0);
 }
 
@@ -82,24 +82,24 @@ TEST(QpSolver, RandomFeasibleProblemsSatisfyKkt) {
     spec.bounds = pick(rng) % 4 != 0;
     spec.degenerate = pick(rng) % 2 == 0;
     spec.hessian_cond = trial % 3 == 0 ? 1e5 : 1e2;
-    const QpProblem p = random_feasible_problem(rng, spec);
+    const QpProblem p = randomFeasibleProblem(rng, spec);
     QpSolver s(spec.n, spec.n_eq, spec.n_ineq);
     const QpStatus st = s.solve(p);
     const std::string what = "trial " + std::to_string(trial) + " n=" + std::to_string(spec.n) +
                              " n_eq=" + std::to_string(spec.n_eq) + " n_ineq=" + std::to_string(spec.n_ineq);
-    ASSERT_EQ(st, QpStatus::Optimal) << what << ": " << s.status_message();
+    ASSERT_EQ(st, QpStatus::kOptimal) << what << ": " << s.statusMessage();
     expect_kkt(p, s, 1e-8, what);
     // The reported active set is exactly the set of non-equality constraints holding a multiplier.
-    for (const ActiveConstraint& e : s.active_set()) {
-      if (e.kind == ConstraintKind::Inequality && e.side != ActiveSide::Equal) {
+    for (const ActiveConstraint& e : s.activeSet()) {
+      if (e.kind == ConstraintKind::kInequality && e.side != ActiveSide::kEqual) {
         const double v = p.C.row(e.index).dot(s.x());
-        EXPECT_NEAR(v, e.side == ActiveSide::Lower ? p.lower(e.index) : p.upper(e.index),
+        EXPECT_NEAR(v, e.side == ActiveSide::kLower ? p.lower(e.index) : p.upper(e.index),
                     1e-8 * std::max(1.0, std::abs(v)))
             << what;
       }
     }
     ++solved;
-    active_total += static_cast<int>(s.active_set().size());
+    active_total += static_cast<int>(s.activeSet().size());
   }
   EXPECT_EQ(solved, 3000);
   // The generator must exercise the active-set machinery, not just unconstrained minima.
@@ -118,10 +118,10 @@ TEST(QpSolver, MatchesBruteForceEnumerationOnSmallProblems) {
     spec.bounds = pick(rng) % 2 == 0;
     spec.degenerate = trial % 3 == 0;  // duplicated rows, lower == upper rows, fixed variables
     spec.hessian_cond = 1e2;
-    const QpProblem p = random_feasible_problem(rng, spec);
-    const auto reference = test::brute_force_solve(p);
+    const QpProblem p = randomFeasibleProblem(rng, spec);
+    const auto reference = test::bruteForceSolve(p);
     QpSolver s(spec.n, spec.n_eq, spec.n_ineq);
-    ASSERT_EQ(s.solve(p), QpStatus::Optimal) << "trial " << trial << ": " << s.status_message();
+    ASSERT_EQ(s.solve(p), QpStatus::kOptimal) << "trial " << trial << ": " << s.statusMessage();
     if (!reference.has_value()) {
       // Only possible when the equalities alone are linearly dependent: every KKT matrix is singular.
       ASSERT_TRUE(spec.degenerate) << "trial " << trial;
@@ -129,7 +129,7 @@ TEST(QpSolver, MatchesBruteForceEnumerationOnSmallProblems) {
       continue;
     }
     EXPECT_LT((s.x() - *reference).lpNorm<Eigen::Infinity>(), 1e-9) << "trial " << trial;
-    EXPECT_NEAR(s.objective(), test::qp_cost(p, *reference), 1e-9 * (1.0 + std::abs(s.objective())));
+    EXPECT_NEAR(s.objective(), test::qpCost(p, *reference), 1e-9 * (1.0 + std::abs(s.objective())));
     ++compared;
   }
   EXPECT_GE(compared, 550);
@@ -152,7 +152,7 @@ TEST(QpSolver, HeavilyDegenerateVertex) {
       p.lower(i) = p.C.row(i).dot(xf);
     }
     for (int i = 0; i < n; ++i) p.g(i) = 5.0 * gauss(rng) - xf(i);
-    ASSERT_EQ(s.solve(p), QpStatus::Optimal) << "trial " << trial << ": " << s.status_message();
+    ASSERT_EQ(s.solve(p), QpStatus::kOptimal) << "trial " << trial << ": " << s.statusMessage();
     expect_kkt(p, s, 1e-9, "degenerate vertex trial " + std::to_string(trial));
   }
 }
@@ -173,7 +173,7 @@ TEST(QpSolver, NearlyParallelActiveRowsAreNotReportedInfeasible) {
       spec.n_ineq = 2 * spec.n;
       spec.degenerate = false;
       Eigen::VectorXd xf;
-      QpProblem p = random_feasible_problem(rng, spec, &xf);
+      QpProblem p = randomFeasibleProblem(rng, spec, &xf);
       const int half = spec.n_ineq / 2;
       for (int i = half; i < spec.n_ineq; ++i) {  // row i ≈ 1.3 · row (i − half), still feasible at xf
         for (int k = 0; k < spec.n; ++k) p.C(i, k) = 1.3 * p.C(i - half, k) + eps * gauss(rng);
@@ -182,14 +182,14 @@ TEST(QpSolver, NearlyParallelActiveRowsAreNotReportedInfeasible) {
         p.upper(i) = trial % 3 == 0 ? cx + 0.2 : kInf;
       }
       QpSolver s(spec.n, spec.n_eq, spec.n_ineq);
-      ASSERT_EQ(s.solve(p), QpStatus::Optimal)
-          << "eps " << eps << " trial " << trial << ": " << s.status_message();
-      const double lambda_max = std::max({1.0, s.ineq_multipliers().lpNorm<Eigen::Infinity>(),
-                                          s.eq_multipliers().lpNorm<Eigen::Infinity>(),
-                                          s.bound_multipliers().lpNorm<Eigen::Infinity>()});
+      ASSERT_EQ(s.solve(p), QpStatus::kOptimal)
+          << "eps " << eps << " trial " << trial << ": " << s.statusMessage();
+      const double lambda_max = std::max({1.0, s.ineqMultipliers().lpNorm<Eigen::Infinity>(),
+                                          s.eqMultipliers().lpNorm<Eigen::Infinity>(),
+                                          s.boundMultipliers().lpNorm<Eigen::Infinity>()});
       if (lambda_max > 1e4) ++ill_conditioned;
       const test::KktResiduals r =
-          kkt_residuals(p, s.x(), s.eq_multipliers(), s.ineq_multipliers(), s.bound_multipliers());
+          kktResiduals(p, s.x(), s.eqMultipliers(), s.ineqMultipliers(), s.boundMultipliers());
       const std::string what = "eps " + std::to_string(eps) + " trial " + std::to_string(trial);
       // Rounding bounds for an active set of condition ~1/eps: multipliers carry a relative error of
       // about cond·1e-16 (≤ 1e-6 here, times the row norms ≲ 10); constraints may be accepted up to
@@ -199,9 +199,9 @@ TEST(QpSolver, NearlyParallelActiveRowsAreNotReportedInfeasible) {
       const double relative_error = 1e-16 / eps;
       EXPECT_LE(r.stationarity * stat_scale, 1e-9 + 10.0 * relative_error * lambda_max) << what;
       // A residual above the feasibility tolerance is only allowed at rounding level and must be
-      // reported by max_violation().
+      // reported by maxViolation().
       EXPECT_LE(r.primal, 1e-4) << what;
-      EXPECT_GE(s.max_violation() * 10.0 * (1.0 + p.C.lpNorm<Eigen::Infinity>()), r.primal) << what;
+      EXPECT_GE(s.maxViolation() * 10.0 * (1.0 + p.C.lpNorm<Eigen::Infinity>()), r.primal) << what;
       EXPECT_LE(r.dual, 0.0) << what;
       EXPECT_LE(r.complementarity, 1e-9 + 10.0 * relative_error * lambda_max) << what;
     }
@@ -217,7 +217,7 @@ TEST(QpSolver, DegenerateDuplicateConstraintsAtTheOptimum) {
   p.C << 1.0, 0.0, 3.0, 0.0, 1.0, 1.0;
   p.lower << 0.0, 0.0, 0.0;
   QpSolver s(2, 0, 3);
-  ASSERT_EQ(s.solve(p), QpStatus::Optimal) << s.status_message();
+  ASSERT_EQ(s.solve(p), QpStatus::kOptimal) << s.statusMessage();
   EXPECT_LT((s.x() - Eigen::Vector2d(0.0, 0.0)).norm(), 1e-12);
   expect_kkt(p, s, 1e-12, "duplicates");
 }
@@ -229,8 +229,8 @@ TEST(QpSolver, DetectsInfeasibleProblems) {
     p.C << 1.0, 1.0, 1.0, 1.0;
     p.lower(0) = 1.0;
     p.upper(1) = 0.0;
-    EXPECT_EQ(s2.solve(p), QpStatus::Infeasible);
-    EXPECT_NE(s2.status_message().find("row"), std::string::npos) << s2.status_message();
+    EXPECT_EQ(s2.solve(p), QpStatus::kInfeasible);
+    EXPECT_NE(s2.statusMessage().find("row"), std::string::npos) << s2.statusMessage();
   }
   {  // contradictory bounds vs row: 0 ≤ x ≤ 1 but x0 + x1 ≥ 3
     QpProblem p(2, 0, 2);
@@ -238,24 +238,24 @@ TEST(QpSolver, DetectsInfeasibleProblems) {
     p.ub.setOnes();
     p.C << 1.0, 1.0, 0.0, 0.0;
     p.lower(0) = 3.0;
-    EXPECT_EQ(s2.solve(p), QpStatus::Infeasible);
+    EXPECT_EQ(s2.solve(p), QpStatus::kInfeasible);
   }
   {  // zero row with 0 outside its interval
     QpProblem p(2, 0, 2);
     p.C.row(0) << 1.0, 0.0;
     p.lower(1) = 0.5;
-    EXPECT_EQ(s2.solve(p), QpStatus::Infeasible);
-    EXPECT_NE(s2.status_message().find("row 1 of C is zero"), std::string::npos) << s2.status_message();
+    EXPECT_EQ(s2.solve(p), QpStatus::kInfeasible);
+    EXPECT_NE(s2.statusMessage().find("row 1 of C is zero"), std::string::npos) << s2.statusMessage();
   }
   {  // inconsistent equalities
     QpSolver s(3, 2, 0);
     QpProblem p(3, 2, 0);
     p.A_eq << 1.0, 2.0, 3.0, 2.0, 4.0, 6.0;
     p.b_eq << 1.0, 3.0;
-    EXPECT_EQ(s.solve(p), QpStatus::Infeasible);
-    EXPECT_NE(s.status_message().find("row 1 of A_eq"), std::string::npos) << s.status_message();
+    EXPECT_EQ(s.solve(p), QpStatus::kInfeasible);
+    EXPECT_NE(s.statusMessage().find("row 1 of A_eq"), std::string::npos) << s.statusMessage();
     p.b_eq << 1.0, 2.0;  // consistent redundant equalities are fine
-    EXPECT_EQ(s.solve(p), QpStatus::Optimal) << s.status_message();
+    EXPECT_EQ(s.solve(p), QpStatus::kOptimal) << s.statusMessage();
     expect_kkt(p, s, 1e-12, "redundant equalities");
   }
   {  // equality against fixed variables: x0 = x1 = 0 (lb == ub) and x0 + x1 = 1
@@ -265,7 +265,7 @@ TEST(QpSolver, DetectsInfeasibleProblems) {
     p.ub.setZero();
     p.A_eq << 1.0, 1.0;
     p.b_eq << 1.0;
-    EXPECT_EQ(s.solve(p), QpStatus::Infeasible);
+    EXPECT_EQ(s.solve(p), QpStatus::kInfeasible);
   }
   {  // empty polytope from an equality and bounds: x0 + x1 = 10, 0 ≤ x ≤ 1
     QpSolver s(2, 1, 0);
@@ -274,7 +274,7 @@ TEST(QpSolver, DetectsInfeasibleProblems) {
     p.ub.setOnes();
     p.A_eq << 1.0, 1.0;
     p.b_eq << 10.0;
-    EXPECT_EQ(s.solve(p), QpStatus::Infeasible);
+    EXPECT_EQ(s.solve(p), QpStatus::kInfeasible);
   }
 }
 
@@ -303,10 +303,10 @@ TEST(QpSolver, DetectsRandomEmptyPolytopes) {
     p.C.row(m) = combo.transpose();
     p.lower(m) = combo_rhs;
     for (int j = 0; j < n; ++j) p.g(j) = 10.0 * gauss(rng);
-    EXPECT_EQ(s.solve(p), QpStatus::Infeasible) << "trial " << trial;
+    EXPECT_EQ(s.solve(p), QpStatus::kInfeasible) << "trial " << trial;
     // The same rows without the certificate row are feasible (x = 0).
     p.lower(m) = -kInf;
-    EXPECT_EQ(s.solve(p), QpStatus::Optimal) << "trial " << trial;
+    EXPECT_EQ(s.solve(p), QpStatus::kOptimal) << "trial " << trial;
   }
 }
 
@@ -317,7 +317,7 @@ TEST(QpSolver, RejectsInvalidInputNamingIt) {
   base.C << 1.0, -1.0;
   base.lower(0) = -1.0;
   base.upper(0) = 1.0;
-  ASSERT_EQ(s.solve(base), QpStatus::Optimal);
+  ASSERT_EQ(s.solve(base), QpStatus::kOptimal);
 
   struct Case {
     const char* expect;
@@ -344,31 +344,31 @@ TEST(QpSolver, RejectsInvalidInputNamingIt) {
   for (const Case& c : cases) {
     QpProblem p = base;
     c.corrupt(p);
-    EXPECT_EQ(s.solve(p), QpStatus::InvalidInput) << c.expect;
-    EXPECT_NE(s.status_message().find(c.expect), std::string::npos) << s.status_message();
+    EXPECT_EQ(s.solve(p), QpStatus::kInvalidInput) << c.expect;
+    EXPECT_NE(s.statusMessage().find(c.expect), std::string::npos) << s.statusMessage();
   }
   QpSolver unsized;
-  EXPECT_EQ(unsized.solve(base), QpStatus::InvalidInput);
-  EXPECT_NE(unsized.status_message().find("not sized"), std::string::npos);
+  EXPECT_EQ(unsized.solve(base), QpStatus::kInvalidInput);
+  EXPECT_NE(unsized.statusMessage().find("not sized"), std::string::npos);
   s.settings().feasibility_tolerance = -1.0;
-  EXPECT_EQ(s.solve(base), QpStatus::InvalidInput);
+  EXPECT_EQ(s.solve(base), QpStatus::kInvalidInput);
 }
 
 TEST(QpSolver, ReportsNonPositiveDefiniteHessian) {
   QpSolver s(3, 0, 0);
   QpProblem p(3, 0, 0);
   p.H << 2.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0;  // indefinite
-  EXPECT_EQ(s.solve(p), QpStatus::NotPositiveDefinite);
-  EXPECT_NE(s.status_message().find("not positive definite"), std::string::npos);
+  EXPECT_EQ(s.solve(p), QpStatus::kNotPositiveDefinite);
+  EXPECT_NE(s.statusMessage().find("not positive definite"), std::string::npos);
   // Rank-deficient positive semidefinite: H = vvᵀ.
   const Eigen::Vector3d v(1.0, 2.0, -1.0);
   p.H = v * v.transpose();
   p.g << 1.0, 0.0, 0.0;
-  EXPECT_EQ(s.solve(p), QpStatus::NotPositiveDefinite);
+  EXPECT_EQ(s.solve(p), QpStatus::kNotPositiveDefinite);
   // The documented regularisation solves min ½xᵀ(H + ρI)x + gᵀx instead.
   const double rho = 1e-3;
   s.settings().regularization = rho;
-  ASSERT_EQ(s.solve(p), QpStatus::Optimal);
+  ASSERT_EQ(s.solve(p), QpStatus::kOptimal);
   const Eigen::Matrix3d h_reg = p.H + rho * Eigen::Matrix3d::Identity();
   const Eigen::Vector3d expected = -h_reg.llt().solve(p.g);
   EXPECT_LT((s.x() - expected).norm(), 1e-9 * expected.norm());
@@ -383,32 +383,32 @@ TEST(QpSolver, FactorisationCacheFollowsChangesOfH) {
   spec.n_eq = 2;
   spec.n_ineq = 0;  // the solution depends on every entry of H
   spec.bounds = false;
-  QpProblem p = random_feasible_problem(rng, spec);
+  QpProblem p = randomFeasibleProblem(rng, spec);
   QpSolver reused(8, 2, 0);
-  ASSERT_EQ(reused.solve(p), QpStatus::Optimal);
+  ASSERT_EQ(reused.solve(p), QpStatus::kOptimal);
   auto fresh_x = [&](const QpProblem& q, double rho) {
     QpSolver fresh(8, 2, 0);
     fresh.settings().regularization = rho;
-    EXPECT_EQ(fresh.solve(q), QpStatus::Optimal);
+    EXPECT_EQ(fresh.solve(q), QpStatus::kOptimal);
     return Eigen::VectorXd(fresh.x());
   };
-  ASSERT_EQ(reused.solve(p), QpStatus::Optimal);  // cache hit: identical result
+  ASSERT_EQ(reused.solve(p), QpStatus::kOptimal);  // cache hit: identical result
   EXPECT_EQ(reused.x(), fresh_x(p, 0.0));
   const Eigen::VectorXd original = reused.x();
   p.H(5, 2) += 0.05 * p.H(2, 2);
   p.H(2, 5) = p.H(5, 2);
-  ASSERT_EQ(reused.solve(p), QpStatus::Optimal);
+  ASSERT_EQ(reused.solve(p), QpStatus::kOptimal);
   const Eigen::VectorXd changed = fresh_x(p, 0.0);
   EXPECT_EQ(reused.x(), changed);
   EXPECT_GT((changed - original).norm(), 1e-6);
   reused.settings().regularization = 0.5;
-  ASSERT_EQ(reused.solve(p), QpStatus::Optimal);
+  ASSERT_EQ(reused.solve(p), QpStatus::kOptimal);
   EXPECT_EQ(reused.x(), fresh_x(p, 0.5));
   EXPECT_GT((reused.x() - changed).norm(), 1e-6);
   // Upper triangle is never read: changing it alone changes nothing.
   reused.settings().regularization = 0.0;
   p.H(0, 7) += 1.0;
-  ASSERT_EQ(reused.solve(p), QpStatus::Optimal);
+  ASSERT_EQ(reused.solve(p), QpStatus::kOptimal);
   EXPECT_EQ(reused.x(), changed);
 }
 
@@ -421,14 +421,14 @@ TEST(QpSolver, StopsAtIterationLimit) {
   p.lower.setZero();
   QpSolver s(n, 0, n);
   s.settings().max_iterations = 3;
-  EXPECT_EQ(s.solve(p), QpStatus::IterationLimit);
+  EXPECT_EQ(s.solve(p), QpStatus::kIterationLimit);
   EXPECT_EQ(s.iterations(), 3);
-  EXPECT_EQ(s.active_set().size(), 3u);
+  EXPECT_EQ(s.activeSet().size(), 3u);
   // Continuing warm from the interrupted active set finishes the job within the same limit.
-  EXPECT_EQ(s.solve_warm(p), QpStatus::Optimal);
+  EXPECT_EQ(s.solveWarm(p), QpStatus::kOptimal);
   EXPECT_LT(s.x().norm(), 1e-14);
   s.settings().max_iterations = n;
-  EXPECT_EQ(s.solve(p), QpStatus::Optimal);
+  EXPECT_EQ(s.solve(p), QpStatus::kOptimal);
   EXPECT_EQ(s.iterations(), n);
 }
 
@@ -444,7 +444,7 @@ TEST(QpSolver, WarmStartMatchesColdWithFewerIterations) {
     spec.n_ineq = 2 * spec.n;
     spec.degenerate = false;
     Eigen::VectorXd xf;
-    QpProblem p = random_feasible_problem(rng, spec, &xf);
+    QpProblem p = randomFeasibleProblem(rng, spec, &xf);
     // Drift the cost, the constraint rows (like Jacobians along a motion) and the bounds, keeping xf
     // feasible by keeping each side's margin to it.
     const QpProblem p0 = p;
@@ -459,8 +459,8 @@ TEST(QpSolver, WarmStartMatchesColdWithFewerIterations) {
       p.C = p0.C + 0.002 * step * c_dir;
       p.lower = p.C * xf - margin_lo;  // -inf stays -inf
       p.upper = p.C * xf + margin_hi;
-      ASSERT_EQ(cold.solve(p), QpStatus::Optimal);
-      ASSERT_EQ(step == 0 ? warm.solve(p) : warm.solve_warm(p), QpStatus::Optimal);
+      ASSERT_EQ(cold.solve(p), QpStatus::kOptimal);
+      ASSERT_EQ(step == 0 ? warm.solve(p) : warm.solveWarm(p), QpStatus::kOptimal);
       EXPECT_LT((warm.x() - cold.x()).lpNorm<Eigen::Infinity>(),
                 1e-9 * (1.0 + cold.x().lpNorm<Eigen::Infinity>()))
           << "family " << family << " step " << step;
@@ -479,30 +479,30 @@ TEST(QpSolver, WarmStartToleratesWrongOrStaleActiveSets) {
   spec.n = 10;
   spec.n_eq = 2;
   spec.n_ineq = 25;
-  const QpProblem p = random_feasible_problem(rng, spec);
+  const QpProblem p = randomFeasibleProblem(rng, spec);
   QpSolver reference(10, 2, 25), s(10, 2, 25);
-  ASSERT_EQ(reference.solve(p), QpStatus::Optimal);
+  ASSERT_EQ(reference.solve(p), QpStatus::kOptimal);
   // Every row on its lower side and every bound on its upper side, plus garbage entries.
   std::vector<ActiveConstraint> wrong;
-  for (int i = 0; i < 25; ++i) wrong.push_back({ConstraintKind::Inequality, i, ActiveSide::Lower});
-  for (int i = 0; i < 10; ++i) wrong.push_back({ConstraintKind::Bound, i, ActiveSide::Upper});
-  wrong.insert(wrong.begin(), {ConstraintKind::Inequality, 99, ActiveSide::Lower});
-  wrong.insert(wrong.begin(), {ConstraintKind::Bound, -1, ActiveSide::Upper});
-  wrong.insert(wrong.begin(), {ConstraintKind::Equality, 0, ActiveSide::Equal});
-  ASSERT_EQ(s.solve(p, wrong), QpStatus::Optimal) << s.status_message();
+  for (int i = 0; i < 25; ++i) wrong.push_back({ConstraintKind::kInequality, i, ActiveSide::kLower});
+  for (int i = 0; i < 10; ++i) wrong.push_back({ConstraintKind::kBound, i, ActiveSide::kUpper});
+  wrong.insert(wrong.begin(), {ConstraintKind::kInequality, 99, ActiveSide::kLower});
+  wrong.insert(wrong.begin(), {ConstraintKind::kBound, -1, ActiveSide::kUpper});
+  wrong.insert(wrong.begin(), {ConstraintKind::kEquality, 0, ActiveSide::kEqual});
+  ASSERT_EQ(s.solve(p, wrong), QpStatus::kOptimal) << s.statusMessage();
   EXPECT_LT((s.x() - reference.x()).lpNorm<Eigen::Infinity>(), 1e-9);
   expect_kkt(p, s, 1e-8, "wrong warm set");
   std::reverse(wrong.begin(), wrong.end());
-  ASSERT_EQ(s.solve(p, wrong), QpStatus::Optimal);
+  ASSERT_EQ(s.solve(p, wrong), QpStatus::kOptimal);
   EXPECT_LT((s.x() - reference.x()).lpNorm<Eigen::Infinity>(), 1e-9);
   // The exact previous active set needs no iteration at all.
-  ASSERT_EQ(s.solve(p, reference.active_set()), QpStatus::Optimal);
+  ASSERT_EQ(s.solve(p, reference.activeSet()), QpStatus::kOptimal);
   EXPECT_EQ(s.iterations(), 0);
-  EXPECT_EQ(s.warm_start_added(),
-            static_cast<int>(reference.active_set().size()) -
+  EXPECT_EQ(s.warmStartAdded(),
+            static_cast<int>(reference.activeSet().size()) -
                 static_cast<int>(
-                    std::count_if(reference.active_set().begin(), reference.active_set().end(),
-                                  [](const ActiveConstraint& e) { return e.side == ActiveSide::Equal; })));
+                    std::count_if(reference.activeSet().begin(), reference.activeSet().end(),
+                                  [](const ActiveConstraint& e) { return e.side == ActiveSide::kEqual; })));
   EXPECT_LT((s.x() - reference.x()).lpNorm<Eigen::Infinity>(), 1e-12);
 }
 

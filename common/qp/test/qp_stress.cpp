@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
     spec.degenerate = pick(rng) % 2 == 0;
     spec.hessian_cond = cond;
     Eigen::VectorXd xf;
-    QpProblem p = test::random_feasible_problem(rng, spec, &xf);
+    QpProblem p = test::randomFeasibleProblem(rng, spec, &xf);
     const bool near_parallel = t % 10 == 9 && spec.n_ineq >= 2;
     if (near_parallel) {  // second half of the rows ≈ 1.3 × the first half
       const int half = spec.n_ineq / 2;
@@ -86,16 +86,16 @@ int main(int argc, char** argv) {
     QpSolver s(spec.n, spec.n_eq, spec.n_ineq);
     const QpStatus status = s.solve(p);
     max_iterations = std::max(max_iterations, s.iterations());
-    if (status != QpStatus::Optimal) {
+    if (status != QpStatus::kOptimal) {
       ++failures;
       std::printf("trial %ld (n=%d n_eq=%d n_ineq=%d): %s\n", t, spec.n, spec.n_eq, spec.n_ineq,
-                  s.status_message().c_str());
+                  s.statusMessage().c_str());
       continue;
     }
-    if (s.max_violation() > s.settings().feasibility_tolerance) ++accepted_at_rounding;
+    if (s.maxViolation() > s.settings().feasibility_tolerance) ++accepted_at_rounding;
     if (near_parallel) continue;  // residuals there are bounded by conditioning, see the unit tests
     const test::KktResiduals r =
-        test::kkt_residuals(p, s.x(), s.eq_multipliers(), s.ineq_multipliers(), s.bound_multipliers());
+        test::kktResiduals(p, s.x(), s.eqMultipliers(), s.ineqMultipliers(), s.boundMultipliers());
     const double v[4] = {r.stationarity, r.primal, r.dual, r.complementarity};
     bool bad = false;
     for (int k = 0; k < 4; ++k) {

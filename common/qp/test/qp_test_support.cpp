@@ -14,7 +14,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }
 
-QpProblem random_feasible_problem(std::mt19937_64& rng, const RandomProblemSpec& spec,
+QpProblem randomFeasibleProblem(std::mt19937_64& rng, const RandomProblemSpec& spec,
                                   Eigen::VectorXd* feasible_point) {
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -98,7 +98,7 @@ QpProblem random_feasible_problem(std::mt19937_64& rng, const RandomProblemSpec&
   return p;
 }
 
-KktResiduals kkt_residuals(const QpProblem& p, const Eigen::VectorXd& x, const Eigen::VectorXd& lambda_eq,
+KktResiduals kktResiduals(const QpProblem& p, const Eigen::VectorXd& x, const Eigen::VectorXd& lambda_eq,
                            const Eigen::VectorXd& lambda_ineq, const Eigen::VectorXd& lambda_bound) {
   KktResiduals res;
   const Eigen::MatrixXd H = p.H.selfadjointView<Eigen::Lower>();
@@ -125,24 +125,24 @@ KktResiduals kkt_residuals(const QpProblem& p, const Eigen::VectorXd& x, const E
       }
     }
   };
-  if (p.num_equalities() > 0) {
+  if (p.numEqualities() > 0) {
     res.primal = std::max(res.primal, (p.A_eq * x - p.b_eq).lpNorm<Eigen::Infinity>());
   }
-  if (p.num_inequalities() > 0) {
+  if (p.numInequalities() > 0) {
     const Eigen::VectorXd cx = p.C * x;
-    for (int i = 0; i < p.num_inequalities(); ++i) check_side(cx(i), p.lower(i), p.upper(i), lambda_ineq(i));
+    for (int i = 0; i < p.numInequalities(); ++i) check_side(cx(i), p.lower(i), p.upper(i), lambda_ineq(i));
   }
-  for (int i = 0; i < p.num_variables(); ++i) check_side(x(i), p.lb(i), p.ub(i), lambda_bound(i));
+  for (int i = 0; i < p.numVariables(); ++i) check_side(x(i), p.lb(i), p.ub(i), lambda_bound(i));
   return res;
 }
 
-double qp_cost(const QpProblem& p, const Eigen::VectorXd& x) {
+double qpCost(const QpProblem& p, const Eigen::VectorXd& x) {
   const Eigen::MatrixXd H = p.H.selfadjointView<Eigen::Lower>();
   return 0.5 * x.dot(H * x) + p.g.dot(x);
 }
 
-std::optional<Eigen::VectorXd> brute_force_solve(const QpProblem& p, double tol) {
-  const int n = p.num_variables();
+std::optional<Eigen::VectorXd> bruteForceSolve(const QpProblem& p, double tol) {
+  const int n = p.numVariables();
   const Eigen::MatrixXd H = p.H.selfadjointView<Eigen::Lower>();
   // Candidate normals nᵀx ≥ b (inequality) or nᵀx = b (equality).
   struct Candidate {
@@ -152,7 +152,7 @@ std::optional<Eigen::VectorXd> brute_force_solve(const QpProblem& p, double tol)
   };
   std::vector<std::vector<Candidate>> choices;  // per constraint: the possible active states
   std::vector<Candidate> always;
-  for (int i = 0; i < p.num_equalities(); ++i) always.push_back({p.A_eq.row(i).transpose(), p.b_eq(i), true});
+  for (int i = 0; i < p.numEqualities(); ++i) always.push_back({p.A_eq.row(i).transpose(), p.b_eq(i), true});
   auto add_two_sided = [&](const Eigen::VectorXd& row, double lo, double hi) {
     if (lo == hi) {
       always.push_back({row, lo, true});
@@ -164,13 +164,13 @@ std::optional<Eigen::VectorXd> brute_force_solve(const QpProblem& p, double tol)
     if (std::isfinite(hi)) c.push_back({-row, -hi, false});
     if (c.size() > 1) choices.push_back(c);
   };
-  for (int i = 0; i < p.num_inequalities(); ++i)
+  for (int i = 0; i < p.numInequalities(); ++i)
     add_two_sided(p.C.row(i).transpose(), p.lower(i), p.upper(i));
   for (int i = 0; i < n; ++i) add_two_sided(Eigen::VectorXd::Unit(n, i), p.lb(i), p.ub(i));
 
   auto feasible = [&](const Eigen::VectorXd& x) {
-    if (p.num_equalities() > 0 && (p.A_eq * x - p.b_eq).lpNorm<Eigen::Infinity>() > tol) return false;
-    for (int i = 0; i < p.num_inequalities(); ++i) {
+    if (p.numEqualities() > 0 && (p.A_eq * x - p.b_eq).lpNorm<Eigen::Infinity>() > tol) return false;
+    for (int i = 0; i < p.numInequalities(); ++i) {
       const double v = p.C.row(i).dot(x);
       if (v < p.lower(i) - tol || v > p.upper(i) + tol) return false;
     }
@@ -211,7 +211,7 @@ std::optional<Eigen::VectorXd> brute_force_solve(const QpProblem& p, double tol)
         if (!active[static_cast<std::size_t>(j)]->equality && -sol(n + j) < -tol) return;
       }
       if (!feasible(x)) return;
-      const double cost = qp_cost(p, x);
+      const double cost = qpCost(p, x);
       if (cost < best_cost) {
         best_cost = cost;
         best = x;

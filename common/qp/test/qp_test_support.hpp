@@ -21,7 +21,7 @@ struct RandomProblemSpec {
 
 /// A problem that is feasible by construction (a random point satisfies every constraint) with a
 /// cost pulling away from that point, so that many constraints end up active.
-QpProblem random_feasible_problem(std::mt19937_64& rng, const RandomProblemSpec& spec,
+QpProblem randomFeasibleProblem(std::mt19937_64& rng, const RandomProblemSpec& spec,
                                   Eigen::VectorXd* feasible_point = nullptr);
 
 struct KktResiduals {
@@ -31,15 +31,15 @@ struct KktResiduals {
   double complementarity = 0.0;  // largest |λ_i|·distance to the side its sign selects
 };
 
-KktResiduals kkt_residuals(const QpProblem& p, const Eigen::VectorXd& x, const Eigen::VectorXd& lambda_eq,
+KktResiduals kktResiduals(const QpProblem& p, const Eigen::VectorXd& x, const Eigen::VectorXd& lambda_eq,
                            const Eigen::VectorXd& lambda_ineq, const Eigen::VectorXd& lambda_bound);
 
 /// Reference solution by enumerating every active set (each row / bound: inactive, lower or upper)
 /// and solving the equality-constrained KKT system; returns the feasible, dual-feasible point with the
 /// lowest cost, or nullopt when none exists. Exponential: only for n ≤ 4 and a handful of constraints.
-std::optional<Eigen::VectorXd> brute_force_solve(const QpProblem& p, double tol = 1e-9);
+std::optional<Eigen::VectorXd> bruteForceSolve(const QpProblem& p, double tol = 1e-9);
 
 /// ½xᵀHx + gᵀx with the full H.
-double qp_cost(const QpProblem& p, const Eigen::VectorXd& x);
+double qpCost(const QpProblem& p, const Eigen::VectorXd& x);
 
 }  // namespace toro::qp::test

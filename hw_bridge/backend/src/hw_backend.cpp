@@ -28,7 +28,7 @@ std::vector<std::unique_ptr<can::CanBus>> openBuses(const canopen::BusPlan& plan
         break;
       } catch (const std::runtime_error& e) {
         // The user-space hubs are up only once the drive emulator has built its world: wait for them.
-        if (plan.transport != can::BusConfig::Kind::UserSpace || Clock::now() > deadline) {
+        if (plan.transport != can::BusConfig::Kind::kUserSpace || Clock::now() > deadline) {
           throw std::runtime_error(std::string("hw_bridge: cannot open CAN bus '") + plan.buses[b].name +
                                    "': " + e.what());
         }
@@ -45,7 +45,7 @@ std::int64_t feedbackWaitNs(const canopen::BusPlan& plan, const HwSettings& s) {
   const std::int64_t wait_ns =
       s.feedback_wait_ns >= 0 ? s.feedback_wait_ns : static_cast<std::int64_t>(plan.feedbackWaitUs) * 1000;
   if (wait_ns > static_cast<std::int64_t>(1e9 / plan.rateHz)) {
-    if (plan.transport != can::BusConfig::Kind::UserSpace) {
+    if (plan.transport != can::BusConfig::Kind::kUserSpace) {
       throw std::invalid_argument(
           plan.sourceFile + ": timing.feedback_wait_us " + std::to_string(wait_ns / 1000) +
           (s.feedback_wait_ns >= 0 ? " (--set feedback_wait_us)" : "") +
@@ -80,9 +80,9 @@ HwBackend::HwBackend(canopen::BusPlan plan, const HwSettings& settings, const st
   }
   contact_sensor_.fill(-1);
   for (std::size_t i = 0; i < master_->sensorCount(); ++i) {
-    if (master_->sensorType(i) == canopen::SensorType::Imu && imu_index_ < 0)
+    if (master_->sensorType(i) == canopen::SensorType::kImu && imu_index_ < 0)
       imu_index_ = static_cast<int>(i);
-    if (master_->sensorType(i) == canopen::SensorType::ForceTorque) {
+    if (master_->sensorType(i) == canopen::SensorType::kForceTorque) {
       const int c = contactOfSensor(master_->sensorName(i));
       if (c < 0) {
         throw std::invalid_argument(
@@ -215,14 +215,14 @@ void HwBackend::sendCommand(const bridge::TickOutput& out) noexcept {
   // after the SYNC).
   for (std::size_t p = 0; p < qd_used_.size(); ++p)
     qd_used_[p] = master_->pdoAge(p, now_) <= pdo_timeout_ ? fb.velocity[p] : 0.0;
-  if (out.kind == bridge::TickOutput::Kind::SafeState) {
+  if (out.kind == bridge::TickOutput::Kind::kSafeState) {
     std::fill(tau_plan_.begin(), tau_plan_.end(), 0.0);  // recorded: nothing requested
     last_status_ = master_->commandSafeState(now_);
     return;
   }
   for (std::size_t p = 0; p < tau_plan_.size(); ++p) {
     const std::size_t r = static_cast<std::size_t>(map_.robot_of_plan[p]);
-    if (out.kind == bridge::TickOutput::Kind::Command) {
+    if (out.kind == bridge::TickOutput::Kind::kCommand) {
       tau_plan_[p] = out.torque[r];  // the master clamps to the drive's limit
     } else {
       const double lim = limit_robot_[r];
@@ -233,7 +233,7 @@ void HwBackend::sendCommand(const bridge::TickOutput& out) noexcept {
 }
 
 bool HwBackend::rearm() {
-  if (master_->state() == canopen::MasterState::Fault && !master_->rearm(Clock::now())) {
+  if (master_->state() == canopen::MasterState::kFault && !master_->rearm(Clock::now())) {
     std::cerr << "hw_bridge: re-arm REFUSED: the CAN fault is still present (" << fault_text_.data() << ")\n";
     return false;
   }

@@ -100,7 +100,7 @@ void HwBackend::superviseMaster(bridge::BridgeContext& ctx) noexcept {
                  "hw_bridge: tick %llu: a device stayed pre-operational: NMT start sent again (%llu)\n",
                  static_cast<unsigned long long>(ctx.tick()), static_cast<unsigned long long>(nmt_resends_));
   }
-  if (master_->state() != canopen::MasterState::Fault) return;
+  if (master_->state() != canopen::MasterState::kFault) return;
   if (!(ctx.safeReasons() & bridge::kSafeDriveFault)) {
     describeMasterFault();
     std::fprintf(stderr, "hw_bridge: tick %llu: %s -> safe mode\n",

@@ -15,7 +15,7 @@ bool CanBus::admitRx(RxFrame& rx, const std::vector<can_filter>& filters, can_er
       return false;
     }
     ErrorFrameInfo info;
-    if (decodeErrorFrame(rx.frame, info) == ErrorDecodeStatus::Ok)
+    if (decodeErrorFrame(rx.frame, info) == ErrorDecodeStatus::kOk)
       tracker_.onErrorFrame(info);
     else
       ++counters_.rxMalformed;
@@ -31,26 +31,26 @@ bool CanBus::admitRx(RxFrame& rx, const std::vector<can_filter>& filters, can_er
 }
 
 CanStatus CanBus::admitTx(const canfd_frame& frame, FrameFormat fmt) noexcept {
-  if (validateTxFrame(frame, fmt) != CanStatus::Ok) {
+  if (validateTxFrame(frame, fmt) != CanStatus::kOk) {
     ++counters_.txRejected;
-    return CanStatus::BadFrame;
+    return CanStatus::kBadFrame;
   }
-  if (tracker_.state() == BusState::BusOff) {
+  if (tracker_.state() == BusState::kBusOff) {
     ++counters_.txRejected;
-    return CanStatus::BusOff;
+    return CanStatus::kBusOff;
   }
-  return CanStatus::Ok;
+  return CanStatus::kOk;
 }
 
 const char* toString(BusConfig::Kind k) noexcept {
-  return k == BusConfig::Kind::SocketCan ? "socketcan" : "userspace";
+  return k == BusConfig::Kind::kSocketCan ? "socketcan" : "userspace";
 }
 
 std::unique_ptr<CanBus> makeBus(const BusConfig& cfg) {
   if (cfg.name.empty()) throw std::runtime_error("CAN bus config: empty bus name");
   if (cfg.nominalBitrate == 0 || cfg.dataBitrate == 0)
     throw std::runtime_error("CAN bus '" + cfg.name + "': bitrates must be > 0");
-  if (cfg.kind == BusConfig::Kind::SocketCan) return std::make_unique<SocketCanBus>(cfg);
+  if (cfg.kind == BusConfig::Kind::kSocketCan) return std::make_unique<SocketCanBus>(cfg);
   return std::make_unique<UserSpaceBus>(cfg);
 }
 

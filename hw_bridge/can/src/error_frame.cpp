@@ -6,23 +6,23 @@ namespace toro::can {
 
 const char* toString(BusState s) noexcept {
   switch (s) {
-    case BusState::ErrorActive:
+    case BusState::kErrorActive:
       return "error-active";
-    case BusState::ErrorWarning:
+    case BusState::kErrorWarning:
       return "error-warning";
-    case BusState::ErrorPassive:
+    case BusState::kErrorPassive:
       return "error-passive";
-    case BusState::BusOff:
+    case BusState::kBusOff:
       return "bus-off";
-    case BusState::Restarted:
+    case BusState::kRestarted:
       return "restarted";
   }
   return "unknown";
 }
 
 ErrorDecodeStatus decodeErrorFrame(const canfd_frame& f, ErrorFrameInfo& out) noexcept {
-  if ((f.can_id & CAN_ERR_FLAG) == 0) return ErrorDecodeStatus::NotAnErrorFrame;
-  if (f.len != CAN_ERR_DLC) return ErrorDecodeStatus::BadLength;
+  if ((f.can_id & CAN_ERR_FLAG) == 0) return ErrorDecodeStatus::kNotAnErrorFrame;
+  if (f.len != CAN_ERR_DLC) return ErrorDecodeStatus::kBadLength;
   out = ErrorFrameInfo{};
   out.errorClass = f.can_id & CAN_ERR_MASK;
   out.lostArbitrationBit = f.data[0];
@@ -32,12 +32,12 @@ ErrorDecodeStatus decodeErrorFrame(const canfd_frame& f, ErrorFrameInfo& out) no
   out.transceiver = f.data[4];
   out.txErrorCount = f.data[6];
   out.rxErrorCount = f.data[7];
-  return ErrorDecodeStatus::Ok;
+  return ErrorDecodeStatus::kOk;
 }
 
 BusState nextBusState(BusState current, const ErrorFrameInfo& info) noexcept {
-  if (info.errorClass & CAN_ERR_BUSOFF) return BusState::BusOff;
-  if (info.errorClass & CAN_ERR_RESTARTED) return BusState::Restarted;
+  if (info.errorClass & CAN_ERR_BUSOFF) return BusState::kBusOff;
+  if (info.errorClass & CAN_ERR_RESTARTED) return BusState::kRestarted;
   bool passive = false, warning = false, active = false;
   if (info.errorClass & CAN_ERR_CRTL) {
     passive = (info.controller & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)) != 0;
@@ -53,9 +53,9 @@ BusState nextBusState(BusState current, const ErrorFrameInfo& info) noexcept {
     else if (!passive && !warning)
       active = true;
   }
-  if (passive) return BusState::ErrorPassive;
-  if (warning) return BusState::ErrorWarning;
-  if (active) return BusState::ErrorActive;
+  if (passive) return BusState::kErrorPassive;
+  if (warning) return BusState::kErrorWarning;
+  if (active) return BusState::kErrorActive;
   return current;
 }
 
@@ -69,15 +69,15 @@ void makeErrorFrame(uint32_t errorClass, const uint8_t (&data)[CAN_ERR_DLC], can
 void BusStateTracker::onErrorFrame(const ErrorFrameInfo& info) noexcept {
   ++errorFrames_;
   const BusState next = nextBusState(state_, info);
-  if (next == BusState::BusOff && state_ != BusState::BusOff) ++busOffCount_;
-  if (next == BusState::Restarted && state_ != BusState::Restarted) ++restartCount_;
+  if (next == BusState::kBusOff && state_ != BusState::kBusOff) ++busOffCount_;
+  if (next == BusState::kRestarted && state_ != BusState::kRestarted) ++restartCount_;
   // A bus-off is only left through a restart; a stale warning frame must not hide it.
-  if (state_ == BusState::BusOff && next != BusState::Restarted && next != BusState::BusOff) return;
+  if (state_ == BusState::kBusOff && next != BusState::kRestarted && next != BusState::kBusOff) return;
   state_ = next;
 }
 
 void BusStateTracker::acknowledgeRestart() noexcept {
-  if (state_ == BusState::Restarted) state_ = BusState::ErrorActive;
+  if (state_ == BusState::kRestarted) state_ = BusState::kErrorActive;
 }
 
 }  // namespace toro::can

@@ -6,19 +6,19 @@ namespace toro::can {
 
 const char* toString(CanStatus s) noexcept {
   switch (s) {
-    case CanStatus::Ok:
+    case CanStatus::kOk:
       return "ok";
-    case CanStatus::Timeout:
+    case CanStatus::kTimeout:
       return "timeout";
-    case CanStatus::WouldBlock:
+    case CanStatus::kWouldBlock:
       return "would block (tx queue full)";
-    case CanStatus::BadFrame:
+    case CanStatus::kBadFrame:
       return "bad frame";
-    case CanStatus::BusOff:
+    case CanStatus::kBusOff:
       return "bus-off";
-    case CanStatus::Closed:
+    case CanStatus::kClosed:
       return "closed";
-    case CanStatus::IoError:
+    case CanStatus::kIoError:
       return "i/o error";
   }
   return "unknown";
@@ -53,38 +53,38 @@ uint8_t fdLengthToDlc(std::size_t len) noexcept {
 
 uint8_t dlcToLength(uint8_t dlc, FrameFormat fmt) noexcept {
   if (dlc > 15) return 0xFF;
-  if (fmt == FrameFormat::Classic) return dlc > 8 ? 8 : dlc;
+  if (fmt == FrameFormat::kClassic) return dlc > 8 ? 8 : dlc;
   return kFdLengths[dlc];
 }
 
 CanStatus validateTxFrame(const canfd_frame& f, FrameFormat fmt) noexcept {
-  if (f.can_id & CAN_ERR_FLAG) return CanStatus::BadFrame;
+  if (f.can_id & CAN_ERR_FLAG) return CanStatus::kBadFrame;
   if (f.can_id & CAN_EFF_FLAG) {
-    if ((f.can_id & ~(CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_EFF_MASK)) != 0) return CanStatus::BadFrame;
+    if ((f.can_id & ~(CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_EFF_MASK)) != 0) return CanStatus::kBadFrame;
   } else if ((f.can_id & ~(CAN_RTR_FLAG | CAN_SFF_MASK)) != 0) {
-    return CanStatus::BadFrame;
+    return CanStatus::kBadFrame;
   }
-  if (fmt == FrameFormat::Classic) return f.len <= CAN_MAX_DLEN ? CanStatus::Ok : CanStatus::BadFrame;
-  if (f.can_id & CAN_RTR_FLAG) return CanStatus::BadFrame;  // FD has no remote frames
-  return isValidFdLength(f.len) ? CanStatus::Ok : CanStatus::BadFrame;
+  if (fmt == FrameFormat::kClassic) return f.len <= CAN_MAX_DLEN ? CanStatus::kOk : CanStatus::kBadFrame;
+  if (f.can_id & CAN_RTR_FLAG) return CanStatus::kBadFrame;  // FD has no remote frames
+  return isValidFdLength(f.len) ? CanStatus::kOk : CanStatus::kBadFrame;
 }
 
 CanStatus buildFrame(canid_t id, bool extended, std::span<const uint8_t> payload, FrameFormat fmt, bool brs,
                      canfd_frame& out) noexcept {
   std::memset(&out, 0, sizeof(out));
   if (extended) {
-    if (id > CAN_EFF_MASK) return CanStatus::BadFrame;
+    if (id > CAN_EFF_MASK) return CanStatus::kBadFrame;
     out.can_id = id | CAN_EFF_FLAG;
   } else {
-    if (id > CAN_SFF_MASK) return CanStatus::BadFrame;
+    if (id > CAN_SFF_MASK) return CanStatus::kBadFrame;
     out.can_id = id;
   }
-  if (fmt == FrameFormat::Classic ? payload.size() > CAN_MAX_DLEN : !isValidFdLength(payload.size()))
-    return CanStatus::BadFrame;
+  if (fmt == FrameFormat::kClassic ? payload.size() > CAN_MAX_DLEN : !isValidFdLength(payload.size()))
+    return CanStatus::kBadFrame;
   out.len = static_cast<uint8_t>(payload.size());
   if (!payload.empty()) std::memcpy(out.data, payload.data(), payload.size());
-  if (fmt == FrameFormat::Fd) out.flags = static_cast<uint8_t>(CANFD_FDF | (brs ? CANFD_BRS : 0));
-  return CanStatus::Ok;
+  if (fmt == FrameFormat::kFd) out.flags = static_cast<uint8_t>(CANFD_FDF | (brs ? CANFD_BRS : 0));
+  return CanStatus::kOk;
 }
 
 bool filterMatches(const can_filter& filter, canid_t id) noexcept {
@@ -104,7 +104,7 @@ bool acceptFrame(std::span<const can_filter> filters, can_err_mask_t errMask, ca
 FrameBits frameBits(bool extended, std::size_t len, FrameFormat fmt, bool brs) noexcept {
   FrameBits b;
   const uint32_t n8 = static_cast<uint32_t>(len) * 8U;
-  if (fmt == FrameFormat::Classic) {
+  if (fmt == FrameFormat::kClassic) {
     const uint32_t g = (extended ? 54U : 34U) + n8;
     b.nominalBits = g + (g - 1U) / 4U + 13U;
     return b;
@@ -128,7 +128,7 @@ FrameBits frameBits(bool extended, std::size_t len, FrameFormat fmt, bool brs) n
 
 FrameBits frameBits(const canfd_frame& f, FrameFormat fmt) noexcept {
   return frameBits((f.can_id & CAN_EFF_FLAG) != 0, f.len, fmt,
-                   fmt == FrameFormat::Fd && (f.flags & CANFD_BRS));
+                   fmt == FrameFormat::kFd && (f.flags & CANFD_BRS));
 }
 
 std::chrono::nanoseconds frameDuration(const FrameBits& bits, uint32_t nominalBitrate,

@@ -26,7 +26,7 @@ void MemoryBusMedium::pushLocked(std::size_t slot, const RxFrame& f) {
 void MemoryBusMedium::injectErrorFrame(uint32_t errorClass, const uint8_t (&data)[CAN_ERR_DLC]) {
   RxFrame f;
   makeErrorFrame(errorClass, data, f.frame);
-  f.format = FrameFormat::Classic;
+  f.format = FrameFormat::kClassic;
   {
     std::lock_guard lk(mu_);
     for (std::size_t i = 0; i < queues_.size(); ++i) pushLocked(i, f);
@@ -63,7 +63,7 @@ std::size_t MemoryBus::pending() const {
 }
 
 CanStatus MemoryBus::send(const canfd_frame& frame, FrameFormat fmt) noexcept {
-  if (const CanStatus s = admitTx(frame, fmt); s != CanStatus::Ok) return s;
+  if (const CanStatus s = admitTx(frame, fmt); s != CanStatus::kOk) return s;
   RxFrame f;
   f.frame = frame;
   f.format = fmt;
@@ -71,7 +71,7 @@ CanStatus MemoryBus::send(const canfd_frame& frame, FrameFormat fmt) noexcept {
     std::lock_guard lk(medium_->mu_);
     if (medium_->busOff_) {
       ++counters_.txRejected;
-      return CanStatus::BusOff;
+      return CanStatus::kBusOff;
     }
     ++medium_->framesOnBus_;
     for (std::size_t i = 0; i < medium_->queues_.size(); ++i)
@@ -79,7 +79,7 @@ CanStatus MemoryBus::send(const canfd_frame& frame, FrameFormat fmt) noexcept {
   }
   medium_->cv_.notify_all();
   ++counters_.txFrames;
-  return CanStatus::Ok;
+  return CanStatus::kOk;
 }
 
 CanStatus MemoryBus::receive(RxFrame& out, std::chrono::nanoseconds timeout) noexcept {
@@ -88,16 +88,16 @@ CanStatus MemoryBus::receive(RxFrame& out, std::chrono::nanoseconds timeout) noe
   for (int guard = 0; guard < 4096; ++guard) {
     auto& q = medium_->queues_[slot_];
     if (q.count == 0) {
-      if (timeout.count() <= 0) return CanStatus::Timeout;
-      if (!medium_->cv_.wait_until(lk, deadline, [&] { return q.count > 0; })) return CanStatus::Timeout;
+      if (timeout.count() <= 0) return CanStatus::kTimeout;
+      if (!medium_->cv_.wait_until(lk, deadline, [&] { return q.count > 0; })) return CanStatus::kTimeout;
     }
     out = q.ring[q.head];
     q.head = (q.head + 1) % q.ring.size();
     --q.count;
     out.stamp = std::chrono::steady_clock::now();
-    if (admitRx(out, filters_, errMask_)) return CanStatus::Ok;
+    if (admitRx(out, filters_, errMask_)) return CanStatus::kOk;
   }
-  return CanStatus::Timeout;
+  return CanStatus::kTimeout;
 }
 
 }  // namespace toro::can

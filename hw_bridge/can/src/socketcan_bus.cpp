@@ -72,19 +72,19 @@ SocketCanBus::~SocketCanBus() {
 }
 
 CanStatus SocketCanBus::send(const canfd_frame& frame, FrameFormat fmt) noexcept {
-  if (const CanStatus s = admitTx(frame, fmt); s != CanStatus::Ok) return s;
-  const std::size_t size = fmt == FrameFormat::Fd ? CANFD_MTU : CAN_MTU;
+  if (const CanStatus s = admitTx(frame, fmt); s != CanStatus::kOk) return s;
+  const std::size_t size = fmt == FrameFormat::kFd ? CANFD_MTU : CAN_MTU;
   const ssize_t n = ::send(fd_, &frame, size, MSG_DONTWAIT);
   if (n == static_cast<ssize_t>(size)) {
     ++counters_.txFrames;
-    return CanStatus::Ok;
+    return CanStatus::kOk;
   }
   if (n < 0 && (errno == EAGAIN || errno == ENOBUFS)) {
     ++counters_.txWouldBlock;
-    return CanStatus::WouldBlock;
+    return CanStatus::kWouldBlock;
   }
-  if (n < 0 && errno == ENETDOWN) return CanStatus::BusOff;
-  return CanStatus::IoError;
+  if (n < 0 && errno == ENETDOWN) return CanStatus::kBusOff;
+  return CanStatus::kIoError;
 }
 
 CanStatus SocketCanBus::receive(RxFrame& out, std::chrono::nanoseconds timeout) noexcept {
@@ -93,26 +93,26 @@ CanStatus SocketCanBus::receive(RxFrame& out, std::chrono::nanoseconds timeout) 
   for (int guard = 0; guard < 256; ++guard) {
     const ssize_t n = ::recv(fd_, &out.frame, sizeof(out.frame), MSG_DONTWAIT);
     if (n == static_cast<ssize_t>(CAN_MTU) || n == static_cast<ssize_t>(CANFD_MTU)) {
-      out.format = n == static_cast<ssize_t>(CANFD_MTU) ? FrameFormat::Fd : FrameFormat::Classic;
+      out.format = n == static_cast<ssize_t>(CANFD_MTU) ? FrameFormat::kFd : FrameFormat::kClassic;
       out.stamp = std::chrono::steady_clock::now();
-      if (admitRx(out, filters_, errMask_)) return CanStatus::Ok;
+      if (admitRx(out, filters_, errMask_)) return CanStatus::kOk;
       continue;  // filtering happens in the kernel; this only catches error frames we decode
     }
     if (n >= 0) {
       ++counters_.rxMalformed;
       continue;
     }
-    if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) return CanStatus::IoError;
+    if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) return CanStatus::kIoError;
     const auto now = std::chrono::steady_clock::now();
-    if (now >= deadline) return CanStatus::Timeout;
+    if (now >= deadline) return CanStatus::kTimeout;
     const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - now).count();
     const timespec ts{static_cast<time_t>(left / 1'000'000'000), static_cast<long>(left % 1'000'000'000)};
     pollfd p{fd_, POLLIN, 0};
     const int r = ::ppoll(&p, 1, &ts, nullptr);
-    if (r == 0) return CanStatus::Timeout;
-    if (r < 0 && errno != EINTR) return CanStatus::IoError;
+    if (r == 0) return CanStatus::kTimeout;
+    if (r < 0 && errno != EINTR) return CanStatus::kIoError;
   }
-  return CanStatus::Timeout;
+  return CanStatus::kTimeout;
 }
 
 }  // namespace toro::can

@@ -188,16 +188,16 @@ void UserSpaceBusHub::handleMessage(int slot, const uint8_t* buf, ssize_t n, Clo
       return;
     }
     switch (m.op) {
-      case HubControlMessage::SetBusOff:
+      case HubControlMessage::kSetBusOff:
         setBusOffLocked(m.arg != 0, now);
         break;
-      case HubControlMessage::InjectError:
+      case HubControlMessage::kInjectError:
         enqueueErrorLocked(m.arg, m.data, now);
         break;
-      case HubControlMessage::SetDropEveryNth:
+      case HubControlMessage::kSetDropEveryNth:
         faults_.dropEveryNth = m.arg;
         break;
-      case HubControlMessage::SetDropProbabilityPpm:
+      case HubControlMessage::kSetDropProbabilityPpm:
         faults_.dropProbability = m.arg * 1e-6;
         break;
       default:
@@ -214,8 +214,8 @@ void UserSpaceBusHub::handleMessage(int slot, const uint8_t* buf, ssize_t n, Clo
   std::memcpy(&p.frame, buf, static_cast<std::size_t>(n));
   p.size = static_cast<uint8_t>(n);
   p.sender = slot;
-  const FrameFormat fmt = n == static_cast<ssize_t>(CANFD_MTU) ? FrameFormat::Fd : FrameFormat::Classic;
-  if (validateTxFrame(p.frame, fmt) != CanStatus::Ok) {
+  const FrameFormat fmt = n == static_cast<ssize_t>(CANFD_MTU) ? FrameFormat::kFd : FrameFormat::kClassic;
+  if (validateTxFrame(p.frame, fmt) != CanStatus::kOk) {
     ++stats_.malformed;
     return;
   }
@@ -358,26 +358,26 @@ UserSpaceBus::~UserSpaceBus() {
 }
 
 CanStatus UserSpaceBus::send(const canfd_frame& frame, FrameFormat fmt) noexcept {
-  if (const CanStatus s = admitTx(frame, fmt); s != CanStatus::Ok) return s;
-  const std::size_t size = fmt == FrameFormat::Fd ? CANFD_MTU : CAN_MTU;
+  if (const CanStatus s = admitTx(frame, fmt); s != CanStatus::kOk) return s;
+  const std::size_t size = fmt == FrameFormat::kFd ? CANFD_MTU : CAN_MTU;
   const ssize_t n = ::send(fd_, &frame, size, MSG_DONTWAIT | MSG_NOSIGNAL);
   if (n == static_cast<ssize_t>(size)) {
     ++counters_.txFrames;
-    return CanStatus::Ok;
+    return CanStatus::kOk;
   }
   if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
     ++counters_.txWouldBlock;
-    return CanStatus::WouldBlock;
+    return CanStatus::kWouldBlock;
   }
-  if (n < 0 && (errno == EPIPE || errno == ECONNRESET)) return CanStatus::Closed;
-  return CanStatus::IoError;
+  if (n < 0 && (errno == EPIPE || errno == ECONNRESET)) return CanStatus::kClosed;
+  return CanStatus::kIoError;
 }
 
 CanStatus UserSpaceBus::sendHubControl(const HubControlMessage& msg) noexcept {
   const ssize_t n = ::send(fd_, &msg, sizeof(msg), MSG_DONTWAIT | MSG_NOSIGNAL);
-  if (n == static_cast<ssize_t>(sizeof(msg))) return CanStatus::Ok;
-  if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return CanStatus::WouldBlock;
-  return CanStatus::IoError;
+  if (n == static_cast<ssize_t>(sizeof(msg))) return CanStatus::kOk;
+  if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return CanStatus::kWouldBlock;
+  return CanStatus::kIoError;
 }
 
 CanStatus UserSpaceBus::receive(RxFrame& out, std::chrono::nanoseconds timeout) noexcept {
@@ -388,27 +388,27 @@ CanStatus UserSpaceBus::receive(RxFrame& out, std::chrono::nanoseconds timeout) 
     if (n == static_cast<ssize_t>(CAN_MTU) || n == static_cast<ssize_t>(CANFD_MTU)) {
       std::memset(&out.frame, 0, sizeof(out.frame));
       std::memcpy(&out.frame, buf, static_cast<std::size_t>(n));
-      out.format = n == static_cast<ssize_t>(CANFD_MTU) ? FrameFormat::Fd : FrameFormat::Classic;
+      out.format = n == static_cast<ssize_t>(CANFD_MTU) ? FrameFormat::kFd : FrameFormat::kClassic;
       out.stamp = Clock::now();
-      if (admitRx(out, filters_, errMask_)) return CanStatus::Ok;
+      if (admitRx(out, filters_, errMask_)) return CanStatus::kOk;
       continue;
     }
-    if (n == 0) return CanStatus::Closed;
+    if (n == 0) return CanStatus::kClosed;
     if (n > 0) {
       ++counters_.rxMalformed;
       continue;
     }
-    if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) return CanStatus::IoError;
+    if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) return CanStatus::kIoError;
     const auto now = Clock::now();
-    if (now >= deadline) return CanStatus::Timeout;
+    if (now >= deadline) return CanStatus::kTimeout;
     const timespec ts = toTimespec(deadline - now);
     pollfd p{fd_, POLLIN, 0};
     const int r = ::ppoll(&p, 1, &ts, nullptr);
-    if (r == 0) return CanStatus::Timeout;
-    if (r < 0 && errno != EINTR) return CanStatus::IoError;
-    if (r > 0 && (p.revents & (POLLHUP | POLLERR)) && !(p.revents & POLLIN)) return CanStatus::Closed;
+    if (r == 0) return CanStatus::kTimeout;
+    if (r < 0 && errno != EINTR) return CanStatus::kIoError;
+    if (r > 0 && (p.revents & (POLLHUP | POLLERR)) && !(p.revents & POLLIN)) return CanStatus::kClosed;
   }
-  return CanStatus::Timeout;
+  return CanStatus::kTimeout;
 }
 
 }  // namespace toro::can

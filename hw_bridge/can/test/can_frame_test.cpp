@@ -10,10 +10,10 @@ using namespace toro::can;
 
 TEST(CanFrame, FdLengthTable) {
   // ISO 11898-1 DLC table: 9..15 -> 12, 16, 20, 24, 32, 48, 64.
-  EXPECT_EQ(dlcToLength(9, FrameFormat::Fd), 12);
-  EXPECT_EQ(dlcToLength(13, FrameFormat::Fd), 32);
-  EXPECT_EQ(dlcToLength(15, FrameFormat::Fd), 64);
-  EXPECT_EQ(dlcToLength(15, FrameFormat::Classic), 8);
+  EXPECT_EQ(dlcToLength(9, FrameFormat::kFd), 12);
+  EXPECT_EQ(dlcToLength(13, FrameFormat::kFd), 32);
+  EXPECT_EQ(dlcToLength(15, FrameFormat::kFd), 64);
+  EXPECT_EQ(dlcToLength(15, FrameFormat::kClassic), 8);
   EXPECT_EQ(fdLengthToDlc(48), 14);
   EXPECT_EQ(fdLengthToDlc(13), 0xFF);
   EXPECT_TRUE(isValidFdLength(20));
@@ -26,21 +26,21 @@ TEST(CanFrame, FdLengthTable) {
 TEST(CanFrame, BuildAndValidate) {
   canfd_frame f;
   const std::array<uint8_t, 12> p{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
-  ASSERT_EQ(buildFrame(0x181, false, p, FrameFormat::Fd, true, f), CanStatus::Ok);
+  ASSERT_EQ(buildFrame(0x181, false, p, FrameFormat::kFd, true, f), CanStatus::kOk);
   EXPECT_EQ(f.can_id, 0x181u);
   EXPECT_EQ(f.len, 12);
   EXPECT_EQ(f.flags, CANFD_FDF | CANFD_BRS);
   EXPECT_EQ(f.data[11], 12);
   // 12 bytes cannot go in a classic frame, 0x800 is not an 11-bit id, 9 bytes is no FD length.
-  EXPECT_EQ(buildFrame(0x181, false, p, FrameFormat::Classic, false, f), CanStatus::BadFrame);
-  EXPECT_EQ(buildFrame(0x800, false, std::span(p).first(2), FrameFormat::Classic, false, f),
-            CanStatus::BadFrame);
-  EXPECT_EQ(buildFrame(0x181, false, std::span(p).first(9), FrameFormat::Fd, true, f), CanStatus::BadFrame);
-  ASSERT_EQ(buildFrame(0x1ABCDE, true, std::span(p).first(2), FrameFormat::Classic, false, f), CanStatus::Ok);
+  EXPECT_EQ(buildFrame(0x181, false, p, FrameFormat::kClassic, false, f), CanStatus::kBadFrame);
+  EXPECT_EQ(buildFrame(0x800, false, std::span(p).first(2), FrameFormat::kClassic, false, f),
+            CanStatus::kBadFrame);
+  EXPECT_EQ(buildFrame(0x181, false, std::span(p).first(9), FrameFormat::kFd, true, f), CanStatus::kBadFrame);
+  ASSERT_EQ(buildFrame(0x1ABCDE, true, std::span(p).first(2), FrameFormat::kClassic, false, f), CanStatus::kOk);
   EXPECT_EQ(f.can_id, 0x1ABCDEu | CAN_EFF_FLAG);
-  EXPECT_EQ(validateTxFrame(f, FrameFormat::Classic), CanStatus::Ok);
+  EXPECT_EQ(validateTxFrame(f, FrameFormat::kClassic), CanStatus::kOk);
   f.can_id = CAN_ERR_FLAG | CAN_ERR_BUSOFF;
-  EXPECT_EQ(validateTxFrame(f, FrameFormat::Classic), CanStatus::BadFrame);
+  EXPECT_EQ(validateTxFrame(f, FrameFormat::kClassic), CanStatus::kBadFrame);
 }
 
 TEST(CanFilter, KernelSemantics) {
@@ -79,50 +79,50 @@ TEST(CanErrorFrame, DecodeFields) {
   const canfd_frame f =
       errFrame(CAN_ERR_PROT | CAN_ERR_CNT, {0, 0, CAN_ERR_PROT_STUFF, CAN_ERR_PROT_LOC_DATA, 0, 0, 100, 5});
   ErrorFrameInfo info;
-  ASSERT_EQ(decodeErrorFrame(f, info), ErrorDecodeStatus::Ok);
+  ASSERT_EQ(decodeErrorFrame(f, info), ErrorDecodeStatus::kOk);
   EXPECT_EQ(info.errorClass, CAN_ERR_PROT | CAN_ERR_CNT);
   EXPECT_EQ(info.protocolType, CAN_ERR_PROT_STUFF);
   EXPECT_EQ(info.protocolLocation, CAN_ERR_PROT_LOC_DATA);
   EXPECT_TRUE(info.hasCounters());
   EXPECT_EQ(info.txErrorCount, 100);
   // tx counter 100 >= 96: error-warning.
-  EXPECT_EQ(nextBusState(BusState::ErrorActive, info), BusState::ErrorWarning);
+  EXPECT_EQ(nextBusState(BusState::kErrorActive, info), BusState::kErrorWarning);
 
   canfd_frame bad = f;
   bad.len = 6;
-  EXPECT_EQ(decodeErrorFrame(bad, info), ErrorDecodeStatus::BadLength);
+  EXPECT_EQ(decodeErrorFrame(bad, info), ErrorDecodeStatus::kBadLength);
   canfd_frame data{};
   data.can_id = 0x181;
-  EXPECT_EQ(decodeErrorFrame(data, info), ErrorDecodeStatus::NotAnErrorFrame);
+  EXPECT_EQ(decodeErrorFrame(data, info), ErrorDecodeStatus::kNotAnErrorFrame);
 }
 
 TEST(CanErrorFrame, StateTracking) {
   BusStateTracker t;
   ErrorFrameInfo i;
   auto feed = [&](const canfd_frame& f) {
-    ASSERT_EQ(decodeErrorFrame(f, i), ErrorDecodeStatus::Ok);
+    ASSERT_EQ(decodeErrorFrame(f, i), ErrorDecodeStatus::kOk);
     t.onErrorFrame(i);
   };
   feed(errFrame(CAN_ERR_CRTL, {0, CAN_ERR_CRTL_TX_WARNING, 0, 0, 0, 0, 0, 0}));
-  EXPECT_EQ(t.state(), BusState::ErrorWarning);
+  EXPECT_EQ(t.state(), BusState::kErrorWarning);
   feed(errFrame(CAN_ERR_CRTL, {0, CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_RX_WARNING, 0, 0, 0, 0, 0, 0}));
-  EXPECT_EQ(t.state(), BusState::ErrorPassive);
+  EXPECT_EQ(t.state(), BusState::kErrorPassive);
   feed(errFrame(CAN_ERR_CRTL, {0, CAN_ERR_CRTL_ACTIVE, 0, 0, 0, 0, 0, 0}));
-  EXPECT_EQ(t.state(), BusState::ErrorActive);
+  EXPECT_EQ(t.state(), BusState::kErrorActive);
   feed(errFrame(CAN_ERR_BUSOFF, {}));
-  EXPECT_EQ(t.state(), BusState::BusOff);
+  EXPECT_EQ(t.state(), BusState::kBusOff);
   // A late warning frame must not hide the bus-off.
   feed(errFrame(CAN_ERR_CRTL, {0, CAN_ERR_CRTL_TX_WARNING, 0, 0, 0, 0, 0, 0}));
-  EXPECT_EQ(t.state(), BusState::BusOff);
+  EXPECT_EQ(t.state(), BusState::kBusOff);
   feed(errFrame(CAN_ERR_RESTARTED, {}));
-  EXPECT_EQ(t.state(), BusState::Restarted);
+  EXPECT_EQ(t.state(), BusState::kRestarted);
   EXPECT_EQ(t.busOffCount(), 1u);
   EXPECT_EQ(t.restartCount(), 1u);
   t.acknowledgeRestart();
-  EXPECT_EQ(t.state(), BusState::ErrorActive);
+  EXPECT_EQ(t.state(), BusState::kErrorActive);
   // Counters alone: 130 on rx is error-passive (>= 128).
   feed(errFrame(CAN_ERR_CNT, {0, 0, 0, 0, 0, 0, 3, 130}));
-  EXPECT_EQ(t.state(), BusState::ErrorPassive);
+  EXPECT_EQ(t.state(), BusState::kErrorPassive);
   EXPECT_EQ(t.errorFrameCount(), 7u);
 }
 
@@ -130,12 +130,12 @@ TEST(CanErrorFrame, StateTracking) {
 TEST(CanBitTime, ClassicFramesMatchHandCount) {
   // 11-bit id, 8 bytes: stuffable SOF..CRC = 1+11+1+1+1+4+64+15 = 98 bits, stuff floor(97/4) = 24,
   // + CRC delim 1 + ACK 1 + ACK delim 1 + EOF 7 + IFS 3 = 13 -> 135 (the classic textbook value).
-  EXPECT_EQ(frameBits(false, 8, FrameFormat::Classic, false).nominalBits, 135u);
-  EXPECT_EQ(frameBits(false, 8, FrameFormat::Classic, false).dataBits, 0u);
+  EXPECT_EQ(frameBits(false, 8, FrameFormat::kClassic, false).nominalBits, 135u);
+  EXPECT_EQ(frameBits(false, 8, FrameFormat::kClassic, false).dataBits, 0u);
   // 0 bytes (SYNC): 34 + floor(33/4) = 8 + 13 = 55.
-  EXPECT_EQ(frameBits(false, 0, FrameFormat::Classic, false).nominalBits, 55u);
+  EXPECT_EQ(frameBits(false, 0, FrameFormat::kClassic, false).nominalBits, 55u);
   // 29-bit id, 8 bytes: 1+11+1+1+18+1+2+4+64+15 = 118, stuff floor(117/4) = 29, + 13 -> 160.
-  EXPECT_EQ(frameBits(true, 8, FrameFormat::Classic, false).nominalBits, 160u);
+  EXPECT_EQ(frameBits(true, 8, FrameFormat::kClassic, false).nominalBits, 160u);
 }
 
 TEST(CanBitTime, FdFramesMatchHandCount) {
@@ -143,18 +143,18 @@ TEST(CanBitTime, FdFramesMatchHandCount) {
   // dynamic region 17 + ESI + DLC(4) + 96 = 118 bits -> floor(117/4) = 29 stuff bits, 4 of them in
   // the arbitration phase (floor(16/4)). Nominal: 17 + 4 + ACK + ACK delim + EOF 7 + IFS 3 = 33.
   // Data: ESI + DLC 4 + 96 + 25 stuff + stuff count 4 + CRC17 + 6 fixed stuff + CRC delim = 154.
-  FrameBits b = frameBits(false, 12, FrameFormat::Fd, true);
+  FrameBits b = frameBits(false, 12, FrameFormat::kFd, true);
   EXPECT_EQ(b.nominalBits, 33u);
   EXPECT_EQ(b.dataBits, 154u);
   // 33 bits at 1 Mbit/s = 33 us, 154 bits at 5 Mbit/s = 30.8 us.
   EXPECT_EQ(frameDuration(b, 1'000'000, 5'000'000).count(), 63'800);
   // 64 bytes: dynamic 534 -> 133 stuff (129 in data), CRC21 + 7 fixed stuff:
   // data = 5 + 512 + 129 + 4 + 21 + 7 + 1 = 679.
-  b = frameBits(false, 64, FrameFormat::Fd, true);
+  b = frameBits(false, 64, FrameFormat::kFd, true);
   EXPECT_EQ(b.nominalBits, 33u);
   EXPECT_EQ(b.dataBits, 679u);
   // Without BRS everything goes at the nominal rate.
-  b = frameBits(false, 64, FrameFormat::Fd, false);
+  b = frameBits(false, 64, FrameFormat::kFd, false);
   EXPECT_EQ(b.nominalBits, 712u);
   EXPECT_EQ(b.dataBits, 0u);
 }

@@ -12,7 +12,7 @@ TEST(CanSocketCan, OpenFailsClearlyWithoutKernelSupport) {
   std::string why;
   if (SocketCanBus::kernelSupportsCan(&why)) GTEST_SKIP() << "kernel supports AF_CAN; nothing to check here";
   BusConfig cfg;
-  cfg.kind = BusConfig::Kind::SocketCan;
+  cfg.kind = BusConfig::Kind::kSocketCan;
   cfg.name = "can0";
   try {
     auto bus = makeBus(cfg);
@@ -29,7 +29,7 @@ TEST(CanSocketCan, VcanLoopbackFdAndFilters) {
   std::string why;
   if (!SocketCanBus::kernelSupportsCan(&why)) GTEST_SKIP() << "no SocketCAN on this kernel: " << why;
   BusConfig cfg;
-  cfg.kind = BusConfig::Kind::SocketCan;
+  cfg.kind = BusConfig::Kind::kSocketCan;
   cfg.name = "vcan0";
   std::unique_ptr<CanBus> a, b;
   try {
@@ -41,13 +41,13 @@ TEST(CanSocketCan, VcanLoopbackFdAndFilters) {
   }
   canfd_frame f;
   const uint8_t p[12] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
-  ASSERT_EQ(buildFrame(0x182, false, p, FrameFormat::Fd, true, f), CanStatus::Ok);
-  ASSERT_EQ(a->send(f, FrameFormat::Fd), CanStatus::Ok);
-  ASSERT_EQ(buildFrame(0x181, false, p, FrameFormat::Fd, true, f), CanStatus::Ok);
-  ASSERT_EQ(a->send(f, FrameFormat::Fd), CanStatus::Ok);
+  ASSERT_EQ(buildFrame(0x182, false, p, FrameFormat::kFd, true, f), CanStatus::kOk);
+  ASSERT_EQ(a->send(f, FrameFormat::kFd), CanStatus::kOk);
+  ASSERT_EQ(buildFrame(0x181, false, p, FrameFormat::kFd, true, f), CanStatus::kOk);
+  ASSERT_EQ(a->send(f, FrameFormat::kFd), CanStatus::kOk);
   RxFrame rx;
-  ASSERT_EQ(b->receive(rx, std::chrono::milliseconds(200)), CanStatus::Ok);
+  ASSERT_EQ(b->receive(rx, std::chrono::milliseconds(200)), CanStatus::kOk);
   EXPECT_EQ(rx.id(), 0x181u);  // 0x182 filtered by the kernel
-  EXPECT_EQ(rx.format, FrameFormat::Fd);
+  EXPECT_EQ(rx.format, FrameFormat::kFd);
   EXPECT_EQ(rx.frame.len, 12);
 }

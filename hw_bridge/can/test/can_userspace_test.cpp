@@ -25,7 +25,7 @@ std::string uniqueName(const char* tag) {
 
 BusConfig cfgFor(const std::string& name, bool hub) {
   BusConfig c;
-  c.kind = BusConfig::Kind::UserSpace;
+  c.kind = BusConfig::Kind::kUserSpace;
   c.name = name;
   c.startHub = hub;
   c.nominalBitrate = 1'000'000;
@@ -37,8 +37,8 @@ canfd_frame frameWith(canid_t id, std::size_t len, uint8_t seed, FrameFormat fmt
   uint8_t p[64];
   for (std::size_t i = 0; i < len; ++i) p[i] = static_cast<uint8_t>(seed + i);
   canfd_frame f;
-  EXPECT_EQ(buildFrame(id, false, std::span<const uint8_t>(p, len), fmt, fmt == FrameFormat::Fd, f),
-            CanStatus::Ok);
+  EXPECT_EQ(buildFrame(id, false, std::span<const uint8_t>(p, len), fmt, fmt == FrameFormat::kFd, f),
+            CanStatus::kOk);
   return f;
 }
 
@@ -66,7 +66,7 @@ void waitForClients(CanBus& hubOwner, std::size_t n) {
 std::vector<RxFrame> receiveN(CanBus& bus, std::size_t count) {
   std::vector<RxFrame> out;
   RxFrame rx;
-  while (out.size() < count && bus.receive(rx, 2s) == CanStatus::Ok) out.push_back(rx);
+  while (out.size() < count && bus.receive(rx, 2s) == CanStatus::kOk) out.push_back(rx);
   return out;
 }
 
@@ -84,54 +84,54 @@ TEST(CanUserSpace, TwoProcessesKeepFrameBoundariesBothWays) {
     RxFrame hs;
     bool go = false;
     for (int i = 0; i < 1000 && !go; ++i) {
-      bus->send(frameWith(0x7E5, 0, 0, FrameFormat::Classic), FrameFormat::Classic);
-      go = bus->receive(hs, 5ms) == CanStatus::Ok && hs.id() == 0x7E6;
+      bus->send(frameWith(0x7E5, 0, 0, FrameFormat::kClassic), FrameFormat::kClassic);
+      go = bus->receive(hs, 5ms) == CanStatus::kOk && hs.id() == 0x7E6;
     }
     if (!go) ::_exit(9);
     // Three different sizes back to back: classic 3 bytes, FD 12, FD 64.
-    if (bus->send(frameWith(0x181, 3, 1, FrameFormat::Classic), FrameFormat::Classic) != CanStatus::Ok)
+    if (bus->send(frameWith(0x181, 3, 1, FrameFormat::kClassic), FrameFormat::kClassic) != CanStatus::kOk)
       ::_exit(11);
-    if (bus->send(frameWith(0x281, 12, 2, FrameFormat::Fd), FrameFormat::Fd) != CanStatus::Ok) ::_exit(12);
-    if (bus->send(frameWith(0x381, 64, 3, FrameFormat::Fd), FrameFormat::Fd) != CanStatus::Ok) ::_exit(13);
+    if (bus->send(frameWith(0x281, 12, 2, FrameFormat::kFd), FrameFormat::kFd) != CanStatus::kOk) ::_exit(12);
+    if (bus->send(frameWith(0x381, 64, 3, FrameFormat::kFd), FrameFormat::kFd) != CanStatus::kOk) ::_exit(13);
     RxFrame rx;
-    if (bus->receive(rx, 5s) != CanStatus::Ok) ::_exit(14);
-    if (rx.id() != 0x201 || rx.frame.len != 20 || rx.format != FrameFormat::Fd || rx.frame.data[19] != 9 + 19)
+    if (bus->receive(rx, 5s) != CanStatus::kOk) ::_exit(14);
+    if (rx.id() != 0x201 || rx.frame.len != 20 || rx.format != FrameFormat::kFd || rx.frame.data[19] != 9 + 19)
       ::_exit(15);
     // Ask the hub (in the other process) to go bus-off.
     HubControlMessage m;
-    m.op = HubControlMessage::SetBusOff;
+    m.op = HubControlMessage::kSetBusOff;
     m.arg = 1;
-    if (static_cast<UserSpaceBus&>(*bus).sendHubControl(m) != CanStatus::Ok) ::_exit(16);
-    if (bus->receive(rx, 5s) != CanStatus::Ok || !rx.isError() || bus->state() != BusState::BusOff)
+    if (static_cast<UserSpaceBus&>(*bus).sendHubControl(m) != CanStatus::kOk) ::_exit(16);
+    if (bus->receive(rx, 5s) != CanStatus::kOk || !rx.isError() || bus->state() != BusState::kBusOff)
       ::_exit(17);
     ::_exit(0);
   }
   auto bus = makeBus(cfgFor(name, true));
   RxFrame hs;
-  ASSERT_EQ(bus->receive(hs, 10s), CanStatus::Ok);
+  ASSERT_EQ(bus->receive(hs, 10s), CanStatus::kOk);
   ASSERT_EQ(hs.id(), 0x7E5u);
-  ASSERT_EQ(bus->send(frameWith(0x7E6, 0, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
+  ASSERT_EQ(bus->send(frameWith(0x7E6, 0, 0, FrameFormat::kClassic), FrameFormat::kClassic), CanStatus::kOk);
   std::vector<RxFrame> got;
-  while (got.size() < 3 && bus->receive(hs, 5s) == CanStatus::Ok)
+  while (got.size() < 3 && bus->receive(hs, 5s) == CanStatus::kOk)
     if (hs.id() != 0x7E5) got.push_back(hs);
   ASSERT_EQ(got.size(), 3u);
   EXPECT_EQ(got[0].id(), 0x181u);
-  EXPECT_EQ(got[0].format, FrameFormat::Classic);
+  EXPECT_EQ(got[0].format, FrameFormat::kClassic);
   EXPECT_EQ(got[0].frame.len, 3);
   EXPECT_EQ(got[0].frame.data[2], 3);
   EXPECT_EQ(got[1].id(), 0x281u);
-  EXPECT_EQ(got[1].format, FrameFormat::Fd);
+  EXPECT_EQ(got[1].format, FrameFormat::kFd);
   EXPECT_EQ(got[1].frame.len, 12);
   EXPECT_EQ(got[1].frame.data[11], 2 + 11);
   EXPECT_EQ(got[2].frame.len, 64);
   EXPECT_EQ(got[2].frame.data[63], 3 + 63);
-  ASSERT_EQ(bus->send(frameWith(0x201, 20, 9, FrameFormat::Fd), FrameFormat::Fd), CanStatus::Ok);
+  ASSERT_EQ(bus->send(frameWith(0x201, 20, 9, FrameFormat::kFd), FrameFormat::kFd), CanStatus::kOk);
   RxFrame rx;
-  ASSERT_EQ(bus->receive(rx, 5s), CanStatus::Ok);
+  ASSERT_EQ(bus->receive(rx, 5s), CanStatus::kOk);
   EXPECT_TRUE(rx.isError());
   EXPECT_EQ(rx.frame.can_id & CAN_ERR_BUSOFF, static_cast<canid_t>(CAN_ERR_BUSOFF));
-  EXPECT_EQ(bus->state(), BusState::BusOff);
-  EXPECT_EQ(bus->send(frameWith(0x201, 4, 0, FrameFormat::Fd), FrameFormat::Fd), CanStatus::BusOff);
+  EXPECT_EQ(bus->state(), BusState::kBusOff);
+  EXPECT_EQ(bus->send(frameWith(0x201, 4, 0, FrameFormat::kFd), FrameFormat::kFd), CanStatus::kBusOff);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status));
@@ -144,13 +144,13 @@ TEST(CanUserSpace, BroadcastToAllOthersNotToSender) {
   auto b = makeBus(cfgFor(name, false));
   auto c = makeBus(cfgFor(name, false));
   waitForClients(*a, 3);
-  ASSERT_EQ(a->send(frameWith(0x100, 8, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
+  ASSERT_EQ(a->send(frameWith(0x100, 8, 0, FrameFormat::kClassic), FrameFormat::kClassic), CanStatus::kOk);
   RxFrame rx;
-  ASSERT_EQ(b->receive(rx, 2s), CanStatus::Ok);
+  ASSERT_EQ(b->receive(rx, 2s), CanStatus::kOk);
   EXPECT_EQ(rx.id(), 0x100u);
-  ASSERT_EQ(c->receive(rx, 2s), CanStatus::Ok);
+  ASSERT_EQ(c->receive(rx, 2s), CanStatus::kOk);
   EXPECT_EQ(rx.id(), 0x100u);
-  EXPECT_EQ(a->receive(rx, 50ms), CanStatus::Timeout);
+  EXPECT_EQ(a->receive(rx, 50ms), CanStatus::kTimeout);
 }
 
 TEST(CanUserSpace, BusTimeAccountingFollowsBitTimeModel) {
@@ -160,8 +160,8 @@ TEST(CanUserSpace, BusTimeAccountingFollowsBitTimeModel) {
   waitForClients(*a, 2);
   constexpr int kFrames = 20;
   for (int i = 0; i < kFrames; ++i)
-    ASSERT_EQ(a->send(frameWith(0x181, 12, static_cast<uint8_t>(i), FrameFormat::Fd), FrameFormat::Fd),
-              CanStatus::Ok);
+    ASSERT_EQ(a->send(frameWith(0x181, 12, static_cast<uint8_t>(i), FrameFormat::kFd), FrameFormat::kFd),
+              CanStatus::kOk);
   auto got = receiveN(*b, kFrames);
   ASSERT_EQ(got.size(), static_cast<std::size_t>(kFrames));
   for (int i = 0; i < kFrames; ++i) EXPECT_EQ(got[i].frame.data[0], i) << "order kept";
@@ -184,11 +184,11 @@ TEST(CanUserSpace, DropEveryNthIsExact) {
   waitForClients(*a, 2);
   for (int i = 1; i <= 31; ++i)  // frame 31 is not a multiple of 3: it ends the run
     ASSERT_EQ(
-        a->send(frameWith(0x181, 1, static_cast<uint8_t>(i), FrameFormat::Classic), FrameFormat::Classic),
-        CanStatus::Ok);
+        a->send(frameWith(0x181, 1, static_cast<uint8_t>(i), FrameFormat::kClassic), FrameFormat::kClassic),
+        CanStatus::kOk);
   std::vector<int> seen;
   RxFrame rx;
-  while (b->receive(rx, 2s) == CanStatus::Ok) {
+  while (b->receive(rx, 2s) == CanStatus::kOk) {
     seen.push_back(rx.frame.data[0]);
     if (rx.frame.data[0] == 31) break;
   }
@@ -210,8 +210,8 @@ TEST(CanUserSpace, RandomDropIsDeterministicPerSeed) {
     waitForClients(*a, 2);
     for (int i = 0; i < 100; ++i)
       EXPECT_EQ(
-          a->send(frameWith(0x181, 1, static_cast<uint8_t>(i), FrameFormat::Classic), FrameFormat::Classic),
-          CanStatus::Ok);
+          a->send(frameWith(0x181, 1, static_cast<uint8_t>(i), FrameFormat::kClassic), FrameFormat::kClassic),
+          CanStatus::kOk);
     // Wait (bounded) until the hub has put all 100 frames on the bus and delivered or dropped each,
     // then collect exactly the delivered ones: no timing assumption.
     UserSpaceBusHub& hub = *static_cast<UserSpaceBus&>(*a).hub();
@@ -224,7 +224,7 @@ TEST(CanUserSpace, RandomDropIsDeterministicPerSeed) {
     EXPECT_EQ(st.framesDelivered + st.framesDropped, 100u);
     std::vector<int> seen;
     RxFrame rx;
-    while (seen.size() < st.framesDelivered && b->receive(rx, 5s) == CanStatus::Ok)
+    while (seen.size() < st.framesDelivered && b->receive(rx, 5s) == CanStatus::kOk)
       seen.push_back(rx.frame.data[0]);
     return seen;
   };
@@ -247,28 +247,28 @@ TEST(CanUserSpace, InjectedErrorFramesAndBusOffRecovery) {
   const uint8_t passive[CAN_ERR_DLC] = {0, CAN_ERR_CRTL_TX_PASSIVE, 0, 0, 0, 0, 130, 0};
   hub.injectErrorFrame(CAN_ERR_CRTL | CAN_ERR_CNT, passive);
   RxFrame rx;
-  ASSERT_EQ(a->receive(rx, 2s), CanStatus::Ok);
+  ASSERT_EQ(a->receive(rx, 2s), CanStatus::kOk);
   ASSERT_TRUE(rx.isError());
-  EXPECT_EQ(a->state(), BusState::ErrorPassive);
+  EXPECT_EQ(a->state(), BusState::kErrorPassive);
 
   hub.setBusOff(true);
-  ASSERT_EQ(a->receive(rx, 2s), CanStatus::Ok);
-  EXPECT_EQ(a->state(), BusState::BusOff);
+  ASSERT_EQ(a->receive(rx, 2s), CanStatus::kOk);
+  EXPECT_EQ(a->state(), BusState::kBusOff);
   // b did not see the error frame (mask 0) so it still sends; the hub refuses while bus-off.
-  ASSERT_EQ(b->send(frameWith(0x181, 2, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
-  EXPECT_EQ(a->receive(rx, 100ms), CanStatus::Timeout);
+  ASSERT_EQ(b->send(frameWith(0x181, 2, 0, FrameFormat::kClassic), FrameFormat::kClassic), CanStatus::kOk);
+  EXPECT_EQ(a->receive(rx, 100ms), CanStatus::kTimeout);
   EXPECT_EQ(hub.stats().framesRefusedBusOff, 1u);
   // b's mask discards the two error frames (passive, bus-off) when it reads the medium.
-  EXPECT_EQ(b->receive(rx, 100ms), CanStatus::Timeout);
+  EXPECT_EQ(b->receive(rx, 100ms), CanStatus::kTimeout);
   EXPECT_EQ(b->counters().rxErrorFrames, 0u);
   EXPECT_EQ(b->counters().rxFiltered, 2u);
-  EXPECT_EQ(b->state(), BusState::ErrorActive) << "masked error classes are invisible, as with SocketCAN";
+  EXPECT_EQ(b->state(), BusState::kErrorActive) << "masked error classes are invisible, as with SocketCAN";
 
   hub.setBusOff(false);
-  ASSERT_EQ(a->receive(rx, 2s), CanStatus::Ok);
-  EXPECT_EQ(a->state(), BusState::Restarted);
-  ASSERT_EQ(b->send(frameWith(0x182, 2, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
-  ASSERT_EQ(a->receive(rx, 2s), CanStatus::Ok);
+  ASSERT_EQ(a->receive(rx, 2s), CanStatus::kOk);
+  EXPECT_EQ(a->state(), BusState::kRestarted);
+  ASSERT_EQ(b->send(frameWith(0x182, 2, 0, FrameFormat::kClassic), FrameFormat::kClassic), CanStatus::kOk);
+  ASSERT_EQ(a->receive(rx, 2s), CanStatus::kOk);
   EXPECT_EQ(rx.id(), 0x182u);
 }
 
@@ -279,10 +279,10 @@ TEST(CanUserSpace, FiltersApplyOnEndpoint) {
   fc.filters = {can_filter{0x181, CAN_SFF_MASK}};
   auto b = makeBus(fc);
   waitForClients(*a, 2);
-  ASSERT_EQ(a->send(frameWith(0x182, 1, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
-  ASSERT_EQ(a->send(frameWith(0x181, 1, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
+  ASSERT_EQ(a->send(frameWith(0x182, 1, 0, FrameFormat::kClassic), FrameFormat::kClassic), CanStatus::kOk);
+  ASSERT_EQ(a->send(frameWith(0x181, 1, 0, FrameFormat::kClassic), FrameFormat::kClassic), CanStatus::kOk);
   RxFrame rx;
-  ASSERT_EQ(b->receive(rx, 2s), CanStatus::Ok);
+  ASSERT_EQ(b->receive(rx, 2s), CanStatus::kOk);
   EXPECT_EQ(rx.id(), 0x181u);
   EXPECT_EQ(b->counters().rxFiltered, 1u);
 }
@@ -306,24 +306,24 @@ TEST(CanMemoryBus, BroadcastBusOffAndFilters) {
   auto c = m->attach("c");
   c->setFilters({can_filter{0x200, 0x700}}, 0);
   RxFrame rx;
-  ASSERT_EQ(a->send(frameWith(0x181, 12, 1, FrameFormat::Fd), FrameFormat::Fd), CanStatus::Ok);
-  ASSERT_EQ(b->receive(rx, 0ms), CanStatus::Ok);
+  ASSERT_EQ(a->send(frameWith(0x181, 12, 1, FrameFormat::kFd), FrameFormat::kFd), CanStatus::kOk);
+  ASSERT_EQ(b->receive(rx, 0ms), CanStatus::kOk);
   EXPECT_EQ(rx.frame.len, 12);
-  EXPECT_EQ(a->receive(rx, 0ms), CanStatus::Timeout) << "not delivered to the sender";
-  EXPECT_EQ(c->receive(rx, 0ms), CanStatus::Timeout) << "0x181 filtered";
+  EXPECT_EQ(a->receive(rx, 0ms), CanStatus::kTimeout) << "not delivered to the sender";
+  EXPECT_EQ(c->receive(rx, 0ms), CanStatus::kTimeout) << "0x181 filtered";
   for (int i = 0; i < 6; ++i)
-    a->send(frameWith(0x201, 1, static_cast<uint8_t>(i), FrameFormat::Classic), FrameFormat::Classic);
+    a->send(frameWith(0x201, 1, static_cast<uint8_t>(i), FrameFormat::kClassic), FrameFormat::kClassic);
   int got = 0;
-  while (c->receive(rx, 0ms) == CanStatus::Ok) ++got;
+  while (c->receive(rx, 0ms) == CanStatus::kOk) ++got;
   EXPECT_EQ(got, 4) << "bounded queue of 4 keeps the first 4";
-  while (b->receive(rx, 0ms) == CanStatus::Ok) {  // b's queue is full of 0x201 frames
+  while (b->receive(rx, 0ms) == CanStatus::kOk) {  // b's queue is full of 0x201 frames
   }
   m->setBusOff(true);
-  ASSERT_EQ(b->receive(rx, 0ms), CanStatus::Ok);
+  ASSERT_EQ(b->receive(rx, 0ms), CanStatus::kOk);
   EXPECT_TRUE(rx.isError());
-  EXPECT_EQ(b->state(), BusState::BusOff);
-  EXPECT_EQ(b->send(frameWith(0x100, 1, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::BusOff);
-  EXPECT_EQ(c->send(frameWith(0x100, 1, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::BusOff)
+  EXPECT_EQ(b->state(), BusState::kBusOff);
+  EXPECT_EQ(b->send(frameWith(0x100, 1, 0, FrameFormat::kClassic), FrameFormat::kClassic), CanStatus::kBusOff);
+  EXPECT_EQ(c->send(frameWith(0x100, 1, 0, FrameFormat::kClassic), FrameFormat::kClassic), CanStatus::kBusOff)
       << "the medium refuses even for endpoints that masked the error frame";
 }
 
@@ -339,9 +339,9 @@ TEST(CanUserSpace, RunDirSocketPath) {
     auto b = makeBus(cc);
     waitForClients(*a, 2);
     EXPECT_TRUE(std::filesystem::exists(std::string(tmpl) + "/rundir_bus.canbus"));
-    ASSERT_EQ(a->send(frameWith(0x123, 2, 7, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
+    ASSERT_EQ(a->send(frameWith(0x123, 2, 7, FrameFormat::kClassic), FrameFormat::kClassic), CanStatus::kOk);
     RxFrame rx;
-    ASSERT_EQ(b->receive(rx, 2s), CanStatus::Ok);
+    ASSERT_EQ(b->receive(rx, 2s), CanStatus::kOk);
     EXPECT_EQ(rx.id(), 0x123u);
   }
   EXPECT_FALSE(std::filesystem::exists(std::string(tmpl) + "/rundir_bus.canbus")) << "hub removes its socket";
@@ -359,9 +359,9 @@ TEST(CanUserSpace, ExtraDelayHoldsFramesBack) {
   auto b = makeBus(cc);
   waitForClients(*a, 2);
   const auto sent = std::chrono::steady_clock::now();
-  ASSERT_EQ(a->send(frameWith(0x181, 1, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
+  ASSERT_EQ(a->send(frameWith(0x181, 1, 0, FrameFormat::kClassic), FrameFormat::kClassic), CanStatus::kOk);
   RxFrame rx;
-  ASSERT_EQ(b->receive(rx, 5s), CanStatus::Ok);
+  ASSERT_EQ(b->receive(rx, 5s), CanStatus::kOk);
   EXPECT_GE(rx.stamp - sent, 300ms);
 }
 
@@ -376,13 +376,13 @@ TEST(CanUserSpace, DeliveryQuantumBatchesFramesAndNeverDeliversEarly) {
   cc.startHub = false;
   auto b = makeBus(cc);
   waitForClients(*a, 2);
-  ASSERT_EQ(a->send(frameWith(0x181, 8, 0, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
+  ASSERT_EQ(a->send(frameWith(0x181, 8, 0, FrameFormat::kClassic), FrameFormat::kClassic), CanStatus::kOk);
   RxFrame first, second, third;
-  ASSERT_EQ(b->receive(first, 5s), CanStatus::Ok);
-  ASSERT_EQ(a->send(frameWith(0x182, 8, 1, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
-  ASSERT_EQ(a->send(frameWith(0x183, 8, 2, FrameFormat::Classic), FrameFormat::Classic), CanStatus::Ok);
-  ASSERT_EQ(b->receive(second, 5s), CanStatus::Ok);
-  ASSERT_EQ(b->receive(third, 5s), CanStatus::Ok);
+  ASSERT_EQ(b->receive(first, 5s), CanStatus::kOk);
+  ASSERT_EQ(a->send(frameWith(0x182, 8, 1, FrameFormat::kClassic), FrameFormat::kClassic), CanStatus::kOk);
+  ASSERT_EQ(a->send(frameWith(0x183, 8, 2, FrameFormat::kClassic), FrameFormat::kClassic), CanStatus::kOk);
+  ASSERT_EQ(b->receive(second, 5s), CanStatus::kOk);
+  ASSERT_EQ(b->receive(third, 5s), CanStatus::kOk);
   EXPECT_EQ(second.frame.can_id, 0x182u);
   EXPECT_EQ(third.frame.can_id, 0x183u);
   EXPECT_GE(second.stamp - first.stamp, 250ms) << "delivered before the quantum ended";
@@ -406,9 +406,9 @@ TEST(CanUserSpace, EndpointQueuesFramesWhileTheHubIsNotReading) {
   const std::string name = uniqueName("stall");
   UserSpaceBusHub hub(cfgFor(name, false));  // not started: nobody reads the endpoint's socket
   UserSpaceBus ep(cfgFor(name, false));
-  const canfd_frame fr = frameWith(0x201, 8, 1, FrameFormat::Fd);
+  const canfd_frame fr = frameWith(0x201, 8, 1, FrameFormat::kFd);
   int sent = 0;
-  for (int i = 0; i < 1000 && ep.send(fr, FrameFormat::Fd) == CanStatus::Ok; ++i) ++sent;
+  for (int i = 0; i < 1000 && ep.send(fr, FrameFormat::kFd) == CanStatus::kOk; ++i) ++sent;
   EXPECT_EQ(sent, 1000);
   EXPECT_EQ(ep.counters().txWouldBlock, 0u);
 }

@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   toro::can::BusConfig cfg;
-  cfg.kind = toro::can::BusConfig::Kind::UserSpace;
+  cfg.kind = toro::can::BusConfig::Kind::kUserSpace;
   cfg.name = argv[1];
   for (int i = 2; i < argc; ++i) {
     const std::string flag = argv[i];

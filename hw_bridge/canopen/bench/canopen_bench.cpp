@@ -39,7 +39,7 @@ void BM_EncodeRpdosDecodeTpdos(benchmark::State& state) {
       t[i] = drives[i].scaling.torqueNm(p.torque);
       const double c = tau[i] > drives[i].torqueLimitNm ? drives[i].torqueLimitNm : tau[i];
       encodeRpdo(drives[i].nodeId, DriveRpdo{cw::kEnableOperationCmd, drives[i].scaling.torquePermille(c)},
-                 FrameFormat::Fd, rpdo[i]);
+                 FrameFormat::kFd, rpdo[i]);
     }
     benchmark::DoNotOptimize(rpdo.data());
     benchmark::DoNotOptimize(q.data());
@@ -71,22 +71,22 @@ void BM_MasterCycle(benchmark::State& state) {
     for (std::size_t b = 0; b < plan.buses.size(); ++b) {
       for (const auto& d : plan.buses[b].drives) {
         encodeTpdo(d.nodeId, DriveTpdo{0x1237, 100, -20, 17}, f);
-        peers[b]->send(f, FrameFormat::Fd);
+        peers[b]->send(f, FrameFormat::kFd);
       }
       for (const auto& s : plan.buses[b].sensors) {
-        if (s.type == SensorType::Imu) {
+        if (s.type == SensorType::kImu) {
           encodeImu(s.nodeId, ImuSample{}, imu);
-          peers[b]->send(imu, FrameFormat::Fd);
+          peers[b]->send(imu, FrameFormat::kFd);
         } else {
           encodeFt(s.nodeId, FtSample{}, ft);
-          peers[b]->send(ft, FrameFormat::Fd);
+          peers[b]->send(ft, FrameFormat::kFd);
         }
       }
     }
   };
   auto drain = [&] {
     for (auto& p : peers)
-      while (p->receive(sink, std::chrono::nanoseconds{0}) == toro::can::CanStatus::Ok) {
+      while (p->receive(sink, std::chrono::nanoseconds{0}) == toro::can::CanStatus::kOk) {
       }
   };
   for (auto _ : state) {
@@ -95,12 +95,12 @@ void BM_MasterCycle(benchmark::State& state) {
     if (now.time_since_epoch() % std::chrono::milliseconds(50) == std::chrono::milliseconds(0)) {
       for (std::size_t b = 0; b < plan.buses.size(); ++b) {
         for (const auto& d : plan.buses[b].drives) {
-          encodeHeartbeat(d.nodeId, NmtState::Operational, hb);
-          peers[b]->send(hb, FrameFormat::Classic);
+          encodeHeartbeat(d.nodeId, NmtState::kOperational, hb);
+          peers[b]->send(hb, FrameFormat::kClassic);
         }
         for (const auto& s : plan.buses[b].sensors) {
-          encodeHeartbeat(s.nodeId, NmtState::Operational, hb);
-          peers[b]->send(hb, FrameFormat::Classic);
+          encodeHeartbeat(s.nodeId, NmtState::kOperational, hb);
+          peers[b]->send(hb, FrameFormat::kClassic);
         }
       }
     }
@@ -110,7 +110,7 @@ void BM_MasterCycle(benchmark::State& state) {
     drain();
     state.ResumeTiming();
   }
-  state.counters["running"] = m.state() == MasterState::Running ? 1 : 0;
+  state.counters["running"] = m.state() == MasterState::kRunning ? 1 : 0;
 }
 BENCHMARK(BM_MasterCycle);
 

@@ -27,19 +27,19 @@ void checkDecoders(const canfd_frame& f) {
     require(std::memcmp(g.data, f.data, kTpdoLength) == 0);
     require(decodeStatusword(t.statusword) ==
                 decodeStatusword(encodeStatusword(decodeStatusword(t.statusword))) ||
-            decodeStatusword(t.statusword) == PowerState::Unknown);
+            decodeStatusword(t.statusword) == PowerState::kUnknown);
   }
   DriveRpdo r;
   if (decodeRpdo(f, r)) {
     canfd_frame g;
-    encodeRpdo(1, r, FrameFormat::Fd, g);
+    encodeRpdo(1, r, FrameFormat::kFd, g);
     require(std::memcmp(g.data, f.data, kRpdoLength) == 0);
   }
   for (bool fromServer : {false, true}) {
     const SdoMessage m = decodeSdo(f, fromServer);
-    if (m.kind == SdoMessage::Kind::Abort) require(sdoAbortDescription(m.abortCode) != nullptr);
+    if (m.kind == SdoMessage::Kind::kAbort) require(sdoAbortDescription(m.abortCode) != nullptr);
     if (m.expedited) require(m.size >= 1 && m.size <= 4);
-    if (m.kind == SdoMessage::Kind::UploadSegment || m.kind == SdoMessage::Kind::DownloadSegment)
+    if (m.kind == SdoMessage::Kind::kUploadSegment || m.kind == SdoMessage::Kind::kDownloadSegment)
       require(m.segmentLength <= 7);
   }
   Emergency e;
@@ -54,25 +54,25 @@ void checkDecoders(const canfd_frame& f) {
   NmtCommand cmd;
   if (decodeNmt(f, cmd, node)) require(node <= 127);
   toro::can::ErrorFrameInfo info;
-  if (toro::can::decodeErrorFrame(f, info) == toro::can::ErrorDecodeStatus::Ok) {
-    const toro::can::BusState s = toro::can::nextBusState(toro::can::BusState::ErrorActive, info);
-    require(static_cast<int>(s) <= static_cast<int>(toro::can::BusState::Restarted));
+  if (toro::can::decodeErrorFrame(f, info) == toro::can::ErrorDecodeStatus::kOk) {
+    const toro::can::BusState s = toro::can::nextBusState(toro::can::BusState::kErrorActive, info);
+    require(static_cast<int>(s) <= static_cast<int>(toro::can::BusState::kRestarted));
   }
   ImuSample imu;
   const SensorDecodeStatus is = decodeImu(f, imu);
-  if (is == SensorDecodeStatus::Ok) {
+  if (is == SensorDecodeStatus::kOk) {
     for (double q : imu.quaternion) require(std::isfinite(q) && std::fabs(q) <= 2.0 + 1e-9);
     canfd_frame g;
     encodeImu(1, imu, g);
     require(std::memcmp(g.data, f.data, kImuPdoLength) == 0);
   }
   FtSample ft;
-  if (decodeFt(f, ft) == SensorDecodeStatus::Ok) {
+  if (decodeFt(f, ft) == SensorDecodeStatus::kOk) {
     canfd_frame g;
     encodeFt(1, ft, g);
     require(std::memcmp(g.data, f.data, kFtPdoLength) == 0);
   }
-  (void)toro::can::frameBits(f, (f.flags & CANFD_FDF) ? FrameFormat::Fd : FrameFormat::Classic);
+  (void)toro::can::frameBits(f, (f.flags & CANFD_FDF) ? FrameFormat::kFd : FrameFormat::kClassic);
 }
 }  // namespace
 
@@ -83,7 +83,7 @@ int frameFuzzOne(const uint8_t* data, std::size_t size) {
   OutFrame out[8];
   auto now = Cia402Drive::Clock::time_point{} + std::chrono::seconds(1);
   drive.powerOn(now, out, 8);
-  CanSensorDevice imuDev(SensorDeviceConfig{.nodeId = 5, .type = SensorType::Imu});
+  CanSensorDevice imuDev(SensorDeviceConfig{.nodeId = 5, .type = SensorType::kImu});
   imuDev.powerOn(now, out, 8);
   std::size_t pos = 0;
   int records = 0;
@@ -101,7 +101,7 @@ int frameFuzzOne(const uint8_t* data, std::size_t size) {
     pos += avail;
     ++records;
     checkDecoders(f);
-    const FrameFormat fmt = (selector & 1) ? FrameFormat::Fd : FrameFormat::Classic;
+    const FrameFormat fmt = (selector & 1) ? FrameFormat::kFd : FrameFormat::kClassic;
     const std::size_t k = drive.onFrame(f, fmt, now, out, 8);
     require(k <= 8);
     for (std::size_t i = 0; i < k; ++i) require(out[i].frame.len <= CANFD_MAX_DLEN);
@@ -110,15 +110,15 @@ int frameFuzzOne(const uint8_t* data, std::size_t size) {
     require(drive.tick(now, out, 8) <= 8);
     const std::size_t ks = imuDev.onFrame(f, fmt, now, out, 8);
     require(ks <= 1);
-    if (ks == 1 && out[0].format == FrameFormat::Fd) {
+    if (ks == 1 && out[0].format == FrameFormat::kFd) {
       ImuSample back;
-      require(decodeImu(out[0].frame, back) != SensorDecodeStatus::BadLength);
+      require(decodeImu(out[0].frame, back) != SensorDecodeStatus::kBadLength);
     }
     const int16_t tq = drive.appliedTorquePermille();
     uint32_t maxT = 0;
     drive.readObject(0x6072, 0, maxT);
     require(tq <= static_cast<int32_t>(maxT) && tq >= -static_cast<int32_t>(maxT));
-    if (drive.powerState() != PowerState::OperationEnabled) require(tq == 0);
+    if (drive.powerState() != PowerState::kOperationEnabled) require(tq == 0);
   }
   return 0;
 }

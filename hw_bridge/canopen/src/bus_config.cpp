@@ -76,8 +76,8 @@ BusPlan parsePlan(const Param& root) {
   p.loadLimit = root.find("load_limit").numberOr(p.loadLimit, Range::closed(0.01, 1.0));
   if (const Param t = root.find("transport")) {
     p.transport =
-        t.choice<toro::can::BusConfig::Kind>({{"socketcan", toro::can::BusConfig::Kind::SocketCan},
-                                              {"userspace", toro::can::BusConfig::Kind::UserSpace}});
+        t.choice<toro::can::BusConfig::Kind>({{"socketcan", toro::can::BusConfig::Kind::kSocketCan},
+                                              {"userspace", toro::can::BusConfig::Kind::kUserSpace}});
   }
   if (const Param r = root.find("run_dir"); r && !r.isNull()) p.runDir = r.text();
   p.userspaceQuantumUs =
@@ -112,7 +112,7 @@ BusPlan parsePlan(const Param& root) {
     t.find("pdo_timeout_ms").fail("shorter than one cycle at rate_hz");
   if (const Param s = root.find("safe_state")) {
     p.safeState = s.choice<SafeStateMode>(
-        {{"damping", SafeStateMode::Damping}, {"quick_stop", SafeStateMode::QuickStop}});
+        {{"damping", SafeStateMode::kDamping}, {"quick_stop", SafeStateMode::kQuickStop}});
   }
   const DriveDefaults defaults = parseDefaults(root.find("drive_defaults"));
   const Param buses = root.at("buses");
@@ -149,7 +149,7 @@ BusPlan parsePlan(const Param& root) {
         SensorConfig sc;
         sc.name = item.at("name").nonEmptyText();
         sc.type =
-            item.at("type").choice<SensorType>({{"imu", SensorType::Imu}, {"ft", SensorType::ForceTorque}});
+            item.at("type").choice<SensorType>({{"imu", SensorType::kImu}, {"ft", SensorType::kForceTorque}});
         sc.nodeId = static_cast<uint8_t>(item.at("node_id").integer(1, 127));
         if (sc.nodeId == p.masterNodeId) item.at("node_id").fail("equals master_node_id");
         if (!nodes.insert(sc.nodeId).second)

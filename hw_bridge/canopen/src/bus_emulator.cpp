@@ -23,7 +23,7 @@ BusDeviceSet::BusDeviceSet(const BusPlan& plan, std::size_t busIndex) {
 
 void BusDeviceSet::emit(toro::can::CanBus& bus, const OutFrame* out, std::size_t n) noexcept {
   for (std::size_t i = 0; i < n; ++i)
-    if (bus.send(out[i].frame, out[i].format) != toro::can::CanStatus::Ok) ++sendFailures_;
+    if (bus.send(out[i].frame, out[i].format) != toro::can::CanStatus::kOk) ++sendFailures_;
 }
 
 void BusDeviceSet::powerOn(toro::can::CanBus& bus, Clock::time_point now) noexcept {
@@ -39,7 +39,7 @@ std::size_t BusDeviceSet::service(toro::can::CanBus& bus, Clock::time_point now,
   std::size_t processed = 0;
   const std::size_t budget = 64 * (drives_.size() + sensors_.size() + 1);
   std::chrono::nanoseconds timeout = wait;
-  while (processed < budget && bus.receive(rx, timeout) == toro::can::CanStatus::Ok) {
+  while (processed < budget && bus.receive(rx, timeout) == toro::can::CanStatus::kOk) {
     timeout = std::chrono::nanoseconds{0};
     ++processed;
     if (rx.isError()) continue;

@@ -23,20 +23,20 @@ std::vector<BusLoad> computeBusLoad(const BusPlan& plan) {
       nom += fb.nominalBits * perCycle;
       dat += fb.dataBits * perCycle;
     };
-    const FrameBits sync = frameBits(false, 0, FrameFormat::Classic, false);
-    const FrameBits rpdo = frameBits(false, kRpdoLength, FrameFormat::Fd, true);
-    const FrameBits tpdo = frameBits(false, kTpdoLength, FrameFormat::Fd, true);
-    const FrameBits imu = frameBits(false, kImuPdoLength, FrameFormat::Fd, true);
-    const FrameBits ft = frameBits(false, kFtPdoLength, FrameFormat::Fd, true);
+    const FrameBits sync = frameBits(false, 0, FrameFormat::kClassic, false);
+    const FrameBits rpdo = frameBits(false, kRpdoLength, FrameFormat::kFd, true);
+    const FrameBits tpdo = frameBits(false, kTpdoLength, FrameFormat::kFd, true);
+    const FrameBits imu = frameBits(false, kImuPdoLength, FrameFormat::kFd, true);
+    const FrameBits ft = frameBits(false, kFtPdoLength, FrameFormat::kFd, true);
     add(sync, 1);
     add(rpdo, static_cast<double>(b.drives.size()));
     add(tpdo, static_cast<double>(b.drives.size()));
     l.framesPerCycle = 1 + 2 * b.drives.size() + b.sensors.size();
-    for (const SensorConfig& s : b.sensors) add(s.type == SensorType::Imu ? imu : ft, 1);
+    for (const SensorConfig& s : b.sensors) add(s.type == SensorType::kImu ? imu : ft, 1);
     l.cyclicBitsNominal = nom;
     l.cyclicBitsData = dat;
     // Heartbeats: every device at drive_heartbeat_ms plus the master, amortised per cycle.
-    const FrameBits hb = frameBits(false, 1, FrameFormat::Classic, false);
+    const FrameBits hb = frameBits(false, 1, FrameFormat::kClassic, false);
     const double devices = static_cast<double>(b.drives.size() + b.sensors.size());
     const double cyclesPerDeviceHb = plan.driveHeartbeatMs * 1e3 / cycleUs;
     const double cyclesPerMasterHb = plan.masterHeartbeatMs * 1e3 / cycleUs;

@@ -23,13 +23,13 @@ constexpr uint8_t kScsUploadSegment = 0, kScsDownloadSegment = 1, kScsUploadInit
 
 const char* toString(NmtState s) noexcept {
   switch (s) {
-    case NmtState::BootUp:
+    case NmtState::kBootUp:
       return "boot-up";
-    case NmtState::Stopped:
+    case NmtState::kStopped:
       return "stopped";
-    case NmtState::Operational:
+    case NmtState::kOperational:
       return "operational";
-    case NmtState::PreOperational:
+    case NmtState::kPreOperational:
       return "pre-operational";
   }
   return "unknown";
@@ -107,51 +107,51 @@ bool decodeEmergency(const canfd_frame& f, Emergency& out) noexcept {
 
 const char* sdoAbortDescription(uint32_t code) noexcept {
   switch (static_cast<SdoAbortCode>(code)) {
-    case SdoAbortCode::ToggleBit:
+    case SdoAbortCode::kToggleBit:
       return "toggle bit not alternated";
-    case SdoAbortCode::Timeout:
+    case SdoAbortCode::kTimeout:
       return "SDO protocol timed out";
-    case SdoAbortCode::InvalidCommand:
+    case SdoAbortCode::kInvalidCommand:
       return "client/server command specifier not valid or unknown";
-    case SdoAbortCode::OutOfMemory:
+    case SdoAbortCode::kOutOfMemory:
       return "out of memory";
-    case SdoAbortCode::UnsupportedAccess:
+    case SdoAbortCode::kUnsupportedAccess:
       return "unsupported access to an object";
-    case SdoAbortCode::WriteOnly:
+    case SdoAbortCode::kWriteOnly:
       return "attempt to read a write only object";
-    case SdoAbortCode::ReadOnly:
+    case SdoAbortCode::kReadOnly:
       return "attempt to write a read only object";
-    case SdoAbortCode::NoObject:
+    case SdoAbortCode::kNoObject:
       return "object does not exist in the object dictionary";
-    case SdoAbortCode::NotMappable:
+    case SdoAbortCode::kNotMappable:
       return "object cannot be mapped to the PDO";
-    case SdoAbortCode::PdoLengthExceeded:
+    case SdoAbortCode::kPdoLengthExceeded:
       return "number and length of objects to be mapped would exceed PDO length";
-    case SdoAbortCode::ParameterIncompatible:
+    case SdoAbortCode::kParameterIncompatible:
       return "general parameter incompatibility";
-    case SdoAbortCode::HardwareError:
+    case SdoAbortCode::kHardwareError:
       return "access failed due to a hardware error";
-    case SdoAbortCode::LengthMismatch:
+    case SdoAbortCode::kLengthMismatch:
       return "data type does not match, length of service parameter does not match";
-    case SdoAbortCode::LengthTooHigh:
+    case SdoAbortCode::kLengthTooHigh:
       return "data type does not match, length of service parameter too high";
-    case SdoAbortCode::LengthTooLow:
+    case SdoAbortCode::kLengthTooLow:
       return "data type does not match, length of service parameter too low";
-    case SdoAbortCode::NoSubIndex:
+    case SdoAbortCode::kNoSubIndex:
       return "sub-index does not exist";
-    case SdoAbortCode::InvalidValue:
+    case SdoAbortCode::kInvalidValue:
       return "invalid value for parameter";
-    case SdoAbortCode::ValueTooHigh:
+    case SdoAbortCode::kValueTooHigh:
       return "value of parameter written too high";
-    case SdoAbortCode::ValueTooLow:
+    case SdoAbortCode::kValueTooLow:
       return "value of parameter written too low";
-    case SdoAbortCode::GeneralError:
+    case SdoAbortCode::kGeneralError:
       return "general error";
-    case SdoAbortCode::DataTransfer:
+    case SdoAbortCode::kDataTransfer:
       return "data cannot be transferred or stored to the application";
-    case SdoAbortCode::LocalControl:
+    case SdoAbortCode::kLocalControl:
       return "data cannot be transferred because of local control";
-    case SdoAbortCode::DeviceState:
+    case SdoAbortCode::kDeviceState:
       return "data cannot be transferred because of the present device state";
   }
   return "unknown SDO abort code";
@@ -175,7 +175,7 @@ SdoMessage decodeSdo(const canfd_frame& f, bool fromServer) noexcept {
   };
   if (cs == kCsAbort) {
     mux();
-    m.kind = SdoMessage::Kind::Abort;
+    m.kind = SdoMessage::Kind::kAbort;
     m.abortCode = getU32(f.data + 4);
     return m;
   }
@@ -183,7 +183,7 @@ SdoMessage decodeSdo(const canfd_frame& f, bool fromServer) noexcept {
     switch (cs) {
       case kCcsDownloadInitiate: {
         mux();
-        m.kind = SdoMessage::Kind::DownloadInitiate;
+        m.kind = SdoMessage::Kind::kDownloadInitiate;
         m.expedited = (c & 0x02) != 0;
         m.sizeIndicated = (c & 0x01) != 0;
         if (m.expedited) {
@@ -195,7 +195,7 @@ SdoMessage decodeSdo(const canfd_frame& f, bool fromServer) noexcept {
         return m;
       }
       case kCcsDownloadSegment:
-        m.kind = SdoMessage::Kind::DownloadSegment;
+        m.kind = SdoMessage::Kind::kDownloadSegment;
         m.toggle = (c & 0x10) != 0;
         m.segmentLength = static_cast<uint8_t>(7 - ((c >> 1) & 0x07));
         m.last = (c & 0x01) != 0;
@@ -203,10 +203,10 @@ SdoMessage decodeSdo(const canfd_frame& f, bool fromServer) noexcept {
         return m;
       case kCcsUploadInitiate:
         mux();
-        m.kind = SdoMessage::Kind::UploadInitiate;
+        m.kind = SdoMessage::Kind::kUploadInitiate;
         return m;
       case kCcsUploadSegment:
-        m.kind = SdoMessage::Kind::UploadSegmentRequest;
+        m.kind = SdoMessage::Kind::kUploadSegmentRequest;
         m.toggle = (c & 0x10) != 0;
         return m;
       default:
@@ -216,15 +216,15 @@ SdoMessage decodeSdo(const canfd_frame& f, bool fromServer) noexcept {
   switch (cs) {
     case kScsDownloadInitiate:
       mux();
-      m.kind = SdoMessage::Kind::DownloadInitiateAck;
+      m.kind = SdoMessage::Kind::kDownloadInitiateAck;
       return m;
     case kScsDownloadSegment:
-      m.kind = SdoMessage::Kind::DownloadSegmentAck;
+      m.kind = SdoMessage::Kind::kDownloadSegmentAck;
       m.toggle = (c & 0x10) != 0;
       return m;
     case kScsUploadInitiate:
       mux();
-      m.kind = SdoMessage::Kind::UploadInitiateResponse;
+      m.kind = SdoMessage::Kind::kUploadInitiateResponse;
       m.expedited = (c & 0x02) != 0;
       m.sizeIndicated = (c & 0x01) != 0;
       if (m.expedited) {
@@ -235,7 +235,7 @@ SdoMessage decodeSdo(const canfd_frame& f, bool fromServer) noexcept {
       }
       return m;
     case kScsUploadSegment:
-      m.kind = SdoMessage::Kind::UploadSegment;
+      m.kind = SdoMessage::Kind::kUploadSegment;
       m.toggle = (c & 0x10) != 0;
       m.segmentLength = static_cast<uint8_t>(7 - ((c >> 1) & 0x07));
       m.last = (c & 0x01) != 0;

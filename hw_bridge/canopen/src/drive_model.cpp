@@ -14,38 +14,38 @@ constexpr uint16_t kEmcyPdoLength = 0x8210;  // PDO not processed due to length 
 
 Cia402Drive::Cia402Drive(const DriveModelConfig& cfg) : cfg_(cfg) {
   const uint8_t n = cfg.nodeId;
-  add(0x1000, 0, 4, CONST, false, cfg.deviceType);
-  add(0x1001, 0, 1, RO, false, 0);
-  add(0x1008, 0, 0, CONST, false, 0);  // visible string, served by segmented upload
-  add(0x1016, 0, 1, CONST, false, 1);
-  add(0x1016, 1, 4, RW, false, 0);
-  add(0x1017, 0, 2, RW, false, 0);
-  add(0x1018, 0, 1, CONST, false, 2);
-  add(0x1018, 1, 4, CONST, false, cfg.vendorId);
-  add(0x1018, 2, 4, CONST, false, cfg.productCode);
-  add(0x1400, 0, 1, CONST, false, 2);
-  add(0x1400, 1, 4, RW, false, rpdoCobId(1, n));
-  add(0x1400, 2, 1, RW, false, 0xFF);
-  add(0x1600, 0, 1, RW, false, 0);
-  for (uint8_t s = 1; s <= 8; ++s) add(0x1600, s, 4, RW, false, 0);
-  add(0x1800, 0, 1, CONST, false, 2);
-  add(0x1800, 1, 4, RW, false, tpdoCobId(1, n) | kCobInvalid);
-  add(0x1800, 2, 1, RW, false, 0xFF);
-  add(0x1A00, 0, 1, RW, false, 0);
-  for (uint8_t s = 1; s <= 8; ++s) add(0x1A00, s, 4, RW, false, 0);
-  add(0x603F, 0, 2, RO, true, 0);
-  add(0x6040, 0, 2, RW, true, 0);
-  add(0x6041, 0, 2, RO, true, 0);
-  add(0x605A, 0, 2, RW, false, 2, true);  // quick stop option code: 2 = stop, then switch on disabled
-  add(0x6060, 0, 1, RW, true, 0, true);
-  add(0x6061, 0, 1, RO, true, 0, true);
-  add(0x6064, 0, 4, RO, true, 0, true);
-  add(0x606C, 0, 4, RO, true, 0, true);
-  add(0x6071, 0, 2, RW, true, 0, true);
-  add(0x6072, 0, 2, RW, true, 1000);
-  add(0x6076, 0, 4, RW, false, cfg.ratedTorqueMilliNm);
-  add(0x6077, 0, 2, RO, true, 0, true);
-  add(0x6502, 0, 4, CONST, false, 1u << 9);  // supported drive modes: cyclic synchronous torque only
+  add(0x1000, 0, 4, kConst, false, cfg.deviceType);
+  add(0x1001, 0, 1, kRo, false, 0);
+  add(0x1008, 0, 0, kConst, false, 0);  // visible string, served by segmented upload
+  add(0x1016, 0, 1, kConst, false, 1);
+  add(0x1016, 1, 4, kRw, false, 0);
+  add(0x1017, 0, 2, kRw, false, 0);
+  add(0x1018, 0, 1, kConst, false, 2);
+  add(0x1018, 1, 4, kConst, false, cfg.vendorId);
+  add(0x1018, 2, 4, kConst, false, cfg.productCode);
+  add(0x1400, 0, 1, kConst, false, 2);
+  add(0x1400, 1, 4, kRw, false, rpdoCobId(1, n));
+  add(0x1400, 2, 1, kRw, false, 0xFF);
+  add(0x1600, 0, 1, kRw, false, 0);
+  for (uint8_t s = 1; s <= 8; ++s) add(0x1600, s, 4, kRw, false, 0);
+  add(0x1800, 0, 1, kConst, false, 2);
+  add(0x1800, 1, 4, kRw, false, tpdoCobId(1, n) | kCobInvalid);
+  add(0x1800, 2, 1, kRw, false, 0xFF);
+  add(0x1A00, 0, 1, kRw, false, 0);
+  for (uint8_t s = 1; s <= 8; ++s) add(0x1A00, s, 4, kRw, false, 0);
+  add(0x603F, 0, 2, kRo, true, 0);
+  add(0x6040, 0, 2, kRw, true, 0);
+  add(0x6041, 0, 2, kRo, true, 0);
+  add(0x605A, 0, 2, kRw, false, 2, true);  // quick stop option code: 2 = stop, then switch on disabled
+  add(0x6060, 0, 1, kRw, true, 0, true);
+  add(0x6061, 0, 1, kRo, true, 0, true);
+  add(0x6064, 0, 4, kRo, true, 0, true);
+  add(0x606C, 0, 4, kRo, true, 0, true);
+  add(0x6071, 0, 2, kRw, true, 0, true);
+  add(0x6072, 0, 2, kRw, true, 1000);
+  add(0x6076, 0, 4, kRw, false, cfg.ratedTorqueMilliNm);
+  add(0x6077, 0, 2, kRo, true, 0, true);
+  add(0x6502, 0, 4, kConst, false, 1u << 9);  // supported drive modes: cyclic synchronous torque only
 }
 
 void Cia402Drive::add(uint16_t idx, uint8_t sub, uint8_t size, Access a, bool mappable, uint32_t v,
@@ -80,12 +80,12 @@ bool Cia402Drive::readObject(uint16_t index, uint8_t sub, uint32_t& v) const noe
 
 uint16_t Cia402Drive::statusword() const noexcept {
   uint16_t s = encodeStatusword(power_) | sw::kRemote;
-  if (power_ == PowerState::OperationEnabled) s |= sw::kTargetReached;
+  if (power_ == PowerState::kOperationEnabled) s |= sw::kTargetReached;
   return s;
 }
 
 int16_t Cia402Drive::appliedTorquePermille() const noexcept {
-  if (power_ != PowerState::OperationEnabled) return 0;
+  if (power_ != PowerState::kOperationEnabled) return 0;
   const int32_t t = static_cast<int16_t>(value(0x6071, 0));
   const int32_t maxT = static_cast<int32_t>(value(0x6072, 0) & 0xFFFF);
   return static_cast<int16_t>(t > maxT ? maxT : (t < -maxT ? -maxT : t));
@@ -103,7 +103,7 @@ void Cia402Drive::enterFault(uint16_t code) noexcept {
   emcyPending_ = true;
   setValue(0x603F, 0, code);
   setValue(0x1001, 0, 0x01);                                                  // generic error
-  if (power_ != PowerState::Fault) power_ = PowerState::FaultReactionActive;  // 13
+  if (power_ != PowerState::kFault) power_ = PowerState::kFaultReactionActive;  // 13
 }
 
 void Cia402Drive::injectFault(uint16_t errorCode) noexcept {
@@ -136,18 +136,18 @@ void Cia402Drive::resetApplication() noexcept {
   errorCode_ = 0;
   setValue(0x603F, 0, 0);
   setValue(0x1001, 0, 0);
-  power_ = PowerState::NotReadyToSwitchOn;
+  power_ = PowerState::kNotReadyToSwitchOn;
 }
 
 std::size_t Cia402Drive::powerOn(Clock::time_point now, OutFrame* out, std::size_t cap) noexcept {
   resetApplication();
   resetCommunication();
-  power_ = PowerState::SwitchOnDisabled;  // 0, 1: self-test done
-  nmt_ = NmtState::PreOperational;
+  power_ = PowerState::kSwitchOnDisabled;  // 0, 1: self-test done
+  nmt_ = NmtState::kPreOperational;
   lastHeartbeatSent_ = now;
   if (muted_ || cap == 0) return 0;
-  encodeHeartbeat(cfg_.nodeId, NmtState::BootUp, out[0].frame);
-  out[0].format = FrameFormat::Classic;
+  encodeHeartbeat(cfg_.nodeId, NmtState::kBootUp, out[0].frame);
+  out[0].format = FrameFormat::kClassic;
   return 1;
 }
 
@@ -155,26 +155,26 @@ uint32_t Cia402Drive::checkMappingWrite(uint16_t idx, uint8_t sub, uint32_t v) c
   const bool rx = idx == 0x1600;
   const uint32_t cob = value(rx ? 0x1400 : 0x1800, 1);
   // CiA 301 §7.5.2.36: mapping may only change while the PDO is invalid.
-  if (!(cob & kCobInvalid)) return static_cast<uint32_t>(SdoAbortCode::DeviceState);
+  if (!(cob & kCobInvalid)) return static_cast<uint32_t>(SdoAbortCode::kDeviceState);
   if (sub == 0) {
-    if (v > 8) return static_cast<uint32_t>(SdoAbortCode::ValueTooHigh);
+    if (v > 8) return static_cast<uint32_t>(SdoAbortCode::kValueTooHigh);
     uint32_t bits = 0;
     for (uint8_t s = 1; s <= v; ++s) {
       const uint32_t m = value(idx, s);
       const Entry* e = find(static_cast<uint16_t>(m >> 16), static_cast<uint8_t>(m >> 8));
       if (!e || !e->mappable || (m & 0xFF) != e->size * 8u)
-        return static_cast<uint32_t>(SdoAbortCode::NotMappable);
+        return static_cast<uint32_t>(SdoAbortCode::kNotMappable);
       bits += m & 0xFF;
     }
     const uint32_t maxBytes = cfg_.canFd ? 64 : 8;
-    if (bits > maxBytes * 8) return static_cast<uint32_t>(SdoAbortCode::PdoLengthExceeded);
+    if (bits > maxBytes * 8) return static_cast<uint32_t>(SdoAbortCode::kPdoLengthExceeded);
     return 0;
   }
-  if (value(idx, 0) != 0) return static_cast<uint32_t>(SdoAbortCode::DeviceState);  // sub0 must be 0 first
+  if (value(idx, 0) != 0) return static_cast<uint32_t>(SdoAbortCode::kDeviceState);  // sub0 must be 0 first
   const Entry* e = find(static_cast<uint16_t>(v >> 16), static_cast<uint8_t>(v >> 8));
-  if (!e) return static_cast<uint32_t>(SdoAbortCode::NoObject);
-  if (!e->mappable || (v & 0xFF) != e->size * 8u) return static_cast<uint32_t>(SdoAbortCode::NotMappable);
-  if (rx && e->access != RW) return static_cast<uint32_t>(SdoAbortCode::NotMappable);
+  if (!e) return static_cast<uint32_t>(SdoAbortCode::kNoObject);
+  if (!e->mappable || (v & 0xFF) != e->size * 8u) return static_cast<uint32_t>(SdoAbortCode::kNotMappable);
+  if (rx && e->access != kRw) return static_cast<uint32_t>(SdoAbortCode::kNotMappable);
   return 0;
 }
 
@@ -182,23 +182,23 @@ uint32_t Cia402Drive::writeObject(uint16_t idx, uint8_t sub, uint32_t v, uint8_t
   Entry* e = find(idx, sub);
   if (!e) {
     for (std::size_t i = 0; i < odCount_; ++i)
-      if (od_[i].index == idx) return static_cast<uint32_t>(SdoAbortCode::NoSubIndex);
-    return static_cast<uint32_t>(SdoAbortCode::NoObject);
+      if (od_[i].index == idx) return static_cast<uint32_t>(SdoAbortCode::kNoSubIndex);
+    return static_cast<uint32_t>(SdoAbortCode::kNoObject);
   }
-  if (e->access != RW) return static_cast<uint32_t>(SdoAbortCode::ReadOnly);
+  if (e->access != kRw) return static_cast<uint32_t>(SdoAbortCode::kReadOnly);
   if (size != 0 && size != e->size)
-    return static_cast<uint32_t>(size > e->size ? SdoAbortCode::LengthTooHigh : SdoAbortCode::LengthTooLow);
+    return static_cast<uint32_t>(size > e->size ? SdoAbortCode::kLengthTooHigh : SdoAbortCode::kLengthTooLow);
   if (e->size < 4) v &= (1u << (8 * e->size)) - 1u;
   switch (idx) {
     case 0x6060:
-      if (v != 10) return static_cast<uint32_t>(SdoAbortCode::InvalidValue);  // only CST supported
+      if (v != 10) return static_cast<uint32_t>(SdoAbortCode::kInvalidValue);  // only CST supported
       setValue(0x6061, 0, v);
       break;
     case 0x6072:
-      if (v > 32767) return static_cast<uint32_t>(SdoAbortCode::ValueTooHigh);
+      if (v > 32767) return static_cast<uint32_t>(SdoAbortCode::kValueTooHigh);
       break;
     case 0x605A:
-      if (v != 1 && v != 2 && v != 5 && v != 6) return static_cast<uint32_t>(SdoAbortCode::InvalidValue);
+      if (v != 1 && v != 2 && v != 5 && v != 6) return static_cast<uint32_t>(SdoAbortCode::kInvalidValue);
       break;
     case 0x1600:
     case 0x1A00:
@@ -208,16 +208,16 @@ uint32_t Cia402Drive::writeObject(uint16_t idx, uint8_t sub, uint32_t v, uint8_t
     case 0x1800:
       if (sub == 1) {
         if ((v & 0x1FFFF800u) != 0 || (v & 0x7FF) == 0)
-          return static_cast<uint32_t>(SdoAbortCode::InvalidValue);
+          return static_cast<uint32_t>(SdoAbortCode::kInvalidValue);
         // Changing the id of a valid PDO is not allowed (CiA 301): invalidate first.
         if (!(e->value & kCobInvalid) && !(v & kCobInvalid) && (v & 0x7FF) != (e->value & 0x7FF))
-          return static_cast<uint32_t>(SdoAbortCode::InvalidValue);
+          return static_cast<uint32_t>(SdoAbortCode::kInvalidValue);
       } else if (sub == 2 && v > 240 && v < 254) {
-        return static_cast<uint32_t>(SdoAbortCode::InvalidValue);
+        return static_cast<uint32_t>(SdoAbortCode::kInvalidValue);
       }
       break;
     case 0x1016:
-      if (((v >> 16) & 0xFF) > 127) return static_cast<uint32_t>(SdoAbortCode::InvalidValue);
+      if (((v >> 16) & 0xFF) > 127) return static_cast<uint32_t>(SdoAbortCode::kInvalidValue);
       consumerArmed_ = false;
       break;
     default:
@@ -230,7 +230,7 @@ uint32_t Cia402Drive::writeObject(uint16_t idx, uint8_t sub, uint32_t v, uint8_t
 std::size_t Cia402Drive::handleSdo(const canfd_frame& f, OutFrame* out, std::size_t cap) noexcept {
   if (cap == 0) return 0;
   const uint8_t n = cfg_.nodeId;
-  out[0].format = FrameFormat::Classic;
+  out[0].format = FrameFormat::kClassic;
   canfd_frame& r = out[0].frame;
   const SdoMessage m = decodeSdo(f, false);
   auto abort = [&](uint16_t idx, uint8_t sub, uint32_t code) {
@@ -239,22 +239,22 @@ std::size_t Cia402Drive::handleSdo(const canfd_frame& f, OutFrame* out, std::siz
     return std::size_t{1};
   };
   switch (m.kind) {
-    case SdoMessage::Kind::DownloadInitiate: {
+    case SdoMessage::Kind::kDownloadInitiate: {
       if (!m.expedited)
-        return abort(m.index, m.subIndex, static_cast<uint32_t>(SdoAbortCode::InvalidCommand));
+        return abort(m.index, m.subIndex, static_cast<uint32_t>(SdoAbortCode::kInvalidCommand));
       const uint32_t code =
           writeObject(m.index, m.subIndex, m.value(), m.sizeIndicated ? static_cast<uint8_t>(m.size) : 0);
       if (code) return abort(m.index, m.subIndex, code);
       encodeSdoDownloadAck(n, m.index, m.subIndex, r);
       return 1;
     }
-    case SdoMessage::Kind::UploadInitiate: {
+    case SdoMessage::Kind::kUploadInitiate: {
       const Entry* e = find(m.index, m.subIndex);
       if (!e) {
         for (std::size_t i = 0; i < odCount_; ++i)
           if (od_[i].index == m.index)
-            return abort(m.index, m.subIndex, static_cast<uint32_t>(SdoAbortCode::NoSubIndex));
-        return abort(m.index, m.subIndex, static_cast<uint32_t>(SdoAbortCode::NoObject));
+            return abort(m.index, m.subIndex, static_cast<uint32_t>(SdoAbortCode::kNoSubIndex));
+        return abort(m.index, m.subIndex, static_cast<uint32_t>(SdoAbortCode::kNoObject));
       }
       if (m.index == 0x1008) {
         segActive_ = true;
@@ -269,9 +269,9 @@ std::size_t Cia402Drive::handleSdo(const canfd_frame& f, OutFrame* out, std::siz
       encodeSdoUploadExpedited(n, m.index, m.subIndex, v, e->size, r);
       return 1;
     }
-    case SdoMessage::Kind::UploadSegmentRequest: {
-      if (!segActive_) return abort(0, 0, static_cast<uint32_t>(SdoAbortCode::InvalidCommand));
-      if (m.toggle != segToggle_) return abort(0x1008, 0, static_cast<uint32_t>(SdoAbortCode::ToggleBit));
+    case SdoMessage::Kind::kUploadSegmentRequest: {
+      if (!segActive_) return abort(0, 0, static_cast<uint32_t>(SdoAbortCode::kInvalidCommand));
+      if (m.toggle != segToggle_) return abort(0x1008, 0, static_cast<uint32_t>(SdoAbortCode::kToggleBit));
       const std::size_t left = cfg_.deviceName.size() - segOffset_;
       const uint8_t k = static_cast<uint8_t>(left > 7 ? 7 : left);
       const bool last = left <= 7;
@@ -282,13 +282,13 @@ std::size_t Cia402Drive::handleSdo(const canfd_frame& f, OutFrame* out, std::siz
       if (last) segActive_ = false;
       return 1;
     }
-    case SdoMessage::Kind::Abort:
+    case SdoMessage::Kind::kAbort:
       segActive_ = false;
       return 0;
-    case SdoMessage::Kind::DownloadSegment:
-    case SdoMessage::Kind::Invalid:
+    case SdoMessage::Kind::kDownloadSegment:
+    case SdoMessage::Kind::kInvalid:
     default:
-      return abort(m.index, m.subIndex, static_cast<uint32_t>(SdoAbortCode::InvalidCommand));
+      return abort(m.index, m.subIndex, static_cast<uint32_t>(SdoAbortCode::kInvalidCommand));
   }
 }
 
@@ -296,7 +296,7 @@ void Cia402Drive::applyControlword(uint16_t c) noexcept {
   setValue(0x6040, 0, c);
   const int16_t qsOption = static_cast<int16_t>(value(0x605A, 0));
   const PowerState next = nextPowerState(power_, c, prevControlword_, qsOption >= 5);
-  if (power_ == PowerState::Fault && next == PowerState::SwitchOnDisabled) {
+  if (power_ == PowerState::kFault && next == PowerState::kSwitchOnDisabled) {
     errorCode_ = 0;  // 15: fault reset clears the error and reports it with EMCY 0x0000
     setValue(0x603F, 0, 0);
     setValue(0x1001, 0, 0);
@@ -353,21 +353,21 @@ std::size_t Cia402Drive::emitPending(OutFrame* out, std::size_t cap) noexcept {
   e.errorCode = emcyCode_;
   e.errorRegister = static_cast<uint8_t>(value(0x1001, 0));
   encodeEmergency(e, out[0].frame);
-  out[0].format = FrameFormat::Classic;
+  out[0].format = FrameFormat::kClassic;
   return 1;
 }
 
 std::size_t Cia402Drive::handleSync(Clock::time_point, OutFrame* out, std::size_t cap) noexcept {
   ++syncCount_;
-  if (power_ == PowerState::FaultReactionActive) power_ = PowerState::Fault;  // 14
-  if (power_ == PowerState::QuickStopActive && static_cast<int16_t>(value(0x605A, 0)) < 5)
-    power_ = PowerState::SwitchOnDisabled;  // quick stop finished (option codes 1, 2)
+  if (power_ == PowerState::kFaultReactionActive) power_ = PowerState::kFault;  // 14
+  if (power_ == PowerState::kQuickStopActive && static_cast<int16_t>(value(0x605A, 0)) < 5)
+    power_ = PowerState::kSwitchOnDisabled;  // quick stop finished (option codes 1, 2)
   const uint32_t rxType = value(0x1400, 2);
   if (rpdoPending_ && rxType <= 240) commitRpdo();
   std::size_t n = emitPending(out, cap);
   const uint32_t cob = value(0x1800, 1);
   const uint32_t txType = value(0x1800, 2);
-  if (nmt_ != NmtState::Operational || (cob & kCobInvalid) || txType == 0 || txType > 240 || muted_) return n;
+  if (nmt_ != NmtState::kOperational || (cob & kCobInvalid) || txType == 0 || txType > 240 || muted_) return n;
   if (syncCount_ % txType != 0 || n >= cap) return n;
   OutFrame& o = out[n];
   std::memset(&o.frame, 0, sizeof(o.frame));
@@ -383,11 +383,11 @@ std::size_t Cia402Drive::handleSync(Clock::time_point, OutFrame* out, std::size_
     off += bytes;
   }
   if (off > 8) {
-    o.format = FrameFormat::Fd;
+    o.format = FrameFormat::kFd;
     o.frame.flags = CANFD_FDF | CANFD_BRS;
     o.frame.len = static_cast<uint8_t>(toro::can::fdPaddedLength(off));
   } else {
-    o.format = FrameFormat::Classic;
+    o.format = FrameFormat::kClassic;
     o.frame.len = static_cast<uint8_t>(off);
   }
   return n + 1;
@@ -404,23 +404,23 @@ std::size_t Cia402Drive::onFrame(const canfd_frame& f, FrameFormat fmt, Clock::t
     uint8_t node;
     if (!decodeNmt(f, cmd, node) || (node != 0 && node != cfg_.nodeId)) return n;
     switch (cmd) {
-      case NmtCommand::Start:
-        nmt_ = NmtState::Operational;
+      case NmtCommand::kStart:
+        nmt_ = NmtState::kOperational;
         break;
-      case NmtCommand::Stop:
-        nmt_ = NmtState::Stopped;
+      case NmtCommand::kStop:
+        nmt_ = NmtState::kStopped;
         break;
-      case NmtCommand::EnterPreOperational:
-        nmt_ = NmtState::PreOperational;
+      case NmtCommand::kEnterPreOperational:
+        nmt_ = NmtState::kPreOperational;
         break;
-      case NmtCommand::ResetNode:
+      case NmtCommand::kResetNode:
         return n + powerOn(now, out + n, cap - n);
-      case NmtCommand::ResetCommunication: {
+      case NmtCommand::kResetCommunication: {
         resetCommunication();
-        nmt_ = NmtState::PreOperational;
+        nmt_ = NmtState::kPreOperational;
         if (!muted_ && n < cap) {
-          encodeHeartbeat(cfg_.nodeId, NmtState::BootUp, out[n].frame);
-          out[n].format = FrameFormat::Classic;
+          encodeHeartbeat(cfg_.nodeId, NmtState::kBootUp, out[n].frame);
+          out[n].format = FrameFormat::kClassic;
           ++n;
         }
         break;
@@ -430,12 +430,12 @@ std::size_t Cia402Drive::onFrame(const canfd_frame& f, FrameFormat fmt, Clock::t
   }
   if (id == kSyncCobId && f.len <= 1) return n + handleSync(now, out + n, cap - n);
   if (id == sdoRxCobId(cfg_.nodeId)) {
-    if (nmt_ == NmtState::Stopped || nmt_ == NmtState::BootUp || muted_) return n;
+    if (nmt_ == NmtState::kStopped || nmt_ == NmtState::kBootUp || muted_) return n;
     return n + handleSdo(f, out + n, cap - n);
   }
   const uint32_t rxCob = value(0x1400, 1);
   if (!(rxCob & kCobInvalid) && id == (rxCob & 0x7FF)) {
-    if (nmt_ != NmtState::Operational) return n;
+    if (nmt_ != NmtState::kOperational) return n;
     receiveRpdo(f);
     if (value(0x1400, 2) >= 254 && rpdoPending_) commitRpdo();  // event-driven: act at once
     return n;
@@ -454,14 +454,14 @@ std::size_t Cia402Drive::onFrame(const canfd_frame& f, FrameFormat fmt, Clock::t
 
 std::size_t Cia402Drive::tick(Clock::time_point now, OutFrame* out, std::size_t cap) noexcept {
   std::size_t n = 0;
-  if (power_ == PowerState::FaultReactionActive) power_ = PowerState::Fault;  // 14: reaction done
+  if (power_ == PowerState::kFaultReactionActive) power_ = PowerState::kFault;  // 14: reaction done
   const uint32_t consumer = value(0x1016, 1);
   const uint32_t consumerMs = consumer & 0xFFFF;
   if (consumerArmed_ && consumerMs != 0 &&
       now - lastMasterHeartbeat_ > std::chrono::milliseconds(consumerMs)) {
     consumerArmed_ = false;
-    const bool powered = power_ == PowerState::SwitchedOn || power_ == PowerState::OperationEnabled ||
-                         power_ == PowerState::QuickStopActive;
+    const bool powered = power_ == PowerState::kSwitchedOn || power_ == PowerState::kOperationEnabled ||
+                         power_ == PowerState::kQuickStopActive;
     if (powered) {
       enterFault(kEmcyHeartbeat);  // 0x6007 abort connection option 1: fault
     } else {
@@ -475,7 +475,7 @@ std::size_t Cia402Drive::tick(Clock::time_point now, OutFrame* out, std::size_t 
     lastHeartbeatSent_ = now;
     if (!muted_ && n < cap) {
       encodeHeartbeat(cfg_.nodeId, nmt_, out[n].frame);
-      out[n].format = FrameFormat::Classic;
+      out[n].format = FrameFormat::kClassic;
       ++n;
     }
   }

@@ -15,15 +15,15 @@ using toro::can::FrameFormat;
 
 const char* toString(MasterState s) noexcept {
   switch (s) {
-    case MasterState::Unconfigured:
+    case MasterState::kUnconfigured:
       return "unconfigured";
-    case MasterState::Configured:
+    case MasterState::kConfigured:
       return "configured";
-    case MasterState::Enabling:
+    case MasterState::kEnabling:
       return "enabling";
-    case MasterState::Running:
+    case MasterState::kRunning:
       return "running";
-    case MasterState::Fault:
+    case MasterState::kFault:
       return "fault";
   }
   return "unknown";
@@ -31,17 +31,17 @@ const char* toString(MasterState s) noexcept {
 
 const char* toString(CommandStatus s) noexcept {
   switch (s) {
-    case CommandStatus::Ok:
+    case CommandStatus::kOk:
       return "ok";
-    case CommandStatus::Enabling:
+    case CommandStatus::kEnabling:
       return "enabling";
-    case CommandStatus::SafeState:
+    case CommandStatus::kSafeState:
       return "safe state";
-    case CommandStatus::RejectedNonFinite:
+    case CommandStatus::kRejectedNonFinite:
       return "rejected: non-finite torque";
-    case CommandStatus::RejectedSize:
+    case CommandStatus::kRejectedSize:
       return "rejected: wrong vector size";
-    case CommandStatus::NotStarted:
+    case CommandStatus::kNotStarted:
       return "not started";
   }
   return "unknown";
@@ -106,7 +106,7 @@ CanopenMaster::CanopenMaster(const BusPlan& plan, std::vector<std::unique_ptr<to
 }
 
 CanopenMaster::~CanopenMaster() {
-  if (state_ == MasterState::Enabling || state_ == MasterState::Running || state_ == MasterState::Fault)
+  if (state_ == MasterState::kEnabling || state_ == MasterState::kRunning || state_ == MasterState::kFault)
     shutdown();
 }
 
@@ -114,8 +114,8 @@ void CanopenMaster::configureBus(std::size_t b) {
   Bus& bus = buses_[b];
   const BusDescription& bd = plan_.buses[b];
   canfd_frame f;
-  encodeNmt(NmtCommand::EnterPreOperational, 0, f);
-  if (bus.bus->send(f, FrameFormat::Classic) != CanStatus::Ok)
+  encodeNmt(NmtCommand::kEnterPreOperational, 0, f);
+  if (bus.bus->send(f, FrameFormat::kClassic) != CanStatus::kOk)
     throw std::runtime_error("CAN bus '" + bd.name + "' (" + bd.interface +
                              "): cannot send NMT pre-operational");
   SdoClient sdo(*bus.bus, std::chrono::milliseconds(plan_.sdoTimeoutMs), plan_.sdoRetries);
@@ -189,13 +189,13 @@ void CanopenMaster::configureBus(std::size_t b) {
 
 void CanopenMaster::configure() {
   for (std::size_t b = 0; b < buses_.size(); ++b) configureBus(b);
-  state_ = MasterState::Configured;
+  state_ = MasterState::kConfigured;
 }
 
 void CanopenMaster::start(Clock::time_point now) noexcept {
   canfd_frame f;
-  encodeNmt(NmtCommand::Start, 0, f);
-  for (Bus& b : buses_) b.bus->send(f, FrameFormat::Classic);
+  encodeNmt(NmtCommand::kStart, 0, f);
+  for (Bus& b : buses_) b.bus->send(f, FrameFormat::kClassic);
   // Grace: supervision starts counting from now.
   for (Drive& d : drives_) {
     d.status.lastHeartbeat = now;
@@ -213,7 +213,7 @@ void CanopenMaster::start(Clock::time_point now) noexcept {
   firstFault_ = FaultRecord{};
   enableStart_ = now;
   lastMasterHeartbeat_ = now - std::chrono::milliseconds(plan_.masterHeartbeatMs);
-  state_ = MasterState::Enabling;
+  state_ = MasterState::kEnabling;
 }
 
 void CanopenMaster::beginStartHandshake(Clock::time_point now) noexcept {
@@ -229,9 +229,9 @@ void CanopenMaster::beginStartHandshake(Clock::time_point now) noexcept {
 
 bool CanopenMaster::nmtStateIsFault(NmtState s, bool operationalSeen, const StartHandshake& h,
                                     Clock::time_point now) noexcept {
-  if (s == NmtState::Operational) return false;
+  if (s == NmtState::kOperational) return false;
   // Produced before the device saw the NMT start: superviseStart() decides when that is too long.
-  if (s == NmtState::PreOperational && !operationalSeen &&
+  if (s == NmtState::kPreOperational && !operationalSeen &&
       (now - h.since <= hbTimeout_ || h.resends < kNmtStartResends)) {
     ++staleHeartbeats_;
     return false;
@@ -244,10 +244,10 @@ bool CanopenMaster::superviseStart(std::size_t bus, uint8_t node, NmtState nmt, 
   if (operationalSeen || now - h.since <= hbTimeout_) return false;
   if (h.resends >= kNmtStartResends) return true;
   // Silent since the start: heartbeat supervision latches it; otherwise the NMT start was lost.
-  if (!heartbeatSeen || nmt != NmtState::PreOperational) return false;
+  if (!heartbeatSeen || nmt != NmtState::kPreOperational) return false;
   canfd_frame f;
-  encodeNmt(NmtCommand::Start, node, f);
-  buses_[bus].bus->send(f, FrameFormat::Classic);
+  encodeNmt(NmtCommand::kStart, node, f);
+  buses_[bus].bus->send(f, FrameFormat::kClassic);
   h.since = now;
   ++h.resends;
   ++nmtStartResends_;
@@ -255,14 +255,14 @@ bool CanopenMaster::superviseStart(std::size_t bus, uint8_t node, NmtState nmt, 
 }
 
 void CanopenMaster::latch(uint32_t reasons, int bus, int joint, int sensor, Clock::time_point now) noexcept {
-  if (state_ != MasterState::Enabling && state_ != MasterState::Running && state_ != MasterState::Fault)
+  if (state_ != MasterState::kEnabling && state_ != MasterState::kRunning && state_ != MasterState::kFault)
     return;
   if (joint >= 0) drives_[static_cast<std::size_t>(joint)].status.faults |= reasons;
   if (sensor >= 0) sensors_[static_cast<std::size_t>(sensor)].status.faults |= reasons;
   if (bus >= 0 && joint < 0 && sensor < 0) buses_[static_cast<std::size_t>(bus)].faults |= reasons;
   if (firstFault_.reasons == 0) firstFault_ = FaultRecord{reasons, bus, joint, sensor, now};
   faults_ |= reasons;
-  state_ = MasterState::Fault;
+  state_ = MasterState::kFault;
 }
 
 void CanopenMaster::handleFrame(std::size_t b, const toro::can::RxFrame& rx, Clock::time_point now) noexcept {
@@ -270,7 +270,7 @@ void CanopenMaster::handleFrame(std::size_t b, const toro::can::RxFrame& rx, Clo
   const canid_t id = rx.id();
   if (id >= 0x800) return;
   const Bus& bus = buses_[b];
-  const bool supervising = state_ == MasterState::Enabling || state_ == MasterState::Running;
+  const bool supervising = state_ == MasterState::kEnabling || state_ == MasterState::kRunning;
   if (const int16_t j = bus.routeDrive[id]; j >= 0) {
     Drive& d = drives_[static_cast<std::size_t>(j)];
     DriveStatus& st = d.status;
@@ -310,7 +310,7 @@ void CanopenMaster::handleFrame(std::size_t b, const toro::can::RxFrame& rx, Clo
       st.lastHeartbeat = now;
       if (supervising && nmtStateIsFault(s, st.operationalSeen, d.start, now))
         latch(kFaultNmtState, static_cast<int>(b), j, -1, now);
-      if (s == NmtState::Operational && !st.operationalSeen) {
+      if (s == NmtState::kOperational && !st.operationalSeen) {
         st.operationalSeen = true;
         st.lastTpdo = now;  // PDO supervision starts when the device is operational
       }
@@ -321,8 +321,8 @@ void CanopenMaster::handleFrame(std::size_t b, const toro::can::RxFrame& rx, Clo
     Sensor& s = sensors_[static_cast<std::size_t>(k)];
     if (id == tpdoCobId(1, s.cfg.nodeId)) {
       const SensorDecodeStatus ds =
-          s.cfg.type == SensorType::Imu ? decodeImu(rx.frame, s.imu) : decodeFt(rx.frame, s.ft);
-      if (ds != SensorDecodeStatus::Ok) {
+          s.cfg.type == SensorType::kImu ? decodeImu(rx.frame, s.imu) : decodeFt(rx.frame, s.ft);
+      if (ds != SensorDecodeStatus::kOk) {
         ++s.status.badFrames;
         return;
       }
@@ -338,7 +338,7 @@ void CanopenMaster::handleFrame(std::size_t b, const toro::can::RxFrame& rx, Clo
         s.status.heartbeatSeen = true;
         if (supervising && nmtStateIsFault(st, s.status.operationalSeen, s.start, now))
           latch(kFaultNmtState, static_cast<int>(b), -1, k, now);
-        if (st == NmtState::Operational && !s.status.operationalSeen) {
+        if (st == NmtState::kOperational && !s.status.operationalSeen) {
           s.status.operationalSeen = true;
           s.status.lastPdo = now;
         }
@@ -354,26 +354,26 @@ void CanopenMaster::handleFrame(std::size_t b, const toro::can::RxFrame& rx, Clo
 }
 
 void CanopenMaster::poll(Clock::time_point now) noexcept {
-  if (state_ == MasterState::Unconfigured) return;
+  if (state_ == MasterState::kUnconfigured) return;
   for (uint8_t& f : feedback_.fresh) f = 0;
   toro::can::RxFrame rx;
   for (std::size_t b = 0; b < buses_.size(); ++b) {
     Bus& bus = buses_[b];
     for (std::size_t k = 0; k < bus.rxBudget; ++k) {
-      if (bus.bus->receive(rx, std::chrono::nanoseconds{0}) != CanStatus::Ok) break;
+      if (bus.bus->receive(rx, std::chrono::nanoseconds{0}) != CanStatus::kOk) break;
       handleFrame(b, rx, now);
     }
     const toro::can::BusState s = bus.bus->state();
-    if (s == toro::can::BusState::BusOff || s == toro::can::BusState::Restarted)
+    if (s == toro::can::BusState::kBusOff || s == toro::can::BusState::kRestarted)
       latch(kFaultBusOff, static_cast<int>(b), -1, -1, now);
   }
   supervise(now);
 }
 
 void CanopenMaster::supervise(Clock::time_point now) noexcept {
-  if (state_ != MasterState::Enabling && state_ != MasterState::Running && state_ != MasterState::Fault)
+  if (state_ != MasterState::kEnabling && state_ != MasterState::kRunning && state_ != MasterState::kFault)
     return;
-  const bool handshake = state_ != MasterState::Fault;
+  const bool handshake = state_ != MasterState::kFault;
   bool allEnabled = true;
   for (std::size_t j = 0; j < drives_.size(); ++j) {
     Drive& d = drives_[j];
@@ -387,13 +387,13 @@ void CanopenMaster::supervise(Clock::time_point now) noexcept {
     // enable timeout) supervise it instead.
     if (st.operationalSeen && now - st.lastTpdo > pdoTimeout_)
       latch(kFaultPdoTimeout, b, static_cast<int>(j), -1, now);
-    const bool faulted = st.power == PowerState::Fault || st.power == PowerState::FaultReactionActive;
+    const bool faulted = st.power == PowerState::kFault || st.power == PowerState::kFaultReactionActive;
     // While enabling, a drive still in Fault is being reset; once running any drop-out is a fault.
     // In Fault only real drive faults are added (safe-state outputs may disable healthy drives).
-    if ((state_ == MasterState::Running && (faulted || st.power != PowerState::OperationEnabled)) ||
-        (state_ == MasterState::Fault && faulted))
+    if ((state_ == MasterState::kRunning && (faulted || st.power != PowerState::kOperationEnabled)) ||
+        (state_ == MasterState::kFault && faulted))
       latch(kFaultDrive, b, static_cast<int>(j), -1, now);
-    allEnabled = allEnabled && st.power == PowerState::OperationEnabled;
+    allEnabled = allEnabled && st.power == PowerState::kOperationEnabled;
   }
   for (std::size_t k = 0; k < sensors_.size(); ++k) {
     Sensor& sn = sensors_[k];
@@ -406,43 +406,43 @@ void CanopenMaster::supervise(Clock::time_point now) noexcept {
     if (st.operationalSeen && now - st.lastPdo > pdoTimeout_)
       latch(kFaultPdoTimeout, b, -1, static_cast<int>(k), now);
   }
-  if (state_ == MasterState::Enabling) {
+  if (state_ == MasterState::kEnabling) {
     if (allEnabled)
-      state_ = MasterState::Running;
+      state_ = MasterState::kRunning;
     else if (now - enableStart_ > enableTimeout_)
       latch(kFaultEnableTimeout, -1, -1, -1, now);
   }
 }
 
 CommandStatus CanopenMaster::command(std::span<const double> tau, Clock::time_point now) noexcept {
-  if (state_ == MasterState::Unconfigured || state_ == MasterState::Configured)
-    return CommandStatus::NotStarted;
-  CommandStatus status = CommandStatus::Ok;
+  if (state_ == MasterState::kUnconfigured || state_ == MasterState::kConfigured)
+    return CommandStatus::kNotStarted;
+  CommandStatus status = CommandStatus::kOk;
   if (tau.size() != drives_.size()) {
-    status = CommandStatus::RejectedSize;
+    status = CommandStatus::kRejectedSize;
   } else {
     for (double t : tau)
       if (!std::isfinite(t)) {
-        status = CommandStatus::RejectedNonFinite;
+        status = CommandStatus::kRejectedNonFinite;
         break;
       }
   }
-  if (status != CommandStatus::Ok) ++rejectedCommands_;
-  if (status == CommandStatus::Ok && state_ == MasterState::Enabling) status = CommandStatus::Enabling;
-  if (status == CommandStatus::Ok && state_ == MasterState::Fault) status = CommandStatus::SafeState;
-  sendAll(now, status == CommandStatus::Ok, tau);
+  if (status != CommandStatus::kOk) ++rejectedCommands_;
+  if (status == CommandStatus::kOk && state_ == MasterState::kEnabling) status = CommandStatus::kEnabling;
+  if (status == CommandStatus::kOk && state_ == MasterState::kFault) status = CommandStatus::kSafeState;
+  sendAll(now, status == CommandStatus::kOk, tau);
   return status;
 }
 
 CommandStatus CanopenMaster::commandSafeState(Clock::time_point now) noexcept {
-  if (state_ == MasterState::Unconfigured || state_ == MasterState::Configured)
-    return CommandStatus::NotStarted;
+  if (state_ == MasterState::kUnconfigured || state_ == MasterState::kConfigured)
+    return CommandStatus::kNotStarted;
   sendAll(now, false, {});
-  return state_ == MasterState::Enabling ? CommandStatus::Enabling : CommandStatus::SafeState;
+  return state_ == MasterState::kEnabling ? CommandStatus::kEnabling : CommandStatus::kSafeState;
 }
 
 void CanopenMaster::sendAll(Clock::time_point now, bool useTau, std::span<const double> tau) noexcept {
-  const bool enabling = state_ == MasterState::Enabling;
+  const bool enabling = state_ == MasterState::kEnabling;
   canfd_frame f;
   for (std::size_t j = 0; j < drives_.size(); ++j) {
     Drive& d = drives_[j];
@@ -460,13 +460,13 @@ void CanopenMaster::sendAll(Clock::time_point now, bool useTau, std::span<const 
     } else if (enabling) {
       p.controlword = controlwordTowardEnabled(st.power, st.lastControlword);
       p.targetTorque = 0;
-    } else if (plan_.safeState == SafeStateMode::QuickStop && state_ == MasterState::Fault) {
+    } else if (plan_.safeState == SafeStateMode::kQuickStop && state_ == MasterState::kFault) {
       p.controlword = cw::kQuickStopCmd;
       p.targetTorque = 0;
-    } else if (plan_.safeState == SafeStateMode::QuickStop && st.power == PowerState::OperationEnabled) {
+    } else if (plan_.safeState == SafeStateMode::kQuickStop && st.power == PowerState::kOperationEnabled) {
       p.controlword = cw::kEnableOperationCmd;  // no fault: hold zero torque, stay enabled
       p.targetTorque = 0;
-    } else if (st.power == PowerState::OperationEnabled) {
+    } else if (st.power == PowerState::kOperationEnabled) {
       // Damping -kd * dq from the latest velocity; zero when that velocity is stale.
       double t = 0.0;
       if (now - st.lastTpdo <= pdoTimeout_) t = -d.cfg.dampingNmsPerRad * feedback_.velocity[j];
@@ -478,11 +478,11 @@ void CanopenMaster::sendAll(Clock::time_point now, bool useTau, std::span<const 
       p.controlword = cw::kDisableVoltage;  // never (re-)enable a drive while faulted
       p.targetTorque = 0;
     }
-    encodeRpdo(d.cfg.nodeId, p, FrameFormat::Fd, f);
-    const CanStatus s = buses_[d.bus].bus->send(f, FrameFormat::Fd);
-    if (s == CanStatus::BusOff)
+    encodeRpdo(d.cfg.nodeId, p, FrameFormat::kFd, f);
+    const CanStatus s = buses_[d.bus].bus->send(f, FrameFormat::kFd);
+    if (s == CanStatus::kBusOff)
       latch(kFaultBusOff, static_cast<int>(d.bus), -1, -1, now);
-    else if (s != CanStatus::Ok)
+    else if (s != CanStatus::kOk)
       latch(kFaultSendFailed, static_cast<int>(d.bus), static_cast<int>(j), -1, now);
     st.lastControlword = p.controlword;
     st.lastTargetPermille = p.targetTorque;
@@ -491,23 +491,23 @@ void CanopenMaster::sendAll(Clock::time_point now, bool useTau, std::span<const 
   if (hbDue) lastMasterHeartbeat_ = now;
   for (std::size_t b = 0; b < buses_.size(); ++b) {
     encodeSync(f);
-    const CanStatus s = buses_[b].bus->send(f, FrameFormat::Classic);
-    if (s == CanStatus::BusOff)
+    const CanStatus s = buses_[b].bus->send(f, FrameFormat::kClassic);
+    if (s == CanStatus::kBusOff)
       latch(kFaultBusOff, static_cast<int>(b), -1, -1, now);
-    else if (s != CanStatus::Ok)
+    else if (s != CanStatus::kOk)
       latch(kFaultSendFailed, static_cast<int>(b), -1, -1, now);
     if (hbDue) {
-      encodeHeartbeat(plan_.masterNodeId, NmtState::Operational, f);
-      buses_[b].bus->send(f, FrameFormat::Classic);
+      encodeHeartbeat(plan_.masterNodeId, NmtState::kOperational, f);
+      buses_[b].bus->send(f, FrameFormat::kClassic);
     }
   }
 }
 
 bool CanopenMaster::rearm(Clock::time_point now) noexcept {
-  if (state_ == MasterState::Running || state_ == MasterState::Enabling) return true;
-  if (state_ != MasterState::Fault) return false;
+  if (state_ == MasterState::kRunning || state_ == MasterState::kEnabling) return true;
+  if (state_ != MasterState::kFault) return false;
   for (const Bus& b : buses_)
-    if (b.bus->state() == toro::can::BusState::BusOff) return false;
+    if (b.bus->state() == toro::can::BusState::kBusOff) return false;
   // Every device must be alive (fresh heartbeat). PDOs cannot be checked before NMT start is
   // re-sent, so they get a fresh grace period and Enabling supervises them again.
   for (const Drive& d : drives_)
@@ -515,11 +515,11 @@ bool CanopenMaster::rearm(Clock::time_point now) noexcept {
   for (const Sensor& s : sensors_)
     if (now - s.status.lastHeartbeat > hbTimeout_) return false;
   canfd_frame f;
-  encodeNmt(NmtCommand::Start, 0, f);
+  encodeNmt(NmtCommand::kStart, 0, f);
   for (Bus& b : buses_) {
     b.bus->acknowledgeRestart();
     b.faults = 0;
-    b.bus->send(f, FrameFormat::Classic);
+    b.bus->send(f, FrameFormat::kClassic);
   }
   for (Drive& d : drives_) {
     d.status.faults = 0;
@@ -533,24 +533,24 @@ bool CanopenMaster::rearm(Clock::time_point now) noexcept {
   faults_ = 0;
   firstFault_ = FaultRecord{};
   enableStart_ = now;
-  state_ = MasterState::Enabling;
+  state_ = MasterState::kEnabling;
   return true;
 }
 
 void CanopenMaster::shutdown() noexcept {
   canfd_frame f;
   for (Drive& d : drives_) {
-    encodeRpdo(d.cfg.nodeId, DriveRpdo{cw::kDisableVoltage, 0}, FrameFormat::Fd, f);
-    buses_[d.bus].bus->send(f, FrameFormat::Fd);
+    encodeRpdo(d.cfg.nodeId, DriveRpdo{cw::kDisableVoltage, 0}, FrameFormat::kFd, f);
+    buses_[d.bus].bus->send(f, FrameFormat::kFd);
     d.status.lastControlword = cw::kDisableVoltage;
   }
   for (Bus& b : buses_) {
     encodeSync(f);
-    b.bus->send(f, FrameFormat::Classic);
-    encodeNmt(NmtCommand::EnterPreOperational, 0, f);
-    b.bus->send(f, FrameFormat::Classic);
+    b.bus->send(f, FrameFormat::kClassic);
+    encodeNmt(NmtCommand::kEnterPreOperational, 0, f);
+    b.bus->send(f, FrameFormat::kClassic);
   }
-  state_ = MasterState::Configured;
+  state_ = MasterState::kConfigured;
 }
 
 std::chrono::nanoseconds CanopenMaster::heartbeatAge(std::size_t j, Clock::time_point now) const noexcept {

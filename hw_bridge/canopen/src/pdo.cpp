@@ -26,7 +26,7 @@ void encodeRpdo(uint8_t node, const DriveRpdo& p, FrameFormat fmt, canfd_frame& 
   std::memset(&out, 0, sizeof(out));
   out.can_id = rpdoCobId(1, node);
   out.len = kRpdoLength;
-  if (fmt == FrameFormat::Fd) out.flags = CANFD_FDF | CANFD_BRS;
+  if (fmt == FrameFormat::kFd) out.flags = CANFD_FDF | CANFD_BRS;
   putU16(out.data, p.controlword);
   putU16(out.data + 2, static_cast<uint16_t>(p.targetTorque));
 }

@@ -9,15 +9,15 @@ using Clock = std::chrono::steady_clock;
 
 const char* toString(SdoStatus s) noexcept {
   switch (s) {
-    case SdoStatus::Ok:
+    case SdoStatus::kOk:
       return "ok";
-    case SdoStatus::Timeout:
+    case SdoStatus::kTimeout:
       return "timeout";
-    case SdoStatus::Aborted:
+    case SdoStatus::kAborted:
       return "aborted";
-    case SdoStatus::BusError:
+    case SdoStatus::kBusError:
       return "bus error";
-    case SdoStatus::ProtocolError:
+    case SdoStatus::kProtocolError:
       return "protocol error";
   }
   return "unknown";
@@ -25,7 +25,7 @@ const char* toString(SdoStatus s) noexcept {
 
 std::string SdoResult::describe(uint8_t node, uint16_t index, uint8_t sub) const {
   char buf[256];
-  if (status == SdoStatus::Ok) {
+  if (status == SdoStatus::kOk) {
     std::snprintf(buf, sizeof(buf), "node %u object 0x%04X:%02X: ok", node, index, sub);
   } else {
     std::snprintf(buf, sizeof(buf), "node %u object 0x%04X:%02X: %s 0x%08X (%s)", node, index, sub,
@@ -42,10 +42,10 @@ SdoStatus SdoClient::await(uint8_t node, uint16_t index, uint8_t sub, Expect exp
   toro::can::RxFrame rx;
   for (;;) {
     const auto now = Clock::now();
-    if (now >= deadline) return SdoStatus::Timeout;
+    if (now >= deadline) return SdoStatus::kTimeout;
     const CanStatus s = bus_.receive(rx, deadline - now);
-    if (s == CanStatus::Timeout) return SdoStatus::Timeout;
-    if (s != CanStatus::Ok) return SdoStatus::BusError;
+    if (s == CanStatus::kTimeout) return SdoStatus::kTimeout;
+    if (s != CanStatus::kOk) return SdoStatus::kBusError;
     if (rx.isError() || rx.id() != sdoTxCobId(node)) {
       if (sink_) sink_(rx);
       continue;
@@ -53,18 +53,18 @@ SdoStatus SdoClient::await(uint8_t node, uint16_t index, uint8_t sub, Expect exp
     const SdoMessage m = decodeSdo(rx.frame, true);
     bool fits = false;
     switch (m.kind) {
-      case SdoMessage::Kind::Abort:
+      case SdoMessage::Kind::kAbort:
         // In a segmented transfer the server may abort with its own idea of the object.
-        fits = expect == Expect::UploadSegment || (m.index == index && m.subIndex == sub);
+        fits = expect == Expect::kUploadSegment || (m.index == index && m.subIndex == sub);
         break;
-      case SdoMessage::Kind::DownloadInitiateAck:
-        fits = expect == Expect::DownloadAck && m.index == index && m.subIndex == sub;
+      case SdoMessage::Kind::kDownloadInitiateAck:
+        fits = expect == Expect::kDownloadAck && m.index == index && m.subIndex == sub;
         break;
-      case SdoMessage::Kind::UploadInitiateResponse:
-        fits = expect == Expect::UploadInitiate && m.index == index && m.subIndex == sub;
+      case SdoMessage::Kind::kUploadInitiateResponse:
+        fits = expect == Expect::kUploadInitiate && m.index == index && m.subIndex == sub;
         break;
-      case SdoMessage::Kind::UploadSegment:
-        fits = expect == Expect::UploadSegment;
+      case SdoMessage::Kind::kUploadSegment:
+        fits = expect == Expect::kUploadSegment;
         break;
       default:
         fits = true;  // not an answer we know: the caller reports a protocol error
@@ -75,12 +75,12 @@ SdoStatus SdoClient::await(uint8_t node, uint16_t index, uint8_t sub, Expect exp
       continue;
     }
     msg = m;
-    return SdoStatus::Ok;
+    return SdoStatus::kOk;
   }
 }
 
 bool SdoClient::retry(uint8_t node, uint16_t index, uint8_t sub, const SdoResult& r, int attempt) {
-  if (r.status != SdoStatus::Timeout || attempt > retries_) return false;
+  if (r.status != SdoStatus::kTimeout || attempt > retries_) return false;
   ++retriesDone_;
   if (notice_) notice_(node, index, sub, attempt + 1, retries_ + 1);
   return true;
@@ -103,22 +103,22 @@ SdoResult SdoClient::upload(uint8_t node, uint16_t index, uint8_t sub, std::vect
 SdoResult SdoClient::downloadOnce(uint8_t node, uint16_t index, uint8_t sub, uint32_t value, uint8_t size) {
   canfd_frame f;
   encodeSdoDownloadExpedited(node, index, sub, value, size, f);
-  if (bus_.send(f, toro::can::FrameFormat::Classic) != CanStatus::Ok) return {SdoStatus::BusError, 0};
+  if (bus_.send(f, toro::can::FrameFormat::kClassic) != CanStatus::kOk) return {SdoStatus::kBusError, 0};
   SdoMessage m;
-  const SdoStatus st = await(node, index, sub, Expect::DownloadAck, m);
-  if (st == SdoStatus::Timeout) {
-    encodeSdoAbort(node, index, sub, static_cast<uint32_t>(SdoAbortCode::Timeout), false, f);
-    bus_.send(f, toro::can::FrameFormat::Classic);
-    return {SdoStatus::Timeout, static_cast<uint32_t>(SdoAbortCode::Timeout)};
+  const SdoStatus st = await(node, index, sub, Expect::kDownloadAck, m);
+  if (st == SdoStatus::kTimeout) {
+    encodeSdoAbort(node, index, sub, static_cast<uint32_t>(SdoAbortCode::kTimeout), false, f);
+    bus_.send(f, toro::can::FrameFormat::kClassic);
+    return {SdoStatus::kTimeout, static_cast<uint32_t>(SdoAbortCode::kTimeout)};
   }
-  if (st != SdoStatus::Ok) return {st, 0};
-  if (m.kind == SdoMessage::Kind::Abort) return {SdoStatus::Aborted, m.abortCode};
-  if (m.kind != SdoMessage::Kind::DownloadInitiateAck) {
-    encodeSdoAbort(node, index, sub, static_cast<uint32_t>(SdoAbortCode::InvalidCommand), false, f);
-    bus_.send(f, toro::can::FrameFormat::Classic);
-    return {SdoStatus::ProtocolError, static_cast<uint32_t>(SdoAbortCode::InvalidCommand)};
+  if (st != SdoStatus::kOk) return {st, 0};
+  if (m.kind == SdoMessage::Kind::kAbort) return {SdoStatus::kAborted, m.abortCode};
+  if (m.kind != SdoMessage::Kind::kDownloadInitiateAck) {
+    encodeSdoAbort(node, index, sub, static_cast<uint32_t>(SdoAbortCode::kInvalidCommand), false, f);
+    bus_.send(f, toro::can::FrameFormat::kClassic);
+    return {SdoStatus::kProtocolError, static_cast<uint32_t>(SdoAbortCode::kInvalidCommand)};
   }
-  return {SdoStatus::Ok, 0};
+  return {SdoStatus::kOk, 0};
 }
 
 SdoResult SdoClient::uploadOnce(uint8_t node, uint16_t index, uint8_t sub, std::vector<uint8_t>& data) {
@@ -126,46 +126,46 @@ SdoResult SdoClient::uploadOnce(uint8_t node, uint16_t index, uint8_t sub, std::
   canfd_frame f;
   auto fail = [&](SdoStatus st, SdoAbortCode code) {
     encodeSdoAbort(node, index, sub, static_cast<uint32_t>(code), false, f);
-    bus_.send(f, toro::can::FrameFormat::Classic);
+    bus_.send(f, toro::can::FrameFormat::kClassic);
     return SdoResult{st, static_cast<uint32_t>(code)};
   };
   encodeSdoUploadRequest(node, index, sub, f);
-  if (bus_.send(f, toro::can::FrameFormat::Classic) != CanStatus::Ok) return {SdoStatus::BusError, 0};
+  if (bus_.send(f, toro::can::FrameFormat::kClassic) != CanStatus::kOk) return {SdoStatus::kBusError, 0};
   SdoMessage m;
-  SdoStatus st = await(node, index, sub, Expect::UploadInitiate, m);
-  if (st == SdoStatus::Timeout) return fail(SdoStatus::Timeout, SdoAbortCode::Timeout);
-  if (st != SdoStatus::Ok) return {st, 0};
-  if (m.kind == SdoMessage::Kind::Abort) return {SdoStatus::Aborted, m.abortCode};
-  if (m.kind != SdoMessage::Kind::UploadInitiateResponse)
-    return fail(SdoStatus::ProtocolError, SdoAbortCode::InvalidCommand);
+  SdoStatus st = await(node, index, sub, Expect::kUploadInitiate, m);
+  if (st == SdoStatus::kTimeout) return fail(SdoStatus::kTimeout, SdoAbortCode::kTimeout);
+  if (st != SdoStatus::kOk) return {st, 0};
+  if (m.kind == SdoMessage::Kind::kAbort) return {SdoStatus::kAborted, m.abortCode};
+  if (m.kind != SdoMessage::Kind::kUploadInitiateResponse)
+    return fail(SdoStatus::kProtocolError, SdoAbortCode::kInvalidCommand);
   if (m.expedited) {
     data.assign(m.data, m.data + m.size);
-    return {SdoStatus::Ok, 0};
+    return {SdoStatus::kOk, 0};
   }
   const uint32_t total = m.size;
   bool toggle = false;
   // Bounded: a segment carries >= 1 byte, and the announced size caps the transfer.
   for (uint32_t guard = 0; guard < 1u + total; ++guard) {
     encodeSdoUploadSegmentRequest(node, toggle, f);
-    if (bus_.send(f, toro::can::FrameFormat::Classic) != CanStatus::Ok) return {SdoStatus::BusError, 0};
-    st = await(node, index, sub, Expect::UploadSegment, m);
-    if (st == SdoStatus::Timeout) return fail(SdoStatus::Timeout, SdoAbortCode::Timeout);
-    if (st != SdoStatus::Ok) return {st, 0};
-    if (m.kind == SdoMessage::Kind::Abort) return {SdoStatus::Aborted, m.abortCode};
-    if (m.kind != SdoMessage::Kind::UploadSegment)
-      return fail(SdoStatus::ProtocolError, SdoAbortCode::InvalidCommand);
-    if (m.toggle != toggle) return fail(SdoStatus::ProtocolError, SdoAbortCode::ToggleBit);
+    if (bus_.send(f, toro::can::FrameFormat::kClassic) != CanStatus::kOk) return {SdoStatus::kBusError, 0};
+    st = await(node, index, sub, Expect::kUploadSegment, m);
+    if (st == SdoStatus::kTimeout) return fail(SdoStatus::kTimeout, SdoAbortCode::kTimeout);
+    if (st != SdoStatus::kOk) return {st, 0};
+    if (m.kind == SdoMessage::Kind::kAbort) return {SdoStatus::kAborted, m.abortCode};
+    if (m.kind != SdoMessage::Kind::kUploadSegment)
+      return fail(SdoStatus::kProtocolError, SdoAbortCode::kInvalidCommand);
+    if (m.toggle != toggle) return fail(SdoStatus::kProtocolError, SdoAbortCode::kToggleBit);
     data.insert(data.end(), m.data, m.data + m.segmentLength);
     if (m.sizeIndicated && data.size() > total)
-      return fail(SdoStatus::ProtocolError, SdoAbortCode::LengthTooHigh);
+      return fail(SdoStatus::kProtocolError, SdoAbortCode::kLengthTooHigh);
     if (m.last) {
       if (total != 0 && data.size() != total)
-        return fail(SdoStatus::ProtocolError, SdoAbortCode::LengthMismatch);
-      return {SdoStatus::Ok, 0};
+        return fail(SdoStatus::kProtocolError, SdoAbortCode::kLengthMismatch);
+      return {SdoStatus::kOk, 0};
     }
     toggle = !toggle;
   }
-  return fail(SdoStatus::ProtocolError, SdoAbortCode::LengthTooHigh);
+  return fail(SdoStatus::kProtocolError, SdoAbortCode::kLengthTooHigh);
 }
 
 SdoResult SdoClient::uploadU32(uint8_t node, uint16_t index, uint8_t sub, uint32_t& value) {
@@ -173,7 +173,7 @@ SdoResult SdoClient::uploadU32(uint8_t node, uint16_t index, uint8_t sub, uint32
   SdoResult r = upload(node, index, sub, d);
   if (!r.ok()) return r;
   if (d.empty() || d.size() > 4)
-    return {SdoStatus::ProtocolError, static_cast<uint32_t>(SdoAbortCode::LengthMismatch)};
+    return {SdoStatus::kProtocolError, static_cast<uint32_t>(SdoAbortCode::kLengthMismatch)};
   value = 0;
   for (std::size_t i = 0; i < d.size(); ++i) value |= static_cast<uint32_t>(d[i]) << (8 * i);
   return r;

@@ -30,7 +30,7 @@ void fdFrame(canid_t id, uint8_t len, canfd_frame& out) {
 }  // namespace
 
 SensorDecodeStatus decodeImu(const canfd_frame& f, ImuSample& out) noexcept {
-  if (!isDataStd(f) || f.len != kImuPdoLength) return SensorDecodeStatus::BadLength;
+  if (!isDataStd(f) || f.len != kImuPdoLength) return SensorDecodeStatus::kBadLength;
   double n2 = 0;
   for (int i = 0; i < 4; ++i) {
     out.quaternion[i] = fromFixed(f.data + 4 * i, kImuQuatScale);
@@ -41,8 +41,8 @@ SensorDecodeStatus decodeImu(const canfd_frame& f, ImuSample& out) noexcept {
   out.status = getU16(f.data + 40);
   out.sequence = getU16(f.data + 42);
   out.sensorTimeUs = getU32(f.data + 44);
-  if (std::fabs(std::sqrt(n2) - 1.0) > 1e-3) return SensorDecodeStatus::BadQuaternion;
-  return SensorDecodeStatus::Ok;
+  if (std::fabs(std::sqrt(n2) - 1.0) > 1e-3) return SensorDecodeStatus::kBadQuaternion;
+  return SensorDecodeStatus::kOk;
 }
 
 void encodeImu(uint8_t node, const ImuSample& s, canfd_frame& out) noexcept {
@@ -59,10 +59,10 @@ void encodeImu(uint8_t node, const ImuSample& s, canfd_frame& out) noexcept {
 }
 
 SensorDecodeStatus decodeFt(const canfd_frame& f, FtSample& out) noexcept {
-  if (!isDataStd(f) || f.len != kFtPdoLength) return SensorDecodeStatus::BadLength;
+  if (!isDataStd(f) || f.len != kFtPdoLength) return SensorDecodeStatus::kBadLength;
   for (int i = 0; i < 3; ++i) out.force[i] = fromFixed(f.data + 4 * i, kFtForceScale);
   for (int i = 0; i < 3; ++i) out.torque[i] = fromFixed(f.data + 12 + 4 * i, kFtTorqueScale);
-  return SensorDecodeStatus::Ok;
+  return SensorDecodeStatus::kOk;
 }
 
 void encodeFt(uint8_t node, const FtSample& s, canfd_frame& out) noexcept {

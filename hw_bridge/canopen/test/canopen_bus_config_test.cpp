@@ -194,7 +194,7 @@ TEST(CanopenBusConfig, YamlErrorsNameFileKeyAndProblem) {
 TEST(CanopenBusConfig, BusConfigForTransport) {
   BusPlan p = parseBusPlan(std::string("transport: socketcan\nrun_dir: /tmp/x\n") + kMinimal, "t.yaml");
   const auto c = makeBusConfig(p, 0);
-  EXPECT_EQ(c.kind, toro::can::BusConfig::Kind::SocketCan);
+  EXPECT_EQ(c.kind, toro::can::BusConfig::Kind::kSocketCan);
   EXPECT_EQ(c.name, "can9");
   EXPECT_EQ(c.runDir, "/tmp/x");
   EXPECT_EQ(c.dataBitrate, 5000000u);

@@ -12,17 +12,17 @@ using PS = PowerState;
 
 TEST(CanopenCia402, StatuswordPatterns) {
   // Patterns from CiA 402 table "state coding" (bit 4 voltage, bit 9 remote are don't-care).
-  EXPECT_EQ(decodeStatusword(0x0000), PS::NotReadyToSwitchOn);
-  EXPECT_EQ(decodeStatusword(0x0250), PS::SwitchOnDisabled);
-  EXPECT_EQ(decodeStatusword(0x0231), PS::ReadyToSwitchOn);
-  EXPECT_EQ(decodeStatusword(0x0233), PS::SwitchedOn);
-  EXPECT_EQ(decodeStatusword(0x0237), PS::OperationEnabled);
-  EXPECT_EQ(decodeStatusword(0x0217), PS::QuickStopActive);
-  EXPECT_EQ(decodeStatusword(0x021F), PS::FaultReactionActive);
-  EXPECT_EQ(decodeStatusword(0x0218), PS::Fault);
-  EXPECT_EQ(decodeStatusword(0x0001), PS::Unknown);
-  for (PS s : {PS::NotReadyToSwitchOn, PS::SwitchOnDisabled, PS::ReadyToSwitchOn, PS::SwitchedOn,
-               PS::OperationEnabled, PS::QuickStopActive, PS::FaultReactionActive, PS::Fault})
+  EXPECT_EQ(decodeStatusword(0x0000), PS::kNotReadyToSwitchOn);
+  EXPECT_EQ(decodeStatusword(0x0250), PS::kSwitchOnDisabled);
+  EXPECT_EQ(decodeStatusword(0x0231), PS::kReadyToSwitchOn);
+  EXPECT_EQ(decodeStatusword(0x0233), PS::kSwitchedOn);
+  EXPECT_EQ(decodeStatusword(0x0237), PS::kOperationEnabled);
+  EXPECT_EQ(decodeStatusword(0x0217), PS::kQuickStopActive);
+  EXPECT_EQ(decodeStatusword(0x021F), PS::kFaultReactionActive);
+  EXPECT_EQ(decodeStatusword(0x0218), PS::kFault);
+  EXPECT_EQ(decodeStatusword(0x0001), PS::kUnknown);
+  for (PS s : {PS::kNotReadyToSwitchOn, PS::kSwitchOnDisabled, PS::kReadyToSwitchOn, PS::kSwitchedOn,
+               PS::kOperationEnabled, PS::kQuickStopActive, PS::kFaultReactionActive, PS::kFault})
     EXPECT_EQ(decodeStatusword(encodeStatusword(s)), s) << toString(s);
 }
 
@@ -35,47 +35,47 @@ TEST(CanopenCia402, EveryCommandTransition) {
     const char* what;
   };
   const std::vector<Case> cases = {
-      {PS::SwitchOnDisabled, 0x0006, 0x0000, PS::ReadyToSwitchOn, "2 shutdown"},
-      {PS::ReadyToSwitchOn, 0x0007, 0x0006, PS::SwitchedOn, "3 switch on"},
-      {PS::ReadyToSwitchOn, 0x000F, 0x0006, PS::OperationEnabled, "3+4 switch on + enable"},
-      {PS::SwitchedOn, 0x000F, 0x0007, PS::OperationEnabled, "4 enable operation"},
-      {PS::OperationEnabled, 0x0007, 0x000F, PS::SwitchedOn, "5 disable operation"},
-      {PS::SwitchedOn, 0x0006, 0x0007, PS::ReadyToSwitchOn, "6 shutdown"},
-      {PS::ReadyToSwitchOn, 0x0000, 0x0006, PS::SwitchOnDisabled, "7 disable voltage"},
-      {PS::ReadyToSwitchOn, 0x0002, 0x0006, PS::SwitchOnDisabled, "7 quick stop"},
-      {PS::OperationEnabled, 0x0006, 0x000F, PS::ReadyToSwitchOn, "8 shutdown"},
-      {PS::OperationEnabled, 0x0000, 0x000F, PS::SwitchOnDisabled, "9 disable voltage"},
-      {PS::SwitchedOn, 0x0000, 0x0007, PS::SwitchOnDisabled, "10 disable voltage"},
-      {PS::SwitchedOn, 0x0002, 0x0007, PS::SwitchOnDisabled, "10 quick stop"},
-      {PS::OperationEnabled, 0x0002, 0x000F, PS::QuickStopActive, "11 quick stop"},
-      {PS::OperationEnabled, 0x000B, 0x000F, PS::QuickStopActive, "11 quick stop (bit 3 set, 0xxx x01x)"},
-      {PS::QuickStopActive, 0x0000, 0x0002, PS::SwitchOnDisabled, "12 disable voltage"},
-      {PS::Fault, 0x0080, 0x0000, PS::SwitchOnDisabled, "15 fault reset (rising edge)"},
+      {PS::kSwitchOnDisabled, 0x0006, 0x0000, PS::kReadyToSwitchOn, "2 shutdown"},
+      {PS::kReadyToSwitchOn, 0x0007, 0x0006, PS::kSwitchedOn, "3 switch on"},
+      {PS::kReadyToSwitchOn, 0x000F, 0x0006, PS::kOperationEnabled, "3+4 switch on + enable"},
+      {PS::kSwitchedOn, 0x000F, 0x0007, PS::kOperationEnabled, "4 enable operation"},
+      {PS::kOperationEnabled, 0x0007, 0x000F, PS::kSwitchedOn, "5 disable operation"},
+      {PS::kSwitchedOn, 0x0006, 0x0007, PS::kReadyToSwitchOn, "6 shutdown"},
+      {PS::kReadyToSwitchOn, 0x0000, 0x0006, PS::kSwitchOnDisabled, "7 disable voltage"},
+      {PS::kReadyToSwitchOn, 0x0002, 0x0006, PS::kSwitchOnDisabled, "7 quick stop"},
+      {PS::kOperationEnabled, 0x0006, 0x000F, PS::kReadyToSwitchOn, "8 shutdown"},
+      {PS::kOperationEnabled, 0x0000, 0x000F, PS::kSwitchOnDisabled, "9 disable voltage"},
+      {PS::kSwitchedOn, 0x0000, 0x0007, PS::kSwitchOnDisabled, "10 disable voltage"},
+      {PS::kSwitchedOn, 0x0002, 0x0007, PS::kSwitchOnDisabled, "10 quick stop"},
+      {PS::kOperationEnabled, 0x0002, 0x000F, PS::kQuickStopActive, "11 quick stop"},
+      {PS::kOperationEnabled, 0x000B, 0x000F, PS::kQuickStopActive, "11 quick stop (bit 3 set, 0xxx x01x)"},
+      {PS::kQuickStopActive, 0x0000, 0x0002, PS::kSwitchOnDisabled, "12 disable voltage"},
+      {PS::kFault, 0x0080, 0x0000, PS::kSwitchOnDisabled, "15 fault reset (rising edge)"},
       // Commands that must NOT move the state.
-      {PS::SwitchOnDisabled, 0x000F, 0x0000, PS::SwitchOnDisabled, "enable from switch on disabled"},
-      {PS::SwitchOnDisabled, 0x0007, 0x0000, PS::SwitchOnDisabled, "switch on from switch on disabled"},
-      {PS::Fault, 0x0080, 0x0080, PS::Fault, "fault reset held high: no edge"},
-      {PS::Fault, 0x000F, 0x0000, PS::Fault, "enable while faulted"},
-      {PS::FaultReactionActive, 0x0080, 0x0000, PS::FaultReactionActive,
+      {PS::kSwitchOnDisabled, 0x000F, 0x0000, PS::kSwitchOnDisabled, "enable from switch on disabled"},
+      {PS::kSwitchOnDisabled, 0x0007, 0x0000, PS::kSwitchOnDisabled, "switch on from switch on disabled"},
+      {PS::kFault, 0x0080, 0x0080, PS::kFault, "fault reset held high: no edge"},
+      {PS::kFault, 0x000F, 0x0000, PS::kFault, "enable while faulted"},
+      {PS::kFaultReactionActive, 0x0080, 0x0000, PS::kFaultReactionActive,
        "fault reaction is not interruptible"},
-      {PS::QuickStopActive, 0x000F, 0x0002, PS::QuickStopActive, "16 not allowed with option code < 5"},
-      {PS::OperationEnabled, 0x008F, 0x000F, PS::OperationEnabled, "fault reset outside Fault has no effect"},
-      {PS::NotReadyToSwitchOn, 0x0006, 0x0000, PS::NotReadyToSwitchOn, "not ready ignores commands"},
+      {PS::kQuickStopActive, 0x000F, 0x0002, PS::kQuickStopActive, "16 not allowed with option code < 5"},
+      {PS::kOperationEnabled, 0x008F, 0x000F, PS::kOperationEnabled, "fault reset outside Fault has no effect"},
+      {PS::kNotReadyToSwitchOn, 0x0006, 0x0000, PS::kNotReadyToSwitchOn, "not ready ignores commands"},
   };
   for (const Case& c : cases) EXPECT_EQ(nextPowerState(c.from, c.cw, c.prev), c.to) << c.what;
-  EXPECT_EQ(nextPowerState(PS::QuickStopActive, 0x000F, 0x0002, true), PS::OperationEnabled)
+  EXPECT_EQ(nextPowerState(PS::kQuickStopActive, 0x000F, 0x0002, true), PS::kOperationEnabled)
       << "16 with option 5-8";
 }
 
 TEST(CanopenCia402, ControlwordPatterns) {
-  EXPECT_EQ(decodeControlword(0x0006, 0), Cia402Command::Shutdown);
-  EXPECT_EQ(decodeControlword(0x000E, 0), Cia402Command::Shutdown);  // 0xxx x110: bit 3 don't care
-  EXPECT_EQ(decodeControlword(0x0007, 0), Cia402Command::SwitchOn);
-  EXPECT_EQ(decodeControlword(0x000F, 0), Cia402Command::EnableOperation);
-  EXPECT_EQ(decodeControlword(0x0005, 0), Cia402Command::DisableVoltage);  // 0xxx xx0x
-  EXPECT_EQ(decodeControlword(0x0002, 0), Cia402Command::QuickStop);
-  EXPECT_EQ(decodeControlword(0x0080, 0x0000), Cia402Command::FaultReset);
-  EXPECT_EQ(decodeControlword(0x0080, 0x0080), Cia402Command::None);
+  EXPECT_EQ(decodeControlword(0x0006, 0), Cia402Command::kShutdown);
+  EXPECT_EQ(decodeControlword(0x000E, 0), Cia402Command::kShutdown);  // 0xxx x110: bit 3 don't care
+  EXPECT_EQ(decodeControlword(0x0007, 0), Cia402Command::kSwitchOn);
+  EXPECT_EQ(decodeControlword(0x000F, 0), Cia402Command::kEnableOperation);
+  EXPECT_EQ(decodeControlword(0x0005, 0), Cia402Command::kDisableVoltage);  // 0xxx xx0x
+  EXPECT_EQ(decodeControlword(0x0002, 0), Cia402Command::kQuickStop);
+  EXPECT_EQ(decodeControlword(0x0080, 0x0000), Cia402Command::kFaultReset);
+  EXPECT_EQ(decodeControlword(0x0080, 0x0080), Cia402Command::kNone);
 }
 
 TEST(CanopenCia402, MasterSequenceReachesOperationEnabled) {
@@ -83,7 +83,7 @@ TEST(CanopenCia402, MasterSequenceReachesOperationEnabled) {
     PS s = start;
     uint16_t prev = 0;
     std::vector<uint16_t> sent;
-    for (int i = 0; i < maxSteps && s != PS::OperationEnabled; ++i) {
+    for (int i = 0; i < maxSteps && s != PS::kOperationEnabled; ++i) {
       const uint16_t c = controlwordTowardEnabled(s, prev);
       sent.push_back(c);
       s = nextPowerState(s, c, prev);
@@ -91,16 +91,16 @@ TEST(CanopenCia402, MasterSequenceReachesOperationEnabled) {
     }
     return std::make_pair(s, sent);
   };
-  auto [s1, seq1] = run(PS::SwitchOnDisabled, 10);
-  EXPECT_EQ(s1, PS::OperationEnabled);
+  auto [s1, seq1] = run(PS::kSwitchOnDisabled, 10);
+  EXPECT_EQ(s1, PS::kOperationEnabled);
   EXPECT_EQ(seq1, (std::vector<uint16_t>{0x0006, 0x0007, 0x000F}));  // shutdown, switch on, enable
-  auto [s2, seq2] = run(PS::Fault, 10);
-  EXPECT_EQ(s2, PS::OperationEnabled);
+  auto [s2, seq2] = run(PS::kFault, 10);
+  EXPECT_EQ(s2, PS::kOperationEnabled);
   EXPECT_EQ(seq2, (std::vector<uint16_t>{0x0080, 0x0006, 0x0007, 0x000F}));  // reset edge first
-  auto [s3, seq3] = run(PS::QuickStopActive, 10);
-  EXPECT_EQ(s3, PS::OperationEnabled);
+  auto [s3, seq3] = run(PS::kQuickStopActive, 10);
+  EXPECT_EQ(s3, PS::kOperationEnabled);
   EXPECT_EQ(seq3.front(), 0x0000);  // 12 first, then the normal sequence
   // Held fault reset: after 0x80 the master drops bit 7 so that the next reset is an edge again.
-  EXPECT_EQ(controlwordTowardEnabled(PS::Fault, 0x0080), 0x0000);
-  EXPECT_EQ(controlwordTowardEnabled(PS::FaultReactionActive, 0x000F), 0x0000);
+  EXPECT_EQ(controlwordTowardEnabled(PS::kFault, 0x0080), 0x0000);
+  EXPECT_EQ(controlwordTowardEnabled(PS::kFaultReactionActive, 0x000F), 0x0000);
 }

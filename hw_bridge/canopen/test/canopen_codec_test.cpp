@@ -66,7 +66,7 @@ TEST(CanopenSdo, UploadAndServerResponsesBytes) {
 
 TEST(CanopenSdo, DecodeServerMessages) {
   SdoMessage m = decodeSdo(raw(0x583, {0x4F, 0x61, 0x60, 0x00, 0x0A, 0, 0, 0}), true);
-  EXPECT_EQ(m.kind, SdoMessage::Kind::UploadInitiateResponse);
+  EXPECT_EQ(m.kind, SdoMessage::Kind::kUploadInitiateResponse);
   EXPECT_TRUE(m.expedited);
   EXPECT_EQ(m.size, 1u);
   EXPECT_EQ(m.index, 0x6061);
@@ -75,42 +75,42 @@ TEST(CanopenSdo, DecodeServerMessages) {
   EXPECT_EQ(m.size, 2u);
   EXPECT_EQ(m.value(), 0x1234u);  // unused bytes ignored
   m = decodeSdo(raw(0x583, {0x80, 0x00, 0x20, 0x00, 0x00, 0x00, 0x02, 0x06}), true);
-  EXPECT_EQ(m.kind, SdoMessage::Kind::Abort);
+  EXPECT_EQ(m.kind, SdoMessage::Kind::kAbort);
   EXPECT_EQ(m.abortCode, 0x06020000u);
   EXPECT_STREQ(sdoAbortDescription(m.abortCode), "object does not exist in the object dictionary");
   EXPECT_STREQ(sdoAbortDescription(0x05040000), "SDO protocol timed out");
   EXPECT_STREQ(sdoAbortDescription(0x12345678), "unknown SDO abort code");
   m = decodeSdo(raw(0x583, {0x0B, 'a', 'b', 'c', 'd', 0, 0, 0}), true);  // t=0, n=5 unused, c=1
-  EXPECT_EQ(m.kind, SdoMessage::Kind::UploadSegment);
+  EXPECT_EQ(m.kind, SdoMessage::Kind::kUploadSegment);
   EXPECT_EQ(m.segmentLength, 2);
   EXPECT_TRUE(m.last);
   // Not 8 bytes, or extended id: not an SDO.
-  EXPECT_EQ(decodeSdo(raw(0x583, {0x43, 0, 0, 0}), true).kind, SdoMessage::Kind::Invalid);
+  EXPECT_EQ(decodeSdo(raw(0x583, {0x43, 0, 0, 0}), true).kind, SdoMessage::Kind::kInvalid);
   canfd_frame ext = raw(0x583, {0x60, 0, 0, 0, 0, 0, 0, 0});
   ext.can_id |= CAN_EFF_FLAG;
-  EXPECT_EQ(decodeSdo(ext, true).kind, SdoMessage::Kind::Invalid);
+  EXPECT_EQ(decodeSdo(ext, true).kind, SdoMessage::Kind::kInvalid);
 }
 
 TEST(CanopenNmt, NmtSyncHeartbeatEmergencyBytes) {
   canfd_frame f;
-  encodeNmt(NmtCommand::Start, 5, f);
+  encodeNmt(NmtCommand::kStart, 5, f);
   EXPECT_EQ(f.can_id, 0x000u);
   EXPECT_EQ(bytes(f), (B{0x01, 0x05}));
-  encodeNmt(NmtCommand::ResetCommunication, 0, f);
+  encodeNmt(NmtCommand::kResetCommunication, 0, f);
   EXPECT_EQ(bytes(f), (B{0x82, 0x00}));
-  encodeNmt(NmtCommand::EnterPreOperational, 0, f);
+  encodeNmt(NmtCommand::kEnterPreOperational, 0, f);
   EXPECT_EQ(f.data[0], 0x80);
   encodeSync(f);
   EXPECT_EQ(f.can_id, 0x080u);
   EXPECT_EQ(f.len, 0);
-  encodeHeartbeat(5, NmtState::Operational, f);
+  encodeHeartbeat(5, NmtState::kOperational, f);
   EXPECT_EQ(f.can_id, 0x705u);
   EXPECT_EQ(bytes(f), (B{0x05}));
   uint8_t node;
   NmtState st;
   ASSERT_TRUE(decodeHeartbeat(raw(0x77F, {0x7F}), node, st));
   EXPECT_EQ(node, 127);
-  EXPECT_EQ(st, NmtState::PreOperational);
+  EXPECT_EQ(st, NmtState::kPreOperational);
   EXPECT_FALSE(decodeHeartbeat(raw(0x705, {0x06}), node, st));  // no such NMT state
   EXPECT_FALSE(decodeHeartbeat(raw(0x700, {0x05}), node, st));  // node 0 does not exist
   Emergency e;
@@ -129,7 +129,7 @@ TEST(CanopenNmt, NmtSyncHeartbeatEmergencyBytes) {
 TEST(CanopenPdo, RpdoTpdoBytes) {
   canfd_frame f;
   // RPDO1 of node 2: controlword 0x000F, target torque -100 per mille (0xFF9C), little-endian.
-  encodeRpdo(2, DriveRpdo{0x000F, -100}, FrameFormat::Fd, f);
+  encodeRpdo(2, DriveRpdo{0x000F, -100}, FrameFormat::kFd, f);
   EXPECT_EQ(f.can_id, 0x202u);
   EXPECT_EQ(f.flags & CANFD_BRS, CANFD_BRS);
   EXPECT_EQ(bytes(f), (B{0x0F, 0x00, 0x9C, 0xFF}));
@@ -192,14 +192,14 @@ TEST(CanopenSensors, ImuLayoutAndRoundTrip) {
   EXPECT_EQ((B(b.begin() + 36, b.begin() + 40)), (B{0x08, 0xF8, 0x0E, 0x00}));  // 981000 * 1e-5
   EXPECT_EQ((B(b.begin() + 40, b.end())), (B{0x01, 0x00, 0xEF, 0xBE, 0x04, 0x03, 0x02, 0x01}));
   ImuSample d;
-  ASSERT_EQ(decodeImu(f, d), SensorDecodeStatus::Ok);
+  ASSERT_EQ(decodeImu(f, d), SensorDecodeStatus::kOk);
   EXPECT_NEAR(d.accel[2], 9.81, 1e-5);
   EXPECT_NEAR(d.gyro[0], 0.5, 1e-6);
   EXPECT_EQ(d.sequence, 0xBEEF);
   f.data[3] = 0x20;  // w = 0.5: not a unit quaternion
-  EXPECT_EQ(decodeImu(f, d), SensorDecodeStatus::BadQuaternion);
+  EXPECT_EQ(decodeImu(f, d), SensorDecodeStatus::kBadQuaternion);
   f.len = 32;
-  EXPECT_EQ(decodeImu(f, d), SensorDecodeStatus::BadLength);
+  EXPECT_EQ(decodeImu(f, d), SensorDecodeStatus::kBadLength);
 }
 
 TEST(CanopenSensors, FtLayoutAndRoundTrip) {
@@ -213,7 +213,7 @@ TEST(CanopenSensors, FtLayoutAndRoundTrip) {
   EXPECT_EQ((B(b.begin(), b.begin() + 4)), (B{0x39, 0x30, 0x00, 0x00}));        // 12345 mN
   EXPECT_EQ((B(b.begin() + 20, b.begin() + 24)), (B{0x68, 0xC5, 0xFF, 0xFF}));  // -15000 x 0.1 mN·m
   FtSample d;
-  ASSERT_EQ(decodeFt(f, d), SensorDecodeStatus::Ok);
+  ASSERT_EQ(decodeFt(f, d), SensorDecodeStatus::kOk);
   EXPECT_NEAR(d.force[0], 12.345, 1e-9);
   EXPECT_NEAR(d.torque[2], -1.5, 1e-9);
 }

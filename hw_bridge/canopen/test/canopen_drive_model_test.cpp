@@ -25,7 +25,7 @@ class DriveHarness {
     c.deviceName = "toro drive emulator v1";  // 22 bytes: 4 segments
     return c;
   }
-  std::vector<OutFrame> feed(const canfd_frame& f, FrameFormat fmt = FrameFormat::Classic) {
+  std::vector<OutFrame> feed(const canfd_frame& f, FrameFormat fmt = FrameFormat::kClassic) {
     const std::size_t n = drive.onFrame(f, fmt, now, out, 8);
     return std::vector<OutFrame>(out, out + n);
   }
@@ -67,7 +67,7 @@ class DriveHarness {
              {0x1800, 2, 1, 1},
              {0x1800, 1, tpdoCobId(1, node_), 4},
              {0x6060, 0, 10, 1}})
-      ASSERT_EQ(download(i, s, v, z).kind, SdoMessage::Kind::DownloadInitiateAck)
+      ASSERT_EQ(download(i, s, v, z).kind, SdoMessage::Kind::kDownloadInitiateAck)
           << std::hex << i << ":" << int(s);
   }
   void nmt(NmtCommand c) {
@@ -78,8 +78,8 @@ class DriveHarness {
   // RPDO then SYNC, like one master cycle. Returns the drive's answers to the SYNC.
   std::vector<OutFrame> cycle(uint16_t cw, int16_t torque) {
     canfd_frame f;
-    encodeRpdo(node_, DriveRpdo{cw, torque}, FrameFormat::Fd, f);
-    feed(f, FrameFormat::Fd);
+    encodeRpdo(node_, DriveRpdo{cw, torque}, FrameFormat::kFd, f);
+    feed(f, FrameFormat::kFd);
     encodeSync(f);
     return feed(f);
   }
@@ -100,20 +100,20 @@ TEST(CanopenDriveModel, BootUpAndSdoServer) {
   ASSERT_EQ(h.bootUp.size(), 1u);
   EXPECT_EQ(h.bootUp[0].frame.can_id, 0x705u);
   EXPECT_EQ(h.bootUp[0].frame.data[0], 0x00);  // boot-up
-  EXPECT_EQ(h.drive.nmtState(), NmtState::PreOperational);
-  EXPECT_EQ(h.drive.powerState(), PowerState::SwitchOnDisabled);
+  EXPECT_EQ(h.drive.nmtState(), NmtState::kPreOperational);
+  EXPECT_EQ(h.drive.powerState(), PowerState::kSwitchOnDisabled);
   SdoMessage m = h.upload(0x1000, 0);
-  ASSERT_EQ(m.kind, SdoMessage::Kind::UploadInitiateResponse);
+  ASSERT_EQ(m.kind, SdoMessage::Kind::kUploadInitiateResponse);
   EXPECT_EQ(m.size, 4u);
   EXPECT_EQ(m.value() & 0xFFFF, 402u);
-  EXPECT_EQ(h.download(0x6060, 0, 10, 1).kind, SdoMessage::Kind::DownloadInitiateAck);
+  EXPECT_EQ(h.download(0x6060, 0, 10, 1).kind, SdoMessage::Kind::kDownloadInitiateAck);
   EXPECT_EQ(h.upload(0x6061, 0).value(), 10u);
   EXPECT_EQ(h.drive.modeOfOperation(), 10);
 }
 
 TEST(CanopenDriveModel, SdoAborts) {
   DriveHarness h;
-  auto code = [](const SdoMessage& m) { return m.kind == SdoMessage::Kind::Abort ? m.abortCode : 0u; };
+  auto code = [](const SdoMessage& m) { return m.kind == SdoMessage::Kind::kAbort ? m.abortCode : 0u; };
   EXPECT_EQ(code(h.download(0x6060, 0, 8, 1)), 0x06090030u) << "only mode 10 (CST) is supported";
   EXPECT_EQ(code(h.download(0x6041, 0, 1, 2)), 0x06010002u) << "statusword is read-only";
   EXPECT_EQ(code(h.download(0x2000, 0, 1, 1)), 0x06020000u) << "no such object";
@@ -130,7 +130,7 @@ TEST(CanopenDriveModel, SdoAborts) {
 TEST(CanopenDriveModel, SegmentedUploadOfDeviceName) {
   DriveHarness h;
   SdoMessage m = h.upload(0x1008, 0);
-  ASSERT_EQ(m.kind, SdoMessage::Kind::UploadInitiateResponse);
+  ASSERT_EQ(m.kind, SdoMessage::Kind::kUploadInitiateResponse);
   EXPECT_FALSE(m.expedited);
   EXPECT_EQ(m.size, 22u);
   std::string name;
@@ -141,7 +141,7 @@ TEST(CanopenDriveModel, SegmentedUploadOfDeviceName) {
     auto r = h.feed(f);
     ASSERT_EQ(r.size(), 1u);
     SdoMessage s = decodeSdo(r[0].frame, true);
-    ASSERT_EQ(s.kind, SdoMessage::Kind::UploadSegment);
+    ASSERT_EQ(s.kind, SdoMessage::Kind::kUploadSegment);
     EXPECT_EQ(s.toggle, toggle);
     name.append(reinterpret_cast<const char*>(s.data), s.segmentLength);
     if (s.last) break;
@@ -160,63 +160,63 @@ TEST(CanopenDriveModel, SegmentedUploadOfDeviceName) {
 TEST(CanopenDriveModel, SyncDrivenPdosAndStateMachine) {
   DriveHarness h;
   h.configurePdos();
-  ASSERT_EQ(h.download(0x6072, 0, 1500, 2).kind, SdoMessage::Kind::DownloadInitiateAck);
+  ASSERT_EQ(h.download(0x6072, 0, 1500, 2).kind, SdoMessage::Kind::kDownloadInitiateAck);
   // Pre-operational: RPDO ignored, no TPDO on SYNC.
   EXPECT_TRUE(h.cycle(0x0006, 0).empty());
-  EXPECT_EQ(h.drive.powerState(), PowerState::SwitchOnDisabled);
-  h.nmt(NmtCommand::Start);
-  ASSERT_EQ(h.drive.nmtState(), NmtState::Operational);
+  EXPECT_EQ(h.drive.powerState(), PowerState::kSwitchOnDisabled);
+  h.nmt(NmtCommand::kStart);
+  ASSERT_EQ(h.drive.nmtState(), NmtState::kOperational);
   h.drive.setFeedback(-2, 0x01020304, 500);
   auto r = h.cycle(0x0006, 0);  // shutdown
   ASSERT_EQ(r.size(), 1u);
   EXPECT_EQ(r[0].frame.can_id, 0x185u);
-  EXPECT_EQ(r[0].format, FrameFormat::Fd);
+  EXPECT_EQ(r[0].format, FrameFormat::kFd);
   DriveTpdo t;
   ASSERT_TRUE(decodeTpdo(r[0].frame, t));
-  EXPECT_EQ(decodeStatusword(t.statusword), PowerState::ReadyToSwitchOn);
+  EXPECT_EQ(decodeStatusword(t.statusword), PowerState::kReadyToSwitchOn);
   EXPECT_EQ(t.position, -2);
   EXPECT_EQ(t.velocity, 0x01020304);
   EXPECT_EQ(t.torque, 500);
   h.cycle(0x0007, 0);
-  EXPECT_EQ(h.drive.powerState(), PowerState::SwitchedOn);
+  EXPECT_EQ(h.drive.powerState(), PowerState::kSwitchedOn);
   EXPECT_EQ(h.drive.appliedTorquePermille(), 0) << "no torque unless operation enabled";
   h.cycle(0x000F, 1200);
-  EXPECT_EQ(h.drive.powerState(), PowerState::OperationEnabled);
+  EXPECT_EQ(h.drive.powerState(), PowerState::kOperationEnabled);
   EXPECT_EQ(h.drive.appliedTorquePermille(), 1200);
   h.cycle(0x000F, -2000);
   EXPECT_EQ(h.drive.appliedTorquePermille(), -1500) << "clamped to 0x6072";
   // RPDO alone does not act before SYNC (synchronous transmission type 1): neither torque nor state.
   canfd_frame f;
-  encodeRpdo(5, DriveRpdo{0x000F, 700}, FrameFormat::Fd, f);
-  h.feed(f, FrameFormat::Fd);
+  encodeRpdo(5, DriveRpdo{0x000F, 700}, FrameFormat::kFd, f);
+  h.feed(f, FrameFormat::kFd);
   EXPECT_EQ(h.drive.appliedTorquePermille(), -1500);
   encodeSync(f);
   h.feed(f);
   EXPECT_EQ(h.drive.appliedTorquePermille(), 700);
-  encodeRpdo(5, DriveRpdo{0x0002, 0}, FrameFormat::Fd, f);
-  h.feed(f, FrameFormat::Fd);
-  EXPECT_EQ(h.drive.powerState(), PowerState::OperationEnabled);
+  encodeRpdo(5, DriveRpdo{0x0002, 0}, FrameFormat::kFd, f);
+  h.feed(f, FrameFormat::kFd);
+  EXPECT_EQ(h.drive.powerState(), PowerState::kOperationEnabled);
   encodeSync(f);
   h.feed(f);
-  EXPECT_EQ(h.drive.powerState(), PowerState::QuickStopActive);
+  EXPECT_EQ(h.drive.powerState(), PowerState::kQuickStopActive);
   EXPECT_EQ(h.drive.appliedTorquePermille(), 0);
   h.feed(f);  // quick stop option code 2: stop done at the next cycle, then switch on disabled
-  EXPECT_EQ(h.drive.powerState(), PowerState::SwitchOnDisabled);
+  EXPECT_EQ(h.drive.powerState(), PowerState::kSwitchOnDisabled);
 }
 
 TEST(CanopenDriveModel, FaultInjectionEmergencyAndReset) {
   DriveHarness h;
   h.configurePdos();
-  h.nmt(NmtCommand::Start);
+  h.nmt(NmtCommand::kStart);
   h.cycle(0x0006, 0);
   h.cycle(0x0007, 0);
   h.cycle(0x000F, 300);
-  ASSERT_EQ(h.drive.powerState(), PowerState::OperationEnabled);
+  ASSERT_EQ(h.drive.powerState(), PowerState::kOperationEnabled);
   h.drive.injectFault(0x2310);
-  EXPECT_EQ(h.drive.powerState(), PowerState::FaultReactionActive);  // 13
+  EXPECT_EQ(h.drive.powerState(), PowerState::kFaultReactionActive);  // 13
   EXPECT_EQ(h.drive.appliedTorquePermille(), 0);
   auto r = h.tick();
-  EXPECT_EQ(h.drive.powerState(), PowerState::Fault);  // 14
+  EXPECT_EQ(h.drive.powerState(), PowerState::kFault);  // 14
   ASSERT_FALSE(r.empty());
   Emergency e;
   ASSERT_TRUE(decodeEmergency(r[0].frame, e));
@@ -224,9 +224,9 @@ TEST(CanopenDriveModel, FaultInjectionEmergencyAndReset) {
   EXPECT_EQ(e.errorRegister & 1, 1);
   // Enable is refused in Fault; the rising edge of bit 7 resets (15) and reports EMCY 0x0000.
   h.cycle(0x000F, 300);
-  EXPECT_EQ(h.drive.powerState(), PowerState::Fault);
+  EXPECT_EQ(h.drive.powerState(), PowerState::kFault);
   r = h.cycle(0x0080, 0);
-  EXPECT_EQ(h.drive.powerState(), PowerState::SwitchOnDisabled);
+  EXPECT_EQ(h.drive.powerState(), PowerState::kSwitchOnDisabled);
   ASSERT_GE(r.size(), 1u);
   ASSERT_TRUE(decodeEmergency(r[0].frame, e));
   EXPECT_EQ(e.errorCode, 0x0000);
@@ -235,9 +235,9 @@ TEST(CanopenDriveModel, FaultInjectionEmergencyAndReset) {
 TEST(CanopenDriveModel, HeartbeatProducerAndConsumer) {
   DriveHarness h;
   h.configurePdos();
-  ASSERT_EQ(h.download(0x1017, 0, 100, 2).kind, SdoMessage::Kind::DownloadInitiateAck);
-  ASSERT_EQ(h.download(0x1016, 1, (127u << 16) | 300u, 4).kind, SdoMessage::Kind::DownloadInitiateAck);
-  h.nmt(NmtCommand::Start);
+  ASSERT_EQ(h.download(0x1017, 0, 100, 2).kind, SdoMessage::Kind::kDownloadInitiateAck);
+  ASSERT_EQ(h.download(0x1016, 1, (127u << 16) | 300u, 4).kind, SdoMessage::Kind::kDownloadInitiateAck);
+  h.nmt(NmtCommand::kStart);
   h.now += 100ms;
   auto r = h.tick();
   ASSERT_EQ(r.size(), 1u);
@@ -247,20 +247,20 @@ TEST(CanopenDriveModel, HeartbeatProducerAndConsumer) {
   EXPECT_TRUE(h.tick().empty()) << "next heartbeat only after 100 ms";
   // Consumer: armed by the first master heartbeat, fault after 300 ms of silence while enabled.
   canfd_frame hb;
-  encodeHeartbeat(127, NmtState::Operational, hb);
+  encodeHeartbeat(127, NmtState::kOperational, hb);
   h.feed(hb);
   h.cycle(0x0006, 0);
   h.cycle(0x0007, 0);
   h.cycle(0x000F, 0);
-  ASSERT_EQ(h.drive.powerState(), PowerState::OperationEnabled);
+  ASSERT_EQ(h.drive.powerState(), PowerState::kOperationEnabled);
   h.now += 299ms;
   h.tick();
-  EXPECT_EQ(h.drive.powerState(), PowerState::OperationEnabled);
+  EXPECT_EQ(h.drive.powerState(), PowerState::kOperationEnabled);
   h.now += 2ms;
   r = h.tick();
   EXPECT_EQ(h.drive.lastEmergencyCode(), 0x8130);
-  EXPECT_TRUE(h.drive.powerState() == PowerState::FaultReactionActive ||
-              h.drive.powerState() == PowerState::Fault);
+  EXPECT_TRUE(h.drive.powerState() == PowerState::kFaultReactionActive ||
+              h.drive.powerState() == PowerState::kFault);
   bool sawEmcy = false;
   for (auto& o : r) sawEmcy |= o.frame.can_id == 0x085u;
   EXPECT_TRUE(sawEmcy);
@@ -269,15 +269,15 @@ TEST(CanopenDriveModel, HeartbeatProducerAndConsumer) {
 TEST(CanopenDriveModel, StoppedNodeAnswersNothingButNmt) {
   DriveHarness h;
   h.configurePdos();
-  h.nmt(NmtCommand::Start);
-  h.nmt(NmtCommand::Stop);
-  EXPECT_EQ(h.drive.nmtState(), NmtState::Stopped);
+  h.nmt(NmtCommand::kStart);
+  h.nmt(NmtCommand::kStop);
+  EXPECT_EQ(h.drive.nmtState(), NmtState::kStopped);
   canfd_frame f;
   encodeSdoUploadRequest(5, 0x1000, 0, f);
   EXPECT_TRUE(h.feed(f).empty());
   EXPECT_TRUE(h.cycle(0x0006, 0).empty());
-  h.nmt(NmtCommand::ResetNode);
-  EXPECT_EQ(h.drive.nmtState(), NmtState::PreOperational);
+  h.nmt(NmtCommand::kResetNode);
+  EXPECT_EQ(h.drive.nmtState(), NmtState::kPreOperational);
   uint32_t cob = 0;
   ASSERT_TRUE(h.drive.readObject(0x1800, 1, cob));
   EXPECT_NE(cob & 0x80000000u, 0u) << "reset restores the default (invalid) TPDO";

@@ -45,7 +45,7 @@ struct BusEmu {
   void pump(Clock::time_point now) {
     toro::can::RxFrame rx;
     OutFrame out[8];
-    while (ep->receive(rx, 0ns) == toro::can::CanStatus::Ok) {
+    while (ep->receive(rx, 0ns) == toro::can::CanStatus::kOk) {
       if (loseNmtStarts > 0 && rx.id() == kNmtCobId && rx.frame.data[0] == 0x01) {
         --loseNmtStarts;
         continue;
@@ -136,8 +136,8 @@ class CanopenMasterTest : public ::testing::Test {
   void bringUp() {
     configureThreaded();
     master->start(t);
-    for (int i = 0; i < 10 && master->state() != MasterState::Running; ++i) step(zero);
-    ASSERT_EQ(master->state(), MasterState::Running);
+    for (int i = 0; i < 10 && master->state() != MasterState::kRunning; ++i) step(zero);
+    ASSERT_EQ(master->state(), MasterState::kRunning);
   }
 
   Clock::time_point t = Clock::time_point{} + 1000s;
@@ -154,7 +154,7 @@ class CanopenMasterTest : public ::testing::Test {
 TEST_F(CanopenMasterTest, ConfigureProgramsDrives) {
   build();
   configureThreaded();
-  EXPECT_EQ(master->state(), MasterState::Configured);
+  EXPECT_EQ(master->state(), MasterState::kConfigured);
   for (int j = 0; j < 3; ++j) {
     uint32_t v = 0;
     EXPECT_EQ(drive(j).modeOfOperation(), 10);
@@ -201,14 +201,14 @@ TEST_F(CanopenMasterTest, EnableSequenceAndTorqueScaling) {
   build();
   configureThreaded();
   master->start(t);
-  EXPECT_EQ(master->state(), MasterState::Enabling);
-  EXPECT_EQ(step({5, 5, 5}), CommandStatus::Enabling);
+  EXPECT_EQ(master->state(), MasterState::kEnabling);
+  EXPECT_EQ(step({5, 5, 5}), CommandStatus::kEnabling);
   EXPECT_EQ(drive(0).appliedTorquePermille(), 0) << "no torque before the drives are enabled";
-  for (int i = 0; i < 10 && master->state() != MasterState::Running; ++i) step(zero);
-  ASSERT_EQ(master->state(), MasterState::Running);
-  for (int j = 0; j < 3; ++j) EXPECT_EQ(drive(j).powerState(), PowerState::OperationEnabled);
+  for (int i = 0; i < 10 && master->state() != MasterState::kRunning; ++i) step(zero);
+  ASSERT_EQ(master->state(), MasterState::kRunning);
+  for (int j = 0; j < 3; ++j) EXPECT_EQ(drive(j).powerState(), PowerState::kOperationEnabled);
   // j0: 10 / 50 Nm -> 200 per mille; j1 (sign -1): -5 -> +100; j2: 1000 clamped to 10 -> 2000.
-  EXPECT_EQ(step({10, -5, 1000}), CommandStatus::Ok);
+  EXPECT_EQ(step({10, -5, 1000}), CommandStatus::kOk);
   EXPECT_EQ(drive(0).appliedTorquePermille(), 200);
   EXPECT_EQ(drive(1).appliedTorquePermille(), 100);
   EXPECT_EQ(drive(2).appliedTorquePermille(), 2000);
@@ -229,16 +229,16 @@ TEST_F(CanopenMasterTest, NonFiniteCommandNeverReachesDrives) {
   step({10, -5, 1});
   ASSERT_EQ(drive(0).appliedTorquePermille(), 200);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(step({nan, 1, 1}), CommandStatus::RejectedNonFinite);
+  EXPECT_EQ(step({nan, 1, 1}), CommandStatus::kRejectedNonFinite);
   // Nothing of the rejected vector is encoded, not even its finite entries: damping at zero speed.
   EXPECT_EQ(drive(0).appliedTorquePermille(), 0);
   EXPECT_EQ(drive(1).appliedTorquePermille(), 0);
   EXPECT_EQ(drive(2).appliedTorquePermille(), 0);
-  EXPECT_EQ(step({1, std::numeric_limits<double>::infinity(), 1}), CommandStatus::RejectedNonFinite);
-  EXPECT_EQ(step({1, 1}), CommandStatus::RejectedSize);
+  EXPECT_EQ(step({1, std::numeric_limits<double>::infinity(), 1}), CommandStatus::kRejectedNonFinite);
+  EXPECT_EQ(step({1, 1}), CommandStatus::kRejectedSize);
   EXPECT_EQ(master->rejectedCommands(), 3u);
-  EXPECT_EQ(master->state(), MasterState::Running) << "a rejected command is reported, not latched";
-  EXPECT_EQ(step({10, 0, 0}), CommandStatus::Ok);
+  EXPECT_EQ(master->state(), MasterState::kRunning) << "a rejected command is reported, not latched";
+  EXPECT_EQ(step({10, 0, 0}), CommandStatus::kOk);
   EXPECT_EQ(drive(0).appliedTorquePermille(), 200);
 }
 
@@ -248,11 +248,11 @@ TEST_F(CanopenMasterTest, LostDriveLatchesFaultDampsOthersAndNeedsRearm) {
   drive(0).setFeedback(0, 83443, 0);  // ~1 rad/s
   drive(2).setMuted(true);
   for (int i = 0; i < 7; ++i) step({10, 10, 1});
-  ASSERT_EQ(master->state(), MasterState::Fault);
+  ASSERT_EQ(master->state(), MasterState::kFault);
   EXPECT_EQ(master->firstFault().reasons, kFaultPdoTimeout);
   EXPECT_EQ(master->firstFault().joint, 2);
   EXPECT_EQ(master->firstFault().bus, 1);
-  EXPECT_EQ(step({10, 10, 1}), CommandStatus::SafeState);
+  EXPECT_EQ(step({10, 10, 1}), CommandStatus::kSafeState);
   // Damping -5 N·m·s/rad x 1 rad/s = -5 N·m = -100 per mille of 50 N·m; j1 at rest: 0.
   EXPECT_EQ(drive(0).appliedTorquePermille(), -100);
   EXPECT_EQ(drive(1).appliedTorquePermille(), 0);
@@ -264,12 +264,12 @@ TEST_F(CanopenMasterTest, LostDriveLatchesFaultDampsOthersAndNeedsRearm) {
   EXPECT_FALSE(master->rearm(t)) << "cause still present";
   drive(2).setMuted(false);
   for (int i = 0; i < 25; ++i) step(zero);  // next heartbeat within 20 ms
-  EXPECT_EQ(master->state(), MasterState::Fault) << "faults stay latched until rearm";
+  EXPECT_EQ(master->state(), MasterState::kFault) << "faults stay latched until rearm";
   ASSERT_TRUE(master->rearm(t));
   EXPECT_EQ(master->activeFaults(), 0u);
-  for (int i = 0; i < 10 && master->state() != MasterState::Running; ++i) step(zero);
-  EXPECT_EQ(master->state(), MasterState::Running);
-  EXPECT_EQ(step({10, 0, 0}), CommandStatus::Ok);
+  for (int i = 0; i < 10 && master->state() != MasterState::kRunning; ++i) step(zero);
+  EXPECT_EQ(master->state(), MasterState::kRunning);
+  EXPECT_EQ(step({10, 0, 0}), CommandStatus::kOk);
   EXPECT_EQ(drive(0).appliedTorquePermille(), 200);
 }
 
@@ -279,18 +279,18 @@ TEST_F(CanopenMasterTest, DriveFaultResetOnRearm) {
   drive(1).injectFault(0x2310);
   step(zero);
   step(zero);
-  ASSERT_EQ(master->state(), MasterState::Fault);
+  ASSERT_EQ(master->state(), MasterState::kFault);
   EXPECT_NE(master->activeFaults() & kFaultEmergency, 0u);
   EXPECT_NE(master->activeFaults() & kFaultDrive, 0u);
   EXPECT_EQ(master->firstFault().joint, 1);
   EXPECT_EQ(master->drive(1).lastEmergencyCode, 0x2310);
-  EXPECT_EQ(master->drive(1).power, PowerState::Fault);
+  EXPECT_EQ(master->drive(1).power, PowerState::kFault);
   step(zero);
   EXPECT_EQ(master->drive(1).lastControlword, cw::kDisableVoltage) << "a faulted drive is never re-enabled";
   ASSERT_TRUE(master->rearm(t));
-  for (int i = 0; i < 10 && master->state() != MasterState::Running; ++i) step(zero);
-  EXPECT_EQ(master->state(), MasterState::Running);
-  EXPECT_EQ(drive(1).powerState(), PowerState::OperationEnabled);
+  for (int i = 0; i < 10 && master->state() != MasterState::kRunning; ++i) step(zero);
+  EXPECT_EQ(master->state(), MasterState::kRunning);
+  EXPECT_EQ(drive(1).powerState(), PowerState::kOperationEnabled);
   EXPECT_EQ(master->drive(1).lastEmergencyCode, 0x0000) << "fault reset reported by EMCY 0000";
 }
 
@@ -299,7 +299,7 @@ TEST_F(CanopenMasterTest, BusOffLatchesAndRecoversAfterRestart) {
   bringUp();
   media[1]->setBusOff(true);
   step(zero);
-  ASSERT_EQ(master->state(), MasterState::Fault);
+  ASSERT_EQ(master->state(), MasterState::kFault);
   EXPECT_EQ(master->firstFault().reasons, kFaultBusOff);
   EXPECT_EQ(master->firstFault().bus, 1);
   EXPECT_FALSE(master->rearm(t));
@@ -310,9 +310,9 @@ TEST_F(CanopenMasterTest, BusOffLatchesAndRecoversAfterRestart) {
     rearmed = master->rearm(t);
   }
   ASSERT_TRUE(rearmed);
-  EXPECT_EQ(master->bus(1).state(), toro::can::BusState::ErrorActive) << "restart acknowledged by rearm";
-  for (int i = 0; i < 10 && master->state() != MasterState::Running; ++i) step(zero);
-  EXPECT_EQ(master->state(), MasterState::Running);
+  EXPECT_EQ(master->bus(1).state(), toro::can::BusState::kErrorActive) << "restart acknowledged by rearm";
+  for (int i = 0; i < 10 && master->state() != MasterState::kRunning; ++i) step(zero);
+  EXPECT_EQ(master->state(), MasterState::kRunning);
 }
 
 TEST_F(CanopenMasterTest, QuickStopSafeState) {
@@ -321,11 +321,11 @@ TEST_F(CanopenMasterTest, QuickStopSafeState) {
   step({10, 10, 1});
   drive(2).setMuted(true);
   for (int i = 0; i < 8; ++i) step({10, 10, 1});
-  ASSERT_EQ(master->state(), MasterState::Fault);
+  ASSERT_EQ(master->state(), MasterState::kFault);
   EXPECT_EQ(master->drive(0).lastControlword, cw::kQuickStopCmd);
   EXPECT_EQ(drive(0).appliedTorquePermille(), 0);
-  EXPECT_TRUE(drive(0).powerState() == PowerState::QuickStopActive ||
-              drive(0).powerState() == PowerState::SwitchOnDisabled);
+  EXPECT_TRUE(drive(0).powerState() == PowerState::kQuickStopActive ||
+              drive(0).powerState() == PowerState::kSwitchOnDisabled);
 }
 
 TEST_F(CanopenMasterTest, MasterSilenceFaultsDrivesThroughConsumerHeartbeat) {
@@ -337,8 +337,8 @@ TEST_F(CanopenMasterTest, MasterSilenceFaultsDrivesThroughConsumerHeartbeat) {
     for (auto& e : emus) e.pump(t);
   }
   EXPECT_EQ(drive(0).lastEmergencyCode(), 0x8130);
-  EXPECT_TRUE(drive(0).powerState() == PowerState::Fault ||
-              drive(0).powerState() == PowerState::FaultReactionActive);
+  EXPECT_TRUE(drive(0).powerState() == PowerState::kFault ||
+              drive(0).powerState() == PowerState::kFaultReactionActive);
 }
 
 TEST(CanopenMasterSensors, ImuAndFtDecodedAndSupervised) {
@@ -367,9 +367,9 @@ buses:
   f.force[2] = 400.5;
   canfd_frame fr;
   encodeImu(40, s, fr);
-  dev->send(fr, FrameFormat::Fd);
+  dev->send(fr, FrameFormat::kFd);
   encodeFt(41, f, fr);
-  dev->send(fr, FrameFormat::Fd);
+  dev->send(fr, FrameFormat::kFd);
   t += 1ms;
   m.poll(t);
   ASSERT_EQ(m.sensorCount(), 2u);
@@ -378,10 +378,10 @@ buses:
   EXPECT_NEAR(m.imu(0).gyro[2], -0.25, 1e-6);
   EXPECT_NEAR(m.ft(1).force[2], 400.5, 1e-3);
   EXPECT_EQ(m.sensorStatus(0).pdoCount, 1u);
-  EXPECT_EQ(m.state(), MasterState::Running) << "no drives: running once started";
+  EXPECT_EQ(m.state(), MasterState::kRunning) << "no drives: running once started";
   t += 6ms;
   m.poll(t);
-  EXPECT_EQ(m.state(), MasterState::Fault);
+  EXPECT_EQ(m.state(), MasterState::kFault);
   EXPECT_EQ(m.firstFault().reasons, kFaultPdoTimeout);
   EXPECT_EQ(m.firstFault().sensor, 0);
 }
@@ -404,8 +404,8 @@ buses:
   eps.push_back(medium->attach("master"));
   auto ep = medium->attach("devices");
   Cia402Drive drive(DriveModelConfig{.nodeId = 1});
-  CanSensorDevice imu(SensorDeviceConfig{.nodeId = 40, .type = SensorType::Imu});
-  CanSensorDevice ft(SensorDeviceConfig{.nodeId = 41, .type = SensorType::ForceTorque});
+  CanSensorDevice imu(SensorDeviceConfig{.nodeId = 40, .type = SensorType::kImu});
+  CanSensorDevice ft(SensorDeviceConfig{.nodeId = 41, .type = SensorType::kForceTorque});
   ImuSample s;
   s.quaternion[0] = 0.6;
   s.quaternion[1] = 0.8;
@@ -422,7 +422,7 @@ buses:
     auto emit = [&](std::size_t n) {
       for (std::size_t i = 0; i < n; ++i) ep->send(out[i].frame, out[i].format);
     };
-    while (ep->receive(rx, 0ns) == toro::can::CanStatus::Ok) {
+    while (ep->receive(rx, 0ns) == toro::can::CanStatus::kOk) {
       emit(drive.onFrame(rx.frame, rx.format, now, out, 8));
       emit(imu.onFrame(rx.frame, rx.format, now, out, 8));
       emit(ft.onFrame(rx.frame, rx.format, now, out, 8));
@@ -456,7 +456,7 @@ buses:
     pump(t);
     m.poll(t);
   }
-  EXPECT_EQ(m.state(), MasterState::Running) << "sensor heartbeats and PDOs keep the master healthy";
+  EXPECT_EQ(m.state(), MasterState::kRunning) << "sensor heartbeats and PDOs keep the master healthy";
   EXPECT_NEAR(m.imu(0).quaternion[1], 0.8, 1e-9);
   EXPECT_NEAR(m.imu(0).accel[2], 9.81, 1e-5);
   EXPECT_GT(m.imu(0).sequence, 100);
@@ -469,7 +469,7 @@ buses:
     pump(t);
     m.poll(t);
   }
-  EXPECT_EQ(m.state(), MasterState::Fault);
+  EXPECT_EQ(m.state(), MasterState::kFault);
   EXPECT_EQ(m.firstFault().sensor, 1);
   EXPECT_EQ(m.firstFault().reasons, kFaultPdoTimeout);
 }
@@ -483,11 +483,11 @@ TEST_F(CanopenMasterTest, StalePreOperationalHeartbeatsAfterStartAreNoFault) {
   devicesOnly(45ms);  // two pre-operational heartbeats per drive (20 ms) queued at the master
   ASSERT_GT(media[0]->framesOnBus(), 0u);
   master->start(t);
-  for (int i = 0; i < 10 && master->state() != MasterState::Running; ++i) step(zero);
-  ASSERT_EQ(master->state(), MasterState::Running) << describeFaults(master->activeFaults(), buf, sizeof buf);
+  for (int i = 0; i < 10 && master->state() != MasterState::kRunning; ++i) step(zero);
+  ASSERT_EQ(master->state(), MasterState::kRunning) << describeFaults(master->activeFaults(), buf, sizeof buf);
   EXPECT_GE(master->staleHeartbeats(), 3u);
   for (int i = 0; i < 100; ++i) step(zero);  // operational heartbeats from now on
-  EXPECT_EQ(master->state(), MasterState::Running);
+  EXPECT_EQ(master->state(), MasterState::kRunning);
   EXPECT_EQ(master->nmtStartResends(), 0u);
 }
 
@@ -498,10 +498,10 @@ TEST_F(CanopenMasterTest, PreOperationalAfterOperationalIsAFault) {
   for (int i = 0; i < 30; ++i) step(zero);  // an operational heartbeat of every drive
   auto probe = media[0]->attach("probe");
   canfd_frame f;
-  encodeHeartbeat(2, NmtState::PreOperational, f);  // j1 (node 2 on bus a) says it left operational
-  probe->send(f, FrameFormat::Classic);
+  encodeHeartbeat(2, NmtState::kPreOperational, f);  // j1 (node 2 on bus a) says it left operational
+  probe->send(f, FrameFormat::kClassic);
   step(zero);
-  ASSERT_EQ(master->state(), MasterState::Fault);
+  ASSERT_EQ(master->state(), MasterState::kFault);
   EXPECT_NE(master->activeFaults() & kFaultNmtState, 0u);
   EXPECT_EQ(master->firstFault().joint, 1);
 }
@@ -513,11 +513,11 @@ TEST_F(CanopenMasterTest, LostNmtStartIsSentAgain) {
   configureThreaded();
   emus[0].loseNmtStarts = 1;
   master->start(t);
-  for (int i = 0; i < 200 && master->state() != MasterState::Running; ++i) step(zero);
-  ASSERT_EQ(master->state(), MasterState::Running) << describeFaults(master->activeFaults(), buf, sizeof buf);
+  for (int i = 0; i < 200 && master->state() != MasterState::kRunning; ++i) step(zero);
+  ASSERT_EQ(master->state(), MasterState::kRunning) << describeFaults(master->activeFaults(), buf, sizeof buf);
   EXPECT_EQ(master->nmtStartResends(), 2u) << "one per node of bus a";
-  EXPECT_EQ(drive(0).nmtState(), NmtState::Operational);
-  EXPECT_EQ(drive(1).nmtState(), NmtState::Operational);
+  EXPECT_EQ(drive(0).nmtState(), NmtState::kOperational);
+  EXPECT_EQ(drive(1).nmtState(), NmtState::kOperational);
 }
 
 // A drive that never enters operational: NMT start is re-sent a bounded number of times, then the
@@ -527,13 +527,13 @@ TEST_F(CanopenMasterTest, DeviceStayingPreOperationalFaultsAfterBoundedResends) 
   configureThreaded();
   emus[1].loseNmtStarts = 1 + CanopenMaster::kNmtStartResends;
   master->start(t);
-  for (int i = 0; i < 400 && master->state() != MasterState::Fault; ++i) step(zero);
-  ASSERT_EQ(master->state(), MasterState::Fault);
+  for (int i = 0; i < 400 && master->state() != MasterState::kFault; ++i) step(zero);
+  ASSERT_EQ(master->state(), MasterState::kFault);
   EXPECT_EQ(master->firstFault().reasons, kFaultNmtState)
       << describeFaults(master->firstFault().reasons, buf, sizeof buf);
   EXPECT_EQ(master->firstFault().joint, 2);
   EXPECT_EQ(master->nmtStartResends(), static_cast<uint64_t>(CanopenMaster::kNmtStartResends));
-  EXPECT_EQ(drive(2).nmtState(), NmtState::PreOperational);
+  EXPECT_EQ(drive(2).nmtState(), NmtState::kPreOperational);
   EXPECT_GE(t - Clock::time_point{} - 1000s, 3 * 60ms) << "not before the resends had their time";
 }
 
@@ -544,15 +544,15 @@ TEST_F(CanopenMasterTest, SafeStateWithoutFault) {
   bringUp();
   drive(0).setFeedback(0, 83443, 0);  // ~1 rad/s
   step({10, -5, 1});
-  EXPECT_EQ(stepSafe(), CommandStatus::SafeState);
+  EXPECT_EQ(stepSafe(), CommandStatus::kSafeState);
   EXPECT_EQ(drive(0).appliedTorquePermille(), -100);  // -5 N·m·s/rad x 1 rad/s of 50 N·m rated
   EXPECT_EQ(drive(1).appliedTorquePermille(), 0);
   EXPECT_EQ(drive(2).appliedTorquePermille(), 0);
   for (int i = 0; i < 50; ++i) stepSafe();
-  EXPECT_EQ(master->state(), MasterState::Running) << "no fault latched";
+  EXPECT_EQ(master->state(), MasterState::kRunning) << "no fault latched";
   EXPECT_EQ(master->activeFaults(), 0u);
-  for (int j = 0; j < 3; ++j) EXPECT_EQ(drive(j).powerState(), PowerState::OperationEnabled);
-  EXPECT_EQ(step({10, -5, 1}), CommandStatus::Ok);
+  for (int j = 0; j < 3; ++j) EXPECT_EQ(drive(j).powerState(), PowerState::kOperationEnabled);
+  EXPECT_EQ(step({10, -5, 1}), CommandStatus::kOk);
   EXPECT_EQ(drive(0).appliedTorquePermille(), 200);
 }
 
@@ -562,22 +562,22 @@ TEST_F(CanopenMasterTest, SafeStateWithoutFaultQuickStopPlanHoldsZeroTorque) {
   drive(0).setFeedback(0, 83443, 0);
   step({10, -5, 1});
   ASSERT_EQ(drive(0).appliedTorquePermille(), 200);
-  for (int i = 0; i < 20; ++i) EXPECT_EQ(stepSafe(), CommandStatus::SafeState);
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(stepSafe(), CommandStatus::kSafeState);
   for (int j = 0; j < 3; ++j) {
     EXPECT_EQ(drive(j).appliedTorquePermille(), 0);
-    EXPECT_EQ(drive(j).powerState(), PowerState::OperationEnabled);
+    EXPECT_EQ(drive(j).powerState(), PowerState::kOperationEnabled);
   }
-  EXPECT_EQ(master->state(), MasterState::Running);
+  EXPECT_EQ(master->state(), MasterState::kRunning);
 }
 
 TEST_F(CanopenMasterTest, SafeStateBeforeStartAndWhileEnabling) {
   build();
   configureThreaded();
-  EXPECT_EQ(master->commandSafeState(t), CommandStatus::NotStarted);
+  EXPECT_EQ(master->commandSafeState(t), CommandStatus::kNotStarted);
   master->start(t);
-  EXPECT_EQ(stepSafe(), CommandStatus::Enabling);
-  for (int i = 0; i < 10 && master->state() != MasterState::Running; ++i) stepSafe();
-  EXPECT_EQ(master->state(), MasterState::Running) << "the enable sequence goes on in the safe state";
+  EXPECT_EQ(stepSafe(), CommandStatus::kEnabling);
+  for (int i = 0; i < 10 && master->state() != MasterState::kRunning; ++i) stepSafe();
+  EXPECT_EQ(master->state(), MasterState::kRunning) << "the enable sequence goes on in the safe state";
 }
 
 // Shutdown: disable voltage reaches every drive (committed by the SYNC that follows), then NMT
@@ -588,22 +588,22 @@ TEST_F(CanopenMasterTest, ShutdownDisablesDrivesAndLeavesOperational) {
   step({10, -5, 1});
   ASSERT_EQ(drive(0).appliedTorquePermille(), 200);
   master->shutdown();
-  EXPECT_EQ(master->state(), MasterState::Configured);
+  EXPECT_EQ(master->state(), MasterState::kConfigured);
   for (auto& e : emus) e.pump(t);
   for (int j = 0; j < 3; ++j) {
-    EXPECT_EQ(drive(j).powerState(), PowerState::SwitchOnDisabled) << j;
-    EXPECT_EQ(drive(j).nmtState(), NmtState::PreOperational) << j;
+    EXPECT_EQ(drive(j).powerState(), PowerState::kSwitchOnDisabled) << j;
+    EXPECT_EQ(drive(j).nmtState(), NmtState::kPreOperational) << j;
     EXPECT_EQ(drive(j).appliedTorquePermille(), 0) << j;
   }
-  EXPECT_EQ(master->command(zero, t), CommandStatus::NotStarted);
+  EXPECT_EQ(master->command(zero, t), CommandStatus::kNotStarted);
   // A SYNC from elsewhere gets no TPDO answer any more.
   auto probe = media[0]->attach("probe");
   canfd_frame sync;
   encodeSync(sync);
-  probe->send(sync, FrameFormat::Classic);
+  probe->send(sync, FrameFormat::kClassic);
   emus[0].pump(t);
   toro::can::RxFrame rx;
-  while (probe->receive(rx, 0ns) == toro::can::CanStatus::Ok)
+  while (probe->receive(rx, 0ns) == toro::can::CanStatus::kOk)
     EXPECT_NE(rx.id() & 0x780u, 0x180u) << "TPDO after shutdown: id " << rx.id();
 }
 
@@ -615,8 +615,8 @@ TEST_F(CanopenMasterTest, DestroyingAStartedMasterShutsTheDrivesDown) {
   master.reset();
   for (auto& e : emus) e.pump(t);
   for (int j = 0; j < 3; ++j) {
-    EXPECT_EQ(drive(j).powerState(), PowerState::SwitchOnDisabled) << j;
-    EXPECT_EQ(drive(j).nmtState(), NmtState::PreOperational) << j;
+    EXPECT_EQ(drive(j).powerState(), PowerState::kSwitchOnDisabled) << j;
+    EXPECT_EQ(drive(j).nmtState(), NmtState::kPreOperational) << j;
     EXPECT_EQ(drive(j).appliedTorquePermille(), 0) << j;
   }
 }
@@ -628,5 +628,5 @@ TEST_F(CanopenMasterTest, DestroyingAnUnstartedMasterSendsNothing) {
   auto probe = media[0]->attach("probe");
   master.reset();
   toro::can::RxFrame rx;
-  EXPECT_NE(probe->receive(rx, 0ns), toro::can::CanStatus::Ok) << "frame id " << rx.id();
+  EXPECT_NE(probe->receive(rx, 0ns), toro::can::CanStatus::kOk) << "frame id " << rx.id();
 }

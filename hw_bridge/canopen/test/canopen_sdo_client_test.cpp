@@ -34,9 +34,9 @@ struct Server {
       toro::can::RxFrame rx;
       OutFrame out[8];
       while (!stop) {
-        if (bus->receive(rx, 5ms) != toro::can::CanStatus::Ok) continue;
+        if (bus->receive(rx, 5ms) != toro::can::CanStatus::kOk) continue;
         const bool request =
-            rx.id() == sdoRxCobId(7) && decodeSdo(rx.frame, false).kind != SdoMessage::Kind::Abort;
+            rx.id() == sdoRxCobId(7) && decodeSdo(rx.frame, false).kind != SdoMessage::Kind::kAbort;
         const int k = request ? ++requests : 0;
         const std::size_t n = drive->onFrame(rx.frame, rx.format, Cia402Drive::Clock::now(), out, 8);
         if (k != 0 && k == policy.drop) continue;
@@ -79,7 +79,7 @@ TEST(CanopenSdoClient, AbortIsDecoded) {
   Server server(medium);
   SdoClient sdo(*master, 500ms);
   const SdoResult r = sdo.download(7, 0x6060, 0, 4, 1);
-  EXPECT_EQ(r.status, SdoStatus::Aborted);
+  EXPECT_EQ(r.status, SdoStatus::kAborted);
   EXPECT_EQ(r.abortCode, 0x06090030u);
   const std::string d = r.describe(7, 0x6060, 0);
   EXPECT_NE(d.find("node 7 object 0x6060:00"), std::string::npos) << d;
@@ -92,14 +92,14 @@ TEST(CanopenSdoClient, TimeoutSendsAbort) {
   auto sniffer = medium->attach("sniffer");
   SdoClient sdo(*master, 20ms);
   const SdoResult r = sdo.download(9, 0x6060, 0, 10, 1);  // nobody is node 9
-  EXPECT_EQ(r.status, SdoStatus::Timeout);
+  EXPECT_EQ(r.status, SdoStatus::kTimeout);
   EXPECT_EQ(r.abortCode, 0x05040000u);
   toro::can::RxFrame rx;
-  ASSERT_EQ(sniffer->receive(rx, 0ms), toro::can::CanStatus::Ok);  // the request
-  ASSERT_EQ(sniffer->receive(rx, 0ms), toro::can::CanStatus::Ok);  // the abort
+  ASSERT_EQ(sniffer->receive(rx, 0ms), toro::can::CanStatus::kOk);  // the request
+  ASSERT_EQ(sniffer->receive(rx, 0ms), toro::can::CanStatus::kOk);  // the abort
   EXPECT_EQ(rx.id(), 0x609u);
   const SdoMessage m = decodeSdo(rx.frame, false);
-  EXPECT_EQ(m.kind, SdoMessage::Kind::Abort);
+  EXPECT_EQ(m.kind, SdoMessage::Kind::kAbort);
   EXPECT_EQ(m.abortCode, 0x05040000u);
   EXPECT_EQ(m.index, 0x6060);
 }
@@ -112,9 +112,9 @@ TEST(CanopenSdoClient, OtherFramesGoToSink) {
   int seen = 0;
   sdo.setOtherFrameSink([&](const toro::can::RxFrame& rx) { seen += rx.id() == 0x705u; });
   canfd_frame hb;
-  encodeHeartbeat(5, NmtState::PreOperational, hb);
-  other->send(hb, FrameFormat::Classic);
-  EXPECT_EQ(sdo.download(9, 0x1017, 0, 100, 2).status, SdoStatus::Timeout);
+  encodeHeartbeat(5, NmtState::kPreOperational, hb);
+  other->send(hb, FrameFormat::kClassic);
+  EXPECT_EQ(sdo.download(9, 0x1017, 0, 100, 2).status, SdoStatus::kTimeout);
   EXPECT_EQ(seen, 1);
 }
 
@@ -164,15 +164,15 @@ TEST(CanopenSdoClient, RetriesAreBounded) {
   sdo.setRetryNotice([&](uint8_t, uint16_t, uint8_t, int, int) { ++notices; });
   uint32_t v = 0;
   const SdoResult r = sdo.uploadU32(9, 0x1000, 0, v);
-  EXPECT_EQ(r.status, SdoStatus::Timeout);
+  EXPECT_EQ(r.status, SdoStatus::kTimeout);
   EXPECT_EQ(notices, 2);
   int requests = 0, aborts = 0;
   toro::can::RxFrame rx;
-  while (sniffer->receive(rx, 0ms) == toro::can::CanStatus::Ok) {
+  while (sniffer->receive(rx, 0ms) == toro::can::CanStatus::kOk) {
     ASSERT_EQ(rx.id(), 0x609u);
     const SdoMessage m = decodeSdo(rx.frame, false);
-    requests += m.kind == SdoMessage::Kind::UploadInitiate;
-    aborts += m.kind == SdoMessage::Kind::Abort;
+    requests += m.kind == SdoMessage::Kind::kUploadInitiate;
+    aborts += m.kind == SdoMessage::Kind::kAbort;
   }
   EXPECT_EQ(requests, 3);
   EXPECT_EQ(aborts, 3);

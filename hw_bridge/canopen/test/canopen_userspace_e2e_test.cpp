@@ -89,16 +89,16 @@ buses:
   ASSERT_TRUE(configured) << lastError;
   m.start(Clock::now());
   const std::vector<double> tau = {10.0, 10.0, -20.0};
-  CommandStatus last = CommandStatus::NotStarted;
-  for (int i = 0; i < 400 && !(m.state() == MasterState::Running && last == CommandStatus::Ok &&
+  CommandStatus last = CommandStatus::kNotStarted;
+  for (int i = 0; i < 400 && !(m.state() == MasterState::kRunning && last == CommandStatus::kOk &&
                                m.feedback().torque[2] < -19.0);
        ++i) {
     std::this_thread::sleep_for(1ms);
     m.poll(Clock::now());
     last = m.command(tau, Clock::now());
   }
-  EXPECT_EQ(m.state(), MasterState::Running);
-  EXPECT_EQ(last, CommandStatus::Ok);
+  EXPECT_EQ(m.state(), MasterState::kRunning);
+  EXPECT_EQ(last, CommandStatus::kOk);
   // Feedback from the other process, through the plan's scaling both ways (encoder resolution
   // 2 pi / 524288 rad, torque resolution 1 per mille of 50 N·m).
   EXPECT_NEAR(m.feedback().position[0], 0.1, 1e-5);

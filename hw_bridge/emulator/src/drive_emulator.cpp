@@ -183,7 +183,7 @@ class DriveEmulator {
   // Every bus that can carry a SYNC has one (a bus in bus-off carries none).
   bool allSyncPending() const noexcept {
     return std::all_of(buses_.begin(), buses_.end(), [](const Bus& b) {
-      return b.sync_pending || b.bus->state() == can::BusState::BusOff;
+      return b.sync_pending || b.bus->state() == can::BusState::kBusOff;
     });
   }
   Clock::time_point firstSync() const noexcept {
@@ -203,7 +203,7 @@ class DriveEmulator {
     can::RxFrame rx;
     canopen::OutFrame out[8];
     while (n < 256 && !b.sync_pending &&
-           b.bus->receive(rx, std::chrono::nanoseconds(0)) == can::CanStatus::Ok) {
+           b.bus->receive(rx, std::chrono::nanoseconds(0)) == can::CanStatus::kOk) {
       ++n;
       if (rx.frame.can_id & CAN_ERR_FLAG) continue;  // the devices see the medium, not error frames
       if ((rx.frame.can_id & CAN_SFF_MASK) == 0x080 && rx.frame.len == 0) {
@@ -238,14 +238,14 @@ class DriveEmulator {
     canopen::encodeSync(sync);
     canopen::OutFrame out[8];
     for (std::size_t i = 0; i < b.devices.driveCount(); ++i)
-      send(b, out, b.devices.drive(i).onFrame(sync, can::FrameFormat::Classic, now, out, 8));
+      send(b, out, b.devices.drive(i).onFrame(sync, can::FrameFormat::kClassic, now, out, 8));
     for (std::size_t i = 0; i < b.devices.sensorCount(); ++i)
-      send(b, out, b.devices.sensor(i).onFrame(sync, can::FrameFormat::Classic, now, out, 8));
+      send(b, out, b.devices.sensor(i).onFrame(sync, can::FrameFormat::kClassic, now, out, 8));
   }
 
   void send(Bus& b, const canopen::OutFrame* out, std::size_t n) noexcept {
     for (std::size_t i = 0; i < n; ++i) {
-      if (b.bus->send(out[i].frame, out[i].format) != can::CanStatus::Ok) ++send_failures_;
+      if (b.bus->send(out[i].frame, out[i].format) != can::CanStatus::kOk) ++send_failures_;
     }
   }
 
@@ -271,7 +271,7 @@ class DriveEmulator {
       std::size_t held = 0;
       if (b.sync_pending) {
         for (std::size_t i = 0; i < b.devices.driveCount(); ++i) {
-          held += b.devices.drive(i).onFrame(sync, can::FrameFormat::Classic, now, b.held.data() + held,
+          held += b.devices.drive(i).onFrame(sync, can::FrameFormat::kClassic, now, b.held.data() + held,
                                              std::min<std::size_t>(8, b.held.size() - held));
         }
       }
@@ -289,7 +289,7 @@ class DriveEmulator {
     ++steps_;
     // A bus in bus-off carries no SYNC: it is in step again with its first SYNC after bus-on.
     for (auto& b : buses_) {
-      if (b.bus->state() == can::BusState::BusOff) b.syncs_seen = steps_;
+      if (b.bus->state() == can::BusState::kBusOff) b.syncs_seen = steps_;
     }
     publishFeedback();
     plant_->readGroundTruth(truth_);  // once per step, for the topic and the recording
@@ -318,7 +318,7 @@ class DriveEmulator {
       }
       send(b, b.held.data(), heldCount_[&b - buses_.data()]);
       for (std::size_t i = 0; i < b.devices.sensorCount(); ++i) {
-        send(b, out, b.devices.sensor(i).onFrame(sync, can::FrameFormat::Classic, now, out, 8));
+        send(b, out, b.devices.sensor(i).onFrame(sync, can::FrameFormat::kClassic, now, out, 8));
       }
     }
     if (recorder_) recordRow();
@@ -347,7 +347,7 @@ class DriveEmulator {
                                 readout_.joint_torque[j]);
       }
       for (std::size_t i = 0; i < b.devices.sensorCount(); ++i) {
-        if (b.devices.sensorConfig(i).type == canopen::SensorType::Imu) {
+        if (b.devices.sensorConfig(i).type == canopen::SensorType::kImu) {
           b.devices.sensor(i).setImu(imu);
         } else if (b.contact[i] >= 0) {
           const auto& w = readout_.contact_wrench[static_cast<std::size_t>(b.contact[i])];
@@ -364,11 +364,11 @@ class DriveEmulator {
     auto& b = buses_[f.bus];
     const char* bus = plan_.buses[f.bus].name.c_str();
     switch (f.kind) {
-      case FaultCommand::BusOff:
-      case FaultCommand::BusOn: {
+      case FaultCommand::kBusOff:
+      case FaultCommand::kBusOn: {
         can::HubControlMessage m;
-        m.op = can::HubControlMessage::SetBusOff;
-        m.arg = f.kind == FaultCommand::BusOff ? 1 : 0;
+        m.op = can::HubControlMessage::kSetBusOff;
+        m.arg = f.kind == FaultCommand::kBusOff ? 1 : 0;
         b.hub->sendHubControl(m);
         std::fprintf(stderr, "drive_emulator: bus %s %s\n", bus, m.arg ? "OFF" : "on again");
         return;
@@ -379,14 +379,14 @@ class DriveEmulator {
     for (std::size_t i = 0; i < b.devices.driveCount(); ++i) {
       auto& d = b.devices.drive(i);
       if (d.nodeId() != f.node) continue;
-      if (f.kind == FaultCommand::DriveFault)
+      if (f.kind == FaultCommand::kDriveFault)
         d.injectFault(f.code);
       else
-        d.setMuted(f.kind == FaultCommand::HeartbeatStop);
+        d.setMuted(f.kind == FaultCommand::kHeartbeatStop);
     }
     for (std::size_t i = 0; i < b.devices.sensorCount(); ++i) {
-      if (b.devices.sensorConfig(i).nodeId == f.node && f.kind != FaultCommand::DriveFault) {
-        b.devices.sensor(i).setMuted(f.kind == FaultCommand::HeartbeatStop);
+      if (b.devices.sensorConfig(i).nodeId == f.node && f.kind != FaultCommand::kDriveFault) {
+        b.devices.sensor(i).setMuted(f.kind == FaultCommand::kHeartbeatStop);
       }
     }
     static const char* kNames[] = {"drive fault", "heartbeat stop", "heartbeat resume"};

@@ -17,15 +17,15 @@ FaultCommand parseFault(const std::string& text, const canopen::BusPlan& plan) {
   is >> kind >> bus;
   FaultCommand f;
   if (kind == "drive_fault")
-    f.kind = FaultCommand::DriveFault;
+    f.kind = FaultCommand::kDriveFault;
   else if (kind == "heartbeat_stop")
-    f.kind = FaultCommand::HeartbeatStop;
+    f.kind = FaultCommand::kHeartbeatStop;
   else if (kind == "heartbeat_resume")
-    f.kind = FaultCommand::HeartbeatResume;
+    f.kind = FaultCommand::kHeartbeatResume;
   else if (kind == "bus_off")
-    f.kind = FaultCommand::BusOff;
+    f.kind = FaultCommand::kBusOff;
   else if (kind == "bus_on")
-    f.kind = FaultCommand::BusOn;
+    f.kind = FaultCommand::kBusOn;
   else
     throw std::invalid_argument("fault '" + text + "': unknown command '" + kind +
                                 "' (drive_fault, heartbeat_stop, heartbeat_resume, bus_off, bus_on)");
@@ -34,7 +34,7 @@ FaultCommand parseFault(const std::string& text, const canopen::BusPlan& plan) {
     if (plan.buses[b].name == bus || plan.buses[b].interface == bus) f.bus = b, found = true;
   }
   if (!found) throw std::invalid_argument("fault '" + text + "': no bus '" + bus + "' in " + plan.sourceFile);
-  if (f.kind == FaultCommand::BusOff || f.kind == FaultCommand::BusOn) return f;
+  if (f.kind == FaultCommand::kBusOff || f.kind == FaultCommand::kBusOn) return f;
   if (!(is >> f.node)) throw std::invalid_argument("fault '" + text + "': expected a node id after the bus");
   bool has_node = false;
   for (const auto& d : plan.buses[f.bus].drives) has_node |= d.nodeId == f.node;
@@ -45,7 +45,7 @@ FaultCommand parseFault(const std::string& text, const canopen::BusPlan& plan) {
   }
   std::string code;
   if (is >> code) {
-    if (f.kind != FaultCommand::DriveFault)
+    if (f.kind != FaultCommand::kDriveFault)
       throw std::invalid_argument("fault '" + text + "': unexpected '" + code + "'");
     std::size_t used = 0;
     unsigned long v = 0;

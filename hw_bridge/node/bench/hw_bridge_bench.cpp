@@ -69,7 +69,7 @@ class MeteredBus final : public toro::can::CanBus {
       : CanBus(inner->name()), inner_(std::move(inner)), nominal_(nominal), data_(data) {}
   toro::can::CanStatus send(const canfd_frame& f, toro::can::FrameFormat fmt) noexcept override {
     const auto s = inner_->send(f, fmt);
-    if (s == toro::can::CanStatus::Ok) {
+    if (s == toro::can::CanStatus::kOk) {
       ++counters_.txFrames;
       busTime_ += toro::can::frameDuration(toro::can::frameBits(f, fmt), nominal_, data_);
     }
@@ -77,7 +77,7 @@ class MeteredBus final : public toro::can::CanBus {
   }
   toro::can::CanStatus receive(toro::can::RxFrame& out, std::chrono::nanoseconds timeout) noexcept override {
     const auto s = inner_->receive(out, timeout);
-    if (s == toro::can::CanStatus::Ok && !out.isError()) {
+    if (s == toro::can::CanStatus::kOk && !out.isError()) {
       ++counters_.rxFrames;
       busTime_ += toro::can::frameDuration(toro::can::frameBits(out.frame, out.format), nominal_, data_);
     }
@@ -303,7 +303,7 @@ int run(const Options& o) {
       robot[2 * toro::kNumJoints + r] = fb.torque[p];
     }
     for (std::size_t i = 0; i < master.sensorCount(); ++i) {
-      sensor_sink += master.sensorType(i) == toro::canopen::SensorType::Imu ? master.imu(i).quaternion[0]
+      sensor_sink += master.sensorType(i) == toro::canopen::SensorType::kImu ? master.imu(i).quaternion[0]
                                                                             : master.ft(i).force[2];
     }
     for (std::size_t p = 0; p < tau.size(); ++p)
@@ -313,7 +313,7 @@ int run(const Options& o) {
     const std::int64_t t3 = monoNs();
     const std::int64_t c3 = cpuNs();
     if (!measuring) {
-      if (master.state() == toro::canopen::MasterState::Running && ++warm >= o.warmup) {
+      if (master.state() == toro::canopen::MasterState::kRunning && ++warm >= o.warmup) {
         measuring = true;
         measure_start = monoNs();
         for (std::size_t b = 0; b < nb; ++b) {
@@ -321,7 +321,7 @@ int run(const Options& o) {
           rx0[b] = metered[b]->counters().rxFrames;
           bus0[b] = metered[b]->busTime();
         }
-      } else if (master.state() == toro::canopen::MasterState::Fault || t0 > enable_deadline) {
+      } else if (master.state() == toro::canopen::MasterState::kFault || t0 > enable_deadline) {
         char why[128];
         toro::canopen::describeFaults(master.activeFaults(), why, sizeof why);
         const auto& f = master.firstFault();
@@ -339,12 +339,12 @@ int run(const Options& o) {
     poll_ns[k] = t1 - t0;
     command_ns[k] = t3 - t2;
     late_ns[k] = t0 - next;
-    if (status != toro::canopen::CommandStatus::Ok) ++not_ok;
+    if (status != toro::canopen::CommandStatus::kOk) ++not_ok;
     ++k;
   }
   const double elapsed_s = static_cast<double>(monoNs() - measure_start) * 1e-9;
   const double ticks_run = static_cast<double>(n);  // executed cycles (each sends one SYNC per bus)
-  const bool running = master.state() == toro::canopen::MasterState::Running;
+  const bool running = master.state() == toro::canopen::MasterState::kRunning;
   const char* final_state = toro::canopen::toString(master.state());
   char faults[128];
   toro::canopen::describeFaults(master.activeFaults(), faults, sizeof faults);

@@ -16,7 +16,7 @@ canopen::BusPlan loadPlanForRun(const std::string& path, const std::string& run_
   canopen::BusPlan plan = canopen::loadBusPlan(path.empty() ? defaultBusFile() : path);
   std::vector<std::string> joints(kJointNames.begin(), kJointNames.end());
   canopen::checkJointCoverage(plan, joints);
-  if (plan.transport == can::BusConfig::Kind::UserSpace && plan.runDir.empty() && !run_dir.empty()) {
+  if (plan.transport == can::BusConfig::Kind::kUserSpace && plan.runDir.empty() && !run_dir.empty()) {
     // One run's hubs must not meet another run's endpoints (tests run next to demos).
     plan.runDir = run_dir + "/can";
     std::filesystem::create_directories(plan.runDir);

@@ -410,9 +410,9 @@ TEST(HwBridgeIntegration, RearmAfterARecoverableFault) {
 TEST(HwBridgeIntegration, MalformedCommandNeverReachesTheDrives) {
   HwRun run("hw_nan", 41, "placeholder", /*with_pd_hold=*/false);
   auto state_reader = run.watch.participant().makeReader<toro::msg::RobotState>(
-      toro::dds::topics::kRobotState, toro::dds::periodicProfile(toro::RunMode::Realtime));
+      toro::dds::topics::kRobotState, toro::dds::periodicProfile(toro::RunMode::kRealtime));
   auto command_writer = run.watch.participant().makeWriter<toro::msg::JointCommand>(
-      toro::dds::topics::kJointCommand, toro::dds::periodicProfile(toro::RunMode::Realtime));
+      toro::dds::topics::kJointCommand, toro::dds::periodicProfile(toro::RunMode::kRealtime));
   toro::msg::RobotState s;
   toro::msg::JointCommand c;
   c.torque().assign(toro::kNumJoints, 1.25);

@@ -65,7 +65,7 @@ int run(const NodeOptions& o) {
     if (res.fallback_total > 0 || res.failed_total > 0) {
       r.message = "fallbacks " + std::to_string(res.fallback_total) + " (failed " +
                   std::to_string(res.failed_total) + ", now " + std::to_string(res.fallback_consecutive) +
-                  " consecutive, last: " + cam::to_string(last_note) + ")";
+                  " consecutive, last: " + cam::toString(last_note) + ")";
     }
     return r;
   };

@@ -49,7 +49,7 @@ void setupProblem(qp::QpProblem& p, qp::QpSolver& s, int n, const OptimizerConfi
 
 }  // namespace
 
-const char* to_string(MotionStatus s) noexcept {
+const char* toString(MotionStatus s) noexcept {
   switch (s) {
     case MotionStatus::kPassThrough:
       return "passthrough";
@@ -63,7 +63,7 @@ const char* to_string(MotionStatus s) noexcept {
   return "?";
 }
 
-const char* to_string(MotionNote n) noexcept {
+const char* toString(MotionNote n) noexcept {
   switch (n) {
     case MotionNote::kNone:
       return "none";
@@ -249,7 +249,7 @@ void MotionOptimizer::step(const MotionInput& in, MotionOutput& out) noexcept {
   const OptimizerConfig& c = config_;
   out.note = MotionNote::kNone;
   out.qp_variables = 0;
-  out.qp_status = qp::QpStatus::Optimal;
+  out.qp_status = qp::QpStatus::kOptimal;
   out.qp_iterations = 0;
   out.double_support = !in.active_contacts[2] && !in.active_contacts[3];
   out.dt = 0.0;
@@ -395,12 +395,12 @@ void MotionOptimizer::step(const MotionInput& in, MotionOutput& out) noexcept {
 
   qp::QpStatus st;
   if (last_instance_ == k) {
-    st = s.solve_warm(p);
+    st = s.solveWarm(p);
   } else if (last_instance_ != 0) {  // instance switch (§IV-A): seed with the other's active ω_b bounds
     const qp::QpSolver& other = ds ? solver_contacts_ : solver_double_;
     std::size_t nw = 0;
-    for (const qp::ActiveConstraint& a : other.active_set()) {
-      if (a.kind == qp::ConstraintKind::Bound && a.index < 3 && nw < warm_.size()) warm_[nw++] = a;
+    for (const qp::ActiveConstraint& a : other.activeSet()) {
+      if (a.kind == qp::ConstraintKind::kBound && a.index < 3 && nw < warm_.size()) warm_[nw++] = a;
     }
     st = s.solve(p, std::span<const qp::ActiveConstraint>(warm_.data(), nw));
   } else {
@@ -410,7 +410,7 @@ void MotionOptimizer::step(const MotionInput& in, MotionOutput& out) noexcept {
   out.qp_status = st;
   out.qp_iterations = s.iterations();
   const auto x = s.x().head(k);
-  if (st != qp::QpStatus::Optimal || !x.allFinite()) {
+  if (st != qp::QpStatus::kOptimal || !x.allFinite()) {
     Eigen::Vector3d cam_refs = cam_u;  // the CAM the references imply
     cam_refs.noalias() += p.A_eq * xref.head(k);
     fallBack(in, MotionNote::kQpFailed, cam_refs.allFinite() ? cam_refs : zero, out);
@@ -435,8 +435,8 @@ void MotionOptimizer::step(const MotionInput& in, MotionOutput& out) noexcept {
 
   // The bound B of the header on ‖ẋ_a^opt − ẋ_a^prev‖ (valid while no box bound is active).
   bool bound_active = false;
-  for (const qp::ActiveConstraint& a : s.active_set())
-    bound_active = bound_active || a.kind == qp::ConstraintKind::Bound;
+  for (const qp::ActiveConstraint& a : s.activeSet())
+    bound_active = bound_active || a.kind == qp::ConstraintKind::kBound;
   if (!bound_active) {
     Eigen::Matrix3d AAt;
     AAt.noalias() = p.A_eq * p.A_eq.transpose();

@@ -335,7 +335,7 @@ TEST(CamOptimizer, MeetsTheCamConstraintInDoubleSupportAndWithHandsInContact) {
         in.cam_ref = l;
         opt.step(in, out);
         ASSERT_EQ(out.status, MotionStatus::kOptimal)
-            << to_string(out.note) << " " << qp::to_string(out.qp_status);
+            << toString(out.note) << " " << qp::toString(out.qp_status);
         EXPECT_EQ(out.qp_variables, contacts[2] ? 3 : 15);
         EXPECT_LT((out.cam_achieved - l).norm(), 1e-6);
         EXPECT_LT(out.cam_residual, 1e-6);
@@ -404,7 +404,7 @@ TEST(CamOptimizer, InfeasibleConstraintFallsBackToTheReferences) {
     opt.step(in, out);
     EXPECT_EQ(out.status, MotionStatus::kFallback);
     EXPECT_EQ(out.note, MotionNote::kQpFailed);
-    EXPECT_EQ(out.qp_status, qp::QpStatus::Infeasible);
+    EXPECT_EQ(out.qp_status, qp::QpStatus::kInfeasible);
     EXPECT_EQ(out.qp_variables, 3);
     expectReferences(in, out);
     EXPECT_TRUE(commandFinite(out));
@@ -482,7 +482,7 @@ TEST(CamOptimizer, HandOverJumpStaysBelowTheStatedBound) {
   const MotionOutput& a = h.last_contacts;
   const MotionOutput& b = h.first_double;
   ASSERT_EQ(a.qp_variables, 3);
-  ASSERT_EQ(b.status, MotionStatus::kOptimal) << to_string(b.note);
+  ASSERT_EQ(b.status, MotionStatus::kOptimal) << toString(b.note);
   ASSERT_EQ(b.qp_variables, 15);
   // Initialised from the last solution of the all-contacts QP (§IV-A) ...
   EXPECT_EQ(b.xa_prev.head<3>(), a.waist_angular_velocity);
@@ -714,7 +714,7 @@ TEST(CamOptimizer, NonFiniteInputsNeverGiveANonFiniteCommand) {
   auto step = [&](MotionInput x) {
     x.time = tick++ * kDt;
     opt.step(x, out);
-    EXPECT_TRUE(commandFinite(out)) << to_string(out.note);
+    EXPECT_TRUE(commandFinite(out)) << toString(out.note);
     return x;
   };
   // Estimate or time or cam_ref broken: fall back to the (good) references.
@@ -932,7 +932,7 @@ TEST(CamOptimizerAlloc, StepDoesNotAllocate) {
   allocations += g_allocations.load();
   EXPECT_EQ(allocations, 0);
   for (int s = 0; s < 4; ++s)
-    EXPECT_GT(seen[static_cast<std::size_t>(s)], 0) << to_string(static_cast<MotionStatus>(s));
+    EXPECT_GT(seen[static_cast<std::size_t>(s)], 0) << toString(static_cast<MotionStatus>(s));
 }
 
 TEST(CamOptimizer, ConstructorRejectsBadConfiguration) {

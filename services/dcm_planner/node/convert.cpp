@@ -7,26 +7,26 @@
 namespace toro::planning {
 
 // planner.csv records the phase by its number (record.hpp): the library's order is the IDL's.
-static_assert(static_cast<int>(Phase::Idle) == msg::PHASE_IDLE &&
-              static_cast<int>(Phase::Push) == msg::PHASE_PUSH &&
-              static_cast<int>(Phase::Standing) == msg::PHASE_STANDING &&
-              static_cast<int>(Phase::Abort) == msg::PHASE_ABORT);
+static_assert(static_cast<int>(Phase::kIdle) == msg::PHASE_IDLE &&
+              static_cast<int>(Phase::kPush) == msg::PHASE_PUSH &&
+              static_cast<int>(Phase::kStanding) == msg::PHASE_STANDING &&
+              static_cast<int>(Phase::kAbort) == msg::PHASE_ABORT);
 static_assert(static_cast<int>(DetachCause::kNotYet) == msg::DETACH_NOT_YET &&
               static_cast<int>(DetachCause::kSwitch) == msg::DETACH_SWITCH);
 
 msg::StandUpPhase toMsg(Phase p) noexcept {
   switch (p) {
-    case Phase::Idle:
+    case Phase::kIdle:
       return msg::PHASE_IDLE;
-    case Phase::Hold:
+    case Phase::kHold:
       return msg::PHASE_HOLD;
-    case Phase::Push:
+    case Phase::kPush:
       return msg::PHASE_PUSH;
-    case Phase::Rise:
+    case Phase::kRise:
       return msg::PHASE_RISE;
-    case Phase::Standing:
+    case Phase::kStanding:
       return msg::PHASE_STANDING;
-    case Phase::Abort:
+    case Phase::kAbort:
       return msg::PHASE_ABORT;
   }
   return msg::PHASE_ABORT;

@@ -43,7 +43,7 @@ int run(const NodeOptions& o) {
   std::vector<double> row(planning::recordColumns().size(), 0.0);
   std::cerr << "dcm_planner: scenario " << config.scenario << " (config " << config.source << "), "
             << (config.standup.enabled ? "stand-up configured" : "hold only") << "\n";
-  planning::Phase last_phase = planning::Phase::Idle;
+  planning::Phase last_phase = planning::Phase::kIdle;
   std::uint64_t malformed_requests = 0;
 
   node::Stage stage(rt, estimate);

@@ -37,17 +37,17 @@ Quat uprightWithHeadingOf(const Quat& q) noexcept {
 
 const char* toString(Phase p) noexcept {
   switch (p) {
-    case Phase::Idle:
+    case Phase::kIdle:
       return "IDLE";
-    case Phase::Hold:
+    case Phase::kHold:
       return "HOLD";
-    case Phase::Push:
+    case Phase::kPush:
       return "PUSH";
-    case Phase::Rise:
+    case Phase::kRise:
       return "RISE";
-    case Phase::Standing:
+    case Phase::kStanding:
       return "STANDING";
-    case Phase::Abort:
+    case Phase::kAbort:
       return "ABORT";
   }
   return "?";
@@ -151,7 +151,7 @@ StartVerdict PhasePlanner::requestStart() noexcept {
   StartVerdict v = StartVerdict::kAccepted;
   if (!config_.standup.enabled) {
     v = StartVerdict::kNoStandUp;
-  } else if (phase_ != Phase::Hold || start_requested_) {
+  } else if (phase_ != Phase::kHold || start_requested_) {
     v = StartVerdict::kNotHolding;
   } else if (!estimate_valid_) {
     v = StartVerdict::kInvalidEstimate;
@@ -165,7 +165,7 @@ StartVerdict PhasePlanner::requestStart() noexcept {
 }
 
 void PhasePlanner::startPush(const PlannerInput& in) noexcept {
-  phase_ = Phase::Push;
+  phase_ = Phase::kPush;
   command_time_ = in.time;
   // eq. (11): push toward the feet, against the side the CoM starts on.
   push_direction_ = in.com.x > 0 ? -1.0 : (in.com.x < 0 ? 1.0 : 0.0);
@@ -189,7 +189,7 @@ void PhasePlanner::detachHands(const PlannerInput& in, DetachCause cause) noexce
 
 void PhasePlanner::startRise(const PlannerInput& in) noexcept {
   const StandUpConfig& u = config_.standup;
-  phase_ = Phase::Rise;
+  phase_ = Phase::kRise;
   switch_time_ = in.time;
   detachHands(in, DetachCause::kSwitch);
   const double alpha = switchAlpha(in.dcm_time_constant, u.horizon);
@@ -308,7 +308,7 @@ void PhasePlanner::step(const PlannerInput& in, PlannerOutput& out) noexcept {
   estimate_valid_ = in.estimate_valid && usable(in);
   if (!started_) {
     out = PlannerOutput{};
-    out.phase = Phase::Idle;
+    out.phase = Phase::kIdle;
     out.active_contacts = config_.contacts;
     if (!in.estimate_valid) {
       last_ = out;
@@ -321,7 +321,7 @@ void PhasePlanner::step(const PlannerInput& in, PlannerOutput& out) noexcept {
     }
     // First valid tick: latch the start of the hold.
     started_ = true;
-    phase_ = Phase::Hold;
+    phase_ = Phase::kHold;
     t0_ = in.time;
     last_time_ = in.time;
     segment_.start = in.com;
@@ -342,9 +342,9 @@ void PhasePlanner::step(const PlannerInput& in, PlannerOutput& out) noexcept {
   }
   if (aborted_ || !in.estimate_valid) {
     aborted_ = true;
-    phase_ = Phase::Abort;
+    phase_ = Phase::kAbort;
     out = last_;
-    out.phase = Phase::Abort;
+    out.phase = Phase::kAbort;
     last_ = out;
     return;
   }
@@ -356,13 +356,13 @@ void PhasePlanner::step(const PlannerInput& in, PlannerOutput& out) noexcept {
   const double dt = std::clamp(in.time - last_time_, 0.0, 0.01);
   last_time_ = in.time;
 
-  if (phase_ == Phase::Hold && u.enabled &&
+  if (phase_ == Phase::kHold && u.enabled &&
       (start_requested_ || (u.start_time >= 0.0 && in.time >= u.start_time))) {
     start_requested_ = false;
     startPush(in);
   }
   switchDiagnostics(in, out);  // from this tick's input only: evaluated every tick, used by the switch
-  if (phase_ == Phase::Push) {
+  if (phase_ == Phase::kPush) {
     const double elapsed = in.time - command_time_;
     if (out.arm_singularity) detachHands(in, DetachCause::kSingularity);
     const bool by_condition = u.switch_mode == SwitchMode::kDcmCondition && out.condition > 0.0;
@@ -378,14 +378,14 @@ void PhasePlanner::step(const PlannerInput& in, PlannerOutput& out) noexcept {
   out.active_contacts = contacts_;
   out.num_joints = num_joints_;
   switch (phase_) {
-    case Phase::Push:
+    case Phase::kPush:
       pushReferences(in, out);
       break;
-    case Phase::Rise:
-    case Phase::Standing:
+    case Phase::kRise:
+    case Phase::kStanding:
       riseReferences(in, dt, out);
-      if (phase_ == Phase::Rise && riseSettled(in)) {
-        phase_ = Phase::Standing;
+      if (phase_ == Phase::kRise && riseSettled(in)) {
+        phase_ = Phase::kStanding;
         standing_time_ = in.time;
         out.phase = phase_;
       }

@@ -13,12 +13,12 @@ using namespace toro;
 using namespace toro::planning;
 
 TEST(PlannerConvert, PhasesAndCausesMapToTheIdl) {
-  EXPECT_EQ(toMsg(Phase::Idle), msg::PHASE_IDLE);
-  EXPECT_EQ(toMsg(Phase::Hold), msg::PHASE_HOLD);
-  EXPECT_EQ(toMsg(Phase::Push), msg::PHASE_PUSH);
-  EXPECT_EQ(toMsg(Phase::Rise), msg::PHASE_RISE);
-  EXPECT_EQ(toMsg(Phase::Standing), msg::PHASE_STANDING);
-  EXPECT_EQ(toMsg(Phase::Abort), msg::PHASE_ABORT);
+  EXPECT_EQ(toMsg(Phase::kIdle), msg::PHASE_IDLE);
+  EXPECT_EQ(toMsg(Phase::kHold), msg::PHASE_HOLD);
+  EXPECT_EQ(toMsg(Phase::kPush), msg::PHASE_PUSH);
+  EXPECT_EQ(toMsg(Phase::kRise), msg::PHASE_RISE);
+  EXPECT_EQ(toMsg(Phase::kStanding), msg::PHASE_STANDING);
+  EXPECT_EQ(toMsg(Phase::kAbort), msg::PHASE_ABORT);
   EXPECT_EQ(toMsg(SwitchCause::kDcmCondition), msg::SWITCH_DCM_CONDITION);
   EXPECT_EQ(toMsg(SwitchCause::kFixedTime), msg::SWITCH_FIXED_TIME);
   EXPECT_EQ(toMsg(SwitchCause::kPushTimeout), msg::SWITCH_NOT_REACHED);  // the IDL has no timeout cause
@@ -78,7 +78,7 @@ TEST(PlannerRecord, ARowHasEveryColumnAndThePhaseNumber) {
   PlannerInput in;
   in.time = 0.5;
   PlannerOutput out;
-  out.phase = Phase::Rise;
+  out.phase = Phase::kRise;
   out.com_position_ref = {1.0, 2.0, 3.0};
   std::vector<double> row(recordColumns().size(), -1.0);
   fillRecord(42, in, out, planner, row);

@@ -124,7 +124,7 @@ TEST(DcmPlanner, IdleWithoutACoMTaskUntilTheEstimateIsValid) {
   for (int k = 0; k < 5; ++k) {
     in.time = 0.001 * k;
     p.step(in, out);
-    EXPECT_EQ(out.phase, Phase::Idle);
+    EXPECT_EQ(out.phase, Phase::kIdle);
     EXPECT_EQ(out.com_impedance_mask, (std::array<bool, 3>{false, false, false}));
     EXPECT_EQ(out.active_contacts, (std::array<bool, 4>{true, true, true, true}));
     EXPECT_EQ(out.num_joints, 0u);
@@ -132,7 +132,7 @@ TEST(DcmPlanner, IdleWithoutACoMTaskUntilTheEstimateIsValid) {
   }
   in.estimate_valid = true;
   p.step(in, out);
-  EXPECT_EQ(out.phase, Phase::Hold);
+  EXPECT_EQ(out.phase, Phase::kHold);
 }
 
 TEST(DcmPlanner, HoldScenariosHoldTheFirstValidState) {
@@ -154,7 +154,7 @@ TEST(DcmPlanner, HoldScenariosHoldTheFirstValidState) {
     for (int k = 1; k < 2000; k += 97) {
       // The estimate moves on; the references do not.
       p.step(validInput(0.5 + 0.001 * k, {0.1, -0.05, 0.85}, -0.3), out);
-      EXPECT_EQ(out.phase, Phase::Hold) << s;
+      EXPECT_EQ(out.phase, Phase::kHold) << s;
       EXPECT_EQ(out.com_position_ref.x, com0.x);
       EXPECT_EQ(out.com_position_ref.y, com0.y);
       EXPECT_EQ(out.com_position_ref.z, com0.z);
@@ -187,7 +187,7 @@ TEST(DcmPlanner, StandTransitionReachesTheTargetSmoothly) {
                             qy.w * qp.z + qy.x * qp.y - qy.y * qp.x + qy.z * qp.w,
                             qy.w * qp.w - qy.x * qp.x - qy.y * qp.y - qy.z * qp.z};
   p.step(first, out);
-  EXPECT_EQ(out.phase, Phase::Hold);
+  EXPECT_EQ(out.phase, Phase::kHold);
   EXPECT_NEAR(2.0 * std::atan2(out.waist_orientation_ref.z, out.waist_orientation_ref.w), yaw, 1e-12);
   // Starts at the first valid CoM at rest.
   EXPECT_EQ(out.com_position_ref.x, com0.x);
@@ -199,7 +199,7 @@ TEST(DcmPlanner, StandTransitionReachesTheTargetSmoothly) {
   for (int k = 1; k <= 1500; ++k) {
     const double t = t0 + k * dt;
     p.step(validInput(t, {0.5, 0.5, 0.5}), out);  // the estimate does not steer the reference
-    ASSERT_EQ(out.phase, Phase::Hold);
+    ASSERT_EQ(out.phase, Phase::kHold);
     for (int i = 0; i < 3; ++i) {
       // Consistency: finite differences of the position/velocity match velocity/acceleration (central,
       // O(dt^2)); the acceleration is continuous (no step larger than its bound times dt).
@@ -261,10 +261,10 @@ TEST(DcmPlanner, EstimateLostAfterStartAborts) {
   PlannerInput lost = validInput(0.301, {0.05, 0.0, 0.85});
   lost.estimate_valid = false;
   p.step(lost, out);
-  EXPECT_EQ(out.phase, Phase::Abort);
+  EXPECT_EQ(out.phase, Phase::kAbort);
   EXPECT_EQ(out.com_position_ref.x, frozen.x);
   p.step(validInput(0.302, {0.05, 0.0, 0.85}), out);  // sticky
-  EXPECT_EQ(out.phase, Phase::Abort);
+  EXPECT_EQ(out.phase, Phase::kAbort);
 }
 
 TEST(DcmPlanner, UnusableFirstEstimateIsNotLatched) {
@@ -272,14 +272,14 @@ TEST(DcmPlanner, UnusableFirstEstimateIsNotLatched) {
   PlannerOutput out;
   PlannerInput bad = validInput(0.0, {std::nan(""), 0.0, 0.85});
   p.step(bad, out);
-  EXPECT_EQ(out.phase, Phase::Idle);
+  EXPECT_EQ(out.phase, Phase::kIdle);
   bad = validInput(0.0, {0.0, 0.0, 0.85});
   bad.num_joints = 12;
   p.step(bad, out);
-  EXPECT_EQ(out.phase, Phase::Idle);
+  EXPECT_EQ(out.phase, Phase::kIdle);
   EXPECT_EQ(p.rejectedInputs(), 2u);
   p.step(validInput(0.001, {0.02, 0.0, 0.85}), out);
-  EXPECT_EQ(out.phase, Phase::Hold);
+  EXPECT_EQ(out.phase, Phase::kHold);
   EXPECT_EQ(out.com_position_ref.x, 0.02);
 }
 

@@ -199,7 +199,7 @@ struct Sim {
 TEST(StandUpPhases, WallHoldPushSwitchRiseStanding) {
   Sim s(loadPlannerConfig(configPath("wall")), 0.251);
   while (s.t < 0.0995) s.tick();
-  EXPECT_EQ(s.out.phase, Phase::Hold);
+  EXPECT_EQ(s.out.phase, Phase::kHold);
   EXPECT_EQ(s.out.com_impedance_mask, (std::array<bool, 3>{true, true, true}));
   // The condition is evaluated and published in HOLD already.
   EXPECT_LT(s.out.condition, 0.0);
@@ -207,7 +207,7 @@ TEST(StandUpPhases, WallHoldPushSwitchRiseStanding) {
   s.tick();
   const double x_now = s.x;
   s.tick();
-  ASSERT_EQ(s.out.phase, Phase::Push);
+  ASSERT_EQ(s.out.phase, Phase::kPush);
   EXPECT_NEAR(s.planner.commandTime(), 0.1, 1.5e-3);
   EXPECT_EQ(s.out.com_impedance_mask, (std::array<bool, 3>{false, true, true}));
   EXPECT_LT(s.out.com_acceleration_ref.x, 0.0);  // toward the feet (x_c0 > 0)
@@ -218,7 +218,7 @@ TEST(StandUpPhases, WallHoldPushSwitchRiseStanding) {
   double switch_at = -1;
   while (s.t < 3.0) {
     s.tick();
-    if (switch_at < 0 && s.out.phase == Phase::Rise) {
+    if (switch_at < 0 && s.out.phase == Phase::kRise) {
       switch_at = s.t;
       EXPECT_GT(s.out.condition, 0.0);  // (17) held on the switch tick
       EXPECT_FALSE(s.out.active_contacts[2]);
@@ -229,7 +229,7 @@ TEST(StandUpPhases, WallHoldPushSwitchRiseStanding) {
   EXPECT_EQ(s.planner.switchCause(), SwitchCause::kDcmCondition);
   EXPECT_EQ(s.planner.detachCause(), DetachCause::kSwitch);
   EXPECT_EQ(s.planner.detachTime(), s.planner.switchTime());
-  EXPECT_EQ(s.out.phase, Phase::Standing);
+  EXPECT_EQ(s.out.phase, Phase::kStanding);
   EXPECT_GT(s.planner.standingTime(), s.planner.switchTime());
   EXPECT_NEAR(s.x, 0.0, 0.02);
   EXPECT_GE(s.planner.riseHeightTarget(), 0.85);
@@ -244,12 +244,12 @@ TEST(StandUpPhases, NoJumpInTheCoMReferencesAtTheSwitch) {
   Sim s(loadPlannerConfig(configPath("wall")), 0.251);
   PlannerOutput before;
   double xd_before = 0;
-  while (s.out.phase != Phase::Rise && s.t < 2.0) {
+  while (s.out.phase != Phase::kRise && s.t < 2.0) {
     before = s.out;
     xd_before = s.xd;
     s.tick();
   }
-  ASSERT_EQ(s.out.phase, Phase::Rise);
+  ASSERT_EQ(s.out.phase, Phase::kRise);
   // The rise starts from the estimate (x), the push's acceleration and the pendulum's z reference.
   EXPECT_NEAR(s.out.com_acceleration_ref.x, before.com_acceleration_ref.x, 0.05);
   EXPECT_NEAR(s.out.com_velocity_ref.x, xd_before, 0.01);
@@ -260,12 +260,12 @@ TEST(StandUpPhases, NoJumpInTheCoMReferencesAtTheSwitch) {
 TEST(StandUpPhases, SaturatedPushHoldsTheAccelerationReference) {
   Sim s(loadPlannerConfig(configPath("wall")), 0.251);
   s.gain = 0.5;  // the contacts give half of what is asked: saturation
-  while (s.out.phase != Phase::Push) s.tick();
+  while (s.out.phase != Phase::kPush) s.tick();
   double held = 0;
-  for (int i = 0; i < 200 && s.out.phase == Phase::Push; ++i) {
+  for (int i = 0; i < 200 && s.out.phase == Phase::kPush; ++i) {
     s.tick();
     if (s.out.push_saturated && held == 0) held = s.out.com_acceleration_ref.x;
-    if (held != 0 && s.out.phase == Phase::Push) {
+    if (held != 0 && s.out.phase == Phase::kPush) {
       EXPECT_EQ(s.out.com_acceleration_ref.x, held);
     }
   }
@@ -276,11 +276,11 @@ TEST(StandUpPhases, SaturatedPushHoldsTheAccelerationReference) {
 TEST(StandUpPhases, ElbowSingularityDetachesBeforeTheSwitch) {
   Sim s(loadPlannerConfig(configPath("wall")), 0.251);
   while (s.t < 0.12) s.tick();
-  ASSERT_EQ(s.out.phase, Phase::Push);
+  ASSERT_EQ(s.out.phase, Phase::kPush);
   s.elbow = 0.6;  // below 40 deg
   s.tick();
   s.tick();
-  EXPECT_EQ(s.out.phase, Phase::Push);
+  EXPECT_EQ(s.out.phase, Phase::kPush);
   EXPECT_EQ(s.planner.detachCause(), DetachCause::kSingularity);
   EXPECT_FALSE(s.out.active_contacts[2]);
   EXPECT_TRUE(s.out.arm_singularity);
@@ -292,7 +292,7 @@ TEST(StandUpPhases, FixedTimeBaselineSwitchesAtItsTime) {
   c.standup.switch_mode = SwitchMode::kFixedTime;
   c.standup.fixed_switch_time = 0.4;
   Sim s(c, 0.251);
-  while (s.out.phase != Phase::Rise && s.t < 2.0) s.tick();
+  while (s.out.phase != Phase::kRise && s.t < 2.0) s.tick();
   EXPECT_EQ(s.planner.switchCause(), SwitchCause::kFixedTime);
   EXPECT_NEAR(s.planner.switchTime() - s.planner.commandTime(), 0.4, 1.5e-3);
 }
@@ -300,7 +300,7 @@ TEST(StandUpPhases, FixedTimeBaselineSwitchesAtItsTime) {
 TEST(StandUpPhases, ChairPushesTowardPlusX) {
   Sim s(loadPlannerConfig(configPath("chair")), -0.2);
   while (s.t < 0.2) s.tick();
-  EXPECT_EQ(s.out.phase, Phase::Push);
+  EXPECT_EQ(s.out.phase, Phase::kPush);
   EXPECT_GT(s.out.com_acceleration_ref.x, 0.0);
 }
 
@@ -312,11 +312,11 @@ TEST(StandUpPhases, StartRequestsOnlyInHoldOnAValidEstimate) {
   EXPECT_EQ(p.requestStart(), StartVerdict::kNotHolding);  // IDLE
   p.step(estimate(0.0, 0.25, 0, 0), out);
   p.step(estimate(0.5, 0.25, 0, 0), out);
-  EXPECT_EQ(out.phase, Phase::Hold);  // no start time: held
+  EXPECT_EQ(out.phase, Phase::kHold);  // no start time: held
   EXPECT_EQ(p.requestStart(), StartVerdict::kAccepted);
   EXPECT_EQ(p.requestStart(), StartVerdict::kNotHolding);  // a second start before it acted
   p.step(estimate(0.501, 0.25, 0, 0), out);
-  EXPECT_EQ(out.phase, Phase::Push);
+  EXPECT_EQ(out.phase, Phase::kPush);
   EXPECT_NEAR(p.commandTime(), 0.501, 1e-12);
   EXPECT_EQ(p.refusedStarts(), 2u);
   // The stand scenario has no stand-up.

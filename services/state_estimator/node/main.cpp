@@ -95,7 +95,7 @@ int run(const NodeOptions& o) {
       if (truth.has()) estimation::toTruth(truth.latest(), truth_frame);
       estimation::estimateFromTruth(estimator, frame, truth.has() ? &truth_frame : nullptr, truth.hasTick(k),
                                     estimate);
-      if (o.mode == RunMode::Realtime && !(truth.has() && truth.tick() >= k)) ++truth_missing_realtime;
+      if (o.mode == RunMode::kRealtime && !(truth.has() && truth.tick() >= k)) ++truth_missing_realtime;
     } else {
       estimation::CoMForceFeedback feedback;
       if (wbc.hasTick(k - 1) && k > 0)

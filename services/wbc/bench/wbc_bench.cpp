@@ -64,15 +64,15 @@ std::vector<qp::QpProblem> recordProblems(bool four_contacts) {
 void BM_QpSolve(benchmark::State& state, bool four_contacts, bool warm) {
   const std::vector<qp::QpProblem> seq = recordProblems(four_contacts);
   const qp::QpProblem& p0 = seq.front();
-  qp::QpSolver solver(p0.num_variables(), p0.num_equalities(), p0.num_inequalities());
+  qp::QpSolver solver(p0.numVariables(), p0.numEqualities(), p0.numInequalities());
   solver.settings().max_iterations = 200;
   std::size_t k = 0;
   long iterations = 0, solves = 0, failures = 0;
   for (auto _ : state) {
-    const qp::QpStatus st = warm ? solver.solve_warm(seq[k]) : solver.solve(seq[k]);
+    const qp::QpStatus st = warm ? solver.solveWarm(seq[k]) : solver.solve(seq[k]);
     benchmark::DoNotOptimize(st);
     iterations += solver.iterations();
-    failures += st != qp::QpStatus::Optimal;
+    failures += st != qp::QpStatus::kOptimal;
     ++solves;
     k = (k + 1) % seq.size();
   }

@@ -48,15 +48,15 @@ InputCheck toInput(const msg::EstimatedState& e, const msg::MotionCommand& mc, W
 
 msg::QpStatus toMsg(qp::QpStatus s) noexcept {
   switch (s) {
-    case qp::QpStatus::Optimal:
+    case qp::QpStatus::kOptimal:
       return msg::QP_OPTIMAL;
-    case qp::QpStatus::Infeasible:
+    case qp::QpStatus::kInfeasible:
       return msg::QP_INFEASIBLE;
-    case qp::QpStatus::IterationLimit:
+    case qp::QpStatus::kIterationLimit:
       return msg::QP_ITERATION_LIMIT;
-    case qp::QpStatus::NotPositiveDefinite:
+    case qp::QpStatus::kNotPositiveDefinite:
       return msg::QP_NOT_POSITIVE_DEFINITE;
-    case qp::QpStatus::InvalidInput:
+    case qp::QpStatus::kInvalidInput:
       return msg::QP_INVALID_INPUT;
   }
   return msg::QP_INVALID_INPUT;

@@ -89,7 +89,7 @@ int run(const NodeOptions& o) {
                 << "-joint position/velocity command: free joints hold their current position\n";
     }
     if (once(3, decision.qp_run && !decision.torque)) {
-      std::cerr << "wbc: controller " << wbc::to_string(res.status) << " (QP " << qp::to_string(res.qp_status)
+      std::cerr << "wbc: controller " << wbc::toString(res.status) << " (QP " << qp::toString(res.qp_status)
                 << ") at tick " << k << ": commanding joint damping until restarted\n";
     }
   };

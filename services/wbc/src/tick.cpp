@@ -2,7 +2,7 @@
 
 namespace toro::wbc {
 
-const char* to_string(InputCheck check) noexcept {
+const char* toString(InputCheck check) noexcept {
   switch (check) {
     case InputCheck::kOk:
       return "ok";

@@ -32,7 +32,7 @@ std::vector<int> pathJoints(const model::Model& model, int body) {
 
 }  // namespace
 
-const char* to_string(WbcStepStatus status) noexcept {
+const char* toString(WbcStepStatus status) noexcept {
   switch (status) {
     case WbcStepStatus::kOk:
       return "ok";
@@ -419,7 +419,7 @@ WbcStepStatus WholeBodyController::step(const WbcInput& in, WbcOutput& out) noex
   out.fallback_ticks = fallback_ticks_;
   if (!validInput(in)) {
     out.status = WbcStepStatus::kInvalidInput;
-    out.qp_status = qp::QpStatus::InvalidInput;
+    out.qp_status = qp::QpStatus::kInvalidInput;
     out.tau.setZero();
     std::fill(out.torque_saturated.begin(), out.torque_saturated.end(), 0);
     return out.status;
@@ -451,14 +451,14 @@ WbcStepStatus WholeBodyController::step(const WbcInput& in, WbcOutput& out) noex
   out.tau_impedance = tau_imp_;
 
   const std::int64_t t0 = monotonicNs();
-  const qp::QpStatus st = cold_start_ ? solver_.solve(problem_) : solver_.solve_warm(problem_);
+  const qp::QpStatus st = cold_start_ ? solver_.solve(problem_) : solver_.solveWarm(problem_);
   cold_start_ = false;
   out.qp_solve_time_us = 1e-3 * static_cast<double>(monotonicNs() - t0);
   out.qp_run = true;
   out.qp_status = st;
   out.qp_iterations = solver_.iterations();
 
-  if (st == qp::QpStatus::Optimal) {
+  if (st == qp::QpStatus::kOptimal) {
     last_good_ = solver_.x();
     have_last_good_ = true;
     fallback_ticks_ = 0;

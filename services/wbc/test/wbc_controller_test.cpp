@@ -95,7 +95,7 @@ TEST(WbcStanding, AtRestTheFeetCarryTheWeightInStaticEquilibrium) {
   const WbcInput in = restInput(m, q, false);
   WbcOutput out(m);
   ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
-  EXPECT_EQ(out.qp_status, qp::QpStatus::Optimal);
+  EXPECT_EQ(out.qp_status, qp::QpStatus::kOptimal);
   EXPECT_TRUE(out.qp_run);
 
   const double weight = m.total_mass * kG;
@@ -499,7 +499,7 @@ TEST(WbcFallback, InfeasibleQpFallsBackThenFailsAndLatches) {
   in.active_contacts[kRightSole] = true;  // the ramp asks for 1 N at once: infeasible
   for (int k = 1; k <= cfg.max_fallback_ticks; ++k) {
     ASSERT_EQ(wbc.step(in, out), WbcStepStatus::kFallback) << k;
-    EXPECT_EQ(out.qp_status, qp::QpStatus::Infeasible);
+    EXPECT_EQ(out.qp_status, qp::QpStatus::kInfeasible);
     EXPECT_EQ(out.fallback_ticks, k);
     EXPECT_EQ(out.contact_wrenches[kRightSole].norm(), 0.0);  // the last good solution (airborne)
   }
@@ -522,7 +522,7 @@ TEST(WbcFallback, FailureOnTheFirstStepHasNothingToFallBackOn) {
   WholeBodyController wbc(m, cfg);
   WbcOutput out(m);
   EXPECT_EQ(wbc.step(restInput(m, test::standingConfiguration(), false), out), WbcStepStatus::kFailed);
-  EXPECT_EQ(out.qp_status, qp::QpStatus::Infeasible);
+  EXPECT_EQ(out.qp_status, qp::QpStatus::kInfeasible);
 }
 
 TEST(WbcInputCheck, NonFiniteOrBadQuaternionInputIsRejected) {

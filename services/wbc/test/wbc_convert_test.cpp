@@ -68,7 +68,7 @@ TEST(WbcTick, AStandingRobotGetsTorquesAndTheStatusSaysSo) {
   const WbcInput in = restInput(m, standingConfiguration(), false);
   WbcOutput out(m);
   const TickDecision d = runTick(controller, InputCheck::kOk, in, out);
-  ASSERT_TRUE(d.torque) << to_string(out.status);
+  ASSERT_TRUE(d.torque) << toString(out.status);
   EXPECT_EQ(d.record_status, 0);
   msg::JointCommand cmd;
   msg::WbcStatus st;

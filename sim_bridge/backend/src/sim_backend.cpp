@@ -43,7 +43,7 @@ void SimBackend::startScheduledPushes() noexcept {
 void SimBackend::applyOutput(const bridge::TickOutput& out, bridge::BridgeContext& ctx) noexcept {
   startScheduledPushes();
   plant_->read(readout_);
-  if (out.kind == bridge::TickOutput::Kind::Command) {
+  if (out.kind == bridge::TickOutput::Kind::kCommand) {
     bridge::clampTorque(out.torque, plant_->effortLimits(), applied_);
   } else {  // the sender's damping gains, or the newest ones (safe_damping before any) in safe mode
     bridge::safeDampingTorque(readout_.joint_velocity, out.damping, plant_->effortLimits(), applied_);

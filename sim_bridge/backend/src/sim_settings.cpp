@@ -149,7 +149,7 @@ WorldOverrides worldOverridesFrom(const NodeOptions& o, std::vector<std::string>
 
 SimSettings simSettingsFrom(const NodeOptions& o) {
   SimSettings s;
-  s.core.lockstep = o.mode == RunMode::Lockstep;
+  s.core.lockstep = o.mode == RunMode::kLockstep;
   s.core.default_damping = 20.0;  // safe_damping [N m s/rad]
   for (const auto& kv : o.extra) {
     const auto eq = kv.find('=');

@@ -70,8 +70,8 @@ struct FaultConfig {
 };
 
 struct BusConfig {
-  enum class Kind : uint8_t { SocketCan, UserSpace };
-  Kind kind = Kind::UserSpace;
+  enum class Kind : uint8_t { kSocketCan, kUserSpace };
+  Kind kind = Kind::kUserSpace;
   /// SocketCAN: interface name (can0). User-space: bus name (one hub per name).
   std::string name = "can0";
   /// Data-frame filters (kernel semantics). Default: accept everything.

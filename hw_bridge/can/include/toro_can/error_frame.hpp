@@ -11,7 +11,7 @@ namespace toro::can {
 /// Fault-confinement state of the CAN controller (ISO 11898-1), plus `Restarted`: the controller came
 /// back from bus-off (CAN_ERR_RESTARTED); it behaves as error-active but tells the application that a
 /// bus-off happened since the last acknowledge.
-enum class BusState : uint8_t { ErrorActive, ErrorWarning, ErrorPassive, BusOff, Restarted };
+enum class BusState : uint8_t { kErrorActive, kErrorWarning, kErrorPassive, kBusOff, kRestarted };
 const char* toString(BusState s) noexcept;
 
 /// Decoded content of one error frame. Fields are meaningful when the matching class bit is set.
@@ -27,7 +27,7 @@ struct ErrorFrameInfo {
   bool hasCounters() const noexcept { return (errorClass & CAN_ERR_CNT) != 0; }
 };
 
-enum class ErrorDecodeStatus : uint8_t { Ok, NotAnErrorFrame, BadLength };
+enum class ErrorDecodeStatus : uint8_t { kOk, kNotAnErrorFrame, kBadLength };
 
 /// Decode an error frame. Requires CAN_ERR_FLAG in can_id and len == CAN_ERR_DLC (8).
 ErrorDecodeStatus decodeErrorFrame(const canfd_frame& f, ErrorFrameInfo& out) noexcept;
@@ -53,7 +53,7 @@ class BusStateTracker {
   void acknowledgeRestart() noexcept;
 
  private:
-  BusState state_ = BusState::ErrorActive;
+  BusState state_ = BusState::kErrorActive;
   uint32_t busOffCount_ = 0;
   uint32_t restartCount_ = 0;
   uint32_t errorFrames_ = 0;

@@ -18,22 +18,22 @@ namespace toro::can {
 
 /// Result of every per-tick bus operation (no exceptions on the per-tick path).
 enum class CanStatus : uint8_t {
-  Ok = 0,
-  Timeout,     ///< nothing received within the timeout
-  WouldBlock,  ///< transmit queue full; frame not sent
-  BadFrame,    ///< frame rejected by validation (id, length, flags)
-  BusOff,      ///< controller is bus-off; nothing can be sent
-  Closed,      ///< peer/hub went away or bus not open
-  IoError,     ///< unexpected system-call failure
+  kOk = 0,
+  kTimeout,     ///< nothing received within the timeout
+  kWouldBlock,  ///< transmit queue full; frame not sent
+  kBadFrame,    ///< frame rejected by validation (id, length, flags)
+  kBusOff,      ///< controller is bus-off; nothing can be sent
+  kClosed,      ///< peer/hub went away or bus not open
+  kIoError,     ///< unexpected system-call failure
 };
 const char* toString(CanStatus s) noexcept;
 
-enum class FrameFormat : uint8_t { Classic, Fd };
+enum class FrameFormat : uint8_t { kClassic, kFd };
 
 /// A received frame with its monotonic receive timestamp.
 struct RxFrame {
   canfd_frame frame{};
-  FrameFormat format = FrameFormat::Classic;
+  FrameFormat format = FrameFormat::kClassic;
   std::chrono::steady_clock::time_point stamp{};
   bool isError() const noexcept { return (frame.can_id & CAN_ERR_FLAG) != 0; }
   canid_t id() const noexcept;  ///< identifier without flag bits

@@ -30,7 +30,7 @@ inline constexpr int kUserSpaceSendBufferBytes = 1 << 20;
 /// Wire format of a hub control message (24 bytes, distinct from CAN_MTU / CANFD_MTU).
 struct HubControlMessage {
   static constexpr uint32_t kMagic = 0x42484354;  // "TCHB"
-  enum Op : uint32_t { SetBusOff = 1, InjectError = 2, SetDropEveryNth = 3, SetDropProbabilityPpm = 4 };
+  enum Op : uint32_t { kSetBusOff = 1, kInjectError = 2, kSetDropEveryNth = 3, kSetDropProbabilityPpm = 4 };
   uint32_t magic = kMagic;
   uint32_t op = 0;
   uint32_t arg = 0;             ///< bus-off flag / error class / N / ppm

@@ -25,10 +25,10 @@ struct DriveConfig {
   double dampingNmsPerRad = 0.0;  ///< safe-state damping gain, N·m·s/rad (>= 0)
 };
 
-enum class SensorType : uint8_t { Imu, ForceTorque };
+enum class SensorType : uint8_t { kImu, kForceTorque };
 struct SensorConfig {
   std::string name;
-  SensorType type = SensorType::Imu;
+  SensorType type = SensorType::kImu;
   uint8_t nodeId = 0;
 };
 
@@ -41,7 +41,7 @@ struct BusDescription {
   std::vector<SensorConfig> sensors;
 };
 
-enum class SafeStateMode : uint8_t { Damping, QuickStop };
+enum class SafeStateMode : uint8_t { kDamping, kQuickStop };
 
 struct BusPlan {
   std::string sourceFile;
@@ -56,8 +56,8 @@ struct BusPlan {
   uint32_t sdoTimeoutMs = 50;
   uint8_t sdoRetries = 3;          ///< start-up SDO transfers re-sent this often after a timeout
   uint32_t enableTimeoutMs = 500;  ///< power state machine must reach OperationEnabled within
-  SafeStateMode safeState = SafeStateMode::Damping;
-  toro::can::BusConfig::Kind transport = toro::can::BusConfig::Kind::UserSpace;
+  SafeStateMode safeState = SafeStateMode::kDamping;
+  toro::can::BusConfig::Kind transport = toro::can::BusConfig::Kind::kUserSpace;
   std::string runDir;  ///< user-space hub socket dir ("" = abstract namespace)
   /// User-space hubs: frames are delivered in batches at most this often [us] (0 = each one at the end
   /// of its bus time). An emulation granularity: a frame arrives up to this much after its bus time.

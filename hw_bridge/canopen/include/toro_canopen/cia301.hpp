@@ -39,13 +39,13 @@ constexpr bool isValidNodeId(unsigned n) {
 
 // ---- NMT ----
 enum class NmtCommand : uint8_t {
-  Start = 0x01,
-  Stop = 0x02,
-  EnterPreOperational = 0x80,
-  ResetNode = 0x81,
-  ResetCommunication = 0x82,
+  kStart = 0x01,
+  kStop = 0x02,
+  kEnterPreOperational = 0x80,
+  kResetNode = 0x81,
+  kResetCommunication = 0x82,
 };
-enum class NmtState : uint8_t { BootUp = 0x00, Stopped = 0x04, Operational = 0x05, PreOperational = 0x7F };
+enum class NmtState : uint8_t { kBootUp = 0x00, kStopped = 0x04, kOperational = 0x05, kPreOperational = 0x7F };
 const char* toString(NmtState s) noexcept;
 
 /// NMT command frame (classic, 2 bytes: command, node; node 0 = all nodes).
@@ -71,29 +71,29 @@ bool decodeEmergency(const canfd_frame& f, Emergency& out) noexcept;
 // ---- SDO ----
 /// CiA 301 SDO abort codes (§7.2.4.3.17).
 enum class SdoAbortCode : uint32_t {
-  ToggleBit = 0x05030000,
-  Timeout = 0x05040000,
-  InvalidCommand = 0x05040001,
-  OutOfMemory = 0x05040005,
-  UnsupportedAccess = 0x06010000,
-  WriteOnly = 0x06010001,
-  ReadOnly = 0x06010002,
-  NoObject = 0x06020000,
-  NotMappable = 0x06040041,
-  PdoLengthExceeded = 0x06040042,
-  ParameterIncompatible = 0x06040043,
-  HardwareError = 0x06060000,
-  LengthMismatch = 0x06070010,
-  LengthTooHigh = 0x06070012,
-  LengthTooLow = 0x06070013,
-  NoSubIndex = 0x06090011,
-  InvalidValue = 0x06090030,
-  ValueTooHigh = 0x06090031,
-  ValueTooLow = 0x06090032,
-  GeneralError = 0x08000000,
-  DataTransfer = 0x08000020,
-  LocalControl = 0x08000021,
-  DeviceState = 0x08000022,
+  kToggleBit = 0x05030000,
+  kTimeout = 0x05040000,
+  kInvalidCommand = 0x05040001,
+  kOutOfMemory = 0x05040005,
+  kUnsupportedAccess = 0x06010000,
+  kWriteOnly = 0x06010001,
+  kReadOnly = 0x06010002,
+  kNoObject = 0x06020000,
+  kNotMappable = 0x06040041,
+  kPdoLengthExceeded = 0x06040042,
+  kParameterIncompatible = 0x06040043,
+  kHardwareError = 0x06060000,
+  kLengthMismatch = 0x06070010,
+  kLengthTooHigh = 0x06070012,
+  kLengthTooLow = 0x06070013,
+  kNoSubIndex = 0x06090011,
+  kInvalidValue = 0x06090030,
+  kValueTooHigh = 0x06090031,
+  kValueTooLow = 0x06090032,
+  kGeneralError = 0x08000000,
+  kDataTransfer = 0x08000020,
+  kLocalControl = 0x08000021,
+  kDeviceState = 0x08000022,
 };
 /// Human-readable meaning of an abort code (CiA 301 table); "unknown SDO abort code" otherwise.
 const char* sdoAbortDescription(uint32_t code) noexcept;
@@ -101,21 +101,21 @@ const char* sdoAbortDescription(uint32_t code) noexcept;
 /// What one SDO frame (either direction) says.
 struct SdoMessage {
   enum class Kind : uint8_t {
-    Invalid,
+    kInvalid,
     // client -> server
-    DownloadInitiate,  ///< expedited when `expedited`, else segmented with `size`
-    DownloadSegment,
-    UploadInitiate,
-    UploadSegmentRequest,
+    kDownloadInitiate,  ///< expedited when `expedited`, else segmented with `size`
+    kDownloadSegment,
+    kUploadInitiate,
+    kUploadSegmentRequest,
     // server -> client
-    DownloadInitiateAck,
-    DownloadSegmentAck,
-    UploadInitiateResponse,  ///< expedited (data/size) or segmented (size)
-    UploadSegment,
+    kDownloadInitiateAck,
+    kDownloadSegmentAck,
+    kUploadInitiateResponse,  ///< expedited (data/size) or segmented (size)
+    kUploadSegment,
     // both
-    Abort,
+    kAbort,
   };
-  Kind kind = Kind::Invalid;
+  Kind kind = Kind::kInvalid;
   uint16_t index = 0;
   uint8_t subIndex = 0;
   bool expedited = false;
@@ -131,7 +131,7 @@ struct SdoMessage {
 };
 
 /// Decode an SDO frame. `fromServer` chooses the command-specifier table (scs vs ccs). Requires a
-/// classic 8-byte frame; anything else is Kind::Invalid.
+/// classic 8-byte frame; anything else is Kind::kInvalid.
 SdoMessage decodeSdo(const canfd_frame& f, bool fromServer) noexcept;
 
 // Client -> server requests (frames on sdoRxCobId(node)).

@@ -9,29 +9,29 @@ namespace toro::canopen {
 
 /// CiA 402 power states (IEC 61800-7-201 §6.2).
 enum class PowerState : uint8_t {
-  NotReadyToSwitchOn,
-  SwitchOnDisabled,
-  ReadyToSwitchOn,
-  SwitchedOn,
-  OperationEnabled,
-  QuickStopActive,
-  FaultReactionActive,
-  Fault,
-  Unknown,  ///< statusword matches no state pattern
+  kNotReadyToSwitchOn,
+  kSwitchOnDisabled,
+  kReadyToSwitchOn,
+  kSwitchedOn,
+  kOperationEnabled,
+  kQuickStopActive,
+  kFaultReactionActive,
+  kFault,
+  kUnknown,  ///< statusword matches no state pattern
 };
 const char* toString(PowerState s) noexcept;
 
 /// Controlword commands (bits 7, 3, 2, 1, 0).
 enum class Cia402Command : uint8_t {
-  None,              ///< no recognised command pattern
-  Shutdown,          ///< 0xxx x110
-  SwitchOn,          ///< 0xxx 0111
-  SwitchOnEnable,    ///< 0xxx 1111 (switch on + enable operation)
-  DisableVoltage,    ///< 0xxx xx0x
-  QuickStop,         ///< 0xxx x01x
-  DisableOperation,  ///< 0xxx 0111 (same bits as SwitchOn; meaning depends on the state)
-  EnableOperation,   ///< 0xxx 1111
-  FaultReset,        ///< bit 7 rising edge
+  kNone,              ///< no recognised command pattern
+  kShutdown,          ///< 0xxx x110
+  kSwitchOn,          ///< 0xxx 0111
+  kSwitchOnEnable,    ///< 0xxx 1111 (switch on + enable operation)
+  kDisableVoltage,    ///< 0xxx xx0x
+  kQuickStop,         ///< 0xxx x01x
+  kDisableOperation,  ///< 0xxx 0111 (same bits as SwitchOn; meaning depends on the state)
+  kEnableOperation,   ///< 0xxx 1111
+  kFaultReset,        ///< bit 7 rising edge
 };
 
 namespace cw {

@@ -23,7 +23,7 @@ namespace toro::canopen {
 
 struct OutFrame {
   canfd_frame frame{};
-  FrameFormat format = FrameFormat::Classic;
+  FrameFormat format = FrameFormat::kClassic;
 };
 
 struct DriveModelConfig {
@@ -76,7 +76,7 @@ class Cia402Drive {
   uint32_t writeObject(uint16_t index, uint8_t sub, uint32_t value, uint8_t size) noexcept;
 
  private:
-  enum Access : uint8_t { RO, RW, CONST };
+  enum Access : uint8_t { kRo, kRw, kConst };
   struct Entry {
     uint16_t index;
     uint8_t sub;
@@ -108,8 +108,8 @@ class Cia402Drive {
   DriveModelConfig cfg_;
   std::array<Entry, kMaxEntries> od_{};
   std::size_t odCount_ = 0;
-  NmtState nmt_ = NmtState::BootUp;
-  PowerState power_ = PowerState::NotReadyToSwitchOn;
+  NmtState nmt_ = NmtState::kBootUp;
+  PowerState power_ = PowerState::kNotReadyToSwitchOn;
   uint16_t prevControlword_ = 0;
   bool rpdoPending_ = false;
   canfd_frame pendingRpdo_{};  // synchronous RPDO: buffered until the next SYNC (CiA 301)

@@ -45,7 +45,7 @@
 
 namespace toro::canopen {
 
-enum class MasterState : uint8_t { Unconfigured, Configured, Enabling, Running, Fault };
+enum class MasterState : uint8_t { kUnconfigured, kConfigured, kEnabling, kRunning, kFault };
 const char* toString(MasterState s) noexcept;
 
 /// Fault reasons (bit set).
@@ -64,19 +64,19 @@ enum FaultReason : uint32_t {
 const char* describeFaults(uint32_t reasons, char* buf, std::size_t size) noexcept;
 
 enum class CommandStatus : uint8_t {
-  Ok,                 ///< torques sent
-  Enabling,           ///< power state machine in progress: zero torque sent
-  SafeState,          ///< faulted: safe-state output sent
-  RejectedNonFinite,  ///< NaN/Inf in the command: nothing of it encoded, safe-state output sent
-  RejectedSize,       ///< wrong vector length: safe-state output sent
-  NotStarted,
+  kOk,                 ///< torques sent
+  kEnabling,           ///< power state machine in progress: zero torque sent
+  kSafeState,          ///< faulted: safe-state output sent
+  kRejectedNonFinite,  ///< NaN/Inf in the command: nothing of it encoded, safe-state output sent
+  kRejectedSize,       ///< wrong vector length: safe-state output sent
+  kNotStarted,
 };
 const char* toString(CommandStatus s) noexcept;
 
 struct DriveStatus {
   uint16_t statusword = 0;
-  PowerState power = PowerState::Unknown;
-  NmtState nmt = NmtState::BootUp;
+  PowerState power = PowerState::kUnknown;
+  NmtState nmt = NmtState::kBootUp;
   bool heartbeatSeen = false;
   bool operationalSeen = false;  ///< reported operational since the last NMT start
   std::chrono::steady_clock::time_point lastHeartbeat{};
@@ -90,7 +90,7 @@ struct DriveStatus {
 };
 
 struct SensorStatus {
-  NmtState nmt = NmtState::BootUp;
+  NmtState nmt = NmtState::kBootUp;
   bool heartbeatSeen = false;
   bool operationalSeen = false;  ///< reported operational since the last NMT start
   std::chrono::steady_clock::time_point lastPdo{};
@@ -237,7 +237,7 @@ class CanopenMaster {
   std::vector<Sensor> sensors_;
   std::vector<std::string> jointNames_;
   JointFeedback feedback_;
-  MasterState state_ = MasterState::Unconfigured;
+  MasterState state_ = MasterState::kUnconfigured;
   uint32_t faults_ = 0;
   FaultRecord firstFault_;
   Clock::time_point enableStart_{};

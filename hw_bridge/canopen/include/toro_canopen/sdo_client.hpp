@@ -20,13 +20,13 @@
 
 namespace toro::canopen {
 
-enum class SdoStatus : uint8_t { Ok, Timeout, Aborted, BusError, ProtocolError };
+enum class SdoStatus : uint8_t { kOk, kTimeout, kAborted, kBusError, kProtocolError };
 const char* toString(SdoStatus s) noexcept;
 
 struct SdoResult {
-  SdoStatus status = SdoStatus::Ok;
+  SdoStatus status = SdoStatus::kOk;
   uint32_t abortCode = 0;  ///< when Aborted (server's code) or Timeout/ProtocolError (code we sent)
-  bool ok() const { return status == SdoStatus::Ok; }
+  bool ok() const { return status == SdoStatus::kOk; }
   /// e.g. "node 3 object 0x6060:00: aborted 0x06090030 (invalid value for parameter)"
   std::string describe(uint8_t node, uint16_t index, uint8_t sub) const;
 };
@@ -53,7 +53,7 @@ class SdoClient {
   uint64_t staleAnswers() const noexcept { return staleAnswers_; }
 
  private:
-  enum class Expect : uint8_t { DownloadAck, UploadInitiate, UploadSegment };
+  enum class Expect : uint8_t { kDownloadAck, kUploadInitiate, kUploadSegment };
   // Waits for the server's answer on sdoTxCobId(node) that fits `expect` (for initiate answers and
   // aborts: the same index/sub); Timeout when none arrives within timeout_.
   SdoStatus await(uint8_t node, uint16_t index, uint8_t sub, Expect expect, SdoMessage& msg);

@@ -15,7 +15,7 @@ namespace toro::canopen {
 
 struct SensorDeviceConfig {
   uint8_t nodeId = 40;
-  SensorType type = SensorType::Imu;
+  SensorType type = SensorType::kImu;
   uint32_t deviceType = 0x00000000;  ///< no standard profile (vendor-specific layout, README.md)
   uint32_t vendorId = 0;
 };
@@ -39,7 +39,7 @@ class CanSensorDevice {
 
  private:
   SensorDeviceConfig cfg_;
-  NmtState nmt_ = NmtState::BootUp;
+  NmtState nmt_ = NmtState::kBootUp;
   uint16_t heartbeatMs_ = 0;
   Clock::time_point lastHeartbeat_{};
   ImuSample imu_;

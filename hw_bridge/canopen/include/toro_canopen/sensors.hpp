@@ -31,7 +31,7 @@ struct FtSample {
   double torque[3]{};  ///< N·m, sensor frame
 };
 
-enum class SensorDecodeStatus : uint8_t { Ok, BadLength, BadQuaternion };
+enum class SensorDecodeStatus : uint8_t { kOk, kBadLength, kBadQuaternion };
 
 /// Decode an IMU TPDO. BadQuaternion when |q| is off unit length by more than 1e-3.
 SensorDecodeStatus decodeImu(const canfd_frame& f, ImuSample& out) noexcept;

@@ -23,14 +23,14 @@ namespace toro::bridge {
 /// back-end's joint count) and stay valid until the next cycle.
 struct TickOutput {
   enum class Kind {
-    Command,        ///< the sender's torques (`torque`), to be clamped to the effort limits
-    SenderDamping,  ///< damping -damping[i]*qd[i] with the sender's gains (COMMAND_DAMPING while armed)
-    SafeState,      ///< the back-end's safe output: no command yet, safe mode, stopping, or a damping
+    kCommand,        ///< the sender's torques (`torque`), to be clamped to the effort limits
+    kSenderDamping,  ///< damping -damping[i]*qd[i] with the sender's gains (COMMAND_DAMPING while armed)
+    kSafeState,      ///< the back-end's safe output: no command yet, safe mode, stopping, or a damping
                     ///< request without gains. `damping` holds the newest gains (the sender's, or the
                     ///< bridge's default before any): the simulator damps with them, the CAN back-end
                     ///< uses the bus plan's safe state instead.
   };
-  Kind kind = Kind::SafeState;
+  Kind kind = Kind::kSafeState;
   std::span<const double> torque, damping;
   std::uint32_t safe_reasons = 0;  ///< in force while this output is applied (SafeReason bits)
   bool stopping = false;           ///< the bridge is stopping: safe output before the back-end shuts down

@@ -37,8 +37,8 @@ struct CommandView {
   std::int64_t bridge_stamp_ns = 0;  // of the RobotState the command answers (latency diagnostics)
 };
 
-enum class Intake { Applied, Late, Malformed };
-enum class LockstepAction { Wait, Resend, Advance };
+enum class Intake { kApplied, kLate, kMalformed };
+enum class LockstepAction { kWait, kResend, kAdvance };
 
 class BridgeCore {
  public:

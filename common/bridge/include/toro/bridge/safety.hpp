@@ -17,7 +17,7 @@ enum SafeReason : std::uint32_t {
   kSafeStartup = 32,          // no command within the start-up timeout
 };
 
-enum class CommandVerdict { Ok, WrongSize, NonFiniteTorque, NonFiniteDamping, DampingOutOfRange, StaleTick, FutureTick };
+enum class CommandVerdict { kOk, kWrongSize, kNonFiniteTorque, kNonFiniteDamping, kDampingOutOfRange, kStaleTick, kFutureTick };
 const char* toString(CommandVerdict v) noexcept;
 
 struct CommandLimits {

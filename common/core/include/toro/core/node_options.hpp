@@ -8,14 +8,14 @@
 
 namespace toro {
 
-enum class RunMode { Lockstep, Realtime };
+enum class RunMode { kLockstep, kRealtime };
 
 const char* toString(RunMode mode) noexcept;
 
 struct NodeOptions {
   std::string process_name;  // e.g. "state_estimator"
   int domain = 0;            // --domain, else $TORO_DOMAIN_ID, else 0
-  RunMode mode = RunMode::Lockstep;
+  RunMode mode = RunMode::kLockstep;
   std::string run_dir;             // --run-dir, else $TORO_RUN_DIR, else "" (no files written)
   std::string scenario = "stand";  // --scenario name or file
   std::string config;              // --config FILE (optional)

@@ -25,7 +25,7 @@
 // Ill-conditioned active sets (nearly parallel active normals, multipliers ≫ 1): when a violated
 // constraint cannot be added and the infeasibility certificate n⁺ = Σ rⱼnⱼ is no larger than its own
 // rounding error (100·ε·Σ|rⱼ|(|bⱼ| + |nⱼᵀx|)), the constraint is accepted as satisfied for this
-// solve rather than reporting a false Infeasible; max_violation() reports the residual left.
+// solve rather than reporting a false Infeasible; maxViolation() reports the residual left.
 //
 // Simple bounds are handled as constraints with normal ±e_i, so their cost per iteration is O(n)
 // instead of O(n²) for a general row. Rows (and bounds) with lower == upper exactly are equalities.
@@ -39,9 +39,9 @@
 // thread-safe; separate instances are independent.
 //
 // Results after a solve: Optimal → x() is the solution. Infeasible / IterationLimit → x(), the
-// multipliers and active_set() describe the last iterate (not a feasible point; the active set is a
+// multipliers and activeSet() describe the last iterate (not a feasible point; the active set is a
 // valid warm start for a retry). InvalidInput / NotPositiveDefinite → nothing was computed: x(), the
-// multipliers and active_set() keep the values of the previous solve.
+// multipliers and activeSet() keep the values of the previous solve.
 #pragma once
 
 #include <Eigen/Core>
@@ -54,27 +54,27 @@
 namespace toro::qp {
 
 enum class QpStatus : std::uint8_t {
-  Optimal,              ///< KKT conditions hold within the tolerances.
-  Infeasible,           ///< the constraints admit no point (inconsistent equalities, empty polytope, ...).
-  IterationLimit,       ///< QpSettings::max_iterations active-set changes without reaching optimality.
-  NotPositiveDefinite,  ///< H (+ regularisation) is not numerically positive definite.
-  InvalidInput,         ///< NaN/Inf in H, g, A_eq, b_eq, C; NaN bound; lower > upper; wrong dimensions.
+  kOptimal,              ///< KKT conditions hold within the tolerances.
+  kInfeasible,           ///< the constraints admit no point (inconsistent equalities, empty polytope, ...).
+  kIterationLimit,       ///< QpSettings::max_iterations active-set changes without reaching optimality.
+  kNotPositiveDefinite,  ///< H (+ regularisation) is not numerically positive definite.
+  kInvalidInput,         ///< NaN/Inf in H, g, A_eq, b_eq, C; NaN bound; lower > upper; wrong dimensions.
 };
 
 /// Name of a status, e.g. "Optimal".
-const char* to_string(QpStatus status) noexcept;
+const char* toString(QpStatus status) noexcept;
 
 /// Which block of the problem a constraint belongs to.
-enum class ConstraintKind : std::uint8_t { Equality, Inequality, Bound };
+enum class ConstraintKind : std::uint8_t { kEquality, kInequality, kBound };
 /// Which side of a two-sided constraint is active. Equal: lower == upper (an equality).
-enum class ActiveSide : std::uint8_t { Lower, Upper, Equal };
+enum class ActiveSide : std::uint8_t { kLower, kUpper, kEqual };
 
 /// One entry of an active set. index: row of A_eq (Equality), row of C (Inequality) or variable
 /// (Bound).
 struct ActiveConstraint {
-  ConstraintKind kind = ConstraintKind::Inequality;
+  ConstraintKind kind = ConstraintKind::kInequality;
   int index = 0;
-  ActiveSide side = ActiveSide::Lower;
+  ActiveSide side = ActiveSide::kLower;
   bool operator==(const ActiveConstraint&) const = default;
 };
 
@@ -95,9 +95,9 @@ struct QpProblem {
   QpProblem(int n, int n_eq, int n_ineq) { resize(n, n_eq, n_ineq); }
   /// Allocates and resets: H = I, everything else 0, all inequality sides and bounds infinite.
   void resize(int n, int n_eq, int n_ineq);
-  int num_variables() const { return static_cast<int>(g.size()); }
-  int num_equalities() const { return static_cast<int>(b_eq.size()); }
-  int num_inequalities() const { return static_cast<int>(lower.size()); }
+  int numVariables() const { return static_cast<int>(g.size()); }
+  int numEqualities() const { return static_cast<int>(b_eq.size()); }
+  int numInequalities() const { return static_cast<int>(lower.size()); }
 };
 
 struct QpSettings {
@@ -144,8 +144,8 @@ class QpSolver {
   QpStatus solve(const QpProblem& problem);
   /// Warm start from the final active set of the previous solve of this instance (cold start after
   /// resize). Real-time safe.
-  QpStatus solve_warm(const QpProblem& problem);
-  /// Warm start from an explicit active set (e.g. another instance's active_set()); only Inequality
+  QpStatus solveWarm(const QpProblem& problem);
+  /// Warm start from an explicit active set (e.g. another instance's activeSet()); only Inequality
   /// and Bound entries are used, at most n of them. Real-time safe.
   QpStatus solve(const QpProblem& problem, std::span<const ActiveConstraint> warm_set);
 
@@ -153,7 +153,7 @@ class QpSolver {
   /// Active-set changes of the last solve (see QpSettings::max_iterations).
   int iterations() const { return iterations_; }
   /// Warm-start constraints accepted into the initial active set of the last solve.
-  int warm_start_added() const { return warm_added_; }
+  int warmStartAdded() const { return warm_added_; }
   /// Last iterate (the solution when Optimal), n.
   const Eigen::VectorXd& x() const { return x_; }
   /// ½ xᵀHx + gᵀx at x() (without the regularisation term).
@@ -162,58 +162,58 @@ class QpSolver {
   /// Optimal guarantees ≤ feasibility_tolerance except on ill-conditioned active sets, where a
   /// constraint violated by less than the rounding error of its infeasibility certificate is
   /// accepted (instead of a false Infeasible); this value then shows the residual left.
-  double max_violation() const { return max_violation_; }
+  double maxViolation() const { return max_violation_; }
   /// Multipliers, sign convention in the file comment: n_eq, n_ineq and n entries.
-  const Eigen::VectorXd& eq_multipliers() const { return lambda_eq_; }
-  const Eigen::VectorXd& ineq_multipliers() const { return lambda_ineq_; }
-  const Eigen::VectorXd& bound_multipliers() const { return lambda_bound_; }
+  const Eigen::VectorXd& eqMultipliers() const { return lambda_eq_; }
+  const Eigen::VectorXd& ineqMultipliers() const { return lambda_ineq_; }
+  const Eigen::VectorXd& boundMultipliers() const { return lambda_bound_; }
   /// Final active set without the A_eq rows (always active), in the order the constraints entered.
-  std::span<const ActiveConstraint> active_set() const {
+  std::span<const ActiveConstraint> activeSet() const {
     return {active_out_.data(), static_cast<std::size_t>(num_active_out_)};
   }
   /// Human-readable reason of the last status, naming the offending input (allocates: not for the
   /// real-time path).
-  std::string status_message() const;
+  std::string statusMessage() const;
 
  private:
   enum class Detail : std::uint8_t {
-    None,
-    NotSized,
-    DimensionMismatch,
-    NonFiniteH,
-    NonFiniteG,
-    NonFiniteAeq,
-    NonFiniteBeq,
-    NonFiniteC,
-    BadLower,
-    BadUpper,
-    LowerAboveUpper,
-    BadLb,
-    BadUb,
-    LbAboveUb,
-    BadSettings,
-    NotPd,
-    InconsistentEquality,
-    ZeroRowInfeasible,
-    DualUnbounded,
-    IterationLimit,
+    kNone,
+    kNotSized,
+    kDimensionMismatch,
+    kNonFiniteH,
+    kNonFiniteG,
+    kNonFiniteAeq,
+    kNonFiniteBeq,
+    kNonFiniteC,
+    kBadLower,
+    kBadUpper,
+    kLowerAboveUpper,
+    kBadLb,
+    kBadUb,
+    kLbAboveUb,
+    kBadSettings,
+    kNotPd,
+    kInconsistentEquality,
+    kZeroRowInfeasible,
+    kDualUnbounded,
+    kIterationLimit,
   };
 
   QpStatus run(const QpProblem& p, int num_warm);
   bool validate(const QpProblem& p);
   bool factorize(const QpProblem& p);
   // d_ = Jᵀn for the normal n of e (also left in np_ for general rows).
-  void compute_d(const QpProblem& p, const ActiveConstraint& e);
-  double normal_dot(const QpProblem& p, const ActiveConstraint& e, const Eigen::VectorXd& v) const;
+  void computeD(const QpProblem& p, const ActiveConstraint& e);
+  double normalDot(const QpProblem& p, const ActiveConstraint& e, const Eigen::VectorXd& v) const;
   double rhs(const QpProblem& p, const ActiveConstraint& e) const;
-  double row_scale(const ActiveConstraint& e) const;
-  bool is_dependent() const;
-  void add_active(const ActiveConstraint& e, double multiplier);
-  void drop_active(int k);
-  void point_from_active(const QpProblem& p);
-  void set_row_active(const ActiveConstraint& e, bool active);
-  void set_excused(const ActiveConstraint& e, bool excused);
-  bool recheck_excused(const QpProblem& p);
+  double rowScale(const ActiveConstraint& e) const;
+  bool isDependent() const;
+  void addActive(const ActiveConstraint& e, double multiplier);
+  void dropActive(int k);
+  void pointFromActive(const QpProblem& p);
+  void setRowActive(const ActiveConstraint& e, bool active);
+  void setExcused(const ActiveConstraint& e, bool excused);
+  bool recheckExcused(const QpProblem& p);
   void finish(const QpProblem& p);
   QpStatus fail(QpStatus s, Detail d, int index) {
     status_ = s;
@@ -247,8 +247,8 @@ class QpSolver {
   int num_excused_ = 0;             // constraints accepted as satisfied up to rounding (see run())
   double excused_tolerance_ = 0.0;  // the largest rounding level they were accepted at
 
-  QpStatus status_ = QpStatus::InvalidInput;
-  Detail detail_ = Detail::NotSized;
+  QpStatus status_ = QpStatus::kInvalidInput;
+  Detail detail_ = Detail::kNotSized;
   int detail_index_ = -1;
   int iterations_ = 0;
   int warm_added_ = 0;

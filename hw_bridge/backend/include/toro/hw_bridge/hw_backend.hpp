@@ -75,7 +75,7 @@ class HwBackend final : public bridge::BridgeBackend {
   double stateTime(std::uint64_t tick) const noexcept override {
     return static_cast<double>(tick) / plan_.rateHz;
   }
-  bool ready() const noexcept override { return master_->state() == canopen::MasterState::Running; }
+  bool ready() const noexcept override { return master_->state() == canopen::MasterState::kRunning; }
   void writeTimingExtras(std::span<double> out) const noexcept override;
   void formatStatus(char* buf, std::size_t size) const noexcept override;
   bool rearm() override;
@@ -111,7 +111,7 @@ class HwBackend final : public bridge::BridgeBackend {
   std::uint64_t late_feedback_ = 0, incomplete_feedback_ = 0, stretched_cycles_ = 0, nmt_resends_ = 0;
   std::uint32_t sent_reasons_ = 0;
   bool pending_publish_ = false, feedback_complete_ = false, answered_ = false, silent_reported_ = false;
-  canopen::CommandStatus last_status_ = canopen::CommandStatus::NotStarted;
+  canopen::CommandStatus last_status_ = canopen::CommandStatus::kNotStarted;
   std::array<char, 160> fault_text_{};
   static constexpr std::uint64_t kSilentReportTicks = 2000;
 };

@@ -12,7 +12,7 @@
 namespace toro::hw_bridge {
 
 struct FaultCommand {
-  enum Kind { DriveFault, HeartbeatStop, HeartbeatResume, BusOff, BusOn } kind = DriveFault;
+  enum Kind { kDriveFault, kHeartbeatStop, kHeartbeatResume, kBusOff, kBusOn } kind = kDriveFault;
   std::size_t bus = 0;
   int node = 0;
   uint16_t code = 0x2310;

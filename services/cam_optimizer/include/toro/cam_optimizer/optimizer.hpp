@@ -116,8 +116,8 @@ enum class MotionNote : std::uint8_t {
   kQpFailed,          ///< QP status not Optimal (MotionOutput::qp_status says which)
   kStandingHandBack,  ///< STANDING: the optimised command handed back to the references (pass-through)
 };
-const char* to_string(MotionStatus s) noexcept;
-const char* to_string(MotionNote n) noexcept;
+const char* toString(MotionStatus s) noexcept;
+const char* toString(MotionNote n) noexcept;
 
 using JointVector = Eigen::Matrix<double, static_cast<int>(kNumJoints), 1>;
 inline constexpr int kNumArmJoints = 12;
@@ -172,7 +172,7 @@ struct MotionOutput {
   // ---- diagnostics ----
   MotionNote note = MotionNote::kNone;
   int qp_variables = 0;  ///< 3 (contacts), 15 (double support), 0 when no QP ran
-  qp::QpStatus qp_status = qp::QpStatus::Optimal;
+  qp::QpStatus qp_status = qp::QpStatus::kOptimal;
   int qp_iterations = 0;
   bool double_support = false;  ///< both hands out of the active set
   double dt = 0.0;              ///< integration step used this tick (0 on a (re)start)

@@ -66,7 +66,7 @@
 
 namespace toro::planning {
 
-enum class Phase { Idle, Hold, Push, Rise, Standing, Abort };
+enum class Phase { kIdle, kHold, kPush, kRise, kStanding, kAbort };
 const char* toString(Phase p) noexcept;
 
 /// Thrown for bad configuration input; what() names the source (file) and the key (with the YAML line).
@@ -149,7 +149,7 @@ struct PlannerInput {
 };
 
 struct PlannerOutput {
-  Phase phase = Phase::Idle;
+  Phase phase = Phase::kIdle;
   std::array<bool, kNumContacts> active_contacts{};
   Vec3 com_position_ref, com_velocity_ref, com_acceleration_ref;
   std::array<bool, 3> com_impedance_mask{};
@@ -212,7 +212,7 @@ class PhasePlanner {
   bool riseSettled(const PlannerInput& in) const noexcept;
 
   PlannerConfig config_;
-  Phase phase_ = Phase::Idle;
+  Phase phase_ = Phase::kIdle;
   bool start_requested_ = false, estimate_valid_ = false;
   std::uint64_t refused_starts_ = 0;
   double command_time_ = -1, switch_time_ = -1, detach_time_ = -1, standing_time_ = -1;

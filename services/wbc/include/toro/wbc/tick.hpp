@@ -14,7 +14,7 @@ enum class InputCheck : std::uint8_t {
   kNoValidEstimate,  ///< EstimatedState.valid false
   kBadJointCount,    ///< the estimate's joint vectors are not the robot's size
 };
-const char* to_string(InputCheck check) noexcept;
+const char* toString(InputCheck check) noexcept;
 
 /// The decision of one tick.
 struct TickDecision {

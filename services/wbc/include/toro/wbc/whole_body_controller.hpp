@@ -105,7 +105,7 @@ enum class WbcStepStatus : std::uint8_t {
   kFailed,        ///< no usable solution (latched until reset()): zero torques, command damping
   kInvalidInput,  ///< NaN/Inf or a zero quaternion in the input: zero torques, nothing computed
 };
-const char* to_string(WbcStepStatus status) noexcept;
+const char* toString(WbcStepStatus status) noexcept;
 
 /// Results of one step. Construct once; step() fills it in place.
 struct WbcOutput {
@@ -122,7 +122,7 @@ struct WbcOutput {
   model::Vector6d feedforward_wrench = model::Vector6d::Zero();   ///< w_ff (6)
   Eigen::VectorXd tau_feedforward;                                ///< n: τ_ff (7)
   Eigen::VectorXd tau_impedance;  ///< n: S_fᵀ τ_f^imp (scaled by the free weights)
-  qp::QpStatus qp_status = qp::QpStatus::InvalidInput;
+  qp::QpStatus qp_status = qp::QpStatus::kInvalidInput;
   bool qp_run = false;  ///< false when the step stopped before the QP (invalid input, latched failure)
   int qp_iterations = 0;
   double qp_solve_time_us = 0.0;               ///< CLOCK_MONOTONIC around the solve (diagnostics only)
