@@ -109,6 +109,23 @@ variables:
       CAP_SYS_NICE (+ CAP_IPC_LOCK for mlockall) or RLIMIT_RTPRIO/RLIMIT_MEMLOCK; when refused the
       process runs with normal scheduling, its log says so and launch.json records what it got
 
+  security:
+    default: "off"
+    choices: ["on", "off"]
+    env: TORO_SECURITY
+    description: on = DDS Security (deploy/security/README.md), every process authenticates with its own
+      identity security_dir/<process>, only what its permissions grant is published or read, topics are
+      encrypted; off = open participants, exactly as without these variables
+  security_dir:
+    default: runs/security
+    env: TORO_SECURITY_DIR
+    description: security=on; the credentials folder (CA, governance, one identity per process and the
+      operator's, for toro_topic --security DIR/operator); relative to the current directory
+  security_setup:
+    default: ../security/make_security.sh
+    description: security=on; run by the launcher with security_dir before anything starts (idempotent, it
+      makes only what is missing); relative to this profile's folder; "" = the folder must be complete
+
 run_dir: runs/${utc_timestamp}_${bridge}_${scenario:slug}_${mode}
 qos_profiles_file: ${qos_file}
 

@@ -7,7 +7,9 @@
 //   toro_topic health  [--duration S]             per-process state, ticks, deadline misses per topic
 //   toro_topic request COMMAND [--target P] ...   send an operator request (start_standup, stop, safe_mode,
 //                                                 rearm, push)
-// The domain comes from --domain or TORO_DOMAIN_ID, QoS from --qos or FASTRTPS_DEFAULT_PROFILES_FILE.
+// The domain comes from --domain or TORO_DOMAIN_ID, QoS from --qos or FASTRTPS_DEFAULT_PROFILES_FILE. On
+// a secured stack (--set security=on) --security names the operator identity (<security_dir>/operator),
+// else TORO_DDS_SECURITY_DIR; without one toro_topic is refused by every secured process and sees nothing.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -100,9 +102,9 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
   std::vector<EndpointInfo> endpoints_;
 };
 
-int cmdList(int domain, const std::string& qos, double wait_s) {
+int cmdList(int domain, const std::string& qos, const std::optional<std::string>& security, double wait_s) {
   DiscoveryListener listener;
-  dds::Participant p("toro_topic", domain, qos, &listener);
+  dds::Participant p("toro_topic", domain, qos, &listener, security);
   std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<int>(wait_s * 1000)));
   auto eps = listener.endpoints();
   std::sort(eps.begin(), eps.end(), [](const auto& a, const auto& b) {
@@ -363,6 +365,10 @@ int main(int argc, char** argv) {
   hz_cmd->add_option("topic", topic)->required();
   hz_cmd->add_option("--duration", duration_s, "[s]");
   auto* lat = app.add_subcommand("latency", "per-stage latency from header stamps");
+  std::optional<std::string> security;
+  app.add_option("--security", security,
+                 "DDS Security identity folder (the operator's: <security_dir>/operator; default "
+                 "$TORO_DDS_SECURITY_DIR, none = open)");
   lat->add_option("--duration", duration_s, "[s]");
   auto* health = app.add_subcommand("health", "per-process health and deadline misses");
   health->add_option("--duration", duration_s, "[s]");
@@ -380,8 +386,8 @@ int main(int argc, char** argv) {
   try {
     const int d = domain ? *domain : domainFromEnvironment();
     const std::string profile = dds::periodicProfile(mode == "realtime" ? RunMode::Realtime : RunMode::Lockstep);
-    if (*list) return cmdList(d, qos, wait_s);
-    dds::Participant p("toro_topic", d, qos);
+    if (*list) return cmdList(d, qos, security, wait_s);
+    dds::Participant p("toro_topic", d, qos, nullptr, security);
     if (*echo_cmd) return dispatch<EchoF>(p, topic, profile, count, timeout_s);
     if (*hz_cmd) return dispatch<HzF>(p, topic, profile, duration_s);
     if (*lat) return cmdLatency(p, profile, duration_s);

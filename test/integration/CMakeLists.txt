@@ -21,6 +21,11 @@ if(TORO_BUILD_TESTS AND TARGET toro_launch)
   target_compile_definitions(integration_standup_test PRIVATE TORO_URDF_PATH="${TORO_URDF_PATH}")
   add_dependencies(integration_standup_test toro_launch toro_report sim_bridge state_estimator dcm_planner
                    cam_optimizer wbc)
+  # DDS Security through the real processes (skips itself without the Fast DDS plugins or openssl).
+  toro_add_gtest(integration_security_test SOURCES security_test.cpp LIBS toro_test_harness toro_dds ${CMAKE_DL_LIBS}
+                 TIMEOUT 600 SERIAL LABELS integration)
+  add_dependencies(integration_security_test toro_launch toro_report toro_topic sim_bridge state_estimator dcm_planner
+                   cam_optimizer wbc)
   if(TARGET hw_bridge AND TARGET drive_emulator)
     add_dependencies(integration_balance_test hw_bridge drive_emulator)
     add_dependencies(integration_standup_test hw_bridge drive_emulator)

@@ -129,6 +129,30 @@ void loadProfilesOnce(const std::string& path) {
   loaded.push_back(path);
 }
 
+// DDS Security through Fast DDS's built-in plugins, configured by participant properties (Fast DDS
+// docs, "Security"): every file must exist up front so that a typo names the file instead of ending in
+// Fast DDS's generic "could not create participant".
+void addSecurityProperties(fdds::DomainParticipantQos& qos, const std::string& dir) {
+  for (const char* f : kSecurityFiles) {
+    const auto path = std::filesystem::path(dir) / f;
+    if (!std::filesystem::is_regular_file(path)) {
+      throw std::runtime_error(std::string("DDS Security folder '") + dir + "' (" + kSecurityDirEnv +
+                               "): no " + f + " (make it with deploy/security/make_security.sh)");
+    }
+  }
+  const std::string base = "file://" + std::filesystem::absolute(dir).lexically_normal().string() + "/";
+  auto& props = qos.properties().properties();
+  props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", base + "identity_ca.pem");
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", base + "cert.pem");
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", base + "key.pem");
+  props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", base + "permissions_ca.pem");
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", base + "governance.p7s");
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", base + "permissions.p7s");
+  props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 }  // namespace
 
 std::string resolveQosFile(const std::string& qos_file) {
@@ -142,8 +166,14 @@ const char* periodicProfile(RunMode mode) noexcept {
 }
 
 Participant::Participant(const std::string& name, int domain, const std::string& qos_file,
-                         fdds::DomainParticipantListener* listener)
+                         fdds::DomainParticipantListener* listener,
+                         const std::optional<std::string>& security_dir)
     : name_(name), domain_(domain) {
+  if (security_dir) {
+    security_dir_ = *security_dir;
+  } else if (const char* env = std::getenv(kSecurityDirEnv); env != nullptr) {
+    security_dir_ = env;
+  }
   const std::string path = resolveQosFile(qos_file);
   loadProfilesOnce(path);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
@@ -152,9 +182,16 @@ Participant::Participant(const std::string& name, int domain, const std::string&
     throw std::runtime_error("QoS file '" + path + "' has no participant profile 'toro_participant'");
   }
   qos.name(name);
+  if (!security_dir_.empty()) addSecurityProperties(qos, security_dir_);
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos, listener);
   if (participant_ == nullptr) {
-    throw std::runtime_error("could not create DDS participant '" + name + "' on domain " + std::to_string(domain));
+    throw std::runtime_error(
+        "could not create DDS participant '" + name + "' on domain " + std::to_string(domain) +
+        (security_dir_.empty() ? std::string()
+                               : " with the DDS Security credentials in '" + security_dir_ +
+                                     "' (refused: expired or untrusted certificate, bad signature or a "
+                                     "permissions document without a grant for this domain; Fast DDS "
+                                     "logged the reason)"));
   }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);

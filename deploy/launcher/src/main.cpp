@@ -1,5 +1,8 @@
 // toro_launch: starts the toro-standup processes of a deploy profile, relays and logs their output,
 // stops them cleanly and fails loudly when one dies. See deploy/profiles/README.md.
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -95,6 +98,52 @@ void print_dry_run(const ResolvedLaunch& r) {
     std::cout << "\n";
   }
   for (const auto& s : r.skipped) std::cout << "# skipped " << s.name << ": " << s.reason << "\n";
+  if (!r.security_dir.empty()) {
+    std::cout << "# DDS Security: credentials in " << r.security_dir.string() << ", made by "
+              << (r.security_setup.empty() ? std::string("(nothing)") : r.security_setup.string()) << "\n";
+  }
+}
+
+// security=on: runs the (idempotent) credentials script on the security folder, then checks that every
+// process has its identity folder there. Returns an error message, empty when the run may start.
+std::string prepare_security(const ResolvedLaunch& launch) {
+  if (launch.security_dir.empty()) return "";
+  if (!launch.security_setup.empty()) {
+    std::printf("[toro_launch] DDS Security: %s %s\n", launch.security_setup.c_str(),
+                launch.security_dir.c_str());
+    std::fflush(stdout);
+    // The launcher blocks its stop signals (they are read from a signalfd): the script gets a clean mask.
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    sigset_t none;
+    sigemptyset(&none);
+    posix_spawnattr_setsigmask(&attr, &none);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
+    const std::string script = launch.security_setup.string(), dir = launch.security_dir.string();
+    char* args[] = {const_cast<char*>(script.c_str()), const_cast<char*>(dir.c_str()), nullptr};
+    pid_t pid = -1;
+    const int err = posix_spawn(&pid, script.c_str(), nullptr, &attr, args, environ);
+    posix_spawnattr_destroy(&attr);
+    if (err != 0) return "security_setup " + script + ": cannot run it: " + std::strerror(err);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      return "security_setup " + script + " " + dir + " failed (" +
+             (WIFEXITED(status) ? "exit code " + std::to_string(WEXITSTATUS(status))
+                                : std::string("signal")) +
+             "); nothing was started";
+    }
+  }
+  for (const auto& p : launch.processes) {
+    if (!fs::is_directory(launch.security_dir / p.name)) {
+      return "security=on: process '" + p.name + "' has no DDS Security identity " +
+             (launch.security_dir / p.name).string() +
+             " (deploy/security/make_security.sh makes the stack's identities; see "
+             "deploy/security/README.md)";
+    }
+  }
+  return "";
 }
 
 }  // namespace
@@ -183,6 +232,10 @@ int main(int argc, char** argv) {
       return missing ? kExitBadInput : kExitClean;
     }
     if (missing) return kExitBadInput;
+    if (const std::string err = prepare_security(launch); !err.empty()) {
+      std::fprintf(stderr, "toro_launch: error: %s\n", err.c_str());
+      return kExitBadInput;
+    }
     std::fflush(stdout);
     return run_launch(launch, std::vector<std::string>(argv, argv + argc), signal_fd);
   } catch (const ProfileError& e) {

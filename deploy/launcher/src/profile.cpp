@@ -225,13 +225,14 @@ class Loader {
       } else {
         fail(body, path, "expected a default value or a mapping {default: ..., choices: [...], ...}");
       }
-      if (v.name == kRealtimeSchedulingVariable) {
+      if (v.name == kRealtimeSchedulingVariable || v.name == kSecurityVariable) {
         const std::set<std::string> choices(v.choices.begin(), v.choices.end());
         if (v.type != VariableType::kString || choices != std::set<std::string>{"on", "off"} ||
             v.choices.size() != 2) {
           fail(kv.first, path,
-               "'" + v.name + "' switches the processes' scheduling entries and must be declared as " +
-                   "{default: off, choices: [on, off]}");
+               "'" + v.name + "' switches the processes' " +
+                   (v.name == kSecurityVariable ? "DDS Security" : "scheduling entries") +
+                   " and must be declared as {default: off, choices: [on, off]}");
         }
       }
       // The default must itself be acceptable, so a profile cannot ship a broken default.
@@ -340,6 +341,10 @@ class Loader {
       }
       if (name == kMlockallEnv) {
         fail(kv.first, key_path, name + " is set by the launcher (from scheduling.mlockall)");
+      }
+      if (name == kSecurityDirEnv) {
+        fail(kv.first, key_path,
+             name + " is set by the launcher (from the security and security_dir variables)");
       }
       if (!seen.insert(name).second) fail(kv.first, key_path, "key given twice");
       const std::string value = scalar(kv.second, key_path);
@@ -616,6 +621,21 @@ ResolvedLaunch resolve_launch(const Profile& profile, const LaunchOptions& optio
     }
   }
 
+  if (const auto sec = values.find(kSecurityVariable); sec != values.end() && sec->second == "on") {
+    const auto dir = values.find(kSecurityDirVariable);
+    if (dir == values.end() || dir->second.empty()) {
+      throw ProfileError(pf + ": variables: security=on needs a variable '" +
+                         std::string(kSecurityDirVariable) + "' naming the credentials folder");
+    }
+    r.security_dir = fs::absolute(dir->second).lexically_normal();
+    if (const auto setup = values.find(kSecuritySetupVariable);
+        setup != values.end() && !setup->second.empty()) {
+      fs::path script = setup->second;
+      if (script.is_relative()) script = profile.file.parent_path() / script;
+      r.security_setup = script.lexically_normal();
+    }
+  }
+
   const auto rt = values.find(kRealtimeSchedulingVariable);
   const bool realtime_scheduling = rt != values.end() && rt->second == "on";
   int cpu_count = options.cpu_count;
@@ -650,6 +670,7 @@ ResolvedLaunch resolve_launch(const Profile& profile, const LaunchOptions& optio
       p.argv.push_back(substitute(s.args[j], values, s.where + ".args[" + std::to_string(j) + "]"));
     }
     for (const auto& [k, t] : s.env) p.env.emplace_back(k, substitute(t, values, s.where + ".env." + k));
+    if (!r.security_dir.empty()) p.env.emplace_back(kSecurityDirEnv, (r.security_dir / s.name).string());
     p.role = s.role;
     p.start_delay_ms = s.start_delay_ms;
     p.stop_timeout_ms = s.stop_timeout_ms;

@@ -487,6 +487,15 @@ INSTANTIATE_TEST_SUITE_P(
             "processes: [{name: a, exe: a}]\n",
             {"bad.yaml:3:3: variables.realtime_scheduling:", "{default: off, choices: [on, off]}"}},
         BadProfileCase{
+            "security_wrong_choices",
+            "version: 1\nvariables:\n  security: {default: 'no', choices: ['yes', 'no']}\n"
+            "processes: [{name: a, exe: a}]\n",
+            {"bad.yaml:3:3: variables.security:", "DDS Security", "{default: off, choices: [on, off]}"}},
+        BadProfileCase{"env_sets_security_dir",
+                       "version: 1\nvariables: {domain: 0}\nenv: {TORO_DDS_SECURITY_DIR: /x}\n"
+                       "processes: [{name: a, exe: a}]\n",
+                       {"env.TORO_DDS_SECURITY_DIR", "is set by the launcher"}},
+        BadProfileCase{
             "realtime_scheduling_without_choices",
             "version: 1\nvariables:\n  realtime_scheduling: 'off'\nprocesses: [{name: a, exe: a}]\n",
             {"variables.realtime_scheduling:", "must be declared as"}},
@@ -604,6 +613,40 @@ TEST(Profile, ToroProfileSchedulingIsOffByDefaultAndPutsTheChainAtOneFifoPriorit
   } catch (const ProfileError& e) {
     EXPECT_NE(std::string(e.what()).find("'realtime_scheduling' is not one of: on, off"), std::string::npos)
         << e.what();
+  }
+}
+
+// security=on gives every process its own identity folder and names the credentials script; off (the
+// default) leaves the environment exactly as before.
+TEST(Profile, ToroProfileSecurityGivesEachProcessItsIdentityFolderOnlyWhenOn) {
+  const Profile p = load_profile(kToroProfile);
+  const ResolvedLaunch off = resolve_launch(p, options_with(), {});
+  EXPECT_TRUE(off.security_dir.empty());
+  for (const auto& proc : off.processes)
+    EXPECT_EQ(env_of(proc.env, "TORO_DDS_SECURITY_DIR"), "(unset)") << proc.name;
+  for (const char* bridge : {"sim", "can"}) {
+    const ResolvedLaunch on = resolve_launch(
+        p, options_with({{"security", "on"}, {"security_dir", "/etc/toro/security"}, {"bridge", bridge}}),
+        {});
+    EXPECT_EQ(on.security_dir, fs::path("/etc/toro/security"));
+    EXPECT_EQ(on.security_setup,
+              (kToroProfile.parent_path() / "../security/make_security.sh").lexically_normal());
+    for (const auto& proc : on.processes) {
+      EXPECT_EQ(env_of(proc.env, "TORO_DDS_SECURITY_DIR"), "/etc/toro/security/" + proc.name) << proc.name;
+    }
+  }
+  // The folder may come from the environment (systemd's toro.env), relative to the current directory.
+  const ResolvedLaunch env =
+      resolve_launch(p, options_with(), {{"TORO_SECURITY", "on"}, {"TORO_SECURITY_DIR", "creds"}});
+  EXPECT_EQ(env.security_dir, (fs::current_path() / "creds").lexically_normal());
+  const ResolvedLaunch no_setup =
+      resolve_launch(p, options_with({{"security", "on"}, {"security_setup", ""}}), {});
+  EXPECT_TRUE(no_setup.security_setup.empty());
+  try {
+    resolve_launch(p, options_with({{"security", "yes"}}), {});
+    FAIL() << "security=yes accepted";
+  } catch (const ProfileError& e) {
+    EXPECT_NE(std::string(e.what()).find("'security' is not one of: on, off"), std::string::npos) << e.what();
   }
 }
 

@@ -105,6 +105,15 @@ inline constexpr const char* kMlockallEnv = "TORO_MLOCKALL";
 // The profile variable (choices on|off) that switches every process's `scheduling:` entry on.
 inline constexpr const char* kRealtimeSchedulingVariable = "realtime_scheduling";
 
+// DDS Security (see deploy/security/README.md): with the variable `security` (choices on|off) on,
+// the launcher runs `security_setup` (the credentials script, relative to the profile's folder; ""
+// = none) with the folder `security_dir` (relative to the current directory) and gives each process
+// TORO_DDS_SECURITY_DIR=<security_dir>/<process name>, which common/dds's Participant reads.
+inline constexpr const char* kSecurityVariable = "security";
+inline constexpr const char* kSecurityDirVariable = "security_dir";
+inline constexpr const char* kSecuritySetupVariable = "security_setup";
+inline constexpr const char* kSecurityDirEnv = "TORO_DDS_SECURITY_DIR";
+
 // "fifo" / "other".
 const char* sched_policy_name(SchedPolicy policy);
 
@@ -157,6 +166,10 @@ struct ResolvedLaunch {
   std::vector<ResolvedProcess> processes;                // active ones, in start order
   std::vector<SkippedProcess> skipped;
   std::vector<std::string> warnings;
+  // With security=on: the credentials folder (absolute) and the script that makes it (absolute, empty =
+  // none); empty security_dir = security off.
+  std::filesystem::path security_dir;
+  std::filesystem::path security_setup;
 };
 
 // Applies the command line to a profile: variable values (command line > environment > default),

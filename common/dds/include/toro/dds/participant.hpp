@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -160,14 +161,26 @@ class Reader final : public EndpointBase {
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
 };
 
+/// The environment variable naming a participant's DDS Security folder (set by toro_launch with
+/// `--set security=on`); unset or empty = an open participant, exactly as without security.
+inline constexpr const char* kSecurityDirEnv = "TORO_DDS_SECURITY_DIR";
+
+/// The files of one identity's DDS Security folder, as deploy/security/make_security.sh writes them.
+inline constexpr const char* kSecurityFiles[] = {"identity_ca.pem",    "cert.pem",       "key.pem",
+                                                 "permissions_ca.pem", "governance.p7s", "permissions.p7s"};
+
 /// One DomainParticipant per process, created from the "toro_participant" XML profile.
 class Participant {
  public:
   /// Loads the QoS profiles (qos_file, else $FASTRTPS_DEFAULT_PROFILES_FILE, else the repository's
-  /// deploy/qos/toro_qos.xml) and creates the participant. Throws std::runtime_error naming the file or
-  /// profile on failure. Start-up only.
+  /// deploy/qos/toro_qos.xml) and creates the participant. `security_dir`: the folder with this
+  /// participant's DDS Security credentials (kSecurityFiles); nullopt = $TORO_DDS_SECURITY_DIR; empty = none
+  /// (open participant). With a folder the participant authenticates (PKI-DH), is access-controlled
+  /// (Access-Permissions) and encrypts (AES-GCM-GMAC) as the folder's governance says. Throws
+  /// std::runtime_error naming the file, profile or security folder on failure. Start-up only.
   Participant(const std::string& name, int domain, const std::string& qos_file = "",
-              eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr);
+              eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr,
+              const std::optional<std::string>& security_dir = std::nullopt);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -193,6 +206,8 @@ class Participant {
 
   const std::string& name() const noexcept { return name_; }
   int domain() const noexcept { return domain_; }
+  /// The DDS Security folder in use, empty for an open participant.
+  const std::string& securityDir() const noexcept { return security_dir_; }
   eprosima::fastdds::dds::DomainParticipant* native() noexcept { return participant_; }
   eprosima::fastdds::dds::Publisher* publisher() noexcept { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() noexcept { return subscriber_; }
@@ -202,6 +217,7 @@ class Participant {
  private:
   std::string name_;
   int domain_;
+  std::string security_dir_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
