@@ -6,6 +6,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config git python3
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  openssl   # DDS Security credentials (deploy/security/make_security.sh)
   libeigen3-dev liburdfdom-dev liburdfdom-tools libbullet-dev
   libyaml-cpp-dev libspdlog-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -2,7 +2,7 @@
 # DDS Security credentials for the toro-standup stack (Fast DDS built-in plugins PKI-DH,
 # Access-Permissions, AES-GCM-GMAC). See README.md in this folder.
 #
-#   make_security.sh OUTDIR [--protection ENCRYPT|SIGN|NONE]
+#   make_security.sh OUTDIR [--protection ENCRYPT|NONE]
 #       the CA, the signed governance and, per process of deploy/profiles/toro.yaml and for the
 #       operator (toro_topic), a folder OUTDIR/<name>/ with its key, certificate and signed permissions.
 #   make_security.sh OUTDIR --identity NAME [--publish T1,T2] [--subscribe T3,...]
@@ -18,7 +18,7 @@ set -euo pipefail
 die() { echo "make_security.sh: error: $*" >&2; exit "${2:-2}"; }
 command -v openssl > /dev/null || die "openssl is not installed (deploy/install_deps.sh installs it)" 1
 
-[ $# -ge 1 ] || die "usage: make_security.sh OUTDIR [--protection ENCRYPT|SIGN|NONE] | OUTDIR --identity NAME ..."
+[ $# -ge 1 ] || die "usage: make_security.sh OUTDIR [--protection ENCRYPT|NONE] | OUTDIR --identity NAME ..."
 out=$1; shift
 protection=ENCRYPT identity="" publish="" subscribe="" startdate="" enddate=""
 while [ $# -gt 0 ]; do
@@ -34,7 +34,13 @@ while [ $# -gt 0 ]; do
   esac
   shift 2
 done
-case $protection in ENCRYPT | SIGN | NONE) ;; *) die "--protection '$protection': expected ENCRYPT, SIGN or NONE" ;; esac
+# SIGN (payload signed, not encrypted) is refused: with Debian's Fast DDS 2.9.1 every reader then fails
+# with "Error decoding encoded payload" and the chain never runs (measured; deploy/security/README.md).
+case $protection in
+  ENCRYPT | NONE) ;;
+  SIGN) die "--protection SIGN: Fast DDS 2.9.1 cannot decode SIGN-protected payloads (see README.md); use ENCRYPT or NONE" ;;
+  *) die "--protection '$protection': expected ENCRYPT or NONE" ;;
+esac
 [[ -z $identity || $identity =~ ^[A-Za-z0-9_.-]+$ ]] || die "--identity '$identity': only [A-Za-z0-9_.-]"
 if [[ -n $startdate || -n $enddate ]]; then
   [[ $startdate =~ ^[0-9]{14}Z$ && $enddate =~ ^[0-9]{14}Z$ ]] ||
