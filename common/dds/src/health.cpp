@@ -1,5 +1,6 @@
 #include "toro/dds/health.hpp"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -11,16 +12,22 @@ namespace toro::dds {
 
 const char* toString(msg::ProcessState s) noexcept {
   switch (s) {
-    case msg::PROCESS_STARTING: return "starting";
-    case msg::PROCESS_RUNNING: return "running";
-    case msg::PROCESS_DEGRADED: return "degraded";
-    case msg::PROCESS_SAFE: return "safe";
-    case msg::PROCESS_STOPPING: return "stopping";
+    case msg::PROCESS_STARTING:
+      return "starting";
+    case msg::PROCESS_RUNNING:
+      return "running";
+    case msg::PROCESS_DEGRADED:
+      return "degraded";
+    case msg::PROCESS_SAFE:
+      return "safe";
+    case msg::PROCESS_STOPPING:
+      return "stopping";
   }
   return "unknown";
 }
 
-HealthPublisher::HealthPublisher(Participant& participant, const std::string& process_name, std::string run_dir)
+HealthPublisher::HealthPublisher(Participant& participant, const std::string& process_name,
+                                 std::string run_dir)
     : participant_(participant), process_(process_name), run_dir_(std::move(run_dir)) {
   writer_ = participant.makeWriter<msg::ProcessHealth>(topics::kProcessHealth, kHealthProfile);
   sample_.topics().reserve(16);
@@ -57,13 +64,56 @@ void HealthPublisher::fill(msg::ProcessHealth& h, msg::ProcessState state, std::
   h.message(message.substr(0, 127));
 }
 
-bool HealthPublisher::due() const noexcept { return monotonicNs() - last_publish_ns_ >= 100'000'000; }
+namespace {
+// CPU time of every thread of the process [ns] and its voluntary context switches (a thread blocking:
+// waiting for data, a timer or a lock), which count wake-ups independently of the load on the machine.
+struct ProcessUsage {
+  std::int64_t cpu_ns = 0;
+  std::int64_t voluntary_switches = 0;
+};
+ProcessUsage processUsage() noexcept {
+  rusage u{};
+  if (getrusage(RUSAGE_SELF, &u) != 0) return {};
+  auto ns = [](const timeval& t) {
+    return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + static_cast<std::int64_t>(t.tv_usec) * 1000;
+  };
+  return {ns(u.ru_utime) + ns(u.ru_stime), static_cast<std::int64_t>(u.ru_nvcsw)};
+}
+}  // namespace
+
+void HealthPublisher::sampleCpu(std::uint64_t ticks_processed) noexcept {
+  if (ticks_processed == 0) return;
+  const ProcessUsage u = processUsage();
+  if (!cpu_started_) {
+    cpu_started_ = true;
+    cpu_first_ = cpu_last_ = {u.cpu_ns, u.voluntary_switches, ticks_processed};
+  } else if (ticks_processed > cpu_last_.ticks) {
+    cpu_last_ = {u.cpu_ns, u.voluntary_switches, ticks_processed};
+  }
+}
+
+HealthPublisher::CpuPerTick HealthPublisher::cpuPerTick() const noexcept {
+  CpuPerTick c;
+  c.total_s = static_cast<double>(processUsage().cpu_ns) * 1e-9;
+  c.ticks = cpu_last_.ticks - cpu_first_.ticks;
+  if (c.ticks == 0) return c;
+  const auto n = static_cast<double>(c.ticks);
+  c.us_per_tick = static_cast<double>(cpu_last_.cpu_ns - cpu_first_.cpu_ns) * 1e-3 / n;
+  c.switches_per_tick = static_cast<double>(cpu_last_.switches - cpu_first_.switches) / n;
+  return c;
+}
+
+bool HealthPublisher::due() const noexcept {
+  return monotonicNs() - last_publish_ns_ >= 100'000'000;
+}
 
 void HealthPublisher::update(msg::ProcessState state, std::uint32_t safe_reason, std::uint64_t last_tick,
-                             std::uint64_t ticks_processed, StepStats& step_stats, const std::string& message) {
+                             std::uint64_t ticks_processed, StepStats& step_stats,
+                             const std::string& message) {
   const std::int64_t now = monotonicNs();
   if (now - last_publish_ns_ < 100'000'000) return;
   last_publish_ns_ = now;
+  sampleCpu(ticks_processed);
   fill(sample_, state, safe_reason, last_tick, ticks_processed, step_stats, message);
   writer_->write(sample_);
 }
@@ -82,6 +132,7 @@ void HealthPublisher::writeFinalReport(msg::ProcessState state, std::uint32_t sa
   if (run_dir_.empty()) return;
   msg::ProcessHealth h;
   fill(h, state, safe_reason, last_tick, ticks_processed, step_stats, message);
+  const CpuPerTick cpu = cpuPerTick();
   const std::filesystem::path dir = std::filesystem::path(run_dir_) / "health";
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -90,14 +141,20 @@ void HealthPublisher::writeFinalReport(msg::ProcessState state, std::uint32_t sa
     std::ofstream f(tmp);
     f << "{\n  \"process\": \"" << process_ << "\",\n  \"pid\": " << h.pid() << ",\n  \"state\": \""
       << toString(state) << "\",\n  \"safe_reason\": " << safe_reason << ",\n  \"last_tick\": " << last_tick
-      << ",\n  \"ticks_processed\": " << ticks_processed << ",\n  \"step_time_us_p50\": " << h.step_time_us_p50()
-      << ",\n  \"step_time_us_p99\": " << h.step_time_us_p99() << ",\n  \"step_time_us_max\": "
-      << h.step_time_us_max() << ",\n  \"message\": \"" << message << "\",\n  \"topics\": [";
+      << ",\n  \"ticks_processed\": " << ticks_processed
+      << ",\n  \"step_time_us_p50\": " << h.step_time_us_p50()
+      << ",\n  \"step_time_us_p99\": " << h.step_time_us_p99()
+      << ",\n  \"step_time_us_max\": " << h.step_time_us_max()
+      << ",\n  \"cpu_us_per_tick\": " << cpu.us_per_tick << ",\n  \"cpu_ticks\": " << cpu.ticks
+      << ",\n  \"voluntary_switches_per_tick\": " << cpu.switches_per_tick
+      << ",\n  \"cpu_s_total\": " << cpu.total_s << ",\n  \"message\": \"" << message
+      << "\",\n  \"topics\": [";
     for (std::size_t i = 0; i < h.topics().size(); ++i) {
       const auto& t = h.topics()[i];
       f << (i ? "," : "") << "\n    {\"topic\": \"" << t.topic().to_string() << "\", \"role\": \""
         << (t.is_reader() ? "reader" : "writer") << "\", \"samples\": " << t.samples()
-        << ", \"deadline_missed\": " << t.deadline_missed() << ", \"watchdog_expired\": " << t.watchdog_expired()
+        << ", \"deadline_missed\": " << t.deadline_missed()
+        << ", \"watchdog_expired\": " << t.watchdog_expired()
         << ", \"liveliness_lost\": " << t.liveliness_lost() << ", \"matched\": " << t.matched() << "}";
     }
     f << "\n  ]\n}\n";

@@ -2,9 +2,13 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
 #include <fstream>
+#include <regex>
+#include <sstream>
 #include <thread>
 
+#include "toro/dds/health.hpp"
 #include "toro/dds/types.hpp"
 
 using namespace std::chrono_literals;
@@ -13,7 +17,9 @@ using toro::dds::Participant;
 
 namespace {
 
-int testDomain() { return 120 + static_cast<int>(getpid() % 100); }
+int testDomain() {
+  return 120 + static_cast<int>(getpid() % 100);
+}
 
 template <class Pred>
 bool waitUntil(Pred pred, std::chrono::milliseconds timeout) {
@@ -30,7 +36,8 @@ TEST(DdsPlumbing, WriterReaderRoundTripCarriesHeaderAndSequences) {
   Participant sub("dds_test_sub", testDomain());
   Notifier wake;
   auto w = pub.makeWriter<toro::msg::JointCommand>(toro::dds::topics::kJointCommand, "lockstep.periodic");
-  auto r = sub.makeReader<toro::msg::JointCommand>(toro::dds::topics::kJointCommand, "lockstep.periodic", &wake);
+  auto r =
+      sub.makeReader<toro::msg::JointCommand>(toro::dds::topics::kJointCommand, "lockstep.periodic", &wake);
   ASSERT_TRUE(waitUntil([&] { return w->matched() == 1 && r->matched() == 1; }, 5000ms)) << "no discovery";
   EXPECT_TRUE(r->takeEvents() & toro::dds::kEventMatched);
 
@@ -92,8 +99,8 @@ TEST(DdsPlumbing, NoDeadlineMissWhilePublishingOnTime) {
   // A miss is only false if the writer really kept its period; on an overloaded machine the sleep itself
   // can overrun the deadline, and then a miss is the correct report.
   if (max_gap > 7ms) GTEST_SKIP() << "writer loop itself stalled for " << max_gap.count() / 1000 << " us";
-  EXPECT_EQ(r->stats().deadline_missed.load(), 0u) << "false deadline miss; max write gap "
-                                                    << max_gap.count() / 1000 << " us";
+  EXPECT_EQ(r->stats().deadline_missed.load(), 0u)
+      << "false deadline miss; max write gap " << max_gap.count() / 1000 << " us";
   EXPECT_GT(r->stats().samples.load(), 250u);
 }
 
@@ -130,6 +137,46 @@ TEST(DdsPlumbing, BadQosFileAndProfileAreNamed) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("no.such.profile"), std::string::npos) << e.what();
   }
+}
+
+// CPU per tick covers the ticks between the first health sample with progress and the last one: the work
+// done before the first tick (start-up) is left out, the CPU burnt between the samples is divided by
+// their ticks.
+TEST(DdsHealth, CpuPerTickCoversTheTicksBetweenHealthSamples) {
+  const std::string run_dir = ::testing::TempDir() + "/dds_health_cpu_" + std::to_string(getpid());
+  Participant p("dds_test_health", testDomain());
+  toro::dds::HealthPublisher health(p, "cpu_test", run_dir);
+  toro::StepStats steps;
+  auto burn = [](std::chrono::milliseconds cpu) {  // busy for `cpu` of this thread's CPU time
+    timespec t0{}, t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
+    volatile double x = 1.0;
+    do {
+      for (int i = 0; i < 1000; ++i) x = x * 1.0000001 + 1e-9;
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    } while ((t.tv_sec - t0.tv_sec) * 1000 + (t.tv_nsec - t0.tv_nsec) / 1'000'000 < cpu.count());
+  };
+  burn(100ms);  // "start-up": must not count
+  health.update(toro::msg::PROCESS_RUNNING, 0, 10, 10, steps, "");
+  burn(50ms);
+  std::this_thread::sleep_for(110ms);  // the next update publishes (10 Hz)
+  health.update(toro::msg::PROCESS_RUNNING, 0, 60, 60, steps, "");
+  const auto cpu = health.cpuPerTick();
+  EXPECT_EQ(cpu.ticks, 50u);
+  // 50 ms over 50 ticks = 1000 us per tick, plus DDS's own threads and the update itself.
+  EXPECT_GT(cpu.us_per_tick, 950.0);
+  EXPECT_LT(cpu.us_per_tick, 1800.0) << "start-up CPU must not be counted";
+  EXPECT_GT(cpu.total_s, 0.14);
+
+  health.writeFinalReport(toro::msg::PROCESS_STOPPING, 0, 60, 60, steps, "");
+  std::stringstream text;
+  text << std::ifstream(run_dir + "/health/cpu_test.json").rdbuf();
+  std::smatch m;
+  const std::string json = text.str();
+  ASSERT_TRUE(std::regex_search(json, m, std::regex("\"cpu_us_per_tick\": ([0-9.e+]+)"))) << json;
+  EXPECT_NEAR(std::stod(m[1]), cpu.us_per_tick, 1.0);
+  EXPECT_TRUE(std::regex_search(json, std::regex("\"voluntary_switches_per_tick\": [0-9.e+]+"))) << json;
+  std::filesystem::remove_all(run_dir);
 }
 
 }  // namespace
