@@ -1,8 +1,11 @@
-// Benchmark (not a test): raw Fast DDS one-hop latency between two processes (ping-pong) and the full
-// six-process chain's per-tick latency and ticks/s in lockstep, printed side by side.
+// Benchmark (not a test): raw Fast DDS one-hop latency between two processes (ping-pong) with the
+// breakdown of one sample's hop (serialize, write(), delivery and wake-up of the reader's loop, take(),
+// deserialize) and the CPU it costs both processes, and the full six-process chain's per-tick latency and
+// ticks/s in lockstep, printed side by side.
 //
 //   chain_bench [--ticks N] [--pings N]
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -10,12 +13,17 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <iterator>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include <fastdds/rtps/common/SerializedPayload.h>
 #include "toro/core/time.hpp"
+
 #include "toro/dds/types.hpp"
 
 using namespace std::chrono_literals;
@@ -28,11 +36,15 @@ struct Stats {
 };
 Stats stats(std::vector<double> v) {
   std::sort(v.begin(), v.end());
-  auto q = [&](double f) { return v[std::min(v.size() - 1, static_cast<std::size_t>(f * (v.size() - 1) + 0.5))]; };
+  auto q = [&](double f) {
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(f * (v.size() - 1) + 0.5))];
+  };
   return {q(0.5), q(0.99), v.back()};
 }
 
-int domain() { return 200 + static_cast<int>(getpid() % 30); }
+int domain() {
+  return 200 + static_cast<int>(getpid() % 30);
+}
 
 void pongProcess(int d) {
   toro::dds::Participant p("bench_pong", d);
@@ -43,19 +55,70 @@ void pongProcess(int d) {
   const auto end = std::chrono::steady_clock::now() + 120s;
   while (std::chrono::steady_clock::now() < end) {
     wake.waitFor(100ms);
+    const std::int64_t awake = monotonicNs();
     while (r->take(s)) {
       if (s.header().tick() == UINT64_MAX) _exit(0);
+      // The answer carries when this loop woke and how long take() took, for the ping's breakdown.
+      s.header().bridge_stamp_ns(awake);
+      s.header().time(static_cast<double>(monotonicNs() - awake));
       w->write(s);
     }
   }
   _exit(1);
 }
 
-std::vector<double> pingPong(int pings) {
+// user + system CPU time of a process (every thread) [us], from /proc/<pid>/stat.
+double processCpuUs(pid_t pid) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const auto close = text.rfind(')');
+  if (close == std::string::npos) return 0.0;
+  std::istringstream rest(text.substr(close + 2));
+  std::string field;
+  double utime = 0, stime = 0;
+  for (int i = 0; i < 13 && rest >> field; ++i) {
+    if (i == 11) utime = std::stod(field);
+    if (i == 12) stime = std::stod(field);
+  }
+  return (utime + stime) * 1e6 / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
+struct HopBreakdown {
+  std::vector<double> one_hop_us;   // round trip / 2
+  std::vector<double> write_us;     // the ping's write() call: serialize, send, Fast DDS bookkeeping
+  std::vector<double> delivery_us;  // write() called -> the pong's loop awake (transport, receive
+                                    // thread, listener, Notifier wake-up)
+  std::vector<double> take_us;      // the pong's take() (deserialize included)
+  double serialize_us = 0, deserialize_us = 0;  // the type support alone, no DDS
+  double ping_cpu_us = 0, pong_cpu_us = 0;      // CPU per round trip (two samples), every thread
+};
+
+// Serialization alone, averaged over many calls (no DDS).
+void serializationCost(HopBreakdown& b, const toro::msg::RobotState& s) {
+  toro::msg::RobotStatePubSubType type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.m_typeSize);
+  toro::msg::RobotState out;
+  constexpr int kN = 20000;
+  auto t0 = monotonicNs();
+  for (int i = 0; i < kN; ++i) {
+    payload.length = 0;
+    payload.pos = 0;
+    type.serialize(const_cast<toro::msg::RobotState*>(&s), &payload);
+  }
+  b.serialize_us = (monotonicNs() - t0) * 1e-3 / kN;
+  t0 = monotonicNs();
+  for (int i = 0; i < kN; ++i) {
+    payload.pos = 0;
+    type.deserialize(&payload, &out);
+  }
+  b.deserialize_us = (monotonicNs() - t0) * 1e-3 / kN;
+}
+
+HopBreakdown pingPong(int pings) {
   const int d = domain();
   const pid_t child = fork();
   if (child == 0) pongProcess(d);
-  std::vector<double> one_hop_us;
+  HopBreakdown b;
   {
     toro::dds::Participant p("bench_ping", d);
     toro::dds::Notifier wake;
@@ -67,24 +130,38 @@ std::vector<double> pingPong(int pings) {
     s.joint_position().assign(27, 0.1);  // a RobotState-sized sample
     s.joint_velocity().assign(27, 0.2);
     s.joint_torque().assign(27, 0.3);
+    serializationCost(b, s);
+    double ping_cpu0 = 0, pong_cpu0 = 0;
     for (int i = 0; i < pings + 200; ++i) {
+      if (i == 200) {  // the first 200 warm up the histories
+        ping_cpu0 = processCpuUs(getpid());
+        pong_cpu0 = processCpuUs(child);
+      }
       s.header().tick(static_cast<std::uint64_t>(i));
       const auto t0 = monotonicNs();
       w->write(s);
+      const auto t_written = monotonicNs();
       bool got = false;
       while (!got) {
         wake.waitFor(1s);
         while (r->take(in)) got |= in.header().tick() == static_cast<std::uint64_t>(i);
         if (monotonicNs() - t0 > 2'000'000'000) break;
       }
-      if (got && i >= 200) one_hop_us.push_back((monotonicNs() - t0) * 1e-3 / 2.0);
+      if (got && i >= 200) {
+        b.one_hop_us.push_back((monotonicNs() - t0) * 1e-3 / 2.0);
+        b.write_us.push_back((t_written - t0) * 1e-3);
+        b.delivery_us.push_back((in.header().bridge_stamp_ns() - t0) * 1e-3);
+        b.take_us.push_back(in.header().time() * 1e-3);
+      }
     }
+    b.ping_cpu_us = (processCpuUs(getpid()) - ping_cpu0) / pings;
+    b.pong_cpu_us = (processCpuUs(child) - pong_cpu0) / pings;
     s.header().tick(UINT64_MAX);
     w->write(s);
     std::this_thread::sleep_for(100ms);
   }
   waitpid(child, nullptr, 0);
-  return one_hop_us;
+  return b;
 }
 
 struct ChainResult {
@@ -95,12 +172,14 @@ struct ChainResult {
 ChainResult chain(int ticks) {
   const int d = domain() + 1;
   const std::string bin = TORO_BENCH_BIN_DIR;
-  const std::string run_dir = std::filesystem::temp_directory_path() / ("toro_chain_bench_" + std::to_string(getpid()));
+  const std::string run_dir =
+      std::filesystem::temp_directory_path() / ("toro_chain_bench_" + std::to_string(getpid()));
   std::filesystem::create_directories(run_dir);
   ChainResult res;
   toro::dds::Participant p("chain_bench", d);
   toro::dds::Notifier wake;
-  auto r = p.makeReader<toro::msg::JointCommand>(toro::dds::topics::kJointCommand, "lockstep.periodic", &wake);
+  auto r =
+      p.makeReader<toro::msg::JointCommand>(toro::dds::topics::kJointCommand, "lockstep.periodic", &wake);
   std::vector<pid_t> pids;
   auto spawn = [&](const std::string& exe, std::vector<std::string> args) {
     const pid_t pid = fork();
@@ -118,7 +197,8 @@ ChainResult chain(int ticks) {
     }
     pids.push_back(pid);
   };
-  const std::vector<std::string> common{"--domain", std::to_string(d), "--mode", "lockstep", "--run-dir", run_dir};
+  const std::vector<std::string> common{"--domain", std::to_string(d), "--mode",
+                                        "lockstep", "--run-dir",       run_dir};
   for (const char* s : {"state_estimator", "dcm_planner", "cam_optimizer", "wbc"}) spawn(s, common);
   std::this_thread::sleep_for(500ms);
   auto bridge_args = common;
@@ -138,7 +218,8 @@ ChainResult chain(int ticks) {
       }
       t_last = now;
       last_tick = c.header().tick();
-      if (c.header().tick() >= 100) res.state_to_command_us.push_back((now - c.header().bridge_stamp_ns()) * 1e-3);
+      if (c.header().tick() >= 100)
+        res.state_to_command_us.push_back((now - c.header().bridge_stamp_ns()) * 1e-3);
     }
   }
   res.ticks_per_s = (last_tick - first_tick) / ((t_last - t_first) * 1e-9);
@@ -155,8 +236,10 @@ ChainResult chain(int ticks) {
 int main(int argc, char** argv) {
   int ticks = 5000, pings = 2000;
   for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--ticks")) ticks = std::atoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--pings")) pings = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--ticks"))
+      ticks = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--pings"))
+      pings = std::atoi(argv[i + 1]);
     else {
       std::cerr << "usage: chain_bench [--ticks N] [--pings N]\n";
       return 2;
@@ -168,13 +251,25 @@ int main(int argc, char** argv) {
   }
   const auto hop = pingPong(pings);
   const auto ch = chain(ticks);
-  if (hop.empty() || ch.state_to_command_us.empty()) {
+  if (hop.one_hop_us.empty() || ch.state_to_command_us.empty()) {
     std::cerr << "chain_bench: no samples (discovery failed?)\n";
     return 1;
   }
-  const auto h = stats(hop), c = stats(ch.state_to_command_us);
+  const auto h = stats(hop.one_hop_us), c = stats(ch.state_to_command_us);
   std::printf("%-44s %10s %10s %10s\n", "", "p50 [us]", "p99 [us]", "max [us]");
-  std::printf("%-44s %10.1f %10.1f %10.1f\n", "Fast DDS one hop (RobotState, ping-pong/2)", h.p50, h.p99, h.max);
+  std::printf("%-44s %10.1f %10.1f %10.1f\n", "Fast DDS one hop (RobotState, ping-pong/2)", h.p50, h.p99,
+              h.max);
+  for (const auto& [name, v] : {std::pair<const char*, const std::vector<double>*>{
+                                    "  write() (serialize, send, bookkeeping)", &hop.write_us},
+                                {"  write() called -> reader's loop awake", &hop.delivery_us},
+                                {"  take() (deserialize included)", &hop.take_us}}) {
+    const auto st = stats(*v);
+    std::printf("%-44s %10.1f %10.1f %10.1f\n", name, st.p50, st.p99, st.max);
+  }
+  std::printf("%-44s %10.2f (mean, no DDS)\n", "  serialize RobotState", hop.serialize_us);
+  std::printf("%-44s %10.2f (mean, no DDS)\n", "  deserialize RobotState", hop.deserialize_us);
+  std::printf("%-44s %10.1f (ping) + %.1f (pong), every thread, /proc\n",
+              "CPU per round trip (2 samples) [us]", hop.ping_cpu_us, hop.pong_cpu_us);
   std::printf("%-44s %10.1f %10.1f %10.1f\n", "chain RobotState(k) -> JointCommand(k)", c.p50, c.p99, c.max);
   std::printf("chain throughput in lockstep: %.0f ticks/s over %d ticks (5 processes, 5 hops per tick)\n",
               ch.ticks_per_s, ticks);

@@ -3,7 +3,7 @@
 latency, CPU per tick of every process and where its threads spend it.
 
   tick_cost.py [--bin-dir DIR] [--ticks N] [--scenario stand] [--domain D] [--run-dir DIR] [--repeat R]
-               [--json FILE] [--qos-file XML]
+               [--json FILE] [--qos-file XML] [--cpus LIST]
 
 Figures (each run; with --repeat the median of the runs is printed last):
   ticks/s, latency p50/p99   recording/bridge_timing.csv (ticks >= 200: the first ones include discovery)
@@ -13,15 +13,18 @@ Figures (each run; with --repeat the median of the runs is printed last):
   step_us p50                health/<process>.json step_time_us_p50 (the timed compute + publish)
   over step                  cpu_us/tick - step p50: what a tick costs around the step (DDS, wake-ups)
   switches/tick              health/<process>.json voluntary_switches_per_tick (getrusage ru_nvcsw over the
-                             same window): how often the process's threads block and are woken again;
-                             a count, so insensitive to other load
+                             same window): how often the process's threads block and are woken again
+                             (a thread that finds work already queued does not block, so this count
+                             also moves with timing and load, +-15% between runs on a loaded machine)
   threads                    /proc/<pid>/task/*/stat utime+stime and status voluntary_ctxt_switches (per
                              tick) sampled every 100 ms over the whole run (start-up included): the main
                              thread, then the others (Fast DDS's receive, event and discovery threads,
                              unnamed), busiest first
 
-CPU times are much less sensitive to other load on the machine than wall-clock figures (ticks/s,
-latency), which on a shared machine should be compared back to back only.
+CPU times are less sensitive to other load on the machine than wall-clock figures (ticks/s, latency),
+but on a shared machine they still move by +-10% between runs: compare variants interleaved
+(A B A B A B) and look at the medians. --cpus runs the whole chain (every process and thread inherits
+the affinity) on the given CPUs, e.g. --cpus 1 to see what the chain costs on one core.
 """
 import argparse
 import csv
@@ -75,7 +78,7 @@ def percentile(sorted_values, q):
 
 
 def one_run(args, run_dir):
-    cmd = [
+    cmd = (["taskset", "-c", args.cpus] if args.cpus else []) + [
         str(Path(args.bin_dir) / "toro_launch"), "--profile", str(REPO / "deploy/profiles/toro.yaml"),
         "--bin-dir", args.bin_dir, "--run-dir", str(run_dir), "--mode", "lockstep",
         "--scenario", args.scenario, "--ticks", str(args.ticks), "--domain", str(args.domain),
@@ -149,6 +152,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=1)
     ap.add_argument("--json", default="")
     ap.add_argument("--qos-file", default="", help="Fast DDS XML profiles instead of deploy/qos/toro_qos.xml")
+    ap.add_argument("--cpus", default="", help="CPU list for taskset (the chain inherits it), e.g. 1 or 0,1")
     args = ap.parse_args()
     if args.ticks < 1000:
         sys.exit("tick_cost: --ticks must be >= 1000 (the first 200 are left out)")
