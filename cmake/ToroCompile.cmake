@@ -37,3 +37,18 @@ function(toro_add_gtest name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${name}."
                        PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}" RUN_SERIAL ${_serial})
 endfunction()
+
+# toro_add_service_node(NAME LIBRARY lib [DEFINITIONS d...]): the thin node of a service — its one
+# conversion unit node/convert.cpp as library toro_NAME_convert (linked by the node and by the tests), and
+# the executable NAME from node/main.cpp.
+function(toro_add_service_node name)
+  cmake_parse_arguments(ARG "" "LIBRARY" "DEFINITIONS" ${ARGN})
+  add_library(toro_${name}_convert STATIC node/convert.cpp)
+  target_include_directories(toro_${name}_convert PUBLIC node)
+  target_link_libraries(toro_${name}_convert PUBLIC ${ARG_LIBRARY} toro_node toro_recording)
+  toro_set_warnings(toro_${name}_convert)
+  add_executable(${name} node/main.cpp)
+  target_link_libraries(${name} PRIVATE toro_${name}_convert)
+  target_compile_definitions(${name} PRIVATE ${ARG_DEFINITIONS})
+  toro_set_warnings(${name})
+endfunction()

@@ -11,6 +11,7 @@ PACKAGES=(
   libyaml-cpp-dev libspdlog-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev   # clang for the libFuzzer target (its runtime is only recommended by clang)
+  clang-tidy   # the naming check (deploy/check_naming.sh, run-clang-tidy)
   python3-numpy python3-matplotlib   # the stand-up report and its figures (deploy/report/standup_report.py)
   nodejs npm chromium   # the replay viewer (deploy/viewer: npm ci from its lockfile) and its headless test
 )

@@ -13,6 +13,8 @@ if command -v fastdds >/dev/null 2>&1; then fastdds shm clean >/dev/null 2>&1 ||
 cmake -S "$repo" -B "$build" -DCMAKE_BUILD_TYPE=Release -DTORO_BUILD_TESTS=ON -DTORO_BUILD_BENCHMARKS=ON \
   -DTORO_SKIP_DIRS=""
 cmake --build "$build" -j "$jobs"
+# The naming convention (README Contributing), clang-tidy over the project's sources.
+bash "$repo/deploy/check_naming.sh" "$build" "$jobs"
 cd "$build"
 # Unit tests in parallel; the multi-process tests are marked RUN_SERIAL and run alone. A failed test is
 # run once more: the multi-process CAN tests still have a rare start-up stall on 2-core machines (see

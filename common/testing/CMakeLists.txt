@@ -1,7 +1,8 @@
 # toro_alloc_counter: the one malloc-counting hook of the no-allocation tests (tests only). An OBJECT
 # library, so that its interposed malloc & co. are always linked into the test executable.
 if(TORO_BUILD_TESTS)
-  add_library(toro_alloc_counter OBJECT src/alloc_counter.cpp)
+  add_library(toro_alloc_counter OBJECT src/alloc_counter.cpp src/alloc_counter_selftest.cpp)
   target_include_directories(toro_alloc_counter PUBLIC include)
+  target_link_libraries(toro_alloc_counter PUBLIC GTest::gtest)
   toro_set_warnings(toro_alloc_counter)
 endif()

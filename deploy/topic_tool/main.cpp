@@ -21,9 +21,9 @@
 #include <set>
 #include <thread>
 
-#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/rtps/builtin/data/ReaderProxyData.h>
 #include <fastdds/rtps/builtin/data/WriterProxyData.h>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
 #include "print.hpp"
 #include "toro/core/node_options.hpp"
@@ -58,18 +58,26 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
   void on_publisher_discovery(fdds::DomainParticipant*, frtps::WriterDiscoveryInfo&& info) override {
     if (info.status != frtps::WriterDiscoveryInfo::DISCOVERED_WRITER) return;
     const auto& d = info.info;
-    EndpointInfo e{d.topicName().to_string(), d.typeName().to_string(), prefix(d.guid().guidPrefix), "writer",
+    EndpointInfo e{d.topicName().to_string(),
+                   d.typeName().to_string(),
+                   prefix(d.guid().guidPrefix),
+                   "writer",
                    d.m_qos.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS ? "reliable" : "best_effort",
-                   durability(d.m_qos.m_durability.kind), toMs(d.m_qos.m_deadline.period)};
+                   durability(d.m_qos.m_durability.kind),
+                   toMs(d.m_qos.m_deadline.period)};
     std::lock_guard<std::mutex> l(m_);
     endpoints_.push_back(e);
   }
   void on_subscriber_discovery(fdds::DomainParticipant*, frtps::ReaderDiscoveryInfo&& info) override {
     if (info.status != frtps::ReaderDiscoveryInfo::DISCOVERED_READER) return;
     const auto& d = info.info;
-    EndpointInfo e{d.topicName().to_string(), d.typeName().to_string(), prefix(d.guid().guidPrefix), "reader",
+    EndpointInfo e{d.topicName().to_string(),
+                   d.typeName().to_string(),
+                   prefix(d.guid().guidPrefix),
+                   "reader",
                    d.m_qos.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS ? "reliable" : "best_effort",
-                   durability(d.m_qos.m_durability.kind), toMs(d.m_qos.m_deadline.period)};
+                   durability(d.m_qos.m_durability.kind),
+                   toMs(d.m_qos.m_deadline.period)};
     std::lock_guard<std::mutex> l(m_);
     endpoints_.push_back(e);
   }
@@ -91,10 +99,14 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
   }
   static std::string durability(fdds::DurabilityQosPolicyKind k) {
     switch (k) {
-      case fdds::VOLATILE_DURABILITY_QOS: return "volatile";
-      case fdds::TRANSIENT_LOCAL_DURABILITY_QOS: return "transient_local";
-      case fdds::TRANSIENT_DURABILITY_QOS: return "transient";
-      default: return "persistent";
+      case fdds::VOLATILE_DURABILITY_QOS:
+        return "volatile";
+      case fdds::TRANSIENT_LOCAL_DURABILITY_QOS:
+        return "transient_local";
+      case fdds::TRANSIENT_DURABILITY_QOS:
+        return "transient";
+      default:
+        return "persistent";
     }
   }
   std::mutex m_;
@@ -118,8 +130,10 @@ int cmdList(int domain, const std::string& qos, const std::optional<std::string>
             << "DURABILITY\n";
   for (const auto& e : eps) {
     std::ostringstream dl;
-    if (e.deadline_ms < 0) dl << "inf";
-    else dl << e.deadline_ms << " ms";
+    if (e.deadline_ms < 0)
+      dl << "inf";
+    else
+      dl << e.deadline_ms << " ms";
     std::cout << std::left << std::setw(24) << e.topic << std::setw(30) << e.type << std::setw(8) << e.kind
               << std::setw(18) << e.process << std::setw(12) << dl.str() << std::setw(13) << e.reliability
               << e.durability << "\n";
@@ -153,8 +167,10 @@ int echo(dds::Participant& p, const std::string& topic, const char* profile, int
 
 template <class Msg>
 std::uint64_t tickOf(const Msg& s) {
-  if constexpr (requires { s.header(); }) return s.header().tick();
-  else return 0;
+  if constexpr (requires { s.header(); })
+    return s.header().tick();
+  else
+    return 0;
 }
 
 template <class Msg>
@@ -184,8 +200,8 @@ int hz(dds::Participant& p, const std::string& topic, const char* profile, doubl
   }
   const double dt = (t_last - t_first) * 1e-9;
   std::cout << topic << ": " << n << " samples, " << std::fixed << std::setprecision(1) << (n - 1) / dt
-            << " samples/s, " << (last_tick - first_tick) / dt << " ticks/s, deadline misses seen by this reader: "
-            << r->stats().deadline_missed.load() << "\n";
+            << " samples/s, " << (last_tick - first_tick) / dt
+            << " ticks/s, deadline misses seen by this reader: " << r->stats().deadline_missed.load() << "\n";
   return 0;
 }
 
@@ -226,7 +242,9 @@ struct LatencySeries {
   std::string summary() {
     if (us.empty()) return "no samples";
     std::sort(us.begin(), us.end());
-    auto q = [&](double f) { return us[std::min(us.size() - 1, static_cast<std::size_t>(f * (us.size() - 1) + 0.5))]; };
+    auto q = [&](double f) {
+      return us[std::min(us.size() - 1, static_cast<std::size_t>(f * (us.size() - 1) + 0.5))];
+    };
     std::ostringstream s;
     s << std::fixed << std::setprecision(1) << "n=" << us.size() << " p50=" << q(0.5) << " us p99=" << q(0.99)
       << " us max=" << us.back() << " us";
@@ -256,10 +274,11 @@ int cmdLatency(dds::Participant& p, const std::string& profile, double duration_
       lrecv.add(monotonicNs() - jc.header().bridge_stamp_ns());
     }
   }
-  std::cout << "latency from the bridge's RobotState stamp to each stage's publish (same-host monotonic clock):\n"
-            << "  state_estimator  " << le.summary() << "\n  dcm_planner      " << lp.summary() << "\n  cam_optimizer    "
-            << lm.summary() << "\n  wbc (state->torque) " << lj.summary() << "\n  JointCommand received here "
-            << lrecv.summary() << "\n";
+  std::cout
+      << "latency from the bridge's RobotState stamp to each stage's publish (same-host monotonic clock):\n"
+      << "  state_estimator  " << le.summary() << "\n  dcm_planner      " << lp.summary()
+      << "\n  cam_optimizer    " << lm.summary() << "\n  wbc (state->torque) " << lj.summary()
+      << "\n  JointCommand received here " << lrecv.summary() << "\n";
   return lj.us.empty() ? 3 : 0;
 }
 
@@ -278,29 +297,37 @@ int cmdHealth(dds::Participant& p, double duration_s) {
     std::uint32_t misses = 0;
     for (const auto& t : s.topics()) misses += t.is_reader() ? t.deadline_missed() : 0;
     std::cout << std::left << std::setw(18) << name << std::setw(10) << states[std::min<int>(s.state(), 4)]
-              << " pid " << std::setw(8) << s.pid() << " tick " << std::setw(9) << s.last_tick() << " reader deadline misses "
-              << std::setw(5) << misses << " step p50 " << s.step_time_us_p50() << " us p99 " << s.step_time_us_p99()
-              << " us  safe_reason " << s.safe_reason() << "  " << s.message().to_string() << "\n";
+              << " pid " << std::setw(8) << s.pid() << " tick " << std::setw(9) << s.last_tick()
+              << " reader deadline misses " << std::setw(5) << misses << " step p50 " << s.step_time_us_p50()
+              << " us p99 " << s.step_time_us_p99() << " us  safe_reason " << s.safe_reason() << "  "
+              << s.message().to_string() << "\n";
     for (const auto& t : s.topics()) {
       std::cout << "    " << std::setw(24) << t.topic().to_string() << (t.is_reader() ? "reader " : "writer ")
-                << "samples " << std::setw(9) << t.samples() << " deadline_missed " << std::setw(5) << t.deadline_missed()
-                << " liveliness_lost " << t.liveliness_lost() << " matched " << t.matched() << "\n";
+                << "samples " << std::setw(9) << t.samples() << " deadline_missed " << std::setw(5)
+                << t.deadline_missed() << " liveliness_lost " << t.liveliness_lost() << " matched "
+                << t.matched() << "\n";
     }
   }
   return latest.empty() ? 3 : 0;
 }
 
-int cmdRequest(dds::Participant& p, const std::string& command, const std::string& target, const std::string& body,
-               const std::vector<double>& force, double duration, bool duration_given) {
-  static const std::map<std::string, msg::OperatorCommand> commands = {
-      {"start_standup", msg::OP_START_STANDUP}, {"stop", msg::OP_STOP}, {"safe_mode", msg::OP_SAFE_MODE},
-      {"rearm", msg::OP_REARM}, {"push", msg::OP_PUSH}};
-  auto it = commands.find(command);
-  if (it == commands.end()) {
-    std::cerr << "toro_topic request: unknown command '" << command << "' (start_standup, stop, safe_mode, rearm, push)\n";
+int cmdRequest(dds::Participant& p, const std::string& command, const std::string& target,
+               const std::string& body, const std::vector<double>& force, double duration,
+               bool duration_given) {
+  static const std::map<std::string, msg::OperatorCommand> kCommands = {
+      {"start_standup", msg::OP_START_STANDUP},
+      {"stop", msg::OP_STOP},
+      {"safe_mode", msg::OP_SAFE_MODE},
+      {"rearm", msg::OP_REARM},
+      {"push", msg::OP_PUSH}};
+  auto it = kCommands.find(command);
+  if (it == kCommands.end()) {
+    std::cerr << "toro_topic request: unknown command '" << command
+              << "' (start_standup, stop, safe_mode, rearm, push)\n";
     return 2;
   }
-  if (force.size() != 3 || !std::all_of(force.begin(), force.end(), [](double f) { return std::isfinite(f); })) {
+  if (force.size() != 3 ||
+      !std::all_of(force.begin(), force.end(), [](double f) { return std::isfinite(f); })) {
     std::cerr << "toro_topic request: --force needs three finite numbers [N]\n";
     return 2;
   }
@@ -335,8 +362,8 @@ int cmdRequest(dds::Participant& p, const std::string& command, const std::strin
   r.duration(it->second == msg::OP_PUSH || duration_given ? duration : 0.0);
   w->write(r);
   std::this_thread::sleep_for(300ms);  // reliable delivery before the participant goes away
-  std::cout << "sent " << command << " to " << (target.empty() ? "every process" : target) << " (" << w->matched()
-            << " readers)\n";
+  std::cout << "sent " << command << " to " << (target.empty() ? "every process" : target) << " ("
+            << w->matched() << " readers)\n";
   return 0;
 }
 
@@ -350,7 +377,8 @@ int main(int argc, char** argv) {
   std::string qos, mode = "lockstep";
   app.add_option("--domain", domain, "DDS domain (default: $TORO_DOMAIN_ID or 0)")->check(CLI::Range(0, 232));
   app.add_option("--qos", qos, "Fast DDS XML profiles file");
-  app.add_option("--mode", mode, "QoS of the periodic topics to subscribe with")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--mode", mode, "QoS of the periodic topics to subscribe with")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
   double wait_s = 2.0, duration_s = 3.0, timeout_s = 10.0, push_duration = 0.1;
   int count = 1;
   std::string topic, command, target, body;
@@ -385,7 +413,8 @@ int main(int argc, char** argv) {
   }
   try {
     const int d = domain ? *domain : domainFromEnvironment();
-    const std::string profile = dds::periodicProfile(mode == "realtime" ? RunMode::kRealtime : RunMode::kLockstep);
+    const std::string profile =
+        dds::periodicProfile(mode == "realtime" ? RunMode::kRealtime : RunMode::kLockstep);
     if (*list) return cmdList(d, qos, security, wait_s);
     dds::Participant p("toro_topic", d, qos, nullptr, security);
     if (*echo_cmd) return dispatch<EchoF>(p, topic, profile, count, timeout_s);

@@ -15,17 +15,8 @@ target_link_libraries(toro_cam_optimizer PUBLIC toro_core toro_model toro_qp Eig
 target_compile_features(toro_cam_optimizer PUBLIC cxx_std_20)
 toro_set_warnings(toro_cam_optimizer)
 
-# The one conversion between the node's messages and the library's types (tested on its own).
-add_library(toro_cam_optimizer_convert STATIC node/convert.cpp)
-target_include_directories(toro_cam_optimizer_convert PUBLIC node)
-target_link_libraries(toro_cam_optimizer_convert PUBLIC toro_cam_optimizer toro_node)
-toro_set_warnings(toro_cam_optimizer_convert)
-
-add_executable(cam_optimizer node/main.cpp)
-target_link_libraries(cam_optimizer PRIVATE toro_cam_optimizer_convert toro_recording)
-target_compile_definitions(cam_optimizer PRIVATE TORO_URDF_PATH="${_cam_urdf}"
-                                                 TORO_CAM_CONFIG_DIR="${_cam_config_dir}")
-toro_set_warnings(cam_optimizer)
+toro_add_service_node(cam_optimizer LIBRARY toro_cam_optimizer
+                      DEFINITIONS TORO_URDF_PATH="${_cam_urdf}" TORO_CAM_CONFIG_DIR="${_cam_config_dir}")
 
 if(TORO_BUILD_TESTS)
   # One executable; it interposes malloc & co. to count the allocations made inside step().

@@ -14,17 +14,9 @@ target_include_directories(toro_state_estimator PUBLIC include)
 target_link_libraries(toro_state_estimator PUBLIC toro_core toro_model Eigen3::Eigen)
 toro_set_warnings(toro_state_estimator)
 
-# The one conversion between the node's messages and the library's types (tested on its own).
-add_library(toro_state_estimator_convert STATIC node/convert.cpp)
-target_include_directories(toro_state_estimator_convert PUBLIC node)
-target_link_libraries(toro_state_estimator_convert PUBLIC toro_state_estimator toro_node)
-toro_set_warnings(toro_state_estimator_convert)
-
-add_executable(state_estimator node/main.cpp)
-target_link_libraries(state_estimator PRIVATE toro_state_estimator_convert)
-target_compile_definitions(state_estimator PRIVATE TORO_ESTIMATOR_DEFAULT_URDF="${_toro_se_urdf}"
-                                                   TORO_ESTIMATOR_DEFAULT_CONFIG="${_toro_se_config}")
-toro_set_warnings(state_estimator)
+toro_add_service_node(state_estimator LIBRARY toro_state_estimator
+                      DEFINITIONS TORO_ESTIMATOR_DEFAULT_URDF="${_toro_se_urdf}"
+                                  TORO_ESTIMATOR_DEFAULT_CONFIG="${_toro_se_config}")
 
 if(TORO_BUILD_TESTS)
   set(_toro_se_defs TORO_URDF_PATH="${_toro_se_urdf}" TORO_ESTIMATOR_CONFIG="${_toro_se_config}")

@@ -15,16 +15,8 @@ target_link_libraries(toro_wbc PUBLIC toro_model toro_qp toro_core Eigen3::Eigen
 target_compile_features(toro_wbc PUBLIC cxx_std_20)
 toro_set_warnings(toro_wbc)
 
-# The one conversion between the node's messages and the library's types (tested on its own).
-add_library(toro_wbc_convert STATIC node/convert.cpp)
-target_include_directories(toro_wbc_convert PUBLIC node)
-target_link_libraries(toro_wbc_convert PUBLIC toro_wbc toro_node)
-toro_set_warnings(toro_wbc_convert)
-
-add_executable(wbc node/main.cpp)
-target_link_libraries(wbc PRIVATE toro_wbc_convert toro_recording)
-target_compile_definitions(wbc PRIVATE TORO_URDF_PATH="${_wbc_urdf}" TORO_WBC_CONFIG_DIR="${TORO_WBC_CONFIG_DIR}")
-toro_set_warnings(wbc)
+toro_add_service_node(wbc LIBRARY toro_wbc
+                      DEFINITIONS TORO_URDF_PATH="${_wbc_urdf}" TORO_WBC_CONFIG_DIR="${TORO_WBC_CONFIG_DIR}")
 
 if(TORO_BUILD_TESTS)
   set(_wbc_test_defs TORO_URDF_PATH="${_wbc_urdf}" TORO_WBC_CONFIG_DIR="${TORO_WBC_CONFIG_DIR}"

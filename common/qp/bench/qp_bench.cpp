@@ -109,7 +109,7 @@ struct Posture {
 
 // Torque the joint feels from a wrench (force f, moment τ) applied at point p: aᵀ((p − o) × f + τ),
 // i.e. the row [(a × (p − o))ᵀ, aᵀ] of the contact Jacobian transpose.
-Eigen::Matrix<double, 1, 6> jt_row(const Joint& j, const Eigen::Vector3d& p) {
+Eigen::Matrix<double, 1, 6> jtRow(const Joint& j, const Eigen::Vector3d& p) {
   Eigen::Matrix<double, 1, 6> row;
   row.head<3>() = j.axis.cross(p - j.position).transpose();
   row.tail<3>() = j.axis.transpose();
@@ -118,14 +118,14 @@ Eigen::Matrix<double, 1, 6> jt_row(const Joint& j, const Eigen::Vector3d& p) {
 
 // The CoM drifts by ±1 cm along the period, so the wrench map G, and with it H, changes every tick
 // (as in the controller) and no solve can reuse the previous Cholesky factor.
-Eigen::Vector3d com_at(const Eigen::Vector3d& com, int tick) {
+Eigen::Vector3d comAt(const Eigen::Vector3d& com, int tick) {
   const double ph = 2.0 * M_PI * tick / kTicks;
   return com + Eigen::Vector3d(0.01 * std::sin(ph), 0.0, 0.005 * std::cos(ph));
 }
 
 // Smooth periodic CoM wrench reference over one period of kTicks ticks: force = m·(a + g) with a
 // sagittal acceleration of amplitude accel_x (offset push_x), moments of amplitude moment (Nm).
-Eigen::Matrix<double, 6, 1> desired_wrench(int tick, double push_x, double accel_x, double moment) {
+Eigen::Matrix<double, 6, 1> desiredWrench(int tick, double push_x, double accel_x, double moment) {
   const double ph = 2.0 * M_PI * tick / kTicks;
   Eigen::Matrix<double, 6, 1> w;
   w << kMass * (push_x + accel_x * std::sin(ph)), kMass * 0.5 * std::sin(3 * ph),
@@ -136,7 +136,7 @@ Eigen::Matrix<double, 6, 1> desired_wrench(int tick, double push_x, double accel
 
 // Friction pyramid, CoP and yaw-torque rows of one sole wrench (f, τ) at columns c..c+5:
 // |fx|, |fy| ≤ μ fz; |τy| ≤ X fz, |τx| ≤ Y fz; |τz| ≤ γ fz. fz ≥ 0 is a bound.
-int add_foot_rows(QpProblem& p, int row, int c) {
+int addFootRows(QpProblem& p, int row, int c) {
   const std::array<std::pair<int, double>, 5> limited{
       {{0, kMu}, {1, kMu}, {4, kHalfLength}, {3, kHalfWidth}, {5, kYawFriction}}};
   for (const auto& [component, coefficient] : limited) {
@@ -152,7 +152,7 @@ int add_foot_rows(QpProblem& p, int row, int c) {
 }
 
 // Point contact on the wall (normal −x on the robot): fn = −fx ∈ [0, f_max], |fy|, |fz| ≤ μ fn.
-int add_hand_rows(QpProblem& p, int row, int c) {
+int addHandRows(QpProblem& p, int row, int c) {
   for (int component : {1, 2}) {
     for (double sign : {1.0, -1.0}) {
       p.C(row, c + component) = sign;
@@ -167,12 +167,12 @@ int add_hand_rows(QpProblem& p, int row, int c) {
 }
 
 // Torque rows (22): −τ̄ − τff ≤ −J'ᵀw ≤ τ̄ − τff, with a smooth bias torque τff.
-void set_torque_row(QpProblem& p, int row, double max_torque, double tau_ff) {
+void setTorqueRow(QpProblem& p, int row, double max_torque, double tau_ff) {
   p.lower(row) = -max_torque - tau_ff;
   p.upper(row) = max_torque - tau_ff;
 }
 
-void set_cost(QpProblem& p, const Eigen::MatrixXd& G, const Eigen::Matrix<double, 6, 1>& w_des) {
+void setCost(QpProblem& p, const Eigen::MatrixXd& G, const Eigen::Matrix<double, 6, 1>& w_des) {
   Eigen::Matrix<double, 6, 1> weights;
   weights << 1.0, 1.0, 1.0, 10.0, 10.0, 10.0;  // angular part weighted higher, as in the paper
   const double eps = 1e-4;
@@ -180,7 +180,7 @@ void set_cost(QpProblem& p, const Eigen::MatrixXd& G, const Eigen::Matrix<double
   p.g = -G.transpose() * weights.asDiagonal() * w_des;
 }
 
-std::vector<QpProblem> double_support_sequence() {
+std::vector<QpProblem> doubleSupportSequence() {
   Posture pose;
   pose.com = Eigen::Vector3d(0.03, 0.0, 0.85);  // rising phase: CoM above the feet
   const int n = 12, n_ineq = 20 + 12;
@@ -189,19 +189,18 @@ std::vector<QpProblem> double_support_sequence() {
   for (int t = 0; t < kTicks; ++t) {
     for (int s = 0; s < 2; ++s) {
       G.block<3, 3>(0, 6 * s).setIdentity();
-      G.block<3, 3>(3, 6 * s) = skew(pose.feet[s] - com_at(pose.com, t));
+      G.block<3, 3>(3, 6 * s) = skew(pose.feet[s] - comAt(pose.com, t));
       G.block<3, 3>(3, 6 * s + 3).setIdentity();
     }
     QpProblem p(n, 0, n_ineq);
-    set_cost(p, G, desired_wrench(t, 0.0, 3.0, 50.0));  // rising phase
-    int row = add_foot_rows(p, 0, 0);
-    row = add_foot_rows(p, row, 6);
+    setCost(p, G, desiredWrench(t, 0.0, 3.0, 50.0));  // rising phase
+    int row = addFootRows(p, 0, 0);
+    row = addFootRows(p, row, 6);
     for (int s = 0; s < 2; ++s) {
       for (int j = 0; j < 6; ++j) {
         const Joint& joint = pose.legs[s][j];
-        p.C.block<1, 6>(row, 6 * s) = -jt_row(joint, pose.feet[s]);
-        set_torque_row(p, row, joint.max_torque,
-                       0.4 * joint.max_torque * std::sin(2 * M_PI * t / kTicks + j));
+        p.C.block<1, 6>(row, 6 * s) = -jtRow(joint, pose.feet[s]);
+        setTorqueRow(p, row, joint.max_torque, 0.4 * joint.max_torque * std::sin(2 * M_PI * t / kTicks + j));
         ++row;
       }
     }
@@ -210,13 +209,13 @@ std::vector<QpProblem> double_support_sequence() {
   return seq;
 }
 
-std::vector<QpProblem> four_contacts_sequence() {
+std::vector<QpProblem> fourContactsSequence() {
   const Posture pose;
   const int n = 18, n_ineq = 20 + 8 + 27;
   Eigen::MatrixXd G = Eigen::MatrixXd::Zero(6, n);
   std::vector<QpProblem> seq;
   for (int t = 0; t < kTicks; ++t) {
-    const Eigen::Vector3d com = com_at(pose.com, t);
+    const Eigen::Vector3d com = comAt(pose.com, t);
     for (int s = 0; s < 2; ++s) {
       G.block<3, 3>(0, 6 * s).setIdentity();
       G.block<3, 3>(3, 6 * s) = skew(pose.feet[s] - com);
@@ -225,37 +224,37 @@ std::vector<QpProblem> four_contacts_sequence() {
       G.block<3, 3>(3, 12 + 3 * s) = skew(pose.hands[s] - com);
     }
     QpProblem p(n, 0, n_ineq);
-    set_cost(p, G, desired_wrench(t, -4.5, 1.0, 30.0));  // push phase: −sign(x_c0)·K, K = 5 m/s²
-    int row = add_foot_rows(p, 0, 0);
-    row = add_foot_rows(p, row, 6);
-    row = add_hand_rows(p, row, 12);
-    row = add_hand_rows(p, row, 15);
+    setCost(p, G, desiredWrench(t, -4.5, 1.0, 30.0));  // push phase: −sign(x_c0)·K, K = 5 m/s²
+    int row = addFootRows(p, 0, 0);
+    row = addFootRows(p, row, 6);
+    row = addHandRows(p, row, 12);
+    row = addHandRows(p, row, 15);
     const double ph = 2 * M_PI * t / kTicks;
     for (int s = 0; s < 2; ++s) {
       for (int j = 0; j < 6; ++j) {
         const Joint& joint = pose.legs[s][j];
-        p.C.block<1, 6>(row, 6 * s) = -jt_row(joint, pose.feet[s]);
-        set_torque_row(p, row++, joint.max_torque, 0.4 * joint.max_torque * std::sin(ph + j));
+        p.C.block<1, 6>(row, 6 * s) = -jtRow(joint, pose.feet[s]);
+        setTorqueRow(p, row++, joint.max_torque, 0.4 * joint.max_torque * std::sin(ph + j));
       }
     }
     for (int s = 0; s < 2; ++s) {  // waist is upstream of both arms
-      p.C.block<1, 3>(row, 12 + 3 * s) = -jt_row(pose.waist, pose.hands[s]).head<3>();
+      p.C.block<1, 3>(row, 12 + 3 * s) = -jtRow(pose.waist, pose.hands[s]).head<3>();
     }
-    set_torque_row(p, row++, pose.waist.max_torque, 5.0 * std::sin(ph));
+    setTorqueRow(p, row++, pose.waist.max_torque, 5.0 * std::sin(ph));
     for (int s = 0; s < 2; ++s) {
       for (int j = 0; j < 6; ++j) {
         const Joint& joint = pose.arms[s][j];
-        p.C.block<1, 3>(row, 12 + 3 * s) = -jt_row(joint, pose.hands[s]).head<3>();
-        set_torque_row(p, row++, joint.max_torque, 0.4 * joint.max_torque * std::cos(ph + j));
+        p.C.block<1, 3>(row, 12 + 3 * s) = -jtRow(joint, pose.hands[s]).head<3>();
+        setTorqueRow(p, row++, joint.max_torque, 0.4 * joint.max_torque * std::cos(ph + j));
       }
     }
-    for (int j = 0; j < 2; ++j) set_torque_row(p, row++, 0.75 * 8.4, 0.5 * std::sin(ph));  // neck: zero rows
+    for (int j = 0; j < 2; ++j) setTorqueRow(p, row++, 0.75 * 8.4, 0.5 * std::sin(ph));  // neck: zero rows
     seq.push_back(p);
   }
   return seq;
 }
 
-std::vector<QpProblem> cam_sequence() {
+std::vector<QpProblem> camSequence() {
   const int n = 16, n_eq = 3;
   std::mt19937_64 rng(7);
   std::normal_distribution<double> gauss(0.0, 1.0);
@@ -287,7 +286,7 @@ std::vector<QpProblem> cam_sequence() {
   return seq;
 }
 
-void run_sequence(benchmark::State& state, const std::vector<QpProblem>& seq, bool warm) {
+void runSequence(benchmark::State& state, const std::vector<QpProblem>& seq, bool warm) {
   const QpProblem& first = seq.front();
   QpSolver solver(first.numVariables(), first.numEqualities(), first.numInequalities());
   if (solver.solve(first) != QpStatus::kOptimal) {
@@ -316,44 +315,44 @@ void run_sequence(benchmark::State& state, const std::vector<QpProblem>& seq, bo
   }
 }
 
-const std::vector<QpProblem>& double_support() {
-  static const std::vector<QpProblem> seq = double_support_sequence();
-  return seq;
+const std::vector<QpProblem>& doubleSupport() {
+  static const std::vector<QpProblem> kSeq = doubleSupportSequence();
+  return kSeq;
 }
-const std::vector<QpProblem>& four_contacts() {
-  static const std::vector<QpProblem> seq = four_contacts_sequence();
-  return seq;
+const std::vector<QpProblem>& fourContacts() {
+  static const std::vector<QpProblem> kSeq = fourContactsSequence();
+  return kSeq;
 }
 const std::vector<QpProblem>& cam() {
-  static const std::vector<QpProblem> seq = cam_sequence();
-  return seq;
+  static const std::vector<QpProblem> kSeq = camSequence();
+  return kSeq;
 }
 
-void BM_DoubleSupportCold(benchmark::State& s) {
-  run_sequence(s, double_support(), false);
+void bmDoubleSupportCold(benchmark::State& s) {
+  runSequence(s, doubleSupport(), false);
 }
-void BM_DoubleSupportWarm(benchmark::State& s) {
-  run_sequence(s, double_support(), true);
+void bmDoubleSupportWarm(benchmark::State& s) {
+  runSequence(s, doubleSupport(), true);
 }
-void BM_FourContactsCold(benchmark::State& s) {
-  run_sequence(s, four_contacts(), false);
+void bmFourContactsCold(benchmark::State& s) {
+  runSequence(s, fourContacts(), false);
 }
-void BM_FourContactsWarm(benchmark::State& s) {
-  run_sequence(s, four_contacts(), true);
+void bmFourContactsWarm(benchmark::State& s) {
+  runSequence(s, fourContacts(), true);
 }
-void BM_CamOptimizerCold(benchmark::State& s) {
-  run_sequence(s, cam(), false);
+void bmCamOptimizerCold(benchmark::State& s) {
+  runSequence(s, cam(), false);
 }
-void BM_CamOptimizerWarm(benchmark::State& s) {
-  run_sequence(s, cam(), true);
+void bmCamOptimizerWarm(benchmark::State& s) {
+  runSequence(s, cam(), true);
 }
 
-BENCHMARK(BM_DoubleSupportCold)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_DoubleSupportWarm)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_FourContactsCold)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_FourContactsWarm)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_CamOptimizerCold)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_CamOptimizerWarm)->Unit(benchmark::kMicrosecond);
+BENCHMARK(bmDoubleSupportCold)->Unit(benchmark::kMicrosecond);
+BENCHMARK(bmDoubleSupportWarm)->Unit(benchmark::kMicrosecond);
+BENCHMARK(bmFourContactsCold)->Unit(benchmark::kMicrosecond);
+BENCHMARK(bmFourContactsWarm)->Unit(benchmark::kMicrosecond);
+BENCHMARK(bmCamOptimizerCold)->Unit(benchmark::kMicrosecond);
+BENCHMARK(bmCamOptimizerWarm)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

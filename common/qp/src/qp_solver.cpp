@@ -19,13 +19,13 @@ constexpr double kCertificateNoiseFactor = 100.0;
 // ineq_state_ / bound_active_ values.
 constexpr std::uint8_t kFree = 0, kActive = 1, kZeroRow = 2, kExcused = 3;
 
-bool is_nan(double v) {
+bool isNan(double v) {
   return std::isnan(v);
 }
 
 // True when no entry is NaN or ±inf: x·0 is 0 for finite x and NaN otherwise. Branch-free with
 // independent accumulators, several times faster than Eigen's allFinite() (which evaluates x − x).
-bool all_finite(const double* data, Eigen::Index count) {
+bool allFinite(const double* data, Eigen::Index count) {
   double acc[4] = {0.0, 0.0, 0.0, 0.0};
   Eigen::Index k = 0;
   for (; k + 4 <= count; k += 4) {
@@ -36,7 +36,7 @@ bool all_finite(const double* data, Eigen::Index count) {
 }
 
 // Columns (a, b) ← (c·a + s·b, −s·a + c·b).
-void rotate_columns(Eigen::MatrixXd& m, int a, int b, double c, double s) {
+void rotateColumns(Eigen::MatrixXd& m, int a, int b, double c, double s) {
   double* pa = m.col(a).data();
   double* pb = m.col(b).data();
   for (Eigen::Index i = 0; i < m.rows(); ++i) {
@@ -149,7 +149,7 @@ bool QpSolver::validate(const QpProblem& p) {
   }
   // Whole-matrix checks first (contiguous, fast); the offending entry is only located on failure.
   for (Eigen::Index j = 0; j < n; ++j) {
-    if (!all_finite(p.H.col(j).data() + j, n - j)) {
+    if (!allFinite(p.H.col(j).data() + j, n - j)) {
       for (Eigen::Index i = j; i < n; ++i) {
         if (!std::isfinite(p.H(i, j)))
           return fail(QpStatus::kInvalidInput, Detail::kNonFiniteH, int(i * n + j)), false;
@@ -157,7 +157,7 @@ bool QpSolver::validate(const QpProblem& p) {
     }
     if (!std::isfinite(p.g(j))) return fail(QpStatus::kInvalidInput, Detail::kNonFiniteG, int(j)), false;
   }
-  if (!all_finite(p.A_eq.data(), p.A_eq.size())) {
+  if (!allFinite(p.A_eq.data(), p.A_eq.size())) {
     for (Eigen::Index i = 0; i < n_eq_; ++i) {
       if (!p.A_eq.row(i).allFinite())
         return fail(QpStatus::kInvalidInput, Detail::kNonFiniteAeq, int(i)), false;
@@ -166,21 +166,21 @@ bool QpSolver::validate(const QpProblem& p) {
   for (Eigen::Index i = 0; i < n_eq_; ++i) {
     if (!std::isfinite(p.b_eq(i))) return fail(QpStatus::kInvalidInput, Detail::kNonFiniteBeq, int(i)), false;
   }
-  if (!all_finite(p.C.data(), p.C.size())) {
+  if (!allFinite(p.C.data(), p.C.size())) {
     for (Eigen::Index i = 0; i < n_ineq_; ++i) {
       if (!p.C.row(i).allFinite()) return fail(QpStatus::kInvalidInput, Detail::kNonFiniteC, int(i)), false;
     }
   }
   for (Eigen::Index i = 0; i < n_ineq_; ++i) {
     const double l = p.lower(i), u = p.upper(i);
-    if (is_nan(l) || l == kInf) return fail(QpStatus::kInvalidInput, Detail::kBadLower, int(i)), false;
-    if (is_nan(u) || u == -kInf) return fail(QpStatus::kInvalidInput, Detail::kBadUpper, int(i)), false;
+    if (isNan(l) || l == kInf) return fail(QpStatus::kInvalidInput, Detail::kBadLower, int(i)), false;
+    if (isNan(u) || u == -kInf) return fail(QpStatus::kInvalidInput, Detail::kBadUpper, int(i)), false;
     if (l > u) return fail(QpStatus::kInvalidInput, Detail::kLowerAboveUpper, int(i)), false;
   }
   for (Eigen::Index i = 0; i < n; ++i) {
     const double l = p.lb(i), u = p.ub(i);
-    if (is_nan(l) || l == kInf) return fail(QpStatus::kInvalidInput, Detail::kBadLb, int(i)), false;
-    if (is_nan(u) || u == -kInf) return fail(QpStatus::kInvalidInput, Detail::kBadUb, int(i)), false;
+    if (isNan(l) || l == kInf) return fail(QpStatus::kInvalidInput, Detail::kBadLb, int(i)), false;
+    if (isNan(u) || u == -kInf) return fail(QpStatus::kInvalidInput, Detail::kBadUb, int(i)), false;
     if (l > u) return fail(QpStatus::kInvalidInput, Detail::kLbAboveUb, int(i)), false;
   }
   return true;
@@ -325,7 +325,7 @@ void QpSolver::addActive(const ActiveConstraint& e, double multiplier) {
     const double c = a / h, s = b / h;
     d_(j - 1) = h;
     d_(j) = 0.0;
-    rotate_columns(J_, j - 1, j, c, s);
+    rotateColumns(J_, j - 1, j, c, s);
   }
   for (int i = 0; i <= q_; ++i) R_(i, q_) = d_(i);
   for (int i = q_ + 1; i < n; ++i) R_(i, q_) = 0.0;
@@ -357,7 +357,7 @@ void QpSolver::dropActive(int k) {
       R_(j + 1, col) = -s * t1 + c * t2;
     }
     R_(j + 1, j) = 0.0;
-    rotate_columns(J_, j, j + 1, c, s);
+    rotateColumns(J_, j, j + 1, c, s);
   }
   --q_;
 }
@@ -540,11 +540,11 @@ QpStatus QpSolver::run(const QpProblem& p, int num_warm) {
     const ActiveConstraint& e = skipped_eq_[static_cast<std::size_t>(k)];
     const double scale = e.kind == ConstraintKind::kEquality     ? p.A_eq.row(e.index).norm()
                          : e.kind == ConstraintKind::kInequality ? row_norm_(e.index)
-                                                                : 1.0;
+                                                                 : 1.0;
     if (std::abs(normalDot(p, e, x_) - rhs(p, e)) > feas_tol * std::max(1.0, scale)) {
       const int index = e.kind == ConstraintKind::kEquality     ? e.index
                         : e.kind == ConstraintKind::kInequality ? n_eq_ + e.index
-                                                               : n_eq_ + n_ineq_ + e.index;
+                                                                : n_eq_ + n_ineq_ + e.index;
       return stop(QpStatus::kInfeasible, Detail::kInconsistentEquality, index);
     }
   }

@@ -20,7 +20,7 @@ using test::RandomProblemSpec;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
-void expect_kkt(const QpProblem& p, const QpSolver& s, double tol, const std::string& what) {
+void expectKkt(const QpProblem& p, const QpSolver& s, double tol, const std::string& what) {
   const test::KktResiduals r =
       kktResiduals(p, s.x(), s.eqMultipliers(), s.ineqMultipliers(), s.boundMultipliers());
   EXPECT_LE(r.stationarity, tol) << what;
@@ -88,7 +88,7 @@ TEST(QpSolver, RandomFeasibleProblemsSatisfyKkt) {
     const std::string what = "trial " + std::to_string(trial) + " n=" + std::to_string(spec.n) +
                              " n_eq=" + std::to_string(spec.n_eq) + " n_ineq=" + std::to_string(spec.n_ineq);
     ASSERT_EQ(st, QpStatus::kOptimal) << what << ": " << s.statusMessage();
-    expect_kkt(p, s, 1e-8, what);
+    expectKkt(p, s, 1e-8, what);
     // The reported active set is exactly the set of non-equality constraints holding a multiplier.
     for (const ActiveConstraint& e : s.activeSet()) {
       if (e.kind == ConstraintKind::kInequality && e.side != ActiveSide::kEqual) {
@@ -153,7 +153,7 @@ TEST(QpSolver, HeavilyDegenerateVertex) {
     }
     for (int i = 0; i < n; ++i) p.g(i) = 5.0 * gauss(rng) - xf(i);
     ASSERT_EQ(s.solve(p), QpStatus::kOptimal) << "trial " << trial << ": " << s.statusMessage();
-    expect_kkt(p, s, 1e-9, "degenerate vertex trial " + std::to_string(trial));
+    expectKkt(p, s, 1e-9, "degenerate vertex trial " + std::to_string(trial));
   }
 }
 
@@ -219,7 +219,7 @@ TEST(QpSolver, DegenerateDuplicateConstraintsAtTheOptimum) {
   QpSolver s(2, 0, 3);
   ASSERT_EQ(s.solve(p), QpStatus::kOptimal) << s.statusMessage();
   EXPECT_LT((s.x() - Eigen::Vector2d(0.0, 0.0)).norm(), 1e-12);
-  expect_kkt(p, s, 1e-12, "duplicates");
+  expectKkt(p, s, 1e-12, "duplicates");
 }
 
 TEST(QpSolver, DetectsInfeasibleProblems) {
@@ -256,7 +256,7 @@ TEST(QpSolver, DetectsInfeasibleProblems) {
     EXPECT_NE(s.statusMessage().find("row 1 of A_eq"), std::string::npos) << s.statusMessage();
     p.b_eq << 1.0, 2.0;  // consistent redundant equalities are fine
     EXPECT_EQ(s.solve(p), QpStatus::kOptimal) << s.statusMessage();
-    expect_kkt(p, s, 1e-12, "redundant equalities");
+    expectKkt(p, s, 1e-12, "redundant equalities");
   }
   {  // equality against fixed variables: x0 = x1 = 0 (lb == ub) and x0 + x1 = 1
     QpSolver s(2, 1, 0);
@@ -465,7 +465,7 @@ TEST(QpSolver, WarmStartMatchesColdWithFewerIterations) {
                 1e-9 * (1.0 + cold.x().lpNorm<Eigen::Infinity>()))
           << "family " << family << " step " << step;
       EXPECT_LE(warm.iterations(), cold.iterations()) << "family " << family << " step " << step;
-      expect_kkt(p, warm, 1e-8, "warm");
+      expectKkt(p, warm, 1e-8, "warm");
       cold_total += cold.iterations();
       warm_total += warm.iterations();
     }
@@ -491,7 +491,7 @@ TEST(QpSolver, WarmStartToleratesWrongOrStaleActiveSets) {
   wrong.insert(wrong.begin(), {ConstraintKind::kEquality, 0, ActiveSide::kEqual});
   ASSERT_EQ(s.solve(p, wrong), QpStatus::kOptimal) << s.statusMessage();
   EXPECT_LT((s.x() - reference.x()).lpNorm<Eigen::Infinity>(), 1e-9);
-  expect_kkt(p, s, 1e-8, "wrong warm set");
+  expectKkt(p, s, 1e-8, "wrong warm set");
   std::reverse(wrong.begin(), wrong.end());
   ASSERT_EQ(s.solve(p, wrong), QpStatus::kOptimal);
   EXPECT_LT((s.x() - reference.x()).lpNorm<Eigen::Infinity>(), 1e-9);

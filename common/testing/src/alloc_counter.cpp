@@ -3,11 +3,13 @@
 #include <cstddef>
 
 extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* ptr, std::size_t size);
-void* __libc_memalign(std::size_t alignment, std::size_t size);
-void __libc_free(void* ptr);
+void* __libc_malloc(std::size_t size);  // NOLINT(readability-identifier-naming): glibc's name
+void* __libc_calloc(std::size_t count,
+                    std::size_t size);              // NOLINT(readability-identifier-naming): glibc's name
+void* __libc_realloc(void* ptr, std::size_t size);  // NOLINT(readability-identifier-naming): glibc's name
+void* __libc_memalign(std::size_t alignment,
+                      std::size_t size);  // NOLINT(readability-identifier-naming): glibc's name
+void __libc_free(void* ptr);              // NOLINT(readability-identifier-naming): glibc's name
 }
 
 namespace toro::testing {

@@ -27,13 +27,13 @@ namespace {
 namespace fs = std::filesystem;
 using namespace toro::launch;
 
-fs::path launcher_dir() {
+fs::path launcherDir() {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   return ec ? fs::current_path() : self.parent_path();
 }
 
-std::string utc_timestamp() {
+std::string utcTimestamp() {
   const std::time_t now = std::time(nullptr);
   std::tm t{};
   gmtime_r(&now, &t);
@@ -53,7 +53,7 @@ std::map<std::string, std::string> environment() {
 }
 
 // Quotes a word for a POSIX shell when it needs it, so dry-run lines can be pasted.
-std::string shell_quote(const std::string& s) {
+std::string shellQuote(const std::string& s) {
   if (!s.empty() &&
       s.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-+=/.,:@%") ==
           std::string::npos) {
@@ -64,20 +64,20 @@ std::string shell_quote(const std::string& s) {
   return o + "'";
 }
 
-void print_dry_run(const ResolvedLaunch& r) {
+void printDryRun(const ResolvedLaunch& r) {
   std::cout << "# toro_launch dry run: nothing is started\n"
             << "# profile: " << r.profile_file.string() << "\n"
             << "# run dir: " << r.run_dir.string() << " (not created)\n"
             << "# bin dir: " << r.bin_dir.string() << "\n"
             << "# variables:";
-  for (const auto& [k, v] : r.variables) std::cout << " " << k << "=" << shell_quote(v);
+  for (const auto& [k, v] : r.variables) std::cout << " " << k << "=" << shellQuote(v);
   std::cout << "\n# environment of every process:\n";
-  for (const auto& [k, v] : r.env) std::cout << k << "=" << shell_quote(v) << "\n";
+  for (const auto& [k, v] : r.env) std::cout << k << "=" << shellQuote(v) << "\n";
   std::cout << "# processes in start order:\n";
   for (const auto& p : r.processes) {
     std::cout << "[" << p.name << "]";
-    for (const auto& [k, v] : p.env) std::cout << " " << k << "=" << shell_quote(v);
-    for (const auto& a : p.argv) std::cout << " " << shell_quote(a);
+    for (const auto& [k, v] : p.env) std::cout << " " << k << "=" << shellQuote(v);
+    for (const auto& a : p.argv) std::cout << " " << shellQuote(a);
     std::cout << "\n#   role=" << (p.role == Role::kMain ? "main" : "service")
               << " start_delay_ms=" << p.start_delay_ms << " stop_timeout_ms=" << p.stop_timeout_ms
               << " restart=" << (p.restart == RestartPolicy::kOnFailure ? "on-failure" : "never");
@@ -85,7 +85,7 @@ void print_dry_run(const ResolvedLaunch& r) {
       std::cout << " max_restarts=" << p.max_restarts << " restart_delay_ms=" << p.restart_delay_ms;
     }
     if (p.scheduling) {
-      std::cout << " scheduling=" << sched_policy_name(p.scheduling->policy);
+      std::cout << " scheduling=" << schedPolicyName(p.scheduling->policy);
       if (p.scheduling->policy == SchedPolicy::kFifo) std::cout << ":" << p.scheduling->priority;
       if (!p.scheduling->cpus.empty()) {
         std::cout << " cpus=";
@@ -106,7 +106,7 @@ void print_dry_run(const ResolvedLaunch& r) {
 
 // security=on: runs the (idempotent) credentials script on the security folder, then checks that every
 // process has its identity folder there. Returns an error message, empty when the run may start.
-std::string prepare_security(const ResolvedLaunch& launch) {
+std::string prepareSecurity(const ResolvedLaunch& launch) {
   if (launch.security_dir.empty()) return "";
   if (!launch.security_setup.empty()) {
     std::printf("[toro_launch] DDS Security: %s %s\n", launch.security_setup.c_str(),
@@ -150,7 +150,7 @@ std::string prepare_security(const ResolvedLaunch& launch) {
 
 int main(int argc, char** argv) {
   // First, so that a Ctrl-C during start-up is queued for the supervisor instead of killing us.
-  const int signal_fd = block_launcher_signals();
+  const int signal_fd = blockLauncherSignals();
   if (signal_fd < 0) {
     std::fprintf(stderr, "toro_launch: error: cannot set up signal handling: %s\n", std::strerror(errno));
     return kExitFailed;
@@ -188,7 +188,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    const Profile profile = load_profile(profile_path);
+    const Profile profile = loadProfile(profile_path);
     LaunchOptions options;
     for (const auto& s : sets) {
       const size_t eq = s.find('=');
@@ -208,14 +208,14 @@ int main(int argc, char** argv) {
       }
     }
     if (!run_dir.empty()) options.run_dir = run_dir;
-    options.bin_dir = bin_dir.empty() ? launcher_dir() : fs::absolute(bin_dir).lexically_normal();
+    options.bin_dir = bin_dir.empty() ? launcherDir() : fs::absolute(bin_dir).lexically_normal();
     if (!fs::is_directory(options.bin_dir)) {
       throw ProfileError("--bin-dir " + options.bin_dir.string() + ": not a directory");
     }
     options.force_restart = restart;
-    options.utc_timestamp = utc_timestamp();
+    options.utc_timestamp = utcTimestamp();
 
-    const ResolvedLaunch launch = resolve_launch(profile, options, environment());
+    const ResolvedLaunch launch = resolveLaunch(profile, options, environment());
     for (const auto& w : launch.warnings) std::fprintf(stderr, "toro_launch: warning: %s\n", w.c_str());
     bool missing = false;
     for (const auto& p : launch.processes) {
@@ -228,16 +228,16 @@ int main(int argc, char** argv) {
       }
     }
     if (dry_run) {
-      print_dry_run(launch);
+      printDryRun(launch);
       return missing ? kExitBadInput : kExitClean;
     }
     if (missing) return kExitBadInput;
-    if (const std::string err = prepare_security(launch); !err.empty()) {
+    if (const std::string err = prepareSecurity(launch); !err.empty()) {
       std::fprintf(stderr, "toro_launch: error: %s\n", err.c_str());
       return kExitBadInput;
     }
     std::fflush(stdout);
-    return run_launch(launch, std::vector<std::string>(argv, argv + argc), signal_fd);
+    return runLaunch(launch, std::vector<std::string>(argv, argv + argc), signal_fd);
   } catch (const ProfileError& e) {
     std::fprintf(stderr, "toro_launch: error: %s\n", e.what());
     return kExitBadInput;

@@ -16,17 +16,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool is_identifier(const std::string& s) {
-  static const std::regex re("[A-Za-z_][A-Za-z0-9_]*");
-  return std::regex_match(s, re);
+bool isIdentifier(const std::string& s) {
+  static const std::regex kRe("[A-Za-z_][A-Za-z0-9_]*");
+  return std::regex_match(s, kRe);
 }
 
-bool is_builtin(const std::string& s) {
+bool isBuiltin(const std::string& s) {
   return std::any_of(std::begin(kBuiltinVariables), std::end(kBuiltinVariables),
                      [&](const char* b) { return s == b; });
 }
 
-std::optional<long long> parse_int(const std::string& s) {
+std::optional<long long> parseInt(const std::string& s) {
   long long v = 0;
   const char* begin = s.data();
   const char* end = s.data() + s.size();
@@ -53,8 +53,8 @@ struct Reference {
 
 // Splits a template into literal text and references; throws on malformed references.
 template <typename OnLiteral, typename OnReference>
-void scan_template(const std::string& text, const std::string& context, OnLiteral on_literal,
-                   OnReference on_reference) {
+void scanTemplate(const std::string& text, const std::string& context, OnLiteral on_literal,
+                  OnReference on_reference) {
   size_t i = 0;
   while (i < text.size()) {
     const char c = text[i];
@@ -81,7 +81,7 @@ void scan_template(const std::string& text, const std::string& context, OnLitera
     const size_t colon = body.find(':');
     ref.name = body.substr(0, colon);
     if (colon != std::string::npos) ref.modifier = body.substr(colon + 1);
-    if (!is_identifier(ref.name)) {
+    if (!isIdentifier(ref.name)) {
       throw ProfileError(context + ": bad variable reference '${" + body + "}' in \"" + text + "\"");
     }
     if (colon != std::string::npos && ref.modifier != "slug") {
@@ -108,7 +108,7 @@ class Loader {
                          std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
     }
     try {
-      return load_root(root);
+      return loadRoot(root);
     } catch (const YAML::Exception& e) {
       // Anything yaml-cpp throws beyond syntax errors (should not happen with the checks below).
       throw ProfileError(file_.string() + ": " + e.what());
@@ -129,8 +129,8 @@ class Loader {
     return w;
   }
 
-  void check_keys(const YAML::Node& map, const std::string& path,
-                  const std::vector<std::string>& allowed) const {
+  void checkKeys(const YAML::Node& map, const std::string& path,
+                 const std::vector<std::string>& allowed) const {
     if (!map.IsMap()) fail(map, path, "expected a mapping");
     std::set<std::string> seen;
     for (const auto& kv : map) {
@@ -150,7 +150,7 @@ class Loader {
 
   int integer(const YAML::Node& node, const std::string& path, long long lo, long long hi) const {
     const std::string s = scalar(node, path);
-    const auto v = parse_int(s);
+    const auto v = parseInt(s);
     if (!v) fail(node, path, "'" + s + "' is not an integer");
     if (*v < lo || *v > hi) {
       fail(node, path,
@@ -159,13 +159,13 @@ class Loader {
     return static_cast<int>(*v);
   }
 
-  void check_template(const YAML::Node& node, const std::string& path, const std::string& text,
-                      bool allow_run_dir = true) const {
-    scan_template(
+  void checkTemplate(const YAML::Node& node, const std::string& path, const std::string& text,
+                     bool allow_run_dir = true) const {
+    scanTemplate(
         text, where(node) + ": " + path, [](char) {},
         [&](const Reference& ref) {
           if (ref.name == "run_dir" && !allow_run_dir) fail(node, path, "run_dir cannot refer to ${run_dir}");
-          if (is_builtin(ref.name) || declared_.count(ref.name)) return;
+          if (isBuiltin(ref.name) || declared_.count(ref.name)) return;
           std::vector<std::string> known(declared_.begin(), declared_.end());
           for (const char* b : kBuiltinVariables) known.emplace_back(b);
           fail(node, path,
@@ -173,7 +173,7 @@ class Loader {
         });
   }
 
-  void load_variables(const YAML::Node& vars, Profile& p) {
+  void loadVariables(const YAML::Node& vars, Profile& p) {
     if (!vars.IsMap())
       fail(vars, "variables", "expected a mapping of variable name to default or to {default: ...}");
     for (const auto& kv : vars) {
@@ -181,16 +181,16 @@ class Loader {
       v.name = kv.first.as<std::string>();
       const std::string path = "variables." + v.name;
       v.where = where(kv.first);
-      if (!is_identifier(v.name))
+      if (!isIdentifier(v.name))
         fail(kv.first, path, "variable names are identifiers ([A-Za-z_][A-Za-z0-9_]*)");
-      if (is_builtin(v.name))
+      if (isBuiltin(v.name))
         fail(kv.first, path, "'" + v.name + "' is a built-in variable and cannot be declared");
       if (declared_.count(v.name)) fail(kv.first, path, "variable declared twice");
       const YAML::Node& body = kv.second;
       if (body.IsScalar()) {
         v.default_value = body.Scalar();
       } else if (body.IsMap()) {
-        check_keys(body, path, {"default", "choices", "type", "min", "max", "env", "description"});
+        checkKeys(body, path, {"default", "choices", "type", "min", "max", "env", "description"});
         if (!body["default"]) fail(body, path, "missing required key 'default'");
         v.default_value = scalar(body["default"], path + ".default");
         if (const auto t = body["type"]) {
@@ -211,14 +211,14 @@ class Loader {
           if (const auto b = body[bound]) {
             if (v.type != VariableType::kInt) fail(b, path + "." + bound, "only allowed with type: int");
             const std::string s = scalar(b, path + "." + bound);
-            const auto n = parse_int(s);
+            const auto n = parseInt(s);
             if (!n) fail(b, path + "." + bound, "'" + s + "' is not an integer");
             (std::string(bound) == "min" ? v.min : v.max) = *n;
           }
         }
         if (const auto e = body["env"]) {
           v.env = scalar(e, path + ".env");
-          if (!is_identifier(v.env))
+          if (!isIdentifier(v.env))
             fail(e, path + ".env", "'" + v.env + "' is not an environment variable name");
         }
         if (const auto d = body["description"]) v.description = scalar(d, path + ".description");
@@ -237,7 +237,7 @@ class Loader {
       }
       // The default must itself be acceptable, so a profile cannot ship a broken default.
       try {
-        check_value(v, v.default_value, "default");
+        checkValue(v, v.default_value, "default");
       } catch (const ProfileError& e) {
         fail(body.IsMap() ? body["default"] : body, path + ".default", e.what());
       }
@@ -246,16 +246,16 @@ class Loader {
     }
   }
 
-  Condition parse_condition(const YAML::Node& node, const std::string& path, const Profile& p) const {
-    static const std::regex re(R"(\s*([A-Za-z_][A-Za-z0-9_]*)\s*(==|!=)\s*([^\s]+)\s*)");
+  Condition parseCondition(const YAML::Node& node, const std::string& path, const Profile& p) const {
+    static const std::regex kRe(R"(\s*([A-Za-z_][A-Za-z0-9_]*)\s*(==|!=)\s*([^\s]+)\s*)");
     const std::string text = scalar(node, path);
     std::smatch m;
-    if (!std::regex_match(text, m, re)) {
+    if (!std::regex_match(text, m, kRe)) {
       fail(node, path,
            "cannot parse condition '" + text + "' (expected 'variable == value' or 'variable != value')");
     }
     Condition c{m[1].str(), m[2].str() == "==", m[3].str(), text};
-    const VariableSpec* v = p.find_variable(c.variable);
+    const VariableSpec* v = p.findVariable(c.variable);
     if (!v) fail(node, path, "condition '" + text + "' uses undeclared variable '" + c.variable + "'");
     if (!v->choices.empty() && std::find(v->choices.begin(), v->choices.end(), c.value) == v->choices.end()) {
       fail(node, path,
@@ -266,7 +266,7 @@ class Loader {
   }
 
   // Keys shared by `defaults:` and each process.
-  void load_process_settings(const YAML::Node& m, const std::string& path, ProcessSpec& s) const {
+  void loadProcessSettings(const YAML::Node& m, const std::string& path, ProcessSpec& s) const {
     if (const auto n = m["start_delay_ms"])
       s.start_delay_ms = integer(n, path + ".start_delay_ms", 0, 600000);
     if (const auto n = m["stop_timeout_ms"])
@@ -286,8 +286,8 @@ class Loader {
     }
   }
 
-  SchedulingSpec load_scheduling(const YAML::Node& m, const std::string& path) const {
-    check_keys(m, path, {"policy", "priority", "cpus", "mlockall"});
+  SchedulingSpec loadScheduling(const YAML::Node& m, const std::string& path) const {
+    checkKeys(m, path, {"policy", "priority", "cpus", "mlockall"});
     if (m.size() == 0) fail(m, path, "expected at least one of policy, priority, cpus, mlockall");
     SchedulingSpec s;
     if (const auto n = m["policy"]) {
@@ -326,15 +326,14 @@ class Loader {
     return s;
   }
 
-  void load_env(const YAML::Node& node, const std::string& path,
-                std::vector<std::pair<std::string, std::string>>& out) const {
+  void loadEnv(const YAML::Node& node, const std::string& path,
+               std::vector<std::pair<std::string, std::string>>& out) const {
     if (!node.IsMap()) fail(node, path, "expected a mapping of environment variable to value");
     std::set<std::string> seen;
     for (const auto& kv : node) {
       const std::string name = kv.first.as<std::string>();
       const std::string key_path = path + "." + name;
-      if (!is_identifier(name))
-        fail(kv.first, key_path, "'" + name + "' is not an environment variable name");
+      if (!isIdentifier(name)) fail(kv.first, key_path, "'" + name + "' is not an environment variable name");
       if (name == kDomainEnv || name == kQosEnv || name == kRunDirEnv) {
         fail(kv.first, key_path,
              name + " is set by the launcher (from the domain variable, qos_profiles_file and the run dir)");
@@ -348,45 +347,45 @@ class Loader {
       }
       if (!seen.insert(name).second) fail(kv.first, key_path, "key given twice");
       const std::string value = scalar(kv.second, key_path);
-      check_template(kv.second, key_path, value);
+      checkTemplate(kv.second, key_path, value);
       out.emplace_back(name, value);
     }
   }
 
-  Profile load_root(const YAML::Node& root) {
+  Profile loadRoot(const YAML::Node& root) {
     Profile p;
     p.file = file_;
     if (!root.IsMap())
       fail(root, "(top level)", "a profile is a mapping with keys version, variables, processes, ...");
-    check_keys(root, "",
-               {"version", "name", "description", "variables", "run_dir", "qos_profiles_file", "env",
-                "defaults", "processes"});
+    checkKeys(root, "",
+              {"version", "name", "description", "variables", "run_dir", "qos_profiles_file", "env",
+               "defaults", "processes"});
     if (!root["version"]) fail(root, "version", "missing required key 'version' (use version: 1)");
     if (integer(root["version"], "version", 1, 1) != 1)
       fail(root["version"], "version", "only version 1 exists");
     if (const auto n = root["name"]) p.name = scalar(n, "name");
     if (const auto n = root["description"]) p.description = scalar(n, "description");
-    if (const auto n = root["variables"]) load_variables(n, p);
+    if (const auto n = root["variables"]) loadVariables(n, p);
 
     p.run_dir = "runs/${utc_timestamp}";
     if (const auto n = root["run_dir"]) {
       p.run_dir = scalar(n, "run_dir");
       if (p.run_dir.empty()) fail(n, "run_dir", "must not be empty");
-      check_template(n, "run_dir", p.run_dir, false);
+      checkTemplate(n, "run_dir", p.run_dir, false);
     }
     p.qos_profiles_file = "../qos/toro_qos.xml";
     if (const auto n = root["qos_profiles_file"]) {
       p.qos_profiles_file = scalar(n, "qos_profiles_file");
       if (p.qos_profiles_file.empty()) fail(n, "qos_profiles_file", "must not be empty");
-      check_template(n, "qos_profiles_file", p.qos_profiles_file);
+      checkTemplate(n, "qos_profiles_file", p.qos_profiles_file);
     }
-    if (const auto n = root["env"]) load_env(n, "env", p.env);
+    if (const auto n = root["env"]) loadEnv(n, "env", p.env);
 
     ProcessSpec defaults;
     if (const auto d = root["defaults"]) {
-      check_keys(d, "defaults",
-                 {"start_delay_ms", "stop_timeout_ms", "restart", "max_restarts", "restart_delay_ms"});
-      load_process_settings(d, "defaults", defaults);
+      checkKeys(d, "defaults",
+                {"start_delay_ms", "stop_timeout_ms", "restart", "max_restarts", "restart_delay_ms"});
+      loadProcessSettings(d, "defaults", defaults);
     }
 
     const YAML::Node procs = root["processes"];
@@ -396,41 +395,41 @@ class Loader {
     for (size_t i = 0; i < procs.size(); ++i) {
       const YAML::Node m = procs[i];
       std::string path = "processes[" + std::to_string(i) + "]";
-      check_keys(m, path,
-                 {"name", "exe", "args", "env", "when", "role", "start_delay_ms", "stop_timeout_ms",
-                  "restart", "max_restarts", "restart_delay_ms", "scheduling", "description"});
+      checkKeys(m, path,
+                {"name", "exe", "args", "env", "when", "role", "start_delay_ms", "stop_timeout_ms", "restart",
+                 "max_restarts", "restart_delay_ms", "scheduling", "description"});
       ProcessSpec s = defaults;
       if (!m["name"]) fail(m, path, "missing required key 'name'");
       s.name = scalar(m["name"], path + ".name");
-      static const std::regex name_re("[A-Za-z0-9_][A-Za-z0-9_.-]*");
-      if (!std::regex_match(s.name, name_re)) {
+      static const std::regex kNameRe("[A-Za-z0-9_][A-Za-z0-9_.-]*");
+      if (!std::regex_match(s.name, kNameRe)) {
         fail(m["name"], path + ".name",
              "'" + s.name + "' is not a valid process name ([A-Za-z0-9_.-], used for file names)");
       }
       if (s.name == "toro_launch")
         fail(m["name"], path + ".name", "'toro_launch' is reserved for the launcher's own log");
-      if (p.find_process(s.name)) fail(m["name"], path + ".name", "process name '" + s.name + "' used twice");
+      if (p.findProcess(s.name)) fail(m["name"], path + ".name", "process name '" + s.name + "' used twice");
       path += " (" + s.name + ")";
       s.where = where(m) + ": " + path;
       if (!m["exe"]) fail(m, path, "missing required key 'exe'");
       s.exe = scalar(m["exe"], path + ".exe");
       if (s.exe.empty()) fail(m["exe"], path + ".exe", "must not be empty");
-      check_template(m["exe"], path + ".exe", s.exe);
+      checkTemplate(m["exe"], path + ".exe", s.exe);
       if (const auto a = m["args"]) {
         if (!a.IsSequence()) fail(a, path + ".args", "expected a list of arguments");
         for (size_t j = 0; j < a.size(); ++j) {
           const std::string arg_path = path + ".args[" + std::to_string(j) + "]";
           s.args.push_back(scalar(a[j], arg_path));
-          check_template(a[j], arg_path, s.args.back());
+          checkTemplate(a[j], arg_path, s.args.back());
         }
       }
-      if (const auto e = m["env"]) load_env(e, path + ".env", s.env);
+      if (const auto e = m["env"]) loadEnv(e, path + ".env", s.env);
       if (const auto w = m["when"]) {
         if (w.IsSequence()) {
           for (size_t j = 0; j < w.size(); ++j)
-            s.when.push_back(parse_condition(w[j], path + ".when[" + std::to_string(j) + "]", p));
+            s.when.push_back(parseCondition(w[j], path + ".when[" + std::to_string(j) + "]", p));
         } else {
-          s.when.push_back(parse_condition(w, path + ".when", p));
+          s.when.push_back(parseCondition(w, path + ".when", p));
         }
       }
       if (const auto r = m["role"]) {
@@ -441,10 +440,10 @@ class Loader {
           fail(r, path + ".role", "invalid value '" + role + "' (expected main|service)");
         }
       }
-      load_process_settings(m, path, s);
+      loadProcessSettings(m, path, s);
       if (const auto n = m["scheduling"]) {
-        s.scheduling = load_scheduling(n, path + ".scheduling");
-        if (!p.find_variable(kRealtimeSchedulingVariable)) {
+        s.scheduling = loadScheduling(n, path + ".scheduling");
+        if (!p.findVariable(kRealtimeSchedulingVariable)) {
           fail(n, path + ".scheduling",
                std::string("scheduling entries are switched on by the variable '") +
                    kRealtimeSchedulingVariable +
@@ -459,9 +458,9 @@ class Loader {
 
  public:
   // Throws a bare ProfileError("...problem...") when `value` does not fit `v`; callers add context.
-  static void check_value(const VariableSpec& v, const std::string& value, const std::string& what) {
+  static void checkValue(const VariableSpec& v, const std::string& value, const std::string& what) {
     if (v.type == VariableType::kInt) {
-      const auto n = parse_int(value);
+      const auto n = parseInt(value);
       if (!n) throw ProfileError(what + " '" + value + "' of variable '" + v.name + "' is not an integer");
       if ((v.min && *n < *v.min) || (v.max && *n > *v.max)) {
         throw ProfileError(what + " " + value + " of variable '" + v.name + "' is out of range [" +
@@ -480,7 +479,7 @@ class Loader {
   std::set<std::string> declared_;
 };
 
-bool condition_holds(const Condition& c, const std::map<std::string, std::string>& values) {
+bool conditionHolds(const Condition& c, const std::map<std::string, std::string>& values) {
   const auto it = values.find(c.variable);
   const bool eq = it != values.end() && it->second == c.value;
   return c.equal ? eq : !eq;
@@ -488,23 +487,23 @@ bool condition_holds(const Condition& c, const std::map<std::string, std::string
 
 }  // namespace
 
-const char* sched_policy_name(SchedPolicy policy) {
+const char* schedPolicyName(SchedPolicy policy) {
   return policy == SchedPolicy::kFifo ? "fifo" : "other";
 }
 
-const VariableSpec* Profile::find_variable(const std::string& n) const {
+const VariableSpec* Profile::findVariable(const std::string& n) const {
   for (const auto& v : variables)
     if (v.name == n) return &v;
   return nullptr;
 }
 
-const ProcessSpec* Profile::find_process(const std::string& n) const {
+const ProcessSpec* Profile::findProcess(const std::string& n) const {
   for (const auto& s : processes)
     if (s.name == n) return &s;
   return nullptr;
 }
 
-Profile load_profile(const std::filesystem::path& file) {
+Profile loadProfile(const std::filesystem::path& file) {
   std::error_code ec;
   fs::path abs = fs::absolute(file, ec);
   if (ec) abs = file;
@@ -527,7 +526,7 @@ std::string slug(const std::string& value) {
 std::string substitute(const std::string& text, const std::map<std::string, std::string>& values,
                        const std::string& context) {
   std::string out;
-  scan_template(
+  scanTemplate(
       text, context, [&](char c) { out += c; },
       [&](const Reference& ref) {
         const auto it = values.find(ref.name);
@@ -537,8 +536,8 @@ std::string substitute(const std::string& text, const std::map<std::string, std:
   return out;
 }
 
-ResolvedLaunch resolve_launch(const Profile& profile, const LaunchOptions& options,
-                              const std::map<std::string, std::string>& environment) {
+ResolvedLaunch resolveLaunch(const Profile& profile, const LaunchOptions& options,
+                             const std::map<std::string, std::string>& environment) {
   ResolvedLaunch r;
   r.profile_file = profile.file;
   r.bin_dir = options.bin_dir;
@@ -547,7 +546,7 @@ ResolvedLaunch resolve_launch(const Profile& profile, const LaunchOptions& optio
   // Command line > environment > default, each checked against the variable's type and choices.
   std::map<std::string, std::pair<std::string, std::string>> given;  // key -> (value, flag)
   for (const auto& a : options.assignments) {
-    if (!profile.find_variable(a.key)) {
+    if (!profile.findVariable(a.key)) {
       std::vector<std::string> names;
       for (const auto& v : profile.variables) names.push_back(v.name);
       throw ProfileError(a.flag + ": profile " + pf + " declares no variable '" + a.key +
@@ -566,7 +565,7 @@ ResolvedLaunch resolve_launch(const Profile& profile, const LaunchOptions& optio
     if (const auto g = given.find(v.name); g != given.end()) {
       value = g->second.first;
       try {
-        Loader::check_value(v, value, "value");
+        Loader::checkValue(v, value, "value");
       } catch (const ProfileError& e) {
         throw ProfileError(g->second.second + ": " + e.what());
       }
@@ -574,7 +573,7 @@ ResolvedLaunch resolve_launch(const Profile& profile, const LaunchOptions& optio
       if (const auto e = environment.find(v.env); e != environment.end() && !e->second.empty()) {
         value = e->second;
         try {
-          Loader::check_value(v, value, "value");
+          Loader::checkValue(v, value, "value");
         } catch (const ProfileError& err) {
           throw ProfileError("environment variable " + v.env + ": " + err.what());
         }
@@ -583,7 +582,7 @@ ResolvedLaunch resolve_launch(const Profile& profile, const LaunchOptions& optio
     values[v.name] = value;
     r.variables.emplace_back(v.name, value);
   }
-  if (!profile.find_variable("domain")) {
+  if (!profile.findVariable("domain")) {
     throw ProfileError(pf + ": variables: the profile must declare a 'domain' variable (it sets " +
                        std::string(kDomainEnv) + ")");
   }
@@ -613,7 +612,7 @@ ResolvedLaunch resolve_launch(const Profile& profile, const LaunchOptions& optio
   for (const auto& [k, t] : profile.env) r.env.emplace_back(k, substitute(t, values, pf + ": env." + k));
 
   for (const auto& name : options.force_restart) {
-    if (!profile.find_process(name)) {
+    if (!profile.findProcess(name)) {
       std::vector<std::string> names;
       for (const auto& s : profile.processes) names.push_back(s.name);
       throw ProfileError("--restart " + name + ": profile " + pf + " has no process '" + name +
@@ -645,7 +644,7 @@ ResolvedLaunch resolve_launch(const Profile& profile, const LaunchOptions& optio
   for (const auto& s : profile.processes) {
     std::vector<std::string> failed;
     for (const auto& c : s.when)
-      if (!condition_holds(c, values)) failed.push_back(c.text);
+      if (!conditionHolds(c, values)) failed.push_back(c.text);
     if (!failed.empty()) {
       r.skipped.push_back({s.name, "when: " + join(failed, ", ") + " is false"});
       if (std::find(options.force_restart.begin(), options.force_restart.end(), s.name) !=

@@ -35,7 +35,7 @@ constexpr int kHandledSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGCHLD};
 // A line longer than this is relayed in pieces rather than buffered without bound.
 constexpr size_t kMaxLine = 16 * 1024;
 
-std::string utc_now() {
+std::string utcNow() {
   timespec ts{};
   clock_gettime(CLOCK_REALTIME, &ts);
   tm t{};
@@ -46,12 +46,12 @@ std::string utc_now() {
   return buf;
 }
 
-std::string signal_name(int sig) {
+std::string signalName(int sig) {
   if (const char* abbrev = sigabbrev_np(sig)) return std::string("SIG") + abbrev;
   return "signal " + std::to_string(sig);
 }
 
-void write_all(int fd, const std::string& data) {
+void writeAll(int fd, const std::string& data) {
   size_t off = 0;
   while (off < data.size()) {
     const ssize_t n = ::write(fd, data.data() + off, data.size() - off);
@@ -63,7 +63,7 @@ void write_all(int fd, const std::string& data) {
   }
 }
 
-std::string json_str(const std::string& s) {
+std::string jsonStr(const std::string& s) {
   std::string o = "\"";
   for (const unsigned char c : s) {
     switch (c) {
@@ -95,16 +95,16 @@ std::string json_str(const std::string& s) {
   return o + "\"";
 }
 
-std::string json_str_list(const std::vector<std::string>& v) {
+std::string jsonStrList(const std::vector<std::string>& v) {
   std::string o = "[";
-  for (size_t i = 0; i < v.size(); ++i) o += (i ? ", " : "") + json_str(v[i]);
+  for (size_t i = 0; i < v.size(); ++i) o += (i ? ", " : "") + jsonStr(v[i]);
   return o + "]";
 }
 
-std::string json_map(const std::vector<std::pair<std::string, std::string>>& m) {
+std::string jsonMap(const std::vector<std::pair<std::string, std::string>>& m) {
   std::string o = "{";
   for (size_t i = 0; i < m.size(); ++i)
-    o += (i ? ", " : "") + json_str(m[i].first) + ": " + json_str(m[i].second);
+    o += (i ? ", " : "") + jsonStr(m[i].first) + ": " + jsonStr(m[i].second);
   return o + "}";
 }
 
@@ -115,7 +115,7 @@ struct ObtainedScheduling {
   std::vector<int> cpus;
 };
 
-std::string policy_name(int policy) {
+std::string policyName(int policy) {
   switch (policy) {
     case SCHED_FIFO:
       return "fifo";
@@ -136,7 +136,7 @@ std::string policy_name(int policy) {
   }
 }
 
-std::optional<ObtainedScheduling> read_scheduling(pid_t pid) {
+std::optional<ObtainedScheduling> readScheduling(pid_t pid) {
   ObtainedScheduling o;
   const int policy = sched_getscheduler(pid);
   sched_param param{};
@@ -145,7 +145,7 @@ std::optional<ObtainedScheduling> read_scheduling(pid_t pid) {
   if (policy < 0 || sched_getparam(pid, &param) != 0 || sched_getaffinity(pid, sizeof set, &set) != 0) {
     return std::nullopt;
   }
-  o.policy = policy_name(policy & ~SCHED_RESET_ON_FORK);
+  o.policy = policyName(policy & ~SCHED_RESET_ON_FORK);
   o.priority = param.sched_priority;
   for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
     if (CPU_ISSET(cpu, &set)) o.cpus.push_back(cpu);
@@ -153,7 +153,7 @@ std::optional<ObtainedScheduling> read_scheduling(pid_t pid) {
 }
 
 // "0-3,6" for the CPU list {0,1,2,3,6}.
-std::string cpu_list(const std::vector<int>& cpus) {
+std::string cpuList(const std::vector<int>& cpus) {
   std::string o;
   for (size_t i = 0; i < cpus.size();) {
     size_t j = i;
@@ -166,16 +166,16 @@ std::string cpu_list(const std::vector<int>& cpus) {
   return o.empty() ? "none" : o;
 }
 
-std::string describe_scheduling(const std::string& policy, int priority, const std::vector<int>& cpus) {
+std::string describeScheduling(const std::string& policy, int priority, const std::vector<int>& cpus) {
   std::string o = policy == "fifo" ? "SCHED_FIFO priority " + std::to_string(priority) : "SCHED_" + policy;
   if (policy != "fifo") {
     for (char& c : o) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   }
-  return o + " on CPUs " + (cpus.empty() ? std::string("(not pinned)") : cpu_list(cpus));
+  return o + " on CPUs " + (cpus.empty() ? std::string("(not pinned)") : cpuList(cpus));
 }
 
-bool scheduling_matches(const SchedulingSpec& want, const ObtainedScheduling& got) {
-  if (got.policy != sched_policy_name(want.policy)) return false;
+bool schedulingMatches(const SchedulingSpec& want, const ObtainedScheduling& got) {
+  if (got.policy != schedPolicyName(want.policy)) return false;
   if (want.policy == SchedPolicy::kFifo && got.priority != want.priority) return false;
   if (!want.cpus.empty()) {
     std::vector<int> sorted = want.cpus;
@@ -186,23 +186,23 @@ bool scheduling_matches(const SchedulingSpec& want, const ObtainedScheduling& go
 }
 
 // Writes a launcher warning on the child's stderr (the pipe to its log). Runs in the forked child.
-void child_warn(const char* fmt, const char* name, const char* what, int err, const char* consequence) {
+void childWarn(const char* fmt, const char* name, const char* what, int err, const char* consequence) {
   char buf[512];
   const int n = snprintf(buf, sizeof buf, fmt, name, what, strerror(err), consequence);
-  if (n > 0) write_all(STDERR_FILENO, std::string(buf, std::min(static_cast<size_t>(n), sizeof buf - 1)));
+  if (n > 0) writeAll(STDERR_FILENO, std::string(buf, std::min(static_cast<size_t>(n), sizeof buf - 1)));
 }
 
 // Applies a scheduling entry to the calling (forked, not yet exec'd) process. Policy and affinity
 // survive exec; mlockall does not and travels as TORO_MLOCKALL in the environment. A refusal is a
 // warning in the process's log, and the process goes on with what it has.
-void apply_scheduling_in_child(const SchedulingSpec& s, const char* name, const char* policy_text,
-                               const char* cpus_text) {
+void applySchedulingInChild(const SchedulingSpec& s, const char* name, const char* policy_text,
+                            const char* cpus_text) {
   if (!s.cpus.empty()) {
     cpu_set_t set;
     CPU_ZERO(&set);
     for (const int cpu : s.cpus) CPU_SET(cpu, &set);
     if (sched_setaffinity(0, sizeof set, &set) != 0) {
-      child_warn(
+      childWarn(
           "[toro_launch] warning: %s: cannot pin to CPUs %s: %s (CPU offline or outside this cgroup's "
           "cpuset?); %s\n",
           name, cpus_text, errno, "it runs on any CPU it is allowed");
@@ -213,10 +213,10 @@ void apply_scheduling_in_child(const SchedulingSpec& s, const char* name, const 
   const int policy = s.policy == SchedPolicy::kFifo ? SCHED_FIFO : SCHED_OTHER;
   if (sched_setscheduler(0, policy, &param) != 0) {
     const int err = errno;
-    child_warn(err == EPERM ? "[toro_launch] warning: %s: cannot set %s: %s (needs root, CAP_SYS_NICE or a "
-                              "high enough RLIMIT_RTPRIO); %s\n"
-                            : "[toro_launch] warning: %s: cannot set %s: %s; %s\n",
-               name, policy_text, err, "it runs with the launcher's (normal) scheduling");
+    childWarn(err == EPERM ? "[toro_launch] warning: %s: cannot set %s: %s (needs root, CAP_SYS_NICE or a "
+                             "high enough RLIMIT_RTPRIO); %s\n"
+                           : "[toro_launch] warning: %s: cannot set %s: %s; %s\n",
+              name, policy_text, err, "it runs with the launcher's (normal) scheduling");
   }
 }
 
@@ -271,34 +271,34 @@ class Supervisor {
   }
 
   int run() {
-    if (const int rc = prepare_run_dir(); rc != 0) return rc;
-    start_utc_ = utc_now();
+    if (const int rc = prepareRunDir(); rc != 0) return rc;
+    start_utc_ = utcNow();
     // Grandchildren that outlive a service are re-parented to us, so we reap them too.
     prctl(PR_SET_CHILD_SUBREAPER, 1);
     note("run dir " + run_dir_.string());
-    write_launch_json("running");
+    writeLaunchJson("running");
     next_start_at_ = Clock::now() + std::chrono::milliseconds(children_.front().spec->start_delay_ms);
 
     while (true) {
       const auto now = Clock::now();
       if (end_ == EndReason::kNone) {
-        start_due(now);
-        restart_due(now);
+        startDue(now);
+        restartDue(now);
       }
-      if (end_ == EndReason::kNone && all_ended()) {
-        begin_stop(EndReason::kAllEnded, "every process ended cleanly");
+      if (end_ == EndReason::kNone && allEnded()) {
+        beginStop(EndReason::kAllEnded, "every process ended cleanly");
       }
       if (end_ != EndReason::kNone) {
-        stop_step(Clock::now());
-        if (none_running()) break;
+        stopStep(Clock::now());
+        if (noneRunning()) break;
       }
-      wait_for_events();
+      waitForEvents();
     }
     return finish();
   }
 
  private:
-  int prepare_run_dir() {
+  int prepareRunDir() {
     run_dir_ = launch_.run_dir;
     std::error_code ec;
     if (launch_.run_dir_is_default) {
@@ -316,7 +316,7 @@ class Supervisor {
       }
     }
     launcher_log_ = fopen((run_dir_ / "logs" / "toro_launch.log").c_str(), "we");
-    write_pid_file("toro_launch", getpid());
+    writePidFile("toro_launch", getpid());
     for (auto& c : children_) {
       c.log = fopen((run_dir_ / "logs" / (c.spec->name + ".log")).c_str(), "we");
       if (!c.log) {
@@ -328,12 +328,12 @@ class Supervisor {
     return 0;
   }
 
-  void write_pid_file(const std::string& name, pid_t pid) {
+  void writePidFile(const std::string& name, pid_t pid) {
     std::ofstream f(run_dir_ / "pids" / (name + ".pid"), std::ios::trunc);
     f << pid << "\n";
   }
 
-  void remove_pid_file(const std::string& name) {
+  void removePidFile(const std::string& name) {
     std::error_code ec;
     fs::remove(run_dir_ / "pids" / (name + ".pid"), ec);
   }
@@ -341,8 +341,8 @@ class Supervisor {
   // A launcher message: stdout with the [toro_launch] prefix, logs/toro_launch.log, and, when it is
   // about one process, that process's log too so its log tells its whole story.
   void note(const std::string& msg, Child* about = nullptr) {
-    const std::string ts = utc_now();
-    write_all(STDOUT_FILENO, "[toro_launch] " + msg + "\n");
+    const std::string ts = utcNow();
+    writeAll(STDOUT_FILENO, "[toro_launch] " + msg + "\n");
     if (launcher_log_) {
       fprintf(launcher_log_, "%s %s\n", ts.c_str(), msg.c_str());
       fflush(launcher_log_);
@@ -355,15 +355,15 @@ class Supervisor {
 
   void error(const std::string& msg, Child* about = nullptr) {
     note("ERROR: " + msg, about);
-    write_all(STDERR_FILENO, "toro_launch: error: " + msg + "\n");
+    writeAll(STDERR_FILENO, "toro_launch: error: " + msg + "\n");
   }
 
   // ---- output relay ----
 
-  void emit_lines(Child& c, bool flush_partial) {
+  void emitLines(Child& c, bool flush_partial) {
     std::string out;
     std::string log;
-    const std::string ts = utc_now();
+    const std::string ts = utcNow();
     size_t begin = 0;
     while (true) {
       const size_t nl = c.partial.find('\n', begin);
@@ -381,7 +381,7 @@ class Supervisor {
     }
     c.partial.erase(0, begin);
     if (!out.empty()) {
-      write_all(STDOUT_FILENO, out);
+      writeAll(STDOUT_FILENO, out);
       if (c.log) {
         fputs(log.c_str(), c.log);
         fflush(c.log);
@@ -390,20 +390,20 @@ class Supervisor {
   }
 
   // Reads what is available; on EOF (or with `final`, everything left) flushes and closes the pipe.
-  void read_pipe(Child& c, bool final) {
+  void readPipe(Child& c, bool final) {
     if (c.fd < 0) return;
     char buf[8192];
     while (true) {
       const ssize_t n = ::read(c.fd, buf, sizeof buf);
       if (n > 0) {
         c.partial.append(buf, static_cast<size_t>(n));
-        emit_lines(c, false);
+        emitLines(c, false);
         continue;
       }
       if (n < 0 && errno == EINTR) continue;
       const bool eof = n == 0;
       if (eof || final || (errno != EAGAIN && errno != EWOULDBLOCK)) {
-        emit_lines(c, true);
+        emitLines(c, true);
         ::close(c.fd);
         c.fd = -1;
       }
@@ -413,7 +413,7 @@ class Supervisor {
 
   // ---- starting ----
 
-  void start_due(Clock::time_point now) {
+  void startDue(Clock::time_point now) {
     while (next_start_ < children_.size() && now >= next_start_at_ && end_ == EndReason::kNone) {
       Child& c = children_[next_start_];
       spawn(c);
@@ -425,13 +425,13 @@ class Supervisor {
     }
   }
 
-  void restart_due(Clock::time_point now) {
+  void restartDue(Clock::time_point now) {
     for (auto& c : children_) {
       if (c.state == State::kRestartWait && now >= c.restart_at && end_ == EndReason::kNone) spawn(c);
     }
   }
 
-  std::vector<std::string> child_env(const Child& c) const {
+  std::vector<std::string> childEnv(const Child& c) const {
     // Per-process values replace common ones of the same name.
     std::vector<std::pair<std::string, std::string>> overrides = launch_.env;
     for (const auto& kv : c.spec->env) {
@@ -459,7 +459,7 @@ class Supervisor {
     const ResolvedProcess& p = *c.spec;
     int fds[2];
     if (pipe2(fds, O_CLOEXEC) != 0) {
-      fail_to_start(c, std::string("pipe: ") + strerror(errno));
+      failToStart(c, std::string("pipe: ") + strerror(errno));
       return;
     }
     // The child reports a failed exec through this pipe; a successful exec closes it (O_CLOEXEC).
@@ -468,13 +468,13 @@ class Supervisor {
       const int err = errno;
       ::close(fds[0]);
       ::close(fds[1]);
-      fail_to_start(c, std::string("pipe: ") + strerror(err));
+      failToStart(c, std::string("pipe: ") + strerror(err));
       return;
     }
 
     // Everything the child needs is prepared before fork(); the launcher is single-threaded, so the
     // child may still format its scheduling warnings with snprintf.
-    std::vector<std::string> env = child_env(c);
+    std::vector<std::string> env = childEnv(c);
     std::vector<char*> envp;
     for (auto& e : env) envp.push_back(e.data());
     envp.push_back(nullptr);
@@ -488,7 +488,7 @@ class Supervisor {
       policy_text = p.scheduling->policy == SchedPolicy::kFifo
                         ? "SCHED_FIFO priority " + std::to_string(p.scheduling->priority)
                         : "SCHED_OTHER";
-      cpus_text = cpu_list(p.scheduling->cpus);
+      cpus_text = cpuList(p.scheduling->cpus);
     }
 
     const pid_t pid = fork();
@@ -510,7 +510,7 @@ class Supervisor {
       dup2(fds[1], STDOUT_FILENO);
       dup2(fds[1], STDERR_FILENO);
       if (p.scheduling)
-        apply_scheduling_in_child(*p.scheduling, p.name.c_str(), policy_text.c_str(), cpus_text.c_str());
+        applySchedulingInChild(*p.scheduling, p.name.c_str(), policy_text.c_str(), cpus_text.c_str());
       execve(p.exe.c_str(), argvp.data(), envp.data());
       const int err = errno;
       (void)!::write(exec_err[1], &err, sizeof err);
@@ -522,7 +522,7 @@ class Supervisor {
     if (pid < 0) {
       ::close(fds[0]);
       ::close(exec_err[0]);
-      fail_to_start(c, std::string("fork: ") + strerror(fork_errno));
+      failToStart(c, std::string("fork: ") + strerror(fork_errno));
       return;
     }
     // Also from here, so the group exists whichever side runs first (EACCES after the exec is fine).
@@ -536,7 +536,7 @@ class Supervisor {
     if (n == static_cast<ssize_t>(sizeof exec_errno)) {
       ::close(fds[0]);
       ::waitpid(pid, nullptr, 0);
-      fail_to_start(c, std::string("cannot start ") + p.exe.string() + ": " + strerror(exec_errno));
+      failToStart(c, std::string("cannot start ") + p.exe.string() + ": " + strerror(exec_errno));
       return;
     }
     fcntl(fds[0], F_SETFL, fcntl(fds[0], F_GETFL) | O_NONBLOCK);
@@ -548,45 +548,45 @@ class Supervisor {
     c.sigkill_sent = false;
     RunRecord r;
     r.pid = pid;
-    r.start = utc_now();
+    r.start = utcNow();
     // The exec has happened, so whatever the child set for itself is in place.
-    r.scheduling = read_scheduling(pid);
+    r.scheduling = readScheduling(pid);
     c.runs.push_back(r);
-    write_pid_file(p.name, pid);
+    writePidFile(p.name, pid);
     note("started " + p.name + " (pid " + std::to_string(pid) + ")" +
              (c.restarts ? " restart " + std::to_string(c.restarts) + "/" + std::to_string(p.max_restarts)
                          : ""),
          &c);
-    if (p.scheduling) report_scheduling(c);
+    if (p.scheduling) reportScheduling(c);
   }
 
-  void report_scheduling(Child& c) {
+  void reportScheduling(Child& c) {
     const SchedulingSpec& want = *c.spec->scheduling;
     const auto& got = c.runs.back().scheduling;
-    const std::string wanted = describe_scheduling(sched_policy_name(want.policy), want.priority, want.cpus) +
+    const std::string wanted = describeScheduling(schedPolicyName(want.policy), want.priority, want.cpus) +
                                (want.mlockall ? ", mlockall" : "");
     if (!got) {
       note("warning: " + c.spec->name + ": cannot read back its scheduling (asked for " + wanted + ")", &c);
-    } else if (scheduling_matches(want, *got)) {
+    } else if (schedulingMatches(want, *got)) {
       note(c.spec->name + ": scheduling " + wanted + " (as requested)", &c);
     } else {
       note("warning: " + c.spec->name + " runs with " +
-               describe_scheduling(got->policy, got->priority, got->cpus) + ", not the requested " + wanted +
+               describeScheduling(got->policy, got->priority, got->cpus) + ", not the requested " + wanted +
                " (the system refused; see its log); going on",
            &c);
     }
   }
 
-  void fail_to_start(Child& c, const std::string& why) {
+  void failToStart(Child& c, const std::string& why) {
     c.state = State::kDone;
     failure_ = "process '" + c.spec->name + "' could not be started: " + why;
     error(failure_, &c);
-    begin_stop(EndReason::kFailure, failure_);
+    beginStop(EndReason::kFailure, failure_);
   }
 
   // ---- events ----
 
-  void wait_for_events() {
+  void waitForEvents() {
     std::vector<pollfd> pfds;
     std::vector<Child*> owners;
     pfds.push_back({signal_fd_, POLLIN, 0});
@@ -597,17 +597,17 @@ class Supervisor {
         owners.push_back(&c);
       }
     }
-    const int timeout = next_timeout_ms();
+    const int timeout = nextTimeoutMs();
     const int n = ::poll(pfds.data(), pfds.size(), timeout);
     if (n <= 0) return;  // timer expiry or EINTR: the loop re-evaluates its timers
     // Pipes before signals, so a child's last lines are relayed before its exit is reported.
     for (size_t i = 1; i < pfds.size(); ++i) {
-      if (pfds[i].revents) read_pipe(*owners[i], false);
+      if (pfds[i].revents) readPipe(*owners[i], false);
     }
-    if (pfds[0].revents & POLLIN) read_signals();
+    if (pfds[0].revents & POLLIN) readSignals();
   }
 
-  int next_timeout_ms() const {
+  int nextTimeoutMs() const {
     std::optional<Clock::time_point> next;
     auto consider = [&](Clock::time_point t) {
       if (!next || t < *next) next = t;
@@ -625,7 +625,7 @@ class Supervisor {
     return static_cast<int>(std::clamp<long long>(left, 0, 60000));
   }
 
-  void read_signals() {
+  void readSignals() {
     signalfd_siginfo info{};
     while (::read(signal_fd_, &info, sizeof info) == static_cast<ssize_t>(sizeof info)) {
       const int sig = static_cast<int>(info.ssi_signo);
@@ -635,14 +635,14 @@ class Supervisor {
       }
       ++signals_received_;
       if (end_ == EndReason::kNone) {
-        begin_stop(EndReason::kSignal, "received " + signal_name(sig));
+        beginStop(EndReason::kSignal, "received " + signalName(sig));
       } else if (signals_received_ == 1) {
-        note("received " + signal_name(sig) + " while already stopping; send another to kill everything now");
+        note("received " + signalName(sig) + " while already stopping; send another to kill everything now");
       } else if (!escalated_) {
         escalated_ = true;
-        note("received " + signal_name(sig) + " again while stopping: killing every remaining process now");
+        note("received " + signalName(sig) + " again while stopping: killing every remaining process now");
         for (auto& c : children_) {
-          if (c.state == State::kRunning && !c.sigkill_sent) send_kill(c);
+          if (c.state == State::kRunning && !c.sigkill_sent) sendKill(c);
         }
       }
     }
@@ -656,33 +656,33 @@ class Supervisor {
     while ((pid = ::waitpid(-1, &status, WNOHANG)) > 0) {
       for (auto& c : children_) {
         if (c.state == State::kRunning && c.pid == pid) {
-          on_exit(c, status);
+          onExit(c, status);
           break;
         }
       }
     }
   }
 
-  void send_kill(Child& c) {
+  void sendKill(Child& c) {
     c.sigkill_sent = true;
     c.runs.back().killed_after_timeout = true;
     ::kill(-c.pid, SIGKILL);
   }
 
-  void on_exit(Child& c, int status) {
+  void onExit(Child& c, int status) {
     // Everything the process wrote before dying is already in the pipe: relay it before reporting.
-    read_pipe(c, true);
+    readPipe(c, true);
     // Anything the service left behind in its group goes with it.
     ::kill(-c.pid, SIGKILL);
-    remove_pid_file(c.spec->name);
+    removePidFile(c.spec->name);
     RunRecord& r = c.runs.back();
-    r.stop = utc_now();
+    r.stop = utcNow();
     if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
     if (WIFSIGNALED(status)) {
       r.signal = WTERMSIG(status);
       r.core_dumped = WCOREDUMP(status);
     }
-    const std::string how = describe_wait_status(status);
+    const std::string how = describeWaitStatus(status);
     const std::string& name = c.spec->name;
     const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
     c.pid = -1;
@@ -706,7 +706,7 @@ class Supervisor {
     if (clean) {
       note(name + " exited cleanly (" + how + ")", &c);
       if (c.spec->role == Role::kMain)
-        begin_stop(EndReason::kMainExited, "main process " + name + " exited cleanly");
+        beginStop(EndReason::kMainExited, "main process " + name + " exited cleanly");
       return;
     }
     if (c.spec->restart == RestartPolicy::kOnFailure && c.restarts < c.spec->max_restarts) {
@@ -725,12 +725,12 @@ class Supervisor {
                   ", the maximum)";
     }
     error(failure_, &c);
-    begin_stop(EndReason::kFailure, failure_);
+    beginStop(EndReason::kFailure, failure_);
   }
 
   // ---- stopping ----
 
-  void begin_stop(EndReason reason, const std::string& why) {
+  void beginStop(EndReason reason, const std::string& why) {
     if (end_ != EndReason::kNone) return;
     end_ = reason;
     end_message_ = why;
@@ -745,7 +745,7 @@ class Supervisor {
 
   // Stops processes one at a time in reverse start order: SIGINT to the group, SIGKILL after the
   // process's stop_timeout_ms.
-  void stop_step(Clock::time_point now) {
+  void stopStep(Clock::time_point now) {
     for (auto it = children_.rbegin(); it != children_.rend(); ++it) {
       Child& c = *it;
       if (c.state != State::kRunning) continue;
@@ -759,18 +759,18 @@ class Supervisor {
         note(c.spec->name + " still running " + std::to_string(c.spec->stop_timeout_ms) +
                  " ms after SIGINT: SIGKILL",
              &c);
-        send_kill(c);
+        sendKill(c);
       }
       return;  // the next process is stopped once this one is gone
     }
   }
 
-  bool none_running() const {
+  bool noneRunning() const {
     return std::none_of(children_.begin(), children_.end(),
                         [](const Child& c) { return c.state == State::kRunning; });
   }
 
-  bool all_ended() const {
+  bool allEnded() const {
     return next_start_ == children_.size() &&
            std::all_of(children_.begin(), children_.end(),
                        [](const Child& c) { return c.state == State::kDone; });
@@ -779,7 +779,7 @@ class Supervisor {
   int finish() {
     // Reap anything left (e.g. grandchildren handed to us as subreaper) so no zombie remains.
     for (auto& c : children_)
-      if (c.fd >= 0) read_pipe(c, true);
+      if (c.fd >= 0) readPipe(c, true);
     // Groups were SIGKILLed as their leaders were reaped (on_exit); a bounded wait (1 s) for the last
     // SIGKILLed grandchildren, woken by SIGCHLD, not by polling.
     const auto give_up = Clock::now() + std::chrono::seconds(1);
@@ -816,84 +816,81 @@ class Supervisor {
     }
     for (const auto& u : unclean_) note("warning: " + u);
     if (code == kExitFailed && end_ != EndReason::kFailure) error(message);
-    stop_utc_ = utc_now();
-    write_launch_json(status_text, code, message);
+    stop_utc_ = utcNow();
+    writeLaunchJson(status_text, code, message);
     note("done: " + status_text + " (exit code " + std::to_string(code) + "); record " +
          (run_dir_ / "launch.json").string());
-    remove_pid_file("toro_launch");
+    removePidFile("toro_launch");
     return code;
   }
 
-  static std::string json_cpus(const std::vector<int>& cpus) {
+  static std::string jsonCpus(const std::vector<int>& cpus) {
     std::string o = "[";
     for (size_t i = 0; i < cpus.size(); ++i) o += (i ? ", " : "") + std::to_string(cpus[i]);
     return o + "]";
   }
 
   // What the profile asked for (null: no scheduling entry, or realtime_scheduling=off).
-  static std::string json_requested(const ResolvedProcess& p) {
+  static std::string jsonRequested(const ResolvedProcess& p) {
     if (!p.scheduling) return "null";
     const SchedulingSpec& s = *p.scheduling;
-    return std::string("{\"policy\": \"") + sched_policy_name(s.policy) +
+    return std::string("{\"policy\": \"") + schedPolicyName(s.policy) +
            "\", \"priority\": " + std::to_string(s.priority) +
-           ", \"cpus\": " + (s.cpus.empty() ? "null" : json_cpus(s.cpus)) +
+           ", \"cpus\": " + (s.cpus.empty() ? "null" : jsonCpus(s.cpus)) +
            ", \"mlockall\": " + (s.mlockall ? "true" : "false") + "}";
   }
 
   // What the process got (always read back; as_requested is null when nothing was requested).
-  static std::string json_obtained(const ResolvedProcess& p, const RunRecord& r) {
+  static std::string jsonObtained(const ResolvedProcess& p, const RunRecord& r) {
     if (!r.scheduling) return "null";
     const ObtainedScheduling& g = *r.scheduling;
-    return "{\"policy\": " + json_str(g.policy) + ", \"priority\": " + std::to_string(g.priority) +
-           ", \"cpus\": " + json_cpus(g.cpus) + ", \"as_requested\": " +
-           (p.scheduling ? (scheduling_matches(*p.scheduling, g) ? "true" : "false") : "null") + "}";
+    return "{\"policy\": " + jsonStr(g.policy) + ", \"priority\": " + std::to_string(g.priority) +
+           ", \"cpus\": " + jsonCpus(g.cpus) + ", \"as_requested\": " +
+           (p.scheduling ? (schedulingMatches(*p.scheduling, g) ? "true" : "false") : "null") + "}";
   }
 
-  void write_launch_json(const std::string& status, std::optional<int> code = std::nullopt,
-                         const std::string& message = "") {
+  void writeLaunchJson(const std::string& status, std::optional<int> code = std::nullopt,
+                       const std::string& message = "") {
     std::ostringstream o;
-    o << "{\n  \"launcher\": {\"argv\": " << json_str_list(argv_) << ", \"pid\": " << getpid()
-      << ", \"profile\": " << json_str(launch_.profile_file.string())
-      << ", \"bin_dir\": " << json_str(launch_.bin_dir.string())
-      << ",\n    \"start\": " << json_str(start_utc_)
-      << ", \"stop\": " << (stop_utc_.empty() ? "null" : json_str(stop_utc_))
-      << ", \"status\": " << json_str(status)
-      << ", \"exit_code\": " << (code ? std::to_string(*code) : "null")
-      << ", \"message\": " << json_str(message) << ", \"unclean_stops\": " << json_str_list(unclean_)
-      << "},\n";
-    o << "  \"run_dir\": " << json_str(run_dir_.string()) << ",\n";
-    o << "  \"variables\": " << json_map(launch_.variables) << ",\n";
-    o << "  \"env\": " << json_map(launch_.env) << ",\n";
+    o << "{\n  \"launcher\": {\"argv\": " << jsonStrList(argv_) << ", \"pid\": " << getpid()
+      << ", \"profile\": " << jsonStr(launch_.profile_file.string())
+      << ", \"bin_dir\": " << jsonStr(launch_.bin_dir.string()) << ",\n    \"start\": " << jsonStr(start_utc_)
+      << ", \"stop\": " << (stop_utc_.empty() ? "null" : jsonStr(stop_utc_))
+      << ", \"status\": " << jsonStr(status) << ", \"exit_code\": " << (code ? std::to_string(*code) : "null")
+      << ", \"message\": " << jsonStr(message) << ", \"unclean_stops\": " << jsonStrList(unclean_) << "},\n";
+    o << "  \"run_dir\": " << jsonStr(run_dir_.string()) << ",\n";
+    o << "  \"variables\": " << jsonMap(launch_.variables) << ",\n";
+    o << "  \"env\": " << jsonMap(launch_.env) << ",\n";
     o << "  \"processes\": [";
     for (size_t i = 0; i < children_.size(); ++i) {
       const Child& c = children_[i];
       const ResolvedProcess& p = *c.spec;
-      o << (i ? "," : "") << "\n    {\"name\": " << json_str(p.name)
-        << ", \"role\": " << json_str(p.role == Role::kMain ? "main" : "service")
-        << ", \"exe\": " << json_str(p.exe.string()) << ",\n     \"argv\": " << json_str_list(p.argv)
-        << ",\n     \"env\": " << json_map(p.env)
-        << ", \"restart\": " << json_str(p.restart == RestartPolicy::kOnFailure ? "on-failure" : "never")
+      o << (i ? "," : "") << "\n    {\"name\": " << jsonStr(p.name)
+        << ", \"role\": " << jsonStr(p.role == Role::kMain ? "main" : "service")
+        << ", \"exe\": " << jsonStr(p.exe.string()) << ",\n     \"argv\": " << jsonStrList(p.argv)
+        << ",\n     \"env\": " << jsonMap(p.env)
+        << ", \"restart\": " << jsonStr(p.restart == RestartPolicy::kOnFailure ? "on-failure" : "never")
         << ", \"max_restarts\": " << p.max_restarts << ", \"restart_delay_ms\": " << p.restart_delay_ms
         << ", \"start_delay_ms\": " << p.start_delay_ms << ", \"stop_timeout_ms\": " << p.stop_timeout_ms
-        << ", \"restarts\": " << c.restarts << ",\n     \"scheduling_requested\": " << json_requested(p)
+        << ", \"restarts\": " << c.restarts << ",\n     \"scheduling_requested\": " << jsonRequested(p)
         << ",\n     \"runs\": [";
       for (size_t j = 0; j < c.runs.size(); ++j) {
         const RunRecord& r = c.runs[j];
-        o << (j ? ", " : "") << "{\"pid\": " << r.pid << ", \"start\": " << json_str(r.start)
-          << ", \"stop\": " << (r.stop.empty() ? "null" : json_str(r.stop))
+        o << (j ? ", " : "") << "{\"pid\": " << r.pid << ", \"start\": " << jsonStr(r.start)
+          << ", \"stop\": " << (r.stop.empty() ? "null" : jsonStr(r.stop))
           << ", \"exit_code\": " << (r.exit_code ? std::to_string(*r.exit_code) : "null")
-          << ", \"signal\": " << (r.signal ? json_str(signal_name(*r.signal)) : "null")
+          << ", \"signal\": " << (r.signal ? jsonStr(signalName(*r.signal)) : "null")
           << ", \"core_dumped\": " << (r.core_dumped ? "true" : "false")
           << ", \"stop_requested\": " << (r.stop_requested ? "true" : "false")
           << ", \"killed_after_timeout\": " << (r.killed_after_timeout ? "true" : "false")
-          << ", \"scheduling_obtained\": " << json_obtained(p, r) << "}";
+          << ", \"scheduling_obtained\": " << jsonObtained(p, r) << "}";
       }
       o << "]}";
     }
     o << "\n  ],\n  \"skipped\": [";
     for (size_t i = 0; i < launch_.skipped.size(); ++i) {
-      o << (i ? ", " : "") << "{\"name\": " << json_str(launch_.skipped[i].name)
-        << ", \"reason\": " << json_str(launch_.skipped[i].reason) << "}";
+      o << (i ? ", " : "") << "{\"name\": " << jsonStr(launch_.skipped[i].name)
+        << ", \"reason\": " << jsonStr(launch_.skipped[i].reason) << "}";
     }
     o << "]\n}\n";
     // Write-then-rename so a reader never sees half a record.
@@ -926,7 +923,7 @@ class Supervisor {
 
 }  // namespace
 
-int block_launcher_signals() {
+int blockLauncherSignals() {
   sigset_t set;
   sigemptyset(&set);
   for (const int s : kHandledSignals) sigaddset(&set, s);
@@ -935,15 +932,15 @@ int block_launcher_signals() {
   return signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC);
 }
 
-std::string describe_wait_status(int status) {
+std::string describeWaitStatus(int status) {
   if (WIFEXITED(status)) return "exit code " + std::to_string(WEXITSTATUS(status));
   if (WIFSIGNALED(status)) {
-    return "signal " + signal_name(WTERMSIG(status)) + (WCOREDUMP(status) ? " (core dumped)" : "");
+    return "signal " + signalName(WTERMSIG(status)) + (WCOREDUMP(status) ? " (core dumped)" : "");
   }
   return "status " + std::to_string(status);
 }
 
-int run_launch(const ResolvedLaunch& launch, const std::vector<std::string>& launcher_argv, int signal_fd) {
+int runLaunch(const ResolvedLaunch& launch, const std::vector<std::string>& launcher_argv, int signal_fd) {
   Supervisor s(launch, launcher_argv, signal_fd);
   return s.run();
 }

@@ -19,7 +19,7 @@ namespace {
 
 volatile sig_atomic_t g_stop_signal = 0;
 
-void on_signal(int sig) {
+void onSignal(int sig) {
   g_stop_signal = sig;
 }
 
@@ -41,16 +41,16 @@ struct Options {
   bool spawn_grandchild = false;
 };
 
-[[noreturn]] void usage_error(const std::string& msg) {
+[[noreturn]] void usageError(const std::string& msg) {
   std::fprintf(stderr, "launch_fake_service: %s\n", msg.c_str());
   std::exit(2);
 }
 
-long to_long(const std::string& flag, const char* v) {
+long toLong(const std::string& flag, const char* v) {
   char* end = nullptr;
   errno = 0;
   const long n = std::strtol(v, &end, 10);
-  if (errno || end == v || *end) usage_error(flag + ": '" + v + "' is not an integer");
+  if (errno || end == v || *end) usageError(flag + ": '" + v + "' is not an integer");
   return n;
 }
 
@@ -61,7 +61,7 @@ Options parse(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string f = argv[i];
     auto value = [&]() -> const char* {
-      if (i + 1 >= argc) usage_error(f + " needs a value");
+      if (i + 1 >= argc) usageError(f + " needs a value");
       return argv[++i];
     };
     if (f == "--domain")
@@ -78,34 +78,34 @@ Options parse(int argc, char** argv) {
       (void)
           value();  // process-specific key=value settings: the real services take them, the fake ignores them
     else if (f == "--ticks")
-      o.ticks = to_long(f, value());
+      o.ticks = toLong(f, value());
     else if (f == "--name")
       o.name = value();
     else if (f == "--period-ms")
-      o.period_ms = to_long(f, value());
+      o.period_ms = toLong(f, value());
     else if (f == "--crash-at-tick")
-      o.crash_at_tick = to_long(f, value());
+      o.crash_at_tick = toLong(f, value());
     else if (f == "--crash-how")
       o.crash_how = value();
     else if (f == "--crash-runs")
-      o.crash_runs = to_long(f, value());
+      o.crash_runs = toLong(f, value());
     else if (f == "--burst")
-      o.burst = to_long(f, value());
+      o.burst = toLong(f, value());
     else if (f == "--ignore-sigint")
       o.ignore_sigint = true;
     else if (f == "--exit-code-on-stop")
-      o.exit_code_on_stop = static_cast<int>(to_long(f, value()));
+      o.exit_code_on_stop = static_cast<int>(toLong(f, value()));
     else if (f == "--spawn-grandchild")
       o.spawn_grandchild = true;
     else
-      usage_error("unknown flag " + f);
+      usageError("unknown flag " + f);
   }
-  if (o.mode != "lockstep" && o.mode != "realtime") usage_error("--mode must be lockstep|realtime");
+  if (o.mode != "lockstep" && o.mode != "realtime") usageError("--mode must be lockstep|realtime");
   return o;
 }
 
 // Counts this process's starts in <run-dir>/<name>.starts; returns the 1-based start number.
-long count_start(const Options& o) {
+long countStart(const Options& o) {
   const std::string path = o.run_dir + "/" + o.name + ".starts";
   long n = 0;
   {
@@ -141,7 +141,7 @@ int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   const Options o = parse(argc, argv);
   struct sigaction sa {};
-  sa.sa_handler = on_signal;
+  sa.sa_handler = onSignal;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGTERM, &sa, nullptr);
   if (o.ignore_sigint) {
@@ -154,7 +154,7 @@ int main(int argc, char** argv) {
   const char* env_run_dir = std::getenv("TORO_RUN_DIR");
   const char* env_qos = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
   const char* env_extra = std::getenv("FAKE_EXTRA");
-  const long start = count_start(o);
+  const long start = countStart(o);
   std::printf("%s start %ld pid=%d domain=%s mode=%s scenario=%s config=%s ticks=%ld\n", o.name.c_str(),
               start, static_cast<int>(getpid()), o.domain.c_str(), o.mode.c_str(), o.scenario.c_str(),
               o.config.c_str(), o.ticks);

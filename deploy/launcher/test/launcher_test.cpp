@@ -49,7 +49,7 @@ class TempDir {
   fs::path path_;
 };
 
-std::string read_file(const fs::path& p) {
+std::string readFile(const fs::path& p) {
   std::ifstream f(p);
   std::stringstream s;
   s << f.rdbuf();
@@ -60,7 +60,7 @@ bool contains(const std::string& hay, const std::string& needle) {
   return hay.find(needle) != std::string::npos;
 }
 
-bool pid_alive(pid_t pid) {
+bool pidAlive(pid_t pid) {
   return ::kill(pid, 0) == 0 || errno != ESRCH;
 }
 
@@ -162,7 +162,7 @@ class Launcher {
   std::string err_;
 };
 
-std::vector<std::string> system_args(const fs::path& run_dir, std::vector<std::string> more = {}) {
+std::vector<std::string> systemArgs(const fs::path& run_dir, std::vector<std::string> more = {}) {
   std::vector<std::string> a{"--profile", (kProfiles / "system.yaml").string(),
                              "--bin-dir", kFake.parent_path().string(),
                              "--run-dir", run_dir.string()};
@@ -170,7 +170,7 @@ std::vector<std::string> system_args(const fs::path& run_dir, std::vector<std::s
   return a;
 }
 
-pid_t read_pid(const fs::path& file) {
+pid_t readPid(const fs::path& file) {
   std::ifstream f(file);
   pid_t pid = -1;
   f >> pid;
@@ -179,9 +179,9 @@ pid_t read_pid(const fs::path& file) {
 
 // Waits (up to 10 s) until `file` contains `text`, e.g. a service's first line: by then it has
 // installed its signal handlers.
-bool wait_for_text(const fs::path& file, const std::string& text) {
+bool waitForText(const fs::path& file, const std::string& text) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!contains(read_file(file), text)) {
+  while (!contains(readFile(file), text)) {
     if (std::chrono::steady_clock::now() >= deadline) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
@@ -189,16 +189,16 @@ bool wait_for_text(const fs::path& file, const std::string& text) {
 }
 
 // All pids that launch.json recorded for any run of any process.
-std::vector<pid_t> recorded_pids(const fs::path& run_dir) {
-  const std::string json = read_file(run_dir / "launch.json");
+std::vector<pid_t> recordedPids(const fs::path& run_dir) {
+  const std::string json = readFile(run_dir / "launch.json");
   std::vector<pid_t> pids;
-  static const std::regex re("\\{\"pid\": (\\d+), \"start\"");
-  for (std::sregex_iterator it(json.begin(), json.end(), re), end; it != end; ++it)
+  static const std::regex kRe("\\{\"pid\": (\\d+), \"start\"");
+  for (std::sregex_iterator it(json.begin(), json.end(), kRe), end; it != end; ++it)
     pids.push_back(std::stoi((*it)[1]));
   return pids;
 }
 
-std::vector<std::string> sched_args(const fs::path& run_dir, std::vector<std::string> more = {}) {
+std::vector<std::string> schedArgs(const fs::path& run_dir, std::vector<std::string> more = {}) {
   std::vector<std::string> a{"--profile", (kProfiles / "sched.yaml").string(),
                              "--bin-dir", kFake.parent_path().string(),
                              "--run-dir", run_dir.string()};
@@ -207,7 +207,7 @@ std::vector<std::string> sched_args(const fs::path& run_dir, std::vector<std::st
 }
 
 // Whether this test process may give a child SCHED_FIFO (root, CAP_SYS_NICE or RLIMIT_RTPRIO).
-bool fifo_permitted() {
+bool fifoPermitted() {
   const pid_t pid = fork();
   if (pid == 0) {
     sched_param param{};
@@ -219,7 +219,7 @@ bool fifo_permitted() {
   return WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
-std::vector<int> affinity_of(pid_t pid) {
+std::vector<int> affinityOf(pid_t pid) {
   cpu_set_t set;
   CPU_ZERO(&set);
   std::vector<int> cpus;
@@ -229,7 +229,7 @@ std::vector<int> affinity_of(pid_t pid) {
   return cpus;
 }
 
-std::string cpus_text(const std::vector<int>& cpus) {
+std::string cpusText(const std::vector<int>& cpus) {
   std::string o;
   for (const int c : cpus) {
     if (!o.empty()) o += ',';
@@ -239,8 +239,8 @@ std::string cpus_text(const std::vector<int>& cpus) {
 }
 
 // The "policy" line of /proc/<pid>/sched (1 = SCHED_FIFO, 0 = SCHED_OTHER), -1 if unreadable.
-int proc_sched_policy(pid_t pid) {
-  const std::string text = read_file("/proc/" + std::to_string(pid) + "/sched");
+int procSchedPolicy(pid_t pid) {
+  const std::string text = readFile("/proc/" + std::to_string(pid) + "/sched");
   std::smatch m;
   if (!std::regex_search(text, m, std::regex(R"(\npolicy\s*:\s*(\d+))"))) return -1;
   return std::stoi(m[1]);
@@ -251,7 +251,7 @@ int proc_sched_policy(pid_t pid) {
 TEST(Launcher, CleanRunEndsWhenMainExitsAndKeepsPrefixedLogs) {
   TempDir tmp;
   const fs::path run = tmp.path() / "nested" / "run";
-  Launcher l(system_args(run, {"--ticks", "40", "--domain", "17"}));
+  Launcher l(systemArgs(run, {"--ticks", "40", "--domain", "17"}));
   ASSERT_EQ(l.wait(), 0) << l.out() << l.err();
   const std::string& out = l.out();
   EXPECT_TRUE(contains(out, "[alpha] alpha start 1 pid=")) << out;
@@ -279,18 +279,18 @@ TEST(Launcher, CleanRunEndsWhenMainExitsAndKeepsPrefixedLogs) {
   EXPECT_LT(beta_stop, alpha_stop);
 
   // Run folder: one timestamped log per process, launch.json, no stale pid files.
-  const std::string alpha_log = read_file(run / "logs" / "alpha.log");
+  const std::string alpha_log = readFile(run / "logs" / "alpha.log");
   EXPECT_TRUE(std::regex_search(
       alpha_log, std::regex(R"(\n?\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z alpha start 1 pid=)")))
       << alpha_log;
-  EXPECT_TRUE(std::regex_search(read_file(run / "logs" / "beta.log"),
+  EXPECT_TRUE(std::regex_search(readFile(run / "logs" / "beta.log"),
                                 std::regex(R"(\d\d\.\d{3}Z beta says hello on stderr)")));
-  EXPECT_TRUE(contains(read_file(run / "logs" / "sim_main.log"), "Z sim_main done after 40 ticks"));
+  EXPECT_TRUE(contains(readFile(run / "logs" / "sim_main.log"), "Z sim_main done after 40 ticks"));
   EXPECT_TRUE(fs::exists(run / "logs" / "toro_launch.log"));
   EXPECT_FALSE(fs::exists(run / "logs" / "can_only.log"));
   EXPECT_TRUE(fs::is_directory(run / "pids"));
   EXPECT_TRUE(fs::is_empty(run / "pids"));
-  const std::string json = read_file(run / "launch.json");
+  const std::string json = readFile(run / "launch.json");
   EXPECT_TRUE(contains(json, "\"status\": \"ended\", \"exit_code\": 0")) << json;
   EXPECT_TRUE(contains(json, "\"TORO_DOMAIN_ID\": \"17\"")) << json;
   EXPECT_TRUE(contains(json, "{\"name\": \"can_only\", \"reason\": \"when: bridge == can is false\"}"))
@@ -298,9 +298,9 @@ TEST(Launcher, CleanRunEndsWhenMainExitsAndKeepsPrefixedLogs) {
   EXPECT_TRUE(
       contains(json, "\"exit_code\": 0, \"signal\": null, \"core_dumped\": false, \"stop_requested\": true"))
       << json;
-  const auto pids = recorded_pids(run);
+  const auto pids = recordedPids(run);
   EXPECT_EQ(pids.size(), 3u);
-  for (const pid_t p : pids) EXPECT_FALSE(pid_alive(p)) << p;
+  for (const pid_t p : pids) EXPECT_FALSE(pidAlive(p)) << p;
 }
 
 TEST(Launcher, DefaultRunDirIsTimestampedWithVariablesUnderCwd) {
@@ -322,26 +322,26 @@ TEST(Launcher, DefaultRunDirIsTimestampedWithVariablesUnderCwd) {
 TEST(Launcher, CrashStopsAllAndNamesProcessAndSignalWithLastLines) {
   TempDir tmp;
   const fs::path run = tmp.path() / "run";
-  Launcher l(system_args(run, {"--ticks", "400", "--set", "beta_crash_at=4", "--set", "beta_burst=3000"}));
+  Launcher l(systemArgs(run, {"--ticks", "400", "--set", "beta_crash_at=4", "--set", "beta_burst=3000"}));
   EXPECT_EQ(l.wait(), 1) << l.out() << l.err();
   EXPECT_TRUE(contains(l.err(), "process 'beta' (pid ")) << l.err();
   EXPECT_TRUE(contains(l.err(), "died unexpectedly: signal SIGSEGV")) << l.err();
   EXPECT_TRUE(contains(l.out(), "[beta] burst line 2999\n[beta] last words of beta before segv\n"))
       << l.out();
-  EXPECT_TRUE(contains(read_file(run / "logs" / "beta.log"), "Z last words of beta before segv\n"));
+  EXPECT_TRUE(contains(readFile(run / "logs" / "beta.log"), "Z last words of beta before segv\n"));
   // The crash is reported only after the last lines were relayed.
   EXPECT_LT(l.out().find("last words of beta"), l.out().find("died unexpectedly"));
   EXPECT_TRUE(contains(l.out(), "[alpha] alpha stopping on SIGINT")) << l.out();
-  EXPECT_TRUE(contains(read_file(run / "launch.json"), "\"signal\": \"SIGSEGV\""))
-      << read_file(run / "launch.json");
-  EXPECT_TRUE(contains(read_file(run / "launch.json"), "\"status\": \"failed\", \"exit_code\": 1"));
-  for (const pid_t p : recorded_pids(run)) EXPECT_FALSE(pid_alive(p)) << p;
+  EXPECT_TRUE(contains(readFile(run / "launch.json"), "\"signal\": \"SIGSEGV\""))
+      << readFile(run / "launch.json");
+  EXPECT_TRUE(contains(readFile(run / "launch.json"), "\"status\": \"failed\", \"exit_code\": 1"));
+  for (const pid_t p : recordedPids(run)) EXPECT_FALSE(pidAlive(p)) << p;
 }
 
 TEST(Launcher, NonZeroExitIsNamedWithExitCode) {
   TempDir tmp;
-  Launcher l(system_args(tmp.path() / "run",
-                         {"--ticks", "400", "--set", "beta_crash_at=3", "--set", "beta_crash_how=exit:7"}));
+  Launcher l(systemArgs(tmp.path() / "run",
+                        {"--ticks", "400", "--set", "beta_crash_at=3", "--set", "beta_crash_how=exit:7"}));
   EXPECT_EQ(l.wait(), 1) << l.out() << l.err();
   EXPECT_TRUE(contains(l.err(), "process 'beta'")) << l.err();
   EXPECT_TRUE(contains(l.err(), "died unexpectedly: exit code 7")) << l.err();
@@ -350,8 +350,8 @@ TEST(Launcher, NonZeroExitIsNamedWithExitCode) {
 TEST(Launcher, RestartOnFailureIsBounded) {
   TempDir tmp;
   const fs::path run = tmp.path() / "run";
-  Launcher l(system_args(run, {"--ticks", "2000", "--set", "beta_crash_at=3", "--set", "beta_crash_how=abort",
-                               "--restart", "beta"}));
+  Launcher l(systemArgs(run, {"--ticks", "2000", "--set", "beta_crash_at=3", "--set", "beta_crash_how=abort",
+                              "--restart", "beta"}));
   EXPECT_EQ(l.wait(), 1) << l.out() << l.err();
   const std::string& out = l.out();
   EXPECT_TRUE(contains(out, "[beta] beta start 3 pid=")) << out;
@@ -362,33 +362,33 @@ TEST(Launcher, RestartOnFailureIsBounded) {
   EXPECT_TRUE(contains(l.err(), "process 'beta'")) << l.err();
   EXPECT_TRUE(contains(l.err(), "signal SIGABRT")) << l.err();
   EXPECT_TRUE(contains(l.err(), "after 2 restarts, the maximum")) << l.err();
-  const std::string json = read_file(run / "launch.json");
+  const std::string json = readFile(run / "launch.json");
   EXPECT_TRUE(contains(json, "\"restarts\": 2")) << json;
   // The main process never ran to the end: the run was stopped.
   EXPECT_FALSE(contains(out, "sim_main done")) << out;
-  for (const pid_t p : recorded_pids(run)) EXPECT_FALSE(pid_alive(p)) << p;
+  for (const pid_t p : recordedPids(run)) EXPECT_FALSE(pidAlive(p)) << p;
 }
 
 TEST(Launcher, RestartRecoversAndRunEndsCleanly) {
   TempDir tmp;
   const fs::path run = tmp.path() / "run";
-  Launcher l(system_args(
+  Launcher l(systemArgs(
       run, {"--ticks", "80", "--set", "beta_crash_at=3", "--set", "beta_crash_runs=1", "--restart", "beta"}));
   EXPECT_EQ(l.wait(), 0) << l.out() << l.err();
   EXPECT_TRUE(contains(l.out(), "[beta] beta start 2 pid=")) << l.out();
   EXPECT_FALSE(contains(l.out(), "beta start 3")) << l.out();
   EXPECT_TRUE(contains(l.out(), "[sim_main] sim_main done after 80 ticks")) << l.out();
   EXPECT_TRUE(contains(l.out(), "[beta] beta stopping on SIGINT")) << l.out();
-  const std::string beta_log = read_file(run / "logs" / "beta.log");
+  const std::string beta_log = readFile(run / "logs" / "beta.log");
   EXPECT_TRUE(contains(beta_log, "beta start 1")) << beta_log;  // the log keeps both runs
   EXPECT_TRUE(contains(beta_log, "beta start 2")) << beta_log;
-  EXPECT_TRUE(contains(read_file(run / "launch.json"), "\"restarts\": 1"));
+  EXPECT_TRUE(contains(readFile(run / "launch.json"), "\"restarts\": 1"));
 }
 
 TEST(Launcher, WithoutRestartPolicyACrashIsFatalEvenIfRestartWouldHelp) {
   TempDir tmp;
-  Launcher l(system_args(tmp.path() / "run",
-                         {"--ticks", "80", "--set", "beta_crash_at=3", "--set", "beta_crash_runs=1"}));
+  Launcher l(systemArgs(tmp.path() / "run",
+                        {"--ticks", "80", "--set", "beta_crash_at=3", "--set", "beta_crash_runs=1"}));
   EXPECT_EQ(l.wait(), 1) << l.out() << l.err();
   EXPECT_FALSE(contains(l.out(), "beta start 2")) << l.out();
 }
@@ -397,37 +397,37 @@ TEST(Launcher, SigintStopsEveryChildAndExits130) {
   TempDir tmp;
   const fs::path run = tmp.path() / "run";
   // mode realtime disables sim_main in the test profile: nothing ends the run but the signal.
-  Launcher l(system_args(run, {"--mode", "realtime"}));
-  ASSERT_TRUE(wait_for_text(run / "logs" / "alpha.log", "alpha start 1"));
-  ASSERT_TRUE(wait_for_text(run / "logs" / "beta.log", "beta start 1"));
-  const pid_t alpha = read_pid(run / "pids" / "alpha.pid");
-  const pid_t beta = read_pid(run / "pids" / "beta.pid");
+  Launcher l(systemArgs(run, {"--mode", "realtime"}));
+  ASSERT_TRUE(waitForText(run / "logs" / "alpha.log", "alpha start 1"));
+  ASSERT_TRUE(waitForText(run / "logs" / "beta.log", "beta start 1"));
+  const pid_t alpha = readPid(run / "pids" / "alpha.pid");
+  const pid_t beta = readPid(run / "pids" / "beta.pid");
   ASSERT_GT(alpha, 0);
   ASSERT_GT(beta, 0);
-  EXPECT_EQ(read_pid(run / "pids" / "toro_launch.pid"), l.pid());
-  EXPECT_TRUE(pid_alive(alpha));
-  EXPECT_TRUE(pid_alive(beta));
+  EXPECT_EQ(readPid(run / "pids" / "toro_launch.pid"), l.pid());
+  EXPECT_TRUE(pidAlive(alpha));
+  EXPECT_TRUE(pidAlive(beta));
   ASSERT_EQ(::kill(l.pid(), SIGINT), 0);
   EXPECT_EQ(l.wait(), 130) << l.out() << l.err();
-  EXPECT_FALSE(pid_alive(alpha));
-  EXPECT_FALSE(pid_alive(beta));
+  EXPECT_FALSE(pidAlive(alpha));
+  EXPECT_FALSE(pidAlive(beta));
   EXPECT_TRUE(contains(l.out(), "stopping: received SIGINT")) << l.out();
   EXPECT_TRUE(contains(l.out(), "[alpha] alpha stopping on SIGINT")) << l.out();
   EXPECT_TRUE(contains(l.out(), "[beta] beta stopping on SIGINT")) << l.out();
-  EXPECT_TRUE(contains(read_file(run / "launch.json"), "\"status\": \"interrupted\", \"exit_code\": 130"));
+  EXPECT_TRUE(contains(readFile(run / "launch.json"), "\"status\": \"interrupted\", \"exit_code\": 130"));
 }
 
 TEST(Launcher, SigtermAlsoStopsCleanly) {
   TempDir tmp;
   const fs::path run = tmp.path() / "run";
-  Launcher l(system_args(run, {"--mode", "realtime"}));
-  ASSERT_TRUE(wait_for_text(run / "logs" / "alpha.log", "alpha start 1"));
-  ASSERT_TRUE(wait_for_text(run / "logs" / "beta.log", "beta start 1"));
-  const pid_t beta = read_pid(run / "pids" / "beta.pid");
+  Launcher l(systemArgs(run, {"--mode", "realtime"}));
+  ASSERT_TRUE(waitForText(run / "logs" / "alpha.log", "alpha start 1"));
+  ASSERT_TRUE(waitForText(run / "logs" / "beta.log", "beta start 1"));
+  const pid_t beta = readPid(run / "pids" / "beta.pid");
   ASSERT_GT(beta, 0);
   ASSERT_EQ(::kill(l.pid(), SIGTERM), 0);
   EXPECT_EQ(l.wait(), 130) << l.out() << l.err();
-  EXPECT_FALSE(pid_alive(beta));
+  EXPECT_FALSE(pidAlive(beta));
   EXPECT_TRUE(contains(l.out(), "stopping: received SIGTERM")) << l.out();
 }
 
@@ -443,11 +443,11 @@ TEST(Launcher, StubbornProcessIsKilledAfterTimeoutAndItsGroupWithIt) {
   EXPECT_TRUE(contains(out, "stubborn killed (signal SIGKILL)")) << out;
   EXPECT_TRUE(contains(out, "bad_stopper stopped with exit code 4")) << out;
   EXPECT_TRUE(contains(l.err(), "not every process stopped cleanly")) << l.err();
-  const pid_t grandchild = read_pid(run / "stubborn.grandchild.pid");
+  const pid_t grandchild = readPid(run / "stubborn.grandchild.pid");
   ASSERT_GT(grandchild, 0);
-  EXPECT_FALSE(pid_alive(grandchild));
-  for (const pid_t p : recorded_pids(run)) EXPECT_FALSE(pid_alive(p)) << p;
-  EXPECT_TRUE(contains(read_file(run / "launch.json"), "\"killed_after_timeout\": true"));
+  EXPECT_FALSE(pidAlive(grandchild));
+  for (const pid_t p : recordedPids(run)) EXPECT_FALSE(pidAlive(p)) << p;
+  EXPECT_TRUE(contains(readFile(run / "launch.json"), "\"killed_after_timeout\": true"));
 }
 
 TEST(Launcher, SecondSignalWhileStoppingKillsAtOnce) {
@@ -456,11 +456,11 @@ TEST(Launcher, SecondSignalWhileStoppingKillsAtOnce) {
   Launcher l({"--profile", (kProfiles / "escalate.yaml").string(), "--bin-dir", kFake.parent_path().string(),
               "--run-dir", run.string()});
   // Both have installed their signal handlers once they have printed their first line.
-  ASSERT_TRUE(wait_for_text(run / "logs" / "main.log", "main start 1"));
-  ASSERT_TRUE(wait_for_text(run / "logs" / "stubborn.log", "stubborn start 1"));
+  ASSERT_TRUE(waitForText(run / "logs" / "main.log", "main start 1"));
+  ASSERT_TRUE(waitForText(run / "logs" / "stubborn.log", "stubborn start 1"));
   ASSERT_EQ(::kill(l.pid(), SIGINT), 0);
   // main stops at once; stubborn ignores SIGINT and has a 20 s stop timeout.
-  ASSERT_TRUE(wait_for_text(run / "logs" / "toro_launch.log", "stopping stubborn"));
+  ASSERT_TRUE(waitForText(run / "logs" / "toro_launch.log", "stopping stubborn"));
   ASSERT_EQ(::kill(l.pid(), SIGINT), 0);
   EXPECT_EQ(l.wait(), 130) << l.out() << l.err();
   EXPECT_TRUE(contains(l.out(), "again while stopping: killing every remaining process now")) << l.out();
@@ -532,7 +532,7 @@ TEST(Launcher, ToroProfileRunsEndToEndWithStandInServices) {
   EXPECT_TRUE(contains(l.out(), "[sim_bridge] sim_bridge done after 20 ticks")) << l.out();
   for (const char* n : {"state_estimator", "dcm_planner", "cam_optimizer", "wbc"}) {
     EXPECT_TRUE(
-        contains(read_file(run / "logs" / (std::string(n) + ".log")), std::string(n) + " stopping on SIGINT"))
+        contains(readFile(run / "logs" / (std::string(n) + ".log")), std::string(n) + " stopping on SIGINT"))
         << n;
   }
 }
@@ -541,29 +541,29 @@ TEST(Launcher, BadInputExits2BeforeStartingAnything) {
   TempDir tmp;
   const fs::path run = tmp.path() / "run";
   {
-    Launcher l(system_args(run, {"--bridge", "cam"}));
+    Launcher l(systemArgs(run, {"--bridge", "cam"}));
     EXPECT_EQ(l.wait(), 2);
     EXPECT_TRUE(contains(l.err(), "--bridge cam: value 'cam' of variable 'bridge' is not one of: sim, can"))
         << l.err();
   }
   {
-    Launcher l(system_args(run, {"--ticks", "many"}));
+    Launcher l(systemArgs(run, {"--ticks", "many"}));
     EXPECT_EQ(l.wait(), 2);
     EXPECT_TRUE(contains(l.err(), "--ticks many: value 'many' of variable 'ticks' is not an integer"))
         << l.err();
   }
   {
-    Launcher l(system_args(run, {"--set", "nokey"}));
+    Launcher l(systemArgs(run, {"--set", "nokey"}));
     EXPECT_EQ(l.wait(), 2);
     EXPECT_TRUE(contains(l.err(), "--set nokey: expected key=value")) << l.err();
   }
   {
-    Launcher l(system_args(run, {"--restart", "gamma"}));
+    Launcher l(systemArgs(run, {"--restart", "gamma"}));
     EXPECT_EQ(l.wait(), 2);
     EXPECT_TRUE(contains(l.err(), "has no process 'gamma'")) << l.err();
   }
   {
-    Launcher l(system_args(run, {"--no-such-flag"}));
+    Launcher l(systemArgs(run, {"--no-such-flag"}));
     EXPECT_EQ(l.wait(), 2);
   }
   {
@@ -587,7 +587,7 @@ TEST(Launcher, BadInputExits2BeforeStartingAnything) {
     EXPECT_TRUE(contains(l.err(), "process 'alpha': executable")) << l.err();
   }
   {
-    Launcher l(system_args(run), std::nullopt, {"TORO_DOMAIN_ID=nine"});
+    Launcher l(systemArgs(run), std::nullopt, {"TORO_DOMAIN_ID=nine"});
     EXPECT_EQ(l.wait(), 2);
     EXPECT_TRUE(contains(l.err(), "environment variable TORO_DOMAIN_ID")) << l.err();
   }
@@ -597,40 +597,40 @@ TEST(Launcher, BadInputExits2BeforeStartingAnything) {
 TEST(LauncherScheduling, ProfileSchedulingIsAppliedAndRecordedInLaunchJson) {
   if (geteuid() != 0)
     GTEST_SKIP() << "needs root to give a process SCHED_FIFO (this test runs as uid " << geteuid() << ")";
-  if (!fifo_permitted())
+  if (!fifoPermitted())
     GTEST_SKIP()
         << "running as root but the kernel refuses SCHED_FIFO here (container without CAP_SYS_NICE?)";
   TempDir tmp;
   const fs::path run = tmp.path() / "run";
-  Launcher l(sched_args(run, {"--set", "realtime_scheduling=on", "--ticks", "400"}));
-  ASSERT_TRUE(wait_for_text(run / "logs" / "rt.log", "rt start 1")) << l.out();
-  ASSERT_TRUE(wait_for_text(run / "logs" / "plain.log", "plain start 1")) << l.out();
-  const pid_t rt = read_pid(run / "pids" / "rt.pid");
-  const pid_t plain = read_pid(run / "pids" / "plain.pid");
+  Launcher l(schedArgs(run, {"--set", "realtime_scheduling=on", "--ticks", "400"}));
+  ASSERT_TRUE(waitForText(run / "logs" / "rt.log", "rt start 1")) << l.out();
+  ASSERT_TRUE(waitForText(run / "logs" / "plain.log", "plain start 1")) << l.out();
+  const pid_t rt = readPid(run / "pids" / "rt.pid");
+  const pid_t plain = readPid(run / "pids" / "plain.pid");
   ASSERT_GT(rt, 0);
   ASSERT_GT(plain, 0);
   // What the kernel says about the running processes: what the profile asked for.
   EXPECT_EQ(sched_getscheduler(rt), SCHED_FIFO);
-  EXPECT_EQ(proc_sched_policy(rt), SCHED_FIFO);
+  EXPECT_EQ(procSchedPolicy(rt), SCHED_FIFO);
   sched_param param{};
   ASSERT_EQ(sched_getparam(rt, &param), 0);
   EXPECT_EQ(param.sched_priority, 10);
-  EXPECT_EQ(affinity_of(rt), std::vector<int>{0});
+  EXPECT_EQ(affinityOf(rt), std::vector<int>{0});
   // No scheduling entry: inherited from the launcher, as without realtime_scheduling.
   EXPECT_EQ(sched_getscheduler(plain), sched_getscheduler(0));
-  EXPECT_EQ(affinity_of(plain), affinity_of(0));
+  EXPECT_EQ(affinityOf(plain), affinityOf(0));
   ASSERT_EQ(l.wait(), 0) << l.out() << l.err();
 
   const std::string& out = l.out();
   EXPECT_TRUE(contains(out, "[rt] sched policy=fifo priority=10 cpus=0 TORO_MLOCKALL=1\n")) << out;
-  EXPECT_TRUE(contains(out, "[plain] sched policy=other priority=0 cpus=" + cpus_text(affinity_of(0)) +
+  EXPECT_TRUE(contains(out, "[plain] sched policy=other priority=0 cpus=" + cpusText(affinityOf(0)) +
                                 " TORO_MLOCKALL=(unset)\n"))
       << out;
   EXPECT_TRUE(
       contains(out, "[toro_launch] rt: scheduling SCHED_FIFO priority 10 on CPUs 0, mlockall (as requested)"))
       << out;
   EXPECT_FALSE(contains(out, "warning")) << out;
-  const std::string json = read_file(run / "launch.json");
+  const std::string json = readFile(run / "launch.json");
   EXPECT_TRUE(contains(json,
                        "\"scheduling_requested\": {\"policy\": \"fifo\", \"priority\": 10, \"cpus\": [0], "
                        "\"mlockall\": true}"))
@@ -641,7 +641,7 @@ TEST(LauncherScheduling, ProfileSchedulingIsAppliedAndRecordedInLaunchJson) {
       << json;
   EXPECT_TRUE(contains(json, "\"scheduling_requested\": null")) << json;  // plain
   EXPECT_TRUE(contains(json, "\"scheduling_obtained\": {\"policy\": \"other\", \"priority\": 0, \"cpus\": [" +
-                                 std::regex_replace(cpus_text(affinity_of(0)), std::regex(","), ", ") +
+                                 std::regex_replace(cpusText(affinityOf(0)), std::regex(","), ", ") +
                                  "], \"as_requested\": null}"))
       << json;
 }
@@ -649,13 +649,13 @@ TEST(LauncherScheduling, ProfileSchedulingIsAppliedAndRecordedInLaunchJson) {
 TEST(LauncherScheduling, RealtimeSchedulingOffLeavesEveryProcessAsBefore) {
   TempDir tmp;
   const fs::path run = tmp.path() / "run";
-  Launcher l(sched_args(run, {"--ticks", "20"}));
+  Launcher l(schedArgs(run, {"--ticks", "20"}));
   ASSERT_EQ(l.wait(), 0) << l.out() << l.err();
   const std::string policy = sched_getscheduler(0) == SCHED_FIFO ? "fifo" : "other";
   EXPECT_TRUE(contains(l.out(), "[rt] sched policy=" + policy)) << l.out();
-  EXPECT_TRUE(contains(l.out(), "cpus=" + cpus_text(affinity_of(0)) + " TORO_MLOCKALL=(unset)\n")) << l.out();
+  EXPECT_TRUE(contains(l.out(), "cpus=" + cpusText(affinityOf(0)) + " TORO_MLOCKALL=(unset)\n")) << l.out();
   EXPECT_FALSE(contains(l.out(), "scheduling SCHED")) << l.out();
-  const std::string json = read_file(run / "launch.json");
+  const std::string json = readFile(run / "launch.json");
   EXPECT_FALSE(contains(json, "\"scheduling_requested\": {")) << json;
   EXPECT_FALSE(contains(json, "\"as_requested\": true")) << json;
   EXPECT_FALSE(contains(json, "TORO_MLOCKALL")) << json;
@@ -670,7 +670,7 @@ TEST(LauncherScheduling, RefusedSchedulingIsAWarningAndTheRunGoesOn) {
       GTEST_SKIP() << "running as root and no /usr/bin/setpriv to drop privileges";
     prefix = {"/usr/bin/setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", "--"};
     ASSERT_EQ(::chmod(tmp.path().c_str(), 0777), 0);
-  } else if (fifo_permitted()) {
+  } else if (fifoPermitted()) {
     GTEST_SKIP() << "this user may use SCHED_FIFO (RLIMIT_RTPRIO or CAP_SYS_NICE): no refusal to provoke";
   }
   rlimit saved{};
@@ -679,7 +679,7 @@ TEST(LauncherScheduling, RefusedSchedulingIsAWarningAndTheRunGoesOn) {
   none.rlim_cur = 0;
   ASSERT_EQ(setrlimit(RLIMIT_RTPRIO, &none), 0);
   const fs::path run = tmp.path() / "run";
-  Launcher l(sched_args(run, {"--set", "realtime_scheduling=on", "--ticks", "20"}), std::nullopt, {}, prefix);
+  Launcher l(schedArgs(run, {"--set", "realtime_scheduling=on", "--ticks", "20"}), std::nullopt, {}, prefix);
   setrlimit(RLIMIT_RTPRIO, &saved);
   ASSERT_EQ(l.wait(), 0) << l.out() << l.err();
   const std::string& out = l.out();
@@ -696,9 +696,9 @@ TEST(LauncherScheduling, RefusedSchedulingIsAWarningAndTheRunGoesOn) {
                        "going on"))
       << out;
   EXPECT_TRUE(
-      contains(read_file(run / "logs" / "rt.log"), "[toro_launch] warning: rt: cannot set SCHED_FIFO"));
+      contains(readFile(run / "logs" / "rt.log"), "[toro_launch] warning: rt: cannot set SCHED_FIFO"));
   EXPECT_TRUE(contains(out, "[rt] rt done after 20 ticks")) << out;
-  const std::string json = read_file(run / "launch.json");
+  const std::string json = readFile(run / "launch.json");
   EXPECT_TRUE(contains(json, "\"scheduling_requested\": {\"policy\": \"fifo\", \"priority\": 10")) << json;
   EXPECT_TRUE(contains(json,
                        "\"scheduling_obtained\": {\"policy\": \"other\", \"priority\": 0, \"cpus\": [0], "

@@ -37,7 +37,7 @@ class TempDir {
   fs::path path_;
 };
 
-LaunchOptions options_with(std::vector<std::pair<std::string, std::string>> sets = {}) {
+LaunchOptions optionsWith(std::vector<std::pair<std::string, std::string>> sets = {}) {
   LaunchOptions o;
   for (auto& [k, v] : sets) o.assignments.push_back({k, v, "--set " + k + "=" + v});
   o.bin_dir = "/opt/toro/bin";
@@ -57,24 +57,24 @@ const ResolvedProcess& process(const ResolvedLaunch& r, const std::string& name)
   throw std::runtime_error("no process " + name);
 }
 
-std::string env_of(const std::vector<std::pair<std::string, std::string>>& env, const std::string& key) {
+std::string envOf(const std::vector<std::pair<std::string, std::string>>& env, const std::string& key) {
   for (const auto& [k, v] : env)
     if (k == key) return v;
   return "(unset)";
 }
 
 // The error message of loading `yaml`, or "" when it loads.
-std::string load_error(const TempDir& dir, const std::string& yaml) {
+std::string loadError(const TempDir& dir, const std::string& yaml) {
   const fs::path file = dir.write("bad.yaml", yaml);
   try {
-    load_profile(file);
+    loadProfile(file);
   } catch (const ProfileError& e) {
     return e.what();
   }
   return "";
 }
 
-const char* kMinimal = R"(version: 1
+const char* k_minimal = R"(version: 1
 variables:
   domain: {default: 0, type: int}
 processes:
@@ -85,8 +85,8 @@ processes:
 }  // namespace
 
 TEST(Profile, ToroProfileSimSelectsSimBridgeAsMainAndServicesFirst) {
-  const Profile p = load_profile(kToroProfile);
-  const ResolvedLaunch r = resolve_launch(p, options_with(), {});
+  const Profile p = loadProfile(kToroProfile);
+  const ResolvedLaunch r = resolveLaunch(p, optionsWith(), {});
   EXPECT_EQ(names(r), (std::vector<std::string>{"state_estimator", "dcm_planner", "cam_optimizer", "wbc",
                                                 "sim_bridge"}));
   const auto& bridge = process(r, "sim_bridge");
@@ -130,23 +130,23 @@ TEST(Profile, ToroProfileSimSelectsSimBridgeAsMainAndServicesFirst) {
   EXPECT_EQ(r.skipped[0].name, "drive_emulator");
   EXPECT_EQ(r.skipped[1].name, "pd_hold");
   EXPECT_EQ(r.skipped[2].name, "hw_bridge");
-  EXPECT_EQ(env_of(r.env, "TORO_DOMAIN_ID"), "0");
-  EXPECT_EQ(env_of(r.env, "TORO_RUN_DIR"), run_dir);
-  EXPECT_EQ(env_of(r.env, "FASTRTPS_DEFAULT_PROFILES_FILE"),
+  EXPECT_EQ(envOf(r.env, "TORO_DOMAIN_ID"), "0");
+  EXPECT_EQ(envOf(r.env, "TORO_RUN_DIR"), run_dir);
+  EXPECT_EQ(envOf(r.env, "FASTRTPS_DEFAULT_PROFILES_FILE"),
             (kToroProfile.parent_path() / "../qos/toro_qos.xml").lexically_normal().string());
 }
 
 TEST(Profile, ToroProfilePassesTheCampaignKnobsToSimBridgeAndThePlannerConfigToDcmPlanner) {
-  const Profile p = load_profile(kToroProfile);
+  const Profile p = loadProfile(kToroProfile);
   const ResolvedLaunch r =
-      resolve_launch(p,
-                     options_with({{"planner_config", "/tmp/run/dcm_planner_fixed_time.yaml"},
-                                   {"start_com_dx", "-0.03"},
-                                   {"mass_scale", "1.1"},
-                                   {"com_offset", "0.01,0,-0.02"},
-                                   {"friction", "0.5"},
-                                   {"sensor_noise", "2"}}),
-                     {});
+      resolveLaunch(p,
+                    optionsWith({{"planner_config", "/tmp/run/dcm_planner_fixed_time.yaml"},
+                                 {"start_com_dx", "-0.03"},
+                                 {"mass_scale", "1.1"},
+                                 {"com_offset", "0.01,0,-0.02"},
+                                 {"friction", "0.5"},
+                                 {"sensor_noise", "2"}}),
+                    {});
   const auto& planner = process(r, "dcm_planner").argv;
   const auto config = std::find(planner.begin(), planner.end(), "--config");
   ASSERT_NE(config, planner.end());
@@ -162,9 +162,9 @@ TEST(Profile, ToroProfilePassesTheCampaignKnobsToSimBridgeAndThePlannerConfigToD
 }
 
 TEST(Profile, ToroProfileCanSelectsDriveEmulatorFirstAndHwBridgeLast) {
-  const Profile p = load_profile(kToroProfile);
+  const Profile p = loadProfile(kToroProfile);
   const ResolvedLaunch r =
-      resolve_launch(p, options_with({{"bridge", "can"}, {"mode", "realtime"}, {"ticks", "500"}}), {});
+      resolveLaunch(p, optionsWith({{"bridge", "can"}, {"mode", "realtime"}, {"ticks", "500"}}), {});
   EXPECT_EQ(names(r), (std::vector<std::string>{"drive_emulator", "state_estimator", "dcm_planner",
                                                 "cam_optimizer", "wbc", "hw_bridge"}));
   const auto& bridge = process(r, "hw_bridge");
@@ -179,22 +179,22 @@ TEST(Profile, ToroProfileCanSelectsDriveEmulatorFirstAndHwBridgeLast) {
   EXPECT_EQ(bridge.argv.back(), "realtime_max_lag=3");
   EXPECT_EQ(bridge.argv[4], "realtime");
   // One bus plan for both ends of the buses.
-  const ResolvedLaunch custom = resolve_launch(
-      p, options_with({{"bridge", "can"}, {"mode", "realtime"}, {"bus_file", "/x/buses.yaml"}}), {});
+  const ResolvedLaunch custom = resolveLaunch(
+      p, optionsWith({{"bridge", "can"}, {"mode", "realtime"}, {"bus_file", "/x/buses.yaml"}}), {});
   EXPECT_EQ(after(process(custom, "hw_bridge").argv, "--config"), "/x/buses.yaml");
   EXPECT_EQ(after(process(custom, "drive_emulator").argv, "--config"), "/x/buses.yaml");
   EXPECT_EQ(process(r, "wbc").role, Role::kService);
 }
 
 TEST(Profile, DomainComesFromCommandLineThenEnvironmentThenDefault) {
-  const Profile p = load_profile(kToroProfile);
-  EXPECT_EQ(env_of(resolve_launch(p, options_with(), {{"TORO_DOMAIN_ID", "7"}}).env, "TORO_DOMAIN_ID"), "7");
-  EXPECT_EQ(env_of(resolve_launch(p, options_with({{"domain", "9"}}), {{"TORO_DOMAIN_ID", "7"}}).env,
-                   "TORO_DOMAIN_ID"),
+  const Profile p = loadProfile(kToroProfile);
+  EXPECT_EQ(envOf(resolveLaunch(p, optionsWith(), {{"TORO_DOMAIN_ID", "7"}}).env, "TORO_DOMAIN_ID"), "7");
+  EXPECT_EQ(envOf(resolveLaunch(p, optionsWith({{"domain", "9"}}), {{"TORO_DOMAIN_ID", "7"}}).env,
+                  "TORO_DOMAIN_ID"),
             "9");
-  EXPECT_EQ(process(resolve_launch(p, options_with(), {{"TORO_DOMAIN_ID", "12"}}), "wbc").argv[2], "12");
+  EXPECT_EQ(process(resolveLaunch(p, optionsWith(), {{"TORO_DOMAIN_ID", "12"}}), "wbc").argv[2], "12");
   try {
-    resolve_launch(p, options_with(), {{"TORO_DOMAIN_ID", "abc"}});
+    resolveLaunch(p, optionsWith(), {{"TORO_DOMAIN_ID", "abc"}});
     FAIL() << "bad environment value accepted";
   } catch (const ProfileError& e) {
     EXPECT_NE(std::string(e.what()).find("environment variable TORO_DOMAIN_ID"), std::string::npos)
@@ -204,11 +204,11 @@ TEST(Profile, DomainComesFromCommandLineThenEnvironmentThenDefault) {
 }
 
 TEST(Profile, QosFileDefaultsNextToProfilesAndFollowsEnvironment) {
-  const Profile p = load_profile(kToroProfile);
+  const Profile p = loadProfile(kToroProfile);
   const ResolvedLaunch from_env =
-      resolve_launch(p, options_with(), {{"FASTRTPS_DEFAULT_PROFILES_FILE", "/etc/toro/qos/robot.xml"}});
-  EXPECT_EQ(env_of(from_env.env, "FASTRTPS_DEFAULT_PROFILES_FILE"), "/etc/toro/qos/robot.xml");
-  const ResolvedLaunch from_set = resolve_launch(p, options_with({{"qos_file", "/srv/q.xml"}}), {});
+      resolveLaunch(p, optionsWith(), {{"FASTRTPS_DEFAULT_PROFILES_FILE", "/etc/toro/qos/robot.xml"}});
+  EXPECT_EQ(envOf(from_env.env, "FASTRTPS_DEFAULT_PROFILES_FILE"), "/etc/toro/qos/robot.xml");
+  const ResolvedLaunch from_set = resolveLaunch(p, optionsWith({{"qos_file", "/srv/q.xml"}}), {});
   EXPECT_EQ(from_set.qos_profiles_file, fs::path("/srv/q.xml"));
 }
 
@@ -223,9 +223,8 @@ TEST(Profile, SubstitutesVariablesSlugsAndDollarEscapes) {
 }
 
 TEST(Profile, DefaultRunDirUsesSluggedScenario) {
-  const Profile p = load_profile(kToroProfile);
-  const ResolvedLaunch r =
-      resolve_launch(p, options_with({{"scenario", "/tmp/scen/push recovery.yaml"}}), {});
+  const Profile p = loadProfile(kToroProfile);
+  const ResolvedLaunch r = resolveLaunch(p, optionsWith({{"scenario", "/tmp/scen/push recovery.yaml"}}), {});
   EXPECT_EQ(r.run_dir, fs::absolute("runs/20260101T000000Z_sim_push_recovery_lockstep").lexically_normal());
   EXPECT_TRUE(r.run_dir_is_default);
   // The scenario itself is passed through untouched.
@@ -233,11 +232,11 @@ TEST(Profile, DefaultRunDirUsesSluggedScenario) {
 }
 
 TEST(Profile, ExplicitRunDirAndForcedRestart) {
-  const Profile p = load_profile(kToroProfile);
-  LaunchOptions o = options_with();
+  const Profile p = loadProfile(kToroProfile);
+  LaunchOptions o = optionsWith();
   o.run_dir = "/tmp/somewhere/run1";
   o.force_restart = {"wbc"};
-  const ResolvedLaunch r = resolve_launch(p, o, {});
+  const ResolvedLaunch r = resolveLaunch(p, o, {});
   EXPECT_EQ(r.run_dir, fs::path("/tmp/somewhere/run1"));
   EXPECT_FALSE(r.run_dir_is_default);
   EXPECT_EQ(process(r, "wbc").restart, RestartPolicy::kOnFailure);
@@ -267,7 +266,7 @@ processes:
     restart_delay_ms: 7
     env: {X: "d${domain}"}
 )");
-  const ResolvedLaunch r = resolve_launch(load_profile(f), options_with(), {});
+  const ResolvedLaunch r = resolveLaunch(loadProfile(f), optionsWith(), {});
   EXPECT_EQ(process(r, "bare").exe, fs::path("/opt/toro/bin/tool"));
   EXPECT_FALSE(process(r, "bare").exe_found);
   EXPECT_EQ(process(r, "relative").exe, (dir.path() / "../bin/tool2").lexically_normal());
@@ -280,8 +279,8 @@ processes:
   EXPECT_EQ(process(r, "absolute").start_delay_ms, 10);
   EXPECT_EQ(process(r, "absolute").max_restarts, 5);
   EXPECT_EQ(process(r, "absolute").restart_delay_ms, 7);
-  EXPECT_EQ(env_of(process(r, "absolute").env, "X"), "d3");
-  EXPECT_EQ(env_of(r.env, "TORO_DOMAIN_ID"), "3");
+  EXPECT_EQ(envOf(process(r, "absolute").env, "X"), "d3");
+  EXPECT_EQ(envOf(r.env, "TORO_DOMAIN_ID"), "3");
 }
 
 struct BadProfileCase {
@@ -294,7 +293,7 @@ class ProfileValidation : public ::testing::TestWithParam<BadProfileCase> {};
 
 TEST_P(ProfileValidation, RejectsWithFileKeyAndProblem) {
   TempDir dir;
-  const std::string msg = load_error(dir, GetParam().yaml);
+  const std::string msg = loadError(dir, GetParam().yaml);
   ASSERT_FALSE(msg.empty()) << GetParam().label << ": profile was accepted";
   EXPECT_EQ(msg.rfind((dir.path() / "bad.yaml").string(), 0), 0u) << msg;
   for (const auto& e : GetParam().expected)
@@ -514,7 +513,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(Profile, MissingFileIsNamed) {
   try {
-    load_profile("/nonexistent/dir/profile.yaml");
+    loadProfile("/nonexistent/dir/profile.yaml");
     FAIL() << "missing file accepted";
   } catch (const ProfileError& e) {
     EXPECT_EQ(std::string(e.what()), "/nonexistent/dir/profile.yaml: cannot read profile file");
@@ -522,29 +521,29 @@ TEST(Profile, MissingFileIsNamed) {
 }
 
 TEST(Profile, ResolveRejectsBadCommandLineValues) {
-  const Profile p = load_profile(kToroProfile);
+  const Profile p = loadProfile(kToroProfile);
   auto error_of = [&](const LaunchOptions& o) -> std::string {
     try {
-      resolve_launch(p, o, {});
+      resolveLaunch(p, o, {});
     } catch (const ProfileError& e) {
       return e.what();
     }
     return "";
   };
-  std::string m = error_of(options_with({{"brigde", "sim"}}));
+  std::string m = error_of(optionsWith({{"brigde", "sim"}}));
   EXPECT_NE(m.find("--set brigde=sim: profile"), std::string::npos) << m;
   EXPECT_NE(m.find("declares no variable 'brigde'"), std::string::npos) << m;
-  m = error_of(options_with({{"bridge", "cam"}}));
+  m = error_of(optionsWith({{"bridge", "cam"}}));
   EXPECT_NE(m.find("--set bridge=cam: value 'cam' of variable 'bridge' is not one of: sim, can"),
             std::string::npos)
       << m;
-  m = error_of(options_with({{"ticks", "-1"}}));
+  m = error_of(optionsWith({{"ticks", "-1"}}));
   EXPECT_NE(m.find("out of range [0, inf]"), std::string::npos) << m;
-  m = error_of(options_with({{"domain", "233"}}));
+  m = error_of(optionsWith({{"domain", "233"}}));
   EXPECT_NE(m.find("233 of variable 'domain' is out of range [0, 232]"), std::string::npos) << m;
-  m = error_of(options_with({{"mode", "lockstep"}, {"mode", "realtime"}}));
+  m = error_of(optionsWith({{"mode", "lockstep"}, {"mode", "realtime"}}));
   EXPECT_NE(m.find("given twice"), std::string::npos) << m;
-  LaunchOptions o = options_with();
+  LaunchOptions o = optionsWith();
   o.force_restart = {"wbcc"};
   m = error_of(o);
   EXPECT_NE(m.find("--restart wbcc: profile"), std::string::npos) << m;
@@ -561,14 +560,14 @@ processes:
   - {name: m1, exe: a, role: main, when: b == x}
   - {name: m2, exe: a, role: main}
 )");
-  const Profile p = load_profile(f);
+  const Profile p = loadProfile(f);
   try {
-    resolve_launch(p, options_with(), {});
+    resolveLaunch(p, optionsWith(), {});
     FAIL() << "two main processes accepted";
   } catch (const ProfileError& e) {
     EXPECT_NE(std::string(e.what()).find("both 'm1' and 'm2' are role: main"), std::string::npos) << e.what();
   }
-  const ResolvedLaunch r = resolve_launch(p, options_with({{"b", "y"}}), {});
+  const ResolvedLaunch r = resolveLaunch(p, optionsWith({{"b", "y"}}), {});
   EXPECT_EQ(names(r), std::vector<std::string>{"m2"});
   ASSERT_EQ(r.skipped.size(), 1u);
   EXPECT_EQ(r.skipped[0].reason, "when: b == x is false");
@@ -576,23 +575,23 @@ processes:
 
 TEST(Profile, ResolveRequiresDomainVariable) {
   TempDir dir;
-  const Profile p = load_profile(dir.write("nodomain.yaml", "version: 1\nprocesses: [{name: a, exe: a}]\n"));
-  EXPECT_THROW(resolve_launch(p, options_with(), {}), ProfileError);
-  const Profile ok = load_profile(dir.write("ok.yaml", kMinimal));
-  EXPECT_EQ(names(resolve_launch(ok, options_with(), {})), std::vector<std::string>{"a"});
+  const Profile p = loadProfile(dir.write("nodomain.yaml", "version: 1\nprocesses: [{name: a, exe: a}]\n"));
+  EXPECT_THROW(resolveLaunch(p, optionsWith(), {}), ProfileError);
+  const Profile ok = loadProfile(dir.write("ok.yaml", k_minimal));
+  EXPECT_EQ(names(resolveLaunch(ok, optionsWith(), {})), std::vector<std::string>{"a"});
 }
 
 TEST(Profile, ToroProfileSchedulingIsOffByDefaultAndPutsTheChainAtOneFifoPriority) {
-  const Profile p = load_profile(kToroProfile);
-  const ResolvedLaunch off = resolve_launch(p, options_with(), {});
+  const Profile p = loadProfile(kToroProfile);
+  const ResolvedLaunch off = resolveLaunch(p, optionsWith(), {});
   for (const auto& proc : off.processes) {
     EXPECT_FALSE(proc.scheduling) << proc.name;
-    EXPECT_EQ(env_of(proc.env, "TORO_MLOCKALL"), "(unset)") << proc.name;
+    EXPECT_EQ(envOf(proc.env, "TORO_MLOCKALL"), "(unset)") << proc.name;
   }
   for (const char* bridge : {"sim", "can"}) {
-    LaunchOptions o = options_with({{"realtime_scheduling", "on"}, {"bridge", bridge}});
+    LaunchOptions o = optionsWith({{"realtime_scheduling", "on"}, {"bridge", bridge}});
     o.cpu_count = 2;  // the profile must work on the 2-core test machines: it pins nothing
-    const ResolvedLaunch on = resolve_launch(p, o, {});
+    const ResolvedLaunch on = resolveLaunch(p, o, {});
     const std::string main = std::string(bridge) == "sim" ? "sim_bridge" : "hw_bridge";
     ASSERT_TRUE(process(on, main).scheduling) << main;
     const int top = process(on, main).scheduling->priority;
@@ -601,14 +600,14 @@ TEST(Profile, ToroProfileSchedulingIsOffByDefaultAndPutsTheChainAtOneFifoPriorit
       EXPECT_EQ(proc.scheduling->policy, SchedPolicy::kFifo) << proc.name;
       EXPECT_TRUE(proc.scheduling->cpus.empty()) << proc.name;
       EXPECT_TRUE(proc.scheduling->mlockall) << proc.name;
-      EXPECT_EQ(env_of(proc.env, "TORO_MLOCKALL"), "1") << proc.name;
+      EXPECT_EQ(envOf(proc.env, "TORO_MLOCKALL"), "1") << proc.name;
       // One priority for the whole tick chain (measured best on 2 cores, see toro.yaml), below 99.
       EXPECT_EQ(proc.scheduling->priority, top) << proc.name;
       EXPECT_LT(proc.scheduling->priority, 99) << proc.name;
     }
   }
   try {
-    resolve_launch(p, options_with({{"realtime_scheduling", "yes"}}), {});
+    resolveLaunch(p, optionsWith({{"realtime_scheduling", "yes"}}), {});
     FAIL() << "realtime_scheduling=yes accepted";
   } catch (const ProfileError& e) {
     EXPECT_NE(std::string(e.what()).find("'realtime_scheduling' is not one of: on, off"), std::string::npos)
@@ -619,31 +618,30 @@ TEST(Profile, ToroProfileSchedulingIsOffByDefaultAndPutsTheChainAtOneFifoPriorit
 // security=on gives every process its own identity folder and names the credentials script; off (the
 // default) leaves the environment exactly as before.
 TEST(Profile, ToroProfileSecurityGivesEachProcessItsIdentityFolderOnlyWhenOn) {
-  const Profile p = load_profile(kToroProfile);
-  const ResolvedLaunch off = resolve_launch(p, options_with(), {});
+  const Profile p = loadProfile(kToroProfile);
+  const ResolvedLaunch off = resolveLaunch(p, optionsWith(), {});
   EXPECT_TRUE(off.security_dir.empty());
   for (const auto& proc : off.processes)
-    EXPECT_EQ(env_of(proc.env, "TORO_DDS_SECURITY_DIR"), "(unset)") << proc.name;
+    EXPECT_EQ(envOf(proc.env, "TORO_DDS_SECURITY_DIR"), "(unset)") << proc.name;
   for (const char* bridge : {"sim", "can"}) {
-    const ResolvedLaunch on = resolve_launch(
-        p, options_with({{"security", "on"}, {"security_dir", "/etc/toro/security"}, {"bridge", bridge}}),
-        {});
+    const ResolvedLaunch on = resolveLaunch(
+        p, optionsWith({{"security", "on"}, {"security_dir", "/etc/toro/security"}, {"bridge", bridge}}), {});
     EXPECT_EQ(on.security_dir, fs::path("/etc/toro/security"));
     EXPECT_EQ(on.security_setup,
               (kToroProfile.parent_path() / "../security/make_security.sh").lexically_normal());
     for (const auto& proc : on.processes) {
-      EXPECT_EQ(env_of(proc.env, "TORO_DDS_SECURITY_DIR"), "/etc/toro/security/" + proc.name) << proc.name;
+      EXPECT_EQ(envOf(proc.env, "TORO_DDS_SECURITY_DIR"), "/etc/toro/security/" + proc.name) << proc.name;
     }
   }
   // The folder may come from the environment (systemd's toro.env), relative to the current directory.
   const ResolvedLaunch env =
-      resolve_launch(p, options_with(), {{"TORO_SECURITY", "on"}, {"TORO_SECURITY_DIR", "creds"}});
+      resolveLaunch(p, optionsWith(), {{"TORO_SECURITY", "on"}, {"TORO_SECURITY_DIR", "creds"}});
   EXPECT_EQ(env.security_dir, (fs::current_path() / "creds").lexically_normal());
   const ResolvedLaunch no_setup =
-      resolve_launch(p, options_with({{"security", "on"}, {"security_setup", ""}}), {});
+      resolveLaunch(p, optionsWith({{"security", "on"}, {"security_setup", ""}}), {});
   EXPECT_TRUE(no_setup.security_setup.empty());
   try {
-    resolve_launch(p, options_with({{"security", "yes"}}), {});
+    resolveLaunch(p, optionsWith({{"security", "yes"}}), {});
     FAIL() << "security=yes accepted";
   } catch (const ProfileError& e) {
     EXPECT_NE(std::string(e.what()).find("'security' is not one of: on, off"), std::string::npos) << e.what();
@@ -670,25 +668,25 @@ processes:
   - name: plain
     exe: a
 )");
-  const Profile p = load_profile(f);
-  ASSERT_TRUE(p.find_process("fast")->scheduling);
-  const SchedulingSpec& fast = *p.find_process("fast")->scheduling;
+  const Profile p = loadProfile(f);
+  ASSERT_TRUE(p.findProcess("fast")->scheduling);
+  const SchedulingSpec& fast = *p.findProcess("fast")->scheduling;
   EXPECT_EQ(fast.policy, SchedPolicy::kFifo);
   EXPECT_EQ(fast.priority, 40);
   EXPECT_EQ(fast.cpus, (std::vector<int>{1, 0}));
   EXPECT_TRUE(fast.mlockall);
-  EXPECT_FALSE(p.find_process("plain")->scheduling);
+  EXPECT_FALSE(p.findProcess("plain")->scheduling);
 
-  const ResolvedLaunch off = resolve_launch(p, options_with(), {});
+  const ResolvedLaunch off = resolveLaunch(p, optionsWith(), {});
   for (const auto& proc : off.processes) EXPECT_FALSE(proc.scheduling) << proc.name;
-  EXPECT_EQ(env_of(process(off, "fast").env, "TORO_MLOCKALL"), "(unset)");
+  EXPECT_EQ(envOf(process(off, "fast").env, "TORO_MLOCKALL"), "(unset)");
 
-  LaunchOptions o = options_with({{"realtime_scheduling", "on"}});
+  LaunchOptions o = optionsWith({{"realtime_scheduling", "on"}});
   o.cpu_count = 2;
-  const ResolvedLaunch on = resolve_launch(p, o, {});
+  const ResolvedLaunch on = resolveLaunch(p, o, {});
   ASSERT_TRUE(process(on, "fast").scheduling);
   EXPECT_EQ(process(on, "fast").scheduling->priority, 40);
-  EXPECT_EQ(env_of(process(on, "fast").env, "TORO_MLOCKALL"), "1");
+  EXPECT_EQ(envOf(process(on, "fast").env, "TORO_MLOCKALL"), "1");
   ASSERT_TRUE(process(on, "pinned").scheduling);
   EXPECT_EQ(process(on, "pinned").scheduling->policy, SchedPolicy::kOther);
   EXPECT_EQ(process(on, "pinned").scheduling->priority, 0);
@@ -700,7 +698,7 @@ processes:
   // only when the entries are used.
   o.cpu_count = 1;
   try {
-    resolve_launch(p, o, {});
+    resolveLaunch(p, o, {});
     FAIL() << "CPU 1 accepted on a 1-CPU machine";
   } catch (const ProfileError& e) {
     EXPECT_EQ(std::string(e.what()),
@@ -708,7 +706,7 @@ processes:
                   ":8:53: processes[0] (fast).scheduling.cpus[0]: process 'fast' asks for CPU 1, "
                   "which this machine does not have (it has 1 CPU: 0..0)");
   }
-  LaunchOptions off_one_cpu = options_with();
+  LaunchOptions off_one_cpu = optionsWith();
   off_one_cpu.cpu_count = 1;
-  EXPECT_NO_THROW(resolve_launch(p, off_one_cpu, {}));
+  EXPECT_NO_THROW(resolveLaunch(p, off_one_cpu, {}));
 }

@@ -7,10 +7,10 @@
 
 namespace toro::can {
 
-bool CanBus::admitRx(RxFrame& rx, const std::vector<can_filter>& filters, can_err_mask_t errMask) noexcept {
+bool CanBus::admitRx(RxFrame& rx, const std::vector<can_filter>& filters, can_err_mask_t err_mask) noexcept {
   if (rx.isError()) {
     // Like SocketCAN, error classes outside the mask are invisible, state tracking included.
-    if (!acceptFrame(filters, errMask, rx.frame.can_id)) {
+    if (!acceptFrame(filters, err_mask, rx.frame.can_id)) {
       ++counters_.rxFiltered;
       return false;
     }
@@ -22,7 +22,7 @@ bool CanBus::admitRx(RxFrame& rx, const std::vector<can_filter>& filters, can_er
     ++counters_.rxErrorFrames;
     return true;
   }
-  if (!acceptFrame(filters, errMask, rx.frame.can_id)) {
+  if (!acceptFrame(filters, err_mask, rx.frame.can_id)) {
     ++counters_.rxFiltered;
     return false;
   }

@@ -59,18 +59,18 @@ BusState nextBusState(BusState current, const ErrorFrameInfo& info) noexcept {
   return current;
 }
 
-void makeErrorFrame(uint32_t errorClass, const uint8_t (&data)[CAN_ERR_DLC], canfd_frame& out) noexcept {
+void makeErrorFrame(uint32_t error_class, const uint8_t (&data)[CAN_ERR_DLC], canfd_frame& out) noexcept {
   std::memset(&out, 0, sizeof(out));
-  out.can_id = CAN_ERR_FLAG | (errorClass & CAN_ERR_MASK);
+  out.can_id = CAN_ERR_FLAG | (error_class & CAN_ERR_MASK);
   out.len = CAN_ERR_DLC;
   std::memcpy(out.data, data, CAN_ERR_DLC);
 }
 
 void BusStateTracker::onErrorFrame(const ErrorFrameInfo& info) noexcept {
-  ++errorFrames_;
+  ++error_frames_;
   const BusState next = nextBusState(state_, info);
-  if (next == BusState::kBusOff && state_ != BusState::kBusOff) ++busOffCount_;
-  if (next == BusState::kRestarted && state_ != BusState::kRestarted) ++restartCount_;
+  if (next == BusState::kBusOff && state_ != BusState::kBusOff) ++bus_off_count_;
+  if (next == BusState::kRestarted && state_ != BusState::kRestarted) ++restart_count_;
   // A bus-off is only left through a restart; a stale warning frame must not hide it.
   if (state_ == BusState::kBusOff && next != BusState::kRestarted && next != BusState::kBusOff) return;
   state_ = next;

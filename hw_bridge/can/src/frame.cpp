@@ -94,8 +94,8 @@ bool filterMatches(const can_filter& filter, canid_t id) noexcept {
   return inverted ? !match : match;
 }
 
-bool acceptFrame(std::span<const can_filter> filters, can_err_mask_t errMask, canid_t id) noexcept {
-  if (id & CAN_ERR_FLAG) return (id & errMask & CAN_ERR_MASK) != 0;
+bool acceptFrame(std::span<const can_filter> filters, can_err_mask_t err_mask, canid_t id) noexcept {
+  if (id & CAN_ERR_FLAG) return (id & err_mask & CAN_ERR_MASK) != 0;
   for (const can_filter& f : filters)
     if (filterMatches(f, id)) return true;
   return false;
@@ -131,15 +131,15 @@ FrameBits frameBits(const canfd_frame& f, FrameFormat fmt) noexcept {
                    fmt == FrameFormat::kFd && (f.flags & CANFD_BRS));
 }
 
-std::chrono::nanoseconds frameDuration(const FrameBits& bits, uint32_t nominalBitrate,
-                                       uint32_t dataBitrate) noexcept {
-  if (nominalBitrate == 0) return std::chrono::nanoseconds{0};
+std::chrono::nanoseconds frameDuration(const FrameBits& bits, uint32_t nominal_bitrate,
+                                       uint32_t data_bitrate) noexcept {
+  if (nominal_bitrate == 0) return std::chrono::nanoseconds{0};
   // Rounded up to the nanosecond so that summed bus time never underestimates load.
   const uint64_t nomNs =
-      (static_cast<uint64_t>(bits.nominalBits) * 1'000'000'000ULL + nominalBitrate - 1) / nominalBitrate;
+      (static_cast<uint64_t>(bits.nominalBits) * 1'000'000'000ULL + nominal_bitrate - 1) / nominal_bitrate;
   uint64_t dataNs = 0;
   if (bits.dataBits) {
-    const uint32_t rate = dataBitrate ? dataBitrate : nominalBitrate;
+    const uint32_t rate = data_bitrate ? data_bitrate : nominal_bitrate;
     dataNs = (static_cast<uint64_t>(bits.dataBits) * 1'000'000'000ULL + rate - 1) / rate;
   }
   return std::chrono::nanoseconds{static_cast<int64_t>(nomNs + dataNs)};

@@ -2,8 +2,8 @@
 
 namespace toro::can {
 
-std::shared_ptr<MemoryBusMedium> MemoryBusMedium::create(std::size_t queueCapacity) {
-  return std::shared_ptr<MemoryBusMedium>(new MemoryBusMedium(queueCapacity));
+std::shared_ptr<MemoryBusMedium> MemoryBusMedium::create(std::size_t queue_capacity) {
+  return std::shared_ptr<MemoryBusMedium>(new MemoryBusMedium(queue_capacity));
 }
 
 std::unique_ptr<MemoryBus> MemoryBusMedium::attach(const std::string& name) {
@@ -23,9 +23,9 @@ void MemoryBusMedium::pushLocked(std::size_t slot, const RxFrame& f) {
   ++q.count;
 }
 
-void MemoryBusMedium::injectErrorFrame(uint32_t errorClass, const uint8_t (&data)[CAN_ERR_DLC]) {
+void MemoryBusMedium::injectErrorFrame(uint32_t error_class, const uint8_t (&data)[CAN_ERR_DLC]) {
   RxFrame f;
-  makeErrorFrame(errorClass, data, f.frame);
+  makeErrorFrame(error_class, data, f.frame);
   f.format = FrameFormat::kClassic;
   {
     std::lock_guard lk(mu_);
@@ -34,27 +34,27 @@ void MemoryBusMedium::injectErrorFrame(uint32_t errorClass, const uint8_t (&data
   cv_.notify_all();
 }
 
-void MemoryBusMedium::setBusOff(bool busOff) {
+void MemoryBusMedium::setBusOff(bool bus_off) {
   const uint8_t none[CAN_ERR_DLC] = {};
   {
     std::lock_guard lk(mu_);
-    if (busOff_ == busOff) return;
-    busOff_ = busOff;
+    if (bus_off_ == bus_off) return;
+    bus_off_ = bus_off;
   }
-  injectErrorFrame(busOff ? CAN_ERR_BUSOFF : CAN_ERR_RESTARTED, none);
+  injectErrorFrame(bus_off ? CAN_ERR_BUSOFF : CAN_ERR_RESTARTED, none);
 }
 
 uint64_t MemoryBusMedium::framesOnBus() const {
   std::lock_guard lk(mu_);
-  return framesOnBus_;
+  return frames_on_bus_;
 }
 
 MemoryBus::MemoryBus(std::shared_ptr<MemoryBusMedium> medium, std::size_t slot, std::string name, std::size_t)
     : CanBus(std::move(name)), medium_(std::move(medium)), slot_(slot) {}
 
-void MemoryBus::setFilters(std::vector<can_filter> filters, can_err_mask_t errMask) {
+void MemoryBus::setFilters(std::vector<can_filter> filters, can_err_mask_t err_mask) {
   filters_ = std::move(filters);
-  errMask_ = errMask;
+  err_mask_ = err_mask;
 }
 
 std::size_t MemoryBus::pending() const {
@@ -69,11 +69,11 @@ CanStatus MemoryBus::send(const canfd_frame& frame, FrameFormat fmt) noexcept {
   f.format = fmt;
   {
     std::lock_guard lk(medium_->mu_);
-    if (medium_->busOff_) {
+    if (medium_->bus_off_) {
       ++counters_.txRejected;
       return CanStatus::kBusOff;
     }
-    ++medium_->framesOnBus_;
+    ++medium_->frames_on_bus_;
     for (std::size_t i = 0; i < medium_->queues_.size(); ++i)
       if (i != slot_) medium_->pushLocked(i, f);
   }
@@ -95,7 +95,7 @@ CanStatus MemoryBus::receive(RxFrame& out, std::chrono::nanoseconds timeout) noe
     q.head = (q.head + 1) % q.ring.size();
     --q.count;
     out.stamp = std::chrono::steady_clock::now();
-    if (admitRx(out, filters_, errMask_)) return CanStatus::kOk;
+    if (admitRx(out, filters_, err_mask_)) return CanStatus::kOk;
   }
   return CanStatus::kTimeout;
 }

@@ -18,10 +18,10 @@ std::string errnoText(int e) {
 }
 }  // namespace
 
-bool SocketCanBus::kernelSupportsCan(std::string* whyNot) {
+bool SocketCanBus::kernelSupportsCan(std::string* why_not) {
   const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
   if (fd < 0) {
-    if (whyNot) *whyNot = "socket(AF_CAN, SOCK_RAW, CAN_RAW) failed: " + errnoText(errno);
+    if (why_not) *why_not = "socket(AF_CAN, SOCK_RAW, CAN_RAW) failed: " + errnoText(errno);
     return false;
   }
   ::close(fd);
@@ -29,7 +29,7 @@ bool SocketCanBus::kernelSupportsCan(std::string* whyNot) {
 }
 
 SocketCanBus::SocketCanBus(const BusConfig& cfg)
-    : CanBus(cfg.name), filters_(cfg.filters), errMask_(cfg.errorMask) {
+    : CanBus(cfg.name), filters_(cfg.filters), err_mask_(cfg.errorMask) {
   const std::string who = "SocketCAN bus '" + cfg.name + "': ";
   fd_ = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   if (fd_ < 0) {
@@ -57,7 +57,7 @@ SocketCanBus::SocketCanBus(const BusConfig& cfg)
   if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, filters_.empty() ? nullptr : filters_.data(),
                    static_cast<socklen_t>(filters_.size() * sizeof(can_filter))) != 0)
     fail("setsockopt(CAN_RAW_FILTER)");
-  if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &errMask_, sizeof(errMask_)) != 0)
+  if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask_, sizeof(err_mask_)) != 0)
     fail("setsockopt(CAN_RAW_ERR_FILTER)");
   const unsigned ifindex = ::if_nametoindex(cfg.name.c_str());
   if (ifindex == 0) fail("if_nametoindex('" + cfg.name + "')");
@@ -95,7 +95,7 @@ CanStatus SocketCanBus::receive(RxFrame& out, std::chrono::nanoseconds timeout) 
     if (n == static_cast<ssize_t>(CAN_MTU) || n == static_cast<ssize_t>(CANFD_MTU)) {
       out.format = n == static_cast<ssize_t>(CANFD_MTU) ? FrameFormat::kFd : FrameFormat::kClassic;
       out.stamp = std::chrono::steady_clock::now();
-      if (admitRx(out, filters_, errMask_)) return CanStatus::kOk;
+      if (admitRx(out, filters_, err_mask_)) return CanStatus::kOk;
       continue;  // filtering happens in the kernel; this only catches error frames we decode
     }
     if (n >= 0) {

@@ -22,19 +22,19 @@ std::string errnoText(int e) {
 }
 
 // Builds the AF_UNIX address; returns its length. Abstract namespace when runDir is empty.
-socklen_t makeAddress(const std::string& busName, const std::string& runDir, sockaddr_un& addr) {
+socklen_t makeAddress(const std::string& bus_name, const std::string& run_dir, sockaddr_un& addr) {
   std::memset(&addr, 0, sizeof(addr));
   addr.sun_family = AF_UNIX;
   std::string path;
-  if (runDir.empty()) {
-    path = std::string(1, '\0') + "toro_can/" + busName;
+  if (run_dir.empty()) {
+    path = std::string(1, '\0') + "toro_can/" + bus_name;
   } else {
-    path = runDir + "/" + busName + ".canbus";
+    path = run_dir + "/" + bus_name + ".canbus";
   }
   if (path.size() >= sizeof(addr.sun_path))
-    throw std::runtime_error("user-space CAN bus '" + busName + "': socket path too long: " + runDir);
+    throw std::runtime_error("user-space CAN bus '" + bus_name + "': socket path too long: " + run_dir);
   std::memcpy(addr.sun_path, path.data(), path.size());
-  return static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + path.size() + (runDir.empty() ? 0 : 1));
+  return static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + path.size() + (run_dir.empty() ? 0 : 1));
 }
 
 // A frame waits in the sender's socket buffer until the receiver reads it (AF_UNIX charges the
@@ -55,9 +55,9 @@ timespec toTimespec(std::chrono::nanoseconds d) {
 
 }  // namespace
 
-std::string hubAddressDescription(const std::string& busName, const std::string& runDir) {
-  if (runDir.empty()) return "@toro_can/" + busName + " (abstract AF_UNIX socket)";
-  return runDir + "/" + busName + ".canbus";
+std::string hubAddressDescription(const std::string& bus_name, const std::string& run_dir) {
+  if (run_dir.empty()) return "@toro_can/" + bus_name + " (abstract AF_UNIX socket)";
+  return run_dir + "/" + bus_name + ".canbus";
 }
 
 // ------------------------------------------------------------------------------------------------ hub
@@ -68,17 +68,17 @@ UserSpaceBusHub::UserSpaceBusHub(const BusConfig& cfg)
       "user-space CAN hub '" + cfg.name + "' at " + hubAddressDescription(cfg.name, cfg.runDir);
   sockaddr_un addr;
   const socklen_t len = makeAddress(cfg.name, cfg.runDir, addr);
-  listenFd_ = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (listenFd_ < 0) throw std::runtime_error(who + ": socket failed: " + errnoText(errno));
+  listen_fd_ = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (listen_fd_ < 0) throw std::runtime_error(who + ": socket failed: " + errnoText(errno));
   if (!cfg.runDir.empty()) ::unlink(addr.sun_path);  // stale socket from a crashed hub
-  if (::bind(listenFd_, reinterpret_cast<sockaddr*>(&addr), len) != 0 || ::listen(listenFd_, 16) != 0) {
+  if (::bind(listen_fd_, reinterpret_cast<sockaddr*>(&addr), len) != 0 || ::listen(listen_fd_, 16) != 0) {
     const int e = errno;
-    ::close(listenFd_);
+    ::close(listen_fd_);
     throw std::runtime_error(who + ": bind/listen failed: " + errnoText(e) +
                              (e == EADDRINUSE ? " - another hub already serves this bus" : ""));
   }
-  if (::pipe2(wakeFd_, O_NONBLOCK | O_CLOEXEC) != 0) {
-    ::close(listenFd_);
+  if (::pipe2(wake_fd_, O_NONBLOCK | O_CLOEXEC) != 0) {
+    ::close(listen_fd_);
     throw std::runtime_error(who + ": pipe failed: " + errnoText(errno));
   }
   if (rng_ == 0) rng_ = 0x9E3779B97F4A7C15ULL;
@@ -88,9 +88,9 @@ UserSpaceBusHub::~UserSpaceBusHub() {
   stop();
   for (int c : clients_)
     if (c >= 0) ::close(c);
-  if (listenFd_ >= 0) ::close(listenFd_);
-  if (wakeFd_[0] >= 0) ::close(wakeFd_[0]);
-  if (wakeFd_[1] >= 0) ::close(wakeFd_[1]);
+  if (listen_fd_ >= 0) ::close(listen_fd_);
+  if (wake_fd_[0] >= 0) ::close(wake_fd_[0]);
+  if (wake_fd_[1] >= 0) ::close(wake_fd_[1]);
   if (!cfg_.runDir.empty()) ::unlink((cfg_.runDir + "/" + cfg_.name + ".canbus").c_str());
 }
 
@@ -102,7 +102,7 @@ void UserSpaceBusHub::start() {
 void UserSpaceBusHub::stop() {
   if (!running_.exchange(false)) return;
   const char b = 1;
-  [[maybe_unused]] ssize_t w = ::write(wakeFd_[1], &b, 1);
+  [[maybe_unused]] ssize_t w = ::write(wake_fd_[1], &b, 1);
   if (thread_.joinable()) thread_.join();
 }
 
@@ -121,51 +121,51 @@ void UserSpaceBusHub::setFaults(const FaultConfig& f) {
   rng_ = f.seed ? f.seed : 0x9E3779B97F4A7C15ULL;
 }
 
-void UserSpaceBusHub::injectErrorFrame(uint32_t errorClass, const uint8_t (&data)[CAN_ERR_DLC]) {
+void UserSpaceBusHub::injectErrorFrame(uint32_t error_class, const uint8_t (&data)[CAN_ERR_DLC]) {
   {
     std::lock_guard lk(mu_);
-    enqueueErrorLocked(errorClass, data, Clock::now());
+    enqueueErrorLocked(error_class, data, Clock::now());
   }
   const char b = 0;
-  [[maybe_unused]] ssize_t w = ::write(wakeFd_[1], &b, 1);
+  [[maybe_unused]] ssize_t w = ::write(wake_fd_[1], &b, 1);
 }
 
-void UserSpaceBusHub::setBusOff(bool busOff) {
+void UserSpaceBusHub::setBusOff(bool bus_off) {
   {
     std::lock_guard lk(mu_);
-    setBusOffLocked(busOff, Clock::now());
+    setBusOffLocked(bus_off, Clock::now());
   }
   const char b = 0;
-  [[maybe_unused]] ssize_t w = ::write(wakeFd_[1], &b, 1);
+  [[maybe_unused]] ssize_t w = ::write(wake_fd_[1], &b, 1);
 }
 
-void UserSpaceBusHub::enqueueErrorLocked(uint32_t errorClass, const uint8_t (&data)[CAN_ERR_DLC],
+void UserSpaceBusHub::enqueueErrorLocked(uint32_t error_class, const uint8_t (&data)[CAN_ERR_DLC],
                                          Clock::time_point now) {
   Pending p;
-  makeErrorFrame(errorClass, data, p.frame);
+  makeErrorFrame(error_class, data, p.frame);
   p.size = CAN_MTU;
   p.sender = -1;
   p.deliverAt = now;  // error signalling is immediate, it does not wait for the bus slot
   queue_.push_front(p);
 }
 
-void UserSpaceBusHub::setBusOffLocked(bool busOff, Clock::time_point now) {
-  if (busOff == busOff_) return;
-  busOff_ = busOff;
+void UserSpaceBusHub::setBusOffLocked(bool bus_off, Clock::time_point now) {
+  if (bus_off == bus_off_) return;
+  bus_off_ = bus_off;
   const uint8_t none[CAN_ERR_DLC] = {};
-  if (busOff) {
+  if (bus_off) {
     // Frames not yet on the wire are lost with the controller.
     queue_.clear();
     enqueueErrorLocked(CAN_ERR_BUSOFF, none, now);
   } else {
-    busFreeAt_ = now;
+    bus_free_at_ = now;
     enqueueErrorLocked(CAN_ERR_RESTARTED, none, now);
   }
 }
 
 bool UserSpaceBusHub::dropDecisionLocked() {
-  ++frameCounter_;
-  if (faults_.dropEveryNth != 0 && frameCounter_ % faults_.dropEveryNth == 0) return true;
+  ++frame_counter_;
+  if (faults_.dropEveryNth != 0 && frame_counter_ % faults_.dropEveryNth == 0) return true;
   if (faults_.dropProbability > 0.0) {
     // xorshift64*: deterministic for a given seed and frame sequence.
     rng_ ^= rng_ >> 12;
@@ -219,14 +219,14 @@ void UserSpaceBusHub::handleMessage(int slot, const uint8_t* buf, ssize_t n, Clo
     ++stats_.malformed;
     return;
   }
-  if (busOff_) {
+  if (bus_off_) {
     ++stats_.framesRefusedBusOff;
     return;
   }
   const FrameBits bits = frameBits(p.frame, fmt);
   const auto dur = frameDuration(bits, cfg_.nominalBitrate, cfg_.dataBitrate);
-  if (busFreeAt_ < now) busFreeAt_ = now;
-  busFreeAt_ += dur;
+  if (bus_free_at_ < now) bus_free_at_ = now;
+  bus_free_at_ += dur;
   ++stats_.framesOnBus;
   stats_.nominalBits += bits.nominalBits;
   stats_.dataBits += bits.dataBits;
@@ -239,15 +239,15 @@ void UserSpaceBusHub::handleMessage(int slot, const uint8_t* buf, ssize_t n, Clo
     ++stats_.queueOverflows;
     return;
   }
-  p.deliverAt = busFreeAt_ + faults_.extraDelay;
+  p.deliverAt = bus_free_at_ + faults_.extraDelay;
   queue_.push_back(p);
   if (queue_.size() > stats_.maxQueueDepth) stats_.maxQueueDepth = queue_.size();
 }
 
 void UserSpaceBusHub::deliverDueLocked(Clock::time_point now) {
   // At most one delivery per quantum, also when the hub woke for an incoming frame.
-  if (cfg_.deliveryQuantum.count() > 0 && now < lastDelivery_ + cfg_.deliveryQuantum) return;
-  if (!queue_.empty() && queue_.front().deliverAt <= now) lastDelivery_ = now;
+  if (cfg_.deliveryQuantum.count() > 0 && now < last_delivery_ + cfg_.deliveryQuantum) return;
+  if (!queue_.empty() && queue_.front().deliverAt <= now) last_delivery_ = now;
   while (!queue_.empty() && queue_.front().deliverAt <= now) {
     const Pending& p = queue_.front();
     for (std::size_t i = 0; i < clients_.size(); ++i) {
@@ -267,15 +267,15 @@ void UserSpaceBusHub::run() {
   alignas(8) uint8_t buf[CANFD_MTU + 8];
   while (running_.load()) {
     fds.clear();
-    fds.push_back({wakeFd_[0], POLLIN, 0});
-    fds.push_back({listenFd_, POLLIN, 0});
+    fds.push_back({wake_fd_[0], POLLIN, 0});
+    fds.push_back({listen_fd_, POLLIN, 0});
     for (int c : clients_) fds.push_back({c, static_cast<short>(c >= 0 ? POLLIN : 0), 0});
     timespec ts = toTimespec(std::chrono::milliseconds(100));
     {
       std::lock_guard lk(mu_);
       if (!queue_.empty()) {
         auto wake = queue_.front().deliverAt;
-        if (cfg_.deliveryQuantum.count() > 0) wake = std::max(wake, lastDelivery_ + cfg_.deliveryQuantum);
+        if (cfg_.deliveryQuantum.count() > 0) wake = std::max(wake, last_delivery_ + cfg_.deliveryQuantum);
         ts = toTimespec(wake - Clock::now());
       }
     }
@@ -283,12 +283,12 @@ void UserSpaceBusHub::run() {
     if (r < 0 && errno != EINTR) break;
     if (fds[0].revents & POLLIN) {
       char tmp[64];
-      while (::read(wakeFd_[0], tmp, sizeof(tmp)) > 0) {
+      while (::read(wake_fd_[0], tmp, sizeof(tmp)) > 0) {
       }
     }
     if (fds[1].revents & POLLIN) {
       for (;;) {
-        const int c = ::accept4(listenFd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+        const int c = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
         if (c < 0) break;
         enlargeSendBuffer(c);  // deliveries to a receiver that is briefly not reading
         std::lock_guard lk(mu_);
@@ -331,7 +331,7 @@ void UserSpaceBusHub::run() {
 // ------------------------------------------------------------------------------------------- endpoint
 
 UserSpaceBus::UserSpaceBus(const BusConfig& cfg)
-    : CanBus(cfg.name), filters_(cfg.filters), errMask_(cfg.errorMask) {
+    : CanBus(cfg.name), filters_(cfg.filters), err_mask_(cfg.errorMask) {
   if (cfg.startHub) {
     hub_ = std::make_unique<UserSpaceBusHub>(cfg);
     hub_->start();
@@ -390,7 +390,7 @@ CanStatus UserSpaceBus::receive(RxFrame& out, std::chrono::nanoseconds timeout) 
       std::memcpy(&out.frame, buf, static_cast<std::size_t>(n));
       out.format = n == static_cast<ssize_t>(CANFD_MTU) ? FrameFormat::kFd : FrameFormat::kClassic;
       out.stamp = Clock::now();
-      if (admitRx(out, filters_, errMask_)) return CanStatus::kOk;
+      if (admitRx(out, filters_, err_mask_)) return CanStatus::kOk;
       continue;
     }
     if (n == 0) return CanStatus::kClosed;

@@ -56,8 +56,8 @@ std::unique_ptr<CanBus> attachRetry(const BusConfig& c) {
 
 // The hub accepts connections asynchronously; frames sent before a receiver is attached are not
 // delivered to it (broadcast medium), so tests wait until the hub has seen every endpoint.
-void waitForClients(CanBus& hubOwner, std::size_t n) {
-  UserSpaceBusHub& hub = *static_cast<UserSpaceBus&>(hubOwner).hub();
+void waitForClients(CanBus& hub_owner, std::size_t n) {
+  UserSpaceBusHub& hub = *static_cast<UserSpaceBus&>(hub_owner).hub();
   for (int i = 0; i < 1000 && hub.stats().clients < n; ++i) std::this_thread::sleep_for(5ms);
   ASSERT_GE(hub.stats().clients, n) << "hub did not accept all endpoints";
 }
@@ -95,7 +95,8 @@ TEST(CanUserSpace, TwoProcessesKeepFrameBoundariesBothWays) {
     if (bus->send(frameWith(0x381, 64, 3, FrameFormat::kFd), FrameFormat::kFd) != CanStatus::kOk) ::_exit(13);
     RxFrame rx;
     if (bus->receive(rx, 5s) != CanStatus::kOk) ::_exit(14);
-    if (rx.id() != 0x201 || rx.frame.len != 20 || rx.format != FrameFormat::kFd || rx.frame.data[19] != 9 + 19)
+    if (rx.id() != 0x201 || rx.frame.len != 20 || rx.format != FrameFormat::kFd ||
+        rx.frame.data[19] != 9 + 19)
       ::_exit(15);
     // Ask the hub (in the other process) to go bus-off.
     HubControlMessage m;
@@ -322,7 +323,8 @@ TEST(CanMemoryBus, BroadcastBusOffAndFilters) {
   ASSERT_EQ(b->receive(rx, 0ms), CanStatus::kOk);
   EXPECT_TRUE(rx.isError());
   EXPECT_EQ(b->state(), BusState::kBusOff);
-  EXPECT_EQ(b->send(frameWith(0x100, 1, 0, FrameFormat::kClassic), FrameFormat::kClassic), CanStatus::kBusOff);
+  EXPECT_EQ(b->send(frameWith(0x100, 1, 0, FrameFormat::kClassic), FrameFormat::kClassic),
+            CanStatus::kBusOff);
   EXPECT_EQ(c->send(frameWith(0x100, 1, 0, FrameFormat::kClassic), FrameFormat::kClassic), CanStatus::kBusOff)
       << "the medium refuses even for endpoints that masked the error frame";
 }

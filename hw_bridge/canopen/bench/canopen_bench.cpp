@@ -21,7 +21,7 @@ std::string busFile() {
 }
 
 // Pure codec cost: what the master does per tick for 27 drives, without any bus.
-void BM_EncodeRpdosDecodeTpdos(benchmark::State& state) {
+void bmEncodeRpdosDecodeTpdos(benchmark::State& state) {
   const BusPlan plan = loadBusPlan(busFile());
   std::vector<DriveConfig> drives;
   for (const auto& b : plan.buses)
@@ -47,11 +47,11 @@ void BM_EncodeRpdosDecodeTpdos(benchmark::State& state) {
   }
   state.counters["drives"] = static_cast<double>(drives.size());
 }
-BENCHMARK(BM_EncodeRpdosDecodeTpdos);
+BENCHMARK(bmEncodeRpdosDecodeTpdos);
 
 // Full master tick over in-memory buses: poll() (27 TPDOs) + command() (27 RPDOs + 5 SYNC).
 // The TPDO injection by the peer endpoints is timed too (it is a bus write like the drives' own).
-void BM_MasterCycle(benchmark::State& state) {
+void bmMasterCycle(benchmark::State& state) {
   const BusPlan plan = loadBusPlan(busFile());
   std::vector<std::unique_ptr<toro::can::CanBus>> buses;
   std::vector<std::unique_ptr<toro::can::MemoryBus>> peers;
@@ -112,7 +112,7 @@ void BM_MasterCycle(benchmark::State& state) {
   }
   state.counters["running"] = m.state() == MasterState::kRunning ? 1 : 0;
 }
-BENCHMARK(BM_MasterCycle);
+BENCHMARK(bmMasterCycle);
 
 void printPlan() {
   const BusPlan plan = loadBusPlan(busFile());

@@ -4,26 +4,26 @@
 
 namespace toro::canopen {
 
-BusDeviceSet::BusDeviceSet(const BusPlan& plan, std::size_t busIndex) {
-  const BusDescription& b = plan.buses.at(busIndex);
+BusDeviceSet::BusDeviceSet(const BusPlan& plan, std::size_t bus_index) {
+  const BusDescription& b = plan.buses.at(bus_index);
   for (const DriveConfig& d : b.drives) {
     DriveModelConfig c;
     c.nodeId = d.nodeId;
     c.ratedTorqueMilliNm = static_cast<uint32_t>(std::lround(d.scaling.ratedTorqueNm * 1000.0));
     c.deviceName = "toro-emulated-drive " + d.joint;
     drives_.push_back(std::make_unique<Cia402Drive>(c));
-    driveCfg_.push_back(d);
+    drive_cfg_.push_back(d);
   }
   for (const SensorConfig& s : b.sensors) {
     sensors_.push_back(
         std::make_unique<CanSensorDevice>(SensorDeviceConfig{.nodeId = s.nodeId, .type = s.type}));
-    sensorCfg_.push_back(s);
+    sensor_cfg_.push_back(s);
   }
 }
 
 void BusDeviceSet::emit(toro::can::CanBus& bus, const OutFrame* out, std::size_t n) noexcept {
   for (std::size_t i = 0; i < n; ++i)
-    if (bus.send(out[i].frame, out[i].format) != toro::can::CanStatus::kOk) ++sendFailures_;
+    if (bus.send(out[i].frame, out[i].format) != toro::can::CanStatus::kOk) ++send_failures_;
 }
 
 void BusDeviceSet::powerOn(toro::can::CanBus& bus, Clock::time_point now) noexcept {
@@ -52,13 +52,13 @@ std::size_t BusDeviceSet::service(toro::can::CanBus& bus, Clock::time_point now,
 }
 
 void BusDeviceSet::setJointState(std::size_t i, double q, double dq, double tau) noexcept {
-  const JointScaling& s = driveCfg_[i].scaling;
+  const JointScaling& s = drive_cfg_[i].scaling;
   drives_[i]->setFeedback(s.positionCounts(q), s.velocityCounts(dq),
                           s.torquePermille(std::isfinite(tau) ? tau : 0.0));
 }
 
 double BusDeviceSet::appliedTorqueNm(std::size_t i) const noexcept {
-  return driveCfg_[i].scaling.torqueNm(drives_[i]->appliedTorquePermille());
+  return drive_cfg_[i].scaling.torqueNm(drives_[i]->appliedTorquePermille());
 }
 
 }  // namespace toro::canopen

@@ -19,9 +19,9 @@ std::vector<BusLoad> computeBusLoad(const BusPlan& plan) {
     l.bus = b.name;
     l.cycleUs = cycleUs;
     double nom = 0, dat = 0;
-    auto add = [&](const FrameBits& fb, double perCycle) {
-      nom += fb.nominalBits * perCycle;
-      dat += fb.dataBits * perCycle;
+    auto add = [&](const FrameBits& fb, double per_cycle) {
+      nom += fb.nominalBits * per_cycle;
+      dat += fb.dataBits * per_cycle;
     };
     const FrameBits sync = frameBits(false, 0, FrameFormat::kClassic, false);
     const FrameBits rpdo = frameBits(false, kRpdoLength, FrameFormat::kFd, true);

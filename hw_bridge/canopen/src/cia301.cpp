@@ -164,7 +164,7 @@ uint32_t SdoMessage::value() const noexcept {
   return v;
 }
 
-SdoMessage decodeSdo(const canfd_frame& f, bool fromServer) noexcept {
+SdoMessage decodeSdo(const canfd_frame& f, bool from_server) noexcept {
   SdoMessage m;
   if (!isClassicStd(f) || f.len != 8) return m;
   const uint8_t c = f.data[0];
@@ -179,7 +179,7 @@ SdoMessage decodeSdo(const canfd_frame& f, bool fromServer) noexcept {
     m.abortCode = getU32(f.data + 4);
     return m;
   }
-  if (!fromServer) {
+  if (!from_server) {
     switch (cs) {
       case kCcsDownloadInitiate: {
         mux();
@@ -275,9 +275,9 @@ void encodeSdoUploadSegmentRequest(uint8_t node, bool toggle, canfd_frame& out) 
   out.data[0] = static_cast<uint8_t>(0x60 | (toggle ? 0x10 : 0));
 }
 
-void encodeSdoAbort(uint8_t node, uint16_t index, uint8_t sub, uint32_t code, bool fromServer,
+void encodeSdoAbort(uint8_t node, uint16_t index, uint8_t sub, uint32_t code, bool from_server,
                     canfd_frame& out) noexcept {
-  sdoFrame(fromServer ? sdoTxCobId(node) : sdoRxCobId(node), 0x80, index, sub, out);
+  sdoFrame(from_server ? sdoTxCobId(node) : sdoRxCobId(node), 0x80, index, sub, out);
   putU32(out.data + 4, code);
 }
 
@@ -292,10 +292,10 @@ void encodeSdoUploadExpedited(uint8_t node, uint16_t index, uint8_t sub, uint32_
   for (uint8_t i = 0; i < size; ++i) out.data[4 + i] = static_cast<uint8_t>(value >> (8 * i));
 }
 
-void encodeSdoUploadSegmentedInit(uint8_t node, uint16_t index, uint8_t sub, uint32_t totalSize,
+void encodeSdoUploadSegmentedInit(uint8_t node, uint16_t index, uint8_t sub, uint32_t total_size,
                                   canfd_frame& out) noexcept {
   sdoFrame(sdoTxCobId(node), 0x41, index, sub, out);
-  putU32(out.data + 4, totalSize);
+  putU32(out.data + 4, total_size);
 }
 
 void encodeSdoUploadSegment(uint8_t node, bool toggle, const uint8_t* data, uint8_t n, bool last,

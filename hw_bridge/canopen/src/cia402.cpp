@@ -91,7 +91,7 @@ Cia402Command decodeControlword(uint16_t c, uint16_t prev) noexcept {
   return Cia402Command::kNone;
 }
 
-PowerState nextPowerState(PowerState cur, uint16_t c, uint16_t prev, bool qsToOperation) noexcept {
+PowerState nextPowerState(PowerState cur, uint16_t c, uint16_t prev, bool qs_to_operation) noexcept {
   const Cia402Command cmd = decodeControlword(c, prev);
   switch (cur) {
     case PowerState::kNotReadyToSwitchOn:
@@ -112,14 +112,15 @@ PowerState nextPowerState(PowerState cur, uint16_t c, uint16_t prev, bool qsToOp
         return PowerState::kSwitchOnDisabled;  // 10
       return cur;
     case PowerState::kOperationEnabled:
-      if (cmd == Cia402Command::kSwitchOn) return PowerState::kSwitchedOn;              // 5 (disable operation)
-      if (cmd == Cia402Command::kShutdown) return PowerState::kReadyToSwitchOn;         // 8
+      if (cmd == Cia402Command::kSwitchOn) return PowerState::kSwitchedOn;       // 5 (disable operation)
+      if (cmd == Cia402Command::kShutdown) return PowerState::kReadyToSwitchOn;  // 8
       if (cmd == Cia402Command::kDisableVoltage) return PowerState::kSwitchOnDisabled;  // 9
       if (cmd == Cia402Command::kQuickStop) return PowerState::kQuickStopActive;        // 11
       return cur;
     case PowerState::kQuickStopActive:
-      if (cmd == Cia402Command::kDisableVoltage) return PowerState::kSwitchOnDisabled;                    // 12
-      if (qsToOperation && cmd == Cia402Command::kEnableOperation) return PowerState::kOperationEnabled;  // 16
+      if (cmd == Cia402Command::kDisableVoltage) return PowerState::kSwitchOnDisabled;  // 12
+      if (qs_to_operation && cmd == Cia402Command::kEnableOperation)
+        return PowerState::kOperationEnabled;  // 16
       return cur;
     case PowerState::kFaultReactionActive:
       return cur;  // leaves by itself (14)

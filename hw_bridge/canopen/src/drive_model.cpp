@@ -49,17 +49,17 @@ Cia402Drive::Cia402Drive(const DriveModelConfig& cfg) : cfg_(cfg) {
 }
 
 void Cia402Drive::add(uint16_t idx, uint8_t sub, uint8_t size, Access a, bool mappable, uint32_t v,
-                      bool isSigned) {
-  if (odCount_ < kMaxEntries) od_[odCount_++] = Entry{idx, sub, size, a, mappable, isSigned, v};
+                      bool is_signed) {
+  if (od_count_ < kMaxEntries) od_[od_count_++] = Entry{idx, sub, size, a, mappable, is_signed, v};
 }
 
 Cia402Drive::Entry* Cia402Drive::find(uint16_t idx, uint8_t sub) noexcept {
-  for (std::size_t i = 0; i < odCount_; ++i)
+  for (std::size_t i = 0; i < od_count_; ++i)
     if (od_[i].index == idx && od_[i].sub == sub) return &od_[i];
   return nullptr;
 }
 const Cia402Drive::Entry* Cia402Drive::find(uint16_t idx, uint8_t sub) const noexcept {
-  for (std::size_t i = 0; i < odCount_; ++i)
+  for (std::size_t i = 0; i < od_count_; ++i)
     if (od_[i].index == idx && od_[i].sub == sub) return &od_[i];
   return nullptr;
 }
@@ -98,16 +98,16 @@ void Cia402Drive::setFeedback(int32_t pos, int32_t vel, int16_t torque) noexcept
 }
 
 void Cia402Drive::enterFault(uint16_t code) noexcept {
-  errorCode_ = code;
-  emcyCode_ = code;
-  emcyPending_ = true;
+  error_code_ = code;
+  emcy_code_ = code;
+  emcy_pending_ = true;
   setValue(0x603F, 0, code);
-  setValue(0x1001, 0, 0x01);                                                  // generic error
+  setValue(0x1001, 0, 0x01);                                                    // generic error
   if (power_ != PowerState::kFault) power_ = PowerState::kFaultReactionActive;  // 13
 }
 
-void Cia402Drive::injectFault(uint16_t errorCode) noexcept {
-  enterFault(errorCode);
+void Cia402Drive::injectFault(uint16_t error_code) noexcept {
+  enterFault(error_code);
 }
 
 void Cia402Drive::resetCommunication() noexcept {
@@ -119,10 +119,10 @@ void Cia402Drive::resetCommunication() noexcept {
   setValue(0x1A00, 0, 0);
   setValue(0x1017, 0, 0);
   setValue(0x1016, 1, 0);
-  consumerArmed_ = false;
-  segActive_ = false;
-  rpdoPending_ = false;
-  syncCount_ = 0;
+  consumer_armed_ = false;
+  seg_active_ = false;
+  rpdo_pending_ = false;
+  sync_count_ = 0;
 }
 
 void Cia402Drive::resetApplication() noexcept {
@@ -132,8 +132,8 @@ void Cia402Drive::resetApplication() noexcept {
   setValue(0x6071, 0, 0);
   setValue(0x6072, 0, 1000);
   setValue(0x605A, 0, 2);
-  prevControlword_ = 0;
-  errorCode_ = 0;
+  prev_controlword_ = 0;
+  error_code_ = 0;
   setValue(0x603F, 0, 0);
   setValue(0x1001, 0, 0);
   power_ = PowerState::kNotReadyToSwitchOn;
@@ -144,7 +144,7 @@ std::size_t Cia402Drive::powerOn(Clock::time_point now, OutFrame* out, std::size
   resetCommunication();
   power_ = PowerState::kSwitchOnDisabled;  // 0, 1: self-test done
   nmt_ = NmtState::kPreOperational;
-  lastHeartbeatSent_ = now;
+  last_heartbeat_sent_ = now;
   if (muted_ || cap == 0) return 0;
   encodeHeartbeat(cfg_.nodeId, NmtState::kBootUp, out[0].frame);
   out[0].format = FrameFormat::kClassic;
@@ -181,7 +181,7 @@ uint32_t Cia402Drive::checkMappingWrite(uint16_t idx, uint8_t sub, uint32_t v) c
 uint32_t Cia402Drive::writeObject(uint16_t idx, uint8_t sub, uint32_t v, uint8_t size) noexcept {
   Entry* e = find(idx, sub);
   if (!e) {
-    for (std::size_t i = 0; i < odCount_; ++i)
+    for (std::size_t i = 0; i < od_count_; ++i)
       if (od_[i].index == idx) return static_cast<uint32_t>(SdoAbortCode::kNoSubIndex);
     return static_cast<uint32_t>(SdoAbortCode::kNoObject);
   }
@@ -218,7 +218,7 @@ uint32_t Cia402Drive::writeObject(uint16_t idx, uint8_t sub, uint32_t v, uint8_t
       break;
     case 0x1016:
       if (((v >> 16) & 0xFF) > 127) return static_cast<uint32_t>(SdoAbortCode::kInvalidValue);
-      consumerArmed_ = false;
+      consumer_armed_ = false;
       break;
     default:
       break;
@@ -234,7 +234,7 @@ std::size_t Cia402Drive::handleSdo(const canfd_frame& f, OutFrame* out, std::siz
   canfd_frame& r = out[0].frame;
   const SdoMessage m = decodeSdo(f, false);
   auto abort = [&](uint16_t idx, uint8_t sub, uint32_t code) {
-    segActive_ = false;
+    seg_active_ = false;
     encodeSdoAbort(n, idx, sub, code, true, r);
     return std::size_t{1};
   };
@@ -251,15 +251,15 @@ std::size_t Cia402Drive::handleSdo(const canfd_frame& f, OutFrame* out, std::siz
     case SdoMessage::Kind::kUploadInitiate: {
       const Entry* e = find(m.index, m.subIndex);
       if (!e) {
-        for (std::size_t i = 0; i < odCount_; ++i)
+        for (std::size_t i = 0; i < od_count_; ++i)
           if (od_[i].index == m.index)
             return abort(m.index, m.subIndex, static_cast<uint32_t>(SdoAbortCode::kNoSubIndex));
         return abort(m.index, m.subIndex, static_cast<uint32_t>(SdoAbortCode::kNoObject));
       }
       if (m.index == 0x1008) {
-        segActive_ = true;
-        segToggle_ = false;
-        segOffset_ = 0;
+        seg_active_ = true;
+        seg_toggle_ = false;
+        seg_offset_ = 0;
         encodeSdoUploadSegmentedInit(n, m.index, m.subIndex, static_cast<uint32_t>(cfg_.deviceName.size()),
                                      r);
         return 1;
@@ -270,20 +270,20 @@ std::size_t Cia402Drive::handleSdo(const canfd_frame& f, OutFrame* out, std::siz
       return 1;
     }
     case SdoMessage::Kind::kUploadSegmentRequest: {
-      if (!segActive_) return abort(0, 0, static_cast<uint32_t>(SdoAbortCode::kInvalidCommand));
-      if (m.toggle != segToggle_) return abort(0x1008, 0, static_cast<uint32_t>(SdoAbortCode::kToggleBit));
-      const std::size_t left = cfg_.deviceName.size() - segOffset_;
+      if (!seg_active_) return abort(0, 0, static_cast<uint32_t>(SdoAbortCode::kInvalidCommand));
+      if (m.toggle != seg_toggle_) return abort(0x1008, 0, static_cast<uint32_t>(SdoAbortCode::kToggleBit));
+      const std::size_t left = cfg_.deviceName.size() - seg_offset_;
       const uint8_t k = static_cast<uint8_t>(left > 7 ? 7 : left);
       const bool last = left <= 7;
       encodeSdoUploadSegment(
-          n, segToggle_, reinterpret_cast<const uint8_t*>(cfg_.deviceName.data()) + segOffset_, k, last, r);
-      segOffset_ += k;
-      segToggle_ = !segToggle_;
-      if (last) segActive_ = false;
+          n, seg_toggle_, reinterpret_cast<const uint8_t*>(cfg_.deviceName.data()) + seg_offset_, k, last, r);
+      seg_offset_ += k;
+      seg_toggle_ = !seg_toggle_;
+      if (last) seg_active_ = false;
       return 1;
     }
     case SdoMessage::Kind::kAbort:
-      segActive_ = false;
+      seg_active_ = false;
       return 0;
     case SdoMessage::Kind::kDownloadSegment:
     case SdoMessage::Kind::kInvalid:
@@ -295,16 +295,16 @@ std::size_t Cia402Drive::handleSdo(const canfd_frame& f, OutFrame* out, std::siz
 void Cia402Drive::applyControlword(uint16_t c) noexcept {
   setValue(0x6040, 0, c);
   const int16_t qsOption = static_cast<int16_t>(value(0x605A, 0));
-  const PowerState next = nextPowerState(power_, c, prevControlword_, qsOption >= 5);
+  const PowerState next = nextPowerState(power_, c, prev_controlword_, qsOption >= 5);
   if (power_ == PowerState::kFault && next == PowerState::kSwitchOnDisabled) {
-    errorCode_ = 0;  // 15: fault reset clears the error and reports it with EMCY 0x0000
+    error_code_ = 0;  // 15: fault reset clears the error and reports it with EMCY 0x0000
     setValue(0x603F, 0, 0);
     setValue(0x1001, 0, 0);
-    emcyCode_ = 0;
-    emcyPending_ = true;
+    emcy_code_ = 0;
+    emcy_pending_ = true;
   }
   power_ = next;
-  prevControlword_ = c;
+  prev_controlword_ = c;
 }
 
 void Cia402Drive::receiveRpdo(const canfd_frame& f) noexcept {
@@ -312,17 +312,17 @@ void Cia402Drive::receiveRpdo(const canfd_frame& f) noexcept {
   const uint32_t count = value(0x1600, 0);
   for (uint8_t s = 1; s <= count; ++s) bits += value(0x1600, s) & 0xFF;
   if (count == 0 || f.len * 8u < bits) {
-    emcyCode_ = kEmcyPdoLength;
-    emcyPending_ = true;
+    emcy_code_ = kEmcyPdoLength;
+    emcy_pending_ = true;
     return;
   }
-  pendingRpdo_ = f;
-  rpdoPending_ = true;
+  pending_rpdo_ = f;
+  rpdo_pending_ = true;
 }
 
 void Cia402Drive::commitRpdo() noexcept {
   // Generic decoding through the mapping in 0x1600; the controlword goes through the state machine.
-  rpdoPending_ = false;
+  rpdo_pending_ = false;
   const uint32_t count = value(0x1600, 0);
   std::size_t off = 0;
   bool haveCw = false;
@@ -332,8 +332,8 @@ void Cia402Drive::commitRpdo() noexcept {
     const uint16_t idx = static_cast<uint16_t>(m >> 16);
     const std::size_t bytes = (m & 0xFF) / 8;
     uint32_t v = 0;
-    for (std::size_t i = 0; i < bytes && off + i < sizeof(pendingRpdo_.data); ++i)
-      v |= static_cast<uint32_t>(pendingRpdo_.data[off + i]) << (8 * i);
+    for (std::size_t i = 0; i < bytes && off + i < sizeof(pending_rpdo_.data); ++i)
+      v |= static_cast<uint32_t>(pending_rpdo_.data[off + i]) << (8 * i);
     off += bytes;
     if (idx == 0x6040) {
       cwNew = static_cast<uint16_t>(v);
@@ -346,11 +346,11 @@ void Cia402Drive::commitRpdo() noexcept {
 }
 
 std::size_t Cia402Drive::emitPending(OutFrame* out, std::size_t cap) noexcept {
-  if (!emcyPending_ || cap == 0 || muted_) return 0;
-  emcyPending_ = false;
+  if (!emcy_pending_ || cap == 0 || muted_) return 0;
+  emcy_pending_ = false;
   Emergency e;
   e.node = cfg_.nodeId;
-  e.errorCode = emcyCode_;
+  e.errorCode = emcy_code_;
   e.errorRegister = static_cast<uint8_t>(value(0x1001, 0));
   encodeEmergency(e, out[0].frame);
   out[0].format = FrameFormat::kClassic;
@@ -358,17 +358,18 @@ std::size_t Cia402Drive::emitPending(OutFrame* out, std::size_t cap) noexcept {
 }
 
 std::size_t Cia402Drive::handleSync(Clock::time_point, OutFrame* out, std::size_t cap) noexcept {
-  ++syncCount_;
+  ++sync_count_;
   if (power_ == PowerState::kFaultReactionActive) power_ = PowerState::kFault;  // 14
   if (power_ == PowerState::kQuickStopActive && static_cast<int16_t>(value(0x605A, 0)) < 5)
     power_ = PowerState::kSwitchOnDisabled;  // quick stop finished (option codes 1, 2)
   const uint32_t rxType = value(0x1400, 2);
-  if (rpdoPending_ && rxType <= 240) commitRpdo();
+  if (rpdo_pending_ && rxType <= 240) commitRpdo();
   std::size_t n = emitPending(out, cap);
   const uint32_t cob = value(0x1800, 1);
   const uint32_t txType = value(0x1800, 2);
-  if (nmt_ != NmtState::kOperational || (cob & kCobInvalid) || txType == 0 || txType > 240 || muted_) return n;
-  if (syncCount_ % txType != 0 || n >= cap) return n;
+  if (nmt_ != NmtState::kOperational || (cob & kCobInvalid) || txType == 0 || txType > 240 || muted_)
+    return n;
+  if (sync_count_ % txType != 0 || n >= cap) return n;
   OutFrame& o = out[n];
   std::memset(&o.frame, 0, sizeof(o.frame));
   o.frame.can_id = cob & 0x7FF;
@@ -437,7 +438,7 @@ std::size_t Cia402Drive::onFrame(const canfd_frame& f, FrameFormat fmt, Clock::t
   if (!(rxCob & kCobInvalid) && id == (rxCob & 0x7FF)) {
     if (nmt_ != NmtState::kOperational) return n;
     receiveRpdo(f);
-    if (value(0x1400, 2) >= 254 && rpdoPending_) commitRpdo();  // event-driven: act at once
+    if (value(0x1400, 2) >= 254 && rpdo_pending_) commitRpdo();  // event-driven: act at once
     return n;
   }
   const uint32_t consumer = value(0x1016, 1);
@@ -445,8 +446,8 @@ std::size_t Cia402Drive::onFrame(const canfd_frame& f, FrameFormat fmt, Clock::t
     uint8_t node;
     NmtState st;
     if (decodeHeartbeat(f, node, st)) {
-      consumerArmed_ = true;  // CiA 301: monitoring starts with the first heartbeat received
-      lastMasterHeartbeat_ = now;
+      consumer_armed_ = true;  // CiA 301: monitoring starts with the first heartbeat received
+      last_master_heartbeat_ = now;
     }
   }
   return n;
@@ -457,22 +458,22 @@ std::size_t Cia402Drive::tick(Clock::time_point now, OutFrame* out, std::size_t 
   if (power_ == PowerState::kFaultReactionActive) power_ = PowerState::kFault;  // 14: reaction done
   const uint32_t consumer = value(0x1016, 1);
   const uint32_t consumerMs = consumer & 0xFFFF;
-  if (consumerArmed_ && consumerMs != 0 &&
-      now - lastMasterHeartbeat_ > std::chrono::milliseconds(consumerMs)) {
-    consumerArmed_ = false;
+  if (consumer_armed_ && consumerMs != 0 &&
+      now - last_master_heartbeat_ > std::chrono::milliseconds(consumerMs)) {
+    consumer_armed_ = false;
     const bool powered = power_ == PowerState::kSwitchedOn || power_ == PowerState::kOperationEnabled ||
                          power_ == PowerState::kQuickStopActive;
     if (powered) {
       enterFault(kEmcyHeartbeat);  // 0x6007 abort connection option 1: fault
     } else {
-      emcyCode_ = kEmcyHeartbeat;
-      emcyPending_ = true;
+      emcy_code_ = kEmcyHeartbeat;
+      emcy_pending_ = true;
     }
   }
   n += emitPending(out + n, cap - n);
   const uint32_t hbMs = value(0x1017, 0);
-  if (hbMs != 0 && now - lastHeartbeatSent_ >= std::chrono::milliseconds(hbMs)) {
-    lastHeartbeatSent_ = now;
+  if (hbMs != 0 && now - last_heartbeat_sent_ >= std::chrono::milliseconds(hbMs)) {
+    last_heartbeat_sent_ = now;
     if (!muted_ && n < cap) {
       encodeHeartbeat(cfg_.nodeId, nmt_, out[n].frame);
       out[n].format = FrameFormat::kClassic;

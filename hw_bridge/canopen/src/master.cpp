@@ -48,14 +48,14 @@ const char* toString(CommandStatus s) noexcept {
 }
 
 const char* describeFaults(uint32_t r, char* buf, std::size_t size) noexcept {
-  static const char* const names[] = {"drive fault", "emergency",      "heartbeat loss", "PDO timeout",
-                                      "bus-off",     "NMT state lost", "enable timeout", "send failed"};
+  static const char* const kNames[] = {"drive fault", "emergency",      "heartbeat loss", "PDO timeout",
+                                       "bus-off",     "NMT state lost", "enable timeout", "send failed"};
   if (size == 0) return buf;
   buf[0] = '\0';
   std::size_t used = 0;
   for (int i = 0; i < 8; ++i) {
     if (!(r & (1u << i))) continue;
-    const int w = std::snprintf(buf + used, size - used, "%s%s", used ? "|" : "", names[i]);
+    const int w = std::snprintf(buf + used, size - used, "%s%s", used ? "|" : "", kNames[i]);
     if (w < 0 || static_cast<std::size_t>(w) >= size - used) break;
     used += static_cast<std::size_t>(w);
   }
@@ -65,9 +65,9 @@ const char* describeFaults(uint32_t r, char* buf, std::size_t size) noexcept {
 
 CanopenMaster::CanopenMaster(const BusPlan& plan, std::vector<std::unique_ptr<toro::can::CanBus>> buses)
     : plan_(plan),
-      hbTimeout_(std::chrono::milliseconds(plan.heartbeatTimeoutMs)),
-      pdoTimeout_(std::chrono::milliseconds(plan.pdoTimeoutMs)),
-      enableTimeout_(std::chrono::milliseconds(plan.enableTimeoutMs)) {
+      hb_timeout_(std::chrono::milliseconds(plan.heartbeatTimeoutMs)),
+      pdo_timeout_(std::chrono::milliseconds(plan.pdoTimeoutMs)),
+      enable_timeout_(std::chrono::milliseconds(plan.enableTimeoutMs)) {
   checkBusLoad(plan);  // refuse a plan whose buses cannot hold the rate (throws BusConfigError)
   if (buses.size() != plan.buses.size())
     throw std::runtime_error(plan.sourceFile + ": CanopenMaster: " + std::to_string(buses.size()) +
@@ -87,7 +87,7 @@ CanopenMaster::CanopenMaster(const BusPlan& plan, std::vector<std::unique_ptr<to
       for (canid_t id : {tpdoCobId(1, d.nodeId), emcyCobId(d.nodeId), heartbeatCobId(d.nodeId)})
         bus.routeDrive[id] = j;
       drives_.push_back(Drive{d, b, DriveStatus{}});
-      jointNames_.push_back(d.joint);
+      joint_names_.push_back(d.joint);
     }
     for (const SensorConfig& s : bd.sensors) {
       const auto k = static_cast<int16_t>(sensors_.size());
@@ -210,9 +210,9 @@ void CanopenMaster::start(Clock::time_point now) noexcept {
   for (Bus& b : buses_) b.faults = 0;
   beginStartHandshake(now);
   faults_ = 0;
-  firstFault_ = FaultRecord{};
-  enableStart_ = now;
-  lastMasterHeartbeat_ = now - std::chrono::milliseconds(plan_.masterHeartbeatMs);
+  first_fault_ = FaultRecord{};
+  enable_start_ = now;
+  last_master_heartbeat_ = now - std::chrono::milliseconds(plan_.masterHeartbeatMs);
   state_ = MasterState::kEnabling;
 }
 
@@ -227,30 +227,30 @@ void CanopenMaster::beginStartHandshake(Clock::time_point now) noexcept {
   }
 }
 
-bool CanopenMaster::nmtStateIsFault(NmtState s, bool operationalSeen, const StartHandshake& h,
+bool CanopenMaster::nmtStateIsFault(NmtState s, bool operational_seen, const StartHandshake& h,
                                     Clock::time_point now) noexcept {
   if (s == NmtState::kOperational) return false;
   // Produced before the device saw the NMT start: superviseStart() decides when that is too long.
-  if (s == NmtState::kPreOperational && !operationalSeen &&
-      (now - h.since <= hbTimeout_ || h.resends < kNmtStartResends)) {
-    ++staleHeartbeats_;
+  if (s == NmtState::kPreOperational && !operational_seen &&
+      (now - h.since <= hb_timeout_ || h.resends < kNmtStartResends)) {
+    ++stale_heartbeats_;
     return false;
   }
   return true;
 }
 
-bool CanopenMaster::superviseStart(std::size_t bus, uint8_t node, NmtState nmt, bool operationalSeen,
-                                   bool heartbeatSeen, StartHandshake& h, Clock::time_point now) noexcept {
-  if (operationalSeen || now - h.since <= hbTimeout_) return false;
+bool CanopenMaster::superviseStart(std::size_t bus, uint8_t node, NmtState nmt, bool operational_seen,
+                                   bool heartbeat_seen, StartHandshake& h, Clock::time_point now) noexcept {
+  if (operational_seen || now - h.since <= hb_timeout_) return false;
   if (h.resends >= kNmtStartResends) return true;
   // Silent since the start: heartbeat supervision latches it; otherwise the NMT start was lost.
-  if (!heartbeatSeen || nmt != NmtState::kPreOperational) return false;
+  if (!heartbeat_seen || nmt != NmtState::kPreOperational) return false;
   canfd_frame f;
   encodeNmt(NmtCommand::kStart, node, f);
   buses_[bus].bus->send(f, FrameFormat::kClassic);
   h.since = now;
   ++h.resends;
-  ++nmtStartResends_;
+  ++nmt_start_resends_;
   return false;
 }
 
@@ -260,7 +260,7 @@ void CanopenMaster::latch(uint32_t reasons, int bus, int joint, int sensor, Cloc
   if (joint >= 0) drives_[static_cast<std::size_t>(joint)].status.faults |= reasons;
   if (sensor >= 0) sensors_[static_cast<std::size_t>(sensor)].status.faults |= reasons;
   if (bus >= 0 && joint < 0 && sensor < 0) buses_[static_cast<std::size_t>(bus)].faults |= reasons;
-  if (firstFault_.reasons == 0) firstFault_ = FaultRecord{reasons, bus, joint, sensor, now};
+  if (first_fault_.reasons == 0) first_fault_ = FaultRecord{reasons, bus, joint, sensor, now};
   faults_ |= reasons;
   state_ = MasterState::kFault;
 }
@@ -379,13 +379,13 @@ void CanopenMaster::supervise(Clock::time_point now) noexcept {
     Drive& d = drives_[j];
     DriveStatus& st = d.status;
     const int b = static_cast<int>(d.bus);
-    if (now - st.lastHeartbeat > hbTimeout_) latch(kFaultHeartbeatLoss, b, static_cast<int>(j), -1, now);
+    if (now - st.lastHeartbeat > hb_timeout_) latch(kFaultHeartbeatLoss, b, static_cast<int>(j), -1, now);
     if (handshake &&
         superviseStart(d.bus, d.cfg.nodeId, st.nmt, st.operationalSeen, st.heartbeatSeen, d.start, now))
       latch(kFaultNmtState, b, static_cast<int>(j), -1, now);
     // PDOs flow only in NMT operational: until the device reported it, the start handshake (and the
     // enable timeout) supervise it instead.
-    if (st.operationalSeen && now - st.lastTpdo > pdoTimeout_)
+    if (st.operationalSeen && now - st.lastTpdo > pdo_timeout_)
       latch(kFaultPdoTimeout, b, static_cast<int>(j), -1, now);
     const bool faulted = st.power == PowerState::kFault || st.power == PowerState::kFaultReactionActive;
     // While enabling, a drive still in Fault is being reset; once running any drop-out is a fault.
@@ -399,17 +399,17 @@ void CanopenMaster::supervise(Clock::time_point now) noexcept {
     Sensor& sn = sensors_[k];
     SensorStatus& st = sn.status;
     const int b = static_cast<int>(sn.bus);
-    if (now - st.lastHeartbeat > hbTimeout_) latch(kFaultHeartbeatLoss, b, -1, static_cast<int>(k), now);
+    if (now - st.lastHeartbeat > hb_timeout_) latch(kFaultHeartbeatLoss, b, -1, static_cast<int>(k), now);
     if (handshake &&
         superviseStart(sn.bus, sn.cfg.nodeId, st.nmt, st.operationalSeen, st.heartbeatSeen, sn.start, now))
       latch(kFaultNmtState, b, -1, static_cast<int>(k), now);
-    if (st.operationalSeen && now - st.lastPdo > pdoTimeout_)
+    if (st.operationalSeen && now - st.lastPdo > pdo_timeout_)
       latch(kFaultPdoTimeout, b, -1, static_cast<int>(k), now);
   }
   if (state_ == MasterState::kEnabling) {
     if (allEnabled)
       state_ = MasterState::kRunning;
-    else if (now - enableStart_ > enableTimeout_)
+    else if (now - enable_start_ > enable_timeout_)
       latch(kFaultEnableTimeout, -1, -1, -1, now);
   }
 }
@@ -427,7 +427,7 @@ CommandStatus CanopenMaster::command(std::span<const double> tau, Clock::time_po
         break;
       }
   }
-  if (status != CommandStatus::kOk) ++rejectedCommands_;
+  if (status != CommandStatus::kOk) ++rejected_commands_;
   if (status == CommandStatus::kOk && state_ == MasterState::kEnabling) status = CommandStatus::kEnabling;
   if (status == CommandStatus::kOk && state_ == MasterState::kFault) status = CommandStatus::kSafeState;
   sendAll(now, status == CommandStatus::kOk, tau);
@@ -441,19 +441,19 @@ CommandStatus CanopenMaster::commandSafeState(Clock::time_point now) noexcept {
   return state_ == MasterState::kEnabling ? CommandStatus::kEnabling : CommandStatus::kSafeState;
 }
 
-void CanopenMaster::sendAll(Clock::time_point now, bool useTau, std::span<const double> tau) noexcept {
+void CanopenMaster::sendAll(Clock::time_point now, bool use_tau, std::span<const double> tau) noexcept {
   const bool enabling = state_ == MasterState::kEnabling;
   canfd_frame f;
   for (std::size_t j = 0; j < drives_.size(); ++j) {
     Drive& d = drives_[j];
     DriveStatus& st = d.status;
     DriveRpdo p;
-    if (useTau) {
+    if (use_tau) {
       double t = tau[j];
       const double lim = d.cfg.torqueLimitNm;
       if (t > lim || t < -lim) {
         t = t > lim ? lim : -lim;
-        ++clampedCommands_;
+        ++clamped_commands_;
       }
       p.controlword = cw::kEnableOperationCmd;
       p.targetTorque = d.cfg.scaling.torquePermille(t);
@@ -469,7 +469,7 @@ void CanopenMaster::sendAll(Clock::time_point now, bool useTau, std::span<const 
     } else if (st.power == PowerState::kOperationEnabled) {
       // Damping -kd * dq from the latest velocity; zero when that velocity is stale.
       double t = 0.0;
-      if (now - st.lastTpdo <= pdoTimeout_) t = -d.cfg.dampingNmsPerRad * feedback_.velocity[j];
+      if (now - st.lastTpdo <= pdo_timeout_) t = -d.cfg.dampingNmsPerRad * feedback_.velocity[j];
       const double lim = d.cfg.torqueLimitNm;
       t = t > lim ? lim : (t < -lim ? -lim : t);
       p.controlword = cw::kEnableOperationCmd;
@@ -487,8 +487,8 @@ void CanopenMaster::sendAll(Clock::time_point now, bool useTau, std::span<const 
     st.lastControlword = p.controlword;
     st.lastTargetPermille = p.targetTorque;
   }
-  const bool hbDue = now - lastMasterHeartbeat_ >= std::chrono::milliseconds(plan_.masterHeartbeatMs);
-  if (hbDue) lastMasterHeartbeat_ = now;
+  const bool hbDue = now - last_master_heartbeat_ >= std::chrono::milliseconds(plan_.masterHeartbeatMs);
+  if (hbDue) last_master_heartbeat_ = now;
   for (std::size_t b = 0; b < buses_.size(); ++b) {
     encodeSync(f);
     const CanStatus s = buses_[b].bus->send(f, FrameFormat::kClassic);
@@ -511,9 +511,9 @@ bool CanopenMaster::rearm(Clock::time_point now) noexcept {
   // Every device must be alive (fresh heartbeat). PDOs cannot be checked before NMT start is
   // re-sent, so they get a fresh grace period and Enabling supervises them again.
   for (const Drive& d : drives_)
-    if (now - d.status.lastHeartbeat > hbTimeout_) return false;
+    if (now - d.status.lastHeartbeat > hb_timeout_) return false;
   for (const Sensor& s : sensors_)
-    if (now - s.status.lastHeartbeat > hbTimeout_) return false;
+    if (now - s.status.lastHeartbeat > hb_timeout_) return false;
   canfd_frame f;
   encodeNmt(NmtCommand::kStart, 0, f);
   for (Bus& b : buses_) {
@@ -531,8 +531,8 @@ bool CanopenMaster::rearm(Clock::time_point now) noexcept {
   }
   beginStartHandshake(now);
   faults_ = 0;
-  firstFault_ = FaultRecord{};
-  enableStart_ = now;
+  first_fault_ = FaultRecord{};
+  enable_start_ = now;
   state_ = MasterState::kEnabling;
   return true;
 }

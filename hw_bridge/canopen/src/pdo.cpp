@@ -67,11 +67,11 @@ double JointScaling::velocityRadS(int32_t cps) const noexcept {
 double JointScaling::torqueNm(int16_t permille) const noexcept {
   return sign * static_cast<double>(permille) * 1e-3 * ratedTorqueNm;
 }
-int16_t JointScaling::torquePermille(double tauNm) const noexcept {
-  return saturateRound<int16_t>(sign * tauNm / ratedTorqueNm * 1000.0);
+int16_t JointScaling::torquePermille(double tau_nm) const noexcept {
+  return saturateRound<int16_t>(sign * tau_nm / ratedTorqueNm * 1000.0);
 }
-int32_t JointScaling::positionCounts(double qRad) const noexcept {
-  return saturateRound<int32_t>(sign * qRad * countsPerRad + static_cast<double>(zeroCounts));
+int32_t JointScaling::positionCounts(double q_rad) const noexcept {
+  return saturateRound<int32_t>(sign * q_rad * countsPerRad + static_cast<double>(zeroCounts));
 }
 int32_t JointScaling::velocityCounts(double dq) const noexcept {
   return saturateRound<int32_t>(sign * dq * countsPerRad);

@@ -71,7 +71,7 @@ SdoStatus SdoClient::await(uint8_t node, uint16_t index, uint8_t sub, Expect exp
         break;
     }
     if (!fits) {
-      ++staleAnswers_;  // late answer to an earlier (timed-out) request
+      ++stale_answers_;  // late answer to an earlier (timed-out) request
       continue;
     }
     msg = m;
@@ -81,7 +81,7 @@ SdoStatus SdoClient::await(uint8_t node, uint16_t index, uint8_t sub, Expect exp
 
 bool SdoClient::retry(uint8_t node, uint16_t index, uint8_t sub, const SdoResult& r, int attempt) {
   if (r.status != SdoStatus::kTimeout || attempt > retries_) return false;
-  ++retriesDone_;
+  ++retries_done_;
   if (notice_) notice_(node, index, sub, attempt + 1, retries_ + 1);
   return true;
 }

@@ -4,8 +4,8 @@ namespace toro::canopen {
 
 std::size_t CanSensorDevice::powerOn(Clock::time_point now, OutFrame* out, std::size_t cap) noexcept {
   nmt_ = NmtState::kPreOperational;
-  heartbeatMs_ = 0;
-  lastHeartbeat_ = now;
+  heartbeat_ms_ = 0;
+  last_heartbeat_ = now;
   if (muted_ || cap == 0) return 0;
   encodeHeartbeat(cfg_.nodeId, NmtState::kBootUp, out[0].frame);
   out[0].format = FrameFormat::kClassic;
@@ -59,7 +59,7 @@ std::size_t CanSensorDevice::onFrame(const canfd_frame& f, FrameFormat, Clock::t
     if (m.index == 0x1000 && m.subIndex == 0)
       encodeSdoUploadExpedited(n, 0x1000, 0, cfg_.deviceType, 4, out[0].frame);
     else if (m.index == 0x1017 && m.subIndex == 0)
-      encodeSdoUploadExpedited(n, 0x1017, 0, heartbeatMs_, 2, out[0].frame);
+      encodeSdoUploadExpedited(n, 0x1017, 0, heartbeat_ms_, 2, out[0].frame);
     else if (m.index == 0x1018 && m.subIndex == 1)
       encodeSdoUploadExpedited(n, 0x1018, 1, cfg_.vendorId, 4, out[0].frame);
     else
@@ -69,8 +69,8 @@ std::size_t CanSensorDevice::onFrame(const canfd_frame& f, FrameFormat, Clock::t
   if (m.kind == SdoMessage::Kind::kDownloadInitiate && m.expedited) {
     if (m.index == 0x1017 && m.subIndex == 0) {
       if (m.sizeIndicated && m.size != 2) return abort(static_cast<uint32_t>(SdoAbortCode::kLengthMismatch));
-      heartbeatMs_ = static_cast<uint16_t>(m.value());
-      lastHeartbeat_ = now;
+      heartbeat_ms_ = static_cast<uint16_t>(m.value());
+      last_heartbeat_ = now;
       encodeSdoDownloadAck(n, m.index, m.subIndex, out[0].frame);
       return 1;
     }
@@ -82,8 +82,8 @@ std::size_t CanSensorDevice::onFrame(const canfd_frame& f, FrameFormat, Clock::t
 }
 
 std::size_t CanSensorDevice::tick(Clock::time_point now, OutFrame* out, std::size_t cap) noexcept {
-  if (heartbeatMs_ == 0 || now - lastHeartbeat_ < std::chrono::milliseconds(heartbeatMs_)) return 0;
-  lastHeartbeat_ = now;
+  if (heartbeat_ms_ == 0 || now - last_heartbeat_ < std::chrono::milliseconds(heartbeat_ms_)) return 0;
+  last_heartbeat_ = now;
   if (muted_ || cap == 0) return 0;
   encodeHeartbeat(cfg_.nodeId, nmt_, out[0].frame);
   out[0].format = FrameFormat::kClassic;

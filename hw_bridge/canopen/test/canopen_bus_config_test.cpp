@@ -28,7 +28,7 @@ std::string errorOf(const std::string& yaml) {
   return "";
 }
 
-const char* kMinimal = R"(
+const char* k_minimal = R"(
 buses:
   - name: b
     interface: can9
@@ -66,7 +66,7 @@ TEST(CanopenBusConfig, DefaultPlanCoversTheRobot) {
 }
 
 TEST(CanopenBusConfig, CoverageErrorsNameJoints) {
-  BusPlan p = parseBusPlan(kMinimal, "min.yaml");
+  BusPlan p = parseBusPlan(k_minimal, "min.yaml");
   try {
     checkJointCoverage(p, {"j", "k"});
     FAIL();
@@ -87,7 +87,7 @@ TEST(CanopenBusConfig, LoadMatchesHandCount) {
   // TPDO FD 12 B: nominal 33, data 154. Heartbeat classic 1 B: 34 + 8 + floor(41/4) + 13 = 65 bits,
   // 2 per 100 cycles = 1.3 bits per cycle.
   // Nominal: 55 + 33 + 33 + 1.3 = 122.3 bits = 122.3 us; data: 228 bits / 5 Mbit/s = 45.6 us.
-  const std::string y = std::string(kMinimal) + "    nominal_bitrate: 1000000\n    data_bitrate: 5000000\n";
+  const std::string y = std::string(k_minimal) + "    nominal_bitrate: 1000000\n    data_bitrate: 5000000\n";
   const BusPlan p = parseBusPlan(y, "one.yaml");
   const auto l = computeBusLoad(p);
   ASSERT_EQ(l.size(), 1u);
@@ -192,7 +192,7 @@ TEST(CanopenBusConfig, YamlErrorsNameFileKeyAndProblem) {
 }
 
 TEST(CanopenBusConfig, BusConfigForTransport) {
-  BusPlan p = parseBusPlan(std::string("transport: socketcan\nrun_dir: /tmp/x\n") + kMinimal, "t.yaml");
+  BusPlan p = parseBusPlan(std::string("transport: socketcan\nrun_dir: /tmp/x\n") + k_minimal, "t.yaml");
   const auto c = makeBusConfig(p, 0);
   EXPECT_EQ(c.kind, toro::can::BusConfig::Kind::kSocketCan);
   EXPECT_EQ(c.name, "can9");
@@ -201,10 +201,10 @@ TEST(CanopenBusConfig, BusConfigForTransport) {
 }
 
 TEST(CanopenBusConfig, UserSpaceQuantumReachesTheHubConfig) {
-  const BusPlan p = parseBusPlan(std::string("userspace_quantum_us: 150\n") + kMinimal, "q.yaml");
+  const BusPlan p = parseBusPlan(std::string("userspace_quantum_us: 150\n") + k_minimal, "q.yaml");
   EXPECT_EQ(makeBusConfig(p, 0).deliveryQuantum, std::chrono::microseconds(150));
-  EXPECT_EQ(makeBusConfig(parseBusPlan(kMinimal, "m.yaml"), 0).deliveryQuantum.count(), 0);
-  EXPECT_NE(errorOf(std::string("userspace_quantum_us: 5000\n") + kMinimal).find("userspace_quantum_us"),
+  EXPECT_EQ(makeBusConfig(parseBusPlan(k_minimal, "m.yaml"), 0).deliveryQuantum.count(), 0);
+  EXPECT_NE(errorOf(std::string("userspace_quantum_us: 5000\n") + k_minimal).find("userspace_quantum_us"),
             std::string::npos);
 }
 
@@ -244,7 +244,7 @@ TEST(CanopenBusConfig, BaseFileErrorsNameTheFiles) {
   EXPECT_NE(missing.find("missing.yaml"), std::string::npos)
       << "a missing base file was accepted: " << missing;
   EXPECT_NE(missing.find("over.yaml"), std::string::npos) << missing;
-  std::ofstream(dir + "/base.yaml") << kMinimal;
+  std::ofstream(dir + "/base.yaml") << k_minimal;
   const std::string range = loadError("over2.yaml", "base: base.yaml\ntiming: {pdo_timeout_ms: 0}\n");
   EXPECT_NE(range.find("timing.pdo_timeout_ms"), std::string::npos) << "out-of-range override: " << range;
   const std::string loop = loadError("loop.yaml", "base: loop.yaml\n");

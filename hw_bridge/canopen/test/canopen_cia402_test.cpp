@@ -59,7 +59,8 @@ TEST(CanopenCia402, EveryCommandTransition) {
       {PS::kFaultReactionActive, 0x0080, 0x0000, PS::kFaultReactionActive,
        "fault reaction is not interruptible"},
       {PS::kQuickStopActive, 0x000F, 0x0002, PS::kQuickStopActive, "16 not allowed with option code < 5"},
-      {PS::kOperationEnabled, 0x008F, 0x000F, PS::kOperationEnabled, "fault reset outside Fault has no effect"},
+      {PS::kOperationEnabled, 0x008F, 0x000F, PS::kOperationEnabled,
+       "fault reset outside Fault has no effect"},
       {PS::kNotReadyToSwitchOn, 0x0006, 0x0000, PS::kNotReadyToSwitchOn, "not ready ignores commands"},
   };
   for (const Case& c : cases) EXPECT_EQ(nextPowerState(c.from, c.cw, c.prev), c.to) << c.what;
@@ -79,11 +80,11 @@ TEST(CanopenCia402, ControlwordPatterns) {
 }
 
 TEST(CanopenCia402, MasterSequenceReachesOperationEnabled) {
-  auto run = [](PS start, int maxSteps) {
+  auto run = [](PS start, int max_steps) {
     PS s = start;
     uint16_t prev = 0;
     std::vector<uint16_t> sent;
-    for (int i = 0; i < maxSteps && s != PS::kOperationEnabled; ++i) {
+    for (int i = 0; i < max_steps && s != PS::kOperationEnabled; ++i) {
       const uint16_t c = controlwordTowardEnabled(s, prev);
       sent.push_back(c);
       s = nextPowerState(s, c, prev);

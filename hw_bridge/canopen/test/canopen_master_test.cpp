@@ -20,7 +20,7 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-const char* kPlan = R"(
+const char* k_plan = R"(
 rate_hz: 1000
 timing: {drive_heartbeat_ms: 20, master_heartbeat_ms: 20, drive_consumer_timeout_ms: 100,
          heartbeat_timeout_ms: 60, pdo_timeout_ms: 5, sdo_timeout_ms: 1000, enable_timeout_ms: 50}
@@ -64,46 +64,46 @@ struct BusEmu {
 
 class CanopenMasterTest : public ::testing::Test {
  protected:
-  void build(const std::string& safe = "damping", uint32_t j1DeviceType = 0x00020192, bool extraNode = false,
-             const std::string& enableTimeoutMs = "50") {
-    std::string text = kPlan;
+  void build(const std::string& safe = "damping", uint32_t j1_device_type = 0x00020192,
+             bool extra_node = false, const std::string& enable_timeout_ms = "50") {
+    std::string text = k_plan;
     text.replace(text.find("SAFE"), 4, safe);
-    text.replace(text.find("enable_timeout_ms: 50"), 21, "enable_timeout_ms: " + enableTimeoutMs);
-    if (extraNode)
+    text.replace(text.find("enable_timeout_ms: 50"), 21, "enable_timeout_ms: " + enable_timeout_ms);
+    if (extra_node)
       text.replace(text.find("  - name: bus_b"), 0, "      - {joint: j3, node_id: 3, torque_limit_nm: 10}\n");
-    plan = parseBusPlan(text, "test_plan.yaml");
+    plan_ = parseBusPlan(text, "test_plan.yaml");
     std::vector<std::unique_ptr<toro::can::CanBus>> eps;
-    for (std::size_t b = 0; b < plan.buses.size(); ++b) {
-      media.push_back(toro::can::MemoryBusMedium::create());
-      eps.push_back(media[b]->attach("master"));
-      emus.emplace_back();
-      emus[b].ep = media[b]->attach("drives");
-      for (const auto& d : plan.buses[b].drives) {
+    for (std::size_t b = 0; b < plan_.buses.size(); ++b) {
+      media_.push_back(toro::can::MemoryBusMedium::create());
+      eps.push_back(media_[b]->attach("master"));
+      emus_.emplace_back();
+      emus_[b].ep = media_[b]->attach("drives");
+      for (const auto& d : plan_.buses[b].drives) {
         if (d.joint == "j3") continue;  // absent node
         DriveModelConfig c;
         c.nodeId = d.nodeId;
-        if (d.joint == "j1") c.deviceType = j1DeviceType;
-        emus[b].drives.push_back(std::make_unique<Cia402Drive>(c));
+        if (d.joint == "j1") c.deviceType = j1_device_type;
+        emus_[b].drives.push_back(std::make_unique<Cia402Drive>(c));
         OutFrame out[8];
-        emus[b].drives.back()->powerOn(t, out, 8);
+        emus_[b].drives.back()->powerOn(t_, out, 8);
       }
     }
-    master = std::make_unique<CanopenMaster>(plan, std::move(eps));
+    master_ = std::make_unique<CanopenMaster>(plan_, std::move(eps));
   }
   Cia402Drive& drive(int joint) {
-    static const std::pair<int, int> where[] = {{0, 0}, {0, 1}, {1, 0}};
-    return *emus[where[joint].first].drives[where[joint].second];
+    static const std::pair<int, int> kWhere[] = {{0, 0}, {0, 1}, {1, 0}};
+    return *emus_[kWhere[joint].first].drives[kWhere[joint].second];
   }
   void configureThreaded() {
     std::atomic<bool> stop{false};
     std::thread th([&] {
       while (!stop) {
-        for (auto& e : emus) e.pump(t);
+        for (auto& e : emus_) e.pump(t_);
         std::this_thread::sleep_for(100us);
       }
     });
     try {
-      master->configure();
+      master_->configure();
     } catch (...) {
       stop = true;
       th.join();
@@ -113,40 +113,40 @@ class CanopenMasterTest : public ::testing::Test {
     th.join();
   }
   CommandStatus step(const std::vector<double>& tau) {
-    t += 1ms;
-    const CommandStatus s = master->command(tau, t);
-    for (auto& e : emus) e.pump(t);
-    master->poll(t);
+    t_ += 1ms;
+    const CommandStatus s = master_->command(tau, t_);
+    for (auto& e : emus_) e.pump(t_);
+    master_->poll(t_);
     return s;
   }
   CommandStatus stepSafe() {
-    t += 1ms;
-    const CommandStatus s = master->commandSafeState(t);
-    for (auto& e : emus) e.pump(t);
-    master->poll(t);
+    t_ += 1ms;
+    const CommandStatus s = master_->commandSafeState(t_);
+    for (auto& e : emus_) e.pump(t_);
+    master_->poll(t_);
     return s;
   }
   // The drives run for `d` while the master reads nothing: their heartbeats queue up at the master.
   void devicesOnly(std::chrono::milliseconds d) {
-    for (auto end = t + d; t < end;) {
-      t += 1ms;
-      for (auto& e : emus) e.pump(t);
+    for (auto end = t_ + d; t_ < end;) {
+      t_ += 1ms;
+      for (auto& e : emus_) e.pump(t_);
     }
   }
   void bringUp() {
     configureThreaded();
-    master->start(t);
-    for (int i = 0; i < 10 && master->state() != MasterState::kRunning; ++i) step(zero);
-    ASSERT_EQ(master->state(), MasterState::kRunning);
+    master_->start(t_);
+    for (int i = 0; i < 10 && master_->state() != MasterState::kRunning; ++i) step(zero_);
+    ASSERT_EQ(master_->state(), MasterState::kRunning);
   }
 
-  Clock::time_point t = Clock::time_point{} + 1000s;
-  BusPlan plan;
-  std::vector<std::shared_ptr<toro::can::MemoryBusMedium>> media;
-  std::vector<BusEmu> emus;
-  std::unique_ptr<CanopenMaster> master;
-  std::vector<double> zero = {0, 0, 0};
-  char buf[128];
+  Clock::time_point t_ = Clock::time_point{} + 1000s;
+  BusPlan plan_;
+  std::vector<std::shared_ptr<toro::can::MemoryBusMedium>> media_;
+  std::vector<BusEmu> emus_;
+  std::unique_ptr<CanopenMaster> master_;
+  std::vector<double> zero_ = {0, 0, 0};
+  char buf_[128];
 };
 
 }  // namespace
@@ -154,7 +154,7 @@ class CanopenMasterTest : public ::testing::Test {
 TEST_F(CanopenMasterTest, ConfigureProgramsDrives) {
   build();
   configureThreaded();
-  EXPECT_EQ(master->state(), MasterState::kConfigured);
+  EXPECT_EQ(master_->state(), MasterState::kConfigured);
   for (int j = 0; j < 3; ++j) {
     uint32_t v = 0;
     EXPECT_EQ(drive(j).modeOfOperation(), 10);
@@ -200,27 +200,27 @@ TEST_F(CanopenMasterTest, ConfigureTimesOutOnAbsentNode) {
 TEST_F(CanopenMasterTest, EnableSequenceAndTorqueScaling) {
   build();
   configureThreaded();
-  master->start(t);
-  EXPECT_EQ(master->state(), MasterState::kEnabling);
+  master_->start(t_);
+  EXPECT_EQ(master_->state(), MasterState::kEnabling);
   EXPECT_EQ(step({5, 5, 5}), CommandStatus::kEnabling);
   EXPECT_EQ(drive(0).appliedTorquePermille(), 0) << "no torque before the drives are enabled";
-  for (int i = 0; i < 10 && master->state() != MasterState::kRunning; ++i) step(zero);
-  ASSERT_EQ(master->state(), MasterState::kRunning);
+  for (int i = 0; i < 10 && master_->state() != MasterState::kRunning; ++i) step(zero_);
+  ASSERT_EQ(master_->state(), MasterState::kRunning);
   for (int j = 0; j < 3; ++j) EXPECT_EQ(drive(j).powerState(), PowerState::kOperationEnabled);
   // j0: 10 / 50 Nm -> 200 per mille; j1 (sign -1): -5 -> +100; j2: 1000 clamped to 10 -> 2000.
   EXPECT_EQ(step({10, -5, 1000}), CommandStatus::kOk);
   EXPECT_EQ(drive(0).appliedTorquePermille(), 200);
   EXPECT_EQ(drive(1).appliedTorquePermille(), 100);
   EXPECT_EQ(drive(2).appliedTorquePermille(), 2000);
-  EXPECT_EQ(master->clampedCommands(), 1u);
+  EXPECT_EQ(master_->clampedCommands(), 1u);
   // Feedback of j1 (sign -1): quarter turn, one turn/s, 250 per mille of 50 Nm.
   drive(1).setFeedback(131072, 524288, 250);
   step({10, -5, 1});
-  EXPECT_NEAR(master->feedback().position[1], -M_PI / 2, 1e-9);
-  EXPECT_NEAR(master->feedback().velocity[1], -2 * M_PI, 1e-9);
-  EXPECT_NEAR(master->feedback().torque[1], -12.5, 1e-9);
-  EXPECT_EQ(master->feedback().fresh[1], 1);
-  EXPECT_EQ(master->pdoAge(1, t), 0ns);
+  EXPECT_NEAR(master_->feedback().position[1], -M_PI / 2, 1e-9);
+  EXPECT_NEAR(master_->feedback().velocity[1], -2 * M_PI, 1e-9);
+  EXPECT_NEAR(master_->feedback().torque[1], -12.5, 1e-9);
+  EXPECT_EQ(master_->feedback().fresh[1], 1);
+  EXPECT_EQ(master_->pdoAge(1, t_), 0ns);
 }
 
 TEST_F(CanopenMasterTest, NonFiniteCommandNeverReachesDrives) {
@@ -236,8 +236,8 @@ TEST_F(CanopenMasterTest, NonFiniteCommandNeverReachesDrives) {
   EXPECT_EQ(drive(2).appliedTorquePermille(), 0);
   EXPECT_EQ(step({1, std::numeric_limits<double>::infinity(), 1}), CommandStatus::kRejectedNonFinite);
   EXPECT_EQ(step({1, 1}), CommandStatus::kRejectedSize);
-  EXPECT_EQ(master->rejectedCommands(), 3u);
-  EXPECT_EQ(master->state(), MasterState::kRunning) << "a rejected command is reported, not latched";
+  EXPECT_EQ(master_->rejectedCommands(), 3u);
+  EXPECT_EQ(master_->state(), MasterState::kRunning) << "a rejected command is reported, not latched";
   EXPECT_EQ(step({10, 0, 0}), CommandStatus::kOk);
   EXPECT_EQ(drive(0).appliedTorquePermille(), 200);
 }
@@ -248,27 +248,27 @@ TEST_F(CanopenMasterTest, LostDriveLatchesFaultDampsOthersAndNeedsRearm) {
   drive(0).setFeedback(0, 83443, 0);  // ~1 rad/s
   drive(2).setMuted(true);
   for (int i = 0; i < 7; ++i) step({10, 10, 1});
-  ASSERT_EQ(master->state(), MasterState::kFault);
-  EXPECT_EQ(master->firstFault().reasons, kFaultPdoTimeout);
-  EXPECT_EQ(master->firstFault().joint, 2);
-  EXPECT_EQ(master->firstFault().bus, 1);
+  ASSERT_EQ(master_->state(), MasterState::kFault);
+  EXPECT_EQ(master_->firstFault().reasons, kFaultPdoTimeout);
+  EXPECT_EQ(master_->firstFault().joint, 2);
+  EXPECT_EQ(master_->firstFault().bus, 1);
   EXPECT_EQ(step({10, 10, 1}), CommandStatus::kSafeState);
   // Damping -5 N·m·s/rad x 1 rad/s = -5 N·m = -100 per mille of 50 N·m; j1 at rest: 0.
   EXPECT_EQ(drive(0).appliedTorquePermille(), -100);
   EXPECT_EQ(drive(1).appliedTorquePermille(), 0);
-  for (int i = 0; i < 70; ++i) step(zero);
-  EXPECT_NE(master->activeFaults() & kFaultHeartbeatLoss, 0u);
-  EXPECT_GT(master->heartbeatAge(2, t), 60ms);
+  for (int i = 0; i < 70; ++i) step(zero_);
+  EXPECT_NE(master_->activeFaults() & kFaultHeartbeatLoss, 0u);
+  EXPECT_GT(master_->heartbeatAge(2, t_), 60ms);
   char buf[128];
-  EXPECT_STREQ(describeFaults(master->activeFaults(), buf, sizeof buf), "heartbeat loss|PDO timeout");
-  EXPECT_FALSE(master->rearm(t)) << "cause still present";
+  EXPECT_STREQ(describeFaults(master_->activeFaults(), buf, sizeof buf), "heartbeat loss|PDO timeout");
+  EXPECT_FALSE(master_->rearm(t_)) << "cause still present";
   drive(2).setMuted(false);
-  for (int i = 0; i < 25; ++i) step(zero);  // next heartbeat within 20 ms
-  EXPECT_EQ(master->state(), MasterState::kFault) << "faults stay latched until rearm";
-  ASSERT_TRUE(master->rearm(t));
-  EXPECT_EQ(master->activeFaults(), 0u);
-  for (int i = 0; i < 10 && master->state() != MasterState::kRunning; ++i) step(zero);
-  EXPECT_EQ(master->state(), MasterState::kRunning);
+  for (int i = 0; i < 25; ++i) step(zero_);  // next heartbeat within 20 ms
+  EXPECT_EQ(master_->state(), MasterState::kFault) << "faults stay latched until rearm";
+  ASSERT_TRUE(master_->rearm(t_));
+  EXPECT_EQ(master_->activeFaults(), 0u);
+  for (int i = 0; i < 10 && master_->state() != MasterState::kRunning; ++i) step(zero_);
+  EXPECT_EQ(master_->state(), MasterState::kRunning);
   EXPECT_EQ(step({10, 0, 0}), CommandStatus::kOk);
   EXPECT_EQ(drive(0).appliedTorquePermille(), 200);
 }
@@ -277,42 +277,42 @@ TEST_F(CanopenMasterTest, DriveFaultResetOnRearm) {
   build();
   bringUp();
   drive(1).injectFault(0x2310);
-  step(zero);
-  step(zero);
-  ASSERT_EQ(master->state(), MasterState::kFault);
-  EXPECT_NE(master->activeFaults() & kFaultEmergency, 0u);
-  EXPECT_NE(master->activeFaults() & kFaultDrive, 0u);
-  EXPECT_EQ(master->firstFault().joint, 1);
-  EXPECT_EQ(master->drive(1).lastEmergencyCode, 0x2310);
-  EXPECT_EQ(master->drive(1).power, PowerState::kFault);
-  step(zero);
-  EXPECT_EQ(master->drive(1).lastControlword, cw::kDisableVoltage) << "a faulted drive is never re-enabled";
-  ASSERT_TRUE(master->rearm(t));
-  for (int i = 0; i < 10 && master->state() != MasterState::kRunning; ++i) step(zero);
-  EXPECT_EQ(master->state(), MasterState::kRunning);
+  step(zero_);
+  step(zero_);
+  ASSERT_EQ(master_->state(), MasterState::kFault);
+  EXPECT_NE(master_->activeFaults() & kFaultEmergency, 0u);
+  EXPECT_NE(master_->activeFaults() & kFaultDrive, 0u);
+  EXPECT_EQ(master_->firstFault().joint, 1);
+  EXPECT_EQ(master_->drive(1).lastEmergencyCode, 0x2310);
+  EXPECT_EQ(master_->drive(1).power, PowerState::kFault);
+  step(zero_);
+  EXPECT_EQ(master_->drive(1).lastControlword, cw::kDisableVoltage) << "a faulted drive is never re-enabled";
+  ASSERT_TRUE(master_->rearm(t_));
+  for (int i = 0; i < 10 && master_->state() != MasterState::kRunning; ++i) step(zero_);
+  EXPECT_EQ(master_->state(), MasterState::kRunning);
   EXPECT_EQ(drive(1).powerState(), PowerState::kOperationEnabled);
-  EXPECT_EQ(master->drive(1).lastEmergencyCode, 0x0000) << "fault reset reported by EMCY 0000";
+  EXPECT_EQ(master_->drive(1).lastEmergencyCode, 0x0000) << "fault reset reported by EMCY 0000";
 }
 
 TEST_F(CanopenMasterTest, BusOffLatchesAndRecoversAfterRestart) {
   build();
   bringUp();
-  media[1]->setBusOff(true);
-  step(zero);
-  ASSERT_EQ(master->state(), MasterState::kFault);
-  EXPECT_EQ(master->firstFault().reasons, kFaultBusOff);
-  EXPECT_EQ(master->firstFault().bus, 1);
-  EXPECT_FALSE(master->rearm(t));
-  media[1]->setBusOff(false);
+  media_[1]->setBusOff(true);
+  step(zero_);
+  ASSERT_EQ(master_->state(), MasterState::kFault);
+  EXPECT_EQ(master_->firstFault().reasons, kFaultBusOff);
+  EXPECT_EQ(master_->firstFault().bus, 1);
+  EXPECT_FALSE(master_->rearm(t_));
+  media_[1]->setBusOff(false);
   bool rearmed = false;
   for (int i = 0; i < 100 && !rearmed; ++i) {
-    step(zero);
-    rearmed = master->rearm(t);
+    step(zero_);
+    rearmed = master_->rearm(t_);
   }
   ASSERT_TRUE(rearmed);
-  EXPECT_EQ(master->bus(1).state(), toro::can::BusState::kErrorActive) << "restart acknowledged by rearm";
-  for (int i = 0; i < 10 && master->state() != MasterState::kRunning; ++i) step(zero);
-  EXPECT_EQ(master->state(), MasterState::kRunning);
+  EXPECT_EQ(master_->bus(1).state(), toro::can::BusState::kErrorActive) << "restart acknowledged by rearm";
+  for (int i = 0; i < 10 && master_->state() != MasterState::kRunning; ++i) step(zero_);
+  EXPECT_EQ(master_->state(), MasterState::kRunning);
 }
 
 TEST_F(CanopenMasterTest, QuickStopSafeState) {
@@ -321,8 +321,8 @@ TEST_F(CanopenMasterTest, QuickStopSafeState) {
   step({10, 10, 1});
   drive(2).setMuted(true);
   for (int i = 0; i < 8; ++i) step({10, 10, 1});
-  ASSERT_EQ(master->state(), MasterState::kFault);
-  EXPECT_EQ(master->drive(0).lastControlword, cw::kQuickStopCmd);
+  ASSERT_EQ(master_->state(), MasterState::kFault);
+  EXPECT_EQ(master_->drive(0).lastControlword, cw::kQuickStopCmd);
   EXPECT_EQ(drive(0).appliedTorquePermille(), 0);
   EXPECT_TRUE(drive(0).powerState() == PowerState::kQuickStopActive ||
               drive(0).powerState() == PowerState::kSwitchOnDisabled);
@@ -333,8 +333,8 @@ TEST_F(CanopenMasterTest, MasterSilenceFaultsDrivesThroughConsumerHeartbeat) {
   bringUp();
   // The master stops commanding (no heartbeat, no SYNC): the drives' 0x1016 consumer (100 ms) trips.
   for (int i = 0; i < 120; ++i) {
-    t += 1ms;
-    for (auto& e : emus) e.pump(t);
+    t_ += 1ms;
+    for (auto& e : emus_) e.pump(t_);
   }
   EXPECT_EQ(drive(0).lastEmergencyCode(), 0x8130);
   EXPECT_TRUE(drive(0).powerState() == PowerState::kFault ||
@@ -481,29 +481,30 @@ TEST_F(CanopenMasterTest, StalePreOperationalHeartbeatsAfterStartAreNoFault) {
   build();
   configureThreaded();
   devicesOnly(45ms);  // two pre-operational heartbeats per drive (20 ms) queued at the master
-  ASSERT_GT(media[0]->framesOnBus(), 0u);
-  master->start(t);
-  for (int i = 0; i < 10 && master->state() != MasterState::kRunning; ++i) step(zero);
-  ASSERT_EQ(master->state(), MasterState::kRunning) << describeFaults(master->activeFaults(), buf, sizeof buf);
-  EXPECT_GE(master->staleHeartbeats(), 3u);
-  for (int i = 0; i < 100; ++i) step(zero);  // operational heartbeats from now on
-  EXPECT_EQ(master->state(), MasterState::kRunning);
-  EXPECT_EQ(master->nmtStartResends(), 0u);
+  ASSERT_GT(media_[0]->framesOnBus(), 0u);
+  master_->start(t_);
+  for (int i = 0; i < 10 && master_->state() != MasterState::kRunning; ++i) step(zero_);
+  ASSERT_EQ(master_->state(), MasterState::kRunning)
+      << describeFaults(master_->activeFaults(), buf_, sizeof buf_);
+  EXPECT_GE(master_->staleHeartbeats(), 3u);
+  for (int i = 0; i < 100; ++i) step(zero_);  // operational heartbeats from now on
+  EXPECT_EQ(master_->state(), MasterState::kRunning);
+  EXPECT_EQ(master_->nmtStartResends(), 0u);
 }
 
 // Once a device reported operational, a pre-operational heartbeat is a fault again.
 TEST_F(CanopenMasterTest, PreOperationalAfterOperationalIsAFault) {
   build();
   bringUp();
-  for (int i = 0; i < 30; ++i) step(zero);  // an operational heartbeat of every drive
-  auto probe = media[0]->attach("probe");
+  for (int i = 0; i < 30; ++i) step(zero_);  // an operational heartbeat of every drive
+  auto probe = media_[0]->attach("probe");
   canfd_frame f;
   encodeHeartbeat(2, NmtState::kPreOperational, f);  // j1 (node 2 on bus a) says it left operational
   probe->send(f, FrameFormat::kClassic);
-  step(zero);
-  ASSERT_EQ(master->state(), MasterState::kFault);
-  EXPECT_NE(master->activeFaults() & kFaultNmtState, 0u);
-  EXPECT_EQ(master->firstFault().joint, 1);
+  step(zero_);
+  ASSERT_EQ(master_->state(), MasterState::kFault);
+  EXPECT_NE(master_->activeFaults() & kFaultNmtState, 0u);
+  EXPECT_EQ(master_->firstFault().joint, 1);
 }
 
 // The NMT start is lost on bus a: its drives stay pre-operational; once the heartbeat timeout has
@@ -511,11 +512,12 @@ TEST_F(CanopenMasterTest, PreOperationalAfterOperationalIsAFault) {
 TEST_F(CanopenMasterTest, LostNmtStartIsSentAgain) {
   build("damping", 0x00020192, false, "500");
   configureThreaded();
-  emus[0].loseNmtStarts = 1;
-  master->start(t);
-  for (int i = 0; i < 200 && master->state() != MasterState::kRunning; ++i) step(zero);
-  ASSERT_EQ(master->state(), MasterState::kRunning) << describeFaults(master->activeFaults(), buf, sizeof buf);
-  EXPECT_EQ(master->nmtStartResends(), 2u) << "one per node of bus a";
+  emus_[0].loseNmtStarts = 1;
+  master_->start(t_);
+  for (int i = 0; i < 200 && master_->state() != MasterState::kRunning; ++i) step(zero_);
+  ASSERT_EQ(master_->state(), MasterState::kRunning)
+      << describeFaults(master_->activeFaults(), buf_, sizeof buf_);
+  EXPECT_EQ(master_->nmtStartResends(), 2u) << "one per node of bus a";
   EXPECT_EQ(drive(0).nmtState(), NmtState::kOperational);
   EXPECT_EQ(drive(1).nmtState(), NmtState::kOperational);
 }
@@ -525,16 +527,16 @@ TEST_F(CanopenMasterTest, LostNmtStartIsSentAgain) {
 TEST_F(CanopenMasterTest, DeviceStayingPreOperationalFaultsAfterBoundedResends) {
   build("damping", 0x00020192, false, "5000");
   configureThreaded();
-  emus[1].loseNmtStarts = 1 + CanopenMaster::kNmtStartResends;
-  master->start(t);
-  for (int i = 0; i < 400 && master->state() != MasterState::kFault; ++i) step(zero);
-  ASSERT_EQ(master->state(), MasterState::kFault);
-  EXPECT_EQ(master->firstFault().reasons, kFaultNmtState)
-      << describeFaults(master->firstFault().reasons, buf, sizeof buf);
-  EXPECT_EQ(master->firstFault().joint, 2);
-  EXPECT_EQ(master->nmtStartResends(), static_cast<uint64_t>(CanopenMaster::kNmtStartResends));
+  emus_[1].loseNmtStarts = 1 + CanopenMaster::kNmtStartResends;
+  master_->start(t_);
+  for (int i = 0; i < 400 && master_->state() != MasterState::kFault; ++i) step(zero_);
+  ASSERT_EQ(master_->state(), MasterState::kFault);
+  EXPECT_EQ(master_->firstFault().reasons, kFaultNmtState)
+      << describeFaults(master_->firstFault().reasons, buf_, sizeof buf_);
+  EXPECT_EQ(master_->firstFault().joint, 2);
+  EXPECT_EQ(master_->nmtStartResends(), static_cast<uint64_t>(CanopenMaster::kNmtStartResends));
   EXPECT_EQ(drive(2).nmtState(), NmtState::kPreOperational);
-  EXPECT_GE(t - Clock::time_point{} - 1000s, 3 * 60ms) << "not before the resends had their time";
+  EXPECT_GE(t_ - Clock::time_point{} - 1000s, 3 * 60ms) << "not before the resends had their time";
 }
 
 // The caller's own safe mode (e.g. its command watchdog): damping -kd*dq to the enabled drives
@@ -549,8 +551,8 @@ TEST_F(CanopenMasterTest, SafeStateWithoutFault) {
   EXPECT_EQ(drive(1).appliedTorquePermille(), 0);
   EXPECT_EQ(drive(2).appliedTorquePermille(), 0);
   for (int i = 0; i < 50; ++i) stepSafe();
-  EXPECT_EQ(master->state(), MasterState::kRunning) << "no fault latched";
-  EXPECT_EQ(master->activeFaults(), 0u);
+  EXPECT_EQ(master_->state(), MasterState::kRunning) << "no fault latched";
+  EXPECT_EQ(master_->activeFaults(), 0u);
   for (int j = 0; j < 3; ++j) EXPECT_EQ(drive(j).powerState(), PowerState::kOperationEnabled);
   EXPECT_EQ(step({10, -5, 1}), CommandStatus::kOk);
   EXPECT_EQ(drive(0).appliedTorquePermille(), 200);
@@ -567,17 +569,17 @@ TEST_F(CanopenMasterTest, SafeStateWithoutFaultQuickStopPlanHoldsZeroTorque) {
     EXPECT_EQ(drive(j).appliedTorquePermille(), 0);
     EXPECT_EQ(drive(j).powerState(), PowerState::kOperationEnabled);
   }
-  EXPECT_EQ(master->state(), MasterState::kRunning);
+  EXPECT_EQ(master_->state(), MasterState::kRunning);
 }
 
 TEST_F(CanopenMasterTest, SafeStateBeforeStartAndWhileEnabling) {
   build();
   configureThreaded();
-  EXPECT_EQ(master->commandSafeState(t), CommandStatus::kNotStarted);
-  master->start(t);
+  EXPECT_EQ(master_->commandSafeState(t_), CommandStatus::kNotStarted);
+  master_->start(t_);
   EXPECT_EQ(stepSafe(), CommandStatus::kEnabling);
-  for (int i = 0; i < 10 && master->state() != MasterState::kRunning; ++i) stepSafe();
-  EXPECT_EQ(master->state(), MasterState::kRunning) << "the enable sequence goes on in the safe state";
+  for (int i = 0; i < 10 && master_->state() != MasterState::kRunning; ++i) stepSafe();
+  EXPECT_EQ(master_->state(), MasterState::kRunning) << "the enable sequence goes on in the safe state";
 }
 
 // Shutdown: disable voltage reaches every drive (committed by the SYNC that follows), then NMT
@@ -587,21 +589,21 @@ TEST_F(CanopenMasterTest, ShutdownDisablesDrivesAndLeavesOperational) {
   bringUp();
   step({10, -5, 1});
   ASSERT_EQ(drive(0).appliedTorquePermille(), 200);
-  master->shutdown();
-  EXPECT_EQ(master->state(), MasterState::kConfigured);
-  for (auto& e : emus) e.pump(t);
+  master_->shutdown();
+  EXPECT_EQ(master_->state(), MasterState::kConfigured);
+  for (auto& e : emus_) e.pump(t_);
   for (int j = 0; j < 3; ++j) {
     EXPECT_EQ(drive(j).powerState(), PowerState::kSwitchOnDisabled) << j;
     EXPECT_EQ(drive(j).nmtState(), NmtState::kPreOperational) << j;
     EXPECT_EQ(drive(j).appliedTorquePermille(), 0) << j;
   }
-  EXPECT_EQ(master->command(zero, t), CommandStatus::kNotStarted);
+  EXPECT_EQ(master_->command(zero_, t_), CommandStatus::kNotStarted);
   // A SYNC from elsewhere gets no TPDO answer any more.
-  auto probe = media[0]->attach("probe");
+  auto probe = media_[0]->attach("probe");
   canfd_frame sync;
   encodeSync(sync);
   probe->send(sync, FrameFormat::kClassic);
-  emus[0].pump(t);
+  emus_[0].pump(t_);
   toro::can::RxFrame rx;
   while (probe->receive(rx, 0ns) == toro::can::CanStatus::kOk)
     EXPECT_NE(rx.id() & 0x780u, 0x180u) << "TPDO after shutdown: id " << rx.id();
@@ -612,8 +614,8 @@ TEST_F(CanopenMasterTest, DestroyingAStartedMasterShutsTheDrivesDown) {
   bringUp();
   step({10, -5, 1});
   ASSERT_EQ(drive(1).appliedTorquePermille(), 100);
-  master.reset();
-  for (auto& e : emus) e.pump(t);
+  master_.reset();
+  for (auto& e : emus_) e.pump(t_);
   for (int j = 0; j < 3; ++j) {
     EXPECT_EQ(drive(j).powerState(), PowerState::kSwitchOnDisabled) << j;
     EXPECT_EQ(drive(j).nmtState(), NmtState::kPreOperational) << j;
@@ -624,9 +626,9 @@ TEST_F(CanopenMasterTest, DestroyingAStartedMasterShutsTheDrivesDown) {
 TEST_F(CanopenMasterTest, DestroyingAnUnstartedMasterSendsNothing) {
   build();
   configureThreaded();
-  for (auto& e : emus) e.pump(t);  // the configuration's answers
-  auto probe = media[0]->attach("probe");
-  master.reset();
+  for (auto& e : emus_) e.pump(t_);  // the configuration's answers
+  auto probe = media_[0]->attach("probe");
+  master_.reset();
   toro::can::RxFrame rx;
   EXPECT_NE(probe->receive(rx, 0ns), toro::can::CanStatus::kOk) << "frame id " << rx.id();
 }

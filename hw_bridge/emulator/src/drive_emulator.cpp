@@ -275,7 +275,7 @@ class DriveEmulator {
                                              std::min<std::size_t>(8, b.held.size() - held));
         }
       }
-      heldCount_[&b - buses_.data()] = held;
+      held_count_[&b - buses_.data()] = held;
       for (std::size_t i = 0; i < b.devices.driveCount(); ++i) {
         tau_[static_cast<std::size_t>(b.joint[i])] = b.devices.appliedTorqueNm(i);
       }
@@ -299,7 +299,7 @@ class DriveEmulator {
       if (!b.sync_pending) continue;
       b.sync_pending = false;
       // The TPDOs were encoded at SYNC with the state before the step: re-encode the feedback fields.
-      for (std::size_t k = 0; k < heldCount_[&b - buses_.data()]; ++k) {
+      for (std::size_t k = 0; k < held_count_[&b - buses_.data()]; ++k) {
         auto& f = b.held[k];
         for (std::size_t i = 0; i < b.devices.driveCount(); ++i) {
           auto& d = b.devices.drive(i);
@@ -316,7 +316,7 @@ class DriveEmulator {
           }
         }
       }
-      send(b, b.held.data(), heldCount_[&b - buses_.data()]);
+      send(b, b.held.data(), held_count_[&b - buses_.data()]);
       for (std::size_t i = 0; i < b.devices.sensorCount(); ++i) {
         send(b, out, b.devices.sensor(i).onFrame(sync, can::FrameFormat::kClassic, now, out, 8));
       }
@@ -487,7 +487,7 @@ class DriveEmulator {
   sim::SensorReadout readout_;
   sim::GroundTruthReadout truth_;
   std::vector<Bus> buses_;
-  std::array<std::size_t, 16> heldCount_{};
+  std::array<std::size_t, 16> held_count_{};
   std::vector<double> tau_, row_;
   std::unique_ptr<recording::CsvRecorder> recorder_;
   std::unique_ptr<dds::Writer<msg::GroundTruth>> truth_writer_;

@@ -71,7 +71,7 @@ class MeteredBus final : public toro::can::CanBus {
     const auto s = inner_->send(f, fmt);
     if (s == toro::can::CanStatus::kOk) {
       ++counters_.txFrames;
-      busTime_ += toro::can::frameDuration(toro::can::frameBits(f, fmt), nominal_, data_);
+      bus_time_ += toro::can::frameDuration(toro::can::frameBits(f, fmt), nominal_, data_);
     }
     return s;
   }
@@ -79,18 +79,18 @@ class MeteredBus final : public toro::can::CanBus {
     const auto s = inner_->receive(out, timeout);
     if (s == toro::can::CanStatus::kOk && !out.isError()) {
       ++counters_.rxFrames;
-      busTime_ += toro::can::frameDuration(toro::can::frameBits(out.frame, out.format), nominal_, data_);
+      bus_time_ += toro::can::frameDuration(toro::can::frameBits(out.frame, out.format), nominal_, data_);
     }
     return s;
   }
   toro::can::BusState state() const noexcept override { return inner_->state(); }
   void acknowledgeRestart() noexcept override { inner_->acknowledgeRestart(); }
-  std::chrono::nanoseconds busTime() const noexcept { return busTime_; }
+  std::chrono::nanoseconds busTime() const noexcept { return bus_time_; }
 
  private:
   std::unique_ptr<toro::can::CanBus> inner_;
   std::uint32_t nominal_, data_;
-  std::chrono::nanoseconds busTime_{0};
+  std::chrono::nanoseconds bus_time_{0};
 };
 
 // The drive emulator child: killed and reaped on every exit path.
@@ -304,7 +304,7 @@ int run(const Options& o) {
     }
     for (std::size_t i = 0; i < master.sensorCount(); ++i) {
       sensor_sink += master.sensorType(i) == toro::canopen::SensorType::kImu ? master.imu(i).quaternion[0]
-                                                                            : master.ft(i).force[2];
+                                                                             : master.ft(i).force[2];
     }
     for (std::size_t p = 0; p < tau.size(); ++p)
       tau[p] = -0.5 * robot[toro::kNumJoints + map.robot_of_plan[p]];

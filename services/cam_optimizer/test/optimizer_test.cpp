@@ -892,15 +892,6 @@ TEST(CamConfig, ErrorsNameFileKeyAndLine) {
 
 // ======================================= (g) allocation =======================================
 
-TEST(CamOptimizerAlloc, CountingWorks) {
-  g_allocations = 0;
-  g_counting = true;
-  void* volatile p = std::malloc(64);
-  g_counting = false;
-  std::free(p);
-  EXPECT_EQ(g_allocations.load(), 1);
-}
-
 TEST(CamOptimizerAlloc, StepDoesNotAllocate) {
   MotionOptimizer opt(robot(), shippedConfig());
   const MotionInput base = makeInput(wallQ(), kAll, Phase::kHold);

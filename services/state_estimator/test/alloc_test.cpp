@@ -24,15 +24,6 @@ namespace {
 using testing::BaseMotion;
 using testing::SyntheticRobot;
 
-TEST(StateEstimatorAlloc, InterpositionIsActive) {
-  g_allocations = 0;
-  g_counting = true;
-  void* volatile p = std::malloc(64);
-  g_counting = false;
-  std::free(p);
-  EXPECT_EQ(g_allocations.load(), 1);
-}
-
 TEST(StateEstimatorAlloc, StepsDoNotAllocate) {
   const model::Model m = model::loadModelFromUrdfFile(TORO_URDF_PATH);
   const EstimatorConfig config = loadEstimatorConfig(TORO_ESTIMATOR_CONFIG);

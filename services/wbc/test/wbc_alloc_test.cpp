@@ -32,15 +32,6 @@ long allocationsOverSteps(WholeBodyController& wbc, WbcInput& in, WbcOutput& out
   return total;
 }
 
-TEST(WbcAlloc, CountingWorks) {
-  g_allocations = 0;
-  g_counting = true;
-  void* volatile p = std::malloc(64);
-  g_counting = false;
-  std::free(p);
-  EXPECT_EQ(g_allocations.load(), 1);
-}
-
 TEST(WbcAlloc, StepDoesNotAllocate) {
   const model::Model& m = test::toroModel();
   WholeBodyController wbc(m, test::scenarioConfig("wall"));

@@ -84,13 +84,13 @@ struct Profile {
   std::vector<std::pair<std::string, std::string>> env;  // common to every process
   std::vector<ProcessSpec> processes;                    // in start order
 
-  const VariableSpec* find_variable(const std::string& name) const;
-  const ProcessSpec* find_process(const std::string& name) const;
+  const VariableSpec* findVariable(const std::string& name) const;
+  const ProcessSpec* findProcess(const std::string& name) const;
 };
 
 // Reads and validates a profile. Throws ProfileError on a missing file, YAML syntax errors, unknown
 // keys, missing required keys, bad values and references to undeclared variables.
-Profile load_profile(const std::filesystem::path& file);
+Profile loadProfile(const std::filesystem::path& file);
 
 // Variables every template may use besides the declared ones (run_dir may use all but run_dir).
 inline constexpr const char* kBuiltinVariables[] = {"run_dir", "bin_dir", "profile_dir", "utc_timestamp"};
@@ -115,7 +115,7 @@ inline constexpr const char* kSecuritySetupVariable = "security_setup";
 inline constexpr const char* kSecurityDirEnv = "TORO_DDS_SECURITY_DIR";
 
 // "fifo" / "other".
-const char* sched_policy_name(SchedPolicy policy);
+const char* schedPolicyName(SchedPolicy policy);
 
 // What the command line adds to a profile.
 struct LaunchOptions {
@@ -178,8 +178,8 @@ struct ResolvedLaunch {
 // names, more than one active main process and (with realtime_scheduling=on) scheduling.cpus entries
 // naming a CPU the machine does not have. Missing executables are reported through
 // ResolvedProcess::exe_found, not thrown, so that --dry-run can still print the command lines.
-ResolvedLaunch resolve_launch(const Profile& profile, const LaunchOptions& options,
-                              const std::map<std::string, std::string>& environment);
+ResolvedLaunch resolveLaunch(const Profile& profile, const LaunchOptions& options,
+                             const std::map<std::string, std::string>& environment);
 
 // Replaces ${name} and ${name:slug} (see README) in `text`; `$$` is a literal `$`. Throws
 // ProfileError mentioning `context` for an unknown name or malformed reference.

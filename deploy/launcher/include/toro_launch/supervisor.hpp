@@ -20,16 +20,16 @@ inline constexpr int kExitInterrupted = 130;  // SIGINT/SIGTERM/SIGHUP; children
 // Blocks SIGINT, SIGTERM, SIGHUP and SIGCHLD and returns a signalfd that reports them; ignores
 // SIGPIPE. Call first thing in main() so that an early Ctrl-C is not lost. Children get the default
 // dispositions and an empty mask back. Returns -1 (errno set) on failure.
-int block_launcher_signals();
+int blockLauncherSignals();
 
 // "exit code 3", "signal SIGSEGV (core dumped)", ... for a waitpid() status.
-std::string describe_wait_status(int status);
+std::string describeWaitStatus(int status);
 
 // Runs the launch to completion and returns the launcher's exit code. `signal_fd` comes from
 // block_launcher_signals(); `launcher_argv` is recorded in launch.json. Creates the run folder:
 //   <run_dir>/launch.json, logs/<name>.log, logs/toro_launch.log, pids/<name>.pid, pids/toro_launch.pid
 // Prints every child line on stdout as "[name] line" and its own messages as "[toro_launch] ...";
 // the failure message (naming the process and how it died) also goes to stderr.
-int run_launch(const ResolvedLaunch& launch, const std::vector<std::string>& launcher_argv, int signal_fd);
+int runLaunch(const ResolvedLaunch& launch, const std::vector<std::string>& launcher_argv, int signal_fd);
 
 }  // namespace toro::launch

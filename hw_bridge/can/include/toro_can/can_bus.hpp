@@ -52,7 +52,7 @@ class CanBus {
   explicit CanBus(std::string name) : name_(std::move(name)) {}
   /// Bookkeeping shared by implementations for every frame read from the medium; returns true when
   /// the frame must be delivered to the caller. Real-time safe.
-  bool admitRx(RxFrame& rx, const std::vector<can_filter>& filters, can_err_mask_t errMask) noexcept;
+  bool admitRx(RxFrame& rx, const std::vector<can_filter>& filters, can_err_mask_t err_mask) noexcept;
   /// Shared validation for send(); returns Ok when the frame may go to the medium.
   CanStatus admitTx(const canfd_frame& frame, FrameFormat fmt) noexcept;
 

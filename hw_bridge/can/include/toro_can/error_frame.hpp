@@ -38,7 +38,7 @@ ErrorDecodeStatus decodeErrorFrame(const canfd_frame& f, ErrorFrameInfo& out) no
 BusState nextBusState(BusState current, const ErrorFrameInfo& info) noexcept;
 
 /// Build an error frame (used by the user-space bus and by tests).
-void makeErrorFrame(uint32_t errorClass, const uint8_t (&data)[CAN_ERR_DLC], canfd_frame& out) noexcept;
+void makeErrorFrame(uint32_t error_class, const uint8_t (&data)[CAN_ERR_DLC], canfd_frame& out) noexcept;
 
 /// Tracks the controller state across error frames.
 class BusStateTracker {
@@ -46,17 +46,17 @@ class BusStateTracker {
   /// Feed one received error frame. Real-time safe.
   void onErrorFrame(const ErrorFrameInfo& info) noexcept;
   BusState state() const noexcept { return state_; }
-  uint32_t busOffCount() const noexcept { return busOffCount_; }
-  uint32_t restartCount() const noexcept { return restartCount_; }
-  uint32_t errorFrameCount() const noexcept { return errorFrames_; }
+  uint32_t busOffCount() const noexcept { return bus_off_count_; }
+  uint32_t restartCount() const noexcept { return restart_count_; }
+  uint32_t errorFrameCount() const noexcept { return error_frames_; }
   /// Turn `Restarted` into `ErrorActive` once the application handled the bus-off.
   void acknowledgeRestart() noexcept;
 
  private:
   BusState state_ = BusState::kErrorActive;
-  uint32_t busOffCount_ = 0;
-  uint32_t restartCount_ = 0;
-  uint32_t errorFrames_ = 0;
+  uint32_t bus_off_count_ = 0;
+  uint32_t restart_count_ = 0;
+  uint32_t error_frames_ = 0;
 };
 
 }  // namespace toro::can

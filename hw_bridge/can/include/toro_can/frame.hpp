@@ -62,7 +62,7 @@ bool filterMatches(const can_filter& filter, canid_t id) noexcept;
 
 /// Kernel CAN_RAW delivery decision: error frames pass when (id & errMask & CAN_ERR_MASK) != 0;
 /// data frames pass when any filter matches (an empty filter list receives no data frames).
-bool acceptFrame(std::span<const can_filter> filters, can_err_mask_t errMask, canid_t id) noexcept;
+bool acceptFrame(std::span<const can_filter> filters, can_err_mask_t err_mask, canid_t id) noexcept;
 
 /// Bit count of one frame on the wire, split into the part sent at the nominal (arbitration) bitrate
 /// and the part sent at the data bitrate (zero for classic frames and FD frames without BRS).
@@ -82,7 +82,7 @@ FrameBits frameBits(bool extended, std::size_t len, FrameFormat fmt, bool brs) n
 FrameBits frameBits(const canfd_frame& f, FrameFormat fmt) noexcept;
 
 /// Time the frame occupies the bus. Bitrates in bit/s (> 0).
-std::chrono::nanoseconds frameDuration(const FrameBits& bits, uint32_t nominalBitrate,
-                                       uint32_t dataBitrate) noexcept;
+std::chrono::nanoseconds frameDuration(const FrameBits& bits, uint32_t nominal_bitrate,
+                                       uint32_t data_bitrate) noexcept;
 
 }  // namespace toro::can

@@ -18,7 +18,7 @@ class MemoryBus final : public CanBus {
  public:
   CanStatus send(const canfd_frame& frame, FrameFormat fmt) noexcept override;
   CanStatus receive(RxFrame& out, std::chrono::nanoseconds timeout) noexcept override;
-  void setFilters(std::vector<can_filter> filters, can_err_mask_t errMask);
+  void setFilters(std::vector<can_filter> filters, can_err_mask_t err_mask);
   std::size_t pending() const;
 
  private:
@@ -28,18 +28,18 @@ class MemoryBus final : public CanBus {
   std::shared_ptr<MemoryBusMedium> medium_;
   std::size_t slot_;
   std::vector<can_filter> filters_{{0U, 0U}};
-  can_err_mask_t errMask_ = CAN_ERR_MASK;
+  can_err_mask_t err_mask_ = CAN_ERR_MASK;
 };
 
 class MemoryBusMedium : public std::enable_shared_from_this<MemoryBusMedium> {
  public:
-  static std::shared_ptr<MemoryBusMedium> create(std::size_t queueCapacity = 1024);
+  static std::shared_ptr<MemoryBusMedium> create(std::size_t queue_capacity = 1024);
   /// Attach a new endpoint (start-up).
   std::unique_ptr<MemoryBus> attach(const std::string& name);
   /// Deliver an error frame to every endpoint.
-  void injectErrorFrame(uint32_t errorClass, const uint8_t (&data)[CAN_ERR_DLC]);
+  void injectErrorFrame(uint32_t error_class, const uint8_t (&data)[CAN_ERR_DLC]);
   /// While bus-off, sends are refused and nothing is delivered.
-  void setBusOff(bool busOff);
+  void setBusOff(bool bus_off);
   uint64_t framesOnBus() const;
 
  private:
@@ -55,8 +55,8 @@ class MemoryBusMedium : public std::enable_shared_from_this<MemoryBusMedium> {
   std::condition_variable cv_;
   std::vector<Queue> queues_;
   std::size_t capacity_;
-  bool busOff_ = false;
-  uint64_t framesOnBus_ = 0;
+  bool bus_off_ = false;
+  uint64_t frames_on_bus_ = 0;
 };
 
 }  // namespace toro::can

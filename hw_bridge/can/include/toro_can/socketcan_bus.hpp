@@ -20,12 +20,12 @@ class SocketCanBus final : public CanBus {
   int pollFd() const noexcept override { return fd_; }
 
   /// True when this kernel can create AF_CAN sockets (tests use it to skip).
-  static bool kernelSupportsCan(std::string* whyNot = nullptr);
+  static bool kernelSupportsCan(std::string* why_not = nullptr);
 
  private:
   int fd_ = -1;
   std::vector<can_filter> filters_;
-  can_err_mask_t errMask_;
+  can_err_mask_t err_mask_;
 };
 
 }  // namespace toro::can

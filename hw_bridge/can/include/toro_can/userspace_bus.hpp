@@ -40,7 +40,7 @@ struct HubControlMessage {
 static_assert(sizeof(HubControlMessage) == 24);
 
 /// Socket address of a named bus (abstract namespace when runDir is empty).
-std::string hubAddressDescription(const std::string& busName, const std::string& runDir);
+std::string hubAddressDescription(const std::string& bus_name, const std::string& run_dir);
 
 struct HubStats {
   uint64_t framesOnBus = 0;      ///< frames that occupied the bus (including dropped ones)
@@ -73,9 +73,9 @@ class UserSpaceBusHub {
   HubStats stats() const;
   void setFaults(const FaultConfig& f);
   /// Deliver an error frame to every endpoint now.
-  void injectErrorFrame(uint32_t errorClass, const uint8_t (&data)[CAN_ERR_DLC]);
+  void injectErrorFrame(uint32_t error_class, const uint8_t (&data)[CAN_ERR_DLC]);
   /// Enter (true) or leave (false) bus-off.
-  void setBusOff(bool busOff);
+  void setBusOff(bool bus_off);
 
  private:
   struct Pending {
@@ -86,24 +86,24 @@ class UserSpaceBusHub {
   };
   void run();
   void handleMessage(int slot, const uint8_t* buf, ssize_t n, std::chrono::steady_clock::time_point now);
-  void enqueueErrorLocked(uint32_t errorClass, const uint8_t (&data)[CAN_ERR_DLC],
+  void enqueueErrorLocked(uint32_t error_class, const uint8_t (&data)[CAN_ERR_DLC],
                           std::chrono::steady_clock::time_point now);
-  void setBusOffLocked(bool busOff, std::chrono::steady_clock::time_point now);
+  void setBusOffLocked(bool bus_off, std::chrono::steady_clock::time_point now);
   bool dropDecisionLocked();
   void deliverDueLocked(std::chrono::steady_clock::time_point now);
 
   BusConfig cfg_;
-  int listenFd_ = -1;
-  int wakeFd_[2] = {-1, -1};
+  int listen_fd_ = -1;
+  int wake_fd_[2] = {-1, -1};
   std::vector<int> clients_;
   mutable std::mutex mu_;
   std::deque<Pending> queue_;
   FaultConfig faults_;
   uint64_t rng_;
-  uint64_t frameCounter_ = 0;
-  bool busOff_ = false;
-  std::chrono::steady_clock::time_point busFreeAt_{};
-  std::chrono::steady_clock::time_point lastDelivery_{};
+  uint64_t frame_counter_ = 0;
+  bool bus_off_ = false;
+  std::chrono::steady_clock::time_point bus_free_at_{};
+  std::chrono::steady_clock::time_point last_delivery_{};
   HubStats stats_;
   std::atomic<bool> running_{false};
   std::thread thread_;
@@ -132,7 +132,7 @@ class UserSpaceBus final : public CanBus {
   std::unique_ptr<UserSpaceBusHub> hub_;
   int fd_ = -1;
   std::vector<can_filter> filters_;
-  can_err_mask_t errMask_;
+  can_err_mask_t err_mask_;
 };
 
 }  // namespace toro::can

@@ -80,12 +80,12 @@ struct BusPlan {
 /// loaded test machine over the robot's plan).
 BusPlan loadBusPlan(const std::string& path);
 /// Same, from YAML text; `sourceName` is used in messages (and a `base:` is looked for next to it).
-BusPlan parseBusPlan(const std::string& yamlText, const std::string& sourceName);
+BusPlan parseBusPlan(const std::string& yaml_text, const std::string& source_name);
 /// Check that the plan drives exactly `expectedJoints` (every one once, nothing else). Throws
 /// BusConfigError naming missing / unknown joints.
-void checkJointCoverage(const BusPlan& plan, const std::vector<std::string>& expectedJoints);
+void checkJointCoverage(const BusPlan& plan, const std::vector<std::string>& expected_joints);
 
 /// Bus endpoint config for one bus of the plan (transport, name, bitrates).
-toro::can::BusConfig makeBusConfig(const BusPlan& plan, std::size_t busIndex);
+toro::can::BusConfig makeBusConfig(const BusPlan& plan, std::size_t bus_index);
 
 }  // namespace toro::canopen

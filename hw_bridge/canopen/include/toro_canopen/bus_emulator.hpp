@@ -26,7 +26,7 @@ class BusDeviceSet {
  public:
   using Clock = std::chrono::steady_clock;
   /// Start-up: one model per device of plan.buses[busIndex] (throws std::out_of_range on a bad index).
-  BusDeviceSet(const BusPlan& plan, std::size_t busIndex);
+  BusDeviceSet(const BusPlan& plan, std::size_t bus_index);
 
   /// Power-on of every device (boot-up messages). Real-time safe.
   void powerOn(toro::can::CanBus& bus, Clock::time_point now) noexcept;
@@ -35,25 +35,25 @@ class BusDeviceSet {
   std::size_t service(toro::can::CanBus& bus, Clock::time_point now, std::chrono::nanoseconds wait) noexcept;
 
   std::size_t driveCount() const noexcept { return drives_.size(); }
-  const DriveConfig& driveConfig(std::size_t i) const noexcept { return driveCfg_[i]; }
+  const DriveConfig& driveConfig(std::size_t i) const noexcept { return drive_cfg_[i]; }
   Cia402Drive& drive(std::size_t i) noexcept { return *drives_[i]; }
   /// Joint state in SI units [rad, rad/s, N·m] into the drive's 0x6064 / 0x606C / 0x6077.
-  void setJointState(std::size_t i, double q, double dq, double tauMeasured) noexcept;
+  void setJointState(std::size_t i, double q, double dq, double tau_measured) noexcept;
   /// Torque the drive applies now [N·m], joint side (0 unless OperationEnabled).
   double appliedTorqueNm(std::size_t i) const noexcept;
 
   std::size_t sensorCount() const noexcept { return sensors_.size(); }
-  const SensorConfig& sensorConfig(std::size_t i) const noexcept { return sensorCfg_[i]; }
+  const SensorConfig& sensorConfig(std::size_t i) const noexcept { return sensor_cfg_[i]; }
   CanSensorDevice& sensor(std::size_t i) noexcept { return *sensors_[i]; }
-  uint64_t sendFailures() const noexcept { return sendFailures_; }
+  uint64_t sendFailures() const noexcept { return send_failures_; }
 
  private:
   void emit(toro::can::CanBus& bus, const OutFrame* out, std::size_t n) noexcept;
-  std::vector<DriveConfig> driveCfg_;
-  std::vector<SensorConfig> sensorCfg_;
+  std::vector<DriveConfig> drive_cfg_;
+  std::vector<SensorConfig> sensor_cfg_;
   std::vector<std::unique_ptr<Cia402Drive>> drives_;
   std::vector<std::unique_ptr<CanSensorDevice>> sensors_;
-  uint64_t sendFailures_ = 0;
+  uint64_t send_failures_ = 0;
 };
 
 }  // namespace toro::canopen

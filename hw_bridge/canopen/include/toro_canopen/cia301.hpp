@@ -45,7 +45,12 @@ enum class NmtCommand : uint8_t {
   kResetNode = 0x81,
   kResetCommunication = 0x82,
 };
-enum class NmtState : uint8_t { kBootUp = 0x00, kStopped = 0x04, kOperational = 0x05, kPreOperational = 0x7F };
+enum class NmtState : uint8_t {
+  kBootUp = 0x00,
+  kStopped = 0x04,
+  kOperational = 0x05,
+  kPreOperational = 0x7F
+};
 const char* toString(NmtState s) noexcept;
 
 /// NMT command frame (classic, 2 bytes: command, node; node 0 = all nodes).
@@ -132,7 +137,7 @@ struct SdoMessage {
 
 /// Decode an SDO frame. `fromServer` chooses the command-specifier table (scs vs ccs). Requires a
 /// classic 8-byte frame; anything else is Kind::kInvalid.
-SdoMessage decodeSdo(const canfd_frame& f, bool fromServer) noexcept;
+SdoMessage decodeSdo(const canfd_frame& f, bool from_server) noexcept;
 
 // Client -> server requests (frames on sdoRxCobId(node)).
 /// Expedited download of `size` (1..4) little-endian bytes of `value`.
@@ -141,13 +146,13 @@ void encodeSdoDownloadExpedited(uint8_t node, uint16_t index, uint8_t sub, uint3
 void encodeSdoUploadRequest(uint8_t node, uint16_t index, uint8_t sub, canfd_frame& out) noexcept;
 void encodeSdoUploadSegmentRequest(uint8_t node, bool toggle, canfd_frame& out) noexcept;
 /// Abort (either direction): fromServer selects the COB-ID.
-void encodeSdoAbort(uint8_t node, uint16_t index, uint8_t sub, uint32_t code, bool fromServer,
+void encodeSdoAbort(uint8_t node, uint16_t index, uint8_t sub, uint32_t code, bool from_server,
                     canfd_frame& out) noexcept;
 // Server -> client responses (frames on sdoTxCobId(node)).
 void encodeSdoDownloadAck(uint8_t node, uint16_t index, uint8_t sub, canfd_frame& out) noexcept;
 void encodeSdoUploadExpedited(uint8_t node, uint16_t index, uint8_t sub, uint32_t value, uint8_t size,
                               canfd_frame& out) noexcept;
-void encodeSdoUploadSegmentedInit(uint8_t node, uint16_t index, uint8_t sub, uint32_t totalSize,
+void encodeSdoUploadSegmentedInit(uint8_t node, uint16_t index, uint8_t sub, uint32_t total_size,
                                   canfd_frame& out) noexcept;
 /// n = 1..7 bytes, last = no more segments.
 void encodeSdoUploadSegment(uint8_t node, bool toggle, const uint8_t* data, uint8_t n, bool last,

@@ -69,18 +69,18 @@ PowerState decodeStatusword(uint16_t statusword) noexcept;
 /// Canonical statusword bits 0-6 for a state (voltage-enabled bit set where the power stage is on).
 uint16_t encodeStatusword(PowerState s) noexcept;
 /// Command pattern of a controlword (FaultReset needs the previous controlword for the edge).
-Cia402Command decodeControlword(uint16_t controlword, uint16_t previousControlword) noexcept;
+Cia402Command decodeControlword(uint16_t controlword, uint16_t previous_controlword) noexcept;
 
 /// The device's reaction to a controlword: the next state from `current` (transitions 2-12, 15, 16 of
 /// the CiA 402 state machine; fault entry 13/14 happens through faults, not commands). Returns
 /// `current` when the command does not apply in that state. `quickStopToOperationAllowed` models
 /// quick-stop option codes 5-8 (transition 16).
-PowerState nextPowerState(PowerState current, uint16_t controlword, uint16_t previousControlword,
-                          bool quickStopToOperationAllowed = false) noexcept;
+PowerState nextPowerState(PowerState current, uint16_t controlword, uint16_t previous_controlword,
+                          bool quick_stop_to_operation_allowed = false) noexcept;
 
 /// The master's side: which controlword moves a drive one step from `current` toward
 /// OperationEnabled. In Fault it alternates 0x0000 / 0x0080 to make the rising edge
 /// (`previousControlword` is what was sent last cycle). FaultReactionActive gets DisableVoltage.
-uint16_t controlwordTowardEnabled(PowerState current, uint16_t previousControlword) noexcept;
+uint16_t controlwordTowardEnabled(PowerState current, uint16_t previous_controlword) noexcept;
 
 }  // namespace toro::canopen

@@ -51,7 +51,7 @@ class Cia402Drive {
   std::size_t tick(Clock::time_point now, OutFrame* out, std::size_t cap) noexcept;
 
   // ---- physics side ----
-  void setFeedback(int32_t positionCounts, int32_t velocityCountsPerS, int16_t torquePermille) noexcept;
+  void setFeedback(int32_t position_counts, int32_t velocity_counts_per_s, int16_t torque_permille) noexcept;
   /// Target torque the power stage applies now (per mille): 0 unless OperationEnabled, clamped to
   /// the max torque 0x6072.
   int16_t appliedTorquePermille() const noexcept;
@@ -59,7 +59,7 @@ class Cia402Drive {
   // ---- fault injection ----
   /// Internal fault with a CiA 402 / CiA 301 error code (e.g. 0x2310 over-current): transition 13 to
   /// FaultReactionActive, EMCY on the next onFrame()/tick(), then Fault (14) on the next tick/SYNC.
-  void injectFault(uint16_t errorCode) noexcept;
+  void injectFault(uint16_t error_code) noexcept;
   /// Muted drives send nothing (cable cut / dead node) but keep processing.
   void setMuted(bool muted) noexcept { muted_ = muted; }
 
@@ -69,7 +69,7 @@ class Cia402Drive {
   uint16_t statusword() const noexcept;
   uint8_t nodeId() const noexcept { return cfg_.nodeId; }
   int8_t modeOfOperation() const noexcept { return static_cast<int8_t>(value(0x6060, 0)); }
-  uint16_t lastEmergencyCode() const noexcept { return errorCode_; }
+  uint16_t lastEmergencyCode() const noexcept { return error_code_; }
   /// Object dictionary read (tests / emulator). False when the object does not exist.
   bool readObject(uint16_t index, uint8_t sub, uint32_t& value) const noexcept;
   /// Local write through the same checks as an SDO download; returns the abort code (0 = ok).
@@ -89,7 +89,7 @@ class Cia402Drive {
   static constexpr std::size_t kMaxEntries = 64;
 
   void add(uint16_t idx, uint8_t sub, uint8_t size, Access a, bool mappable, uint32_t v,
-           bool isSigned = false);
+           bool is_signed = false);
   Entry* find(uint16_t idx, uint8_t sub) noexcept;
   const Entry* find(uint16_t idx, uint8_t sub) const noexcept;
   uint32_t value(uint16_t idx, uint8_t sub) const noexcept;
@@ -107,24 +107,24 @@ class Cia402Drive {
 
   DriveModelConfig cfg_;
   std::array<Entry, kMaxEntries> od_{};
-  std::size_t odCount_ = 0;
+  std::size_t od_count_ = 0;
   NmtState nmt_ = NmtState::kBootUp;
   PowerState power_ = PowerState::kNotReadyToSwitchOn;
-  uint16_t prevControlword_ = 0;
-  bool rpdoPending_ = false;
-  canfd_frame pendingRpdo_{};  // synchronous RPDO: buffered until the next SYNC (CiA 301)
-  uint32_t syncCount_ = 0;
+  uint16_t prev_controlword_ = 0;
+  bool rpdo_pending_ = false;
+  canfd_frame pending_rpdo_{};  // synchronous RPDO: buffered until the next SYNC (CiA 301)
+  uint32_t sync_count_ = 0;
   bool muted_ = false;
-  bool emcyPending_ = false;
-  uint16_t errorCode_ = 0;
-  uint16_t emcyCode_ = 0;
-  Clock::time_point lastHeartbeatSent_{};
-  bool consumerArmed_ = false;
-  Clock::time_point lastMasterHeartbeat_{};
+  bool emcy_pending_ = false;
+  uint16_t error_code_ = 0;
+  uint16_t emcy_code_ = 0;
+  Clock::time_point last_heartbeat_sent_{};
+  bool consumer_armed_ = false;
+  Clock::time_point last_master_heartbeat_{};
   // segmented upload state
-  bool segActive_ = false;
-  bool segToggle_ = false;
-  std::size_t segOffset_ = 0;
+  bool seg_active_ = false;
+  bool seg_toggle_ = false;
+  std::size_t seg_offset_ = 0;
 };
 
 }  // namespace toro::canopen

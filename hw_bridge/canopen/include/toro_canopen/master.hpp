@@ -146,7 +146,7 @@ class CanopenMaster {
   /// `tauNm` has jointCount() entries in plan order. Each entry is clamped to +-torque_limit_nm.
   /// Non-finite entries reject the whole vector before anything is encoded. Real-time: no
   /// allocation, no exceptions, no blocking.
-  CommandStatus command(std::span<const double> tauNm, Clock::time_point now) noexcept;
+  CommandStatus command(std::span<const double> tau_nm, Clock::time_point now) noexcept;
   /// Per-tick transmit of the plan's safe-state output without a fault (the caller's own safe mode,
   /// e.g. a command watchdog): `damping` sends -kd*dq within the limits to the enabled drives (zero
   /// torque when the velocity is older than pdo_timeout_ms); `quick_stop` sends zero torque (a quick
@@ -167,11 +167,11 @@ class CanopenMaster {
 
   MasterState state() const noexcept { return state_; }
   uint32_t activeFaults() const noexcept { return faults_; }
-  const FaultRecord& firstFault() const noexcept { return firstFault_; }
+  const FaultRecord& firstFault() const noexcept { return first_fault_; }
   const JointFeedback& feedback() const noexcept { return feedback_; }
   const DriveStatus& drive(std::size_t joint) const noexcept { return drives_[joint].status; }
   std::size_t jointCount() const noexcept { return drives_.size(); }
-  const std::vector<std::string>& jointNames() const noexcept { return jointNames_; }
+  const std::vector<std::string>& jointNames() const noexcept { return joint_names_; }
   std::chrono::nanoseconds heartbeatAge(std::size_t joint, Clock::time_point now) const noexcept;
   std::chrono::nanoseconds pdoAge(std::size_t joint, Clock::time_point now) const noexcept;
   /// Sensors in plan order (bus by bus).
@@ -183,12 +183,12 @@ class CanopenMaster {
   const SensorStatus& sensorStatus(std::size_t i) const noexcept { return sensors_[i].status; }
   toro::can::CanBus& bus(std::size_t i) noexcept { return *buses_[i].bus; }
   std::size_t busCount() const noexcept { return buses_.size(); }
-  uint64_t rejectedCommands() const noexcept { return rejectedCommands_; }
-  uint64_t clampedCommands() const noexcept { return clampedCommands_; }
+  uint64_t rejectedCommands() const noexcept { return rejected_commands_; }
+  uint64_t clampedCommands() const noexcept { return clamped_commands_; }
   /// Pre-operational heartbeats after NMT start that were taken as produced before it (no fault).
-  uint64_t staleHeartbeats() const noexcept { return staleHeartbeats_; }
+  uint64_t staleHeartbeats() const noexcept { return stale_heartbeats_; }
   /// Node-addressed NMT starts re-sent to devices that stayed pre-operational.
-  uint64_t nmtStartResends() const noexcept { return nmtStartResends_; }
+  uint64_t nmtStartResends() const noexcept { return nmt_start_resends_; }
   const BusPlan& plan() const noexcept { return plan_; }
 
  private:
@@ -221,32 +221,32 @@ class CanopenMaster {
   void latch(uint32_t reasons, int bus, int joint, int sensor, Clock::time_point now) noexcept;
   void handleFrame(std::size_t bus, const toro::can::RxFrame& rx, Clock::time_point now) noexcept;
   void supervise(Clock::time_point now) noexcept;
-  void sendAll(Clock::time_point now, bool useTau, std::span<const double> tau) noexcept;
+  void sendAll(Clock::time_point now, bool use_tau, std::span<const double> tau) noexcept;
   void configureBus(std::size_t b);
   void beginStartHandshake(Clock::time_point now) noexcept;
   // A non-operational heartbeat of a device: true when it is a fault (see the header comment).
-  bool nmtStateIsFault(NmtState s, bool operationalSeen, const StartHandshake& h,
+  bool nmtStateIsFault(NmtState s, bool operational_seen, const StartHandshake& h,
                        Clock::time_point now) noexcept;
   // Still pre-operational after the window: re-send NMT start (bounded); true when it is a fault.
-  bool superviseStart(std::size_t bus, uint8_t node, NmtState nmt, bool operationalSeen, bool heartbeatSeen,
+  bool superviseStart(std::size_t bus, uint8_t node, NmtState nmt, bool operational_seen, bool heartbeat_seen,
                       StartHandshake& h, Clock::time_point now) noexcept;
 
   BusPlan plan_;
   std::vector<Bus> buses_;
   std::vector<Drive> drives_;
   std::vector<Sensor> sensors_;
-  std::vector<std::string> jointNames_;
+  std::vector<std::string> joint_names_;
   JointFeedback feedback_;
   MasterState state_ = MasterState::kUnconfigured;
   uint32_t faults_ = 0;
-  FaultRecord firstFault_;
-  Clock::time_point enableStart_{};
-  Clock::time_point lastMasterHeartbeat_{};
-  uint64_t rejectedCommands_ = 0;
-  uint64_t clampedCommands_ = 0;
-  uint64_t staleHeartbeats_ = 0;
-  uint64_t nmtStartResends_ = 0;
-  std::chrono::nanoseconds hbTimeout_, pdoTimeout_, enableTimeout_;
+  FaultRecord first_fault_;
+  Clock::time_point enable_start_{};
+  Clock::time_point last_master_heartbeat_{};
+  uint64_t rejected_commands_ = 0;
+  uint64_t clamped_commands_ = 0;
+  uint64_t stale_heartbeats_ = 0;
+  uint64_t nmt_start_resends_ = 0;
+  std::chrono::nanoseconds hb_timeout_, pdo_timeout_, enable_timeout_;
 };
 
 }  // namespace toro::canopen

@@ -54,12 +54,12 @@ struct JointScaling {
   int sign = 1;                ///< +1 / -1: drive direction vs joint direction
 
   double positionRad(int32_t counts) const noexcept;
-  double velocityRadS(int32_t countsPerS) const noexcept;
+  double velocityRadS(int32_t counts_per_s) const noexcept;
   double torqueNm(int16_t permille) const noexcept;
   /// Rounds to nearest per mille, saturating to the int16 range. `tauNm` must be finite.
-  int16_t torquePermille(double tauNm) const noexcept;
-  int32_t positionCounts(double qRad) const noexcept;    ///< drive side (emulator)
-  int32_t velocityCounts(double dqRadS) const noexcept;  ///< drive side (emulator)
+  int16_t torquePermille(double tau_nm) const noexcept;
+  int32_t positionCounts(double q_rad) const noexcept;     ///< drive side (emulator)
+  int32_t velocityCounts(double dq_rad_s) const noexcept;  ///< drive side (emulator)
 };
 
 }  // namespace toro::canopen

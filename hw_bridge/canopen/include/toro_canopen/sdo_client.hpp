@@ -49,8 +49,8 @@ class SdoClient {
   SdoResult upload(uint8_t node, uint16_t index, uint8_t sub, std::vector<uint8_t>& data);
   SdoResult uploadU32(uint8_t node, uint16_t index, uint8_t sub, uint32_t& value);
 
-  uint64_t retriesDone() const noexcept { return retriesDone_; }
-  uint64_t staleAnswers() const noexcept { return staleAnswers_; }
+  uint64_t retriesDone() const noexcept { return retries_done_; }
+  uint64_t staleAnswers() const noexcept { return stale_answers_; }
 
  private:
   enum class Expect : uint8_t { kDownloadAck, kUploadInitiate, kUploadSegment };
@@ -65,8 +65,8 @@ class SdoClient {
   int retries_;
   FrameSink sink_;
   RetryNotice notice_;
-  uint64_t retriesDone_ = 0;
-  uint64_t staleAnswers_ = 0;
+  uint64_t retries_done_ = 0;
+  uint64_t stale_answers_ = 0;
 };
 
 }  // namespace toro::canopen

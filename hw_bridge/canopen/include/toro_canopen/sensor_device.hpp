@@ -35,13 +35,13 @@ class CanSensorDevice {
   void setFt(const FtSample& s) noexcept { ft_ = s; }
   void setMuted(bool m) noexcept { muted_ = m; }
   NmtState nmtState() const noexcept { return nmt_; }
-  uint16_t heartbeatMs() const noexcept { return heartbeatMs_; }
+  uint16_t heartbeatMs() const noexcept { return heartbeat_ms_; }
 
  private:
   SensorDeviceConfig cfg_;
   NmtState nmt_ = NmtState::kBootUp;
-  uint16_t heartbeatMs_ = 0;
-  Clock::time_point lastHeartbeat_{};
+  uint16_t heartbeat_ms_ = 0;
+  Clock::time_point last_heartbeat_{};
   ImuSample imu_;
   FtSample ft_;
   uint16_t sequence_ = 0;
