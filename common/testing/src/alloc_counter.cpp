@@ -2,14 +2,15 @@
 
 #include <cstddef>
 
+// glibc's names (readability-identifier-naming does not apply to them).
 extern "C" {
-void* __libc_malloc(std::size_t size);  // NOLINT(readability-identifier-naming): glibc's name
-void* __libc_calloc(std::size_t count,
-                    std::size_t size);              // NOLINT(readability-identifier-naming): glibc's name
-void* __libc_realloc(void* ptr, std::size_t size);  // NOLINT(readability-identifier-naming): glibc's name
-void* __libc_memalign(std::size_t alignment,
-                      std::size_t size);  // NOLINT(readability-identifier-naming): glibc's name
-void __libc_free(void* ptr);              // NOLINT(readability-identifier-naming): glibc's name
+// NOLINTBEGIN(readability-identifier-naming)
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* ptr, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
+void __libc_free(void* ptr);
+// NOLINTEND(readability-identifier-naming)
 }
 
 namespace toro::testing {
