@@ -1,4 +1,3 @@
-#include <filesystem>
 
 #include "toro/core/params.hpp"
 #include "toro/dcm_planner/planner.hpp"
@@ -125,12 +124,6 @@ PlannerConfig parseRoot(const Param& root) {
 }
 
 }  // namespace
-
-std::string scenarioName(const std::string& scenario_option) {
-  const std::filesystem::path p(scenario_option);
-  if (p.has_extension() || scenario_option.find('/') != std::string::npos) return p.stem().string();
-  return scenario_option;
-}
 
 PlannerConfig parsePlannerConfig(const std::string& yaml_text, const std::string& source_name) {
   return parseRoot(core::parseParams(yaml_text, source_name));

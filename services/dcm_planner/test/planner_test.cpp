@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "toro/core/node_options.hpp"
 #include "toro/dcm_planner/planner.hpp"
 
 namespace toro::planning {
@@ -49,10 +50,11 @@ TEST(DcmPlannerConfig, ShippedScenarioConfigurations) {
   }
 }
 
+// The planner finds its file by the one scenario-name rule of every process (toro::scenarioName).
 TEST(DcmPlannerConfig, ScenarioNameOfAnOption) {
-  EXPECT_EQ(scenarioName("wall"), "wall");
-  EXPECT_EQ(scenarioName("sim_bridge/config/scenarios/chair.yaml"), "chair");
-  EXPECT_EQ(scenarioName("/abs/hardware_like.yaml"), "hardware_like");
+  EXPECT_EQ(toro::scenarioName("wall"), "wall");
+  EXPECT_EQ(toro::scenarioName("sim_bridge/config/scenarios/chair.yaml"), "chair");
+  EXPECT_EQ(toro::scenarioName("/abs/hardware_like.yaml"), "hardware_like");
 }
 
 void expectError(const std::string& text, const std::vector<std::string>& fragments) {

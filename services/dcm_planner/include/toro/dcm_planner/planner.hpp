@@ -126,9 +126,6 @@ PlannerConfig loadPlannerConfig(const std::string& path);
 /// Same, from YAML text; `source_name` stands in for the path in error messages.
 PlannerConfig parsePlannerConfig(const std::string& yaml_text, const std::string& source_name);
 
-/// The scenario name of a --scenario value: the value itself, or the file stem of a path
-/// ("sim_bridge/config/scenarios/wall.yaml" -> "wall").
-std::string scenarioName(const std::string& scenario_option);
 
 /// Quintic point-to-point segment with zero velocity and acceleration at both ends. Real-time safe.
 struct QuinticSegment {
