@@ -26,7 +26,9 @@
 // <run_dir>/recording/ground_truth.csv, one row per step: tick (the bridge cycle whose SYNC started the step:
 // its RobotState carries the state after the step), time (simulated, after the step), the plant's ground
 // truth in sim_bridge's gt_* columns (toro/sim/truth_columns.hpp; toro_report joins them to the bridge's
-// recording by tick), and the torque every drive applied during the step (tau_applied_<joint>).
+// recording by tick), the torque every drive applied during the step (tau_applied_<joint>) and the bridge
+// tick whose RPDO it was (tau_tick_<joint>: the step's tick, or an earlier one when that bus's SYNC came late
+// and the drives held the torque they had committed at their last SYNC, as a CiA 402 drive does).
 #include <stdexcept>
 
 #include "toro/hw_bridge/bus_setup.hpp"

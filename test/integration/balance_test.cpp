@@ -240,7 +240,8 @@ INSTANTIATE_TEST_SUITE_P(Pelvis, BalancePush,
 void expectMultiContactHold(const std::string& scenario, int salt) {
   constexpr int kTicks = 5000;
   // The scenario's stand-up is not started: the start posture is held.
-  const ChainRun r = runChain("balance_hold_" + scenario, salt, scenario, kTicks, {"--set", "standup_start=-1"});
+  const ChainRun r =
+      runChain("balance_hold_" + scenario, salt, scenario, kTicks, {"--set", "standup_start=-1"});
   ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(kTicks)) << r.dir;
   expectUpright(r, true);
   EXPECT_EQ(countQpProblems(r), 0);
@@ -354,8 +355,10 @@ TEST(BalanceCan, StandsTenSecondsThroughTheCanBusesAndTheDriveEmulator) {
   // The controller's torques reached the drives: every tick after the first command sent the torques
   // (command status Ok) and the encoded target is the requested torque within half a per mille of the
   // largest rated torque (88 N·m: 0.044 N·m); what the emulated drives applied during the step of tick k is
-  // what was encoded at tick k, or, on a step taken without a late SYNC of that bus (the emulator's gather
-  // timeout), the torque of tick k - 1 (rare: a few per run).
+  // exactly what was encoded at the tick of the last SYNC their bus delivered (tau_tick_<joint>, recorded by
+  // the emulator): tick k, or an earlier one when that bus's SYNC came after the emulator's gather timeout
+  // and the drives held their committed torque (rare: a few steps per run, the master late on a loaded
+  // machine; one bus was once seen 5 ticks behind during a 29 ms stall of hw_bridge).
   ASSERT_FALSE(r.hw.rows.empty());
   std::map<long long, std::size_t> hw_row;
   std::size_t commanded = 0;
@@ -378,28 +381,33 @@ TEST(BalanceCan, StandsTenSecondsThroughTheCanBusesAndTheDriveEmulator) {
     }
   }
   EXPECT_GT(commanded, static_cast<std::size_t>(kTicks - 1000)) << "commanded from tick " << first;
-  std::size_t applied_checked = 0, applied_previous = 0;
+  std::size_t applied_checked = 0, applied_lagging = 0;
+  long long max_lag = 0;
   for (std::size_t i = 0; i < r.truth.rows.size(); ++i) {
     const long long tick = std::llround(r.truth.at(i, "tick"));
     if (tick < first + 1 || tick >= kTicks) continue;
-    const auto now = hw_row.find(tick), before = hw_row.find(tick - 1);
-    ASSERT_TRUE(now != hw_row.end() && before != hw_row.end()) << "no bridge row for tick " << tick;
-    bool previous = false;
+    bool lagging = false;
     for (auto j : toro::kJointNames) {
       const std::string n(j);
       const double applied = r.truth.at(i, "tau_applied_" + n);
-      if (applied == r.hw.at(now->second, "tau_sent_" + n)) continue;
-      ASSERT_EQ(applied, r.hw.at(before->second, "tau_sent_" + n))
-          << "step of tick " << tick << ": " << n << " applied " << applied << " N·m, sent "
-          << r.hw.at(now->second, "tau_sent_" + n) << " (and " << r.hw.at(before->second, "tau_sent_" + n)
-          << " the tick before)";
-      previous = true;
+      const long long from = std::llround(r.truth.at(i, "tau_tick_" + n));
+      ASSERT_LE(from, tick) << "step of tick " << tick << ": " << n << " applies the torque of a later tick";
+      const auto sent = hw_row.find(from);
+      ASSERT_TRUE(sent != hw_row.end())
+          << "step of tick " << tick << ": " << n << " applies the torque of tick " << from
+          << ", which has no bridge row";
+      ASSERT_EQ(applied, r.hw.at(sent->second, "tau_sent_" + n))
+          << "step of tick " << tick << ": " << n << " applied " << applied << " N·m, the bridge sent "
+          << r.hw.at(sent->second, "tau_sent_" + n) << " at tick " << from << " (its bus's last SYNC)";
+      lagging |= from < tick;
+      max_lag = std::max(max_lag, tick - from);
     }
     ++applied_checked;
-    applied_previous += previous;
+    applied_lagging += lagging;
   }
   EXPECT_GT(applied_checked, commanded - 100);
-  EXPECT_LT(applied_previous, applied_checked / 100) << "steps that applied the previous tick's torque";
+  EXPECT_LT(applied_lagging, applied_checked / 100)
+      << "steps that applied an earlier tick's torque (a bus's SYNC late; at most " << max_lag << " ticks)";
 
   // The estimator on the CAN sensor frames (IMU and F/T PDOs, encoder counts) against the emulator's
   // ground truth (toro/ground_truth): as on sim_bridge, within 5 mm and 2 cm/s.

@@ -62,6 +62,7 @@ class DriveEmulator {
       throw std::invalid_argument("drive_emulator: plant has the wrong joint count");
     plant_->sizeReadout(readout_);
     tau_.assign(kNumJoints, 0.0);
+    tau_tick_.assign(kNumJoints, -1.0);
     // The world first (slow), the buses last: hw_bridge waits for the hubs.
     for (std::size_t b = 0; b < plan_.buses.size(); ++b) {
       auto cfg = canopen::makeBusConfig(plan_, b);
@@ -149,6 +150,9 @@ class DriveEmulator {
     bool sync_pending;
     Clock::time_point sync_at;
     std::uint64_t syncs_seen = 0;  // SYNCs read from this bus (the n-th belongs to step n)
+    // The bridge tick of the last SYNC at which this bus's drives committed their RPDOs (-1: none yet):
+    // the tick whose torque they apply. Behind the step's tick when the bus's SYNC came late.
+    double committed_tick = -1.0;
   };
 
   // Sleeps until a bus that is being read has a frame, the SYNC gather ends, or `next_tick` (the
@@ -215,6 +219,7 @@ class DriveEmulator {
           // its drives applied every command one step late and the tick labels drifted.
           ++late_syncs_;
           answerSync(b, now);
+          b.committed_tick = static_cast<double>(b.syncs_seen - 1);
           continue;
         }
         b.sync_pending = true;
@@ -276,8 +281,10 @@ class DriveEmulator {
         }
       }
       held_count_[&b - buses_.data()] = held;
+      if (b.sync_pending) b.committed_tick = static_cast<double>(b.syncs_seen - 1);
       for (std::size_t i = 0; i < b.devices.driveCount(); ++i) {
         tau_[static_cast<std::size_t>(b.joint[i])] = b.devices.appliedTorqueNm(i);
+        tau_tick_[static_cast<std::size_t>(b.joint[i])] = b.committed_tick;
       }
     }
     const auto t0 = monotonicNs();
@@ -442,6 +449,7 @@ class DriveEmulator {
     std::vector<std::string> cols{"tick", "time"};
     sim::appendGroundTruthColumns(cols);
     for (auto j : kJointNames) cols.push_back("tau_applied_" + std::string(j));
+    for (auto j : kJointNames) cols.push_back("tau_tick_" + std::string(j));
     row_.assign(cols.size(), 0.0);
     recorder_ = std::make_unique<recording::CsvRecorder>(dir + "/ground_truth.csv", cols);
   }
@@ -466,6 +474,7 @@ class DriveEmulator {
     sim::writeGroundTruthRow(truth_, row_.data() + i);
     i += sim::kGroundTruthColumnCount;
     for (double t : tau_) row_[i++] = t;
+    for (double t : tau_tick_) row_[i++] = t;
     recorder_->record(row_);
   }
 
@@ -488,7 +497,7 @@ class DriveEmulator {
   sim::GroundTruthReadout truth_;
   std::vector<Bus> buses_;
   std::array<std::size_t, 16> held_count_{};
-  std::vector<double> tau_, row_;
+  std::vector<double> tau_, tau_tick_, row_;
   std::unique_ptr<recording::CsvRecorder> recorder_;
   std::unique_ptr<dds::Writer<msg::GroundTruth>> truth_writer_;
   msg::GroundTruth truth_msg_;
