@@ -8,15 +8,12 @@
 
 namespace toro::bridge {
 
-bool parseCoreSetting(const std::string& key, const std::string& value, CoreSettings& s) {
-  if (key == "realtime_max_lag") {
-    s.realtime_max_lag = static_cast<std::uint64_t>(settingNumber(key, value, 1, 1000));
-  } else if (key == "startup_timeout_ms") {
-    s.startup_timeout_ns = static_cast<std::int64_t>(settingNumber(key, value, 1, 600000) * 1e6);
-  } else {
-    return false;
-  }
-  return true;
+void addCoreSettings(Settings& settings, CoreSettings& s) {
+  settings
+      .number("realtime_max_lag", 1, 1000, "ticks",
+              [&s](double v) { s.realtime_max_lag = static_cast<std::uint64_t>(v); })
+      .number("startup_timeout_ms", 1, 600000, "ms",
+              [&s](double v) { s.startup_timeout_ns = static_cast<std::int64_t>(v * 1e6); });
 }
 
 BridgeCore::BridgeCore(const char* name, const CoreSettings& settings, BridgeBackend& backend)

@@ -314,13 +314,20 @@ TEST_F(CoreTest, DeadlineMissCountsOnlyAfterTheFirstCommand) {
 
 TEST(CoreSettingsTest, SharedKeysParsedAndBadValuesNameTheFlag) {
   CoreSettings s;
-  EXPECT_TRUE(parseCoreSetting("realtime_max_lag", "7", s));
+  toro::Settings settings("test_bridge");
+  addCoreSettings(settings, s);
+  settings.apply({"realtime_max_lag=7", "startup_timeout_ms=250"});
   EXPECT_EQ(s.realtime_max_lag, 7u);
-  EXPECT_TRUE(parseCoreSetting("startup_timeout_ms", "250", s));
   EXPECT_EQ(s.startup_timeout_ns, 250 * kMs);
-  EXPECT_FALSE(parseCoreSetting("resend_ms", "5", s));
   try {
-    parseCoreSetting("realtime_max_lag", "0", s);
+    settings.apply({"resend_ms=5"});
+    FAIL() << "a key of only one bridge taken by the shared ones";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("--set resend_ms: unknown test_bridge setting"), std::string::npos)
+        << e.what();
+  }
+  try {
+    settings.apply({"realtime_max_lag=0"});
     FAIL() << "0 accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("--set realtime_max_lag=0"), std::string::npos) << e.what();

@@ -9,25 +9,19 @@ namespace toro::hw_bridge {
 HwSettings hwSettingsFrom(const NodeOptions& o) {
   HwSettings s;
   s.core.lockstep = false;
-  for (const auto& kv : o.extra) {
-    const auto eq = kv.find('=');
-    const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
-    auto num = [&](double lo, double hi) { return settingNumber(key, value, lo, hi); };
-    if (bridge::parseCoreSetting(key, value, s.core))
-      continue;
-    else if (key == "connect_timeout_ms")
-      s.connect_timeout_ns = static_cast<std::int64_t>(num(0, 600000) * 1e6);
-    else if (key == "stop_cycles")
-      s.stop_cycles = static_cast<std::uint64_t>(num(1, 10000));
-    else if (key == "contact_threshold_n")
-      s.contact_threshold_n = num(0, 10000);
-    else if (key == "feedback_wait_us")
-      s.feedback_wait_ns = static_cast<std::int64_t>(num(0, 100000) * 1e3);
-    else if (key == "plant")
-      continue;  // sim_bridge variable the launcher may pass to every bridge
-    else
-      throw std::invalid_argument("--set " + key + ": unknown hw_bridge setting");
-  }
+  Settings settings("hw_bridge");
+  bridge::addCoreSettings(settings, s.core);
+  settings
+      .number("connect_timeout_ms", 0, 600000, "ms",
+              [&s](double v) { s.connect_timeout_ns = static_cast<std::int64_t>(v * 1e6); })
+      .number("stop_cycles", 1, 10000, "cycles",
+              [&s](double v) { s.stop_cycles = static_cast<std::uint64_t>(v); })
+      .number("contact_threshold_n", 0, 10000, "N", [&s](double v) { s.contact_threshold_n = v; })
+      .number("feedback_wait_us", 0, 100000, "us",
+              [&s](double v) { s.feedback_wait_ns = static_cast<std::int64_t>(v * 1e3); })
+      // sim_bridge's variable, which the launcher passes to every bridge: a CAN run has no plant to choose
+      .choice("plant", {"bullet", "placeholder"}, [](const std::string&) {});
+  settings.apply(o.extra);
   return s;
 }
 

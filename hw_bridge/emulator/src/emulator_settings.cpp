@@ -64,38 +64,25 @@ FaultCommand parseFault(const std::string& text, const canopen::BusPlan& plan) {
 
 EmulatorSettings emulatorSettingsFrom(const NodeOptions& o, const canopen::BusPlan& plan) {
   EmulatorSettings s;
-  for (const auto& kv : o.extra) {
-    const auto eq = kv.find('=');
-    const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
-    if (key == "physics") {
-      s.physics = value;
-    } else if (key == "plant") {
-      if (value != "bullet" && value != "placeholder") {
-        throw std::invalid_argument("--set plant=" + value + ": expected bullet or placeholder");
-      }
-      s.placeholder = value == "placeholder";
-    } else if (key == "sync_gather_us") {
-      char* end = nullptr;
-      const double v = std::strtod(value.c_str(), &end);
-      if (value.empty() || *end || !(v >= 50 && v <= 5000)) {
-        throw std::invalid_argument("--set sync_gather_us=" + value + ": expected a number in [50, 5000]");
-      }
-      s.sync_gather_ns = static_cast<std::int64_t>(v * 1e3);
-    } else if (key == "fault") {
-      const auto at = value.rfind('@');
-      if (at == std::string::npos)
-        throw std::invalid_argument("--set fault=" + value + ": expected CMD@SECONDS");
-      FaultCommand f = parseFault(value.substr(0, at), plan);
-      char* end = nullptr;
-      f.at_s = std::strtod(value.c_str() + at + 1, &end);
-      if (*end || !(f.at_s >= 0) || at + 1 == value.size()) {
-        throw std::invalid_argument("--set fault=" + value + ": time after '@' must be seconds >= 0");
-      }
-      s.scheduled.push_back(f);
-    } else {
-      throw std::invalid_argument("--set " + key + ": unknown drive_emulator setting");
-    }
-  }
+  Settings settings("drive_emulator");
+  settings.text("physics", [&s](const std::string& v) { s.physics = v; })
+      .choice("plant", {"bullet", "placeholder"},
+              [&s](const std::string& v) { s.placeholder = v == "placeholder"; })
+      .number("sync_gather_us", 50, 5000, "us",
+              [&s](double v) { s.sync_gather_ns = static_cast<std::int64_t>(v * 1e3); })
+      .text("fault", [&s, &plan](const std::string& value) {
+        const auto at = value.rfind('@');
+        if (at == std::string::npos)
+          throw std::invalid_argument("--set fault=" + value + ": expected CMD@SECONDS");
+        FaultCommand f = parseFault(value.substr(0, at), plan);
+        const std::optional<double> t = parseFiniteNumber(value.substr(at + 1));
+        if (!t || *t < 0) {
+          throw std::invalid_argument("--set fault=" + value + ": time after '@' must be seconds >= 0");
+        }
+        f.at_s = *t;
+        s.scheduled.push_back(f);
+      });
+  settings.apply(o.extra);
   return s;
 }
 

@@ -64,29 +64,25 @@ ScheduledPush parsePush(const std::string& value) {
 // ---- campaign knobs on the simulated world (--set start_com_dx= mass_scale= com_offset= friction=
 // sensor_noise=) ----
 
-bool isWorldOverrideKey(const std::string& key) {
-  return key == "start_com_dx" || key == "mass_scale" || key == "com_offset" || key == "friction" ||
-         key == "sensor_noise";
-}
-
 std::string formatNumber(double x) {
   std::ostringstream os;
   os << x;
   return os.str();
 }
 
-// `value` as a finite number in [lo, hi]; the message names the key, the value and the range.
-double worldNumber(const std::string& key, const std::string& value, double lo, double hi,
-                   const std::string& what, const std::string& keyword = "") {
+// `value` as `keyword` or a finite number in [lo, hi]; the message names the key, the value and the range.
+std::optional<double> keywordOrNumber(const std::string& key, const std::string& value,
+                                      const std::string& keyword, double lo, double hi,
+                                      const std::string& what) {
+  if (value == keyword) return std::nullopt;
   const std::optional<double> v = parseFiniteNumber(value);
   if (!v || !(*v >= lo && *v <= hi)) {
     std::ostringstream os;
-    os << "--set " << key << "=" << value << ": expected ";
-    if (!keyword.empty()) os << "'" << keyword << "' or ";
-    os << what << " in [" << lo << ", " << hi << "]";
+    os << "--set " << key << "=" << value << ": expected '" << keyword << "' or " << what << " in [" << lo
+       << ", " << hi << "]";
     throw std::invalid_argument(os.str());
   }
-  return *v;
+  return v;
 }
 
 // --set com_offset=DX,DY,DZ, each in [-kComOffsetMax, kComOffsetMax] m.
@@ -111,82 +107,80 @@ Eigen::Vector3d parseComOffset(const std::string& value) {
   return offset;
 }
 
-// Parses the world knobs among the --set settings; `given` receives the keys set to non-default values.
-WorldOverrides worldOverridesFrom(const NodeOptions& o, std::vector<std::string>& given) {
-  WorldOverrides w;
-  for (const auto& kv : o.extra) {
-    const auto eq = kv.find('=');
-    const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
-    if (key == "start_com_dx") {
-      w.start_com_dx =
-          worldNumber(key, value, -Override::kStartComDxMax, Override::kStartComDxMax, "a CoM x offset [m]");
-    } else if (key == "mass_scale") {
-      w.mass_scale =
-          worldNumber(key, value, Override::kMassScaleMin, Override::kMassScaleMax, "a mass factor");
-    } else if (key == "com_offset") {
-      w.com_offset = parseComOffset(value);
-    } else if (key == "friction") {
-      if (value != "scenario")
-        w.ground_friction = worldNumber(key, value, Override::kFrictionMin, Override::kFrictionMax,
-                                        "a ground friction coefficient", "scenario");
-    } else if (key == "sensor_noise") {
-      if (value != "config")
-        w.sensor_noise_scale = worldNumber(key, value, 0.0, Override::kSensorNoiseScaleMax,
-                                           "a factor of the reference noise level", "config");
-    }
-  }
-  // Keys whose value changes the world (for the placeholder plant's refusal).
+// Everything sim_bridge's --set may say, read once: the bridge's settings into `s`, the world's knobs into
+// `w`, plant=placeholder into `placeholder` (the plant and the settings are built apart, from one reader).
+struct SimSetup {
+  SimSettings settings;
+  WorldOverrides world;
+  bool placeholder = false;
+};
+
+SimSetup readSimSetup(const NodeOptions& o) {
+  SimSetup r;
+  SimSettings& s = r.settings;
+  WorldOverrides& w = r.world;
+  s.core.lockstep = o.mode == RunMode::kLockstep;
+  s.core.default_damping = 20.0;  // safe_damping [N m s/rad]
+  Settings settings("sim_bridge");
+  bridge::addCoreSettings(settings, s.core);
+  settings
+      .number("command_timeout_ms", 1, 60000, "ms",
+              [&s](double v) { s.core.command_timeout_ns = static_cast<std::int64_t>(v * 1e6); })
+      .number("resend_ms", 1, 10000, "ms",
+              [&s](double v) { s.core.resend_ns = static_cast<std::int64_t>(v * 1e6); })
+      .number("safe_damping", 0, 200, "N m s/rad", [&s](double v) { s.core.default_damping = v; })
+      .text("push",
+            [&s](const std::string& v) {
+              // "none", or pushes separated by ';' (the deploy profile always passes the variable).
+              if (v == "none") return;
+              for (const std::string& one : splitOn(v, ';')) s.pushes.push_back(parsePush(one));
+            })
+      .choice("plant", {"bullet", "placeholder"},
+              [&r](const std::string& v) { r.placeholder = v == "placeholder"; })
+      .number("start_com_dx", -Override::kStartComDxMax, Override::kStartComDxMax, "m (CoM x offset)",
+              [&w](double v) { w.start_com_dx = v; })
+      .number("mass_scale", Override::kMassScaleMin, Override::kMassScaleMax, "(mass factor)",
+              [&w](double v) { w.mass_scale = v; })
+      .text("com_offset", [&w](const std::string& v) { w.com_offset = parseComOffset(v); })
+      .text("friction",
+            [&w](const std::string& v) {
+              w.ground_friction = keywordOrNumber("friction", v, "scenario", Override::kFrictionMin,
+                                                  Override::kFrictionMax, "a ground friction coefficient");
+            })
+      .text("sensor_noise", [&w](const std::string& v) {
+        w.sensor_noise_scale =
+            keywordOrNumber("sensor_noise", v, "config", 0.0, Override::kSensorNoiseScaleMax,
+                            "a factor of the reference noise level");
+      });
+  settings.apply(o.extra);
+  std::stable_sort(s.pushes.begin(), s.pushes.end(),
+                   [](const ScheduledPush& a, const ScheduledPush& b) { return a.start_s < b.start_s; });
+  return r;
+}
+
+// The world knobs set to other than their defaults (for the placeholder plant's refusal).
+std::vector<std::string> worldKnobsGiven(const WorldOverrides& w) {
+  std::vector<std::string> given;
   const WorldOverrides d;
   if (w.start_com_dx != d.start_com_dx) given.push_back("start_com_dx");
   if (w.mass_scale != d.mass_scale) given.push_back("mass_scale");
   if (w.com_offset != d.com_offset) given.push_back("com_offset");
   if (w.ground_friction) given.push_back("friction");
   if (w.sensor_noise_scale) given.push_back("sensor_noise");
-  return w;
+  return given;
 }
 
 }  // namespace
 
 SimSettings simSettingsFrom(const NodeOptions& o) {
-  SimSettings s;
-  s.core.lockstep = o.mode == RunMode::kLockstep;
-  s.core.default_damping = 20.0;  // safe_damping [N m s/rad]
-  for (const auto& kv : o.extra) {
-    const auto eq = kv.find('=');
-    const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
-    auto num = [&](double lo, double hi) { return settingNumber(key, value, lo, hi); };
-    if (bridge::parseCoreSetting(key, value, s.core))
-      continue;
-    else if (key == "command_timeout_ms")
-      s.core.command_timeout_ns = static_cast<std::int64_t>(num(1, 60000) * 1e6);
-    else if (key == "resend_ms")
-      s.core.resend_ns = static_cast<std::int64_t>(num(1, 10000) * 1e6);
-    else if (key == "safe_damping")
-      s.core.default_damping = num(0, 200);
-    else if (isWorldOverrideKey(key))
-      continue;  // the plant's (worldOverridesFrom)
-    else if (key == "push") {
-      // "none", or pushes separated by ';' (the deploy profile always passes the variable).
-      if (value == "none") continue;
-      for (const std::string& one : splitOn(value, ';')) s.pushes.push_back(parsePush(one));
-    } else if (key == "plant") {
-      if (value != "bullet" && value != "placeholder") {
-        throw std::invalid_argument("--set plant=" + value + ": expected bullet or placeholder");
-      }
-    } else
-      throw std::invalid_argument("--set " + key + ": unknown sim_bridge setting");
-  }
-  std::stable_sort(s.pushes.begin(), s.pushes.end(),
-                   [](const ScheduledPush& a, const ScheduledPush& b) { return a.start_s < b.start_s; });
-  return s;
+  return readSimSetup(o).settings;
 }
 
 std::unique_ptr<Plant> makePlant(const NodeOptions& o) {
-  bool placeholder = false;
-  for (const auto& kv : o.extra) placeholder |= kv == "plant=placeholder";
-  std::vector<std::string> given;
-  const WorldOverrides overrides = worldOverridesFrom(o, given);
-  if (placeholder) {
+  const SimSetup setup = readSimSetup(o);
+  const WorldOverrides& overrides = setup.world;
+  if (setup.placeholder) {
+    const std::vector<std::string> given = worldKnobsGiven(overrides);
     if (!given.empty())
       throw std::invalid_argument("--set " + given.front() +
                                   ": only with the Bullet plant (plant=placeholder has no simulated world)");

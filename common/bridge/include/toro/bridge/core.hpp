@@ -12,6 +12,7 @@
 
 #include "toro/bridge/backend.hpp"
 #include "toro/bridge/safety.hpp"
+#include "toro/core/node_options.hpp"
 
 namespace toro::bridge {
 
@@ -25,9 +26,9 @@ struct CoreSettings {
   double max_damping = 200.0;                        // largest damping gain accepted from a sender
 };
 
-/// Parses the --set keys every bridge has (realtime_max_lag, startup_timeout_ms) into `s`. Returns false
-/// for another key. Throws std::invalid_argument naming the flag for a bad value. Start-up only.
-bool parseCoreSetting(const std::string& key, const std::string& value, CoreSettings& s);
+/// Registers the --set keys every bridge has (realtime_max_lag, startup_timeout_ms) on `settings`; applying
+/// them writes into `s`, which must outlive settings.apply(). Start-up only.
+void addCoreSettings(Settings& settings, CoreSettings& s);
 
 /// A JointCommand as the core reads it (views into the received sample, no copy).
 struct CommandView {
