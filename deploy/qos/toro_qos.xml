@@ -23,6 +23,12 @@
         <type>SHM</type>
         <segment_size>4194304</segment_size>
       </transport_descriptor>
+      <!-- Every interface of the machine: the robot link. On a computer with more networks, list the link's
+           address here (<interfaceWhiteList><address>...</address></interfaceWhiteList>). -->
+      <transport_descriptor>
+        <transport_id>toro_udp_net</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
       <transport_descriptor>
         <transport_id>toro_udp_loopback</transport_id>
         <type>UDPv4</type>
@@ -54,6 +60,27 @@
           <initialPeersList>
             <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
           </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!-- The stack across machines: discovery through a server (its address set by common/dds from
+         TORO_DDS_DISCOVERY_SERVER, which also turns the participant into a CLIENT), UDPv4 only. -->
+    <participant profile_name="toro_participant_net">
+      <rtps>
+        <userTransports>
+          <transport_id>toro_udp_net</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>CLIENT</discoveryProtocol>
+            <!-- Ping the server every 100 ms until it answers (default 450 ms): a restarted process is
+                 back within a few ticks of the server being reachable. -->
+            <clientAnnouncementPeriod><sec>0</sec><nanosec>100000000</nanosec></clientAnnouncementPeriod>
+            <leaseDuration><sec>2</sec></leaseDuration>
+            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+          </discovery_config>
         </builtin>
       </rtps>
     </participant>

@@ -15,6 +15,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastrtps/types/TypesBase.h>
 
 #include "toro/core/shutdown.hpp"
@@ -153,6 +154,30 @@ void addSecurityProperties(fdds::DomainParticipantQos& qos, const std::string& d
   props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
 }
 
+// kDiscoveryEnv: true for discovery through a server, false for the one-machine set-up.
+bool discoveryThroughServer() {
+  const char* mode = std::getenv(kDiscoveryEnv);
+  if (mode == nullptr || *mode == '\0' || std::string(mode) == "local") return false;
+  if (std::string(mode) == "server") return true;
+  throw std::runtime_error(std::string(kDiscoveryEnv) + "='" + mode + "': expected local or server");
+}
+
+// Makes the participant a client of the Discovery Server(s) in kDiscoveryServerEnv. Fast DDS parses the
+// list as it does ROS_DISCOVERY_SERVER: the position gives the server's GUID prefix, as
+// fast-discovery-server -i makes it.
+void addDiscoveryServers(fdds::DomainParticipantQos& qos) {
+  const char* list = std::getenv(kDiscoveryServerEnv);
+  auto& config = qos.wire_protocol().builtin.discovery_config;
+  config.m_DiscoveryServers.clear();
+  if (list == nullptr ||
+      !eprosima::fastdds::rtps::load_environment_server_info(list, config.m_DiscoveryServers)) {
+    throw std::runtime_error(std::string(kDiscoveryEnv) + "=server needs " + kDiscoveryServerEnv +
+                             "=ADDRESS:PORT[;ADDRESS:PORT...] (the Fast DDS Discovery Server), got '" +
+                             (list != nullptr ? list : "(unset)") + "'");
+  }
+  config.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+}
+
 }  // namespace
 
 std::string resolveQosFile(const std::string& qos_file) {
@@ -178,9 +203,12 @@ Participant::Participant(const std::string& name, int domain, const std::string&
   loadProfilesOnce(path);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;
-  if (factory->get_participant_qos_from_profile("toro_participant", qos) != ReturnCode_t::RETCODE_OK) {
-    throw std::runtime_error("QoS file '" + path + "' has no participant profile 'toro_participant'");
+  const bool through_server = discoveryThroughServer();
+  const std::string profile = through_server ? "toro_participant_net" : "toro_participant";
+  if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("QoS file '" + path + "' has no participant profile '" + profile + "'");
   }
+  if (through_server) addDiscoveryServers(qos);
   qos.name(name);
   if (!security_dir_.empty()) addSecurityProperties(qos, security_dir_);
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos, listener);

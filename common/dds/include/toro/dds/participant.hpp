@@ -169,15 +169,26 @@ inline constexpr const char* kSecurityDirEnv = "TORO_DDS_SECURITY_DIR";
 inline constexpr const char* kSecurityFiles[] = {"identity_ca.pem",    "cert.pem",       "key.pem",
                                                  "permissions_ca.pem", "governance.p7s", "permissions.p7s"};
 
-/// One DomainParticipant per process, created from the "toro_participant" XML profile.
+/// The environment variables choosing how a participant discovers the others (set by toro_launch from
+/// the profile's `discovery`, `discovery_address` and `discovery_port`): kDiscoveryEnv unset, empty or
+/// "local" = the "toro_participant" profile (one machine: shared memory and UDP on loopback, unicast
+/// initial peers); "server" = the "toro_participant_net" profile (the stack across machines: UDPv4 only)
+/// as a client of the Fast DDS Discovery Server(s) in kDiscoveryServerEnv ("ADDRESS:PORT", several
+/// separated by ';', the position being the server id as for Fast DDS's ROS_DISCOVERY_SERVER).
+inline constexpr const char* kDiscoveryEnv = "TORO_DDS_DISCOVERY";
+inline constexpr const char* kDiscoveryServerEnv = "TORO_DDS_DISCOVERY_SERVER";
+
+/// One DomainParticipant per process, created from the "toro_participant" XML profile (or
+/// "toro_participant_net" with discovery through a server, see kDiscoveryEnv).
 class Participant {
  public:
   /// Loads the QoS profiles (qos_file, else $FASTRTPS_DEFAULT_PROFILES_FILE, else the repository's
   /// deploy/qos/toro_qos.xml) and creates the participant. `security_dir`: the folder with this
   /// participant's DDS Security credentials (kSecurityFiles); nullopt = $TORO_DDS_SECURITY_DIR; empty = none
   /// (open participant). With a folder the participant authenticates (PKI-DH), is access-controlled
-  /// (Access-Permissions) and encrypts (AES-GCM-GMAC) as the folder's governance says. Throws
-  /// std::runtime_error naming the file, profile or security folder on failure. Start-up only.
+  /// (Access-Permissions) and encrypts (AES-GCM-GMAC) as the folder's governance says. Discovery as
+  /// kDiscoveryEnv says. Throws std::runtime_error naming the file, profile, environment variable or
+  /// security folder on failure. Start-up only.
   Participant(const std::string& name, int domain, const std::string& qos_file = "",
               eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr,
               const std::optional<std::string>& security_dir = std::nullopt);
