@@ -5,7 +5,9 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake pkg-config git python3
-  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  libfastrtps-dev libfastcdr-dev fastddsgen
+  fastdds-tools   # fastdds shm clean, fast-discovery-server (the stack across two hosts, --set discovery=server)
+  iproute2        # ip netns / veth / tc for the two-host test (test/integration/two_hosts_test.cpp)
   openssl   # DDS Security credentials (deploy/security/make_security.sh)
   libeigen3-dev liburdfdom-dev liburdfdom-tools libbullet-dev
   libyaml-cpp-dev libspdlog-dev libcli11-dev

@@ -1,6 +1,9 @@
 # The whole toro-standup system. Schema: deploy/profiles/README.md.
 #   toro_launch --profile deploy/profiles/toro.yaml [--bridge sim|can] [--mode lockstep|realtime]
 #               [--scenario NAME_OR_FILE] [--ticks N] [--domain D]
+# Across two computers (deploy/profiles/README.md "Two hosts"), the robot's and the control PC's:
+#   robot:   toro_launch ... --set host=robot --set discovery=server --set discovery_address=ROBOT_ADDR
+#   control: toro_launch ... --set host=control --set discovery=server --set discovery_address=ROBOT_ADDR
 version: 1
 name: toro
 description: >
@@ -38,6 +41,34 @@ variables:
     max: 232
     env: TORO_DOMAIN_ID
     description: DDS domain (exported to every process as TORO_DOMAIN_ID)
+
+  host:
+    default: all
+    choices: [all, robot, control]
+    env: TORO_HOST
+    description: which part of the stack this computer runs; all = everything here; robot = the bridge
+      (with bridge=can the drive emulator too) and, with discovery=server, the discovery server; control =
+      the controllers (controller=chain or pd_hold). A control host has no main process, it runs until
+      signalled
+  discovery:
+    default: local
+    choices: [local, server]
+    env: TORO_DISCOVERY
+    description: local = one computer (shared memory + UDP on loopback, unicast initial peers on
+      127.0.0.1); server = across computers, every process a client of the Fast DDS Discovery Server at
+      discovery_address:discovery_port (run by the robot host), data over UDPv4 only (no shared memory)
+  discovery_address:
+    default: 127.0.0.1
+    env: TORO_DISCOVERY_ADDRESS
+    description: discovery=server; the discovery server's IPv4 address (the robot computer's address on
+      the robot link), where the robot host's server listens and every process looks for it
+  discovery_port:
+    default: 11811
+    type: int
+    min: 1
+    max: 65535
+    env: TORO_DISCOVERY_PORT
+    description: discovery=server; the discovery server's UDP port
 
   estimator_source:
     default: estimate
@@ -128,6 +159,10 @@ variables:
 
 run_dir: runs/${utc_timestamp}_${bridge}_${scenario:slug}_${mode}
 qos_profiles_file: ${qos_file}
+# Read by common/dds's Participant: the participant profile and, with server, whose client it is.
+env:
+  TORO_DDS_DISCOVERY: "${discovery}"
+  TORO_DDS_DISCOVERY_SERVER: "${discovery_address}:${discovery_port}"
 
 defaults:
   restart: never
@@ -156,9 +191,18 @@ defaults:
 # up when the first RobotState is published, and it is stopped first so nothing drives the robot
 # while the controllers go away.
 processes:
+  # Fast DDS's discovery server (Debian's fastdds-tools), started first so the others find it at once;
+  # server id 0 = the first entry of TORO_DDS_DISCOVERY_SERVER. It keeps no state worth a restart policy
+  # of its own: a restarted server is found again by every client within its clientAnnouncementPeriod.
+  - name: discovery_server
+    description: Fast DDS Discovery Server for the stack across computers
+    when: [discovery == server, host != control]
+    exe: /usr/bin/fast-discovery-server
+    args: [-i, "0", -l, "${discovery_address}", -p, "${discovery_port}"]
+
   - name: drive_emulator
     description: emulated CiA 402 drives on the CAN bus, for hw_bridge tests on this machine
-    when: bridge == can
+    when: [bridge == can, host != control]
     scheduling: {policy: fifo, priority: 80, mlockall: true}
     exe: drive_emulator
     # Runs the user-space bus hubs (<run_dir>/can) and the plant of the scenario (plant=placeholder: no Bullet).
@@ -166,40 +210,40 @@ processes:
            --config, "${bus_file}", --set, "plant=${plant}"]
 
   - name: state_estimator
-    when: controller == chain
+    when: [controller == chain, host != robot]
     scheduling: {policy: fifo, priority: 80, mlockall: true}
     exe: state_estimator
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
            --set, "source=${estimator_source}"]
 
   - name: dcm_planner
-    when: controller == chain
+    when: [controller == chain, host != robot]
     scheduling: {policy: fifo, priority: 80, mlockall: true}
     exe: dcm_planner
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
            --set, "standup_start=${standup_start}", --config, "${planner_config}"]
 
   - name: cam_optimizer
-    when: controller == chain
+    when: [controller == chain, host != robot]
     scheduling: {policy: fifo, priority: 80, mlockall: true}
     exe: cam_optimizer
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
 
   - name: wbc
-    when: controller == chain
+    when: [controller == chain, host != robot]
     scheduling: {policy: fifo, priority: 80, mlockall: true}
     exe: wbc
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
 
   - name: pd_hold
     description: TEST FIXTURE standing in for the controller chain
-    when: controller == pd_hold
+    when: [controller == pd_hold, host != robot]
     scheduling: {policy: fifo, priority: 80, mlockall: true}
     exe: pd_hold
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
 
   - name: sim_bridge
-    when: bridge == sim
+    when: [bridge == sim, host != control]
     role: main
     scheduling: {policy: fifo, priority: 80, mlockall: true}
     exe: sim_bridge
@@ -212,7 +256,7 @@ processes:
            --set, "sensor_noise=${sensor_noise}"]
 
   - name: hw_bridge
-    when: bridge == can
+    when: [bridge == can, host != control]
     role: main
     scheduling: {policy: fifo, priority: 80, mlockall: true}
     exe: hw_bridge

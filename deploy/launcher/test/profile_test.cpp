@@ -126,10 +126,11 @@ TEST(Profile, ToroProfileSimSelectsSimBridgeAsMainAndServicesFirst) {
   ASSERT_GE(planner.argv.size(), 2u);
   EXPECT_EQ(planner.argv[planner.argv.size() - 2], "--config");
   EXPECT_EQ(planner.argv.back(), "");
-  ASSERT_EQ(r.skipped.size(), 3u);
-  EXPECT_EQ(r.skipped[0].name, "drive_emulator");
-  EXPECT_EQ(r.skipped[1].name, "pd_hold");
-  EXPECT_EQ(r.skipped[2].name, "hw_bridge");
+  ASSERT_EQ(r.skipped.size(), 4u);
+  EXPECT_EQ(r.skipped[0].name, "discovery_server");
+  EXPECT_EQ(r.skipped[1].name, "drive_emulator");
+  EXPECT_EQ(r.skipped[2].name, "pd_hold");
+  EXPECT_EQ(r.skipped[3].name, "hw_bridge");
   EXPECT_EQ(envOf(r.env, "TORO_DOMAIN_ID"), "0");
   EXPECT_EQ(envOf(r.env, "TORO_RUN_DIR"), run_dir);
   EXPECT_EQ(envOf(r.env, "FASTRTPS_DEFAULT_PROFILES_FILE"),
@@ -184,6 +185,42 @@ TEST(Profile, ToroProfileCanSelectsDriveEmulatorFirstAndHwBridgeLast) {
   EXPECT_EQ(after(process(custom, "hw_bridge").argv, "--config"), "/x/buses.yaml");
   EXPECT_EQ(after(process(custom, "drive_emulator").argv, "--config"), "/x/buses.yaml");
   EXPECT_EQ(process(r, "wbc").role, Role::kService);
+}
+
+// Two computers: the robot's runs the discovery server (first) and the bridge; the control PC the four
+// services and no main process; every process of both is a client of the same server.
+TEST(Profile, ToroProfileSplitsAcrossTwoHostsWithADiscoveryServer) {
+  const Profile p = loadProfile(kToroProfile);
+  const auto split = [&](const std::string& host) {
+    return resolveLaunch(p,
+                         optionsWith({{"host", host},
+                                      {"discovery", "server"},
+                                      {"discovery_address", "10.1.2.3"},
+                                      {"discovery_port", "12000"}}),
+                         {});
+  };
+  const ResolvedLaunch robot = split("robot");
+  const ResolvedLaunch control = split("control");
+  EXPECT_EQ(names(robot), (std::vector<std::string>{"discovery_server", "sim_bridge"}));
+  EXPECT_EQ(names(control),
+            (std::vector<std::string>{"state_estimator", "dcm_planner", "cam_optimizer", "wbc"}));
+  EXPECT_EQ(process(robot, "discovery_server").argv,
+            (std::vector<std::string>{"/usr/bin/fast-discovery-server", "-i", "0", "-l", "10.1.2.3", "-p",
+                                      "12000"}));
+  for (const auto* r : {&robot, &control}) {
+    EXPECT_EQ(envOf(r->env, "TORO_DDS_DISCOVERY"), "server");
+    EXPECT_EQ(envOf(r->env, "TORO_DDS_DISCOVERY_SERVER"), "10.1.2.3:12000");
+  }
+  for (const auto& proc : control.processes) EXPECT_EQ(proc.role, Role::kService) << proc.name;
+  // From systemd's toro.env; the CAN robot keeps its drive emulator, the control PC runs pd_hold.
+  const ResolvedLaunch can_robot = resolveLaunch(p, optionsWith({{"bridge", "can"}}),
+                                                 {{"TORO_HOST", "robot"}, {"TORO_DISCOVERY", "server"}});
+  EXPECT_EQ(names(can_robot), (std::vector<std::string>{"discovery_server", "drive_emulator", "hw_bridge"}));
+  EXPECT_EQ(names(resolveLaunch(p, optionsWith({{"host", "control"}, {"controller", "pd_hold"}}), {})),
+            (std::vector<std::string>{"pd_hold"}));
+  // One computer (the default): no server, the local participant profile.
+  const ResolvedLaunch local = resolveLaunch(p, optionsWith(), {});
+  EXPECT_EQ(envOf(local.env, "TORO_DDS_DISCOVERY"), "local");
 }
 
 TEST(Profile, DomainComesFromCommandLineThenEnvironmentThenDefault) {
