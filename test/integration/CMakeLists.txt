@@ -26,6 +26,11 @@ if(TORO_BUILD_TESTS AND TARGET toro_launch)
                  TIMEOUT 600 SERIAL LABELS integration)
   add_dependencies(integration_security_test toro_launch toro_report toro_topic sim_bridge state_estimator dcm_planner
                    cam_optimizer wbc)
+  # The stack on two hosts: network namespaces, a veth link, fast-discovery-server (skips itself where
+  # namespaces cannot be made).
+  toro_add_gtest(integration_two_hosts_test SOURCES two_hosts_test.cpp LIBS toro_test_harness toro_bridge_core TIMEOUT 300
+                 SERIAL LABELS integration)
+  add_dependencies(integration_two_hosts_test toro_launch sim_bridge state_estimator dcm_planner cam_optimizer wbc)
   if(TARGET hw_bridge AND TARGET drive_emulator)
     add_dependencies(integration_balance_test hw_bridge drive_emulator)
     add_dependencies(integration_standup_test hw_bridge drive_emulator)
