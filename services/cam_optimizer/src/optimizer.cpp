@@ -246,7 +246,42 @@ void MotionOptimizer::fallBack(const MotionInput& in, MotionNote note, const Eig
 }
 
 void MotionOptimizer::step(const MotionInput& in, MotionOutput& out) noexcept {
-  const OptimizerConfig& c = config_;
+  clearDiagnostics(in, out);
+  if (answeredWithoutQp(in, out)) return;
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  Instance inst;
+  inst.double_support = out.double_support;
+  if (!computeTaskMap(in, inst)) {
+    fallBack(in, MotionNote::kTaskMapFailed, zero, out);
+    return;
+  }
+  const Eigen::Quaterniond R_ref = in.waist_orientation_ref.normalized();
+  integrateState(in, inst, R_ref, out);
+  const Eigen::Vector3d cam_u = unchangedCam(in, inst);
+
+  // QP of eq. (9), eq. (10).
+  qp::QpProblem& p = inst.double_support ? problem_double_ : problem_contacts_;
+  qp::QpSolver& s = inst.double_support ? solver_double_ : solver_contacts_;
+  VariableVector xref = VariableVector::Zero();
+  fillQp(in, inst, R_ref, cam_u, p, xref, out);
+  const qp::QpStatus st = solveQp(inst, p, s);
+  const int k = inst.variables;
+  out.qp_variables = k;
+  out.qp_status = st;
+  out.qp_iterations = s.iterations();
+  const auto x = s.x().head(k);
+  if (st != qp::QpStatus::kOptimal || !x.allFinite()) {
+    Eigen::Vector3d cam_refs = cam_u;  // the CAM the references imply
+    cam_refs.noalias() += p.A_eq * xref.head(k);
+    fallBack(in, MotionNote::kQpFailed, cam_refs.allFinite() ? cam_refs : zero, out);
+    return;
+  }
+  writeCommand(in, inst, cam_u, p, s, out);
+  boundRateChange(inst, p, s, out);
+  keepSolution(in, inst, s, out);
+}
+
+void MotionOptimizer::clearDiagnostics(const MotionInput& in, MotionOutput& out) const noexcept {
   out.note = MotionNote::kNone;
   out.qp_variables = 0;
   out.qp_status = qp::QpStatus::kOptimal;
@@ -259,15 +294,18 @@ void MotionOptimizer::step(const MotionInput& in, MotionOutput& out) noexcept {
   out.xa_opt.setZero();
   out.xa_desired.setZero();
   out.xa_prev.setZero();
-  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+}
 
+bool MotionOptimizer::answeredWithoutQp(const MotionInput& in, MotionOutput& out) noexcept {
+  const OptimizerConfig& c = config_;
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
   if (!validReferences(in)) {
     fail(in, out);
-    return;
+    return true;
   }
   if (c.enabled && in.phase == Phase::kStanding && (have_state_ || handing_back_)) {
     handBack(in, out);
-    return;
+    return true;
   }
   handing_back_ = false;
   if (!c.enabled || !optimisedPhase(in.phase)) {
@@ -277,22 +315,25 @@ void MotionOptimizer::step(const MotionInput& in, MotionOutput& out) noexcept {
     have_state_ = false;  // the push starts from the references
     fallback_consecutive_ = 0;
     remember(out);
-    return;
+    return true;
   }
   if (!in.estimate_valid || in.num_joint_estimates != kNumJoints || !in.base_position.allFinite() ||
       !isUnit(in.base_orientation) || !in.joint_position.allFinite()) {
     fallBack(in, MotionNote::kInvalidEstimate, zero, out);
-    return;
+    return true;
   }
   if (!std::isfinite(in.time)) {
     fallBack(in, MotionNote::kInvalidTime, zero, out);
-    return;
+    return true;
   }
   if (!in.cam_ref.allFinite()) {
     fallBack(in, MotionNote::kInvalidCamReference, zero, out);
-    return;
+    return true;
   }
+  return false;
+}
 
+bool MotionOptimizer::computeTaskMap(const MotionInput& in, Instance& inst) noexcept {
   // Ā at the estimated configuration, eq. (8).
   const Eigen::Quaterniond qb = in.base_orientation.normalized();
   q_.head<3>() = in.base_position;
@@ -301,28 +342,26 @@ void MotionOptimizer::step(const MotionInput& in, MotionOutput& out) noexcept {
   q_[5] = qb.z();
   q_[6] = qb.w();
   q_.tail(static_cast<Eigen::Index>(kNumJoints)) = in.joint_position;
-  if (!map_.compute(q_, in.active_contacts)) {
-    fallBack(in, MotionNote::kTaskMapFailed, zero, out);
-    return;
-  }
-  const bool ds = out.double_support;
-  const int k = ds ? kMaxVariables : 3;
-  std::array<int, kMaxVariables> row{};  // row of ẋ of each adjusted variable
-  row[0] = 3;
-  row[1] = 4;
-  row[2] = 5;
-  if (ds) {
+  if (!map_.compute(q_, in.active_contacts)) return false;
+  inst.variables = inst.double_support ? kMaxVariables : 3;
+  inst.row[0] = 3;
+  inst.row[1] = 4;
+  inst.row[2] = 5;
+  if (inst.double_support) {
     for (int a = 0; a < kNumArmJoints; ++a) {
-      row[static_cast<std::size_t>(3 + a)] = map_.freeJointRow(arm_joint_[static_cast<std::size_t>(a)]);
-      if (row[static_cast<std::size_t>(3 + a)] < 0) {  // cannot happen with both hands out of the set
-        fallBack(in, MotionNote::kTaskMapFailed, zero, out);
-        return;
-      }
+      inst.row[static_cast<std::size_t>(3 + a)] = map_.freeJointRow(arm_joint_[static_cast<std::size_t>(a)]);
+      if (inst.row[static_cast<std::size_t>(3 + a)] < 0)  // cannot happen with both hands out of the set
+        return false;
     }
   }
+  return true;
+}
 
+void MotionOptimizer::integrateState(const MotionInput& in, const Instance& inst,
+                                     const Eigen::Quaterniond& R_ref, MotionOutput& out) noexcept {
   // Integrated state x_a^opt (see the header).
-  const Eigen::Quaterniond R_ref = in.waist_orientation_ref.normalized();
+  const OptimizerConfig& c = config_;
+  const bool ds = inst.double_support;
   if (have_state_) {
     out.dt = std::clamp(in.time - t_prev_, c.dt_min, c.dt_max);
     R_opt_ = fromRotationVector(out.dt * omega_prev_) * R_opt_;
@@ -350,7 +389,9 @@ void MotionOptimizer::step(const MotionInput& in, MotionOutput& out) noexcept {
       qd_arm_prev_[a] = in.joint_velocity_ref[j];
     }
   }
+}
 
+Eigen::Vector3d MotionOptimizer::unchangedCam(const MotionInput& in, const Instance& inst) noexcept {
   // ẋ_u^ref in the rows of ẋ (adjusted rows and contact rows 0) and the unchanged CAM Ā_u ẋ_u^ref.
   xu_.setZero();
   xu_.head<3>() = in.com_velocity_ref;
@@ -358,15 +399,18 @@ void MotionOptimizer::step(const MotionInput& in, MotionOutput& out) noexcept {
     const int r = map_.freeJointRow(static_cast<int>(jj));
     if (r >= 0) xu_[r] = in.joint_velocity_ref[static_cast<Eigen::Index>(jj)];
   }
-  for (int i = 3; i < k; ++i) xu_[row[static_cast<std::size_t>(i)]] = 0.0;
+  for (int i = 3; i < inst.variables; ++i) xu_[inst.row[static_cast<std::size_t>(i)]] = 0.0;
   const Eigen::MatrixXd& AbT = map_.abarTransposed();
   Eigen::Vector3d cam_u;
   cam_u.noalias() = AbT.transpose() * xu_;
+  return cam_u;
+}
 
-  // QP of eqs. (9), (10).
-  qp::QpProblem& p = ds ? problem_double_ : problem_contacts_;
-  qp::QpSolver& s = ds ? solver_double_ : solver_contacts_;
-  VariableVector xref = VariableVector::Zero();
+void MotionOptimizer::fillQp(const MotionInput& in, const Instance& inst, const Eigen::Quaterniond& R_ref,
+                             const Eigen::Vector3d& cam_u, qp::QpProblem& p, VariableVector& xref,
+                             MotionOutput& out) const noexcept {
+  const OptimizerConfig& c = config_;
+  const bool ds = inst.double_support;
   VariableVector& d = out.xa_desired;
   VariableVector& prev = out.xa_prev;
   const Eigen::Vector3d e_R = rotationVector(R_ref * R_opt_.conjugate());
@@ -386,38 +430,35 @@ void MotionOptimizer::step(const MotionInput& in, MotionOutput& out) noexcept {
     p.lb[3 + a] = std::max(-arm_vmax_[ua], std::min(0.0, (arm_qmin_[ua] - q_arm_[ua]) / c.dt_max));
     p.ub[3 + a] = std::min(arm_vmax_[ua], std::max(0.0, (arm_qmax_[ua] - q_arm_[ua]) / c.dt_max));
   }
-  for (int i = 0; i < k; ++i) {
+  const Eigen::MatrixXd& AbT = map_.abarTransposed();
+  for (int i = 0; i < inst.variables; ++i) {
     const double w = i < 3 ? c.weight_waist : c.weight_arms;
     p.g[i] = -(w * d[i] + c.weight_rate * prev[i]);
-    p.A_eq.col(i) = AbT.row(row[static_cast<std::size_t>(i)]).transpose();
+    p.A_eq.col(i) = AbT.row(inst.row[static_cast<std::size_t>(i)]).transpose();
   }
   p.b_eq = in.cam_ref - cam_u;  // eq. (9): Ā_a ẋ_a = l_c^ref − Ā_u ẋ_u^ref
+}
 
-  qp::QpStatus st;
-  if (last_instance_ == k) {
-    st = s.solveWarm(p);
-  } else if (last_instance_ != 0) {  // instance switch (§IV-A): seed with the other's active ω_b bounds
-    const qp::QpSolver& other = ds ? solver_contacts_ : solver_double_;
+qp::QpStatus MotionOptimizer::solveQp(const Instance& inst, const qp::QpProblem& p,
+                                      qp::QpSolver& s) noexcept {
+  if (last_instance_ == inst.variables) return s.solveWarm(p);
+  if (last_instance_ != 0) {  // instance switch (§IV-A): seed with the other's active ω_b bounds
+    const qp::QpSolver& other = inst.double_support ? solver_contacts_ : solver_double_;
     std::size_t nw = 0;
     for (const qp::ActiveConstraint& a : other.activeSet()) {
       if (a.kind == qp::ConstraintKind::kBound && a.index < 3 && nw < warm_.size()) warm_[nw++] = a;
     }
-    st = s.solve(p, std::span<const qp::ActiveConstraint>(warm_.data(), nw));
-  } else {
-    st = s.solve(p);
+    return s.solve(p, std::span<const qp::ActiveConstraint>(warm_.data(), nw));
   }
-  out.qp_variables = k;
-  out.qp_status = st;
-  out.qp_iterations = s.iterations();
-  const auto x = s.x().head(k);
-  if (st != qp::QpStatus::kOptimal || !x.allFinite()) {
-    Eigen::Vector3d cam_refs = cam_u;  // the CAM the references imply
-    cam_refs.noalias() += p.A_eq * xref.head(k);
-    fallBack(in, MotionNote::kQpFailed, cam_refs.allFinite() ? cam_refs : zero, out);
-    return;
-  }
+  return s.solve(p);
+}
 
-  // The command.
+void MotionOptimizer::writeCommand(const MotionInput& in, const Instance& inst, const Eigen::Vector3d& cam_u,
+                                   const qp::QpProblem& p, const qp::QpSolver& s,
+                                   MotionOutput& out) const noexcept {
+  const bool ds = inst.double_support;
+  const int k = inst.variables;
+  const auto x = s.x().head(k);
   passReferences(in, out);
   out.waist_orientation = R_opt_;
   out.waist_angular_velocity = x.head<3>();
@@ -431,39 +472,50 @@ void MotionOptimizer::step(const MotionInput& in, MotionOutput& out) noexcept {
   out.cam_achieved.noalias() += p.A_eq * x;
   out.cam_residual = (out.cam_achieved - in.cam_ref).norm();
   out.xa_opt.head(k) = x;
-  out.rate_change = (x - prev.head(k)).norm();
+  out.rate_change = (x - out.xa_prev.head(k)).norm();
+}
 
+void MotionOptimizer::boundRateChange(const Instance& inst, const qp::QpProblem& p, const qp::QpSolver& s,
+                                      MotionOutput& out) const noexcept {
   // The bound B of the header on ‖ẋ_a^opt − ẋ_a^prev‖ (valid while no box bound is active).
+  const OptimizerConfig& c = config_;
+  const bool ds = inst.double_support;
+  const int k = inst.variables;
+  const VariableVector& d = out.xa_desired;
+  const VariableVector& prev = out.xa_prev;
   bool bound_active = false;
   for (const qp::ActiveConstraint& a : s.activeSet())
     bound_active = bound_active || a.kind == qp::ConstraintKind::kBound;
-  if (!bound_active) {
-    Eigen::Matrix3d AAt;
-    AAt.noalias() = p.A_eq * p.A_eq.transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-    eig.computeDirect(AAt, Eigen::EigenvaluesOnly);
-    const double sigma2 = eig.eigenvalues()[0];
-    const double wmin = ds ? std::min(c.weight_waist, c.weight_arms) : c.weight_waist;
-    const double wmax = ds ? std::max(c.weight_waist, c.weight_arms) : c.weight_waist;
-    const double hmin = wmin + c.weight_rate, hmax = wmax + c.weight_rate;
-    Eigen::Vector3d r = p.b_eq;
-    r.noalias() -= p.A_eq * prev.head(k);
-    double pull = 0.0;
-    for (int i = 0; i < k; ++i) {
-      const double w = i < 3 ? c.weight_waist : c.weight_arms;
-      const double e = d[i] - prev[i];
-      pull += w * w * e * e / (w + c.weight_rate);
-    }
-    if (sigma2 > 0.0)
-      out.rate_change_bound = std::sqrt(pull / hmin + r.squaredNorm() * hmax / (hmin * sigma2));
+  if (bound_active) return;
+  Eigen::Matrix3d AAt;
+  AAt.noalias() = p.A_eq * p.A_eq.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(AAt, Eigen::EigenvaluesOnly);
+  const double sigma2 = eig.eigenvalues()[0];
+  const double wmin = ds ? std::min(c.weight_waist, c.weight_arms) : c.weight_waist;
+  const double wmax = ds ? std::max(c.weight_waist, c.weight_arms) : c.weight_waist;
+  const double hmin = wmin + c.weight_rate, hmax = wmax + c.weight_rate;
+  Eigen::Vector3d r = p.b_eq;
+  r.noalias() -= p.A_eq * prev.head(k);
+  double pull = 0.0;
+  for (int i = 0; i < k; ++i) {
+    const double w = i < 3 ? c.weight_waist : c.weight_arms;
+    const double e = d[i] - prev[i];
+    pull += w * w * e * e / (w + c.weight_rate);
   }
+  if (sigma2 > 0.0) out.rate_change_bound = std::sqrt(pull / hmin + r.squaredNorm() * hmax / (hmin * sigma2));
+}
 
+void MotionOptimizer::keepSolution(const MotionInput& in, const Instance& inst, const qp::QpSolver& s,
+                                   MotionOutput& out) noexcept {
+  const bool ds = inst.double_support;
+  const auto x = s.x().head(inst.variables);
   omega_prev_ = x.head<3>();
   for (int a = 0; ds && a < kNumArmJoints; ++a) qd_arm_prev_[static_cast<std::size_t>(a)] = x[3 + a];
   t_prev_ = in.time;
   have_state_ = true;
   prev_double_ = ds;
-  last_instance_ = k;
+  last_instance_ = inst.variables;
   out.status = MotionStatus::kOptimal;
   fallback_consecutive_ = 0;
   remember(out);

@@ -1,6 +1,6 @@
 #pragma once
 // cam_optimizer: the whole-body motion optimizer of the centroidal angular momentum (CAM) of
-// Zambella et al., RA-L 2023, §II-C, eqs. (8)-(10), with the push-phase use (19) of §III-D and the two
+// Zambella et al., RA-L 2023, §II-C, eq. (8)-(10), with the push-phase use eq. (19) of §III-D and the two
 // QP instances of §IV-A. No DDS.
 //
 // ================================ what one step computes ================================
@@ -22,7 +22,7 @@
 // symmetrically q̇_lo; so 0 is always inside the box).
 //
 // Two qp::QpSolver instances of fixed size (§IV-A): "contacts" (3 variables, while a hand is in the
-// active set) and "double support" (15 variables). With 3 variables the 3 equalities (9) determine
+// active set) and "double support" (15 variables). With 3 variables the 3 equalities eq. (9) determine
 // ω_b^opt (the paper's design: the cost only breaks ties it does not have); the rate term matters with
 // 15. The double-support instance is initialised from the last solution of the first: ẋ_a^prev =
 // (ω_b^opt of the last tick, joint_velocity_ref of the arms), its active bounds on ω_b seed the active
@@ -36,7 +36,7 @@
 // failure, and the arm positions at the hand-over.
 //
 // ============================ the rate term bounds the jump ============================
-// Let p = ẋ_a^prev, e = ẋ_a^d − p, r = b − Ā_a p (b the right-hand side of (9): the CAM the previous
+// Let p = ẋ_a^prev, e = ẋ_a^d − p, r = b − Ā_a p (b the right-hand side of eq. (9): the CAM the previous
 // adjusted velocities miss under the current Ā), W = diag(w_i), H = W + w_rate I, h_min/h_max the
 // smallest/largest diagonal entry of H and σ the smallest singular value of Ā_a. If no box bound is
 // active at the solution, z = ẋ_a^opt − p solves min ½ zᵀHz − zᵀWe s.t. Ā_a z = r, so
@@ -47,7 +47,7 @@
 //   ‖ẋ_a^opt − ẋ_a^prev‖ ≤ B = sqrt( Σ_i w_i² e_i² / ((w_i + w_rate) h_min) + ‖r‖² h_max / (h_min σ²) )
 //
 // and in particular ‖Δω_b^opt‖ ≤ B at the hand-over. The first term is the posture-tracking pull of
-// (10), shrunk by w_i/(w_i + w_rate) (→ 0 as w_rate grows); the second is what (9) itself requires
+// eq. (10), shrunk by w_i/(w_i + w_rate) (→ 0 as w_rate grows); the second is what eq. (9) itself requires
 // (→ ‖r‖/σ, the minimum change that meets the new constraint, as w_rate grows). MotionOutput reports
 // B (rate_change_bound, +inf when a box bound is active: the derivation then needs the active bounds
 // as extra equalities) and ‖z‖ (rate_change) on every optimised tick.
@@ -62,12 +62,12 @@
 //               command = joint_velocity_ref); the integrated state is reset to the references.
 //               Phase STANDING (the rise is over): the last optimised waist/arm command is handed back
 //               to the references along a quintic time scaling in standing_hand_back_time (note
-//               kStandingHandBack), then the references pass through. Why: with (9) a hard equality and
+//               kStandingHandBack), then the references pass through. Why: with eq. (9) a hard equality and
 //               l_c^ref = 0 the waist can only turn by swinging the arms (CAM per rad/s at the standing
 //               posture: pelvis pitch 5.4, shoulder pitch 0.8, elbow 0.47 kg m^2/s), so the pelvis would
 //               stay pitched where the push left it (~30 deg in the wall stand-up).
 // kOptimal      phases PUSH/RISE: the QP solution (see MotionOutput).
-// kFallback     an optimised phase, but the QP did not return Optimal (e.g. the bounds make (9)
+// kFallback     an optimised phase, but the QP did not return Optimal (e.g. the bounds make eq. (9)
 //               infeasible), the estimate is invalid/non-finite, the base quaternion is not unit, the
 //               time or cam_ref is non-finite, or Ā could not be computed: the references pass through
 //               (waist_orientation = ref, ω = ref, joints = refs); the integrated state is reset.
@@ -165,7 +165,7 @@ struct MotionOutput {
   JointVector joint_position = JointVector::Zero();   ///< refs; arms integrated in double support
   JointVector joint_velocity = JointVector::Zero();   ///< joint_velocity_ref; arms q̇^opt in double support
   Eigen::Vector3d cam_ref = Eigen::Vector3d::Zero();  ///< = input (0 if non-finite)
-  /// Ā_a ẋ_a^opt + Ā_u ẋ_u^ref, the CAM the command implies (9) (kOptimal); on a QP fallback the CAM
+  /// Ā_a ẋ_a^opt + Ā_u ẋ_u^ref, the CAM the command implies eq. (9) (kOptimal); on a QP fallback the CAM
   /// the references imply; 0 when Ā was not computed.
   Eigen::Vector3d cam_achieved = Eigen::Vector3d::Zero();
 
@@ -212,6 +212,52 @@ class MotionOptimizer {
   void fallBack(const MotionInput& in, MotionNote note, const Eigen::Vector3d& cam,
                 MotionOutput& out) noexcept;
   void remember(MotionOutput& out) noexcept;  // keeps the command for kFailed, writes the counters
+
+  // The pieces of step(), in its order. Each is real-time safe like step(): no allocation (the
+  // problems, solvers and q_/xu_ are sized in the constructor), no exception, bounded loops; the
+  // floating-point operations are step()'s, in its order (lockstep runs stay bit-identical).
+
+  /// The QP instance of this tick (§IV-A): 3 variables (ω_b) while a hand is in the active set, 15
+  /// (ω_b and the arm joints) in double support, and the row of ẋ of each adjusted variable.
+  struct Instance {
+    bool double_support = false;
+    int variables = 3;
+    std::array<int, kMaxVariables> row{};
+  };
+  /// Resets the per-tick diagnostics of `out` (and sets double_support). Real-time safe.
+  void clearDiagnostics(const MotionInput& in, MotionOutput& out) const noexcept;
+  /// Answers the ticks that are not optimised: bad references (kFailed), the STANDING hand-back, a
+  /// pass-through phase, an unusable estimate, time or cam_ref (kFallback). True when `out` is written.
+  /// Real-time safe.
+  bool answeredWithoutQp(const MotionInput& in, MotionOutput& out) noexcept;
+  /// Ā at the estimated configuration, eq. (8), and the adjusted rows of `inst` (double_support set by
+  /// the caller). False when Ā cannot be computed. Real-time safe.
+  bool computeTaskMap(const MotionInput& in, Instance& inst) noexcept;
+  /// Advances (or restarts at the references) the integrated state x_a^opt; writes out.dt.
+  /// Real-time safe.
+  void integrateState(const MotionInput& in, const Instance& inst, const Eigen::Quaterniond& R_ref,
+                      MotionOutput& out) noexcept;
+  /// Ā_u ẋ_u^ref, the CAM of the unchanged velocities at their references (fills xu_). Real-time safe.
+  Eigen::Vector3d unchangedCam(const MotionInput& in, const Instance& inst) noexcept;
+  /// The QP of eq. (9), eq. (10) into `p`; ẋ_a^ref into `xref`, ẋ_a^d and ẋ_a^prev into out.xa_desired and
+  /// out.xa_prev. Real-time safe.
+  void fillQp(const MotionInput& in, const Instance& inst, const Eigen::Quaterniond& R_ref,
+              const Eigen::Vector3d& cam_u, qp::QpProblem& p, VariableVector& xref,
+              MotionOutput& out) const noexcept;
+  /// Solves `p` with `s`: warm from its own last solution, seeded from the other instance's active
+  /// ω_b bounds at an instance switch, cold after a reset. Real-time safe.
+  qp::QpStatus solveQp(const Instance& inst, const qp::QpProblem& p, qp::QpSolver& s) noexcept;
+  /// The command of an optimal solution of `s`, the CAM it achieves and ‖ẋ_a^opt − ẋ_a^prev‖.
+  /// Real-time safe.
+  void writeCommand(const MotionInput& in, const Instance& inst, const Eigen::Vector3d& cam_u,
+                    const qp::QpProblem& p, const qp::QpSolver& s, MotionOutput& out) const noexcept;
+  /// out.rate_change_bound: the bound B of the file comment, left +inf while a box bound is active.
+  /// Real-time safe.
+  void boundRateChange(const Instance& inst, const qp::QpProblem& p, const qp::QpSolver& s,
+                       MotionOutput& out) const noexcept;
+  /// Keeps the solution as ẋ_a^prev of the next tick and marks the tick kOptimal. Real-time safe.
+  void keepSolution(const MotionInput& in, const Instance& inst, const qp::QpSolver& s,
+                    MotionOutput& out) noexcept;
 
   OptimizerConfig config_;
   CentroidalTaskMap map_;
