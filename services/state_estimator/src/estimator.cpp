@@ -203,63 +203,21 @@ void StateEstimator::step(const SensorFrame& in, const CoMForceFeedback& com_for
     q_[7 + j] = in.q[static_cast<std::size_t>(j)];
     v_[6 + j] = in.qd[static_cast<std::size_t>(j)];
   }
-
-  // Kinematics with the base origin held at the world origin (step 3 of the file comment). Run twice on
-  // the initialisation tick when the world yaw is re-aligned to the feet.
-  Eigen::Matrix3d R_world_imu, R_b;
-  Eigen::Vector3d omega;
-  std::array<Eigen::Vector3d, 2> d, dd, w_sole;
-  std::array<Eigen::Matrix3d, 2> R_sole;
-  auto kinematics = [&]() noexcept {
-    R_world_imu = R_yaw_ * R_imu;
-    R_b = R_world_imu * R_base_imu_.transpose();
-    omega = R_world_imu * w_imu;
-    q_.head<3>().setZero();
-    setBaseOrientation(q_, R_b);
-    v_.head<3>().setZero();
-    v_.segment<3>(3) = omega;
-    model::forwardKinematics(model_, data_, q_, v_);
-    for (std::size_t i = 0; i < 2; ++i) {
-      d[i] = data_.frame_pose[static_cast<std::size_t>(frame_sole_[i])].translation();
-      R_sole[i] = data_.frame_pose[static_cast<std::size_t>(frame_sole_[i])].linear();
-      const model::Vector6d twist = model::frameVelocity(model_, data_, frame_sole_[i]);
-      dd[i] = twist.head<3>();
-      w_sole[i] = twist.tail<3>();
-    }
-  };
-  kinematics();
+  SoleKinematics k;
+  soleKinematics(R_imu, w_imu, k);
 
   const std::array<double, 2> weight = {std::max(in.contact_force[0].z, config_.min_foot_weight),
                                         std::max(in.contact_force[1].z, config_.min_foot_weight)};
-  const Eigen::Vector3d g = model_.gravity;
   bool initialised_now = false;
   if (!initialised_) {
     if (!(contact_[0] && contact_[1])) {
-      out.base_orientation = toQuat(R_b);
-      out.base_angular_velocity = toVec3(omega);
+      out.base_orientation = toQuat(k.R_b);
+      out.base_angular_velocity = toVec3(k.omega);
       out.valid = false;
       last_ = out;
       return;
     }
-    if (config_.align_yaw_to_feet) {
-      // Mean heading of the two soles' x axes; the world is turned so that it becomes 0 (x forward).
-      double s = 0, c = 0;
-      for (std::size_t i = 0; i < 2; ++i) {
-        const double psi = std::atan2(R_sole[i](1, 0), R_sole[i](0, 0));
-        s += std::sin(psi);
-        c += std::cos(psi);
-      }
-      R_yaw_ = Eigen::AngleAxisd(-std::atan2(s, c), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      kinematics();
-    }
-    // {I}: origin midway between the sole centres, the soles' mean height 0 (step 4).
-    p_ = -0.5 * (d[0] + d[1]);
-    v_base_ = -(weight[0] * dd[0] + weight[1] * dd[1]) / (weight[0] + weight[1]);
-    for (std::size_t i = 0; i < 2; ++i) {
-      anchor_[i] = p_ + d[i];
-      anchor_R_[i] = R_sole[i];
-    }
-    initialised_ = true;
+    initialiseOnFeet(R_imu, w_imu, weight, k);
     initialised_now = true;
   }
 
@@ -270,46 +228,15 @@ void StateEstimator::step(const SensorFrame& in, const CoMForceFeedback& com_for
     touchdown[i] = contact_[i] && !sole_was_in_contact_[i] && !initialised_now;
     sole_was_in_contact_[i] = contact_[i];
   }
-
-  // Leg kinematics of the soles in contact (step 6).
   Eigen::Vector3d p_kin = Eigen::Vector3d::Zero(), v_kin = Eigen::Vector3d::Zero();
-  double w_sum = 0;
-  for (std::size_t i = 0; i < 2; ++i) {
-    if (!contact_[i] || touchdown[i]) continue;
-    // Centre of pressure in the sole frame (torque about the frame origin on the sole surface).
-    const Vec3& f = in.contact_force[i];
-    const Vec3& tau = in.contact_torque[i];
-    Eigen::Vector3d cop = Eigen::Vector3d::Zero();
-    if (f.z > config_.min_foot_weight) {
-      cop.x() = std::clamp(-tau.y / f.z, -config_.sole_half_length, config_.sole_half_length);
-      cop.y() = std::clamp(tau.x / f.z, -config_.sole_half_width, config_.sole_half_width);
-    }
-    const Eigen::Vector3d r_cop = R_sole[i] * cop;
-    p_kin += weight[i] * (anchor_[i] + anchor_R_[i] * cop - d[i] - r_cop);
-    v_kin -= weight[i] * (dd[i] + w_sole[i].cross(r_cop));
-    w_sum += weight[i];
-  }
-  const bool have_kin = w_sum > 0;
-  if (have_kin) {
-    p_kin /= w_sum;
-    v_kin /= w_sum;
-  }
+  const bool have_kin = legKinematics(in, weight, k, touchdown, p_kin, v_kin);
 
   // Complementary filter (step 7); the initialisation tick already holds the kinematic state.
-  if (!initialised_now) {
-    const Eigen::Vector3d a =
-        config_.use_imu_acceleration ? Eigen::Vector3d(R_world_imu * f_imu + g) : Eigen::Vector3d::Zero();
-    Eigen::Vector3d v_new = v_base_ + dt * a;
-    if (have_kin) v_new += dt * config_.base_velocity_gain * (v_kin - v_base_);
-    Eigen::Vector3d p_new = p_ + dt * 0.5 * (v_base_ + v_new);
-    if (have_kin) p_new += dt * config_.base_position_gain * (p_kin - p_);
-    p_ = p_new;
-    v_base_ = v_new;
-  }
+  if (!initialised_now) filterBase(dt, k, f_imu, have_kin, p_kin, v_kin);
   for (std::size_t i = 0; i < 2; ++i) {
     if (touchdown[i]) {
-      anchor_[i] = p_ + d[i];
-      anchor_R_[i] = R_sole[i];
+      anchor_[i] = p_ + k.d[i];
+      anchor_R_[i] = k.R_sole[i];
     }
   }
 
@@ -317,27 +244,12 @@ void StateEstimator::step(const SensorFrame& in, const CoMForceFeedback& com_for
   model::computeCentroidalMapTimeVariation(model_, data_);
   const Eigen::Vector3d x_meas = p_ + data_.com;
   const Eigen::Vector3d xd_meas = v_base_ + data_.com_velocity;
-
-  // CoM observer (23)-(24) (step 9).
-  Eigen::Vector3d xdd_est = Eigen::Vector3d::Zero();
-  out.com_force_used = false;
-  if (com_force.available && finite(com_force.force)) {
-    xdd_est = toEigen(com_force.force) / model_.total_mass + g;
-    out.com_force_used = true;
-  }
-  if (initialised_now) {
-    const double dz =
-        config_.com_height > 0 ? config_.com_height : x_meas.z() - 0.5 * (anchor_[0].z() + anchor_[1].z());
-    b_ = dcmTimeConstant(std::max(dz, 1e-3), g.norm());
-    observer_.reset(x_meas, xd_meas);
-  } else {
-    observer_.update(x_meas, xd_meas, xdd_est, dt);
-  }
+  const Eigen::Vector3d xdd_est = observeCom(dt, com_force, initialised_now, x_meas, xd_meas, out);
 
   // DCM and VRP (§II-D) (step 10).
   const Eigen::Vector3d& x_c = observer_.position();
-  out.base_orientation = toQuat(R_b);
-  out.base_angular_velocity = toVec3(omega);
+  out.base_orientation = toQuat(k.R_b);
+  out.base_angular_velocity = toVec3(k.omega);
   out.base_position = toVec3(p_);
   out.base_linear_velocity = toVec3(v_base_);
   out.base_position_kinematic = toVec3(have_kin ? p_kin : p_);
@@ -353,6 +265,114 @@ void StateEstimator::step(const SensorFrame& in, const CoMForceFeedback& com_for
   out.cam = toVec3(data_.hg.tail<3>());
   out.valid = true;
   last_ = out;
+}
+
+void StateEstimator::soleKinematics(const Eigen::Matrix3d& R_imu, const Eigen::Vector3d& w_imu,
+                                    SoleKinematics& k) noexcept {
+  // Kinematics with the base origin held at the world origin (step 3 of the file comment). Run twice on
+  // the initialisation tick when the world yaw is re-aligned to the feet.
+  k.R_world_imu = R_yaw_ * R_imu;
+  k.R_b = k.R_world_imu * R_base_imu_.transpose();
+  k.omega = k.R_world_imu * w_imu;
+  q_.head<3>().setZero();
+  setBaseOrientation(q_, k.R_b);
+  v_.head<3>().setZero();
+  v_.segment<3>(3) = k.omega;
+  model::forwardKinematics(model_, data_, q_, v_);
+  for (std::size_t i = 0; i < 2; ++i) {
+    k.d[i] = data_.frame_pose[static_cast<std::size_t>(frame_sole_[i])].translation();
+    k.R_sole[i] = data_.frame_pose[static_cast<std::size_t>(frame_sole_[i])].linear();
+    const model::Vector6d twist = model::frameVelocity(model_, data_, frame_sole_[i]);
+    k.dd[i] = twist.head<3>();
+    k.w_sole[i] = twist.tail<3>();
+  }
+}
+
+void StateEstimator::initialiseOnFeet(const Eigen::Matrix3d& R_imu, const Eigen::Vector3d& w_imu,
+                                      const std::array<double, 2>& weight, SoleKinematics& k) noexcept {
+  if (config_.align_yaw_to_feet) {
+    // Mean heading of the two soles' x axes; the world is turned so that it becomes 0 (x forward).
+    double s = 0, c = 0;
+    for (std::size_t i = 0; i < 2; ++i) {
+      const double psi = std::atan2(k.R_sole[i](1, 0), k.R_sole[i](0, 0));
+      s += std::sin(psi);
+      c += std::cos(psi);
+    }
+    R_yaw_ = Eigen::AngleAxisd(-std::atan2(s, c), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    soleKinematics(R_imu, w_imu, k);
+  }
+  // {I}: origin midway between the sole centres, the soles' mean height 0 (step 4).
+  p_ = -0.5 * (k.d[0] + k.d[1]);
+  v_base_ = -(weight[0] * k.dd[0] + weight[1] * k.dd[1]) / (weight[0] + weight[1]);
+  for (std::size_t i = 0; i < 2; ++i) {
+    anchor_[i] = p_ + k.d[i];
+    anchor_R_[i] = k.R_sole[i];
+  }
+  initialised_ = true;
+}
+
+bool StateEstimator::legKinematics(const SensorFrame& in, const std::array<double, 2>& weight,
+                                   const SoleKinematics& k, const std::array<bool, 2>& touchdown,
+                                   Eigen::Vector3d& p_kin, Eigen::Vector3d& v_kin) const noexcept {
+  // Leg kinematics of the soles in contact (step 6).
+  double w_sum = 0;
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (!contact_[i] || touchdown[i]) continue;
+    // Centre of pressure in the sole frame (torque about the frame origin on the sole surface).
+    const Vec3& f = in.contact_force[i];
+    const Vec3& tau = in.contact_torque[i];
+    Eigen::Vector3d cop = Eigen::Vector3d::Zero();
+    if (f.z > config_.min_foot_weight) {
+      cop.x() = std::clamp(-tau.y / f.z, -config_.sole_half_length, config_.sole_half_length);
+      cop.y() = std::clamp(tau.x / f.z, -config_.sole_half_width, config_.sole_half_width);
+    }
+    const Eigen::Vector3d r_cop = k.R_sole[i] * cop;
+    p_kin += weight[i] * (anchor_[i] + anchor_R_[i] * cop - k.d[i] - r_cop);
+    v_kin -= weight[i] * (k.dd[i] + k.w_sole[i].cross(r_cop));
+    w_sum += weight[i];
+  }
+  const bool have_kin = w_sum > 0;
+  if (have_kin) {
+    p_kin /= w_sum;
+    v_kin /= w_sum;
+  }
+  return have_kin;
+}
+
+void StateEstimator::filterBase(double dt, const SoleKinematics& k, const Eigen::Vector3d& f_imu,
+                                bool have_kin, const Eigen::Vector3d& p_kin,
+                                const Eigen::Vector3d& v_kin) noexcept {
+  const Eigen::Vector3d g = model_.gravity;
+  const Eigen::Vector3d a =
+      config_.use_imu_acceleration ? Eigen::Vector3d(k.R_world_imu * f_imu + g) : Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_new = v_base_ + dt * a;
+  if (have_kin) v_new += dt * config_.base_velocity_gain * (v_kin - v_base_);
+  Eigen::Vector3d p_new = p_ + dt * 0.5 * (v_base_ + v_new);
+  if (have_kin) p_new += dt * config_.base_position_gain * (p_kin - p_);
+  p_ = p_new;
+  v_base_ = v_new;
+}
+
+Eigen::Vector3d StateEstimator::observeCom(double dt, const CoMForceFeedback& com_force, bool initialised_now,
+                                           const Eigen::Vector3d& x_meas, const Eigen::Vector3d& xd_meas,
+                                           EstimateFrame& out) noexcept {
+  // CoM observer eq. (23)-(24) (step 9).
+  const Eigen::Vector3d g = model_.gravity;
+  Eigen::Vector3d xdd_est = Eigen::Vector3d::Zero();
+  out.com_force_used = false;
+  if (com_force.available && finite(com_force.force)) {
+    xdd_est = toEigen(com_force.force) / model_.total_mass + g;
+    out.com_force_used = true;
+  }
+  if (initialised_now) {
+    const double dz =
+        config_.com_height > 0 ? config_.com_height : x_meas.z() - 0.5 * (anchor_[0].z() + anchor_[1].z());
+    b_ = dcmTimeConstant(std::max(dz, 1e-3), g.norm());
+    observer_.reset(x_meas, xd_meas);
+  } else {
+    observer_.update(x_meas, xd_meas, xdd_est, dt);
+  }
+  return xdd_est;
 }
 
 void StateEstimator::stepFromTruth(const SensorFrame& in, const TruthFrame& truth,

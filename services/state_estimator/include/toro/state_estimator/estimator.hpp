@@ -1,6 +1,6 @@
 #pragma once
 // State estimation of the floating base and the centroidal quantities (Zambella et al., RA-L 2023,
-// §II-D, §IV-A (23)-(24)). Knows nothing of DDS: the node converts samples to SensorFrame/TruthFrame and
+// §II-D, §IV-A eq. (23)-(24)). Knows nothing of DDS: the node converts samples to SensorFrame/TruthFrame and
 // EstimateFrame.
 //
 // Frames and conventions
@@ -34,7 +34,7 @@
 //   8. CoM: x_c = com(q) = p̂_b + c_rel, ẋ_c = J_com v = v̂_b + ċ_rel (translation invariance of the
 //      CoM Jacobian: its base-linear block is the identity), CAM = angular part of A_G v (about the CoM,
 //      invariant to a uniform translation).
-//   9. CoM observer (23)-(24) (CoMObserver) with ẍ_c^est = (f_c + m g)/m, f_c the CoM force achieved by
+//   9. CoM observer eq. (23)-(24) (CoMObserver) with ẍ_c^est = (f_c + m g)/m, f_c the CoM force achieved by
 //      the whole-body controller in the previous tick (the sum of its contact forces, which includes the
 //      support against gravity; g = (0, 0, -9.81)); ẍ_c^est = 0 without a controller.
 //  10. DCM ξ = x̂_c + b ẋ̂_c, VRP v = x̂_c - b² ẍ_c^est, b = sqrt(Δz/g), Δz from the configuration or the
@@ -112,7 +112,8 @@ struct EstimateFrame {
   std::array<double, kNumJoints> q{}, qd{};
   Quat base_orientation;
   Vec3 base_position, base_linear_velocity, base_angular_velocity;  // world [m], [m/s], [rad/s]
-  Vec3 com, com_velocity, com_acceleration;  // observer outputs x̂_c (24), ẋ̂_c (23), ẍ_c^est [m, m/s, m/s^2]
+  // Observer outputs x̂_c eq. (24), ẋ̂_c eq. (23), ẍ_c^est [m, m/s, m/s^2].
+  Vec3 com, com_velocity, com_acceleration;
   Vec3 com_measured, com_velocity_measured;  // x_c^meas, ẋ_c^meas (kinematics + base filter)
   Vec3 dcm, vrp;                             // [m]
   double dcm_time_constant = 0;              // b [s]
@@ -152,7 +153,37 @@ class StateEstimator {
   void updateContacts(const SensorFrame& in) noexcept;
   double timeStep(double time) noexcept;
   void copyCommon(const SensorFrame& in, EstimateFrame& out) const noexcept;
-  void initialise(double com_height_above_soles) noexcept;
+
+  // The pieces of step(), in its order. Each keeps step()'s real-time promise (no allocation, no
+  // exception, bounded loops) and its floating-point operations in their order (lockstep runs stay
+  // bit-identical).
+
+  /// Step 3 of the file comment: the base orientation and the soles' poses and velocities with the base
+  /// origin held at the world origin.
+  struct SoleKinematics {
+    Eigen::Matrix3d R_world_imu, R_b;
+    Eigen::Vector3d omega;
+    std::array<Eigen::Vector3d, 2> d, dd, w_sole;
+    std::array<Eigen::Matrix3d, 2> R_sole;
+  };
+  /// Forward kinematics of q_, v_ into `k` (step 3). Real-time safe.
+  void soleKinematics(const Eigen::Matrix3d& R_imu, const Eigen::Vector3d& w_imu, SoleKinematics& k) noexcept;
+  /// The first tick on both feet: the world yaw (align_yaw_to_feet, `k` recomputed), {I} and the sole
+  /// anchors (step 4). Real-time safe.
+  void initialiseOnFeet(const Eigen::Matrix3d& R_imu, const Eigen::Vector3d& w_imu,
+                        const std::array<double, 2>& weight, SoleKinematics& k) noexcept;
+  /// The force-weighted base position and velocity from the anchored soles in contact (step 6), added
+  /// to p_kin, v_kin (zero on entry); false when no sole carries the estimate. Real-time safe.
+  bool legKinematics(const SensorFrame& in, const std::array<double, 2>& weight, const SoleKinematics& k,
+                     const std::array<bool, 2>& touchdown, Eigen::Vector3d& p_kin,
+                     Eigen::Vector3d& v_kin) const noexcept;
+  /// The complementary filter of p_, v_base_ (step 7). Real-time safe.
+  void filterBase(double dt, const SoleKinematics& k, const Eigen::Vector3d& f_imu, bool have_kin,
+                  const Eigen::Vector3d& p_kin, const Eigen::Vector3d& v_kin) noexcept;
+  /// The CoM observer of eq. (23)-(24) (step 9); returns the CoM acceleration it used. Real-time safe.
+  Eigen::Vector3d observeCom(double dt, const CoMForceFeedback& com_force, bool initialised_now,
+                             const Eigen::Vector3d& x_meas, const Eigen::Vector3d& xd_meas,
+                             EstimateFrame& out) noexcept;
 
   model::Model model_;
   model::Data data_;
