@@ -193,46 +193,51 @@ struct Builder {
   std::vector<Limits> lims;
 };
 
-Model buildModel(const std::string& xml, BaseType base_type, const ErrorContext& ctx) {
-  // ---- 1. XML structure (line numbers, file order) ----
-  tinyxml2::XMLDocument doc;
-  if (doc.Parse(xml.c_str(), xml.size()) != tinyxml2::XML_SUCCESS) {
-    ctx.fail(doc.ErrorLineNum(), std::string("malformed XML: ") + doc.ErrorStr());
-  }
-  const tinyxml2::XMLElement* robot = doc.RootElement();
-  if (robot == nullptr || std::string(robot->Name()) != "robot")
-    ctx.fail(robot ? robot->GetLineNum() : 0, "root element must be <robot>");
+// The URDF's structure as tinyxml2 reads it (line numbers, file order); `children` and `roots` point
+// into `joints` and `links`.
+struct XmlStructure {
   std::vector<XmlLink> links;
   std::vector<XmlJoint> joints;
-  std::map<std::string, int> link_line, joint_line;
+  std::map<std::string, int> link_line;
+  std::map<std::string, std::vector<const XmlJoint*>> children;  // file order
+  std::vector<const XmlLink*> roots;
+};
+
+// Numeric inertial values are checked here, where the line is known (urdfdom's own parser may
+// silently map unparsable numbers).
+void checkInertialNumbers(const tinyxml2::XMLElement* inertial, const char* name, const ErrorContext& ctx) {
+  const auto check = [&](const tinyxml2::XMLElement* el, const char* attr, const char* what) {
+    const char* text = el ? el->Attribute(attr) : nullptr;
+    if (!text) return;
+    double value = 0.0;
+    if (el->QueryDoubleAttribute(attr, &value) != tinyxml2::XML_SUCCESS || !std::isfinite(value))
+      ctx.fail(el->GetLineNum(),
+               std::string("link '") + name + "': " + what + " '" + text + "' is not a finite number");
+  };
+  const tinyxml2::XMLElement* mass = inertial->FirstChildElement("mass");
+  if (!mass || !mass->Attribute("value"))
+    ctx.fail(inertial->GetLineNum(), std::string("link '") + name + "': <inertial> without <mass value=...>");
+  check(mass, "value", "mass");
+  const tinyxml2::XMLElement* inertia = inertial->FirstChildElement("inertia");
+  for (const char* a : {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}) check(inertia, a, a);
+}
+
+void readLinks(const tinyxml2::XMLElement* robot, const ErrorContext& ctx, XmlStructure& s) {
   for (const tinyxml2::XMLElement* e = robot->FirstChildElement("link"); e;
        e = e->NextSiblingElement("link")) {
     const char* name = e->Attribute("name");
     if (!name || !*name) ctx.fail(e->GetLineNum(), "<link> without a name");
-    if (link_line.count(name)) ctx.fail(e->GetLineNum(), std::string("duplicate link name '") + name + "'");
-    link_line[name] = e->GetLineNum();
-    links.push_back({name, e->GetLineNum()});
-    // Numeric inertial values are checked here, where the line is known (urdfdom's own parser may
-    // silently map unparsable numbers).
-    if (const tinyxml2::XMLElement* inertial = e->FirstChildElement("inertial")) {
-      const auto check = [&](const tinyxml2::XMLElement* el, const char* attr, const char* what) {
-        const char* text = el ? el->Attribute(attr) : nullptr;
-        if (!text) return;
-        double value = 0.0;
-        if (el->QueryDoubleAttribute(attr, &value) != tinyxml2::XML_SUCCESS || !std::isfinite(value))
-          ctx.fail(el->GetLineNum(),
-                   std::string("link '") + name + "': " + what + " '" + text + "' is not a finite number");
-      };
-      const tinyxml2::XMLElement* mass = inertial->FirstChildElement("mass");
-      if (!mass || !mass->Attribute("value"))
-        ctx.fail(inertial->GetLineNum(),
-                 std::string("link '") + name + "': <inertial> without <mass value=...>");
-      check(mass, "value", "mass");
-      const tinyxml2::XMLElement* inertia = inertial->FirstChildElement("inertia");
-      for (const char* a : {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}) check(inertia, a, a);
-    }
+    if (s.link_line.count(name)) ctx.fail(e->GetLineNum(), std::string("duplicate link name '") + name + "'");
+    s.link_line[name] = e->GetLineNum();
+    s.links.push_back({name, e->GetLineNum()});
+    if (const tinyxml2::XMLElement* inertial = e->FirstChildElement("inertial"))
+      checkInertialNumbers(inertial, name, ctx);
   }
-  if (links.empty()) ctx.fail(robot->GetLineNum(), "no <link> in <robot>");
+  if (s.links.empty()) ctx.fail(robot->GetLineNum(), "no <link> in <robot>");
+}
+
+void readJoints(const tinyxml2::XMLElement* robot, const ErrorContext& ctx, XmlStructure& s) {
+  std::map<std::string, int> joint_line;
   for (const tinyxml2::XMLElement* e = robot->FirstChildElement("joint"); e;
        e = e->NextSiblingElement("joint")) {
     XmlJoint j;
@@ -256,75 +261,84 @@ Model buildModel(const std::string& xml, BaseType base_type, const ErrorContext&
     if (!c || !c->Attribute("link")) ctx.fail(j.line, where + ": missing <child link=...>");
     j.parent = p->Attribute("link");
     j.child = c->Attribute("link");
-    if (!link_line.count(j.parent))
+    if (!s.link_line.count(j.parent))
       ctx.fail(j.line, where + ": parent link '" + j.parent + "' does not exist");
-    if (!link_line.count(j.child)) ctx.fail(j.line, where + ": child link '" + j.child + "' does not exist");
+    if (!s.link_line.count(j.child))
+      ctx.fail(j.line, where + ": child link '" + j.child + "' does not exist");
     if (j.parent == j.child)
       ctx.fail(j.line, where + ": parent and child are the same link '" + j.child + "'");
     joint_line[j.name] = j.line;
-    joints.push_back(j);
+    s.joints.push_back(j);
   }
+}
+
+// The tree of links and joints: one parent joint per link, one root, every link reachable from it.
+void linkTree(const ErrorContext& ctx, XmlStructure& s) {
   std::map<std::string, const XmlJoint*> parent_joint;
-  std::map<std::string, std::vector<const XmlJoint*>> children;
-  for (const XmlJoint& j : joints) {
+  for (const XmlJoint& j : s.joints) {
     const auto it = parent_joint.find(j.child);
     if (it != parent_joint.end())
       ctx.fail(j.line, "joint '" + j.name + "': link '" + j.child + "' already has parent joint '" +
                            it->second->name + "' (line " + std::to_string(it->second->line) +
                            "): kinematic loop, only trees are supported");
     parent_joint[j.child] = &j;
-    children[j.parent].push_back(&j);
+    s.children[j.parent].push_back(&j);
   }
-  std::vector<const XmlLink*> roots;
-  for (const XmlLink& l : links)
-    if (!parent_joint.count(l.name)) roots.push_back(&l);
-  if (roots.size() > 1) {
+  for (const XmlLink& l : s.links)
+    if (!parent_joint.count(l.name)) s.roots.push_back(&l);
+  if (s.roots.size() > 1) {
     std::string names;
-    for (const XmlLink* r : roots)
+    for (const XmlLink* r : s.roots)
       names += (names.empty() ? "'" : ", '") + r->name + "' (line " + std::to_string(r->line) + ")";
-    ctx.fail(roots[1]->line, "several root links (links without a parent joint): " + names);
+    ctx.fail(s.roots[1]->line, "several root links (links without a parent joint): " + names);
   }
-  if (roots.empty())
-    ctx.fail(links.front().line, "no root link: every link has a parent joint (kinematic loop)");
+  if (s.roots.empty())
+    ctx.fail(s.links.front().line, "no root link: every link has a parent joint (kinematic loop)");
   // With a unique parent per link and one root, a link not reachable from the root sits on a cycle.
-  {
-    std::map<std::string, bool> seen;
-    std::vector<std::string> stack{roots[0]->name};
-    while (!stack.empty()) {
-      const std::string l = stack.back();
-      stack.pop_back();
-      seen[l] = true;
-      const auto it = children.find(l);
-      if (it != children.end())
-        for (const XmlJoint* j : it->second) stack.push_back(j->child);
-    }
-    for (const XmlLink& l : links)
-      if (!seen.count(l.name))
-        ctx.fail(l.line, "link '" + l.name + "' is on a kinematic loop (not reachable from root '" +
-                             roots[0]->name + "')");
+  std::map<std::string, bool> seen;
+  std::vector<std::string> stack{s.roots[0]->name};
+  while (!stack.empty()) {
+    const std::string l = stack.back();
+    stack.pop_back();
+    seen[l] = true;
+    const auto it = s.children.find(l);
+    if (it != s.children.end())
+      for (const XmlJoint* j : it->second) stack.push_back(j->child);
   }
+  for (const XmlLink& l : s.links)
+    if (!seen.count(l.name))
+      ctx.fail(l.line, "link '" + l.name + "' is on a kinematic loop (not reachable from root '" +
+                           s.roots[0]->name + "')");
+}
 
-  // ---- 2. values through urdfdom ----
-  urdf::ModelInterfaceSharedPtr urdf;
-  {
-    ScopedCapture capture;
-    urdf = urdf::parseURDF(xml);
-    if (!urdf) {
-      ctx.fail(0, "urdfdom rejected the model: " + (capture.handler.messages.empty()
-                                                        ? std::string("(no reason given)")
-                                                        : capture.handler.messages));
-    }
+// ---- 1. XML structure (line numbers, file order) ----
+void readXmlStructure(const std::string& xml, const ErrorContext& ctx, XmlStructure& s) {
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(xml.c_str(), xml.size()) != tinyxml2::XML_SUCCESS) {
+    ctx.fail(doc.ErrorLineNum(), std::string("malformed XML: ") + doc.ErrorStr());
   }
+  const tinyxml2::XMLElement* robot = doc.RootElement();
+  if (robot == nullptr || std::string(robot->Name()) != "robot")
+    ctx.fail(robot ? robot->GetLineNum() : 0, "root element must be <robot>");
+  readLinks(robot, ctx, s);
+  readJoints(robot, ctx, s);
+  linkTree(ctx, s);
+}
 
-  // ---- 3. bodies ----
-  Model model;
-  model.name = urdf->getName();
-  model.base_type = base_type;
-  Builder b{ctx, *urdf, link_line, children, model, {}, {}, {}, {}, {}};
-  b.newBody(-1, roots[0]->name, Eigen::Isometry3d::Identity(), JointType::kRevolute,
-            Eigen::Vector3d::UnitZ());
-  b.visit(roots[0]->name, 0, Eigen::Isometry3d::Identity());
+// ---- 2. values through urdfdom ----
+urdf::ModelInterfaceSharedPtr parseWithUrdfdom(const std::string& xml, const ErrorContext& ctx) {
+  ScopedCapture capture;
+  urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(xml);
+  if (!urdf) {
+    ctx.fail(0, "urdfdom rejected the model: " + (capture.handler.messages.empty()
+                                                      ? std::string("(no reason given)")
+                                                      : capture.handler.messages));
+  }
+  return urdf;
+}
 
+// The sizes, joint limits and body inertias of `model` from the walk of `b`.
+void finishModel(const Builder& b, const XmlStructure& s, const ErrorContext& ctx, Model& model) {
   model.nbodies = static_cast<int>(model.parent.size());
   model.njoints = model.nbodies - 1;
   model.nq = model.baseNq() + model.njoints;
@@ -348,7 +362,7 @@ Model buildModel(const std::string& xml, BaseType base_type, const ErrorContext&
     if (!(m > 0.0)) {
       const std::string& ln = model.body_names[k];
       ctx.fail(
-          link_line.at(ln),
+          s.link_line.at(ln),
           "body of link '" + ln + "'" +
               (body == 0 ? std::string(" (root)") : " (moved by joint '" + model.joint_names[k - 1] + "')") +
               " has zero mass (with the links merged into it by fixed joints); every moving body needs mass");
@@ -360,7 +374,23 @@ Model buildModel(const std::string& xml, BaseType base_type, const ErrorContext&
                                  m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose()));
     model.total_mass += m;
   }
-  for (const XmlLink& l : links) model.frames.push_back(b.frames.at(l.name));
+  for (const XmlLink& l : s.links) model.frames.push_back(b.frames.at(l.name));
+}
+
+Model buildModel(const std::string& xml, BaseType base_type, const ErrorContext& ctx) {
+  XmlStructure s;
+  readXmlStructure(xml, ctx, s);
+  const urdf::ModelInterfaceSharedPtr urdf = parseWithUrdfdom(xml, ctx);
+
+  // ---- 3. bodies ----
+  Model model;
+  model.name = urdf->getName();
+  model.base_type = base_type;
+  Builder b{ctx, *urdf, s.link_line, s.children, model, {}, {}, {}, {}, {}};
+  b.newBody(-1, s.roots[0]->name, Eigen::Isometry3d::Identity(), JointType::kRevolute,
+            Eigen::Vector3d::UnitZ());
+  b.visit(s.roots[0]->name, 0, Eigen::Isometry3d::Identity());
+  finishModel(b, s, ctx, model);
   return model;
 }
 
