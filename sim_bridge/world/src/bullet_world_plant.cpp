@@ -138,6 +138,12 @@ class BulletWorldPlantImpl final : public BulletWorldPlant {
   void applyInertialOverrides();
   void placeScene(tm::Data& data);
   void buildWorld();
+  // The pieces of buildWorld (start-up only), in its order.
+  std::vector<btMultiBodyLinkCollider*> addColliders(btMultiBody* mb);  // per body; nullptr: none
+  void excludeSelfCollisionPairs(const btMultiBody* mb,
+                                 const std::vector<btMultiBodyLinkCollider*>& collider_of_body);
+  void checkInitialSelfCollision(const std::vector<btMultiBodyLinkCollider*>& collider_of_body);
+  void addJointLimits(btMultiBody* mb);
   void addSceneBox(const std::string& name, const Vector3d& size, const Vector3d& center, double friction);
   void applySubstepForces() noexcept;
   void accumulateContacts() noexcept;
@@ -503,13 +509,35 @@ void BulletWorldPlantImpl::buildWorld() {
   world_->addMultiBody(mb);
 
   // Colliders: one compound per body holding its URDF primitives, placed in the Bullet link frame.
-  const auto nb = static_cast<std::size_t>(model_.nbodies);
-  std::vector<btMultiBodyLinkCollider*> collider_of_body(nb, nullptr);
   btAlignedObjectArray<btQuaternion> w2l;
   btAlignedObjectArray<btVector3> lo;
   w2l.resize(mb->getNumLinks() + 1);
   lo.resize(mb->getNumLinks() + 1);
   mb->forwardKinematics(w2l, lo);
+  const std::vector<btMultiBodyLinkCollider*> collider_of_body = addColliders(mb);
+  excludeSelfCollisionPairs(mb, collider_of_body);
+  world_->getPairCache()->setOverlapFilterCallback(&filter_);
+  if (physics_.self_collision) checkInitialSelfCollision(collider_of_body);
+  mb->updateCollisionObjectWorldTransforms(w2l, lo);
+  for (auto& c : colliders_)
+    world_->addCollisionObject(c.get(), btBroadphaseProxy::DefaultFilter, btBroadphaseProxy::AllFilter);
+  for (auto& s : scene_)
+    world_->addCollisionObject(s.object.get(), btBroadphaseProxy::StaticFilter,
+                               btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
+  addJointLimits(mb);
+
+  for (std::size_t c = 0; c < kNumContacts; ++c) {
+    const int body = model_.frames[static_cast<std::size_t>(contact_frame_[c])].body;
+    contact_collider_[c] = collider_of_body[static_cast<std::size_t>(body)];
+    if (!contact_collider_[c])
+      fail(std::string("urdf: the body of ") + kContactFrames[c] + " has no collision shape");
+  }
+  world_->updateAabbs();
+}
+
+std::vector<btMultiBodyLinkCollider*> BulletWorldPlantImpl::addColliders(btMultiBody* mb) {
+  const auto nb = static_cast<std::size_t>(model_.nbodies);
+  std::vector<btMultiBodyLinkCollider*> collider_of_body(nb, nullptr);
   for (std::size_t b = 0; b < nb; ++b) {
     if (primitives_[b].empty()) continue;
     auto compound = std::make_unique<btCompoundShape>(false, static_cast<int>(primitives_[b].size()));
@@ -532,6 +560,11 @@ void BulletWorldPlantImpl::buildWorld() {
     compound_shapes_.push_back(std::move(compound));
     colliders_.push_back(std::move(col));
   }
+  return collider_of_body;
+}
+
+void BulletWorldPlantImpl::excludeSelfCollisionPairs(
+    const btMultiBody* mb, const std::vector<btMultiBodyLinkCollider*>& collider_of_body) {
   // Self-collision exclusions: each collider with its nearest collider-carrying ancestor, plus the
   // configured pairs.
   filter_.body = mb;
@@ -543,7 +576,7 @@ void BulletWorldPlantImpl::buildWorld() {
     const auto k = static_cast<std::size_t>(robot_.mapping.link_of_body[b1] + 1);
     filter_.excluded[i * n + k] = filter_.excluded[k * n + i] = 1;
   };
-  for (std::size_t b = 1; b < nb; ++b) {
+  for (std::size_t b = 1; b < collider_of_body.size(); ++b) {
     if (!collider_of_body[b]) continue;
     int a = model_.parent[b];
     while (a >= 0 && !collider_of_body[static_cast<std::size_t>(a)])
@@ -558,43 +591,42 @@ void BulletWorldPlantImpl::buildWorld() {
     exclude(static_cast<std::size_t>(model_.frames[static_cast<std::size_t>(f0)].body),
             static_cast<std::size_t>(model_.frames[static_cast<std::size_t>(f1)].body));
   }
-  world_->getPairCache()->setOverlapFilterCallback(&filter_);
+}
+
+void BulletWorldPlantImpl::checkInitialSelfCollision(
+    const std::vector<btMultiBodyLinkCollider*>& collider_of_body) {
   // The robot must not start interpenetrating itself on a pair that collides (Bullet would push the links
   // apart violently on the first step).
-  if (physics_.self_collision) {
-    tm::forwardKinematics(model_, data_, q_);
-    for (std::size_t b0 = 0; b0 < nb; ++b0) {
-      for (std::size_t b1 = b0 + 1; b1 < nb; ++b1) {
-        if (!collider_of_body[b0] || !collider_of_body[b1]) continue;
-        const auto i = static_cast<std::size_t>(robot_.mapping.link_of_body[b0] + 1);
-        const auto k = static_cast<std::size_t>(robot_.mapping.link_of_body[b1] + 1);
-        if (filter_.excluded[i * n + k]) continue;
-        for (const auto& p0 : primitives_[b0]) {
-          for (const auto& p1 : primitives_[b1]) {
-            const auto s0 = detail::makeShape(p0, physics_.collision_margin);
-            const auto s1 = detail::makeShape(p1, physics_.collision_margin);
-            const double d = detail::signedDistance(
-                *s0, detail::toBt(primitiveWorldPose(data_, static_cast<int>(b0), p0)), *s1,
-                detail::toBt(primitiveWorldPose(data_, static_cast<int>(b1), p1)));
-            if (d < -1e-4) {
-              std::ostringstream os;
-              os << "self-collision: links '" << p0.link << "' and '" << p1.link << "' interpenetrate by "
-                 << -d << " m in the initial posture (exclude the pair in " << physics_.source
-                 << " self_collision.exclude, or fix the posture)";
-              fail(os.str());
-            }
+  const std::size_t nb = collider_of_body.size();
+  const auto n = static_cast<std::size_t>(filter_.nlinks + 1);
+  tm::forwardKinematics(model_, data_, q_);
+  for (std::size_t b0 = 0; b0 < nb; ++b0) {
+    for (std::size_t b1 = b0 + 1; b1 < nb; ++b1) {
+      if (!collider_of_body[b0] || !collider_of_body[b1]) continue;
+      const auto i = static_cast<std::size_t>(robot_.mapping.link_of_body[b0] + 1);
+      const auto k = static_cast<std::size_t>(robot_.mapping.link_of_body[b1] + 1);
+      if (filter_.excluded[i * n + k]) continue;
+      for (const auto& p0 : primitives_[b0]) {
+        for (const auto& p1 : primitives_[b1]) {
+          const auto s0 = detail::makeShape(p0, physics_.collision_margin);
+          const auto s1 = detail::makeShape(p1, physics_.collision_margin);
+          const double d =
+              detail::signedDistance(*s0, detail::toBt(primitiveWorldPose(data_, static_cast<int>(b0), p0)),
+                                     *s1, detail::toBt(primitiveWorldPose(data_, static_cast<int>(b1), p1)));
+          if (d < -1e-4) {
+            std::ostringstream os;
+            os << "self-collision: links '" << p0.link << "' and '" << p1.link << "' interpenetrate by " << -d
+               << " m in the initial posture (exclude the pair in " << physics_.source
+               << " self_collision.exclude, or fix the posture)";
+            fail(os.str());
           }
         }
       }
     }
   }
-  mb->updateCollisionObjectWorldTransforms(w2l, lo);
-  for (auto& c : colliders_)
-    world_->addCollisionObject(c.get(), btBroadphaseProxy::DefaultFilter, btBroadphaseProxy::AllFilter);
-  for (auto& s : scene_)
-    world_->addCollisionObject(s.object.get(), btBroadphaseProxy::StaticFilter,
-                               btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
+}
 
+void BulletWorldPlantImpl::addJointLimits(btMultiBody* mb) {
   // Joint limits as unilateral constraints (finite limits only).
   for (int j = 0; j < model_.njoints; ++j) {
     const double lo_j = model_.lower_position_limit(j), hi_j = model_.upper_position_limit(j);
@@ -604,14 +636,6 @@ void BulletWorldPlantImpl::buildWorld() {
     world_->addMultiBodyConstraint(c.get());
     limits_.push_back(std::move(c));
   }
-
-  for (std::size_t c = 0; c < kNumContacts; ++c) {
-    const int body = model_.frames[static_cast<std::size_t>(contact_frame_[c])].body;
-    contact_collider_[c] = collider_of_body[static_cast<std::size_t>(body)];
-    if (!contact_collider_[c])
-      fail(std::string("urdf: the body of ") + kContactFrames[c] + " has no collision shape");
-  }
-  world_->updateAabbs();
 }
 
 void BulletWorldPlantImpl::applySubstepForces() noexcept {
