@@ -10,7 +10,7 @@
 //                  ticks and ticks/s
 // then runs report.py (interpreter: $TORO_PYTHON, else the one found at configure time, Debian's
 // /usr/bin/python3), which adds the stand-up block to summary.json (stand-up runs), draws every figure
-// (plots/*.png, *.svg) and writes report.html. The (22) torque limits and the hands' contact normals it
+// (plots/*.png, *.svg) and writes report.html. The eq. (22) torque limits and the hands' contact normals it
 // draws come from the wbc configuration the run's wbc logged (logs/wbc.log) and the robot's URDF.
 // Exit codes: 0 written; 2 the run folder or its recording is missing or malformed (the message says
 // which); 3 summary.json written but the plotting step failed (Python or matplotlib missing: the message
@@ -113,7 +113,7 @@ std::string jsonEscape(const std::string& s) {
 }
 
 // The wbc's limits for the figures, as JSON for report.py: τ̄ = torque_limit_fraction · URDF effort of
-// (22) and the hands' contact normals and f_⊥ max, from the configuration file the run's wbc says it used
+// eq. (22) and the hands' contact normals and f_⊥ max, from the configuration file the run's wbc says it used
 // (its start-up line in logs/wbc.log; the file read by the wbc's own reader). Empty, with `note` saying
 // why, when the run had no wbc or the file cannot be read: the figures are then drawn without limits.
 std::string wbcLimitsJson(const fs::path& run, std::string& note) {
@@ -184,22 +184,9 @@ int runPlottingStep(const fs::path& run, const std::string& limits_json) {
   return 128;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  if (argc != 2 || std::string(argv[1]) == "--help") {
-    std::cerr << "usage: toro_report RUN_DIR\n";
-    return argc == 2 ? 0 : 2;
-  }
-  const fs::path run = argv[1];
-  if (!fs::is_directory(run)) {
-    std::cerr << "toro_report: '" << run.string() << "' is not a run folder\n";
-    return 2;
-  }
-  std::ostringstream js;
-  js << std::setprecision(9) << "{\n  \"run_dir\": \"" << jsonEscape(fs::absolute(run).string()) << "\",\n";
-
-  // Processes.
+// The "processes" block from health/*.json (file name order) and the total of the readers' deadline
+// misses.
+void writeProcesses(std::ostream& js, const fs::path& run) {
   js << "  \"processes\": {";
   std::uint64_t total_misses = 0;
   bool first = true;
@@ -235,61 +222,40 @@ int main(int argc, char** argv) {
     }
   }
   js << "\n  },\n  \"deadline_misses\": " << total_misses << ",\n";
+}
 
-  // Recording.
-  const fs::path rec = run / "recording" / "bridge.csv";
-  if (!fs::exists(rec)) {
-    std::cerr << "toro_report: no recording at " << rec.string() << "\n";
-    return 2;
-  }
-  Table t;
+// CAN runs: hw_bridge has no ground truth, the drive emulator records it (ground_truth.csv, one row
+// per bridge tick): its gt_ columns joined to `t` by tick, NaN where a tick has none.
+void joinGroundTruth(Table& t, const fs::path& run) {
+  if (t.col("gt_com_x") || !t.col("tick") || !fs::exists(run / "recording" / "ground_truth.csv")) return;
   try {
-    t = readCsv(rec);
-  } catch (const std::exception& e) {
-    std::cerr << "toro_report: " << e.what() << "\n";
-    return 2;
-  }
-  // CAN runs: hw_bridge has no ground truth, the drive emulator records it (ground_truth.csv, one row
-  // per bridge tick): joined here by tick, NaN where a tick has none.
-  if (!t.col("gt_com_x") && t.col("tick") && fs::exists(run / "recording" / "ground_truth.csv")) {
-    try {
-      const Table g = readCsv(run / "recording" / "ground_truth.csv");
-      const auto* gtick = g.col("tick");
-      std::map<long long, std::size_t> row_of_tick;
-      if (gtick) {
-        for (std::size_t i = 0; i < gtick->size(); ++i) row_of_tick[std::llround((*gtick)[i])] = i;
-      }
-      for (std::size_t c = 0; c < g.names.size() && gtick; ++c) {
-        if (g.names[c].rfind("gt_", 0) != 0) continue;
-        std::vector<double> v;
-        v.reserve(t.col("tick")->size());
-        for (double k : *t.col("tick")) {
-          const auto it = row_of_tick.find(std::llround(k));
-          v.push_back(it == row_of_tick.end() ? NAN : g.cols[c][it->second]);
-        }
-        t.names.push_back(g.names[c]);
-        t.cols.push_back(std::move(v));
-      }
-    } catch (const std::exception& e) {
-      std::cerr << "toro_report: " << e.what() << " (no ground truth in the summary)\n";
+    const Table g = readCsv(run / "recording" / "ground_truth.csv");
+    const auto* gtick = g.col("tick");
+    std::map<long long, std::size_t> row_of_tick;
+    if (gtick) {
+      for (std::size_t i = 0; i < gtick->size(); ++i) row_of_tick[std::llround((*gtick)[i])] = i;
     }
+    for (std::size_t c = 0; c < g.names.size() && gtick; ++c) {
+      if (g.names[c].rfind("gt_", 0) != 0) continue;
+      std::vector<double> v;
+      v.reserve(t.col("tick")->size());
+      for (double k : *t.col("tick")) {
+        const auto it = row_of_tick.find(std::llround(k));
+        v.push_back(it == row_of_tick.end() ? NAN : g.cols[c][it->second]);
+      }
+      t.names.push_back(g.names[c]);
+      t.cols.push_back(std::move(v));
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "toro_report: " << e.what() << " (no ground truth in the summary)\n";
   }
-  const auto* time = t.col("time");
-  if (!time || time->empty()) {
-    std::cerr << "toro_report: " << rec.string() << " has no 'time' column or no rows\n";
-    return 2;
-  }
-  js << "  \"recording\": {\"file\": \"recording/bridge.csv\", \"rows\": " << time->size()
-     << ", \"columns\": " << t.names.size() << ", \"duration_s\": " << time->back() - time->front() << "},\n";
-  const auto* safe = t.col("safe_reason");
-  double safe_ticks = 0;
-  if (safe)
-    for (double v : *safe) safe_ticks += v != 0;
-  js << "  \"safe_mode_ticks\": " << safe_ticks << ",\n";
+}
 
+// Fell or not and the CoM figures, from the rows of bridge.csv that have ground truth (a CAN run's
+// ticks the emulator has no step for are skipped).
+void writeGroundTruth(std::ostream& js, const Table& t) {
   const auto *cx = t.col("gt_com_x"), *cy = t.col("gt_com_y"), *cz = t.col("gt_com_z"),
              *bz = t.col("gt_base_z");
-  // Rows without ground truth (a CAN run's ticks the emulator has no step for) are skipped.
   std::size_t first_gt = cx ? cx->size() : 0, last_gt = 0;
   if (cx && cy && cz && bz) {
     for (std::size_t i = 0; i < cx->size(); ++i) {
@@ -298,162 +264,160 @@ int main(int argc, char** argv) {
       last_gt = i;
     }
   }
-  if (cx && cy && cz && bz && first_gt < cx->size()) {
-    double max_dev = 0, min_base = INFINITY;
-    const std::size_t f = first_gt, l = last_gt;
-    for (std::size_t i = f; i <= l; ++i) {
-      if (!std::isfinite((*cx)[i]) || !std::isfinite((*bz)[i])) continue;
-      const double d = std::hypot((*cx)[i] - (*cx)[f], (*cy)[i] - (*cy)[f], (*cz)[i] - (*cz)[f]);
-      max_dev = std::max(max_dev, d);
-      min_base = std::min(min_base, (*bz)[i]);
-    }
-    const bool fell = min_base < 0.5 * (*bz)[f];
-    js << "  \"ground_truth\": true,\n  \"fell\": " << (fell ? "true" : "false") << ",\n  \"com_initial\": ["
-       << num((*cx)[f]) << ", " << num((*cy)[f]) << ", " << num((*cz)[f]) << "],\n  \"com_final\": ["
-       << num((*cx)[l]) << ", " << num((*cy)[l]) << ", " << num((*cz)[l])
-       << "],\n  \"com_max_deviation_from_initial_m\": " << num(max_dev)
-       << ",\n  \"base_height_min_m\": " << num(min_base) << ",\n";
-  } else {
+  if (!(cx && cy && cz && bz && first_gt < cx->size())) {
     js << "  \"ground_truth\": false,\n  \"fell\": null,\n";
+    return;
   }
+  double max_dev = 0, min_base = INFINITY;
+  const std::size_t f = first_gt, l = last_gt;
+  for (std::size_t i = f; i <= l; ++i) {
+    if (!std::isfinite((*cx)[i]) || !std::isfinite((*bz)[i])) continue;
+    const double d = std::hypot((*cx)[i] - (*cx)[f], (*cy)[i] - (*cy)[f], (*cz)[i] - (*cz)[f]);
+    max_dev = std::max(max_dev, d);
+    min_base = std::min(min_base, (*bz)[i]);
+  }
+  const bool fell = min_base < 0.5 * (*bz)[f];
+  js << "  \"ground_truth\": true,\n  \"fell\": " << (fell ? "true" : "false") << ",\n  \"com_initial\": ["
+     << num((*cx)[f]) << ", " << num((*cy)[f]) << ", " << num((*cz)[f]) << "],\n  \"com_final\": ["
+     << num((*cx)[l]) << ", " << num((*cy)[l]) << ", " << num((*cz)[l])
+     << "],\n  \"com_max_deviation_from_initial_m\": " << num(max_dev)
+     << ",\n  \"base_height_min_m\": " << num(min_base) << ",\n";
+}
 
-  // The optional recordings: a malformed one is reported (exit 2) after summary.json is written with
-  // everything else, so nothing recorded is lost.
-  std::string errors;
-  auto optional = [&](const char* name) -> std::optional<Table> {
-    try {
-      return readOptionalCsv(run / "recording" / name);
-    } catch (const std::exception& e) {
-      errors += std::string(e.what()) + "\n";
-      return std::nullopt;
-    }
-  };
+// The CoM error against the commanded CoM at the ticks the wbc computed torques (time of bridge.csv).
+struct ComError {
+  std::vector<double> t, error;
+};
 
-  // Controller (wbc.csv): QP failures and the CoM error against the commanded CoM (ground truth).
-  const auto wbc = optional("wbc.csv");
-  std::vector<double> com_error_t, com_error;  // per tick where the wbc computed torques
-  if (wbc && wbc->col("step_status") && !wbc->cols[0].empty()) {
-    const auto &st = *wbc->col("step_status"), &qs = *wbc->col("qp_status"), &it = *wbc->col("qp_iterations");
-    std::size_t not_ok = 0, fallback = 0, failed = 0, no_estimate = 0, computed = 0;
-    double max_it = 0;
-    for (std::size_t i = 0; i < st.size(); ++i) {
-      const int code = static_cast<int>(st[i]);
-      not_ok += code == 1 || code == 2 || code == 3;
-      fallback += code == 1;
-      failed += code == 2 || code == 3;
-      no_estimate += code == 4;
-      computed += code == 0 || code == 1;
-      max_it = std::max(max_it, it[i]);
-    }
-    (void)qs;
-    js << "  \"controller\": {\"ticks\": " << st.size() << ", \"ticks_computed\": " << computed
-       << ", \"ticks_without_estimate\": " << no_estimate << ", \"qp_failures\": " << not_ok
-       << ", \"qp_fallback_ticks\": " << fallback << ", \"failed_ticks\": " << failed
-       << ", \"qp_iterations_max\": " << max_it << "},\n";
-    js << "  \"qp_failures\": " << not_ok << ",\n";
-    const auto *tick_b = t.col("tick"), *tick_w = wbc->col("tick");
-    const auto *ccx = wbc->col("com_cmd_x"), *ccy = wbc->col("com_cmd_y"), *ccz = wbc->col("com_cmd_z");
-    if (cx && tick_b && tick_w && ccx) {
-      std::map<long long, std::size_t> row_of_tick;  // bridge.csv row of each tick
-      for (std::size_t i = 0; i < tick_b->size(); ++i) row_of_tick[std::llround((*tick_b)[i])] = i;
-      for (std::size_t i = 0; i < tick_w->size(); ++i) {
-        const int code = static_cast<int>(st[i]);
-        const auto r = row_of_tick.find(std::llround((*tick_w)[i]));
-        if ((code != 0 && code != 1) || r == row_of_tick.end()) continue;
-        const std::size_t b = r->second;
-        com_error_t.push_back((*time)[b]);
-        com_error.push_back(std::hypot((*cx)[b] - (*ccx)[i], (*cy)[b] - (*ccy)[i], (*cz)[b] - (*ccz)[i]));
-      }
-    }
-  } else {
+// Controller (wbc.csv): QP failures, and the CoM error against the commanded CoM (ground truth of `t`).
+ComError writeController(std::ostream& js, const Table& t, const std::optional<Table>& wbc) {
+  ComError ce;
+  if (!(wbc && wbc->col("step_status") && !wbc->cols[0].empty())) {
     js << "  \"controller\": null,\n  \"qp_failures\": null,\n";
+    return ce;
   }
-  if (!com_error.empty()) {
-    // Settled: from 1 s after the first controlled tick (the impedance's transient from the spawn).
-    double settled_max = NAN;
-    for (std::size_t i = 0; i < com_error.size(); ++i) {
-      if (com_error_t[i] >= com_error_t.front() + 1.0)
-        settled_max = std::isfinite(settled_max) ? std::max(settled_max, com_error[i]) : com_error[i];
+  const auto &st = *wbc->col("step_status"), &it = *wbc->col("qp_iterations");
+  std::size_t not_ok = 0, fallback = 0, failed = 0, no_estimate = 0, computed = 0;
+  double max_it = 0;
+  for (std::size_t i = 0; i < st.size(); ++i) {
+    const int code = static_cast<int>(st[i]);
+    not_ok += code == 1 || code == 2 || code == 3;
+    fallback += code == 1;
+    failed += code == 2 || code == 3;
+    no_estimate += code == 4;
+    computed += code == 0 || code == 1;
+    max_it = std::max(max_it, it[i]);
+  }
+  js << "  \"controller\": {\"ticks\": " << st.size() << ", \"ticks_computed\": " << computed
+     << ", \"ticks_without_estimate\": " << no_estimate << ", \"qp_failures\": " << not_ok
+     << ", \"qp_fallback_ticks\": " << fallback << ", \"failed_ticks\": " << failed
+     << ", \"qp_iterations_max\": " << max_it << "},\n";
+  js << "  \"qp_failures\": " << not_ok << ",\n";
+  const auto *cx = t.col("gt_com_x"), *cy = t.col("gt_com_y"), *cz = t.col("gt_com_z");
+  const auto *time = t.col("time"), *tick_b = t.col("tick"), *tick_w = wbc->col("tick");
+  const auto *ccx = wbc->col("com_cmd_x"), *ccy = wbc->col("com_cmd_y"), *ccz = wbc->col("com_cmd_z");
+  if (cx && tick_b && tick_w && ccx) {
+    std::map<long long, std::size_t> row_of_tick;  // bridge.csv row of each tick
+    for (std::size_t i = 0; i < tick_b->size(); ++i) row_of_tick[std::llround((*tick_b)[i])] = i;
+    for (std::size_t i = 0; i < tick_w->size(); ++i) {
+      const int code = static_cast<int>(st[i]);
+      const auto r = row_of_tick.find(std::llround((*tick_w)[i]));
+      if ((code != 0 && code != 1) || r == row_of_tick.end()) continue;
+      const std::size_t b = r->second;
+      ce.t.push_back((*time)[b]);
+      ce.error.push_back(std::hypot((*cx)[b] - (*ccx)[i], (*cy)[b] - (*ccy)[i], (*cz)[b] - (*ccz)[i]));
     }
-    js << "  \"com_error_final_m\": " << num(com_error.back())
-       << ",\n  \"com_error_max_m\": " << num(*std::max_element(com_error.begin(), com_error.end()))
-       << ",\n  \"com_error_max_settled_m\": " << num(settled_max) << ",\n";
-  } else {
+  }
+  return ce;
+}
+
+void writeComError(std::ostream& js, const ComError& ce) {
+  if (ce.error.empty()) {
     js << "  \"com_error_final_m\": null,\n  \"com_error_max_m\": null,\n  \"com_error_max_settled_m\": "
           "null,\n";
+    return;
   }
+  // Settled: from 1 s after the first controlled tick (the impedance's transient from the spawn).
+  double settled_max = NAN;
+  for (std::size_t i = 0; i < ce.error.size(); ++i) {
+    if (ce.t[i] >= ce.t.front() + 1.0)
+      settled_max = std::isfinite(settled_max) ? std::max(settled_max, ce.error[i]) : ce.error[i];
+  }
+  js << "  \"com_error_final_m\": " << num(ce.error.back())
+     << ",\n  \"com_error_max_m\": " << num(*std::max_element(ce.error.begin(), ce.error.end()))
+     << ",\n  \"com_error_max_settled_m\": " << num(settled_max) << ",\n";
+}
 
-  // Estimator (estimator.csv): error of the estimate against ground truth while valid.
-  const auto est = optional("estimator.csv");
-  if (est && est->col("valid") && est->col("true_com_x")) {
-    const auto& valid = *est->col("valid");
-    double max_p = 0, max_v = 0, sp = 0, sv = 0;
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < valid.size(); ++i) {
-      if (valid[i] == 0) continue;
-      auto d = [&](const char* a, const char* b) { return (*est->col(a))[i] - (*est->col(b))[i]; };
-      const double ep =
-          std::hypot(d("com_x", "true_com_x"), d("com_y", "true_com_y"), d("com_z", "true_com_z"));
-      const double ev =
-          std::hypot(d("com_vx", "true_com_vx"), d("com_vy", "true_com_vy"), d("com_vz", "true_com_vz"));
-      if (!std::isfinite(ep) || !std::isfinite(ev)) continue;
-      max_p = std::max(max_p, ep);
-      max_v = std::max(max_v, ev);
-      sp += ep * ep;
-      sv += ev * ev;
-      ++n;
-    }
-    js << "  \"estimator\": {\"ticks_valid\": " << n << ", \"com_error_max_m\": " << num(n ? max_p : NAN)
-       << ", \"com_error_rms_m\": " << num(n ? std::sqrt(sp / n) : NAN)
-       << ", \"com_velocity_error_max_mps\": " << num(n ? max_v : NAN)
-       << ", \"com_velocity_error_rms_mps\": " << num(n ? std::sqrt(sv / n) : NAN) << "},\n";
-  } else {
+// Estimator (estimator.csv): error of the estimate against ground truth while valid.
+void writeEstimator(std::ostream& js, const std::optional<Table>& est) {
+  if (!(est && est->col("valid") && est->col("true_com_x"))) {
     js << "  \"estimator\": null,\n";
+    return;
   }
+  const auto& valid = *est->col("valid");
+  double max_p = 0, max_v = 0, sp = 0, sv = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < valid.size(); ++i) {
+    if (valid[i] == 0) continue;
+    auto d = [&](const char* a, const char* b) { return (*est->col(a))[i] - (*est->col(b))[i]; };
+    const double ep =
+        std::hypot(d("com_x", "true_com_x"), d("com_y", "true_com_y"), d("com_z", "true_com_z"));
+    const double ev =
+        std::hypot(d("com_vx", "true_com_vx"), d("com_vy", "true_com_vy"), d("com_vz", "true_com_vz"));
+    if (!std::isfinite(ep) || !std::isfinite(ev)) continue;
+    max_p = std::max(max_p, ep);
+    max_v = std::max(max_v, ev);
+    sp += ep * ep;
+    sv += ev * ev;
+    ++n;
+  }
+  js << "  \"estimator\": {\"ticks_valid\": " << n << ", \"com_error_max_m\": " << num(n ? max_p : NAN)
+     << ", \"com_error_rms_m\": " << num(n ? std::sqrt(sp / n) : NAN)
+     << ", \"com_velocity_error_max_mps\": " << num(n ? max_v : NAN)
+     << ", \"com_velocity_error_rms_mps\": " << num(n ? std::sqrt(sv / n) : NAN) << "},\n";
+}
 
-  // Timing (bridge_timing.csv): state -> torque latency, missed ticks, throughput.
-  const auto timing = optional("bridge_timing.csv");
-  if (timing && timing->col("fresh_command") && !timing->cols[0].empty()) {
-    const auto &fresh = *timing->col("fresh_command"), &lat = *timing->col("latency_us"),
-               &late = *timing->col("wake_late_us"), &wall = *timing->col("wall_s");
-    std::vector<double> latencies, lateness(late.begin(), late.end());
-    std::size_t first = fresh.size(), missed = 0, lag_over_3 = 0;
-    double lag_max = 0;
-    const auto &tick_col = *timing->col("tick"), &cmd_tick = *timing->col("command_tick");
-    for (std::size_t i = 0; i < fresh.size(); ++i) {
-      if (first != fresh.size() || fresh[i] != 0) {
-        // Age of the command applied during the tick (0 in lockstep; realtime: the chain's delay).
-        const double lag = tick_col[i] - cmd_tick[i];
-        lag_max = std::max(lag_max, lag);
-        lag_over_3 += lag > 3;
-      }
-      if (fresh[i] != 0) {
-        latencies.push_back(lat[i]);
-        if (first == fresh.size()) first = i;
-      } else if (first != fresh.size()) {
-        ++missed;  // a tick after the first command without a command that arrived for it
-      }
-    }
-    const double span = wall.back() - wall.front();
-    js << "  \"timing\": {\"ticks\": " << fresh.size()
-       << ", \"ticks_per_s\": " << num(span > 0 ? static_cast<double>(fresh.size() - 1) / span : NAN)
-       << ", \"missed_ticks\": " << missed << ", \"command_lag_max_ticks\": " << lag_max
-       << ", \"ticks_command_lag_over_3\": " << lag_over_3
-       << ", \"latency_us_p50\": " << num(percentile(latencies, 0.5))
-       << ", \"latency_us_p99\": " << num(percentile(latencies, 0.99)) << ", \"latency_us_max\": "
-       << num(latencies.empty() ? NAN : *std::max_element(latencies.begin(), latencies.end()))
-       << ", \"wake_late_us_p99\": " << num(percentile(lateness, 0.99)) << ", \"wake_late_us_max\": "
-       << num(lateness.empty() ? NAN : *std::max_element(lateness.begin(), lateness.end())) << "}\n";
-  } else {
+// Timing (bridge_timing.csv): state -> torque latency, missed ticks, throughput.
+void writeTiming(std::ostream& js, const std::optional<Table>& timing) {
+  if (!(timing && timing->col("fresh_command") && !timing->cols[0].empty())) {
     js << "  \"timing\": null\n";
+    return;
   }
-  js << "}\n";
-  std::ofstream(run / "summary.json") << js.str();
+  const auto &fresh = *timing->col("fresh_command"), &lat = *timing->col("latency_us"),
+             &late = *timing->col("wake_late_us"), &wall = *timing->col("wall_s");
+  std::vector<double> latencies, lateness(late.begin(), late.end());
+  std::size_t first = fresh.size(), missed = 0, lag_over_3 = 0;
+  double lag_max = 0;
+  const auto &tick_col = *timing->col("tick"), &cmd_tick = *timing->col("command_tick");
+  for (std::size_t i = 0; i < fresh.size(); ++i) {
+    if (first != fresh.size() || fresh[i] != 0) {
+      // Age of the command applied during the tick (0 in lockstep; realtime: the chain's delay).
+      const double lag = tick_col[i] - cmd_tick[i];
+      lag_max = std::max(lag_max, lag);
+      lag_over_3 += lag > 3;
+    }
+    if (fresh[i] != 0) {
+      latencies.push_back(lat[i]);
+      if (first == fresh.size()) first = i;
+    } else if (first != fresh.size()) {
+      ++missed;  // a tick after the first command without a command that arrived for it
+    }
+  }
+  const double span = wall.back() - wall.front();
+  js << "  \"timing\": {\"ticks\": " << fresh.size()
+     << ", \"ticks_per_s\": " << num(span > 0 ? static_cast<double>(fresh.size() - 1) / span : NAN)
+     << ", \"missed_ticks\": " << missed << ", \"command_lag_max_ticks\": " << lag_max
+     << ", \"ticks_command_lag_over_3\": " << lag_over_3
+     << ", \"latency_us_p50\": " << num(percentile(latencies, 0.5))
+     << ", \"latency_us_p99\": " << num(percentile(latencies, 0.99)) << ", \"latency_us_max\": "
+     << num(latencies.empty() ? NAN : *std::max_element(latencies.begin(), latencies.end()))
+     << ", \"wake_late_us_p99\": " << num(percentile(lateness, 0.99)) << ", \"wake_late_us_max\": "
+     << num(lateness.empty() ? NAN : *std::max_element(lateness.begin(), lateness.end())) << "}\n";
+}
 
-  std::cout << "toro_report: wrote " << (run / "summary.json").string() << "\n" << std::flush;
-
-  // The figures and report.html: summary.json is written first, so a missing Python or matplotlib
-  // loses nothing recorded.
+// The figures and report.html, then the exit code: summary.json is written first, so a missing
+// Python or matplotlib loses nothing recorded; `errors` are the malformed optional recordings.
+int plotAndExit(const fs::path& run, const std::string& errors) {
   std::string limits_note;
   const std::string limits = wbcLimitsJson(run, limits_note);
   if (!limits_note.empty()) std::cout << "toro_report: " << limits_note << "\n" << std::flush;
@@ -468,4 +432,69 @@ int main(int argc, char** argv) {
     return 3;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2 || std::string(argv[1]) == "--help") {
+    std::cerr << "usage: toro_report RUN_DIR\n";
+    return argc == 2 ? 0 : 2;
+  }
+  const fs::path run = argv[1];
+  if (!fs::is_directory(run)) {
+    std::cerr << "toro_report: '" << run.string() << "' is not a run folder\n";
+    return 2;
+  }
+  std::ostringstream js;
+  js << std::setprecision(9) << "{\n  \"run_dir\": \"" << jsonEscape(fs::absolute(run).string()) << "\",\n";
+  writeProcesses(js, run);
+
+  // Recording.
+  const fs::path rec = run / "recording" / "bridge.csv";
+  if (!fs::exists(rec)) {
+    std::cerr << "toro_report: no recording at " << rec.string() << "\n";
+    return 2;
+  }
+  Table t;
+  try {
+    t = readCsv(rec);
+  } catch (const std::exception& e) {
+    std::cerr << "toro_report: " << e.what() << "\n";
+    return 2;
+  }
+  joinGroundTruth(t, run);
+  const auto* time = t.col("time");
+  if (!time || time->empty()) {
+    std::cerr << "toro_report: " << rec.string() << " has no 'time' column or no rows\n";
+    return 2;
+  }
+  js << "  \"recording\": {\"file\": \"recording/bridge.csv\", \"rows\": " << time->size()
+     << ", \"columns\": " << t.names.size() << ", \"duration_s\": " << time->back() - time->front() << "},\n";
+  const auto* safe = t.col("safe_reason");
+  double safe_ticks = 0;
+  if (safe)
+    for (double v : *safe) safe_ticks += v != 0;
+  js << "  \"safe_mode_ticks\": " << safe_ticks << ",\n";
+  writeGroundTruth(js, t);
+
+  // The optional recordings: a malformed one is reported (exit 2) after summary.json is written with
+  // everything else, so nothing recorded is lost.
+  std::string errors;
+  auto optional = [&](const char* name) -> std::optional<Table> {
+    try {
+      return readOptionalCsv(run / "recording" / name);
+    } catch (const std::exception& e) {
+      errors += std::string(e.what()) + "\n";
+      return std::nullopt;
+    }
+  };
+  writeComError(js, writeController(js, t, optional("wbc.csv")));
+  writeEstimator(js, optional("estimator.csv"));
+  writeTiming(js, optional("bridge_timing.csv"));
+  js << "}\n";
+  std::ofstream(run / "summary.json") << js.str();
+
+  std::cout << "toro_report: wrote " << (run / "summary.json").string() << "\n" << std::flush;
+  return plotAndExit(run, errors);
 }
