@@ -196,6 +196,177 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
+std::string readTextFile(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "r");
+  std::string s;
+  if (f) {
+    char buf[4096];
+    std::size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
+    std::fclose(f);
+  }
+  return s;
+}
+
+// Connects (bounded: 30 s) to the emulator's hubs, one metered bus per plan bus (`metered`: the same,
+// for the counters).
+std::vector<std::unique_ptr<toro::can::CanBus>> connectBuses(const toro::canopen::BusPlan& plan,
+                                                             Emulator& emu, const std::string& emulator_log,
+                                                             std::vector<MeteredBus*>& metered) {
+  const auto t_connect = Clock::now();
+  std::vector<std::unique_ptr<toro::can::CanBus>> buses;
+  for (std::size_t b = 0; b < plan.buses.size(); ++b) {
+    for (;;) {
+      try {
+        auto inner = toro::can::makeBus(toro::canopen::makeBusConfig(plan, b));
+        auto m = std::make_unique<MeteredBus>(std::move(inner), plan.buses[b].nominalBitrate,
+                                              plan.buses[b].dataBitrate);
+        metered.push_back(m.get());
+        buses.push_back(std::move(m));
+        break;
+      } catch (const std::exception& e) {
+        if (!emu.alive())
+          throw std::runtime_error("drive_emulator exited during start-up:\n" + readTextFile(emulator_log));
+        if (Clock::now() - t_connect > std::chrono::seconds(30))
+          throw std::runtime_error(std::string("no hub within 30 s: ") + e.what());
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    }
+  }
+  return buses;
+}
+
+// What the measured ticks recorded, and the counters at the start of the measurement.
+struct Measurement {
+  std::vector<std::int64_t> cycle, cycle_cpu, poll_ns, command_ns, late_ns;
+  std::vector<std::uint64_t> tx0, rx0;
+  std::vector<std::chrono::nanoseconds> bus0;
+  std::uint64_t overruns = 0, not_ok = 0;
+  std::int64_t measure_start = 0;
+  double sensor_sink = 0;
+};
+
+[[noreturn]] void throwNotRunning(const toro::canopen::CanopenMaster& master,
+                                  const toro::canopen::BusPlan& plan) {
+  char why[128];
+  toro::canopen::describeFaults(master.activeFaults(), why, sizeof why);
+  const auto& f = master.firstFault();
+  throw std::runtime_error(
+      std::string("master not running before the measurement: ") + toro::canopen::toString(master.state()) +
+      ", faults " + why + " (bus " + (f.bus >= 0 ? plan.buses[static_cast<std::size_t>(f.bus)].name : "-") +
+      ", joint " + (f.joint >= 0 ? master.jointNames()[static_cast<std::size_t>(f.joint)] : "-") +
+      ", sensor " + (f.sensor >= 0 ? master.sensorName(static_cast<std::size_t>(f.sensor)) : "-") + ")");
+}
+
+// The paced ticks: up to 5 s to enable plus o.warmup running ticks unmeasured, then o.ticks measured.
+Measurement measure(toro::canopen::CanopenMaster& master, const toro::canopen::BusPlan& plan,
+                    const std::vector<MeteredBus*>& metered, const Options& o) {
+  const auto map = toro::hw_bridge::makeJointMap(master.jointNames());
+  std::vector<double> tau(master.jointCount(), 0.0);
+  std::array<double, toro::kNumJoints * 3> robot{};
+  const std::int64_t period = static_cast<std::int64_t>(1e9 / plan.rateHz);
+  const std::size_t n = static_cast<std::size_t>(o.ticks);
+  const std::size_t nb = plan.buses.size();
+  Measurement m;
+  for (auto* v : {&m.cycle, &m.cycle_cpu, &m.poll_ns, &m.command_ns, &m.late_ns}) v->resize(n);
+  m.tx0.resize(nb);
+  m.rx0.resize(nb);
+  m.bus0.resize(nb);
+
+  std::int64_t next = monoNs();
+  long warm = 0;
+  bool measuring = false;
+  std::size_t k = 0;
+  const std::int64_t enable_deadline = next + 5'000'000'000;
+  while (k < n) {
+    next += period;
+    if (const std::int64_t late = monoNs() - next; late > period) {  // as hw_bridge: skip missed ticks
+      next += (late / period) * period;
+      if (measuring) ++m.overruns;
+    }
+    const timespec ts{static_cast<time_t>(next / 1'000'000'000), static_cast<long>(next % 1'000'000'000)};
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+    const std::int64_t c0 = cpuNs();
+    const std::int64_t t0 = monoNs();
+    const auto now = Clock::now();
+    master.poll(now);
+    const std::int64_t t1 = monoNs();
+    const auto& fb = master.feedback();
+    for (std::size_t r = 0; r < toro::kNumJoints; ++r) {
+      const auto p = static_cast<std::size_t>(map.plan_of_robot[r]);
+      robot[r] = fb.position[p];
+      robot[toro::kNumJoints + r] = fb.velocity[p];
+      robot[2 * toro::kNumJoints + r] = fb.torque[p];
+    }
+    for (std::size_t i = 0; i < master.sensorCount(); ++i) {
+      m.sensor_sink += master.sensorType(i) == toro::canopen::SensorType::kImu ? master.imu(i).quaternion[0]
+                                                                               : master.ft(i).force[2];
+    }
+    for (std::size_t p = 0; p < tau.size(); ++p)
+      tau[p] = -0.5 * robot[toro::kNumJoints + map.robot_of_plan[p]];
+    const std::int64_t t2 = monoNs();
+    const auto status = master.command(tau, now);
+    const std::int64_t t3 = monoNs();
+    const std::int64_t c3 = cpuNs();
+    if (!measuring) {
+      if (master.state() == toro::canopen::MasterState::kRunning && ++warm >= o.warmup) {
+        measuring = true;
+        m.measure_start = monoNs();
+        for (std::size_t b = 0; b < nb; ++b) {
+          m.tx0[b] = metered[b]->counters().txFrames;
+          m.rx0[b] = metered[b]->counters().rxFrames;
+          m.bus0[b] = metered[b]->busTime();
+        }
+      } else if (master.state() == toro::canopen::MasterState::kFault || t0 > enable_deadline) {
+        throwNotRunning(master, plan);
+      }
+      continue;
+    }
+    m.cycle[k] = t3 - t0;
+    m.cycle_cpu[k] = c3 - c0;
+    m.poll_ns[k] = t1 - t0;
+    m.command_ns[k] = t3 - t2;
+    m.late_ns[k] = t0 - next;
+    if (status != toro::canopen::CommandStatus::kOk) ++m.not_ok;
+    ++k;
+  }
+  return m;
+}
+
+void printReport(const Options& o, const toro::canopen::BusPlan& plan,
+                 const std::vector<MeteredBus*>& metered, const Measurement& m, double elapsed_s,
+                 const char* final_state, const char* faults) {
+  const std::size_t n = m.cycle.size();
+  const double ticks_run = static_cast<double>(n);  // executed cycles (each sends one SYNC per bus)
+  const Stats c = stats(m.cycle), cc = stats(m.cycle_cpu), pl = stats(m.poll_ns), cm = stats(m.command_ns),
+              lt = stats(m.late_ns);
+  const auto planned = toro::canopen::computeBusLoad(plan);
+  std::printf("hw_bridge_bench: %zu measured ticks at %.0f Hz (%.2f s), %s timing (PDO timeout %u ms)\n", n,
+              plan.rateHz, elapsed_s, o.shippedTiming ? "shipped" : "CI-load", plan.pdoTimeoutMs);
+  std::printf("bridge cycle (poll + decode + command encode + send) [us]: p50 %.1f  p99 %.1f  max %.1f\n",
+              c.p50, c.p99, c.max);
+  std::printf("  the same in thread CPU time [us]: p50 %.1f  p99 %.1f  max %.1f\n", cc.p50, cc.p99, cc.max);
+  std::printf("  poll [us]: p50 %.1f  p99 %.1f  max %.1f;  command [us]: p50 %.1f  p99 %.1f  max %.1f\n",
+              pl.p50, pl.p99, pl.max, cm.p50, cm.p99, cm.max);
+  std::printf("  wake-up lateness [us]: p50 %.1f  p99 %.1f  max %.1f;  overruns (ticks skipped) %llu\n",
+              lt.p50, lt.p99, lt.max, static_cast<unsigned long long>(m.overruns));
+  std::printf("master %s at the end (faults: %s), ticks whose command was not sent as torque: %llu\n",
+              final_state, faults, static_cast<unsigned long long>(m.not_ok));
+  std::printf("%-10s %9s %9s %9s %10s %12s %12s\n", "bus", "tx/tick", "rx/tick", "frames", "planned",
+              "planned load", "measured load");
+  double total = 0;
+  for (std::size_t b = 0; b < plan.buses.size(); ++b) {
+    const double tx = static_cast<double>(metered[b]->counters().txFrames - m.tx0[b]) / ticks_run;
+    const double rx = static_cast<double>(metered[b]->counters().rxFrames - m.rx0[b]) / ticks_run;
+    const double busy = std::chrono::duration<double>(metered[b]->busTime() - m.bus0[b]).count();
+    total += tx + rx;
+    std::printf("%-10s %9.2f %9.2f %9.2f %10zu %11.1f%% %12.1f%%\n", plan.buses[b].name.c_str(), tx, rx,
+                tx + rx, planned[b].framesPerCycle, planned[b].load * 100, busy / elapsed_s * 100);
+  }
+  std::printf("all buses: %.2f frames per tick\n", total);
+  std::fprintf(stderr, "(sensor checksum %g)\n", m.sensor_sink);
+}
+
 int run(const Options& o) {
   const std::string run_dir =
       std::filesystem::temp_directory_path() / ("hw_bridge_bench_" + std::to_string(::getpid()));
@@ -221,40 +392,10 @@ int run(const Options& o) {
                                 "--set",  "plant=placeholder", "--domain",  std::to_string(domain)};
   if (!o.config.empty()) args.insert(args.end(), {"--config", o.config});
   Emulator emu(o.emulator, args, run_dir + "/drive_emulator.log");
-  auto emulatorLog = [&] {
-    std::FILE* f = std::fopen((run_dir + "/drive_emulator.log").c_str(), "r");
-    std::string s;
-    if (f) {
-      char buf[4096];
-      std::size_t n;
-      while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
-      std::fclose(f);
-    }
-    return s;
-  };
 
-  // Connect (bounded) to the emulator's hubs.
   const auto t_connect = Clock::now();
-  std::vector<std::unique_ptr<toro::can::CanBus>> buses;
   std::vector<MeteredBus*> metered;
-  for (std::size_t b = 0; b < plan.buses.size(); ++b) {
-    for (;;) {
-      try {
-        auto inner = toro::can::makeBus(toro::canopen::makeBusConfig(plan, b));
-        auto m = std::make_unique<MeteredBus>(std::move(inner), plan.buses[b].nominalBitrate,
-                                              plan.buses[b].dataBitrate);
-        metered.push_back(m.get());
-        buses.push_back(std::move(m));
-        break;
-      } catch (const std::exception& e) {
-        if (!emu.alive())
-          throw std::runtime_error("drive_emulator exited during start-up:\n" + emulatorLog());
-        if (Clock::now() - t_connect > std::chrono::seconds(30))
-          throw std::runtime_error(std::string("no hub within 30 s: ") + e.what());
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      }
-    }
-  }
+  auto buses = connectBuses(plan, emu, run_dir + "/drive_emulator.log", metered);
   toro::canopen::CanopenMaster master(plan, std::move(buses));
   const auto t_configure = Clock::now();
   master.configure();  // bounded: (sdo_retries + 1) x sdo_timeout_ms per transfer; throws naming the node
@@ -264,120 +405,15 @@ int run(const Options& o) {
                std::chrono::duration<double, std::milli>(t_configure - t_connect).count(),
                std::chrono::duration<double, std::milli>(t_start - t_configure).count());
 
-  const auto map = toro::hw_bridge::makeJointMap(master.jointNames());
-  std::vector<double> tau(master.jointCount(), 0.0);
-  std::array<double, toro::kNumJoints * 3> robot{};
-  double sensor_sink = 0;
-  const std::int64_t period = static_cast<std::int64_t>(1e9 / plan.rateHz);
-  const std::size_t n = static_cast<std::size_t>(o.ticks);
-  std::vector<std::int64_t> cycle(n), cycle_cpu(n), poll_ns(n), command_ns(n), late_ns(n);
-  const std::size_t nb = plan.buses.size();
-  std::vector<std::uint64_t> tx0(nb), rx0(nb);
-  std::vector<std::chrono::nanoseconds> bus0(nb);
-  std::uint64_t overruns = 0, not_ok = 0;
-
-  std::int64_t next = monoNs();
-  long warm = 0;
-  bool measuring = false;
-  std::size_t k = 0;
-  std::int64_t measure_start = 0;
-  const std::int64_t enable_deadline = next + 5'000'000'000;
-  while (k < n) {
-    next += period;
-    if (const std::int64_t late = monoNs() - next; late > period) {  // as hw_bridge: skip missed ticks
-      next += (late / period) * period;
-      if (measuring) ++overruns;
-    }
-    const timespec ts{static_cast<time_t>(next / 1'000'000'000), static_cast<long>(next % 1'000'000'000)};
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
-    const std::int64_t c0 = cpuNs();
-    const std::int64_t t0 = monoNs();
-    const auto now = Clock::now();
-    master.poll(now);
-    const std::int64_t t1 = monoNs();
-    const auto& fb = master.feedback();
-    for (std::size_t r = 0; r < toro::kNumJoints; ++r) {
-      const auto p = static_cast<std::size_t>(map.plan_of_robot[r]);
-      robot[r] = fb.position[p];
-      robot[toro::kNumJoints + r] = fb.velocity[p];
-      robot[2 * toro::kNumJoints + r] = fb.torque[p];
-    }
-    for (std::size_t i = 0; i < master.sensorCount(); ++i) {
-      sensor_sink += master.sensorType(i) == toro::canopen::SensorType::kImu ? master.imu(i).quaternion[0]
-                                                                             : master.ft(i).force[2];
-    }
-    for (std::size_t p = 0; p < tau.size(); ++p)
-      tau[p] = -0.5 * robot[toro::kNumJoints + map.robot_of_plan[p]];
-    const std::int64_t t2 = monoNs();
-    const auto status = master.command(tau, now);
-    const std::int64_t t3 = monoNs();
-    const std::int64_t c3 = cpuNs();
-    if (!measuring) {
-      if (master.state() == toro::canopen::MasterState::kRunning && ++warm >= o.warmup) {
-        measuring = true;
-        measure_start = monoNs();
-        for (std::size_t b = 0; b < nb; ++b) {
-          tx0[b] = metered[b]->counters().txFrames;
-          rx0[b] = metered[b]->counters().rxFrames;
-          bus0[b] = metered[b]->busTime();
-        }
-      } else if (master.state() == toro::canopen::MasterState::kFault || t0 > enable_deadline) {
-        char why[128];
-        toro::canopen::describeFaults(master.activeFaults(), why, sizeof why);
-        const auto& f = master.firstFault();
-        throw std::runtime_error(
-            std::string("master not running before the measurement: ") +
-            toro::canopen::toString(master.state()) + ", faults " + why + " (bus " +
-            (f.bus >= 0 ? plan.buses[static_cast<std::size_t>(f.bus)].name : "-") + ", joint " +
-            (f.joint >= 0 ? master.jointNames()[static_cast<std::size_t>(f.joint)] : "-") + ", sensor " +
-            (f.sensor >= 0 ? master.sensorName(static_cast<std::size_t>(f.sensor)) : "-") + ")");
-      }
-      continue;
-    }
-    cycle[k] = t3 - t0;
-    cycle_cpu[k] = c3 - c0;
-    poll_ns[k] = t1 - t0;
-    command_ns[k] = t3 - t2;
-    late_ns[k] = t0 - next;
-    if (status != toro::canopen::CommandStatus::kOk) ++not_ok;
-    ++k;
-  }
-  const double elapsed_s = static_cast<double>(monoNs() - measure_start) * 1e-9;
-  const double ticks_run = static_cast<double>(n);  // executed cycles (each sends one SYNC per bus)
+  const Measurement m = measure(master, plan, metered, o);
+  const double elapsed_s = static_cast<double>(monoNs() - m.measure_start) * 1e-9;
   const bool running = master.state() == toro::canopen::MasterState::kRunning;
   const char* final_state = toro::canopen::toString(master.state());
   char faults[128];
   toro::canopen::describeFaults(master.activeFaults(), faults, sizeof faults);
   master.shutdown();
   emu.stop();
-
-  const Stats c = stats(cycle), cc = stats(cycle_cpu), pl = stats(poll_ns), cm = stats(command_ns),
-              lt = stats(late_ns);
-  const auto planned = toro::canopen::computeBusLoad(plan);
-  std::printf("hw_bridge_bench: %zu measured ticks at %.0f Hz (%.2f s), %s timing (PDO timeout %u ms)\n", n,
-              plan.rateHz, elapsed_s, o.shippedTiming ? "shipped" : "CI-load", plan.pdoTimeoutMs);
-  std::printf("bridge cycle (poll + decode + command encode + send) [us]: p50 %.1f  p99 %.1f  max %.1f\n",
-              c.p50, c.p99, c.max);
-  std::printf("  the same in thread CPU time [us]: p50 %.1f  p99 %.1f  max %.1f\n", cc.p50, cc.p99, cc.max);
-  std::printf("  poll [us]: p50 %.1f  p99 %.1f  max %.1f;  command [us]: p50 %.1f  p99 %.1f  max %.1f\n",
-              pl.p50, pl.p99, pl.max, cm.p50, cm.p99, cm.max);
-  std::printf("  wake-up lateness [us]: p50 %.1f  p99 %.1f  max %.1f;  overruns (ticks skipped) %llu\n",
-              lt.p50, lt.p99, lt.max, static_cast<unsigned long long>(overruns));
-  std::printf("master %s at the end (faults: %s), ticks whose command was not sent as torque: %llu\n",
-              final_state, faults, static_cast<unsigned long long>(not_ok));
-  std::printf("%-10s %9s %9s %9s %10s %12s %12s\n", "bus", "tx/tick", "rx/tick", "frames", "planned",
-              "planned load", "measured load");
-  double total = 0;
-  for (std::size_t b = 0; b < nb; ++b) {
-    const double tx = static_cast<double>(metered[b]->counters().txFrames - tx0[b]) / ticks_run;
-    const double rx = static_cast<double>(metered[b]->counters().rxFrames - rx0[b]) / ticks_run;
-    const double busy = std::chrono::duration<double>(metered[b]->busTime() - bus0[b]).count();
-    total += tx + rx;
-    std::printf("%-10s %9.2f %9.2f %9.2f %10zu %11.1f%% %12.1f%%\n", plan.buses[b].name.c_str(), tx, rx,
-                tx + rx, planned[b].framesPerCycle, planned[b].load * 100, busy / elapsed_s * 100);
-  }
-  std::printf("all buses: %.2f frames per tick\n", total);
-  std::fprintf(stderr, "(sensor checksum %g)\n", sensor_sink);
+  printReport(o, plan, metered, m, elapsed_s, final_state, faults);
   return running ? 0 : 1;
 }
 
