@@ -4,7 +4,7 @@
     deploy/report/report.py RUN_DIR [--wbc-limits JSON]
 
 toro_report runs this after writing RUN_DIR/summary.json (with $TORO_PYTHON or the python3 found at
-configure time); --wbc-limits carries the (22) torque limits and the hands' contact normals of the run's
+configure time); --wbc-limits carries the eq. (22) torque limits and the hands' contact normals of the run's
 wbc configuration ({"source", "tau_max": {joint: N m}, "hands": {hand: {"normal", "max_normal_force"}}}).
 It writes
   summary.json        the `standup` block (stand-up runs, i.e. with recording/planner.csv; other keys kept)

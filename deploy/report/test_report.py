@@ -5,7 +5,7 @@
 
 Each case runs toro_report on a fresh copy of the fixture (the copy's logs/wbc.log names WBC_CONFIG,
 the file the wbc would have logged) and checks what it wrote: every figure as a real PNG and SVG, the
-phases and the (22) limits drawn, report.html showing every summary key and every figure with relative
+phases and the eq. (22) limits drawn, report.html showing every summary key and every figure with relative
 links only, summary.json's text from the C++ kept byte for byte, the balance-only case, and the clear
 failure when the Python has no matplotlib or cannot be started.
 """
@@ -116,7 +116,7 @@ class ReportTest(unittest.TestCase):
         for key in flat_keys(summary):
             self.assertIn(">%s<" % key, html, "summary key %s not in report.html's table" % key)
         self.assertIn(">%s<" % ("%.6g" % block["max_abs_wc_x_push_N"]), html)
-        # The phases on the axes, the (22) limits on the torques (SVG text is kept as text).
+        # The phases on the axes, the eq. (22) limits on the torques (SVG text is kept as text).
         fig7 = self.read("plots", "fig7_com_dcm_vrp.svg")
         for label in ("hold", "push", "rise", "standing", "switch (dcm_condition) 0.320 s", "hands detach"):
             self.assertIn(label, fig7)

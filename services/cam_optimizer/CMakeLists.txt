@@ -1,4 +1,4 @@
-# cam_optimizer: whole-body motion optimizer of the CAM (8)-(10), (19): library toro_cam_optimizer
+# cam_optimizer: whole-body motion optimizer of the CAM eq. (8)-(10), eq. (19): library toro_cam_optimizer
 # (no DDS) + the thin node + tests.
 
 # The robot (exported by common/robot, configured before services/).

@@ -60,7 +60,7 @@ int countQpProblems(const ChainRun& r) {
 // Largest estimator errors against ground truth over the valid ticks, optionally excluding a time
 // window [skip_from, skip_to) for the observer's velocity (see the push test).
 struct EstimatorError {
-  double position = 0;            // observer (23)-(24) CoM, the published estimate [m]
+  double position = 0;            // observer eq. (23)-(24) CoM, the published estimate [m]
   double velocity = 0;            // observer CoM velocity [m/s]
   double velocity_in_window = 0;  // observer CoM velocity inside the skipped window [m/s]
   double position_in_window = 0;  // observer CoM inside the skipped window [m]
@@ -199,7 +199,7 @@ TEST_P(BalancePush, SurvivesAndReturnsWithinOneCentimetre) {
   const double after = maxComErrorFrom(e, settle_by);
   EXPECT_LT(after, 0.01) << "CoM not back within 1 cm 3 s after the push";
   EXPECT_EQ(countQpProblems(r), 0);
-  // The observer (23)-(24) integrates the CoM acceleration of the QP's wrench, which cannot contain the
+  // The observer eq. (23)-(24) integrates the CoM acceleration of the QP's wrench, which cannot contain the
   // unmeasured push: while the push lasts its velocity lags by a/K_d = F/(m K_d) (46 mm/s for 100 N with
   // the paper's K_d = 25 1/s) and recovers with the time constant 1/K_d = 40 ms after it. So: < 2 cm/s
   // outside [push start, push end + 0.3 s], within 1.5 F/(m K_d) + 2 cm/s inside it, and its position

@@ -106,7 +106,7 @@ StandUpFigures figures(const ChainRun& r) {
       f.hand_touch_after_release +=
           r.bridge.at(i, "r_hand_contact") != 0.0 || r.bridge.at(i, "l_hand_contact") != 0.0;
     }
-    // (22): every applied torque within 75 % of the joint's effort.
+    // eq. (22): every applied torque within 75 % of the joint's effort.
     for (std::size_t j = 0; j < toro::kNumJoints; ++j) {
       const double tau = r.bridge.at(i, "tau_applied_" + std::string(toro::kJointNames[j]));
       f.torque_violations += std::abs(tau) > 0.75 * m.effort_limit[static_cast<Eigen::Index>(j)] * (1 + 1e-9);

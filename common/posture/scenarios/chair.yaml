@@ -24,11 +24,11 @@ hands:                              # point contacts on the armrests: sphere cen
 # Measured with the chair wbc QP (services/wbc/config/chair.yaml) at the start posture, x impedance
 # masked, x_dd_cmd as given:
 #   elbows back (former nominal shoulder pitch -30, roll 35, elbow 80 -> elbow at x = -0.45 behind the
-#     hand, forearm lever 0.25 m): the elbows sit on (22) (30 N m) already at rest with ~120 N per hand;
+#     hand, forearm lever 0.25 m): the elbows sit on eq. (22) (30 N m) already at rest with ~120 N per hand;
 #     the achieved CoM force is 26 N of the 100 N asked (ax 1.26 m/s^2), 67 N of 396 N; in the
 #     simulation the planner saturated x_dd_ref at 100 N, the push reached ~20 N, push_timeout, fell back;
 #   elbows out (this nominal): 198 of 198 N at 2.5 m/s^2, 245 of 277 N at 3.5, 261 N at 5 (then the
-#     shoulder roll/yaw are on (22)); the hands then carry ~380 N each (feet at their 10 N minimum).
+#     shoulder roll/yaw are on eq. (22)); the hands then carry ~380 N each (feet at their 10 N minimum).
 # The shoulder yaw is held near -80 deg by its weight: without it the solution sits on its bound
 # (-104.7 deg, 0.3 deg from the -105 deg stop; -99 deg with solver.limit_margin 0.1), and the push turns
 # the yaw another 5 deg toward the stop. With it: -82.9 deg at rest, -88.6 deg at most in the stand-up.

@@ -1,12 +1,13 @@
 // qp_bench: toro_qp on problems shaped like the controller's, cold and warm started.
 //
-//   double_support  wrench distribution QP (6) over two feet: 12 variables (two 6-D sole wrenches),
+//   double_support  wrench distribution QP eq. (6) over two feet: 12 variables (two 6-D sole wrenches),
 //                   cost ‖Gw − w_des‖²_W + ε‖w‖², friction pyramid + CoP + yaw torque rows per foot,
-//                   unilateral normal force as bounds, torque rows (22) for the 12 leg joints.
+//                   unilateral normal force as bounds, torque rows eq. (22) for the 12 leg joints.
 //   four_contacts   the same with both hands on the wall as 3-D point forces (18 variables), friction
-//                   pyramid and 0 ≤ f⊥ ≤ 1000 N, torque rows (22) for all 27 joints (the 2 neck rows
+//                   pyramid and 0 ≤ f⊥ ≤ 1000 N, torque rows eq. (22) for all 27 joints (the 2 neck rows
 //                   carry no contact term and are zero rows).
-//   cam_optimizer   motion optimizer QP (8)-(10), (19): 16 velocities (waist yaw, 12 arm joints, 3 torso
+//   cam_optimizer   motion optimizer QP eq. (8)-(10), eq. (19): 16 velocities (waist yaw, 12 arm joints,
+//                   3 torso
 //                   angular rates), 3 CAM equality rows, joint velocity bounds. Its H (the weights) is
 //                   constant, so every solve after the first reuses the cached Cholesky factor; the
 //                   two wrench QPs get a new H every tick (the CoM moves).
@@ -166,7 +167,7 @@ int addHandRows(QpProblem& p, int row, int c) {
   return row;
 }
 
-// Torque rows (22): −τ̄ − τff ≤ −J'ᵀw ≤ τ̄ − τff, with a smooth bias torque τff.
+// Torque rows eq. (22): −τ̄ − τff ≤ −J'ᵀw ≤ τ̄ − τff, with a smooth bias torque τff.
 void setTorqueRow(QpProblem& p, int row, double max_torque, double tau_ff) {
   p.lower(row) = -max_torque - tau_ff;
   p.upper(row) = max_torque - tau_ff;
@@ -275,9 +276,9 @@ std::vector<QpProblem> camSequence() {
     const double ph = 2 * M_PI * t / kTicks;
     QpProblem p(n, n_eq, 0);
     p.H = weight.asDiagonal();
-    for (int j = 0; j < n; ++j) p.g(j) = -weight(j) * xd_amp(j) * std::sin(ph + 0.3 * j);  // (10)
+    for (int j = 0; j < n; ++j) p.g(j) = -weight(j) * xd_amp(j) * std::sin(ph + 0.3 * j);  // eq. (10)
     p.A_eq = A;
-    // (9)/(19): l_ref − Ā_u ẋ_u, large enough in y to saturate some joints.
+    // eq. (9)/eq. (19): l_ref − Ā_u ẋ_u, large enough in y to saturate some joints.
     p.b_eq << 1.0 * std::sin(ph), 7.0 * std::sin(ph) + 1.5, 0.5 * std::cos(2 * ph);
     p.lb = -v_max;
     p.ub = v_max;

@@ -1,5 +1,5 @@
 # cam_optimizer configuration: whole-body motion optimizer of the CAM (Zambella et al., RA-L 2023,
-# §II-C, eqs. (8)-(10), (19); see toro/cam_optimizer/optimizer.hpp). Every key is required; unknown
+# §II-C, eq. (8)-(10), eq. (19); see toro/cam_optimizer/optimizer.hpp). Every key is required; unknown
 # keys are errors. One file for every scenario.
 version: 1
 
@@ -9,7 +9,7 @@ enabled: true
 # K_p of eq. (10), x_a^d velocity = x_a^ref velocity + K_p (x_a^ref - x_a^opt). Tuned on the wall stand-up:
 # a stiff waist and loose arms (weights below) let the arms absorb the CAM while the waist comes back
 # toward upright in the rise; with waist 5 / arms 5 / weight 1 the pelvis stayed pitched ~50 deg through the
-# rise, the hip pitch joints sat on their (22) limit and the soles slid 16 mm.
+# rise, the hip pitch joints sat on their eq. (22) limit and the soles slid 16 mm.
 kp:
   waist: 10.0               # [1/s] waist orientation error (rotation vector of R_ref R_opt^T, world)
   arms: 1.0                 # [1/s] arm joint position errors (double support only)
@@ -39,7 +39,7 @@ qp_max_iterations: 50
 
 # STANDING (the rise is over: the DCM at rest over the feet): the dynamic part of the stand-up is done and
 # the optimised waist orientation / arm command is handed back to the planner's references (upright
-# waist, arm posture) along a quintic time scaling in this time (MOTION_PASSTHROUGH). With (9) a hard
+# waist, arm posture) along a quintic time scaling in this time (MOTION_PASSTHROUGH). With eq. (9) a hard
 # equality and l_c^ref = 0 the waist could only come upright by swinging the arms about twice its angle
 # (CAM per rad/s: pelvis pitch 5.4, shoulder pitch 0.8 kg m^2/s): without the hand-back the robot ends
 # the stand-up with the pelvis pitched ~30 deg (see services/cam_optimizer/README.md).

@@ -1,5 +1,5 @@
 // cam_optimizer node: PlannerCommand(k) + EstimatedState(k) -> MotionCommand(k), through
-// toro::cam::MotionOptimizer (the whole-body motion optimizer of the CAM, paper §II-C (8)-(10), (19);
+// toro::cam::MotionOptimizer (the whole-body motion optimizer of the CAM, paper §II-C eq. (8)-(10), eq. (19);
 // see toro/cam_optimizer/optimizer.hpp for what each MotionCommand field holds and the statuses).
 // Configuration: --config FILE, else services/cam_optimizer/config/<scenario>.yaml when it exists, else
 // services/cam_optimizer/config/optimizer.yaml. Bad configuration: exit code 2 with the file, key and line.

@@ -1,4 +1,4 @@
-// Tests of the CAM motion optimizer (paper §II-C, eqs. (8)-(10), (19)) on the real URDF, in a standing
+// Tests of the CAM motion optimizer (paper §II-C, eq. (8)-(10), eq. (19)) on the real URDF, in a standing
 // double-support posture and in the wall-lean posture with both hands in contact:
 //   (a) the QP meets eq. (9), checked against an independent computation of the CAM
 //   (b) Ā of eq. (8) through the pseudo-inverse is consistent with A and J
@@ -359,7 +359,7 @@ TEST(CamOptimizer, MeetsTheCamConstraintInDoubleSupportAndWithHandsInContact) {
 }
 
 TEST(CamOptimizer, PushPhaseWithAllContactsIsDeterminedByTheConstraint) {
-  // 3 variables, 3 equalities (19): ω_b^opt does not depend on the cost (K_p, weights).
+  // 3 variables, 3 equalities eq. (19): ω_b^opt does not depend on the cost (K_p, weights).
   OptimizerConfig a = shippedConfig(), b = shippedConfig();
   b.kp_waist = 50.0;
   b.weight_waist = 7.0;
@@ -447,7 +447,7 @@ struct HandOver {
 
 // 40 push ticks with all contacts, then the hands leave the active set. com_velocity: the CoM velocity
 // reference (its CAM through J⁺ moves the arms while the hands are held; at the release their CAM
-// changes, which (9) makes ω_b compensate: the r-term of the bound).
+// changes, which eq. (9) makes ω_b compensate: the r-term of the bound).
 HandOver runHandOver(const OptimizerConfig& cfg, const Eigen::Vector3d& com_velocity) {
   MotionOptimizer opt(robot(), cfg);
   MotionInput in = makeInput(wallQ(), kAll);
@@ -524,7 +524,7 @@ TEST(CamOptimizer, HandOverJumpStaysBelowTheStatedBound) {
   const double sigma = Eigen::JacobiSVD<Eigen::MatrixXd>(Aa).singularValues().minCoeff();
   const double bound = std::sqrt(pull / hmin + r.squaredNorm() * hmax / (hmin * sigma * sigma));
   EXPECT_NEAR(b.rate_change_bound, bound, 1e-6 * bound);
-  // And ẋ_a^opt is the minimiser of the stated QP: (9) holds and, no bound being active, the cost
+  // And ẋ_a^opt is the minimiser of the stated QP: eq. (9) holds and, no bound being active, the cost
   // gradient W (x − d) + w_rate (x − p) lies in the row space of Ā_a (KKT).
   const Eigen::VectorXd x = b.xa_opt;
   Eigen::VectorXd grad(15);
@@ -541,7 +541,7 @@ TEST(CamOptimizer, HandOverJumpStaysBelowTheStatedBound) {
 }
 
 TEST(CamOptimizer, RateTermIsWhatKeepsTheHandOverJumpSmall) {
-  // At rest (r = 0 at the release): the jump is the posture pull of (10) toward ω_b^ref, which the
+  // At rest (r = 0 at the release): the jump is the posture pull of eq. (10) toward ω_b^ref, which the
   // rate term shrinks by w/(w + w_rate).
   OptimizerConfig with = shippedConfig(), without = shippedConfig();
   without.weight_rate = 0.0;
@@ -557,7 +557,7 @@ TEST(CamOptimizer, RateTermIsWhatKeepsTheHandOverJumpSmall) {
             << ", without: " << jump_without << " (bound with: " << hw.first_double.rate_change_bound
             << ")\n";
   EXPECT_GT(jump_without, 0.01);
-  // Unconstrained, the pull would shrink by w/(w + w_rate) = 1/11; (9) keeps the ratio near it.
+  // Unconstrained, the pull would shrink by w/(w + w_rate) = 1/11; eq. (9) keeps the ratio near it.
   EXPECT_LT(jump_with, 0.2 * jump_without);
   EXPECT_LE(hw.first_double.rate_change, hw.first_double.rate_change_bound);
   EXPECT_LE(h0.first_double.rate_change, h0.first_double.rate_change_bound);
@@ -596,8 +596,8 @@ TEST(CamOptimizer, IntegratesTheWaistAndTheArmsWithTheHeaderTime) {
 }
 
 TEST(CamOptimizer, TheWaistIsPulledTowardItsReference) {
-  // Eq. (10): with everything at rest and l_c^ref = 0, a waist reference away from the start makes
-  // ω_b^opt point along the error (the QP projects ẋ_a^d onto (9)) and the error shrink.
+  // eq. (10): with everything at rest and l_c^ref = 0, a waist reference away from the start makes
+  // ω_b^opt point along the error (the QP projects ẋ_a^d onto eq. (9)) and the error shrink.
   OptimizerConfig cfg = shippedConfig();
   cfg.weight_rate = 0.0;
   MotionOptimizer opt(robot(), cfg);
@@ -635,7 +635,7 @@ TEST(CamOptimizer, StandingHandsTheCommandBackToTheReferencesSmoothly) {
   MotionInput in = makeInput(standingQ(), kFeet, Phase::kRise);
   in.waist_angular_velocity_ref.setZero();
   MotionOutput out;
-  for (int k = 0; k < 200; ++k) {  // the CoM moves: (9) turns the waist away from its reference
+  for (int k = 0; k < 200; ++k) {  // the CoM moves: eq. (9) turns the waist away from its reference
     in.time = k * kDt;
     opt.step(in, out);
     ASSERT_EQ(out.status, MotionStatus::kOptimal);

@@ -17,19 +17,19 @@ stand:
 standup:
   start_time: 0.1            # [s] sim time of the automatic start (paper: 0.1 s); -1: only on request
                              #     (toro_topic request start_standup)
-  mass: 79.2                 # [kg] robot mass m in w_c^z = m (z_dd + g) of (20)
+  mass: 79.2                 # [kg] robot mass m in w_c^z = m (z_dd + g) of eq. (20)
   push:                      # §III-A
-    acceleration: 5.0        # K [m/s^2] of (25) (paper: 5)
-    ramp_time: 0.05          # K_t [s] of (25) (paper: 0.05)
+    acceleration: 5.0        # K [m/s^2] of eq. (25) (paper: 5)
+    ramp_time: 0.05          # K_t [s] of eq. (25) (paper: 0.05)
     saturation_tolerance: 0.5  # [m/s^2] achieved |x_dd| this far below |x_dd_ref| counts as saturated
     saturation_ticks: 10     # [-] consecutive saturated ticks before x_dd_ref is held
     max_duration: 1.0        # [s] the push ends here at the latest (switch cause push_timeout)
   switch:                    # §III-B
-    mode: dcm                # dcm: condition (17); fixed_time: at the command + fixed_time (baseline)
-    horizon: 0.05           # T_bar [s] of alpha and (16) (the paper gives none): 0.05 s puts the wall switch
+    mode: dcm                # dcm: condition eq. (17); fixed_time: at the command + fixed_time (baseline)
+    horizon: 0.05           # T_bar [s] of alpha and eq. (16) (the paper has none): 0.05 s puts the wall switch
                              #   at 0.32 s as in the paper; 0.1 s switched at 0.29 s and stood up from 2 of 5
                              #   start offsets (-6..+6 cm), 0.05 s from 3 of 5; with 0.5 s alpha = 0.52 and
-                             #   (17) held 40 ms after the command, as soon as the push moved the VRP out
+                             #   eq. (17) held 40 ms after the command, as soon as the push moved the VRP out
     fixed_time: 0.22         # [s] after the command (fixed_time mode; the paper's switch - 0.1 s)
   detach:                    # hand release: at the switch, or earlier at the arm singularity
     elbow_threshold_deg: 40.0  # [deg] an elbow below this releases both hands (paper §IV-B1)
@@ -38,10 +38,10 @@ standup:
     arm_time: 1.0            # [s] from the posture at the release to arm_posture
   rise:                      # §III-C
     duration: 0.8            # [s] quintic blend of the CoM references from the switch state to (0, 0, z_f)
-    min_height: 0.85         # [m] z_f of (18) is clamped to [min_height, max_height]
+    min_height: 0.85         # [m] z_f of eq. (18) is clamped to [min_height, max_height]
     max_height: 0.96         #     (the standing CoM with 30 deg knees is 0.977 m: below it the knees stay bent)
     upright_time: 0.8        # [s] waist reference from the start lean to upright, from the command
-  cam:                       # §III-D, (20)-(21)
+  cam:                       # §III-D, eq. (20)-(21)
     x_cor: 0.095             # [m] half our sole length (0.19 m; paper 0.08 for TORO's feet)
     x_off: 0.02              # [m] (paper)
     x_th: 0.05               # [m] (paper)

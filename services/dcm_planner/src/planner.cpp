@@ -249,7 +249,7 @@ void PhasePlanner::switchDiagnostics(const PlannerInput& in, PlannerOutput& out)
   out.horizon = u.horizon;
   out.alpha = switchAlpha(in.dcm_time_constant, u.horizon);
   if (!std::isfinite(out.alpha)) out.alpha = 0.0;  // no DCM time constant yet: nothing to switch on
-  // v_f = (0, 0, v^z): the rise ends over the middle of the feet; only x enters (17).
+  // v_f = (0, 0, v^z): the rise ends over the middle of the feet; only x enters eq. (17).
   out.vrp_final = {0.0, 0.0, in.vrp.z};
   out.dcm_cutoff = dcmCutoff(out.alpha, in.vrp, out.vrp_final);                  // eq. (16)
   out.condition = switchCondition(out.dcm_cutoff.x, in.dcm.x, out.vrp_final.x);  // eq. (17)
@@ -280,7 +280,7 @@ void PhasePlanner::pushReferences(const PlannerInput& in, PlannerOutput& out) no
                               : pushAcceleration(push_direction_, u.push_acceleration, u.push_ramp_time,
                                                  in.time - command_time_);  // eq. (25)
   last_push_acc_ = a;
-  last_pendulum_ = pendulumHeight(pendulum_length_, in.com.x, in.com_velocity.x, a);  // eqs. (12)-(13)
+  last_pendulum_ = pendulumHeight(pendulum_length_, in.com.x, in.com_velocity.x, a);  // eq. (12)-(13)
   // x: null impedance (references = the estimate), feedforward from ẍ_ref; y: zero; z: the pendulum.
   out.com_position_ref = {in.com.x, 0.0, last_pendulum_.z};
   out.com_velocity_ref = {in.com_velocity.x, 0.0, last_pendulum_.zd};
@@ -298,7 +298,7 @@ void PhasePlanner::riseReferences(const PlannerInput& in, double dt, PlannerOutp
   out.com_acceleration_ref = {a[0], a[1], a[2]};
   out.com_impedance_mask = {true, true, true};
   const double force_z = config_.standup.mass * (in.com_acceleration.z + kGravity);  // w_c^z
-  cam_law_.step(in.dcm.x, force_z, dt);                                              // eqs. (20)-(21)
+  cam_law_.step(in.dcm.x, force_z, dt);                                              // eq. (20)-(21)
   out.cam_ref = {0.0, cam_law_.momentum(), 0.0};
   out.cam_rate_ref = {0.0, cam_law_.torque(), 0.0};
 }

@@ -53,7 +53,7 @@ TEST(StandUpEquations, AlphaMakesTheCutoffDcmReachTheFinalVrpInTheHorizon) {
 TEST(StandUpEquations, SwitchConditionOnBothSides) {
   // Wall: pushing toward -x, v_f = 0 below the cutoff.
   EXPECT_LT(switchCondition(0.2, 0.25, 0.0), 0.0);  // DCM beyond the cutoff: keep pushing
-  EXPECT_GT(switchCondition(0.2, 0.15, 0.0), 0.0);  // DCM between cutoff and v_f: switch (17)
+  EXPECT_GT(switchCondition(0.2, 0.15, 0.0), 0.0);  // DCM between cutoff and v_f: switch eq. (17)
   // Chair: pushing toward +x, v_f = 0 above the cutoff.
   EXPECT_LT(switchCondition(-0.2, -0.25, 0.0), 0.0);
   EXPECT_GT(switchCondition(-0.2, -0.1, 0.0), 0.0);
@@ -75,7 +75,7 @@ TEST(StandUpEquations, PushAccelerationRampsAsEq25) {
 }
 
 TEST(StandUpEquations, PendulumHeightIsConsistentWithItsDerivatives) {
-  // x(t) = 0.25 - 0.3 t - 2 t^2 along 0.2 s: z(x(t)) by (12)-(13) against central differences.
+  // x(t) = 0.25 - 0.3 t - 2 t^2 along 0.2 s: z(x(t)) by eq. (12)-(13) against central differences.
   const double l = 0.83, h = 1e-5;
   auto x = [](double t) { return 0.25 - 0.3 * t - 2.0 * t * t; };
   auto z = [&](double t) { return pendulumHeight(l, x(t), 0, 0).z; };
@@ -92,7 +92,7 @@ TEST(StandUpEquations, RiseHeightIsTheFinalVrpOfEq15) {
   const double b = 0.3, T = 0.5, alpha = switchAlpha(b, T);
   const double xi0 = 0.93, v0 = 0.85;
   const double zf = riseHeight(xi0, v0, alpha);  // eq. (18)
-  // (15): ξ_0 = α v_0 + (1 − α) v_f, and the DCM from ξ_0 with the linear VRP ends on it.
+  // eq. (15): ξ_0 = α v_0 + (1 − α) v_f, and the DCM from ξ_0 with the linear VRP ends on it.
   EXPECT_NEAR(alpha * v0 + (1 - alpha) * zf, xi0, 1e-12);
   EXPECT_NEAR(dcmAtHorizon(xi0, v0, zf, b, T), zf, 1e-9);
 }
@@ -220,7 +220,7 @@ TEST(StandUpPhases, WallHoldPushSwitchRiseStanding) {
     s.tick();
     if (switch_at < 0 && s.out.phase == Phase::kRise) {
       switch_at = s.t;
-      EXPECT_GT(s.out.condition, 0.0);  // (17) held on the switch tick
+      EXPECT_GT(s.out.condition, 0.0);  // eq. (17) held on the switch tick
       EXPECT_FALSE(s.out.active_contacts[2]);
       EXPECT_FALSE(s.out.active_contacts[3]);
     }

@@ -27,10 +27,10 @@ base_filter:
   sole_half_length: 0.095      # [m] half the sole length (x): the centre of pressure is clamped to the sole
   sole_half_width: 0.05        # [m] half the sole width (y); toro.urdf sole box 0.19 x 0.10 m
 
-# CoM observer, paper (23)-(24).
+# CoM observer, paper eq. (23)-(24).
 com_observer:
-  kd: 25.0   # K_d [1/s] (23)
-  kp: 10.0   # K_p [1/s] (24)
+  kd: 25.0   # K_d [1/s] eq. (23)
+  kp: 10.0   # K_p [1/s] eq. (24)
 
 # DCM xi = x_c + b xdot_c, VRP v = x_c - b^2 xddot_c, b = sqrt(dz / g) (paper Sec. II-D).
 dcm:

@@ -1,6 +1,6 @@
 // state_estimator node: RobotState(k) [+ WbcStatus(k-1)] [+ GroundTruth(k)] -> EstimatedState(k).
 // Lockstep: tick k waits (bounded, wbc_wait_ms) for the wbc's status of tick k-1, whose achieved CoM force
-// feeds the CoM observer (23)-(24) (wbc_feedback.hpp says when): runs stay deterministic. Only while a
+// feeds the CoM observer eq. (23)-(24) (wbc_feedback.hpp says when): runs stay deterministic. Only while a
 // WbcStatus writer is matched, and not after three timeouts in a row until one arrives (node::JoinRule).
 // Ground truth (simulator only, optional): compared with each estimate of its tick and recorded in
 // <run_dir>/recording/estimator.csv (truth_comparison.hpp). --set source=truth: TRUTH MODE, FOR DIAGNOSIS

@@ -27,8 +27,8 @@ void CoMObserver::reset(const Eigen::Vector3d& x, const Eigen::Vector3d& xd) noe
 void CoMObserver::update(const Eigen::Vector3d& x_meas, const Eigen::Vector3d& xd_meas,
                          const Eigen::Vector3d& xdd_est, double dt) noexcept {
   xdd_ = xdd_est;
-  xd_ += dt * (xdd_est + kd_ * (xd_meas - xd_));  // (23)
-  x_ += dt * (xd_ + kp_ * (x_meas - x_));         // (24)
+  xd_ += dt * (xdd_est + kd_ * (xd_meas - xd_));  // eq. (23)
+  x_ += dt * (xd_ + kp_ * (x_meas - x_));         // eq. (24)
 }
 
 }  // namespace toro::estimation

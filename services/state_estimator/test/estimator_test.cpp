@@ -168,13 +168,13 @@ TEST_F(StateEstimatorTest, SinusoidalBaseIsTrackedByKinematicsAndFilter) {
     EXPECT_LT(max_v, 5e-3);
     EXPECT_LT(max_com_meas, 1e-3);
     if (feedforward) {
-      // (23)-(24) with the true CoM acceleration: the observer tracks the 1 Hz motion closely.
+      // eq. (23)-(24) with the true CoM acceleration: the observer tracks the 1 Hz motion closely.
       EXPECT_LT(max_com, 1e-3);
       EXPECT_LT(max_com_v, 1e-2);
       max_com_feedforward = max_com;
     } else {
-      // Without it, (23)-(24) filter the measurement: x̂/x_meas = (K_d s/(s + K_d) + K_p)/(s + K_p), an error
-      // gain |s^2 / ((s + K_d)(s + K_p))| at s = jω applied to the CoM excursion.
+      // Without it, eq. (23)-(24) filter the measurement: x̂/x_meas = (K_d s/(s + K_d) + K_p)/(s + K_p), an
+      // error gain |s^2 / ((s + K_d)(s + K_p))| at s = jω applied to the CoM excursion.
       const double kd = shippedConfig().observer_kd, kp = shippedConfig().observer_kp;
       const double gain = w * w / (std::hypot(w, kd) * std::hypot(w, kp));
       EXPECT_GT(max_com, 0.5 * gain * max_com_excursion);
@@ -200,8 +200,8 @@ TEST_F(StateEstimatorTest, ControllerForceGivesTheCoMAccelerationAndTheVrp) {
   EXPECT_TRUE(out.com_force_used);
   EXPECT_LT(E(out.com_acceleration).norm(), 1e-12);
 
-  // A forward push: the observer integrates it, (23) settles at ẋ = a/K_d against a still measurement,
-  // (24) at x - x_meas = ẋ/K_p.
+  // A forward push: the observer integrates it, eq. (23) settles at ẋ = a/K_d against a still measurement,
+  // eq. (24) at x - x_meas = ẋ/K_p.
   const Eigen::Vector3d a(0.5, 0.0, 0.0);
   const CoMForceFeedback push = forceFor(a);
   for (int k = 2; k < 1000; ++k) est.step(robot_->sensors(k * kT, forces), push, out);

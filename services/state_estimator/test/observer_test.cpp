@@ -1,4 +1,4 @@
-// CoM observer (23)-(24) and the DCM/VRP definitions of §II-D.
+// CoM observer eq. (23)-(24) and the DCM/VRP definitions of §II-D.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -39,7 +39,7 @@ TEST(StateEstimatorObserver, PositionStepConvergesWithTimeConstantOneOverKp) {
   const double tau = timeToOneOverE(obs, step, Eigen::Vector3d::Zero(),
                                     [&](const CoMObserver& o) { return (o.position() - step).norm(); });
   EXPECT_NEAR(tau, 1.0 / kKp, 2 * kT);
-  EXPECT_LT(obs.velocity().norm(), 1e-15);  // a position step alone does not excite (23)
+  EXPECT_LT(obs.velocity().norm(), 1e-15);  // a position step alone does not excite eq. (23)
 }
 
 TEST(StateEstimatorObserver, AccelerationFeedforwardRemovesTheRampLag) {

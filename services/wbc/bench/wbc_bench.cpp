@@ -1,10 +1,10 @@
-// wbc_bench: the wrench distribution QP (6)+(22) and the whole controller step on the real robot.
+// wbc_bench: the wrench distribution QP eq. (6) + eq. (22) and the whole controller step on the real robot.
 //
 //   QpSolve/<family>/{cold,warm}  solve time of the controller's own QP problems (18 variables, 59 rows),
 //                                 recorded from 200 consecutive controller steps with a moving command
 //                                 (so the warm start sees tick-to-tick changes) and replayed in order.
 //   Step/<family>                 WholeBodyController::step: model (FK, CRBA, Coriolis, CoM coordinates),
-//                                 impedance, QP build + warm solve, torques (7).
+//                                 impedance, QP build + warm solve, torques eq. (7).
 // Families: double_support (standing posture, config stand) and four_contacts (wall posture of
 // common/posture/scenarios/wall.yaml, config wall, a push command toward the feet).
 // Run: <build>/bin/wbc_bench   (not part of ctest)

@@ -2,18 +2,18 @@
 # marked optional). Passivity-based whole-body controller, Zambella et al. RA-L 2023 §II-B, §IV-A.
 # Frames: world {I} (origin between the feet, z up, x toward the wall / chair direction).
 control_period: 0.001             # [s] control tick; the contact ramps advance by this per step
-torque_limit_fraction: 0.75       # [-] (22): tau_max = 0.75 * URDF effort (paper §IV-A)
+torque_limit_fraction: 0.75       # [-] eq. (22): tau_max = 0.75 * URDF effort (paper §IV-A)
 
-com_impedance:                    # (5) linear part, world axes x, y, z
+com_impedance:                    # eq. (5) linear part, world axes x, y, z
   stiffness: [1500.0, 1500.0, 1500.0]   # K_c [N/m]
   damping: [400.0, 400.0, 400.0]        # D_c [N s/m] (about 0.6 of critical for 79.2 kg)
-waist_impedance:                  # (5) angular part on the base (pelvis) orientation, world axes
+waist_impedance:                  # eq. (5) angular part on the base (pelvis) orientation, world axes
   stiffness: [500.0, 500.0, 500.0]      # rotational spring [N m/rad]
   damping: [50.0, 50.0, 50.0]           # B_b [N m s/rad]
 
-feedforward: full                 # full: w_ff = M_c nu_dot_cmd + C_c nu_cmd (6), tau_ff (7); linear: m*xdd_cmd only
+feedforward: full                 # full: w_ff = M_c nu_dot_cmd + C_c nu_cmd eq. (6), tau_ff eq. (7); linear: m*xdd_cmd only
 
-qp:                               # wrench distribution QP (6)
+qp:                               # wrench distribution QP eq. (6)
   wrench_weights: [1.0, 1.0, 1.0, 10.0, 10.0, 10.0]   # [-] on (force [N]; torque [N m]) errors; angular higher (paper §IV-B)
   regularization: 1.0e-4          # epsilon of epsilon*|w|^2 [-]
   even_split_weight: 0.0          # optional, [-] weight of (f_n right sole - f_n left sole)^2

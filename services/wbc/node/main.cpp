@@ -1,6 +1,6 @@
 // wbc node: EstimatedState(k) + MotionCommand(k) -> WbcStatus(k), JointCommand(k). WbcStatus is written
 // first: the estimator of tick k+1 waits for it, and the bridge starts tick k+1 on the JointCommand.
-// The controller is toro::wbc::WholeBodyController (passivity-based WBC, paper §II-B, (22)); what is
+// The controller is toro::wbc::WholeBodyController (passivity-based WBC, paper §II-B, eq. (22)); what is
 // commanded when it cannot run or fails is toro/wbc/tick.hpp's decision (joint damping, zero torques).
 //
 // Configuration: --config FILE if given, else services/wbc/config/<scenario>.yaml (<scenario>: the

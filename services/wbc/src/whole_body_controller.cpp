@@ -200,7 +200,7 @@ void WholeBodyController::computeDesiredWrench(const WbcInput& in, WbcOutput& ou
   const Eigen::Vector3d xc_dot = nu_.head<3>();
   const Eigen::Vector3d omega = nu_.segment<3>(3);
 
-  // (5) linear: K_c Δx + D_c Δẋ per axis, zero on masked axes.
+  // eq. (5) linear: K_c Δx + D_c Δẋ per axis, zero on masked axes.
   model::Vector6d w_imp;
   for (int a = 0; a < 3; ++a) {
     w_imp[a] = in.com_impedance_mask[static_cast<std::size_t>(a)]
@@ -208,7 +208,7 @@ void WholeBodyController::computeDesiredWrench(const WbcInput& in, WbcOutput& ou
                          config_.com_damping[a] * (xc_dot[a] - in.com_velocity_cmd[a])
                    : 0.0;
   }
-  // (5) angular: quaternion spring on (R_b^cmd)ᵀ R_b + damping (see the header).
+  // eq. (5) angular: quaternion spring on (R_b^cmd)ᵀ R_b + damping (see the header).
   const Eigen::Quaterniond qb(q_[6], q_[3], q_[4], q_[5]);  // q_ holds a normalised quaternion
   const Eigen::Quaterniond qc = in.waist_orientation_cmd.normalized();
   Eigen::Quaterniond qe = qc.conjugate() * qb;
@@ -217,7 +217,7 @@ void WholeBodyController::computeDesiredWrench(const WbcInput& in, WbcOutput& ou
   w_imp.tail<3>() = config_.waist_stiffness.cwiseProduct(e) +
                     config_.waist_damping.cwiseProduct(omega - in.waist_angular_velocity_cmd);
 
-  // Feedforward (6)/(7).
+  // Feedforward eq. (6)/eq. (7).
   model::Vector6d w_ff;
   if (config_.feedforward == FeedforwardMode::kFull) {
     nu_cmd_.head<3>() = in.com_velocity_cmd;
@@ -237,7 +237,7 @@ void WholeBodyController::computeDesiredWrench(const WbcInput& in, WbcOutput& ou
   model::Vector6d minus_wg = model::Vector6d::Zero();
   minus_wg.head<3>() = -m * model_.gravity;
 
-  w_des_ = w_ff + minus_wg - w_imp;  // (6), sign derived in the header
+  w_des_ = w_ff + minus_wg - w_imp;  // eq. (6), sign derived in the header
   out.impedance_wrench = w_imp;
   out.feedforward_wrench = w_ff;
   out.com_wrench_desired = w_des_;
@@ -249,7 +249,7 @@ void WholeBodyController::computeJointImpedance(const WbcInput& in, WbcOutput& o
     const int iq = model_.jointIdxQ(j), iv = model_.jointIdxV(j);
     double t =
         kq_[j] * (q_[iq] - in.joint_position_cmd[j]) + dq_[j] * (data_.v[iv] - in.joint_velocity_cmd[j]);
-    // The impedance alone never asks for more than the joint may give: keeps rows (22) consistent.
+    // The impedance alone never asks for more than the joint may give: keeps rows eq. (22) consistent.
     t = std::clamp(t, -tau_max_[j], tau_max_[j]);
     chain_impedance_[j] = t;
     tau_imp_[j] = free_weight_[j] * t;
@@ -280,7 +280,7 @@ void WholeBodyController::buildQp(const WbcOutput&) noexcept {
     p.lb.segment(col, dim).setConstant(-kInf);
     p.ub.segment(col, dim).setConstant(kInf);
 
-    // Ad and J' of (2): the frame Jacobian in CoM coordinates.
+    // Ad and J' of eq. (2): the frame Jacobian in CoM coordinates.
     model::frameJacobian(model_, data_, frame_[i], J6_);
     model::rightMultiplyTinv(model_, data_, J6_, Jc_);
     G_.block(0, col, 6, dim) = Jc_.topLeftCorner(dim, 6).transpose();
@@ -348,7 +348,7 @@ void WholeBodyController::buildQp(const WbcOutput&) noexcept {
 
   addHandChainNullspaceImpedance();
 
-  // (22): −τ̄ − τ_ff + τ_imp ≤ −J'ᵀ x ≤ τ̄ − τ_ff + τ_imp.
+  // eq. (22): −τ̄ − τ_ff + τ_imp ≤ −J'ᵀ x ≤ τ̄ − τ_ff + τ_imp.
   p.C.middleRows(torque_row_begin_, n_) = -JtT_;
   p.lower.segment(torque_row_begin_, n_) = -tau_max_ - tau_ff_ + tau_imp_;
   p.upper.segment(torque_row_begin_, n_) = tau_max_ - tau_ff_ + tau_imp_;
@@ -360,7 +360,7 @@ void WholeBodyController::addHandChainNullspaceImpedance() noexcept {
   // the armrests the wrists turned onto their limits within 0.4 s). Their joint impedance is projected
   // into the null space of the hand's contact Jacobian, P = I − J_hᵀ (J_h J_hᵀ + λ I)⁻¹ J_h with J_h the
   // hand rows of J' on the arm's joints: a torque P t is balanced by no hand force (J_h P ≈ 0), so it
-  // moves the arm along its self-motion without disturbing the wrench balance (6). Scaled by the ramp s
+  // moves the arm along its self-motion without disturbing the wrench balance eq. (6). Scaled by the ramp s
   // (the (1 − s) part of the plain impedance fades out as the contact comes in).
   constexpr double kLambda = 1e-6;
   for (int c : {kRightHand, kLeftHand}) {
@@ -385,7 +385,7 @@ void WholeBodyController::addHandChainNullspaceImpedance() noexcept {
 }
 
 void WholeBodyController::finishTorques(const Eigen::Ref<const Eigen::VectorXd>& w, WbcOutput& out) noexcept {
-  // (7): τ = τ_ff − J'ᵀ w − S_fᵀ τ_f^imp, then clamped to ±τ̄ (a no-op up to tolerance when the QP is
+  // eq. (7): τ = τ_ff − J'ᵀ w − S_fᵀ τ_f^imp, then clamped to ±τ̄ (a no-op up to tolerance when the QP is
   // optimal).
   tau_raw_ = tau_ff_ - tau_imp_;
   tau_raw_.noalias() -= JtT_ * w;

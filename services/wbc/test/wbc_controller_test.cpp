@@ -49,7 +49,7 @@ void expectTorqueLimits(const WholeBodyController& wbc, const WbcOutput& out) {
   const Eigen::VectorXd& lim = wbc.torqueLimits();
   for (int j = 0; j < toroModel().njoints; ++j) {
     EXPECT_LE(std::abs(out.tau[j]), lim[j] + 1e-9) << toroModel().joint_names[static_cast<std::size_t>(j)];
-    // 75 % of the URDF effort (22).
+    // 75 % of the URDF effort eq. (22).
     EXPECT_NEAR(lim[j], 0.75 * toroModel().effort_limit[j], 1e-12);
   }
 }
@@ -153,7 +153,7 @@ TEST(WbcStanding, FullFeedforwardOfACommandedCoMAccelerationIsMassTimesAccelerat
   EXPECT_LT((out.com_wrench_achieved - out.com_wrench_desired).head<3>().norm(), 1.0);
 }
 
-// Full feedforward (6)/(7) with Coriolis terms: with the command equal to the current motion
+// Full feedforward eq. (6)/eq. (7) with Coriolis terms: with the command equal to the current motion
 // (ν^cmd = T v, no impedance error) and the wrench achieved, the robot's forward dynamics under τ and
 // the contact wrenches must give the commanded CoM-coordinate acceleration (ẍ_c^cmd, ω̇_b = 0, q̈ = 0).
 // This checks T, M_c, C_c and the Ad/J' split against the model's own ABA-free forward dynamics.
@@ -434,7 +434,7 @@ TEST(WbcNullspace, HandChainImpedanceActsOnlyInTheContactNullSpace) {
   }
 }
 
-// (22) binding: with 3 % of the effort the legs cannot hold the posture as asked; the QP stays feasible,
+// eq. (22) binding: with 3 % of the effort the legs cannot hold the posture as asked; the QP stays feasible,
 // every torque is within its bound and the saturated joints are flagged.
 TEST(WbcTorqueLimits, BindingTorqueLimitsAreRespectedAndFlagged) {
   const model::Model& m = toroModel();

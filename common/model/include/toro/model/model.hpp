@@ -267,7 +267,7 @@ void computeCentroidalMap(const Model& model, Data& data);
 // Needs FK(q, v). data.dAg_v (6) = Ȧg v = ḣ_G for v̇ = 0, data.hg (6) = h_G, data.com, data.com_velocity.
 void computeCentroidalMapTimeVariation(const Model& model, Data& data);
 
-// --------------------------- paper CoM coordinates (1) ---------------------------
+// --------------------------- paper CoM coordinates eq. (1) ---------------------------
 // Floating base only. Needs FK(q, v), crba, computeCoriolisMatrix and nonLinearEffects/g
 // (data.M, data.C, data.g) and centerOfMassJacobian (data.Jcom). Fills data.T, data.Tinv, data.Mc,
 // data.Cc, data.gc, data.hc of the paper's eq. (1):

@@ -5,8 +5,8 @@
 //     s.t.   A_eq x  = b_eq                 (n_eq rows)
 //            lower ≤ C x ≤ upper            (n_ineq two-sided rows, either side may be ±inf)
 //            lb    ≤ x   ≤ ub               (simple bounds, either side may be ±inf)
-// with H symmetric positive definite. This is the solver behind the wrench distribution QP (6) with
-// the torque constraints (22) and the whole-body motion optimizer QP (8)-(10), (19).
+// with H symmetric positive definite. This is the solver behind the wrench distribution QP eq. (6) with
+// the torque constraints eq. (22) and the whole-body motion optimizer QP eq. (8)-(10), eq. (19).
 //
 // Algorithm: D. Goldfarb, A. Idnani, "A numerically stable dual method for solving strictly convex
 // quadratic programs", Math. Programming 27 (1983) 1-33. The solver keeps J = L⁻ᵀQ and the upper

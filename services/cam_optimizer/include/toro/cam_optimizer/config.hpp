@@ -1,5 +1,5 @@
 #pragma once
-// Configuration of the whole-body motion optimizer of the CAM (paper §II-C, eqs. (8)-(10), (19)).
+// Configuration of the whole-body motion optimizer of the CAM (paper §II-C, eq. (8)-(10), eq. (19)).
 // One YAML file, services/cam_optimizer/config/optimizer.yaml; every key is required, unknown keys
 // are errors, and every error names the file, the key and the YAML line.
 #include <stdexcept>

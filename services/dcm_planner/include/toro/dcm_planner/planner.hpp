@@ -25,7 +25,7 @@
 //      push (from the first tick on: the hardware_like start, whose 50 N hands lag the ramp's steep
 //      start, is held at 1.7 m/s^2; counting only after K_t let its push reach 1.6 m/s^2 achieved and
 //      0.32 m/s, and the rise then fell backward) ("saturated to the current value", §IV-A).
-//   z: the inverted pendulum eqs. (12)-(13) about the pivot = the origin of {I} (the middle of the feet
+//   z: the inverted pendulum eq. (12)-(13) about the pivot = the origin of {I} (the middle of the feet
 //      on the ground, Fig. 3(a)); l = |x_c(t_c) − pivot| in the x-z plane, fixed at t_c.
 //   y: zero position, velocity, acceleration (impedance on).
 // Switch (§III-B), evaluated every tick from the first valid estimate on, on the estimator's DCM ξ,
@@ -44,9 +44,9 @@
 // in rise.duration, with the impedance on all axes: the references start where the push left them, so
 // the impedance wrench starts at zero and no torque jumps at the switch.
 // Waist: from t_c the orientation reference turns from the start lean to upright (yaw kept) along a
-// quintic time scaling in waist.upright_time (the reference the CAM optimizer (10) tracks).
+// quintic time scaling in waist.upright_time (the reference the CAM optimizer eq. (10) tracks).
 // CAM (§III-D): l_c^ref = 0 in PUSH; in RISE and STANDING l_c,y^ref and τ_y^ref from CamReferenceLaw
-// (eqs. (20)-(21)) with w_c^z = m (ẍ_c^z + g) from the estimate; x and z components zero.
+// (eq. (20)-(21)) with w_c^z = m (ẍ_c^z + g) from the estimate; x and z components zero.
 // STANDING: from RISE when the rise has settled — the rise blend is over, the DCM is within x_th of the
 // middle of the feet (region 3 of the CAM law), the CoM within standing.xy_tolerance of (0, 0) and
 // its horizontal speed below standing.max_speed — and held from then on (references unchanged);
@@ -160,7 +160,7 @@ struct PlannerOutput {
   double alpha = 0, horizon = 0, condition = 0;
   bool arm_singularity = false, push_saturated = false;
   double elbow_angle_min = 0;
-  int cam_region = 0;  // 0 (no law), 1-3: region of (20)-(21)
+  int cam_region = 0;  // 0 (no law), 1-3: region of eq. (20)-(21)
 };
 
 /// Answer to a start request.
@@ -195,7 +195,7 @@ class PhasePlanner {
   double standingTime() const noexcept { return standing_time_; }
   SwitchCause switchCause() const noexcept { return switch_cause_; }
   DetachCause detachCause() const noexcept { return detach_cause_; }
-  double riseHeightTarget() const noexcept { return z_final_; }  // z_f (18) after clamping, 0 before
+  double riseHeightTarget() const noexcept { return z_final_; }  // z_f eq. (18) after clamping, 0 before
 
  private:
   void startPush(const PlannerInput& in) noexcept;

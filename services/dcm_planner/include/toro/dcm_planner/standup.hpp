@@ -26,14 +26,14 @@ Vec3 dcmCutoff(double alpha, const Vec3& vrp, const Vec3& vrp_final) noexcept;
 /// the same side of ξ_cutoff: the DCM already runs to v_f within T̄).
 double switchCondition(double dcm_cutoff_x, double dcm_x, double vrp_final_x) noexcept;
 
-/// eq. (25): ẍ_c^ref(t) = −sign(x_c0) K (t − t0) / (t − t0 + K_t), the smoothed constant push (11).
+/// eq. (25): ẍ_c^ref(t) = −sign(x_c0) K (t − t0) / (t − t0 + K_t), the smoothed constant push eq. (11).
 /// `direction` = −sign(x_c0) ∈ {−1, 0, 1}; `elapsed` = t − t0 [s] (≤ 0 gives 0); K [m/s^2] > 0,
 /// K_t [s] > 0.
 double pushAcceleration(double direction, double K, double K_t, double elapsed) noexcept;
 
-/// CoM height reference of the push phase from the inverted pendulum of Fig. 3(a), eqs. (12)-(13):
+/// CoM height reference of the push phase from the inverted pendulum of Fig. 3(a), eq. (12)-(13):
 /// θ_c = asin(x/l), z = l cos θ_c, ż = −l sin θ_c θ̇_c, z̈ = −l (sin θ_c θ̈_c + cos θ_c θ̇_c²), with
-/// θ̇_c, θ̈_c from differentiating (13): θ̇ = ẋ / (l cos θ), θ̈ = (ẍ + l sin θ θ̇²) / (l cos θ).
+/// θ̇_c, θ̈_c from differentiating eq. (13): θ̇ = ẋ / (l cos θ), θ̈ = (ẍ + l sin θ θ̇²) / (l cos θ).
 /// x, ẋ, ẍ: the CoM's horizontal offset from the pivot and its rates; l > 0 the pendulum length fixed at
 /// t0. |x| is clamped to 0.999 l (the pendulum horizontal is not a posture to stand up from).
 struct PendulumHeight {
@@ -55,10 +55,10 @@ struct QuinticBlend {
   void sample(double t, double& p, double& v, double& a) const noexcept;
 };
 
-/// The CAM reference law of the rising phase, §III-D, eqs. (20)-(21), about y (x and z are zero):
+/// The CAM reference law of the rising phase, §III-D, eq. (20)-(21), about y (x and z are zero):
 ///   region 1, |ξ^x| ≥ x_cor − x_off (DCM outside the reduced support):
 ///       τ_y = −(sign(ξ^x)(x_cor − x_off) − ξ^x) w_c^z          eq. (20)
-///     ((20) as printed is the ξ^x > 0 side; the sign(ξ^x) makes the law push the DCM back inside from
+///     (eq. (20) as printed is the ξ^x > 0 side; the sign(ξ^x) makes the law push the DCM back inside from
 ///     either side: τ_y > 0 lowers the CoM's x force, see the README);
 ///   region 2, x_th ≤ |ξ^x| < x_cor − x_off: τ_y = 0 (l_c,y held);
 ///   region 3, |ξ^x| < x_th: τ̇_y = −K_d^l τ_y − K_p^l l_c,y       eq. (21), τ_y by Euler;

@@ -1,5 +1,5 @@
 #pragma once
-// The CoM observer of the paper (Zambella et al., RA-L 2023, §IV-A (23)-(24)) and the 3D-DCM / VRP of
+// The CoM observer of the paper (Zambella et al., RA-L 2023, §IV-A eq. (23)-(24)) and the 3D-DCM / VRP of
 // §II-D. Knows nothing of DDS. All functions real-time safe (no allocation, no exceptions).
 #include <Eigen/Core>
 
@@ -15,11 +15,11 @@ Eigen::Vector3d divergentComponentOfMotion(const Eigen::Vector3d& x_c, const Eig
 Eigen::Vector3d virtualRepellentPoint(const Eigen::Vector3d& x_c, const Eigen::Vector3d& xdd_c,
                                       double b) noexcept;
 
-/// CoM observer (23)-(24): fuses the CoM acceleration expected from the whole-body controller's
+/// CoM observer eq. (23)-(24): fuses the CoM acceleration expected from the whole-body controller's
 /// contact wrenches with the measured (kinematic) CoM position and velocity. With T the step,
-///   xd_t = xd_{t-T} + T (xdd_t + K_d (xd^meas_t - xd_{t-T}))        (23)
-///   x_t  = x_{t-T}  + T (xd_t  + K_p (x^meas_t  - x_{t-T}))          (24)
-/// i.e. semi-implicit Euler: (24) uses the velocity just updated by (23). Without an acceleration
+///   xd_t = xd_{t-T} + T (xdd_t + K_d (xd^meas_t - xd_{t-T}))        eq. (23)
+///   x_t  = x_{t-T}  + T (xd_t  + K_p (x^meas_t  - x_{t-T}))          eq. (24)
+/// i.e. semi-implicit Euler: eq. (24) uses the velocity just updated by eq. (23). Without an acceleration
 /// estimate (no controller yet) xdd_t = 0 and the observer is a pair of first-order low-passes with time
 /// constants 1/K_d (velocity) and 1/K_p (position).
 class CoMObserver {
@@ -29,7 +29,7 @@ class CoMObserver {
 
   /// Starts the observer at a state: x (3) [m], xd (3) [m/s]; the acceleration is set to zero.
   void reset(const Eigen::Vector3d& x, const Eigen::Vector3d& xd) noexcept;
-  /// One step of (23)-(24). x_meas (3) [m], xd_meas (3) [m/s], xdd_est (3) [m/s^2] the estimated CoM
+  /// One step of eq. (23)-(24). x_meas (3) [m], xd_meas (3) [m/s], xdd_est (3) [m/s^2] the estimated CoM
   /// acceleration (w_c / m), dt = T [s] > 0.
   void update(const Eigen::Vector3d& x_meas, const Eigen::Vector3d& xd_meas, const Eigen::Vector3d& xdd_est,
               double dt) noexcept;

@@ -37,9 +37,9 @@ struct EstimatorConfig {
   double sole_half_length = 0.095;   // [m] half of the sole x extent (centre-of-pressure clamp)
   double sole_half_width = 0.05;     // [m] half of the sole y extent (centre-of-pressure clamp)
 
-  // CoM observer (23)-(24).
-  double observer_kd = 25.0;  // K_d [1/s] (23)
-  double observer_kp = 10.0;  // K_p [1/s] (24)
+  // CoM observer eq. (23)-(24).
+  double observer_kd = 25.0;  // K_d [1/s] eq. (23)
+  double observer_kp = 10.0;  // K_p [1/s] eq. (24)
 
   // DCM/VRP time constant b = sqrt(dz/g) (§II-D). 0: dz = the CoM height above the soles at initialisation.
   double com_height = 0.0;  // [m]

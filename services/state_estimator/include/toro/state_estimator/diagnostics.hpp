@@ -35,7 +35,7 @@ struct EstimatorRecord {
   std::uint64_t tick = 0;
   double time = 0;  // [s]
   bool valid = false;
-  Vec3 com, com_velocity, dcm, vrp, base_position;  // estimate [m], [m/s] (CoM: the observer (23)-(24))
+  Vec3 com, com_velocity, dcm, vrp, base_position;  // estimate [m], [m/s] (CoM: the observer eq. (23)-(24))
   Vec3 com_measured, com_velocity_measured;         // the observer's input: kinematics + IMU [m], [m/s]
   bool has_truth = false;
   Vec3 com_true, com_velocity_true, base_position_true;  // ground truth [m], [m/s]

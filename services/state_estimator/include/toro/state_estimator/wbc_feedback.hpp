@@ -1,5 +1,5 @@
 #pragma once
-// When the wbc's report of tick k-1 feeds the CoM observer (23)-(24) of tick k.
+// When the wbc's report of tick k-1 feeds the CoM observer eq. (23)-(24) of tick k.
 #include <cstdint>
 
 #include "toro/core/types.hpp"

@@ -21,9 +21,9 @@ namespace toro::wbc {
 /// (got -5)".
 using WbcConfigError = core::ConfigError;
 
-/// How the feedforward CoM wrench w_c^ff of (6) and the joint feedforward τ_ff of (7) are formed.
+/// How the feedforward CoM wrench w_c^ff of eq. (6) and the joint feedforward τ_ff of eq. (7) are formed.
 enum class FeedforwardMode {
-  kFull,    ///< (6)/(7): M_c ν̇^cmd + C_c ν^cmd with the model's CoM-coordinate M_c, C_c.
+  kFull,    ///< eq. (6)/eq. (7): M_c ν̇^cmd + C_c ν^cmd with the model's CoM-coordinate M_c, C_c.
   kLinear,  ///< w_ff = (m ẍ_c^cmd, 0), τ_ff = 0 (simplified; no Coriolis, no angular feedforward).
 };
 
@@ -52,18 +52,18 @@ struct WbcConfig {
   std::string source;  ///< file path or "<string>": for messages
 
   double control_period = 0.001;        ///< [s] > 0: time step of the contact ramps
-  double torque_limit_fraction = 0.75;  ///< (22): τ̄ = fraction · URDF effort, in (0, 1]
+  double torque_limit_fraction = 0.75;  ///< eq. (22): τ̄ = fraction · URDF effort, in (0, 1]
 
-  // CoM impedance (5), world axes.
+  // CoM impedance eq. (5), world axes.
   Eigen::Vector3d com_stiffness{1000, 1000, 1000};  ///< K_c diag [N/m]
   Eigen::Vector3d com_damping{200, 200, 200};       ///< D_c diag [N s/m]
-  // Waist (floating base) orientation impedance (5), world axes.
+  // Waist (floating base) orientation impedance eq. (5), world axes.
   Eigen::Vector3d waist_stiffness{300, 300, 300};  ///< diag of the rotational stiffness [N m/rad]
   Eigen::Vector3d waist_damping{30, 30, 30};       ///< B_b diag [N m s/rad]
 
   FeedforwardMode feedforward = FeedforwardMode::kFull;
 
-  // Wrench distribution QP (6).
+  // Wrench distribution QP eq. (6).
   Eigen::Matrix<double, 6, 1> wrench_weights;  ///< diag weights of ‖Ad^T w − w_des‖² (force [1/N²]; torque)
   double regularization = 1e-4;                ///< ε of ε‖w‖² [-]
   double even_split_weight = 0.0;              ///< weight of (f_n,r_sole − f_n,l_sole)² [-], optional

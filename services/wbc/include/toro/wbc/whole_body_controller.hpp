@@ -1,23 +1,23 @@
-// toro_wbc: passivity-based whole-body controller (Zambella et al., RA-L 2023, §II-B (4)-(7) and §IV-A
-// (22); Henze, Roa, Ott, IJRR 2016). No DDS: the wbc node converts messages to WbcInput / WbcOutput.
+// toro_wbc: passivity-based whole-body controller (Zambella et al., RA-L 2023, §II-B eq. (4)-(7) and §IV-A
+// eq. (22); Henze, Roa, Ott, IJRR 2016). No DDS: the wbc node converts messages to WbcInput / WbcOutput.
 //
 // ===================================== CONVENTIONS AND DERIVATION =====================================
 // State and model: toro::model conventions (q = [p_base, quat xyzw, joints], v = [world linear, world
 // angular, q̇]). The paper's CoM coordinates (ν_c, q̇) = T v with ν_c = (ẋ_c, ω_b) (CoM velocity, base
-// angular velocity, world axes) give the dynamics (1) as (model::computeCentroidalCoordinates)
+// angular velocity, world axes) give the dynamics eq. (1) as (model::computeCentroidalCoordinates)
 //     M_c (ν̇_c; q̈) + C_c (ν_c; q̇) + g_c = (0; τ) + Σ_i (J_i T⁻¹)ᵀ w_i,   g_c = (−w_g; 0) = (−m g₀; 0),
 // where w_i is the wrench the ENVIRONMENT applies on the robot at contact i (world axes, about the
 // contact point: sole frame origin / hand contact-sphere centre) and J_i the world-aligned frame
-// Jacobian. J_i T⁻¹ = [Ad_i, J'_i] (2): Ad_i = [[I, −[p_i − x_c]×], [0, I]] and Ad_iᵀ w_i is w_i moved
+// Jacobian. J_i T⁻¹ = [Ad_i, J'_i] eq. (2): Ad_i = [[I, −[p_i − x_c]×], [0, I]] and Ad_iᵀ w_i is w_i moved
 // to the CoM (force f_i, moment τ_i + (p_i − x_c) × f_i). Point contacts (hands) use the 3 linear rows.
 //
-// Subtracting the dynamics (1) from the closed loop (4) with the joints' torques (7) gives, in the six
-// upper rows, the wrench balance the distribution QP must satisfy:
-//     Ad_cᵀ w = w_ff − w_g − w_imp,       w_ff = M_c,top ν̇^cmd + C_c,top ν^cmd          (6)
-// with w_imp = (K_c Δx_c + D_c Δẋ_c;  τ_r + B_b Δω_b)  the impedance wrench of (5) (Δ = actual − cmd).
+// Subtracting the dynamics eq. (1) from the closed loop eq. (4) with the joints' torques eq. (7) gives, in
+// the six upper rows, the wrench balance the distribution QP must satisfy:
+//     Ad_cᵀ w = w_ff − w_g − w_imp,       w_ff = M_c,top ν̇^cmd + C_c,top ν^cmd          eq. (6)
+// with w_imp = (K_c Δx_c + D_c Δẋ_c;  τ_r + B_b Δω_b)  the impedance wrench of eq. (5) (Δ = actual − cmd).
 // The minus sign in front of w_imp is the physically required one (the contacts must push the CoM
-// back toward x_c^cmd: x_c > x_c^cmd gives −K_c Δx_c), and follows from the −Jᵀ(w_imp; …) of (4); the
-// "+ w_imp" printed in (6) only differs by taking w_imp as the restoring wrench. At rest with the CoM on
+// back toward x_c^cmd: x_c > x_c^cmd gives −K_c Δx_c), and follows from the −Jᵀ(w_imp; …) of eq. (4); the
+// "+ w_imp" printed in eq. (6) only differs by taking w_imp as the restoring wrench. At rest with the CoM on
 // its target, w_des = −w_g = (0, 0, m g, 0, 0, 0): the contacts carry the weight.
 // The virtual rotational spring τ_r (Ott et al. 2011 quaternion spring): with the relative rotation
 // (R_b^cmd)ᵀ R_b as the unit quaternion (η, ε) (η ≥ 0 by sign choice, shortest way), the error vector is
@@ -25,26 +25,26 @@
 // and τ_r = K_rot e with a diagonal world-axis stiffness K_rot.
 // Masked CoM axes (WbcInput::com_impedance_mask false) have zero impedance force (push phase: x).
 // The lower rows give the joint torques
-//     τ = τ_ff − J'ᵀ w − S_fᵀ τ_f^imp,   τ_ff = M_c,q ν̇^cmd + C_c,q ν^cmd                    (7)
+//     τ = τ_ff − J'ᵀ w − S_fᵀ τ_f^imp,   τ_ff = M_c,q ν̇^cmd + C_c,q ν^cmd                    eq. (7)
 // (g_c has no joint rows in CoM coordinates: the joints' gravity load is carried through −J'ᵀ w), with
 // τ_f^imp = K_q (q − q^cmd) + D_q (q̇ − q̇^cmd) on the free joints: every joint not on the chain of a
 // contact in the QP (chain of a contact = the joints between the root and its frame that are not also
-// on another contact's chain, so the waist is free: 6 joints per leg and per arm as in (2)). A hand (3-D
+// on another contact's chain, so the waist is free: 6 joints per leg and per arm as in eq. (2)). A hand (3-D
 // point contact) leaves three of its arm's motions free of any contact: on a hand chain the joint
 // impedance is also applied projected into the null space of the hand's J' rows, P = I − J_hᵀ(J_h J_hᵀ +
 // λI)⁻¹J_h (scaled by the ramp s), which no hand force balances, so it holds the wrist and the elbow's
-// swivel without disturbing (6) (not in the paper, which does not say how the arms' redundancy is held).
+// swivel without disturbing eq. (6) (not in the paper, which does not say how the arms' redundancy is held).
 // Commanded motion: ν^cmd = (ẋ_c^cmd, ω_b^cmd, q̇^cmd), ν̇^cmd = (ẍ_c^cmd, 0, 0) (the command carries no
 // angular or joint accelerations). FeedforwardMode::kLinear uses w_ff = (m ẍ_c^cmd, 0), τ_ff = 0.
 //
-// Wrench distribution QP (6) over x = [w_r_sole (6), w_l_sole (6), f_r_hand (3), f_l_hand (3)] (18):
+// Wrench distribution QP eq. (6) over x = [w_r_sole (6), w_l_sole (6), f_r_hand (3), f_l_hand (3)] (18):
 //   min ‖Ad_cᵀ x − w_des‖²_W + ε‖x‖² + ρ (f_n,r_sole − f_n,l_sole)²
 //   feet (sole frame axes t_x, t_y, n):  s f_min ≤ n·f ≤ s f_max;  |t·f| ≤ (μ/√2) n·f (inscribed
 //        pyramid); CoP inside the sole shrunk by the margin: |t_x·τ| ≤ (W/2 − m) n·f, |t_y·τ| ≤ (L/2 − m)
 //        n·f; yaw torque |n·τ| ≤ γ n·f
 //   hands (point contacts, configured world normal n): s f_min ≤ n·f ≤ s f_max (f_⊥ limit, §IV-A);
 //        |t_k·f| ≤ (μ/√2) n·f for the two tangents t_k
-//   torques (22): −τ̄ − τ_ff + S_fᵀτ_f^imp ≤ −J'ᵀ x ≤ τ̄ − τ_ff + S_fᵀτ_f^imp,  τ̄ = fraction · URDF effort
+//   torques eq. (22): −τ̄ − τ_ff + S_fᵀτ_f^imp ≤ −J'ᵀ x ≤ τ̄ − τ_ff + S_fᵀτ_f^imp,  τ̄ = fraction · URDF effort
 //   contacts not in the QP: their variables are fixed to 0 (bounds), their rows are empty.
 // s ∈ [0, 1] is the contact's ramp: it moves toward 1 (contact active) or 0 (inactive) by
 // control_period / contact_ramp_time per step, so force bounds never jump. A contact is in the QP while
@@ -111,23 +111,23 @@ const char* toString(WbcStepStatus status) noexcept;
 struct WbcOutput {
   explicit WbcOutput(const model::Model& model);
   WbcStepStatus status = WbcStepStatus::kFailed;
-  Eigen::VectorXd tau;  ///< n: joint torques (7) [N m], within ±τ̄
+  Eigen::VectorXd tau;  ///< n: joint torques eq. (7) [N m], within ±τ̄
   /// Contact wrenches (environment on robot), world axes about the contact point; hands (f, 0).
   std::array<model::Vector6d, kContactCount> contact_wrenches;
   std::array<bool, kContactCount> contact_in_qp{};               ///< active or still ramping down
   std::array<double, kContactCount> contact_ramp{};              ///< s ∈ [0, 1]
-  model::Vector6d com_wrench_desired = model::Vector6d::Zero();  ///< w_des = w_ff − w_g − w_imp (6), at CoM
+  model::Vector6d com_wrench_desired = model::Vector6d::Zero();  ///< eq. (6): w_ff − w_g − w_imp, at CoM
   model::Vector6d com_wrench_achieved = model::Vector6d::Zero();  ///< Ad_cᵀ w of the wrenches used
-  model::Vector6d impedance_wrench = model::Vector6d::Zero();     ///< w_imp (5)
-  model::Vector6d feedforward_wrench = model::Vector6d::Zero();   ///< w_ff (6)
-  Eigen::VectorXd tau_feedforward;                                ///< n: τ_ff (7)
+  model::Vector6d impedance_wrench = model::Vector6d::Zero();     ///< w_imp eq. (5)
+  model::Vector6d feedforward_wrench = model::Vector6d::Zero();   ///< w_ff eq. (6)
+  Eigen::VectorXd tau_feedforward;                                ///< n: τ_ff eq. (7)
   Eigen::VectorXd tau_impedance;  ///< n: S_fᵀ τ_f^imp (scaled by the free weights)
   qp::QpStatus qp_status = qp::QpStatus::kInvalidInput;
   bool qp_run = false;  ///< false when the step stopped before the QP (invalid input, latched failure)
   int qp_iterations = 0;
   double qp_solve_time_us = 0.0;               ///< CLOCK_MONOTONIC around the solve (diagnostics only)
   int fallback_ticks = 0;                      ///< consecutive steps on the last good solution
-  std::vector<std::uint8_t> torque_saturated;  ///< n: 1 where |τ_j| reached τ̄_j (constraint (22) active)
+  std::vector<std::uint8_t> torque_saturated;  ///< n: 1 where |τ_j| reached τ̄_j (constraint eq. (22) active)
 };
 
 /// The controller. Holds the model by reference (it must outlive the controller) and preallocates
