@@ -536,15 +536,21 @@ std::string substitute(const std::string& text, const std::map<std::string, std:
   return out;
 }
 
-ResolvedLaunch resolveLaunch(const Profile& profile, const LaunchOptions& options,
-                             const std::map<std::string, std::string>& environment) {
-  ResolvedLaunch r;
-  r.profile_file = profile.file;
-  r.bin_dir = options.bin_dir;
-  const std::string pf = profile.file.string();
+namespace {
 
-  // Command line > environment > default, each checked against the variable's type and choices.
-  std::map<std::string, std::pair<std::string, std::string>> given;  // key -> (value, flag)
+using Values = std::map<std::string, std::string>;
+
+bool forcedRestart(const LaunchOptions& options, const std::string& name) {
+  return std::find(options.force_restart.begin(), options.force_restart.end(), name) !=
+         options.force_restart.end();
+}
+
+// The command line's assignments (key -> (value, flag)), each naming a declared variable, none given
+// twice with different values.
+std::map<std::string, std::pair<std::string, std::string>> givenAssignments(const Profile& profile,
+                                                                            const LaunchOptions& options,
+                                                                            const std::string& pf) {
+  std::map<std::string, std::pair<std::string, std::string>> given;
   for (const auto& a : options.assignments) {
     if (!profile.findVariable(a.key)) {
       std::vector<std::string> names;
@@ -559,7 +565,15 @@ ResolvedLaunch resolveLaunch(const Profile& profile, const LaunchOptions& option
     }
     given[a.key] = {a.value, a.flag};
   }
-  std::map<std::string, std::string> values;
+  return given;
+}
+
+// Command line > environment > default, each checked against the variable's type and choices; also
+// listed in r.variables.
+Values resolveVariables(const Profile& profile, const LaunchOptions& options,
+                        const std::map<std::string, std::string>& environment, ResolvedLaunch& r) {
+  const auto given = givenAssignments(profile, options, profile.file.string());
+  Values values;
   for (const auto& v : profile.variables) {
     std::string value = v.default_value;
     if (const auto g = given.find(v.name); g != given.end()) {
@@ -582,14 +596,13 @@ ResolvedLaunch resolveLaunch(const Profile& profile, const LaunchOptions& option
     values[v.name] = value;
     r.variables.emplace_back(v.name, value);
   }
-  if (!profile.findVariable("domain")) {
-    throw ProfileError(pf + ": variables: the profile must declare a 'domain' variable (it sets " +
-                       std::string(kDomainEnv) + ")");
-  }
-  values["bin_dir"] = options.bin_dir.string();
-  values["profile_dir"] = profile.file.parent_path().string();
-  values["utc_timestamp"] = options.utc_timestamp;
+  return values;
+}
 
+// The run folder, the QoS profiles file and the environment every process gets.
+void resolveRunEnvironment(const Profile& profile, const LaunchOptions& options, Values& values,
+                           ResolvedLaunch& r) {
+  const std::string pf = profile.file.string();
   if (options.run_dir) {
     r.run_dir = fs::absolute(*options.run_dir).lexically_normal();
     r.run_dir_is_default = false;
@@ -610,6 +623,89 @@ ResolvedLaunch resolveLaunch(const Profile& profile, const LaunchOptions& option
   r.env.emplace_back(kQosEnv, r.qos_profiles_file.string());
   r.env.emplace_back(kRunDirEnv, r.run_dir.string());
   for (const auto& [k, t] : profile.env) r.env.emplace_back(k, substitute(t, values, pf + ": env." + k));
+}
+
+// security=on: the credentials folder and the optional set-up script.
+void resolveSecurity(const Profile& profile, const Values& values, ResolvedLaunch& r) {
+  const auto sec = values.find(kSecurityVariable);
+  if (sec == values.end() || sec->second != "on") return;
+  const auto dir = values.find(kSecurityDirVariable);
+  if (dir == values.end() || dir->second.empty()) {
+    throw ProfileError(profile.file.string() + ": variables: security=on needs a variable '" +
+                       std::string(kSecurityDirVariable) + "' naming the credentials folder");
+  }
+  r.security_dir = fs::absolute(dir->second).lexically_normal();
+  if (const auto setup = values.find(kSecuritySetupVariable);
+      setup != values.end() && !setup->second.empty()) {
+    fs::path script = setup->second;
+    if (script.is_relative()) script = profile.file.parent_path() / script;
+    r.security_setup = script.lexically_normal();
+  }
+}
+
+// The process of `s` with these variables (its `when` holds); the CPUs of its scheduling checked
+// against the machine's when realtime scheduling is on.
+ResolvedProcess resolveProcess(const ProcessSpec& s, const Profile& profile, const LaunchOptions& options,
+                               const Values& values, const fs::path& security_dir, bool realtime_scheduling,
+                               int cpu_count) {
+  ResolvedProcess p;
+  p.name = s.name;
+  const fs::path exe = substitute(s.exe, values, s.where + ".exe");
+  if (exe.is_absolute()) {
+    p.exe = exe;
+  } else if (exe.has_parent_path()) {
+    p.exe = (profile.file.parent_path() / exe).lexically_normal();
+  } else {
+    p.exe = options.bin_dir / exe;
+  }
+  p.exe_found = fs::is_regular_file(p.exe) && ::access(p.exe.c_str(), X_OK) == 0;
+  p.argv.push_back(p.exe.string());
+  for (size_t j = 0; j < s.args.size(); ++j) {
+    p.argv.push_back(substitute(s.args[j], values, s.where + ".args[" + std::to_string(j) + "]"));
+  }
+  for (const auto& [k, t] : s.env) p.env.emplace_back(k, substitute(t, values, s.where + ".env." + k));
+  if (!security_dir.empty()) p.env.emplace_back(kSecurityDirEnv, (security_dir / s.name).string());
+  p.role = s.role;
+  p.start_delay_ms = s.start_delay_ms;
+  p.stop_timeout_ms = s.stop_timeout_ms;
+  p.restart = s.restart;
+  if (forcedRestart(options, s.name)) p.restart = RestartPolicy::kOnFailure;
+  p.max_restarts = s.max_restarts;
+  p.restart_delay_ms = s.restart_delay_ms;
+  if (realtime_scheduling && s.scheduling) {
+    const SchedulingSpec& sched = *s.scheduling;
+    for (size_t j = 0; j < sched.cpus.size(); ++j) {
+      if (sched.cpus[j] >= cpu_count) {
+        throw ProfileError(sched.cpu_where[j] + ": process '" + s.name + "' asks for CPU " +
+                           std::to_string(sched.cpus[j]) + ", which this machine does not have (it has " +
+                           std::to_string(cpu_count) + " CPU" + (cpu_count == 1 ? "" : "s") + ": 0.." +
+                           std::to_string(cpu_count - 1) + ")");
+      }
+    }
+    p.scheduling = sched;
+    if (sched.mlockall) p.env.emplace_back(kMlockallEnv, "1");
+  }
+  return p;
+}
+
+}  // namespace
+
+ResolvedLaunch resolveLaunch(const Profile& profile, const LaunchOptions& options,
+                             const std::map<std::string, std::string>& environment) {
+  ResolvedLaunch r;
+  r.profile_file = profile.file;
+  r.bin_dir = options.bin_dir;
+  const std::string pf = profile.file.string();
+
+  Values values = resolveVariables(profile, options, environment, r);
+  if (!profile.findVariable("domain")) {
+    throw ProfileError(pf + ": variables: the profile must declare a 'domain' variable (it sets " +
+                       std::string(kDomainEnv) + ")");
+  }
+  values["bin_dir"] = options.bin_dir.string();
+  values["profile_dir"] = profile.file.parent_path().string();
+  values["utc_timestamp"] = options.utc_timestamp;
+  resolveRunEnvironment(profile, options, values, r);
 
   for (const auto& name : options.force_restart) {
     if (!profile.findProcess(name)) {
@@ -619,21 +715,7 @@ ResolvedLaunch resolveLaunch(const Profile& profile, const LaunchOptions& option
                          "' (processes: " + join(names, ", ") + ")");
     }
   }
-
-  if (const auto sec = values.find(kSecurityVariable); sec != values.end() && sec->second == "on") {
-    const auto dir = values.find(kSecurityDirVariable);
-    if (dir == values.end() || dir->second.empty()) {
-      throw ProfileError(pf + ": variables: security=on needs a variable '" +
-                         std::string(kSecurityDirVariable) + "' naming the credentials folder");
-    }
-    r.security_dir = fs::absolute(dir->second).lexically_normal();
-    if (const auto setup = values.find(kSecuritySetupVariable);
-        setup != values.end() && !setup->second.empty()) {
-      fs::path script = setup->second;
-      if (script.is_relative()) script = profile.file.parent_path() / script;
-      r.security_setup = script.lexically_normal();
-    }
-  }
+  resolveSecurity(profile, values, r);
 
   const auto rt = values.find(kRealtimeSchedulingVariable);
   const bool realtime_scheduling = rt != values.end() && rt->second == "on";
@@ -647,53 +729,12 @@ ResolvedLaunch resolveLaunch(const Profile& profile, const LaunchOptions& option
       if (!conditionHolds(c, values)) failed.push_back(c.text);
     if (!failed.empty()) {
       r.skipped.push_back({s.name, "when: " + join(failed, ", ") + " is false"});
-      if (std::find(options.force_restart.begin(), options.force_restart.end(), s.name) !=
-          options.force_restart.end()) {
+      if (forcedRestart(options, s.name))
         r.warnings.push_back("--restart " + s.name + ": process is not started with these variables");
-      }
       continue;
     }
-    ResolvedProcess p;
-    p.name = s.name;
-    const fs::path exe = substitute(s.exe, values, s.where + ".exe");
-    if (exe.is_absolute()) {
-      p.exe = exe;
-    } else if (exe.has_parent_path()) {
-      p.exe = (profile.file.parent_path() / exe).lexically_normal();
-    } else {
-      p.exe = options.bin_dir / exe;
-    }
-    p.exe_found = fs::is_regular_file(p.exe) && ::access(p.exe.c_str(), X_OK) == 0;
-    p.argv.push_back(p.exe.string());
-    for (size_t j = 0; j < s.args.size(); ++j) {
-      p.argv.push_back(substitute(s.args[j], values, s.where + ".args[" + std::to_string(j) + "]"));
-    }
-    for (const auto& [k, t] : s.env) p.env.emplace_back(k, substitute(t, values, s.where + ".env." + k));
-    if (!r.security_dir.empty()) p.env.emplace_back(kSecurityDirEnv, (r.security_dir / s.name).string());
-    p.role = s.role;
-    p.start_delay_ms = s.start_delay_ms;
-    p.stop_timeout_ms = s.stop_timeout_ms;
-    p.restart = s.restart;
-    if (std::find(options.force_restart.begin(), options.force_restart.end(), s.name) !=
-        options.force_restart.end()) {
-      p.restart = RestartPolicy::kOnFailure;
-    }
-    p.max_restarts = s.max_restarts;
-    p.restart_delay_ms = s.restart_delay_ms;
-    if (realtime_scheduling && s.scheduling) {
-      const SchedulingSpec& sched = *s.scheduling;
-      for (size_t j = 0; j < sched.cpus.size(); ++j) {
-        if (sched.cpus[j] >= cpu_count) {
-          throw ProfileError(sched.cpu_where[j] + ": process '" + s.name + "' asks for CPU " +
-                             std::to_string(sched.cpus[j]) + ", which this machine does not have (it has " +
-                             std::to_string(cpu_count) + " CPU" + (cpu_count == 1 ? "" : "s") + ": 0.." +
-                             std::to_string(cpu_count - 1) + ")");
-        }
-      }
-      p.scheduling = sched;
-      if (sched.mlockall) p.env.emplace_back(kMlockallEnv, "1");
-    }
-    r.processes.push_back(std::move(p));
+    r.processes.push_back(
+        resolveProcess(s, profile, options, values, r.security_dir, realtime_scheduling, cpu_count));
     if (r.processes.back().role == Role::kMain) {
       if (!main_process.empty()) {
         throw ProfileError(s.where + ".role: both '" + main_process + "' and '" + s.name +
