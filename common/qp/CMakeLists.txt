@@ -2,7 +2,7 @@
 add_library(toro_qp src/qp_solver.cpp)
 add_library(toro::qp ALIAS toro_qp)
 target_include_directories(toro_qp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(toro_qp PUBLIC Eigen3::Eigen)
+target_link_libraries(toro_qp PUBLIC Eigen3::Eigen PRIVATE toro_core_headers)
 target_compile_features(toro_qp PUBLIC cxx_std_20)
 toro_set_warnings(toro_qp)
 

@@ -2,6 +2,8 @@
 
 #include <iomanip>
 
+#include "toro/core/enum_table.hpp"
+
 namespace toro::topic_tool {
 namespace {
 
@@ -27,10 +29,13 @@ void flags(std::ostream& os, const char* name, const Arr& a) {
   os << "]\n";
 }
 void header(std::ostream& os, const char* type, const msg::TickHeader& h) {
-  os << type << ":\n  tick: " << h.tick() << "\n  time: " << h.time() << "\n  bridge_stamp_ns: " << h.bridge_stamp_ns()
-     << "\n  source_stamp_ns: " << h.source_stamp_ns() << "\n";
+  os << type << ":\n  tick: " << h.tick() << "\n  time: " << h.time()
+     << "\n  bridge_stamp_ns: " << h.bridge_stamp_ns() << "\n  source_stamp_ns: " << h.source_stamp_ns()
+     << "\n";
 }
-void prec(std::ostream& os) { os << std::setprecision(6); }
+void prec(std::ostream& os) {
+  os << std::setprecision(6);
+}
 
 }  // namespace
 
@@ -40,13 +45,17 @@ void print(std::ostream& os, const msg::RobotState& s) {
   seq(os, "joint_position", s.joint_position());
   seq(os, "joint_velocity", s.joint_velocity());
   seq(os, "joint_torque", s.joint_torque());
-  os << "  imu: {orientation: " << s.imu().orientation() << ", angular_velocity: " << s.imu().angular_velocity()
+  os << "  imu: {orientation: " << s.imu().orientation()
+     << ", angular_velocity: " << s.imu().angular_velocity()
      << ", linear_acceleration: " << s.imu().linear_acceleration() << "}\n";
   for (std::size_t c = 0; c < s.contacts().size(); ++c) {
     os << "  contact[" << c << "]: {wrench: " << s.contacts()[c].measured_wrench()
        << ", in_contact: " << (s.contacts()[c].in_contact() ? "true" : "false") << "}\n";
   }
-  os << "  bridge_state: " << (s.bridge_state() == msg::BRIDGE_SAFE ? "SAFE" : s.bridge_state() == msg::BRIDGE_RUNNING ? "RUNNING" : "STARTING")
+  os << "  bridge_state: "
+     << (s.bridge_state() == msg::BRIDGE_SAFE      ? "SAFE"
+         : s.bridge_state() == msg::BRIDGE_RUNNING ? "RUNNING"
+                                                   : "STARTING")
      << "\n  safe_reason: " << s.safe_reason() << "\n";
 }
 
@@ -54,10 +63,11 @@ void print(std::ostream& os, const msg::GroundTruth& s) {
   prec(os);
   header(os, "GroundTruth", s.header());
   os << "  base_position: " << s.base_position() << "\n  base_orientation: " << s.base_orientation()
-     << "\n  base_linear_velocity: " << s.base_linear_velocity() << "\n  base_angular_velocity: "
-     << s.base_angular_velocity() << "\n  com_position: " << s.com_position() << "\n  com_velocity: " << s.com_velocity()
-     << "\n  external_force: " << s.external_force() << "\n";
-  for (std::size_t c = 0; c < s.contact_wrenches().size(); ++c) os << "  contact_wrench[" << c << "]: " << s.contact_wrenches()[c] << "\n";
+     << "\n  base_linear_velocity: " << s.base_linear_velocity()
+     << "\n  base_angular_velocity: " << s.base_angular_velocity() << "\n  com_position: " << s.com_position()
+     << "\n  com_velocity: " << s.com_velocity() << "\n  external_force: " << s.external_force() << "\n";
+  for (std::size_t c = 0; c < s.contact_wrenches().size(); ++c)
+    os << "  contact_wrench[" << c << "]: " << s.contact_wrenches()[c] << "\n";
   flags(os, "contact_flags", s.contact_flags());
 }
 
@@ -65,7 +75,8 @@ void print(std::ostream& os, const msg::EstimatedState& s) {
   prec(os);
   header(os, "EstimatedState", s.header());
   os << "  valid: " << (s.valid() ? "true" : "false") << "\n  base_position: " << s.base_position()
-     << "\n  base_orientation: " << s.base_orientation() << "\n  base_linear_velocity: " << s.base_linear_velocity()
+     << "\n  base_orientation: " << s.base_orientation()
+     << "\n  base_linear_velocity: " << s.base_linear_velocity()
      << "\n  base_angular_velocity: " << s.base_angular_velocity() << "\n  com_position: " << s.com_position()
      << "\n  com_velocity: " << s.com_velocity() << "\n  com_acceleration: " << s.com_acceleration()
      << "\n  dcm: " << s.dcm() << "\n  vrp: " << s.vrp() << "\n  dcm_time_constant: " << s.dcm_time_constant()
@@ -76,43 +87,13 @@ void print(std::ostream& os, const msg::EstimatedState& s) {
 }
 
 const char* phaseName(msg::StandUpPhase p) {
-  switch (p) {
-    case msg::PHASE_IDLE:
-      return "IDLE";
-    case msg::PHASE_HOLD:
-      return "HOLD";
-    case msg::PHASE_PUSH:
-      return "PUSH";
-    case msg::PHASE_RISE:
-      return "RISE";
-    case msg::PHASE_STANDING:
-      return "STANDING";
-    case msg::PHASE_ABORT:
-      return "ABORT";
-  }
-  return "?";
+  return core::enumEntry<msg::PHASE_ABORT>(p, {"IDLE", "HOLD", "PUSH", "RISE", "STANDING", "ABORT"}, "?");
 }
 const char* switchCauseName(msg::SwitchCause c) {
-  switch (c) {
-    case msg::SWITCH_NOT_REACHED:
-      return "not_reached";
-    case msg::SWITCH_DCM_CONDITION:
-      return "dcm_condition";
-    case msg::SWITCH_FIXED_TIME:
-      return "fixed_time";
-  }
-  return "?";
+  return core::enumEntry<msg::SWITCH_FIXED_TIME>(c, {"not_reached", "dcm_condition", "fixed_time"}, "?");
 }
 const char* detachCauseName(msg::DetachCause c) {
-  switch (c) {
-    case msg::DETACH_NOT_YET:
-      return "not_yet";
-    case msg::DETACH_SINGULARITY:
-      return "singularity";
-    case msg::DETACH_SWITCH:
-      return "switch";
-  }
-  return "?";
+  return core::enumEntry<msg::DETACH_SWITCH>(c, {"not_yet", "singularity", "switch"}, "?");
 }
 
 void print(std::ostream& os, const msg::PlannerCommand& s) {
@@ -126,14 +107,15 @@ void print(std::ostream& os, const msg::PlannerCommand& s) {
   os << "  waist_orientation_ref: " << s.waist_orientation_ref() << "\n  cam_ref: " << s.cam_ref()
      << "\n  cam_rate_ref: " << s.cam_rate_ref() << "\n";
   const auto& d = s.switch_diagnostics();
-  os << "  switch: {dcm_cutoff: " << d.dcm_cutoff() << ", vrp_final: " << d.vrp_final() << ", alpha: " << d.alpha()
-     << ", horizon: " << d.horizon() << ", condition: " << d.condition()
-     << ", arm_singularity: " << (d.arm_singularity() ? "true" : "false") << ", elbow_angle_min: " << d.elbow_angle_min()
-     << ", command_time: " << d.command_time() << ", switch_time: " << d.switch_time()
-     << ", switch_cause: " << switchCauseName(d.switch_cause()) << ", detach_time: " << d.detach_time()
-     << ", detach_cause: " << detachCauseName(d.detach_cause()) << ", standing_time: " << d.standing_time()
-     << ", push_saturated: " << (d.push_saturated() ? "true" : "false") << ", rise_height: " << d.rise_height()
-     << "}\n";
+  os << "  switch: {dcm_cutoff: " << d.dcm_cutoff() << ", vrp_final: " << d.vrp_final()
+     << ", alpha: " << d.alpha() << ", horizon: " << d.horizon() << ", condition: " << d.condition()
+     << ", arm_singularity: " << (d.arm_singularity() ? "true" : "false")
+     << ", elbow_angle_min: " << d.elbow_angle_min() << ", command_time: " << d.command_time()
+     << ", switch_time: " << d.switch_time() << ", switch_cause: " << switchCauseName(d.switch_cause())
+     << ", detach_time: " << d.detach_time() << ", detach_cause: " << detachCauseName(d.detach_cause())
+     << ", standing_time: " << d.standing_time()
+     << ", push_saturated: " << (d.push_saturated() ? "true" : "false")
+     << ", rise_height: " << d.rise_height() << "}\n";
   seq(os, "joint_position_ref", s.joint_position_ref());
 }
 
@@ -143,8 +125,9 @@ void print(std::ostream& os, const msg::MotionCommand& s) {
   os << "  phase: " << static_cast<int>(s.phase()) << "\n  status: " << static_cast<int>(s.status()) << "\n";
   flags(os, "active_contacts", s.active_contacts());
   os << "  com_position_cmd: " << s.com_position_cmd() << "\n  com_velocity_cmd: " << s.com_velocity_cmd()
-     << "\n  com_acceleration_cmd: " << s.com_acceleration_cmd() << "\n  waist_orientation_cmd: "
-     << s.waist_orientation_cmd() << "\n  cam_ref: " << s.cam_ref() << "\n  cam_achieved: " << s.cam_achieved() << "\n";
+     << "\n  com_acceleration_cmd: " << s.com_acceleration_cmd()
+     << "\n  waist_orientation_cmd: " << s.waist_orientation_cmd() << "\n  cam_ref: " << s.cam_ref()
+     << "\n  cam_achieved: " << s.cam_achieved() << "\n";
   seq(os, "joint_position_cmd", s.joint_position_cmd());
   seq(os, "joint_velocity_cmd", s.joint_velocity_cmd());
 }
@@ -162,15 +145,18 @@ void print(std::ostream& os, const msg::WbcStatus& s) {
   header(os, "WbcStatus", s.header());
   os << "  qp_status: " << static_cast<int>(s.qp_status()) << "\n  qp_iterations: " << s.qp_iterations()
      << "\n  qp_solve_time_us: " << s.qp_solve_time_us() << "\n  fallback_ticks: " << s.fallback_ticks()
-     << "\n  com_wrench_desired: " << s.com_wrench_desired() << "\n  com_wrench_achieved: " << s.com_wrench_achieved() << "\n";
-  for (std::size_t c = 0; c < s.contact_wrenches().size(); ++c) os << "  contact_wrench[" << c << "]: " << s.contact_wrenches()[c] << "\n";
+     << "\n  com_wrench_desired: " << s.com_wrench_desired()
+     << "\n  com_wrench_achieved: " << s.com_wrench_achieved() << "\n";
+  for (std::size_t c = 0; c < s.contact_wrenches().size(); ++c)
+    os << "  contact_wrench[" << c << "]: " << s.contact_wrenches()[c] << "\n";
   flags(os, "contact_active", s.contact_active());
   flags(os, "torque_saturated", s.torque_saturated());
 }
 
 void print(std::ostream& os, const msg::OperatorRequest& s) {
-  os << "OperatorRequest:\n  sequence_number: " << s.sequence_number() << "\n  command: " << static_cast<int>(s.command())
-     << "\n  target: '" << s.target().to_string() << "'\n  body: '" << s.body().to_string() << "'\n  force: " << s.force()
+  os << "OperatorRequest:\n  sequence_number: " << s.sequence_number()
+     << "\n  command: " << static_cast<int>(s.command()) << "\n  target: '" << s.target().to_string()
+     << "'\n  body: '" << s.body().to_string() << "'\n  force: " << s.force()
      << "\n  duration: " << s.duration() << "\n";
 }
 

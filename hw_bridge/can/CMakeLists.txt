@@ -7,7 +7,7 @@ add_library(toro_can
   src/userspace_bus.cpp
   src/memory_bus.cpp)
 target_include_directories(toro_can PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(toro_can PUBLIC Threads::Threads)
+target_link_libraries(toro_can PUBLIC Threads::Threads PRIVATE toro_core_headers)
 target_compile_features(toro_can PUBLIC cxx_std_20)
 set_target_properties(toro_can PROPERTIES POSITION_INDEPENDENT_CODE ON)
 toro_set_warnings(toro_can)

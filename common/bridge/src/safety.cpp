@@ -3,19 +3,16 @@
 #include <algorithm>
 #include <cmath>
 
+#include "toro/core/enum_table.hpp"
+
 namespace toro::bridge {
 
 const char* toString(CommandVerdict v) noexcept {
-  switch (v) {
-    case CommandVerdict::kOk: return "ok";
-    case CommandVerdict::kWrongSize: return "wrong number of joints";
-    case CommandVerdict::kNonFiniteTorque: return "non-finite torque";
-    case CommandVerdict::kNonFiniteDamping: return "non-finite damping";
-    case CommandVerdict::kDampingOutOfRange: return "damping out of range";
-    case CommandVerdict::kStaleTick: return "stale tick";
-    case CommandVerdict::kFutureTick: return "tick from the future";
-  }
-  return "unknown";
+  return core::enumEntry<CommandVerdict::kFutureTick>(
+      v,
+      {"ok", "wrong number of joints", "non-finite torque", "non-finite damping", "damping out of range",
+       "stale tick", "tick from the future"},
+      "unknown");
 }
 
 CommandVerdict checkCommand(std::span<const double> torque, std::span<const double> damping,

@@ -6,24 +6,14 @@
 #include <filesystem>
 #include <fstream>
 
+#include "toro/core/enum_table.hpp"
 #include "toro/core/time.hpp"
 
 namespace toro::dds {
 
 const char* toString(msg::ProcessState s) noexcept {
-  switch (s) {
-    case msg::PROCESS_STARTING:
-      return "starting";
-    case msg::PROCESS_RUNNING:
-      return "running";
-    case msg::PROCESS_DEGRADED:
-      return "degraded";
-    case msg::PROCESS_SAFE:
-      return "safe";
-    case msg::PROCESS_STOPPING:
-      return "stopping";
-  }
-  return "unknown";
+  return core::enumEntry<msg::PROCESS_STOPPING>(s, {"starting", "running", "degraded", "safe", "stopping"},
+                                                "unknown");
 }
 
 HealthPublisher::HealthPublisher(Participant& participant, const std::string& process_name,

@@ -9,6 +9,8 @@
 #include <limits>
 #include <sstream>
 
+#include "toro/core/enum_table.hpp"
+
 namespace toro::qp {
 
 namespace {
@@ -54,19 +56,8 @@ bool isInequality(const ActiveConstraint& e) {
 }  // namespace
 
 const char* toString(QpStatus status) noexcept {
-  switch (status) {
-    case QpStatus::kOptimal:
-      return "Optimal";
-    case QpStatus::kInfeasible:
-      return "Infeasible";
-    case QpStatus::kIterationLimit:
-      return "IterationLimit";
-    case QpStatus::kNotPositiveDefinite:
-      return "NotPositiveDefinite";
-    case QpStatus::kInvalidInput:
-      return "InvalidInput";
-  }
-  return "Unknown";
+  return core::enumEntry<QpStatus::kInvalidInput>(
+      status, {"Optimal", "Infeasible", "IterationLimit", "NotPositiveDefinite", "InvalidInput"}, "Unknown");
 }
 
 void QpProblem::resize(int n, int n_eq, int n_ineq) {

@@ -2,22 +2,13 @@
 
 #include <cstring>
 
+#include "toro/core/enum_table.hpp"
+
 namespace toro::can {
 
 const char* toString(BusState s) noexcept {
-  switch (s) {
-    case BusState::kErrorActive:
-      return "error-active";
-    case BusState::kErrorWarning:
-      return "error-warning";
-    case BusState::kErrorPassive:
-      return "error-passive";
-    case BusState::kBusOff:
-      return "bus-off";
-    case BusState::kRestarted:
-      return "restarted";
-  }
-  return "unknown";
+  return core::enumEntry<BusState::kRestarted>(
+      s, {"error-active", "error-warning", "error-passive", "bus-off", "restarted"}, "unknown");
 }
 
 ErrorDecodeStatus decodeErrorFrame(const canfd_frame& f, ErrorFrameInfo& out) noexcept {

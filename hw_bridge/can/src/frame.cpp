@@ -2,26 +2,14 @@
 
 #include <cstring>
 
+#include "toro/core/enum_table.hpp"
+
 namespace toro::can {
 
 const char* toString(CanStatus s) noexcept {
-  switch (s) {
-    case CanStatus::kOk:
-      return "ok";
-    case CanStatus::kTimeout:
-      return "timeout";
-    case CanStatus::kWouldBlock:
-      return "would block (tx queue full)";
-    case CanStatus::kBadFrame:
-      return "bad frame";
-    case CanStatus::kBusOff:
-      return "bus-off";
-    case CanStatus::kClosed:
-      return "closed";
-    case CanStatus::kIoError:
-      return "i/o error";
-  }
-  return "unknown";
+  return core::enumEntry<CanStatus::kIoError>(
+      s, {"ok", "timeout", "would block (tx queue full)", "bad frame", "bus-off", "closed", "i/o error"},
+      "unknown");
 }
 
 canid_t RxFrame::id() const noexcept {

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "toro/core/enum_table.hpp"
 #include "toro_canopen/bus_planner.hpp"
 #include "toro_canopen/sdo_client.hpp"
 
@@ -14,37 +15,16 @@ using toro::can::CanStatus;
 using toro::can::FrameFormat;
 
 const char* toString(MasterState s) noexcept {
-  switch (s) {
-    case MasterState::kUnconfigured:
-      return "unconfigured";
-    case MasterState::kConfigured:
-      return "configured";
-    case MasterState::kEnabling:
-      return "enabling";
-    case MasterState::kRunning:
-      return "running";
-    case MasterState::kFault:
-      return "fault";
-  }
-  return "unknown";
+  return core::enumEntry<MasterState::kFault>(
+      s, {"unconfigured", "configured", "enabling", "running", "fault"}, "unknown");
 }
 
 const char* toString(CommandStatus s) noexcept {
-  switch (s) {
-    case CommandStatus::kOk:
-      return "ok";
-    case CommandStatus::kEnabling:
-      return "enabling";
-    case CommandStatus::kSafeState:
-      return "safe state";
-    case CommandStatus::kRejectedNonFinite:
-      return "rejected: non-finite torque";
-    case CommandStatus::kRejectedSize:
-      return "rejected: wrong vector size";
-    case CommandStatus::kNotStarted:
-      return "not started";
-  }
-  return "unknown";
+  return core::enumEntry<CommandStatus::kNotStarted>(
+      s,
+      {"ok", "enabling", "safe state", "rejected: non-finite torque", "rejected: wrong vector size",
+       "not started"},
+      "unknown");
 }
 
 const char* describeFaults(uint32_t r, char* buf, std::size_t size) noexcept {

@@ -2,25 +2,16 @@
 
 #include <cstdio>
 
+#include "toro/core/enum_table.hpp"
+
 namespace toro::canopen {
 
 using toro::can::CanStatus;
 using Clock = std::chrono::steady_clock;
 
 const char* toString(SdoStatus s) noexcept {
-  switch (s) {
-    case SdoStatus::kOk:
-      return "ok";
-    case SdoStatus::kTimeout:
-      return "timeout";
-    case SdoStatus::kAborted:
-      return "aborted";
-    case SdoStatus::kBusError:
-      return "bus error";
-    case SdoStatus::kProtocolError:
-      return "protocol error";
-  }
-  return "unknown";
+  return core::enumEntry<SdoStatus::kProtocolError>(
+      s, {"ok", "timeout", "aborted", "bus error", "protocol error"}, "unknown");
 }
 
 std::string SdoResult::describe(uint8_t node, uint16_t index, uint8_t sub) const {

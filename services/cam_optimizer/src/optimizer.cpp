@@ -9,6 +9,8 @@
 #include <string>
 #include <utility>
 
+#include "toro/core/enum_table.hpp"
+
 namespace toro::cam {
 namespace {
 
@@ -50,43 +52,15 @@ void setupProblem(qp::QpProblem& p, qp::QpSolver& s, int n, const OptimizerConfi
 }  // namespace
 
 const char* toString(MotionStatus s) noexcept {
-  switch (s) {
-    case MotionStatus::kPassThrough:
-      return "passthrough";
-    case MotionStatus::kOptimal:
-      return "optimal";
-    case MotionStatus::kFallback:
-      return "fallback";
-    case MotionStatus::kFailed:
-      return "failed";
-  }
-  return "?";
+  return core::enumEntry<MotionStatus::kFailed>(s, {"passthrough", "optimal", "fallback", "failed"}, "?");
 }
 
 const char* toString(MotionNote n) noexcept {
-  switch (n) {
-    case MotionNote::kNone:
-      return "none";
-    case MotionNote::kDisabled:
-      return "disabled";
-    case MotionNote::kPhase:
-      return "phase";
-    case MotionNote::kStandingHandBack:
-      return "standing hand-back";
-    case MotionNote::kInvalidReference:
-      return "invalid reference";
-    case MotionNote::kInvalidEstimate:
-      return "invalid estimate";
-    case MotionNote::kInvalidCamReference:
-      return "invalid cam_ref";
-    case MotionNote::kInvalidTime:
-      return "invalid time";
-    case MotionNote::kTaskMapFailed:
-      return "A-bar failed";
-    case MotionNote::kQpFailed:
-      return "qp failed";
-  }
-  return "?";
+  return core::enumEntry<MotionNote::kStandingHandBack>(
+      n,
+      {"none", "disabled", "phase", "invalid reference", "invalid estimate", "invalid cam_ref",
+       "invalid time", "A-bar failed", "qp failed", "standing hand-back"},
+      "?");
 }
 
 MotionOptimizer::MotionOptimizer(const model::Model& model, OptimizerConfig config)

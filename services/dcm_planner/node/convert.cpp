@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "toro/core/enum_table.hpp"
 #include "toro/node/convert.hpp"
 
 namespace toro::planning {
@@ -15,34 +16,18 @@ static_assert(static_cast<int>(DetachCause::kNotYet) == msg::DETACH_NOT_YET &&
               static_cast<int>(DetachCause::kSwitch) == msg::DETACH_SWITCH);
 
 msg::StandUpPhase toMsg(Phase p) noexcept {
-  switch (p) {
-    case Phase::kIdle:
-      return msg::PHASE_IDLE;
-    case Phase::kHold:
-      return msg::PHASE_HOLD;
-    case Phase::kPush:
-      return msg::PHASE_PUSH;
-    case Phase::kRise:
-      return msg::PHASE_RISE;
-    case Phase::kStanding:
-      return msg::PHASE_STANDING;
-    case Phase::kAbort:
-      return msg::PHASE_ABORT;
-  }
-  return msg::PHASE_ABORT;
+  return core::enumEntry<Phase::kAbort>(p,
+                                        {msg::PHASE_IDLE, msg::PHASE_HOLD, msg::PHASE_PUSH, msg::PHASE_RISE,
+                                         msg::PHASE_STANDING, msg::PHASE_ABORT},
+                                        msg::PHASE_ABORT);
 }
 
+// The IDL has no push timeout: the push then ended without reaching the switch.
 msg::SwitchCause toMsg(SwitchCause c) noexcept {
-  switch (c) {
-    case SwitchCause::kDcmCondition:
-      return msg::SWITCH_DCM_CONDITION;
-    case SwitchCause::kFixedTime:
-      return msg::SWITCH_FIXED_TIME;
-    case SwitchCause::kNotReached:
-    case SwitchCause::kPushTimeout:
-      return msg::SWITCH_NOT_REACHED;
-  }
-  return msg::SWITCH_NOT_REACHED;
+  return core::enumEntry<SwitchCause::kPushTimeout>(
+      c,
+      {msg::SWITCH_NOT_REACHED, msg::SWITCH_DCM_CONDITION, msg::SWITCH_FIXED_TIME, msg::SWITCH_NOT_REACHED},
+      msg::SWITCH_NOT_REACHED);
 }
 
 void toInput(const msg::EstimatedState& e, PlannerInput& in) noexcept {

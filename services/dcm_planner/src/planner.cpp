@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "toro/core/enum_table.hpp"
+
 namespace toro::planning {
 namespace {
 
@@ -36,61 +38,24 @@ Quat uprightWithHeadingOf(const Quat& q) noexcept {
 }  // namespace
 
 const char* toString(Phase p) noexcept {
-  switch (p) {
-    case Phase::kIdle:
-      return "IDLE";
-    case Phase::kHold:
-      return "HOLD";
-    case Phase::kPush:
-      return "PUSH";
-    case Phase::kRise:
-      return "RISE";
-    case Phase::kStanding:
-      return "STANDING";
-    case Phase::kAbort:
-      return "ABORT";
-  }
-  return "?";
+  return core::enumEntry<Phase::kAbort>(p, {"IDLE", "HOLD", "PUSH", "RISE", "STANDING", "ABORT"}, "?");
 }
 
 const char* toString(SwitchCause c) noexcept {
-  switch (c) {
-    case SwitchCause::kNotReached:
-      return "not_reached";
-    case SwitchCause::kDcmCondition:
-      return "dcm_condition";
-    case SwitchCause::kFixedTime:
-      return "fixed_time";
-    case SwitchCause::kPushTimeout:
-      return "push_timeout";
-  }
-  return "?";
+  return core::enumEntry<SwitchCause::kPushTimeout>(
+      c, {"not_reached", "dcm_condition", "fixed_time", "push_timeout"}, "?");
 }
 
 const char* toString(DetachCause c) noexcept {
-  switch (c) {
-    case DetachCause::kNotYet:
-      return "not_yet";
-    case DetachCause::kSingularity:
-      return "singularity";
-    case DetachCause::kSwitch:
-      return "switch";
-  }
-  return "?";
+  return core::enumEntry<DetachCause::kSwitch>(c, {"not_yet", "singularity", "switch"}, "?");
 }
 
 const char* toString(StartVerdict v) noexcept {
-  switch (v) {
-    case StartVerdict::kAccepted:
-      return "accepted";
-    case StartVerdict::kNotHolding:
-      return "refused: not in HOLD";
-    case StartVerdict::kInvalidEstimate:
-      return "refused: the estimate is not valid";
-    case StartVerdict::kNoStandUp:
-      return "refused: no stand-up configured for this scenario";
-  }
-  return "?";
+  return core::enumEntry<StartVerdict::kNoStandUp>(
+      v,
+      {"accepted", "refused: not in HOLD", "refused: the estimate is not valid",
+       "refused: no stand-up configured for this scenario"},
+      "?");
 }
 
 void QuinticSegment::sample(double t, Vec3& p, Vec3& v, Vec3& a) const noexcept {

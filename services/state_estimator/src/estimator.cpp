@@ -7,6 +7,8 @@
 
 #include <Eigen/Geometry>
 
+#include "toro/core/enum_table.hpp"
+
 namespace toro::estimation {
 namespace {
 
@@ -48,27 +50,12 @@ void setBaseOrientation(Eigen::VectorXd& q, const Eigen::Matrix3d& R) noexcept {
 }  // namespace
 
 const char* toString(InputFault f) noexcept {
-  switch (f) {
-    case InputFault::kNone:
-      return "none";
-    case InputFault::kJointCount:
-      return "joint count differs from the model";
-    case InputFault::kJointPosition:
-      return "non-finite joint position";
-    case InputFault::kJointVelocity:
-      return "non-finite joint velocity";
-    case InputFault::kImuOrientation:
-      return "IMU orientation not a finite unit quaternion";
-    case InputFault::kImuAngularVelocity:
-      return "non-finite IMU angular velocity";
-    case InputFault::kImuAcceleration:
-      return "non-finite IMU acceleration";
-    case InputFault::kContactForce:
-      return "non-finite contact force";
-    case InputFault::kTruth:
-      return "non-finite or non-unit ground truth";
-  }
-  return "unknown";
+  return core::enumEntry<InputFault::kTruth>(
+      f,
+      {"none", "joint count differs from the model", "non-finite joint position", "non-finite joint velocity",
+       "IMU orientation not a finite unit quaternion", "non-finite IMU angular velocity",
+       "non-finite IMU acceleration", "non-finite contact force", "non-finite or non-unit ground truth"},
+      "unknown");
 }
 
 StateEstimator::StateEstimator(const model::Model& model, const EstimatorConfig& config)

@@ -1,17 +1,12 @@
 #include "toro/wbc/tick.hpp"
 
+#include "toro/core/enum_table.hpp"
+
 namespace toro::wbc {
 
 const char* toString(InputCheck check) noexcept {
-  switch (check) {
-    case InputCheck::kOk:
-      return "ok";
-    case InputCheck::kNoValidEstimate:
-      return "no valid estimate";
-    case InputCheck::kBadJointCount:
-      return "bad joint count";
-  }
-  return "?";
+  return core::enumEntry<InputCheck::kBadJointCount>(check, {"ok", "no valid estimate", "bad joint count"},
+                                                     "?");
 }
 
 TickDecision runTick(WholeBodyController& controller, InputCheck check, const WbcInput& in,

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "toro/core/enum_table.hpp"
+
 namespace toro::wbc {
 namespace {
 
@@ -33,17 +35,8 @@ std::vector<int> pathJoints(const model::Model& model, int body) {
 }  // namespace
 
 const char* toString(WbcStepStatus status) noexcept {
-  switch (status) {
-    case WbcStepStatus::kOk:
-      return "ok";
-    case WbcStepStatus::kFallback:
-      return "fallback";
-    case WbcStepStatus::kFailed:
-      return "failed";
-    case WbcStepStatus::kInvalidInput:
-      return "invalid_input";
-  }
-  return "?";
+  return core::enumEntry<WbcStepStatus::kInvalidInput>(status, {"ok", "fallback", "failed", "invalid_input"},
+                                                       "?");
 }
 
 WbcInput::WbcInput(const model::Model& model)
