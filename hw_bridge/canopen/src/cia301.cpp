@@ -10,15 +10,35 @@ void classic(canid_t id, uint8_t len, canfd_frame& out) {
   out.can_id = id;
   out.len = len;
 }
-bool isClassicStd(const canfd_frame& f) {
-  return (f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG | CAN_RTR_FLAG)) == 0;
-}
 
-// SDO command specifiers (CiA 301 §7.2.4.3): top three bits of byte 0.
-constexpr uint8_t kCcsDownloadSegment = 0, kCcsDownloadInitiate = 1, kCcsUploadInitiate = 2,
-                  kCcsUploadSegment = 3, kCsAbort = 4;
-constexpr uint8_t kScsUploadSegment = 0, kScsDownloadSegment = 1, kScsUploadInitiate = 2,
-                  kScsDownloadInitiate = 3;
+// What an SDO frame carries besides its command byte.
+enum class SdoLayout : uint8_t {
+  kNone,     ///< nothing (an unknown command specifier: Kind::kInvalid)
+  kMux,      ///< index, sub-index
+  kMuxSize,  ///< index, sub-index, expedited data or the segmented transfer's size
+  kToggle,   ///< toggle bit
+  kSegment,  ///< toggle bit, up to 7 data bytes, last-segment bit
+  kAbort,    ///< index, sub-index, abort code
+};
+struct SdoSpec {
+  SdoMessage::Kind kind = SdoMessage::Kind::kInvalid;
+  SdoLayout layout = SdoLayout::kNone;
+};
+// By command specifier (CiA 301 §7.2.4.3: the top three bits of byte 0), client -> server (ccs) and
+// server -> client (scs); 4 is an abort either way, 5..7 mean nothing.
+using Kind = SdoMessage::Kind;
+constexpr SdoSpec kSdoSpecs[2][8] = {
+    {{Kind::kDownloadSegment, SdoLayout::kSegment},
+     {Kind::kDownloadInitiate, SdoLayout::kMuxSize},
+     {Kind::kUploadInitiate, SdoLayout::kMux},
+     {Kind::kUploadSegmentRequest, SdoLayout::kToggle},
+     {Kind::kAbort, SdoLayout::kAbort}},
+    {{Kind::kUploadSegment, SdoLayout::kSegment},
+     {Kind::kDownloadSegmentAck, SdoLayout::kToggle},
+     {Kind::kUploadInitiateResponse, SdoLayout::kMuxSize},
+     {Kind::kDownloadInitiateAck, SdoLayout::kMux},
+     {Kind::kAbort, SdoLayout::kAbort}},
+};
 }  // namespace
 
 const char* toString(NmtState s) noexcept {
@@ -42,7 +62,7 @@ void encodeNmt(NmtCommand cmd, uint8_t node, canfd_frame& out) noexcept {
 }
 
 bool decodeNmt(const canfd_frame& f, NmtCommand& cmd, uint8_t& node) noexcept {
-  if (!isClassicStd(f) || f.can_id != kNmtCobId || f.len != 2) return false;
+  if (!isStdDataFrame(f) || f.can_id != kNmtCobId || f.len != 2) return false;
   switch (f.data[0]) {
     case 0x01:
     case 0x02:
@@ -69,7 +89,7 @@ void encodeHeartbeat(uint8_t node, NmtState state, canfd_frame& out) noexcept {
 }
 
 bool decodeHeartbeat(const canfd_frame& f, uint8_t& node, NmtState& state) noexcept {
-  if (!isClassicStd(f) || f.len != 1) return false;
+  if (!isStdDataFrame(f) || f.len != 1) return false;
   const canid_t id = f.can_id & CAN_SFF_MASK;
   if (id < 0x701 || id > 0x77F) return false;
   const uint8_t s = f.data[0] & 0x7F;  // bit 7 is the (node-guarding) toggle bit
@@ -95,7 +115,7 @@ void encodeEmergency(const Emergency& e, canfd_frame& out) noexcept {
 }
 
 bool decodeEmergency(const canfd_frame& f, Emergency& out) noexcept {
-  if (!isClassicStd(f) || f.len != 8) return false;
+  if (!isStdDataFrame(f) || f.len != 8) return false;
   const canid_t id = f.can_id & CAN_SFF_MASK;
   if (id < 0x081 || id > 0x0FF) return false;
   out.node = static_cast<uint8_t>(id - 0x080);
@@ -166,65 +186,20 @@ uint32_t SdoMessage::value() const noexcept {
 
 SdoMessage decodeSdo(const canfd_frame& f, bool from_server) noexcept {
   SdoMessage m;
-  if (!isClassicStd(f) || f.len != 8) return m;
+  if (!isStdDataFrame(f) || f.len != 8) return m;
   const uint8_t c = f.data[0];
-  const uint8_t cs = c >> 5;
-  auto mux = [&] {
+  const SdoSpec spec = kSdoSpecs[from_server ? 1 : 0][c >> 5];
+  m.kind = spec.kind;
+  if (spec.layout == SdoLayout::kMux || spec.layout == SdoLayout::kMuxSize ||
+      spec.layout == SdoLayout::kAbort) {
     m.index = getU16(f.data + 1);
     m.subIndex = f.data[3];
-  };
-  if (cs == kCsAbort) {
-    mux();
-    m.kind = SdoMessage::Kind::kAbort;
-    m.abortCode = getU32(f.data + 4);
-    return m;
   }
-  if (!from_server) {
-    switch (cs) {
-      case kCcsDownloadInitiate: {
-        mux();
-        m.kind = SdoMessage::Kind::kDownloadInitiate;
-        m.expedited = (c & 0x02) != 0;
-        m.sizeIndicated = (c & 0x01) != 0;
-        if (m.expedited) {
-          m.size = m.sizeIndicated ? 4u - ((c >> 2) & 0x03) : 4u;
-          std::memcpy(m.data, f.data + 4, 4);
-        } else {
-          m.size = m.sizeIndicated ? getU32(f.data + 4) : 0;
-        }
-        return m;
-      }
-      case kCcsDownloadSegment:
-        m.kind = SdoMessage::Kind::kDownloadSegment;
-        m.toggle = (c & 0x10) != 0;
-        m.segmentLength = static_cast<uint8_t>(7 - ((c >> 1) & 0x07));
-        m.last = (c & 0x01) != 0;
-        std::memcpy(m.data, f.data + 1, 7);
-        return m;
-      case kCcsUploadInitiate:
-        mux();
-        m.kind = SdoMessage::Kind::kUploadInitiate;
-        return m;
-      case kCcsUploadSegment:
-        m.kind = SdoMessage::Kind::kUploadSegmentRequest;
-        m.toggle = (c & 0x10) != 0;
-        return m;
-      default:
-        return m;
-    }
-  }
-  switch (cs) {
-    case kScsDownloadInitiate:
-      mux();
-      m.kind = SdoMessage::Kind::kDownloadInitiateAck;
-      return m;
-    case kScsDownloadSegment:
-      m.kind = SdoMessage::Kind::kDownloadSegmentAck;
-      m.toggle = (c & 0x10) != 0;
-      return m;
-    case kScsUploadInitiate:
-      mux();
-      m.kind = SdoMessage::Kind::kUploadInitiateResponse;
+  switch (spec.layout) {
+    case SdoLayout::kNone:
+    case SdoLayout::kMux:
+      break;
+    case SdoLayout::kMuxSize:
       m.expedited = (c & 0x02) != 0;
       m.sizeIndicated = (c & 0x01) != 0;
       if (m.expedited) {
@@ -233,17 +208,21 @@ SdoMessage decodeSdo(const canfd_frame& f, bool from_server) noexcept {
       } else {
         m.size = m.sizeIndicated ? getU32(f.data + 4) : 0;
       }
-      return m;
-    case kScsUploadSegment:
-      m.kind = SdoMessage::Kind::kUploadSegment;
+      break;
+    case SdoLayout::kToggle:
+      m.toggle = (c & 0x10) != 0;
+      break;
+    case SdoLayout::kSegment:
       m.toggle = (c & 0x10) != 0;
       m.segmentLength = static_cast<uint8_t>(7 - ((c >> 1) & 0x07));
       m.last = (c & 0x01) != 0;
       std::memcpy(m.data, f.data + 1, 7);
-      return m;
-    default:
-      return m;
+      break;
+    case SdoLayout::kAbort:
+      m.abortCode = getU32(f.data + 4);
+      break;
   }
+  return m;
 }
 
 namespace {

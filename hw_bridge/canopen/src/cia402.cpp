@@ -1,83 +1,51 @@
 #include "toro_canopen/cia402.hpp"
 
+#include "toro/core/enum_table.hpp"
+
 namespace toro::canopen {
 
 const char* toString(PowerState s) noexcept {
-  switch (s) {
-    case PowerState::kNotReadyToSwitchOn:
-      return "not ready to switch on";
-    case PowerState::kSwitchOnDisabled:
-      return "switch on disabled";
-    case PowerState::kReadyToSwitchOn:
-      return "ready to switch on";
-    case PowerState::kSwitchedOn:
-      return "switched on";
-    case PowerState::kOperationEnabled:
-      return "operation enabled";
-    case PowerState::kQuickStopActive:
-      return "quick stop active";
-    case PowerState::kFaultReactionActive:
-      return "fault reaction active";
-    case PowerState::kFault:
-      return "fault";
-    case PowerState::kUnknown:
-      return "unknown";
-  }
-  return "unknown";
+  return core::enumEntry<PowerState::kUnknown>(
+      s,
+      {"not ready to switch on", "switch on disabled", "ready to switch on", "switched on",
+       "operation enabled", "quick stop active", "fault reaction active", "fault", "unknown"},
+      "unknown");
 }
 
+namespace {
+// The CiA 402 statusword table (bits 0-3, 5, 6), read and written from the same rows: a statusword is in
+// the first state whose pattern it matches under the mask (the 0x4F rows first); a state is written as
+// its pattern plus voltage-enabled (bit 4) where the power stage is on.
+struct StatuswordRow {
+  PowerState state;
+  uint16_t mask;
+  uint16_t pattern;
+  bool voltage_enabled;
+};
+constexpr StatuswordRow kStatuswordTable[] = {
+    {PowerState::kNotReadyToSwitchOn, 0x004F, 0x0000, false},
+    {PowerState::kSwitchOnDisabled, 0x004F, 0x0040, false},
+    {PowerState::kFaultReactionActive, 0x004F, 0x000F, true},
+    {PowerState::kFault, 0x004F, 0x0008, false},
+    {PowerState::kReadyToSwitchOn, 0x006F, 0x0021, false},
+    {PowerState::kSwitchedOn, 0x006F, 0x0023, true},
+    {PowerState::kOperationEnabled, 0x006F, 0x0027, true},
+    {PowerState::kQuickStopActive, 0x006F, 0x0007, true},
+};
+}  // namespace
+
 PowerState decodeStatusword(uint16_t s) noexcept {
-  // CiA 402 table: xxxx xxxx x0xx 0000 etc. (bits 0-3, 5, 6).
-  switch (s & 0x004F) {
-    case 0x0000:
-      return PowerState::kNotReadyToSwitchOn;
-    case 0x0040:
-      return PowerState::kSwitchOnDisabled;
-    case 0x000F:
-      return PowerState::kFaultReactionActive;
-    case 0x0008:
-      return PowerState::kFault;
-    default:
-      break;
-  }
-  switch (s & 0x006F) {
-    case 0x0021:
-      return PowerState::kReadyToSwitchOn;
-    case 0x0023:
-      return PowerState::kSwitchedOn;
-    case 0x0027:
-      return PowerState::kOperationEnabled;
-    case 0x0007:
-      return PowerState::kQuickStopActive;
-    default:
-      break;
+  for (const StatuswordRow& row : kStatuswordTable) {
+    if ((s & row.mask) == row.pattern) return row.state;
   }
   return PowerState::kUnknown;
 }
 
 uint16_t encodeStatusword(PowerState s) noexcept {
-  using namespace sw;
-  switch (s) {
-    case PowerState::kNotReadyToSwitchOn:
-      return 0x0000;
-    case PowerState::kSwitchOnDisabled:
-      return kSwitchOnDisabled;
-    case PowerState::kReadyToSwitchOn:
-      return kQuickStop | kReadyToSwitchOn;
-    case PowerState::kSwitchedOn:
-      return kQuickStop | kVoltageEnabled | kSwitchedOn | kReadyToSwitchOn;
-    case PowerState::kOperationEnabled:
-      return kQuickStop | kVoltageEnabled | kOperationEnabled | kSwitchedOn | kReadyToSwitchOn;
-    case PowerState::kQuickStopActive:
-      return kVoltageEnabled | kOperationEnabled | kSwitchedOn | kReadyToSwitchOn;
-    case PowerState::kFaultReactionActive:
-      return kVoltageEnabled | kFault | kOperationEnabled | kSwitchedOn | kReadyToSwitchOn;
-    case PowerState::kFault:
-      return kFault;
-    case PowerState::kUnknown:
-      break;
+  for (const StatuswordRow& row : kStatuswordTable) {
+    if (row.state == s) return row.voltage_enabled ? row.pattern | sw::kVoltageEnabled : row.pattern;
   }
-  return 0x0000;
+  return 0x0000;  // kUnknown
 }
 
 Cia402Command decodeControlword(uint16_t c, uint16_t prev) noexcept {

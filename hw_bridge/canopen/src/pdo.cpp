@@ -9,9 +9,6 @@
 namespace toro::canopen {
 
 namespace {
-bool isDataStd(const canfd_frame& f) {
-  return (f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG | CAN_RTR_FLAG)) == 0;
-}
 
 template <typename Int>
 Int saturateRound(double v) {
@@ -32,7 +29,7 @@ void encodeRpdo(uint8_t node, const DriveRpdo& p, FrameFormat fmt, canfd_frame& 
 }
 
 bool decodeRpdo(const canfd_frame& f, DriveRpdo& out) noexcept {
-  if (!isDataStd(f) || f.len != kRpdoLength) return false;
+  if (!isStdDataFrame(f) || f.len != kRpdoLength) return false;
   out.controlword = getU16(f.data);
   out.targetTorque = static_cast<int16_t>(getU16(f.data + 2));
   return true;
@@ -50,7 +47,7 @@ void encodeTpdo(uint8_t node, const DriveTpdo& p, canfd_frame& out) noexcept {
 }
 
 bool decodeTpdo(const canfd_frame& f, DriveTpdo& out) noexcept {
-  if (!isDataStd(f) || f.len != kTpdoLength) return false;
+  if (!isStdDataFrame(f) || f.len != kTpdoLength) return false;
   out.statusword = getU16(f.data);
   out.position = static_cast<int32_t>(getU32(f.data + 2));
   out.velocity = static_cast<int32_t>(getU32(f.data + 6));

@@ -174,4 +174,10 @@ inline uint32_t getU32(const uint8_t* p) {
          (static_cast<uint32_t>(p[2]) << 16) | (static_cast<uint32_t>(p[3]) << 24);
 }
 
+/// True for a data frame with an 11-bit identifier (no extended, error or remote flag): the only kind the
+/// CANopen codecs here decode.
+inline bool isStdDataFrame(const canfd_frame& f) noexcept {
+  return (f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG | CAN_RTR_FLAG)) == 0;
+}
+
 }  // namespace toro::canopen
