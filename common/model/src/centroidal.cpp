@@ -26,13 +26,7 @@ void leftMultiplyTinvT(const Model& model, const Data& data, Eigen::Ref<Eigen::M
 
 void computeCentroidalMap(const Model& model, Data& data) {
   const int bv = model.baseNv();
-  for (int b = 0; b < model.nbodies; ++b) {
-    data.composite_inertia[static_cast<size_t>(b)] = data.body_inertia_world[static_cast<size_t>(b)];
-  }
-  for (int b = model.nbodies - 1; b > 0; --b) {
-    const auto k = static_cast<size_t>(b);
-    data.composite_inertia[static_cast<size_t>(model.parent[k])] += data.composite_inertia[k];
-  }
+  detail::compositeInertias(model, data);
   data.com = massCom(data.composite_inertia[0]) / model.total_mass;
   // Column j: momentum of the subtree moved by unit q̇_j (Ic S_j), taken about the CoM.
   for (int b = 1; b < model.nbodies; ++b) {

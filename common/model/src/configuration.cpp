@@ -121,22 +121,20 @@ std::string describeInvalidState(const Model& model, const Eigen::Ref<const Eige
   static const char* kBaseV[] = {"base linear velocity x",  "base linear velocity y",
                                  "base linear velocity z",  "base angular velocity x",
                                  "base angular velocity y", "base angular velocity z"};
-  for (Eigen::Index i = 0; i < q.size(); ++i) {
-    if (!std::isfinite(q(i))) {
-      const std::string what =
-          i < model.baseNq() ? std::string(kBaseQ[i])
-                             : "joint '" + model.joint_names[static_cast<size_t>(i - model.baseNq())] + "'";
-      return "q[" + std::to_string(i) + "] (" + what + ") is not finite";
+  // The first non-finite entry of x ("q" or "v"), named by its base coordinate or its joint.
+  auto nonFinite = [&](const Eigen::Ref<const Eigen::VectorXd>& x, const char* symbol,
+                       const char* const* base_names, Eigen::Index base_size) -> std::string {
+    for (Eigen::Index i = 0; i < x.size(); ++i) {
+      if (std::isfinite(x(i))) continue;
+      const std::string what = i < base_size
+                                   ? std::string(base_names[i])
+                                   : "joint '" + model.joint_names[static_cast<size_t>(i - base_size)] + "'";
+      return std::string(symbol) + "[" + std::to_string(i) + "] (" + what + ") is not finite";
     }
-  }
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    if (!std::isfinite(v(i))) {
-      const std::string what =
-          i < model.baseNv() ? std::string(kBaseV[i])
-                             : "joint '" + model.joint_names[static_cast<size_t>(i - model.baseNv())] + "'";
-      return "v[" + std::to_string(i) + "] (" + what + ") is not finite";
-    }
-  }
+    return {};
+  };
+  if (std::string e = nonFinite(q, "q", kBaseQ, model.baseNq()); !e.empty()) return e;
+  if (std::string e = nonFinite(v, "v", kBaseV, model.baseNv()); !e.empty()) return e;
   if (model.base_type == BaseType::kFloating && std::abs(q.segment<4>(3).norm() - 1.0) > 1e-6) {
     return "base quaternion q[3:7] has norm " + std::to_string(q.segment<4>(3).norm()) + ", expected 1";
   }

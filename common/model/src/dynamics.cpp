@@ -69,13 +69,7 @@ Vector6d baseAcceleration(const Model& model, const Data& data, const double* a_
 
 void crba(const Model& model, Data& data) {
   const int bv = model.baseNv();
-  for (int b = 0; b < model.nbodies; ++b) {
-    data.composite_inertia[static_cast<size_t>(b)] = data.body_inertia_world[static_cast<size_t>(b)];
-  }
-  for (int b = model.nbodies - 1; b > 0; --b) {
-    const auto k = static_cast<size_t>(b);
-    data.composite_inertia[static_cast<size_t>(model.parent[k])] += data.composite_inertia[k];
-  }
+  detail::compositeInertias(model, data);
   for (int b = model.nbodies - 1; b > 0; --b) {
     const auto k = static_cast<size_t>(b);
     const int col = bv + b - 1;

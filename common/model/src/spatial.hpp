@@ -76,4 +76,16 @@ inline Vector6d motionAt(const Vector6d& v, const Eigen::Vector3d& x) {
   return r;
 }
 
+// Composite (subtree) inertias from the bodies' world inertias, leaves to root (crba and the centroidal
+// map both start from them).
+inline void compositeInertias(const Model& model, Data& data) {
+  for (int b = 0; b < model.nbodies; ++b) {
+    data.composite_inertia[static_cast<size_t>(b)] = data.body_inertia_world[static_cast<size_t>(b)];
+  }
+  for (int b = model.nbodies - 1; b > 0; --b) {
+    const auto k = static_cast<size_t>(b);
+    data.composite_inertia[static_cast<size_t>(model.parent[k])] += data.composite_inertia[k];
+  }
+}
+
 }  // namespace toro::model::detail
