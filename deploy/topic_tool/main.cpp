@@ -26,6 +26,7 @@
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
 #include "print.hpp"
+#include "toro/core/enum_table.hpp"
 #include "toro/core/node_options.hpp"
 #include "toro/core/shutdown.hpp"
 #include "toro/core/time.hpp"
@@ -57,29 +58,11 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
   }
   void on_publisher_discovery(fdds::DomainParticipant*, frtps::WriterDiscoveryInfo&& info) override {
     if (info.status != frtps::WriterDiscoveryInfo::DISCOVERED_WRITER) return;
-    const auto& d = info.info;
-    EndpointInfo e{d.topicName().to_string(),
-                   d.typeName().to_string(),
-                   prefix(d.guid().guidPrefix),
-                   "writer",
-                   d.m_qos.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS ? "reliable" : "best_effort",
-                   durability(d.m_qos.m_durability.kind),
-                   toMs(d.m_qos.m_deadline.period)};
-    std::lock_guard<std::mutex> l(m_);
-    endpoints_.push_back(e);
+    add(info.info, "writer");
   }
   void on_subscriber_discovery(fdds::DomainParticipant*, frtps::ReaderDiscoveryInfo&& info) override {
     if (info.status != frtps::ReaderDiscoveryInfo::DISCOVERED_READER) return;
-    const auto& d = info.info;
-    EndpointInfo e{d.topicName().to_string(),
-                   d.typeName().to_string(),
-                   prefix(d.guid().guidPrefix),
-                   "reader",
-                   d.m_qos.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS ? "reliable" : "best_effort",
-                   durability(d.m_qos.m_durability.kind),
-                   toMs(d.m_qos.m_deadline.period)};
-    std::lock_guard<std::mutex> l(m_);
-    endpoints_.push_back(e);
+    add(info.info, "reader");
   }
   std::vector<EndpointInfo> endpoints() {
     std::lock_guard<std::mutex> l(m_);
@@ -92,22 +75,28 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
   }
 
  private:
+  // A discovered writer or reader (WriterProxyData / ReaderProxyData: the same accessors).
+  template <class ProxyData>
+  void add(const ProxyData& d, const char* kind) {
+    EndpointInfo e{d.topicName().to_string(),
+                   d.typeName().to_string(),
+                   prefix(d.guid().guidPrefix),
+                   kind,
+                   d.m_qos.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS ? "reliable" : "best_effort",
+                   durability(d.m_qos.m_durability.kind),
+                   toMs(d.m_qos.m_deadline.period)};
+    std::lock_guard<std::mutex> l(m_);
+    endpoints_.push_back(e);
+  }
+
   static std::string prefix(const frtps::GuidPrefix_t& p) {
     std::ostringstream s;
     s << p;
     return s.str();
   }
   static std::string durability(fdds::DurabilityQosPolicyKind k) {
-    switch (k) {
-      case fdds::VOLATILE_DURABILITY_QOS:
-        return "volatile";
-      case fdds::TRANSIENT_LOCAL_DURABILITY_QOS:
-        return "transient_local";
-      case fdds::TRANSIENT_DURABILITY_QOS:
-        return "transient";
-      default:
-        return "persistent";
-    }
+    return core::enumEntry<fdds::PERSISTENT_DURABILITY_QOS>(
+        k, {"volatile", "transient_local", "transient", "persistent"}, "persistent");
   }
   std::mutex m_;
   std::map<std::string, std::string> names_;
