@@ -36,6 +36,8 @@ endif()
 
 # Where the installed-from-source-tree data lives (URDF, configs, QoS profiles).
 set(TORO_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+# The project's robot (common/robot holds it and pins its facts), one path for every folder that reads it.
+set(TORO_URDF_PATH ${TORO_SOURCE_DIR}/common/robot/toro.urdf CACHE FILEPATH "The project's robot URDF" FORCE)
 
 # Each component folder is added when it exists, so components can land one at a time.
 foreach(dir idl common services sim_bridge hw_bridge deploy test)

@@ -4,7 +4,7 @@ if(NOT TARGET CLI11::CLI11)
 endif()
 
 # The robot (common/robot is configured after this folder, so its cache variable may not exist yet).
-set(TORO_POSTURE_URDF ${TORO_SOURCE_DIR}/common/robot/toro.urdf)
+set(TORO_POSTURE_URDF ${TORO_URDF_PATH})
 # The scenario files are data installed from the source tree.
 set(TORO_POSTURE_SCENARIO_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scenarios CACHE PATH "toro_posture scenario YAML files"
     FORCE)

@@ -1,6 +1,5 @@
 # common/robot: the project's robot description (toro.urdf) and the tests that pin its facts.
-# The URDF path is exported as a cache variable so other folders can find it without guessing.
-set(TORO_URDF_PATH ${CMAKE_CURRENT_SOURCE_DIR}/toro.urdf CACHE FILEPATH "The project's robot URDF" FORCE)
+# TORO_URDF_PATH (the top-level CMakeLists.txt) names this folder's toro.urdf.
 
 if(TORO_BUILD_TESTS)
   find_program(TORO_CHECK_URDF check_urdf)

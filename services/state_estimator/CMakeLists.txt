@@ -1,11 +1,5 @@
 # state_estimator: algorithm library (no DDS) + thin node + tests + benchmark.
 
-# The robot (common/robot exports TORO_URDF_PATH; fall back to the source tree if it is skipped).
-if(TORO_URDF_PATH)
-  set(_toro_se_urdf ${TORO_URDF_PATH})
-else()
-  set(_toro_se_urdf ${TORO_SOURCE_DIR}/common/robot/toro.urdf)
-endif()
 set(_toro_se_config ${CMAKE_CURRENT_SOURCE_DIR}/config/estimator.yaml)
 
 add_library(toro_state_estimator STATIC src/estimator.cpp src/com_observer.cpp src/config.cpp src/diagnostics.cpp
@@ -15,11 +9,11 @@ target_link_libraries(toro_state_estimator PUBLIC toro_core toro_model Eigen3::E
 toro_set_warnings(toro_state_estimator)
 
 toro_add_service_node(state_estimator LIBRARY toro_state_estimator
-                      DEFINITIONS TORO_ESTIMATOR_DEFAULT_URDF="${_toro_se_urdf}"
+                      DEFINITIONS TORO_ESTIMATOR_DEFAULT_URDF="${TORO_URDF_PATH}"
                                   TORO_ESTIMATOR_DEFAULT_CONFIG="${_toro_se_config}")
 
 if(TORO_BUILD_TESTS)
-  set(_toro_se_defs TORO_URDF_PATH="${_toro_se_urdf}" TORO_ESTIMATOR_CONFIG="${_toro_se_config}")
+  set(_toro_se_defs TORO_URDF_PATH="${TORO_URDF_PATH}" TORO_ESTIMATOR_CONFIG="${_toro_se_config}")
   toro_add_gtest(state_estimator_test
                  SOURCES test/estimator_test.cpp test/observer_test.cpp test/config_test.cpp
                          test/diagnostics_test.cpp test/synthetic_robot.cpp test/convert_test.cpp
@@ -36,6 +30,6 @@ if(TORO_BUILD_BENCHMARKS)
   target_include_directories(state_estimator_bench PRIVATE test)
   target_link_libraries(state_estimator_bench PRIVATE toro_state_estimator toro_posture benchmark::benchmark)
   target_compile_definitions(state_estimator_bench PRIVATE
-                             TORO_URDF_PATH="${_toro_se_urdf}" TORO_ESTIMATOR_CONFIG="${_toro_se_config}")
+                             TORO_URDF_PATH="${TORO_URDF_PATH}" TORO_ESTIMATOR_CONFIG="${_toro_se_config}")
   toro_set_warnings(state_estimator_bench)
 endif()

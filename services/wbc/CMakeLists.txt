@@ -1,11 +1,5 @@
 # wbc: passivity-based whole-body controller library toro_wbc (no DDS) + the wbc node.
 
-# The robot (exported by common/robot, configured before services/).
-if(TORO_URDF_PATH)
-  set(_wbc_urdf ${TORO_URDF_PATH})
-else()
-  set(_wbc_urdf ${TORO_SOURCE_DIR}/common/robot/toro.urdf)
-endif()
 set(TORO_WBC_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/config CACHE PATH "wbc scenario configuration files" FORCE)
 
 add_library(toro_wbc STATIC src/config.cpp src/whole_body_controller.cpp src/tick.cpp)
@@ -16,10 +10,10 @@ target_compile_features(toro_wbc PUBLIC cxx_std_20)
 toro_set_warnings(toro_wbc)
 
 toro_add_service_node(wbc LIBRARY toro_wbc
-                      DEFINITIONS TORO_URDF_PATH="${_wbc_urdf}" TORO_WBC_CONFIG_DIR="${TORO_WBC_CONFIG_DIR}")
+                      DEFINITIONS TORO_URDF_PATH="${TORO_URDF_PATH}" TORO_WBC_CONFIG_DIR="${TORO_WBC_CONFIG_DIR}")
 
 if(TORO_BUILD_TESTS)
-  set(_wbc_test_defs TORO_URDF_PATH="${_wbc_urdf}" TORO_WBC_CONFIG_DIR="${TORO_WBC_CONFIG_DIR}"
+  set(_wbc_test_defs TORO_URDF_PATH="${TORO_URDF_PATH}" TORO_WBC_CONFIG_DIR="${TORO_WBC_CONFIG_DIR}"
                      TORO_POSTURE_SCENARIO_DIR="${TORO_SOURCE_DIR}/common/posture/scenarios")
   add_library(toro_wbc_test_support STATIC test/wbc_test_support.cpp)
   target_include_directories(toro_wbc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/test)
