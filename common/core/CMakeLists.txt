@@ -11,5 +11,5 @@ target_compile_definitions(toro_core PUBLIC TORO_SOURCE_DIR="${TORO_SOURCE_DIR}"
 toro_set_warnings(toro_core)
 
 if(TORO_BUILD_TESTS)
-  toro_add_gtest(core_test SOURCES test/core_test.cpp test/params_test.cpp LIBS toro_core)
+  toro_add_gtest(core_test SOURCES test/core_test.cpp test/params_test.cpp LIBS toro_core toro_test_support)
 endif()

@@ -23,14 +23,14 @@ toro_set_warnings(toro_model_cli)
 
 if(TORO_BUILD_TESTS)
   set(_posture_test_defs TORO_URDF_PATH="${TORO_POSTURE_URDF}" TORO_POSTURE_SCENARIO_DIR="${TORO_POSTURE_SCENARIO_DIR}")
-  toro_add_gtest(posture_scenario_test SOURCES test/posture_scenario_test.cpp LIBS toro_posture TIMEOUT 60
+  toro_add_gtest(posture_scenario_test SOURCES test/posture_scenario_test.cpp LIBS toro_posture toro_test_support TIMEOUT 60
                  LABELS posture)
   target_compile_definitions(posture_scenario_test PRIVATE ${_posture_test_defs})
   if(NOT TARGET urdfdom::urdfdom_model)
     find_package(urdfdom REQUIRED)
   endif()
   # urdfdom only to read the collision primitives for the self-clearance test.
-  toro_add_gtest(posture_solver_test SOURCES test/posture_solver_test.cpp LIBS toro_posture toro_model
+  toro_add_gtest(posture_solver_test SOURCES test/posture_solver_test.cpp LIBS toro_posture toro_model toro_test_support
                  urdfdom::urdfdom_model TIMEOUT 120
                  LABELS posture)
   target_compile_definitions(posture_solver_test PRIVATE ${_posture_test_defs})

@@ -5,5 +5,5 @@ target_link_libraries(toro_recording PUBLIC Threads::Threads)
 toro_set_warnings(toro_recording)
 
 if(TORO_BUILD_TESTS)
-  toro_add_gtest(recording_test SOURCES test/csv_recorder_test.cpp LIBS toro_recording)
+  toro_add_gtest(recording_test SOURCES test/csv_recorder_test.cpp LIBS toro_recording toro_test_support)
 endif()

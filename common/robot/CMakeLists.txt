@@ -12,7 +12,7 @@ if(TORO_BUILD_TESTS)
   endif()
 
   find_package(urdfdom REQUIRED)
-  toro_add_gtest(robot_urdf_facts_test SOURCES test/robot_urdf_facts_test.cpp LIBS urdfdom::urdfdom_model Eigen3::Eigen
-                 TIMEOUT 60 LABELS robot)
+  toro_add_gtest(robot_urdf_facts_test SOURCES test/robot_urdf_facts_test.cpp
+                 LIBS urdfdom::urdfdom_model Eigen3::Eigen toro_core toro_test_support TIMEOUT 60 LABELS robot)
   target_compile_definitions(robot_urdf_facts_test PRIVATE TORO_URDF_PATH="${TORO_URDF_PATH}")
 endif()

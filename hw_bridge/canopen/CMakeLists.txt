@@ -44,7 +44,7 @@ if(TORO_BUILD_TESTS)
   foreach(t codec cia402 drive_model sdo_client master bus_config userspace_e2e fuzz_replay)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/canopen_${t}_test.cpp)
       toro_add_gtest(canopen_${t}_test SOURCES test/canopen_${t}_test.cpp
-                     LIBS toro_canopen toro_canopen_fuzz_entry TIMEOUT 120 LABELS canopen)
+                     LIBS toro_canopen toro_canopen_fuzz_entry toro_test_support TIMEOUT 120 LABELS canopen)
       target_compile_definitions(canopen_${t}_test PRIVATE ${_canopen_test_defs})
     endif()
   endforeach()

@@ -11,6 +11,6 @@ toro_add_service_node(dcm_planner LIBRARY toro_dcm_planner
 
 if(TORO_BUILD_TESTS)
   toro_add_gtest(dcm_planner_test SOURCES test/planner_test.cpp test/standup_test.cpp test/convert_test.cpp
-                 LIBS toro_dcm_planner_convert TIMEOUT 60 LABELS dcm_planner)
+                 LIBS toro_dcm_planner_convert toro_test_support TIMEOUT 60 LABELS dcm_planner)
   target_compile_definitions(dcm_planner_test PRIVATE TORO_PLANNER_CONFIG_DIR="${_toro_planner_config_dir}")
 endif()

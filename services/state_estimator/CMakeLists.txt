@@ -23,7 +23,7 @@ if(TORO_BUILD_TESTS)
   toro_add_gtest(state_estimator_test
                  SOURCES test/estimator_test.cpp test/observer_test.cpp test/config_test.cpp
                          test/diagnostics_test.cpp test/synthetic_robot.cpp test/convert_test.cpp
-                 LIBS toro_state_estimator_convert toro_posture TIMEOUT 120 LABELS state_estimator)
+                 LIBS toro_state_estimator_convert toro_posture toro_test_support TIMEOUT 120 LABELS state_estimator)
   target_compile_definitions(state_estimator_test PRIVATE ${_toro_se_defs})
   # Separate executable: it interposes malloc for the whole process.
   toro_add_gtest(state_estimator_alloc_test SOURCES test/alloc_test.cpp test/synthetic_robot.cpp

@@ -6,8 +6,10 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 
 #include "toro/core/params.hpp"
+#include "toro/testing/errors.hpp"
 
 namespace toro::core {
 namespace {
@@ -15,12 +17,7 @@ namespace {
 // The message of the ConfigError thrown by `f` ("" if none).
 template <class F>
 std::string errorOf(F&& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return toro::testing::errorMessageOf<ConfigError>(std::forward<F>(f));
 }
 
 std::string parseError(const std::string& text, void (*read)(const Param&)) {

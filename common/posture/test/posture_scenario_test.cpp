@@ -1,7 +1,8 @@
 // Scenario parsing: the shipped files load, and bad input is refused with the file and key named.
-#include <toro/posture/scenario.hpp>
-
 #include <gtest/gtest.h>
+#include <toro/posture/scenario.hpp>
+#include <toro/testing/errors.hpp>
+#include <toro/testing/files.hpp>
 
 #include <cmath>
 #include <string>
@@ -39,22 +40,14 @@ solver:
   max_iterations: 50
 )";
 
-// Replaces the first occurrence of `from` in the valid document.
+// The valid document with the first occurrence of `from` replaced.
 std::string edit(const std::string& from, const std::string& to) {
-  std::string s = kValid;
-  const auto pos = s.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  return s.replace(pos, from.size(), to);
+  return toro::testing::replacedOnce(kValid, from, to);
 }
 
 // The message of the ScenarioError thrown by parsing `text` (empty if none).
 std::string errorOf(const std::string& text) {
-  try {
-    parseScenario(text, "bad.yaml");
-  } catch (const ScenarioError& e) {
-    return e.what();
-  }
-  return "";
+  return toro::testing::errorMessageOf<ScenarioError>([&] { parseScenario(text, "bad.yaml"); });
 }
 
 }  // namespace
@@ -129,12 +122,8 @@ TEST(posture_scenario, StandYamlIsTheBuiltInStandingProblem) {
 }
 
 TEST(posture_scenario, MissingFileIsNamed) {
-  try {
-    loadScenarioFile("/nonexistent/dir/x.yaml");
-    FAIL() << "no error";
-  } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/x.yaml"), std::string::npos) << e.what();
-  }
+  toro::testing::expectErrorMentioning<ScenarioError>([] { loadScenarioFile("/nonexistent/dir/x.yaml"); },
+                                                      {"/nonexistent/dir/x.yaml"});
 }
 
 struct BadCase {

@@ -1,8 +1,10 @@
 // Whole-body IK on the project's robot: every scenario solves, and the solution is checked with the
 // model's own forward kinematics (not with the solver's internal bookkeeping).
+#include <toro/core/robot_layout.hpp>
 #include <toro/model/model.hpp>
 #include <toro/posture/scenario.hpp>
 #include <toro/posture/solver.hpp>
+#include <toro/testing/errors.hpp>
 
 #include <gtest/gtest.h>
 #include <urdf_model/model.h>
@@ -172,23 +174,11 @@ TEST(posture_solver, UnknownNamesAreReportedWithTheScenarioSource) {
   Scenario sc = toro::posture::standingScenario();
   sc.source = "my.yaml";
   sc.feet[1].frame = "left_sole";
-  try {
-    PostureSolver(robot()).solve(sc);
-    FAIL() << "no error";
-  } catch (const ScenarioError& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find("my.yaml"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("feet[1].frame"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("left_sole"), std::string::npos) << msg;
-  }
+  const auto solve = [&] { PostureSolver(robot()).solve(sc); };
+  toro::testing::expectErrorMentioning<ScenarioError>(solve, {"my.yaml", "feet[1].frame", "left_sole"});
   sc = toro::posture::standingScenario();
   sc.nominal_joints.emplace_back("r_kne", 0.3);
-  try {
-    PostureSolver(robot()).solve(sc);
-    FAIL() << "no error";
-  } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("r_kne"), std::string::npos) << e.what();
-  }
+  toro::testing::expectErrorMentioning<ScenarioError>(solve, {"r_kne"});
 }
 
 TEST(posture_solver, FixedBaseModelIsRefused) {
@@ -304,13 +294,7 @@ TEST(posture_solver, ShippedPosturesKeepTheLimbsClearOfTheBody) {
 // What every consumer of toro_model + toro.urdf relies on: the model library reads the URDF in the
 // project's joint order (common/robot/README.md) with the full 79.2 kg.
 TEST(posture_solver, ModelReadsTheRobotInTheProjectJointOrder) {
-  const std::vector<std::string> order = {
-      "r_hip_roll",      "r_hip_pitch",    "r_hip_yaw",   "r_knee",           "r_ankle_roll",
-      "r_ankle_pitch",   "l_hip_roll",     "l_hip_pitch", "l_hip_yaw",        "l_knee",
-      "l_ankle_roll",    "l_ankle_pitch",  "waist_yaw",   "r_shoulder_pitch", "r_shoulder_roll",
-      "r_shoulder_yaw",  "r_elbow",        "r_wrist_yaw", "r_wrist_roll",     "l_shoulder_pitch",
-      "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",     "l_wrist_yaw",      "l_wrist_roll",
-      "neck_yaw",        "neck_pitch"};
+  const std::vector<std::string> order(toro::kJointNames.begin(), toro::kJointNames.end());
   EXPECT_EQ(robot().joint_names, order);
   EXPECT_NEAR(robot().total_mass, 79.2, 1e-6);
   for (const char* f : {"r_sole", "l_sole", "r_hand_contact", "l_hand_contact", "imu"})

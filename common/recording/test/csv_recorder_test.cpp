@@ -2,23 +2,17 @@
 
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <limits>
 #include <sstream>
 #include <vector>
 
 #include "toro/recording/csv_recorder.hpp"
+#include "toro/testing/files.hpp"
 
 using toro::recording::CsvRecorder;
 
-namespace {
-std::vector<std::string> lines(const std::string& path) {
-  std::ifstream f(path);
-  std::vector<std::string> out;
-  for (std::string l; std::getline(f, l);) out.push_back(l);
-  return out;
-}
-}  // namespace
+using toro::testing::readLines;
+using toro::testing::readText;
 
 TEST(CsvRecorder, EveryRowIsWrittenAndValuesRoundTripExactly) {
   const std::string path = ::testing::TempDir() + "/rec_roundtrip.csv";
@@ -33,7 +27,7 @@ TEST(CsvRecorder, EveryRowIsWrittenAndValuesRoundTripExactly) {
     EXPECT_EQ(r.rows(), 5000u);
     EXPECT_EQ(r.droppedRows(), 0u);
   }
-  const auto l = lines(path);
+  const auto l = readLines(path);
   ASSERT_EQ(l.size(), 5001u);
   EXPECT_EQ(l[0], "tick,x,y");
   for (int i : {1, 2, 777, 4999}) {
@@ -52,7 +46,8 @@ TEST(CsvRecorder, OverrunIsCountedNeverSilent) {
   const std::string path = ::testing::TempDir() + "/rec_overrun.csv";
   std::uint64_t rows = 0, dropped = 0;
   {
-    CsvRecorder r(path, {"a", "b", "c"}, 160);  // room for two rows per buffer, no syncing: the writer falls behind
+    CsvRecorder r(path, {"a", "b", "c"},
+                  160);  // room for two rows per buffer, no syncing: the writer falls behind
     for (int i = 0; i < 5000; ++i) {
       const double row[] = {1.0 * i, 2.0, 3.0};
       r.record(row);
@@ -61,17 +56,18 @@ TEST(CsvRecorder, OverrunIsCountedNeverSilent) {
     dropped = r.droppedRows();
   }
   EXPECT_EQ(rows + dropped, 5000u);
-  EXPECT_EQ(lines(path).size(), rows + 1) << "every row counted as recorded is in the file";
+  EXPECT_EQ(readLines(path).size(), rows + 1) << "every row counted as recorded is in the file";
 }
 
 TEST(CsvRecorder, NonFiniteValuesAreWrittenNotHidden) {
   const std::string path = ::testing::TempDir() + "/rec_nonfinite.csv";
   {
     CsvRecorder r(path, {"a", "b", "c"});
-    const double row[] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(), 1.5};
+    const double row[] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                          1.5};
     r.record(row);
   }
-  EXPECT_EQ(lines(path).at(1), "nan,inf,1.5");
+  EXPECT_EQ(readLines(path).at(1), "nan,inf,1.5");
 }
 
 TEST(CsvRecorder, SameValuesGiveByteIdenticalFiles) {
@@ -85,12 +81,9 @@ TEST(CsvRecorder, SameValuesGiveByteIdenticalFiles) {
   const std::string a = ::testing::TempDir() + "/rec_a.csv", b = ::testing::TempDir() + "/rec_b.csv";
   write(a);
   write(b);
-  std::ifstream fa(a), fb(b);
-  std::stringstream sa, sb;
-  sa << fa.rdbuf();
-  sb << fb.rdbuf();
-  EXPECT_EQ(sa.str(), sb.str());
-  EXPECT_GT(sa.str().size(), 1000u);
+  const std::string text_a = readText(a);
+  EXPECT_EQ(text_a, readText(b));
+  EXPECT_GT(text_a.size(), 1000u);
 }
 
 TEST(CsvRecorder, BadPathAndColumnsAreNamed) {

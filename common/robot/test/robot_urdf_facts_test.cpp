@@ -6,15 +6,16 @@
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <toro/core/robot_layout.hpp>
+#include <toro/testing/files.hpp>
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <regex>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -22,19 +23,8 @@ namespace {
 
 const std::string kUrdfPath = TORO_URDF_PATH;
 
-const std::vector<std::string> kJointOrder = {
-    "r_hip_roll",   "r_hip_pitch",      "r_hip_yaw",       "r_knee",         "r_ankle_roll", "r_ankle_pitch",
-    "l_hip_roll",   "l_hip_pitch",      "l_hip_yaw",       "l_knee",         "l_ankle_roll", "l_ankle_pitch",
-    "waist_yaw",    "r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow",      "r_wrist_yaw",
-    "r_wrist_roll", "l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",      "l_wrist_yaw",
-    "l_wrist_roll", "neck_yaw",         "neck_pitch"};
-
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+// The project's joint order (common/robot/README.md), as every topic lays it out.
+const std::vector<std::string> kJointOrder(toro::kJointNames.begin(), toro::kJointNames.end());
 
 urdf::ModelInterfaceSharedPtr loadModel() {
   static urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(kUrdfPath);
@@ -108,7 +98,7 @@ TEST(robot_urdf_facts, TwentySevenRevoluteJointsInProjectOrder) {
   EXPECT_EQ(revolute, 27);
 
   // urdfdom keeps joints in a map; the file order is what the model library uses, so read it from the text.
-  const std::string text = readFile(kUrdfPath);
+  const std::string text = toro::testing::readText(kUrdfPath);
   const std::regex re(R"re(<joint\s+name="([^"]+)"\s+type="revolute")re");
   std::vector<std::string> order;
   for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it)

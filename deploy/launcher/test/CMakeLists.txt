@@ -5,7 +5,7 @@ toro_set_warnings(launch_fake_service)
 # Like toro_add_gtest, plus the launch_ prefix on every ctest name (ctest -R launch_).
 function(launch_add_gtest name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main toro_test_support)
   toro_set_warnings(${name})
   gtest_discover_tests(${name} TEST_PREFIX launch_ DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS launch)
 endfunction()

@@ -17,10 +17,12 @@
 #include <fstream>
 #include <optional>
 #include <regex>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "toro/testing/errors.hpp"
+#include "toro/testing/files.hpp"
 
 extern char** environ;
 
@@ -33,28 +35,9 @@ const fs::path kFake = TORO_FAKE_SERVICE_EXE;
 const fs::path kProfiles = TORO_LAUNCH_TEST_PROFILES;
 const fs::path kToroProfile = fs::path(TORO_DEPLOY_PROFILES) / "toro.yaml";
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "launch_test_XXXXXX").string();
-    path_ = mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
-std::string readFile(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using toro::testing::expectMentions;
+using toro::testing::readText;
+using toro::testing::TempDir;
 
 bool contains(const std::string& hay, const std::string& needle) {
   return hay.find(needle) != std::string::npos;
@@ -162,12 +145,17 @@ class Launcher {
   std::string err_;
 };
 
-std::vector<std::string> systemArgs(const fs::path& run_dir, std::vector<std::string> more = {}) {
-  std::vector<std::string> a{"--profile", (kProfiles / "system.yaml").string(),
-                             "--bin-dir", kFake.parent_path().string(),
+// The launcher arguments that run `profile` with the fake service in `run_dir`, then `more`.
+std::vector<std::string> profileArgs(const fs::path& profile, const fs::path& run_dir,
+                                     std::vector<std::string> more = {}) {
+  std::vector<std::string> a{"--profile", profile.string(), "--bin-dir", kFake.parent_path().string(),
                              "--run-dir", run_dir.string()};
   a.insert(a.end(), more.begin(), more.end());
   return a;
+}
+
+std::vector<std::string> systemArgs(const fs::path& run_dir, std::vector<std::string> more = {}) {
+  return profileArgs(kProfiles / "system.yaml", run_dir, std::move(more));
 }
 
 pid_t readPid(const fs::path& file) {
@@ -181,16 +169,32 @@ pid_t readPid(const fs::path& file) {
 // installed its signal handlers.
 bool waitForText(const fs::path& file, const std::string& text) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!contains(readFile(file), text)) {
+  while (!contains(readText(file), text)) {
     if (std::chrono::steady_clock::now() >= deadline) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return true;
 }
 
+// The system profile in a fresh folder, run until a signal ends it (mode realtime disables sim_main).
+struct RunUntilSignalled {
+  TempDir tmp;
+  fs::path run = tmp.path() / "run";
+  Launcher launcher{systemArgs(run, {"--mode", "realtime"})};
+  // Whether alpha and beta have printed their first line (by then they have installed their signal
+  // handlers).
+  ::testing::AssertionResult started() const {
+    for (const std::string p : {"alpha", "beta"}) {
+      if (!waitForText(run / "logs" / (p + ".log"), p + " start 1"))
+        return ::testing::AssertionFailure() << p << " did not start";
+    }
+    return ::testing::AssertionSuccess();
+  }
+};
+
 // All pids that launch.json recorded for any run of any process.
 std::vector<pid_t> recordedPids(const fs::path& run_dir) {
-  const std::string json = readFile(run_dir / "launch.json");
+  const std::string json = readText(run_dir / "launch.json");
   std::vector<pid_t> pids;
   static const std::regex kRe("\\{\"pid\": (\\d+), \"start\"");
   for (std::sregex_iterator it(json.begin(), json.end(), kRe), end; it != end; ++it)
@@ -198,12 +202,16 @@ std::vector<pid_t> recordedPids(const fs::path& run_dir) {
   return pids;
 }
 
-std::vector<std::string> schedArgs(const fs::path& run_dir, std::vector<std::string> more = {}) {
-  std::vector<std::string> a{"--profile", (kProfiles / "sched.yaml").string(),
-                             "--bin-dir", kFake.parent_path().string(),
-                             "--run-dir", run_dir.string()};
+// The system profile for `ticks` ticks with beta crashing at its tick 3, then `more`.
+std::vector<std::string> betaCrashArgs(const fs::path& run_dir, const std::string& ticks,
+                                       const std::vector<std::string>& more) {
+  std::vector<std::string> a{"--ticks", ticks, "--set", "beta_crash_at=3"};
   a.insert(a.end(), more.begin(), more.end());
-  return a;
+  return systemArgs(run_dir, std::move(a));
+}
+
+std::vector<std::string> schedArgs(const fs::path& run_dir, std::vector<std::string> more = {}) {
+  return profileArgs(kProfiles / "sched.yaml", run_dir, std::move(more));
 }
 
 // Whether this test process may give a child SCHED_FIFO (root, CAP_SYS_NICE or RLIMIT_RTPRIO).
@@ -240,7 +248,7 @@ std::string cpusText(const std::vector<int>& cpus) {
 
 // The "policy" line of /proc/<pid>/sched (1 = SCHED_FIFO, 0 = SCHED_OTHER), -1 if unreadable.
 int procSchedPolicy(pid_t pid) {
-  const std::string text = readFile("/proc/" + std::to_string(pid) + "/sched");
+  const std::string text = readText("/proc/" + std::to_string(pid) + "/sched");
   std::smatch m;
   if (!std::regex_search(text, m, std::regex(R"(\npolicy\s*:\s*(\d+))"))) return -1;
   return std::stoi(m[1]);
@@ -254,11 +262,9 @@ TEST(Launcher, CleanRunEndsWhenMainExitsAndKeepsPrefixedLogs) {
   Launcher l(systemArgs(run, {"--ticks", "40", "--domain", "17"}));
   ASSERT_EQ(l.wait(), 0) << l.out() << l.err();
   const std::string& out = l.out();
-  EXPECT_TRUE(contains(out, "[alpha] alpha start 1 pid=")) << out;
-  EXPECT_TRUE(contains(out, "[beta] beta says hello on stderr")) << out;
-  EXPECT_TRUE(contains(out, "[sim_main] sim_main done after 40 ticks")) << out;
-  EXPECT_TRUE(contains(out, "[alpha] alpha stopping on SIGINT")) << out;
-  EXPECT_TRUE(contains(out, "[beta] beta stopping on SIGINT")) << out;
+  expectMentions(out, {"[alpha] alpha start 1 pid=", "[beta] beta says hello on stderr",
+                       "[sim_main] sim_main done after 40 ticks", "[alpha] alpha stopping on SIGINT",
+                       "[beta] beta stopping on SIGINT"});
   EXPECT_FALSE(contains(out, "[can_only]")) << out;
   // Environment and substitution reach the children.
   const std::string qos = (kProfiles / "qos" / "test_qos.xml").string();
@@ -279,18 +285,18 @@ TEST(Launcher, CleanRunEndsWhenMainExitsAndKeepsPrefixedLogs) {
   EXPECT_LT(beta_stop, alpha_stop);
 
   // Run folder: one timestamped log per process, launch.json, no stale pid files.
-  const std::string alpha_log = readFile(run / "logs" / "alpha.log");
+  const std::string alpha_log = readText(run / "logs" / "alpha.log");
   EXPECT_TRUE(std::regex_search(
       alpha_log, std::regex(R"(\n?\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z alpha start 1 pid=)")))
       << alpha_log;
-  EXPECT_TRUE(std::regex_search(readFile(run / "logs" / "beta.log"),
+  EXPECT_TRUE(std::regex_search(readText(run / "logs" / "beta.log"),
                                 std::regex(R"(\d\d\.\d{3}Z beta says hello on stderr)")));
-  EXPECT_TRUE(contains(readFile(run / "logs" / "sim_main.log"), "Z sim_main done after 40 ticks"));
+  EXPECT_TRUE(contains(readText(run / "logs" / "sim_main.log"), "Z sim_main done after 40 ticks"));
   EXPECT_TRUE(fs::exists(run / "logs" / "toro_launch.log"));
   EXPECT_FALSE(fs::exists(run / "logs" / "can_only.log"));
   EXPECT_TRUE(fs::is_directory(run / "pids"));
   EXPECT_TRUE(fs::is_empty(run / "pids"));
-  const std::string json = readFile(run / "launch.json");
+  const std::string json = readText(run / "launch.json");
   EXPECT_TRUE(contains(json, "\"status\": \"ended\", \"exit_code\": 0")) << json;
   EXPECT_TRUE(contains(json, "\"TORO_DOMAIN_ID\": \"17\"")) << json;
   EXPECT_TRUE(contains(json, "{\"name\": \"can_only\", \"reason\": \"when: bridge == can is false\"}"))
@@ -328,20 +334,19 @@ TEST(Launcher, CrashStopsAllAndNamesProcessAndSignalWithLastLines) {
   EXPECT_TRUE(contains(l.err(), "died unexpectedly: signal SIGSEGV")) << l.err();
   EXPECT_TRUE(contains(l.out(), "[beta] burst line 2999\n[beta] last words of beta before segv\n"))
       << l.out();
-  EXPECT_TRUE(contains(readFile(run / "logs" / "beta.log"), "Z last words of beta before segv\n"));
+  EXPECT_TRUE(contains(readText(run / "logs" / "beta.log"), "Z last words of beta before segv\n"));
   // The crash is reported only after the last lines were relayed.
   EXPECT_LT(l.out().find("last words of beta"), l.out().find("died unexpectedly"));
   EXPECT_TRUE(contains(l.out(), "[alpha] alpha stopping on SIGINT")) << l.out();
-  EXPECT_TRUE(contains(readFile(run / "launch.json"), "\"signal\": \"SIGSEGV\""))
-      << readFile(run / "launch.json");
-  EXPECT_TRUE(contains(readFile(run / "launch.json"), "\"status\": \"failed\", \"exit_code\": 1"));
+  EXPECT_TRUE(contains(readText(run / "launch.json"), "\"signal\": \"SIGSEGV\""))
+      << readText(run / "launch.json");
+  EXPECT_TRUE(contains(readText(run / "launch.json"), "\"status\": \"failed\", \"exit_code\": 1"));
   for (const pid_t p : recordedPids(run)) EXPECT_FALSE(pidAlive(p)) << p;
 }
 
 TEST(Launcher, NonZeroExitIsNamedWithExitCode) {
   TempDir tmp;
-  Launcher l(systemArgs(tmp.path() / "run",
-                        {"--ticks", "400", "--set", "beta_crash_at=3", "--set", "beta_crash_how=exit:7"}));
+  Launcher l(betaCrashArgs(tmp.path() / "run", "400", {"--set", "beta_crash_how=exit:7"}));
   EXPECT_EQ(l.wait(), 1) << l.out() << l.err();
   EXPECT_TRUE(contains(l.err(), "process 'beta'")) << l.err();
   EXPECT_TRUE(contains(l.err(), "died unexpectedly: exit code 7")) << l.err();
@@ -350,19 +355,15 @@ TEST(Launcher, NonZeroExitIsNamedWithExitCode) {
 TEST(Launcher, RestartOnFailureIsBounded) {
   TempDir tmp;
   const fs::path run = tmp.path() / "run";
-  Launcher l(systemArgs(run, {"--ticks", "2000", "--set", "beta_crash_at=3", "--set", "beta_crash_how=abort",
-                              "--restart", "beta"}));
+  Launcher l(betaCrashArgs(run, "2000", {"--set", "beta_crash_how=abort", "--restart", "beta"}));
   EXPECT_EQ(l.wait(), 1) << l.out() << l.err();
   const std::string& out = l.out();
   EXPECT_TRUE(contains(out, "[beta] beta start 3 pid=")) << out;
   EXPECT_FALSE(contains(out, "beta start 4")) << out;
-  EXPECT_TRUE(contains(out, "beta died (signal SIGABRT")) << out;
-  EXPECT_TRUE(contains(out, "restarting in 50 ms (restart 1/2)")) << out;
-  EXPECT_TRUE(contains(out, "restarting in 50 ms (restart 2/2)")) << out;
-  EXPECT_TRUE(contains(l.err(), "process 'beta'")) << l.err();
-  EXPECT_TRUE(contains(l.err(), "signal SIGABRT")) << l.err();
-  EXPECT_TRUE(contains(l.err(), "after 2 restarts, the maximum")) << l.err();
-  const std::string json = readFile(run / "launch.json");
+  expectMentions(out, {"beta died (signal SIGABRT", "restarting in 50 ms (restart 1/2)",
+                       "restarting in 50 ms (restart 2/2)"});
+  expectMentions(l.err(), {"process 'beta'", "signal SIGABRT", "after 2 restarts, the maximum"});
+  const std::string json = readText(run / "launch.json");
   EXPECT_TRUE(contains(json, "\"restarts\": 2")) << json;
   // The main process never ran to the end: the run was stopped.
   EXPECT_FALSE(contains(out, "sim_main done")) << out;
@@ -372,89 +373,76 @@ TEST(Launcher, RestartOnFailureIsBounded) {
 TEST(Launcher, RestartRecoversAndRunEndsCleanly) {
   TempDir tmp;
   const fs::path run = tmp.path() / "run";
-  Launcher l(systemArgs(
-      run, {"--ticks", "80", "--set", "beta_crash_at=3", "--set", "beta_crash_runs=1", "--restart", "beta"}));
+  Launcher l(betaCrashArgs(run, "80", {"--set", "beta_crash_runs=1", "--restart", "beta"}));
   EXPECT_EQ(l.wait(), 0) << l.out() << l.err();
   EXPECT_TRUE(contains(l.out(), "[beta] beta start 2 pid=")) << l.out();
   EXPECT_FALSE(contains(l.out(), "beta start 3")) << l.out();
   EXPECT_TRUE(contains(l.out(), "[sim_main] sim_main done after 80 ticks")) << l.out();
   EXPECT_TRUE(contains(l.out(), "[beta] beta stopping on SIGINT")) << l.out();
-  const std::string beta_log = readFile(run / "logs" / "beta.log");
+  const std::string beta_log = readText(run / "logs" / "beta.log");
   EXPECT_TRUE(contains(beta_log, "beta start 1")) << beta_log;  // the log keeps both runs
   EXPECT_TRUE(contains(beta_log, "beta start 2")) << beta_log;
-  EXPECT_TRUE(contains(readFile(run / "launch.json"), "\"restarts\": 1"));
+  EXPECT_TRUE(contains(readText(run / "launch.json"), "\"restarts\": 1"));
 }
 
 TEST(Launcher, WithoutRestartPolicyACrashIsFatalEvenIfRestartWouldHelp) {
   TempDir tmp;
-  Launcher l(systemArgs(tmp.path() / "run",
-                        {"--ticks", "80", "--set", "beta_crash_at=3", "--set", "beta_crash_runs=1"}));
+  Launcher l(betaCrashArgs(tmp.path() / "run", "80", {"--set", "beta_crash_runs=1"}));
   EXPECT_EQ(l.wait(), 1) << l.out() << l.err();
   EXPECT_FALSE(contains(l.out(), "beta start 2")) << l.out();
 }
 
 TEST(Launcher, SigintStopsEveryChildAndExits130) {
-  TempDir tmp;
-  const fs::path run = tmp.path() / "run";
-  // mode realtime disables sim_main in the test profile: nothing ends the run but the signal.
-  Launcher l(systemArgs(run, {"--mode", "realtime"}));
-  ASSERT_TRUE(waitForText(run / "logs" / "alpha.log", "alpha start 1"));
-  ASSERT_TRUE(waitForText(run / "logs" / "beta.log", "beta start 1"));
-  const pid_t alpha = readPid(run / "pids" / "alpha.pid");
-  const pid_t beta = readPid(run / "pids" / "beta.pid");
+  RunUntilSignalled r;
+  ASSERT_TRUE(r.started());
+  const pid_t alpha = readPid(r.run / "pids" / "alpha.pid");
+  const pid_t beta = readPid(r.run / "pids" / "beta.pid");
   ASSERT_GT(alpha, 0);
   ASSERT_GT(beta, 0);
-  EXPECT_EQ(readPid(run / "pids" / "toro_launch.pid"), l.pid());
+  EXPECT_EQ(readPid(r.run / "pids" / "toro_launch.pid"), r.launcher.pid());
   EXPECT_TRUE(pidAlive(alpha));
   EXPECT_TRUE(pidAlive(beta));
-  ASSERT_EQ(::kill(l.pid(), SIGINT), 0);
-  EXPECT_EQ(l.wait(), 130) << l.out() << l.err();
+  ASSERT_EQ(::kill(r.launcher.pid(), SIGINT), 0);
+  EXPECT_EQ(r.launcher.wait(), 130) << r.launcher.out() << r.launcher.err();
   EXPECT_FALSE(pidAlive(alpha));
   EXPECT_FALSE(pidAlive(beta));
-  EXPECT_TRUE(contains(l.out(), "stopping: received SIGINT")) << l.out();
-  EXPECT_TRUE(contains(l.out(), "[alpha] alpha stopping on SIGINT")) << l.out();
-  EXPECT_TRUE(contains(l.out(), "[beta] beta stopping on SIGINT")) << l.out();
-  EXPECT_TRUE(contains(readFile(run / "launch.json"), "\"status\": \"interrupted\", \"exit_code\": 130"));
+  expectMentions(r.launcher.out(), {"stopping: received SIGINT", "[alpha] alpha stopping on SIGINT",
+                                    "[beta] beta stopping on SIGINT"});
+  EXPECT_TRUE(contains(readText(r.run / "launch.json"), "\"status\": \"interrupted\", \"exit_code\": 130"));
 }
 
 TEST(Launcher, SigtermAlsoStopsCleanly) {
-  TempDir tmp;
-  const fs::path run = tmp.path() / "run";
-  Launcher l(systemArgs(run, {"--mode", "realtime"}));
-  ASSERT_TRUE(waitForText(run / "logs" / "alpha.log", "alpha start 1"));
-  ASSERT_TRUE(waitForText(run / "logs" / "beta.log", "beta start 1"));
-  const pid_t beta = readPid(run / "pids" / "beta.pid");
+  RunUntilSignalled r;
+  ASSERT_TRUE(r.started());
+  const pid_t beta = readPid(r.run / "pids" / "beta.pid");
   ASSERT_GT(beta, 0);
-  ASSERT_EQ(::kill(l.pid(), SIGTERM), 0);
-  EXPECT_EQ(l.wait(), 130) << l.out() << l.err();
+  ASSERT_EQ(::kill(r.launcher.pid(), SIGTERM), 0);
+  EXPECT_EQ(r.launcher.wait(), 130) << r.launcher.out() << r.launcher.err();
   EXPECT_FALSE(pidAlive(beta));
-  EXPECT_TRUE(contains(l.out(), "stopping: received SIGTERM")) << l.out();
+  EXPECT_TRUE(contains(r.launcher.out(), "stopping: received SIGTERM")) << r.launcher.out();
 }
 
 TEST(Launcher, StubbornProcessIsKilledAfterTimeoutAndItsGroupWithIt) {
   TempDir tmp;
   const fs::path run = tmp.path() / "run";
-  Launcher l({"--profile", (kProfiles / "stubborn.yaml").string(), "--bin-dir", kFake.parent_path().string(),
-              "--run-dir", run.string()});
+  Launcher l(profileArgs(kProfiles / "stubborn.yaml", run));
   EXPECT_EQ(l.wait(), 1) << l.out() << l.err();
   const std::string& out = l.out();
-  EXPECT_TRUE(contains(out, "[main] main done after 30 ticks")) << out;
-  EXPECT_TRUE(contains(out, "stubborn still running 300 ms after SIGINT: SIGKILL")) << out;
-  EXPECT_TRUE(contains(out, "stubborn killed (signal SIGKILL)")) << out;
-  EXPECT_TRUE(contains(out, "bad_stopper stopped with exit code 4")) << out;
+  expectMentions(out,
+                 {"[main] main done after 30 ticks", "stubborn still running 300 ms after SIGINT: SIGKILL",
+                  "stubborn killed (signal SIGKILL)", "bad_stopper stopped with exit code 4"});
   EXPECT_TRUE(contains(l.err(), "not every process stopped cleanly")) << l.err();
   const pid_t grandchild = readPid(run / "stubborn.grandchild.pid");
   ASSERT_GT(grandchild, 0);
   EXPECT_FALSE(pidAlive(grandchild));
   for (const pid_t p : recordedPids(run)) EXPECT_FALSE(pidAlive(p)) << p;
-  EXPECT_TRUE(contains(readFile(run / "launch.json"), "\"killed_after_timeout\": true"));
+  EXPECT_TRUE(contains(readText(run / "launch.json"), "\"killed_after_timeout\": true"));
 }
 
 TEST(Launcher, SecondSignalWhileStoppingKillsAtOnce) {
   TempDir tmp;
   const fs::path run = tmp.path() / "run";
-  Launcher l({"--profile", (kProfiles / "escalate.yaml").string(), "--bin-dir", kFake.parent_path().string(),
-              "--run-dir", run.string()});
+  Launcher l(profileArgs(kProfiles / "escalate.yaml", run));
   // Both have installed their signal handlers once they have printed their first line.
   ASSERT_TRUE(waitForText(run / "logs" / "main.log", "main start 1"));
   ASSERT_TRUE(waitForText(run / "logs" / "stubborn.log", "stubborn start 1"));
@@ -532,7 +520,7 @@ TEST(Launcher, ToroProfileRunsEndToEndWithStandInServices) {
   EXPECT_TRUE(contains(l.out(), "[sim_bridge] sim_bridge done after 20 ticks")) << l.out();
   for (const char* n : {"state_estimator", "dcm_planner", "cam_optimizer", "wbc"}) {
     EXPECT_TRUE(
-        contains(readFile(run / "logs" / (std::string(n) + ".log")), std::string(n) + " stopping on SIGINT"))
+        contains(readText(run / "logs" / (std::string(n) + ".log")), std::string(n) + " stopping on SIGINT"))
         << n;
   }
 }
@@ -630,7 +618,7 @@ TEST(LauncherScheduling, ProfileSchedulingIsAppliedAndRecordedInLaunchJson) {
       contains(out, "[toro_launch] rt: scheduling SCHED_FIFO priority 10 on CPUs 0, mlockall (as requested)"))
       << out;
   EXPECT_FALSE(contains(out, "warning")) << out;
-  const std::string json = readFile(run / "launch.json");
+  const std::string json = readText(run / "launch.json");
   EXPECT_TRUE(contains(json,
                        "\"scheduling_requested\": {\"policy\": \"fifo\", \"priority\": 10, \"cpus\": [0], "
                        "\"mlockall\": true}"))
@@ -655,7 +643,7 @@ TEST(LauncherScheduling, RealtimeSchedulingOffLeavesEveryProcessAsBefore) {
   EXPECT_TRUE(contains(l.out(), "[rt] sched policy=" + policy)) << l.out();
   EXPECT_TRUE(contains(l.out(), "cpus=" + cpusText(affinityOf(0)) + " TORO_MLOCKALL=(unset)\n")) << l.out();
   EXPECT_FALSE(contains(l.out(), "scheduling SCHED")) << l.out();
-  const std::string json = readFile(run / "launch.json");
+  const std::string json = readText(run / "launch.json");
   EXPECT_FALSE(contains(json, "\"scheduling_requested\": {")) << json;
   EXPECT_FALSE(contains(json, "\"as_requested\": true")) << json;
   EXPECT_FALSE(contains(json, "TORO_MLOCKALL")) << json;
@@ -696,9 +684,9 @@ TEST(LauncherScheduling, RefusedSchedulingIsAWarningAndTheRunGoesOn) {
                        "going on"))
       << out;
   EXPECT_TRUE(
-      contains(readFile(run / "logs" / "rt.log"), "[toro_launch] warning: rt: cannot set SCHED_FIFO"));
+      contains(readText(run / "logs" / "rt.log"), "[toro_launch] warning: rt: cannot set SCHED_FIFO"));
   EXPECT_TRUE(contains(out, "[rt] rt done after 20 ticks")) << out;
-  const std::string json = readFile(run / "launch.json");
+  const std::string json = readText(run / "launch.json");
   EXPECT_TRUE(contains(json, "\"scheduling_requested\": {\"policy\": \"fifo\", \"priority\": 10")) << json;
   EXPECT_TRUE(contains(json,
                        "\"scheduling_obtained\": {\"policy\": \"other\", \"priority\": 0, \"cpus\": [0], "
@@ -714,8 +702,7 @@ TEST(LauncherScheduling, CpuTheMachineDoesNotHaveIsBadInput) {
          "choices: [\"on\", \"off\"]}\nprocesses:\n  - name: rt\n    exe: launch_fake_service\n"
          "    scheduling: {policy: fifo, priority: 10, cpus: [0, 1023]}\n";
   const fs::path run = tmp.path() / "run";
-  Launcher l({"--profile", profile.string(), "--bin-dir", kFake.parent_path().string(), "--run-dir",
-              run.string(), "--set", "realtime_scheduling=on"});
+  Launcher l(profileArgs(profile, run, {"--set", "realtime_scheduling=on"}));
   EXPECT_EQ(l.wait(), 2);
   EXPECT_TRUE(contains(l.err(), profile.string() +
                                     ":8:56: processes[0] (rt).scheduling.cpus[1]: process 'rt' asks "

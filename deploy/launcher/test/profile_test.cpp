@@ -5,9 +5,9 @@
 
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <string>
 
+#include "toro/testing/files.hpp"
 #include "toro_launch/profile.hpp"
 
 namespace fs = std::filesystem;
@@ -17,25 +17,7 @@ namespace {
 
 const fs::path kToroProfile = fs::path(TORO_DEPLOY_PROFILES) / "toro.yaml";
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "launch_profile_XXXXXX").string();
-    path_ = mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  fs::path write(const std::string& name, const std::string& text) const {
-    std::ofstream(path_ / name) << text;
-    return path_ / name;
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using toro::testing::TempDir;
 
 LaunchOptions optionsWith(std::vector<std::pair<std::string, std::string>> sets = {}) {
   LaunchOptions o;

@@ -5,27 +5,22 @@
 #include <fstream>
 #include <string>
 
+#include "toro/core/robot_layout.hpp"
+#include "toro/testing/errors.hpp"
+#include "toro/testing/files.hpp"
 #include "toro_can/memory_bus.hpp"
 #include "toro_canopen/bus_planner.hpp"
 #include "toro_canopen/master.hpp"
 
 using namespace toro::canopen;
+using toro::testing::errorMessageOf;
+using toro::testing::expectErrorMentioning;
 
 namespace {
-const std::vector<std::string> kRobotJoints = {
-    "r_hip_roll",   "r_hip_pitch",      "r_hip_yaw",       "r_knee",         "r_ankle_roll", "r_ankle_pitch",
-    "l_hip_roll",   "l_hip_pitch",      "l_hip_yaw",       "l_knee",         "l_ankle_roll", "l_ankle_pitch",
-    "waist_yaw",    "r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow",      "r_wrist_yaw",
-    "r_wrist_roll", "l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",      "l_wrist_yaw",
-    "l_wrist_roll", "neck_yaw",         "neck_pitch"};
+const std::vector<std::string> kRobotJoints(toro::kJointNames.begin(), toro::kJointNames.end());
 
 std::string errorOf(const std::string& yaml) {
-  try {
-    parseBusPlan(yaml, "bad.yaml");
-  } catch (const BusConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return errorMessageOf<BusConfigError>([&] { parseBusPlan(yaml, "bad.yaml"); });
 }
 
 const char* k_minimal = R"(
@@ -67,18 +62,9 @@ TEST(CanopenBusConfig, DefaultPlanCoversTheRobot) {
 
 TEST(CanopenBusConfig, CoverageErrorsNameJoints) {
   BusPlan p = parseBusPlan(k_minimal, "min.yaml");
-  try {
-    checkJointCoverage(p, {"j", "k"});
-    FAIL();
-  } catch (const BusConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("missing joints [k]"), std::string::npos) << e.what();
-  }
-  try {
-    checkJointCoverage(p, {"k"});
-    FAIL();
-  } catch (const BusConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("joints not in the robot [j]"), std::string::npos) << e.what();
-  }
+  expectErrorMentioning<BusConfigError>([&] { checkJointCoverage(p, {"j", "k"}); }, {"missing joints [k]"});
+  expectErrorMentioning<BusConfigError>([&] { checkJointCoverage(p, {"k"}); },
+                                        {"joints not in the robot [j]"});
 }
 
 TEST(CanopenBusConfig, LoadMatchesHandCount) {
@@ -99,39 +85,24 @@ TEST(CanopenBusConfig, LoadMatchesHandCount) {
 }
 
 TEST(CanopenBusConfig, OverloadedPlanIsRefusedNamingBusAndMargin) {
-  std::ifstream in(TORO_CANOPEN_DEFAULT_BUSES);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string text = toro::testing::readText(TORO_CANOPEN_DEFAULT_BUSES);
   // Same plan with a 5 Mbit/s data phase. right_leg: nominal 13 frames 451 bits + 7 heartbeats/100
   // x 65 = 455.55 us; data 6 x (74 + 154) = 1368 bits = 273.6 us -> 729.15 us = 72.9 %.
   for (std::size_t pos; (pos = text.find("data_bitrate: 8000000")) != std::string::npos;)
     text.replace(pos, 21, "data_bitrate: 5000000");
   const BusPlan p = parseBusPlan(text, "slow.yaml");
-  try {
-    checkBusLoad(p);
-    FAIL() << "overloaded plan accepted";
-  } catch (const BusConfigError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("slow.yaml"), std::string::npos) << m;
-    EXPECT_NE(m.find("bus 'right_leg' load 72.9% exceeds the limit 70.0% by 2.9 percentage points"),
-              std::string::npos)
-        << m;
-    EXPECT_NE(m.find("bus 'left_arm'"), std::string::npos) << m;
-    // torso: nominal 352 + 7 x 0.65 = 356.55 us; data 3 x 74 + 3 x 154 + IMU 519 + 2 x F/T 279 = 1761
-    // bits = 352.2 us -> 708.75 us = 70.9 %.
-    EXPECT_NE(m.find("bus 'torso' load 70.9% exceeds the limit 70.0% by 0.9 percentage points"),
-              std::string::npos)
-        << m;
-  }
+  // torso: nominal 352 + 7 x 0.65 = 356.55 us; data 3 x 74 + 3 x 154 + IMU 519 + 2 x F/T 279 = 1761
+  // bits = 352.2 us -> 708.75 us = 70.9 %.
+  expectErrorMentioning<BusConfigError>(
+      [&] { checkBusLoad(p); },
+      {"slow.yaml", "bus 'right_leg' load 72.9% exceeds the limit 70.0% by 2.9 percentage points",
+       "bus 'left_arm'", "bus 'torso' load 70.9% exceeds the limit 70.0% by 0.9 percentage points"});
   // The master refuses the same plan at construction.
   std::vector<std::unique_ptr<toro::can::CanBus>> eps;
   auto medium = toro::can::MemoryBusMedium::create();
   for (std::size_t i = 0; i < p.buses.size(); ++i) eps.push_back(medium->attach("m"));
-  try {
-    CanopenMaster m(p, std::move(eps));
-    FAIL() << "master accepted an overloaded plan";
-  } catch (const BusConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("bus 'right_leg' load 72.9%"), std::string::npos) << e.what();
-  }
+  expectErrorMentioning<BusConfigError>([&] { CanopenMaster m(p, std::move(eps)); },
+                                        {"bus 'right_leg' load 72.9%"});
 }
 
 TEST(CanopenBusConfig, YamlErrorsNameFileKeyAndProblem) {
@@ -183,12 +154,8 @@ TEST(CanopenBusConfig, YamlErrorsNameFileKeyAndProblem) {
     const std::string m = errorOf(c.yaml);
     EXPECT_NE(m.find(c.expect), std::string::npos) << "yaml:\n" << c.yaml << "\nerror: " << m;
   }
-  try {
-    loadBusPlan("/nonexistent/buses.yaml");
-    FAIL();
-  } catch (const BusConfigError& e) {
-    EXPECT_STREQ(e.what(), "/nonexistent/buses.yaml: cannot open bus file");
-  }
+  EXPECT_EQ(errorMessageOf<BusConfigError>([] { loadBusPlan("/nonexistent/buses.yaml"); }),
+            "/nonexistent/buses.yaml: cannot open bus file");
 }
 
 TEST(CanopenBusConfig, BusConfigForTransport) {
@@ -233,12 +200,7 @@ TEST(CanopenBusConfig, BaseFileErrorsNameTheFiles) {
   // Writes `yaml` to dir/name and returns loadBusPlan's error message ("" when it was accepted).
   auto loadError = [&](const std::string& name, const std::string& yaml) {
     std::ofstream(dir + "/" + name) << yaml;
-    try {
-      loadBusPlan(dir + "/" + name);
-    } catch (const BusConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
+    return errorMessageOf<BusConfigError>([&] { loadBusPlan(dir + "/" + name); });
   };
   const std::string missing = loadError("over.yaml", "base: missing.yaml\ntiming: {pdo_timeout_ms: 10}\n");
   EXPECT_NE(missing.find("missing.yaml"), std::string::npos)

@@ -9,6 +9,7 @@
 #include <limits>
 #include <thread>
 
+#include "toro/testing/errors.hpp"
 #include "toro_can/memory_bus.hpp"
 #include "toro_canopen/drive_model.hpp"
 #include "toro_canopen/master.hpp"
@@ -175,26 +176,15 @@ TEST_F(CanopenMasterTest, ConfigureProgramsDrives) {
 
 TEST_F(CanopenMasterTest, ConfigureErrorsNameTheDevice) {
   build("damping", 0x00020191);
-  try {
-    configureThreaded();
-    FAIL() << "configure accepted a device that is not CiA 402";
-  } catch (const std::runtime_error& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("joint 'j1' (node 2)"), std::string::npos) << m;
-    EXPECT_NE(m.find("0x1000"), std::string::npos) << m;
-  }
+  // A device that is not CiA 402 is refused.
+  toro::testing::expectErrorMentioning<std::runtime_error>([&] { configureThreaded(); },
+                                                           {"joint 'j1' (node 2)", "0x1000"});
 }
 
 TEST_F(CanopenMasterTest, ConfigureTimesOutOnAbsentNode) {
   build("damping", 0x00020192, true);
-  try {
-    configureThreaded();
-    FAIL() << "configure succeeded without node 3";
-  } catch (const std::runtime_error& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("joint 'j3' (node 3)"), std::string::npos) << m;
-    EXPECT_NE(m.find("timeout 0x05040000"), std::string::npos) << m;
-  }
+  toro::testing::expectErrorMentioning<std::runtime_error>([&] { configureThreaded(); },
+                                                           {"joint 'j3' (node 3)", "timeout 0x05040000"});
 }
 
 TEST_F(CanopenMasterTest, EnableSequenceAndTorqueScaling) {
@@ -341,22 +331,37 @@ TEST_F(CanopenMasterTest, MasterSilenceFaultsDrivesThroughConsumerHeartbeat) {
               drive(0).powerState() == PowerState::kFaultReactionActive);
 }
 
+// A one-bus plan parsed from `yaml` on an in-memory medium: the master's endpoint (for CanopenMaster)
+// and the devices' endpoint.
+struct OneBusPlan {
+  OneBusPlan(const std::string& yaml, const std::string& file, const std::string& devices_name)
+      : plan(parseBusPlan(yaml, file)) {
+    master_endpoints.push_back(medium->attach("master"));
+    devices = medium->attach(devices_name);
+  }
+  BusPlan plan;
+  std::shared_ptr<toro::can::MemoryBusMedium> medium = toro::can::MemoryBusMedium::create();
+  std::vector<std::unique_ptr<toro::can::CanBus>> master_endpoints;
+  std::unique_ptr<toro::can::MemoryBus> devices;
+};
+
+// The sensors of the sensor tests (the last key of their bus): an IMU, node 40, and a force/torque
+// sensor, node 41.
+const std::string kImuAndFt = R"(    sensors:
+      - {name: imu, type: imu, node_id: 40}
+      - {name: ft, type: ft, node_id: 41}
+)";
+
 TEST(CanopenMasterSensors, ImuAndFtDecodedAndSupervised) {
-  const char* text = R"(
+  const std::string text = R"(
 timing: {pdo_timeout_ms: 5}
 buses:
   - name: torso
     interface: t
-    sensors:
-      - {name: imu, type: imu, node_id: 40}
-      - {name: ft, type: ft, node_id: 41}
-)";
-  const BusPlan plan = parseBusPlan(text, "sensors.yaml");
-  auto medium = toro::can::MemoryBusMedium::create();
-  std::vector<std::unique_ptr<toro::can::CanBus>> eps;
-  eps.push_back(medium->attach("master"));
-  auto dev = medium->attach("sensors");
-  CanopenMaster m(plan, std::move(eps));
+)" + kImuAndFt;
+  OneBusPlan bus(text, "sensors.yaml", "sensors");
+  auto& dev = bus.devices;
+  CanopenMaster m(bus.plan, std::move(bus.master_endpoints));
   auto t = Clock::time_point{} + 10s;
   m.start(t);
   ImuSample s;
@@ -387,22 +392,16 @@ buses:
 }
 
 TEST(CanopenMasterSensors, SensorDevicesConfiguredAndStreaming) {
-  const char* text = R"(
+  const std::string text = R"(
 timing: {drive_heartbeat_ms: 20, master_heartbeat_ms: 20, heartbeat_timeout_ms: 60, pdo_timeout_ms: 5, sdo_timeout_ms: 1000}
 buses:
   - name: torso
     interface: t
     drives:
       - {joint: waist_yaw, node_id: 1, torque_limit_nm: 100}
-    sensors:
-      - {name: pelvis_imu, type: imu, node_id: 40}
-      - {name: r_foot_ft, type: ft, node_id: 41}
-)";
-  const BusPlan plan = parseBusPlan(text, "torso.yaml");
-  auto medium = toro::can::MemoryBusMedium::create();
-  std::vector<std::unique_ptr<toro::can::CanBus>> eps;
-  eps.push_back(medium->attach("master"));
-  auto ep = medium->attach("devices");
+)" + kImuAndFt;
+  OneBusPlan bus(text, "torso.yaml", "devices");
+  auto& ep = bus.devices;
   Cia402Drive drive(DriveModelConfig{.nodeId = 1});
   CanSensorDevice imu(SensorDeviceConfig{.nodeId = 40, .type = SensorType::kImu});
   CanSensorDevice ft(SensorDeviceConfig{.nodeId = 41, .type = SensorType::kForceTorque});
@@ -435,7 +434,7 @@ buses:
   drive.powerOn(t, boot, 8);
   imu.powerOn(t, boot, 8);
   ft.powerOn(t, boot, 8);
-  CanopenMaster m(plan, std::move(eps));
+  CanopenMaster m(bus.plan, std::move(bus.master_endpoints));
   std::atomic<bool> stop{false};
   std::thread th([&] {
     while (!stop) {

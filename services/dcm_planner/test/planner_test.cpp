@@ -3,13 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "toro/core/node_options.hpp"
 #include "toro/dcm_planner/planner.hpp"
+#include "toro/testing/errors.hpp"
+#include "toro/testing/files.hpp"
 
 namespace toro::planning {
 namespace {
@@ -58,12 +58,7 @@ TEST(DcmPlannerConfig, ScenarioNameOfAnOption) {
 }
 
 void expectError(const std::string& text, const std::vector<std::string>& fragments) {
-  try {
-    parsePlannerConfig(text, "p.yaml");
-    ADD_FAILURE() << "no error; expected one mentioning " << fragments.front();
-  } catch (const ConfigError& e) {
-    for (const auto& f : fragments) EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << e.what();
-  }
+  toro::testing::expectErrorMentioning<ConfigError>([&] { parsePlannerConfig(text, "p.yaml"); }, fragments);
 }
 
 const char* kGood = R"(version: 1
@@ -77,11 +72,7 @@ stand:
 )";
 
 std::string edited(const std::string& from, const std::string& to) {
-  std::string s = kGood;
-  const auto at = s.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) s.replace(at, from.size(), to);
-  return s;
+  return toro::testing::replacedOnce(kGood, from, to);
 }
 
 TEST(DcmPlannerConfig, BadConfigurationNamesFileAndKey) {
@@ -109,12 +100,8 @@ stand:
   transition_time: 1.0
 )",
               {"stand.transition_time", "unknown key"});
-  try {
-    loadPlannerConfig("/nonexistent/stand.yaml");
-    ADD_FAILURE();
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/stand.yaml"), std::string::npos);
-  }
+  toro::testing::expectErrorMentioning<ConfigError>([] { loadPlannerConfig("/nonexistent/stand.yaml"); },
+                                                    {"/nonexistent/stand.yaml"});
 }
 
 TEST(DcmPlanner, IdleWithoutACoMTaskUntilTheEstimateIsValid) {

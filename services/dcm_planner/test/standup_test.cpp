@@ -3,12 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "toro/dcm_planner/planner.hpp"
 #include "toro/dcm_planner/standup.hpp"
+#include "toro/testing/errors.hpp"
+#include "toro/testing/files.hpp"
 
 namespace toro::planning {
 namespace {
@@ -326,27 +326,15 @@ TEST(StandUpPhases, StartRequestsOnlyInHoldOnAValidEstimate) {
 }
 
 void expectConfigError(const std::string& text, const std::string& key) {
-  try {
-    parsePlannerConfig(text, "w.yaml");
-    FAIL() << "accepted: " << key;
-  } catch (const ConfigError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("w.yaml"), std::string::npos) << m;
-    EXPECT_NE(m.find(key), std::string::npos) << m;
-  }
+  toro::testing::expectErrorMentioning<ConfigError>([&] { parsePlannerConfig(text, "w.yaml"); },
+                                                    {"w.yaml", key});
 }
 
 TEST(StandUpConfigFile, EveryNewKeyIsValidated) {
-  std::ifstream f(configPath("wall"));
-  std::stringstream ss;
-  ss << f.rdbuf();
-  const std::string good = ss.str();
+  const std::string good = toro::testing::readText(configPath("wall"));
   ASSERT_NO_THROW(parsePlannerConfig(good, "w.yaml"));
   auto replaced = [&](const std::string& from, const std::string& to) {
-    std::string s = good;
-    const auto at = s.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    return s.replace(at, from.size(), to);
+    return toro::testing::replacedOnce(good, from, to);
   };
   expectConfigError(replaced("acceleration: 5.0", "acceleration: -5.0"), "standup.push.acceleration");
   expectConfigError(replaced("ramp_time: 0.05", "ramp_time: .nan"), "standup.push.ramp_time");

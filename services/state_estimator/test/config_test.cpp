@@ -1,39 +1,24 @@
 // Estimator configuration: the shipped file, and errors that name the file and the key.
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "toro/state_estimator/config.hpp"
+#include "toro/testing/errors.hpp"
+#include "toro/testing/files.hpp"
 
 namespace toro::estimation {
 namespace {
 
-std::string shippedText() {
-  std::ifstream f(TORO_ESTIMATOR_CONFIG);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
 // The shipped text with the first occurrence of `from` replaced by `to`.
 std::string edited(const std::string& from, const std::string& to) {
-  std::string s = shippedText();
-  const auto at = s.find(from);
-  EXPECT_NE(at, std::string::npos) << "'" << from << "' not in the shipped config";
-  if (at != std::string::npos) s.replace(at, from.size(), to);
-  return s;
+  return toro::testing::replacedOnce(toro::testing::readText(TORO_ESTIMATOR_CONFIG), from, to);
 }
 
 // Parses and expects a ConfigError whose message contains every fragment.
 void expectError(const std::string& text, const std::vector<std::string>& fragments) {
-  try {
-    parseEstimatorConfig(text, "test.yaml");
-    ADD_FAILURE() << "no error; expected one mentioning " << fragments.front();
-  } catch (const ConfigError& e) {
-    for (const auto& f : fragments) EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << e.what();
-  }
+  toro::testing::expectErrorMentioning<ConfigError>([&] { parseEstimatorConfig(text, "test.yaml"); },
+                                                    fragments);
 }
 
 TEST(StateEstimatorConfig, ShippedFileHasThePaperGains) {
@@ -82,12 +67,8 @@ TEST(StateEstimatorConfig, UnknownAndMissingKeysAreErrors) {
 }
 
 TEST(StateEstimatorConfig, MissingFileIsNamed) {
-  try {
-    loadEstimatorConfig("/nonexistent/estimator.yaml");
-    ADD_FAILURE() << "no error";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/estimator.yaml"), std::string::npos) << e.what();
-  }
+  toro::testing::expectErrorMentioning<ConfigError>(
+      [] { loadEstimatorConfig("/nonexistent/estimator.yaml"); }, {"/nonexistent/estimator.yaml"});
 }
 
 }  // namespace

@@ -4,22 +4,15 @@
 #include <unistd.h>
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "toro/state_estimator/diagnostics.hpp"
+#include "toro/testing/files.hpp"
 
 namespace toro::estimation {
 namespace {
-
-std::vector<std::string> lines(const std::string& path) {
-  std::ifstream f(path);
-  std::vector<std::string> out;
-  for (std::string l; std::getline(f, l);) out.push_back(l);
-  return out;
-}
 
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
@@ -64,10 +57,10 @@ TEST(StateEstimatorDiagnostics, CsvRowsAreFlushedPeriodicallyAndOnDestruction) {
         EXPECT_TRUE(rec.flush());
       }
     }
-    EXPECT_EQ(rec.rowsWritten(), 6u);   // two flushes of 3; the 7th row is still buffered
-    EXPECT_EQ(lines(path).size(), 7u);  // header + 6
+    EXPECT_EQ(rec.rowsWritten(), 6u);                      // two flushes of 3; the 7th row is still buffered
+    EXPECT_EQ(toro::testing::readLines(path).size(), 7u);  // header + 6
   }
-  const auto l = lines(path);
+  const auto l = toro::testing::readLines(path);
   ASSERT_EQ(l.size(), 8u);  // the destructor flushed the last row
   const auto header = split(l[0]);
   ASSERT_EQ(header.size(), 33u);
