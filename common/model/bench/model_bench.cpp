@@ -46,88 +46,62 @@ Fixture& fixture() {
   return f;
 }
 
-void BM_ForwardKinematicsQ(benchmark::State& st) {
-  auto& f = fixture();
-  for (auto _ : st) forwardKinematics(f.model, f.data, f.q);
-}
-void BM_ForwardKinematicsQV(benchmark::State& st) {
-  auto& f = fixture();
-  for (auto _ : st) forwardKinematics(f.model, f.data, f.q, f.v);
-}
-void BM_FrameJacobian(benchmark::State& st) {
-  auto& f = fixture();
-  forwardKinematics(f.model, f.data, f.q, f.v);
-  for (auto _ : st) {
-    frameJacobian(f.model, f.data, f.contact_frames[0], f.J);
-    benchmark::DoNotOptimize(f.J.data());
-  }
-}
-void BM_FrameJdotV(benchmark::State& st) {
-  auto& f = fixture();
-  forwardKinematics(f.model, f.data, f.q, f.v);
-  for (auto _ : st)
-    benchmark::DoNotOptimize(frameClassicalAccelerationBias(f.model, f.data, f.contact_frames[0]));
-}
-void BM_CenterOfMassJacobian(benchmark::State& st) {
-  auto& f = fixture();
-  forwardKinematics(f.model, f.data, f.q, f.v);
-  for (auto _ : st) centerOfMassJacobian(f.model, f.data);
-}
-void BM_Crba(benchmark::State& st) {
-  auto& f = fixture();
-  forwardKinematics(f.model, f.data, f.q, f.v);
-  for (auto _ : st) crba(f.model, f.data);
-}
-void BM_NonLinearEffects(benchmark::State& st) {
-  auto& f = fixture();
-  forwardKinematics(f.model, f.data, f.q, f.v);
-  for (auto _ : st) nonLinearEffects(f.model, f.data);
-}
-void BM_Rnea(benchmark::State& st) {
-  auto& f = fixture();
-  forwardKinematics(f.model, f.data, f.q, f.v);
-  for (auto _ : st) rnea(f.model, f.data, f.a);
-}
-void BM_GeneralizedGravity(benchmark::State& st) {
-  auto& f = fixture();
-  forwardKinematics(f.model, f.data, f.q, f.v);
-  for (auto _ : st) computeGeneralizedGravity(f.model, f.data);
-}
-void BM_CoriolisMatrix(benchmark::State& st) {
-  auto& f = fixture();
-  forwardKinematics(f.model, f.data, f.q, f.v);
-  for (auto _ : st) computeCoriolisMatrix(f.model, f.data);
-}
-void BM_CentroidalMap(benchmark::State& st) {
-  auto& f = fixture();
-  forwardKinematics(f.model, f.data, f.q, f.v);
-  for (auto _ : st) computeCentroidalMap(f.model, f.data);
-}
-void BM_CentroidalMapTimeVariation(benchmark::State& st) {
-  auto& f = fixture();
-  forwardKinematics(f.model, f.data, f.q, f.v);
-  for (auto _ : st) computeCentroidalMapTimeVariation(f.model, f.data);
-}
-void BM_ForwardDynamicsCholesky(benchmark::State& st) {
-  auto& f = fixture();
-  forwardKinematics(f.model, f.data, f.q, f.v);
+// One timed call: `prepare` (may be null) sets up what `call` reads, after the forward kinematics of
+// (q, v); only `call` is timed.
+struct TimedCall {
+  const char* name;
+  void (*prepare)(Fixture&);
+  void (*call)(Fixture&);
+};
+
+void prepareDynamics(Fixture& f) {
   crba(f.model, f.data);
   nonLinearEffects(f.model, f.data);
-  for (auto _ : st) forwardDynamics(f.model, f.data, f.tau);
-}
-void BM_CentroidalCoordinates(benchmark::State& st) {
-  auto& f = fixture();
-  forwardKinematics(f.model, f.data, f.q, f.v);
-  crba(f.model, f.data);
-  nonLinearEffects(f.model, f.data);
-  computeGeneralizedGravity(f.model, f.data);
-  computeCoriolisMatrix(f.model, f.data);
-  centerOfMassJacobian(f.model, f.data);
-  for (auto _ : st) computeCentroidalCoordinates(f.model, f.data);
 }
 
-// What the controller needs every 1 kHz tick.
-void BM_FullControlTick(benchmark::State& st) {
+const TimedCall kTimedCalls[] = {
+    {"BM_ForwardKinematicsQ", nullptr, [](Fixture& f) { forwardKinematics(f.model, f.data, f.q); }},
+    {"BM_ForwardKinematicsQV", nullptr, [](Fixture& f) { forwardKinematics(f.model, f.data, f.q, f.v); }},
+    {"BM_FrameJacobian", nullptr,
+     [](Fixture& f) {
+       frameJacobian(f.model, f.data, f.contact_frames[0], f.J);
+       benchmark::DoNotOptimize(f.J.data());
+     }},
+    {"BM_FrameJdotV", nullptr,
+     [](Fixture& f) {
+       benchmark::DoNotOptimize(frameClassicalAccelerationBias(f.model, f.data, f.contact_frames[0]));
+     }},
+    {"BM_CenterOfMassJacobian", nullptr, [](Fixture& f) { centerOfMassJacobian(f.model, f.data); }},
+    {"BM_Crba", nullptr, [](Fixture& f) { crba(f.model, f.data); }},
+    {"BM_NonLinearEffects", nullptr, [](Fixture& f) { nonLinearEffects(f.model, f.data); }},
+    {"BM_Rnea", nullptr, [](Fixture& f) { rnea(f.model, f.data, f.a); }},
+    {"BM_GeneralizedGravity", nullptr, [](Fixture& f) { computeGeneralizedGravity(f.model, f.data); }},
+    {"BM_CoriolisMatrix", nullptr, [](Fixture& f) { computeCoriolisMatrix(f.model, f.data); }},
+    {"BM_CentroidalMap", nullptr, [](Fixture& f) { computeCentroidalMap(f.model, f.data); }},
+    {"BM_CentroidalMapTimeVariation", nullptr,
+     [](Fixture& f) { computeCentroidalMapTimeVariation(f.model, f.data); }},
+    {"BM_ForwardDynamicsCholesky", prepareDynamics,
+     [](Fixture& f) { forwardDynamics(f.model, f.data, f.tau); }},
+    {"BM_CentroidalCoordinates",
+     [](Fixture& f) {
+       prepareDynamics(f);
+       computeGeneralizedGravity(f.model, f.data);
+       computeCoriolisMatrix(f.model, f.data);
+       centerOfMassJacobian(f.model, f.data);
+     },
+     [](Fixture& f) { computeCentroidalCoordinates(f.model, f.data); }},
+};
+
+void timeCall(benchmark::State& st, const TimedCall& timed) {
+  auto& f = fixture();
+  forwardKinematics(f.model, f.data, f.q, f.v);
+  if (timed.prepare) timed.prepare(f);
+  for (auto _ : st) timed.call(f);
+}
+
+// What the controller needs every 1 kHz tick; with_centroidal_coordinates: plus what the paper's
+// CoM-coordinate controller adds (g, C, T, Mc, Cc).
+void fullControlTick(benchmark::State& st, bool with_centroidal_coordinates) {
   auto& f = fixture();
   Vector6d sink = Vector6d::Zero();
   for (auto _ : st) {
@@ -139,51 +113,28 @@ void BM_FullControlTick(benchmark::State& st) {
     }
     crba(f.model, f.data);
     nonLinearEffects(f.model, f.data);
-    centerOfMassJacobian(f.model, f.data);
-    computeCentroidalMap(f.model, f.data);
-    computeCentroidalMapTimeVariation(f.model, f.data);
-    benchmark::DoNotOptimize(sink);
-  }
-}
-// The full tick plus what the paper's CoM-coordinate controller adds (g, C, T, Mc, Cc).
-void BM_FullControlTickWithCentroidalCoordinates(benchmark::State& st) {
-  auto& f = fixture();
-  Vector6d sink = Vector6d::Zero();
-  for (auto _ : st) {
-    forwardKinematics(f.model, f.data, f.q, f.v);
-    for (int fr : f.contact_frames) {
-      frameJacobian(f.model, f.data, fr, f.J);
-      sink += frameClassicalAccelerationBias(f.model, f.data, fr);
-      benchmark::DoNotOptimize(f.J.data());
+    if (with_centroidal_coordinates) {
+      computeGeneralizedGravity(f.model, f.data);
+      computeCoriolisMatrix(f.model, f.data);
     }
-    crba(f.model, f.data);
-    nonLinearEffects(f.model, f.data);
-    computeGeneralizedGravity(f.model, f.data);
-    computeCoriolisMatrix(f.model, f.data);
     centerOfMassJacobian(f.model, f.data);
     computeCentroidalMap(f.model, f.data);
     computeCentroidalMapTimeVariation(f.model, f.data);
-    computeCentroidalCoordinates(f.model, f.data);
+    if (with_centroidal_coordinates) computeCentroidalCoordinates(f.model, f.data);
     benchmark::DoNotOptimize(sink);
   }
 }
 
-BENCHMARK(BM_ForwardKinematicsQ);
-BENCHMARK(BM_ForwardKinematicsQV);
-BENCHMARK(BM_FrameJacobian);
-BENCHMARK(BM_FrameJdotV);
-BENCHMARK(BM_CenterOfMassJacobian);
-BENCHMARK(BM_Crba);
-BENCHMARK(BM_NonLinearEffects);
-BENCHMARK(BM_Rnea);
-BENCHMARK(BM_GeneralizedGravity);
-BENCHMARK(BM_CoriolisMatrix);
-BENCHMARK(BM_CentroidalMap);
-BENCHMARK(BM_CentroidalMapTimeVariation);
-BENCHMARK(BM_ForwardDynamicsCholesky);
-BENCHMARK(BM_CentroidalCoordinates);
-BENCHMARK(BM_FullControlTick);
-BENCHMARK(BM_FullControlTickWithCentroidalCoordinates);
+// Registered at start-up in this order (the names are those the timings have always been reported under).
+const bool kRegistered = [] {
+  for (const TimedCall& timed : kTimedCalls)
+    benchmark::RegisterBenchmark(timed.name, [&timed](benchmark::State& st) { timeCall(st, timed); });
+  benchmark::RegisterBenchmark("BM_FullControlTick",
+                               [](benchmark::State& st) { fullControlTick(st, false); });
+  benchmark::RegisterBenchmark("BM_FullControlTickWithCentroidalCoordinates",
+                               [](benchmark::State& st) { fullControlTick(st, true); });
+  return true;
+}();
 
 }  // namespace
 

@@ -6,6 +6,6 @@ target_compile_definitions(toro_model_test_support PRIVATE TORO_SOURCE_DIR_FOR_T
 toro_set_warnings(toro_model_test_support)
 
 toro_add_gtest(model_loader_test SOURCES loader_test.cpp LIBS toro_model_test_support LABELS model)
-toro_add_gtest(model_kinematics_test SOURCES kinematics_test.cpp LIBS toro_model_test_support LABELS model)
+toro_add_gtest(model_kinematics_test SOURCES kinematics_test.cpp LIBS toro_model_test_support toro_core LABELS model)
 toro_add_gtest(model_dynamics_test SOURCES dynamics_test.cpp LIBS toro_model_test_support LABELS model)
 toro_add_gtest(model_no_alloc_test SOURCES no_alloc_test.cpp LIBS toro_model_test_support toro_alloc_counter LABELS model)

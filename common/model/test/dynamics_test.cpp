@@ -6,13 +6,7 @@
 namespace toro::model::testing {
 namespace {
 
-constexpr double kEps = 1e-6;
-
-class Dynamics : public ::testing::Test {
- protected:
-  std::vector<NamedModel> models = testModels();
-  std::mt19937 rng{7};
-};
+using Dynamics = ModelPropertyTest<7>;
 
 // Body-by-body velocities from finite differences of the poses (independent of the algorithms).
 struct FdBodyVelocities {
@@ -20,144 +14,107 @@ struct FdBodyVelocities {
 };
 FdBodyVelocities fdBodyVelocities(const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
   Data dp(model), dm(model);
-  Eigen::VectorXd qp(model.nq), qm(model.nq);
-  integrate(model, q, v, kEps, qp);
-  integrate(model, q, v, -kEps, qm);
-  forwardKinematics(model, dp, qp);
-  forwardKinematics(model, dm, qm);
+  kinematicsAtCentralPoints(model, q, v, dp, dm);
   FdBodyVelocities out;
   for (int b = 0; b < model.nbodies; ++b) {
     out.com_velocity.push_back((dp.body_pose[b] * model.body_com[b] - dm.body_pose[b] * model.body_com[b]) /
-                               (2 * kEps));
+                               (2 * kFdStep));
     out.angular_velocity.push_back(rotationLog(dp.body_pose[b].linear(), dm.body_pose[b].linear()) /
-                                   (2 * kEps));
+                                   (2 * kFdStep));
   }
   return out;
 }
 
 TEST_F(Dynamics, MassMatrixSymmetricPositiveDefiniteAndGivesKineticEnergy) {
-  for (const auto& [name, model] : models) {
-    SCOPED_TRACE(name);
+  forRandomStates([](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
     Data data(model);
-    for (int trial = 0; trial < 5; ++trial) {
-      const Eigen::VectorXd q = randomConfiguration(model, rng);
-      const Eigen::VectorXd v = randomVector(model.nv, rng);
-      forwardKinematics(model, data, q, v);
-      crba(model, data);
-      EXPECT_LT((data.M - data.M.transpose()).norm(), 1e-12 * data.M.norm());
-      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(data.M);
-      EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
-      // ½ vᵀ M v against Σ ½ (m |ċ_i|² + ω_iᵀ I_i ω_i) with finite-difference body velocities.
-      const FdBodyVelocities fd = fdBodyVelocities(model, q, v);
-      double ke = 0.0;
-      for (int b = 0; b < model.nbodies; ++b) {
-        const Eigen::Matrix3d R = data.body_pose[b].linear();
-        ke += 0.5 * model.body_mass[b] * fd.com_velocity[b].squaredNorm() +
-              0.5 * fd.angular_velocity[b].dot(R * model.body_inertia[b] * R.transpose() *
-                                               fd.angular_velocity[b]);
-      }
-      EXPECT_NEAR(0.5 * v.dot(data.M * v), ke, 1e-6 * (1.0 + ke));
-      EXPECT_NEAR(kineticEnergy(model, data), ke, 1e-6 * (1.0 + ke));
+    forwardKinematics(model, data, q, v);
+    crba(model, data);
+    EXPECT_LT((data.M - data.M.transpose()).norm(), 1e-12 * data.M.norm());
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(data.M);
+    EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
+    // ½ vᵀ M v against Σ ½ (m |ċ_i|² + ω_iᵀ I_i ω_i) with finite-difference body velocities.
+    const FdBodyVelocities fd = fdBodyVelocities(model, q, v);
+    double ke = 0.0;
+    for (int b = 0; b < model.nbodies; ++b) {
+      const Eigen::Matrix3d R = data.body_pose[b].linear();
+      ke += 0.5 * model.body_mass[b] * fd.com_velocity[b].squaredNorm() +
+            0.5 * fd.angular_velocity[b].dot(R * model.body_inertia[b] * R.transpose() *
+                                             fd.angular_velocity[b]);
     }
-  }
+    EXPECT_NEAR(0.5 * v.dot(data.M * v), ke, 1e-6 * (1.0 + ke));
+    EXPECT_NEAR(kineticEnergy(model, data), ke, 1e-6 * (1.0 + ke));
+  });
 }
 
 TEST_F(Dynamics, RneaEqualsMassMatrixTimesAccelerationPlusNonlinearEffects) {
-  for (const auto& [name, model] : models) {
-    SCOPED_TRACE(name);
+  forRandomStates([&](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
     Data data(model);
-    for (int trial = 0; trial < 5; ++trial) {
-      const Eigen::VectorXd q = randomConfiguration(model, rng);
-      const Eigen::VectorXd v = randomVector(model.nv, rng);
-      const Eigen::VectorXd a = randomVector(model.nv, rng, 3.0);
-      forwardKinematics(model, data, q, v);
-      crba(model, data);
-      nonLinearEffects(model, data);
-      const Eigen::VectorXd tau = rnea(model, data, a);
-      EXPECT_LT((tau - (data.M * a + data.h)).norm(), 1e-9 * (1.0 + tau.norm()));
-      const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.nv);
-      EXPECT_LT((rnea(model, data, zero) - data.h).norm(), 1e-12 * (1.0 + data.h.norm()));
-      // Gravity vector: RNEA with v = v̇ = 0, and the potential-energy gradient: g = ∂U/∂q along any v.
-      forwardKinematics(model, data, q);
-      computeGeneralizedGravity(model, data);
-      Eigen::VectorXd qp(model.nq), qm(model.nq);
-      integrate(model, q, v, kEps, qp);
-      integrate(model, q, v, -kEps, qm);
-      Data dp(model), dm(model);
-      forwardKinematics(model, dp, qp);
-      forwardKinematics(model, dm, qm);
-      const double dU = (potentialEnergy(model, dp) - potentialEnergy(model, dm)) / (2 * kEps);
-      EXPECT_NEAR(data.g.dot(v), dU, 1e-6 * (1.0 + std::abs(dU)));
-      forwardKinematics(model, data, q, zero);
-      EXPECT_LT((rnea(model, data, zero) - data.g).norm(), 1e-12 * (1.0 + data.g.norm()));
-    }
-  }
+    const Eigen::VectorXd a = randomVector(model.nv, rng, 3.0);
+    forwardKinematics(model, data, q, v);
+    crba(model, data);
+    nonLinearEffects(model, data);
+    const Eigen::VectorXd tau = rnea(model, data, a);
+    EXPECT_LT((tau - (data.M * a + data.h)).norm(), 1e-9 * (1.0 + tau.norm()));
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.nv);
+    EXPECT_LT((rnea(model, data, zero) - data.h).norm(), 1e-12 * (1.0 + data.h.norm()));
+    // Gravity vector: RNEA with v = v̇ = 0, and the potential-energy gradient: g = ∂U/∂q along any v.
+    forwardKinematics(model, data, q);
+    computeGeneralizedGravity(model, data);
+    Data dp(model), dm(model);
+    kinematicsAtCentralPoints(model, q, v, dp, dm);
+    const double dU = (potentialEnergy(model, dp) - potentialEnergy(model, dm)) / (2 * kFdStep);
+    EXPECT_NEAR(data.g.dot(v), dU, 1e-6 * (1.0 + std::abs(dU)));
+    forwardKinematics(model, data, q, zero);
+    EXPECT_LT((rnea(model, data, zero) - data.g).norm(), 1e-12 * (1.0 + data.g.norm()));
+  });
 }
 
 TEST_F(Dynamics, CoriolisMatrixFactorsNonlinearEffectsAndMdotMinus2CIsSkew) {
-  for (const auto& [name, model] : models) {
-    SCOPED_TRACE(name);
+  forRandomStates([](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
     Data data(model), dp(model), dm(model);
-    for (int trial = 0; trial < 5; ++trial) {
-      const Eigen::VectorXd q = randomConfiguration(model, rng);
-      const Eigen::VectorXd v = randomVector(model.nv, rng);
-      forwardKinematics(model, data, q, v);
-      computeCoriolisMatrix(model, data);
-      nonLinearEffects(model, data);
-      computeGeneralizedGravity(model, data);
-      EXPECT_LT((data.C * v - (data.h - data.g)).norm(), 1e-9 * (1.0 + data.h.norm()));
-      Eigen::VectorXd qp(model.nq), qm(model.nq);
-      integrate(model, q, v, kEps, qp);
-      integrate(model, q, v, -kEps, qm);
-      forwardKinematics(model, dp, qp);
-      forwardKinematics(model, dm, qm);
-      crba(model, dp);
-      crba(model, dm);
-      const Eigen::MatrixXd Mdot = (dp.M - dm.M) / (2 * kEps);
-      const Eigen::MatrixXd N = Mdot - 2 * data.C;
-      EXPECT_LT((N + N.transpose()).norm(), 1e-6 * (1.0 + Mdot.norm())) << "Ṁ - 2C not skew";
-      // Christoffel consistency also implies Ṁ = C + Cᵀ.
-      EXPECT_LT((Mdot - data.C - data.C.transpose()).norm(), 1e-6 * (1.0 + Mdot.norm()));
-    }
-  }
+    forwardKinematics(model, data, q, v);
+    computeCoriolisMatrix(model, data);
+    nonLinearEffects(model, data);
+    computeGeneralizedGravity(model, data);
+    EXPECT_LT((data.C * v - (data.h - data.g)).norm(), 1e-9 * (1.0 + data.h.norm()));
+    kinematicsAtCentralPoints(model, q, v, dp, dm);
+    crba(model, dp);
+    crba(model, dm);
+    const Eigen::MatrixXd Mdot = (dp.M - dm.M) / (2 * kFdStep);
+    const Eigen::MatrixXd N = Mdot - 2 * data.C;
+    EXPECT_LT((N + N.transpose()).norm(), 1e-6 * (1.0 + Mdot.norm())) << "Ṁ - 2C not skew";
+    // Christoffel consistency also implies Ṁ = C + Cᵀ.
+    EXPECT_LT((Mdot - data.C - data.C.transpose()).norm(), 1e-6 * (1.0 + Mdot.norm()));
+  });
 }
 
 TEST_F(Dynamics, CentroidalMapGivesBodyByBodyMomentumAndItsRate) {
-  for (const auto& [name, model] : models) {
-    SCOPED_TRACE(name);
+  forRandomStates([](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
     Data data(model), dp(model), dm(model);
-    for (int trial = 0; trial < 5; ++trial) {
-      const Eigen::VectorXd q = randomConfiguration(model, rng);
-      const Eigen::VectorXd v = randomVector(model.nv, rng);
-      forwardKinematics(model, data, q, v);
-      computeCentroidalMap(model, data);
-      const Eigen::Vector3d c = data.com;
-      const FdBodyVelocities fd = fdBodyVelocities(model, q, v);
-      Vector6d hG = Vector6d::Zero();
-      for (int b = 0; b < model.nbodies; ++b) {
-        const Eigen::Vector3d cb = data.body_pose[b] * model.body_com[b];
-        const Eigen::Matrix3d R = data.body_pose[b].linear();
-        const Eigen::Vector3d p = model.body_mass[b] * fd.com_velocity[b];
-        hG.head<3>() += p;
-        hG.tail<3>() +=
-            (cb - c).cross(p) + R * model.body_inertia[b] * R.transpose() * fd.angular_velocity[b];
-      }
-      const Vector6d Agv = data.Ag * v;
-      EXPECT_LT((Agv - hG).norm(), 1e-6 * (1.0 + hG.norm()));
-      computeCentroidalMapTimeVariation(model, data);
-      EXPECT_LT((data.hg - Agv).norm(), 1e-10 * (1.0 + hG.norm()));
-      // Ȧg v by finite differences of Ag(q(t)) v.
-      Eigen::VectorXd qp(model.nq), qm(model.nq);
-      integrate(model, q, v, kEps, qp);
-      integrate(model, q, v, -kEps, qm);
-      forwardKinematics(model, dp, qp);
-      forwardKinematics(model, dm, qm);
-      computeCentroidalMap(model, dp);
-      computeCentroidalMap(model, dm);
-      const Vector6d fd_rate = (dp.Ag - dm.Ag) * v / (2 * kEps);
-      EXPECT_LT((data.dAg_v - fd_rate).norm(), 1e-5 * (1.0 + fd_rate.norm()));
+    forwardKinematics(model, data, q, v);
+    computeCentroidalMap(model, data);
+    const Eigen::Vector3d c = data.com;
+    const FdBodyVelocities fd = fdBodyVelocities(model, q, v);
+    Vector6d hG = Vector6d::Zero();
+    for (int b = 0; b < model.nbodies; ++b) {
+      const Eigen::Vector3d cb = data.body_pose[b] * model.body_com[b];
+      const Eigen::Matrix3d R = data.body_pose[b].linear();
+      const Eigen::Vector3d p = model.body_mass[b] * fd.com_velocity[b];
+      hG.head<3>() += p;
+      hG.tail<3>() += (cb - c).cross(p) + R * model.body_inertia[b] * R.transpose() * fd.angular_velocity[b];
     }
-  }
+    const Vector6d Agv = data.Ag * v;
+    EXPECT_LT((Agv - hG).norm(), 1e-6 * (1.0 + hG.norm()));
+    computeCentroidalMapTimeVariation(model, data);
+    EXPECT_LT((data.hg - Agv).norm(), 1e-10 * (1.0 + hG.norm()));
+    // Ȧg v by finite differences of Ag(q(t)) v.
+    kinematicsAtCentralPoints(model, q, v, dp, dm);
+    computeCentroidalMap(model, dp);
+    computeCentroidalMap(model, dm);
+    const Vector6d fd_rate = (dp.Ag - dm.Ag) * v / (2 * kFdStep);
+    EXPECT_LT((data.dAg_v - fd_rate).norm(), 1e-5 * (1.0 + fd_rate.norm()));
+  });
 }
 
 TEST_F(Dynamics, CentroidalCoordinatesOfPaperEquation1) {
@@ -196,18 +153,16 @@ TEST_F(Dynamics, CentroidalCoordinatesOfPaperEquation1) {
       gc_expected.head<3>() = -m * model.gravity;
       EXPECT_LT((data.gc - gc_expected).norm(), 1e-9 * m);
       // Dynamics in the new coordinates: Mc ν̇ + hc = T^-T (M v̇ + h), ν̇ = T v̇ + Ṫ v.
-      Eigen::VectorXd qp(model.nq), qm(model.nq);
-      integrate(model, q, v, kEps, qp);
-      integrate(model, q, v, -kEps, qm);
-      all(dp, qp);
-      all(dm, qm);
-      const Eigen::MatrixXd Tdot = (dp.T - dm.T) / (2 * kEps);
+      const CentralPoints at = centralPoints(model, q, v);
+      all(dp, at.plus);
+      all(dm, at.minus);
+      const Eigen::MatrixXd Tdot = (dp.T - dm.T) / (2 * kFdStep);
       const Eigen::VectorXd nudot = data.T * a + Tdot * v;
       const Eigen::VectorXd lhs = data.Mc * nudot + data.hc;
       const Eigen::VectorXd rhs = data.Tinv.transpose() * (data.M * a + data.h);
       EXPECT_LT((lhs - rhs).norm(), 1e-6 * (1.0 + rhs.norm()));
       EXPECT_LT((data.Cc * nu + data.gc - data.hc).norm(), 1e-9 * (1.0 + data.hc.norm()));
-      const Eigen::MatrixXd Mcdot = (dp.Mc - dm.Mc) / (2 * kEps);
+      const Eigen::MatrixXd Mcdot = (dp.Mc - dm.Mc) / (2 * kFdStep);
       const Eigen::MatrixXd N = Mcdot - 2 * data.Cc;
       EXPECT_LT((N + N.transpose()).norm(), 1e-6 * (1.0 + Mcdot.norm())) << "Ṁc - 2Cc not skew";
       // A Jacobian expressed in (ν_c, q̇): J v == (J T^-1)(T v).
@@ -268,49 +223,47 @@ TEST(FixedJoints, MergedModelEqualsLockedJointModel) {
 // Free fall: no torque, gravity on. Total energy must be conserved by the exact dynamics, so an RK4
 // integration with a small step keeps it to within the integrator's (tiny) error.
 TEST_F(Dynamics, EnergyConservedInFreeFall) {
-  for (const auto& [name, model] : models) {
-    SCOPED_TRACE(name);
-    Data data(model);
-    const int nq = model.nq, nv = model.nv;
-    Eigen::VectorXd q = randomConfiguration(model, rng);
-    Eigen::VectorXd v = randomVector(nv, rng);
-    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(nv);
-    auto accel = [&](const Eigen::VectorXd& qq, const Eigen::VectorXd& vv) {
-      forwardKinematics(model, data, qq, vv);
-      crba(model, data);
-      nonLinearEffects(model, data);
-      return Eigen::VectorXd(forwardDynamics(model, data, zero));
-    };
-    auto energy = [&](const Eigen::VectorXd& qq, const Eigen::VectorXd& vv) {
-      forwardKinematics(model, data, qq, vv);
-      return kineticEnergy(model, data) + potentialEnergy(model, data);
-    };
-    const double e0 = energy(q, v);
-    forwardKinematics(model, data, q, v);
-    const double ke0 = kineticEnergy(model, data);
-    const double dt = 2e-4;
-    Eigen::VectorXd qt(nq);
-    double max_drift = 0.0;
-    for (int step = 0; step < 1500; ++step) {
-      const Eigen::VectorXd a1 = accel(q, v);
-      const Eigen::VectorXd v1 = v;
-      integrate(model, q, v1, 0.5 * dt, qt);
-      const Eigen::VectorXd v2 = v + 0.5 * dt * a1;
-      const Eigen::VectorXd a2 = accel(qt, v2);
-      integrate(model, q, v2, 0.5 * dt, qt);
-      const Eigen::VectorXd v3 = v + 0.5 * dt * a2;
-      const Eigen::VectorXd a3 = accel(qt, v3);
-      integrate(model, q, v3, dt, qt);
-      const Eigen::VectorXd v4 = v + dt * a3;
-      const Eigen::VectorXd a4 = accel(qt, v4);
-      integrate(model, q, (v1 + 2 * v2 + 2 * v3 + v4) / 6.0, dt, q);
-      v += dt * (a1 + 2 * a2 + 2 * a3 + a4) / 6.0;
-      max_drift = std::max(max_drift, std::abs(energy(q, v) - e0));
-    }
-    // Scale: kinetic energy plus the work gravity does over the motion (both of order ke0 + m g h).
-    const double scale = ke0 + model.total_mass * 9.81 * 0.1;
-    EXPECT_LT(max_drift, 1e-7 * scale) << "energy drift " << max_drift << " J";
-  }
+  forRandomStates(
+      [](const Model& model, const Eigen::VectorXd& q0, const Eigen::VectorXd& v0) {
+        Data data(model);
+        const int nq = model.nq, nv = model.nv;
+        Eigen::VectorXd q = q0;
+        Eigen::VectorXd v = v0;
+        const Eigen::VectorXd zero = Eigen::VectorXd::Zero(nv);
+        auto accel = [&](const Eigen::VectorXd& qq, const Eigen::VectorXd& vv) {
+          return forwardDynamicsAt(model, data, qq, vv, zero);
+        };
+        auto energy = [&](const Eigen::VectorXd& qq, const Eigen::VectorXd& vv) {
+          forwardKinematics(model, data, qq, vv);
+          return kineticEnergy(model, data) + potentialEnergy(model, data);
+        };
+        const double e0 = energy(q, v);
+        forwardKinematics(model, data, q, v);
+        const double ke0 = kineticEnergy(model, data);
+        const double dt = 2e-4;
+        Eigen::VectorXd qt(nq);
+        double max_drift = 0.0;
+        for (int step = 0; step < 1500; ++step) {
+          const Eigen::VectorXd a1 = accel(q, v);
+          const Eigen::VectorXd v1 = v;
+          integrate(model, q, v1, 0.5 * dt, qt);
+          const Eigen::VectorXd v2 = v + 0.5 * dt * a1;
+          const Eigen::VectorXd a2 = accel(qt, v2);
+          integrate(model, q, v2, 0.5 * dt, qt);
+          const Eigen::VectorXd v3 = v + 0.5 * dt * a2;
+          const Eigen::VectorXd a3 = accel(qt, v3);
+          integrate(model, q, v3, dt, qt);
+          const Eigen::VectorXd v4 = v + dt * a3;
+          const Eigen::VectorXd a4 = accel(qt, v4);
+          integrate(model, q, (v1 + 2 * v2 + 2 * v3 + v4) / 6.0, dt, q);
+          v += dt * (a1 + 2 * a2 + 2 * a3 + a4) / 6.0;
+          max_drift = std::max(max_drift, std::abs(energy(q, v) - e0));
+        }
+        // Scale: kinetic energy plus the work gravity does over the motion (both of order ke0 + m g h).
+        const double scale = ke0 + model.total_mass * 9.81 * 0.1;
+        EXPECT_LT(max_drift, 1e-7 * scale) << "energy drift " << max_drift << " J";
+      },
+      1);
 }
 
 }  // namespace

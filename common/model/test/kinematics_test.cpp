@@ -2,129 +2,91 @@
 #include <gtest/gtest.h>
 
 #include "test_util.hpp"
+#include "toro/core/robot_layout.hpp"
 
 namespace toro::model::testing {
 namespace {
 
-constexpr double kEps = 1e-6;
-
-class Kinematics : public ::testing::Test {
- protected:
-  std::vector<NamedModel> models = testModels();
-  std::mt19937 rng{42};
-};
+using Kinematics = ModelPropertyTest<42>;
 
 TEST_F(Kinematics, FrameJacobianMatchesFiniteDifferenceOfPoses) {
-  for (const auto& [name, model] : models) {
-    SCOPED_TRACE(name);
+  forRandomStates([](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
     Data data(model), dp(model), dm(model);
     Eigen::MatrixXd J(6, model.nv);
-    for (int trial = 0; trial < 5; ++trial) {
-      const Eigen::VectorXd q = randomConfiguration(model, rng);
-      const Eigen::VectorXd v = randomVector(model.nv, rng);
-      Eigen::VectorXd qp(model.nq), qm(model.nq);
-      integrate(model, q, v, kEps, qp);
-      integrate(model, q, v, -kEps, qm);
-      forwardKinematics(model, data, q, v);
-      forwardKinematics(model, dp, qp);
-      forwardKinematics(model, dm, qm);
-      for (int f = 0; f < static_cast<int>(model.frames.size()); ++f) {
-        frameJacobian(model, data, f, J);
-        const Vector6d Jv = J * v;
-        Vector6d fd;
-        fd.head<3>() = (dp.frame_pose[f].translation() - dm.frame_pose[f].translation()) / (2 * kEps);
-        fd.tail<3>() = rotationLog(dp.frame_pose[f].linear(), dm.frame_pose[f].linear()) / (2 * kEps);
-        EXPECT_LT((Jv - fd).norm(), 1e-6 * (1.0 + fd.norm())) << "frame " << model.frames[f].name;
-        EXPECT_LT((frameVelocity(model, data, f) - fd).norm(), 1e-6 * (1.0 + fd.norm()))
-            << model.frames[f].name;
-      }
+    forwardKinematics(model, data, q, v);
+    kinematicsAtCentralPoints(model, q, v, dp, dm);
+    for (int f = 0; f < static_cast<int>(model.frames.size()); ++f) {
+      frameJacobian(model, data, f, J);
+      const Vector6d Jv = J * v;
+      Vector6d fd;
+      fd.head<3>() = (dp.frame_pose[f].translation() - dm.frame_pose[f].translation()) / (2 * kFdStep);
+      fd.tail<3>() = rotationLog(dp.frame_pose[f].linear(), dm.frame_pose[f].linear()) / (2 * kFdStep);
+      EXPECT_LT((Jv - fd).norm(), 1e-6 * (1.0 + fd.norm())) << "frame " << model.frames[f].name;
+      EXPECT_LT((frameVelocity(model, data, f) - fd).norm(), 1e-6 * (1.0 + fd.norm()))
+          << model.frames[f].name;
     }
-  }
+  });
 }
 
 TEST_F(Kinematics, JdotTimesVMatchesFiniteDifferenceOfJv) {
-  for (const auto& [name, model] : models) {
-    SCOPED_TRACE(name);
+  forRandomStates([](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
     Data data(model), dp(model), dm(model);
     Eigen::MatrixXd Jp(6, model.nv), Jm(6, model.nv);
-    for (int trial = 0; trial < 5; ++trial) {
-      const Eigen::VectorXd q = randomConfiguration(model, rng);
-      const Eigen::VectorXd v = randomVector(model.nv, rng);
-      Eigen::VectorXd qp(model.nq), qm(model.nq);
-      integrate(model, q, v, kEps, qp);
-      integrate(model, q, v, -kEps, qm);
-      forwardKinematics(model, data, q, v);
-      forwardKinematics(model, dp, qp);
-      forwardKinematics(model, dm, qm);
-      for (int f = 0; f < static_cast<int>(model.frames.size()); ++f) {
-        frameJacobian(model, dp, f, Jp);
-        frameJacobian(model, dm, f, Jm);
-        const Vector6d fd = (Jp - Jm) * v / (2 * kEps);
-        const Vector6d jdv = frameClassicalAccelerationBias(model, data, f);
-        EXPECT_LT((jdv - fd).norm(), 1e-5 * (1.0 + fd.norm())) << "frame " << model.frames[f].name;
-      }
+    forwardKinematics(model, data, q, v);
+    kinematicsAtCentralPoints(model, q, v, dp, dm);
+    for (int f = 0; f < static_cast<int>(model.frames.size()); ++f) {
+      frameJacobian(model, dp, f, Jp);
+      frameJacobian(model, dm, f, Jm);
+      const Vector6d fd = (Jp - Jm) * v / (2 * kFdStep);
+      const Vector6d jdv = frameClassicalAccelerationBias(model, data, f);
+      EXPECT_LT((jdv - fd).norm(), 1e-5 * (1.0 + fd.norm())) << "frame " << model.frames[f].name;
     }
-  }
+  });
 }
 
 TEST_F(Kinematics, CenterOfMassJacobianAndVelocityMatchFiniteDifferences) {
-  for (const auto& [name, model] : models) {
-    SCOPED_TRACE(name);
+  forRandomStates([](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
     Data data(model), dp(model), dm(model);
-    for (int trial = 0; trial < 5; ++trial) {
-      const Eigen::VectorXd q = randomConfiguration(model, rng);
-      const Eigen::VectorXd v = randomVector(model.nv, rng);
-      Eigen::VectorXd qp(model.nq), qm(model.nq);
-      integrate(model, q, v, kEps, qp);
-      integrate(model, q, v, -kEps, qm);
-      forwardKinematics(model, data, q, v);
-      forwardKinematics(model, dp, qp);
-      forwardKinematics(model, dm, qm);
-      // Independent CoM: mass-weighted link CoMs from the frames and the model's merged bodies.
-      Eigen::Vector3d mc = Eigen::Vector3d::Zero();
-      for (int b = 0; b < model.nbodies; ++b)
-        mc += model.body_mass[b] * (data.body_pose[b] * model.body_com[b]);
-      EXPECT_LT((centerOfMass(model, data) - mc / model.total_mass).norm(), 1e-12);
-      const Eigen::Vector3d fd = (centerOfMass(model, dp) - centerOfMass(model, dm)) / (2 * kEps);
-      centerOfMassJacobian(model, data);
-      EXPECT_LT((data.Jcom * v - fd).norm(), 1e-6 * (1.0 + fd.norm()));
-      centerOfMass(model, data);
-      EXPECT_LT((data.com_velocity - fd).norm(), 1e-6 * (1.0 + fd.norm()));
-    }
-  }
+    forwardKinematics(model, data, q, v);
+    kinematicsAtCentralPoints(model, q, v, dp, dm);
+    // Independent CoM: mass-weighted link CoMs from the frames and the model's merged bodies.
+    Eigen::Vector3d mc = Eigen::Vector3d::Zero();
+    for (int b = 0; b < model.nbodies; ++b)
+      mc += model.body_mass[b] * (data.body_pose[b] * model.body_com[b]);
+    EXPECT_LT((centerOfMass(model, data) - mc / model.total_mass).norm(), 1e-12);
+    const Eigen::Vector3d fd = (centerOfMass(model, dp) - centerOfMass(model, dm)) / (2 * kFdStep);
+    centerOfMassJacobian(model, data);
+    EXPECT_LT((data.Jcom * v - fd).norm(), 1e-6 * (1.0 + fd.norm()));
+    centerOfMass(model, data);
+    EXPECT_LT((data.com_velocity - fd).norm(), 1e-6 * (1.0 + fd.norm()));
+  });
 }
 
 TEST_F(Kinematics, IntegrateAndDifferenceAreInverse) {
-  for (const auto& [name, model] : models) {
-    SCOPED_TRACE(name);
-    const Eigen::VectorXd q = randomConfiguration(model, rng);
-    const Eigen::VectorXd v = randomVector(model.nv, rng);
-    Eigen::VectorXd q1(model.nq), d(model.nv);
-    integrate(model, q, v, 0.3, q1);
-    difference(model, q, q1, d);
-    EXPECT_LT((d - 0.3 * v).norm(), 1e-12);
-    if (model.base_type == BaseType::kFloating) {
-      // The orientation moves by exp(dt [ω]×) on the left (world angular velocity).
-      const Eigen::Quaterniond a(q(6), q(3), q(4), q(5)), b(q1(6), q1(3), q1(4), q1(5));
-      const Eigen::Matrix3d expected =
-          Eigen::AngleAxisd(0.3 * v.segment<3>(3).norm(), v.segment<3>(3).normalized()).toRotationMatrix() *
-          a.toRotationMatrix();
-      EXPECT_LT((b.toRotationMatrix() - expected).norm(), 1e-12);
-      EXPECT_NEAR(q1.segment<4>(3).norm(), 1.0, 1e-14);
-    }
-  }
+  forRandomStates(
+      [](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+        Eigen::VectorXd q1(model.nq), d(model.nv);
+        integrate(model, q, v, 0.3, q1);
+        difference(model, q, q1, d);
+        EXPECT_LT((d - 0.3 * v).norm(), 1e-12);
+        if (model.base_type == BaseType::kFloating) {
+          // The orientation moves by exp(dt [ω]×) on the left (world angular velocity).
+          const Eigen::Quaterniond a(q(6), q(3), q(4), q(5)), b(q1(6), q1(3), q1(4), q1(5));
+          const Eigen::Matrix3d expected =
+              Eigen::AngleAxisd(0.3 * v.segment<3>(3).norm(), v.segment<3>(3).normalized())
+                  .toRotationMatrix() *
+              a.toRotationMatrix();
+          EXPECT_LT((b.toRotationMatrix() - expected).norm(), 1e-12);
+          EXPECT_NEAR(q1.segment<4>(3).norm(), 1.0, 1e-14);
+        }
+      },
+      1);
 }
 
 TEST(ModelLayout, ToroJointOrderIsFileOrderDepthFirst) {
   ASSERT_TRUE(toroUrdfExists()) << "toro.urdf not found at " << toroUrdfPath();
   const Model model = loadModelFromUrdfFile(toroUrdfPath());
-  const std::vector<std::string> expected = {
-      "r_hip_roll",      "r_hip_pitch",    "r_hip_yaw",   "r_knee",           "r_ankle_roll",
-      "r_ankle_pitch",   "l_hip_roll",     "l_hip_pitch", "l_hip_yaw",        "l_knee",
-      "l_ankle_roll",    "l_ankle_pitch",  "waist_yaw",   "r_shoulder_pitch", "r_shoulder_roll",
-      "r_shoulder_yaw",  "r_elbow",        "r_wrist_yaw", "r_wrist_roll",     "l_shoulder_pitch",
-      "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",     "l_wrist_yaw",      "l_wrist_roll",
-      "neck_yaw",        "neck_pitch"};
+  const std::vector<std::string> expected(toro::kJointNames.begin(), toro::kJointNames.end());
   EXPECT_EQ(model.joint_names, expected);
   EXPECT_EQ(model.nq, 7 + 27);
   EXPECT_EQ(model.nv, 6 + 27);

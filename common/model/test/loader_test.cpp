@@ -12,13 +12,17 @@
 namespace toro::model::testing {
 namespace {
 
-const char* kInertial =
-    "<inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" "
-    "izz=\"0.1\"/>"
-    "</inertial>";
+// An <inertial> element (on one line) with these values as written; ixz = iyz = 0.
+struct InertialValues {
+  std::string mass = "1", ixx = "0.1", ixy = "0", iyy = "0.1", izz = "0.1";
+};
+std::string inertial(const InertialValues& v = {}) {
+  return "<inertial><mass value=\"" + v.mass + "\"/><inertia ixx=\"" + v.ixx + "\" ixy=\"" + v.ixy +
+         "\" ixz=\"0\" iyy=\"" + v.iyy + "\" iyz=\"0\" izz=\"" + v.izz + "\"/></inertial>";
+}
 
-std::string link(const std::string& name, const std::string& inertial = kInertial) {
-  return "<link name=\"" + name + "\">" + inertial + "</link>\n";
+std::string link(const std::string& name, const std::string& inertial_element = inertial()) {
+  return "<link name=\"" + name + "\">" + inertial_element + "</link>\n";
 }
 std::string joint(const std::string& name, const std::string& type, const std::string& parent,
                   const std::string& child, const std::string& extra = "") {
@@ -115,9 +119,7 @@ TEST(Loader, UnknownAndUnsupportedJointTypes) {
 }
 
 TEST(Loader, MassProblems) {
-  const std::string neg =
-      "<inertial><mass value=\"-1\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" "
-      "izz=\"0.1\"/></inertial>";
+  const std::string neg = inertial({.mass = "-1"});
   expectError(robot(link("a") + link("b", neg) + joint("j1", "revolute", "a", "b")),
               {"link 'b'", "negative mass", ":4:"});
   // A moving body without mass (no <inertial>) makes M singular.
@@ -129,27 +131,19 @@ TEST(Loader, MassProblems) {
               {"link 'b'", "zero mass"});
   expectError(robot(link("a", "") + link("b") + joint("j1", "revolute", "a", "b")),
               {"link 'a'", "(root)", "zero mass"});
-  const std::string zero_mass_inertia =
-      "<inertial><mass value=\"0\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" "
-      "izz=\"0.1\"/></inertial>";
+  const std::string zero_mass_inertia = inertial({.mass = "0"});
   expectError(robot(link("a") + link("b", zero_mass_inertia) + joint("j1", "revolute", "a", "b")),
               {"link 'b'", "zero mass"});
 }
 
 TEST(Loader, InertiaProblems) {
-  const std::string indefinite =
-      "<inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0.2\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" "
-      "izz=\"0.1\"/></inertial>";
+  const std::string indefinite = inertial({.ixy = "0.2"});
   expectError(robot(link("a") + link("b", indefinite) + joint("j1", "revolute", "a", "b")),
               {"link 'b'", "not positive definite"});
-  const std::string zero =
-      "<inertial><mass value=\"1\"/><inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" "
-      "izz=\"0\"/></inertial>";
+  const std::string zero = inertial({.ixx = "0", .iyy = "0", .izz = "0"});
   expectError(robot(link("a", zero) + link("b") + joint("j1", "revolute", "a", "b")),
               {"link 'a'", "not positive definite"});
-  const std::string triangle =
-      "<inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" "
-      "izz=\"0.5\"/></inertial>";
+  const std::string triangle = inertial({.izz = "0.5"});
   expectError(robot(link("a") + link("b", triangle) + joint("j1", "revolute", "a", "b")),
               {"link 'b'", "triangle inequality"});
 }
@@ -204,14 +198,10 @@ TEST(Loader, JointValueProblems) {
 }
 
 TEST(Loader, NonFiniteInertial) {
-  const std::string nan_mass =
-      "<inertial><mass value=\"nan\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" "
-      "izz=\"0.1\"/></inertial>";
+  const std::string nan_mass = inertial({.mass = "nan"});
   expectError(robot(link("a") + link("b", nan_mass) + joint("j1", "revolute", "a", "b")),
               {"link 'b'", "mass 'nan' is not a finite number", ":4:"});
-  const std::string inf_inertia =
-      "<inertial><mass value=\"1\"/><inertia ixx=\"inf\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" "
-      "izz=\"0.1\"/></inertial>";
+  const std::string inf_inertia = inertial({.ixx = "inf"});
   expectError(robot(link("a") + link("b", inf_inertia) + joint("j1", "revolute", "a", "b")),
               {"link 'b'", "ixx 'inf' is not a finite number"});
   expectError(robot(link("a") + link("b", "<inertial><inertia ixx=\"1\"/></inertial>") +

@@ -41,6 +41,39 @@ inline Eigen::Vector3d rotationLog(const Eigen::Matrix3d& R1, const Eigen::Matri
   return aa.angle() * aa.axis();
 }
 
+// The step of the central differences the property tests check derivatives with.
+constexpr double kFdStep = 1e-6;
+
+// The two ends of a central difference along v: q(±step) = integrate(q, v, ±step).
+struct CentralPoints {
+  Eigen::VectorXd plus, minus;
+};
+inline CentralPoints centralPoints(const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                   double step = kFdStep) {
+  CentralPoints out{Eigen::VectorXd(model.nq), Eigen::VectorXd(model.nq)};
+  integrate(model, q, v, step, out.plus);
+  integrate(model, q, v, -step, out.minus);
+  return out;
+}
+
+// Forward kinematics (positions only) at the two ends of the central difference along v, into `plus`
+// and `minus`.
+inline void kinematicsAtCentralPoints(const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                      Data& plus, Data& minus) {
+  const CentralPoints at = centralPoints(model, q, v);
+  forwardKinematics(model, plus, at.plus);
+  forwardKinematics(model, minus, at.minus);
+}
+
+// v̇ = M⁻¹(τ - h) at the state (q, v), with the forward kinematics, CRBA and nonlinear effects it needs.
+inline Eigen::VectorXd forwardDynamicsAt(const Model& model, Data& data, const Eigen::VectorXd& q,
+                                         const Eigen::VectorXd& v, const Eigen::VectorXd& tau) {
+  forwardKinematics(model, data, q, v);
+  crba(model, data);
+  nonLinearEffects(model, data);
+  return forwardDynamics(model, data, tau);
+}
+
 inline bool toroUrdfExists() {
   return std::filesystem::exists(toroUrdfPath());
 }
@@ -62,5 +95,27 @@ inline std::vector<NamedModel> testModels(int n_random = 6) {
   if (toroUrdfExists()) out.push_back({"toro", loadModelFromUrdfFile(toroUrdfPath())});
   return out;
 }
+
+// The fixture of the property tests: the test models and a random generator seeded with `Seed`.
+template <std::uint32_t Seed>
+class ModelPropertyTest : public ::testing::Test {
+ protected:
+  std::vector<NamedModel> models = testModels();
+  std::mt19937 rng{Seed};
+
+  // Calls check(model, q, v) at `trials` random states of every test model (q, then v drawn from rng),
+  // with the model's name in the trace.
+  template <class Check>
+  void forRandomStates(Check&& check, int trials = 5) {
+    for (const auto& [name, model] : models) {
+      SCOPED_TRACE(name);
+      for (int trial = 0; trial < trials; ++trial) {
+        const Eigen::VectorXd q = randomConfiguration(model, rng);
+        const Eigen::VectorXd v = randomVector(model.nv, rng);
+        check(model, q, v);
+      }
+    }
+  }
+};
 
 }  // namespace toro::model::testing
