@@ -10,6 +10,7 @@ namespace toro::sim {
 namespace {
 
 using namespace toro::model;
+using toro::model::testing::forwardDynamicsAt;
 using toro::model::testing::randomConfiguration;
 using toro::model::testing::randomVector;
 
@@ -37,10 +38,7 @@ OracleResult compareWithBullet(const Model& model, int n_states, std::uint32_t s
       tau(model.jointIdxV(j)) *= std::isfinite(e) ? e : 50.0;
     }
     if (model.base_type == BaseType::kFloating) tau.head<6>() *= 100.0;  // external base wrench
-    forwardKinematics(model, data, q, v);
-    crba(model, data);
-    nonLinearEffects(model, data);
-    const Eigen::VectorXd vdot = forwardDynamics(model, data, tau);
+    const Eigen::VectorXd vdot = forwardDynamicsAt(model, data, q, v, tau);
 
     setMultiBodyState(model, robot, q, v);
     getMultiBodyState(model, robot, q_back, v_back);
@@ -116,10 +114,7 @@ TEST(BulletOracle, DetectsAWrongModel) {
   const Eigen::VectorXd q = randomConfiguration(model, rng);
   const Eigen::VectorXd v = randomVector(model.nv, rng);
   const Eigen::VectorXd tau = randomVector(model.nv, rng, 20.0);
-  forwardKinematics(wrong, data, q, v);
-  crba(wrong, data);
-  nonLinearEffects(wrong, data);
-  const Eigen::VectorXd vdot = forwardDynamics(wrong, data, tau);
+  const Eigen::VectorXd vdot = forwardDynamicsAt(wrong, data, q, v, tau);
   Eigen::VectorXd vdot_bullet(model.nv);
   setMultiBodyState(model, robot, q, v);
   applyGeneralizedForces(model, robot, tau, true);
