@@ -25,6 +25,7 @@
 #include <array>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace {
@@ -315,6 +316,7 @@ void runSequence(benchmark::State& state, const std::vector<QpProblem>& seq, boo
   }
 }
 
+// The sequences, built once.
 const std::vector<QpProblem>& doubleSupport() {
   static const std::vector<QpProblem> kSeq = doubleSupportSequence();
   return kSeq;
@@ -328,31 +330,25 @@ const std::vector<QpProblem>& cam() {
   return kSeq;
 }
 
-void bmDoubleSupportCold(benchmark::State& s) {
-  runSequence(s, doubleSupport(), false);
-}
-void bmDoubleSupportWarm(benchmark::State& s) {
-  runSequence(s, doubleSupport(), true);
-}
-void bmFourContactsCold(benchmark::State& s) {
-  runSequence(s, fourContacts(), false);
-}
-void bmFourContactsWarm(benchmark::State& s) {
-  runSequence(s, fourContacts(), true);
-}
-void bmCamOptimizerCold(benchmark::State& s) {
-  runSequence(s, cam(), false);
-}
-void bmCamOptimizerWarm(benchmark::State& s) {
-  runSequence(s, cam(), true);
-}
+// Each sequence solved cold (solve) and warm (solveWarm), registered in this order under these names.
+struct TimedSequence {
+  const char* name;
+  const std::vector<QpProblem>& (*sequence)();
+};
+const TimedSequence kSequences[] = {
+    {"bmDoubleSupport", doubleSupport}, {"bmFourContacts", fourContacts}, {"bmCamOptimizer", cam}};
 
-BENCHMARK(bmDoubleSupportCold)->Unit(benchmark::kMicrosecond);
-BENCHMARK(bmDoubleSupportWarm)->Unit(benchmark::kMicrosecond);
-BENCHMARK(bmFourContactsCold)->Unit(benchmark::kMicrosecond);
-BENCHMARK(bmFourContactsWarm)->Unit(benchmark::kMicrosecond);
-BENCHMARK(bmCamOptimizerCold)->Unit(benchmark::kMicrosecond);
-BENCHMARK(bmCamOptimizerWarm)->Unit(benchmark::kMicrosecond);
+const bool kRegistered = [] {
+  for (const TimedSequence& t : kSequences) {
+    for (const bool warm : {false, true}) {
+      const std::string name = std::string(t.name) + (warm ? "Warm" : "Cold");
+      benchmark::RegisterBenchmark(name.c_str(), [&t, warm](benchmark::State& s) {
+        runSequence(s, t.sequence(), warm);
+      })->Unit(benchmark::kMicrosecond);
+    }
+  }
+  return true;
+}();
 
 }  // namespace
 

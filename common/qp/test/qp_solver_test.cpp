@@ -258,23 +258,22 @@ TEST(QpSolver, DetectsInfeasibleProblems) {
     EXPECT_EQ(s.solve(p), QpStatus::kOptimal) << s.statusMessage();
     expectKkt(p, s, 1e-12, "redundant equalities");
   }
-  {  // equality against fixed variables: x0 = x1 = 0 (lb == ub) and x0 + x1 = 1
+  // x0 + x1 = sum with 0 ≤ x ≤ upper.
+  struct EqualityAgainstBounds {
+    const char* what;
+    double upper, sum;
+  };
+  for (const auto& [what, upper, sum] : {
+           EqualityAgainstBounds{"equality against fixed variables (lb == ub = 0)", 0.0, 1.0},
+           EqualityAgainstBounds{"empty polytope from an equality and bounds", 1.0, 10.0},
+       }) {
     QpSolver s(2, 1, 0);
     QpProblem p(2, 1, 0);
     p.lb.setZero();
-    p.ub.setZero();
+    p.ub.setConstant(upper);
     p.A_eq << 1.0, 1.0;
-    p.b_eq << 1.0;
-    EXPECT_EQ(s.solve(p), QpStatus::kInfeasible);
-  }
-  {  // empty polytope from an equality and bounds: x0 + x1 = 10, 0 ≤ x ≤ 1
-    QpSolver s(2, 1, 0);
-    QpProblem p(2, 1, 0);
-    p.lb.setZero();
-    p.ub.setOnes();
-    p.A_eq << 1.0, 1.0;
-    p.b_eq << 10.0;
-    EXPECT_EQ(s.solve(p), QpStatus::kInfeasible);
+    p.b_eq << sum;
+    EXPECT_EQ(s.solve(p), QpStatus::kInfeasible) << what;
   }
 }
 
