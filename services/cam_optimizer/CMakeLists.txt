@@ -21,7 +21,8 @@ toro_add_service_node(cam_optimizer LIBRARY toro_cam_optimizer
 if(TORO_BUILD_TESTS)
   # One executable; it interposes malloc & co. to count the allocations made inside step().
   toro_add_gtest(cam_optimizer_test SOURCES test/optimizer_test.cpp test/convert_test.cpp
-                 LIBS toro_cam_optimizer_convert toro_posture toro_alloc_counter
+                 LIBS toro_cam_optimizer_convert toro_posture toro_alloc_counter toro_test_support
+                      toro_robot_postures
                  TIMEOUT 120 LABELS cam_optimizer)
   target_compile_definitions(cam_optimizer_test PRIVATE TORO_URDF_PATH="${_cam_urdf}"
                              TORO_CAM_CONFIG_DIR="${_cam_config_dir}"

@@ -10,9 +10,10 @@
 #include <gtest/gtest.h>
 
 #include "toro/testing/alloc_counter.hpp"
+#include "toro/testing/errors.hpp"
+#include "toro/testing/files.hpp"
+#include "toro/testing/robot_postures.hpp"
 
-#include <toro/posture/scenario.hpp>
-#include <toro/posture/solver.hpp>
 
 #include <Eigen/LU>
 #include <Eigen/QR>
@@ -20,10 +21,8 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <limits>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -42,23 +41,13 @@ constexpr Contacts kFeet = {true, true, false, false};
 constexpr double kDt = 0.001;
 
 const model::Model& robot() {
-  static const model::Model m = model::loadModelFromUrdfFile(TORO_URDF_PATH);
-  return m;
-}
-
-Eigen::VectorXd solvePosture(const posture::Scenario& s) {
-  const posture::PostureSolution sol = posture::PostureSolver(robot()).solve(s);
-  if (!sol.converged) throw std::runtime_error("posture '" + s.name + "' did not converge");
-  return sol.q;
+  return toro::testing::toroModel();
 }
 const Eigen::VectorXd& standingQ() {
-  static const Eigen::VectorXd q = solvePosture(posture::standingScenario());
-  return q;
+  return toro::testing::solvedPosture("standing");
 }
 const Eigen::VectorXd& wallQ() {
-  static const Eigen::VectorXd q =
-      solvePosture(posture::loadScenarioFile(std::string(TORO_POSTURE_SCENARIO_DIR) + "/wall.yaml"));
-  return q;
+  return toro::testing::solvedPosture("wall");
 }
 
 OptimizerConfig shippedConfig() {
@@ -382,6 +371,20 @@ TEST(CamOptimizer, PushPhaseWithAllContactsIsDeterminedByTheConstraint) {
 
 // ======================================= (c) infeasible =======================================
 
+// Steps `opt` on `in` at the ticks [from, to) (in.time = tick kDt) up to the first step that is not
+// optimal (a test failure); true when all were optimal.
+bool stepsAllOptimal(MotionOptimizer& opt, MotionInput& in, MotionOutput& out, int from, int to) {
+  for (int k = from; k < to; ++k) {
+    in.time = k * kDt;
+    opt.step(in, out);
+    if (out.status != MotionStatus::kOptimal) {
+      ADD_FAILURE() << "tick " << k << ": " << toString(out.note) << " " << qp::toString(out.qp_status);
+      return false;
+    }
+  }
+  return true;
+}
+
 TEST(CamOptimizer, InfeasibleConstraintFallsBackToTheReferences) {
   OptimizerConfig cfg = shippedConfig();
   cfg.waist_angular_velocity_limit = 1e-4;
@@ -390,12 +393,8 @@ TEST(CamOptimizer, InfeasibleConstraintFallsBackToTheReferences) {
   rest.com_velocity_ref.setZero();
   rest.joint_velocity_ref.setZero();
   MotionOutput out;
-  int tick = 0;
-  for (; tick < 5; ++tick) {
-    rest.time = tick * kDt;
-    opt.step(rest, out);
-    ASSERT_EQ(out.status, MotionStatus::kOptimal);
-  }
+  ASSERT_TRUE(stepsAllOptimal(opt, rest, out, 0, 5));
+  int tick = 5;
   EXPECT_EQ(out.dt, kDt);
   MotionInput in = makeInput(wallQ(), kAll);
   in.cam_ref = Eigen::Vector3d(0.0, 5.0, 0.0);
@@ -456,12 +455,8 @@ HandOver runHandOver(const OptimizerConfig& cfg, const Eigen::Vector3d& com_velo
   in.waist_angular_velocity_ref = Eigen::Vector3d(0.0, -0.8, 0.0);  // the planner's "upright" motion
   HandOver h;
   MotionOutput out;
-  int k = 0;
-  for (; k < 40; ++k) {
-    in.time = k * kDt;
-    opt.step(in, out);
-    EXPECT_EQ(out.status, MotionStatus::kOptimal);
-  }
+  EXPECT_TRUE(stepsAllOptimal(opt, in, out, 0, 40));
+  int k = 40;
   h.last_contacts = out;
   in.active_contacts = kFeet;
   in.phase = Phase::kRise;
@@ -635,11 +630,8 @@ TEST(CamOptimizer, StandingHandsTheCommandBackToTheReferencesSmoothly) {
   MotionInput in = makeInput(standingQ(), kFeet, Phase::kRise);
   in.waist_angular_velocity_ref.setZero();
   MotionOutput out;
-  for (int k = 0; k < 200; ++k) {  // the CoM moves: (9) turns the waist away from its reference
-    in.time = k * kDt;
-    opt.step(in, out);
-    ASSERT_EQ(out.status, MotionStatus::kOptimal);
-  }
+  // The CoM moves: (9) turns the waist away from its reference.
+  ASSERT_TRUE(stepsAllOptimal(opt, in, out, 0, 200));
   const Eigen::Quaterniond last_opt = out.waist_orientation;
   const double away = last_opt.angularDistance(in.waist_orientation_ref);
   ASSERT_GT(away, 0.01) << "the test needs the command away from the reference";
@@ -786,36 +778,11 @@ TEST(CamOptimizer, NonFiniteInputsNeverGiveANonFiniteCommand) {
 
 // ======================================= (f) configuration =======================================
 
-std::string shippedText() {
-  std::ifstream f(std::string(TORO_CAM_CONFIG_DIR) + "/optimizer.yaml");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-// 1-based line of the first line containing `needle`.
-int lineOf(const std::string& text, const std::string& needle) {
-  std::istringstream is(text);
-  std::string line;
-  for (int n = 1; std::getline(is, line); ++n) {
-    if (line.find(needle) != std::string::npos) return n;
-  }
-  return -1;
-}
+using toro::testing::lineOf;
+using toro::testing::replacedOnce;
 
 std::string errorOf(const std::string& text) {
-  try {
-    parseOptimizerConfig(text, "bad.yaml");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
-
-std::string replaced(std::string s, const std::string& from, const std::string& to) {
-  const auto at = s.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  return s.replace(at, from.size(), to);
+  return toro::testing::errorMessageOf<ConfigError>([&] { parseOptimizerConfig(text, "bad.yaml"); });
 }
 
 TEST(CamConfig, ShippedFileLoads) {
@@ -837,16 +804,16 @@ TEST(CamConfig, ShippedFileLoads) {
 }
 
 TEST(CamConfig, ErrorsNameFileKeyAndLine) {
-  const std::string t = shippedText();
+  const std::string t = toro::testing::readText(std::string(TORO_CAM_CONFIG_DIR) + "/optimizer.yaml");
   // Missing key: named with the line of its mapping.
-  std::string e = errorOf(replaced(t, "  rate: 10.0", "  # rate removed"));
+  std::string e = errorOf(replacedOnce(t, "  rate: 10.0", "  # rate removed"));
   EXPECT_NE(e.find("bad.yaml: weights.rate (line " +
                    std::to_string(lineOf(t, "  waist: 10.0               # w of")) + "): required"),
             std::string::npos)
       << e;
   // Unknown key.
   const std::string with_extra =
-      replaced(t, "  arms: 1.0                 # w of", "  arms: 1.0\n  extra: 3\n  # w of");
+      replacedOnce(t, "  arms: 1.0                 # w of", "  arms: 1.0\n  extra: 3\n  # w of");
   e = errorOf(with_extra);
   EXPECT_NE(e.find("bad.yaml: weights.extra (line " + std::to_string(lineOf(with_extra, "extra: 3")) +
                    "): unknown key"),
@@ -855,39 +822,37 @@ TEST(CamConfig, ErrorsNameFileKeyAndLine) {
   e = errorOf(t + "surprise: 1\n");
   EXPECT_NE(e.find("bad.yaml: surprise (line"), std::string::npos) << e;
   // Out of range, wrong type.
-  e = errorOf(replaced(t, "waist: 10.0               # [1/s]", "waist: -1 # [1/s]"));
+  e = errorOf(replacedOnce(t, "waist: 10.0               # [1/s]", "waist: -1 # [1/s]"));
   EXPECT_NE(e.find("bad.yaml: kp.waist (line " +
                    std::to_string(lineOf(t, "waist: 10.0               # [1/s]")) + "): must be in"),
             std::string::npos)
       << e;
-  e = errorOf(replaced(t, "enabled: true", "enabled: maybe"));
+  e = errorOf(replacedOnce(t, "enabled: true", "enabled: maybe"));
   EXPECT_NE(e.find("bad.yaml: enabled (line " + std::to_string(lineOf(t, "enabled: true")) + ")"),
             std::string::npos)
       << e;
-  e = errorOf(replaced(t, "waist_angular_velocity: 2.0", "waist_angular_velocity: fast"));
+  e = errorOf(replacedOnce(t, "waist_angular_velocity: 2.0", "waist_angular_velocity: fast"));
   EXPECT_NE(e.find("bad.yaml: limits.waist_angular_velocity (line"), std::string::npos) << e;
-  e = errorOf(replaced(t, "max: 0.02", "max: 0.00001"));
+  e = errorOf(replacedOnce(t, "max: 0.02", "max: 0.00001"));
   EXPECT_NE(e.find("bad.yaml: dt.max (line"), std::string::npos) << e;
-  e = errorOf(replaced(t, "qp_max_iterations: 50", "qp_max_iterations: 2.5"));
+  e = errorOf(replacedOnce(t, "qp_max_iterations: 50", "qp_max_iterations: 2.5"));
   EXPECT_NE(e.find("bad.yaml: qp_max_iterations (line"), std::string::npos) << e;
-  e = errorOf(replaced(t, "standing_hand_back_time: 0.8", "standing_hand_back_time: 0"));
+  e = errorOf(replacedOnce(t, "standing_hand_back_time: 0.8", "standing_hand_back_time: 0"));
   EXPECT_NE(e.find("bad.yaml: standing_hand_back_time (line"), std::string::npos) << e;
-  e = errorOf(replaced(t, "qp_max_iterations: 50", "qp_max_iterations: 2.5"));
+  e = errorOf(replacedOnce(t, "qp_max_iterations: 50", "qp_max_iterations: 2.5"));
   EXPECT_NE(e.find("bad.yaml: qp_max_iterations (line"), std::string::npos) << e;
-  e = errorOf(replaced(t, "dt:\n  min: 0.0001               # [s]\n  max: 0.02                 # [s]",
-                       "dt: [0.0001, 0.02]"));
+  e = errorOf(replacedOnce(t, "dt:\n  min: 0.0001               # [s]\n  max: 0.02                 # [s]",
+                           "dt: [0.0001, 0.02]"));
   EXPECT_NE(e.find("bad.yaml: dt (line " + std::to_string(lineOf(t, "dt:")) + "): expected a mapping"),
             std::string::npos)
       << e;
   e = errorOf("version: [1\n");
   EXPECT_NE(e.find("bad.yaml: YAML syntax error (line"), std::string::npos) << e;
   EXPECT_NE(errorOf("").find("bad.yaml: "), std::string::npos);
-  try {
-    loadOptimizerConfigFile("/no/such/dir/optimizer.yaml");
-    ADD_FAILURE() << "no error";
-  } catch (const std::invalid_argument& ex) {  // ConfigError is an invalid_argument: node exit code 2
-    EXPECT_NE(std::string(ex.what()).find("/no/such/dir/optimizer.yaml: cannot open"), std::string::npos);
-  }
+  // ConfigError is an invalid_argument: node exit code 2.
+  toro::testing::expectErrorMentioning<std::invalid_argument>(
+      [] { loadOptimizerConfigFile("/no/such/dir/optimizer.yaml"); },
+      {"/no/such/dir/optimizer.yaml: cannot open"});
 }
 
 // ======================================= (g) allocation =======================================

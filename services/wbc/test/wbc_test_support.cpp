@@ -1,42 +1,6 @@
 #include "wbc_test_support.hpp"
 
-#include <toro/posture/scenario.hpp>
-#include <toro/posture/solver.hpp>
-
-#include <stdexcept>
-
 namespace toro::wbc::test {
-
-const model::Model& toroModel() {
-  static const model::Model m = model::loadModelFromUrdfFile(TORO_URDF_PATH);
-  return m;
-}
-
-namespace {
-Eigen::VectorXd solvePosture(const posture::Scenario& s) {
-  const posture::PostureSolver solver(toroModel());
-  const posture::PostureSolution sol = solver.solve(s);
-  if (!sol.converged) throw std::runtime_error("posture '" + s.name + "' did not converge");
-  return sol.q;
-}
-}  // namespace
-
-const Eigen::VectorXd& standingConfiguration() {
-  static const Eigen::VectorXd q = solvePosture(posture::standingScenario());
-  return q;
-}
-
-const Eigen::VectorXd& wallConfiguration() {
-  static const Eigen::VectorXd q =
-      solvePosture(posture::loadScenarioFile(std::string(TORO_POSTURE_SCENARIO_DIR) + "/wall.yaml"));
-  return q;
-}
-
-const Eigen::VectorXd& chairConfiguration() {
-  static const Eigen::VectorXd q =
-      solvePosture(posture::loadScenarioFile(std::string(TORO_POSTURE_SCENARIO_DIR) + "/chair.yaml"));
-  return q;
-}
 
 WbcConfig scenarioConfig(const std::string& name) {
   return loadWbcConfigFile(std::string(TORO_WBC_CONFIG_DIR) + "/" + name + ".yaml");

@@ -7,19 +7,26 @@
 
 #include <string>
 
+#include "toro/testing/robot_postures.hpp"
 #include "toro/wbc/config.hpp"
 #include "toro/wbc/whole_body_controller.hpp"
 
 namespace toro::wbc::test {
 
 /// The project's URDF (loaded once).
-const model::Model& toroModel();
+using toro::testing::toroModel;
 /// Nominal standing posture (toro_posture standingScenario(): soles flat on z = 0, slightly bent knees).
-const Eigen::VectorXd& standingConfiguration();
+inline const Eigen::VectorXd& standingConfiguration() {
+  return toro::testing::solvedPosture("standing");
+}
 /// Wall-leaning posture of common/posture/scenarios/wall.yaml (hands on the wall at x = 0.9).
-const Eigen::VectorXd& wallConfiguration();
+inline const Eigen::VectorXd& wallConfiguration() {
+  return toro::testing::solvedPosture("wall");
+}
 /// Chair posture of common/posture/scenarios/chair.yaml (hands on the armrests).
-const Eigen::VectorXd& chairConfiguration();
+inline const Eigen::VectorXd& chairConfiguration() {
+  return toro::testing::solvedPosture("chair");
+}
 /// services/wbc/config/<name>.yaml
 WbcConfig scenarioConfig(const std::string& name);
 
