@@ -59,12 +59,26 @@ TEST(DdsPlumbing, WriterReaderRoundTripCarriesHeaderAndSequences) {
   EXPECT_FALSE(r->take(in)) << "a sample must be taken once";
 }
 
+// A RobotState writer and reader with the QoS profile `profile`, on two participants of the test domain.
+struct RobotStateLink {
+  explicit RobotStateLink(const std::string& profile)
+      : writer(pub.makeWriter<toro::msg::RobotState>(toro::dds::topics::kRobotState, profile)),
+        reader(sub.makeReader<toro::msg::RobotState>(toro::dds::topics::kRobotState, profile)) {}
+  /// Waits up to 5 s for the reader to match the writer.
+  bool readerMatched() {
+    return waitUntil([&] { return reader->matched() == 1; }, 5000ms);
+  }
+  Participant pub{"dds_test_pub", testDomain()};
+  Participant sub{"dds_test_sub", testDomain()};
+  std::unique_ptr<toro::dds::Writer<toro::msg::RobotState>> writer;
+  std::unique_ptr<toro::dds::Reader<toro::msg::RobotState>> reader;
+};
+
 TEST(DdsPlumbing, DeadlineMissIsCountedAndRaisedAsEvent) {
-  Participant pub("dds_test_pub", testDomain());
-  Participant sub("dds_test_sub", testDomain());
-  auto w = pub.makeWriter<toro::msg::RobotState>(toro::dds::topics::kRobotState, "lockstep.periodic");
-  auto r = sub.makeReader<toro::msg::RobotState>(toro::dds::topics::kRobotState, "lockstep.periodic");
-  ASSERT_TRUE(waitUntil([&] { return r->matched() == 1; }, 5000ms));
+  RobotStateLink link("lockstep.periodic");
+  ASSERT_TRUE(link.readerMatched());
+  auto& w = link.writer;
+  auto& r = link.reader;
   toro::msg::RobotState s;
   w->write(s);  // the reader's deadline timer starts with its first sample
   toro::msg::RobotState in;
@@ -78,11 +92,10 @@ TEST(DdsPlumbing, DeadlineMissIsCountedAndRaisedAsEvent) {
 }
 
 TEST(DdsPlumbing, NoDeadlineMissWhilePublishingOnTime) {
-  Participant pub("dds_test_pub", testDomain());
-  Participant sub("dds_test_sub", testDomain());
-  auto w = pub.makeWriter<toro::msg::RobotState>(toro::dds::topics::kRobotState, "realtime.periodic");
-  auto r = sub.makeReader<toro::msg::RobotState>(toro::dds::topics::kRobotState, "realtime.periodic");
-  ASSERT_TRUE(waitUntil([&] { return r->matched() == 1; }, 5000ms));
+  RobotStateLink link("realtime.periodic");
+  ASSERT_TRUE(link.readerMatched());
+  auto& w = link.writer;
+  auto& r = link.reader;
   toro::msg::RobotState s, in;
   auto last = std::chrono::steady_clock::now();
   std::chrono::nanoseconds max_gap{0};

@@ -37,7 +37,7 @@ struct Options {
   long crash_runs = -1;  // crash only in the first N runs of this name in this run dir; -1 = always
   long burst = 0;        // lines printed right before crashing
   bool ignore_sigint = false;
-  int exit_code_on_stop = 0;
+  long exit_code_on_stop = 0;
   bool spawn_grandchild = false;
 };
 
@@ -54,6 +54,56 @@ long toLong(const std::string& flag, const char* v) {
   return n;
 }
 
+// The flags, by the kind of value they take.
+struct TextFlag {
+  const char* flag;
+  std::string Options::*field;
+};
+struct NumberFlag {
+  const char* flag;
+  long Options::*field;
+};
+struct SwitchFlag {
+  const char* flag;
+  bool Options::*field;
+};
+const TextFlag kTextFlags[] = {{"--domain", &Options::domain},      {"--mode", &Options::mode},
+                               {"--run-dir", &Options::run_dir},    {"--scenario", &Options::scenario},
+                               {"--config", &Options::config},      {"--name", &Options::name},
+                               {"--crash-how", &Options::crash_how}};
+const NumberFlag kNumberFlags[] = {{"--ticks", &Options::ticks},
+                                   {"--period-ms", &Options::period_ms},
+                                   {"--crash-at-tick", &Options::crash_at_tick},
+                                   {"--crash-runs", &Options::crash_runs},
+                                   {"--burst", &Options::burst},
+                                   {"--exit-code-on-stop", &Options::exit_code_on_stop}};
+const SwitchFlag kSwitchFlags[] = {{"--ignore-sigint", &Options::ignore_sigint},
+                                   {"--spawn-grandchild", &Options::spawn_grandchild}};
+
+// Sets the field of flag `f` from its value (read by `value`); false when `f` is no flag of the table.
+template <class Value>
+bool setFlag(Options& o, const std::string& f, const Value& value) {
+  for (const auto& t : kTextFlags) {
+    if (f == t.flag) {
+      o.*t.field = value();
+      return true;
+    }
+  }
+  for (const auto& n : kNumberFlags) {
+    if (f == n.flag) {
+      o.*n.field = toLong(f, value());
+      return true;
+    }
+  }
+  for (const auto& b : kSwitchFlags) {
+    if (f == b.flag) {
+      o.*b.field = true;
+      return true;
+    }
+  }
+  return false;
+}
+
 Options parse(int argc, char** argv) {
   Options o;
   const char* slash = std::strrchr(argv[0], '/');
@@ -64,40 +114,10 @@ Options parse(int argc, char** argv) {
       if (i + 1 >= argc) usageError(f + " needs a value");
       return argv[++i];
     };
-    if (f == "--domain")
-      o.domain = value();
-    else if (f == "--mode")
-      o.mode = value();
-    else if (f == "--run-dir")
-      o.run_dir = value();
-    else if (f == "--scenario")
-      o.scenario = value();
-    else if (f == "--config")
-      o.config = value();
-    else if (f == "--set")
+    if (f == "--set")
       (void)
           value();  // process-specific key=value settings: the real services take them, the fake ignores them
-    else if (f == "--ticks")
-      o.ticks = toLong(f, value());
-    else if (f == "--name")
-      o.name = value();
-    else if (f == "--period-ms")
-      o.period_ms = toLong(f, value());
-    else if (f == "--crash-at-tick")
-      o.crash_at_tick = toLong(f, value());
-    else if (f == "--crash-how")
-      o.crash_how = value();
-    else if (f == "--crash-runs")
-      o.crash_runs = toLong(f, value());
-    else if (f == "--burst")
-      o.burst = toLong(f, value());
-    else if (f == "--ignore-sigint")
-      o.ignore_sigint = true;
-    else if (f == "--exit-code-on-stop")
-      o.exit_code_on_stop = static_cast<int>(toLong(f, value()));
-    else if (f == "--spawn-grandchild")
-      o.spawn_grandchild = true;
-    else
+    else if (!setFlag(o, f, value))
       usageError("unknown flag " + f);
   }
   if (o.mode != "lockstep" && o.mode != "realtime") usageError("--mode must be lockstep|realtime");
@@ -205,7 +225,7 @@ int main(int argc, char** argv) {
   }
   if (g_stop_signal) {
     std::printf("%s stopping on %s\n", o.name.c_str(), g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
-    return o.exit_code_on_stop;
+    return static_cast<int>(o.exit_code_on_stop);
   }
   std::printf("%s done after %ld ticks\n", o.name.c_str(), o.ticks);
   return 0;

@@ -74,6 +74,34 @@ struct Sim {
   }
 };
 
+// How far the farthest frame moved, and which one.
+struct FrameDrift {
+  double distance = 0;
+  std::string frame;
+};
+
+// Runs `ticks` ticks with `ctl` holding the posture; returns the drift of the frames from the plant's
+// initial configuration.
+FrameDrift holdPosture(Sim& sim, PostureHoldController& ctl, int ticks) {
+  const tm::Model& m = sim.plant->model();
+  tm::Data d0(m), d1(m);
+  tm::forwardKinematics(m, d0, sim.plant->initialConfiguration());
+  for (int k = 0; k < ticks; ++k) {
+    ctl.compute(sim.q, sim.v, sim.tau);
+    sim.step();
+  }
+  tm::forwardKinematics(m, d1, sim.q);
+  FrameDrift drift;
+  for (std::size_t f = 0; f < m.frames.size(); ++f) {
+    const double moved = (d1.frame_pose[f].translation() - d0.frame_pose[f].translation()).norm();
+    if (moved > drift.distance) {
+      drift.distance = moved;
+      drift.frame = m.frames[f].name;
+    }
+  }
+  return drift;
+}
+
 PhysicsConfig noGravity() {
   PhysicsConfig p = shippedPhysics();
   p.gravity.setZero();
@@ -267,23 +295,8 @@ TEST(SimWorld, WallScenarioSpawnsAtRestWithBothHandsOnTheWall) {
                              {"r_hand_contact", -Eigen::Vector3d::UnitX()},
                              {"l_hand_contact", -Eigen::Vector3d::UnitX()}},
                             50.0);
-  tm::Data d0(m), d1(m);
-  tm::forwardKinematics(m, d0, sim.plant->initialConfiguration());
-  for (int k = 0; k < 200; ++k) {
-    ctl.compute(sim.q, sim.v, sim.tau);
-    sim.step();
-  }
-  tm::forwardKinematics(m, d1, sim.q);
-  double max_move = 0;
-  std::string worst;
-  for (std::size_t f = 0; f < m.frames.size(); ++f) {
-    const double dm = (d1.frame_pose[f].translation() - d0.frame_pose[f].translation()).norm();
-    if (dm > max_move) {
-      max_move = dm;
-      worst = m.frames[f].name;
-    }
-  }
-  EXPECT_LT(max_move, 0.005) << "m, " << worst;
+  const FrameDrift drift = holdPosture(sim, ctl, 200);
+  EXPECT_LT(drift.distance, 0.005) << "m, " << drift.frame;
   for (int c : {kRSole, kLSole, kRHand, kLHand}) EXPECT_TRUE(sim.s.in_contact[c]) << kContactNames[c];
   for (int c : {kRHand, kLHand}) {
     // The wall pushes the hand back (-x), in world axes.
@@ -310,27 +323,11 @@ TEST(SimWorld, ChairScenarioSpawnsSeatedAtRestWithHandsOnTheArmrests) {
   PostureHoldController ctl(
       m, sim.plant->initialConfiguration(),
       {{"r_sole"}, {"l_sole"}, {"r_hand_contact"}, {"l_hand_contact"}, {"r_thigh"}, {"l_thigh"}});
-  tm::Data d0(m), d1(m);
-  tm::forwardKinematics(m, d0, sim.plant->initialConfiguration());
-  double seat_force = 0;
-  for (int k = 0; k < 200; ++k) {
-    ctl.compute(sim.q, sim.v, sim.tau);
-    sim.step();
-  }
-  tm::forwardKinematics(m, d1, sim.q);
-  double max_move = 0;
-  std::string worst;
-  for (std::size_t f = 0; f < m.frames.size(); ++f) {
-    const double dm = (d1.frame_pose[f].translation() - d0.frame_pose[f].translation()).norm();
-    if (dm > max_move) {
-      max_move = dm;
-      worst = m.frames[f].name;
-    }
-  }
-  EXPECT_LT(max_move, 0.005) << "m, " << worst;
+  const FrameDrift drift = holdPosture(sim, ctl, 200);
+  EXPECT_LT(drift.distance, 0.005) << "m, " << drift.frame;
   double contact_z = 0;
   for (int c = 0; c < 4; ++c) contact_z += sim.gt.contact_wrench_world[c].force.z;
-  seat_force = m.total_mass * 9.81 - contact_z;  // what the seat carries (the robot is at rest)
+  const double seat_force = m.total_mass * 9.81 - contact_z;  // what the seat carries (the robot is at rest)
   EXPECT_GT(seat_force, 100.0) << "the seat must carry part of the weight";
   for (int c : {kRSole, kLSole, kRHand, kLHand}) {
     EXPECT_TRUE(sim.s.in_contact[c]) << kContactNames[c];
