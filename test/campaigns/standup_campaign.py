@@ -15,6 +15,9 @@ import os
 import re
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "deploy", "report"))
+import report  # noqa: E402  (after the path: the one way values are shown, deploy/report/report.py)
+
 # Grid axes in CSV order, with their defaults (= the deploy profile's defaults: change nothing).
 AXES = [
     ("scenario", "wall"),
@@ -130,6 +133,22 @@ def check_value(axis, value, where):
     # The numbers are checked by sim_bridge itself at start-up (exit code 2 naming the --set key).
 
 
+def check_known(what, name, known, where):
+    if name not in known:
+        raise GridError("%s: unknown %s '%s' (known: %s)" % (where, what, name, ", ".join(known)))
+
+
+def named_entry(body, where, what, shape, known, seen):
+    """(name, value) of a 'name: value' line whose name is one of `known` and not yet in `seen`."""
+    if ":" not in body:
+        raise GridError("%s: expected '%s'" % (where, shape))
+    name, value = [s.strip() for s in body.split(":", 1)]
+    check_known(what, name, known, where)
+    if name in seen:
+        raise GridError("%s: %s '%s' given twice" % (where, what, name))
+    return name, value
+
+
 def parse_grid(path):
     """Returns (ticks, list of run dicts)."""
     with open(path) as f:
@@ -143,26 +162,14 @@ def parse_grid(path):
         indent = len(line) - len(line.lstrip())
         body = line.strip()
         if indent == 0:
-            if ":" not in body:
-                raise GridError("%s: expected 'key: value'" % where)
-            key, value = [s.strip() for s in body.split(":", 1)]
-            if key not in TOP_KEYS:
-                raise GridError("%s: unknown key '%s' (known: %s)" % (where, key, ", ".join(TOP_KEYS)))
-            if key in top:
-                raise GridError("%s: key '%s' given twice" % (where, key))
+            key, value = named_entry(body, where, "key", "key: value", TOP_KEYS, top)
             top[key] = value
             section = key if key in ("axes", "rows") else None
             if section and value:
                 raise GridError("%s: '%s:' takes its entries on the following indented lines" % (where, key))
             continue
         if section == "axes":
-            if ":" not in body:
-                raise GridError("%s: expected 'axis: [values]'" % where)
-            axis, value = [s.strip() for s in body.split(":", 1)]
-            if axis not in AXIS_NAMES:
-                raise GridError("%s: unknown axis '%s' (known: %s)" % (where, axis, ", ".join(AXIS_NAMES)))
-            if axis in axes:
-                raise GridError("%s: axis '%s' given twice" % (where, axis))
+            axis, value = named_entry(body, where, "axis", "axis: [values]", AXIS_NAMES, axes)
             axes[axis] = flow_list(value, "%s: %s" % (where, axis))
             for v in axes[axis]:
                 check_value(axis, v, "%s: %s" % (where, axis))
@@ -171,8 +178,7 @@ def parse_grid(path):
                 raise GridError("%s: expected '- {axis: value, ...}'" % where)
             row = flow_map(body[1:], where)
             for axis, v in row.items():
-                if axis not in AXIS_NAMES:
-                    raise GridError("%s: unknown axis '%s' (known: %s)" % (where, axis, ", ".join(AXIS_NAMES)))
+                check_known("axis", axis, AXIS_NAMES, where)
                 check_value(axis, v, "%s: %s" % (where, axis))
             rows.append(row)
         else:
@@ -289,13 +295,7 @@ def cmd_collect(out_dir):
                ["report_error", "run_dir"])
 
     def cell(v):
-        if v is None:
-            return ""
-        if isinstance(v, bool):
-            return "true" if v else "false"
-        if isinstance(v, float):
-            return "%.6g" % v
-        return str(v)
+        return "" if v is None else report.show(v)
 
     csv_path = os.path.join(out_dir, "campaign.csv")
     with open(csv_path, "w", newline="") as f:
