@@ -9,8 +9,8 @@
 namespace toro::testing {
 
 const model::Model& toroModel() {
-  static const model::Model m = model::loadModelFromUrdfFile(TORO_URDF_PATH);
-  return m;
+  static const model::Model kModel = model::loadModelFromUrdfFile(TORO_URDF_PATH);
+  return kModel;
 }
 
 const Eigen::VectorXd& solvedPosture(const std::string& name) {
