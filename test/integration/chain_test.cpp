@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "harness.hpp"
+#include "health_watcher.hpp"
 #include "toro/dds/types.hpp"
 
 using namespace std::chrono_literals;
@@ -18,11 +19,16 @@ namespace {
 const std::vector<std::string> kStages = {"state_estimator", "dcm_planner", "cam_optimizer", "wbc"};
 
 // The backbone tests run the PLACEHOLDER plant: they test the plumbing, not the physics, and stay fast.
-std::vector<std::string> launchArgs(const std::string& run_dir, int domain, const std::string& mode, int ticks,
-                                    const std::string& plant = "placeholder") {
-  return {"--profile", repoDir() + "/deploy/profiles/toro.yaml", "--bin-dir", binDir(), "--run-dir", run_dir,
-          "--domain", std::to_string(domain), "--mode", mode, "--ticks", std::to_string(ticks), "--scenario", "stand",
-          "--set", "plant=" + plant};
+std::vector<std::string> launchArgs(const std::string& run_dir, int domain, const std::string& mode,
+                                    int ticks, const std::string& plant = "placeholder") {
+  return {"--profile",  repoDir() + "/deploy/profiles/toro.yaml",
+          "--bin-dir",  binDir(),
+          "--run-dir",  run_dir,
+          "--domain",   std::to_string(domain),
+          "--mode",     mode,
+          "--ticks",    std::to_string(ticks),
+          "--scenario", "stand",
+          "--set",      "plant=" + plant};
 }
 
 // (a) + (c): a tick travels bridge -> estimator -> planner -> CAM -> wbc -> bridge in lockstep, thousands
@@ -30,7 +36,8 @@ std::vector<std::string> launchArgs(const std::string& run_dir, int domain, cons
 TEST(ChainIntegration, LockstepTicksTravelTheWholeChainWithNothingLost) {
   constexpr int kTicks = 3000;
   const std::string run_dir = freshDir("chain_lockstep");
-  Child launcher(launcherExe(), launchArgs(run_dir, uniqueDomain(1), "lockstep", kTicks), run_dir + "/launcher.out");
+  Child launcher(launcherExe(), launchArgs(run_dir, uniqueDomain(1), "lockstep", kTicks),
+                 run_dir + "/launcher.out");
   const auto code = launcher.wait(120s);
   ASSERT_TRUE(code.has_value()) << "launcher did not finish; see " << run_dir;
   ASSERT_EQ(*code, 0) << readFile(run_dir + "/launcher.out");
@@ -39,21 +46,24 @@ TEST(ChainIntegration, LockstepTicksTravelTheWholeChainWithNothingLost) {
   ASSERT_TRUE(bridge.found) << "no health report from sim_bridge in " << run_dir;
   EXPECT_EQ(bridge.last_tick, static_cast<std::uint64_t>(kTicks));
   EXPECT_EQ(bridge.safe_reason, 0u) << bridge.message;
-  EXPECT_NE(bridge.message.find("watchdog=0"), std::string::npos) << "the bridge timed out on a tick: " << bridge.message;
+  EXPECT_NE(bridge.message.find("watchdog=0"), std::string::npos)
+      << "the bridge timed out on a tick: " << bridge.message;
   EXPECT_NE(bridge.message.find("late=0"), std::string::npos) << bridge.message;
   EXPECT_EQ(bridge.readers.at("toro/joint_command").samples, static_cast<std::uint64_t>(kTicks))
       << "one JointCommand per tick, none lost, none duplicated";
   for (const auto& stage : kStages) {
     const auto h = readHealthReport(run_dir, stage);
     ASSERT_TRUE(h.found) << "no health report from " << stage;
-    EXPECT_EQ(h.ticks_processed, static_cast<std::uint64_t>(kTicks)) << stage << " computed every tick exactly once";
+    EXPECT_EQ(h.ticks_processed, static_cast<std::uint64_t>(kTicks))
+        << stage << " computed every tick exactly once";
     EXPECT_EQ(h.last_tick, static_cast<std::uint64_t>(kTicks - 1)) << stage;
     for (const auto& [topic, c] : h.readers) {
       EXPECT_EQ(c.deadline_missed, 0u) << "false deadline miss: " << stage << " reading " << topic;
     }
     for (const auto& [topic, c] : h.writers) {
       if (topic != "toro/process_health") {
-        EXPECT_EQ(c.samples, static_cast<std::uint64_t>(kTicks)) << stage << " wrote " << topic << " once per tick";
+        EXPECT_EQ(c.samples, static_cast<std::uint64_t>(kTicks))
+            << stage << " wrote " << topic << " once per tick";
       }
     }
   }
@@ -92,7 +102,8 @@ TEST(ChainIntegration, RealtimeChainFollowsTheWallClock) {
   constexpr int kTicks = 2000;
   const std::string run_dir = freshDir("chain_realtime");
   const auto t0 = std::chrono::steady_clock::now();
-  Child launcher(launcherExe(), launchArgs(run_dir, uniqueDomain(3), "realtime", kTicks), run_dir + "/launcher.out");
+  Child launcher(launcherExe(), launchArgs(run_dir, uniqueDomain(3), "realtime", kTicks),
+                 run_dir + "/launcher.out");
   const auto code = launcher.wait(60s);
   ASSERT_TRUE(code.has_value());
   ASSERT_EQ(*code, 0) << readFile(run_dir + "/launcher.out");
@@ -106,57 +117,6 @@ TEST(ChainIntegration, RealtimeChainFollowsTheWallClock) {
   EXPECT_GT(bridge.readers.at("toro/joint_command").samples, static_cast<std::uint64_t>(kTicks / 2));
 }
 
-// Watches ProcessHealth of every process on a domain.
-class HealthWatcher {
- public:
-  explicit HealthWatcher(int domain) : participant_("integration_test", domain) {
-    reader_ = participant_.makeReader<toro::msg::ProcessHealth>(toro::dds::topics::kProcessHealth,
-                                                                toro::dds::kHealthProfile);
-    operator_ = participant_.makeWriter<toro::msg::OperatorRequest>(toro::dds::topics::kOperatorRequest,
-                                                                    toro::dds::kOperatorProfile);
-  }
-  void poll() {
-    toro::msg::ProcessHealth h;
-    while (reader_->take(h)) latest_[h.process().to_string()] = h;
-  }
-  template <class Pred>
-  bool waitFor(Pred pred, std::chrono::milliseconds timeout) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < end) {
-      poll();
-      if (pred()) return true;
-      std::this_thread::sleep_for(20ms);
-    }
-    poll();
-    return pred();
-  }
-  const toro::msg::ProcessHealth* get(const std::string& p) const {
-    auto it = latest_.find(p);
-    return it == latest_.end() ? nullptr : &it->second;
-  }
-  std::uint32_t readerMisses(const std::string& p, const std::string& topic) const {
-    const auto* h = get(p);
-    if (!h) return 0;
-    for (const auto& t : h->topics()) {
-      if (t.is_reader() && t.topic().to_string() == topic) return t.deadline_missed();
-    }
-    return 0;
-  }
-  void request(toro::msg::OperatorCommand c) {
-    toro::msg::OperatorRequest r;
-    r.sequence_number(++seq_);
-    r.command(c);
-    operator_->write(r);
-  }
-
- private:
-  toro::dds::Participant participant_;
-  std::unique_ptr<toro::dds::Reader<toro::msg::ProcessHealth>> reader_;
-  std::unique_ptr<toro::dds::Writer<toro::msg::OperatorRequest>> operator_;
-  std::map<std::string, toro::msg::ProcessHealth> latest_;
-  std::uint64_t seq_ = 0;
-};
-
 // (b): killing the planner makes its consumer report missed deadlines and the bridge enter safe mode;
 // the launcher restarts it, the chain resumes, and an explicit re-arm takes the bridge out of safe mode.
 TEST(ChainIntegration, KillingAStageTripsSafeModeAndRestartResumesTheChain) {
@@ -165,11 +125,14 @@ TEST(ChainIntegration, KillingAStageTripsSafeModeAndRestartResumesTheChain) {
   auto args = launchArgs(run_dir, domain, "lockstep", 0);
   args.insert(args.end(), {"--restart", "dcm_planner"});
   Child launcher(launcherExe(), args, run_dir + "/launcher.out");
-  HealthWatcher watch(domain);
+  HealthWatcher watch("integration_test", domain);
 
   auto bridge_tick = [&] { return watch.get("sim_bridge") ? watch.get("sim_bridge")->last_tick() : 0; };
-  auto bridge_state = [&] { return watch.get("sim_bridge") ? watch.get("sim_bridge")->state() : toro::msg::PROCESS_STARTING; };
-  ASSERT_TRUE(watch.waitFor([&] { return bridge_tick() > 500; }, 30s)) << "chain did not start; see " << run_dir;
+  auto bridge_state = [&] {
+    return watch.get("sim_bridge") ? watch.get("sim_bridge")->state() : toro::msg::PROCESS_STARTING;
+  };
+  ASSERT_TRUE(watch.waitFor([&] { return bridge_tick() > 500; }, 30s))
+      << "chain did not start; see " << run_dir;
   ASSERT_EQ(bridge_state(), toro::msg::PROCESS_RUNNING);
 
   const auto planner_pid = readPid(run_dir + "/pids/dcm_planner.pid");
@@ -180,16 +143,21 @@ TEST(ChainIntegration, KillingAStageTripsSafeModeAndRestartResumesTheChain) {
   // planner's topic misses its deadline (1 s in lockstep).
   ASSERT_TRUE(watch.waitFor([&] { return bridge_state() == toro::msg::PROCESS_SAFE; }, 5s));
   EXPECT_TRUE(watch.get("sim_bridge")->safe_reason() & toro::msg::SAFE_COMMAND_TIMEOUT);
-  EXPECT_TRUE(watch.waitFor([&] { return watch.readerMisses("cam_optimizer", "toro/planner_command") > 0; }, 5s))
+  EXPECT_TRUE(
+      watch.waitFor([&] { return watch.readerMisses("cam_optimizer", "toro/planner_command") > 0; }, 5s))
       << "the consumer of the killed process reported no missed deadline";
 
   // The launcher restarts the planner; the chain resumes at full rate while the bridge stays safe.
-  ASSERT_TRUE(watch.waitFor([&] {
-    const auto p = readPid(run_dir + "/pids/dcm_planner.pid");
-    return p && *p != *planner_pid && processAlive(*p);
-  }, 10s)) << "dcm_planner was not restarted";
+  ASSERT_TRUE(watch.waitFor(
+      [&] {
+        const auto p = readPid(run_dir + "/pids/dcm_planner.pid");
+        return p && *p != *planner_pid && processAlive(*p);
+      },
+      10s))
+      << "dcm_planner was not restarted";
   std::uint64_t t0 = 0;
-  ASSERT_TRUE(watch.waitFor([&] { return watch.get("dcm_planner") && watch.get("dcm_planner")->pid() != *planner_pid; }, 10s));
+  ASSERT_TRUE(watch.waitFor(
+      [&] { return watch.get("dcm_planner") && watch.get("dcm_planner")->pid() != *planner_pid; }, 10s));
   t0 = bridge_tick();
   ASSERT_TRUE(watch.waitFor([&] { return bridge_tick() > t0 + 300; }, 10s)) << "the chain did not resume";
   EXPECT_EQ(bridge_state(), toro::msg::PROCESS_SAFE) << "safe mode must be left only by an explicit re-arm";

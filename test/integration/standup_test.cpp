@@ -195,28 +195,26 @@ int ticksFor(double command = 0.1) {
   return static_cast<int>(std::lround((command + kWithin + kHold + 0.3) * 1000));
 }
 
-TEST(StandUpLockstep, WallLeanWithBothHands) {
-  const ChainRun r = runChain("standup_wall", 81, "wall", ticksFor());
+// A lockstep stand-up in `scenario` (run folder standup_<scenario>): every tick recorded, and the robot
+// stood up as expectStoodUp checks.
+void expectLockstepStandUp(const std::string& scenario, int domain_salt) {
+  const ChainRun r = runChain("standup_" + scenario, domain_salt, scenario, ticksFor());
   ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(ticksFor())) << r.dir;
   const StandUpFigures f = figures(r);
-  print("wall lockstep", f);
+  print(scenario + " lockstep", f);
   expectStoodUp(r, f);
+}
+
+TEST(StandUpLockstep, WallLeanWithBothHands) {
+  expectLockstepStandUp("wall", 81);
 }
 
 TEST(StandUpLockstep, ChairWithHandsOnTheArmrests) {
-  const ChainRun r = runChain("standup_chair", 83, "chair", ticksFor());
-  ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(ticksFor())) << r.dir;
-  const StandUpFigures f = figures(r);
-  print("chair lockstep", f);
-  expectStoodUp(r, f);
+  expectLockstepStandUp("chair", 83);
 }
 
 TEST(StandUpLockstep, HardwareLikeWithFiftyNewtonHands) {
-  const ChainRun r = runChain("standup_hardware_like", 85, "hardware_like", ticksFor());
-  ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(ticksFor())) << r.dir;
-  const StandUpFigures f = figures(r);
-  print("hardware_like lockstep", f);
-  expectStoodUp(r, f);
+  expectLockstepStandUp("hardware_like", 85);
 }
 
 // On the wall clock (realtime mode) with the relaxed supervision of the balance realtime test (a 100 ms
@@ -228,10 +226,10 @@ TEST(StandUpLockstep, HardwareLikeWithFiftyNewtonHands) {
 TEST(StandUpRealtime, WallLeanOnTheWallClock) {
   const std::string qos = freshDir("standup_realtime_qos") + "/qos.xml";
   ASSERT_GT(writeQosWithRealtimeDeadline(qos, 100'000'000), 0);
-  const ChainRun r =
-      runChain("standup_wall_realtime", 87, "wall", ticksFor(),
-               {"--set", "realtime_max_lag=100", "--set", "qos_file=" + qos, "--set", "realtime_scheduling=on"},
-               "realtime", 180s);
+  const ChainRun r = runChain(
+      "standup_wall_realtime", 87, "wall", ticksFor(),
+      {"--set", "realtime_max_lag=100", "--set", "qos_file=" + qos, "--set", "realtime_scheduling=on"},
+      "realtime", 180s);
   ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(ticksFor())) << r.dir;
   const StandUpFigures f = figures(r);
   print("wall realtime", f);

@@ -23,6 +23,7 @@
 #include <thread>
 
 #include "harness.hpp"
+#include "health_watcher.hpp"
 #include "toro/core/robot_layout.hpp"
 #include "toro/dds/participant.hpp"
 #include "toro/dds/types.hpp"
@@ -92,54 +93,11 @@ Csv readCsv(const std::string& path) {
   return c;
 }
 
-class HealthWatcher {
- public:
-  HealthWatcher(int domain, const std::string& qos_file) : participant_("hw_bridge_test", domain, qos_file) {
-    reader_ = participant_.makeReader<toro::msg::ProcessHealth>(toro::dds::topics::kProcessHealth,
-                                                                toro::dds::kHealthProfile);
-    operator_ = participant_.makeWriter<toro::msg::OperatorRequest>(toro::dds::topics::kOperatorRequest,
-                                                                    toro::dds::kOperatorProfile);
-  }
-  toro::dds::Participant& participant() { return participant_; }
-  void poll() {
-    toro::msg::ProcessHealth h;
-    while (reader_->take(h)) latest_[h.process().to_string()] = h;
-  }
-  template <class Pred>
-  bool waitFor(Pred pred, std::chrono::milliseconds timeout) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < end) {
-      poll();
-      if (pred()) return true;
-      std::this_thread::sleep_for(20ms);
-    }
-    poll();
-    return pred();
-  }
-  const toro::msg::ProcessHealth* get(const std::string& p) const {
-    auto it = latest_.find(p);
-    return it == latest_.end() ? nullptr : &it->second;
-  }
-  void request(toro::msg::OperatorCommand c) {
-    toro::msg::OperatorRequest r;
-    r.sequence_number(++seq_);
-    r.command(c);
-    operator_->write(r);
-  }
-
- private:
-  toro::dds::Participant participant_;
-  std::unique_ptr<toro::dds::Reader<toro::msg::ProcessHealth>> reader_;
-  std::unique_ptr<toro::dds::Writer<toro::msg::OperatorRequest>> operator_;
-  std::map<std::string, toro::msg::ProcessHealth> latest_;
-  std::uint64_t seq_ = 0;
-};
-
 // One run: emulator, (optionally) pd_hold, bridge, all on a fresh domain and run folder.
 struct HwRun {
   HwRun(const std::string& name, int salt, const std::string& plant, bool with_pd_hold = true,
         const std::vector<std::string>& pd_hold_settings = {})
-      : dir(freshDir(name)), domain(uniqueDomain(salt)), watch(domain, testQosFile(dir)) {
+      : dir(freshDir(name)), domain(uniqueDomain(salt)), watch("hw_bridge_test", domain, testQosFile(dir)) {
     buses = testBusFile(dir);
     const std::vector<std::string> common{
         "--domain", std::to_string(domain), "--mode", "realtime", "--run-dir",
