@@ -14,5 +14,5 @@ add_library(toro_core_headers INTERFACE)
 target_include_directories(toro_core_headers INTERFACE include)
 
 if(TORO_BUILD_TESTS)
-  toro_add_gtest(core_test SOURCES test/core_test.cpp test/params_test.cpp LIBS toro_core)
+  toro_add_gtest(core_test SOURCES test/core_test.cpp test/params_test.cpp LIBS toro_core toro_test_support)
 endif()
