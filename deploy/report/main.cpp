@@ -131,7 +131,7 @@ std::string wbcLimitsJson(const fs::path& run, std::string& note) {
   toro::wbc::WbcConfig config;
   toro::model::Model model;
   try {
-    config = toro::wbc::loadWbcConfigFile(config_path);
+    config = toro::core::loadConfig<toro::wbc::WbcConfig>(config_path);
     model = toro::model::loadModelFromUrdfFile(TORO_URDF_PATH);
   } catch (const std::exception& e) {
     note = std::string("limits not drawn: ") + e.what();

@@ -387,26 +387,26 @@ class TwoHostsTest : public ::testing::Test {
     ::testing::Test::RecordProperty(what + "_latency_p50_us", std::to_string(percentile(l, 0.5)));
     ::testing::Test::RecordProperty(what + "_latency_p99_us", std::to_string(percentile(l, 0.99)));
   }
+
+  // The standing demo over `link` for `ticks`: it stands, and its figures are printed as `what`.
+  void standsAcross(const std::string& name, Link link, int ticks, const std::string& what) {
+    const SplitRun r = runStanding(name, link, ticks);
+    if (IsSkipped() || HasFailure()) return;
+    expectStood(r, ticks);
+    print(what, r);
+  }
 };
 
 // The standing demo (lockstep, Bullet) stands 10 s with the bridge and the services on two hosts.
 TEST_F(TwoHostsTest, StandsAcrossTheLink) {
-  constexpr int kTicks = 10000;
-  const SplitRun r = runStanding("two_hosts_stand", Link::kVeth, kTicks);
-  if (IsSkipped() || HasFailure()) return;
-  expectStood(r, kTicks);
-  print("link", r);
+  standsAcross("two_hosts_stand", Link::kVeth, 10000, "link");
 }
 
 // The same with 0.2 ms +- 0.1 ms added to each direction of the link (netem, or the TUN relay where the
 // kernel has no netem): it still stands. The link's byte counters (expectStood) show that every state and
 // command went through the delayed devices; the latency it adds is printed (compare with the test above).
 TEST_F(TwoHostsTest, StandsWithTheLinkDelayed) {
-  constexpr int kTicks = 5000;
-  const SplitRun r = runStanding("two_hosts_delay", Link::kDelayed, kTicks);
-  if (IsSkipped() || HasFailure()) return;
-  expectStood(r, kTicks);
-  print("delayed_link", r);
+  standsAcross("two_hosts_delay", Link::kDelayed, 5000, "delayed_link");
 }
 
 // Cutting the link while standing: the bridge goes to safe mode within one lockstep JointCommand deadline

@@ -89,8 +89,8 @@ int runInfo(const std::string& urdf, const std::string& posture) {
     std::printf("posture: zero (base at the origin, all joints 0 clamped into their limits)\n");
     printPosture(m, q);
   } else {
-    const auto sc =
-        posture == "stand" ? toro::posture::standingScenario() : toro::posture::loadScenarioFile(posture);
+    const auto sc = posture == "stand" ? toro::posture::standingScenario()
+                                       : toro::core::loadConfig<toro::posture::Scenario>(posture);
     const PostureSolution s = solveAndPrint(m, sc);
     q = s.q;
     ok = s.converged;
@@ -101,7 +101,7 @@ int runInfo(const std::string& urdf, const std::string& posture) {
 
 int runIk(const std::string& urdf, const std::string& scenario_path) {
   const Model m = toro::model::loadModelFromUrdfFile(urdf);
-  const auto sc = toro::posture::loadScenarioFile(scenario_path);
+  const auto sc = toro::core::loadConfig<toro::posture::Scenario>(scenario_path);
   const PostureSolution s = solveAndPrint(m, sc);
   std::printf("CoM height above the soles: %.4f m\n", toro::posture::comHeightAboveSoles(m, s.q));
   if (!s.converged) std::fprintf(stderr, "toro_model: IK did not converge for %s\n", scenario_path.c_str());

@@ -49,7 +49,9 @@ bool given(const Param& p) {
   return p && !p.isNull();
 }
 
-Scenario parseRoot(const Param& root) {
+}  // namespace
+
+Scenario Scenario::fromParams(const core::Param& root) {
   root.allowOnly({"name", "feet", "com", "hands", "nominal", "solver"});
 
   Scenario s;
@@ -121,16 +123,6 @@ Scenario parseRoot(const Param& root) {
     s.solver.damping = sol.find("damping").numberOr(s.solver.damping, Range::atLeast(0.0));
   }
   return s;
-}
-
-}  // namespace
-
-Scenario parseScenario(const std::string& yaml_text, const std::string& source_name) {
-  return parseRoot(core::parseParams(yaml_text, source_name));
-}
-
-Scenario loadScenarioFile(const std::string& path) {
-  return parseRoot(core::loadParams(path, "scenario file"));
 }
 
 Scenario standingScenario() {

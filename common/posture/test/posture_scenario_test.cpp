@@ -9,8 +9,7 @@
 
 namespace {
 
-using toro::posture::loadScenarioFile;
-using toro::posture::parseScenario;
+namespace core = toro::core;
 using toro::posture::Scenario;
 using toro::posture::ScenarioError;
 
@@ -47,13 +46,13 @@ std::string edit(const std::string& from, const std::string& to) {
 
 // The message of the ScenarioError thrown by parsing `text` (empty if none).
 std::string errorOf(const std::string& text) {
-  return toro::testing::errorMessageOf<ScenarioError>([&] { parseScenario(text, "bad.yaml"); });
+  return toro::testing::errorMessageOf<ScenarioError>([&] { core::parseConfig<Scenario>(text, "bad.yaml"); });
 }
 
 }  // namespace
 
 TEST(posture_scenario, ValidDocumentIsReadWithUnits) {
-  const Scenario s = parseScenario(kValid, "valid.yaml");
+  const Scenario s = core::parseConfig<Scenario>(kValid, "valid.yaml");
   EXPECT_EQ(s.name, "test");
   EXPECT_EQ(s.source, "valid.yaml");
   ASSERT_EQ(s.feet.size(), 2u);
@@ -77,18 +76,18 @@ TEST(posture_scenario, ValidDocumentIsReadWithUnits) {
 }
 
 TEST(posture_scenario, ShippedScenariosLoadWithThePapersTargets) {
-  const Scenario wall = loadScenarioFile(kDir + "/wall.yaml");
+  const Scenario wall = core::loadConfig<Scenario>(kDir + "/wall.yaml");
   EXPECT_TRUE(wall.com.isApprox(Eigen::Vector3d(0.251, 0.0, 0.79)));
   ASSERT_EQ(wall.hands.size(), 2u);
   EXPECT_TRUE(wall.hands[0].position.isApprox(Eigen::Vector3d(0.9, -0.3, 1.0)));
   EXPECT_TRUE(wall.hands[1].position.isApprox(Eigen::Vector3d(0.9, 0.3, 1.0)));
 
-  const Scenario chair = loadScenarioFile(kDir + "/chair.yaml");
+  const Scenario chair = core::loadConfig<Scenario>(kDir + "/chair.yaml");
   EXPECT_TRUE(chair.com.isApprox(Eigen::Vector3d(-0.2, 0.0, 0.86)));
   ASSERT_EQ(chair.hands.size(), 2u);
   EXPECT_TRUE(chair.hands[0].position.isApprox(Eigen::Vector3d(-0.2, -0.35, 0.84)));
 
-  const Scenario hw = loadScenarioFile(kDir + "/hardware_like.yaml");
+  const Scenario hw = core::loadConfig<Scenario>(kDir + "/hardware_like.yaml");
   EXPECT_TRUE(hw.com.isApprox(Eigen::Vector3d(0.18, 0.0, 0.9)));
   ASSERT_EQ(hw.hands.size(), 2u);
   EXPECT_DOUBLE_EQ(hw.hands[1].position.x(), 0.65);
@@ -104,7 +103,7 @@ TEST(posture_scenario, ShippedScenariosLoadWithThePapersTargets) {
 }
 
 TEST(posture_scenario, StandYamlIsTheBuiltInStandingProblem) {
-  const Scenario file = loadScenarioFile(kDir + "/stand.yaml");
+  const Scenario file = core::loadConfig<Scenario>(kDir + "/stand.yaml");
   const Scenario builtin = toro::posture::standingScenario();
   ASSERT_EQ(file.feet.size(), builtin.feet.size());
   for (std::size_t i = 0; i < file.feet.size(); ++i) {
@@ -122,8 +121,8 @@ TEST(posture_scenario, StandYamlIsTheBuiltInStandingProblem) {
 }
 
 TEST(posture_scenario, MissingFileIsNamed) {
-  toro::testing::expectErrorMentioning<ScenarioError>([] { loadScenarioFile("/nonexistent/dir/x.yaml"); },
-                                                      {"/nonexistent/dir/x.yaml"});
+  toro::testing::expectErrorMentioning<ScenarioError>(
+      [] { core::loadConfig<Scenario>("/nonexistent/dir/x.yaml"); }, {"/nonexistent/dir/x.yaml"});
 }
 
 struct BadCase {

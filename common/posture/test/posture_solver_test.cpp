@@ -85,7 +85,7 @@ void expectSolves(const Scenario& sc, const PostureSolution& sol) {
 }
 
 PostureSolution solveFile(const std::string& file, Scenario* out = nullptr) {
-  const Scenario sc = toro::posture::loadScenarioFile(kDir + "/" + file);
+  const Scenario sc = toro::core::loadConfig<toro::posture::Scenario>(kDir + "/" + file);
   if (out) *out = sc;
   return PostureSolver(robot()).solve(sc);
 }
@@ -158,7 +158,7 @@ TEST(posture_solver, NominalOutsideTheLimitsStillGivesAnInsideSolution) {
 }
 
 TEST(posture_solver, UnreachableTargetReportsResidualWithoutThrowing) {
-  Scenario sc = toro::posture::loadScenarioFile(kDir + "/wall.yaml");
+  Scenario sc = toro::core::loadConfig<toro::posture::Scenario>(kDir + "/wall.yaml");
   sc.hands[0].position = Eigen::Vector3d(3.0, -0.3, 1.0);
   sc.solver.max_iterations = 60;
   const PostureSolution s = PostureSolver(robot()).solve(sc);

@@ -44,7 +44,7 @@ std::unique_ptr<sim::Plant> makePlant(const NodeOptions& o, const Settings& s) {
   try {
     const auto scenario = sim::loadScenario(sim::resolveScenarioPath(o.scenario));
     const auto physics =
-        sim::loadPhysicsConfig(s.physics.empty() ? sim::defaultPhysicsConfigPath() : s.physics);
+        core::loadConfig<sim::PhysicsConfig>(s.physics.empty() ? sim::defaultPhysicsConfigPath() : s.physics);
     return sim::makeBulletWorldPlant(scenario, physics);
   } catch (const sim::WorldConfigError& e) {
     throw std::invalid_argument(e.what());

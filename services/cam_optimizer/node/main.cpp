@@ -25,7 +25,7 @@ int run(const NodeOptions& o) {
   // Start-up (may throw: bad URDF, bad configuration -> exit code 2 with the message).
   const model::Model model = model::loadRobotModel(TORO_URDF_PATH);
   const std::string config_path = serviceConfigPath(o, TORO_CAM_CONFIG_DIR, "optimizer.yaml");
-  cam::MotionOptimizer optimizer(model, cam::loadOptimizerConfigFile(config_path));
+  cam::MotionOptimizer optimizer(model, core::loadConfig<cam::OptimizerConfig>(config_path));
   const cam::MotionRecord record(model);
   auto recorder = recording::openRunRecording(o.run_dir, "cam.csv", cam::recordColumns());
   std::vector<double> row(cam::recordColumns().size(), 0.0);

@@ -8,7 +8,9 @@ using core::Param;
 using core::Range;
 namespace units = core::units;
 
-OptimizerConfig parseRoot(const Param& top) {
+}  // namespace
+
+OptimizerConfig OptimizerConfig::fromParams(const core::Param& top) {
   top.allowOnly({"version", "enabled", "kp", "weights", "limits", "dt", "jacobian_regularization",
                  "qp_max_iterations", "standing_hand_back_time"});
   OptimizerConfig c;
@@ -46,16 +48,6 @@ OptimizerConfig parseRoot(const Param& top) {
   c.standing_hand_back_time =
       top.at("standing_hand_back_time").number(Range::openClosed(0.0, 10.0), units::kSecond);
   return c;
-}
-
-}  // namespace
-
-OptimizerConfig parseOptimizerConfig(const std::string& yaml_text, const std::string& source_name) {
-  return parseRoot(core::parseParams(yaml_text, source_name));
-}
-
-OptimizerConfig loadOptimizerConfigFile(const std::string& path) {
-  return parseRoot(core::loadParams(path, "the cam_optimizer configuration file"));
 }
 
 }  // namespace toro::cam

@@ -14,7 +14,6 @@
 #include "toro/testing/files.hpp"
 #include "toro/testing/robot_postures.hpp"
 
-
 #include <Eigen/LU>
 #include <Eigen/QR>
 
@@ -51,7 +50,7 @@ const Eigen::VectorXd& wallQ() {
 }
 
 OptimizerConfig shippedConfig() {
-  return loadOptimizerConfigFile(std::string(TORO_CAM_CONFIG_DIR) + "/optimizer.yaml");
+  return core::loadConfig<OptimizerConfig>(std::string(TORO_CAM_CONFIG_DIR) + "/optimizer.yaml");
 }
 
 int joint(const char* name) {
@@ -782,7 +781,8 @@ using toro::testing::lineOf;
 using toro::testing::replacedOnce;
 
 std::string errorOf(const std::string& text) {
-  return toro::testing::errorMessageOf<ConfigError>([&] { parseOptimizerConfig(text, "bad.yaml"); });
+  return toro::testing::errorMessageOf<ConfigError>(
+      [&] { core::parseConfig<OptimizerConfig>(text, "bad.yaml"); });
 }
 
 TEST(CamConfig, ShippedFileLoads) {
@@ -851,7 +851,7 @@ TEST(CamConfig, ErrorsNameFileKeyAndLine) {
   EXPECT_NE(errorOf("").find("bad.yaml: "), std::string::npos);
   // ConfigError is an invalid_argument: node exit code 2.
   toro::testing::expectErrorMentioning<std::invalid_argument>(
-      [] { loadOptimizerConfigFile("/no/such/dir/optimizer.yaml"); },
+      [] { core::loadConfig<OptimizerConfig>("/no/such/dir/optimizer.yaml"); },
       {"/no/such/dir/optimizer.yaml: cannot open"});
 }
 

@@ -18,7 +18,8 @@ namespace {
 using namespace toro;
 
 planning::PlannerConfig configFrom(const NodeOptions& o) {
-  planning::PlannerConfig config = planning::loadPlannerConfig(serviceConfigPath(o, TORO_PLANNER_CONFIG_DIR));
+  planning::PlannerConfig config =
+      core::loadConfig<planning::PlannerConfig>(serviceConfigPath(o, TORO_PLANNER_CONFIG_DIR));
   Settings("dcm_planner")
       .text("standup_start",
             [&](const std::string& v) {  // a time, -1 (only on request) or "config" (the file's value)

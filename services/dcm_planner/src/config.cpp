@@ -80,7 +80,9 @@ void parseStandUp(const Param& n, PlannerConfig& c) {
   u.standing_max_speed = st.at("max_speed").number(Range::openClosed(0.0, 10.0), core::Unit{"m/s"});
 }
 
-PlannerConfig parseRoot(const Param& root) {
+}  // namespace
+
+PlannerConfig PlannerConfig::fromParams(const core::Param& root) {
   root.allowOnly({"version", "scenario", "contacts", "stand", "standup"});
   PlannerConfig c;
   c.source = root.file();
@@ -121,16 +123,6 @@ PlannerConfig parseRoot(const Param& root) {
   }
   if (const Param standup = root.find("standup")) parseStandUp(standup, c);
   return c;
-}
-
-}  // namespace
-
-PlannerConfig parsePlannerConfig(const std::string& yaml_text, const std::string& source_name) {
-  return parseRoot(core::parseParams(yaml_text, source_name));
-}
-
-PlannerConfig loadPlannerConfig(const std::string& path) {
-  return parseRoot(core::loadParams(path, "the planner configuration file"));
 }
 
 }  // namespace toro::planning

@@ -74,7 +74,7 @@ TEST(PlannerConvert, OperatorRequestsAreClassified) {
 }
 
 TEST(PlannerRecord, ARowHasEveryColumnAndThePhaseNumber) {
-  PhasePlanner planner(loadPlannerConfig(std::string(TORO_PLANNER_CONFIG_DIR) + "/wall.yaml"));
+  PhasePlanner planner(core::loadConfig<PlannerConfig>(std::string(TORO_PLANNER_CONFIG_DIR) + "/wall.yaml"));
   PlannerInput in;
   in.time = 0.5;
   PlannerOutput out;

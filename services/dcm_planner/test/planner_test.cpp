@@ -35,7 +35,7 @@ double comp(const Vec3& v, int i) {
 }
 
 TEST(DcmPlannerConfig, ShippedScenarioConfigurations) {
-  const PlannerConfig stand = loadPlannerConfig(configPath("stand"));
+  const PlannerConfig stand = core::loadConfig<PlannerConfig>(configPath("stand"));
   EXPECT_EQ(stand.scenario, "stand");
   EXPECT_EQ(stand.contacts, (std::array<bool, 4>{true, true, false, false}));
   EXPECT_EQ(stand.stand_mode, StandMode::kTransition);
@@ -43,7 +43,7 @@ TEST(DcmPlannerConfig, ShippedScenarioConfigurations) {
   EXPECT_EQ(stand.target_y, 0.0);
   EXPECT_EQ(stand.transition_time, 1.0);
   for (const char* s : {"wall", "chair", "hardware_like"}) {
-    const PlannerConfig c = loadPlannerConfig(configPath(s));
+    const PlannerConfig c = core::loadConfig<PlannerConfig>(configPath(s));
     EXPECT_EQ(c.scenario, s);
     EXPECT_EQ(c.contacts, (std::array<bool, 4>{true, true, true, true})) << s;
     EXPECT_EQ(c.stand_mode, StandMode::kHold) << s;
@@ -58,7 +58,8 @@ TEST(DcmPlannerConfig, ScenarioNameOfAnOption) {
 }
 
 void expectError(const std::string& text, const std::vector<std::string>& fragments) {
-  toro::testing::expectErrorMentioning<ConfigError>([&] { parsePlannerConfig(text, "p.yaml"); }, fragments);
+  toro::testing::expectErrorMentioning<ConfigError>([&] { core::parseConfig<PlannerConfig>(text, "p.yaml"); },
+                                                    fragments);
 }
 
 const char* kGood = R"(version: 1
@@ -76,7 +77,7 @@ std::string edited(const std::string& from, const std::string& to) {
 }
 
 TEST(DcmPlannerConfig, BadConfigurationNamesFileAndKey) {
-  EXPECT_NO_THROW(parsePlannerConfig(kGood, "p.yaml"));
+  EXPECT_NO_THROW(core::parseConfig<PlannerConfig>(kGood, "p.yaml"));
   expectError(edited("transition_time: 1.0", "transition_time: 0"),
               {"p.yaml", "stand.transition_time", "line"});
   expectError(edited("transition_time: 1.0", "transition_time: .inf"), {"stand.transition_time", "finite"});
@@ -100,12 +101,12 @@ stand:
   transition_time: 1.0
 )",
               {"stand.transition_time", "unknown key"});
-  toro::testing::expectErrorMentioning<ConfigError>([] { loadPlannerConfig("/nonexistent/stand.yaml"); },
-                                                    {"/nonexistent/stand.yaml"});
+  toro::testing::expectErrorMentioning<ConfigError>(
+      [] { core::loadConfig<PlannerConfig>("/nonexistent/stand.yaml"); }, {"/nonexistent/stand.yaml"});
 }
 
 TEST(DcmPlanner, IdleWithoutACoMTaskUntilTheEstimateIsValid) {
-  PhasePlanner p(loadPlannerConfig(configPath("wall")));
+  PhasePlanner p(core::loadConfig<PlannerConfig>(configPath("wall")));
   PlannerOutput out;
   out.com_impedance_mask = {true, true, true};
   PlannerInput in = validInput(0.0, {0.25, 0.0, 0.79});
@@ -126,7 +127,7 @@ TEST(DcmPlanner, IdleWithoutACoMTaskUntilTheEstimateIsValid) {
 
 TEST(DcmPlanner, HoldScenariosHoldTheFirstValidState) {
   for (const char* s : {"wall", "chair", "hardware_like"}) {
-    PlannerConfig config = loadPlannerConfig(configPath(s));
+    PlannerConfig config = core::loadConfig<PlannerConfig>(configPath(s));
     config.standup.start_time = -1.0;  // held until commanded
     PhasePlanner p(config);
     PlannerOutput out;
@@ -162,7 +163,7 @@ TEST(DcmPlanner, HoldScenariosHoldTheFirstValidState) {
 }
 
 TEST(DcmPlanner, StandTransitionReachesTheTargetSmoothly) {
-  PhasePlanner p(loadPlannerConfig(configPath("stand")));
+  PhasePlanner p(core::loadConfig<PlannerConfig>(configPath("stand")));
   PlannerOutput out;
   const Vec3 com0{0.03, -0.02, 0.87};
   const double t0 = 2.0, T = 1.0, dt = 0.001;
@@ -223,7 +224,7 @@ TEST(DcmPlanner, StandTransitionReachesTheTargetSmoothly) {
 }
 
 TEST(DcmPlanner, ConfiguredTargetHeight) {
-  PlannerConfig c = loadPlannerConfig(configPath("stand"));
+  PlannerConfig c = core::loadConfig<PlannerConfig>(configPath("stand"));
   c.target_height = 0.95;
   c.target_x = 0.01;
   c.transition_time = 0.5;
@@ -242,7 +243,7 @@ TEST(DcmPlanner, ConfiguredTargetHeight) {
 }
 
 TEST(DcmPlanner, EstimateLostAfterStartAborts) {
-  PhasePlanner p(loadPlannerConfig(configPath("stand")));
+  PhasePlanner p(core::loadConfig<PlannerConfig>(configPath("stand")));
   PlannerOutput out;
   p.step(validInput(0.0, {0.05, 0.0, 0.85}), out);
   p.step(validInput(0.3, {0.05, 0.0, 0.85}), out);
@@ -257,7 +258,7 @@ TEST(DcmPlanner, EstimateLostAfterStartAborts) {
 }
 
 TEST(DcmPlanner, UnusableFirstEstimateIsNotLatched) {
-  PhasePlanner p(loadPlannerConfig(configPath("stand")));
+  PhasePlanner p(core::loadConfig<PlannerConfig>(configPath("stand")));
   PlannerOutput out;
   PlannerInput bad = validInput(0.0, {std::nan(""), 0.0, 0.85});
   p.step(bad, out);

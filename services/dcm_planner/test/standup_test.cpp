@@ -197,7 +197,7 @@ struct Sim {
 };
 
 TEST(StandUpPhases, WallHoldPushSwitchRiseStanding) {
-  Sim s(loadPlannerConfig(configPath("wall")), 0.251);
+  Sim s(core::loadConfig<PlannerConfig>(configPath("wall")), 0.251);
   while (s.t < 0.0995) s.tick();
   EXPECT_EQ(s.out.phase, Phase::kHold);
   EXPECT_EQ(s.out.com_impedance_mask, (std::array<bool, 3>{true, true, true}));
@@ -241,7 +241,7 @@ TEST(StandUpPhases, WallHoldPushSwitchRiseStanding) {
 }
 
 TEST(StandUpPhases, NoJumpInTheCoMReferencesAtTheSwitch) {
-  Sim s(loadPlannerConfig(configPath("wall")), 0.251);
+  Sim s(core::loadConfig<PlannerConfig>(configPath("wall")), 0.251);
   PlannerOutput before;
   double xd_before = 0;
   while (s.out.phase != Phase::kRise && s.t < 2.0) {
@@ -258,7 +258,7 @@ TEST(StandUpPhases, NoJumpInTheCoMReferencesAtTheSwitch) {
 }
 
 TEST(StandUpPhases, SaturatedPushHoldsTheAccelerationReference) {
-  Sim s(loadPlannerConfig(configPath("wall")), 0.251);
+  Sim s(core::loadConfig<PlannerConfig>(configPath("wall")), 0.251);
   s.gain = 0.5;  // the contacts give half of what is asked: saturation
   while (s.out.phase != Phase::kPush) s.tick();
   double held = 0;
@@ -274,7 +274,7 @@ TEST(StandUpPhases, SaturatedPushHoldsTheAccelerationReference) {
 }
 
 TEST(StandUpPhases, ElbowSingularityDetachesBeforeTheSwitch) {
-  Sim s(loadPlannerConfig(configPath("wall")), 0.251);
+  Sim s(core::loadConfig<PlannerConfig>(configPath("wall")), 0.251);
   while (s.t < 0.12) s.tick();
   ASSERT_EQ(s.out.phase, Phase::kPush);
   s.elbow = 0.6;  // below 40 deg
@@ -288,7 +288,7 @@ TEST(StandUpPhases, ElbowSingularityDetachesBeforeTheSwitch) {
 }
 
 TEST(StandUpPhases, FixedTimeBaselineSwitchesAtItsTime) {
-  PlannerConfig c = loadPlannerConfig(configPath("wall"));
+  PlannerConfig c = core::loadConfig<PlannerConfig>(configPath("wall"));
   c.standup.switch_mode = SwitchMode::kFixedTime;
   c.standup.fixed_switch_time = 0.4;
   Sim s(c, 0.251);
@@ -298,14 +298,14 @@ TEST(StandUpPhases, FixedTimeBaselineSwitchesAtItsTime) {
 }
 
 TEST(StandUpPhases, ChairPushesTowardPlusX) {
-  Sim s(loadPlannerConfig(configPath("chair")), -0.2);
+  Sim s(core::loadConfig<PlannerConfig>(configPath("chair")), -0.2);
   while (s.t < 0.2) s.tick();
   EXPECT_EQ(s.out.phase, Phase::kPush);
   EXPECT_GT(s.out.com_acceleration_ref.x, 0.0);
 }
 
 TEST(StandUpPhases, StartRequestsOnlyInHoldOnAValidEstimate) {
-  PlannerConfig c = loadPlannerConfig(configPath("wall"));
+  PlannerConfig c = core::loadConfig<PlannerConfig>(configPath("wall"));
   c.standup.start_time = -1.0;
   PhasePlanner p(c);
   PlannerOutput out;
@@ -320,19 +320,19 @@ TEST(StandUpPhases, StartRequestsOnlyInHoldOnAValidEstimate) {
   EXPECT_NEAR(p.commandTime(), 0.501, 1e-12);
   EXPECT_EQ(p.refusedStarts(), 2u);
   // The stand scenario has no stand-up.
-  PhasePlanner stand(loadPlannerConfig(configPath("stand")));
+  PhasePlanner stand(core::loadConfig<PlannerConfig>(configPath("stand")));
   stand.step(estimate(0.0, 0.0, 0, 0), out);
   EXPECT_EQ(stand.requestStart(), StartVerdict::kNoStandUp);
 }
 
 void expectConfigError(const std::string& text, const std::string& key) {
-  toro::testing::expectErrorMentioning<ConfigError>([&] { parsePlannerConfig(text, "w.yaml"); },
+  toro::testing::expectErrorMentioning<ConfigError>([&] { core::parseConfig<PlannerConfig>(text, "w.yaml"); },
                                                     {"w.yaml", key});
 }
 
 TEST(StandUpConfigFile, EveryNewKeyIsValidated) {
   const std::string good = toro::testing::readText(configPath("wall"));
-  ASSERT_NO_THROW(parsePlannerConfig(good, "w.yaml"));
+  ASSERT_NO_THROW(core::parseConfig<PlannerConfig>(good, "w.yaml"));
   auto replaced = [&](const std::string& from, const std::string& to) {
     return toro::testing::replacedOnce(good, from, to);
   };

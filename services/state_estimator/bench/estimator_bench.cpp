@@ -15,7 +15,7 @@ using namespace toro::estimation;
 
 struct Fixture {
   toro::model::Model model = toro::model::loadModelFromUrdfFile(TORO_URDF_PATH);
-  EstimatorConfig config = loadEstimatorConfig(TORO_ESTIMATOR_CONFIG);
+  EstimatorConfig config = toro::core::loadConfig<EstimatorConfig>(TORO_ESTIMATOR_CONFIG);
   std::vector<SensorFrame> frames;
   std::vector<TruthFrame> truths;
   Fixture() {

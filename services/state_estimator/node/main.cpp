@@ -50,8 +50,8 @@ NodeSettings settingsFrom(const NodeOptions& o) {
 int run(const NodeOptions& o) {
   const NodeSettings settings = settingsFrom(o);
   const std::filesystem::path config_dir = std::filesystem::path(TORO_ESTIMATOR_DEFAULT_CONFIG).parent_path();
-  const estimation::EstimatorConfig config =
-      estimation::loadEstimatorConfig(serviceConfigPath(o, config_dir.string(), "estimator.yaml"));
+  const estimation::EstimatorConfig config = core::loadConfig<estimation::EstimatorConfig>(
+      serviceConfigPath(o, config_dir.string(), "estimator.yaml"));
   const model::Model model = model::loadRobotModel(settings.urdf_path);
   estimation::StateEstimator estimator(model, config);
   const auto recorder = estimation::openEstimatorRecording(o.run_dir, settings.csv_flush_rows);

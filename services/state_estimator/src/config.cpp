@@ -7,7 +7,9 @@ using core::Param;
 using core::Range;
 namespace units = core::units;
 
-EstimatorConfig parseRoot(const Param& root) {
+}  // namespace
+
+EstimatorConfig EstimatorConfig::fromParams(const core::Param& root) {
   root.allowOnly({"version", "period", "max_time_step", "contacts", "base_filter", "com_observer", "dcm"});
 
   EstimatorConfig c;
@@ -48,16 +50,6 @@ EstimatorConfig parseRoot(const Param& root) {
   dcm.allowOnly({"com_height"});
   c.com_height = dcm.at("com_height").number(Range::closed(0.0, 3.0), units::kMeter);
   return c;
-}
-
-}  // namespace
-
-EstimatorConfig parseEstimatorConfig(const std::string& yaml_text, const std::string& source_name) {
-  return parseRoot(core::parseParams(yaml_text, source_name));
-}
-
-EstimatorConfig loadEstimatorConfig(const std::string& path) {
-  return parseRoot(core::loadParams(path, "the estimator configuration file"));
 }
 
 }  // namespace toro::estimation

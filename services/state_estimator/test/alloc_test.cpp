@@ -26,7 +26,7 @@ using testing::SyntheticRobot;
 
 TEST(StateEstimatorAlloc, StepsDoNotAllocate) {
   const model::Model m = model::loadModelFromUrdfFile(TORO_URDF_PATH);
-  const EstimatorConfig config = loadEstimatorConfig(TORO_ESTIMATOR_CONFIG);
+  const EstimatorConfig config = core::loadConfig<EstimatorConfig>(TORO_ESTIMATOR_CONFIG);
   SyntheticRobot robot(m);
   // Precompute the sensor sequence (the generator allocates): standing, a sinusoid, single support.
   std::vector<SensorFrame> frames;

@@ -17,12 +17,12 @@ std::string edited(const std::string& from, const std::string& to) {
 
 // Parses and expects a ConfigError whose message contains every fragment.
 void expectError(const std::string& text, const std::vector<std::string>& fragments) {
-  toro::testing::expectErrorMentioning<ConfigError>([&] { parseEstimatorConfig(text, "test.yaml"); },
-                                                    fragments);
+  toro::testing::expectErrorMentioning<ConfigError>(
+      [&] { core::parseConfig<EstimatorConfig>(text, "test.yaml"); }, fragments);
 }
 
 TEST(StateEstimatorConfig, ShippedFileHasThePaperGains) {
-  const EstimatorConfig c = loadEstimatorConfig(TORO_ESTIMATOR_CONFIG);
+  const EstimatorConfig c = core::loadConfig<EstimatorConfig>(TORO_ESTIMATOR_CONFIG);
   EXPECT_EQ(c.observer_kd, 25.0);  // §IV-A
   EXPECT_EQ(c.observer_kp, 10.0);
   EXPECT_EQ(c.period, 0.001);
@@ -36,10 +36,11 @@ TEST(StateEstimatorConfig, ShippedFileHasThePaperGains) {
 }
 
 TEST(StateEstimatorConfig, ValuesAreRead) {
-  const EstimatorConfig c = parseEstimatorConfig(edited("kd: 25.0", "kd: 30.5"), "x.yaml");
+  const EstimatorConfig c = core::parseConfig<EstimatorConfig>(edited("kd: 25.0", "kd: 30.5"), "x.yaml");
   EXPECT_EQ(c.observer_kd, 30.5);
   EXPECT_EQ(c.source, "x.yaml");
-  const EstimatorConfig d = parseEstimatorConfig(edited("com_height: 0.0", "com_height: 0.85"), "x.yaml");
+  const EstimatorConfig d =
+      core::parseConfig<EstimatorConfig>(edited("com_height: 0.0", "com_height: 0.85"), "x.yaml");
   EXPECT_EQ(d.com_height, 0.85);
 }
 
@@ -68,7 +69,8 @@ TEST(StateEstimatorConfig, UnknownAndMissingKeysAreErrors) {
 
 TEST(StateEstimatorConfig, MissingFileIsNamed) {
   toro::testing::expectErrorMentioning<ConfigError>(
-      [] { loadEstimatorConfig("/nonexistent/estimator.yaml"); }, {"/nonexistent/estimator.yaml"});
+      [] { core::loadConfig<EstimatorConfig>("/nonexistent/estimator.yaml"); },
+      {"/nonexistent/estimator.yaml"});
 }
 
 }  // namespace

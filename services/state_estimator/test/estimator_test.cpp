@@ -26,7 +26,7 @@ const model::Model& robotModel() {
   return m;
 }
 EstimatorConfig shippedConfig() {
-  return loadEstimatorConfig(TORO_ESTIMATOR_CONFIG);
+  return core::loadConfig<EstimatorConfig>(TORO_ESTIMATOR_CONFIG);
 }
 
 // Controller feedback that exactly supports the robot with CoM acceleration `a` (world).

@@ -29,7 +29,7 @@ int run(const NodeOptions& o) {
   const std::string config_path = serviceConfigPath(o, TORO_WBC_CONFIG_DIR);
   wbc::WbcConfig config;
   try {
-    config = wbc::loadWbcConfigFile(config_path);
+    config = core::loadConfig<wbc::WbcConfig>(config_path);
   } catch (const wbc::WbcConfigError& e) {
     throw std::invalid_argument(e.what());  // bad input: exit code 2
   }

@@ -61,7 +61,9 @@ void readImpedance(const Param& node, Unit stiffness_unit, Unit damping_unit, Ei
   damping = gains<3>(node.at("damping"), damping_unit);
 }
 
-WbcConfig parseRoot(const Param& root) {
+}  // namespace
+
+WbcConfig WbcConfig::fromParams(const core::Param& root) {
   root.allowOnly({"control_period", "torque_limit_fraction", "com_impedance", "waist_impedance",
                   "feedforward", "qp", "contacts", "joint_impedance", "safe_damping"});
   constexpr Unit kJointStiffness{"N m/rad"}, kJointDamping{"N m s/rad"};
@@ -117,16 +119,6 @@ WbcConfig parseRoot(const Param& root) {
       c.safe_damping_overrides.emplace_back(name, j.number(Range::above(0.0), kJointDamping));
   }
   return c;
-}
-
-}  // namespace
-
-WbcConfig parseWbcConfig(const std::string& yaml_text, const std::string& source_name) {
-  return parseRoot(core::parseParams(yaml_text, source_name));
-}
-
-WbcConfig loadWbcConfigFile(const std::string& path) {
-  return parseRoot(core::loadParams(path, "the wbc configuration file"));
 }
 
 }  // namespace toro::wbc

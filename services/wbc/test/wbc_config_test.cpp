@@ -24,7 +24,7 @@ void expectError(const std::string& pattern, const std::string& replacement, con
                                               std::regex_constants::format_first_only);
   ASSERT_NE(text, standText()) << "pattern " << pattern << " did not match";
   try {
-    parseWbcConfig(text, "bad.yaml");
+    core::parseConfig<WbcConfig>(text, "bad.yaml");
     FAIL() << "no error for " << replacement;
   } catch (const WbcConfigError& e) {
     EXPECT_TRUE(std::regex_search(e.what(), std::regex(expected))) << e.what();
@@ -53,19 +53,19 @@ TEST(WbcConfig, ShippedScenarioFilesLoad) {
 
 TEST(WbcConfig, MissingFileAndSyntaxErrorsNameTheSource) {
   try {
-    loadWbcConfigFile("/nonexistent/wbc.yaml");
+    core::loadConfig<WbcConfig>("/nonexistent/wbc.yaml");
     FAIL();
   } catch (const WbcConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/wbc.yaml"), std::string::npos) << e.what();
   }
   try {
-    parseWbcConfig("control_period: [0.001\n", "broken.yaml");
+    core::parseConfig<WbcConfig>("control_period: [0.001\n", "broken.yaml");
     FAIL();
   } catch (const WbcConfigError& e) {
     EXPECT_TRUE(std::regex_search(e.what(), std::regex("^broken.yaml: YAML syntax error"))) << e.what();
   }
   try {
-    parseWbcConfig("- 1\n- 2\n", "list.yaml");
+    core::parseConfig<WbcConfig>("- 1\n- 2\n", "list.yaml");
     FAIL();
   } catch (const WbcConfigError& e) {
     EXPECT_TRUE(std::regex_search(e.what(), std::regex("^list.yaml: <top level>.*mapping"))) << e.what();
@@ -97,7 +97,7 @@ TEST(WbcConfig, BadValuesNameTheKey) {
 }
 
 TEST(WbcConfig, UnknownJointNamesAreReportedByTheController) {
-  WbcConfig c = parseWbcConfig(standText(), "joints.yaml");
+  WbcConfig c = core::parseConfig<WbcConfig>(standText(), "joints.yaml");
   c.joint_overrides.emplace_back("r_tail", Eigen::Vector2d(1.0, 1.0));
   try {
     WholeBodyController wbc(test::toroModel(), c);

@@ -3,7 +3,7 @@
 namespace toro::wbc::test {
 
 WbcConfig scenarioConfig(const std::string& name) {
-  return loadWbcConfigFile(std::string(TORO_WBC_CONFIG_DIR) + "/" + name + ".yaml");
+  return core::loadConfig<WbcConfig>(std::string(TORO_WBC_CONFIG_DIR) + "/" + name + ".yaml");
 }
 
 WbcInput restInput(const model::Model& model, const Eigen::VectorXd& q, bool hands_active) {

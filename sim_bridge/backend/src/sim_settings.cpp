@@ -70,16 +70,17 @@ std::string formatNumber(double x) {
   return os.str();
 }
 
-// `value` as `keyword` or a finite number in [lo, hi]; the message names the key, the value and the range.
-std::optional<double> keywordOrNumber(const std::string& key, const std::string& value,
-                                      const std::string& keyword, double lo, double hi,
-                                      const std::string& what) {
-  if (value == keyword) return std::nullopt;
+// `value` as a finite number in [lo, hi] (or as `keyword`, then nullopt); the message names the key, the
+// value and what the number is, in the campaign knobs' words.
+std::optional<double> worldNumber(const std::string& key, const std::string& value, double lo, double hi,
+                                  const std::string& what, const std::string& keyword = "") {
+  if (!keyword.empty() && value == keyword) return std::nullopt;
   const std::optional<double> v = parseFiniteNumber(value);
   if (!v || !(*v >= lo && *v <= hi)) {
     std::ostringstream os;
-    os << "--set " << key << "=" << value << ": expected '" << keyword << "' or " << what << " in [" << lo
-       << ", " << hi << "]";
+    os << "--set " << key << "=" << value << ": expected ";
+    if (!keyword.empty()) os << "'" << keyword << "' or ";
+    os << what << " in [" << lo << ", " << hi << "]";
     throw std::invalid_argument(os.str());
   }
   return v;
@@ -137,20 +138,25 @@ SimSetup readSimSetup(const NodeOptions& o) {
             })
       .choice("plant", {"bullet", "placeholder"},
               [&r](const std::string& v) { r.placeholder = v == "placeholder"; })
-      .number("start_com_dx", -Override::kStartComDxMax, Override::kStartComDxMax, "m (CoM x offset)",
-              [&w](double v) { w.start_com_dx = v; })
-      .number("mass_scale", Override::kMassScaleMin, Override::kMassScaleMax, "(mass factor)",
-              [&w](double v) { w.mass_scale = v; })
+      .text("start_com_dx",
+            [&w](const std::string& v) {
+              w.start_com_dx = *worldNumber("start_com_dx", v, -Override::kStartComDxMax,
+                                            Override::kStartComDxMax, "a CoM x offset [m]");
+            })
+      .text("mass_scale",
+            [&w](const std::string& v) {
+              w.mass_scale = *worldNumber("mass_scale", v, Override::kMassScaleMin, Override::kMassScaleMax,
+                                          "a mass factor");
+            })
       .text("com_offset", [&w](const std::string& v) { w.com_offset = parseComOffset(v); })
       .text("friction",
             [&w](const std::string& v) {
-              w.ground_friction = keywordOrNumber("friction", v, "scenario", Override::kFrictionMin,
-                                                  Override::kFrictionMax, "a ground friction coefficient");
+              w.ground_friction = worldNumber("friction", v, Override::kFrictionMin, Override::kFrictionMax,
+                                              "a ground friction coefficient", "scenario");
             })
       .text("sensor_noise", [&w](const std::string& v) {
-        w.sensor_noise_scale =
-            keywordOrNumber("sensor_noise", v, "config", 0.0, Override::kSensorNoiseScaleMax,
-                            "a factor of the reference noise level");
+        w.sensor_noise_scale = worldNumber("sensor_noise", v, 0.0, Override::kSensorNoiseScaleMax,
+                                           "a factor of the reference noise level", "config");
       });
   settings.apply(o.extra);
   std::stable_sort(s.pushes.begin(), s.pushes.end(),
@@ -188,7 +194,8 @@ std::unique_ptr<Plant> makePlant(const NodeOptions& o) {
   }
   try {
     const auto scenario = loadScenario(resolveScenarioPath(o.scenario));
-    const auto physics = loadPhysicsConfig(o.config.empty() ? defaultPhysicsConfigPath() : o.config);
+    const auto physics =
+        core::loadConfig<PhysicsConfig>(o.config.empty() ? defaultPhysicsConfigPath() : o.config);
     if (overrides.ground_friction && !scenario.scene.ground.enabled) {
       throw std::invalid_argument("--set friction=" + formatNumber(*overrides.ground_friction) +
                                   ": the scenario '" + scenario.name + "' (" + scenario.source +

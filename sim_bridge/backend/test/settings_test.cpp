@@ -47,7 +47,7 @@ TEST(SimSettings, BridgeKeysReachTheCoreAndPushesAreSortedByStart) {
 
 TEST(SimSettings, BadValuesAndUnknownKeysAreNamed) {
   EXPECT_EQ(refusal({"resend_ms=0"}), "--set resend_ms=0: expected a number in [1, 10000] ms");
-  EXPECT_EQ(refusal({"mass_scale=9"}), "--set mass_scale=9: expected a number in [0.8, 1.2] (mass factor)");
+  EXPECT_EQ(refusal({"mass_scale=9"}), "--set mass_scale=9: expected a mass factor in [0.8, 1.2]");
   EXPECT_EQ(refusal({"friction=sticky"}),
             "--set friction=sticky: expected 'scenario' or a ground friction coefficient in [0.1, 2]");
   EXPECT_EQ(refusal({"sensor_noise=-1"}),

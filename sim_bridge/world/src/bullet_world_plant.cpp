@@ -322,7 +322,7 @@ Eigen::VectorXd BulletWorldPlantImpl::solveInitialPosture() {
   posture::Scenario posture;
   try {
     posture = scenario_.posture_path.empty() ? posture::standingScenario()
-                                             : posture::loadScenarioFile(scenario_.posture_path);
+                                             : core::loadConfig<posture::Scenario>(scenario_.posture_path);
   } catch (const posture::ScenarioError& e) {
     fail(std::string("posture: ") + e.what());
   }

@@ -194,12 +194,8 @@ ScenarioConfig parseScenarioRoot(const Param& root, const std::string& base_dir)
 
 }  // namespace
 
-PhysicsConfig parsePhysicsConfig(const std::string& yaml_text, const std::string& source_name) {
-  return parsePhysics(core::parseParams(yaml_text, source_name));
-}
-
-PhysicsConfig loadPhysicsConfig(const std::string& path) {
-  return parsePhysics(core::loadParams(path, "physics config file"));
+PhysicsConfig PhysicsConfig::fromParams(const Param& root) {
+  return parsePhysics(root);
 }
 
 ScenarioConfig parseScenario(const std::string& yaml_text, const std::string& source_name,

@@ -28,7 +28,7 @@ void expectError(F&& parse, std::initializer_list<std::string> fragments) {
 }
 
 TEST(SimWorldConfig, ShippedFilesLoadWithTheirValues) {
-  const PhysicsConfig p = loadPhysicsConfig(defaultPhysicsConfigPath());
+  const PhysicsConfig p = core::loadConfig<PhysicsConfig>(defaultPhysicsConfigPath());
   EXPECT_EQ(p.substeps, 2);
   EXPECT_DOUBLE_EQ(p.control_period, 0.001);
   EXPECT_EQ(p.self_collision_exclude.size(), 4u);
@@ -58,7 +58,7 @@ TEST(SimWorldConfig, ScenarioNamesResolveAndUnknownNamesListTheShippedOnes) {
 
 TEST(SimWorldConfig, BadPhysicsIsRefusedNamingTheKey) {
   const std::string src = "phys.yaml";
-  auto parse = [&](const std::string& text) { return [=] { parsePhysicsConfig(text, src); }; };
+  auto parse = [&](const std::string& text) { return [=] { core::parseConfig<PhysicsConfig>(text, src); }; };
   expectError(parse("substeps: 0"), {src, "substeps", "line 1", "must be in"});
   expectError(parse("substeps: two"), {src, "substeps", "expected an integer"});
   expectError(parse("control_period: .nan"), {src, "control_period", "finite"});
@@ -79,7 +79,7 @@ TEST(SimWorldConfig, BadPhysicsIsRefusedNamingTheKey) {
   expectError(parse("sensors:\n  seed: -3"), {src, "sensors.seed"});
   expectError(parse("substeps: [1"), {src, "YAML syntax error"});
   expectError(parse("- 1\n- 2"), {src, "mapping"});
-  expectError([] { loadPhysicsConfig("/nonexistent/physics.yaml"); },
+  expectError([] { core::loadConfig<PhysicsConfig>("/nonexistent/physics.yaml"); },
               {"/nonexistent/physics.yaml", "cannot open"});
 }
 

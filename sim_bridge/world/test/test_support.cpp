@@ -13,7 +13,7 @@ ScenarioConfig shippedScenario(const std::string& name) {
   return loadScenario(std::string(TORO_SIM_CONFIG_DIR) + "/scenarios/" + name + ".yaml");
 }
 PhysicsConfig shippedPhysics() {
-  return loadPhysicsConfig(std::string(TORO_SIM_CONFIG_DIR) + "/physics.yaml");
+  return core::loadConfig<PhysicsConfig>(std::string(TORO_SIM_CONFIG_DIR) + "/physics.yaml");
 }
 
 PostureHoldController::PostureHoldController(const tm::Model& model, const Eigen::VectorXd& q_ref,

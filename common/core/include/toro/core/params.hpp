@@ -171,4 +171,18 @@ Param loadParams(const std::string& path, std::string_view what,
 Param parseParams(const std::string& text, const std::string& source_name,
                   MessageStyle style = MessageStyle::kStandard);
 
+/// The one way a configuration type is read: `Config` says what its file is
+/// (`static constexpr const char* kFileKind`, for messages) and builds itself from the parsed root
+/// (`static Config fromParams(const Param& root)`, validating every key). Reads and validates the file
+/// `path`; throws ConfigError "<path>: <key> (line N): <problem>". Start-up only.
+template <class Config>
+Config loadConfig(const std::string& path) {
+  return Config::fromParams(loadParams(path, Config::kFileKind));
+}
+/// Same, from YAML text; `source_name` stands in for the path in messages.
+template <class Config>
+Config parseConfig(const std::string& yaml_text, const std::string& source_name = "<string>") {
+  return Config::fromParams(parseParams(yaml_text, source_name));
+}
+
 }  // namespace toro::core

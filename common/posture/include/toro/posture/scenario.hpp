@@ -59,13 +59,13 @@ struct Scenario {
   std::vector<std::pair<std::string, double>> joint_weights;   // joint name -> weight [-] (> 0)
 
   SolverSettings solver;
-};
 
-// Reads and validates a scenario file. Throws ScenarioError (file unreadable, YAML syntax, unknown or
-// missing keys, wrong types or sizes, NaN/Inf, non-positive weights, ...).
-Scenario loadScenarioFile(const std::string& path);
-// Same, from YAML text; `source_name` stands in for the path in error messages.
-Scenario parseScenario(const std::string& yaml_text, const std::string& source_name);
+  /// What the file is, for messages; core::loadConfig / core::parseConfig (params.hpp) read one.
+  static constexpr const char* kFileKind = "scenario file";
+  /// The configuration of a parsed file, validated. Throws ConfigError naming the file, the key and the
+  /// line. Start-up only.
+  static Scenario fromParams(const core::Param& root);
+};
 
 // The project's nominal standing posture problem: soles flat at y = ±0.11295 m, CoM above the middle
 // of the feet (x, y only; its height follows from the posture), knees slightly bent, arms hanging.

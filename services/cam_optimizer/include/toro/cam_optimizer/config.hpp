@@ -40,12 +40,12 @@ struct OptimizerConfig {
   // ---- numerics ----
   double jacobian_regularization = 1e-12;  ///< ε of Āᵀ = (J Jᵀ + ε I)⁻¹ J Aᵀ (eq. (8), pseudo-inverse)
   int qp_max_iterations = 50;              ///< active-set changes per QP solve
-};
 
-/// Reads and validates `path`. Throws ConfigError "<path>: <key> (line N): <problem>".
-/// Not real-time (start-up).
-OptimizerConfig loadOptimizerConfigFile(const std::string& path);
-/// Same, from YAML text; `source_name` stands in for the path in error messages.
-OptimizerConfig parseOptimizerConfig(const std::string& yaml_text, const std::string& source_name);
+  /// What the file is, for messages; core::loadConfig / core::parseConfig (params.hpp) read one.
+  static constexpr const char* kFileKind = "the cam_optimizer configuration file";
+  /// The configuration of a parsed file, validated. Throws ConfigError naming the file, the key and the
+  /// line. Start-up only.
+  static OptimizerConfig fromParams(const core::Param& root);
+};
 
 }  // namespace toro::cam

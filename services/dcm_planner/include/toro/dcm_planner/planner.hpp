@@ -118,14 +118,13 @@ struct PlannerConfig {
   double target_height = 0.0;             // [m] CoM target height; 0 = the CoM height at the first valid tick
   double transition_time = 1.0;           // [s] T of the quintic (transition), > 0
   StandUpConfig standup;
+
+  /// What the file is, for messages; core::loadConfig / core::parseConfig (params.hpp) read one.
+  static constexpr const char* kFileKind = "the planner configuration file";
+  /// The configuration of a parsed file, validated. Throws ConfigError naming the file, the key and the
+  /// line. Start-up only.
+  static PlannerConfig fromParams(const core::Param& root);
 };
-
-/// Reads and validates a planner configuration (services/dcm_planner/config/<scenario>.yaml documents
-/// the keys). Throws ConfigError naming the file and the key.
-PlannerConfig loadPlannerConfig(const std::string& path);
-/// Same, from YAML text; `source_name` stands in for the path in error messages.
-PlannerConfig parsePlannerConfig(const std::string& yaml_text, const std::string& source_name);
-
 
 /// Quintic point-to-point segment with zero velocity and acceleration at both ends. Real-time safe.
 struct QuinticSegment {

@@ -43,12 +43,12 @@ struct EstimatorConfig {
 
   // DCM/VRP time constant b = sqrt(dz/g) (§II-D). 0: dz = the CoM height above the soles at initialisation.
   double com_height = 0.0;  // [m]
-};
 
-/// Reads and validates a configuration file. Throws ConfigError naming the file and the key (unreadable
-/// file, YAML syntax, unknown or missing keys, wrong types, NaN/Inf, out-of-range values).
-EstimatorConfig loadEstimatorConfig(const std::string& path);
-/// Same, from YAML text; `source_name` stands in for the path in error messages.
-EstimatorConfig parseEstimatorConfig(const std::string& yaml_text, const std::string& source_name);
+  /// What the file is, for messages; core::loadConfig / core::parseConfig (params.hpp) read one.
+  static constexpr const char* kFileKind = "the estimator configuration file";
+  /// The configuration of a parsed file, validated. Throws ConfigError naming the file, the key and the
+  /// line. Start-up only.
+  static EstimatorConfig fromParams(const core::Param& root);
+};
 
 }  // namespace toro::estimation

@@ -83,12 +83,12 @@ struct WbcConfig {
   std::vector<std::pair<std::string, double>> safe_damping_overrides;  ///< name -> gain
 
   WbcConfig() { wrench_weights << 1.0, 1.0, 1.0, 10.0, 10.0, 10.0; }
-};
 
-/// Reads and validates a configuration file (throws WbcConfigError naming the file and the key: file
-/// unreadable, YAML syntax, unknown or missing keys, wrong types or sizes, NaN/Inf, out-of-range values).
-WbcConfig loadWbcConfigFile(const std::string& path);
-/// Same from YAML text; `source_name` stands in for the path in messages.
-WbcConfig parseWbcConfig(const std::string& yaml_text, const std::string& source_name = "<string>");
+  /// What the file is, for messages; core::loadConfig / core::parseConfig (params.hpp) read one.
+  static constexpr const char* kFileKind = "the wbc configuration file";
+  /// The configuration of a parsed file, validated. Throws ConfigError naming the file, the key and the
+  /// line. Start-up only.
+  static WbcConfig fromParams(const core::Param& root);
+};
 
 }  // namespace toro::wbc

@@ -85,6 +85,12 @@ struct PhysicsConfig {
   double coulomb_velocity = 0.01;                       // tanh smoothing velocity [rad/s]
 
   SensorNoise noise;
+
+  /// What the file is, for messages; core::loadConfig / core::parseConfig (params.hpp) read one.
+  static constexpr const char* kFileKind = "physics config file";
+  /// The configuration of a parsed file, validated. Throws WorldConfigError naming the file, the key and
+  /// the line. Start-up only.
+  static PhysicsConfig fromParams(const core::Param& root);
 };
 
 struct GroundConfig {
@@ -132,8 +138,6 @@ struct ScenarioConfig {
 };
 
 // Readers. Relative paths inside a scenario file are resolved against the file's directory.
-PhysicsConfig loadPhysicsConfig(const std::string& path);
-PhysicsConfig parsePhysicsConfig(const std::string& yaml_text, const std::string& source_name);
 ScenarioConfig loadScenario(const std::string& path);
 // `base_dir` resolves relative paths.
 ScenarioConfig parseScenario(const std::string& yaml_text, const std::string& source_name,
