@@ -14,22 +14,27 @@ namespace detail {
 
 struct ParamEntry;
 
+// Where a value (or a key) was written: file index, 1-based line and column (0: unknown).
+struct ParamPosition {
+  int file = 0;
+  int line = 0;
+  int column = 0;
+};
+
 // The document as read, independent of yaml-cpp, so that `base:` files can be merged while every value
-// keeps the file and line it was written at.
+// keeps the file and position it was written at.
 struct ParamNode {
   enum class Kind { kNull, kScalar, kList, kMap };
   Kind kind = Kind::kNull;
   std::string text;  // scalars
-  int file = 0;      // index into ParamDocument::files
-  int line = 0;      // 1-based, 0 unknown
+  ParamPosition at;  // at.file: index into ParamDocument::files
   std::vector<ParamNode> items;
   std::vector<ParamEntry> entries;  // file order
 };
 
 struct ParamEntry {
   std::string key;
-  int key_file = 0;
-  int key_line = 0;
+  ParamPosition key_at;
   ParamNode value;
 };
 
@@ -47,25 +52,54 @@ namespace fs = std::filesystem;
 using detail::ParamDocument;
 using detail::ParamEntry;
 using detail::ParamNode;
+using detail::ParamPosition;
 using Kind = ParamNode::Kind;
 
-std::string location(const ParamDocument& doc, int file, const std::string& path, int line,
-                     const std::string& problem) {
-  std::ostringstream os;
-  os << doc.files.at(static_cast<std::size_t>(file)) << ": " << (path.empty() ? "<top level>" : path);
-  if (doc.style == MessageStyle::kBusFile) {
-    os << ": " << problem;
-    if (line > 0) os << " (line " << line << ")";
-  } else {
-    if (line > 0) os << " (line " << line << ")";
-    os << ": " << problem;
-  }
-  return os.str();
+bool profileStyle(const ParamDocument& doc) {
+  return doc.style == MessageStyle::kProfile;
 }
 
-[[noreturn]] void fail(const ParamDocument& doc, int file, const std::string& path, int line,
+const std::string& fileName(const ParamDocument& doc, int file) {
+  return doc.files.at(static_cast<std::size_t>(file));
+}
+
+// "<file>: <key> (line N)", or "<file>:<line>:<column>: <key>" for a profile.
+std::string place(const ParamDocument& doc, const ParamPosition& at, const std::string& path) {
+  const std::string key = !path.empty() ? path : profileStyle(doc) ? "(top level)" : "<top level>";
+  std::string w = fileName(doc, at.file);
+  if (profileStyle(doc)) {
+    if (at.line > 0) w += ":" + std::to_string(at.line) + ":" + std::to_string(at.column);
+    return w + ": " + key;
+  }
+  w += ": " + key;
+  if (at.line > 0 && doc.style != MessageStyle::kBusFile) w += " (line " + std::to_string(at.line) + ")";
+  return w;
+}
+
+[[noreturn]] void fail(const ParamDocument& doc, const ParamPosition& at, const std::string& path,
                        const std::string& problem) {
-  throw ConfigError(location(doc, file, path, line, problem));
+  std::string m = place(doc, at, path) + ": " + problem;
+  if (doc.style == MessageStyle::kBusFile && at.line > 0) m += " (line " + std::to_string(at.line) + ")";
+  throw ConfigError(m);
+}
+
+// The words that differ between the styles.
+const char* missingKey(const ParamDocument& doc) {
+  return doc.style == MessageStyle::kStandard ? "required: missing required key" : "missing required key";
+}
+const char* notAMapping(const ParamDocument& doc) {
+  return doc.style == MessageStyle::kBusFile ? "must be a mapping" : "expected a mapping";
+}
+// text(), integer() or choice() of a list or mapping.
+const char* notAScalar(const ParamDocument& doc, const char* standard, const char* bus) {
+  return profileStyle(doc)                     ? "expected a single value (string or number)"
+         : doc.style == MessageStyle::kBusFile ? bus
+                                               : standard;
+}
+
+ParamPosition positionOf(const YAML::Node& n, int file) {
+  const YAML::Mark m = n.Mark();
+  return m.line >= 0 ? ParamPosition{file, m.line + 1, m.column + 1} : ParamPosition{file, 0, 0};
 }
 
 std::string join(const std::string& parent, std::string_view key) {
@@ -89,8 +123,7 @@ std::string listText(const std::vector<std::string_view>& names, const char* quo
 
 ParamNode convert(const YAML::Node& n, int file, ParamDocument& doc, const std::string& path) {
   ParamNode out;
-  out.file = file;
-  out.line = n.Mark().line >= 0 ? n.Mark().line + 1 : 0;
+  out.at = positionOf(n, file);
   switch (n.Type()) {
     case YAML::NodeType::Scalar:
       out.kind = Kind::kScalar;
@@ -104,15 +137,17 @@ ParamNode convert(const YAML::Node& n, int file, ParamDocument& doc, const std::
     case YAML::NodeType::Map:
       out.kind = Kind::kMap;
       for (const auto& kv : n) {
-        const int key_line = kv.first.Mark().line >= 0 ? kv.first.Mark().line + 1 : 0;
-        if (!kv.first.IsScalar()) fail(doc, file, path, key_line, "a key must be a plain name");
+        const ParamPosition key_at = positionOf(kv.first, file);
+        if (!kv.first.IsScalar()) fail(doc, key_at, path, "a key must be a plain name");
         const std::string key = kv.first.Scalar();
         for (const ParamEntry& e : out.entries) {
           if (e.key == key)
-            fail(doc, file, join(path, key), key_line,
-                 "duplicate key (first given at line " + std::to_string(e.key_line) + ")");
+            fail(doc, key_at, join(path, key),
+                 profileStyle(doc)
+                     ? std::string("key given twice")
+                     : "duplicate key (first given at line " + std::to_string(e.key_at.line) + ")");
         }
-        out.entries.push_back({key, file, key_line, convert(kv.second, file, doc, join(path, key))});
+        out.entries.push_back({key, key_at, convert(kv.second, file, doc, join(path, key))});
       }
       break;
     default:
@@ -126,21 +161,26 @@ ParamNode parseText(const std::string& text, int file, ParamDocument& doc) {
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    const std::string& name = doc.files.at(static_cast<std::size_t>(file));
+    const std::string& name = fileName(doc, file);
     if (doc.style == MessageStyle::kBusFile) throw ConfigError(name + ": <yaml>: parse error: " + e.what());
+    if (profileStyle(doc)) {
+      throw ConfigError(name + ":" + std::to_string(e.mark.line + 1) + ":" +
+                        std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+    }
     throw ConfigError(name + ": YAML syntax error (line " + std::to_string(e.mark.line + 1) + "): " + e.msg);
   }
   ParamNode n = convert(root, file, doc, "");
-  if (n.kind == Kind::kNull) fail(doc, file, "", 0, "file is empty");
-  if (n.kind != Kind::kMap)
-    fail(doc, file, "", n.line,
-         doc.style == MessageStyle::kBusFile ? "must be a mapping" : "expected a mapping");
+  if (profileStyle(doc) && n.kind != Kind::kMap)
+    fail(doc, n.at, "", "a profile is a mapping with keys version, variables, processes, ...");
+  if (n.kind == Kind::kNull) fail(doc, {file, 0, 0}, "", "file is empty");
+  if (n.kind != Kind::kMap) fail(doc, n.at, "", notAMapping(doc));
   return n;
 }
 
-std::string readFile(const std::string& path, const std::string& what) {
+std::string readFile(const std::string& path, const std::string& what, MessageStyle style) {
   std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open " + what);
+  if (!in)
+    throw ConfigError(path + (style == MessageStyle::kProfile ? ": cannot read " : ": cannot open ") + what);
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw ConfigError(path + ": read error");
@@ -159,13 +199,11 @@ void mergeInto(ParamNode& base, ParamNode&& child) {
     if (it == base.entries.end()) {
       base.entries.push_back(std::move(e));
     } else {
-      it->key_file = e.key_file;
-      it->key_line = e.key_line;
+      it->key_at = e.key_at;
       mergeInto(it->value, std::move(e.value));
     }
   }
-  base.file = child.file;
-  base.line = child.line;
+  base.at = child.at;
 }
 
 std::string identity(const std::string& path) {
@@ -182,9 +220,9 @@ void resolveBase(ParamNode& node, int file, ParamDocument& doc, std::vector<std:
   if (it == node.entries.end()) return;
   const ParamEntry entry = *it;
   node.entries.erase(it);
-  const std::string& including = doc.files.at(static_cast<std::size_t>(file));
+  const std::string& including = fileName(doc, file);
   if (entry.value.kind != Kind::kScalar || entry.value.text.empty())
-    fail(doc, file, "base", entry.value.line, "expected a file name");
+    fail(doc, entry.value.at, "base", "expected a file name");
   fs::path base = entry.value.text;
   if (base.is_relative()) base = fs::path(including).parent_path() / base;
   const std::string base_path = base.lexically_normal().string();
@@ -192,13 +230,13 @@ void resolveBase(ParamNode& node, int file, ParamDocument& doc, std::vector<std:
   if (std::find(chain.begin(), chain.end(), id) != chain.end()) {
     std::string cycle;
     for (const auto& c : chain) cycle += c + " -> ";
-    fail(doc, file, "base", entry.value.line, "base files form a cycle: " + cycle + id);
+    fail(doc, entry.value.at, "base", "base files form a cycle: " + cycle + id);
   }
   std::string text;
   try {
-    text = readFile(base_path, "base file");
+    text = readFile(base_path, "base file", doc.style);
   } catch (const ConfigError&) {
-    fail(doc, file, "base", entry.value.line, "cannot open the base file " + base_path);
+    fail(doc, entry.value.at, "base", "cannot open the base file " + base_path);
   }
   doc.files.push_back(base_path);
   const int base_file = static_cast<int>(doc.files.size()) - 1;
@@ -232,27 +270,54 @@ bool Param::isList() const {
   return node_ && node_->kind == Kind::kList;
 }
 
+ParamPosition Param::position() const {
+  if (at_key_ && node_ && parent_ && parent_->kind == Kind::kMap) {
+    for (const ParamEntry& e : parent_->entries) {
+      if (&e.value == node_) return e.key_at;
+    }
+  }
+  const ParamNode* n = node_ ? node_ : parent_;  // an absent key: its mapping's position
+  return n ? n->at : ParamPosition{};
+}
+
 const std::string& Param::file() const {
-  const ParamNode* n = node_ ? node_ : parent_;
-  return doc_->files.at(static_cast<std::size_t>(n ? n->file : 0));
+  return fileName(*doc_, position().file);
 }
 
 int Param::line() const {
-  const ParamNode* n = node_ ? node_ : parent_;
-  return n ? n->line : 0;
+  return position().line;
 }
 
-void Param::failAt(int file, int line, const std::string& problem) const {
-  core::fail(*doc_, file, path_, line, problem);
+int Param::column() const {
+  return position().column;
+}
+
+std::string Param::where() const {
+  return place(*doc_, position(), path_);
+}
+
+Param Param::labelled(std::string_view label) const {
+  Param p = *this;
+  p.path_ += " (" + std::string(label) + ")";
+  return p;
+}
+
+Param Param::keyPlace() const {
+  Param p = *this;
+  p.at_key_ = true;
+  return p;
+}
+
+void Param::failAt(const ParamPosition& at, const std::string& problem) const {
+  core::fail(*doc_, at, path_, problem);
 }
 
 void Param::fail(const std::string& problem) const {
-  const ParamNode* n = node_ ? node_ : parent_;
-  failAt(n ? n->file : 0, n ? n->line : 0, problem);
+  failAt(position(), problem);
 }
 
 void Param::requireMap() const {
-  if (!isMap()) fail(doc_->style == MessageStyle::kBusFile ? "must be a mapping" : "expected a mapping");
+  if (!isMap()) fail(notAMapping(*doc_));
 }
 
 Param Param::find(std::string_view key) const {
@@ -266,9 +331,8 @@ Param Param::find(std::string_view key) const {
 
 Param Param::at(std::string_view key) const {
   Param p = find(key);
-  if (!p) {
-    p.fail(doc_->style == MessageStyle::kBusFile ? "missing required key" : "required: missing required key");
-  }
+  if (!p && profileStyle(*doc_) && node_) fail("missing required key '" + std::string(key) + "'");
+  if (!p) p.fail(missingKey(*doc_));
   return p;
 }
 
@@ -281,10 +345,18 @@ void Param::allowOnly(const std::vector<std::string>& keys) const {
   const std::set<std::string> allowed(keys.begin(), keys.end());
   for (const ParamEntry& e : node_->entries) {
     if (allowed.count(e.key)) continue;
+    // A profile lists the keys in schema order, the other files alphabetically.
     std::string list;
-    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-    Param(doc_, &e.value, node_, join(path_, e.key))
-        .failAt(e.key_file, e.key_line, "unknown key (allowed: " + list + ")");
+    if (profileStyle(*doc_)) {
+      for (const auto& a : keys) {
+        if (!list.empty()) list += ", ";
+        list += a;
+      }
+    } else {
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    }
+    const std::string unknown = profileStyle(*doc_) ? "unknown key '" + e.key + "'" : "unknown key";
+    child(join(path_, e.key), &e.value).failAt(e.key_at, unknown + " (allowed: " + list + ")");
   }
 }
 
@@ -312,7 +384,7 @@ void Param::failRange(const std::string& written, const std::string& value, doub
     return os.str();
   };
   const std::string interval = std::string(r.lo_open ? "(" : "[") + num(r.lo) + ", " + num(r.hi) + "]";
-  if (doc_->style == MessageStyle::kBusFile) fail(value + " is out of range " + interval);
+  if (doc_->style != MessageStyle::kStandard) fail(value + " is out of range " + interval);
   const bool below = r.lo_open ? !(v > r.lo) : !(v >= r.lo);
   const bool two_sided = std::isfinite(r.lo) && std::isfinite(r.hi);
   std::string m;
@@ -326,10 +398,10 @@ void Param::failRange(const std::string& written, const std::string& value, doub
 }
 
 double Param::parseNumber(const Range& range, const Unit& unit) const {
-  const bool bus = doc_->style == MessageStyle::kBusFile;
+  const bool bus = doc_->style != MessageStyle::kStandard;  // a profile words numbers as the bus file
   if (!node_ || node_->kind != Kind::kScalar) {
-    if (!node_) fail(bus ? "missing required key" : "required: missing required key");
-    fail(bus ? "'<non-scalar>' is not a number" : "expected a number");
+    if (!node_) fail(missingKey(*doc_));
+    fail(notAScalar(*doc_, "expected a number", "'<non-scalar>' is not a number"));
   }
   double v = 0;
   if (!YAML::convert<double>::decode(YAML::Node(node_->text), v)) {
@@ -365,9 +437,10 @@ std::optional<double> Param::numberOrWord(std::string_view word, Range range, Un
 }
 
 long long Param::integer(long long lo, long long hi) const {
-  const bool bus = doc_->style == MessageStyle::kBusFile;
-  if (!node_) fail(bus ? "missing required key" : "required: missing required key");
-  if (node_->kind != Kind::kScalar) fail(bus ? "'<non-scalar>' is not an integer" : "expected an integer");
+  const bool bus = doc_->style != MessageStyle::kStandard;  // a profile words integers as the bus file
+  if (!node_) fail(missingKey(*doc_));
+  if (node_->kind != Kind::kScalar)
+    fail(notAScalar(*doc_, "expected an integer", "'<non-scalar>' is not an integer"));
   long long v = 0;
   if (!YAML::convert<long long>::decode(YAML::Node(node_->text), v)) {
     fail(bus ? "'" + node_->text + "' is not an integer" : "expected an integer, got '" + node_->text + "'");
@@ -397,14 +470,15 @@ bool Param::booleanOr(bool fallback) const {
 }
 
 std::string Param::text() const {
-  if (!node_)
-    fail(doc_->style == MessageStyle::kBusFile ? "missing required key" : "required: missing required key");
-  if (node_->kind != Kind::kScalar)
-    fail(doc_->style == MessageStyle::kBusFile ? "must be a string" : "expected a string");
+  if (!node_) fail(missingKey(*doc_));
+  if (node_->kind != Kind::kScalar) fail(notAScalar(*doc_, "expected a string", "must be a string"));
   return node_->text;
 }
 
 std::string Param::nonEmptyText() const {
+  if (profileStyle(*doc_) && node_ && node_->kind == Kind::kScalar && node_->text.empty())
+    fail("must not be empty");
+  if (profileStyle(*doc_)) return text();
   const bool bus = doc_->style == MessageStyle::kBusFile;
   if (node_ && (node_->kind != Kind::kScalar || node_->text.empty()))
     fail(bus ? (node_->kind != Kind::kScalar ? "must be a string" : "must not be empty")
@@ -417,9 +491,17 @@ std::size_t Param::choiceIndex(const std::vector<std::string_view>& names) const
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (node_ && node_->kind == Kind::kScalar && names[i] == t) return i;
   }
-  if (!node_)
-    fail(doc_->style == MessageStyle::kBusFile ? "missing required key" : "required: missing required key");
+  if (!node_) fail(missingKey(*doc_));
   if (doc_->style == MessageStyle::kBusFile) fail("'" + t + "' is not one of " + listText(names, "", ", "));
+  if (profileStyle(*doc_)) {
+    if (node_->kind != Kind::kScalar) fail(notAScalar(*doc_, "", ""));
+    std::string expected;
+    for (const auto& n : names) {
+      if (!expected.empty()) expected += '|';
+      expected += n;
+    }
+    fail("invalid value '" + t + "' (expected " + expected + ")");
+  }
   const std::string got = node_->kind == Kind::kScalar ? " (got '" + t + "')" : "";
   if (names.size() <= 3) fail("expected " + listText(names, "'", " or ") + got);
   fail("expected one of " + listText(names, "'", ", ") + got);
@@ -447,7 +529,7 @@ Param parseParams(const std::string& text, const std::string& source_name, Messa
 }
 
 Param loadParams(const std::string& path, std::string_view what, MessageStyle style) {
-  return parseParams(readFile(path, std::string(what)), path, style);
+  return parseParams(readFile(path, std::string(what), style), path, style);
 }
 
 }  // namespace toro::core

@@ -67,12 +67,17 @@ struct Range {
 
 /// How messages read. kStandard: "<file>: <key> (line N): <problem>". kBusFile: the CANopen bus file's
 /// established messages "<file>: <key>: <problem> (line N)" with its wording of ranges ("130 is out of
-/// range [1, 127]"), numbers and syntax errors, which hw_bridge's tooling and tests match.
-enum class MessageStyle { kStandard, kBusFile };
+/// range [1, 127]"), numbers and syntax errors, which hw_bridge's tooling and tests match. kProfile: the
+/// launcher profile's established messages "<file>:<line>:<column>: <key>: <problem>" (the editor's
+/// position of the value, or of the key for a problem with the key), with its wording ("unknown key 'k'
+/// (allowed: ...)" in schema order, "invalid value 'x' (expected a|b)", "5 is out of range [1, 3]",
+/// "<mapping>: missing required key 'k'"), which toro_launch's users and tests match.
+enum class MessageStyle { kStandard, kBusFile, kProfile };
 
 namespace detail {
 struct ParamNode;
 struct ParamDocument;
+struct ParamPosition;
 }  // namespace detail
 
 /// One value of a parameter document (a mapping, a list, a scalar, null) with its key path, or the
@@ -89,7 +94,18 @@ class Param {
   const std::string& path() const { return path_; }  // dotted key path; "" for the document
   /// The file the value was written in (a base file for an inherited value); for relative paths.
   const std::string& file() const;
-  int line() const;  // 1-based; 0 when unknown
+  int line() const;    // 1-based; 0 when unknown
+  int column() const;  // 1-based; 0 when unknown
+  /// The place of this value as messages name it, without the problem: "<file>: <key> (line N)", or
+  /// "<file>:<line>:<column>: <key>" in MessageStyle::kProfile. For messages made later (e.g. when a
+  /// value read from the file turns out not to fit the machine).
+  std::string where() const;
+  /// The same value with its path shown as "<path> (<label>)" in messages and in the paths of its
+  /// entries, e.g. a list item by its name: "processes[0] (wbc).exe".
+  Param labelled(std::string_view label) const;
+  /// The same value placed at its key (for an entry of a mapping): fail() and where() then name the
+  /// key's position, for a problem with the key itself (a bad name, a reserved name).
+  Param keyPlace() const;
 
   // ---- mappings ----
   /// The entry `key` of this mapping; an error "missing required key" if there is none.
@@ -150,7 +166,8 @@ class Param {
   friend Param parseParams(const std::string&, const std::string&, MessageStyle);
   Param(std::shared_ptr<const detail::ParamDocument> doc, const detail::ParamNode* node,
         const detail::ParamNode* parent, std::string path);
-  [[noreturn]] void failAt(int file, int line, const std::string& problem) const;
+  [[noreturn]] void failAt(const detail::ParamPosition& at, const std::string& problem) const;
+  detail::ParamPosition position() const;
   [[noreturn]] void failRange(const std::string& written, const std::string& value, double v,
                               const Range& range, const Unit& unit, bool integral) const;
   double parseNumber(const Range& range, const Unit& unit) const;
@@ -160,10 +177,11 @@ class Param {
   const detail::ParamNode* node_ = nullptr;
   const detail::ParamNode* parent_ = nullptr;  // for the location of an absent key
   std::string path_;
+  bool at_key_ = false;  // keyPlace()
 };
 
 /// Reads the file `path` (following `base:`); the root must be a mapping. `what` names the file in the
-/// error for an unreadable file: "<path>: cannot open <what>".
+/// error for an unreadable file: "<path>: cannot open <what>" ("cannot read" in MessageStyle::kProfile).
 Param loadParams(const std::string& path, std::string_view what,
                  MessageStyle style = MessageStyle::kStandard);
 /// Same from text; `source_name` stands for the path in messages, and a `base:` is looked for relative to
