@@ -165,6 +165,41 @@ TEST(Params, BusFileStyleKeepsItsLayout) {
   EXPECT_NE(err("a: [1\n", [](const Param&) {}).find("b.yaml: <yaml>: parse error"), std::string::npos);
 }
 
+TEST(Params, ProfileStyleNamesLineAndColumnInTheLaunchersWording) {
+  const Param p = parseParams("version: 1\nlist:\n  - {name: a, n: 100, mode: rr}\nwrong: 1\n1x: 2\n",
+                              "l.yaml", MessageStyle::kProfile);
+  const Param item = p.at("list").items().at(0);
+  EXPECT_EQ(item.at("n").line(), 3);
+  EXPECT_EQ(item.at("n").column(), 18);
+  EXPECT_EQ(errorOf([&] {
+              p.allowOnly({"version", "list", "1x"});
+            }),
+            "l.yaml:4:1: wrong: unknown key 'wrong' (allowed: version, list, 1x)");  // schema order
+  const Param named = item.labelled("a");
+  EXPECT_EQ(named.at("n").where(), "l.yaml:3:18: list[0] (a).n");
+  EXPECT_EQ(errorOf([&] { named.at("n").integer(1, 99); }),
+            "l.yaml:3:18: list[0] (a).n: 100 is out of range [1, 99]");
+  EXPECT_EQ(errorOf([&] { named.at("exe"); }), "l.yaml:3:5: list[0] (a): missing required key 'exe'");
+  EXPECT_EQ(errorOf([&] {
+              named.at("mode").choice<int>({{"fifo", 0}, {"other", 1}});
+            }),
+            "l.yaml:3:29: list[0] (a).mode: invalid value 'rr' (expected fifo|other)");
+  EXPECT_EQ(errorOf([&] { p.at("list").text(); }),
+            "l.yaml:3:3: list: expected a single value (string or number)");
+  // A problem with a key is placed at the key, not at its value.
+  EXPECT_EQ(errorOf([&] { p.at("1x").keyPlace().fail("bad name"); }), "l.yaml:5:1: 1x: bad name");
+  EXPECT_EQ(errorOf([&] { parseParams("a: 1\na: 2\n", "d.yaml", MessageStyle::kProfile); }),
+            "d.yaml:2:1: a: key given twice");
+  EXPECT_EQ(errorOf([&] { parseParams("- 1\n", "t.yaml", MessageStyle::kProfile); }),
+            "t.yaml:1:1: (top level): a profile is a mapping with keys version, variables, processes, ...");
+  EXPECT_EQ(errorOf([&] { loadParams("/nonexistent/p.yaml", "profile file", MessageStyle::kProfile); }),
+            "/nonexistent/p.yaml: cannot read profile file");
+  EXPECT_NE(errorOf([&] {
+              parseParams("a: [1\n", "s.yaml", MessageStyle::kProfile);
+            }).find("s.yaml:2:1: YAML syntax error: "),
+            std::string::npos);
+}
+
 TEST(Params, BaseFileValuesAreOverriddenKeyByKey) {
   writeFile("base/common.yaml",
             "name: common\ngain: 1.0\nsection:\n  a: 1\n  b: 2\n  inner: {x: 1, y: 2}\nlist: [1, 2, 3]\n");
