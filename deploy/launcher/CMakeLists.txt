@@ -1,12 +1,9 @@
 # toro_launch: the deploy launcher (profiles in deploy/profiles/, schema in deploy/profiles/README.md).
 find_package(CLI11 CONFIG REQUIRED)
-if(NOT TARGET yaml-cpp)
-  find_package(yaml-cpp REQUIRED)
-endif()
 
 add_library(toro_launch_lib STATIC src/profile.cpp src/supervisor.cpp)
 target_include_directories(toro_launch_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(toro_launch_lib PUBLIC yaml-cpp)
+target_link_libraries(toro_launch_lib PRIVATE toro_core)
 toro_set_warnings(toro_launch_lib)
 
 add_executable(toro_launch src/main.cpp)

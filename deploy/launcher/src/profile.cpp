@@ -5,16 +5,17 @@
 
 #include <algorithm>
 #include <charconv>
+#include <limits>
 #include <regex>
 #include <set>
-#include <sstream>
 
-#include <yaml-cpp/yaml.h>
+#include "toro/core/params.hpp"
 
 namespace toro::launch {
 namespace {
 
 namespace fs = std::filesystem;
+using core::Param;
 
 bool isIdentifier(const std::string& s) {
   static const std::regex kRe("[A-Za-z_][A-Za-z0-9_]*");
@@ -93,144 +94,75 @@ void scanTemplate(const std::string& text, const std::string& context, OnLiteral
   }
 }
 
+// Reads a profile through core::Param (MessageStyle::kProfile: "file:line:column: key.path: problem").
 class Loader {
  public:
   explicit Loader(fs::path file) : file_(std::move(file)) {}
 
   Profile load() {
-    YAML::Node root;
     try {
-      root = YAML::LoadFile(file_.string());
-    } catch (const YAML::BadFile&) {
-      throw ProfileError(file_.string() + ": cannot read profile file");
-    } catch (const YAML::ParserException& e) {
-      throw ProfileError(file_.string() + ":" + std::to_string(e.mark.line + 1) + ":" +
-                         std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
-    }
-    try {
-      return loadRoot(root);
-    } catch (const YAML::Exception& e) {
-      // Anything yaml-cpp throws beyond syntax errors (should not happen with the checks below).
-      throw ProfileError(file_.string() + ": " + e.what());
+      return loadRoot(core::loadParams(file_.string(), "profile file", core::MessageStyle::kProfile));
+    } catch (const core::ConfigError& e) {
+      throw ProfileError(e.what());
     }
   }
 
  private:
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& path, const std::string& problem) const {
-    throw ProfileError(where(node) + ": " + path + ": " + problem);
-  }
-
-  std::string where(const YAML::Node& node) const {
-    std::string w = file_.string();
-    if (node.IsDefined()) {
-      const YAML::Mark m = node.Mark();
-      if (m.line >= 0) w += ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
-    }
-    return w;
-  }
-
-  void checkKeys(const YAML::Node& map, const std::string& path,
-                 const std::vector<std::string>& allowed) const {
-    if (!map.IsMap()) fail(map, path, "expected a mapping");
-    std::set<std::string> seen;
-    for (const auto& kv : map) {
-      const std::string key = kv.first.as<std::string>();
-      const std::string key_path = path.empty() ? key : path + "." + key;
-      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-        fail(kv.first, key_path, "unknown key '" + key + "' (allowed: " + join(allowed, ", ") + ")");
-      }
-      if (!seen.insert(key).second) fail(kv.first, key_path, "key given twice");
-    }
-  }
-
-  std::string scalar(const YAML::Node& node, const std::string& path) const {
-    if (!node.IsScalar()) fail(node, path, "expected a single value (string or number)");
-    return node.Scalar();
-  }
-
-  int integer(const YAML::Node& node, const std::string& path, long long lo, long long hi) const {
-    const std::string s = scalar(node, path);
-    const auto v = parseInt(s);
-    if (!v) fail(node, path, "'" + s + "' is not an integer");
-    if (*v < lo || *v > hi) {
-      fail(node, path,
-           std::to_string(*v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    }
-    return static_cast<int>(*v);
-  }
-
-  void checkTemplate(const YAML::Node& node, const std::string& path, const std::string& text,
-                     bool allow_run_dir = true) const {
+  void checkTemplate(const Param& node, const std::string& text, bool allow_run_dir = true) const {
     scanTemplate(
-        text, where(node) + ": " + path, [](char) {},
+        text, node.where(), [](char) {},
         [&](const Reference& ref) {
-          if (ref.name == "run_dir" && !allow_run_dir) fail(node, path, "run_dir cannot refer to ${run_dir}");
+          if (ref.name == "run_dir" && !allow_run_dir) node.fail("run_dir cannot refer to ${run_dir}");
           if (isBuiltin(ref.name) || declared_.count(ref.name)) return;
           std::vector<std::string> known(declared_.begin(), declared_.end());
           for (const char* b : kBuiltinVariables) known.emplace_back(b);
-          fail(node, path,
-               "reference to undeclared variable '${" + ref.name + "}' (known: " + join(known, ", ") + ")");
+          node.fail("reference to undeclared variable '${" + ref.name + "}' (known: " + join(known, ", ") +
+                    ")");
         });
   }
 
-  void loadVariables(const YAML::Node& vars, Profile& p) {
-    if (!vars.IsMap())
-      fail(vars, "variables", "expected a mapping of variable name to default or to {default: ...}");
-    for (const auto& kv : vars) {
+  void loadVariables(const Param& vars, Profile& p) {
+    if (!vars.isMap()) vars.fail("expected a mapping of variable name to default or to {default: ...}");
+    for (const auto& [name, body] : vars.entries()) {
       VariableSpec v;
-      v.name = kv.first.as<std::string>();
-      const std::string path = "variables." + v.name;
-      v.where = where(kv.first);
-      if (!isIdentifier(v.name))
-        fail(kv.first, path, "variable names are identifiers ([A-Za-z_][A-Za-z0-9_]*)");
-      if (isBuiltin(v.name))
-        fail(kv.first, path, "'" + v.name + "' is a built-in variable and cannot be declared");
-      if (declared_.count(v.name)) fail(kv.first, path, "variable declared twice");
-      const YAML::Node& body = kv.second;
-      if (body.IsScalar()) {
-        v.default_value = body.Scalar();
-      } else if (body.IsMap()) {
-        checkKeys(body, path, {"default", "choices", "type", "min", "max", "env", "description"});
-        if (!body["default"]) fail(body, path, "missing required key 'default'");
-        v.default_value = scalar(body["default"], path + ".default");
-        if (const auto t = body["type"]) {
-          const std::string ts = scalar(t, path + ".type");
-          if (ts == "int") {
-            v.type = VariableType::kInt;
-          } else if (ts != "string") {
-            fail(t, path + ".type", "invalid value '" + ts + "' (expected string|int)");
-          }
-        }
-        if (const auto c = body["choices"]) {
-          if (!c.IsSequence() || c.size() == 0)
-            fail(c, path + ".choices", "expected a non-empty list of values");
-          for (size_t i = 0; i < c.size(); ++i)
-            v.choices.push_back(scalar(c[i], path + ".choices[" + std::to_string(i) + "]"));
+      v.name = name;
+      const Param key = body.keyPlace();
+      v.where = key.file() + ":" + std::to_string(key.line()) + ":" + std::to_string(key.column());
+      if (!isIdentifier(v.name)) key.fail("variable names are identifiers ([A-Za-z_][A-Za-z0-9_]*)");
+      if (isBuiltin(v.name)) key.fail("'" + v.name + "' is a built-in variable and cannot be declared");
+      Param default_value = body;
+      if (body.isMap()) {
+        body.allowOnly({"default", "choices", "type", "min", "max", "env", "description"});
+        default_value = body.at("default");
+        v.default_value = default_value.text();
+        if (const Param t = body.find("type"))
+          v.type = t.choice<VariableType>({{"string", VariableType::kString}, {"int", VariableType::kInt}});
+        if (const Param c = body.find("choices")) {
+          if (!c.isList() || c.items().empty()) c.fail("expected a non-empty list of values");
+          for (const Param& choice : c.items()) v.choices.push_back(choice.text());
         }
         for (const char* bound : {"min", "max"}) {
-          if (const auto b = body[bound]) {
-            if (v.type != VariableType::kInt) fail(b, path + "." + bound, "only allowed with type: int");
-            const std::string s = scalar(b, path + "." + bound);
-            const auto n = parseInt(s);
-            if (!n) fail(b, path + "." + bound, "'" + s + "' is not an integer");
-            (std::string(bound) == "min" ? v.min : v.max) = *n;
+          if (const Param b = body.find(bound)) {
+            if (v.type != VariableType::kInt) b.fail("only allowed with type: int");
+            (std::string(bound) == "min" ? v.min : v.max) =
+                b.integer(std::numeric_limits<long long>::min(), std::numeric_limits<long long>::max());
           }
         }
-        if (const auto e = body["env"]) {
-          v.env = scalar(e, path + ".env");
-          if (!isIdentifier(v.env))
-            fail(e, path + ".env", "'" + v.env + "' is not an environment variable name");
+        if (const Param e = body.find("env")) {
+          v.env = e.text();
+          if (!isIdentifier(v.env)) e.fail("'" + v.env + "' is not an environment variable name");
         }
-        if (const auto d = body["description"]) v.description = scalar(d, path + ".description");
+        if (const Param d = body.find("description")) v.description = d.text();
+      } else if (body.isNull() || body.isList()) {
+        body.fail("expected a default value or a mapping {default: ..., choices: [...], ...}");
       } else {
-        fail(body, path, "expected a default value or a mapping {default: ..., choices: [...], ...}");
+        v.default_value = body.text();
       }
       if (v.name == kRealtimeSchedulingVariable || v.name == kSecurityVariable) {
         const std::set<std::string> choices(v.choices.begin(), v.choices.end());
         if (v.type != VariableType::kString || choices != std::set<std::string>{"on", "off"} ||
             v.choices.size() != 2) {
-          fail(kv.first, path,
-               "'" + v.name + "' switches the processes' " +
+          key.fail("'" + v.name + "' switches the processes' " +
                    (v.name == kSecurityVariable ? "DDS Security" : "scheduling entries") +
                    " and must be declared as {default: off, choices: [on, off]}");
         }
@@ -239,218 +171,167 @@ class Loader {
       try {
         checkValue(v, v.default_value, "default");
       } catch (const ProfileError& e) {
-        fail(body.IsMap() ? body["default"] : body, path + ".default", e.what());
+        default_value.fail(e.what());
       }
       declared_.insert(v.name);
       p.variables.push_back(std::move(v));
     }
   }
 
-  Condition parseCondition(const YAML::Node& node, const std::string& path, const Profile& p) const {
+  Condition parseCondition(const Param& node, const Profile& p) const {
     static const std::regex kRe(R"(\s*([A-Za-z_][A-Za-z0-9_]*)\s*(==|!=)\s*([^\s]+)\s*)");
-    const std::string text = scalar(node, path);
+    const std::string text = node.text();
     std::smatch m;
     if (!std::regex_match(text, m, kRe)) {
-      fail(node, path,
-           "cannot parse condition '" + text + "' (expected 'variable == value' or 'variable != value')");
+      node.fail("cannot parse condition '" + text +
+                "' (expected 'variable == value' or 'variable != value')");
     }
     Condition c{m[1].str(), m[2].str() == "==", m[3].str(), text};
     const VariableSpec* v = p.findVariable(c.variable);
-    if (!v) fail(node, path, "condition '" + text + "' uses undeclared variable '" + c.variable + "'");
+    if (!v) node.fail("condition '" + text + "' uses undeclared variable '" + c.variable + "'");
     if (!v->choices.empty() && std::find(v->choices.begin(), v->choices.end(), c.value) == v->choices.end()) {
-      fail(node, path,
-           "condition '" + text + "' compares with '" + c.value + "', which is not one of " + c.variable +
-               "'s choices (" + join(v->choices, ", ") + ")");
+      node.fail("condition '" + text + "' compares with '" + c.value + "', which is not one of " +
+                c.variable + "'s choices (" + join(v->choices, ", ") + ")");
     }
     return c;
   }
 
   // Keys shared by `defaults:` and each process.
-  void loadProcessSettings(const YAML::Node& m, const std::string& path, ProcessSpec& s) const {
-    if (const auto n = m["start_delay_ms"])
-      s.start_delay_ms = integer(n, path + ".start_delay_ms", 0, 600000);
-    if (const auto n = m["stop_timeout_ms"])
-      s.stop_timeout_ms = integer(n, path + ".stop_timeout_ms", 1, 600000);
-    if (const auto n = m["max_restarts"]) s.max_restarts = integer(n, path + ".max_restarts", 0, 1000);
-    if (const auto n = m["restart_delay_ms"])
-      s.restart_delay_ms = integer(n, path + ".restart_delay_ms", 0, 600000);
-    if (const auto n = m["restart"]) {
-      const std::string r = scalar(n, path + ".restart");
-      if (r == "never") {
-        s.restart = RestartPolicy::kNever;
-      } else if (r == "on-failure") {
-        s.restart = RestartPolicy::kOnFailure;
-      } else {
-        fail(n, path + ".restart", "invalid value '" + r + "' (expected never|on-failure)");
-      }
-    }
+  static void loadProcessSettings(const Param& m, ProcessSpec& s) {
+    const auto setInt = [&](const char* key, int& value, int lo, int hi) {
+      value = static_cast<int>(m.find(key).integerOr(value, lo, hi));
+    };
+    setInt("start_delay_ms", s.start_delay_ms, 0, 600000);
+    setInt("stop_timeout_ms", s.stop_timeout_ms, 1, 600000);
+    setInt("max_restarts", s.max_restarts, 0, 1000);
+    setInt("restart_delay_ms", s.restart_delay_ms, 0, 600000);
+    if (const Param n = m.find("restart"))
+      s.restart = n.choice<RestartPolicy>(
+          {{"never", RestartPolicy::kNever}, {"on-failure", RestartPolicy::kOnFailure}});
   }
 
-  SchedulingSpec loadScheduling(const YAML::Node& m, const std::string& path) const {
-    checkKeys(m, path, {"policy", "priority", "cpus", "mlockall"});
-    if (m.size() == 0) fail(m, path, "expected at least one of policy, priority, cpus, mlockall");
+  static SchedulingSpec loadScheduling(const Param& m) {
+    m.allowOnly({"policy", "priority", "cpus", "mlockall"});
+    if (m.entries().empty()) m.fail("expected at least one of policy, priority, cpus, mlockall");
     SchedulingSpec s;
-    if (const auto n = m["policy"]) {
-      const std::string policy = scalar(n, path + ".policy");
-      if (policy == "fifo") {
-        s.policy = SchedPolicy::kFifo;
-      } else if (policy != "other") {
-        fail(n, path + ".policy", "invalid value '" + policy + "' (expected fifo|other)");
-      }
-    }
-    if (const auto n = m["priority"]) {
+    if (const Param n = m.find("policy"))
+      s.policy = n.choice<SchedPolicy>({{"fifo", SchedPolicy::kFifo}, {"other", SchedPolicy::kOther}});
+    if (const Param n = m.find("priority")) {
       if (s.policy != SchedPolicy::kFifo)
-        fail(n, path + ".priority", "only allowed with policy: fifo (SCHED_OTHER has no static priority)");
-      s.priority = integer(n, path + ".priority", 1, 99);
+        n.fail("only allowed with policy: fifo (SCHED_OTHER has no static priority)");
+      s.priority = static_cast<int>(n.integer(1, 99));
     } else if (s.policy == SchedPolicy::kFifo) {
-      fail(m, path, "policy: fifo needs a priority (1..99)");
+      m.fail("policy: fifo needs a priority (1..99)");
     }
-    if (const auto n = m["cpus"]) {
-      if (!n.IsSequence() || n.size() == 0)
-        fail(n, path + ".cpus", "expected a non-empty list of CPU indices");
-      for (size_t j = 0; j < n.size(); ++j) {
-        const std::string cpu_path = path + ".cpus[" + std::to_string(j) + "]";
-        const int cpu = integer(n[j], cpu_path, 0, CPU_SETSIZE - 1);
+    if (const Param n = m.find("cpus")) {
+      if (!n.isList() || n.items().empty()) n.fail("expected a non-empty list of CPU indices");
+      for (const Param& entry : n.items()) {
+        const int cpu = static_cast<int>(entry.integer(0, CPU_SETSIZE - 1));
         if (std::find(s.cpus.begin(), s.cpus.end(), cpu) != s.cpus.end())
-          fail(n[j], cpu_path, "CPU " + std::to_string(cpu) + " listed twice");
+          entry.fail("CPU " + std::to_string(cpu) + " listed twice");
         s.cpus.push_back(cpu);
-        s.cpu_where.push_back(where(n[j]) + ": " + cpu_path);
+        s.cpu_where.push_back(entry.where());
       }
     }
-    if (const auto n = m["mlockall"]) {
-      const std::string v = scalar(n, path + ".mlockall");
-      if (v != "true" && v != "false")
-        fail(n, path + ".mlockall", "invalid value '" + v + "' (expected true|false)");
-      s.mlockall = v == "true";
-    }
+    if (const Param n = m.find("mlockall")) s.mlockall = n.choice<bool>({{"true", true}, {"false", false}});
     return s;
   }
 
-  void loadEnv(const YAML::Node& node, const std::string& path,
-               std::vector<std::pair<std::string, std::string>>& out) const {
-    if (!node.IsMap()) fail(node, path, "expected a mapping of environment variable to value");
-    std::set<std::string> seen;
-    for (const auto& kv : node) {
-      const std::string name = kv.first.as<std::string>();
-      const std::string key_path = path + "." + name;
-      if (!isIdentifier(name)) fail(kv.first, key_path, "'" + name + "' is not an environment variable name");
+  void loadEnv(const Param& node, std::vector<std::pair<std::string, std::string>>& out) const {
+    if (!node.isMap()) node.fail("expected a mapping of environment variable to value");
+    for (const auto& [name, value] : node.entries()) {
+      const Param key = value.keyPlace();
+      if (!isIdentifier(name)) key.fail("'" + name + "' is not an environment variable name");
       if (name == kDomainEnv || name == kQosEnv || name == kRunDirEnv) {
-        fail(kv.first, key_path,
-             name + " is set by the launcher (from the domain variable, qos_profiles_file and the run dir)");
+        key.fail(name +
+                 " is set by the launcher (from the domain variable, qos_profiles_file and the run dir)");
       }
-      if (name == kMlockallEnv) {
-        fail(kv.first, key_path, name + " is set by the launcher (from scheduling.mlockall)");
-      }
+      if (name == kMlockallEnv) key.fail(name + " is set by the launcher (from scheduling.mlockall)");
       if (name == kSecurityDirEnv) {
-        fail(kv.first, key_path,
-             name + " is set by the launcher (from the security and security_dir variables)");
+        key.fail(name + " is set by the launcher (from the security and security_dir variables)");
       }
-      if (!seen.insert(name).second) fail(kv.first, key_path, "key given twice");
-      const std::string value = scalar(kv.second, key_path);
-      checkTemplate(kv.second, key_path, value);
-      out.emplace_back(name, value);
+      const std::string text = value.text();
+      checkTemplate(value, text);
+      out.emplace_back(name, text);
     }
   }
 
-  Profile loadRoot(const YAML::Node& root) {
+  Profile loadRoot(const Param& root) {
     Profile p;
     p.file = file_;
-    if (!root.IsMap())
-      fail(root, "(top level)", "a profile is a mapping with keys version, variables, processes, ...");
-    checkKeys(root, "",
-              {"version", "name", "description", "variables", "run_dir", "qos_profiles_file", "env",
-               "defaults", "processes"});
-    if (!root["version"]) fail(root, "version", "missing required key 'version' (use version: 1)");
-    if (integer(root["version"], "version", 1, 1) != 1)
-      fail(root["version"], "version", "only version 1 exists");
-    if (const auto n = root["name"]) p.name = scalar(n, "name");
-    if (const auto n = root["description"]) p.description = scalar(n, "description");
-    if (const auto n = root["variables"]) loadVariables(n, p);
+    root.allowOnly({"version", "name", "description", "variables", "run_dir", "qos_profiles_file", "env",
+                    "defaults", "processes"});
+    const Param version = root.find("version");
+    if (!version) version.fail("missing required key 'version' (use version: 1)");
+    version.integer(1, 1);
+    if (const Param n = root.find("name")) p.name = n.text();
+    if (const Param n = root.find("description")) p.description = n.text();
+    if (const Param n = root.find("variables")) loadVariables(n, p);
 
     p.run_dir = "runs/${utc_timestamp}";
-    if (const auto n = root["run_dir"]) {
-      p.run_dir = scalar(n, "run_dir");
-      if (p.run_dir.empty()) fail(n, "run_dir", "must not be empty");
-      checkTemplate(n, "run_dir", p.run_dir, false);
+    if (const Param n = root.find("run_dir")) {
+      p.run_dir = n.nonEmptyText();
+      checkTemplate(n, p.run_dir, false);
     }
     p.qos_profiles_file = "../qos/toro_qos.xml";
-    if (const auto n = root["qos_profiles_file"]) {
-      p.qos_profiles_file = scalar(n, "qos_profiles_file");
-      if (p.qos_profiles_file.empty()) fail(n, "qos_profiles_file", "must not be empty");
-      checkTemplate(n, "qos_profiles_file", p.qos_profiles_file);
+    if (const Param n = root.find("qos_profiles_file")) {
+      p.qos_profiles_file = n.nonEmptyText();
+      checkTemplate(n, p.qos_profiles_file);
     }
-    if (const auto n = root["env"]) loadEnv(n, "env", p.env);
+    if (const Param n = root.find("env")) loadEnv(n, p.env);
 
     ProcessSpec defaults;
-    if (const auto d = root["defaults"]) {
-      checkKeys(d, "defaults",
-                {"start_delay_ms", "stop_timeout_ms", "restart", "max_restarts", "restart_delay_ms"});
-      loadProcessSettings(d, "defaults", defaults);
+    if (const Param d = root.find("defaults")) {
+      d.allowOnly({"start_delay_ms", "stop_timeout_ms", "restart", "max_restarts", "restart_delay_ms"});
+      loadProcessSettings(d, defaults);
     }
 
-    const YAML::Node procs = root["processes"];
-    if (!procs) fail(root, "processes", "missing required key 'processes'");
-    if (!procs.IsSequence() || procs.size() == 0)
-      fail(procs, "processes", "expected a non-empty list of processes");
-    for (size_t i = 0; i < procs.size(); ++i) {
-      const YAML::Node m = procs[i];
-      std::string path = "processes[" + std::to_string(i) + "]";
-      checkKeys(m, path,
-                {"name", "exe", "args", "env", "when", "role", "start_delay_ms", "stop_timeout_ms", "restart",
-                 "max_restarts", "restart_delay_ms", "scheduling", "description"});
+    const Param procs = root.find("processes");
+    if (!procs) procs.fail("missing required key 'processes'");
+    if (!procs.isList() || procs.items().empty()) procs.fail("expected a non-empty list of processes");
+    for (const Param& item : procs.items()) {
+      item.allowOnly({"name", "exe", "args", "env", "when", "role", "start_delay_ms", "stop_timeout_ms",
+                      "restart", "max_restarts", "restart_delay_ms", "scheduling", "description"});
       ProcessSpec s = defaults;
-      if (!m["name"]) fail(m, path, "missing required key 'name'");
-      s.name = scalar(m["name"], path + ".name");
+      const Param name = item.at("name");
+      s.name = name.text();
       static const std::regex kNameRe("[A-Za-z0-9_][A-Za-z0-9_.-]*");
-      if (!std::regex_match(s.name, kNameRe)) {
-        fail(m["name"], path + ".name",
-             "'" + s.name + "' is not a valid process name ([A-Za-z0-9_.-], used for file names)");
-      }
-      if (s.name == "toro_launch")
-        fail(m["name"], path + ".name", "'toro_launch' is reserved for the launcher's own log");
-      if (p.findProcess(s.name)) fail(m["name"], path + ".name", "process name '" + s.name + "' used twice");
-      path += " (" + s.name + ")";
-      s.where = where(m) + ": " + path;
-      if (!m["exe"]) fail(m, path, "missing required key 'exe'");
-      s.exe = scalar(m["exe"], path + ".exe");
-      if (s.exe.empty()) fail(m["exe"], path + ".exe", "must not be empty");
-      checkTemplate(m["exe"], path + ".exe", s.exe);
-      if (const auto a = m["args"]) {
-        if (!a.IsSequence()) fail(a, path + ".args", "expected a list of arguments");
-        for (size_t j = 0; j < a.size(); ++j) {
-          const std::string arg_path = path + ".args[" + std::to_string(j) + "]";
-          s.args.push_back(scalar(a[j], arg_path));
-          checkTemplate(a[j], arg_path, s.args.back());
+      if (!std::regex_match(s.name, kNameRe))
+        name.fail("'" + s.name + "' is not a valid process name ([A-Za-z0-9_.-], used for file names)");
+      if (s.name == "toro_launch") name.fail("'toro_launch' is reserved for the launcher's own log");
+      if (p.findProcess(s.name)) name.fail("process name '" + s.name + "' used twice");
+      const Param m = item.labelled(s.name);  // "processes[i] (name)" in messages
+      s.where = m.where();
+      const Param exe = m.at("exe");
+      s.exe = exe.nonEmptyText();
+      checkTemplate(exe, s.exe);
+      if (const Param a = m.find("args")) {
+        if (!a.isList()) a.fail("expected a list of arguments");
+        for (const Param& arg : a.items()) {
+          s.args.push_back(arg.text());
+          checkTemplate(arg, s.args.back());
         }
       }
-      if (const auto e = m["env"]) loadEnv(e, path + ".env", s.env);
-      if (const auto w = m["when"]) {
-        if (w.IsSequence()) {
-          for (size_t j = 0; j < w.size(); ++j)
-            s.when.push_back(parseCondition(w[j], path + ".when[" + std::to_string(j) + "]", p));
+      if (const Param e = m.find("env")) loadEnv(e, s.env);
+      if (const Param w = m.find("when")) {
+        if (w.isList()) {
+          for (const Param& term : w.items()) s.when.push_back(parseCondition(term, p));
         } else {
-          s.when.push_back(parseCondition(w, path + ".when", p));
+          s.when.push_back(parseCondition(w, p));
         }
       }
-      if (const auto r = m["role"]) {
-        const std::string role = scalar(r, path + ".role");
-        if (role == "main") {
-          s.role = Role::kMain;
-        } else if (role != "service") {
-          fail(r, path + ".role", "invalid value '" + role + "' (expected main|service)");
-        }
-      }
-      loadProcessSettings(m, path, s);
-      if (const auto n = m["scheduling"]) {
-        s.scheduling = loadScheduling(n, path + ".scheduling");
+      if (const Param r = m.find("role"))
+        s.role = r.choice<Role>({{"main", Role::kMain}, {"service", Role::kService}});
+      loadProcessSettings(m, s);
+      if (const Param n = m.find("scheduling")) {
+        s.scheduling = loadScheduling(n);
         if (!p.findVariable(kRealtimeSchedulingVariable)) {
-          fail(n, path + ".scheduling",
-               std::string("scheduling entries are switched on by the variable '") +
-                   kRealtimeSchedulingVariable +
-                   "': declare it in variables: as {default: off, choices: [on, off]}");
+          n.fail(std::string("scheduling entries are switched on by the variable '") +
+                 kRealtimeSchedulingVariable +
+                 "': declare it in variables: as {default: off, choices: [on, off]}");
         }
       }
-      if (const auto d = m["description"]) s.description = scalar(d, path + ".description");
+      if (const Param d = m.find("description")) s.description = d.text();
       p.processes.push_back(std::move(s));
     }
     return p;

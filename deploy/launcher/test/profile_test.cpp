@@ -530,6 +530,24 @@ INSTANTIATE_TEST_SUITE_P(
         BadProfileCase{"not_a_mapping", "- just\n- a list\n", {"(top level)", "a profile is a mapping"}}),
     [](const ::testing::TestParamInfo<BadProfileCase>& info) { return std::string(info.param.label); });
 
+TEST(Profile, BaseProfileIsOverriddenKeyByKey) {
+  TempDir dir;
+  dir.write("common.yaml", std::string(k_minimal) + "  - name: b\n    exe: b\n    when: 'domain == 0'\n");
+  const fs::path child = dir.write("child.yaml", "base: common.yaml\nvariables:\n  domain: {default: 7}\n");
+  const Profile p = loadProfile(child);
+  EXPECT_EQ(p.file, child);
+  ASSERT_NE(p.findVariable("domain"), nullptr);
+  EXPECT_EQ(p.findVariable("domain")->default_value, "7");        // the child's
+  EXPECT_EQ(p.findVariable("domain")->type, VariableType::kInt);  // the base's
+  const ResolvedLaunch r = resolveLaunch(p, optionsWith(), {});
+  EXPECT_EQ(names(r), std::vector<std::string>{"a"});  // b's when: no longer holds
+  // An error in an inherited value names the base file.
+  dir.write("broken.yaml", "version: 1\nprocesses: [{name: a, exe: a, max_restarts: -1}]\n");
+  const std::string e = loadError(dir, "base: broken.yaml\n");
+  EXPECT_EQ(e, (dir.path() / "broken.yaml").string() +
+                   ":2:45: processes[0] (a).max_restarts: -1 is out of range [0, 1000]");
+}
+
 TEST(Profile, MissingFileIsNamed) {
   try {
     loadProfile("/nonexistent/dir/profile.yaml");
