@@ -186,9 +186,19 @@ int runPlottingStep(const fs::path& run, const std::string& limits_json) {
 
 // The "processes" block from health/*.json (file name order) and the total of the readers' deadline
 // misses.
+// The number after "key": in a health file's text, or null when the file has no such key.
+std::string optionalNumber(const std::string& text, const char* key) {
+  std::smatch m;
+  return std::regex_search(text, m, std::regex(std::string("\"") + key + "\": ([-0-9.e+]+)"))
+             ? m[1].str()
+             : std::string("null");
+}
+
 void writeProcesses(std::ostream& js, const fs::path& run) {
   js << "  \"processes\": {";
   std::uint64_t total_misses = 0;
+  double cpu_all = 0.0;
+  bool cpu_complete = true;
   bool first = true;
   if (fs::is_directory(run / "health")) {
     std::vector<fs::path> files;
@@ -212,16 +222,31 @@ void writeProcesses(std::ostream& js, const fs::path& run) {
         misses += std::stoull((*it)[1]);
       }
       total_misses += misses;
+      // What a tick costs the process in CPU (every thread, getrusage over the run's health samples):
+      // null where the health file has none (an older run), and then no total either.
+      const std::string cpu = optionalNumber(text, "cpu_us_per_tick");
+      if (cpu == "null")
+        cpu_complete = false;
+      else
+        cpu_all += std::stod(cpu);
       js << (first ? "" : ",") << "\n    \"" << p.stem().string()
          << "\": {\"ticks_processed\": " << num("ticks_processed") << ", \"last_tick\": " << num("last_tick")
          << ", \"safe_reason\": " << num("safe_reason") << ", \"reader_deadline_misses\": " << misses
          << ", \"step_time_us_p50\": " << num("step_time_us_p50")
          << ", \"step_time_us_p99\": " << num("step_time_us_p99")
-         << ", \"step_time_us_max\": " << num("step_time_us_max") << "}";
+         << ", \"step_time_us_max\": " << num("step_time_us_max") << ", \"cpu_us_per_tick\": " << cpu
+         << ", \"voluntary_switches_per_tick\": " << optionalNumber(text, "voluntary_switches_per_tick")
+         << "}";
       first = false;
     }
   }
   js << "\n  },\n  \"deadline_misses\": " << total_misses << ",\n";
+  js << "  \"cpu_us_per_tick_all\": ";
+  if (cpu_complete && !first)
+    js << cpu_all;
+  else
+    js << "null";
+  js << ",\n";
 }
 
 // CAN runs: hw_bridge has no ground truth, the drive emulator records it (ground_truth.csv, one row

@@ -28,7 +28,7 @@ EVERY_RUN_FIGURES = ["com_dcm", "contact_forces", "torques_legs", "torques_arms"
 CXX_KEYS = ["run_dir", "processes", "deadline_misses", "recording", "safe_mode_ticks", "ground_truth", "fell",
             "com_initial", "com_final", "com_max_deviation_from_initial_m", "base_height_min_m", "controller",
             "qp_failures", "com_error_final_m", "com_error_max_m", "com_error_max_settled_m", "estimator",
-            "timing"]
+            "timing", "cpu_us_per_tick_all"]
 
 
 def flat_keys(value, prefix=""):
@@ -136,6 +136,30 @@ class ReportTest(unittest.TestCase):
         self.assertEqual(p.returncode, 1, p.stdout + p.stderr)  # 1.3 s: too short to be held upright 3 s
         self.assertTrue(p.stdout.strip().splitlines()[-1].startswith("VERDICT: FAILED"), p.stdout)
         self.assertEqual(self.read("summary.json"), summary_text)
+
+    def test_cpu_per_tick(self):
+        """Each process's CPU per tick from its health file; the total only when every process has one."""
+        health = self.path("health")
+        names = sorted(f[:-5] for f in os.listdir(health) if f.endswith(".json"))
+        rc, out = self.report()
+        self.assertEqual(rc, 0, out)
+        summary = json.loads(self.read("summary.json"))
+        self.assertIsNone(summary["cpu_us_per_tick_all"], "the fixture's health files have no CPU figures")
+        cpu = {}
+        for i, name in enumerate(names):
+            with open(os.path.join(health, name + ".json")) as f:
+                h = json.load(f)
+            h["cpu_us_per_tick"] = cpu[name] = 100.25 + 10 * i
+            h["voluntary_switches_per_tick"] = 3.5 + i
+            with open(os.path.join(health, name + ".json"), "w") as f:
+                json.dump(h, f)
+        rc, out = self.report()
+        self.assertEqual(rc, 0, out)
+        summary = json.loads(self.read("summary.json"))
+        for i, name in enumerate(names):
+            self.assertEqual(summary["processes"][name]["cpu_us_per_tick"], cpu[name])
+            self.assertEqual(summary["processes"][name]["voluntary_switches_per_tick"], 3.5 + i)
+        self.assertAlmostEqual(summary["cpu_us_per_tick_all"], sum(cpu.values()), places=6)
 
     def test_balance_only_run(self):
         for name in ("planner.csv", "cam.csv"):  # no planner: no phases, no stand-up figures
