@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -267,8 +268,18 @@ TEST_F(Security, IntrudersReachNothingTheOperatorReachesEveryProcess) {
   threads.emplace_back(intruder, domain, "wbc", *foreign_ + "/wbc", std::ref(stop), std::ref(foreign));
 
   // The operator (toro_topic --security) sends one harmless request (a rearm for no process) and lists
-  // the topics; without credentials toro_topic lists nothing.
-  std::this_thread::sleep_for(5s);
+  // the topics; without credentials toro_topic lists nothing. First the secured chain must be running:
+  // five authentications plus the intruders' take seconds on a loaded 2-core machine (a fixed 5 s wait
+  // once ended the test before the bridge's first tick), so wait for 1200 ticks in its recording, at most
+  // 60 s, and at least the 5 s the intruders were always given.
+  const auto started = std::chrono::steady_clock::now();
+  const std::string bridge_csv = run_dir + "/recording/bridge.csv";
+  while (std::chrono::steady_clock::now() - started < 60s) {
+    const std::string text = std::filesystem::exists(bridge_csv) ? readFile(bridge_csv) : std::string();
+    if (std::count(text.begin(), text.end(), '\n') > 1200 && std::chrono::steady_clock::now() - started >= 5s)
+      break;
+    std::this_thread::sleep_for(250ms);
+  }
   const std::string dir = freshDir("security_operator");
   auto topicTool = [&](std::vector<std::string> args, const std::string& log, std::optional<int>& rc) {
     args.insert(args.begin(), {"--domain", std::to_string(domain)});  // global options come first

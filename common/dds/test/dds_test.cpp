@@ -88,7 +88,10 @@ TEST(DdsPlumbing, DeadlineMissIsCountedAndRaisedAsEvent) {
   // lockstep.periodic has a 1 s deadline: stay silent for longer.
   ASSERT_TRUE(waitUntil([&] { return r->stats().deadline_missed.load() > 0; }, 3000ms));
   EXPECT_TRUE(r->takeEvents() & toro::dds::kEventDeadlineMissed);
-  EXPECT_GT(w->stats().deadline_missed.load(), 0u) << "the writer offered the same deadline";
+  // The writer's own timer runs apart from the reader's (it started at the write, the reader's at the
+  // sample's arrival): under load either may fire first, so the writer is given the same bounded wait.
+  EXPECT_TRUE(waitUntil([&] { return w->stats().deadline_missed.load() > 0; }, 2000ms))
+      << "the writer offered the same deadline";
 }
 
 TEST(DdsPlumbing, NoDeadlineMissWhilePublishingOnTime) {
