@@ -184,16 +184,16 @@ int runPlottingStep(const fs::path& run, const std::string& limits_json) {
   return 128;
 }
 
-// The "processes" block from health/*.json (file name order) and the total of the readers' deadline
-// misses.
-// The number after "key": in a health file's text, or null when the file has no such key.
-std::string optionalNumber(const std::string& text, const char* key) {
+// The number after "key": in a health file's text, or `fallback` when the file has no such key.
+std::string healthNumber(const std::string& text, const char* key, const char* fallback) {
   std::smatch m;
   return std::regex_search(text, m, std::regex(std::string("\"") + key + "\": ([-0-9.e+]+)"))
              ? m[1].str()
-             : std::string("null");
+             : std::string(fallback);
 }
 
+// The "processes" block from health/*.json (file name order) and the total of the readers' deadline
+// misses.
 void writeProcesses(std::ostream& js, const fs::path& run) {
   js << "  \"processes\": {";
   std::uint64_t total_misses = 0;
@@ -210,12 +210,7 @@ void writeProcesses(std::ostream& js, const fs::path& run) {
       std::stringstream s;
       s << std::ifstream(p).rdbuf();
       const std::string text = s.str();
-      auto num = [&](const char* key) {
-        std::smatch m;
-        return std::regex_search(text, m, std::regex(std::string("\"") + key + "\": ([-0-9.e+]+)"))
-                   ? m[1].str()
-                   : std::string("0");
-      };
+      auto num = [&](const char* key) { return healthNumber(text, key, "0"); };
       std::uint64_t misses = 0;
       const std::regex r("\"role\": \"reader\", \"samples\": [0-9]+, \"deadline_missed\": ([0-9]+)");
       for (auto it = std::sregex_iterator(text.begin(), text.end(), r); it != std::sregex_iterator(); ++it) {
@@ -224,7 +219,7 @@ void writeProcesses(std::ostream& js, const fs::path& run) {
       total_misses += misses;
       // What a tick costs the process in CPU (every thread, getrusage over the run's health samples):
       // null where the health file has none (an older run), and then no total either.
-      const std::string cpu = optionalNumber(text, "cpu_us_per_tick");
+      const std::string cpu = healthNumber(text, "cpu_us_per_tick", "null");
       if (cpu == "null")
         cpu_complete = false;
       else
@@ -235,7 +230,7 @@ void writeProcesses(std::ostream& js, const fs::path& run) {
          << ", \"step_time_us_p50\": " << num("step_time_us_p50")
          << ", \"step_time_us_p99\": " << num("step_time_us_p99")
          << ", \"step_time_us_max\": " << num("step_time_us_max") << ", \"cpu_us_per_tick\": " << cpu
-         << ", \"voluntary_switches_per_tick\": " << optionalNumber(text, "voluntary_switches_per_tick")
+         << ", \"voluntary_switches_per_tick\": " << healthNumber(text, "voluntary_switches_per_tick", "null")
          << "}";
       first = false;
     }

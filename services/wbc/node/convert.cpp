@@ -1,5 +1,6 @@
 #include "convert.hpp"
 
+#include <toro/core/enum_table.hpp>
 #include <toro/core/robot_layout.hpp>
 
 #include "toro/node/eigen_convert.hpp"
@@ -47,19 +48,11 @@ InputCheck toInput(const msg::EstimatedState& e, const msg::MotionCommand& mc, W
 }
 
 msg::QpStatus toMsg(qp::QpStatus s) noexcept {
-  switch (s) {
-    case qp::QpStatus::kOptimal:
-      return msg::QP_OPTIMAL;
-    case qp::QpStatus::kInfeasible:
-      return msg::QP_INFEASIBLE;
-    case qp::QpStatus::kIterationLimit:
-      return msg::QP_ITERATION_LIMIT;
-    case qp::QpStatus::kNotPositiveDefinite:
-      return msg::QP_NOT_POSITIVE_DEFINITE;
-    case qp::QpStatus::kInvalidInput:
-      return msg::QP_INVALID_INPUT;
-  }
-  return msg::QP_INVALID_INPUT;
+  return core::enumEntry<qp::QpStatus::kInvalidInput>(
+      s,
+      {msg::QP_OPTIMAL, msg::QP_INFEASIBLE, msg::QP_ITERATION_LIMIT, msg::QP_NOT_POSITIVE_DEFINITE,
+       msg::QP_INVALID_INPUT},
+      msg::QP_INVALID_INPUT);
 }
 
 void toMsg(const TickDecision& d, const WbcOutput& r, const Eigen::VectorXd& damping,
