@@ -322,7 +322,9 @@ int cmdRequest(dds::Participant& p, const std::string& command, const std::strin
   }
   auto w = p.makeWriter<msg::OperatorRequest>(dds::topics::kOperatorRequest, dds::kOperatorProfile);
   // Wait until the set of matched processes stops growing (every process has one operator reader).
-  const auto end = std::chrono::steady_clock::now() + 5s;
+  // Secured participants authenticate one after another, seconds apart on a loaded machine: a long
+  // quiet window before taking the set as complete.
+  const auto end = std::chrono::steady_clock::now() + 10s;
   int seen = 0;
   auto stable_since = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() < end) {
@@ -330,7 +332,7 @@ int cmdRequest(dds::Participant& p, const std::string& command, const std::strin
     if (m != seen) {
       seen = m;
       stable_since = std::chrono::steady_clock::now();
-    } else if (m > 0 && std::chrono::steady_clock::now() - stable_since > 600ms) {
+    } else if (m > 0 && std::chrono::steady_clock::now() - stable_since > 1500ms) {
       break;
     }
     std::this_thread::sleep_for(10ms);
