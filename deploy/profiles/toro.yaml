@@ -54,7 +54,7 @@ variables:
     default: local
     choices: [local, server]
     env: TORO_DISCOVERY
-    description: local = one computer (shared memory + UDP on loopback, unicast initial peers on
+    description: local = one computer (UDP on loopback, unicast initial peers on
       127.0.0.1); server = across computers, every process a client of the Fast DDS Discovery Server at
       discovery_address:discovery_port (run by the robot host), data over UDPv4 only (no shared memory)
   discovery_address:

@@ -7,8 +7,15 @@
   without multicast (CI's loopback has no MULTICAST flag). Every participant announces itself to the
   well-known unicast metatraffic ports of participant ids 0..31 on 127.0.0.1. To run across machines, add
   the other hosts to initialPeersList (or switch to fast-discovery-server) and widen the whitelist.
-  Data: shared memory first, UDPv4 on loopback as the fallback. Data-sharing is OFF on every endpoint
-  (with KEEP_LAST 1 it was seen to drop samples in 2.9.1).
+  Data: UDPv4 on loopback only, no shared-memory transport. The services run their tick inside the
+  receive thread's on_data_available (common/dds Notifier::runInPlace: one thread wake-up per sample instead
+  of two), and Fast DDS 2.9.1's SHM transport does not survive a listener killed while it processes a
+  buffer: the port's watchdog checks only listeners that are waiting, so a surviving writer keeps pushing
+  into the dead process's orphaned port segment and the restarted process never gets its data (fixed in
+  Fast DDS 2.11.1, eProsima/Fast-DDS#3639). A killed UDP socket leaves nothing behind. Measured (test/bench/
+  PROFILE.md): UDP costs the same CPU as SHM with the woken loop, and UDP with the tick in place is cheaper
+  than SHM with the woken loop. No files in /dev/shm either. Data-sharing is OFF on every endpoint (with
+  KEEP_LAST 1 it was seen to drop samples in 2.9.1; with deeper histories it was slower).
 
   Deadlines: Fast DDS 2.9.1 rounds its deadline timer to whole milliseconds and fires false misses below
   about 3-5 ms at 1 kHz, so realtime topics use 10 ms and rely on an application watchdog on the header tick
@@ -18,11 +25,6 @@
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>
-      <transport_descriptor>
-        <transport_id>toro_shm</transport_id>
-        <type>SHM</type>
-        <segment_size>4194304</segment_size>
-      </transport_descriptor>
       <!-- Every interface of the machine: the robot link. On a computer with more networks, list the link's
            address here (<interfaceWhiteList><address>...</address></interfaceWhiteList>). -->
       <transport_descriptor>
@@ -42,7 +44,6 @@
     <participant profile_name="toro_participant" is_default_profile="true">
       <rtps>
         <userTransports>
-          <transport_id>toro_shm</transport_id>
           <transport_id>toro_udp_loopback</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>

@@ -61,47 +61,25 @@ BridgeNode::~BridgeNode() {
 }
 
 int BridgeNode::run() {
-  const auto& o = rt_.options();
-  const bool lockstep = o.mode == RunMode::kLockstep;
-  const bool stepped = backend_.stepped();
+  const bool lockstep = rt_.options().mode == RunMode::kLockstep;
   start_ns_ = next_ns_ = monotonicNs();
-  if (stepped) publishState(core_.tick());
+  if (lockstep && backend_.stepped()) publishState(core_.tick());  // realtime: at the first cycle's start
   core_.startWaiting(monotonicNs());
-  bool have_command = false, stop_requested = false;
-  std::uint64_t stopping = 0;  // cycles of safe output left after a stop request
-  while (true) {
-    if (!stop_requested && (shutdownRequested() || (o.ticks != 0 && core_.tick() >= o.ticks))) {
-      stop_requested = true;
-      stopping = backend_.stopCycles();
-      if (stopping == 0) break;
-      std::fprintf(stderr, "%s: stopping at tick %llu: safe output for %llu cycles\n", name_,
-                   static_cast<unsigned long long>(core_.tick()), static_cast<unsigned long long>(stopping));
-    }
-    if (lockstep) {
+  if (lockstep) {
+    // The lockstep cycle runs where the command arrives (Fast DDS's receive thread: one wake-up per
+    // command, not two); this thread runs it too every 5 ms, for the resends, the command timeout and the
+    // stop, never at the same time (dds::Notifier::exclusive).
+    rt_.notifier().runInPlace([this] { iterate(monotonicNs()); });
+    while (!finished_) {
       rt_.notifier().waitFor(std::chrono::milliseconds(5));
-      next_ns_ = monotonicNs();
-    } else {
+      rt_.notifier().exclusive([this] { iterate(monotonicNs()); });
+    }
+    rt_.notifier().stopInPlace();
+  } else {
+    while (!finished_) {
       sleepUntilNextCycle(period_ns_);
+      iterate(monotonicNs());
     }
-    const std::int64_t wake_ns = monotonicNs();
-    backend_.beginCycle(*this);
-    have_command |= drainCommands();
-    handleEvents();
-    rt_.pollOperatorRequests([this](const msg::OperatorRequest& r) { onRequest(r); });
-    if (decide(have_command, monotonicNs())) {
-      // Step time: the back-end's cycle in lockstep; realtime, the whole cycle from the wake-up.
-      const std::int64_t t0 = lockstep ? monotonicNs() : wake_ns;
-      core_.cycle(stop_requested, *this);
-      const std::int64_t t1 = monotonicNs();
-      rt_.stepStats().record(t1 - t0);
-      if (!stop_requested) recordTiming(lockstep ? 0 : wake_ns - next_ns_, t1 - t0);  // control cycles only
-      core_.advance();
-      if (stepped && (o.ticks == 0 || core_.tick() < o.ticks)) publishState(core_.tick());
-      core_.startWaiting(monotonicNs());
-      have_command = false;
-    }
-    if (rt_.healthDue()) publishHealth(false);
-    if (stop_requested && --stopping == 0) break;
   }
   backend_.finish();
   publishHealth(true);
@@ -110,6 +88,46 @@ int BridgeNode::run() {
   std::fprintf(stderr, "%s: stopped at tick %llu (%s)\n", name_,
                static_cast<unsigned long long>(core_.tick()), status_.c_str());
   return 0;
+}
+
+void BridgeNode::iterate(std::int64_t wake_ns) noexcept {
+  if (finished_) return;
+  const auto& o = rt_.options();
+  const bool lockstep = o.mode == RunMode::kLockstep;
+  if (!stop_requested_ && (shutdownRequested() || (o.ticks != 0 && core_.tick() >= o.ticks))) {
+    stop_requested_ = true;
+    stopping_ = backend_.stopCycles();
+    if (stopping_ == 0) {
+      finished_ = true;
+      return;
+    }
+    std::fprintf(stderr, "%s: stopping at tick %llu: safe output for %llu cycles\n", name_,
+                 static_cast<unsigned long long>(core_.tick()), static_cast<unsigned long long>(stopping_));
+  }
+  if (lockstep) next_ns_ = wake_ns;
+  // Realtime, a simulator: the state of this tick was computed by the previous cycle's step; it goes out
+  // at the cycle's start, as a robot's sensors are read at the cycle's start, so that the chain has the
+  // whole period for its command (applied at the next cycle: one tick from state to torque, as on the
+  // robot), not the period minus the physics step.
+  if (!lockstep && backend_.stepped() && !stop_requested_) publishState(core_.tick());
+  backend_.beginCycle(*this);
+  have_command_ |= drainCommands();
+  handleEvents();
+  rt_.pollOperatorRequests([this](const msg::OperatorRequest& r) { onRequest(r); });
+  if (decide(have_command_, monotonicNs())) {
+    // Step time: the back-end's cycle in lockstep; realtime, the whole cycle from the wake-up.
+    const std::int64_t t0 = lockstep ? monotonicNs() : wake_ns;
+    core_.cycle(stop_requested_, *this);
+    const std::int64_t t1 = monotonicNs();
+    rt_.stepStats().record(t1 - t0);
+    if (!stop_requested_) recordTiming(lockstep ? 0 : wake_ns - next_ns_, t1 - t0);  // control cycles only
+    core_.advance();
+    if (lockstep && backend_.stepped() && (o.ticks == 0 || core_.tick() < o.ticks)) publishState(core_.tick());
+    core_.startWaiting(monotonicNs());
+    have_command_ = false;
+  }
+  if (rt_.healthDue()) publishHealth(false);
+  if (stop_requested_ && --stopping_ == 0) finished_ = true;
 }
 
 bool BridgeNode::decide(bool have_command, std::int64_t now) noexcept {

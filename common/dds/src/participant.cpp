@@ -26,11 +26,45 @@ using eprosima::fastrtps::types::ReturnCode_t;
 namespace toro::dds {
 
 void Notifier::notify() noexcept {
+  if (!in_place_.load(std::memory_order_acquire)) {
+    notifyEvent();
+    return;
+  }
+  pending_.store(true, std::memory_order_seq_cst);
+  runPending();
+}
+
+void Notifier::notifyEvent() noexcept {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     ++generation_;
   }
   cv_.notify_all();
+}
+
+void Notifier::runPending() noexcept {
+  // Set-flag-then-try-lock against unlock-then-check-flag: a notify that loses the try-lock is seen by the
+  // holder's check after it unlocks. (glibc's try_lock does not fail spuriously; the loop's timed wake-up
+  // is the backstop anyway.)
+  while (pending_.load(std::memory_order_seq_cst)) {
+    if (!work_mutex_.try_lock()) return;
+    while (pending_.exchange(false, std::memory_order_seq_cst)) {
+      if (in_place_.load(std::memory_order_acquire)) handler_();
+    }
+    work_mutex_.unlock();
+  }
+}
+
+void Notifier::runInPlace(std::function<void()> handler) {
+  std::lock_guard<std::mutex> lock(work_mutex_);
+  handler_ = std::move(handler);
+  in_place_.store(handler_ != nullptr, std::memory_order_release);
+  pending_.store(true, std::memory_order_seq_cst);  // whatever came before runs at the next runPending
+}
+
+void Notifier::stopInPlace() {
+  std::lock_guard<std::mutex> lock(work_mutex_);
+  in_place_.store(false, std::memory_order_release);
 }
 
 bool Notifier::waitFor(std::chrono::nanoseconds timeout) {
@@ -81,13 +115,13 @@ class ReaderListener final : public fdds::DataReaderListener {
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& info) override {
     owner_.stats().matched.store(info.current_count, std::memory_order_relaxed);
     raise(owner_.stats(), info.current_count_change > 0 ? kEventMatched : kEventUnmatched);
-    if (notifier_ != nullptr) notifier_->notify();
+    if (notifier_ != nullptr) notifier_->notifyEvent();
   }
   void on_requested_deadline_missed(fdds::DataReader*, const fdds::RequestedDeadlineMissedStatus& s) override {
     owner_.stats().deadline_missed.fetch_add(std::max<std::uint32_t>(1u, static_cast<std::uint32_t>(s.total_count_change)),
                                              std::memory_order_relaxed);
     raise(owner_.stats(), kEventDeadlineMissed);
-    if (notifier_ != nullptr) notifier_->notify();
+    if (notifier_ != nullptr) notifier_->notifyEvent();
   }
   void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
     if (s.not_alive_count_change > 0 || s.alive_count_change < 0) {
@@ -96,7 +130,7 @@ class ReaderListener final : public fdds::DataReaderListener {
     } else if (s.alive_count_change > 0) {
       raise(owner_.stats(), kEventLivelinessGained);
     }
-    if (notifier_ != nullptr) notifier_->notify();
+    if (notifier_ != nullptr) notifier_->notifyEvent();
   }
 
  private:

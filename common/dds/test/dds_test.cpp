@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -57,6 +58,86 @@ TEST(DdsPlumbing, WriterReaderRoundTripCarriesHeaderAndSequences) {
   EXPECT_EQ(in.mode(), toro::msg::COMMAND_DAMPING);
   EXPECT_EQ(r->stats().samples.load(), 1u);
   EXPECT_FALSE(r->take(in)) << "a sample must be taken once";
+}
+
+// In place: every notify runs the handler on the notifying thread; never two runs at once, never during
+// exclusive(); no notify is lost (each notify after the handler's last run is followed by a run); after
+// stopInPlace the handler never runs and notify wakes waitFor again.
+TEST(DdsNotifier, InPlaceHandlerRunsOnceAtATimeAndLosesNoNotify) {
+  Notifier n;
+  std::atomic<int> inside{0}, overlaps{0};
+  std::atomic<std::uint64_t> runs{0};
+  std::atomic<std::uint64_t> produced{0}, consumed{0};
+  n.runInPlace([&] {
+    if (inside.fetch_add(1) != 0) overlaps.fetch_add(1);
+    consumed.store(produced.load());  // everything notified so far is seen by this run
+    runs.fetch_add(1);
+    inside.fetch_sub(1);
+  });
+  constexpr int kPerThread = 20000;
+  auto producer = [&] {
+    for (int i = 0; i < kPerThread; ++i) {
+      produced.fetch_add(1);
+      n.notify();
+    }
+  };
+  std::thread a(producer), b(producer);
+  for (int i = 0; i < 2000; ++i) {
+    n.exclusive([&] {
+      if (inside.load() != 0) overlaps.fetch_add(1);
+    });
+  }
+  a.join();
+  b.join();
+  EXPECT_EQ(overlaps.load(), 0) << "the handler overlapped itself or exclusive()";
+  EXPECT_EQ(consumed.load(), 2u * kPerThread) << "the last notifies were never followed by a run";
+  EXPECT_GT(runs.load(), 0u);
+  EXPECT_LE(runs.load(), 2u * kPerThread + 2000u);
+
+  n.stopInPlace();
+  const auto before = runs.load();
+  n.notify();
+  EXPECT_EQ(runs.load(), before) << "the handler ran after stopInPlace";
+  EXPECT_TRUE(n.waitFor(1ms)) << "after stopInPlace a notify must wake waitFor";
+}
+
+// In place, a sample's handler runs on the thread Fast DDS delivers it on: the writer's own thread here
+// (both participants are in this process, so Fast DDS delivers intra-process, inside write()); between
+// processes it is the receive thread. Nobody calls take() in a loop of its own.
+TEST(DdsNotifier, InPlaceHandlerTakesSamplesOnTheDeliveringThread) {
+  Participant pub("dds_test_pub", testDomain());
+  Participant sub("dds_test_sub", testDomain());
+  Notifier wake;
+  auto w = pub.makeWriter<toro::msg::JointCommand>(toro::dds::topics::kJointCommand, "lockstep.periodic");
+  auto r =
+      sub.makeReader<toro::msg::JointCommand>(toro::dds::topics::kJointCommand, "lockstep.periodic", &wake);
+  std::atomic<std::uint64_t> taken{0}, last_tick{0};
+  std::atomic<bool> on_test_thread{false};
+  const auto test_thread = std::this_thread::get_id();
+  toro::msg::JointCommand in;
+  wake.runInPlace([&] {
+    while (r->take(in)) {
+      taken.fetch_add(1);
+      last_tick.store(in.header().tick());
+      if (std::this_thread::get_id() == test_thread) on_test_thread.store(true);
+    }
+  });
+  ASSERT_TRUE(waitUntil([&] { return w->matched() == 1 && r->matched() == 1; }, 5000ms)) << "no discovery";
+  std::atomic<int> written{0};
+  std::thread writer([&] {
+    toro::msg::JointCommand out;
+    out.torque().assign(27, 0.0);
+    for (std::uint64_t k = 1; k <= 50; ++k) {
+      out.header().tick(k);
+      written.fetch_add(w->write(out) ? 1 : 0);
+    }
+  });
+  writer.join();
+  EXPECT_EQ(written.load(), 50);
+  ASSERT_TRUE(waitUntil([&] { return taken.load() == 50; }, 5000ms)) << "taken " << taken.load();
+  EXPECT_EQ(last_tick.load(), 50u);
+  EXPECT_FALSE(on_test_thread.load());
+  wake.stopInPlace();
 }
 
 // A RobotState writer and reader with the QoS profile `profile`, on two participants of the test domain.

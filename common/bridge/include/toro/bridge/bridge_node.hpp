@@ -8,11 +8,13 @@
 // their last output. If no valid command arrives within the command timeout (start-up timeout for the
 // first), the bridge enters safe mode and steps with the safe output.
 // Realtime: a cycle every period on CLOCK_MONOTONIC (clock_nanosleep TIMER_ABSTIME) applying the newest
-// valid command; an application watchdog on the command's header tick trips safe mode when it lags
+// valid command; a simulator publishes RobotState(k) at the start of cycle k (computed by cycle k-1's step)
+// and the command that answers it is applied from cycle k+1, as on a robot; an application watchdog on the command's header tick trips safe mode when it lags
 // more than the allowed number of ticks, faster than the DDS deadline (kept as a backstop).
 //
 // Safe mode is sticky: only an OP_REARM operator request leaves it. Nothing malformed is ever applied.
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -48,6 +50,9 @@ class BridgeNode final : private BridgeContext {
   void recordState(double time, const SensorReadout& state, std::span<const double> applied,
                    std::span<const double> extras) noexcept override;
 
+  /// One pass of the loop: the stop, the commands, events and requests, the cycle when due, health.
+  /// `wake_ns`: when this pass began (realtime: the cycle's wake-up). Real-time safe.
+  void iterate(std::int64_t wake_ns) noexcept;
   bool drainCommands() noexcept;
   void handleEvents() noexcept;
   void onRequest(const msg::OperatorRequest& r);
@@ -77,6 +82,10 @@ class BridgeNode final : private BridgeContext {
   std::string status_;
   std::int64_t start_ns_ = 0, next_ns_ = 0, period_ns_ = 0;
   std::uint64_t overruns_ = 0;
+  // Loop state (iterate): a valid command since the last cycle; stopping; safe cycles left; done.
+  bool have_command_ = false, stop_requested_ = false;
+  std::atomic<bool> finished_{false};  // set in place (lockstep), read by the loop's thread
+  std::uint64_t stopping_ = 0;
 };
 
 }  // namespace toro::bridge

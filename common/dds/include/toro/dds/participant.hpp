@@ -11,6 +11,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -34,18 +35,56 @@ class DataReader;
 namespace toro::dds {
 
 /// Wakes a node's loop when any of its readers has data. Shared by several readers.
+///
+/// Two ways to run the work that data brings:
+///  - woken loop (default): notify() wakes waitFor(), the loop's thread takes the samples;
+///  - in place (runInPlace): notify() runs the handler on the thread that delivered the data (Fast DDS's
+///    receive thread), so a sample costs one thread wake-up instead of two. The handler never runs twice
+///    at once; a notify that finds it running leaves a flag, and whoever runs it runs it again before
+///    letting go (no notify is lost, no delivering thread ever blocks on it). The loop's own thread still
+///    waits in waitFor() (woken by notifyEvent() and its timeout) and does its housekeeping inside
+///    exclusive(), which the handler never overlaps.
 class Notifier {
  public:
+  /// Data arrived. Woken loop: wakes waitFor(). In place: runs the handler now unless it is running (then
+  /// its runner runs it again). Real-time safe: no allocation; never blocks (a try-lock).
   void notify() noexcept;
-  /// Waits until notify() was called since the last wait returned, or the timeout passes, or shutdown.
-  /// Blocking by design: this is where a loop idles between ticks, never inside a step.
+  /// Something other than data (matching, deadline, liveliness): always wakes waitFor(). Real-time safe.
+  void notifyEvent() noexcept;
+  /// Waits until notify()/notifyEvent() was called since the last wait returned, or the timeout passes, or
+  /// shutdown. Blocking by design: this is where a loop idles between ticks, never inside a step.
   bool waitFor(std::chrono::nanoseconds timeout);
 
+  /// Switches to running `handler` in place (see above). `handler` must be real-time safe and must not
+  /// call exclusive(). Start-up only (before samples flow matters not: a notify before it woke the loop).
+  void runInPlace(std::function<void()> handler);
+  /// Back to the woken loop; returns once a handler running in place has finished. Call before the
+  /// handler's captures die.
+  void stopInPlace();
+  /// Runs `f` while the in-place handler does not run, then runs the handler if data came meanwhile. May
+  /// block for the length of one handler run. The loop's housekeeping; in woken-loop mode it just runs f.
+  template <class F>
+  void exclusive(F&& f) {
+    {
+      std::lock_guard<std::mutex> lock(work_mutex_);
+      f();
+    }
+    runPending();
+  }
+
  private:
+  /// Runs the handler while data is pending and nobody else runs it. Never blocks.
+  void runPending() noexcept;
+
   std::mutex mutex_;
   std::condition_variable cv_;
   std::uint64_t generation_ = 0;
   std::uint64_t seen_ = 0;
+
+  std::mutex work_mutex_;  // held while the handler or exclusive() runs
+  std::function<void()> handler_;
+  std::atomic<bool> in_place_{false};
+  std::atomic<bool> pending_{false};
 };
 
 /// Event bits reported by an endpoint since the last takeEvents().
@@ -171,7 +210,7 @@ inline constexpr const char* kSecurityFiles[] = {"identity_ca.pem",    "cert.pem
 
 /// The environment variables choosing how a participant discovers the others (set by toro_launch from
 /// the profile's `discovery`, `discovery_address` and `discovery_port`): kDiscoveryEnv unset, empty or
-/// "local" = the "toro_participant" profile (one machine: shared memory and UDP on loopback, unicast
+/// "local" = the "toro_participant" profile (one machine: UDP on loopback, unicast
 /// initial peers); "server" = the "toro_participant_net" profile (the stack across machines: UDPv4 only)
 /// as a client of the Fast DDS Discovery Server(s) in kDiscoveryServerEnv ("ADDRESS:PORT", several
 /// separated by ';', the position being the server id as for Fast DDS's ROS_DISCOVERY_SERVER).

@@ -206,9 +206,12 @@ class Stage {
   TickJoin join_;
 };
 
-/// Runs a stage loop until shutdown: wait for data (at most `idle_wait`), call `on_wake`, account DDS events
-/// of every endpoint (deadline misses and liveliness losses mark the process degraded for a second),
-/// pass operator requests to `on_request`, publish health. Returns after writing the final report.
+/// Runs a stage loop until shutdown. `on_wake` runs in place on the thread that delivers each sample
+/// (dds::Notifier::runInPlace: Fast DDS's receive thread, one wake-up per sample), and on this thread at
+/// each timed wake-up (at most `idle_wait` apart: bounded lockstep waits run out here), which also accounts
+/// DDS events of every endpoint (deadline misses and liveliness losses mark the process degraded for a
+/// second), passes operator requests to `on_request` and publishes health, never overlapping `on_wake`.
+/// Returns after writing the final report.
 /// (Stage::run uses it; processes that are no tick-driven stage may call it directly.)
 void runStageLoop(Runtime& rt, const TickProgress& progress, const std::function<void()>& on_wake,
                   const std::function<void(const msg::OperatorRequest&)>& on_request,
