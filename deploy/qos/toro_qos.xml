@@ -17,6 +17,12 @@
   than SHM with the woken loop. No files in /dev/shm either. Data-sharing is OFF on every endpoint (with
   KEEP_LAST 1 it was seen to drop samples in 2.9.1; with deeper histories it was slower).
 
+  Liveliness: no endpoint lease on the 1 kHz topics (the default, AUTOMATIC with an infinite lease). A
+  finite lease made every received sample re-arm a liveliness timer, waking the event thread once more per
+  sample (-11 to -19 % CPU per tick without it, test/bench/PROFILE.md); AUTOMATIC liveliness only says the
+  writer's participant is alive, which the participant lease (2 s) already says, and the deadline says
+  sooner that a writer went silent.
+
   Deadlines: Fast DDS 2.9.1 rounds its deadline timer to whole milliseconds and fires false misses below
   about 3-5 ms at 1 kHz, so realtime topics use 10 ms and rely on an application watchdog on the header tick
   for faster reactions; lockstep topics use a liveness bound (1 s): in lockstep a tick can legitimately take
@@ -92,7 +98,6 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><sec>0</sec><nanosec>10000000</nanosec></period></deadline>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period></liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
@@ -103,7 +108,6 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><sec>0</sec><nanosec>10000000</nanosec></period></deadline>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period></liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
@@ -115,7 +119,6 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><sec>1</sec></period></deadline>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period></liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
@@ -126,7 +129,6 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><sec>1</sec></period></deadline>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period></liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
