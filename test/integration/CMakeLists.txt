@@ -16,7 +16,7 @@ if(TORO_BUILD_TESTS AND TARGET toro_launch)
                  LABELS integration)
   add_dependencies(integration_balance_test toro_launch toro_report sim_bridge state_estimator dcm_planner
                    cam_optimizer wbc)
-  toro_add_gtest(integration_standup_test SOURCES standup_test.cpp LIBS toro_test_harness toro_model TIMEOUT 900
+  toro_add_gtest(integration_standup_test SOURCES standup_test.cpp LIBS toro_test_harness toro_model toro_dds TIMEOUT 900
                  SERIAL LABELS integration)
   target_compile_definitions(integration_standup_test PRIVATE TORO_URDF_PATH="${TORO_URDF_PATH}")
   add_dependencies(integration_standup_test toro_launch toro_report toro_topic sim_bridge state_estimator dcm_planner

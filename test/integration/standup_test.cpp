@@ -18,6 +18,7 @@
 #include <toro/model/model.hpp>
 
 #include "harness.hpp"
+#include "health_watcher.hpp"
 #include "toro/core/robot_layout.hpp"
 
 using namespace std::chrono_literals;
@@ -272,7 +273,13 @@ TEST(StandUpOperator, StartedByARequestRefusedWhileRunning) {
     c.wait(20s);
   };
   std::thread operator_thread([&] {
-    std::this_thread::sleep_for(3s);  // the lockstep chain is in HOLD by then (about 1-2 s of sim time)
+    // Request once the lockstep chain holds, at a sim time that does not depend on how fast this machine
+    // runs the chain: after tick 500 (toro_topic's discovery and quiet window add ~1.5-2 s of wall clock,
+    // so the request lands at about 1.5-2 s of sim time). A fixed wall-clock sleep put it anywhere from 2.5
+    // to 3.8 s as the chain got faster, and a start at 3.3-3.6 s of this hold (the right hand's contact
+    // chatters there) slips a sole 13 mm instead of 6.5 (a stand-up defect, noted for its own issue).
+    HealthWatcher watch("standup_operator_test", std::stoi(domain));
+    watch.waitFor([&] { return watch.get("sim_bridge") && watch.get("sim_bridge")->last_tick() > 500; }, 60s);
     request({}, "start.out");
     std::this_thread::sleep_for(1s);
     request({}, "again.out");
