@@ -122,7 +122,8 @@ void BridgeNode::iterate(std::int64_t wake_ns) noexcept {
     rt_.stepStats().record(t1 - t0);
     if (!stop_requested_) recordTiming(lockstep ? 0 : wake_ns - next_ns_, t1 - t0);  // control cycles only
     core_.advance();
-    if (lockstep && backend_.stepped() && (o.ticks == 0 || core_.tick() < o.ticks)) publishState(core_.tick());
+    if (lockstep && backend_.stepped() && (o.ticks == 0 || core_.tick() < o.ticks))
+      publishState(core_.tick());
     core_.startWaiting(monotonicNs());
     have_command_ = false;
   }

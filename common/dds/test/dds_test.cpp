@@ -32,14 +32,32 @@ bool waitUntil(Pred pred, std::chrono::milliseconds timeout) {
   return pred();
 }
 
+// A writer and a reader of `topic` with the QoS profile `profile`, on two participants of the test domain;
+// the reader wakes `wake` if given.
+template <class Msg>
+struct Link {
+  Link(const char* topic, const std::string& profile, Notifier* wake = nullptr)
+      : writer(pub.makeWriter<Msg>(topic, profile)), reader(sub.makeReader<Msg>(topic, profile, wake)) {}
+  /// Waits up to 5 s for the reader to match the writer.
+  bool readerMatched() {
+    return waitUntil([&] { return reader->matched() == 1; }, 5000ms);
+  }
+  /// Waits up to 5 s for the writer and the reader to match each other.
+  bool matched() {
+    return waitUntil([&] { return writer->matched() == 1 && reader->matched() == 1; }, 5000ms);
+  }
+  Participant pub{"dds_test_pub", testDomain()};
+  Participant sub{"dds_test_sub", testDomain()};
+  std::unique_ptr<toro::dds::Writer<Msg>> writer;
+  std::unique_ptr<toro::dds::Reader<Msg>> reader;
+};
+
 TEST(DdsPlumbing, WriterReaderRoundTripCarriesHeaderAndSequences) {
-  Participant pub("dds_test_pub", testDomain());
-  Participant sub("dds_test_sub", testDomain());
   Notifier wake;
-  auto w = pub.makeWriter<toro::msg::JointCommand>(toro::dds::topics::kJointCommand, "lockstep.periodic");
-  auto r =
-      sub.makeReader<toro::msg::JointCommand>(toro::dds::topics::kJointCommand, "lockstep.periodic", &wake);
-  ASSERT_TRUE(waitUntil([&] { return w->matched() == 1 && r->matched() == 1; }, 5000ms)) << "no discovery";
+  Link<toro::msg::JointCommand> link(toro::dds::topics::kJointCommand, "lockstep.periodic", &wake);
+  auto& w = link.writer;
+  auto& r = link.reader;
+  ASSERT_TRUE(link.matched()) << "no discovery";
   EXPECT_TRUE(r->takeEvents() & toro::dds::kEventMatched);
 
   toro::msg::JointCommand out;
@@ -105,12 +123,10 @@ TEST(DdsNotifier, InPlaceHandlerRunsOnceAtATimeAndLosesNoNotify) {
 // (both participants are in this process, so Fast DDS delivers intra-process, inside write()); between
 // processes it is the receive thread. Nobody calls take() in a loop of its own.
 TEST(DdsNotifier, InPlaceHandlerTakesSamplesOnTheDeliveringThread) {
-  Participant pub("dds_test_pub", testDomain());
-  Participant sub("dds_test_sub", testDomain());
   Notifier wake;
-  auto w = pub.makeWriter<toro::msg::JointCommand>(toro::dds::topics::kJointCommand, "lockstep.periodic");
-  auto r =
-      sub.makeReader<toro::msg::JointCommand>(toro::dds::topics::kJointCommand, "lockstep.periodic", &wake);
+  Link<toro::msg::JointCommand> link(toro::dds::topics::kJointCommand, "lockstep.periodic", &wake);
+  auto& w = link.writer;
+  auto& r = link.reader;
   std::atomic<std::uint64_t> taken{0}, last_tick{0};
   std::atomic<bool> on_test_thread{false};
   const auto test_thread = std::this_thread::get_id();
@@ -122,7 +138,7 @@ TEST(DdsNotifier, InPlaceHandlerTakesSamplesOnTheDeliveringThread) {
       if (std::this_thread::get_id() == test_thread) on_test_thread.store(true);
     }
   });
-  ASSERT_TRUE(waitUntil([&] { return w->matched() == 1 && r->matched() == 1; }, 5000ms)) << "no discovery";
+  ASSERT_TRUE(link.matched()) << "no discovery";
   std::atomic<int> written{0};
   std::thread writer([&] {
     toro::msg::JointCommand out;
@@ -140,19 +156,9 @@ TEST(DdsNotifier, InPlaceHandlerTakesSamplesOnTheDeliveringThread) {
   wake.stopInPlace();
 }
 
-// A RobotState writer and reader with the QoS profile `profile`, on two participants of the test domain.
-struct RobotStateLink {
-  explicit RobotStateLink(const std::string& profile)
-      : writer(pub.makeWriter<toro::msg::RobotState>(toro::dds::topics::kRobotState, profile)),
-        reader(sub.makeReader<toro::msg::RobotState>(toro::dds::topics::kRobotState, profile)) {}
-  /// Waits up to 5 s for the reader to match the writer.
-  bool readerMatched() {
-    return waitUntil([&] { return reader->matched() == 1; }, 5000ms);
-  }
-  Participant pub{"dds_test_pub", testDomain()};
-  Participant sub{"dds_test_sub", testDomain()};
-  std::unique_ptr<toro::dds::Writer<toro::msg::RobotState>> writer;
-  std::unique_ptr<toro::dds::Reader<toro::msg::RobotState>> reader;
+// The RobotState link of the deadline tests.
+struct RobotStateLink : Link<toro::msg::RobotState> {
+  explicit RobotStateLink(const std::string& profile) : Link(toro::dds::topics::kRobotState, profile) {}
 };
 
 TEST(DdsPlumbing, DeadlineMissIsCountedAndRaisedAsEvent) {

@@ -9,8 +9,9 @@
 // first), the bridge enters safe mode and steps with the safe output.
 // Realtime: a cycle every period on CLOCK_MONOTONIC (clock_nanosleep TIMER_ABSTIME) applying the newest
 // valid command; a simulator publishes RobotState(k) at the start of cycle k (computed by cycle k-1's step)
-// and the command that answers it is applied from cycle k+1, as on a robot; an application watchdog on the command's header tick trips safe mode when it lags
-// more than the allowed number of ticks, faster than the DDS deadline (kept as a backstop).
+// and the command that answers it is applied from cycle k+1, as on a robot; an application watchdog on the
+// command's header tick trips safe mode when it lags more than the allowed number of ticks, faster than the
+// DDS deadline (kept as a backstop).
 //
 // Safe mode is sticky: only an OP_REARM operator request leaves it. Nothing malformed is ever applied.
 #include <array>
