@@ -409,6 +409,19 @@ TEST_F(TwoHostsTest, StandsWithTheLinkDelayed) {
   standsAcross("two_hosts_delay", Link::kDelayed, 5000, "delayed_link");
 }
 
+// A duration in ms from the environment variable `name` (a campaign's knob), else `fallback`.
+std::chrono::milliseconds envMs(const char* name, std::chrono::milliseconds fallback) {
+  const char* v = std::getenv(name);
+  if (v == nullptr || *v == '\0') return fallback;
+  char* end = nullptr;
+  const long ms = std::strtol(v, &end, 10);
+  if (*end != '\0' || ms < 0 || ms > 600'000) {
+    ADD_FAILURE() << name << "='" << v << "': not a duration in ms (0..600000)";
+    return fallback;
+  }
+  return std::chrono::milliseconds(ms);
+}
+
 // Cutting the link while standing: the bridge goes to safe mode within one lockstep JointCommand deadline
 // (its command timeout, 0.5 s, fires first) and applies only its safe-mode damping from then on, also once
 // the link is back and the controllers' commands arrive again (the latch holds until an operator re-arm).
@@ -431,9 +444,14 @@ TEST_F(TwoHostsTest, CuttingTheLinkPutsTheBridgeInSafeMode) {
   ASSERT_GE(rx, 2'000'000u) << "the chain did not start across the link: " << readFile(dir + "/robot.out");
   std::this_thread::sleep_for(1s);
   ASSERT_TRUE(hosts.setLink(false));
-  std::this_thread::sleep_for(1500ms);  // below the participants' 2 s lease: they stay matched
+  // 1 s: the bridge trips at 0.5 s, and no participant's lease (2 s, announced every 0.5 s) can run out,
+  // so every match survives. Cuts of 1.5-2.1 s (lease minus up to one announcement period) expire only
+  // some leases, and then Fast DDS 2.9.1's discovery server can leave the two sides unmatched for good
+  // (test/campaigns/link_cut_sweep.sh, whose knobs TORO_LINK_CUT_MS/TORO_LINK_BACK_MS are; results in
+  // deploy/profiles/README.md, "Two hosts").
+  std::this_thread::sleep_for(envMs("TORO_LINK_CUT_MS", 1000ms));
   ASSERT_TRUE(hosts.setLink(true));
-  std::this_thread::sleep_for(3s);
+  std::this_thread::sleep_for(envMs("TORO_LINK_BACK_MS", 3000ms));
   robot->signal(SIGINT);
   const auto robot_rc = robot->wait(30s);
   control->signal(SIGINT);
@@ -458,9 +476,12 @@ TEST_F(TwoHostsTest, CuttingTheLinkPutsTheBridgeInSafeMode) {
   // Afterwards: safe mode on every tick, and only damping (opposing the joint velocity, at most the
   // largest damping gain), never the controllers' torques.
   std::size_t not_safe = 0, not_damping = 0, fresh_after = 0;
+  double back_s = -1;  // from the trip to the first command after it
   for (std::size_t i = trip; i < bridge.rows.size(); ++i) {
     not_safe += bridge.at(i, "safe_reason") == 0.0;
-    fresh_after += timing.at(i, "fresh_command") > 0;
+    const bool fresh = timing.at(i, "fresh_command") > 0;
+    if (fresh && fresh_after == 0) back_s = timing.at(i, "wall_s") - timing.at(trip, "wall_s");
+    fresh_after += fresh;
     for (const auto joint : toro::kJointNames) {
       const double tau = bridge.at(i, "tau_applied_" + std::string(joint));
       const double qd = bridge.at(i, "qd_" + std::string(joint));
@@ -473,9 +494,10 @@ TEST_F(TwoHostsTest, CuttingTheLinkPutsTheBridgeInSafeMode) {
       << "the commands did not come back with the link (the latch was not put to the test)";
   std::printf(
       "[two hosts] link cut: safe mode %.0f ms after the last command (command timeout %.0f ms, "
-      "deadline %.0f ms); %zu ticks after it, %zu with the controllers' commands back, all damping only\n",
+      "deadline %.0f ms); %zu ticks after it, %zu with the controllers' commands back (the first %.0f ms "
+      "after the trip), all damping only\n",
       reaction_s * 1e3, kCommandTimeoutS * 1e3, kLockstepDeadlineS * 1e3, bridge.rows.size() - trip,
-      fresh_after);
+      fresh_after, back_s * 1e3);
   RecordProperty("link_cut_to_safe_ms", std::to_string(reaction_s * 1e3));
 }
 
