@@ -25,8 +25,17 @@
 
   Deadlines: Fast DDS 2.9.1 rounds its deadline timer to whole milliseconds and fires false misses below
   about 3-5 ms at 1 kHz, so realtime topics use 10 ms and rely on an application watchdog on the header tick
-  for faster reactions; lockstep topics use a liveness bound (1 s): in lockstep a tick can legitimately take
-  long when a process is slow or being debugged.
+  for faster reactions.
+
+  Lockstep's periodic topics are BEST_EFFORT and have no DDS deadline. The lockstep protocol is its own
+  reliability: the bridge re-publishes the waiting tick's RobotState every 100 ms, and every stage answers
+  a re-sent tick again, so a lost sample costs 100 ms of wall time and nothing else; RELIABLE only added
+  heartbeats, acknowledgements and their timers. The deadline there was a liveness bound (1 s: in lockstep a
+  tick can legitimately take long when a process is slow or being debugged). common/dds checks that bound
+  in the application (dds::livenessBound: the same deadline-missed counts and events), because Fast DDS
+  re-arms a deadline timer on every sample sent or received and wakes its event thread for it. Together,
+  interleaved (test/bench/PROFILE.md): 38 -> 9 thread wake-ups and ~1400 -> ~940 us of CPU per tick.
+  Realtime keeps RELIABLE and the 10 ms DDS deadline (the production supervision).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -113,12 +122,12 @@
       <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
     </data_reader>
 
-    <!-- 1 kHz control topics in lockstep mode: the deadline is a liveness bound. -->
+    <!-- 1 kHz control topics in lockstep mode: best effort, the 1 s liveness bound checked by common/dds
+         (see the header). -->
     <data_writer profile_name="lockstep.periodic">
       <qos>
-        <reliability><kind>RELIABLE</kind></reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <deadline><period><sec>1</sec></period></deadline>
         <data_sharing><kind>OFF</kind></data_sharing>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
@@ -126,9 +135,8 @@
     </data_writer>
     <data_reader profile_name="lockstep.periodic">
       <qos>
-        <reliability><kind>RELIABLE</kind></reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <deadline><period><sec>1</sec></period></deadline>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>

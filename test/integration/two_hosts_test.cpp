@@ -46,7 +46,7 @@ constexpr const char* kDiscoveryServer = "/usr/bin/fast-discovery-server";
 // The link's delay in each direction: netem's "delay 0.2ms 0.1ms" (uniform in 0.1..0.3 ms).
 constexpr int kDelayUs = 200, kJitterUs = 100;
 // sim_bridge's lockstep command timeout (common/bridge/core.hpp) and the lockstep JointCommand deadline
-// (deploy/qos/toro_qos.xml, lockstep.periodic).
+// (dds::livenessBound of lockstep.periodic, common/dds).
 constexpr double kCommandTimeoutS = 0.5, kLockstepDeadlineS = 1.0;
 constexpr double kMaxSafeDamping = 200.0;  // CoreSettings::max_damping [N m s/rad]
 

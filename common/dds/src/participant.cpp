@@ -224,6 +224,21 @@ const char* periodicProfile(RunMode mode) noexcept {
   return mode == RunMode::kLockstep ? "lockstep.periodic" : "realtime.periodic";
 }
 
+std::chrono::nanoseconds livenessBound(const std::string& profile) noexcept {
+  return profile == periodicProfile(RunMode::kLockstep) ? std::chrono::seconds(1) : std::chrono::nanoseconds(0);
+}
+
+void EndpointBase::checkBound() noexcept {
+  std::int64_t due = due_ns_.load(std::memory_order_relaxed);
+  const std::int64_t now = steadyNs();
+  if (due == 0 || now < due) return;
+  const std::int64_t missed = (now - due) / bound_ns_ + 1;  // every whole bound since the last sample
+  // A sample noted meanwhile moved `due` on: then nothing was missed.
+  if (!due_ns_.compare_exchange_strong(due, due + missed * bound_ns_, std::memory_order_relaxed)) return;
+  stats_.deadline_missed.fetch_add(static_cast<std::uint32_t>(missed), std::memory_order_relaxed);
+  stats_.events.fetch_or(kEventDeadlineMissed, std::memory_order_acq_rel);
+}
+
 Participant::Participant(const std::string& name, int domain, const std::string& qos_file,
                          fdds::DomainParticipantListener* listener,
                          const std::optional<std::string>& security_dir)

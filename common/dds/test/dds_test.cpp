@@ -162,23 +162,72 @@ struct RobotStateLink : Link<toro::msg::RobotState> {
 };
 
 TEST(DdsPlumbing, DeadlineMissIsCountedAndRaisedAsEvent) {
-  RobotStateLink link("lockstep.periodic");
+  RobotStateLink link("realtime.periodic");  // the DDS deadline QoS, 10 ms
   ASSERT_TRUE(link.readerMatched());
   auto& w = link.writer;
   auto& r = link.reader;
+  EXPECT_EQ(r->livenessBound().count(), 0) << "realtime is supervised by the DDS deadline, not the application";
   toro::msg::RobotState s;
   w->write(s);  // the reader's deadline timer starts with its first sample
   toro::msg::RobotState in;
   ASSERT_TRUE(waitUntil([&] { return r->take(in); }, 2000ms));
-  r->takeEvents();
-  EXPECT_EQ(r->stats().deadline_missed.load(), 0u);
-  // lockstep.periodic has a 1 s deadline: stay silent for longer.
-  ASSERT_TRUE(waitUntil([&] { return r->stats().deadline_missed.load() > 0; }, 3000ms));
+  ASSERT_TRUE(waitUntil([&] { return r->stats().deadline_missed.load() > 0; }, 2000ms));
   EXPECT_TRUE(r->takeEvents() & toro::dds::kEventDeadlineMissed);
   // The writer's own timer runs apart from the reader's (it started at the write, the reader's at the
   // sample's arrival): under load either may fire first, so the writer is given the same bounded wait.
   EXPECT_TRUE(waitUntil([&] { return w->stats().deadline_missed.load() > 0; }, 2000ms))
       << "the writer offered the same deadline";
+}
+
+// Lockstep's periodic topics have no DDS deadline: the application checks a 1 s liveness bound instead,
+// with the DDS deadline's counts and event (here shortened to 200 ms to keep the test short).
+TEST(DdsPlumbing, LivenessBoundMissesAreCountedLikeDeadlineMisses) {
+  EXPECT_EQ(toro::dds::livenessBound("lockstep.periodic"), 1s);
+  EXPECT_EQ(toro::dds::livenessBound("realtime.periodic").count(), 0);
+  RobotStateLink link("lockstep.periodic");
+  EXPECT_EQ(link.reader->livenessBound(), 1s) << "makeReader applies the profile's bound";
+  EXPECT_EQ(link.writer->livenessBound(), 1s) << "makeWriter applies the profile's bound";
+  ASSERT_TRUE(link.readerMatched());
+  auto& w = link.writer;
+  auto& r = link.reader;
+  w->setLivenessBound(200ms);
+  r->setLivenessBound(200ms);
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(r->takeEvents() & toro::dds::kEventDeadlineMissed, 0u) << "no miss before the first sample";
+  EXPECT_EQ(w->takeEvents() & toro::dds::kEventDeadlineMissed, 0u) << "no miss before the first sample";
+  toro::msg::RobotState s, in;
+  // Samples every 20 ms for 0.4 s: no miss (unless this loop itself stalls for a whole bound).
+  auto last = std::chrono::steady_clock::now();
+  std::chrono::nanoseconds max_gap{0};
+  for (int k = 0; k < 20; ++k) {
+    s.header().tick(k);
+    w->write(s);
+    ASSERT_TRUE(waitUntil([&] { return r->take(in); }, 2000ms));
+    const auto now = std::chrono::steady_clock::now();
+    max_gap = std::max<std::chrono::nanoseconds>(max_gap, now - last);
+    last = now;
+    r->takeEvents();
+    std::this_thread::sleep_for(20ms);
+  }
+  if (max_gap < 150ms) {
+    EXPECT_EQ(r->stats().deadline_missed.load(), 0u) << "max gap " << max_gap.count() / 1000 << " us";
+    EXPECT_EQ(w->stats().deadline_missed.load(), 0u);
+  }
+  const std::uint32_t before_r = r->stats().deadline_missed.load();
+  const std::uint32_t before_w = w->stats().deadline_missed.load();
+  // Silent for 2.5 bounds since the last sample (20 ms ago): two misses, found when the events are taken.
+  std::this_thread::sleep_for(480ms);
+  EXPECT_TRUE(r->takeEvents() & toro::dds::kEventDeadlineMissed);
+  EXPECT_TRUE(w->takeEvents() & toro::dds::kEventDeadlineMissed);
+  EXPECT_EQ(r->stats().deadline_missed.load() - before_r, 2u);
+  EXPECT_EQ(w->stats().deadline_missed.load() - before_w, 2u);
+  EXPECT_EQ(r->takeEvents() & toro::dds::kEventDeadlineMissed, 0u) << "a miss is reported once";
+  // A sample restarts the bound: no miss within it.
+  w->write(s);
+  ASSERT_TRUE(waitUntil([&] { return r->take(in); }, 2000ms));
+  std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(r->takeEvents() & toro::dds::kEventDeadlineMissed, 0u);
+  EXPECT_EQ(r->stats().deadline_missed.load() - before_r, 2u);
 }
 
 TEST(DdsPlumbing, NoDeadlineMissWhilePublishingOnTime) {

@@ -98,7 +98,7 @@ enum EndpointEvent : std::uint32_t {
 
 struct EndpointStats {
   std::atomic<std::uint64_t> samples{0};          // taken (reader) / written (writer)
-  std::atomic<std::uint32_t> deadline_missed{0};  // DDS deadline-missed events, total
+  std::atomic<std::uint32_t> deadline_missed{0};  // deadline-missed events (DDS, or livenessBound), total
   std::atomic<std::uint32_t> watchdog_expired{0}; // application watchdog on header ticks, total (owner counts)
   std::atomic<std::uint32_t> liveliness_lost{0};
   std::atomic<std::int32_t> matched{0};           // current matched remote endpoints
@@ -116,14 +116,50 @@ class EndpointBase {
   bool isReader() const noexcept { return is_reader_; }
   EndpointStats& stats() noexcept { return stats_; }
   const EndpointStats& stats() const noexcept { return stats_; }
-  /// Event bits since the last call, cleared atomically. Real-time safe.
-  std::uint32_t takeEvents() noexcept { return stats_.events.exchange(0, std::memory_order_acq_rel); }
+  /// Event bits since the last call, cleared atomically; with a liveness bound, first raises
+  /// kEventDeadlineMissed (and counts deadline_missed) for every whole bound without a sample since the
+  /// last one. Real-time safe: no allocation, no loop, one clock read.
+  std::uint32_t takeEvents() noexcept {
+    if (bound_ns_ > 0) checkBound();
+    return stats_.events.exchange(0, std::memory_order_acq_rel);
+  }
+  /// Supervises this endpoint in the application instead of with the DDS deadline QoS (see
+  /// livenessBound): a deadline miss for every `bound` without a sample taken (reader) or written
+  /// (writer), counted from the first one, as DDS's deadline timer starts with the first sample. The
+  /// misses are found when takeEvents() runs (the loop's housekeeping). 0 = none. Start-up only.
+  void setLivenessBound(std::chrono::nanoseconds bound) noexcept { bound_ns_ = bound.count(); }
+  std::chrono::nanoseconds livenessBound() const noexcept { return std::chrono::nanoseconds(bound_ns_); }
 
  protected:
+  /// A sample was taken or written: the bound runs from now. Real-time safe (one clock read when bounded).
+  void noteSample() noexcept {
+    stats_.samples.fetch_add(1, std::memory_order_relaxed);
+    if (bound_ns_ > 0) due_ns_.store(steadyNs() + bound_ns_, std::memory_order_relaxed);
+  }
+
   std::string topic_;
   bool is_reader_;
   EndpointStats stats_;
+
+ private:
+  static std::int64_t steadyNs() noexcept {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
+  void checkBound() noexcept;
+
+  std::int64_t bound_ns_ = 0;
+  std::atomic<std::int64_t> due_ns_{0};  // when the next miss is due; 0 = no sample yet
 };
+
+/// The liveness bound the application checks on the endpoints of QoS profile `profile` (0 = none; the
+/// DDS deadline QoS does it). Lockstep's periodic topics: 1 s, in place of a DDS deadline, whose timer
+/// Fast DDS 2.9.1 re-arms on every sample sent or received, waking its event thread each time (about 14
+/// thread wake-ups and 10-20 % of the chain's CPU per tick, test/bench/PROFILE.md). In lockstep a miss
+/// only says that a process hangs (a tick may take long there legitimately); realtime keeps the 10 ms
+/// DDS deadline, the production supervision. Applied by Participant::makeWriter/makeReader.
+std::chrono::nanoseconds livenessBound(const std::string& profile) noexcept;
 
 class Participant;
 
@@ -163,7 +199,7 @@ class Writer final : public EndpointBase {
   /// bounded types once the history is warm; returns false on failure (counted by the caller).
   bool write(Msg& sample) noexcept {
     const bool ok = detail::writeSample(writer_, &sample);
-    if (ok) stats_.samples.fetch_add(1, std::memory_order_relaxed);
+    if (ok) noteSample();
     return ok;
   }
   int matched() const noexcept { return stats_.matched.load(std::memory_order_relaxed); }
@@ -190,7 +226,7 @@ class Reader final : public EndpointBase {
   /// deserialisation does not allocate). Returns false when none is left. Never blocks.
   bool take(Msg& out) noexcept {
     const bool ok = detail::takeSample(reader_, &out);
-    if (ok) stats_.samples.fetch_add(1, std::memory_order_relaxed);
+    if (ok) noteSample();
     return ok;
   }
   int matched() const noexcept { return stats_.matched.load(std::memory_order_relaxed); }
@@ -238,6 +274,7 @@ class Participant {
   template <class Msg>
   std::unique_ptr<Writer<Msg>> makeWriter(const std::string& topic, const std::string& profile) {
     auto w = std::make_unique<Writer<Msg>>(*this, topic, profile);
+    w->setLivenessBound(livenessBound(profile));
     endpoints_.push_back(w.get());
     return w;
   }
@@ -245,6 +282,7 @@ class Participant {
   std::unique_ptr<Reader<Msg>> makeReader(const std::string& topic, const std::string& profile,
                                           Notifier* notifier = nullptr) {
     auto r = std::make_unique<Reader<Msg>>(*this, topic, profile, notifier);
+    r->setLivenessBound(livenessBound(profile));
     endpoints_.push_back(r.get());
     return r;
   }
