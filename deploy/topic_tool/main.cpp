@@ -302,7 +302,7 @@ int cmdHealth(dds::Participant& p, double duration_s) {
 
 int cmdRequest(dds::Participant& p, const std::string& command, const std::string& target,
                const std::string& body, const std::vector<double>& force, double duration,
-               bool duration_given) {
+               bool duration_given, int readers) {
   static const std::map<std::string, msg::OperatorCommand> kCommands = {
       {"start_standup", msg::OP_START_STANDUP},
       {"stop", msg::OP_STOP},
@@ -321,7 +321,8 @@ int cmdRequest(dds::Participant& p, const std::string& command, const std::strin
     return 2;
   }
   auto w = p.makeWriter<msg::OperatorRequest>(dds::topics::kOperatorRequest, dds::kOperatorProfile);
-  // Wait until the set of matched processes stops growing (every process has one operator reader).
+  // Wait until the set of matched processes stops growing (every process has one operator reader), or
+  // until `readers` of them matched when given (sent at once then: scripts that know the stack).
   // Secured participants authenticate one after another, seconds apart on a loaded machine: a long
   // quiet window before taking the set as complete.
   const auto end = std::chrono::steady_clock::now() + 10s;
@@ -329,7 +330,9 @@ int cmdRequest(dds::Participant& p, const std::string& command, const std::strin
   auto stable_since = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() < end) {
     const int m = w->matched();
-    if (m != seen) {
+    if (readers > 0) {
+      if (m >= readers) break;
+    } else if (m != seen) {
       seen = m;
       stable_since = std::chrono::steady_clock::now();
     } else if (m > 0 && std::chrono::steady_clock::now() - stable_since > 1500ms) {
@@ -339,6 +342,11 @@ int cmdRequest(dds::Participant& p, const std::string& command, const std::strin
   }
   if (w->matched() == 0) {
     std::cerr << "toro_topic request: no process subscribes to operator requests on this domain\n";
+    return 3;
+  }
+  if (w->matched() < readers) {
+    std::cerr << "toro_topic request: " << w->matched() << " of the --readers " << readers
+              << " processes subscribe to operator requests after 10 s; not sent\n";
     return 3;
   }
   msg::OperatorRequest r;
@@ -397,6 +405,10 @@ int main(int argc, char** argv) {
   req->add_option("--body", body, "push: link name");
   req->add_option("--force", force, "push: force x y z [N] (world)")->expected(3);
   auto* duration_option = req->add_option("--duration", push_duration, "push: [s] (default 0.1)");
+  int readers = 0;
+  req->add_option("--readers", readers,
+                  "send as soon as this many processes subscribe (default: once the set is stable 1.5 s)")
+      ->check(CLI::Range(1, 64));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -412,7 +424,7 @@ int main(int argc, char** argv) {
     if (*hz_cmd) return dispatch<HzF>(p, topic, profile, duration_s);
     if (*lat) return cmdLatency(p, profile, duration_s);
     if (*health) return cmdHealth(p, duration_s);
-    if (*req) return cmdRequest(p, command, target, body, force, push_duration, duration_option->count() > 0);
+    if (*req) return cmdRequest(p, command, target, body, force, push_duration, duration_option->count() > 0, readers);
   } catch (const std::exception& e) {
     std::cerr << "toro_topic: " << e.what() << "\n";
     return 2;

@@ -267,19 +267,22 @@ TEST(StandUpOperator, StartedByARequestRefusedWhileRunning) {
   const std::string domain = std::to_string(uniqueDomain(kSalt));
   const std::string qos = repoDir() + "/deploy/qos/toro_qos.xml";
   auto request = [&](const std::vector<std::string>& extra, const std::string& log) {
-    std::vector<std::string> args{"--domain", domain, "--qos", qos, "request", "start_standup"};
+    // --readers 5: sent as soon as the five processes subscribe (they all do by the time the chain ticks).
+    std::vector<std::string> args{"--domain", domain, "--qos", qos, "request", "start_standup", "--readers", "5"};
     args.insert(args.end(), extra.begin(), extra.end());
     Child c(binDir() + "/toro_topic", args, freshDir("standup_operator_req") + "/" + log);
     c.wait(20s);
   };
   std::thread operator_thread([&] {
-    // Request once the lockstep chain holds, at a sim time that does not depend on how fast this machine
-    // runs the chain: after tick 500 (toro_topic's discovery and quiet window add ~1.5-2 s of wall clock,
-    // so the request lands at about 1.5-2 s of sim time). A fixed wall-clock sleep put it anywhere from 2.5
-    // to 3.8 s as the chain got faster, and a start at 3.3-3.6 s of this hold (the right hand's contact
-    // chatters there) slips a sole 13 mm instead of 6.5 (a stand-up defect, noted for its own issue).
+    // Request early in the wall hold, once the chain holds: after tick 300, sent as soon as toro_topic
+    // matched the five processes (~0.3-0.6 s of wall clock), so it lands at about 0.6-1.2 s of sim time
+    // whatever this machine's speed. Not later: a stand-up started after ~2.4 s of this hold can slip a
+    // sole 11.5-12.6 mm (3 of 18 start times in 2.4-3.0 s, and at 3.3-3.6 s; 0 of 25 in 0.5-2.3 s: the
+    // hips reach the 75 % torque limit of eq. (22) in the rise and the CoM sinks 2 cm): a stand-up defect
+    // of its own, not what this test is about (the request path). Before, the request went after tick
+    // 500 plus toro_topic's 1.5 s quiet window, and landed at 2.4 s once the chain ran at ~1400 ticks/s.
     HealthWatcher watch("standup_operator_test", std::stoi(domain));
-    watch.waitFor([&] { return watch.get("sim_bridge") && watch.get("sim_bridge")->last_tick() > 500; }, 60s);
+    watch.waitFor([&] { return watch.get("sim_bridge") && watch.get("sim_bridge")->last_tick() > 300; }, 60s);
     request({}, "start.out");
     std::this_thread::sleep_for(1s);
     request({}, "again.out");
