@@ -88,6 +88,18 @@ std::string freshDir(const std::string& name) {
   return dir.string();
 }
 
+std::optional<double> envNumber(const char* name, double min, double max) {
+  const char* v = std::getenv(name);
+  if (v == nullptr || *v == '\0') return std::nullopt;
+  char* end = nullptr;
+  const double x = std::strtod(v, &end);
+  if (*end != '\0' || !std::isfinite(x) || x < min || x > max) {
+    ADD_FAILURE() << name << "='" << v << "': not a number in [" << min << ", " << max << "]";
+    return std::nullopt;
+  }
+  return x;
+}
+
 std::string readFile(const std::string& path) {
   std::ifstream f(path);
   std::stringstream s;

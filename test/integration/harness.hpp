@@ -34,6 +34,9 @@ std::string freshDir(const std::string& name);
 std::string readFile(const std::string& path);
 bool processAlive(pid_t pid);
 std::optional<pid_t> readPid(const std::string& path);
+/// A campaign's knob: the number in environment variable `name`, nullopt when unset or empty. A value
+/// that is not a finite number within [min, max] fails the test (naming the variable) and gives nullopt.
+std::optional<double> envNumber(const char* name, double min, double max);
 
 /// Counters of one topic from a health/<process>.json report.
 struct TopicCounters {

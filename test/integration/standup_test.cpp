@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -197,10 +198,15 @@ int ticksFor(double command = 0.1) {
 }
 
 // A lockstep stand-up in `scenario` (run folder standup_<scenario>): every tick recorded, and the robot
-// stood up as expectStoodUp checks.
+// stood up as expectStoodUp checks. Commanded at the scenario file's start time, or at
+// $TORO_STANDUP_START_S [s] of sim time (the knob of test/campaigns/standup_start_sweep.sh).
 void expectLockstepStandUp(const std::string& scenario, int domain_salt) {
-  const ChainRun r = runChain("standup_" + scenario, domain_salt, scenario, ticksFor());
-  ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(ticksFor())) << r.dir;
+  const std::optional<double> start = envNumber("TORO_STANDUP_START_S", 0.05, 60.0);
+  const int ticks = start ? ticksFor(*start) : ticksFor();
+  std::vector<std::string> extra;
+  if (start) extra = {"--set", "standup_start=" + std::to_string(*start)};
+  const ChainRun r = runChain("standup_" + scenario, domain_salt, scenario, ticks, extra);
+  ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(ticks)) << r.dir;
   const StandUpFigures f = figures(r);
   print(scenario + " lockstep", f);
   expectStoodUp(r, f);
@@ -268,7 +274,8 @@ TEST(StandUpOperator, StartedByARequestRefusedWhileRunning) {
   const std::string qos = repoDir() + "/deploy/qos/toro_qos.xml";
   auto request = [&](const std::vector<std::string>& extra, const std::string& log) {
     // --readers 5: sent as soon as the five processes subscribe (they all do by the time the chain ticks).
-    std::vector<std::string> args{"--domain", domain, "--qos", qos, "request", "start_standup", "--readers", "5"};
+    std::vector<std::string> args{"--domain", domain,          "--qos",     qos,
+                                  "request",  "start_standup", "--readers", "5"};
     args.insert(args.end(), extra.begin(), extra.end());
     Child c(binDir() + "/toro_topic", args, freshDir("standup_operator_req") + "/" + log);
     c.wait(20s);

@@ -411,15 +411,8 @@ TEST_F(TwoHostsTest, StandsWithTheLinkDelayed) {
 
 // A duration in ms from the environment variable `name` (a campaign's knob), else `fallback`.
 std::chrono::milliseconds envMs(const char* name, std::chrono::milliseconds fallback) {
-  const char* v = std::getenv(name);
-  if (v == nullptr || *v == '\0') return fallback;
-  char* end = nullptr;
-  const long ms = std::strtol(v, &end, 10);
-  if (*end != '\0' || ms < 0 || ms > 600'000) {
-    ADD_FAILURE() << name << "='" << v << "': not a duration in ms (0..600000)";
-    return fallback;
-  }
-  return std::chrono::milliseconds(ms);
+  const auto ms = envNumber(name, 0, 600'000);
+  return ms ? std::chrono::milliseconds(std::llround(*ms)) : fallback;
 }
 
 // Cutting the link while standing: the bridge goes to safe mode within one lockstep JointCommand deadline
