@@ -282,12 +282,13 @@ TEST(StandUpOperator, StartedByARequestRefusedWhileRunning) {
   };
   std::thread operator_thread([&] {
     // Request early in the wall hold, once the chain holds: after tick 300, sent as soon as toro_topic
-    // matched the five processes (~0.3-0.6 s of wall clock), so it lands at about 0.6-1.2 s of sim time
-    // whatever this machine's speed. Not later: a stand-up started after ~2.4 s of this hold can slip a
-    // sole 11.5-12.6 mm (3 of 18 start times in 2.4-3.0 s, and at 3.3-3.6 s; 0 of 25 in 0.5-2.3 s: the
-    // hips reach the 75 % torque limit of eq. (22) in the rise and the CoM sinks 2 cm): a stand-up defect
-    // of its own, not what this test is about (the request path). Before, the request went after tick
-    // 500 plus toro_topic's 1.5 s quiet window, and landed at 2.4 s once the chain ran at ~1400 ticks/s.
+    // matched the five processes (~0.3-0.6 s of wall clock), so it lands at about 0.4-1.0 s of sim time
+    // whatever this machine's speed (after tick 500 plus toro_topic's 1.5 s quiet window it landed at
+    // 2.4 s once the chain ran at ~1400 ticks/s). Known: the stand-up itself depends on the tick it is
+    // commanded at (README, "Known margins"; test/campaigns/standup_start_sweep.sh): about 1 start tick
+    // in 12 slides the right sole 11.5-12.6 mm (0.434, 2.401, 2.434, 2.851 s ...) while the hips sit on
+    // their eq. (22) limit, and this test then fails on the slip: a stand-up defect, not the request
+    // path's.
     HealthWatcher watch("standup_operator_test", std::stoi(domain));
     watch.waitFor([&] { return watch.get("sim_bridge") && watch.get("sim_bridge")->last_tick() > 300; }, 60s);
     request({}, "start.out");
