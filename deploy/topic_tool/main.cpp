@@ -424,7 +424,9 @@ int main(int argc, char** argv) {
     if (*hz_cmd) return dispatch<HzF>(p, topic, profile, duration_s);
     if (*lat) return cmdLatency(p, profile, duration_s);
     if (*health) return cmdHealth(p, duration_s);
-    if (*req) return cmdRequest(p, command, target, body, force, push_duration, duration_option->count() > 0, readers);
+    if (*req)
+      return cmdRequest(p, command, target, body, force, push_duration, duration_option->count() > 0,
+                        readers);
   } catch (const std::exception& e) {
     std::cerr << "toro_topic: " << e.what() << "\n";
     return 2;

@@ -230,7 +230,7 @@ std::chrono::nanoseconds livenessBound(const std::string& profile) noexcept {
 
 void EndpointBase::checkBound() noexcept {
   std::int64_t due = due_ns_.load(std::memory_order_relaxed);
-  const std::int64_t now = steadyNs();
+  const std::int64_t now = monotonicNs();
   if (due == 0 || now < due) return;
   const std::int64_t missed = (now - due) / bound_ns_ + 1;  // every whole bound since the last sample
   // A sample noted meanwhile moved `due` on: then nothing was missed.

@@ -21,6 +21,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include "toro/core/node_options.hpp"
+#include "toro/core/time.hpp"
 
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
@@ -134,7 +135,7 @@ class EndpointBase {
   /// A sample was taken or written: the bound runs from now. Real-time safe (one clock read when bounded).
   void noteSample() noexcept {
     stats_.samples.fetch_add(1, std::memory_order_relaxed);
-    if (bound_ns_ > 0) due_ns_.store(steadyNs() + bound_ns_, std::memory_order_relaxed);
+    if (bound_ns_ > 0) due_ns_.store(monotonicNs() + bound_ns_, std::memory_order_relaxed);
   }
 
   std::string topic_;
@@ -142,11 +143,6 @@ class EndpointBase {
   EndpointStats stats_;
 
  private:
-  static std::int64_t steadyNs() noexcept {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(
-               std::chrono::steady_clock::now().time_since_epoch())
-        .count();
-  }
   void checkBound() noexcept;
 
   std::int64_t bound_ns_ = 0;
