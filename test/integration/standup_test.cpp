@@ -286,9 +286,8 @@ TEST(StandUpOperator, StartedByARequestRefusedWhileRunning) {
     // whatever this machine's speed (after tick 500 plus toro_topic's 1.5 s quiet window it landed at
     // 2.4 s once the chain ran at ~1400 ticks/s). Known: the stand-up itself depends on the tick it is
     // commanded at (README, "Known margins"; test/campaigns/standup_start_sweep.sh): about 1 start tick
-    // in 12 slides the right sole 11.5-12.6 mm (0.434, 2.401, 2.434, 2.851 s ...) while the hips sit on
-    // their eq. (22) limit, and this test then fails on the slip: a stand-up defect, not the request
-    // path's.
+    // in 10 slides a sole 11.5-15 mm (0.434, 2.401, 2.434, 2.851 s ...) while the hips sit on their eq.
+    // (22) limit, and this test then fails on the slip: a stand-up defect, not the request path's.
     HealthWatcher watch("standup_operator_test", std::stoi(domain));
     watch.waitFor([&] { return watch.get("sim_bridge") && watch.get("sim_bridge")->last_tick() > 300; }, 60s);
     request({}, "start.out");
