@@ -284,10 +284,9 @@ TEST(StandUpOperator, StartedByARequestRefusedWhileRunning) {
     // Request early in the wall hold, once the chain holds: after tick 300, sent as soon as toro_topic
     // matched the five processes (~0.3-0.6 s of wall clock), so it lands at about 0.4-1.0 s of sim time
     // whatever this machine's speed (after tick 500 plus toro_topic's 1.5 s quiet window it landed at
-    // 2.4 s once the chain ran at ~1400 ticks/s). Known: the stand-up itself depends on the tick it is
-    // commanded at (README, "Known margins"; test/campaigns/standup_start_sweep.sh): about 1 start tick
-    // in 10 slides a sole 11.5-15 mm (0.434, 2.401, 2.434, 2.851 s ...) while the hips sit on their eq.
-    // (22) limit, and this test then fails on the slip: a stand-up defect, not the request path's.
+    // 2.4 s once the chain ran at ~1400 ticks/s). Until the wall's f_z weight of 0.5 (wbc wall.yaml) the
+    // stand-up itself depended on the tick it was commanded at: about 1 start tick in 10 (0.434 s among
+    // them, seen here in CI) slid a sole 11.5-15 mm (README, "Known margins").
     HealthWatcher watch("standup_operator_test", std::stoi(domain));
     watch.waitFor([&] { return watch.get("sim_bridge") && watch.get("sim_bridge")->last_tick() > 300; }, 60s);
     request({}, "start.out");

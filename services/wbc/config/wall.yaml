@@ -8,3 +8,12 @@ com_impedance:
   damping: [600.0, 600.0, 600.0]        # D_c [N s/m] (about 0.7 of critical for 79.2 kg)
                                         # (stand-up: 1500/400 left the CoM drifting 1.7 cm after the waist
                                         # came upright, still only 2.2 s after the command; 2500/600: 1.6 s)
+
+qp:
+  wrench_weights: [1.0, 1.0, 0.5, 10.0, 10.0, 10.0]   # stand.yaml's with half the weight on f_z. Why: in the
+      # rise the hip pitch joints sit on their eq. (22) limit for ~0.6 s and the QP cannot meet w_des; with
+      # f_z at 1 it bought vertical force with +-150-230 N internal lateral sole forces whose sign depended
+      # on the start tick, and when they pushed the feet apart the soles slid 11.5-15 mm (about 1 start tick
+      # in 10: 0.434, 2.401, 2.434, 2.851 s). At 0.5 it gives up a little more f_z instead: 24 of 24 start
+      # times in 0.3-3.6 s passed (test/campaigns/standup_start_sweep.sh), slip 6.5-7.2 mm, upright and
+      # still 1.61-1.63 s after the command (1.59 before). f_z at 3 fell at 5 of 8 starts.
