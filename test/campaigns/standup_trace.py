@@ -10,29 +10,19 @@ after the stand-up command (default 0 to 1.6):
     torques [N m], per sole the world contact force (fx, fy, fz) [N] and |f_t|/f_z;
   the wbc's view (wbc.csv): the desired minus achieved CoM wrench (fx, fz [N], ty [N m]) -- what the QP
     gave up -- and per sole the commanded CoP (x, y) [m] in world axes about the sole frame.
-Exit 2 on a missing or unreadable recording (named).
+Reads the recordings with deploy/report/report.py (numpy). Exit 2 on a missing or empty recording (named).
 """
 import argparse
-import csv
-import math
+import os
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "deploy", "report"))
+import report  # noqa: E402  (after the path: the one reader of a run's recordings, deploy/report/report.py)
 
 
 def fail(message):
     print(f"standup_trace: {message}", file=sys.stderr)
     sys.exit(2)
-
-
-def load(run_dir, name):
-    path = f"{run_dir}/recording/{name}"
-    try:
-        with open(path, newline="") as f:
-            rows = list(csv.DictReader(f))
-    except OSError as e:
-        fail(f"cannot read {path}: {e.strerror}")
-    if not rows:
-        fail(f"{path} has no rows")
-    return rows
 
 
 def main():
@@ -44,39 +34,49 @@ def main():
     a = ap.parse_args()
     if a.every < 1:
         ap.error("--every must be >= 1")
-    bridge, wbc, planner = (load(a.run_dir, n) for n in ("bridge.csv", "wbc.csv", "planner.csv"))
     try:
-        t_cmd = float(planner[-1]["command_time"])
-        print(f"command {t_cmd:.3f} s, switch {float(planner[-1]['switch_time']):.3f} s, "
-              f"detach {float(planner[-1]['detach_time']):.3f} s, standing {planner[-1]['standing_time']} s")
-    except KeyError as e:
-        fail(f"planner.csv has no column {e}")
+        np = report.import_numpy()
+    except report.MissingModule as e:
+        fail(str(e))
+    run = report.Run(a.run_dir)
+    for name, table in (("bridge.csv", run.bridge), ("wbc.csv", run.wbc), ("planner.csv", run.planner)):
+        if table is None:
+            fail(f"{a.run_dir}/recording/{name} is missing or empty")
+    last = run.planner[-1]
+    t_cmd = float(last["command_time"])
+    print(f"command {t_cmd:.3f} s, switch {last['switch_time']:.3f} s, detach {last['detach_time']:.3f} s, "
+          f"standing {last['standing_time']:.3f} s")
     if t_cmd < 0:
         fail("the stand-up was never commanded in this run")
-    wbc_at = {int(float(r["tick"])): r for r in wbc}
-    for i, r in enumerate(bridge):
-        t = float(r["time"]) - t_cmd
-        if i % a.every or not a.t_from <= t <= a.t_to:
-            continue
-        g = lambda k: float(r[k])  # noqa: E731
-        qx, qy, qz, qw = (g(f"gt_base_q{c}") for c in "xyzw")
-        pitch = math.degrees(math.asin(max(-1.0, min(1.0, 2 * (qw * qy - qz * qx)))))
-        line = (f"t+{t:5.3f} z {g('gt_com_z'):.3f} x {g('gt_com_x'):+.3f} pitch {pitch:5.1f} "
-                f"hip_pitch {g('tau_applied_r_hip_pitch'):+6.1f}/{g('tau_applied_l_hip_pitch'):+6.1f} "
-                f"hip_roll {g('tau_applied_r_hip_roll'):+6.1f}/{g('tau_applied_l_hip_roll'):+6.1f} "
-                f"r_knee {g('tau_applied_r_knee'):+6.1f}")
-        for s in ("r_sole", "l_sole"):
-            fx, fy, fz = (g(f"gt_{s}_f{c}") for c in "xyz")
-            line += f" | {s} ({fx:+5.0f},{fy:+5.0f},{fz:5.0f}) {math.hypot(fx, fy) / max(fz, 1.0):.2f}"
-        w = wbc_at.get(int(float(r["tick"])))
-        if w is not None:
-            d = lambda k: float(w[f"com_wrench_des_{k}"]) - float(w[f"com_wrench_ach_{k}"])  # noqa: E731
-            line += f" || des-ach fx {d('fx'):+5.0f} fz {d('fz'):+5.0f} ty {d('ty'):+5.0f}"
-            for s in ("r_sole", "l_sole"):
-                fz = float(w[f"cmd_{s}_fz"])
+    t = run.bridge["time"] - t_cmd
+    keep = (np.arange(len(t)) % a.every == 0) & (t >= a.t_from) & (t <= a.t_to)
+    ticks = run.bridge["tick"][keep]
+    b = lambda name: report.by_tick(run.bridge, ticks, name)  # noqa: E731
+    w = lambda name: report.by_tick(run.wbc, ticks, name)  # noqa: E731
+    qx, qy, qz, qw = (b("gt_base_q" + c) for c in "xyzw")
+    pitch = np.degrees(np.arcsin(np.clip(2 * (qw * qy - qz * qx), -1, 1)))
+    cols = {k: b(k) for k in ("gt_com_z", "gt_com_x", "tau_applied_r_hip_pitch", "tau_applied_l_hip_pitch",
+                              "tau_applied_r_hip_roll", "tau_applied_l_hip_roll", "tau_applied_r_knee")}
+    soles = ("r_sole", "l_sole")
+    force = {s: [b(f"gt_{s}_f{c}") for c in "xyz"] for s in soles}
+    gave_up = {k: w("com_wrench_des_" + k) - w("com_wrench_ach_" + k) for k in ("fx", "fz", "ty")}
+    cmd = {s: (w(f"cmd_{s}_fz"), w(f"cmd_{s}_tx"), w(f"cmd_{s}_ty")) for s in soles}
+    for k, tk in enumerate(t[keep]):
+        c = {n: v[k] for n, v in cols.items()}
+        line = (f"t+{tk:5.3f} z {c['gt_com_z']:.3f} x {c['gt_com_x']:+.3f} pitch {pitch[k]:5.1f} "
+                f"hip_pitch {c['tau_applied_r_hip_pitch']:+6.1f}/{c['tau_applied_l_hip_pitch']:+6.1f} "
+                f"hip_roll {c['tau_applied_r_hip_roll']:+6.1f}/{c['tau_applied_l_hip_roll']:+6.1f} "
+                f"r_knee {c['tau_applied_r_knee']:+6.1f}")
+        for s in soles:
+            fx, fy, fz = (f[k] for f in force[s])
+            line += f" | {s} ({fx:+5.0f},{fy:+5.0f},{fz:5.0f}) {np.hypot(fx, fy) / max(fz, 1.0):.2f}"
+        if not np.isnan(gave_up["fx"][k]):
+            line += (f" || des-ach fx {gave_up['fx'][k]:+5.0f} fz {gave_up['fz'][k]:+5.0f} "
+                     f"ty {gave_up['ty'][k]:+5.0f}")
+            for s in soles:
+                fz, tx, ty = (v[k] for v in cmd[s])
                 if fz > 1.0:
-                    line += (f" cop_{s} ({-float(w[f'cmd_{s}_ty']) / fz:+.3f},"
-                             f"{float(w[f'cmd_{s}_tx']) / fz:+.3f})")
+                    line += f" cop_{s} ({-ty / fz:+.3f},{tx / fz:+.3f})"
         print(line)
 
 
