@@ -4,7 +4,9 @@ control_period: 0.001          # [s] one Plant::step() = one 1 kHz control tick
 substeps: 2                    # physics steps per control tick (0.5 ms each)
 gravity: [0.0, 0.0, -9.81]     # [m/s^2]
 solver:
-  iterations: 50               # PGS iterations of btMultiBodyConstraintSolver per physics step
+  iterations: 50               # at most this many PGS iterations of btMultiBodyConstraintSolver per physics step,
+  residual_threshold: 0.0      # [m^2/s^2] fewer once an iteration's residual is this small (0: all iterations;
+                               #   1e-10 with 100 iterations: bridge step -20 %, but see test/bench/PROFILE.md)
   contact_erp: 0.2             # [-] fraction of the contact penetration removed per physics step
   contact_cfm: 0.0             # [-]
   friction_erp: 0.2            # [-]

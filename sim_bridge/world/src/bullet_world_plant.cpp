@@ -488,6 +488,7 @@ void BulletWorldPlantImpl::buildWorld() {
   world_->getDispatchInfo().m_deterministicOverlappingPairs = true;
   btContactSolverInfo& info = world_->getSolverInfo();
   info.m_numIterations = physics_.solver_iterations;
+  info.m_leastSquaresResidualThreshold = physics_.solver_residual_threshold;
   info.m_erp = physics_.joint_limit_erp;
   info.m_erp2 = physics_.contact_erp;
   info.m_globalCfm = physics_.contact_cfm;
@@ -812,8 +813,9 @@ std::string BulletWorldPlantImpl::describe() const {
   std::ostringstream os;
   os << "Bullet world (btMultiBody, float64): scenario '" << scenario_.name << "' (" << scenario_.source
      << "), " << model_.njoints << " joints, " << model_.total_mass << " kg, control period "
-     << physics_.control_period << " s, " << physics_.substeps << " substeps, " << physics_.solver_iterations
-     << " solver iterations";
+     << physics_.control_period << " s, " << physics_.substeps << " substeps, at most "
+     << physics_.solver_iterations << " solver iterations (residual " << physics_.solver_residual_threshold
+     << ")";
   if (placement_.has_wall) os << ", wall at x = " << placement_.wall_x << " m";
   if (placement_.has_chair)
     os << ", seat top " << placement_.seat_top << " m, armrests " << placement_.armrest_top[0] << "/"

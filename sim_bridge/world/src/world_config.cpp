@@ -58,8 +58,11 @@ PhysicsConfig parsePhysics(const Param& root) {
 
   if (const Param s = root.find("solver")) {
     s.allowOnly({"iterations", "contact_erp", "contact_cfm", "friction_erp", "joint_limit_erp", "linear_slop",
-                 "max_constraint_impulse", "cone_friction", "articulated_warmstart"});
+                 "max_constraint_impulse", "cone_friction", "articulated_warmstart", "residual_threshold"});
     c.solver_iterations = static_cast<int>(s.find("iterations").integerOr(c.solver_iterations, 1, 10000));
+    c.solver_residual_threshold =
+        s.find("residual_threshold")
+            .numberOr(c.solver_residual_threshold, Range::closed(0.0, 1.0), core::Unit{"m^2/s^2"});
     c.contact_erp = s.find("contact_erp").numberOr(c.contact_erp, unit_interval);
     c.contact_cfm = s.find("contact_cfm").numberOr(c.contact_cfm, unit_interval);
     c.friction_erp = s.find("friction_erp").numberOr(c.friction_erp, unit_interval);

@@ -30,6 +30,11 @@ void expectError(F&& parse, std::initializer_list<std::string> fragments) {
 TEST(SimWorldConfig, ShippedFilesLoadWithTheirValues) {
   const PhysicsConfig p = core::loadConfig<PhysicsConfig>(defaultPhysicsConfigPath());
   EXPECT_EQ(p.substeps, 2);
+  EXPECT_EQ(p.solver_iterations, 50);
+  EXPECT_DOUBLE_EQ(p.solver_residual_threshold, 0.0);
+  EXPECT_DOUBLE_EQ(core::parseConfig<PhysicsConfig>("solver:\n  residual_threshold: 1.0e-10", "p.yaml")
+                       .solver_residual_threshold,
+                   1e-10);
   EXPECT_DOUBLE_EQ(p.control_period, 0.001);
   EXPECT_EQ(p.self_collision_exclude.size(), 4u);
   EXPECT_DOUBLE_EQ(p.default_joint_friction.coulomb, 0.2);
@@ -66,6 +71,8 @@ TEST(SimWorldConfig, BadPhysicsIsRefusedNamingTheKey) {
   expectError(parse("gravity: [0, 0]"), {src, "gravity", "3 numbers"});
   expectError(parse("solver:\n  iterations: 0"), {src, "solver.iterations", "line 2"});
   expectError(parse("solver:\n  contact_erp: 1.5"), {src, "solver.contact_erp"});
+  expectError(parse("solver:\n  residual_threshold: -1e-9"), {src, "solver.residual_threshold", "line 2"});
+  expectError(parse("solver:\n  residual_threshold: .inf"), {src, "solver.residual_threshold"});
   expectError(parse("solver:\n  itertions: 5"), {src, "solver.itertions", "unknown key"});
   expectError(parse("solver: 3"), {src, "solver", "mapping"});
   expectError(parse("contact:\n  restitution: -1"), {src, "contact.restitution"});

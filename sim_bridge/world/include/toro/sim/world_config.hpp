@@ -60,8 +60,12 @@ struct PhysicsConfig {
   int substeps = 2;                          // physics steps per control period (>= 1)
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};  // [m/s^2] world
 
-  // Sequential-impulse (PGS) solver of btMultiBodyConstraintSolver.
+  // Sequential-impulse (PGS) solver of btMultiBodyConstraintSolver: at most solver_iterations per physics
+  // step, fewer once an iteration's residual (Bullet's sum of squared row velocity errors, [m^2/s^2]) is
+  // at most solver_residual_threshold (btContactSolverInfo::m_leastSquaresResidualThreshold; 0: only an
+  // exactly converged iteration stops early).
   int solver_iterations = 50;
+  double solver_residual_threshold = 0.0;
   double contact_erp = 0.2;             // Baumgarte factor of contact penetration per physics step [-]
   double contact_cfm = 0.0;             // constraint force mixing of contacts [-]
   double friction_erp = 0.2;            // [-]
