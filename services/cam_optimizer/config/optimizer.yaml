@@ -1,6 +1,7 @@
 # cam_optimizer configuration: whole-body motion optimizer of the CAM (Zambella et al., RA-L 2023,
 # §II-C, eq. (8)-(10), eq. (19); see toro/cam_optimizer/optimizer.hpp). Every key is required; unknown
-# keys are errors. One file for every scenario.
+# keys are errors. The node reads config/<scenario>.yaml when there is one (wall.yaml: `base: optimizer.yaml`
+# and what differs), else this file.
 version: 1
 
 # false: the node passes the planner's references through (MOTION_PASSTHROUGH) in every phase.
@@ -9,7 +10,8 @@ enabled: true
 # K_p of eq. (10), x_a^d velocity = x_a^ref velocity + K_p (x_a^ref - x_a^opt). Tuned on the wall stand-up:
 # a stiff waist and loose arms (weights below) let the arms absorb the CAM while the waist comes back
 # toward upright in the rise; with waist 5 / arms 5 / weight 1 the pelvis stayed pitched ~50 deg through the
-# rise, the hip pitch joints sat on their eq. (22) limit and the soles slid 16 mm.
+# rise, the hip pitch joints sat on their eq. (22) limit and the soles slid 16 mm (with eq. (9) an equality;
+# wall.yaml weighs it instead, which brings the pelvis upright in the rise).
 kp:
   waist: 10.0               # [1/s] waist orientation error (rotation vector of R_ref R_opt^T, world)
   arms: 1.0                 # [1/s] arm joint position errors (double support only)
@@ -19,6 +21,8 @@ weights:
   waist: 10.0               # w of the 3 waist angular velocity components
   arms: 1.0                 # w of the 12 arm joint velocities
   rate: 10.0                # w_rate; bounds the change of x_a per tick, e.g. at the hand-over
+  cam_double_support: 0.0   # w_l [(kg m^2/s)^-2] of eq. (9) in double support: 0 = a hard equality (the
+                            #   paper); > 0 = the cost term 1/2 w_l |A_a x_a - b|^2 (see wall.yaml)
 
 # Box bounds on the adjusted velocities.
 limits:

@@ -24,10 +24,12 @@ OptimizerConfig OptimizerConfig::fromParams(const core::Param& top) {
   c.kp_arms = kp.at("arms").number(Range::closed(0.0, 1e3), units::kPerSecond);
 
   const Param w = top.at("weights");
-  w.allowOnly({"waist", "arms", "rate"});
+  w.allowOnly({"waist", "arms", "rate", "cam_double_support"});
   c.weight_waist = w.at("waist").number(Range::openClosed(0.0, 1e6), units::kRatio);
   c.weight_arms = w.at("arms").number(Range::openClosed(0.0, 1e6), units::kRatio);
   c.weight_rate = w.at("rate").number(Range::closed(0.0, 1e6), units::kRatio);
+  c.cam_weight_double_support =
+      w.at("cam_double_support").number(Range::closed(0.0, 1e6), core::Unit{"(kg m^2/s)^-2"});
 
   const Param lim = top.at("limits");
   lim.allowOnly({"waist_angular_velocity", "arm_velocity_fraction"});

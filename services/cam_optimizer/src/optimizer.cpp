@@ -40,11 +40,12 @@ bool optimisedPhase(Phase p) noexcept {
   return p == Phase::kPush || p == Phase::kRise;
 }
 
-void setupProblem(qp::QpProblem& p, qp::QpSolver& s, int n, const OptimizerConfig& c) {
-  p.resize(n, 3, 0);
-  s.resize(n, 3, 0);
+// n_eq = 3: eq. (9) an equality; 0: eq. (9) weighted in the cost (fillQp adds it to H and g).
+void setupProblem(qp::QpProblem& p, qp::QpSolver& s, int n, int n_eq, const OptimizerConfig& c) {
+  p.resize(n, n_eq, 0);
+  s.resize(n, n_eq, 0);
   s.settings().max_iterations = c.qp_max_iterations;
-  // H = diag(w_i) + w_rate I is constant: the solver factorises it once.
+  // With eq. (9) an equality H = diag(w_i) + w_rate I is constant: the solver factorises it once.
   p.H.setZero();
   for (int i = 0; i < n; ++i) p.H(i, i) = (i < 3 ? c.weight_waist : c.weight_arms) + c.weight_rate;
 }
@@ -94,8 +95,8 @@ MotionOptimizer::MotionOptimizer(const model::Model& model, OptimizerConfig conf
     arm_qmin_[a] = model.lower_position_limit[j];
     arm_qmax_[a] = model.upper_position_limit[j];
   }
-  setupProblem(problem_contacts_, solver_contacts_, 3, c);
-  setupProblem(problem_double_, solver_double_, kMaxVariables, c);
+  setupProblem(problem_contacts_, solver_contacts_, 3, 3, c);
+  setupProblem(problem_double_, solver_double_, kMaxVariables, c.cam_weight_double_support > 0.0 ? 0 : 3, c);
   q_ = model::neutral(model);
   xu_ = Eigen::VectorXd::Zero(model.nv);
 }
@@ -246,11 +247,11 @@ void MotionOptimizer::step(const MotionInput& in, MotionOutput& out) noexcept {
   const auto x = s.x().head(k);
   if (st != qp::QpStatus::kOptimal || !x.allFinite()) {
     Eigen::Vector3d cam_refs = cam_u;  // the CAM the references imply
-    cam_refs.noalias() += p.A_eq * xref.head(k);
+    cam_refs.noalias() += cam_map_.leftCols(k) * xref.head(k);
     fallBack(in, MotionNote::kQpFailed, cam_refs.allFinite() ? cam_refs : zero, out);
     return;
   }
-  writeCommand(in, inst, cam_u, p, s, out);
+  writeCommand(in, inst, cam_u, s, out);
   boundRateChange(inst, p, s, out);
   keepSolution(in, inst, s, out);
 }
@@ -382,7 +383,7 @@ Eigen::Vector3d MotionOptimizer::unchangedCam(const MotionInput& in, const Insta
 
 void MotionOptimizer::fillQp(const MotionInput& in, const Instance& inst, const Eigen::Quaterniond& R_ref,
                              const Eigen::Vector3d& cam_u, qp::QpProblem& p, VariableVector& xref,
-                             MotionOutput& out) const noexcept {
+                             MotionOutput& out) noexcept {
   const OptimizerConfig& c = config_;
   const bool ds = inst.double_support;
   VariableVector& d = out.xa_desired;
@@ -405,12 +406,23 @@ void MotionOptimizer::fillQp(const MotionInput& in, const Instance& inst, const 
     p.ub[3 + a] = std::min(arm_vmax_[ua], std::max(0.0, (arm_qmax_[ua] - q_arm_[ua]) / c.dt_max));
   }
   const Eigen::MatrixXd& AbT = map_.abarTransposed();
-  for (int i = 0; i < inst.variables; ++i) {
+  const int k = inst.variables;
+  for (int i = 0; i < k; ++i) {
     const double w = i < 3 ? c.weight_waist : c.weight_arms;
     p.g[i] = -(w * d[i] + c.weight_rate * prev[i]);
-    p.A_eq.col(i) = AbT.row(inst.row[static_cast<std::size_t>(i)]).transpose();
+    cam_map_.col(i) = AbT.row(inst.row[static_cast<std::size_t>(i)]).transpose();
   }
-  p.b_eq = in.cam_ref - cam_u;  // eq. (9): Ā_a ẋ_a = l_c^ref − Ā_u ẋ_u^ref
+  cam_target_ = in.cam_ref - cam_u;  // eq. (9): Ā_a ẋ_a = l_c^ref − Ā_u ẋ_u^ref
+  if (p.numEqualities() == 3) {
+    p.A_eq = cam_map_.leftCols(k);
+    p.b_eq = cam_target_;
+    return;
+  }
+  // Weighted eq. (9) (cam_weight_double_support > 0): + ½ w_l ‖Ā_a ẋ_a − (l_c^ref − Ā_u ẋ_u^ref)‖².
+  const double wl = c.cam_weight_double_support;
+  p.H.noalias() = wl * cam_map_.leftCols(k).transpose() * cam_map_.leftCols(k);
+  for (int i = 0; i < k; ++i) p.H(i, i) += (i < 3 ? c.weight_waist : c.weight_arms) + c.weight_rate;
+  p.g.head(k).noalias() -= wl * cam_map_.leftCols(k).transpose() * cam_target_;
 }
 
 qp::QpStatus MotionOptimizer::solveQp(const Instance& inst, const qp::QpProblem& p,
@@ -428,8 +440,7 @@ qp::QpStatus MotionOptimizer::solveQp(const Instance& inst, const qp::QpProblem&
 }
 
 void MotionOptimizer::writeCommand(const MotionInput& in, const Instance& inst, const Eigen::Vector3d& cam_u,
-                                   const qp::QpProblem& p, const qp::QpSolver& s,
-                                   MotionOutput& out) const noexcept {
+                                   const qp::QpSolver& s, MotionOutput& out) const noexcept {
   const bool ds = inst.double_support;
   const int k = inst.variables;
   const auto x = s.x().head(k);
@@ -443,7 +454,7 @@ void MotionOptimizer::writeCommand(const MotionInput& in, const Instance& inst, 
     out.joint_velocity[j] = x[3 + a];
   }
   out.cam_achieved = cam_u;
-  out.cam_achieved.noalias() += p.A_eq * x;
+  out.cam_achieved.noalias() += cam_map_.leftCols(k) * x;
   out.cam_residual = (out.cam_achieved - in.cam_ref).norm();
   out.xa_opt.head(k) = x;
   out.rate_change = (x - out.xa_prev.head(k)).norm();
@@ -461,14 +472,25 @@ void MotionOptimizer::boundRateChange(const Instance& inst, const qp::QpProblem&
   for (const qp::ActiveConstraint& a : s.activeSet())
     bound_active = bound_active || a.kind == qp::ConstraintKind::kBound;
   if (bound_active) return;
+  const double wmin = ds ? std::min(c.weight_waist, c.weight_arms) : c.weight_waist;
+  const double hmin = wmin + c.weight_rate;
+  if (p.numEqualities() == 0) {  // eq. (9) weighted: B_w of the header
+    VariableVector we = VariableVector::Zero();
+    for (int i = 0; i < k; ++i) we[i] = (i < 3 ? c.weight_waist : c.weight_arms) * (d[i] - prev[i]);
+    Eigen::Vector3d r = cam_target_;
+    r.noalias() -= cam_map_.leftCols(k) * prev.head(k);
+    VariableVector atr = VariableVector::Zero();
+    atr.head(k).noalias() = cam_map_.leftCols(k).transpose() * r;
+    out.rate_change_bound = (we.norm() + c.cam_weight_double_support * atr.norm()) / hmin;
+    return;
+  }
   Eigen::Matrix3d AAt;
   AAt.noalias() = p.A_eq * p.A_eq.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
   eig.computeDirect(AAt, Eigen::EigenvaluesOnly);
   const double sigma2 = eig.eigenvalues()[0];
-  const double wmin = ds ? std::min(c.weight_waist, c.weight_arms) : c.weight_waist;
   const double wmax = ds ? std::max(c.weight_waist, c.weight_arms) : c.weight_waist;
-  const double hmin = wmin + c.weight_rate, hmax = wmax + c.weight_rate;
+  const double hmax = wmax + c.weight_rate;
   Eigen::Vector3d r = p.b_eq;
   r.noalias() -= p.A_eq * prev.head(k);
   double pull = 0.0;

@@ -52,6 +52,16 @@ const Eigen::VectorXd& wallQ() {
 OptimizerConfig shippedConfig() {
   return core::loadConfig<OptimizerConfig>(std::string(TORO_CAM_CONFIG_DIR) + "/optimizer.yaml");
 }
+// The shipped configuration with eq. (9) a hard equality in double support too (the paper's QP).
+OptimizerConfig equalityConfig() {
+  OptimizerConfig c = shippedConfig();
+  c.cam_weight_double_support = 0.0;
+  return c;
+}
+// The wall stand-up's configuration: eq. (9) weighted in double support.
+OptimizerConfig wallConfig() {
+  return core::loadConfig<OptimizerConfig>(std::string(TORO_CAM_CONFIG_DIR) + "/wall.yaml");
+}
 
 int joint(const char* name) {
   return robot().jointId(name);
@@ -312,7 +322,7 @@ TEST(CamOptimizer, MeetsTheCamConstraintInDoubleSupportAndWithHandsInContact) {
   const std::vector<Eigen::Vector3d> l_refs = {
       {0.0, 0.0, 0.0}, {0.0, 0.5, 0.0}, {0.0, -1.0, 0.0}, {0.2, -0.4, 0.1}, {-0.3, 0.8, -0.2}};
   for (const auto& [q, contacts] : {std::pair{standingQ(), kFeet}, std::pair{wallQ(), kAll}}) {
-    MotionOptimizer opt(robot(), shippedConfig());
+    MotionOptimizer opt(robot(), equalityConfig());
     MotionInput in = makeInput(q, contacts);
     MotionOutput out;
     const ReferenceMap ref = referenceMap(q, contacts);
@@ -422,7 +432,7 @@ TEST(CamOptimizer, InfeasibleConstraintFallsBackToTheReferences) {
 }
 
 TEST(CamOptimizer, TinyArmBoundsMakeDoubleSupportInfeasible) {
-  OptimizerConfig cfg = shippedConfig();
+  OptimizerConfig cfg = equalityConfig();
   cfg.waist_angular_velocity_limit = 1e-4;
   cfg.arm_velocity_fraction = 1e-4;
   MotionOptimizer opt(robot(), cfg);
@@ -470,8 +480,32 @@ HandOver runHandOver(const OptimizerConfig& cfg, const Eigen::Vector3d& com_velo
   return h;
 }
 
+// eq. (9) of a double-support tick from the test's own Ā (wall-lean posture, feet only): Ā_a (3 x 15: ω_b,
+// then the 12 arm joints) and b = l_c^ref − Ā_u ẋ_u^ref.
+struct Eq9 {
+  Eigen::MatrixXd Aa;
+  Eigen::Vector3d b;
+};
+Eq9 doubleSupportEq9(const MotionInput& in) {
+  const ReferenceMap ref = referenceMap(wallQ(), kFeet);
+  Eq9 e;
+  e.Aa.resize(3, 15);
+  e.Aa.leftCols<3>() = ref.Abar.middleCols<3>(3);
+  for (int i = 0; i < 12; ++i)
+    e.Aa.col(3 + i) = ref.Abar.col(
+        ref.free_row[static_cast<std::size_t>(joint(kArmJointNames[static_cast<std::size_t>(i)]))]);
+  Eigen::VectorXd xu = Eigen::VectorXd::Zero(ref.J.rows());
+  xu.head<3>() = in.com_velocity_ref;
+  for (std::size_t j = 0; j < kNumJoints; ++j) {
+    if (ref.free_row[j] >= 0) xu[ref.free_row[j]] = in.joint_velocity_ref[static_cast<Eigen::Index>(j)];
+  }
+  for (const char* n : kArmJointNames) xu[ref.free_row[static_cast<std::size_t>(joint(n))]] = 0.0;
+  e.b = in.cam_ref - ref.Abar * xu;
+  return e;
+}
+
 TEST(CamOptimizer, HandOverJumpStaysBelowTheStatedBound) {
-  const OptimizerConfig cfg = shippedConfig();
+  const OptimizerConfig cfg = equalityConfig();
   const HandOver h = runHandOver(cfg, Eigen::Vector3d(0.3, 0.0, 0.1));
   const MotionOutput& a = h.last_contacts;
   const MotionOutput& b = h.first_double;
@@ -493,21 +527,10 @@ TEST(CamOptimizer, HandOverJumpStaysBelowTheStatedBound) {
   EXPECT_LE(b.rate_change, b.rate_change_bound);
 
   // The bound recomputed here from its formula with the test's own Ā.
-  const ReferenceMap ref = referenceMap(wallQ(), kFeet);
-  Eigen::MatrixXd Aa(3, 15);
-  Aa.leftCols<3>() = ref.Abar.middleCols<3>(3);
-  for (int i = 0; i < 12; ++i)
-    Aa.col(3 + i) = ref.Abar.col(
-        ref.free_row[static_cast<std::size_t>(joint(kArmJointNames[static_cast<std::size_t>(i)]))]);
-  Eigen::VectorXd xu = Eigen::VectorXd::Zero(ref.J.rows());
-  xu.head<3>() = h.in_double.com_velocity_ref;
-  for (std::size_t j = 0; j < kNumJoints; ++j) {
-    if (ref.free_row[j] >= 0)
-      xu[ref.free_row[j]] = h.in_double.joint_velocity_ref[static_cast<Eigen::Index>(j)];
-  }
-  for (const char* n : kArmJointNames) xu[ref.free_row[static_cast<std::size_t>(joint(n))]] = 0.0;
+  const Eq9 eq9 = doubleSupportEq9(h.in_double);
+  const Eigen::MatrixXd& Aa = eq9.Aa;
   const Eigen::VectorXd p = b.xa_prev, e = b.xa_desired - b.xa_prev;
-  const Eigen::Vector3d r = h.in_double.cam_ref - ref.Abar * xu - Aa * p;
+  const Eigen::Vector3d r = eq9.b - Aa * p;
   const double w = cfg.weight_waist, wa = cfg.weight_arms, wr = cfg.weight_rate;
   double pull = 0.0;
   for (int i = 0; i < 15; ++i) {
@@ -525,7 +548,7 @@ TEST(CamOptimizer, HandOverJumpStaysBelowTheStatedBound) {
   for (int i = 0; i < 15; ++i) grad[i] = (i < 3 ? w : wa) * (x[i] - b.xa_desired[i]) + wr * (x[i] - p[i]);
   const Eigen::VectorXd lambda = Aa.transpose().colPivHouseholderQr().solve(grad);
   EXPECT_LT((Aa.transpose() * lambda - grad).norm(), 1e-8 * std::max(1.0, grad.norm()));
-  EXPECT_LT((Aa * x + ref.Abar * xu - h.in_double.cam_ref).norm(), 1e-6);
+  EXPECT_LT((Aa * x - eq9.b).norm(), 1e-6);
   // The following double-support ticks obey their bounds too.
   for (const MotionOutput& o : h.after) {
     ASSERT_EQ(o.status, MotionStatus::kOptimal);
@@ -537,7 +560,7 @@ TEST(CamOptimizer, HandOverJumpStaysBelowTheStatedBound) {
 TEST(CamOptimizer, RateTermIsWhatKeepsTheHandOverJumpSmall) {
   // At rest (r = 0 at the release): the jump is the posture pull of eq. (10) toward ω_b^ref, which the
   // rate term shrinks by w/(w + w_rate).
-  OptimizerConfig with = shippedConfig(), without = shippedConfig();
+  OptimizerConfig with = equalityConfig(), without = equalityConfig();
   without.weight_rate = 0.0;
   const HandOver hw = runHandOver(with, Eigen::Vector3d::Zero()),
                  h0 = runHandOver(without, Eigen::Vector3d::Zero());
@@ -555,6 +578,90 @@ TEST(CamOptimizer, RateTermIsWhatKeepsTheHandOverJumpSmall) {
   EXPECT_LT(jump_with, 0.2 * jump_without);
   EXPECT_LE(hw.first_double.rate_change, hw.first_double.rate_change_bound);
   EXPECT_LE(h0.first_double.rate_change, h0.first_double.rate_change_bound);
+}
+
+// ================================ eq. (9) weighted in double support ================================
+
+// Double support at rest (standing posture, every velocity reference 0, l_c^ref = 0): one step at t = 0
+// starts R_opt at the waist reference, which is then turned by `turn` (world axes); the input to go on with.
+MotionInput startWaistTurn(MotionOptimizer& opt, const Eigen::AngleAxisd& turn, MotionOutput& out) {
+  MotionInput in = makeInput(standingQ(), kFeet, Phase::kRise);
+  in.com_velocity_ref.setZero();
+  in.joint_velocity_ref.setZero();
+  in.waist_angular_velocity_ref.setZero();
+  in.time = 0.0;
+  opt.step(in, out);
+  EXPECT_EQ(out.status, MotionStatus::kOptimal);
+  in.waist_orientation_ref = Eigen::Quaterniond(turn) * out.waist_orientation;
+  return in;
+}
+
+TEST(CamOptimizer, WeightedEq9IsTheMinimiserOfItsCostAndObeysItsBound) {
+  // The wall's double-support instance (w_l > 0): at the hand-over ẋ_a^opt minimises
+  // ½ Σ w_i (x − d)² + ½ w_rate ‖x − p‖² + ½ w_l ‖Ā_a x − b‖² (gradient 0, no bound active), with Ā_a
+  // and b from the test's own Ā; the jump obeys B_w = (‖W e‖ + w_l ‖Ā_aᵀ r‖) / h_min.
+  const OptimizerConfig cfg = wallConfig();
+  ASSERT_GT(cfg.cam_weight_double_support, 0.0);
+  const HandOver h = runHandOver(cfg, Eigen::Vector3d(0.3, 0.0, 0.1));
+  const MotionOutput& o = h.first_double;
+  ASSERT_EQ(o.status, MotionStatus::kOptimal) << toString(o.note);
+  ASSERT_EQ(o.qp_variables, 15);
+  const Eq9 eq9 = doubleSupportEq9(h.in_double);
+  const double w = cfg.weight_waist, wa = cfg.weight_arms, wr = cfg.weight_rate,
+               wl = cfg.cam_weight_double_support;
+  const Eigen::VectorXd x = o.xa_opt, p = o.xa_prev, d = o.xa_desired;
+  Eigen::VectorXd grad = wl * eq9.Aa.transpose() * (eq9.Aa * x - eq9.b);
+  Eigen::VectorXd we(15);
+  for (int i = 0; i < 15; ++i) {
+    const double wi = i < 3 ? w : wa;
+    grad[i] += wi * (x[i] - d[i]) + wr * (x[i] - p[i]);
+    we[i] = wi * (d[i] - p[i]);
+  }
+  EXPECT_LT(grad.norm(), 1e-6 * std::max(1.0, we.norm()));  // the two Ā agree to ~1e-8 relative
+  EXPECT_LT((o.cam_achieved - (eq9.Aa * x - eq9.b + h.in_double.cam_ref)).norm(), 1e-6);
+  const double bound =
+      (we.norm() + wl * (eq9.Aa.transpose() * (eq9.b - eq9.Aa * p)).norm()) / (std::min(w, wa) + wr);
+  EXPECT_NEAR(o.rate_change_bound, bound, 1e-6 * bound);
+  EXPECT_LE(o.rate_change, o.rate_change_bound);
+  for (const MotionOutput& a : h.after) {
+    ASSERT_EQ(a.status, MotionStatus::kOptimal);
+    EXPECT_LE(a.rate_change, a.rate_change_bound);
+  }
+  // The contacts instance before the release kept eq. (9) an equality (eq. (19)).
+  EXPECT_LT(h.last_contacts.cam_residual, 1e-6);
+}
+
+TEST(CamOptimizer, WeightedEq9LetsTheWaistComeUprightAtTheCostOfCam) {
+  // A pitched waist (0.5 rad) to bring upright in double support, everything else at rest, l_c^ref = 0:
+  // as an equality the waist can only turn as far as the arms' counter-rotation allows; weighted it turns
+  // faster and the QP gives up CAM for it; a very large w_l approaches the equality.
+  auto run = [](double wl) {
+    OptimizerConfig cfg = shippedConfig();
+    cfg.cam_weight_double_support = wl;
+    cfg.weight_rate = 0.0;
+    MotionOptimizer opt(robot(), cfg);
+    MotionOutput out;
+    MotionInput in = startWaistTurn(opt, Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitY()), out);
+    double max_residual = 0.0;
+    for (int k = 1; k <= 200; ++k) {
+      in.time = k * kDt;
+      opt.step(in, out);
+      EXPECT_EQ(out.status, MotionStatus::kOptimal);
+      max_residual = std::max(max_residual, out.cam_residual);
+    }
+    return std::pair{out.waist_orientation.angularDistance(in.waist_orientation_ref), max_residual};
+  };
+  const auto [err_eq, res_eq] = run(0.0);
+  const auto [err_w, res_w] = run(0.3);
+  const auto [err_stiff, res_stiff] = run(1e4);
+  std::cout << "waist error after 0.2 s: equality " << err_eq << " rad (CAM residual " << res_eq
+            << "), w_l 0.3 " << err_w << " (" << res_w << "), w_l 1e4 " << err_stiff << " (" << res_stiff
+            << ")\n";
+  EXPECT_LT(res_eq, 1e-6);
+  EXPECT_LT(err_w, 0.5 * err_eq);
+  EXPECT_GT(res_w, 0.5);  // [kg m²/s]: the CAM the weighted QP gave up
+  EXPECT_LT(res_stiff, 0.1 * res_w);
+  EXPECT_LT(std::abs(err_stiff - err_eq), 0.1 * (err_eq - err_w));
 }
 
 // ======================================= integration, phases =======================================
@@ -592,19 +699,11 @@ TEST(CamOptimizer, IntegratesTheWaistAndTheArmsWithTheHeaderTime) {
 TEST(CamOptimizer, TheWaistIsPulledTowardItsReference) {
   // eq. (10): with everything at rest and l_c^ref = 0, a waist reference away from the start makes
   // ω_b^opt point along the error (the QP projects ẋ_a^d onto eq. (9)) and the error shrink.
-  OptimizerConfig cfg = shippedConfig();
+  OptimizerConfig cfg = equalityConfig();
   cfg.weight_rate = 0.0;
   MotionOptimizer opt(robot(), cfg);
-  MotionInput in = makeInput(standingQ(), kFeet, Phase::kRise);
-  in.com_velocity_ref.setZero();
-  in.joint_velocity_ref.setZero();
-  in.waist_angular_velocity_ref.setZero();
   MotionOutput out;
-  in.time = 0.0;
-  opt.step(in, out);  // starts at R_opt = R_ref
-  ASSERT_EQ(out.status, MotionStatus::kOptimal);
-  const Eigen::Quaterniond start = out.waist_orientation;
-  in.waist_orientation_ref = Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitZ())) * start;
+  MotionInput in = startWaistTurn(opt, Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitZ()), out);
   double first_error = 0.0;
   for (int k = 1; k <= 300; ++k) {
     in.time = k * kDt;
@@ -793,6 +892,11 @@ TEST(CamConfig, ShippedFileLoads) {
   EXPECT_EQ(c.weight_waist, 10.0);
   EXPECT_EQ(c.weight_arms, 1.0);
   EXPECT_EQ(c.weight_rate, 10.0);
+  EXPECT_EQ(c.cam_weight_double_support, 0.0);
+  const OptimizerConfig wall = wallConfig();  // optimizer.yaml but eq. (9) weighted in double support
+  EXPECT_EQ(wall.cam_weight_double_support, 0.3);
+  EXPECT_EQ(wall.weight_waist, c.weight_waist);
+  EXPECT_EQ(wall.standing_hand_back_time, c.standing_hand_back_time);
   EXPECT_EQ(c.waist_angular_velocity_limit, 2.0);
   EXPECT_EQ(c.arm_velocity_fraction, 0.5);
   EXPECT_EQ(c.dt_min, 1e-4);
@@ -827,6 +931,11 @@ TEST(CamConfig, ErrorsNameFileKeyAndLine) {
                    std::to_string(lineOf(t, "waist: 10.0               # [1/s]")) + "): must be in"),
             std::string::npos)
       << e;
+  e = errorOf(replacedOnce(t, "cam_double_support: 0.0", "cam_double_support: -0.1"));
+  EXPECT_NE(e.find("bad.yaml: weights.cam_double_support (line " +
+                   std::to_string(lineOf(t, "cam_double_support: 0.0")) + "): must be in"),
+            std::string::npos)
+      << e;
   e = errorOf(replacedOnce(t, "enabled: true", "enabled: maybe"));
   EXPECT_NE(e.find("bad.yaml: enabled (line " + std::to_string(lineOf(t, "enabled: true")) + ")"),
             std::string::npos)
@@ -857,8 +966,10 @@ TEST(CamConfig, ErrorsNameFileKeyAndLine) {
 
 // ======================================= (g) allocation =======================================
 
-TEST(CamOptimizerAlloc, StepDoesNotAllocate) {
-  MotionOptimizer opt(robot(), shippedConfig());
+// Both double-support forms: eq. (9) an equality (optimizer.yaml) and weighted (wall.yaml, H changes per
+// tick).
+void expectStepsDoNotAllocate(const OptimizerConfig& cfg) {
+  MotionOptimizer opt(robot(), cfg);
   const MotionInput base = makeInput(wallQ(), kAll, Phase::kHold);
   MotionInput in = base;
   MotionOutput out;
@@ -889,6 +1000,14 @@ TEST(CamOptimizerAlloc, StepDoesNotAllocate) {
   EXPECT_EQ(allocations, 0);
   for (int s = 0; s < 4; ++s)
     EXPECT_GT(seen[static_cast<std::size_t>(s)], 0) << toString(static_cast<MotionStatus>(s));
+}
+
+TEST(CamOptimizerAlloc, StepDoesNotAllocate) {
+  expectStepsDoNotAllocate(shippedConfig());
+}
+
+TEST(CamOptimizerAlloc, StepWithEq9WeightedDoesNotAllocate) {
+  expectStepsDoNotAllocate(wallConfig());
 }
 
 TEST(CamOptimizer, ConstructorRejectsBadConfiguration) {

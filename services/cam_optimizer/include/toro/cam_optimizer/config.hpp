@@ -29,6 +29,11 @@ struct OptimizerConfig {
   double weight_arms = 1.0;   ///< w_i of the twelve arm joint velocities
   double weight_rate = 10.0;  ///< w_rate (>= 0); bounds the jump at the hand-over, see optimizer.hpp
 
+  /// w_l of eq. (9) in the double-support (rise) instance: 0 = eq. (9) a hard equality (the paper);
+  /// > 0 = eq. (9) a cost term ½ w_l ‖Ā_a ẋ_a − (l_c^ref − Ā_u ẋ_u^ref)‖² [(kg m²/s)⁻²], so that the
+  /// waist may follow eq. (10) at the price of CAM the wbc then absorbs. See config/optimizer.yaml.
+  double cam_weight_double_support = 0.0;
+
   // ---- box bounds on ẋ_a ----
   double waist_angular_velocity_limit = 2.0;  ///< [rad/s] |ω_b,i| per world axis
   double arm_velocity_fraction = 0.5;         ///< arm joint |q̇_j| ≤ this · URDF velocity limit

@@ -35,6 +35,19 @@
 // q_arm^opt = joint_position_ref) on the first optimised tick after a pass-through, a fallback or a
 // failure, and the arm positions at the hand-over.
 //
+// ======================= eq. (9) weighted in double support (our deviation) =======================
+// With cam_weight_double_support = w_l > 0 the double-support instance has no equality: eq. (9) becomes
+// the cost term ½ w_l ‖Ā_a ẋ_a − b‖² (b = l_c^ref − Ā_u ẋ_u^ref), i.e. H = W + w_rate I + w_l Ā_aᵀĀ_a,
+// refactorised every tick. Why (measured in the wall stand-up, test/campaigns/standup_start_sweep.sh): as
+// an equality with l_c^ref ≈ 0 the waist can turn only by swinging the arms the other way (CAM per rad/s
+// at the rise postures: pelvis pitch ~5.4, a shoulder pitch ~0.8 kg m²/s), so the pelvis stayed pitched
+// ~50° through the rise, the hip pitch joints sat on their eq. (22) limit for ~0.6 s and the soles slid
+// ~7 mm; weighted (w_l = 0.3) the waist follows eq. (10) to upright by the end of the rise, the CAM it
+// costs (up to ~12 kg m²/s) is absorbed by the wbc's contact wrenches, and the soles slide ~3 mm. The
+// contacts instance (hands held, push phase) keeps eq. (9) an equality (eq. (19)), as in the paper.
+// The bound of the next section then reads (no equality; H ⪰ h_min I, the same h_min):
+//   ‖ẋ_a^opt − ẋ_a^prev‖ ≤ B_w = (‖W e‖ + w_l ‖Ā_aᵀ r‖) / h_min      (z = H⁻¹ (W e + w_l Ā_aᵀ r))
+//
 // ============================ the rate term bounds the jump ============================
 // Let p = ẋ_a^prev, e = ẋ_a^d − p, r = b − Ā_a p (b the right-hand side of eq. (9): the CAM the previous
 // adjusted velocities miss under the current Ā), W = diag(w_i), H = W + w_rate I, h_min/h_max the
@@ -65,7 +78,8 @@
 //               kStandingHandBack), then the references pass through. Why: with eq. (9) a hard equality and
 //               l_c^ref = 0 the waist can only turn by swinging the arms (CAM per rad/s at the standing
 //               posture: pelvis pitch 5.4, shoulder pitch 0.8, elbow 0.47 kg m^2/s), so the pelvis would
-//               stay pitched where the push left it (~30 deg in the wall stand-up).
+//               stay pitched where the push left it (~30 deg in the wall stand-up). With eq. (9) weighted in
+//               double support (wall.yaml) the waist is already upright then and the hand-back is small.
 // kOptimal      phases PUSH/RISE: the QP solution (see MotionOutput).
 // kFallback     an optimised phase, but the QP did not return Optimal (e.g. the bounds make eq. (9)
 //               infeasible), the estimate is invalid/non-finite, the base quaternion is not unit, the
@@ -243,14 +257,14 @@ class MotionOptimizer {
   /// out.xa_prev. Real-time safe.
   void fillQp(const MotionInput& in, const Instance& inst, const Eigen::Quaterniond& R_ref,
               const Eigen::Vector3d& cam_u, qp::QpProblem& p, VariableVector& xref,
-              MotionOutput& out) const noexcept;
+              MotionOutput& out) noexcept;
   /// Solves `p` with `s`: warm from its own last solution, seeded from the other instance's active
   /// ω_b bounds at an instance switch, cold after a reset. Real-time safe.
   qp::QpStatus solveQp(const Instance& inst, const qp::QpProblem& p, qp::QpSolver& s) noexcept;
   /// The command of an optimal solution of `s`, the CAM it achieves and ‖ẋ_a^opt − ẋ_a^prev‖.
   /// Real-time safe.
   void writeCommand(const MotionInput& in, const Instance& inst, const Eigen::Vector3d& cam_u,
-                    const qp::QpProblem& p, const qp::QpSolver& s, MotionOutput& out) const noexcept;
+                    const qp::QpSolver& s, MotionOutput& out) const noexcept;
   /// out.rate_change_bound: the bound B of the file comment, left +inf while a box bound is active.
   /// Real-time safe.
   void boundRateChange(const Instance& inst, const qp::QpProblem& p, const qp::QpSolver& s,
@@ -267,6 +281,9 @@ class MotionOptimizer {
   qp::QpSolver solver_contacts_, solver_double_;
   qp::QpProblem problem_contacts_, problem_double_;
   std::array<qp::ActiveConstraint, kMaxVariables> warm_{};
+  // eq. (9) of the tick: Ā_a (first `variables` columns) and l_c^ref − Ā_u ẋ_u^ref.
+  Eigen::Matrix<double, 3, kMaxVariables> cam_map_ = Eigen::Matrix<double, 3, kMaxVariables>::Zero();
+  Eigen::Vector3d cam_target_ = Eigen::Vector3d::Zero();
   int last_instance_ = 0;  // variables of the instance solved last (0: none since reset)
 
   Eigen::VectorXd q_;   // nq
