@@ -126,6 +126,12 @@ class Run:
 # The stand-up block of summary.json
 
 
+def pitch_deg(q):
+    """Pitch [deg] (rotation about y of the ZYX Euler angles) of quaternions q = (qx, qy, qz, qw), arrays."""
+    qx, qy, qz, qw = q
+    return np.degrees(np.arcsin(np.clip(2 * (qw * qy - qz * qx), -1, 1)))
+
+
 def first_true_run(mask, times, hold):
     """First time from which `mask` stays true for `hold` seconds (or to the end if that is >= hold)."""
     n = len(mask)
@@ -433,11 +439,6 @@ class Figures:
     def fig9(self):
         fig, ax = self.new(4, height=2.0)
         cam = self.run.cam
-
-        def pitch_deg(q):
-            qx, qy, qz, qw = q
-            return np.degrees(np.arcsin(np.clip(2 * (qw * qy - qz * qx), -1, 1)))
-
         ax[0].plot(self.t, pitch_deg([self.planner_col("waist_ref_q" + c) for c in "xyzw"]), "y--",
                    linewidth=1.5, label="reference")
         if cam is not None and "waist_cmd_qw" in cam.dtype.names:

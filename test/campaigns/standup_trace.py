@@ -53,8 +53,7 @@ def main():
     ticks = run.bridge["tick"][keep]
     b = lambda name: report.by_tick(run.bridge, ticks, name)  # noqa: E731
     w = lambda name: report.by_tick(run.wbc, ticks, name)  # noqa: E731
-    qx, qy, qz, qw = (b("gt_base_q" + c) for c in "xyzw")
-    pitch = np.degrees(np.arcsin(np.clip(2 * (qw * qy - qz * qx), -1, 1)))
+    pitch = report.pitch_deg([b("gt_base_q" + c) for c in "xyzw"])
     cols = {k: b(k) for k in ("gt_com_z", "gt_com_x", "tau_applied_r_hip_pitch", "tau_applied_l_hip_pitch",
                               "tau_applied_r_hip_roll", "tau_applied_l_hip_roll", "tau_applied_r_knee")}
     soles = ("r_sole", "l_sole")
