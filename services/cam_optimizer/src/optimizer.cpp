@@ -69,7 +69,8 @@ MotionOptimizer::MotionOptimizer(const model::Model& model, OptimizerConfig conf
   const OptimizerConfig& c = config_;
   if (!(c.weight_waist > 0.0) || !(c.weight_arms > 0.0) || !(c.weight_rate >= 0.0) || !(c.kp_waist >= 0.0) ||
       !(c.kp_arms >= 0.0) || !(c.waist_angular_velocity_limit > 0.0) || !(c.arm_velocity_fraction > 0.0) ||
-      !(c.dt_min > 0.0) || !(c.dt_max >= c.dt_min) || c.qp_max_iterations < 1) {
+      !(c.dt_min > 0.0) || !(c.dt_max >= c.dt_min) || c.qp_max_iterations < 1 ||
+      !(c.cam_weight_double_support >= 0.0) || !std::isfinite(c.cam_weight_double_support)) {
     throw std::invalid_argument("MotionOptimizer: invalid configuration from " + c.source);
   }
   if (model.njoints != static_cast<int>(kNumJoints)) {
@@ -479,9 +480,8 @@ void MotionOptimizer::boundRateChange(const Instance& inst, const qp::QpProblem&
     for (int i = 0; i < k; ++i) we[i] = (i < 3 ? c.weight_waist : c.weight_arms) * (d[i] - prev[i]);
     Eigen::Vector3d r = cam_target_;
     r.noalias() -= cam_map_.leftCols(k) * prev.head(k);
-    VariableVector atr = VariableVector::Zero();
-    atr.head(k).noalias() = cam_map_.leftCols(k).transpose() * r;
-    out.rate_change_bound = (we.norm() + c.cam_weight_double_support * atr.norm()) / hmin;
+    we.head(k).noalias() += c.cam_weight_double_support * cam_map_.leftCols(k).transpose() * r;
+    out.rate_change_bound = we.norm() / hmin;
     return;
   }
   Eigen::Matrix3d AAt;

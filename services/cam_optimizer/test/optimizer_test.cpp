@@ -599,7 +599,7 @@ MotionInput startWaistTurn(MotionOptimizer& opt, const Eigen::AngleAxisd& turn, 
 TEST(CamOptimizer, WeightedEq9IsTheMinimiserOfItsCostAndObeysItsBound) {
   // The wall's double-support instance (w_l > 0): at the hand-over ẋ_a^opt minimises
   // ½ Σ w_i (x − d)² + ½ w_rate ‖x − p‖² + ½ w_l ‖Ā_a x − b‖² (gradient 0, no bound active), with Ā_a
-  // and b from the test's own Ā; the jump obeys B_w = (‖W e‖ + w_l ‖Ā_aᵀ r‖) / h_min.
+  // and b from the test's own Ā; the jump obeys B_w = ‖W e + w_l Ā_aᵀ r‖ / h_min.
   const OptimizerConfig cfg = wallConfig();
   ASSERT_GT(cfg.cam_weight_double_support, 0.0);
   const HandOver h = runHandOver(cfg, Eigen::Vector3d(0.3, 0.0, 0.1));
@@ -619,8 +619,7 @@ TEST(CamOptimizer, WeightedEq9IsTheMinimiserOfItsCostAndObeysItsBound) {
   }
   EXPECT_LT(grad.norm(), 1e-6 * std::max(1.0, we.norm()));  // the two Ā agree to ~1e-8 relative
   EXPECT_LT((o.cam_achieved - (eq9.Aa * x - eq9.b + h.in_double.cam_ref)).norm(), 1e-6);
-  const double bound =
-      (we.norm() + wl * (eq9.Aa.transpose() * (eq9.b - eq9.Aa * p)).norm()) / (std::min(w, wa) + wr);
+  const double bound = (we + wl * eq9.Aa.transpose() * (eq9.b - eq9.Aa * p)).norm() / (std::min(w, wa) + wr);
   EXPECT_NEAR(o.rate_change_bound, bound, 1e-6 * bound);
   EXPECT_LE(o.rate_change, o.rate_change_bound);
   for (const MotionOutput& a : h.after) {
@@ -897,6 +896,10 @@ TEST(CamConfig, ShippedFileLoads) {
   EXPECT_EQ(wall.cam_weight_double_support, 0.3);
   EXPECT_EQ(wall.weight_waist, c.weight_waist);
   EXPECT_EQ(wall.standing_hand_back_time, c.standing_hand_back_time);
+  const OptimizerConfig hw =  // hardware_like.yaml -> wall.yaml -> optimizer.yaml
+      core::loadConfig<OptimizerConfig>(std::string(TORO_CAM_CONFIG_DIR) + "/hardware_like.yaml");
+  EXPECT_EQ(hw.cam_weight_double_support, wall.cam_weight_double_support);
+  EXPECT_EQ(hw.kp_arms, c.kp_arms);
   EXPECT_EQ(c.waist_angular_velocity_limit, 2.0);
   EXPECT_EQ(c.arm_velocity_fraction, 0.5);
   EXPECT_EQ(c.dt_min, 1e-4);
@@ -1017,6 +1020,11 @@ TEST(CamOptimizer, ConstructorRejectsBadConfiguration) {
   c = shippedConfig();
   c.jacobian_regularization = 0.0;
   EXPECT_THROW(MotionOptimizer(robot(), c), std::invalid_argument);
+  for (const double wl : {-0.1, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    c = shippedConfig();
+    c.cam_weight_double_support = wl;
+    EXPECT_THROW(MotionOptimizer(robot(), c), std::invalid_argument) << wl;
+  }
 }
 
 }  // namespace

@@ -46,7 +46,7 @@
 // costs (up to ~12 kg m²/s) is absorbed by the wbc's contact wrenches, and the soles slide ~3 mm. The
 // contacts instance (hands held, push phase) keeps eq. (9) an equality (eq. (19)), as in the paper.
 // The bound of the next section then reads (no equality; H ⪰ h_min I, the same h_min):
-//   ‖ẋ_a^opt − ẋ_a^prev‖ ≤ B_w = (‖W e‖ + w_l ‖Ā_aᵀ r‖) / h_min      (z = H⁻¹ (W e + w_l Ā_aᵀ r))
+//   ‖ẋ_a^opt − ẋ_a^prev‖ ≤ B_w = ‖W e + w_l Ā_aᵀ r‖ / h_min      (z = H⁻¹ (W e + w_l Ā_aᵀ r))
 //
 // ============================ the rate term bounds the jump ============================
 // Let p = ẋ_a^prev, e = ẋ_a^d − p, r = b − Ā_a p (b the right-hand side of eq. (9): the CAM the previous
@@ -82,9 +82,11 @@
 //               double support (wall.yaml) the waist is already upright then and the hand-back is small.
 // kOptimal      phases PUSH/RISE: the QP solution (see MotionOutput).
 // kFallback     an optimised phase, but the QP did not return Optimal (e.g. the bounds make eq. (9)
-//               infeasible), the estimate is invalid/non-finite, the base quaternion is not unit, the
-//               time or cam_ref is non-finite, or Ā could not be computed: the references pass through
-//               (waist_orientation = ref, ω = ref, joints = refs); the integrated state is reset.
+//               infeasible; never for eq. (9) weighted, whose instance has bounds only: an l_c^ref out of
+//               reach drives the adjusted velocities to their bounds instead), the estimate is
+//               invalid/non-finite, the base quaternion is not unit, the time or cam_ref is non-finite, or Ā
+//               could not be computed: the references pass through (waist_orientation = ref, ω = ref, joints
+//               = refs); the integrated state is reset.
 // kFailed       the references themselves are unusable (non-finite entries, a non-unit waist
 //               quaternion, not exactly 27 joints): every bad entry is replaced by the last command's
 //               value (positions, orientation) or 0 (velocities, acceleration, CAM); the good entries
