@@ -16,4 +16,6 @@ qp:
       # on the start tick, and when they pushed the feet apart the soles slid 11.5-15 mm (about 1 start tick
       # in 10: 0.434, 2.401, 2.434, 2.851 s). At 0.5 it gives up a little more f_z instead: 24 of 24 start
       # times in 0.3-3.6 s passed (test/campaigns/standup_start_sweep.sh), slip 6.5-7.2 mm, upright and
-      # still 1.61-1.63 s after the command (1.59 before). f_z at 3 fell at 5 of 8 starts.
+      # still 1.61-1.63 s after the command (1.59 before). f_z at 3 fell at 5 of 8 starts. (All with the
+      # CAM QP's eq. (9) an equality; with it weighted in the rise, cam_optimizer/config/wall.yaml, the hips
+      # are on their limit 0.41 s instead of 0.66 s and the soles slide 2.5-3.1 mm.)
