@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# How the wall stand-up depends on when it is commanded in the wall hold: for each start time (s of sim
-# time) runs StandUpLockstep.WallLeanWithBothHands (lockstep, every check of the integration test, on the
-# simulator's ground truth) with the stand-up commanded then, and prints the test's figures (sole slip
+# How a stand-up depends on when it is commanded in its hold: for each start time (s of sim time) runs the
+# scenario's lockstep stand-up test (StandUpLockstep.WallLeanWithBothHands by default; every check of the
+# integration test, on the simulator's ground truth) with the stand-up commanded then, and prints the test's figures (sole slip
 # and where, time to upright and still) and whether it passed.
 #   [TORO_SWEEP_SCENARIO=wall|chair|hardware_like] test/campaigns/standup_start_sweep.sh [BUILD_DIR] [START_S ...]
 # Default: the wall, build/release, 12 start times from 0.3 to 3.6 s. ~15-30 s per run. Exit 1 if any run

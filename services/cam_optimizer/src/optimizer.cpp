@@ -40,6 +40,11 @@ bool optimisedPhase(Phase p) noexcept {
   return p == Phase::kPush || p == Phase::kRise;
 }
 
+// w_i of the QP cost: the waist's for the 3 angular velocities, the arms' for the 12 arm joints.
+double variableWeight(const OptimizerConfig& c, int i) noexcept {
+  return i < 3 ? c.weight_waist : c.weight_arms;
+}
+
 // n_eq = 3: eq. (9) an equality; 0: eq. (9) weighted in the cost (fillQp adds it to H and g).
 void setupProblem(qp::QpProblem& p, qp::QpSolver& s, int n, int n_eq, const OptimizerConfig& c) {
   p.resize(n, n_eq, 0);
@@ -47,7 +52,7 @@ void setupProblem(qp::QpProblem& p, qp::QpSolver& s, int n, int n_eq, const Opti
   s.settings().max_iterations = c.qp_max_iterations;
   // With eq. (9) an equality H = diag(w_i) + w_rate I is constant: the solver factorises it once.
   p.H.setZero();
-  for (int i = 0; i < n; ++i) p.H(i, i) = (i < 3 ? c.weight_waist : c.weight_arms) + c.weight_rate;
+  for (int i = 0; i < n; ++i) p.H(i, i) = variableWeight(c, i) + c.weight_rate;
 }
 
 }  // namespace
@@ -409,7 +414,7 @@ void MotionOptimizer::fillQp(const MotionInput& in, const Instance& inst, const 
   const Eigen::MatrixXd& AbT = map_.abarTransposed();
   const int k = inst.variables;
   for (int i = 0; i < k; ++i) {
-    const double w = i < 3 ? c.weight_waist : c.weight_arms;
+    const double w = variableWeight(c, i);
     p.g[i] = -(w * d[i] + c.weight_rate * prev[i]);
     cam_map_.col(i) = AbT.row(inst.row[static_cast<std::size_t>(i)]).transpose();
   }
@@ -422,7 +427,7 @@ void MotionOptimizer::fillQp(const MotionInput& in, const Instance& inst, const 
   // Weighted eq. (9) (cam_weight_double_support > 0): + ½ w_l ‖Ā_a ẋ_a − (l_c^ref − Ā_u ẋ_u^ref)‖².
   const double wl = c.cam_weight_double_support;
   p.H.noalias() = wl * cam_map_.leftCols(k).transpose() * cam_map_.leftCols(k);
-  for (int i = 0; i < k; ++i) p.H(i, i) += (i < 3 ? c.weight_waist : c.weight_arms) + c.weight_rate;
+  for (int i = 0; i < k; ++i) p.H(i, i) += variableWeight(c, i) + c.weight_rate;
   p.g.head(k).noalias() -= wl * cam_map_.leftCols(k).transpose() * cam_target_;
 }
 
@@ -477,7 +482,7 @@ void MotionOptimizer::boundRateChange(const Instance& inst, const qp::QpProblem&
   const double hmin = wmin + c.weight_rate;
   if (p.numEqualities() == 0) {  // eq. (9) weighted: B_w of the header
     VariableVector we = VariableVector::Zero();
-    for (int i = 0; i < k; ++i) we[i] = (i < 3 ? c.weight_waist : c.weight_arms) * (d[i] - prev[i]);
+    for (int i = 0; i < k; ++i) we[i] = variableWeight(c, i) * (d[i] - prev[i]);
     Eigen::Vector3d r = cam_target_;
     r.noalias() -= cam_map_.leftCols(k) * prev.head(k);
     we.head(k).noalias() += c.cam_weight_double_support * cam_map_.leftCols(k).transpose() * r;
@@ -495,7 +500,7 @@ void MotionOptimizer::boundRateChange(const Instance& inst, const qp::QpProblem&
   r.noalias() -= p.A_eq * prev.head(k);
   double pull = 0.0;
   for (int i = 0; i < k; ++i) {
-    const double w = i < 3 ? c.weight_waist : c.weight_arms;
+    const double w = variableWeight(c, i);
     const double e = d[i] - prev[i];
     pull += w * w * e * e / (w + c.weight_rate);
   }
