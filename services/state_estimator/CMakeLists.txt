@@ -5,7 +5,7 @@ set(_toro_se_config ${CMAKE_CURRENT_SOURCE_DIR}/config/estimator.yaml)
 add_library(toro_state_estimator STATIC src/estimator.cpp src/com_observer.cpp src/config.cpp src/diagnostics.cpp
             src/truth_comparison.cpp src/wbc_feedback.cpp)
 target_include_directories(toro_state_estimator PUBLIC include)
-target_link_libraries(toro_state_estimator PUBLIC toro_core toro_model Eigen3::Eigen)
+target_link_libraries(toro_state_estimator PUBLIC toro_core toro_model toro_recording Eigen3::Eigen)
 toro_set_warnings(toro_state_estimator)
 
 toro_add_service_node(state_estimator LIBRARY toro_state_estimator
@@ -21,7 +21,7 @@ if(TORO_BUILD_TESTS)
   target_compile_definitions(state_estimator_test PRIVATE ${_toro_se_defs})
   # Separate executable: it interposes malloc for the whole process.
   toro_add_gtest(state_estimator_alloc_test SOURCES test/alloc_test.cpp test/synthetic_robot.cpp
-                 LIBS toro_state_estimator toro_posture toro_alloc_counter TIMEOUT 120 LABELS state_estimator)
+                 LIBS toro_state_estimator toro_posture toro_alloc_counter toro_test_support TIMEOUT 120 LABELS state_estimator)
   target_compile_definitions(state_estimator_alloc_test PRIVATE ${_toro_se_defs})
 endif()
 

@@ -100,8 +100,8 @@ void CsvRecorder::writerLoop() {
       if (!pending_[b]) continue;
       const std::size_t n = used_[b];
       l.unlock();
-      std::fwrite(buffers_[b].data(), 1, n, file_);
-      std::fflush(file_);
+      const bool written = std::fwrite(buffers_[b].data(), 1, n, file_) == n;
+      if (std::fflush(file_) != 0 || !written) write_errors_.fetch_add(1, std::memory_order_relaxed);
       l.lock();
       used_[b] = 0;
       pending_[b] = false;

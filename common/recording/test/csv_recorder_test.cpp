@@ -96,3 +96,25 @@ TEST(CsvRecorder, BadPathAndColumnsAreNamed) {
   EXPECT_THROW(CsvRecorder(::testing::TempDir() + "/bad.csv", {"a,b"}), std::invalid_argument);
   EXPECT_THROW(CsvRecorder(::testing::TempDir() + "/bad.csv", {}), std::invalid_argument);
 }
+
+TEST(CsvRecorder, AFailedWriteIsCounted) {
+  // /dev/full accepts the open and fails every write with ENOSPC: the rows are lost, and the count says so.
+  CsvRecorder r("/dev/full", {"a", "b"}, 4096);
+  EXPECT_EQ(r.writeErrors(), 0u);
+  const double row[] = {1.0, 2.0};
+  r.record(row);
+  r.sync();
+  EXPECT_EQ(r.rows(), 1u);
+  EXPECT_GE(r.writeErrors(), 1u);
+}
+
+TEST(CsvRecorder, AHealthyFileHasNoWriteErrors) {
+  const std::string path = ::testing::TempDir() + "/rec_no_errors.csv";
+  CsvRecorder r(path, {"a"}, 4096);
+  for (int i = 0; i < 1000; ++i) {
+    const double row[] = {1.0 * i};
+    r.record(row);
+  }
+  r.sync();
+  EXPECT_EQ(r.writeErrors(), 0u);
+}

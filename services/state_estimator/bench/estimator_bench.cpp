@@ -3,12 +3,14 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "synthetic_robot.hpp"
+#include "toro/recording/csv_recorder.hpp"
 #include "toro/state_estimator/com_observer.hpp"
-#include "toro/state_estimator/diagnostics.hpp"
 #include "toro/state_estimator/estimator.hpp"
+#include "toro/state_estimator/truth_comparison.hpp"
 
 namespace {
 using namespace toro::estimation;
@@ -75,18 +77,24 @@ void BM_ComObserverUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_ComObserverUpdate)->Unit(benchmark::kMicrosecond);
 
-void BM_CsvAppend(benchmark::State& state) {
-  EstimatorCsvRecorder rec("/dev/null", 500);
-  EstimatorRecord r;
-  r.com = {0.123456789, -0.0123456, 0.91234};
-  r.has_truth = true;
+// The estimator's per-tick recording: one estimate settled against its truth and recorded as an
+// estimator.csv row (recording::CsvRecorder into /dev/null; its writer thread does the I/O).
+void BM_TruthComparisonRecord(benchmark::State& state) {
+  toro::recording::CsvRecorder rec("/dev/null", recordColumns());
+  TruthComparison c(&rec);
+  EstimateFrame e;
+  e.valid = true;
+  e.com = {0.123456789, -0.0123456, 0.91234};
+  std::uint64_t k = 0;
   for (auto _ : state) {
-    rec.append(r);
-    if (rec.flushDue()) rec.flush();
-    ++r.tick;
+    c.addTruth(k, {0.1234, -0.0123, 0.9123}, {}, {});
+    c.addEstimate(recordOf(k, e));
+    c.settle(k, false);
+    ++k;
   }
+  state.counters["dropped_rows"] = static_cast<double>(rec.droppedRows());
 }
-BENCHMARK(BM_CsvAppend)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TruthComparisonRecord)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

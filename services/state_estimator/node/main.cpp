@@ -5,7 +5,7 @@
 // Ground truth (simulator only, optional): compared with each estimate of its tick and recorded in
 // <run_dir>/recording/estimator.csv (truth_comparison.hpp). --set source=truth: TRUTH MODE, FOR DIAGNOSIS
 // ONLY: the estimate is the simulator's truth; lockstep waits (bounded, truth_wait_ms) for GroundTruth(k).
-// Settings (--set): source=estimate|truth, urdf=PATH, wbc_wait_ms, truth_wait_ms, csv_flush_rows.
+// Settings (--set): source=estimate|truth, urdf=PATH, wbc_wait_ms, truth_wait_ms.
 // --config FILE, else services/state_estimator/config/<scenario>.yaml if it exists, else estimator.yaml.
 #include <filesystem>
 #include <iostream>
@@ -18,6 +18,7 @@
 #include "toro/core/shutdown.hpp"
 #include "toro/node/convert.hpp"
 #include "toro/node/stage.hpp"
+#include "toro/recording/csv_recorder.hpp"
 #include "toro/state_estimator/truth_comparison.hpp"
 
 namespace {
@@ -28,7 +29,6 @@ struct NodeSettings {
   bool truth_mode = false;
   std::chrono::nanoseconds wbc_wait = std::chrono::milliseconds(50);
   std::chrono::nanoseconds truth_wait = std::chrono::milliseconds(50);
-  std::size_t csv_flush_rows = 500;
 };
 
 NodeSettings settingsFrom(const NodeOptions& o) {
@@ -41,8 +41,6 @@ NodeSettings settingsFrom(const NodeOptions& o) {
       .text("urdf", [&](const std::string& v) { s.urdf_path = v; })
       .number("wbc_wait_ms", 0, 10000, "ms", ms(s.wbc_wait))
       .number("truth_wait_ms", 0, 10000, "ms", ms(s.truth_wait))
-      .number("csv_flush_rows", 1, 100000, "rows",
-              [&](double v) { s.csv_flush_rows = static_cast<std::size_t>(v); })
       .apply(o.extra);
   return s;
 }
@@ -54,7 +52,8 @@ int run(const NodeOptions& o) {
       serviceConfigPath(o, config_dir.string(), "estimator.yaml"));
   const model::Model model = model::loadRobotModel(settings.urdf_path);
   estimation::StateEstimator estimator(model, config);
-  const auto recorder = estimation::openEstimatorRecording(o.run_dir, settings.csv_flush_rows);
+  // Declared before everything that records into it: destroyed last, its destructor writes every row.
+  const auto recorder = recording::openRunRecording(o.run_dir, "estimator.csv", estimation::recordColumns());
   estimation::TruthComparison comparison(recorder.get());
   std::cerr << "state_estimator: "
             << (settings.truth_mode ? "SOURCE=TRUTH (ground truth, DIAGNOSIS ONLY)" : "source=estimate")

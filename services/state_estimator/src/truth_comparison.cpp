@@ -1,8 +1,6 @@
 #include "toro/state_estimator/truth_comparison.hpp"
 
 #include <cstdio>
-#include <filesystem>
-#include <stdexcept>
 
 namespace toro::estimation {
 
@@ -39,10 +37,13 @@ void TruthComparison::settle(std::uint64_t newest_tick, bool all) noexcept {
     }
     if (!r.has_truth && !all && r.tick + kTruthMatchTicks > newest_tick) break;
     if (r.has_truth && r.valid) errors_.add(r.com, r.com_velocity, r.com_true, r.com_velocity_true);
-    if (recorder_) recorder_->append(r);
+    if (recorder_) {
+      fillRecord(r, row_);
+      recorder_->record(row_);
+    }
     pending_.pop();
   }
-  if (recorder_ && (all || recorder_->flushDue())) recorder_->flush();
+  if (recorder_ && all) recorder_->flush();
 }
 
 void estimateFromTruth(StateEstimator& estimator, const SensorFrame& frame, const TruthFrame* truth,
@@ -56,18 +57,8 @@ void estimateFromTruth(StateEstimator& estimator, const SensorFrame& frame, cons
   if (!truth_of_tick) out.valid = false;
 }
 
-std::unique_ptr<EstimatorCsvRecorder> openEstimatorRecording(const std::string& run_dir,
-                                                             std::size_t flush_rows) {
-  if (run_dir.empty()) return nullptr;
-  const std::filesystem::path dir = std::filesystem::path(run_dir) / "recording";
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create " + dir.string() + ": " + ec.message());
-  return std::make_unique<EstimatorCsvRecorder>((dir / "estimator.csv").string(), flush_rows);
-}
-
-std::string describe(const EstimatorHealth& h, const TruthComparison& c, const EstimatorCsvRecorder* recorder,
-                     bool full) {
+std::string describe(const EstimatorHealth& h, const TruthComparison& c,
+                     const recording::CsvRecorder* recorder, bool full) {
   const EstimationErrorStats& errors = c.errors();
   std::string s = h.truth_mode ? "TRUTH MODE (diagnosis only); " : "";
   s += h.initialised ? "" : "not initialised; ";
@@ -76,9 +67,9 @@ std::string describe(const EstimatorHealth& h, const TruthComparison& c, const E
          std::to_string(h.wbc_timeouts) + "; GroundTruth missing " + std::to_string(h.truth_missing) +
          "; rejected inputs " + std::to_string(h.rejected);
     if (recorder) {
-      s += "; recorded " + std::to_string(recorder->rowsWritten()) + " rows (dropped " +
-           std::to_string(recorder->rowsDropped()) + ", write errors " +
-           std::to_string(recorder->writeErrors()) + ") to " + recorder->path();
+      s += "; recorded " + std::to_string(recorder->rows()) + " rows (dropped " +
+           std::to_string(recorder->droppedRows()) + ", write errors " + std::to_string(recorder->writeErrors()) +
+           ") to " + recorder->path();
     }
     return s;
   }

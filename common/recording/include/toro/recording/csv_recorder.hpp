@@ -11,13 +11,14 @@
 // per-row call never allocates, never blocks on I/O and never throws. If the writer falls behind so much
 // that both buffers are full, the row is counted as dropped (reported by droppedRows()); nothing is
 // silently lost. The destructor flushes and joins: a clean stop keeps every row.
+#include <atomic>
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <mutex>
 #include <span>
-#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -45,6 +46,9 @@ class CsvRecorder {
   std::size_t columns() const noexcept { return columns_; }
   std::uint64_t rows() const noexcept { return rows_; }
   std::uint64_t droppedRows() const noexcept { return dropped_; }
+  /// Buffers the writer thread failed to write (fwrite or fflush failed: disk full, I/O error); their
+  /// rows are lost, and this count is how a run says so.
+  std::uint64_t writeErrors() const noexcept { return write_errors_.load(std::memory_order_relaxed); }
   const std::string& path() const noexcept { return path_; }
 
  private:
@@ -62,6 +66,7 @@ class CsvRecorder {
   std::condition_variable cv_, done_cv_;
   bool stop_ = false;
   std::uint64_t rows_ = 0, dropped_ = 0;
+  std::atomic<std::uint64_t> write_errors_{0};
   std::thread writer_;
 };
 

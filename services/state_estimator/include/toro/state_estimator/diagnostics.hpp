@@ -1,9 +1,9 @@
 #pragma once
-// Evaluation of the estimator against simulator ground truth, and the per-tick CSV recording
-// (<run_dir>/recording/estimator.csv). Knows nothing of DDS.
+// Evaluation of the estimator against simulator ground truth, and the rows of its per-tick recording
+// <run_dir>/recording/estimator.csv (written by recording::CsvRecorder). Knows nothing of DDS.
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -30,7 +30,7 @@ class EstimationErrorStats {
   double max_pos_ = 0, max_vel_ = 0, sum_sq_pos_ = 0, sum_sq_vel_ = 0;
 };
 
-/// One row of the recording. Truth fields are written as "nan" when has_truth is false.
+/// One row of estimator.csv before it is recorded (truth fields meaningless while has_truth is false).
 struct EstimatorRecord {
   std::uint64_t tick = 0;
   double time = 0;  // [s]
@@ -41,40 +41,14 @@ struct EstimatorRecord {
   Vec3 com_true, com_velocity_true, base_position_true;  // ground truth [m], [m/s]
 };
 
-/// CSV recorder with a preallocated buffer: append() formats a row into memory (real-time safe),
-/// flush() writes the buffer to the file (blocking: call it between ticks, when flushDue()). The
-/// destructor flushes, so nothing is lost on a clean stop.
-class EstimatorCsvRecorder {
- public:
-  static constexpr std::size_t kMaxRowChars = 800;  // a row is ~33 numbers of at most 24 characters
+/// The number of columns of estimator.csv.
+inline constexpr std::size_t kRecordColumns = 33;
 
-  /// Creates (truncates) `path` and writes the header line. Throws std::runtime_error naming the path
-  /// when the file cannot be opened. flush_rows > 0: rows buffered before flushDue() turns true.
-  EstimatorCsvRecorder(const std::string& path, std::size_t flush_rows = 500);
-  ~EstimatorCsvRecorder();
-  EstimatorCsvRecorder(const EstimatorCsvRecorder&) = delete;
-  EstimatorCsvRecorder& operator=(const EstimatorCsvRecorder&) = delete;
+/// The columns of estimator.csv (kRecordColumns names: tick,time,valid,com_x,...,com_meas_vz). Start-up
+/// only.
+std::vector<std::string> recordColumns();
 
-  /// Formats one row into the buffer. Real-time safe (snprintf into preallocated memory). A row that
-  /// does not fit (flush() not called in time) is dropped and counted.
-  void append(const EstimatorRecord& r) noexcept;
-  bool flushDue() const noexcept { return buffered_rows_ >= flush_rows_; }
-  /// Writes the buffered rows to the file. Blocking; returns false (and counts) on a write error.
-  bool flush() noexcept;
-
-  const std::string& path() const noexcept { return path_; }
-  std::uint64_t rowsWritten() const noexcept { return rows_written_; }
-  std::uint64_t rowsDropped() const noexcept { return rows_dropped_; }
-  std::uint64_t writeErrors() const noexcept { return write_errors_; }
-
- private:
-  std::string path_;
-  std::FILE* file_ = nullptr;
-  std::vector<char> buffer_;
-  std::size_t used_ = 0;
-  std::size_t flush_rows_;
-  std::size_t buffered_rows_ = 0;
-  std::uint64_t rows_written_ = 0, rows_dropped_ = 0, write_errors_ = 0;
-};
+/// The estimator.csv row of `r` (valid 1/0; the truth columns NaN without truth). Real-time safe.
+void fillRecord(const EstimatorRecord& r, std::span<double, kRecordColumns> row) noexcept;
 
 }  // namespace toro::estimation
