@@ -54,9 +54,12 @@ BridgeNode::BridgeNode(const char* name, node::Runtime& runtime, const CoreSetti
 }
 
 BridgeNode::~BridgeNode() {
-  if (recorder_ && recorder_->droppedRows() > 0) {
-    std::fprintf(stderr, "%s: recording dropped %llu rows (disk too slow)\n", name_,
-                 static_cast<unsigned long long>(recorder_->droppedRows()));
+  // run() synced both recorders: their counts are final here.
+  for (const recording::CsvRecorder* r : {recorder_.get(), timing_recorder_.get()}) {
+    if (r == nullptr || (r->droppedRows() == 0 && r->writeErrors() == 0)) continue;
+    std::fprintf(stderr, "%s: %s lost rows: %llu dropped (disk too slow), %llu failed writes\n", name_,
+                 r->path().c_str(), static_cast<unsigned long long>(r->droppedRows()),
+                 static_cast<unsigned long long>(r->writeErrors()));
   }
 }
 
@@ -198,8 +201,8 @@ void BridgeNode::onRequest(const msg::OperatorRequest& r) {
   }
 }
 
-// RobotState of `tick` from the back-end's readout; a simulator's ground truth goes first, so that a
-// stage joining both never waits on truth. Real-time safe (sequences sized at start-up).
+// RobotState of `tick` from the back-end's readout, and a simulator's ground truth of the same tick.
+// Real-time safe (sequences sized at start-up).
 void BridgeNode::publishState(std::uint64_t tick, std::span<const double> record_applied) noexcept {
   backend_.readState(readout_);
   auto& h = state_.header();
@@ -226,13 +229,19 @@ void BridgeNode::publishState(std::uint64_t tick, std::span<const double> record
                       : backend_.ready() ? msg::BRIDGE_RUNNING
                                          : msg::BRIDGE_STARTING);
   state_.safe_reason(core_.safety().reasons());
+  // Lockstep, the state goes first: it starts the chain, and the estimator's receive thread, busy with
+  // the tick, finds the truth queued afterwards instead of being woken for it first (the truth
+  // comparison matches ticks, and truth mode waits for its tick). Realtime, the truth goes first, so
+  // that truth mode, which takes what has arrived, never takes the previous tick's truth.
+  const bool truth_first = rt_.options().mode == RunMode::kRealtime;
+  if (!truth_first) state_writer_->write(state_);
   if (truth_writer_) {
     backend_.readGroundTruth(truth_);
     truth_msg_.header() = state_.header();
     fillGroundTruth(truth_, truth_msg_);
     truth_writer_->write(truth_msg_);
   }
-  state_writer_->write(state_);
+  if (truth_first) state_writer_->write(state_);
   if (!record_applied.empty()) recordRow(tick, h.time(), readout_, record_applied, {});
 }
 
