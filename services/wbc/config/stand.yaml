@@ -14,7 +14,12 @@ waist_impedance:                  # eq. (5) angular part on the base (pelvis) or
 feedforward: full                 # full: w_ff = M_c nu_dot_cmd + C_c nu_cmd eq. (6), tau_ff eq. (7); linear: m*xdd_cmd only
 
 qp:                               # wrench distribution QP eq. (6)
-  wrench_weights: [1.0, 1.0, 1.0, 10.0, 10.0, 10.0]   # [-] on (force [N]; torque [N m]) errors; angular higher (paper §IV-B)
+  wrench_weights: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]   # [-] on (force [N]; torque [N m]) errors. Equal: when a
+      # push drives the CoP to a sole's edge the QP gives up some of the waist's moment (the upper body
+      # pitches: a hip strategy) for CoM force. With the angular part 10x (kept by wall.yaml, chair.yaml,
+      # hardware_like.yaml) the 200 N push (BalancePush x200) stood on the ankles alone: CoM 66.7 mm
+      # forward of 85 mm of usable sole, and it fell with 40, 60 or 100 Bullet solver iterations instead of
+      # 50. Equal: 52.7 mm, and it stands with 30, 40, 50 and 60 (not 100: test/bench/PROFILE.md).
   regularization: 1.0e-4          # epsilon of epsilon*|w|^2 [-]
   even_split_weight: 0.0          # optional, [-] weight of (f_n right sole - f_n left sole)^2
   max_iterations: 200             # active-set changes per solve

@@ -38,7 +38,13 @@ TEST(WbcConfig, ShippedScenarioFilesLoad) {
   EXPECT_EQ(stand.feedforward, FeedforwardMode::kFull);
   EXPECT_NEAR(stand.feet.sole_length, 0.19, 0.0);
   EXPECT_NEAR(stand.hands[0].max_normal_force, 1000.0, 0.0);
-  EXPECT_GT(stand.wrench_weights[3], stand.wrench_weights[0]);  // angular weighted higher (paper)
+  // Standing: force and moment errors weighed equally (a hip strategy for pushes); the multi-contact
+  // scenarios keep the angular part 10x (their files say why).
+  EXPECT_EQ(stand.wrench_weights[3], stand.wrench_weights[0]);
+  for (const char* name : {"wall", "chair", "hardware_like"}) {
+    const WbcConfig c = test::scenarioConfig(name);
+    EXPECT_EQ(c.wrench_weights[3], 10.0 * c.wrench_weights[0]) << name;
+  }
   const WbcConfig wall = test::scenarioConfig("wall");
   EXPECT_TRUE(wall.hands[1].normal.isApprox(Eigen::Vector3d(-1, 0, 0)));
   const WbcConfig chair = test::scenarioConfig("chair");
