@@ -3,7 +3,7 @@
 latency, CPU per tick of every process and where its threads spend it.
 
   tick_cost.py [--bin-dir DIR] [--ticks N] [--scenario stand] [--domain D] [--run-dir DIR] [--repeat R]
-               [--json FILE] [--qos-file XML] [--cpus LIST]
+               [--json FILE] [--qos-file XML] [--cpus LIST] [--set KEY=VALUE ...]
 
 Figures (each run; with --repeat the median of the runs is printed last):
   ticks/s, latency p50/p99   recording/bridge_timing.csv (ticks >= 200: the first ones include discovery)
@@ -85,6 +85,8 @@ def one_run(args, run_dir):
     ]
     if args.qos_file:
         cmd += ["--set", f"qos_file={Path(args.qos_file).resolve()}"]
+    for kv in args.set:
+        cmd += ["--set", kv]
     log = open(run_dir.parent / (run_dir.name + ".log"), "w")
     proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, cwd=REPO)
     seen = {}
@@ -153,6 +155,8 @@ def main():
     ap.add_argument("--json", default="")
     ap.add_argument("--qos-file", default="", help="Fast DDS XML profiles instead of deploy/qos/toro_qos.xml")
     ap.add_argument("--cpus", default="", help="CPU list for taskset (the chain inherits it), e.g. 1 or 0,1")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a launcher setting (repeatable), e.g. realtime_scheduling=on")
     args = ap.parse_args()
     if args.ticks < 1000:
         sys.exit("tick_cost: --ticks must be >= 1000 (the first 200 are left out)")
