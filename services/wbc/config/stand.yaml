@@ -22,6 +22,12 @@ qp:                               # wrench distribution QP eq. (6)
       # 50. Equal: 52.7 mm, and it stands with 30, 40, 50 and 60 (not 100: test/bench/PROFILE.md).
   regularization: 1.0e-4          # epsilon of epsilon*|w|^2 [-]
   even_split_weight: 0.0          # optional, [-] weight of (f_n right sole - f_n left sole)^2
+  squeeze_weight: 0.1             # optional, [-] weight of ((f_r_sole - f_l_sole).d)^2, d the horizontal unit
+      # vector from the right sole to the left: their internal force, which changes no CoM wrench. Why:
+      # without it, while the hip pitch joints sit on their eq. (22) limit in a stand-up's rise, the QP
+      # squeezed or spread the soles with +-150-290 N (|f_t|/f_z at the pyramid's 0.49) to shift load off
+      # them; realised forces off the commanded ones then slid a sole (hardware_like, start 0.75 s:
+      # 10.9 mm). 0.1: 100 N on each sole (a difference of 200 N) costs what 63 N of CoM force error does.
   max_iterations: 200             # active-set changes per solve
   max_fallback_ticks: 10          # ticks on the last good solution before the controller fails
 

@@ -82,12 +82,13 @@ WbcConfig WbcConfig::fromParams(const core::Param& root) {
           .choice<FeedforwardMode>({{"full", FeedforwardMode::kFull}, {"linear", FeedforwardMode::kLinear}});
 
   const Param qp = root.at("qp");
-  qp.allowOnly(
-      {"wrench_weights", "regularization", "even_split_weight", "max_iterations", "max_fallback_ticks"});
+  qp.allowOnly({"wrench_weights", "regularization", "even_split_weight", "squeeze_weight", "max_iterations",
+                "max_fallback_ticks"});
   c.wrench_weights = gains<6>(qp.at("wrench_weights"), units::kRatio);
   if (c.wrench_weights.minCoeff() <= 0.0) qp.at("wrench_weights").fail("every weight must be > 0");
   c.regularization = qp.at("regularization").number(Range::above(0.0), units::kRatio);
   c.even_split_weight = qp.find("even_split_weight").numberOr(0.0, Range::atLeast(0.0), units::kRatio);
+  c.squeeze_weight = qp.find("squeeze_weight").numberOr(0.0, Range::atLeast(0.0), units::kRatio);
   c.max_iterations = static_cast<int>(qp.at("max_iterations").integer(1, 100000));
   c.max_fallback_ticks = static_cast<int>(qp.at("max_fallback_ticks").integer(0, 100000));
 

@@ -336,6 +336,21 @@ void WholeBodyController::buildQp(const WbcOutput&) noexcept {
         -data_.frame_pose[static_cast<std::size_t>(frame_[kLeftSole])].linear().col(2);
     p.H.noalias() += config_.even_split_weight * a * a.transpose();
   }
+  if (config_.squeeze_weight > 0.0 && in_qp_[kRightSole] && in_qp_[kLeftSole]) {
+    // The internal force between the soles changes no CoM wrench: left to the wrench cost alone, the QP
+    // uses it freely (to the friction bound) to shift load off joints on their eq. (22) limit, and a
+    // realised force off the commanded one then slides a sole. Priced here like the even split.
+    Eigen::Vector3d d = data_.frame_pose[static_cast<std::size_t>(frame_[kLeftSole])].translation() -
+                        data_.frame_pose[static_cast<std::size_t>(frame_[kRightSole])].translation();
+    d.z() = 0.0;
+    if (const double len = d.norm(); len > 1e-6) {
+      d /= len;
+      Eigen::Matrix<double, kNumQpVariables, 1> a = Eigen::Matrix<double, kNumQpVariables, 1>::Zero();
+      a.segment<3>(col_[kRightSole]) = d;
+      a.segment<3>(col_[kLeftSole]) = -d;
+      p.H.noalias() += config_.squeeze_weight * a * a.transpose();
+    }
+  }
   p.g.noalias() = WG_.transpose() * w_des_;  // then negated in place: -(A*b) would evaluate into a temporary
   p.g = -p.g;
 

@@ -41,6 +41,7 @@ TEST(WbcConfig, ShippedScenarioFilesLoad) {
   // Standing: force and moment errors weighed equally (a hip strategy for pushes); the multi-contact
   // scenarios keep the angular part 10x (their files say why).
   EXPECT_EQ(stand.wrench_weights[3], stand.wrench_weights[0]);
+  EXPECT_GT(stand.squeeze_weight, 0.0);  // inherited by every scenario
   for (const char* name : {"wall", "chair", "hardware_like"}) {
     const WbcConfig c = test::scenarioConfig(name);
     EXPECT_EQ(c.wrench_weights[3], 10.0 * c.wrench_weights[0]) << name;
@@ -92,6 +93,7 @@ TEST(WbcConfig, BadValuesNameTheKey) {
   expectError("max_iterations: 200", "max_iterations: lots", "qp.max_iterations.*integer");
   expectError("regularization: 1.0e-4", "regularization: 0", "qp.regularization.*> 0");
   expectError("wrench_weights: \\[1.0,", "wrench_weights: [0.0,", "qp.wrench_weights.*> 0");
+  expectError("squeeze_weight: 0.1", "squeeze_weight: -1", "qp.squeeze_weight.*>= 0");
   expectError("ramp_time: 0.1", "ramp_time: abc", "contacts.ramp_time.*expected a number, got 'abc'");
   expectError("cop_margin: 0.01", "cop_margin: 0.06", "contacts.feet.cop_margin.*no admissible CoP");
   expectError("normal: \\[-1.0, 0.0, 0.0\\]", "normal: [0.0, 0.0, 0.0]", "contacts.r_hand.normal.*non-zero");

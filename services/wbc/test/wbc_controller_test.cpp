@@ -482,6 +482,39 @@ TEST(WbcQp, EvenSplitWeightEqualisesTheSoleNormalForces) {
   EXPECT_LT(even_split, 0.5 * free_split);
 }
 
+TEST(WbcQp, SqueezeWeightRemovesTheInternalSoleForceAndNoCoMWrench) {
+  const model::Model& m = toroModel();
+  WbcInput in = restInput(m, test::standingConfiguration(), false);
+  in.com_acceleration_cmd = Eigen::Vector3d(-2.0, 0.0, 1.0);
+  struct Result {
+    double squeeze;
+    model::Vector6d achieved;
+  };
+  auto solve = [&](double weight) {
+    WbcConfig cfg = scenarioConfig("stand");
+    cfg.torque_limit_fraction = 0.03;  // binding limits: the QP then uses the soles' internal force
+    cfg.squeeze_weight = weight;
+    WholeBodyController wbc(m, cfg);
+    WbcOutput out(m);
+    EXPECT_EQ(wbc.step(in, out), WbcStepStatus::kOk);
+    const auto& pose = wbc.data().frame_pose;
+    Eigen::Vector3d d = pose[static_cast<std::size_t>(m.frameId(kContactFrames[kLeftSole]))].translation() -
+                        pose[static_cast<std::size_t>(m.frameId(kContactFrames[kRightSole]))].translation();
+    d.z() = 0.0;
+    d.normalize();
+    const Eigen::Vector3d df =
+        out.contact_wrenches[kRightSole].head<3>() - out.contact_wrenches[kLeftSole].head<3>();
+    expectFootConstraints(wbc, out, kRightSole);
+    expectFootConstraints(wbc, out, kLeftSole);
+    return Result{df.dot(d), out.com_wrench_achieved};
+  };
+  const Result free = solve(0.0), priced = solve(0.1);
+  EXPECT_GT(std::abs(free.squeeze), 1.0);
+  EXPECT_LT(std::abs(priced.squeeze), 0.01 * std::abs(free.squeeze));
+  // The internal force is in the null space of the CoM wrench: the same wrench is achieved without it.
+  EXPECT_LT((priced.achieved - free.achieved).norm(), 1e-3 * free.achieved.norm());
+}
+
 // (e) Infeasible QP: the last good solution is kept for max_fallback_ticks, then the step fails.
 TEST(WbcFallback, InfeasibleQpFallsBackThenFailsAndLatches) {
   const model::Model& m = toroModel();
@@ -545,3 +578,4 @@ TEST(WbcInputCheck, NonFiniteOrBadQuaternionInputIsRejected) {
 
 }  // namespace
 }  // namespace toro::wbc
+

@@ -67,6 +67,9 @@ struct WbcConfig {
   Eigen::Matrix<double, 6, 1> wrench_weights;  ///< diag weights of ‖Ad^T w − w_des‖² (force [1/N²]; torque)
   double regularization = 1e-4;                ///< ε of ε‖w‖² [-]
   double even_split_weight = 0.0;              ///< weight of (f_n,r_sole − f_n,l_sole)² [-], optional
+  /// weight of ((f_r_sole − f_l_sole)·d)² [-], d the horizontal unit vector from the right sole to the
+  /// left: the soles' internal (squeeze or spread) force, which changes no CoM wrench; optional
+  double squeeze_weight = 0.0;
   int max_iterations = 200;                    ///< active-set changes per QP solve
   int max_fallback_ticks = 10;                 ///< ticks on the last good solution before failure
 
