@@ -19,5 +19,6 @@ toro_set_warnings(toro_can_hub)
 if(TORO_BUILD_TESTS)
   toro_add_gtest(can_frame_test SOURCES test/can_frame_test.cpp LIBS toro_can TIMEOUT 60 LABELS can)
   toro_add_gtest(can_socketcan_test SOURCES test/can_socketcan_test.cpp LIBS toro_can TIMEOUT 60 LABELS can)
-  toro_add_gtest(can_userspace_test SOURCES test/can_userspace_test.cpp LIBS toro_can TIMEOUT 120 LABELS can)
+  toro_add_gtest(can_userspace_test SOURCES test/can_userspace_test.cpp LIBS toro_can toro_alloc_counter TIMEOUT 120
+                 LABELS can)
 endif()

@@ -42,6 +42,15 @@ CanStatus CanBus::admitTx(const canfd_frame& frame, FrameFormat fmt) noexcept {
   return CanStatus::kOk;
 }
 
+std::size_t CanBus::sendBatch(const TxFrame* frames, std::size_t n, CanStatus* status) noexcept {
+  std::size_t ok = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    status[i] = send(frames[i].frame, frames[i].format);
+    ok += status[i] == CanStatus::kOk;
+  }
+  return ok;
+}
+
 const char* toString(BusConfig::Kind k) noexcept {
   return k == BusConfig::Kind::kSocketCan ? "socketcan" : "userspace";
 }

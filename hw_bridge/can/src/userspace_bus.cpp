@@ -3,9 +3,11 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/uio.h>
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstddef>
 #include <cstring>
@@ -55,6 +57,41 @@ timespec toTimespec(std::chrono::nanoseconds d) {
 
 }  // namespace
 
+// The hub thread's arrays: one endpoint's messages read with one recvmmsg, the due frames handed to one
+// receiver with one sendmmsg. Allocated with the hub (start-up), used only by its thread.
+struct UserSpaceBusHub::Batch {
+  alignas(8) uint8_t rx[kUserSpaceBatch][CANFD_MTU + 8];
+  iovec rxIov[kUserSpaceBatch];
+  mmsghdr rxMsg[kUserSpaceBatch];
+  iovec txIov[kUserSpaceBatch];
+  mmsghdr txMsg[kUserSpaceBatch];
+  Batch() {
+    std::memset(rxMsg, 0, sizeof(rxMsg));
+    std::memset(txMsg, 0, sizeof(txMsg));
+    for (std::size_t i = 0; i < kUserSpaceBatch; ++i) {
+      rxIov[i] = iovec{rx[i], sizeof(rx[i])};
+      rxMsg[i].msg_hdr.msg_iov = &rxIov[i];
+      rxMsg[i].msg_hdr.msg_iovlen = 1;
+      txMsg[i].msg_hdr.msg_iov = &txIov[i];
+      txMsg[i].msg_hdr.msg_iovlen = 1;
+    }
+  }
+};
+
+// An endpoint's sendBatch() arrays (allocated with the endpoint).
+struct UserSpaceBus::Batch {
+  iovec iov[kUserSpaceBatch];
+  mmsghdr msg[kUserSpaceBatch];
+  std::size_t index[kUserSpaceBatch];  // frames[] index of each message
+  Batch() {
+    std::memset(msg, 0, sizeof(msg));
+    for (std::size_t i = 0; i < kUserSpaceBatch; ++i) {
+      msg[i].msg_hdr.msg_iov = &iov[i];
+      msg[i].msg_hdr.msg_iovlen = 1;
+    }
+  }
+};
+
 std::string hubAddressDescription(const std::string& bus_name, const std::string& run_dir) {
   if (run_dir.empty()) return "@toro_can/" + bus_name + " (abstract AF_UNIX socket)";
   return run_dir + "/" + bus_name + ".canbus";
@@ -63,7 +100,11 @@ std::string hubAddressDescription(const std::string& bus_name, const std::string
 // ------------------------------------------------------------------------------------------------ hub
 
 UserSpaceBusHub::UserSpaceBusHub(const BusConfig& cfg)
-    : cfg_(cfg), faults_(cfg.faults), rng_(cfg.faults.seed) {
+    : cfg_(cfg),
+      queue_(cfg.hubQueueCapacity + kErrorFrameRoom),
+      faults_(cfg.faults),
+      rng_(cfg.faults.seed),
+      batch_(std::make_unique<Batch>()) {
   const std::string who =
       "user-space CAN hub '" + cfg.name + "' at " + hubAddressDescription(cfg.name, cfg.runDir);
   sockaddr_un addr;
@@ -146,7 +187,7 @@ void UserSpaceBusHub::enqueueErrorLocked(uint32_t error_class, const uint8_t (&d
   p.size = CAN_MTU;
   p.sender = -1;
   p.deliverAt = now;  // error signalling is immediate, it does not wait for the bus slot
-  queue_.push_front(p);
+  if (!queue_.pushFront(p)) ++stats_.queueOverflows;
 }
 
 void UserSpaceBusHub::setBusOffLocked(bool bus_off, Clock::time_point now) {
@@ -178,8 +219,7 @@ bool UserSpaceBusHub::dropDecisionLocked() {
   return false;
 }
 
-void UserSpaceBusHub::handleMessage(int slot, const uint8_t* buf, ssize_t n, Clock::time_point now) {
-  std::lock_guard lk(mu_);
+void UserSpaceBusHub::handleMessageLocked(int slot, const uint8_t* buf, ssize_t n, Clock::time_point now) {
   if (n == static_cast<ssize_t>(sizeof(HubControlMessage))) {
     HubControlMessage m;
     std::memcpy(&m, buf, sizeof(m));
@@ -240,31 +280,81 @@ void UserSpaceBusHub::handleMessage(int slot, const uint8_t* buf, ssize_t n, Clo
     return;
   }
   p.deliverAt = bus_free_at_ + faults_.extraDelay;
-  queue_.push_back(p);
+  queue_.pushBack(p);  // room checked above
   if (queue_.size() > stats_.maxQueueDepth) stats_.maxQueueDepth = queue_.size();
 }
 
+// Every frame that is due goes to each receiver in one sendmmsg (kUserSpaceBatch at a time), in queue
+// order. A receiver that refuses a message (socket full, gone) costs one more call for the messages
+// behind it, each tried once as before: per-receiver deliveries and overflows are counted per frame.
+// Bounded: the due frames (at most the queue capacity) times the receivers.
 void UserSpaceBusHub::deliverDueLocked(Clock::time_point now) {
   // At most one delivery per quantum, also when the hub woke for an incoming frame.
   if (cfg_.deliveryQuantum.count() > 0 && now < last_delivery_ + cfg_.deliveryQuantum) return;
   if (!queue_.empty() && queue_.front().deliverAt <= now) last_delivery_ = now;
+  Batch& bt = *batch_;
   while (!queue_.empty() && queue_.front().deliverAt <= now) {
-    const Pending& p = queue_.front();
+    std::size_t due = 1;
+    while (due < kUserSpaceBatch && due < queue_.size() && queue_[due].deliverAt <= now) ++due;
     for (std::size_t i = 0; i < clients_.size(); ++i) {
-      if (clients_[i] < 0 || static_cast<int>(i) == p.sender) continue;
-      const ssize_t w = ::send(clients_[i], &p.frame, p.size, MSG_DONTWAIT | MSG_NOSIGNAL);
-      if (w == p.size)
-        ++stats_.framesDelivered;
-      else
-        ++stats_.deliveryOverflows;
+      if (clients_[i] < 0) continue;
+      unsigned int m = 0;
+      for (std::size_t k = 0; k < due; ++k) {
+        Pending& p = queue_[k];
+        if (static_cast<int>(i) == p.sender) continue;  // never back to the sender
+        bt.txIov[m] = iovec{&p.frame, p.size};
+        ++m;
+      }
+      unsigned int done = 0;
+      while (done < m) {
+        const int r = ::sendmmsg(clients_[i], bt.txMsg + done, m - done, MSG_DONTWAIT | MSG_NOSIGNAL);
+        if (r <= 0) {  // the first message left was refused; the ones behind it are tried again
+          ++stats_.deliveryOverflows;
+          ++done;
+          continue;
+        }
+        for (int k = 0; k < r; ++k) {
+          if (bt.txMsg[done + k].msg_len == bt.txIov[done + k].iov_len)
+            ++stats_.framesDelivered;
+          else
+            ++stats_.deliveryOverflows;
+        }
+        done += static_cast<unsigned int>(r);
+      }
     }
-    queue_.pop_front();
+    queue_.popFront(due);
+  }
+}
+
+// Reads what endpoint `slot` has sent, in order, kUserSpaceBatch messages per recvmmsg (each message is
+// one frame: SOCK_SEQPACKET keeps boundaries), at most 256 per wake-up as before; end of file sets
+// POLLHUP in `revents`.
+void UserSpaceBusHub::drainClient(std::size_t slot, short& revents) {
+  Batch& bt = *batch_;
+  const int fd = clients_[slot];
+  for (std::size_t total = 0; total < 256;) {
+    const int got = ::recvmmsg(fd, bt.rxMsg, kUserSpaceBatch, MSG_DONTWAIT, nullptr);
+    if (got <= 0) {
+      if (got == 0) revents |= POLLHUP;
+      return;
+    }
+    const auto now = Clock::now();
+    std::lock_guard lk(mu_);
+    for (int k = 0; k < got; ++k) {
+      const ssize_t n = static_cast<ssize_t>(bt.rxMsg[k].msg_len);
+      if (n == 0) {  // end of file: the endpoint closed (recvmmsg fills the rest with empty reads)
+        revents |= POLLHUP;
+        return;
+      }
+      handleMessageLocked(static_cast<int>(slot), bt.rx[k], n, now);
+    }
+    total += static_cast<std::size_t>(got);
+    if (static_cast<std::size_t>(got) < kUserSpaceBatch) return;  // drained
   }
 }
 
 void UserSpaceBusHub::run() {
   std::vector<pollfd> fds;
-  alignas(8) uint8_t buf[CANFD_MTU + 8];
   while (running_.load()) {
     fds.clear();
     fds.push_back({wake_fd_[0], POLLIN, 0});
@@ -305,18 +395,7 @@ void UserSpaceBusHub::run() {
     for (std::size_t i = 2; i < fds.size(); ++i) {
       const std::size_t slot = i - 2;
       if (fds[i].fd < 0) continue;
-      if (fds[i].revents & POLLIN) {
-        // Drain in order; each message is one frame (SOCK_SEQPACKET keeps boundaries).
-        for (int k = 0; k < 256; ++k) {
-          const ssize_t n = ::recv(fds[i].fd, buf, sizeof(buf), MSG_DONTWAIT);
-          if (n > 0) {
-            handleMessage(static_cast<int>(slot), buf, n, Clock::now());
-            continue;
-          }
-          if (n == 0) fds[i].revents |= POLLHUP;
-          break;
-        }
-      }
+      if (fds[i].revents & POLLIN) drainClient(slot, fds[i].revents);
       if (fds[i].revents & (POLLHUP | POLLERR)) {
         std::lock_guard lk(mu_);
         ::close(clients_[slot]);
@@ -331,7 +410,7 @@ void UserSpaceBusHub::run() {
 // ------------------------------------------------------------------------------------------- endpoint
 
 UserSpaceBus::UserSpaceBus(const BusConfig& cfg)
-    : CanBus(cfg.name), filters_(cfg.filters), err_mask_(cfg.errorMask) {
+    : CanBus(cfg.name), batch_(std::make_unique<Batch>()), filters_(cfg.filters), err_mask_(cfg.errorMask) {
   if (cfg.startHub) {
     hub_ = std::make_unique<UserSpaceBusHub>(cfg);
     hub_->start();
@@ -357,6 +436,17 @@ UserSpaceBus::~UserSpaceBus() {
   hub_.reset();
 }
 
+namespace {
+CanStatus sendErrorStatus(int e, BusCounters& counters) noexcept {
+  if (e == EAGAIN || e == EWOULDBLOCK) {
+    ++counters.txWouldBlock;
+    return CanStatus::kWouldBlock;
+  }
+  if (e == EPIPE || e == ECONNRESET) return CanStatus::kClosed;
+  return CanStatus::kIoError;
+}
+}  // namespace
+
 CanStatus UserSpaceBus::send(const canfd_frame& frame, FrameFormat fmt) noexcept {
   if (const CanStatus s = admitTx(frame, fmt); s != CanStatus::kOk) return s;
   const std::size_t size = fmt == FrameFormat::kFd ? CANFD_MTU : CAN_MTU;
@@ -365,12 +455,48 @@ CanStatus UserSpaceBus::send(const canfd_frame& frame, FrameFormat fmt) noexcept
     ++counters_.txFrames;
     return CanStatus::kOk;
   }
-  if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
-    ++counters_.txWouldBlock;
-    return CanStatus::kWouldBlock;
-  }
-  if (n < 0 && (errno == EPIPE || errno == ECONNRESET)) return CanStatus::kClosed;
+  if (n < 0) return sendErrorStatus(errno, counters_);
   return CanStatus::kIoError;
+}
+
+std::size_t UserSpaceBus::sendBatch(const TxFrame* frames, std::size_t n, CanStatus* status) noexcept {
+  Batch& bt = *batch_;
+  std::size_t ok = 0;
+  for (std::size_t first = 0; first < n;) {
+    // The next kUserSpaceBatch frames: the refused ones get their status, the others one message each.
+    const std::size_t end = first + std::min(kUserSpaceBatch, n - first);
+    unsigned int m = 0;
+    for (std::size_t i = first; i < end; ++i) {
+      status[i] = admitTx(frames[i].frame, frames[i].format);
+      if (status[i] != CanStatus::kOk) continue;
+      const std::size_t size = frames[i].format == FrameFormat::kFd ? CANFD_MTU : CAN_MTU;
+      bt.iov[m] = iovec{const_cast<canfd_frame*>(&frames[i].frame), size};  // sendmmsg only reads it
+      bt.index[m] = i;
+      ++m;
+    }
+    unsigned int done = 0;
+    while (done < m) {
+      const int r = ::sendmmsg(fd_, bt.msg + done, m - done, MSG_DONTWAIT | MSG_NOSIGNAL);
+      if (r <= 0) {  // the first message left failed (its errno); the ones behind it are tried again
+        status[bt.index[done]] = sendErrorStatus(errno, counters_);
+        ++done;
+        continue;
+      }
+      for (int k = 0; k < r; ++k) {
+        const std::size_t i = bt.index[done + k];
+        if (bt.msg[done + k].msg_len == bt.iov[done + k].iov_len) {
+          status[i] = CanStatus::kOk;
+          ++counters_.txFrames;
+          ++ok;
+        } else {
+          status[i] = CanStatus::kIoError;
+        }
+      }
+      done += static_cast<unsigned int>(r);
+    }
+    first = end;
+  }
+  return ok;
 }
 
 CanStatus UserSpaceBus::sendHubControl(const HubControlMessage& msg) noexcept {

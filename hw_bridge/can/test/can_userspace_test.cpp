@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "toro/testing/alloc_counter.hpp"
 #include "toro_can/userspace_bus.hpp"
 
 using namespace toro::can;
@@ -413,4 +414,178 @@ TEST(CanUserSpace, EndpointQueuesFramesWhileTheHubIsNotReading) {
   for (int i = 0; i < 1000 && ep.send(fr, FrameFormat::kFd) == CanStatus::kOk; ++i) ++sent;
   EXPECT_EQ(sent, 1000);
   EXPECT_EQ(ep.counters().txWouldBlock, 0u);
+}
+
+// ---------------------------------------------------------------------------------------- batching
+
+namespace {
+
+// Frame `seq` of a burst: its number in the identifier and in the first two payload bytes.
+TxFrame burstFrame(std::size_t seq) {
+  TxFrame t;
+  t.format = FrameFormat::kFd;
+  t.frame =
+      frameWith(static_cast<canid_t>(0x100 + seq % 0x600), 8, static_cast<uint8_t>(seq), FrameFormat::kFd);
+  t.frame.data[0] = static_cast<uint8_t>(seq & 0xFF);
+  t.frame.data[1] = static_cast<uint8_t>(seq >> 8);
+  return t;
+}
+
+// Expects `bus` to receive frames 0..count-1 of a burst, each once, in order, and nothing more.
+void expectBurstInOrder(CanBus& bus, std::size_t count, const char* who) {
+  RxFrame rx;
+  for (std::size_t seq = 0; seq < count; ++seq) {
+    ASSERT_EQ(bus.receive(rx, 2s), CanStatus::kOk)
+        << who << ": frame " << seq << " of " << count << " missing";
+    const TxFrame want = burstFrame(seq);
+    ASSERT_EQ(rx.frame.can_id, want.frame.can_id) << who << ": frame " << seq << " out of order";
+    ASSERT_EQ(rx.frame.len, want.frame.len) << who << ": frame " << seq;
+    ASSERT_EQ(std::memcmp(rx.frame.data, want.frame.data, want.frame.len), 0) << who << ": frame " << seq;
+  }
+  EXPECT_EQ(bus.receive(rx, 50ms), CanStatus::kTimeout) << who << ": more frames than were sent";
+}
+
+}  // namespace
+
+TEST(CanUserSpaceBatch, SendBatchLargerThanOneSystemCallArrivesInOrderAtEveryOtherEndpoint) {
+  const std::string name = uniqueName("batch");
+  auto a = makeBus(cfgFor(name, true));
+  auto b = makeBus(cfgFor(name, false));
+  auto c = makeBus(cfgFor(name, false));
+  waitForClients(*a, 3);
+  constexpr std::size_t kN = 5 * kUserSpaceBatch + 7;  // several sendmmsg calls and hub batches
+  std::vector<TxFrame> burst;
+  for (std::size_t i = 0; i < kN; ++i) burst.push_back(burstFrame(i));
+  std::vector<CanStatus> status(kN, CanStatus::kIoError);
+  EXPECT_EQ(b->sendBatch(burst.data(), kN, status.data()), kN);
+  for (std::size_t i = 0; i < kN; ++i) ASSERT_EQ(status[i], CanStatus::kOk) << "frame " << i;
+  EXPECT_EQ(b->counters().txFrames, kN);
+  expectBurstInOrder(*a, kN, "a");
+  expectBurstInOrder(*c, kN, "c");
+  RxFrame rx;
+  EXPECT_EQ(b->receive(rx, 50ms), CanStatus::kTimeout) << "a frame came back to its sender";
+  const HubStats s = static_cast<UserSpaceBus&>(*a).hub()->stats();
+  EXPECT_EQ(s.framesOnBus, kN);
+  EXPECT_EQ(s.framesDelivered, 2 * kN);
+  EXPECT_EQ(s.deliveryOverflows, 0u);
+}
+
+TEST(CanUserSpaceBatch, BurstOfSingleSendsIsDrainedCompletelyAndInOrder) {
+  // 1000 frames sent one by one as fast as possible: the hub reads them kUserSpaceBatch at a time (256
+  // per wake-up at most) and must lose or reorder none of them.
+  const std::string name = uniqueName("burst");
+  auto a = makeBus(cfgFor(name, true));
+  auto b = makeBus(cfgFor(name, false));
+  auto c = makeBus(cfgFor(name, false));
+  waitForClients(*a, 3);
+  constexpr std::size_t kN = 1000;
+  for (std::size_t i = 0; i < kN; ++i) {
+    const TxFrame t = burstFrame(i);
+    ASSERT_EQ(b->send(t.frame, t.format), CanStatus::kOk) << "frame " << i;
+  }
+  expectBurstInOrder(*a, kN, "a");
+  expectBurstInOrder(*c, kN, "c");
+}
+
+TEST(CanUserSpaceBatch, MoreDueFramesThanOneDeliveryBatchAreAllDelivered) {
+  // With a 30 ms delivery quantum the whole burst (~14 ms of bus time) falls due at once: the hub hands
+  // it to each receiver in several sendmmsg calls of kUserSpaceBatch frames.
+  const std::string name = uniqueName("due");
+  BusConfig hc = cfgFor(name, true);
+  hc.deliveryQuantum = 30ms;
+  auto a = makeBus(hc);
+  auto b = makeBus(cfgFor(name, false));
+  auto c = makeBus(cfgFor(name, false));
+  waitForClients(*a, 3);
+  constexpr std::size_t kN = 3 * kUserSpaceBatch + 1;
+  std::vector<TxFrame> burst;
+  for (std::size_t i = 0; i < kN; ++i) burst.push_back(burstFrame(i));
+  std::vector<CanStatus> status(kN);
+  ASSERT_EQ(a->sendBatch(burst.data(), kN, status.data()), kN);
+  expectBurstInOrder(*b, kN, "b");
+  expectBurstInOrder(*c, kN, "c");
+  EXPECT_GT(static_cast<UserSpaceBus&>(*a).hub()->stats().maxQueueDepth, kUserSpaceBatch)
+      << "the burst never waited as one batch: the test did not exercise a due batch above the batch size";
+}
+
+TEST(CanUserSpaceBatch, SendBatchGivesEachFrameTheStatusSendWould) {
+  const std::string name = uniqueName("bstat");
+  auto a = makeBus(cfgFor(name, true));
+  auto b = makeBus(cfgFor(name, false));
+  waitForClients(*a, 2);
+  std::vector<TxFrame> burst;
+  for (std::size_t i = 0; i < 6; ++i) burst.push_back(burstFrame(i));
+  burst[2].frame.can_id |= CAN_ERR_FLAG;  // error frames cannot be sent
+  burst[4].format = FrameFormat::kClassic;
+  burst[4].frame.len = 9;  // not a classic length
+  std::vector<CanStatus> status(burst.size(), CanStatus::kIoError);
+  EXPECT_EQ(b->sendBatch(burst.data(), burst.size(), status.data()), 4u);
+  const CanStatus want[] = {CanStatus::kOk, CanStatus::kOk,       CanStatus::kBadFrame,
+                            CanStatus::kOk, CanStatus::kBadFrame, CanStatus::kOk};
+  for (std::size_t i = 0; i < burst.size(); ++i) EXPECT_EQ(status[i], want[i]) << "frame " << i;
+  EXPECT_EQ(b->counters().txFrames, 4u);
+  EXPECT_EQ(b->counters().txRejected, 2u);
+  RxFrame rx;
+  for (const std::size_t seq : {std::size_t{0}, std::size_t{1}, std::size_t{3},
+                                std::size_t{5}}) {  // the others in order, the refused ones not on the bus
+    ASSERT_EQ(a->receive(rx, 2s), CanStatus::kOk) << "frame " << seq;
+    EXPECT_EQ(rx.frame.can_id, burstFrame(seq).frame.can_id) << "frame " << seq;
+  }
+  EXPECT_EQ(a->receive(rx, 50ms), CanStatus::kTimeout);
+
+  // Bus-off (seen by the endpoint): every frame of a batch is refused with BusOff, as by send().
+  static_cast<UserSpaceBus&>(*a).hub()->setBusOff(true);
+  ASSERT_EQ(b->receive(rx, 2s), CanStatus::kOk);
+  ASSERT_TRUE(rx.isError());
+  ASSERT_EQ(b->state(), BusState::kBusOff);
+  EXPECT_EQ(b->sendBatch(burst.data(), 2, status.data()), 0u);
+  EXPECT_EQ(status[0], CanStatus::kBusOff);
+  EXPECT_EQ(status[1], CanStatus::kBusOff);
+  EXPECT_EQ(b->counters().txRejected, 4u);
+}
+
+TEST(CanUserSpaceBatch, SendBatchToAFullSocketCountsEveryFrameAsWouldBlock) {
+  const std::string name = uniqueName("bfull");
+  UserSpaceBusHub hub(cfgFor(name, false));  // not started: nobody reads the endpoint's socket
+  UserSpaceBus ep(cfgFor(name, false));
+  const TxFrame t = burstFrame(1);
+  std::size_t sent = 0;
+  while (sent < 200000 && ep.send(t.frame, t.format) == CanStatus::kOk) ++sent;
+  ASSERT_LT(sent, 200000u) << "the socket never filled";
+  const uint64_t blocked = ep.counters().txWouldBlock;
+  const TxFrame burst[3] = {burstFrame(1), burstFrame(2), burstFrame(3)};
+  CanStatus status[3] = {CanStatus::kOk, CanStatus::kOk, CanStatus::kOk};
+  EXPECT_EQ(ep.sendBatch(burst, 3, status), 0u);
+  for (CanStatus s : status) EXPECT_EQ(s, CanStatus::kWouldBlock);
+  EXPECT_EQ(ep.counters().txWouldBlock, blocked + 3);
+  EXPECT_EQ(ep.counters().txFrames, sent);
+}
+
+TEST(CanUserSpaceBatch, SendBatchReceiveAndTheHubDoNotAllocate) {
+  const std::string name = uniqueName("balloc");
+  auto a = makeBus(cfgFor(name, true));
+  auto b = makeBus(cfgFor(name, false));
+  auto c = makeBus(cfgFor(name, false));
+  waitForClients(*a, 3);
+  constexpr std::size_t kN = 40;  // a cycle's worth and more
+  TxFrame burst[kN];
+  for (std::size_t i = 0; i < kN; ++i) burst[i] = burstFrame(i);
+  CanStatus status[kN];
+  RxFrame rx;
+  auto cycle = [&] {
+    std::size_t got = b->sendBatch(burst, kN, status);
+    for (std::size_t i = 0; i < kN; ++i) got += a->receive(rx, 2s) == CanStatus::kOk;
+    for (std::size_t i = 0; i < kN; ++i) got += c->receive(rx, 2s) == CanStatus::kOk;
+    return got;
+  };
+  ASSERT_EQ(cycle(), 3 * kN);  // warm-up: the hub thread's poll list has grown to its clients
+  long allocations = 0;
+  std::size_t got = 0;
+  {
+    toro::testing::AllocationCounter counter;  // counts the hub thread's allocations too
+    for (int k = 0; k < 5; ++k) got += cycle();
+    allocations = counter.count();
+  }
+  EXPECT_EQ(got, 5 * 3 * kN);
+  EXPECT_EQ(allocations, 0) << "the send / hub / receive path allocated";
 }

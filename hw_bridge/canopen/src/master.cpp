@@ -13,6 +13,7 @@ namespace toro::canopen {
 
 using toro::can::CanStatus;
 using toro::can::FrameFormat;
+using toro::can::TxFrame;
 
 const char* toString(MasterState s) noexcept {
   return core::enumEntry<MasterState::kFault>(
@@ -76,6 +77,9 @@ CanopenMaster::CanopenMaster(const BusPlan& plan, std::vector<std::unique_ptr<to
       sensors_.push_back(Sensor{s, b, SensorStatus{}, ImuSample{}, FtSample{}});
     }
     bus.rxBudget = 8 * (bd.drives.size() + bd.sensors.size() + 4);
+    bus.tx.resize(bd.drives.size() + 2);
+    bus.txJoint.resize(bus.tx.size());
+    bus.txStatus.resize(bus.tx.size());
     buses_.push_back(std::move(bus));
   }
   const std::size_t n = drives_.size();
@@ -423,7 +427,6 @@ CommandStatus CanopenMaster::commandSafeState(Clock::time_point now) noexcept {
 
 void CanopenMaster::sendAll(Clock::time_point now, bool use_tau, std::span<const double> tau) noexcept {
   const bool enabling = state_ == MasterState::kEnabling;
-  canfd_frame f;
   for (std::size_t j = 0; j < drives_.size(); ++j) {
     Drive& d = drives_[j];
     DriveStatus& st = d.status;
@@ -458,28 +461,39 @@ void CanopenMaster::sendAll(Clock::time_point now, bool use_tau, std::span<const
       p.controlword = cw::kDisableVoltage;  // never (re-)enable a drive while faulted
       p.targetTorque = 0;
     }
-    encodeRpdo(d.cfg.nodeId, p, FrameFormat::kFd, f);
-    const CanStatus s = buses_[d.bus].bus->send(f, FrameFormat::kFd);
-    if (s == CanStatus::kBusOff)
-      latch(kFaultBusOff, static_cast<int>(d.bus), -1, -1, now);
-    else if (s != CanStatus::kOk)
-      latch(kFaultSendFailed, static_cast<int>(d.bus), static_cast<int>(j), -1, now);
+    Bus& bus = buses_[d.bus];
+    TxFrame& out = bus.tx[bus.txCount];
+    encodeRpdo(d.cfg.nodeId, p, FrameFormat::kFd, out.frame);
+    out.format = FrameFormat::kFd;
+    bus.txJoint[bus.txCount++] = static_cast<int>(j);
     st.lastControlword = p.controlword;
     st.lastTargetPermille = p.targetTorque;
   }
   const bool hbDue = now - last_master_heartbeat_ >= std::chrono::milliseconds(plan_.masterHeartbeatMs);
   if (hbDue) last_master_heartbeat_ = now;
+  // Per bus, in this order: its RPDOs, SYNC, the master heartbeat when due, with one sendBatch (one
+  // system call on the user-space bus instead of one per frame). A refused frame latches as its own
+  // send() did: bus-off, or a send failure naming the drive (the SYNC: the bus); the heartbeat none.
   for (std::size_t b = 0; b < buses_.size(); ++b) {
-    encodeSync(f);
-    const CanStatus s = buses_[b].bus->send(f, FrameFormat::kClassic);
-    if (s == CanStatus::kBusOff)
-      latch(kFaultBusOff, static_cast<int>(b), -1, -1, now);
-    else if (s != CanStatus::kOk)
-      latch(kFaultSendFailed, static_cast<int>(b), -1, -1, now);
+    Bus& bus = buses_[b];
+    encodeSync(bus.tx[bus.txCount].frame);
+    bus.tx[bus.txCount].format = FrameFormat::kClassic;
+    bus.txJoint[bus.txCount++] = -1;
     if (hbDue) {
-      encodeHeartbeat(plan_.masterNodeId, NmtState::kOperational, f);
-      buses_[b].bus->send(f, FrameFormat::kClassic);
+      encodeHeartbeat(plan_.masterNodeId, NmtState::kOperational, bus.tx[bus.txCount].frame);
+      bus.tx[bus.txCount].format = FrameFormat::kClassic;
+      bus.txJoint[bus.txCount++] = -2;
     }
+    bus.bus->sendBatch(bus.tx.data(), bus.txCount, bus.txStatus.data());
+    for (std::size_t k = 0; k < bus.txCount; ++k) {
+      const CanStatus s = bus.txStatus[k];
+      if (s == CanStatus::kOk || bus.txJoint[k] == -2) continue;
+      if (s == CanStatus::kBusOff)
+        latch(kFaultBusOff, static_cast<int>(b), -1, -1, now);
+      else
+        latch(kFaultSendFailed, static_cast<int>(b), bus.txJoint[k], -1, now);
+    }
+    bus.txCount = 0;
   }
 }
 

@@ -248,9 +248,12 @@ class DriveEmulator {
       send(b, out, b.devices.sensor(i).onFrame(sync, can::FrameFormat::kClassic, now, out, 8));
   }
 
+  // out[0..n) in order with one CanBus::sendBatch per 64 frames; every refused frame is a send failure.
   void send(Bus& b, const canopen::OutFrame* out, std::size_t n) noexcept {
-    for (std::size_t i = 0; i < n; ++i) {
-      if (b.bus->send(out[i].frame, out[i].format) != can::CanStatus::kOk) ++send_failures_;
+    std::array<can::CanStatus, 64> status;
+    for (std::size_t i = 0; i < n; i += status.size()) {
+      const std::size_t m = std::min(status.size(), n - i);
+      send_failures_ += m - b.bus->sendBatch(out + i, m, status.data());
     }
   }
 
@@ -301,7 +304,6 @@ class DriveEmulator {
     publishFeedback();
     plant_->readGroundTruth(truth_);  // once per step, for the topic and the recording
     publishTruth();
-    canopen::OutFrame out[8];
     for (auto& b : buses_) {
       if (!b.sync_pending) continue;
       b.sync_pending = false;
@@ -323,10 +325,14 @@ class DriveEmulator {
           }
         }
       }
-      send(b, b.held.data(), held_count_[&b - buses_.data()]);
+      // The sensors' answers behind the drives' (the order they always had), then the bus's whole
+      // answer in one sendBatch: one system call and one hub wake-up instead of one per frame.
+      std::size_t n = held_count_[&b - buses_.data()];
       for (std::size_t i = 0; i < b.devices.sensorCount(); ++i) {
-        send(b, out, b.devices.sensor(i).onFrame(sync, can::FrameFormat::kClassic, now, out, 8));
+        n += b.devices.sensor(i).onFrame(sync, can::FrameFormat::kClassic, now, b.held.data() + n,
+                                         std::min<std::size_t>(8, b.held.size() - n));
       }
+      send(b, b.held.data(), n);
     }
     if (recorder_) recordRow();
   }

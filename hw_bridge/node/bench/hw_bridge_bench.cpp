@@ -3,7 +3,8 @@
 //
 // One measured cycle = what hw_bridge does on CAN every tick: master poll (drain TPDOs / heartbeats
 // / sensor PDOs, supervision), the RobotState fields in robot order (joints, IMU, F/T), command
-// encode + send (27 RPDOs, one SYNC per bus). DDS publishing is not part of it.
+// encode + send (27 RPDOs, one SYNC per bus, one CanBus::sendBatch per bus). DDS publishing is not part of
+// it.
 //
 // Reported: cycle time p50 / p99 / max in wall time and in thread CPU time (the wall time includes
 // being preempted, e.g. by the emulator's hub threads that each send wakes on a 2-core machine), poll
@@ -74,6 +75,17 @@ class MeteredBus final : public toro::can::CanBus {
       bus_time_ += toro::can::frameDuration(toro::can::frameBits(f, fmt), nominal_, data_);
     }
     return s;
+  }
+  std::size_t sendBatch(const toro::can::TxFrame* frames, std::size_t n,
+                        toro::can::CanStatus* status) noexcept override {
+    const std::size_t ok = inner_->sendBatch(frames, n, status);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (status[i] != toro::can::CanStatus::kOk) continue;
+      ++counters_.txFrames;
+      bus_time_ +=
+          toro::can::frameDuration(toro::can::frameBits(frames[i].frame, frames[i].format), nominal_, data_);
+    }
+    return ok;
   }
   toro::can::CanStatus receive(toro::can::RxFrame& out, std::chrono::nanoseconds timeout) noexcept override {
     const auto s = inner_->receive(out, timeout);

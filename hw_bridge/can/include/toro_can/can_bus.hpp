@@ -34,6 +34,11 @@ class CanBus {
   /// Queue one frame. Error frames (CAN_ERR_FLAG) and invalid lengths are refused with BadFrame;
   /// a bus-off controller refuses with BusOff; a full queue gives WouldBlock.
   virtual CanStatus send(const canfd_frame& frame, FrameFormat fmt) noexcept = 0;
+  /// Queue frames[0..n) in this order, with the result of each in status[i] (exactly what n send()
+  /// calls in a row would give, counters included); returns how many were queued (Ok). The default
+  /// calls send() n times; the user-space bus hands them to the medium in one system call (sendmmsg)
+  /// per kSendBatch frames. Same real-time promise as send(): no allocation, never blocks, O(n).
+  virtual std::size_t sendBatch(const TxFrame* frames, std::size_t n, CanStatus* status) noexcept;
   /// Receive one frame that passes the filters (data) or the error mask (error frames), waiting at
   /// most `timeout` (0 = just poll). Error frames that pass the error mask update state() before
   /// they are returned; masked ones are invisible (as with SocketCAN).

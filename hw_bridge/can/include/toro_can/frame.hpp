@@ -30,6 +30,12 @@ const char* toString(CanStatus s) noexcept;
 
 enum class FrameFormat : uint8_t { kClassic, kFd };
 
+/// A frame to send with its format (one element of CanBus::sendBatch).
+struct TxFrame {
+  canfd_frame frame{};
+  FrameFormat format = FrameFormat::kClassic;
+};
+
 /// A received frame with its monotonic receive timestamp.
 struct RxFrame {
   canfd_frame frame{};

@@ -21,10 +21,8 @@
 
 namespace toro::canopen {
 
-struct OutFrame {
-  canfd_frame frame{};
-  FrameFormat format = FrameFormat::kClassic;
-};
+/// A frame a device model answers with (sent as it is: CanBus::sendBatch takes an array of them).
+using OutFrame = toro::can::TxFrame;
 
 struct DriveModelConfig {
   uint8_t nodeId = 1;

@@ -217,6 +217,12 @@ class CanopenMaster {
     std::vector<int16_t> routeSensor;  // COB-ID -> sensor index
     uint32_t faults = 0;
     std::size_t rxBudget = 0;
+    // The cycle's frames of this bus (RPDOs in drive order, SYNC, heartbeat), sent with one
+    // CanBus::sendBatch; sized at construction (drives + 2), so sendAll() never allocates.
+    std::vector<toro::can::TxFrame> tx;
+    std::vector<int> txJoint;  // joint of each frame in tx, -1 = SYNC, -2 = heartbeat (no fault on failure)
+    std::vector<toro::can::CanStatus> txStatus;
+    std::size_t txCount = 0;
   };
   void latch(uint32_t reasons, int bus, int joint, int sensor, Clock::time_point now) noexcept;
   void handleFrame(std::size_t bus, const toro::can::RxFrame& rx, Clock::time_point now) noexcept;
