@@ -28,6 +28,7 @@ qp:                               # wrench distribution QP eq. (6)
       # squeezed or spread the soles with +-150-290 N (|f_t|/f_z at the pyramid's 0.49) to shift load off
       # them; realised forces off the commanded ones then slid a sole (hardware_like, start 0.75 s:
       # 10.9 mm). 0.1: 100 N on each sole (a difference of 200 N) costs what 63 N of CoM force error does.
+      # wall.yaml sets 0 (see there).
   max_iterations: 200             # active-set changes per solve
   max_fallback_ticks: 10          # ticks on the last good solution before the controller fails
 

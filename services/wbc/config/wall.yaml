@@ -10,6 +10,11 @@ com_impedance:
                                         # came upright, still only 2.2 s after the command; 2500/600: 1.6 s)
 
 qp:
+  squeeze_weight: 0.0   # not stand.yaml's 0.1. Why: the wall's rise passed every start time without it
+      # (24/24, slip 2.5-3.1 mm; with it 2.61-3.27 mm, no better), and the start-posture grid
+      # (test/campaigns/standup_grid.yaml, eq. (17) switch) got worse with it: the CoM 3 cm forward fell
+      # (stayed up without it), 6 cm forward did not settle (stood up without it). The chair and
+      # hardware_like keep it (their slips 8.8 -> 5.0 and 10.9 -> 5.3 mm).
   wrench_weights: [1.0, 1.0, 0.5, 10.0, 10.0, 10.0]   # stand.yaml's with half the weight on f_z. Why: in the
       # rise the hip pitch joints sit on their eq. (22) limit for ~0.6 s and the QP cannot meet w_des; with
       # f_z at 1 it bought vertical force with +-150-230 N internal lateral sole forces whose sign depended

@@ -41,7 +41,10 @@ TEST(WbcConfig, ShippedScenarioFilesLoad) {
   // Standing: force and moment errors weighed equally (a hip strategy for pushes); the multi-contact
   // scenarios keep the angular part 10x (their files say why).
   EXPECT_EQ(stand.wrench_weights[3], stand.wrench_weights[0]);
-  EXPECT_GT(stand.squeeze_weight, 0.0);  // inherited by every scenario
+  EXPECT_GT(stand.squeeze_weight, 0.0);  // inherited by the chair and hardware_like, not the wall
+  EXPECT_GT(test::scenarioConfig("chair").squeeze_weight, 0.0);
+  EXPECT_GT(test::scenarioConfig("hardware_like").squeeze_weight, 0.0);
+  EXPECT_EQ(test::scenarioConfig("wall").squeeze_weight, 0.0);
   for (const char* name : {"wall", "chair", "hardware_like"}) {
     const WbcConfig c = test::scenarioConfig(name);
     EXPECT_EQ(c.wrench_weights[3], 10.0 * c.wrench_weights[0]) << name;
