@@ -68,8 +68,8 @@ std::string describe(const EstimatorHealth& h, const TruthComparison& c,
          "; rejected inputs " + std::to_string(h.rejected);
     if (recorder) {
       s += "; recorded " + std::to_string(recorder->rows()) + " rows (dropped " +
-           std::to_string(recorder->droppedRows()) + ", write errors " + std::to_string(recorder->writeErrors()) +
-           ") to " + recorder->path();
+           std::to_string(recorder->droppedRows()) + ", write errors " +
+           std::to_string(recorder->writeErrors()) + ") to " + recorder->path();
     }
     return s;
   }

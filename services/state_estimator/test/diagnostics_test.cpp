@@ -83,7 +83,8 @@ TEST(StateEstimatorDiagnostics, SettleRecordsEveryEstimateWithItsTruthOrNanAndTh
     EXPECT_EQ(rec.rows(), static_cast<std::uint64_t>(kTicks));
     EXPECT_EQ(c.errors().count(), 5u);  // the valid ticks with truth: 0, 2, 4, 6, 8
     const std::string report = describe(EstimatorHealth{}, c, &rec, true);
-    EXPECT_NE(report.find("recorded 10 rows (dropped 0, write errors 0) to " + path), std::string::npos) << report;
+    EXPECT_NE(report.find("recorded 10 rows (dropped 0, write errors 0) to " + path), std::string::npos)
+        << report;
   }
   const auto lines = toro::testing::readLines(path);
   ASSERT_EQ(lines.size(), 1u + kTicks);  // header + every row: the recorder's destructor wrote them

@@ -25,6 +25,16 @@ void tangents(const Eigen::Vector3d& n, Eigen::Vector3d& t1, Eigen::Vector3d& t2
   t2 = n.cross(t1);
 }
 
+// Adds weight * (u_r . f_r - u_l . f_l)^2 to the cost H: a difference of the two soles' forces (f_r in
+// columns col_r.., f_l in col_l.., world axes) along u_r and u_l. Real-time safe (fixed-size vector).
+void addSoleDifferenceCost(Eigen::MatrixXd& H, int col_r, int col_l, const Eigen::Vector3d& u_r,
+                           const Eigen::Vector3d& u_l, double weight) noexcept {
+  Eigen::Matrix<double, kNumQpVariables, 1> a = Eigen::Matrix<double, kNumQpVariables, 1>::Zero();
+  a.segment<3>(col_r) = u_r;
+  a.segment<3>(col_l) = -u_l;
+  H.noalias() += weight * a * a.transpose();
+}
+
 // Bodies on the path from `body` to the root, as model joint indices (joint j moves body j + 1).
 std::vector<int> pathJoints(const model::Model& model, int body) {
   std::vector<int> joints;
@@ -329,12 +339,10 @@ void WholeBodyController::buildQp(const WbcOutput&) noexcept {
   p.H.noalias() = G_.transpose() * WG_;
   p.H.diagonal().array() += config_.regularization;
   if (config_.even_split_weight > 0.0 && in_qp_[kRightSole] && in_qp_[kLeftSole]) {
-    Eigen::Matrix<double, kNumQpVariables, 1> a = Eigen::Matrix<double, kNumQpVariables, 1>::Zero();
-    a.segment<3>(col_[kRightSole]) =
-        data_.frame_pose[static_cast<std::size_t>(frame_[kRightSole])].linear().col(2);
-    a.segment<3>(col_[kLeftSole]) =
-        -data_.frame_pose[static_cast<std::size_t>(frame_[kLeftSole])].linear().col(2);
-    p.H.noalias() += config_.even_split_weight * a * a.transpose();
+    addSoleDifferenceCost(p.H, col_[kRightSole], col_[kLeftSole],
+                          data_.frame_pose[static_cast<std::size_t>(frame_[kRightSole])].linear().col(2),
+                          data_.frame_pose[static_cast<std::size_t>(frame_[kLeftSole])].linear().col(2),
+                          config_.even_split_weight);
   }
   if (config_.squeeze_weight > 0.0 && in_qp_[kRightSole] && in_qp_[kLeftSole]) {
     // The internal force between the soles changes no CoM wrench: left to the wrench cost alone, the QP
@@ -345,10 +353,7 @@ void WholeBodyController::buildQp(const WbcOutput&) noexcept {
     d.z() = 0.0;
     if (const double len = d.norm(); len > 1e-6) {
       d /= len;
-      Eigen::Matrix<double, kNumQpVariables, 1> a = Eigen::Matrix<double, kNumQpVariables, 1>::Zero();
-      a.segment<3>(col_[kRightSole]) = d;
-      a.segment<3>(col_[kLeftSole]) = -d;
-      p.H.noalias() += config_.squeeze_weight * a * a.transpose();
+      addSoleDifferenceCost(p.H, col_[kRightSole], col_[kLeftSole], d, d, config_.squeeze_weight);
     }
   }
   p.g.noalias() = WG_.transpose() * w_des_;  // then negated in place: -(A*b) would evaluate into a temporary
