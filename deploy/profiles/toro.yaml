@@ -83,6 +83,13 @@ variables:
     description: sim_bridge / hw_bridge realtime watchdog [ticks]; the newest valid command lagging more
       trips safe mode
 
+  lockstep_command_delay:
+    default: "0"
+    choices: ["0", "1"]
+    description: sim_bridge, lockstep; ticks from a state to the step its command drives. 0 = the same tick
+      (the plant waits for the chain); 1 = the next, as in realtime and on the robot (the plant steps while
+      the chain computes, which is faster; test/bench/PROFILE.md)
+
   standup_start:
     default: config
     description: dcm_planner; sim time [s] at which the stand-up starts, -1 = only on an operator request
@@ -251,7 +258,8 @@ processes:
     stop_timeout_ms: 5000
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
            --ticks, "${ticks}", --set, "plant=${plant}", --set, "push=${push}",
-           --set, "realtime_max_lag=${realtime_max_lag}", --set, "start_com_dx=${start_com_dx}",
+           --set, "realtime_max_lag=${realtime_max_lag}", --set, "lockstep_command_delay=${lockstep_command_delay}",
+           --set, "start_com_dx=${start_com_dx}",
            --set, "mass_scale=${mass_scale}", --set, "com_offset=${com_offset}", --set, "friction=${friction}",
            --set, "sensor_noise=${sensor_noise}"]
 

@@ -235,7 +235,8 @@ INSTANTIATE_TEST_SUITE_P(Pelvis, BalancePush,
 
 // Multi-contact hold: a scenario's IK posture held still for 5 s on all four contacts; the hand forces
 // the simulator measures (world axes) agree with the ones the QP commanded within 10 % (averaged over
-// 100 ms windows, the command of tick k against the force measured after its step), the CoM stays within
+// 100 ms windows, the command of tick k against the force measured after the step that applies it, the
+// step of tick k + kLockstepCommandDelay), the CoM stays within
 // 1.5 cm of its target and still (< 5 mm of drift and < 2 cm/s after 1 s), no QP failure.
 void expectMultiContactHold(const std::string& scenario, int salt) {
   constexpr int kTicks = 5000;
@@ -265,7 +266,7 @@ void expectMultiContactHold(const std::string& scenario, int salt) {
   int windows = 0;
   for (const char* hand : {"r_hand", "l_hand"}) {
     const std::string h(hand);
-    for (std::size_t w0 = 500; w0 + 101 < r.bridge.rows.size(); w0 += 100) {
+    for (std::size_t w0 = 500; w0 + 101 + kLockstepCommandDelay < r.bridge.rows.size(); w0 += 100) {
       double cmd[3] = {0, 0, 0}, meas[3] = {0, 0, 0};
       int n = 0;
       for (std::size_t i = w0; i < w0 + 100; ++i) {
@@ -274,7 +275,7 @@ void expectMultiContactHold(const std::string& scenario, int salt) {
         const char* axes[3] = {"fx", "fy", "fz"};
         for (int a = 0; a < 3; ++a) {
           cmd[a] += r.wbc.at(it->second, "cmd_" + h + "_" + axes[a]);
-          meas[a] += r.bridge.at(i + 1, "gt_" + h + "_" + axes[a]);
+          meas[a] += r.bridge.at(i + 1 + kLockstepCommandDelay, "gt_" + h + "_" + axes[a]);
         }
         ++n;
       }

@@ -19,24 +19,35 @@ namespace {
 const std::vector<std::string> kStages = {"state_estimator", "dcm_planner", "cam_optimizer", "wbc"};
 
 // The backbone tests run the PLACEHOLDER plant: they test the plumbing, not the physics, and stay fast.
+// `command_delay` < 0: the profile's lockstep_command_delay.
 std::vector<std::string> launchArgs(const std::string& run_dir, int domain, const std::string& mode,
-                                    int ticks, const std::string& plant = "placeholder") {
-  return {"--profile",  repoDir() + "/deploy/profiles/toro.yaml",
-          "--bin-dir",  binDir(),
-          "--run-dir",  run_dir,
-          "--domain",   std::to_string(domain),
-          "--mode",     mode,
-          "--ticks",    std::to_string(ticks),
-          "--scenario", "stand",
-          "--set",      "plant=" + plant};
+                                    int ticks, const std::string& plant = "placeholder",
+                                    int command_delay = -1) {
+  std::vector<std::string> args{"--profile",  repoDir() + "/deploy/profiles/toro.yaml",
+                                "--bin-dir",  binDir(),
+                                "--run-dir",  run_dir,
+                                "--domain",   std::to_string(domain),
+                                "--mode",     mode,
+                                "--ticks",    std::to_string(ticks),
+                                "--scenario", "stand",
+                                "--set",      "plant=" + plant};
+  if (command_delay >= 0)
+    args.insert(args.end(), {"--set", "lockstep_command_delay=" + std::to_string(command_delay)});
+  return args;
 }
 
 // (a) + (c): a tick travels bridge -> estimator -> planner -> CAM -> wbc -> bridge in lockstep, thousands
 // of times, with nothing lost and no deadline missed anywhere.
-TEST(ChainIntegration, LockstepTicksTravelTheWholeChainWithNothingLost) {
+// With either lockstep command delay (toro/bridge/core.hpp): 0, the step of tick k applies the command of
+// tick k; 1, that of tick k-1 (the plant steps while the chain computes).
+class ChainLockstep : public ::testing::TestWithParam<int> {};
+
+TEST_P(ChainLockstep, TicksTravelTheWholeChainWithNothingLost) {
   constexpr int kTicks = 3000;
-  const std::string run_dir = freshDir("chain_lockstep");
-  Child launcher(launcherExe(), launchArgs(run_dir, uniqueDomain(1), "lockstep", kTicks),
+  const int delay = GetParam();
+  const std::string run_dir = freshDir("chain_lockstep_delay" + std::to_string(delay));
+  Child launcher(launcherExe(),
+                 launchArgs(run_dir, uniqueDomain(1 + 40 * delay), "lockstep", kTicks, "placeholder", delay),
                  run_dir + "/launcher.out");
   const auto code = launcher.wait(120s);
   ASSERT_TRUE(code.has_value()) << "launcher did not finish; see " << run_dir;
@@ -49,8 +60,18 @@ TEST(ChainIntegration, LockstepTicksTravelTheWholeChainWithNothingLost) {
   EXPECT_NE(bridge.message.find("watchdog=0"), std::string::npos)
       << "the bridge timed out on a tick: " << bridge.message;
   EXPECT_NE(bridge.message.find("late=0"), std::string::npos) << bridge.message;
-  EXPECT_EQ(bridge.readers.at("toro/joint_command").samples, static_cast<std::uint64_t>(kTicks))
+  // The answer to the last state would drive a step the run does not take (with the delay).
+  EXPECT_EQ(bridge.readers.at("toro/joint_command").samples, static_cast<std::uint64_t>(kTicks - delay))
       << "one JointCommand per tick, none lost, none duplicated";
+  const auto timing = readRecording(run_dir + "/recording/bridge_timing.csv");
+  ASSERT_EQ(timing.rows.size(), static_cast<std::size_t>(kTicks));
+  const int tick_col = timing.col("tick"), command_col = timing.col("command_tick");
+  ASSERT_GE(command_col, 0);
+  for (std::size_t k = static_cast<std::size_t>(delay); k < timing.rows.size(); ++k) {
+    ASSERT_EQ(timing.rows[k][static_cast<std::size_t>(command_col)] + delay,
+              timing.rows[k][static_cast<std::size_t>(tick_col)])
+        << "the step of tick " << k << " did not apply the command of tick k - " << delay;
+  }
   for (const auto& stage : kStages) {
     const auto h = readHealthReport(run_dir, stage);
     ASSERT_TRUE(h.found) << "no health report from " << stage;
@@ -73,15 +94,28 @@ TEST(ChainIntegration, LockstepTicksTravelTheWholeChainWithNothingLost) {
   }
 }
 
+INSTANTIATE_TEST_SUITE_P(CommandDelay, ChainLockstep, ::testing::Values(0, 1),
+                         [](const ::testing::TestParamInfo<int>& i) {
+                           return "delay" + std::to_string(i.param);
+                         });
+
 // Lockstep runs are deterministic: the same scenario twice gives byte-identical recordings, whatever
-// the scheduling of the five processes was.
-class ChainDeterminism : public ::testing::TestWithParam<std::string> {};
+// the scheduling of the five processes was; with the one-tick command delay too, where the plant steps
+// while the chain computes.
+struct DeterminismCase {
+  std::string name, plant;
+  int command_delay;
+};
+class ChainDeterminism : public ::testing::TestWithParam<DeterminismCase> {};
 
 TEST_P(ChainDeterminism, LockstepRecordingsAreBitIdentical) {
+  const DeterminismCase& c = GetParam();
   std::string recordings[2];
   for (int run = 0; run < 2; ++run) {
-    const std::string run_dir = freshDir("chain_determinism_" + GetParam() + std::to_string(run));
-    Child launcher(launcherExe(), launchArgs(run_dir, uniqueDomain(4 + run), "lockstep", 1500, GetParam()),
+    const std::string run_dir = freshDir("chain_determinism_" + c.name + std::to_string(run));
+    Child launcher(launcherExe(),
+                   launchArgs(run_dir, uniqueDomain(4 + run + 50 * c.command_delay), "lockstep", 1500,
+                              c.plant, c.command_delay),
                    run_dir + "/launcher.out");
     const auto code = launcher.wait(120s);
     ASSERT_TRUE(code.has_value());
@@ -93,7 +127,11 @@ TEST_P(ChainDeterminism, LockstepRecordingsAreBitIdentical) {
   EXPECT_TRUE(recordings[0] == recordings[1]) << "two lockstep runs of the same scenario differ";
 }
 
-INSTANTIATE_TEST_SUITE_P(Plants, ChainDeterminism, ::testing::Values("placeholder", "bullet"));
+INSTANTIATE_TEST_SUITE_P(Plants, ChainDeterminism,
+                         ::testing::Values(DeterminismCase{"placeholder", "placeholder", 0},
+                                           DeterminismCase{"bullet", "bullet", 0},
+                                           DeterminismCase{"bullet_delay1", "bullet", 1}),
+                         [](const ::testing::TestParamInfo<DeterminismCase>& i) { return i.param.name; });
 
 // Realtime mode: the bridge ticks on the wall clock and the chain keeps up. On a loaded 2-core machine
 // individual ticks can be late (that is what the watchdog is for), so this checks that the chain ran at

@@ -38,6 +38,11 @@ std::optional<pid_t> readPid(const std::string& path);
 /// that is not a finite number within [min, max] fails the test (naming the variable) and gives nullopt.
 std::optional<double> envNumber(const char* name, double min, double max);
 
+/// The shipped lockstep's command delay [ticks] (lockstep_command_delay, toro/bridge/core.hpp): the step
+/// of tick k applies the command of tick k - delay, so a lockstep run of N ticks takes N - delay commands
+/// (the answer to its last state would drive a step the run does not take).
+constexpr std::uint64_t kLockstepCommandDelay = 0;
+
 /// Counters of one topic from a health/<process>.json report.
 struct TopicCounters {
   std::uint64_t samples = 0;
@@ -88,7 +93,6 @@ struct ChainRun {
 ChainRun runChain(const std::string& name, int domain_salt, const std::string& scenario, int ticks,
                   const std::vector<std::string>& extra = {}, const std::string& mode = "lockstep",
                   std::chrono::seconds timeout = std::chrono::seconds(300));
-
 
 std::string launcherExe();
 std::string binDir();

@@ -240,9 +240,9 @@ TEST_F(Security, SecuredChainStandsTenSeconds) {
   // Every command the bridge took is one the wbc wrote (the wbc is the only writer the bridge may match),
   // and it took one for every tick. Not equality: the wbc answers the bridge's lockstep resends too, and
   // the answers still in flight when the bridge stops at its last tick are never taken (seen: 10010
-  // written, 10000 taken).
+  // written, 10000 taken), nor is the answer to the last state (kLockstepCommandDelay).
   EXPECT_LE(bridge.readers.at("toro/joint_command").samples, wbc.writers.at("toro/joint_command").samples);
-  EXPECT_GE(bridge.readers.at("toro/joint_command").samples, static_cast<std::uint64_t>(kTicks));
+  EXPECT_GE(bridge.readers.at("toro/joint_command").samples, kTicks - kLockstepCommandDelay);
 }
 
 // Intruders against the secured chain (PLACEHOLDER plant: this is about who reaches whom, not physics):

@@ -365,7 +365,9 @@ class TwoHostsTest : public ::testing::Test {
     const auto wbc = readHealthReport(r.control_dir, "wbc");
     ASSERT_TRUE(bridge.found && wbc.found) << r.robot_dir << " " << r.control_dir;
     EXPECT_EQ(bridge.safe_reason, 0u) << bridge.message;
-    EXPECT_EQ(bridge.readers.at("toro/joint_command").samples, wbc.writers.at("toro/joint_command").samples);
+    // Every command but the answer to the last state (kLockstepCommandDelay) was taken.
+    EXPECT_EQ(bridge.readers.at("toro/joint_command").samples + kLockstepCommandDelay,
+              wbc.writers.at("toro/joint_command").samples);
     // Every RobotState left and every JointCommand arrived over the link (UDP, no shared memory): at least
     // the two messages' payloads per tick (27 joints x 4 doubles out, 27 x 2 back).
     EXPECT_GT(r.link_tx_bytes, static_cast<std::uint64_t>(ticks) * 27 * 4 * 8)

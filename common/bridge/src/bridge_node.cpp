@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <span>
 #include <stdexcept>
+#include <thread>
 
 #include "toro/bridge/truth_msg.hpp"
 #include "toro/core/shutdown.hpp"
@@ -66,8 +67,18 @@ BridgeNode::~BridgeNode() {
 int BridgeNode::run() {
   const bool lockstep = rt_.options().mode == RunMode::kLockstep;
   start_ns_ = next_ns_ = monotonicNs();
-  if (lockstep && backend_.stepped()) publishState(core_.tick());  // realtime: at the first cycle's start
-  core_.startWaiting(monotonicNs());
+  if (lockstep && backend_.stepped()) {
+    // The first state waits (within the start-up timeout) until the state has a reader and the command a
+    // writer: published before that, the answer to tick 0 went to a JointCommand reader its writer had not
+    // matched yet (best effort: lost), and the resend 100 ms later made every stage answer tick 0 twice.
+    const std::int64_t give_up = start_ns_ + core_.settings().startup_timeout_ns;
+    while ((state_writer_->matched() == 0 || command_reader_->matched() == 0) && monotonicNs() < give_up &&
+           !shutdownRequested()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    publishState(core_.tick());  // realtime: at the first cycle's start
+  }
+  core_.startWaiting(lockstep ? start_ns_ : monotonicNs());
   if (lockstep) {
     // The lockstep cycle runs where the command arrives (Fast DDS's receive thread: one wake-up per
     // command, not two); this thread runs it too every 5 ms, for the resends, the command timeout and the
@@ -118,20 +129,36 @@ void BridgeNode::iterate(std::int64_t wake_ns) noexcept {
   handleEvents();
   rt_.pollOperatorRequests([this](const msg::OperatorRequest& r) { onRequest(r); });
   if (decide(have_command_, monotonicNs())) {
-    // Step time: the back-end's cycle in lockstep; realtime, the whole cycle from the wake-up.
-    const std::int64_t t0 = lockstep ? monotonicNs() : wake_ns;
-    core_.cycle(stop_requested_, *this);
-    const std::int64_t t1 = monotonicNs();
-    rt_.stepStats().record(t1 - t0);
-    if (!stop_requested_) recordTiming(lockstep ? 0 : wake_ns - next_ns_, t1 - t0);  // control cycles only
-    core_.advance();
-    if (lockstep && backend_.stepped() && (o.ticks == 0 || core_.tick() < o.ticks))
-      publishState(core_.tick());
-    core_.startWaiting(monotonicNs());
-    have_command_ = false;
+    runCycle(wake_ns);
+    // Lockstep with a command delay: the tick after the first command is covered by it too; run it now
+    // rather than at the next command, which answers its state.
+    if (lockstep && core_.tick() <= core_.settings().lockstep_command_delay && decide(false, monotonicNs()))
+      runCycle(wake_ns);
   }
   if (rt_.healthDue()) publishHealth(false);
   if (stop_requested_ && --stopping_ == 0) finished_ = true;
+}
+
+void BridgeNode::runCycle(std::int64_t wake_ns) noexcept {
+  const auto& o = rt_.options();
+  const bool lockstep = o.mode == RunMode::kLockstep;
+  const bool delayed = lockstep && core_.settings().lockstep_command_delay > 0;
+  const auto publishing = [&] {
+    return lockstep && backend_.stepped() && (o.ticks == 0 || core_.tick() < o.ticks);
+  };
+  // Lockstep with a command delay, the tick's state goes out before its step (tick 0's went out in run()),
+  // so that the chain computes its command while the plant steps with the previous one.
+  if (delayed && core_.tick() > 0 && publishing()) publishState(core_.tick());
+  // Step time: the back-end's cycle in lockstep; realtime, the whole cycle from the wake-up.
+  const std::int64_t t0 = lockstep ? monotonicNs() : wake_ns;
+  core_.cycle(stop_requested_, *this);
+  const std::int64_t t1 = monotonicNs();
+  rt_.stepStats().record(t1 - t0);
+  if (!stop_requested_) recordTiming(lockstep ? 0 : wake_ns - next_ns_, t1 - t0);  // control cycles only
+  core_.advance();
+  if (!delayed && publishing()) publishState(core_.tick());
+  core_.startWaiting(monotonicNs());
+  have_command_ = false;
 }
 
 bool BridgeNode::decide(bool have_command, std::int64_t now) noexcept {
@@ -143,7 +170,7 @@ bool BridgeNode::decide(bool have_command, std::int64_t now) noexcept {
     case LockstepAction::kAdvance:
       return true;
     case LockstepAction::kResend:
-      publishState(core_.tick());
+      resendState();
       return false;  // same tick again
     case LockstepAction::kWait:
       return false;
@@ -243,6 +270,17 @@ void BridgeNode::publishState(std::uint64_t tick, std::span<const double> record
   }
   if (truth_first) state_writer_->write(state_);
   if (!record_applied.empty()) recordRow(tick, h.time(), readout_, record_applied, {});
+}
+
+void BridgeNode::resendState() noexcept {
+  const std::int64_t stamp = monotonicNs();
+  state_.header().bridge_stamp_ns(stamp);
+  state_.header().source_stamp_ns(stamp);
+  state_writer_->write(state_);
+  if (truth_writer_) {
+    truth_msg_.header() = state_.header();
+    truth_writer_->write(truth_msg_);
+  }
 }
 
 void BridgeNode::recordState(double time, const SensorReadout& state, std::span<const double> applied,

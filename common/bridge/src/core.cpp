@@ -13,7 +13,9 @@ void addCoreSettings(Settings& settings, CoreSettings& s) {
       .number("realtime_max_lag", 1, 1000, "ticks",
               [&s](double v) { s.realtime_max_lag = static_cast<std::uint64_t>(v); })
       .number("startup_timeout_ms", 1, 600000, "ms",
-              [&s](double v) { s.startup_timeout_ns = static_cast<std::int64_t>(v * 1e6); });
+              [&s](double v) { s.startup_timeout_ns = static_cast<std::int64_t>(v * 1e6); })
+      .choice("lockstep_command_delay", {"0", "1"},
+              [&s](const std::string& v) { s.lockstep_command_delay = v == "1" ? 1 : 0; });
 }
 
 BridgeCore::BridgeCore(const char* name, const CoreSettings& settings, BridgeBackend& backend)
@@ -23,12 +25,12 @@ BridgeCore::BridgeCore(const char* name, const CoreSettings& settings, BridgeBac
   damping_.assign(n, settings_.default_damping);
   limits_.num_joints = n;
   limits_.max_damping = settings_.max_damping;
-  limits_.max_tick_lag = settings_.lockstep ? 0 : settings_.realtime_max_lag;
+  limits_.max_tick_lag = settings_.lockstep ? settings_.lockstep_command_delay : settings_.realtime_max_lag;
 }
 
 Intake BridgeCore::offer(const CommandView& c, std::int64_t now_ns) noexcept {
   const std::uint64_t k = c.tick;
-  if (settings_.lockstep && k < tick_) {
+  if (settings_.lockstep && k + settings_.lockstep_command_delay < tick_) {
     ++late_;  // a late answer to a tick that already timed out: ignored, counted
     return Intake::kLate;
   }
@@ -70,7 +72,8 @@ void BridgeCore::deadlineMissed() noexcept {
 }
 
 LockstepAction BridgeCore::lockstepStep(bool have_command, std::int64_t now_ns) noexcept {
-  if (have_command) return LockstepAction::kAdvance;
+  const std::uint64_t delay = settings_.lockstep_command_delay;
+  if (have_command || (delay > 0 && ever_commanded_ && tick_ <= delay)) return LockstepAction::kAdvance;
   const std::int64_t timeout = ever_commanded_ ? settings_.command_timeout_ns : settings_.startup_timeout_ns;
   if (now_ns - waiting_since_ns_ > timeout) {
     safety_.trip(ever_commanded_ ? kSafeCommandTimeout : kSafeStartup);

@@ -64,6 +64,13 @@ CoreSettings lockstepSettings() {
   s.command_timeout_ns = 500 * kMs;
   s.startup_timeout_ns = 2000 * kMs;
   s.default_damping = 20.0;
+  s.lockstep_command_delay = 0;
+  return s;
+}
+
+CoreSettings delayedLockstepSettings() {
+  CoreSettings s = lockstepSettings();
+  s.lockstep_command_delay = 1;
   return s;
 }
 
@@ -247,6 +254,59 @@ TEST_F(CoreTest, LockstepLateAnswerIsIgnored) {
   EXPECT_EQ(backend.applied.back().torque, std::vector<double>(kJoints, 2.0));
 }
 
+// Lockstep with a one-tick command delay: the step of tick k applies the command of tick k-1, the first
+// command drives the first two steps, and nothing older than the previous tick's command is taken.
+TEST_F(CoreTest, LockstepCommandDelayStepsWithThePreviousTicksCommand) {
+  BridgeCore core("test", delayedLockstepSettings(), backend);
+  core.startWaiting(0);
+  EXPECT_EQ(core.lockstepStep(false, 1 * kMs), LockstepAction::kWait) << "nothing to step with yet";
+  Cmd c;
+  c.torque.assign(kJoints, 1.0);
+  ASSERT_EQ(core.offer(c.view(0), 0), Intake::kApplied);
+  EXPECT_EQ(core.lockstepStep(true, 2 * kMs), LockstepAction::kAdvance);
+  runCycle(core);  // tick 0 with command 0
+  core.startWaiting(3 * kMs);
+  EXPECT_EQ(core.lockstepStep(false, 3 * kMs), LockstepAction::kAdvance) << "tick 1 is command 0's too";
+  runCycle(core);  // tick 1 with command 0
+  core.startWaiting(4 * kMs);
+  EXPECT_EQ(core.lockstepStep(false, 4 * kMs), LockstepAction::kWait) << "tick 2 waits for command 1";
+  for (std::uint64_t k = 1; k <= 3; ++k) {
+    c.torque.assign(kJoints, 1.0 + static_cast<double>(k));
+    ASSERT_EQ(core.offer(c.view(k), 0), Intake::kApplied) << "command " << k << " at tick " << core.tick();
+    EXPECT_EQ(core.lockstepStep(true, 5 * kMs), LockstepAction::kAdvance);
+    runCycle(core);
+    core.startWaiting(5 * kMs);
+    EXPECT_EQ(core.lockstepStep(false, 5 * kMs), LockstepAction::kWait);
+  }
+  ASSERT_EQ(backend.applied.size(), 5u);
+  const std::vector<double> applied_first{1.0, 1.0, 2.0, 3.0, 4.0};
+  for (std::size_t k = 0; k < applied_first.size(); ++k) {
+    EXPECT_EQ(backend.applied[k].kind, Kind::kCommand);
+    EXPECT_EQ(backend.applied[k].torque[0], applied_first[k]) << "tick " << k;
+  }
+  EXPECT_EQ(core.tick(), 5u);
+  c.torque.assign(kJoints, 9.0);
+  EXPECT_EQ(core.offer(c.view(3), 0), Intake::kLate) << "tick 5 applies command 4; 3 is two ticks old";
+  EXPECT_EQ(core.lateCommands(), 1u);
+  EXPECT_FALSE(core.safety().safe());
+  EXPECT_EQ(core.offer(c.view(7), 0), Intake::kMalformed) << "a command for a tick not yet published";
+}
+
+// The delay changes only which command a step takes: a missing one still times out into safe mode.
+TEST_F(CoreTest, LockstepCommandDelayStillTimesOut) {
+  BridgeCore core("test", delayedLockstepSettings(), backend);
+  Cmd c;
+  core.offer(c.view(0), 0);
+  runCycle(core);
+  runCycle(core);
+  core.startWaiting(1000 * kMs);
+  EXPECT_EQ(core.lockstepStep(false, 1101 * kMs), LockstepAction::kResend);
+  EXPECT_EQ(core.lockstepStep(false, 1501 * kMs), LockstepAction::kAdvance);
+  EXPECT_EQ(core.safety().reasons(), static_cast<std::uint32_t>(kSafeCommandTimeout));
+  runCycle(core);
+  EXPECT_EQ(backend.applied.back().kind, Kind::kSafeState);
+}
+
 TEST_F(CoreTest, RealtimeWatchdogTripsWhenTheCommandTickLags) {
   BridgeCore core("test", realtimeSettings(), backend);
   Cmd c;
@@ -316,9 +376,12 @@ TEST(CoreSettingsTest, SharedKeysParsedAndBadValuesNameTheFlag) {
   CoreSettings s;
   toro::Settings settings("test_bridge");
   addCoreSettings(settings, s);
-  settings.apply({"realtime_max_lag=7", "startup_timeout_ms=250"});
+  settings.apply({"realtime_max_lag=7", "startup_timeout_ms=250", "lockstep_command_delay=0"});
   EXPECT_EQ(s.realtime_max_lag, 7u);
   EXPECT_EQ(s.startup_timeout_ns, 250 * kMs);
+  EXPECT_EQ(s.lockstep_command_delay, 0u);
+  settings.apply({"lockstep_command_delay=1"});
+  EXPECT_EQ(s.lockstep_command_delay, 1u);
   try {
     settings.apply({"resend_ms=5"});
     FAIL() << "a key of only one bridge taken by the shared ones";
@@ -331,6 +394,12 @@ TEST(CoreSettingsTest, SharedKeysParsedAndBadValuesNameTheFlag) {
     FAIL() << "0 accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("--set realtime_max_lag=0"), std::string::npos) << e.what();
+  }
+  try {
+    settings.apply({"lockstep_command_delay=2"});
+    FAIL() << "a delay of 2 ticks accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("--set lockstep_command_delay=2"), std::string::npos) << e.what();
   }
 }
 

@@ -94,6 +94,8 @@ TEST(Profile, ToroProfileSimSelectsSimBridgeAsMainAndServicesFirst) {
                                                    "--set",
                                                    "realtime_max_lag=3",
                                                    "--set",
+                                                   "lockstep_command_delay=0",
+                                                   "--set",
                                                    "start_com_dx=0",
                                                    "--set",
                                                    "mass_scale=1",

@@ -3,15 +3,17 @@
 // ground truth from a simulator), the recordings (bridge.csv, bridge_timing.csv), health, and the loop.
 //
 // Lockstep (stepped back-ends only): publishes RobotState(k), waits for JointCommand(k), applies it,
-// steps, publishes RobotState(k+1). While waiting it re-publishes RobotState(k) every resend period, so
-// that stages that joined late (or were restarted) pick the tick up; stages answer a repeated tick with
-// their last output. If no valid command arrives within the command timeout (start-up timeout for the
-// first), the bridge enters safe mode and steps with the safe output.
-// Realtime: a cycle every period on CLOCK_MONOTONIC (clock_nanosleep TIMER_ABSTIME) applying the newest
-// valid command; a simulator publishes RobotState(k) at the start of cycle k (computed by cycle k-1's step)
-// and the command that answers it is applied from cycle k+1, as on a robot; an application watchdog on the
-// command's header tick trips safe mode when it lags more than the allowed number of ticks, faster than the
-// DDS deadline (kept as a backstop).
+// steps, publishes RobotState(k+1). With lockstep_command_delay 1 (toro/bridge/core.hpp): publishes
+// RobotState(k), steps with JointCommand(k-1), waits for JointCommand(k): one tick from state to torque as in
+// realtime, and the step runs while the chain computes. While waiting it re-publishes the waiting state every
+// resend period, so that stages that joined late (or were restarted) pick the tick up; stages answer a
+// repeated tick with their last output. If no valid command arrives within the command timeout (start-up
+// timeout for the first), the bridge enters safe mode and steps with the safe output. Realtime: a cycle every
+// period on CLOCK_MONOTONIC (clock_nanosleep TIMER_ABSTIME) applying the newest valid command; a simulator
+// publishes RobotState(k) at the start of cycle k (computed by cycle k-1's step) and the command that answers
+// it is applied from cycle k+1, as on a robot; an application watchdog on the command's header tick trips
+// safe mode when it lags more than the allowed number of ticks, faster than the DDS deadline (kept as a
+// backstop).
 //
 // Safe mode is sticky: only an OP_REARM operator request leaves it. Nothing malformed is ever applied.
 #include <array>
@@ -57,6 +59,11 @@ class BridgeNode final : private BridgeContext {
   bool drainCommands() noexcept;
   void handleEvents() noexcept;
   void onRequest(const msg::OperatorRequest& r);
+  /// One control cycle (the back-end's step with the core's output), its timing row, the next tick; in
+  /// lockstep the state publication around it (after the step; with a command delay, before). Real-time safe.
+  void runCycle(std::int64_t wake_ns) noexcept;
+  /// Lockstep: re-publishes the waiting state (and its truth) as sent, with fresh stamps. Real-time safe.
+  void resendState() noexcept;
   /// Lockstep: whether to step now (publishes a resend). Realtime: the watchdog; always steps.
   bool decide(bool have_command, std::int64_t now) noexcept;
   void sleepUntilNextCycle(std::int64_t period_ns) noexcept;

@@ -22,12 +22,18 @@ struct CoreSettings {
   std::int64_t command_timeout_ns = 500'000'000;     // lockstep: no command for the tick -> safe mode
   std::int64_t startup_timeout_ns = 15'000'000'000;  // no first command -> safe mode
   std::uint64_t realtime_max_lag = 3;                // realtime watchdog on the command's tick [ticks]
-  double default_damping = 0.0;                      // damping gains before a sender gave its own [N m s/rad]
-  double max_damping = 200.0;                        // largest damping gain accepted from a sender
+  // Lockstep: ticks from a state to the step its command is applied in. 0: the command of tick k drives the
+  // step k -> k+1 (the chain runs while the plant waits: a tick costs the step plus the chain). 1: the step
+  // k -> k+1 applies the command of tick k-1 (the first command drives the first two steps), as realtime
+  // and a robot do (the state is read at the cycle's start, its command applied from the next cycle); the
+  // plant steps while the chain computes, so a tick costs the longer of the two. Bit-reproducible either way.
+  std::uint64_t lockstep_command_delay = 0;
+  double default_damping = 0.0;  // damping gains before a sender gave its own [N m s/rad]
+  double max_damping = 200.0;    // largest damping gain accepted from a sender
 };
 
-/// Registers the --set keys every bridge has (realtime_max_lag, startup_timeout_ms) on `settings`; applying
-/// them writes into `s`, which must outlive settings.apply(). Start-up only.
+/// Registers the --set keys every bridge has (realtime_max_lag, startup_timeout_ms, lockstep_command_delay)
+/// on `settings`; applying them writes into `s`, which must outlive settings.apply(). Start-up only.
 void addCoreSettings(Settings& settings, CoreSettings& s);
 
 /// A JointCommand as the core reads it (views into the received sample, no copy).
@@ -55,9 +61,10 @@ class BridgeCore {
 
   /// Lockstep: (re)starts the wait for the command of the current tick (after publishing its state).
   void startWaiting(std::int64_t now_ns) noexcept { waiting_since_ns_ = last_send_ns_ = now_ns; }
-  /// Lockstep: Advance once the tick's command is in, or after the command timeout (start-up timeout
-  /// before the first command), which trips safe mode; Resend (re-publish the tick's state) every
-  /// resend period while waiting; else Wait. Real-time safe.
+  /// Lockstep: Advance once the command the tick applies is in (`have_command`: one was taken since the
+  /// last cycle; with a command delay, ticks up to the delay are covered by the first command), or after the
+  /// command timeout (start-up timeout before the first command), which trips safe mode; Resend (re-publish
+  /// the waiting state) every resend period while waiting; else Wait. Real-time safe.
   LockstepAction lockstepStep(bool have_command, std::int64_t now_ns) noexcept;
   /// Realtime: trips kSafeCommandTimeout when the newest command's tick lags the bridge tick by more than
   /// realtime_max_lag, kSafeStartup when no command came within the start-up timeout. Real-time safe.
