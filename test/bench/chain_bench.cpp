@@ -3,7 +3,10 @@
 // deserialize) and the CPU it costs both processes, and the full six-process chain's per-tick latency and
 // ticks/s in lockstep, printed side by side.
 //
-//   chain_bench [--ticks N] [--pings N]
+//   chain_bench [--ticks N] [--pings N] [--set KEY=VALUE ...]
+//
+// --set goes to sim_bridge (e.g. lockstep_command_delay=1). Also printed: the latency bound of issue 13,
+// 1.5 x (5 hops x the one-hop p50 + the four services' step p50 from their health reports of the same run).
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -167,9 +170,16 @@ HopBreakdown pingPong(int pings) {
 struct ChainResult {
   std::vector<double> state_to_command_us;
   double ticks_per_s = 0;
+  double services_step_p50_us = 0;  // sum over the four services (health reports), -1 if one is missing
 };
 
-ChainResult chain(int ticks) {
+// The number after "key": in a health report's JSON text, or -1.
+double jsonValue(const std::string& text, const std::string& key) {
+  const auto at = text.find("\"" + key + "\":");
+  return at == std::string::npos ? -1.0 : std::atof(text.c_str() + at + key.size() + 3);
+}
+
+ChainResult chain(int ticks, const std::vector<std::string>& bridge_settings) {
   const int d = domain() + 1;
   const std::string bin = TORO_BENCH_BIN_DIR;
   const std::string run_dir =
@@ -203,6 +213,7 @@ ChainResult chain(int ticks) {
   std::this_thread::sleep_for(500ms);
   auto bridge_args = common;
   bridge_args.insert(bridge_args.end(), {"--ticks", std::to_string(ticks)});
+  for (const auto& kv : bridge_settings) bridge_args.insert(bridge_args.end(), {"--set", kv});
   spawn("sim_bridge", bridge_args);
   toro::msg::JointCommand c;
   std::int64_t t_first = 0, t_last = 0;
@@ -227,6 +238,13 @@ ChainResult chain(int ticks) {
   waitpid(pids.back(), &status, 0);
   for (std::size_t i = 0; i + 1 < pids.size(); ++i) kill(pids[i], SIGINT);
   for (std::size_t i = 0; i + 1 < pids.size(); ++i) waitpid(pids[i], &status, 0);
+  for (const char* s : {"state_estimator", "dcm_planner", "cam_optimizer", "wbc"}) {
+    std::ifstream in(run_dir + "/health/" + s + ".json");
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const double step = jsonValue(text, "step_time_us_p50");
+    res.services_step_p50_us =
+        step < 0 || res.services_step_p50_us < 0 ? -1.0 : res.services_step_p50_us + step;
+  }
   std::filesystem::remove_all(run_dir);
   return res;
 }
@@ -235,13 +253,16 @@ ChainResult chain(int ticks) {
 
 int main(int argc, char** argv) {
   int ticks = 5000, pings = 2000;
+  std::vector<std::string> bridge_settings;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--ticks"))
       ticks = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--pings"))
       pings = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--set"))
+      bridge_settings.emplace_back(argv[i + 1]);
     else {
-      std::cerr << "usage: chain_bench [--ticks N] [--pings N]\n";
+      std::cerr << "usage: chain_bench [--ticks N] [--pings N] [--set KEY=VALUE ...]\n";
       return 2;
     }
   }
@@ -250,7 +271,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const auto hop = pingPong(pings);
-  const auto ch = chain(ticks);
+  const auto ch = chain(ticks, bridge_settings);
   if (hop.one_hop_us.empty() || ch.state_to_command_us.empty()) {
     std::cerr << "chain_bench: no samples (discovery failed?)\n";
     return 1;
@@ -273,5 +294,14 @@ int main(int argc, char** argv) {
   std::printf("%-44s %10.1f %10.1f %10.1f\n", "chain RobotState(k) -> JointCommand(k)", c.p50, c.p99, c.max);
   std::printf("chain throughput in lockstep: %.0f ticks/s over %d ticks (5 processes, 5 hops per tick)\n",
               ch.ticks_per_s, ticks);
+  if (ch.services_step_p50_us >= 0) {
+    const double bound = 5 * h.p50 + ch.services_step_p50_us;
+    std::printf(
+        "latency bound: 5 hops x %.1f + services' steps %.1f = %.1f us; x1.5 = %.1f us; chain p50 %.1f us "
+        "(%s)\n",
+        h.p50, ch.services_step_p50_us, bound, 1.5 * bound, c.p50, c.p50 <= 1.5 * bound ? "within" : "ABOVE");
+  } else {
+    std::printf("latency bound: a service's health report is missing\n");
+  }
   return 0;
 }
