@@ -489,15 +489,18 @@ void MotionOptimizer::boundRateChange(const Instance& inst, const qp::QpProblem&
     out.rate_change_bound = we.norm() / hmin;
     return;
   }
+  // eq. (9) an equality: A_eq, b_eq are cam_map_'s k columns and cam_target_ (fillQp), read from there as
+  // in the weighted branch.
+  const auto A = cam_map_.leftCols(k);
   Eigen::Matrix3d AAt;
-  AAt.noalias() = p.A_eq * p.A_eq.transpose();
+  AAt.noalias() = A * A.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
   eig.computeDirect(AAt, Eigen::EigenvaluesOnly);
   const double sigma2 = eig.eigenvalues()[0];
   const double wmax = ds ? std::max(c.weight_waist, c.weight_arms) : c.weight_waist;
   const double hmax = wmax + c.weight_rate;
-  Eigen::Vector3d r = p.b_eq;
-  r.noalias() -= p.A_eq * prev.head(k);
+  Eigen::Vector3d r = cam_target_;
+  r.noalias() -= A * prev.head(k);
   double pull = 0.0;
   for (int i = 0; i < k; ++i) {
     const double w = variableWeight(c, i);
