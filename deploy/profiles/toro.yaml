@@ -84,11 +84,11 @@ variables:
       trips safe mode
 
   lockstep_command_delay:
-    default: "0"
+    default: "1"
     choices: ["0", "1"]
-    description: sim_bridge, lockstep; ticks from a state to the step its command drives. 0 = the same tick
-      (the plant waits for the chain); 1 = the next, as in realtime and on the robot (the plant steps while
-      the chain computes, which is faster; test/bench/PROFILE.md)
+    description: sim_bridge, lockstep; ticks from a state to the step its command drives. 1 = the next, as in
+      realtime and on the robot (the plant steps while the chain computes); 0 = the same tick (the plant
+      waits for the chain, a tick costs both; test/bench/PROFILE.md)
 
   standup_start:
     default: config

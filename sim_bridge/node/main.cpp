@@ -2,9 +2,9 @@
 // sticky safe-mode latch, lockstep and realtime timing, state publication, recordings, operator
 // requests) with the simulator back-end (sim_bridge/backend) stepping the plant.
 //
-// Lockstep (default): publishes RobotState(k), waits for JointCommand(k), applies it, steps (with
-// lockstep_command_delay=1: steps with JointCommand(k-1), then waits for JointCommand(k)), re-publishing
-// the waiting state every resend period while waiting; realtime: ticks on the
+// Lockstep (default): publishes RobotState(k), steps with JointCommand(k-1), waits for JointCommand(k)
+// (lockstep_command_delay=0: waits for JointCommand(k), applies it, steps), re-publishing the waiting
+// state every resend period while waiting; realtime: ticks on the
 // wall clock at 1 kHz with the watchdog on the command's header tick (toro/bridge/bridge_node.hpp).
 // Safe mode steps with damping torques; only OP_REARM leaves it. OP_PUSH pushes a link of the plant.
 //

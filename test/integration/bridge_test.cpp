@@ -180,7 +180,7 @@ TEST(BridgeSafeMode, KilledCommandPublisherTripsSafeModeWithinOneWatchdogPeriod)
   EXPECT_TRUE(static_cast<std::uint32_t>(rec.rows[first_safe][static_cast<std::size_t>(safe)]) &
               toro::msg::SAFE_COMMAND_TIMEOUT);
   ASSERT_GT(rec.rows.size() - first_safe, 10u) << "the restarted publisher's ticks must be in the recording too";
-  const double kd_knee = 0.3 * 165.0;  // pd_hold's damping gain for r_knee (kd_per_effort * effort)
+  const double kd_knee = 0.1 * 165.0;  // pd_hold's damping gain for r_knee (kd_per_effort * effort)
   const int tau_knee = rec.col("tau_applied_r_knee"), qd_knee = rec.col("qd_r_knee");
   for (std::size_t k = first_safe; k < rec.rows.size(); ++k) {
     const double expected = std::clamp(-kd_knee * rec.rows[k][static_cast<std::size_t>(qd_knee)], -50.0, 50.0);

@@ -41,7 +41,7 @@ std::optional<double> envNumber(const char* name, double min, double max);
 /// The shipped lockstep's command delay [ticks] (lockstep_command_delay, toro/bridge/core.hpp): the step
 /// of tick k applies the command of tick k - delay, so a lockstep run of N ticks takes N - delay commands
 /// (the answer to its last state would drive a step the run does not take).
-constexpr std::uint64_t kLockstepCommandDelay = 0;
+constexpr std::uint64_t kLockstepCommandDelay = 1;
 
 /// Counters of one topic from a health/<process>.json report.
 struct TopicCounters {

@@ -481,7 +481,7 @@ TEST(Launcher, DryRunPrintsResolvedCommandsAndStartsNothing) {
   EXPECT_TRUE(contains(out, "[sim_bridge] " + (bin / "sim_bridge").string() +
                                 " --domain 42 --mode lockstep --run-dir " + run_dir +
                                 " --scenario kneel --ticks 25 --set plant=bullet --set push=none"
-                                " --set realtime_max_lag=3 --set lockstep_command_delay=0 --set start_com_dx=0 --set mass_scale=1"
+                                " --set realtime_max_lag=3 --set lockstep_command_delay=1 --set start_com_dx=0 --set mass_scale=1"
                                 " --set com_offset=0,0,0"
                                 " --set friction=scenario --set sensor_noise=config\n"))
       << out;

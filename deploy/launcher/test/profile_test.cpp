@@ -94,7 +94,7 @@ TEST(Profile, ToroProfileSimSelectsSimBridgeAsMainAndServicesFirst) {
                                                    "--set",
                                                    "realtime_max_lag=3",
                                                    "--set",
-                                                   "lockstep_command_delay=0",
+                                                   "lockstep_command_delay=1",
                                                    "--set",
                                                    "start_com_dx=0",
                                                    "--set",

@@ -13,3 +13,9 @@ base: optimizer.yaml
 
 weights:
   cam_double_support: 0.3
+  # optimizer.yaml's 10 made the rise's solution jump for a tick where the arm joints leave their velocity
+  # bounds (the rise runs them there): the waist command took the CAM (omega_z 0.8 rad/s, omega_y to its
+  # bound), the wbc's waist damping turned it into a ~34 N m yaw moment; with the one-tick command delay
+  # (lockstep_command_delay 1, as realtime and the robot) a sole's force then dropped to 0 for a tick
+  # (starts 1.029 and 1.35 s of 25). 40: 25 of 25, slip 2.7-3.2 mm (test/bench/PROFILE.md).
+  rate: 40.0

@@ -5,7 +5,7 @@
 // simulation clock, and gives the ground truth for toro/ground_truth and bridge.csv.
 //
 // --set keys (sim_bridge): command_timeout_ms, startup_timeout_ms, resend_ms, realtime_max_lag,
-// lockstep_command_delay=0|1 (toro/bridge/core.hpp),
+// lockstep_command_delay=1|0 (toro/bridge/core.hpp),
 // safe_damping, push=T:FX,FY,FZ:DUR[:BODY][;...]|none, plant=bullet|placeholder, and the campaign knobs
 // on the simulated world (sim::WorldOverrides; Bullet plant only; the defaults, which the deploy
 // profile always passes, change nothing): start_com_dx=M (start CoM x target shift before the IK),
