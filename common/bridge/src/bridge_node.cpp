@@ -130,10 +130,11 @@ void BridgeNode::iterate(std::int64_t wake_ns) noexcept {
   rt_.pollOperatorRequests([this](const msg::OperatorRequest& r) { onRequest(r); });
   if (decide(have_command_, monotonicNs())) {
     runCycle(wake_ns);
-    // Lockstep with a command delay: the tick after the first command is covered by it too; run it now
-    // rather than at the next command, which answers its state.
-    if (lockstep && core_.tick() <= core_.settings().lockstep_command_delay && decide(false, monotonicNs()))
-      runCycle(wake_ns);
+    // Lockstep with a command delay, the core covers the ticks up to the delay with the first command: run
+    // such a tick now rather than at the next command, which answers its state (at most once: the core
+    // advances without a new command only on those ticks; the wait has just restarted, so no resend or
+    // timeout can come of asking).
+    if (lockstep && decide(false, monotonicNs())) runCycle(wake_ns);
   }
   if (rt_.healthDue()) publishHealth(false);
   if (stop_requested_ && --stopping_ == 0) finished_ = true;
