@@ -4,7 +4,8 @@ if(NOT TARGET yaml-cpp)
   find_package(yaml-cpp REQUIRED GLOBAL)
 endif()
 
-add_library(toro_core STATIC src/shutdown.cpp src/step_stats.cpp src/node_options.cpp src/params.cpp)
+add_library(toro_core STATIC src/shutdown.cpp src/step_stats.cpp src/node_options.cpp src/params.cpp
+                      src/json_number.cpp)
 target_include_directories(toro_core PUBLIC include)
 target_link_libraries(toro_core PRIVATE CLI11::CLI11 yaml-cpp)
 target_compile_definitions(toro_core PUBLIC TORO_SOURCE_DIR="${TORO_SOURCE_DIR}")

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include <fastdds/rtps/common/SerializedPayload.h>
+#include "toro/core/json_number.hpp"
 #include "toro/core/time.hpp"
 
 #include "toro/dds/types.hpp"
@@ -173,12 +174,6 @@ struct ChainResult {
   double services_step_p50_us = 0;  // sum over the four services (health reports), -1 if one is missing
 };
 
-// The number after "key": in a health report's JSON text, or -1.
-double jsonValue(const std::string& text, const std::string& key) {
-  const auto at = text.find("\"" + key + "\":");
-  return at == std::string::npos ? -1.0 : std::atof(text.c_str() + at + key.size() + 3);
-}
-
 ChainResult chain(int ticks, const std::vector<std::string>& bridge_settings) {
   const int d = domain() + 1;
   const std::string bin = TORO_BENCH_BIN_DIR;
@@ -241,9 +236,9 @@ ChainResult chain(int ticks, const std::vector<std::string>& bridge_settings) {
   for (const char* s : {"state_estimator", "dcm_planner", "cam_optimizer", "wbc"}) {
     std::ifstream in(run_dir + "/health/" + s + ".json");
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const double step = jsonValue(text, "step_time_us_p50");
+    const auto step = toro::jsonNumber(text, "step_time_us_p50");
     res.services_step_p50_us =
-        step < 0 || res.services_step_p50_us < 0 ? -1.0 : res.services_step_p50_us + step;
+        !step || res.services_step_p50_us < 0 ? -1.0 : res.services_step_p50_us + *step;
   }
   std::filesystem::remove_all(run_dir);
   return res;

@@ -7,11 +7,11 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
-#include <iostream>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <limits>
 #include <map>
 #include <regex>
@@ -197,17 +197,6 @@ std::size_t joinByTick(Recording& into, const Recording& from, const std::string
     }
   }
   return matched;
-}
-
-std::optional<double> jsonNumber(const std::string& json, const std::string& key) {
-  const std::string needle = "\"" + key + "\":";
-  const std::size_t at = json.find(needle);
-  if (at == std::string::npos) return std::nullopt;
-  const char* begin = json.c_str() + at + needle.size();
-  char* end = nullptr;
-  const double v = std::strtod(begin, &end);
-  if (end == begin) return std::nullopt;
-  return v;
 }
 
 int writeQosWithRealtimeDeadline(const std::string& path, long long deadline_ns) {

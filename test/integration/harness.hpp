@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "toro/core/json_number.hpp"
+
 namespace toro::test {
 
 /// A child process (the launcher) in its own process group.
@@ -72,9 +74,8 @@ Recording readRecording(const std::string& path);
 /// CAN runs: hw_bridge's bridge.csv + the drive emulator's ground_truth.csv.
 std::size_t joinByTick(Recording& into, const Recording& from, const std::string& prefix);
 
-/// The number after "key": in a JSON text (first occurrence at any depth); nullopt when the key is
-/// missing or its value is not a number (e.g. null).
-std::optional<double> jsonNumber(const std::string& json, const std::string& key);
+/// toro/core/json_number.hpp: the number after "key": in a JSON text.
+using toro::jsonNumber;
 
 /// Writes to `path` a copy of deploy/qos/toro_qos.xml whose 10 ms realtime deadlines are `deadline_ns`
 /// (relaxed supervision for tests on a shared machine). Returns how many deadlines were replaced.

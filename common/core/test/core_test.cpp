@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "toro/core/json_number.hpp"
 #include "toro/core/node_options.hpp"
 #include "toro/core/step_stats.hpp"
 
@@ -138,3 +139,11 @@ TEST(CoreScenario, NameOrFileStemAndTheServiceConfigFile) {
 }
 
 }  // namespace
+
+TEST(CoreJsonNumber, FirstKeyAtAnyDepthAndNothingForMissingOrNonNumbers) {
+  const std::string json = R"({"a": {"step_time_us_p50": 12.5}, "b": null, "step_time_us_p50": 3})";
+  ASSERT_TRUE(toro::jsonNumber(json, "step_time_us_p50").has_value());
+  EXPECT_EQ(*toro::jsonNumber(json, "step_time_us_p50"), 12.5);
+  EXPECT_FALSE(toro::jsonNumber(json, "b").has_value()) << "null is not a number";
+  EXPECT_FALSE(toro::jsonNumber(json, "c").has_value());
+}
