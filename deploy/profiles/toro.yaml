@@ -86,7 +86,7 @@ variables:
   lockstep_command_delay:
     default: "1"
     choices: ["0", "1"]
-    description: sim_bridge, lockstep; ticks from a state to the step its command drives. 1 = the next, as in
+    description: sim_bridge and state_estimator, lockstep; ticks from a state to the step its command drives. 1 = the next, as in
       realtime and on the robot (the plant steps while the chain computes); 0 = the same tick (the plant
       waits for the chain, a tick costs both; test/bench/PROFILE.md)
 
@@ -221,7 +221,7 @@ processes:
     scheduling: {policy: fifo, priority: 80, mlockall: true}
     exe: state_estimator
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
-           --set, "source=${estimator_source}"]
+           --set, "source=${estimator_source}", --set, "lockstep_command_delay=${lockstep_command_delay}"]
 
   - name: dcm_planner
     when: [controller == chain, host != robot]

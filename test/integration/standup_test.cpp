@@ -39,10 +39,11 @@ const toro::model::Model& robot() {
 struct StandUpFigures {
   double command = -1, switch_time = -1, detach = -1, zf = 0;
   int switch_cause = 0, detach_cause = 0;
-  double upright_from = -1;        // [s] first time from which upright-and-still held kHold s
-  double max_push_force = 0;       // [N] max |w_c^x| achieved by the QP in the push
-  double max_push_speed = 0;       // [m/s] max |ẋ_c^x| (ground truth) in the push
-  double max_sole_slip = 0;        // [m] horizontal sole motion from the command on
+  double upright_from = -1;   // [s] first time from which upright-and-still held kHold s
+  double max_push_force = 0;  // [N] max |w_c^x| achieved by the QP in the push
+  double max_push_speed = 0;  // [m/s] max |ẋ_c^x| (ground truth) in the push
+  double max_push_accel = 0;  // [m/s^2] max |ẍ_c^x| (ground truth, 10 ms central difference) in the push
+  double max_sole_slip = 0;   // [m] horizontal sole motion from the command on
   double max_sole_slip_time = -1;  // [s] when it was largest
   double max_sole_lift = 0;        // [m] sole height above its start
   std::size_t sole_contact_lost = 0, hand_touch_after_release = 0;
@@ -116,6 +117,15 @@ StandUpFigures figures(const ChainRun& r) {
     const bool in_push = f.command >= 0 && t >= f.command && (f.switch_time < 0 || t < f.switch_time);
     if (in_push) {
       f.max_push_speed = std::max(f.max_push_speed, std::abs(r.bridge.at(i, "gt_com_vx")));
+      // What the plant did, beside what the QP believes it commanded (max_push_force): the contact
+      // forces Bullet applied, per tick, jump with its contact manifold; the CoM's acceleration over
+      // 10 ms is their mean (m ẍ_c^x = Σ f^x, no other horizontal force acts).
+      constexpr std::size_t kHalf = 5;
+      if (i >= kHalf && i + kHalf < r.bridge.rows.size()) {
+        const double dv = r.bridge.at(i + kHalf, "gt_com_vx") - r.bridge.at(i - kHalf, "gt_com_vx");
+        const double dt = r.bridge.at(i + kHalf, "time") - r.bridge.at(i - kHalf, "time");
+        if (dt > 0) f.max_push_accel = std::max(f.max_push_accel, std::abs(dv / dt));
+      }
       const auto w = wbc_row.find(std::llround(r.bridge.at(i, "tick")));
       if (w != wbc_row.end())
         f.max_push_force = std::max(f.max_push_force, std::abs(r.wbc.at(w->second, "com_wrench_ach_fx")));
@@ -152,9 +162,10 @@ void print(const std::string& what, const StandUpFigures& f) {
             << "), upright and still from " << f.upright_from << " s ("
             << (f.upright_from >= 0 ? f.upright_from - f.command : -1) << " s after the command), z_f "
             << f.zf << " m, max |w_c^x| push " << f.max_push_force << " N (" << f.max_push_force / 79.2
-            << " m/s^2), max |xdot_c^x| push " << f.max_push_speed << " m/s, sole slip "
-            << f.max_sole_slip * 1e3 << " mm (at " << f.max_sole_slip_time << " s), lift "
-            << f.max_sole_lift * 1e3 << " mm, final CoM error " << f.final_com_error * 1e3
+            << " m/s^2; ground truth max |xddot_c^x| " << f.max_push_accel
+            << " m/s^2 = " << f.max_push_accel * 79.2 << " N), max |xdot_c^x| push " << f.max_push_speed
+            << " m/s, sole slip " << f.max_sole_slip * 1e3 << " mm (at " << f.max_sole_slip_time
+            << " s), lift " << f.max_sole_lift * 1e3 << " mm, final CoM error " << f.final_com_error * 1e3
             << " mm, cam fallback run " << f.cam_fallback_run << "\n";
 }
 

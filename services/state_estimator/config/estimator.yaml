@@ -31,6 +31,10 @@ base_filter:
 com_observer:
   kd: 25.0   # K_d [1/s] eq. (23)
   kp: 10.0   # K_p [1/s] eq. (24)
+  # The acceleration of eq. (23): controller = the contact wrenches of the wbc's QP (the paper's, §IV-A;
+  # WbcStatus of the command that drove the last step); contact_sensors = the measured contact wrenches
+  # (RobotState, rotated to the world by the leg/arm kinematics).
+  acceleration: controller
 
 # DCM xi = x_c + b xdot_c, VRP v = x_c - b^2 xddot_c, b = sqrt(dz / g) (paper Sec. II-D).
 dcm:

@@ -1,11 +1,14 @@
 // state_estimator node: RobotState(k) [+ WbcStatus(k-1)] [+ GroundTruth(k)] -> EstimatedState(k).
-// Lockstep: tick k waits (bounded, wbc_wait_ms) for the wbc's status of tick k-1, whose achieved CoM force
-// feeds the CoM observer eq. (23)-(24) (wbc_feedback.hpp says when): runs stay deterministic. Only while a
-// WbcStatus writer is matched, and not after three timeouts in a row until one arrives (node::JoinRule).
+// Lockstep: tick k waits (bounded, wbc_wait_ms) for the wbc's status of tick k-1 (runs stay deterministic;
+// only while a WbcStatus writer is matched, and not after three timeouts in a row until one arrives:
+// node::JoinRule). The CoM observer eq. (23)-(24) of tick k takes the achieved CoM force of the command
+// that drove the step into RobotState(k): that of tick k-1-d with d the command delay (lockstep:
+// --set lockstep_command_delay, the bridge's; realtime: 1), or the newest older one the bridge still held
+// (wbc_feedback.hpp says which and when it counts).
 // Ground truth (simulator only, optional): compared with each estimate of its tick and recorded in
 // <run_dir>/recording/estimator.csv (truth_comparison.hpp). --set source=truth: TRUTH MODE, FOR DIAGNOSIS
 // ONLY: the estimate is the simulator's truth; lockstep waits (bounded, truth_wait_ms) for GroundTruth(k).
-// Settings (--set): source=estimate|truth, urdf=PATH, wbc_wait_ms, truth_wait_ms.
+// Settings (--set): source=estimate|truth, urdf=PATH, wbc_wait_ms, truth_wait_ms, lockstep_command_delay.
 // --config FILE, else services/state_estimator/config/<scenario>.yaml if it exists, else estimator.yaml.
 #include <filesystem>
 #include <iostream>
@@ -29,6 +32,7 @@ struct NodeSettings {
   bool truth_mode = false;
   std::chrono::nanoseconds wbc_wait = std::chrono::milliseconds(50);
   std::chrono::nanoseconds truth_wait = std::chrono::milliseconds(50);
+  std::uint64_t lockstep_command_delay = 1;  // toro/bridge/core.hpp's, which the profile passes to both
 };
 
 NodeSettings settingsFrom(const NodeOptions& o) {
@@ -41,6 +45,8 @@ NodeSettings settingsFrom(const NodeOptions& o) {
       .text("urdf", [&](const std::string& v) { s.urdf_path = v; })
       .number("wbc_wait_ms", 0, 10000, "ms", ms(s.wbc_wait))
       .number("truth_wait_ms", 0, 10000, "ms", ms(s.truth_wait))
+      .choice("lockstep_command_delay", {"0", "1"},
+              [&](const std::string& v) { s.lockstep_command_delay = v == "1" ? 1 : 0; })
       .apply(o.extra);
   return s;
 }
@@ -63,7 +69,11 @@ int run(const NodeOptions& o) {
 
   node::Runtime rt(o);
   node::Input<msg::RobotState> robot(rt, dds::topics::kRobotState);
-  node::Input<msg::WbcStatus> wbc(rt, dds::topics::kWbcStatus);
+  estimation::WbcReportHistory wbc_reports;
+  node::Input<msg::WbcStatus> wbc(rt, dds::topics::kWbcStatus, [&](const msg::WbcStatus& s) {
+    wbc_reports.add(s.header().tick(), estimation::toWbcReport(s));
+  });
+  const std::uint64_t command_delay = o.mode == RunMode::kRealtime ? 1 : settings.lockstep_command_delay;
   node::Input<msg::GroundTruth> truth(rt, dds::topics::kGroundTruth, [&](const msg::GroundTruth& g) {
     comparison.addTruth(g.header().tick(), node::toVec3(g.com_position()), node::toVec3(g.com_velocity()),
                         node::toVec3(g.base_position()));
@@ -97,8 +107,8 @@ int run(const NodeOptions& o) {
       if (o.mode == RunMode::kRealtime && !(truth.has() && truth.tick() >= k)) ++truth_missing_realtime;
     } else {
       estimation::CoMForceFeedback feedback;
-      if (wbc.hasTick(k - 1) && k > 0)
-        feedback = estimation::feedbackFrom(estimation::toWbcReport(wbc.latest()));
+      if (const estimation::WbcReport* applied = wbc_reports.appliedBefore(k, command_delay))
+        feedback = estimation::feedbackFrom(*applied);
       wbc_used += feedback.available ? 1 : 0;
       estimator.step(frame, feedback, estimate);
     }

@@ -42,9 +42,13 @@ EstimatorConfig EstimatorConfig::fromParams(const core::Param& root) {
   c.sole_half_width = base.at("sole_half_width").number(Range::openClosed(0.0, 0.5), units::kMeter);
 
   const Param obs = root.at("com_observer");
-  obs.allowOnly({"kd", "kp"});
+  obs.allowOnly({"kd", "kp", "acceleration"});
   c.observer_kd = obs.at("kd").number(gain, units::kPerSecond);
   c.observer_kp = obs.at("kp").number(gain, units::kPerSecond);
+  c.observer_acceleration = obs.at("acceleration")
+                                .choice<EstimatorConfig::ComAcceleration>(
+                                    {{"controller", EstimatorConfig::ComAcceleration::kController},
+                                     {"contact_sensors", EstimatorConfig::ComAcceleration::kContactSensors}});
 
   const Param dcm = root.at("dcm");
   dcm.allowOnly({"com_height"});

@@ -76,6 +76,8 @@ StateEstimator::StateEstimator(const model::Model& model, const EstimatorConfig&
   }
   frame_sole_[0] = model_.frameId("r_sole");  // throws naming a missing frame
   frame_sole_[1] = model_.frameId("l_sole");
+  for (std::size_t c = 0; c < kNumContacts; ++c)
+    frame_contact_[c] = model_.frameId(std::string(kContactFrameNames[c]));
   const model::Frame& imu = model_.frames[static_cast<std::size_t>(model_.frameId("imu"))];
   // The IMU pose in the base frame: compose the frame placement with its body's pose at the neutral q.
   Eigen::VectorXd q0 = model::neutral(model_);
@@ -192,6 +194,16 @@ void StateEstimator::step(const SensorFrame& in, const CoMForceFeedback& com_for
   }
   SoleKinematics k;
   soleKinematics(R_imu, w_imu, k);
+  // eq. (23) from the measured contact wrenches (config observer_acceleration): the sensors' forces,
+  // turned to the world by this tick's kinematics (base orientation from the IMU, joint angles).
+  CoMForceFeedback measured_force;
+  if (config_.observer_acceleration == EstimatorConfig::ComAcceleration::kContactSensors) {
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    for (std::size_t c = 0; c < kNumContacts; ++c)
+      f += data_.frame_pose[static_cast<std::size_t>(frame_contact_[c])].linear() *
+           toEigen(in.contact_force[c]);
+    measured_force = CoMForceFeedback{true, toVec3(f)};
+  }
 
   const std::array<double, 2> weight = {std::max(in.contact_force[0].z, config_.min_foot_weight),
                                         std::max(in.contact_force[1].z, config_.min_foot_weight)};
@@ -231,7 +243,10 @@ void StateEstimator::step(const SensorFrame& in, const CoMForceFeedback& com_for
   model::computeCentroidalMapTimeVariation(model_, data_);
   const Eigen::Vector3d x_meas = p_ + data_.com;
   const Eigen::Vector3d xd_meas = v_base_ + data_.com_velocity;
-  const Eigen::Vector3d xdd_est = observeCom(dt, com_force, initialised_now, x_meas, xd_meas, out);
+  const bool from_sensors =
+      config_.observer_acceleration == EstimatorConfig::ComAcceleration::kContactSensors;
+  const Eigen::Vector3d xdd_est =
+      observeCom(dt, from_sensors ? measured_force : com_force, initialised_now, x_meas, xd_meas, out);
 
   // DCM and VRP (§II-D) (step 10).
   const Eigen::Vector3d& x_c = observer_.position();

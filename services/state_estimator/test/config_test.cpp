@@ -48,6 +48,8 @@ TEST(StateEstimatorConfig, BadValuesNameTheFileAndTheKey) {
   expectError(edited("kd: 25.0", "kd: -1"), {"test.yaml", "com_observer.kd", "line", "must be in"});
   expectError(edited("kp: 10.0", "kp: .nan"), {"test.yaml", "com_observer.kp", "finite"});
   expectError(edited("kp: 10.0", "kp: ten"), {"com_observer.kp", "expected a number"});
+  expectError(edited("acceleration: controller", "acceleration: wbc"),
+              {"test.yaml", "com_observer.acceleration", "wbc", "contact_sensors"});
   expectError(edited("position_gain: 20.0", "position_gain: 900"),
               {"base_filter.position_gain", "must be in"});
   expectError(edited("r_sole: {on_force: 30.0, off_force: 10.0}", "r_sole: {on_force: 5.0, off_force: 10.0}"),

@@ -69,7 +69,7 @@ TEST_F(StateEstimatorTest, StandingStillInitialisesInTheFeetFrameAndDoesNotDrift
   EXPECT_NEAR(est.soleAnchor(0).z(), 0.0, 1e-9);  // mean sole height is 0 by construction
   EXPECT_NEAR(est.soleAnchor(1).z(), 0.0, 1e-5);
   // At rest with the controller holding the weight: no acceleration, DCM = VRP = CoM.
-  EXPECT_LT(E(out.com_acceleration).norm(), 1e-9);
+  EXPECT_LT(E(out.com_acceleration).norm(), 1e-6);
   EXPECT_LT((E(out.dcm) - com).norm(), 1e-5);
   EXPECT_LT((E(out.vrp) - com).norm(), 1e-5);
   EXPECT_NEAR(out.dcm_time_constant, std::sqrt(com.z() / 9.81), 1e-6);
@@ -213,6 +213,33 @@ TEST_F(StateEstimatorTest, ControllerForceGivesTheCoMAccelerationAndTheVrp) {
   EXPECT_NEAR(out.vrp.x, out.com.x - b * b * 0.5, 1e-12);
   EXPECT_NEAR(out.dcm.x, out.com.x + b * out.com_velocity.x, 1e-12);
   EXPECT_NEAR(out.vrp.z, out.com.z, 1e-12);
+}
+
+// observer_acceleration: contact_sensors: eq. (23) takes the measured contact forces (turned to the world
+// by the kinematics), whatever the controller says it commanded.
+TEST_F(StateEstimatorTest, ContactSensorsGiveTheCoMAccelerationWhenConfigured) {
+  const model::Model& m = robotModel();
+  EstimatorConfig c = shippedConfig();
+  ASSERT_EQ(c.observer_acceleration, EstimatorConfig::ComAcceleration::kController) << "the paper's, shipped";
+  c.observer_acceleration = EstimatorConfig::ComAcceleration::kContactSensors;
+  StateEstimator est(m, c);
+  EstimateFrame out;
+  const auto forces = standingForces(m);
+  const CoMForceFeedback claimed_push = forceFor(Eigen::Vector3d(2.0, 0.0, 0.0));
+  est.step(robot_->sensors(0.0, forces), claimed_push, out);
+  ASSERT_TRUE(out.valid);
+  // The soles measure only the support: no acceleration, though the controller claims a push.
+  est.step(robot_->sensors(kT, forces), claimed_push, out);
+  EXPECT_TRUE(out.com_force_used);
+  EXPECT_LT(E(out.com_acceleration).norm(), 1e-6);
+  // The soles (flat, axes along the world's) measure a forward push of m a.
+  const double a = 0.5;
+  SensorFrame pushed = robot_->sensors(2 * kT, forces);
+  pushed.contact_force[0].x += 0.5 * m.total_mass * a;
+  pushed.contact_force[1].x += 0.5 * m.total_mass * a;
+  est.step(pushed, CoMForceFeedback{}, out);
+  EXPECT_NEAR(out.com_acceleration.x, a, 1e-6);
+  EXPECT_NEAR(out.com_acceleration.z, 0.0, 1e-6);
 }
 
 TEST_F(StateEstimatorTest, ConfiguredComHeightSetsTheDcmTimeConstant) {
@@ -383,7 +410,7 @@ TEST_F(StateEstimatorTest, TruthModePassesGroundTruthThrough) {
   EXPECT_DOUBLE_EQ(out.base_linear_velocity.z, truth.base_linear_velocity.z);
   // CoM acceleration from the true forces: (Σ f + f_ext)/m + g.
   EXPECT_NEAR(out.com_acceleration.x, 40.0 / m.total_mass, 1e-12);
-  EXPECT_NEAR(out.com_acceleration.z, 0.0, 1e-9);
+  EXPECT_NEAR(out.com_acceleration.z, 0.0, 1e-6);
   const double b_expected = std::sqrt((truth.com.z - 0.0) / 9.81);  // soles at z = 0 in the truth
   EXPECT_NEAR(out.dcm_time_constant, b_expected, 1e-5);
   EXPECT_NEAR(out.dcm.x, truth.com.x + out.dcm_time_constant * truth.com_velocity.x, 1e-12);

@@ -20,5 +20,9 @@ inline constexpr std::array<std::string_view, kNumJoints> kJointNames = {
 inline constexpr std::size_t kNumContacts = 4;
 /// Contact order of every contact array (matches CONTACT_* in idl/Common.idl).
 inline constexpr std::array<std::string_view, kNumContacts> kContactNames = {"r_sole", "l_sole", "r_hand", "l_hand"};
+/// The URDF frame of each contact (kContactNames order): its point and axes (z = the surface normal) are
+/// those of the contact's wrench sensor in RobotState.
+inline constexpr std::array<std::string_view, kNumContacts> kContactFrameNames = {
+    "r_sole", "l_sole", "r_hand_contact", "l_hand_contact"};
 
 }  // namespace toro

@@ -40,6 +40,10 @@ struct EstimatorConfig {
   // CoM observer eq. (23)-(24).
   double observer_kd = 25.0;  // K_d [1/s] eq. (23)
   double observer_kp = 10.0;  // K_p [1/s] eq. (24)
+  /// Where eq. (23)'s acceleration comes from: the contact wrenches the wbc's QP computed (the paper's
+  /// §IV-A; WbcStatus) or the ones the contacts' force sensors measured (RobotState).
+  enum class ComAcceleration { kController, kContactSensors };
+  ComAcceleration observer_acceleration = ComAcceleration::kController;
 
   // DCM/VRP time constant b = sqrt(dz/g) (§II-D). 0: dz = the CoM height above the soles at initialisation.
   double com_height = 0.0;  // [m]

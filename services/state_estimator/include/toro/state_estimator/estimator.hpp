@@ -135,7 +135,8 @@ class StateEstimator {
 
   /// One estimation step (see the file comment). Real-time: no allocation, no exceptions, bounded loops
   /// (O(bodies)). Bad input (InputFault) leaves the internal state untouched and returns the previous
-  /// estimate with `fault` set and `valid` false for this tick.
+  /// estimate with `fault` set and `valid` false for this tick. `com_force` (the wbc's) feeds eq. (23)
+  /// unless the configuration takes the contact sensors' (EstimatorConfig::observer_acceleration).
   void step(const SensorFrame& in, const CoMForceFeedback& com_force, EstimateFrame& out) noexcept;
 
   /// Truth mode, FOR DIAGNOSIS ONLY: see the file comment. Same real-time promise as step().
@@ -190,6 +191,7 @@ class StateEstimator {
   EstimatorConfig config_;
   CoMObserver observer_;
   int frame_sole_[2] = {0, 0};
+  std::array<int, kNumContacts> frame_contact_{};  // the contact sensors' frames (kContactFrameNames)
   Eigen::Matrix3d R_base_imu_ = Eigen::Matrix3d::Identity();  // imu orientation in the base frame
   Eigen::VectorXd q_, v_;                                     // nq, nv workspaces
   std::array<bool, kNumContacts> contact_{};
