@@ -17,6 +17,7 @@
 // names it).
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -34,6 +35,7 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include "toro/core/json_number.hpp"
 #include "toro/model/model.hpp"
 #include "toro/wbc/config.hpp"
 
@@ -184,12 +186,14 @@ int runPlottingStep(const fs::path& run, const std::string& limits_json) {
   return 128;
 }
 
-// The number after "key": in a health file's text, or `fallback` when the file has no such key.
+// The number after "key": in a health file's text (toro::jsonNumber, the project's one reader of them)
+// as JSON text in its shortest round-trip form, or `fallback` when the file has none (an older run, a null).
 std::string healthNumber(const std::string& text, const char* key, const char* fallback) {
-  std::smatch m;
-  return std::regex_search(text, m, std::regex(std::string("\"") + key + "\": ([-0-9.e+]+)"))
-             ? m[1].str()
-             : std::string(fallback);
+  const std::optional<double> v = toro::jsonNumber(text, key);
+  if (!v) return fallback;
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, *v);
+  return std::string(buf, r.ptr);
 }
 
 // The "processes" block from health/*.json (file name order) and the total of the readers' deadline
@@ -229,7 +233,10 @@ void writeProcesses(std::ostream& js, const fs::path& run) {
          << ", \"safe_reason\": " << num("safe_reason") << ", \"reader_deadline_misses\": " << misses
          << ", \"step_time_us_p50\": " << num("step_time_us_p50")
          << ", \"step_time_us_p99\": " << num("step_time_us_p99")
-         << ", \"step_time_us_max\": " << num("step_time_us_max") << ", \"cpu_us_per_tick\": " << cpu
+         << ", \"step_time_us_max\": " << num("step_time_us_max")
+         << ", \"step_time_us_mean\": " << healthNumber(text, "step_time_us_mean", "null")
+         << ", \"step_cpu_us_per_tick\": " << healthNumber(text, "step_cpu_us_per_tick", "null")
+         << ", \"cpu_us_per_tick\": " << cpu
          << ", \"voluntary_switches_per_tick\": " << healthNumber(text, "voluntary_switches_per_tick", "null")
          << "}";
       first = false;

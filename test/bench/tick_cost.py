@@ -11,7 +11,12 @@ Figures (each run; with --repeat the median of the runs is printed last):
                              process (every thread) between the first and the last 10 Hz health sample
                              of the run, divided by the ticks in between (start-up and idle end left out)
   step_us p50                health/<process>.json step_time_us_p50 (the timed compute + publish)
-  over step                  cpu_us/tick - step p50: what a tick costs around the step (DDS, wake-ups)
+  step cpu                   health/<process>.json step_cpu_us_per_tick: the CPU time of the steps' thread in
+                             them (CLOCK_THREAD_CPUTIME_ID around compute + publish), per tick, over the same
+                             window as cpu_us/tick (a step's wall time also counts the time it was preempted,
+                             and steps are skewed: their p50 is not what adds up)
+  over step                  cpu_us/tick - step cpu: what a tick costs the process around its step (taking
+                             samples, wake-ups, recording, health); "over p50" is cpu_us/tick - step p50
   switches/tick              health/<process>.json voluntary_switches_per_tick (getrusage ru_nvcsw over the
                              same window): how often the process's threads block and are woken again
                              (a thread that finds work already queued does not block, so this count
@@ -122,6 +127,8 @@ def one_run(args, run_dir):
         res["processes"][name] = {
             "cpu_us_per_tick": h.get("cpu_us_per_tick", float("nan")),
             "step_us_p50": h["step_time_us_p50"],
+            "step_cpu_us": h.get("step_cpu_us_per_tick") if h.get("step_cpu_us_per_tick") is not None
+            else float("nan"),
             "switches_per_tick": h.get("voluntary_switches_per_tick", float("nan")),
             "cpu_s_total": h.get("cpu_s_total", float("nan")),
             "threads_cpu_s": dict(sorted(threads.items(), key=lambda kv: -kv[1][0])),
@@ -132,16 +139,17 @@ def one_run(args, run_dir):
 def print_run(title, r):
     print(f"== {title}: {r['ticks_per_s']:.0f} ticks/s, state->torque latency p50 {r['latency_p50_us']:.0f} us"
           f" p99 {r['latency_p99_us']:.0f} us (wall-clock: load-sensitive)")
-    print(f"   {'process':16} {'cpu_us/tick':>11} {'step_us p50':>11} {'over step':>10} {'switches/tick':>13}"
-          "   threads [cpu s / switches per tick, whole run]")
+    print(f"   {'process':16} {'cpu_us/tick':>11} {'step_us p50':>11} {'step cpu':>9} {'over step':>9}"
+          f" {'over p50':>8} {'switches/tick':>13}   threads [cpu s / switches per tick, whole run]")
     total = switches = 0.0
     for name, p in r["processes"].items():
         total += p["cpu_us_per_tick"]
         switches += p["switches_per_tick"]
         th = ", ".join(f"{k} {v[0]:.2f}/{v[1]:.1f}" for k, v in list(p["threads_cpu_s"].items())[:4])
-        print(f"   {name:16} {p['cpu_us_per_tick']:11.1f} {p['step_us_p50']:11.1f} "
-              f"{p['cpu_us_per_tick'] - p['step_us_p50']:10.1f} {p['switches_per_tick']:13.1f}   {th}")
-    print(f"   {'all':16} {total:11.1f} {'':11} {'':10} {switches:13.1f}")
+        print(f"   {name:16} {p['cpu_us_per_tick']:11.1f} {p['step_us_p50']:11.1f} {p['step_cpu_us']:9.1f} "
+              f"{p['cpu_us_per_tick'] - p['step_cpu_us']:9.1f} {p['cpu_us_per_tick'] - p['step_us_p50']:8.1f} "
+              f"{p['switches_per_tick']:13.1f}   {th}")
+    print(f"   {'all':16} {total:11.1f} {'':11} {'':9} {'':9} {'':8} {switches:13.1f}")
 
 
 def main():
@@ -175,7 +183,8 @@ def main():
         for name in PROCESSES:
             ps = [r["processes"][name] for r in runs]
             med["processes"][name] = {k: statistics.median(p[k] for p in ps)
-                                      for k in ("cpu_us_per_tick", "step_us_p50", "switches_per_tick", "cpu_s_total")}
+                                      for k in ("cpu_us_per_tick", "step_us_p50", "step_cpu_us",
+                                                "switches_per_tick", "cpu_s_total")}
             med["processes"][name]["threads_cpu_s"] = ps[0]["threads_cpu_s"]
         print_run(f"median of {len(runs)} runs (threads: run 0)", med)
     if args.json:

@@ -4,11 +4,16 @@
 
 namespace toro {
 
-void StepStats::record(std::int64_t duration_ns) noexcept {
+void StepStats::record(std::int64_t duration_ns, std::int64_t cpu_ns) noexcept {
   ring_[next_] = duration_ns;
   next_ = (next_ + 1) % kWindow;
   ++count_;
   max_ever_ns_ = std::max(max_ever_ns_, duration_ns);
+  total_ns_ += duration_ns;
+  if (cpu_ns >= 0) {
+    total_cpu_ns_ += cpu_ns;
+    ++cpu_count_;
+  }
 }
 
 StepStats::Summary StepStats::summarize() noexcept {

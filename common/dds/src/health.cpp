@@ -71,14 +71,20 @@ ProcessUsage processUsage() noexcept {
 }
 }  // namespace
 
-void HealthPublisher::sampleCpu(std::uint64_t ticks_processed) noexcept {
+void HealthPublisher::sampleCpu(std::uint64_t ticks_processed, const StepStats& step_stats) noexcept {
   if (ticks_processed == 0) return;
   const ProcessUsage u = processUsage();
+  const CpuSample s{u.cpu_ns,
+                    u.voluntary_switches,
+                    ticks_processed,
+                    step_stats.totalNs(),
+                    step_stats.totalCpuNs(),
+                    step_stats.cpuCount()};
   if (!cpu_started_) {
     cpu_started_ = true;
-    cpu_first_ = cpu_last_ = {u.cpu_ns, u.voluntary_switches, ticks_processed};
+    cpu_first_ = cpu_last_ = s;
   } else if (ticks_processed > cpu_last_.ticks) {
-    cpu_last_ = {u.cpu_ns, u.voluntary_switches, ticks_processed};
+    cpu_last_ = s;
   }
 }
 
@@ -90,6 +96,9 @@ HealthPublisher::CpuPerTick HealthPublisher::cpuPerTick() const noexcept {
   const auto n = static_cast<double>(c.ticks);
   c.us_per_tick = static_cast<double>(cpu_last_.cpu_ns - cpu_first_.cpu_ns) * 1e-3 / n;
   c.switches_per_tick = static_cast<double>(cpu_last_.switches - cpu_first_.switches) / n;
+  c.step_us_per_tick = static_cast<double>(cpu_last_.step_ns - cpu_first_.step_ns) * 1e-3 / n;
+  if (cpu_last_.step_cpu_count > cpu_first_.step_cpu_count)
+    c.step_cpu_us_per_tick = static_cast<double>(cpu_last_.step_cpu_ns - cpu_first_.step_cpu_ns) * 1e-3 / n;
   return c;
 }
 
@@ -103,7 +112,7 @@ void HealthPublisher::update(msg::ProcessState state, std::uint32_t safe_reason,
   const std::int64_t now = monotonicNs();
   if (now - last_publish_ns_ < 100'000'000) return;
   last_publish_ns_ = now;
-  sampleCpu(ticks_processed);
+  sampleCpu(ticks_processed, step_stats);
   fill(sample_, state, safe_reason, last_tick, ticks_processed, step_stats, message);
   writer_->write(sample_);
 }
@@ -135,7 +144,12 @@ void HealthPublisher::writeFinalReport(msg::ProcessState state, std::uint32_t sa
       << ",\n  \"step_time_us_p50\": " << h.step_time_us_p50()
       << ",\n  \"step_time_us_p99\": " << h.step_time_us_p99()
       << ",\n  \"step_time_us_max\": " << h.step_time_us_max()
-      << ",\n  \"cpu_us_per_tick\": " << cpu.us_per_tick << ",\n  \"cpu_ticks\": " << cpu.ticks
+      << ",\n  \"step_time_us_mean\": " << cpu.step_us_per_tick << ",\n  \"step_cpu_us_per_tick\": ";
+    if (cpu.step_cpu_us_per_tick >= 0)
+      f << cpu.step_cpu_us_per_tick;
+    else
+      f << "null";
+    f << ",\n  \"cpu_us_per_tick\": " << cpu.us_per_tick << ",\n  \"cpu_ticks\": " << cpu.ticks
       << ",\n  \"voluntary_switches_per_tick\": " << cpu.switches_per_tick
       << ",\n  \"cpu_s_total\": " << cpu.total_s << ",\n  \"message\": \"" << message
       << "\",\n  \"topics\": [";

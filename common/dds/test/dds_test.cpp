@@ -309,12 +309,18 @@ TEST(DdsHealth, CpuPerTickCoversTheTicksBetweenHealthSamples) {
     } while ((t.tv_sec - t0.tv_sec) * 1000 + (t.tv_nsec - t0.tv_nsec) / 1'000'000 < cpu.count());
   };
   burn(100ms);  // "start-up": must not count
+  // Nor the steps before the first sample.
+  for (int i = 0; i < 10; ++i) steps.record(900'000, 800'000);
   health.update(toro::msg::PROCESS_RUNNING, 0, 10, 10, steps, "");
   burn(50ms);
+  // Mean 200 us (p50 100 or 300), of which 40 us of the thread's CPU: the rest it waited (preempted).
+  for (int i = 0; i < 50; ++i) steps.record(i % 2 == 0 ? 100'000 : 300'000, 40'000);
   std::this_thread::sleep_for(110ms);  // the next update publishes (10 Hz)
   health.update(toro::msg::PROCESS_RUNNING, 0, 60, 60, steps, "");
   const auto cpu = health.cpuPerTick();
   EXPECT_EQ(cpu.ticks, 50u);
+  EXPECT_DOUBLE_EQ(cpu.step_us_per_tick, 200.0) << "the mean step of the window's ticks";
+  EXPECT_DOUBLE_EQ(cpu.step_cpu_us_per_tick, 40.0) << "the steps' CPU time per tick of the window";
   // 50 ms over 50 ticks = 1000 us per tick, plus DDS's own threads and the update itself.
   EXPECT_GT(cpu.us_per_tick, 950.0);
   EXPECT_LT(cpu.us_per_tick, 1800.0) << "start-up CPU must not be counted";
@@ -328,6 +334,10 @@ TEST(DdsHealth, CpuPerTickCoversTheTicksBetweenHealthSamples) {
   ASSERT_TRUE(std::regex_search(json, m, std::regex("\"cpu_us_per_tick\": ([0-9.e+]+)"))) << json;
   EXPECT_NEAR(std::stod(m[1]), cpu.us_per_tick, 1.0);
   EXPECT_TRUE(std::regex_search(json, std::regex("\"voluntary_switches_per_tick\": [0-9.e+]+"))) << json;
+  ASSERT_TRUE(std::regex_search(json, m, std::regex("\"step_time_us_mean\": ([0-9.e+]+)"))) << json;
+  EXPECT_DOUBLE_EQ(std::stod(m[1]), 200.0);
+  ASSERT_TRUE(std::regex_search(json, m, std::regex("\"step_cpu_us_per_tick\": ([0-9.e+]+)"))) << json;
+  EXPECT_DOUBLE_EQ(std::stod(m[1]), 40.0);
   std::filesystem::remove_all(run_dir);
 }
 

@@ -84,9 +84,10 @@ void Stage::wake(const StageHooks& hooks) noexcept {
   }
   const std::uint64_t k = join_.primary().tick();
   const auto t0 = monotonicNs();
+  const auto c0 = threadCpuNs();
   hooks.compute(k);
   hooks.publish();
-  rt_.stepStats().record(monotonicNs() - t0);
+  rt_.stepStats().record(monotonicNs() - t0, threadCpuNs() - c0);
   join_.done(k);
   if (hooks.after) hooks.after(k);
 }

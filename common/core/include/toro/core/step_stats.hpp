@@ -16,12 +16,22 @@ class StepStats {
     std::uint64_t count = 0;  // samples ever recorded
   };
 
-  /// Records one duration. Real-time safe: O(1), no allocation.
-  void record(std::int64_t duration_ns) noexcept;
+  /// Records one duration (wall clock) and, if known (>= 0), the CPU time the step's thread spent in it.
+  /// Real-time safe: O(1), no allocation.
+  void record(std::int64_t duration_ns, std::int64_t cpu_ns = -1) noexcept;
   /// Percentiles over the last kWindow records. O(kWindow); call at the health rate, not per tick.
   Summary summarize() noexcept;
   /// Maximum over everything recorded so far [us].
   double maxEverUs() const noexcept { return static_cast<double>(max_ever_ns_) * 1e-3; }
+  /// Sum of every duration recorded so far [ns]: differences of it over a window give the mean step time
+  /// there (a mean adds up over ticks; the p50 of a skewed distribution does not).
+  std::int64_t totalNs() const noexcept { return total_ns_; }
+  /// Sum of the steps' CPU times recorded so far [ns] (of the records that carried one): differences of
+  /// it over a window, per tick, are what the steps cost; a process's CPU per tick minus that is what a
+  /// tick costs it around its step.
+  std::int64_t totalCpuNs() const noexcept { return total_cpu_ns_; }
+  /// Records that carried a CPU time.
+  std::uint64_t cpuCount() const noexcept { return cpu_count_; }
 
  private:
   std::array<std::int64_t, kWindow> ring_{};
@@ -29,6 +39,9 @@ class StepStats {
   std::size_t next_ = 0;
   std::uint64_t count_ = 0;
   std::int64_t max_ever_ns_ = 0;
+  std::int64_t total_ns_ = 0;
+  std::int64_t total_cpu_ns_ = 0;
+  std::uint64_t cpu_count_ = 0;
 };
 
 }  // namespace toro

@@ -13,4 +13,13 @@ inline std::int64_t monotonicNs() noexcept {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec;
 }
 
+/// CPU time of the calling thread in nanoseconds (CLOCK_THREAD_CPUTIME_ID): what a step cost the thread
+/// that ran it, whatever else the machine ran meanwhile. Real-time safe (a system call that never blocks,
+/// no allocation).
+inline std::int64_t threadCpuNs() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec;
+}
+
 }  // namespace toro

@@ -37,11 +37,16 @@ class HealthPublisher {
   /// CPU time of the whole process (every thread: the loop and Fast DDS's) per tick, measured with
   /// getrusage(RUSAGE_SELF) at the health rate between the first sample with ticks processed and the
   /// last one in which the tick count advanced: start-up and the idle end of a run are left out.
+  /// Over the same window, from StepStats: the steps' mean duration (wall clock) and their CPU time per
+  /// tick; us_per_tick minus step_cpu_us_per_tick is what a tick costs the process around its step
+  /// (taking samples, wake-ups, recording, health).
   struct CpuPerTick {
-    double us_per_tick = 0.0;        // 0 until two samples with progress
-    double switches_per_tick = 0.0;  // voluntary context switches (threads blocking, i.e. wake-ups)
-    std::uint64_t ticks = 0;         // ticks in the measured window
-    double total_s = 0.0;            // user + system time of the process so far, start-up included
+    double us_per_tick = 0.0;            // 0 until two samples with progress
+    double step_us_per_tick = 0.0;       // the timed steps (compute + publish), wall clock, per tick
+    double step_cpu_us_per_tick = -1.0;  // their CPU time per tick; < 0: the steps carry no CPU time
+    double switches_per_tick = 0.0;      // voluntary context switches (threads blocking, i.e. wake-ups)
+    std::uint64_t ticks = 0;             // ticks in the measured window
+    double total_s = 0.0;                // user + system time of the process so far, start-up included
   };
   CpuPerTick cpuPerTick() const noexcept;
 
@@ -54,7 +59,7 @@ class HealthPublisher {
   std::string process_;
   std::string run_dir_;
   std::unique_ptr<Writer<msg::ProcessHealth>> writer_;
-  void sampleCpu(std::uint64_t ticks_processed) noexcept;
+  void sampleCpu(std::uint64_t ticks_processed, const StepStats& step_stats) noexcept;
 
   msg::ProcessHealth sample_;
   std::int64_t last_publish_ns_ = 0;
@@ -63,6 +68,9 @@ class HealthPublisher {
     std::int64_t cpu_ns = 0;
     std::int64_t switches = 0;
     std::uint64_t ticks = 0;
+    std::int64_t step_ns = 0;      // StepStats::totalNs()
+    std::int64_t step_cpu_ns = 0;  // StepStats::totalCpuNs()
+    std::uint64_t step_cpu_count = 0;
   };
   bool cpu_started_ = false;
   CpuSample cpu_first_, cpu_last_;
