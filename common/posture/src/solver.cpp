@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <utility>
 
 namespace toro::posture {
 namespace {
@@ -263,7 +265,85 @@ PostureSolution PostureSolver::solve(const Scenario& s) const {
     sol.min_limit_distance =
         std::min({sol.min_limit_distance, qj - m.lower_position_limit(j), m.upper_position_limit(j) - qj});
   }
+  sol.asymmetry = mirrorAsymmetry(m, q);
   return sol;
+}
+
+MirrorAsymmetry mirrorAsymmetry(const model::Model& model, const Eigen::VectorXd& q) {
+  MirrorAsymmetry a;
+  const Eigen::Quaterniond qb(q(6), q(3), q(4), q(5));
+  const Eigen::Vector3d rpy = rollPitchYaw(qb.normalized().toRotationMatrix());
+  auto consider = [&a](double v, std::string where) {
+    if (std::abs(v) > a.value) {
+      a.value = std::abs(v);
+      a.where = std::move(where);
+    }
+  };
+  consider(rpy.x(), "pelvis roll");
+  consider(rpy.z(), "pelvis yaw");
+  for (int j = 0; j < model.njoints; ++j) {
+    const std::string& name = model.joint_names[static_cast<std::size_t>(j)];
+    if (name.rfind("r_", 0) != 0) continue;
+    const int twin = model.findJoint("l_" + name.substr(2));
+    if (twin < 0) continue;
+    consider(q(model.jointIdxQ(j)) - q(model.jointIdxQ(twin)), name + " / l_" + name.substr(2));
+  }
+  return a;
+}
+
+namespace {
+// The l_ twin of an r_ name, or "" when the name is not an r_ one.
+std::string leftTwin(const std::string& name) {
+  return name.rfind("r_", 0) == 0 ? "l_" + name.substr(2) : std::string();
+}
+bool isLeft(const std::string& name) {
+  return name.rfind("l_", 0) == 0;
+}
+}  // namespace
+
+bool mirrorSymmetric(const Scenario& s) {
+  constexpr double kTol = 1e-9;
+  const auto mirrored = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::abs(a.x() - b.x()) <= kTol && std::abs(a.y() + b.y()) <= kTol &&
+           std::abs(a.z() - b.z()) <= kTol;
+  };
+  // Each r_ target has its l_ twin mirrored, each l_ target is some r_ target's twin, no other targets.
+  auto targetsMirrored = [&](const auto& targets, auto&& same_heading) {
+    std::size_t lefts = 0, rights = 0;
+    for (const auto& t : targets) {
+      if (isLeft(t.frame)) {
+        ++lefts;
+        continue;
+      }
+      const std::string twin = leftTwin(t.frame);
+      if (twin.empty()) return false;
+      ++rights;
+      const auto it =
+          std::find_if(targets.begin(), targets.end(), [&](const auto& o) { return o.frame == twin; });
+      if (it == targets.end() || !mirrored(t.position, it->position) || !same_heading(t, *it)) return false;
+    }
+    return lefts == rights;
+  };
+  if (!targetsMirrored(
+          s.feet, [&](const FootTarget& r, const FootTarget& l) { return std::abs(r.yaw + l.yaw) <= kTol; }))
+    return false;
+  if (!targetsMirrored(s.hands, [](const PointTarget&, const PointTarget&) { return true; })) return false;
+  if (s.com_axes[1] && std::abs(s.com.y()) > kTol) return false;
+  if (std::abs(s.nominal_base_rpy.x()) > kTol || std::abs(s.nominal_base_rpy.z()) > kTol) return false;
+  // Joint values and weights: every r_ entry's l_ twin has the same (a missing twin is the default).
+  auto pairsEqual = [](const std::vector<std::pair<std::string, double>>& entries, double fallback) {
+    auto value = [&](const std::string& name) {
+      for (const auto& [n, v] : entries)
+        if (n == name) return v;
+      return fallback;
+    };
+    for (const auto& [n, v] : entries) {
+      const std::string twin = isLeft(n) ? "r_" + n.substr(2) : leftTwin(n);
+      if (!twin.empty() && std::abs(v - value(twin)) > kTol) return false;
+    }
+    return true;
+  };
+  return pairsEqual(s.nominal_joints, 0.0) && pairsEqual(s.joint_weights, 1.0);
 }
 
 double comHeightAboveSoles(const model::Model& model, const Eigen::VectorXd& q) {

@@ -145,6 +145,42 @@ TEST(posture_solver, NominalStandingFromFileAndBuiltIn) {
   EXPECT_NEAR(file.com.y(), 0.0, 1e-6);
 }
 
+// The shipped problems are their own mirror images and so are their solutions (up to toro.urdf's twins
+// differing by 0.2 mm: the wall's shoulder yaw twins by 1.5 deg); the wall's start with the CoM 6 cm further
+// back is one too, but its solution broke
+// the symmetry on a joint limit (the start-posture grid's -6 cm cell, 2026-12-18): mirrorAsymmetry says so.
+TEST(posture_solver, MirrorSymmetricProblemsHaveMirrorSymmetricSolutionsUnlessALimitBreaksIt) {
+  for (const char* f : {"wall.yaml", "chair.yaml", "hardware_like.yaml", "stand.yaml"}) {
+    Scenario sc;
+    const PostureSolution s = solveFile(f, &sc);
+    EXPECT_TRUE(toro::posture::mirrorSymmetric(sc)) << f;
+    EXPECT_LT(s.asymmetry.value, 2.0 * kDeg) << f << ": " << s.asymmetry.where;
+    EXPECT_NEAR(s.asymmetry.value, toro::posture::mirrorAsymmetry(robot(), s.q).value, 1e-15);
+  }
+  Scenario back = toro::core::loadConfig<Scenario>(kDir + "/wall.yaml");
+  back.com.x() -= 0.06;
+  ASSERT_TRUE(toro::posture::mirrorSymmetric(back));
+  const PostureSolution s = PostureSolver(robot()).solve(back);
+  EXPECT_TRUE(s.converged) << "the targets are met: only the symmetry is lost";
+  EXPECT_GT(s.asymmetry.value, 10.0 * kDeg) << s.asymmetry.where;
+
+  // What is not a mirror image: a hand moved sideways, a joint's nominal value on one side only, a
+  // pelvis with nominal roll, a CoM target off the middle.
+  Scenario sc = toro::core::loadConfig<Scenario>(kDir + "/wall.yaml");
+  Scenario moved = sc;
+  moved.hands[0].position.y() += 0.01;
+  EXPECT_FALSE(toro::posture::mirrorSymmetric(moved));
+  Scenario one_side = sc;
+  one_side.nominal_joints.emplace_back("r_wrist_yaw", 0.2);
+  EXPECT_FALSE(toro::posture::mirrorSymmetric(one_side));
+  Scenario rolled = sc;
+  rolled.nominal_base_rpy.x() = 0.1;
+  EXPECT_FALSE(toro::posture::mirrorSymmetric(rolled));
+  Scenario off = sc;
+  off.com.y() = 0.02;
+  EXPECT_FALSE(toro::posture::mirrorSymmetric(off));
+}
+
 TEST(posture_solver, NominalOutsideTheLimitsStillGivesAnInsideSolution) {
   Scenario sc = toro::posture::standingScenario();
   sc.name = "limits";

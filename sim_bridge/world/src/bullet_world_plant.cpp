@@ -41,6 +41,11 @@ toro::Quat quat(const Eigen::Quaterniond& q) {
 }
 
 // Contact frame names in kContactNames order.
+/// [rad] The largest mirror asymmetry (posture::MirrorAsymmetry) of a start posture solved for a mirror-
+/// symmetric problem. The shipped ones are within 1.6 deg (the wall's shoulder yaw twins: toro.urdf's
+/// arms differ by 0.2 mm and the arm's redundancy takes it up), the wall's start_com_dx -0.05..0.06 m
+/// within 2.1 deg; at -0.06 m the solution is 28 deg off (shoulder roll 82 / 110 deg).
+constexpr double kMaxStartAsymmetry = 5.0 * M_PI / 180.0;
 constexpr std::array<const char*, kNumContacts> kContactFrames = {"r_sole", "l_sole", "r_hand_contact",
                                                                   "l_hand_contact"};
 
@@ -342,6 +347,20 @@ Eigen::VectorXd BulletWorldPlantImpl::solveInitialPosture() {
     std::ostringstream os;
     os << "posture: the initial-posture IK of " << posture.source
        << " did not converge (max position residual " << sol.max_position_residual << " m)";
+    fail(os.str());
+  }
+  // A problem that is its own mirror image with a lopsided solution: the IK kept the targets by breaking
+  // the symmetry on a joint limit (the wall's start 6 cm back: the right knee on its limit margin, the
+  // pelvis rolled 9 deg, the arms splayed). That is not the posture asked for; starting from it tests
+  // something else.
+  if (posture::mirrorSymmetric(posture) && sol.asymmetry.value > kMaxStartAsymmetry) {
+    std::ostringstream os;
+    os << "posture: the initial-posture IK of " << posture.source;
+    if (overrides_.start_com_dx != 0.0) os << " (start_com_dx " << overrides_.start_com_dx << " m)";
+    os << " is a mirror-symmetric problem, but its solution is not: " << sol.asymmetry.where << " "
+       << sol.asymmetry.value * 180.0 / M_PI << " deg (at most " << kMaxStartAsymmetry * 180.0 / M_PI
+       << "); the symmetric posture is not reachable within the joint limits (closest joint "
+       << sol.min_limit_distance * 180.0 / M_PI << " deg from its limit)";
     fail(os.str());
   }
   Eigen::VectorXd q = sol.q;

@@ -581,5 +581,21 @@ TEST(SimWorldOverrides, OutOfRangeValuesAndAFrictionWithoutGroundAreRefusedNamin
   EXPECT_NE(refused("stand", o).find("overrides.sensor_noise_scale"), std::string::npos);
 }
 
+// The wall's start 6 cm further back meets its targets only with a lopsided posture (the IK broke the
+// mirror symmetry on a joint limit): refused, naming the problem, instead of a run from a posture nobody
+// asked for.
+TEST(SimWorldOverrides, AStartPostureThatLosesTheMirrorSymmetryIsRefused) {
+  WorldOverrides o;
+  o.start_com_dx = -0.06;
+  try {
+    makeBulletWorldPlant(shippedScenario("wall"), shippedPhysics(), o);
+    FAIL() << "a lopsided start posture must be refused";
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    for (const char* part : {"wall.yaml", "start_com_dx -0.06", "mirror-symmetric", "not reachable"})
+      EXPECT_NE(what.find(part), std::string::npos) << part << " in: " << what;
+  }
+}
+
 }  // namespace
 }  // namespace toro::sim

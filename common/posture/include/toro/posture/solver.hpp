@@ -29,6 +29,14 @@ struct TaskResidual {
   bool angular = false;  // true: [rad], false: [m]
 };
 
+/// How far a posture is from its own mirror image about the x-z plane of {I}: the pelvis's roll and yaw,
+/// and the largest difference between a right joint and its left twin (toro.urdf mirrors the axes of its
+/// twins: a mirrored posture has equal values on both sides).
+struct MirrorAsymmetry {
+  double value = 0;   // [rad] the largest of |roll|, |yaw| and the twins' differences
+  std::string where;  // what it is: "pelvis roll", "pelvis yaw" or "r_knee / l_knee"
+};
+
 struct PostureSolution {
   Eigen::VectorXd q;       // nq, in {I}
   bool converged = false;  // every residual < scenario.solver.tolerance
@@ -38,6 +46,7 @@ struct PostureSolution {
   double max_orientation_residual = 0;            // [rad]
   Eigen::Vector3d com = Eigen::Vector3d::Zero();  // {I} [m]
   double min_limit_distance = 0;  // min over joints of the distance to the nearer position limit [rad]
+  MirrorAsymmetry asymmetry;      // how far q is from the mirror image of itself (mirrorAsymmetry)
 };
 
 class PostureSolver {
@@ -54,6 +63,16 @@ class PostureSolver {
  private:
   const model::Model& model_;
 };
+
+/// The mirror asymmetry of q (nq; see MirrorAsymmetry). Joints named r_<x> are paired with l_<x>.
+MirrorAsymmetry mirrorAsymmetry(const model::Model& model, const Eigen::VectorXd& q);
+
+/// True when the problem is its own mirror image about the x-z plane: every r_ target (feet, hands) has an
+/// l_ twin at the mirrored position (and heading), the CoM's y target is 0 or free, the nominal pelvis
+/// has no roll or yaw and every r_ joint's nominal value and weight equal its l_ twin's. Its solution
+/// should then be mirror-symmetric too; one that is not (MirrorAsymmetry of degrees) has broken the
+/// symmetry on a joint limit: the posture the problem asks for is not reachable as such.
+bool mirrorSymmetric(const Scenario& scenario);
 
 // Position of the CoM above the mean height of the two sole frames [m] at configuration q (nq).
 // Throws ScenarioError if the model has no r_sole / l_sole frames.
