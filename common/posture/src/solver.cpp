@@ -269,6 +269,16 @@ PostureSolution PostureSolver::solve(const Scenario& s) const {
   return sol;
 }
 
+namespace {
+// The l_ twin of an r_ name, or "" when the name is not an r_ one.
+std::string leftTwin(const std::string& name) {
+  return name.rfind("r_", 0) == 0 ? "l_" + name.substr(2) : std::string();
+}
+bool isLeft(const std::string& name) {
+  return name.rfind("l_", 0) == 0;
+}
+}  // namespace
+
 MirrorAsymmetry mirrorAsymmetry(const model::Model& model, const Eigen::VectorXd& q) {
   MirrorAsymmetry a;
   const Eigen::Quaterniond qb(q(6), q(3), q(4), q(5));
@@ -283,23 +293,13 @@ MirrorAsymmetry mirrorAsymmetry(const model::Model& model, const Eigen::VectorXd
   consider(rpy.z(), "pelvis yaw");
   for (int j = 0; j < model.njoints; ++j) {
     const std::string& name = model.joint_names[static_cast<std::size_t>(j)];
-    if (name.rfind("r_", 0) != 0) continue;
-    const int twin = model.findJoint("l_" + name.substr(2));
+    const std::string left = leftTwin(name);
+    const int twin = left.empty() ? -1 : model.findJoint(left);
     if (twin < 0) continue;
-    consider(q(model.jointIdxQ(j)) - q(model.jointIdxQ(twin)), name + " / l_" + name.substr(2));
+    consider(q(model.jointIdxQ(j)) - q(model.jointIdxQ(twin)), name + " / " + left);
   }
   return a;
 }
-
-namespace {
-// The l_ twin of an r_ name, or "" when the name is not an r_ one.
-std::string leftTwin(const std::string& name) {
-  return name.rfind("r_", 0) == 0 ? "l_" + name.substr(2) : std::string();
-}
-bool isLeft(const std::string& name) {
-  return name.rfind("l_", 0) == 0;
-}
-}  // namespace
 
 bool mirrorSymmetric(const Scenario& s) {
   constexpr double kTol = 1e-9;

@@ -196,8 +196,10 @@ void StateEstimator::step(const SensorFrame& in, const CoMForceFeedback& com_for
   soleKinematics(R_imu, w_imu, k);
   // eq. (23) from the measured contact wrenches (config observer_acceleration): the sensors' forces,
   // turned to the world by this tick's kinematics (base orientation from the IMU, joint angles).
+  const bool from_sensors =
+      config_.observer_acceleration == EstimatorConfig::ComAcceleration::kContactSensors;
   CoMForceFeedback measured_force;
-  if (config_.observer_acceleration == EstimatorConfig::ComAcceleration::kContactSensors) {
+  if (from_sensors) {
     Eigen::Vector3d f = Eigen::Vector3d::Zero();
     for (std::size_t c = 0; c < kNumContacts; ++c)
       f += data_.frame_pose[static_cast<std::size_t>(frame_contact_[c])].linear() *
@@ -243,8 +245,6 @@ void StateEstimator::step(const SensorFrame& in, const CoMForceFeedback& com_for
   model::computeCentroidalMapTimeVariation(model_, data_);
   const Eigen::Vector3d x_meas = p_ + data_.com;
   const Eigen::Vector3d xd_meas = v_base_ + data_.com_velocity;
-  const bool from_sensors =
-      config_.observer_acceleration == EstimatorConfig::ComAcceleration::kContactSensors;
   const Eigen::Vector3d xdd_est =
       observeCom(dt, from_sensors ? measured_force : com_force, initialised_now, x_meas, xd_meas, out);
 

@@ -69,7 +69,7 @@ TEST_F(StateEstimatorTest, StandingStillInitialisesInTheFeetFrameAndDoesNotDrift
   EXPECT_NEAR(est.soleAnchor(0).z(), 0.0, 1e-9);  // mean sole height is 0 by construction
   EXPECT_NEAR(est.soleAnchor(1).z(), 0.0, 1e-5);
   // At rest with the controller holding the weight: no acceleration, DCM = VRP = CoM.
-  EXPECT_LT(E(out.com_acceleration).norm(), 1e-6);
+  EXPECT_LT(E(out.com_acceleration).norm(), 1e-9);
   EXPECT_LT((E(out.dcm) - com).norm(), 1e-5);
   EXPECT_LT((E(out.vrp) - com).norm(), 1e-5);
   EXPECT_NEAR(out.dcm_time_constant, std::sqrt(com.z() / 9.81), 1e-6);
@@ -410,7 +410,7 @@ TEST_F(StateEstimatorTest, TruthModePassesGroundTruthThrough) {
   EXPECT_DOUBLE_EQ(out.base_linear_velocity.z, truth.base_linear_velocity.z);
   // CoM acceleration from the true forces: (Σ f + f_ext)/m + g.
   EXPECT_NEAR(out.com_acceleration.x, 40.0 / m.total_mass, 1e-12);
-  EXPECT_NEAR(out.com_acceleration.z, 0.0, 1e-6);
+  EXPECT_NEAR(out.com_acceleration.z, 0.0, 1e-9);
   const double b_expected = std::sqrt((truth.com.z - 0.0) / 9.81);  // soles at z = 0 in the truth
   EXPECT_NEAR(out.dcm_time_constant, b_expected, 1e-5);
   EXPECT_NEAR(out.dcm.x, truth.com.x + out.dcm_time_constant * truth.com_velocity.x, 1e-12);
