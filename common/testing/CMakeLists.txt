@@ -1,7 +1,7 @@
 # toro_alloc_counter: the one malloc-counting hook of the no-allocation tests (tests only). An OBJECT
 # library, so that its interposed malloc & co. are always linked into the test executable.
 # toro_test_support: the one helper per test need shared by the tests of every component (reading a
-# shipped file, editing a document, a scratch folder, the message of a thrown error).
+# shipped file, editing a document, a scratch folder, the message of a thrown error, a bounded wait).
 # toro_robot_postures: the real robot and its solved postures (tests and benchmarks of the controllers;
 # no gtest).
 if(TORO_BUILD_TESTS)

@@ -11,25 +11,17 @@
 
 #include "toro/dds/health.hpp"
 #include "toro/dds/types.hpp"
+#include "toro/testing/wait.hpp"
 
 using namespace std::chrono_literals;
 using toro::dds::Notifier;
 using toro::dds::Participant;
+using toro::testing::waitUntil;
 
 namespace {
 
 int testDomain() {
   return 120 + static_cast<int>(getpid() % 100);
-}
-
-template <class Pred>
-bool waitUntil(Pred pred, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(5ms);
-  }
-  return pred();
 }
 
 // A writer and a reader of `topic` with the QoS profile `profile`, on two participants of the test domain;

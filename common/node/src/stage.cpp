@@ -72,8 +72,20 @@ TickJoin::Action TickJoin::next() noexcept {
   return Action::kCompute;
 }
 
+bool Stage::holdFirstPublish() const noexcept {
+  return first_publish_writer_->stats().matched.load(std::memory_order_relaxed) <= 0 &&
+         monotonicNs() - first_publish_since_ns_ < std::chrono::nanoseconds(kFirstPublishHold).count();
+}
+
 void Stage::wake(const StageHooks& hooks) noexcept {
-  switch (join_.next()) {
+  const TickJoin::Action action = join_.next();
+  if (first_publish_held_) {  // only the first computed tick, so a re-send of it changes nothing here
+    if (holdFirstPublish()) return;
+    first_publish_held_ = false;
+    hooks.publish();
+    return;
+  }
+  switch (action) {
     case TickJoin::Action::kNone:
       return;
     case TickJoin::Action::kRepublish:  // a re-sent tick: answer again, downstream may have missed it
@@ -86,7 +98,11 @@ void Stage::wake(const StageHooks& hooks) noexcept {
   const auto t0 = monotonicNs();
   const auto c0 = threadCpuNs();
   hooks.compute(k);
-  hooks.publish();
+  if (first_publish_writer_ != nullptr && !join_.progress().any && rt_.options().mode == RunMode::kLockstep) {
+    first_publish_since_ns_ = t0;
+    first_publish_held_ = holdFirstPublish();
+  }
+  if (!first_publish_held_) hooks.publish();
   rt_.stepStats().record(monotonicNs() - t0, threadCpuNs() - c0);
   join_.done(k);
   if (hooks.after) hooks.after(k);

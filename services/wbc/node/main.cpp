@@ -58,6 +58,7 @@ int run(const NodeOptions& o) {
 
   node::Stage stage(rt, motion);
   stage.join(estimate, {.required = true});
+  stage.holdFirstPublishUntilMatched(*command_writer);  // the bridge's reader: across the robot link
   node::StageHooks hooks;
   hooks.compute = [&](std::uint64_t) {
     check = wbc::toInput(estimate.latest(), motion.latest(), in, held_posture);

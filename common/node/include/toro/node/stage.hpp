@@ -190,6 +190,15 @@ class Stage {
   /// See TickJoin::join / drainAlso. Start-up only.
   std::size_t join(InputBase& input, JoinRule rule) { return join_.join(input, rule); }
   void drainAlso(InputBase& input) { join_.drainAlso(input); }
+  /// Lockstep: the first computed tick is published only once `writer` knows a reader, or after
+  /// kFirstPublishHold. Discovery matches the two ends of a topic one after the other: the lockstep bridge
+  /// starts when its JointCommand reader knows the wbc's writer, and across a link the writer may learn of
+  /// the reader later; a best-effort sample written before that goes to nobody (the bridge's 100 ms re-send
+  /// then recovers it, with every stage answering the tick twice). The answer is held, not waited for: the
+  /// wake runs on Fast DDS's receive thread, which must not block; the next wake that sees the match (the
+  /// loop's timed wake at the latest, `idle_wait` apart) publishes it. Start-up only; at most one writer.
+  void holdFirstPublishUntilMatched(const dds::EndpointBase& writer) { first_publish_writer_ = &writer; }
+  static constexpr std::chrono::milliseconds kFirstPublishHold{2000};
 
   /// Runs until shutdown (then writes the final health report). `idle_wait`: the longest sleep without data.
   void run(StageHooks hooks, std::chrono::nanoseconds idle_wait = std::chrono::milliseconds(5));
@@ -199,11 +208,16 @@ class Stage {
   bool silent(std::size_t i) const noexcept { return join_.silent(i); }
 
  private:
-  /// One wake-up: compute (timed) or re-publish. Real-time safe.
+  /// One wake-up: compute (timed) or re-publish; publishes a held first answer once due. Real-time safe.
   void wake(const StageHooks& hooks) noexcept;
+  /// Whether the first answer is still to be held (holdFirstPublishUntilMatched).
+  bool holdFirstPublish() const noexcept;
 
   Runtime& rt_;
   TickJoin join_;
+  const dds::EndpointBase* first_publish_writer_ = nullptr;
+  bool first_publish_held_ = false;
+  std::int64_t first_publish_since_ns_ = 0;
 };
 
 /// Runs a stage loop until shutdown. `on_wake` runs in place on the thread that delivers each sample
