@@ -147,6 +147,17 @@ variables:
       CAP_SYS_NICE (+ CAP_IPC_LOCK for mlockall) or RLIMIT_RTPRIO/RLIMIT_MEMLOCK; when refused the
       process runs with normal scheduling, its log says so and launch.json records what it got
 
+  bridge_cpus:
+    default: "0"
+    env: TORO_BRIDGE_CPUS
+    description: realtime_scheduling=on; the CPUs of the bridge (sim_bridge, hw_bridge), comma-separated
+      indices, "" = not pinned (the drive emulator, a stand-in for the drives, is never pinned)
+  chain_cpus:
+    default: "1"
+    env: TORO_CHAIN_CPUS
+    description: realtime_scheduling=on; the CPUs of the controllers (state_estimator, dcm_planner,
+      cam_optimizer, wbc; pd_hold), comma-separated indices, "" = not pinned
+
   security:
     default: "off"
     choices: ["on", "off"]
@@ -189,10 +200,16 @@ defaults:
 # on the robot PC raise the CAN adapter's IRQ threads above the bridge (~85), it waits on them. Fast DDS threads
 # inherit their process's priority. mlockall everywhere: no page fault in the control loop (MCL_FUTURE
 # also locks each thread's whole stack: budget ~10 MB per thread).
-# No CPU is pinned: this profile also runs on 2-core test machines, where pinning would only serialise
-# the chain. On a robot PC with isolated cores (isolcpus=2,3 nohz_full=2,3), add e.g.
-#   bridge + wbc: cpus: [2]; state_estimator, dcm_planner, cam_optimizer: cpus: [3]
-# (a CPU the machine does not have is an error at start-up, naming the process).
+# CPUs (bridge_cpus, chain_cpus): the bridge on one core, the four controllers on another. The chain is
+# sequential (estimator -> planner -> cam_optimizer -> wbc) and, with lockstep_command_delay 1 and in
+# realtime, runs while the bridge steps the plant: a core each for the two. Measured on the 2-core
+# machine against the same FIFO entries unpinned (test/bench/PROFILE.md, "CPU placement"): lockstep
+# tick_cost 2620-3439 against 2287-3336 ticks/s and 523-667 against 566-758 CPU us/tick in interleaved
+# pairs, the bridge's over-step 42-49 against 57-86 us; realtime standing 60 s, the bridge's wake-up
+# lateness p99 0.4 against 22-55 ms (ticks without a fresh command about the same: 1.3-2.1 % against
+# 1.6-4.8 %, the VM's stalls). On a robot PC with isolated cores (isolcpus=2,3 nohz_full=2,3):
+# bridge_cpus=2, chain_cpus=3 (a CPU the machine does not have is an error at start-up, naming the
+# process; "" pins nothing).
 #
 # Started in this order; stopped in the reverse order. The bridge comes last so every subscriber is
 # up when the first RobotState is published, and it is stopped first so nothing drives the robot
@@ -218,41 +235,41 @@ processes:
 
   - name: state_estimator
     when: [controller == chain, host != robot]
-    scheduling: {policy: fifo, priority: 80, mlockall: true}
+    scheduling: {policy: fifo, priority: 80, cpus: "${chain_cpus}", mlockall: true}
     exe: state_estimator
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
            --set, "source=${estimator_source}", --set, "lockstep_command_delay=${lockstep_command_delay}"]
 
   - name: dcm_planner
     when: [controller == chain, host != robot]
-    scheduling: {policy: fifo, priority: 80, mlockall: true}
+    scheduling: {policy: fifo, priority: 80, cpus: "${chain_cpus}", mlockall: true}
     exe: dcm_planner
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}",
            --set, "standup_start=${standup_start}", --config, "${planner_config}"]
 
   - name: cam_optimizer
     when: [controller == chain, host != robot]
-    scheduling: {policy: fifo, priority: 80, mlockall: true}
+    scheduling: {policy: fifo, priority: 80, cpus: "${chain_cpus}", mlockall: true}
     exe: cam_optimizer
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
 
   - name: wbc
     when: [controller == chain, host != robot]
-    scheduling: {policy: fifo, priority: 80, mlockall: true}
+    scheduling: {policy: fifo, priority: 80, cpus: "${chain_cpus}", mlockall: true}
     exe: wbc
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
 
   - name: pd_hold
     description: TEST FIXTURE standing in for the controller chain
     when: [controller == pd_hold, host != robot]
-    scheduling: {policy: fifo, priority: 80, mlockall: true}
+    scheduling: {policy: fifo, priority: 80, cpus: "${chain_cpus}", mlockall: true}
     exe: pd_hold
     args: [--domain, "${domain}", --mode, "${mode}", --run-dir, "${run_dir}", --scenario, "${scenario}"]
 
   - name: sim_bridge
     when: [bridge == sim, host != control]
     role: main
-    scheduling: {policy: fifo, priority: 80, mlockall: true}
+    scheduling: {policy: fifo, priority: 80, cpus: "${bridge_cpus}", mlockall: true}
     exe: sim_bridge
     start_delay_ms: 300
     stop_timeout_ms: 5000
@@ -266,7 +283,7 @@ processes:
   - name: hw_bridge
     when: [bridge == can, host != control]
     role: main
-    scheduling: {policy: fifo, priority: 80, mlockall: true}
+    scheduling: {policy: fifo, priority: 80, cpus: "${bridge_cpus}", mlockall: true}
     exe: hw_bridge
     start_delay_ms: 300
     # The bridge ramps the drives to joint damping before it exits: give it time.

@@ -13,9 +13,8 @@ void addCoreSettings(Settings& settings, CoreSettings& s) {
       .number("realtime_max_lag", 1, 1000, "ticks",
               [&s](double v) { s.realtime_max_lag = static_cast<std::uint64_t>(v); })
       .number("startup_timeout_ms", 1, 600000, "ms",
-              [&s](double v) { s.startup_timeout_ns = static_cast<std::int64_t>(v * 1e6); })
-      .choice("lockstep_command_delay", {"0", "1"},
-              [&s](const std::string& v) { s.lockstep_command_delay = v == "1" ? 1 : 0; });
+              [&s](double v) { s.startup_timeout_ns = static_cast<std::int64_t>(v * 1e6); });
+  addLockstepCommandDelay(settings, s.lockstep_command_delay);
 }
 
 BridgeCore::BridgeCore(const char* name, const CoreSettings& settings, BridgeBackend& backend)

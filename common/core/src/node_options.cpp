@@ -27,6 +27,11 @@ std::optional<double> parseFiniteNumber(const std::string& text) {
   return v;
 }
 
+void addLockstepCommandDelay(Settings& settings, std::uint64_t& delay) {
+  settings.choice("lockstep_command_delay", {"0", "1"},
+                  [&delay](const std::string& v) { delay = v == "1" ? 1 : 0; });
+}
+
 Settings& Settings::number(const std::string& key, double lo, double hi, const std::string& unit,
                            std::function<void(double)> set) {
   entries_.push_back({key, [=, set = std::move(set)](const std::string& k, const std::string& v) {

@@ -117,6 +117,20 @@ TEST(CoreSettings, EachKeyIsCheckedAndUnknownKeysNameTheKnownOnes) {
   EXPECT_DOUBLE_EQ(wait, 12.5);  // nothing bad was applied
 }
 
+TEST(CoreSettings, TheCommandDelayIsTheLockstepSettingAndOneInRealtime) {
+  std::uint64_t delay = 7;
+  toro::Settings s("proc");
+  toro::addLockstepCommandDelay(s, delay);
+  s.apply({"lockstep_command_delay=0"});
+  EXPECT_EQ(delay, 0u);
+  s.apply({"lockstep_command_delay=1"});
+  EXPECT_EQ(delay, 1u);
+  EXPECT_THROW(s.apply({"lockstep_command_delay=2"}), std::invalid_argument);
+  EXPECT_EQ(toro::commandDelayTicks(toro::RunMode::kLockstep, 0), 0u);
+  EXPECT_EQ(toro::commandDelayTicks(toro::RunMode::kLockstep, 1), 1u);
+  EXPECT_EQ(toro::commandDelayTicks(toro::RunMode::kRealtime, 0), 1u);
+}
+
 TEST(CoreScenario, NameOrFileStemAndTheServiceConfigFile) {
   EXPECT_EQ(toro::scenarioName("wall"), "wall");
   EXPECT_EQ(toro::scenarioName("sim_bridge/config/scenarios/chair.yaml"), "chair");

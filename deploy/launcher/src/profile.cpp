@@ -210,7 +210,7 @@ class Loader {
           {{"never", RestartPolicy::kNever}, {"on-failure", RestartPolicy::kOnFailure}});
   }
 
-  static SchedulingSpec loadScheduling(const Param& m) {
+  SchedulingSpec loadScheduling(const Param& m) const {
     m.allowOnly({"policy", "priority", "cpus", "mlockall"});
     if (m.entries().empty()) m.fail("expected at least one of policy, priority, cpus, mlockall");
     SchedulingSpec s;
@@ -223,8 +223,13 @@ class Loader {
     } else if (s.policy == SchedPolicy::kFifo) {
       m.fail("policy: fifo needs a priority (1..99)");
     }
-    if (const Param n = m.find("cpus")) {
-      if (!n.isList() || n.items().empty()) n.fail("expected a non-empty list of CPU indices");
+    if (const Param n = m.find("cpus"); n && !n.isList() && n.text().find("${") != std::string::npos) {
+      s.cpus_template = n.text();
+      checkTemplate(n, s.cpus_template);
+      s.cpus_template_where = n.where();
+    } else if (n) {
+      if (!n.isList() || n.items().empty())
+        n.fail("expected a non-empty list of CPU indices, or a template such as \"${chain_cpus}\"");
       for (const Param& entry : n.items()) {
         const int cpu = static_cast<int>(entry.integer(0, CPU_SETSIZE - 1));
         if (std::find(s.cpus.begin(), s.cpus.end(), cpu) != s.cpus.end())
@@ -524,6 +529,41 @@ void resolveSecurity(const Profile& profile, const Values& values, ResolvedLaunc
   }
 }
 
+// `cpus: "${...}"` of process `name` resolved into sched.cpus: comma-separated CPU indices, each once;
+// empty (or blanks): not pinned.
+void templateCpus(const std::string& name, const Values& values, SchedulingSpec& sched) {
+  const std::string where = sched.cpus_template_where;
+  const std::string text = substitute(sched.cpus_template, values, where);
+  const auto fail = [&](const std::string& problem) {
+    throw ProfileError(where + ": process '" + name + "': cpus \"" + sched.cpus_template + "\" is '" + text +
+                       "': " + problem + " (expected CPU indices separated by ',', or \"\" for not pinned)");
+  };
+  sched.cpus.clear();
+  sched.cpu_where.clear();
+  const auto trim = [](const std::string& t) {
+    const auto first = t.find_first_not_of(" \t");
+    return first == std::string::npos ? std::string()
+                                      : t.substr(first, t.find_last_not_of(" \t") - first + 1);
+  };
+  if (trim(text).empty()) return;
+  for (std::size_t begin = 0;;) {
+    const std::size_t comma = text.find(',', begin);
+    const std::string item =
+        trim(text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin));
+    int cpu = -1;
+    const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), cpu);
+    if (item.empty() || ec != std::errc() || end != item.data() + item.size() || cpu < 0 ||
+        cpu >= CPU_SETSIZE)
+      fail("'" + item + "' is not a CPU index in [0, " + std::to_string(CPU_SETSIZE - 1) + "]");
+    if (std::find(sched.cpus.begin(), sched.cpus.end(), cpu) != sched.cpus.end())
+      fail("CPU " + item + " listed twice");
+    sched.cpus.push_back(cpu);
+    sched.cpu_where.push_back(where);
+    if (comma == std::string::npos) return;
+    begin = comma + 1;
+  }
+}
+
 // The process of `s` with these variables (its `when` holds); the CPUs of its scheduling checked
 // against the machine's when realtime scheduling is on.
 ResolvedProcess resolveProcess(const ProcessSpec& s, const Profile& profile, const LaunchOptions& options,
@@ -554,7 +594,8 @@ ResolvedProcess resolveProcess(const ProcessSpec& s, const Profile& profile, con
   p.max_restarts = s.max_restarts;
   p.restart_delay_ms = s.restart_delay_ms;
   if (realtime_scheduling && s.scheduling) {
-    const SchedulingSpec& sched = *s.scheduling;
+    SchedulingSpec sched = *s.scheduling;
+    if (!sched.cpus_template.empty()) templateCpus(s.name, values, sched);
     for (size_t j = 0; j < sched.cpus.size(); ++j) {
       if (sched.cpus[j] >= cpu_count) {
         throw ProfileError(sched.cpu_where[j] + ": process '" + s.name + "' asks for CPU " +

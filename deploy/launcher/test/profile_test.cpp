@@ -620,7 +620,7 @@ TEST(Profile, ResolveRequiresDomainVariable) {
   EXPECT_EQ(names(resolveLaunch(ok, optionsWith(), {})), std::vector<std::string>{"a"});
 }
 
-TEST(Profile, ToroProfileSchedulingIsOffByDefaultAndPutsTheChainAtOneFifoPriority) {
+TEST(Profile, ToroProfileSchedulingIsOffByDefaultAndPutsTheChainAtOneFifoPriorityOnItsOwnCpu) {
   const Profile p = loadProfile(kToroProfile);
   const ResolvedLaunch off = resolveLaunch(p, optionsWith(), {});
   for (const auto& proc : off.processes) {
@@ -629,7 +629,7 @@ TEST(Profile, ToroProfileSchedulingIsOffByDefaultAndPutsTheChainAtOneFifoPriorit
   }
   for (const char* bridge : {"sim", "can"}) {
     LaunchOptions o = optionsWith({{"realtime_scheduling", "on"}, {"bridge", bridge}});
-    o.cpu_count = 2;  // the profile must work on the 2-core test machines: it pins nothing
+    o.cpu_count = 2;  // the 2-core test machines: the bridge on CPU 0, the controllers on CPU 1
     const ResolvedLaunch on = resolveLaunch(p, o, {});
     const std::string main = std::string(bridge) == "sim" ? "sim_bridge" : "hw_bridge";
     ASSERT_TRUE(process(on, main).scheduling) << main;
@@ -637,13 +637,40 @@ TEST(Profile, ToroProfileSchedulingIsOffByDefaultAndPutsTheChainAtOneFifoPriorit
     for (const auto& proc : on.processes) {
       ASSERT_TRUE(proc.scheduling) << proc.name;
       EXPECT_EQ(proc.scheduling->policy, SchedPolicy::kFifo) << proc.name;
-      EXPECT_TRUE(proc.scheduling->cpus.empty()) << proc.name;
+      const std::vector<int> cpus = proc.name == main               ? std::vector<int>{0}
+                                    : proc.name == "drive_emulator" ? std::vector<int>{}
+                                                                    : std::vector<int>{1};
+      EXPECT_EQ(proc.scheduling->cpus, cpus) << proc.name;
       EXPECT_TRUE(proc.scheduling->mlockall) << proc.name;
       EXPECT_EQ(envOf(proc.env, "TORO_MLOCKALL"), "1") << proc.name;
       // One priority for the whole tick chain (measured best on 2 cores, see toro.yaml), below 99.
       EXPECT_EQ(proc.scheduling->priority, top) << proc.name;
       EXPECT_LT(proc.scheduling->priority, 99) << proc.name;
     }
+  }
+  // The robot PC's isolated cores, or nothing pinned; a CPU the machine lacks names the process.
+  LaunchOptions robot_pc =
+      optionsWith({{"realtime_scheduling", "on"}, {"bridge_cpus", "2"}, {"chain_cpus", "3"}});
+  robot_pc.cpu_count = 4;
+  const ResolvedLaunch four = resolveLaunch(p, robot_pc, {});
+  EXPECT_EQ(process(four, "sim_bridge").scheduling->cpus, std::vector<int>{2});
+  EXPECT_EQ(process(four, "wbc").scheduling->cpus, std::vector<int>{3});
+  LaunchOptions unpinned =
+      optionsWith({{"realtime_scheduling", "on"}, {"bridge_cpus", ""}, {"chain_cpus", ""}});
+  unpinned.cpu_count = 1;
+  for (const auto& proc : resolveLaunch(p, unpinned, {}).processes)
+    EXPECT_TRUE(proc.scheduling->cpus.empty()) << proc.name;
+  LaunchOptions one_cpu = optionsWith({{"realtime_scheduling", "on"}});
+  one_cpu.cpu_count = 1;
+  try {
+    resolveLaunch(p, one_cpu, {});
+    FAIL() << "chain_cpus=1 accepted on a 1-CPU machine";
+  } catch (const ProfileError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("process 'state_estimator' asks for CPU 1, which this machine does not "
+                                   "have (it has 1 CPU: 0..0)"),
+        std::string::npos)
+        << e.what();
   }
   try {
     resolveLaunch(p, optionsWith({{"realtime_scheduling", "yes"}}), {});
@@ -685,6 +712,52 @@ TEST(Profile, ToroProfileSecurityGivesEachProcessItsIdentityFolderOnlyWhenOn) {
   } catch (const ProfileError& e) {
     EXPECT_NE(std::string(e.what()).find("'security' is not one of: on, off"), std::string::npos) << e.what();
   }
+}
+
+// `cpus: "${var}"`: the list comes from a variable at launch, checked then (only with realtime scheduling).
+TEST(Profile, SchedulingCpusFromAVariableAreCheckedAtLaunch) {
+  TempDir dir;
+  const fs::path f = dir.write("cpus.yaml", R"(version: 1
+variables:
+  domain: 0
+  realtime_scheduling: {default: "off", choices: ["on", "off"]}
+  where: {default: "0"}
+processes:
+  - name: a
+    exe: a
+    scheduling: {policy: fifo, priority: 40, cpus: "${where}"}
+)");
+  const Profile p = loadProfile(f);
+  const auto cpusWith = [&](const std::string& where) {
+    LaunchOptions o = optionsWith({{"realtime_scheduling", "on"}, {"where", where}});
+    o.cpu_count = 4;
+    return process(resolveLaunch(p, o, {}), "a").scheduling->cpus;
+  };
+  EXPECT_EQ(cpusWith("0"), std::vector<int>{0});
+  EXPECT_EQ(cpusWith(" 3, 1 "), (std::vector<int>{3, 1}));
+  EXPECT_TRUE(cpusWith("").empty());
+  EXPECT_TRUE(cpusWith("  ").empty());
+  const auto errorWith = [&](const std::string& where) {
+    try {
+      cpusWith(where);
+    } catch (const ProfileError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string at =
+      f.string() + ":9:52: processes[0] (a).scheduling.cpus: process 'a': cpus \"${where}\" is '";
+  EXPECT_EQ(errorWith("1,x"), at +
+                                  "1,x': 'x' is not a CPU index in [0, 1023] (expected CPU indices separated "
+                                  "by ',', or \"\" for not pinned)");
+  EXPECT_NE(errorWith("1,").find("'' is not a CPU index"), std::string::npos) << errorWith("1,");
+  EXPECT_NE(errorWith("-1").find("'-1' is not a CPU index"), std::string::npos) << errorWith("-1");
+  EXPECT_NE(errorWith("2,2").find("CPU 2 listed twice"), std::string::npos) << errorWith("2,2");
+  EXPECT_NE(errorWith("5").find("process 'a' asks for CPU 5, which this machine does not have"),
+            std::string::npos)
+      << errorWith("5");
+  // Off: the template is not even expanded.
+  EXPECT_FALSE(process(resolveLaunch(p, optionsWith({{"where", "x"}}), {}), "a").scheduling);
 }
 
 TEST(Profile, SchedulingEntriesAreParsedAndAppliedOnlyWithRealtimeSchedulingOn) {

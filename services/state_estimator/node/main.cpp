@@ -32,7 +32,7 @@ struct NodeSettings {
   bool truth_mode = false;
   std::chrono::nanoseconds wbc_wait = std::chrono::milliseconds(50);
   std::chrono::nanoseconds truth_wait = std::chrono::milliseconds(50);
-  std::uint64_t lockstep_command_delay = 1;  // toro/bridge/core.hpp's, which the profile passes to both
+  std::uint64_t lockstep_command_delay = 1;  // the bridges' (addLockstepCommandDelay)
 };
 
 NodeSettings settingsFrom(const NodeOptions& o) {
@@ -40,14 +40,13 @@ NodeSettings settingsFrom(const NodeOptions& o) {
   auto ms = [](std::chrono::nanoseconds& out) {
     return [&out](double v) { out = std::chrono::nanoseconds(static_cast<std::int64_t>(v * 1e6)); };
   };
-  Settings("state_estimator")
-      .choice("source", {"estimate", "truth"}, [&](const std::string& v) { s.truth_mode = v == "truth"; })
+  Settings settings("state_estimator");
+  settings.choice("source", {"estimate", "truth"}, [&](const std::string& v) { s.truth_mode = v == "truth"; })
       .text("urdf", [&](const std::string& v) { s.urdf_path = v; })
       .number("wbc_wait_ms", 0, 10000, "ms", ms(s.wbc_wait))
-      .number("truth_wait_ms", 0, 10000, "ms", ms(s.truth_wait))
-      .choice("lockstep_command_delay", {"0", "1"},
-              [&](const std::string& v) { s.lockstep_command_delay = v == "1" ? 1 : 0; })
-      .apply(o.extra);
+      .number("truth_wait_ms", 0, 10000, "ms", ms(s.truth_wait));
+  addLockstepCommandDelay(settings, s.lockstep_command_delay);
+  settings.apply(o.extra);
   return s;
 }
 
@@ -73,7 +72,7 @@ int run(const NodeOptions& o) {
   node::Input<msg::WbcStatus> wbc(rt, dds::topics::kWbcStatus, [&](const msg::WbcStatus& s) {
     wbc_reports.add(s.header().tick(), estimation::toWbcReport(s));
   });
-  const std::uint64_t command_delay = o.mode == RunMode::kRealtime ? 1 : settings.lockstep_command_delay;
+  const std::uint64_t command_delay = commandDelayTicks(o.mode, settings.lockstep_command_delay);
   node::Input<msg::GroundTruth> truth(rt, dds::topics::kGroundTruth, [&](const msg::GroundTruth& g) {
     comparison.addTruth(g.header().tick(), node::toVec3(g.com_position()), node::toVec3(g.com_velocity()),
                         node::toVec3(g.base_position()));

@@ -55,6 +55,10 @@ struct SchedulingSpec {
   std::vector<int> cpus;  // CPU indices for the affinity mask; empty = not pinned
   bool mlockall = false;  // passed to the process as TORO_MLOCKALL=1 (mlockall does not survive exec)
   std::vector<std::string> cpu_where;  // "file:line:col: key.path" of each cpus entry, for messages
+  // `cpus: "${variable}"`: a template giving the list at launch (comma-separated indices; empty: not
+  // pinned), so that one profile places the processes on the machine's cores (empty = a literal list).
+  std::string cpus_template;
+  std::string cpus_template_where;
 };
 
 struct ProcessSpec {

@@ -63,6 +63,19 @@ class Settings {
   std::vector<Entry> entries_;
 };
 
+/// The key `lockstep_command_delay` (0|1) on `settings`, into `delay`: lockstep's ticks from a state to the
+/// plant step its command drives (1: the step after RobotState(k) applies JointCommand(k-1), as realtime
+/// and the robot do; 0: the tick's own, the plant waiting for the chain). One key of two processes: the
+/// bridges step with it and the state estimator's eq. (23) takes the force of that command (the profile
+/// passes the same value to both). Start-up only.
+void addLockstepCommandDelay(Settings& settings, std::uint64_t& delay);
+
+/// Ticks from a state to the step its command drives in `mode`: the lockstep setting, 1 in realtime (the
+/// bridges apply a cycle's answer from the next cycle, as on the robot). Real-time safe.
+constexpr std::uint64_t commandDelayTicks(RunMode mode, std::uint64_t lockstep_delay) noexcept {
+  return mode == RunMode::kRealtime ? 1 : lockstep_delay;
+}
+
 /// The scenario's name, the one way every process reads `--scenario`: a name ([A-Za-z0-9_-]+) or a
 /// scenario file (a path or a name ending in .yaml), whose file stem is the name. Throws
 /// std::invalid_argument "--scenario 'VALUE' is neither a scenario name nor a .yaml file". Start-up only.
