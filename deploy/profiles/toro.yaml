@@ -207,7 +207,10 @@ defaults:
 # tick_cost 2620-3439 against 2287-3336 ticks/s and 523-667 against 566-758 CPU us/tick in interleaved
 # pairs, the bridge's over-step 42-49 against 57-86 us; realtime standing 60 s, the bridge's wake-up
 # lateness p99 0.4 against 22-55 ms (ticks without a fresh command about the same: 1.3-2.1 % against
-# 1.6-4.8 %, the VM's stalls). On a robot PC with isolated cores (isolcpus=2,3 nohz_full=2,3):
+# 1.6-4.8 %, the VM's stalls). Not with bridge=can on 2 cores: the drive emulator (the drives' stand-in)
+# needs most of a core of its own and is not pinned; the robot plan ran 796/878 cycles/s pinned against
+# 937/939 unpinned (948 with no controller at all: the emulator alone misses the 1 ms cycle here), so
+# pass bridge_cpus= chain_cpus= there. On a robot PC with isolated cores (isolcpus=2,3 nohz_full=2,3):
 # bridge_cpus=2, chain_cpus=3 (a CPU the machine does not have is an error at start-up, naming the
 # process; "" pins nothing).
 #
