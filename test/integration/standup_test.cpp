@@ -43,6 +43,7 @@ struct StandUpFigures {
   double max_push_force = 0;  // [N] max |w_c^x| achieved by the QP in the push
   double max_push_speed = 0;  // [m/s] max |ẋ_c^x| (ground truth) in the push
   double max_push_accel = 0;  // [m/s^2] max |ẍ_c^x| (ground truth, 10 ms central difference) in the push
+  double mass = 0;            // [kg] the robot's (the model's total mass: force = mass × CoM acceleration)
   double max_sole_slip = 0;   // [m] horizontal sole motion from the command on
   double max_sole_slip_time = -1;  // [s] when it was largest
   double max_sole_lift = 0;        // [m] sole height above its start
@@ -55,6 +56,7 @@ struct StandUpFigures {
 StandUpFigures figures(const ChainRun& r) {
   StandUpFigures f;
   const auto& m = robot();
+  f.mass = m.total_mass;
   EXPECT_FALSE(r.planner.rows.empty()) << "no planner.csv in " << r.dir;
   if (r.planner.rows.empty() || r.bridge.rows.empty()) return f;
   const std::size_t last = r.planner.rows.size() - 1;
@@ -161,9 +163,9 @@ void print(const std::string& what, const StandUpFigures& f) {
             << f.switch_cause << "), detach " << f.detach << " s (cause " << f.detach_cause
             << "), upright and still from " << f.upright_from << " s ("
             << (f.upright_from >= 0 ? f.upright_from - f.command : -1) << " s after the command), z_f "
-            << f.zf << " m, max |w_c^x| push " << f.max_push_force << " N (" << f.max_push_force / 79.2
+            << f.zf << " m, max |w_c^x| push " << f.max_push_force << " N (" << f.max_push_force / f.mass
             << " m/s^2; ground truth max |xddot_c^x| " << f.max_push_accel
-            << " m/s^2 = " << f.max_push_accel * 79.2 << " N), max |xdot_c^x| push " << f.max_push_speed
+            << " m/s^2 = " << f.max_push_accel * f.mass << " N), max |xdot_c^x| push " << f.max_push_speed
             << " m/s, sole slip " << f.max_sole_slip * 1e3 << " mm (at " << f.max_sole_slip_time
             << " s), lift " << f.max_sole_lift * 1e3 << " mm, final CoM error " << f.final_com_error * 1e3
             << " mm, cam fallback run " << f.cam_fallback_run << "\n";
