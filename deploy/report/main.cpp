@@ -412,7 +412,8 @@ void writeTiming(std::ostream& js, const std::optional<Table>& timing) {
   }
   const auto &fresh = *timing->col("fresh_command"), &lat = *timing->col("latency_us"),
              &late = *timing->col("wake_late_us"), &wall = *timing->col("wall_s");
-  std::vector<double> latencies, lateness(late.begin(), late.end());
+  const std::vector<double>* arrival_col = timing->col("arrival_us");  // absent in recordings before it
+  std::vector<double> latencies, arrivals, lateness(late.begin(), late.end());
   std::size_t first = fresh.size(), missed = 0, lag_over_3 = 0;
   double lag_max = 0;
   const auto &tick_col = *timing->col("tick"), &cmd_tick = *timing->col("command_tick");
@@ -425,6 +426,7 @@ void writeTiming(std::ostream& js, const std::optional<Table>& timing) {
     }
     if (fresh[i] != 0) {
       latencies.push_back(lat[i]);
+      if (arrival_col && (*arrival_col)[i] >= 0) arrivals.push_back((*arrival_col)[i]);
       if (first == fresh.size()) first = i;
     } else if (first != fresh.size()) {
       ++missed;  // a tick after the first command without a command that arrived for it
@@ -438,6 +440,8 @@ void writeTiming(std::ostream& js, const std::optional<Table>& timing) {
      << ", \"latency_us_p50\": " << num(percentile(latencies, 0.5))
      << ", \"latency_us_p99\": " << num(percentile(latencies, 0.99)) << ", \"latency_us_max\": "
      << num(latencies.empty() ? NAN : *std::max_element(latencies.begin(), latencies.end()))
+     << ", \"arrival_us_p50\": " << num(percentile(arrivals, 0.5))
+     << ", \"arrival_us_p99\": " << num(percentile(arrivals, 0.99))
      << ", \"wake_late_us_p99\": " << num(percentile(lateness, 0.99)) << ", \"wake_late_us_max\": "
      << num(lateness.empty() ? NAN : *std::max_element(lateness.begin(), lateness.end())) << "}\n";
 }

@@ -153,6 +153,21 @@ TEST(ChainIntegration, RealtimeChainFollowsTheWallClock) {
   const auto wbc = readHealthReport(run_dir, "wbc");
   EXPECT_GT(wbc.ticks_processed, static_cast<std::uint64_t>(kTicks / 2)) << "the wbc answered too few ticks";
   EXPECT_GT(bridge.readers.at("toro/joint_command").samples, static_cast<std::uint64_t>(kTicks / 2));
+  // Realtime takes a command at the start of the cycle after the state's; its arrival (Fast DDS's
+  // reception stamp, mapped onto CLOCK_MONOTONIC) comes between the state's publication and that.
+  const auto timing = readRecording(run_dir + "/recording/bridge_timing.csv");
+  const int fresh_col = timing.col("fresh_command"), latency_col = timing.col("latency_us"),
+            arrival_col = timing.col("arrival_us");
+  ASSERT_GE(arrival_col, 0) << "bridge_timing.csv has no arrival_us";
+  std::size_t fresh = 0, ordered = 0;
+  for (const auto& row : timing.rows) {
+    if (row[static_cast<std::size_t>(fresh_col)] == 0) continue;
+    ++fresh;
+    const double arrival = row[static_cast<std::size_t>(arrival_col)];
+    ordered += arrival > 0 && arrival <= row[static_cast<std::size_t>(latency_col)] + 1.0;
+  }
+  ASSERT_GT(fresh, static_cast<std::size_t>(kTicks / 2));
+  EXPECT_EQ(ordered, fresh) << "a command that arrived before its state or after the bridge took it";
 }
 
 // (b): killing the planner makes its consumer report missed deadlines and the bridge enter safe mode;

@@ -202,10 +202,19 @@ void BridgeNode::restartCycleClock(std::int64_t now_ns) noexcept {
 // whether a valid one was taken. Real-time safe: the sample is preallocated, the views copy nothing.
 bool BridgeNode::drainCommands() noexcept {
   bool taken = false;
-  while (command_reader_->take(command_)) {
-    const CommandView view{command_.torque(), command_.damping(), command_.header().tick(),
-                           command_.mode() == msg::COMMAND_DAMPING, command_.header().bridge_stamp_ns()};
-    taken |= core_.offer(view, monotonicNs()) == Intake::kApplied;
+  std::int64_t received_realtime_ns = 0;
+  while (command_reader_->take(command_, received_realtime_ns)) {
+    const std::int64_t now = monotonicNs();
+    // Fast DDS stamps the reception on CLOCK_REALTIME: mapped onto CLOCK_MONOTONIC with the clocks'
+    // offset now (the two drift apart by far less than a microsecond per cycle).
+    const std::int64_t arrival = received_realtime_ns - (clockNs(CLOCK_REALTIME) - now);
+    const CommandView view{command_.torque(),
+                           command_.damping(),
+                           command_.header().tick(),
+                           command_.mode() == msg::COMMAND_DAMPING,
+                           command_.header().bridge_stamp_ns(),
+                           received_realtime_ns > 0 ? arrival : 0};
+    taken |= core_.offer(view, now) == Intake::kApplied;
   }
   return taken;
 }
@@ -313,10 +322,11 @@ void BridgeNode::openRecording(const std::string& dir) {
   recorder_ = std::make_unique<recording::CsvRecorder>(dir + "/bridge.csv", cols);
   // tick, monotonic seconds since the start, the tick of the command applied during the cycle, whether
   // it arrived since the previous cycle (0 = a missed tick in realtime), its state -> torque latency
-  // [us] (-1 when not fresh), how late the realtime loop woke [us], the step time [us]; then the
-  // back-end's columns (toro_report reads the first seven).
+  // [us] (to the bridge taking it; -1 when not fresh), how late the realtime loop woke [us], the step
+  // time [us], its state -> arrival latency [us] (to the transport's delivery; -1 when not fresh or
+  // unknown); then the back-end's columns (toro_report reads the first eight by name).
   std::vector<std::string> timing{"tick",       "wall_s",       "command_tick", "fresh_command",
-                                  "latency_us", "wake_late_us", "step_us"};
+                                  "latency_us", "wake_late_us", "step_us",      "arrival_us"};
   backend_.appendTimingColumns(timing);
   timing_row_.assign(timing.size(), 0.0);
   timing_recorder_ = std::make_unique<recording::CsvRecorder>(dir + "/bridge_timing.csv", timing, 1u << 20);
@@ -354,7 +364,9 @@ void BridgeNode::recordTiming(std::int64_t wake_late_ns, std::int64_t step_ns) n
   timing_row_[4] = fresh ? static_cast<double>(core_.commandLatencyNs()) * 1e-3 : -1.0;
   timing_row_[5] = static_cast<double>(wake_late_ns) * 1e-3;
   timing_row_[6] = static_cast<double>(step_ns) * 1e-3;
-  backend_.writeTimingExtras(std::span<double>(timing_row_).subspan(7));
+  const std::int64_t arrival = core_.commandArrivalNs();
+  timing_row_[7] = fresh && arrival >= 0 ? static_cast<double>(arrival) * 1e-3 : -1.0;
+  backend_.writeTimingExtras(std::span<double>(timing_row_).subspan(8));
   timing_recorder_->record(timing_row_);
 }
 

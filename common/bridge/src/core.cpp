@@ -58,6 +58,7 @@ Intake BridgeCore::offer(const CommandView& c, std::int64_t now_ns) noexcept {
   // State -> torque latency: from the publication of the RobotState the command answers (bridge stamp
   // carried through every stage) to its arrival here. Diagnostics only.
   latency_ns_ = now_ns - c.bridge_stamp_ns;
+  arrival_latency_ns_ = c.arrival_ns > 0 ? c.arrival_ns - c.bridge_stamp_ns : -1;
   fresh_ = true;
   ever_commanded_ = true;
   return Intake::kApplied;

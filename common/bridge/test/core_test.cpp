@@ -111,6 +111,26 @@ TEST_F(CoreTest, ValidCommandIsAppliedAsSent) {
   EXPECT_EQ(backend.applied[0].reasons, 0u);
 }
 
+// State -> torque is timed twice: to the bridge taking the command (offer's now) and to its arrival
+// (the transport's delivery), both from the state's publication stamp the command carries.
+TEST_F(CoreTest, CommandLatencyIsTimedToItsTakingAndToItsArrival) {
+  BridgeCore core("test", lockstepSettings(), backend);
+  Cmd c;
+  CommandView v = c.view(0);
+  v.bridge_stamp_ns = 1'000'000;
+  v.arrival_ns = 1'300'000;
+  ASSERT_EQ(core.offer(v, 1'950'000), Intake::kApplied);
+  EXPECT_EQ(core.commandLatencyNs(), 950'000);
+  EXPECT_EQ(core.commandArrivalNs(), 300'000);
+  runCycle(core);
+  v = c.view(1);
+  v.bridge_stamp_ns = 2'000'000;
+  v.arrival_ns = 0;  // unknown
+  ASSERT_EQ(core.offer(v, 2'400'000), Intake::kApplied);
+  EXPECT_EQ(core.commandLatencyNs(), 400'000);
+  EXPECT_EQ(core.commandArrivalNs(), -1);
+}
+
 TEST_F(CoreTest, BeforeAnyCommandOnlyTheSafeOutputWithTheDefaultDamping) {
   BridgeCore core("test", lockstepSettings(), backend);
   runCycle(core);

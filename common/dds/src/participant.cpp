@@ -353,11 +353,13 @@ void deleteReader(Participant& p, fdds::DataReader* r) {
 
 bool writeSample(fdds::DataWriter* w, void* sample) { return w != nullptr && w->write(sample); }
 
-bool takeSample(fdds::DataReader* r, void* sample) {
+bool takeSample(fdds::DataReader* r, void* sample, std::int64_t* reception_realtime_ns) {
   if (r == nullptr) return false;
   fdds::SampleInfo info;
   while (r->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK) {
-    if (info.valid_data) return true;  // skip dispose/unregister notifications
+    if (!info.valid_data) continue;  // skip dispose/unregister notifications
+    if (reception_realtime_ns != nullptr) *reception_realtime_ns = info.reception_timestamp.to_ns();
+    return true;
   }
   return false;
 }

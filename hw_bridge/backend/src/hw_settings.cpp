@@ -82,7 +82,7 @@ void HwBackend::recordRow(std::uint64_t tick) noexcept {
   recorder_->record(row_);
 }
 
-// The CAN round trip after the core's seven timing columns: feedback_us = SYNC sent -> every PDO
+// The CAN round trip after the core's eight timing columns: feedback_us = SYNC sent -> every PDO
 // answering it read (or the wait ended), feedback_complete = 1 when all answered within the wait.
 void HwBackend::appendTimingColumns(std::vector<std::string>& columns) const {
   columns.insert(columns.end(), {"feedback_us", "feedback_complete"});

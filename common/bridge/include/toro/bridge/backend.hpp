@@ -79,7 +79,7 @@ class BridgeBackend {
   /// Cycles of safe output on a stop request before the loop ends (0: end at once).
   virtual std::uint64_t stopCycles() const noexcept { return 0; }
   virtual bool hasGroundTruth() const noexcept { return false; }
-  /// Extra columns of bridge.csv after the shared ones, and of bridge_timing.csv after its seven.
+  /// Extra columns of bridge.csv after the shared ones, and of bridge_timing.csv after its eight.
   virtual void appendRecordingColumns(std::vector<std::string>& /*columns*/) const {}
   virtual void appendTimingColumns(std::vector<std::string>& /*columns*/) const {}
   /// Called once the node's DDS endpoints exist, right before the first cycle (hardware: configure and

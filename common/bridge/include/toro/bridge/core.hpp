@@ -42,6 +42,7 @@ struct CommandView {
   std::uint64_t tick = 0;
   bool damping_mode = false;         // COMMAND_DAMPING
   std::int64_t bridge_stamp_ns = 0;  // of the RobotState the command answers (latency diagnostics)
+  std::int64_t arrival_ns = 0;       // CLOCK_MONOTONIC when the transport delivered it; 0 = unknown
 };
 
 enum class Intake { kApplied, kLate, kMalformed };
@@ -91,7 +92,13 @@ class BridgeCore {
   bool everCommanded() const noexcept { return ever_commanded_; }
   std::uint64_t lastCommandTick() const noexcept { return last_command_tick_; }
   bool freshCommand() const noexcept { return fresh_; }
+  /// State -> torque latency of the newest applied command: its RobotState's publication to the bridge
+  /// taking it (lockstep: on arrival; realtime: at the start of the cycle that applies it, so ~1 period
+  /// by construction).
   std::int64_t commandLatencyNs() const noexcept { return latency_ns_; }
+  /// Its RobotState's publication to the command's arrival (the transport's delivery): the chain's own
+  /// latency in realtime too; -1 when the arrival time is unknown.
+  std::int64_t commandArrivalNs() const noexcept { return arrival_latency_ns_; }
   std::uint64_t malformedCommands() const noexcept { return malformed_; }
   std::uint64_t lateCommands() const noexcept { return late_; }
   std::uint64_t watchdogTrips() const noexcept { return watchdog_trips_; }
@@ -111,7 +118,7 @@ class BridgeCore {
   std::vector<double> torque_, damping_;
   bool damping_mode_ = false, has_sender_damping_ = false, ever_commanded_ = false, fresh_ = false;
   std::uint64_t tick_ = 0, last_command_tick_ = 0;
-  std::int64_t latency_ns_ = 0, waiting_since_ns_ = 0, last_send_ns_ = 0;
+  std::int64_t latency_ns_ = 0, arrival_latency_ns_ = -1, waiting_since_ns_ = 0, last_send_ns_ = 0;
   std::uint64_t malformed_ = 0, late_ = 0, watchdog_trips_ = 0;
 };
 

@@ -170,7 +170,7 @@ eprosima::fastdds::dds::DataReader* createReader(Participant& p, const std::stri
 void deleteWriter(Participant& p, eprosima::fastdds::dds::DataWriter* w);
 void deleteReader(Participant& p, eprosima::fastdds::dds::DataReader* r);
 bool writeSample(eprosima::fastdds::dds::DataWriter* w, void* sample);
-bool takeSample(eprosima::fastdds::dds::DataReader* r, void* sample);
+bool takeSample(eprosima::fastdds::dds::DataReader* r, void* sample, std::int64_t* reception_realtime_ns);
 void forgetEndpoint(Participant& p, EndpointBase* e) noexcept;
 }  // namespace detail
 
@@ -221,7 +221,14 @@ class Reader final : public EndpointBase {
   /// Takes the next valid sample into `out` (whose sequences should have capacity reserved at start-up so
   /// deserialisation does not allocate). Returns false when none is left. Never blocks.
   bool take(Msg& out) noexcept {
-    const bool ok = detail::takeSample(reader_, &out);
+    const bool ok = detail::takeSample(reader_, &out, nullptr);
+    if (ok) noteSample();
+    return ok;
+  }
+  /// The same, with the time Fast DDS received the sample (its reception timestamp: CLOCK_REALTIME [ns]
+  /// when this process's receive thread took it off the transport) in `reception_realtime_ns`.
+  bool take(Msg& out, std::int64_t& reception_realtime_ns) noexcept {
+    const bool ok = detail::takeSample(reader_, &out, &reception_realtime_ns);
     if (ok) noteSample();
     return ok;
   }
