@@ -6,5 +6,5 @@ toro_set_warnings(toro_node)
 
 if(TORO_BUILD_TESTS)
   toro_add_gtest(node_stage_test SOURCES test/stage_test.cpp LIBS toro_node)
-  toro_add_gtest(node_stage_dds_test SOURCES test/stage_dds_test.cpp LIBS toro_node toro_test_support LABELS dds TIMEOUT 60)
+  toro_add_gtest(node_stage_dds_test SERIAL SOURCES test/stage_dds_test.cpp LIBS toro_node toro_test_support LABELS dds TIMEOUT 60)
 endif()

@@ -151,12 +151,13 @@ variables:
     default: "0"
     env: TORO_BRIDGE_CPUS
     description: realtime_scheduling=on; the CPUs of the bridge (sim_bridge, hw_bridge), comma-separated
-      indices, "" = not pinned (the drive emulator, a stand-in for the drives, is never pinned)
+      indices, --set bridge_cpus= (empty) = not pinned (an empty TORO_BRIDGE_CPUS counts as unset); the
+      drive emulator, a stand-in for the drives, is never pinned
   chain_cpus:
     default: "1"
     env: TORO_CHAIN_CPUS
     description: realtime_scheduling=on; the CPUs of the controllers (state_estimator, dcm_planner,
-      cam_optimizer, wbc; pd_hold), comma-separated indices, "" = not pinned
+      cam_optimizer, wbc; pd_hold), comma-separated indices, --set chain_cpus= (empty) = not pinned
 
   security:
     default: "off"
@@ -206,8 +207,8 @@ defaults:
 # machine against the same FIFO entries unpinned (test/bench/PROFILE.md, "CPU placement"): lockstep
 # tick_cost 2620-3439 against 2287-3336 ticks/s and 523-667 against 566-758 CPU us/tick in interleaved
 # pairs, the bridge's over-step 42-49 against 57-86 us; realtime standing 60 s, the bridge's wake-up
-# lateness p99 0.4 against 22-55 ms (ticks without a fresh command about the same: 1.3-2.1 % against
-# 1.6-4.8 %, the VM's stalls). Not with bridge=can on 2 cores: the drive emulator (the drives' stand-in)
+# lateness p99 0.40-0.44 against 22-55 ms (ticks without a fresh command not clearly fewer: 1.3 and 2.1 %
+# against 4.8 and 1.6 %, the VM's stalls). Not with bridge=can on 2 cores: the drive emulator (the drives' stand-in)
 # needs most of a core of its own and is not pinned; the robot plan ran 796/878 cycles/s pinned against
 # 937/939 unpinned (948 with no controller at all: the emulator alone misses the 1 ms cycle here), so
 # pass bridge_cpus= chain_cpus= there. On a robot PC with isolated cores (isolcpus=2,3 nohz_full=2,3):

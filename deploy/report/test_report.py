@@ -161,6 +161,40 @@ class ReportTest(unittest.TestCase):
             self.assertEqual(summary["processes"][name]["voluntary_switches_per_tick"], 3.5 + i)
         self.assertAlmostEqual(summary["cpu_us_per_tick_all"], sum(cpu.values()), places=6)
 
+    def test_arrival_latency(self):
+        """arrival_us percentiles over the fresh commands whose arrival is known; null without the column."""
+        rc, out = self.report()
+        self.assertEqual(rc, 0, out)
+        self.assertIsNone(json.loads(self.read("summary.json"))["timing"]["arrival_us_p50"],
+                          "the fixture's bridge_timing.csv predates arrival_us")
+        timing = self.path("recording", "bridge_timing.csv")
+        with open(timing) as f:
+            lines = f.read().splitlines()
+        header = lines[0].split(",")
+        fresh = header.index("fresh_command")
+        rows = [l.split(",") for l in lines[1:]]
+        fresh_rows = [i for i, r in enumerate(rows) if float(r[fresh]) != 0]
+        self.assertGreater(len(fresh_rows), 10)
+        # Arrivals 1..n us on the fresh rows but one, which has none (-1); stale rows carry a decoy.
+        unknown = fresh_rows[0]
+        values = []
+        for i, r in enumerate(rows):
+            if i == unknown:
+                r.append("-1")
+            elif i in fresh_rows:
+                values.append(float(len(values) + 1))
+                r.append(repr(values[-1]))
+            else:
+                r.append("99999")
+        with open(timing, "w") as f:
+            f.write("\n".join([",".join(header + ["arrival_us"])] + [",".join(r) for r in rows]) + "\n")
+        rc, out = self.report()
+        self.assertEqual(rc, 0, out)
+        t = json.loads(self.read("summary.json"))["timing"]
+        n = len(values)
+        self.assertEqual(t["arrival_us_p50"], float((n + 1) // 2))  # nearest rank: ceil(q n)
+        self.assertEqual(t["arrival_us_p99"], float(-(-99 * n // 100)))
+
     def test_balance_only_run(self):
         for name in ("planner.csv", "cam.csv"):  # no planner: no phases, no stand-up figures
             os.remove(self.path("recording", name))

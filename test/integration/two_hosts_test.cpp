@@ -33,6 +33,7 @@
 #include "harness.hpp"
 #include "toro/bridge/safety.hpp"
 #include "toro/core/robot_layout.hpp"
+#include "toro/core/time.hpp"
 
 using namespace std::chrono_literals;
 using namespace toro::test;
@@ -111,11 +112,7 @@ class DelayRelay {
     std::vector<char> data;
     bool operator>(const Packet& o) const { return due_ns > o.due_ns; }
   };
-  static std::int64_t nowNs() {
-    timespec t{};
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec * 1'000'000'000LL + t.tv_nsec;
-  }
+  static std::int64_t nowNs() { return toro::monotonicNs(); }
   // Opens the TUN device `dev` (made by `ip tuntap add`) inside namespace `ns`; this thread only.
   static int attach(const std::string& ns, const std::string& dev) {
     int fd = -1;

@@ -203,7 +203,7 @@ void BridgeNode::restartCycleClock(std::int64_t now_ns) noexcept {
 bool BridgeNode::drainCommands() noexcept {
   bool taken = false;
   std::int64_t received_realtime_ns = 0;
-  while (command_reader_->take(command_, received_realtime_ns)) {
+  while (command_reader_->take(command_, &received_realtime_ns)) {
     const std::int64_t now = monotonicNs();
     // Fast DDS stamps the reception on CLOCK_REALTIME: mapped onto CLOCK_MONOTONIC with the clocks'
     // offset now (the two drift apart by far less than a microsecond per cycle).

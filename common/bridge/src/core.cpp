@@ -56,7 +56,8 @@ Intake BridgeCore::offer(const CommandView& c, std::int64_t now_ns) noexcept {
   if (has_sender_damping_) std::copy(c.damping.begin(), c.damping.end(), damping_.begin());
   last_command_tick_ = k;
   // State -> torque latency: from the publication of the RobotState the command answers (bridge stamp
-  // carried through every stage) to its arrival here. Diagnostics only.
+  // carried through every stage) to the bridge taking it now, and to its arrival (the transport's
+  // delivery) when known. Diagnostics only.
   latency_ns_ = now_ns - c.bridge_stamp_ns;
   arrival_latency_ns_ = c.arrival_ns > 0 ? c.arrival_ns - c.bridge_stamp_ns : -1;
   fresh_ = true;

@@ -79,7 +79,9 @@ bool Stage::holdFirstPublish() const noexcept {
 
 void Stage::wake(const StageHooks& hooks) noexcept {
   const TickJoin::Action action = join_.next();
-  if (first_publish_held_) {  // only the first computed tick, so a re-send of it changes nothing here
+  // Only the first computed tick is held: a re-send of it changes nothing here, and no newer tick can
+  // come meanwhile (the lockstep bridge waits for this answer), so returning without `action` loses none.
+  if (first_publish_held_) {
     if (holdFirstPublish()) return;
     first_publish_held_ = false;
     hooks.publish();

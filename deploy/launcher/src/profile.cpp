@@ -37,6 +37,14 @@ std::optional<long long> parseInt(const std::string& s) {
   return v;
 }
 
+// Adds `cpu` (from `where`) to the affinity list of `s`; false when it is listed already.
+bool addCpu(SchedulingSpec& s, int cpu, const std::string& where) {
+  if (std::find(s.cpus.begin(), s.cpus.end(), cpu) != s.cpus.end()) return false;
+  s.cpus.push_back(cpu);
+  s.cpu_where.push_back(where);
+  return true;
+}
+
 std::string join(const std::vector<std::string>& items, const char* sep) {
   std::string out;
   for (size_t i = 0; i < items.size(); ++i) {
@@ -232,10 +240,7 @@ class Loader {
         n.fail("expected a non-empty list of CPU indices, or a template such as \"${chain_cpus}\"");
       for (const Param& entry : n.items()) {
         const int cpu = static_cast<int>(entry.integer(0, CPU_SETSIZE - 1));
-        if (std::find(s.cpus.begin(), s.cpus.end(), cpu) != s.cpus.end())
-          entry.fail("CPU " + std::to_string(cpu) + " listed twice");
-        s.cpus.push_back(cpu);
-        s.cpu_where.push_back(entry.where());
+        if (!addCpu(s, cpu, entry.where())) entry.fail("CPU " + std::to_string(cpu) + " listed twice");
       }
     }
     if (const Param n = m.find("mlockall")) s.mlockall = n.choice<bool>({{"true", true}, {"false", false}});
@@ -555,10 +560,7 @@ void templateCpus(const std::string& name, const Values& values, SchedulingSpec&
     if (item.empty() || ec != std::errc() || end != item.data() + item.size() || cpu < 0 ||
         cpu >= CPU_SETSIZE)
       fail("'" + item + "' is not a CPU index in [0, " + std::to_string(CPU_SETSIZE - 1) + "]");
-    if (std::find(sched.cpus.begin(), sched.cpus.end(), cpu) != sched.cpus.end())
-      fail("CPU " + item + " listed twice");
-    sched.cpus.push_back(cpu);
-    sched.cpu_where.push_back(where);
+    if (!addCpu(sched, cpu, where)) fail("CPU " + item + " listed twice");
     if (comma == std::string::npos) return;
     begin = comma + 1;
   }

@@ -43,6 +43,7 @@
 #include <thread>
 #include <vector>
 
+#include "toro/core/time.hpp"
 #include "toro/hw_bridge/bus_setup.hpp"
 #include "toro_canopen/bus_planner.hpp"
 #include "toro_canopen/master.hpp"
@@ -52,15 +53,11 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 std::int64_t monoNs() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+  return toro::monotonicNs();
 }
-std::int64_t cpuNs() {  // this thread's CPU time: the cycle's cost without the time it was preempted
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+std::int64_t cpuNs() {
+  return toro::threadCpuNs();
+}  // the cycle's cost without the time it was preempted
 
 // Forwards to a real bus and adds up the bus time of every frame that crosses it (sent or received),
 // with the planner's bit-time model. A few additions per frame: part of the measured cycle.

@@ -27,7 +27,7 @@ struct CoreSettings {
   // k -> k+1 applies the command of tick k-1 (the first command drives the first two steps), as realtime
   // and a robot do (the state is read at the cycle's start, its command applied from the next cycle); the
   // plant steps while the chain computes, so a tick costs the longer of the two. Bit-reproducible either way.
-  std::uint64_t lockstep_command_delay = 1;
+  std::uint64_t lockstep_command_delay = kDefaultLockstepCommandDelay;
   double default_damping = 0.0;  // damping gains before a sender gave its own [N m s/rad]
   double max_damping = 200.0;    // largest damping gain accepted from a sender
 };

@@ -69,6 +69,8 @@ class Settings {
 /// bridges step with it and the state estimator's eq. (23) takes the force of that command (the profile
 /// passes the same value to both). Start-up only.
 void addLockstepCommandDelay(Settings& settings, std::uint64_t& delay);
+/// lockstep_command_delay when not given (the profile's default too).
+inline constexpr std::uint64_t kDefaultLockstepCommandDelay = 1;
 
 /// Ticks from a state to the step its command drives in `mode`: the lockstep setting, 1 in realtime (the
 /// bridges apply a cycle's answer from the next cycle, as on the robot). Real-time safe.

@@ -220,15 +220,10 @@ class Reader final : public EndpointBase {
 
   /// Takes the next valid sample into `out` (whose sequences should have capacity reserved at start-up so
   /// deserialisation does not allocate). Returns false when none is left. Never blocks.
-  bool take(Msg& out) noexcept {
-    const bool ok = detail::takeSample(reader_, &out, nullptr);
-    if (ok) noteSample();
-    return ok;
-  }
-  /// The same, with the time Fast DDS received the sample (its reception timestamp: CLOCK_REALTIME [ns]
-  /// when this process's receive thread took it off the transport) in `reception_realtime_ns`.
-  bool take(Msg& out, std::int64_t& reception_realtime_ns) noexcept {
-    const bool ok = detail::takeSample(reader_, &out, &reception_realtime_ns);
+  /// `reception_realtime_ns`, if given, gets the time Fast DDS received the sample (its reception
+  /// timestamp: CLOCK_REALTIME [ns] when this process's receive thread took it off the transport).
+  bool take(Msg& out, std::int64_t* reception_realtime_ns = nullptr) noexcept {
+    const bool ok = detail::takeSample(reader_, &out, reception_realtime_ns);
     if (ok) noteSample();
     return ok;
   }

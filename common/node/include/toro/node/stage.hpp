@@ -196,7 +196,9 @@ class Stage {
   /// the reader later; a best-effort sample written before that goes to nobody (the bridge's 100 ms re-send
   /// then recovers it, with every stage answering the tick twice). The answer is held, not waited for: the
   /// wake runs on Fast DDS's receive thread, which must not block; the next wake that sees the match (the
-  /// loop's timed wake at the latest, `idle_wait` apart) publishes it. Start-up only; at most one writer.
+  /// loop's timed wake at the latest, `idle_wait` apart) publishes it. Any matched reader ends the hold
+  /// (a monitor such as toro_topic reading the topic on the controllers' host would end it before the
+  /// bridge's is known). Start-up only; at most one writer.
   void holdFirstPublishUntilMatched(const dds::EndpointBase& writer) { first_publish_writer_ = &writer; }
   static constexpr std::chrono::milliseconds kFirstPublishHold{2000};
 
