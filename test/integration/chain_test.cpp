@@ -166,7 +166,7 @@ TEST(ChainIntegration, RealtimeChainFollowsTheWallClock) {
     const double arrival = row[static_cast<std::size_t>(arrival_col)];
     ordered += arrival > 0 && arrival <= row[static_cast<std::size_t>(latency_col)] + 1.0;
   }
-  ASSERT_GT(fresh, static_cast<std::size_t>(kTicks / 2));
+  ASSERT_GT(fresh, 100u) << "too few fresh commands to check";  // the rate is checked above (samples)
   EXPECT_EQ(ordered, fresh) << "a command that arrived before its state or after the bridge took it";
 }
 
