@@ -112,7 +112,6 @@ class DelayRelay {
     std::vector<char> data;
     bool operator>(const Packet& o) const { return due_ns > o.due_ns; }
   };
-  static std::int64_t nowNs() { return toro::monotonicNs(); }
   // Opens the TUN device `dev` (made by `ip tuntap add`) inside namespace `ns`; this thread only.
   static int attach(const std::string& ns, const std::string& dev) {
     int fd = -1;
@@ -142,19 +141,20 @@ class DelayRelay {
     pollfd fds[2] = {{fd_[0], POLLIN, 0}, {fd_[1], POLLIN, 0}};
     while (!stop_) {
       std::int64_t wait_ns = 20'000'000;
-      if (!queue.empty()) wait_ns = std::max<std::int64_t>(0, queue.top().due_ns - nowNs());
+      if (!queue.empty()) wait_ns = std::max<std::int64_t>(0, queue.top().due_ns - toro::monotonicNs());
       const timespec timeout{static_cast<time_t>(wait_ns / 1'000'000'000),
                              static_cast<long>(wait_ns % 1'000'000'000)};
       ppoll(fds, 2, &timeout, nullptr);
       for (int side = 0; side < 2; ++side) {
         if (!(fds[side].revents & POLLIN)) continue;
         for (ssize_t n; (n = read(fd_[side], buf.data(), buf.size())) > 0;)
-          queue.push(
-              {nowNs() + delay_us(rng) * 1000LL, 1 - side, std::vector<char>(buf.begin(), buf.begin() + n)});
+          queue.push({toro::monotonicNs() + delay_us(rng) * 1000LL, 1 - side,
+                      std::vector<char>(buf.begin(), buf.begin() + n)});
       }
-      for (const std::int64_t now = nowNs(); !queue.empty() && queue.top().due_ns <= now; queue.pop()) {
+      for (const std::int64_t now = toro::monotonicNs(); !queue.empty() && queue.top().due_ns <= now;
+           queue.pop()) {
         if (write(fd_[queue.top().to], queue.top().data.data(), queue.top().data.size()) > 0)
-          late_us_.push_back(static_cast<double>(nowNs() - queue.top().due_ns) / 1e3);
+          late_us_.push_back(static_cast<double>(toro::monotonicNs() - queue.top().due_ns) / 1e3);
       }
     }
   }

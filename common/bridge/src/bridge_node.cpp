@@ -203,11 +203,12 @@ void BridgeNode::restartCycleClock(std::int64_t now_ns) noexcept {
 bool BridgeNode::drainCommands() noexcept {
   bool taken = false;
   std::int64_t received_realtime_ns = 0;
+  // Fast DDS stamps the reception on CLOCK_REALTIME: mapped onto CLOCK_MONOTONIC with the clocks' offset
+  // at this drain (the two drift apart by far less than a microsecond per cycle).
+  const std::int64_t realtime_offset = clockNs(CLOCK_REALTIME) - monotonicNs();
   while (command_reader_->take(command_, &received_realtime_ns)) {
     const std::int64_t now = monotonicNs();
-    // Fast DDS stamps the reception on CLOCK_REALTIME: mapped onto CLOCK_MONOTONIC with the clocks'
-    // offset now (the two drift apart by far less than a microsecond per cycle).
-    const std::int64_t arrival = received_realtime_ns - (clockNs(CLOCK_REALTIME) - now);
+    const std::int64_t arrival = received_realtime_ns - realtime_offset;
     const CommandView view{command_.torque(),
                            command_.damping(),
                            command_.header().tick(),

@@ -52,13 +52,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::int64_t monoNs() {
-  return toro::monotonicNs();
-}
-std::int64_t cpuNs() {
-  return toro::threadCpuNs();
-}  // the cycle's cost without the time it was preempted
-
 // Forwards to a real bus and adds up the bus time of every frame that crosses it (sent or received),
 // with the planner's bit-time model. A few additions per frame: part of the measured cycle.
 class MeteredBus final : public toro::can::CanBus {
@@ -282,24 +275,25 @@ Measurement measure(toro::canopen::CanopenMaster& master, const toro::canopen::B
   m.rx0.resize(nb);
   m.bus0.resize(nb);
 
-  std::int64_t next = monoNs();
+  std::int64_t next = toro::monotonicNs();
   long warm = 0;
   bool measuring = false;
   std::size_t k = 0;
   const std::int64_t enable_deadline = next + 5'000'000'000;
   while (k < n) {
     next += period;
-    if (const std::int64_t late = monoNs() - next; late > period) {  // as hw_bridge: skip missed ticks
+    // As hw_bridge: missed ticks are skipped.
+    if (const std::int64_t late = toro::monotonicNs() - next; late > period) {
       next += (late / period) * period;
       if (measuring) ++m.overruns;
     }
     const timespec ts{static_cast<time_t>(next / 1'000'000'000), static_cast<long>(next % 1'000'000'000)};
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
-    const std::int64_t c0 = cpuNs();
-    const std::int64_t t0 = monoNs();
+    const std::int64_t c0 = toro::threadCpuNs();  // the cycle's cost without the time it was preempted
+    const std::int64_t t0 = toro::monotonicNs();
     const auto now = Clock::now();
     master.poll(now);
-    const std::int64_t t1 = monoNs();
+    const std::int64_t t1 = toro::monotonicNs();
     const auto& fb = master.feedback();
     for (std::size_t r = 0; r < toro::kNumJoints; ++r) {
       const auto p = static_cast<std::size_t>(map.plan_of_robot[r]);
@@ -313,14 +307,14 @@ Measurement measure(toro::canopen::CanopenMaster& master, const toro::canopen::B
     }
     for (std::size_t p = 0; p < tau.size(); ++p)
       tau[p] = -0.5 * robot[toro::kNumJoints + map.robot_of_plan[p]];
-    const std::int64_t t2 = monoNs();
+    const std::int64_t t2 = toro::monotonicNs();
     const auto status = master.command(tau, now);
-    const std::int64_t t3 = monoNs();
-    const std::int64_t c3 = cpuNs();
+    const std::int64_t t3 = toro::monotonicNs();
+    const std::int64_t c3 = toro::threadCpuNs();
     if (!measuring) {
       if (master.state() == toro::canopen::MasterState::kRunning && ++warm >= o.warmup) {
         measuring = true;
-        m.measure_start = monoNs();
+        m.measure_start = toro::monotonicNs();
         for (std::size_t b = 0; b < nb; ++b) {
           m.tx0[b] = metered[b]->counters().txFrames;
           m.rx0[b] = metered[b]->counters().rxFrames;
@@ -415,7 +409,7 @@ int run(const Options& o) {
                std::chrono::duration<double, std::milli>(t_start - t_configure).count());
 
   const Measurement m = measure(master, plan, metered, o);
-  const double elapsed_s = static_cast<double>(monoNs() - m.measure_start) * 1e-9;
+  const double elapsed_s = static_cast<double>(toro::monotonicNs() - m.measure_start) * 1e-9;
   const bool running = master.state() == toro::canopen::MasterState::kRunning;
   const char* final_state = toro::canopen::toString(master.state());
   char faults[128];

@@ -32,8 +32,8 @@ struct NodeSettings {
   bool truth_mode = false;
   std::chrono::nanoseconds wbc_wait = std::chrono::milliseconds(50);
   std::chrono::nanoseconds truth_wait = std::chrono::milliseconds(50);
-  std::uint64_t lockstep_command_delay =
-      kDefaultLockstepCommandDelay;  // the bridges' (addLockstepCommandDelay)
+  // The bridges' key (addLockstepCommandDelay), which the profile passes to both.
+  std::uint64_t lockstep_command_delay = kDefaultLockstepCommandDelay;
 };
 
 NodeSettings settingsFrom(const NodeOptions& o) {
