@@ -90,6 +90,22 @@ TEST(CoreStepStats, WindowForgetsOldSamplesButMaxEverRemembers) {
   EXPECT_DOUBLE_EQ(s.maxEverUs(), 1000.0);
 }
 
+TEST(CoreStepStats, OneStepInEightCarriesItsCpuTime) {
+  toro::StepStats s;
+  std::uint64_t due = 0;
+  for (std::uint64_t i = 0; i < 10 * toro::StepStats::kCpuSampleEvery; ++i) {
+    const bool sampled = s.cpuSampleDue();
+    EXPECT_EQ(sampled, i % toro::StepStats::kCpuSampleEvery == 0) << "step " << i;
+    due += sampled ? 1 : 0;
+    s.record(2000, sampled ? 1000 : -1);
+  }
+  EXPECT_EQ(due, 10u);
+  EXPECT_EQ(s.cpuCount(), 10u);
+  EXPECT_EQ(s.count(), 10 * toro::StepStats::kCpuSampleEvery);
+  EXPECT_EQ(s.totalCpuNs(), 10'000) << "only the sampled steps' CPU is summed";
+  EXPECT_EQ(s.totalNs(), static_cast<std::int64_t>(20'000 * toro::StepStats::kCpuSampleEvery));
+}
+
 TEST(CoreSettings, EachKeyIsCheckedAndUnknownKeysNameTheKnownOnes) {
   double wait = 0;
   std::string source, path;

@@ -79,7 +79,8 @@ void HealthPublisher::sampleCpu(std::uint64_t ticks_processed, const StepStats& 
                     ticks_processed,
                     step_stats.totalNs(),
                     step_stats.totalCpuNs(),
-                    step_stats.cpuCount()};
+                    step_stats.cpuCount(),
+                    step_stats.count()};
   if (!cpu_started_) {
     cpu_started_ = true;
     cpu_first_ = cpu_last_ = s;
@@ -97,8 +98,12 @@ HealthPublisher::CpuPerTick HealthPublisher::cpuPerTick() const noexcept {
   c.us_per_tick = static_cast<double>(cpu_last_.cpu_ns - cpu_first_.cpu_ns) * 1e-3 / n;
   c.switches_per_tick = static_cast<double>(cpu_last_.switches - cpu_first_.switches) / n;
   c.step_us_per_tick = static_cast<double>(cpu_last_.step_ns - cpu_first_.step_ns) * 1e-3 / n;
-  if (cpu_last_.step_cpu_count > cpu_first_.step_cpu_count)
-    c.step_cpu_us_per_tick = static_cast<double>(cpu_last_.step_cpu_ns - cpu_first_.step_cpu_ns) * 1e-3 / n;
+  // The sampled steps' mean CPU time (StepStats::kCpuSampleEvery) times the steps of the window.
+  if (cpu_last_.step_cpu_count > cpu_first_.step_cpu_count) {
+    const double per_step = static_cast<double>(cpu_last_.step_cpu_ns - cpu_first_.step_cpu_ns) /
+                            static_cast<double>(cpu_last_.step_cpu_count - cpu_first_.step_cpu_count);
+    c.step_cpu_us_per_tick = per_step * static_cast<double>(cpu_last_.steps - cpu_first_.steps) * 1e-3 / n;
+  }
   return c;
 }
 

@@ -158,7 +158,8 @@ TEST(DdsPlumbing, DeadlineMissIsCountedAndRaisedAsEvent) {
   ASSERT_TRUE(link.readerMatched());
   auto& w = link.writer;
   auto& r = link.reader;
-  EXPECT_EQ(r->livenessBound().count(), 0) << "realtime is supervised by the DDS deadline, not the application";
+  EXPECT_EQ(r->livenessBound().count(), 0)
+      << "realtime is supervised by the DDS deadline, not the application";
   toro::msg::RobotState s;
   w->write(s);  // the reader's deadline timer starts with its first sample
   toro::msg::RobotState in;
@@ -306,7 +307,9 @@ TEST(DdsHealth, CpuPerTickCoversTheTicksBetweenHealthSamples) {
   health.update(toro::msg::PROCESS_RUNNING, 0, 10, 10, steps, "");
   burn(50ms);
   // Mean 200 us (p50 100 or 300), of which 40 us of the thread's CPU: the rest it waited (preempted).
-  for (int i = 0; i < 50; ++i) steps.record(i % 2 == 0 ? 100'000 : 300'000, 40'000);
+  // The CPU time is carried by one step in four only (as StepStats::cpuSampleDue samples it): the steps'
+  // CPU per tick is their sampled mean times the steps, not the sum of the samples.
+  for (int i = 0; i < 50; ++i) steps.record(i % 2 == 0 ? 100'000 : 300'000, i % 4 == 1 ? 40'000 : -1);
   std::this_thread::sleep_for(110ms);  // the next update publishes (10 Hz)
   health.update(toro::msg::PROCESS_RUNNING, 0, 60, 60, steps, "");
   const auto cpu = health.cpuPerTick();

@@ -9,6 +9,11 @@ namespace toro {
 class StepStats {
  public:
   static constexpr std::size_t kWindow = 4096;
+  /// One step in this many carries its CPU time (cpuSampleDue): the thread's CPU clock is a system call
+  /// (~1.3 us on the 2-core VM, two per step), which on every step of every process was measurement
+  /// overhead on the tick path. The steps' CPU per tick is estimated from the sampled ones
+  /// (stepCpuNsPerStep), whose mean over a window is the mean of all of them to within sampling noise.
+  static constexpr std::uint64_t kCpuSampleEvery = 8;
   struct Summary {
     double p50_us = 0.0;
     double p99_us = 0.0;
@@ -16,6 +21,9 @@ class StepStats {
     std::uint64_t count = 0;  // samples ever recorded
   };
 
+  /// Whether the step about to be recorded should carry its CPU time (one in kCpuSampleEvery, the first
+  /// included). Real-time safe.
+  bool cpuSampleDue() const noexcept { return count_ % kCpuSampleEvery == 0; }
   /// Records one duration (wall clock) and, if known (>= 0), the CPU time the step's thread spent in it.
   /// Real-time safe: O(1), no allocation.
   void record(std::int64_t duration_ns, std::int64_t cpu_ns = -1) noexcept;
@@ -26,12 +34,15 @@ class StepStats {
   /// Sum of every duration recorded so far [ns]: differences of it over a window give the mean step time
   /// there (a mean adds up over ticks; the p50 of a skewed distribution does not).
   std::int64_t totalNs() const noexcept { return total_ns_; }
-  /// Sum of the steps' CPU times recorded so far [ns] (of the records that carried one): differences of
-  /// it over a window, per tick, are what the steps cost; a process's CPU per tick minus that is what a
+  /// Sum of the CPU times recorded so far [ns] (of the records that carried one, see kCpuSampleEvery):
+  /// differences of it over a window divided by those of cpuCount() are the mean CPU time of a step
+  /// there; times count() per tick, what the steps cost; a process's CPU per tick minus that is what a
   /// tick costs it around its step.
   std::int64_t totalCpuNs() const noexcept { return total_cpu_ns_; }
   /// Records that carried a CPU time.
   std::uint64_t cpuCount() const noexcept { return cpu_count_; }
+  /// Records so far (steps), with or without a CPU time.
+  std::uint64_t count() const noexcept { return count_; }
 
  private:
   std::array<std::int64_t, kWindow> ring_{};

@@ -43,7 +43,8 @@ class HealthPublisher {
   struct CpuPerTick {
     double us_per_tick = 0.0;            // 0 until two samples with progress
     double step_us_per_tick = 0.0;       // the timed steps (compute + publish), wall clock, per tick
-    double step_cpu_us_per_tick = -1.0;  // their CPU time per tick; < 0: the steps carry no CPU time
+    double step_cpu_us_per_tick = -1.0;  // their CPU time per tick (from the sampled steps, StepStats::
+                                         // kCpuSampleEvery); < 0: the steps carry no CPU time
     double switches_per_tick = 0.0;      // voluntary context switches (threads blocking, i.e. wake-ups)
     std::uint64_t ticks = 0;             // ticks in the measured window
     double total_s = 0.0;                // user + system time of the process so far, start-up included
@@ -71,6 +72,7 @@ class HealthPublisher {
     std::int64_t step_ns = 0;      // StepStats::totalNs()
     std::int64_t step_cpu_ns = 0;  // StepStats::totalCpuNs()
     std::uint64_t step_cpu_count = 0;
+    std::uint64_t steps = 0;  // StepStats::count()
   };
   bool cpu_started_ = false;
   CpuSample cpu_first_, cpu_last_;
