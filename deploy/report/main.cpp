@@ -6,8 +6,8 @@
 //   summary.json   fell or not, CoM figures (when ground truth was recorded), per-process ticks, deadline
 //                  misses and step times, safe-mode reasons, recording size; from recording/wbc.csv the QP
 //                  failures and the CoM error against the command; from estimator.csv the estimator's
-//                  error against ground truth; from bridge_timing.csv the state -> torque latency, missed
-//                  ticks and ticks/s
+//                  error against the ground truth of each tick; from bridge_timing.csv the state -> torque
+//                  latency, missed ticks and ticks/s
 // then runs report.py (interpreter: $TORO_PYTHON, else the one found at configure time, Debian's
 // /usr/bin/python3), which adds the stand-up block to summary.json (stand-up runs), draws every figure
 // (plots/*.png, *.svg) and writes report.html. The eq. (22) torque limits and the hands' contact normals it
@@ -375,23 +375,39 @@ void writeComError(std::ostream& js, const ComError& ce) {
      << ",\n  \"com_error_max_settled_m\": " << num(settled_max) << ",\n";
 }
 
-// Estimator (estimator.csv): error of the estimate against ground truth while valid.
-void writeEstimator(std::ostream& js, const std::optional<Table>& est) {
-  if (!(est && est->col("valid") && est->col("true_com_x"))) {
+// Estimator (estimator.csv): error of the estimate against the ground truth of its tick (`t`'s gt_ columns:
+// bridge.csv's, or a CAN run's ground_truth.csv joined in), over the valid ticks that have a truth.
+void writeEstimator(std::ostream& js, const Table& t, const std::optional<Table>& est) {
+  const char* axes[3] = {"x", "y", "z"};
+  const std::vector<double>*truth_p[3], *truth_v[3], *est_p[3], *est_v[3];
+  bool have = est && est->col("valid") && est->col("tick") && t.col("tick");
+  for (int a = 0; a < 3 && have; ++a) {
+    truth_p[a] = t.col(std::string("gt_com_") + axes[a]);
+    truth_v[a] = t.col(std::string("gt_com_v") + axes[a]);
+    est_p[a] = est->col(std::string("com_") + axes[a]);
+    est_v[a] = est->col(std::string("com_v") + axes[a]);
+    have = truth_p[a] && truth_v[a] && est_p[a] && est_v[a];
+  }
+  if (!have) {
     js << "  \"estimator\": null,\n";
     return;
   }
+  std::map<long long, std::size_t> row_of_tick;  // `t`'s row of each tick
+  for (std::size_t i = 0; i < t.col("tick")->size(); ++i) row_of_tick[std::llround((*t.col("tick"))[i])] = i;
   const auto& valid = *est->col("valid");
+  const auto& tick = *est->col("tick");
   double max_p = 0, max_v = 0, sp = 0, sv = 0;
   std::size_t n = 0;
   for (std::size_t i = 0; i < valid.size(); ++i) {
-    if (valid[i] == 0) continue;
-    auto d = [&](const char* a, const char* b) { return (*est->col(a))[i] - (*est->col(b))[i]; };
-    const double ep =
-        std::hypot(d("com_x", "true_com_x"), d("com_y", "true_com_y"), d("com_z", "true_com_z"));
-    const double ev =
-        std::hypot(d("com_vx", "true_com_vx"), d("com_vy", "true_com_vy"), d("com_vz", "true_com_vz"));
-    if (!std::isfinite(ep) || !std::isfinite(ev)) continue;
+    const auto r = row_of_tick.find(std::llround(tick[i]));
+    if (valid[i] == 0 || r == row_of_tick.end()) continue;
+    double dp[3], dv[3];
+    for (int a = 0; a < 3; ++a) {
+      dp[a] = (*est_p[a])[i] - (*truth_p[a])[r->second];
+      dv[a] = (*est_v[a])[i] - (*truth_v[a])[r->second];
+    }
+    const double ep = std::hypot(dp[0], dp[1], dp[2]), ev = std::hypot(dv[0], dv[1], dv[2]);
+    if (!std::isfinite(ep) || !std::isfinite(ev)) continue;  // a CAN tick the emulator has no truth for
     max_p = std::max(max_p, ep);
     max_v = std::max(max_v, ev);
     sp += ep * ep;
@@ -521,7 +537,7 @@ int main(int argc, char** argv) {
     }
   };
   writeComError(js, writeController(js, t, optional("wbc.csv")));
-  writeEstimator(js, optional("estimator.csv"));
+  writeEstimator(js, t, optional("estimator.csv"));
   writeTiming(js, optional("bridge_timing.csv"));
   js << "}\n";
   std::ofstream(run / "summary.json") << js.str();

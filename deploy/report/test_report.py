@@ -10,6 +10,7 @@ links only, summary.json's text from the C++ kept byte for byte, the balance-onl
 failure when the Python has no matplotlib or cannot be started.
 """
 import json
+import math
 import os
 import re
 import shutil
@@ -160,6 +161,43 @@ class ReportTest(unittest.TestCase):
             self.assertEqual(summary["processes"][name]["cpu_us_per_tick"], cpu[name])
             self.assertEqual(summary["processes"][name]["voluntary_switches_per_tick"], 3.5 + i)
         self.assertAlmostEqual(summary["cpu_us_per_tick_all"], sum(cpu.values()), places=6)
+
+    def test_estimator_error_against_the_truth_of_its_tick(self):
+        """summary.json "estimator": estimator.csv's estimate against bridge.csv's truth of the same tick."""
+        def rows(name):
+            with open(self.path("recording", name)) as f:
+                lines = f.read().splitlines()
+            header = lines[0].split(",")
+            return header, [dict(zip(header, map(float, l.split(",")))) for l in lines[1:]]
+
+        _, bridge = rows("bridge.csv")
+        truth = {int(r["tick"]): r for r in bridge}
+        header, est = rows("estimator.csv")
+        errors = []
+        for r in est:
+            g = truth.get(int(r["tick"]))
+            if r["valid"] == 0 or g is None:
+                continue
+            errors.append((math.dist([r["com_" + a] for a in "xyz"], [g["gt_com_" + a] for a in "xyz"]),
+                           math.dist([r["com_v" + a] for a in "xyz"], [g["gt_com_v" + a] for a in "xyz"])))
+        self.assertGreater(len(errors), 100)
+        rc, out = self.report()
+        self.assertEqual(rc, 0, out)
+        block = json.loads(self.read("summary.json"))["estimator"]
+        self.assertEqual(block["ticks_valid"], len(errors))
+        self.assertAlmostEqual(block["com_error_max_m"], max(e[0] for e in errors), places=9)
+        self.assertAlmostEqual(block["com_error_rms_m"], math.sqrt(sum(e[0] ** 2 for e in errors) / len(errors)),
+                               places=9)
+        self.assertAlmostEqual(block["com_velocity_error_max_mps"], max(e[1] for e in errors), places=9)
+        self.assertGreater(block["com_error_max_m"], 1e-4, "a fixture whose estimate is its truth proves nothing")
+        # Joined by tick, not by row: the same rows in reverse order give the same figures.
+        with open(self.path("recording", "estimator.csv")) as f:
+            lines = f.read().splitlines()
+        with open(self.path("recording", "estimator.csv"), "w") as f:
+            f.write("\n".join([lines[0]] + lines[:0:-1]) + "\n")
+        rc, out = self.report()
+        self.assertEqual(rc, 0, out)
+        self.assertEqual(json.loads(self.read("summary.json"))["estimator"], block)
 
     def test_arrival_latency(self):
         """arrival_us percentiles over the fresh commands whose arrival is known; null without the column."""

@@ -3,7 +3,7 @@
 set(_toro_se_config ${CMAKE_CURRENT_SOURCE_DIR}/config/estimator.yaml)
 
 add_library(toro_state_estimator STATIC src/estimator.cpp src/com_observer.cpp src/config.cpp src/diagnostics.cpp
-            src/truth_comparison.cpp src/wbc_feedback.cpp)
+            src/wbc_feedback.cpp)
 target_include_directories(toro_state_estimator PUBLIC include)
 target_link_libraries(toro_state_estimator PUBLIC toro_core toro_model toro_recording Eigen3::Eigen)
 toro_set_warnings(toro_state_estimator)

@@ -2,8 +2,8 @@
 // cam_optimizer -> wbc -> sim_bridge over Fast DDS, started by the deploy launcher in lockstep (and once
 // in realtime). The figures are computed here from the recordings (bridge.csv: ground truth and the
 // measured contact wrenches; wbc.csv: the commanded CoM and the QP's contact wrenches; estimator.csv:
-// the estimate against ground truth), independently of toro_report, whose summary.json is checked to
-// carry the same verdicts.
+// the estimate, joined by tick with the ground truth), independently of toro_report, whose summary.json is
+// checked to carry the same verdicts.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -57,8 +57,8 @@ int countQpProblems(const ChainRun& r) {
   return n;
 }
 
-// Largest estimator errors against ground truth over the valid ticks, optionally excluding a time
-// window [skip_from, skip_to) for the observer's velocity (see the push test).
+// Largest estimator errors against the ground truth of their tick over the valid ticks, optionally excluding
+// a time window [skip_from, skip_to) for the observer's velocity (see the push test).
 struct EstimatorError {
   double position = 0;            // observer eq. (23)-(24) CoM, the published estimate [m]
   double velocity = 0;            // observer CoM velocity [m/s]
@@ -68,15 +68,20 @@ struct EstimatorError {
   std::size_t valid_ticks = 0;
 };
 EstimatorError estimatorError(const ChainRun& r, double skip_from = 1e9, double skip_to = 1e9) {
+  // The truth of each tick: bridge.csv's, or on CAN the drive emulator's ground_truth.csv.
+  const Recording& truth = r.truth.rows.empty() ? r.bridge : r.truth;
+  std::map<long long, std::size_t> truth_row;
+  for (std::size_t i = 0; i < truth.rows.size(); ++i) truth_row[std::llround(truth.at(i, "tick"))] = i;
   EstimatorError out;
   for (std::size_t i = 0; i < r.estimator.rows.size(); ++i) {
-    if (r.estimator.at(i, "valid") == 0.0) continue;
-    auto d = [&](const char* a, const char* b) { return r.estimator.at(i, a) - r.estimator.at(i, b); };
+    const auto g = truth_row.find(std::llround(r.estimator.at(i, "tick")));
+    if (r.estimator.at(i, "valid") == 0.0 || g == truth_row.end()) continue;
+    const std::size_t k = g->second;
+    auto d = [&](const char* a, const char* b) { return r.estimator.at(i, a) - truth.at(k, b); };
     const double t = r.estimator.at(i, "time");
-    const double ep =
-        std::hypot(d("com_x", "true_com_x"), d("com_y", "true_com_y"), d("com_z", "true_com_z"));
+    const double ep = std::hypot(d("com_x", "gt_com_x"), d("com_y", "gt_com_y"), d("com_z", "gt_com_z"));
     const double ev =
-        std::hypot(d("com_vx", "true_com_vx"), d("com_vy", "true_com_vy"), d("com_vz", "true_com_vz"));
+        std::hypot(d("com_vx", "gt_com_vx"), d("com_vy", "gt_com_vy"), d("com_vz", "gt_com_vz"));
     if (t >= skip_from && t < skip_to) {
       out.velocity_in_window = std::max(out.velocity_in_window, ev);
       out.position_in_window = std::max(out.position_in_window, ep);
@@ -84,12 +89,12 @@ EstimatorError estimatorError(const ChainRun& r, double skip_from = 1e9, double 
       out.velocity = std::max(out.velocity, ev);
       out.position = std::max(out.position, ep);
     }
-    out.kinematic_position = std::max(out.kinematic_position,
-                                      std::hypot(d("com_meas_x", "true_com_x"), d("com_meas_y", "true_com_y"),
-                                                 d("com_meas_z", "true_com_z")));
-    out.kinematic_velocity = std::max(
-        out.kinematic_velocity, std::hypot(d("com_meas_vx", "true_com_vx"), d("com_meas_vy", "true_com_vy"),
-                                           d("com_meas_vz", "true_com_vz")));
+    out.kinematic_position = std::max(
+        out.kinematic_position,
+        std::hypot(d("com_meas_x", "gt_com_x"), d("com_meas_y", "gt_com_y"), d("com_meas_z", "gt_com_z")));
+    out.kinematic_velocity = std::max(out.kinematic_velocity,
+                                      std::hypot(d("com_meas_vx", "gt_com_vx"), d("com_meas_vy", "gt_com_vy"),
+                                                 d("com_meas_vz", "gt_com_vz")));
     ++out.valid_ticks;
   }
   return out;
@@ -411,10 +416,10 @@ TEST(BalanceCan, StandsTenSecondsThroughTheCanBusesAndTheDriveEmulator) {
       << "steps that applied an earlier tick's torque (a bus's SYNC late; at most " << max_lag << " ticks)";
 
   // The estimator on the CAN sensor frames (IMU and F/T PDOs, encoder counts) against the emulator's
-  // ground truth (toro/ground_truth): as on sim_bridge, within 5 mm and 2 cm/s.
+  // ground truth (ground_truth.csv): as on sim_bridge, within 5 mm and 2 cm/s.
   const auto est = estimatorError(r);
   EXPECT_GT(est.valid_ticks, static_cast<std::size_t>(kTicks - 1000))
-      << "no ground truth reached the estimator?";
+      << "estimates without the emulator's truth of their tick?";
   EXPECT_LT(est.position, 0.005);
   EXPECT_LT(est.velocity, 0.02);
   EXPECT_LT(est.kinematic_position, 0.005);

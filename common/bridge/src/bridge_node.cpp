@@ -269,10 +269,10 @@ void BridgeNode::publishState(std::uint64_t tick, std::span<const double> record
                       : backend_.ready() ? msg::BRIDGE_RUNNING
                                          : msg::BRIDGE_STARTING);
   state_.safe_reason(core_.safety().reasons());
-  // Lockstep, the state goes first: it starts the chain, and the estimator's receive thread, busy with
-  // the tick, finds the truth queued afterwards instead of being woken for it first (the truth
-  // comparison matches ticks, and truth mode waits for its tick). Realtime, the truth goes first, so
-  // that truth mode, which takes what has arrived, never takes the previous tick's truth.
+  // The truth has a reader only in the estimator's truth mode (and a tool such as toro_topic); bridge.csv
+  // records it in any case. Lockstep, the state goes first: it starts the chain, and truth mode waits for
+  // the truth of its tick. Realtime, the truth goes first, so that truth mode, which takes what has
+  // arrived, never takes the previous tick's truth.
   const bool truth_first = rt_.options().mode == RunMode::kRealtime;
   if (!truth_first) state_writer_->write(state_);
   if (truth_writer_) {

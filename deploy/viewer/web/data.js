@@ -185,7 +185,7 @@ export function buildReplay(tables) {
     com: vec('estimator.csv', 'com_'),
     dcm: vec('estimator.csv', 'dcm_'),
     vrp: vec('estimator.csv', 'vrp_'),
-    true_com: gtFile ? vec(gtFile, 'gt_com_') : vec('estimator.csv', 'true_com_'),
+    true_com: gtFile ? vec(gtFile, 'gt_com_') : null, // the ground truth: bridge.csv's or the emulator's
     valid,
   };
   const tEnd = time[time.length - 1];

@@ -2,6 +2,7 @@
 //   state_estimator_bench [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -9,8 +10,8 @@
 #include "synthetic_robot.hpp"
 #include "toro/recording/csv_recorder.hpp"
 #include "toro/state_estimator/com_observer.hpp"
+#include "toro/state_estimator/diagnostics.hpp"
 #include "toro/state_estimator/estimator.hpp"
-#include "toro/state_estimator/truth_comparison.hpp"
 
 namespace {
 using namespace toro::estimation;
@@ -77,24 +78,23 @@ void BM_ComObserverUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_ComObserverUpdate)->Unit(benchmark::kMicrosecond);
 
-// The estimator's per-tick recording: one estimate settled against its truth and recorded as an
-// estimator.csv row (recording::CsvRecorder into /dev/null; its writer thread does the I/O).
-void BM_TruthComparisonRecord(benchmark::State& state) {
+// The estimator's per-tick recording: one estimate recorded as an estimator.csv row
+// (recording::CsvRecorder into /dev/null; its writer thread does the I/O).
+void BM_EstimatorRecord(benchmark::State& state) {
   toro::recording::CsvRecorder rec("/dev/null", recordColumns());
-  TruthComparison c(&rec);
+  std::array<double, kRecordColumns> row{};
   EstimateFrame e;
   e.valid = true;
   e.com = {0.123456789, -0.0123456, 0.91234};
   std::uint64_t k = 0;
   for (auto _ : state) {
-    c.addTruth(k, {0.1234, -0.0123, 0.9123}, {}, {});
-    c.addEstimate(recordOf(k, e));
-    c.settle(k, false);
+    fillRecord(recordOf(k, e), row);
+    rec.record(row);
     ++k;
   }
   state.counters["dropped_rows"] = static_cast<double>(rec.droppedRows());
 }
-BENCHMARK(BM_TruthComparisonRecord)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EstimatorRecord)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

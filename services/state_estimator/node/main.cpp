@@ -1,18 +1,22 @@
-// state_estimator node: RobotState(k) [+ WbcStatus(k-1)] [+ GroundTruth(k)] -> EstimatedState(k).
-// Lockstep: tick k waits (bounded, wbc_wait_ms) for the wbc's status of tick k-1 (runs stay deterministic;
-// only while a WbcStatus writer is matched, and not after three timeouts in a row until one arrives:
-// node::JoinRule). The CoM observer eq. (23)-(24) of tick k takes the achieved CoM force of the command
-// that drove the step into RobotState(k): that of tick k-1-d with d the command delay (lockstep:
+// state_estimator node: RobotState(k) [+ WbcStatus(k-1)] [+ GroundTruth(k) in truth mode] ->
+// EstimatedState(k). Lockstep: tick k waits (bounded, wbc_wait_ms) for the wbc's status of tick k-1 (runs
+// stay deterministic; only while a WbcStatus writer is matched, and not after three timeouts in a row until
+// one arrives: node::JoinRule). The CoM observer eq. (23)-(24) of tick k takes the achieved CoM force of the
+// command that drove the step into RobotState(k): that of tick k-1-d with d the command delay (lockstep:
 // --set lockstep_command_delay, the bridge's; realtime: 1), or the newest older one the bridge still held
 // (wbc_feedback.hpp says which and when it counts).
-// Ground truth (simulator only, optional): compared with each estimate of its tick and recorded in
-// <run_dir>/recording/estimator.csv (truth_comparison.hpp). --set source=truth: TRUTH MODE, FOR DIAGNOSIS
-// ONLY: the estimate is the simulator's truth; lockstep waits (bounded, truth_wait_ms) for GroundTruth(k).
+// Every estimate is recorded in <run_dir>/recording/estimator.csv; its error against the simulator's
+// ground truth is toro_report's (joined by tick with bridge.csv: diagnostics.hpp says why not here).
+// --set source=truth: TRUTH MODE, FOR DIAGNOSIS ONLY: the estimate is the simulator's truth
+// (toro/ground_truth, subscribed to in this mode only); lockstep waits (bounded, truth_wait_ms) for
+// GroundTruth(k).
 // Settings (--set): source=estimate|truth, urdf=PATH, wbc_wait_ms, truth_wait_ms, lockstep_command_delay.
 // --config FILE, else services/state_estimator/config/<scenario>.yaml if it exists, else estimator.yaml.
+#include <array>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <toro/model/robot_model.hpp>
@@ -22,7 +26,7 @@
 #include "toro/node/convert.hpp"
 #include "toro/node/stage.hpp"
 #include "toro/recording/csv_recorder.hpp"
-#include "toro/state_estimator/truth_comparison.hpp"
+#include "toro/state_estimator/diagnostics.hpp"
 
 namespace {
 using namespace toro;
@@ -60,7 +64,6 @@ int run(const NodeOptions& o) {
   estimation::StateEstimator estimator(model, config);
   // Declared before everything that records into it: destroyed last, its destructor writes every row.
   const auto recorder = recording::openRunRecording(o.run_dir, "estimator.csv", estimation::recordColumns());
-  estimation::TruthComparison comparison(recorder.get());
   std::cerr << "state_estimator: "
             << (settings.truth_mode ? "SOURCE=TRUTH (ground truth, DIAGNOSIS ONLY)" : "source=estimate")
             << "; config " << config.source << ", model " << settings.urdf_path
@@ -74,10 +77,8 @@ int run(const NodeOptions& o) {
     wbc_reports.add(s.header().tick(), estimation::toWbcReport(s));
   });
   const std::uint64_t command_delay = commandDelayTicks(o.mode, settings.lockstep_command_delay);
-  node::Input<msg::GroundTruth> truth(rt, dds::topics::kGroundTruth, [&](const msg::GroundTruth& g) {
-    comparison.addTruth(g.header().tick(), node::toVec3(g.com_position()), node::toVec3(g.com_velocity()),
-                        node::toVec3(g.base_position()));
-  });
+  std::optional<node::Input<msg::GroundTruth>> truth;
+  if (settings.truth_mode) truth.emplace(rt, dds::topics::kGroundTruth);
   auto writer =
       rt.participant().makeWriter<msg::EstimatedState>(dds::topics::kEstimatedState, rt.periodicProfile());
   node::Stage stage(rt, robot);
@@ -85,14 +86,13 @@ int run(const NodeOptions& o) {
                                                 .lockstep_wait = settings.wbc_wait,
                                                 .only_while_matched = true,
                                                 .give_up_after = 3});
-  // The truth is waited for only in truth mode; otherwise it is only compared with.
-  const std::size_t truth_join = settings.truth_mode
-                                     ? stage.join(truth, {.lockstep_wait = settings.truth_wait})
-                                     : (stage.drainAlso(truth), node::Stage::kMaxJoins);
+  const std::size_t truth_join =
+      truth ? stage.join(*truth, {.lockstep_wait = settings.truth_wait}) : node::Stage::kMaxJoins;
 
   estimation::SensorFrame frame;
   estimation::TruthFrame truth_frame;
   estimation::EstimateFrame estimate;
+  std::array<double, estimation::kRecordColumns> row{};
   msg::EstimatedState out;
   node::reserveJointSequences(out);
   std::uint64_t wbc_used = 0, faults = 0, truth_missing_realtime = 0;
@@ -100,11 +100,11 @@ int run(const NodeOptions& o) {
   node::StageHooks hooks;
   hooks.compute = [&](std::uint64_t k) {
     estimation::toFrame(robot.latest(), frame);
-    if (settings.truth_mode) {
-      if (truth.has()) estimation::toTruth(truth.latest(), truth_frame);
-      estimation::estimateFromTruth(estimator, frame, truth.has() ? &truth_frame : nullptr, truth.hasTick(k),
-                                    estimate);
-      if (o.mode == RunMode::kRealtime && !(truth.has() && truth.tick() >= k)) ++truth_missing_realtime;
+    if (truth) {
+      if (truth->has()) estimation::toTruth(truth->latest(), truth_frame);
+      estimation::estimateFromTruth(estimator, frame, truth->has() ? &truth_frame : nullptr,
+                                    truth->hasTick(k), estimate);
+      if (o.mode == RunMode::kRealtime && !(truth->has() && truth->tick() >= k)) ++truth_missing_realtime;
     } else {
       estimation::CoMForceFeedback feedback;
       if (const estimation::WbcReport* applied = wbc_reports.appliedBefore(k, command_delay))
@@ -122,8 +122,10 @@ int run(const NodeOptions& o) {
                 << ": RobotState rejected: " << estimation::toString(estimate.fault) << " (index "
                 << estimate.fault_index << "); further rejections are counted\n";
     }
-    comparison.addEstimate(estimation::recordOf(k, estimate));
-    comparison.settle(k, false);
+    if (recorder) {
+      estimation::fillRecord(estimation::recordOf(k, estimate), row);
+      recorder->record(row);
+    }
   };
   auto describe = [&](bool full) {
     estimation::EstimatorHealth h;
@@ -133,13 +135,13 @@ int run(const NodeOptions& o) {
     h.wbc_timeouts = stage.timeouts(wbc_join);
     h.truth_missing = truth_missing_realtime + (settings.truth_mode ? stage.timeouts(truth_join) : 0);
     h.rejected = faults;
-    return estimation::describe(h, comparison, recorder.get(), full);
+    return estimation::describe(h, recorder.get(), full);
   };
   std::string message;
   std::uint64_t message_at = ~0ull;
   hooks.report = [&] {
-    if (shutdownRequested()) {  // the final report: settle what is pending and say everything
-      comparison.settle(stage.progress().last, true);
+    if (shutdownRequested()) {  // the final report: say everything
+      if (recorder) recorder->flush();
       return node::StageReport{0, describe(true)};
     }
     const node::TickProgress& p = stage.progress();
@@ -150,7 +152,7 @@ int run(const NodeOptions& o) {
     return node::StageReport{0, message};
   };
   stage.run(hooks);
-  comparison.settle(stage.progress().last, true);
+  if (recorder) recorder->flush();
   std::cerr << "state_estimator: " << describe(true) << "\n";
   return 0;
 }

@@ -449,4 +449,15 @@ void StateEstimator::stepFromTruth(const SensorFrame& in, const TruthFrame& trut
   last_ = out;
 }
 
+void estimateFromTruth(StateEstimator& estimator, const SensorFrame& frame, const TruthFrame* truth,
+                       bool truth_of_tick, EstimateFrame& out) noexcept {
+  if (truth == nullptr) {
+    out = EstimateFrame{};
+    out.time = frame.time;
+    return;
+  }
+  estimator.stepFromTruth(frame, *truth, out);
+  if (!truth_of_tick) out.valid = false;
+}
+
 }  // namespace toro::estimation

@@ -1,20 +1,21 @@
-// Real-time promise: once constructed, StateEstimator::step/stepFromTruth and the truth comparison's tick
-// path (addTruth, addEstimate, settle: the error statistics and the estimator.csv rows recorded into
-// recording::CsvRecorder, including its buffer hand-offs to the writer thread) do not touch the heap.
+// Real-time promise: once constructed, StateEstimator::step/stepFromTruth and the recording's tick path
+// (recordOf, fillRecord: the estimator.csv rows recorded into recording::CsvRecorder, including its buffer
+// hand-offs to the writer thread) do not touch the heap.
 // Counted by interposing malloc & co (Eigen and operator new allocate through them in glibc), in every
 // thread of the process.
 #include <gtest/gtest.h>
 
 #include "toro/testing/alloc_counter.hpp"
 
+#include <array>
 #include <atomic>
 #include <cstdlib>
 #include <memory>
 
 #include "synthetic_robot.hpp"
 #include "toro/recording/csv_recorder.hpp"
+#include "toro/state_estimator/diagnostics.hpp"
 #include "toro/state_estimator/estimator.hpp"
-#include "toro/state_estimator/truth_comparison.hpp"
 #include "toro/testing/files.hpp"
 
 using toro::testing::g_allocations;
@@ -50,7 +51,7 @@ TEST(StateEstimatorAlloc, StepsDoNotAllocate) {
   const toro::testing::TempDir dir("estimator_alloc");
   // Small buffers (about 100 rows each): the 400 ticks hand several of them to the writer thread.
   recording::CsvRecorder rec((dir.path() / "estimator.csv").string(), recordColumns(), 64 << 10);
-  TruthComparison comparison(&rec);
+  std::array<double, kRecordColumns> row{};
   EstimateFrame out, truth_out;
   const CoMForceFeedback force{true, {0.0, 0.0, m.total_mass * 9.81}};
   g_allocations = 0;
@@ -58,15 +59,13 @@ TEST(StateEstimatorAlloc, StepsDoNotAllocate) {
   for (std::size_t k = 0; k < frames.size(); ++k) {
     est.step(frames[k], k % 2 ? force : CoMForceFeedback{}, out);
     truth_est.stepFromTruth(frames[k], truths[k], truth_out);
-    if (k % 3 != 0) comparison.addTruth(k, truths[k].com, truths[k].com_velocity, truths[k].base_position);
-    comparison.addEstimate(recordOf(k, out));
-    comparison.settle(k, false);
+    fillRecord(recordOf(k, out), row);
+    rec.record(row);
   }
-  comparison.settle(frames.size() - 1, true);
+  rec.flush();
   g_counting = false;
   EXPECT_EQ(g_allocations.load(), 0);
   EXPECT_TRUE(est.initialised());
-  EXPECT_GT(comparison.errors().count(), 0u);
   // The writer may fall behind this tight loop (no 1 ms tick between rows) and drop rows: counted, never lost
   // silently.
   EXPECT_EQ(rec.rows() + rec.droppedRows(), frames.size());

@@ -1,11 +1,11 @@
 // state_estimator's message conversion (node/convert.hpp), when and which WbcStatus feeds the observer
-// (wbc_feedback.hpp) and the pairing of estimates with ground truth (truth_comparison.hpp).
+// (wbc_feedback.hpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "convert.hpp"
-#include "toro/state_estimator/truth_comparison.hpp"
+#include "toro/state_estimator/wbc_feedback.hpp"
 
 namespace {
 using namespace toro;
@@ -115,27 +115,6 @@ TEST(WbcReportHistory, ALateCommandLeavesTheOneTheBridgeHeldWithinItsWatchdog) {
   h.add(9, again);
   ASSERT_NE(h.appliedBefore(11, 1), nullptr);
   EXPECT_EQ(h.appliedBefore(11, 1)->com_force_achieved.x, 5.0);
-}
-
-TEST(TruthComparison, EstimatesWaitForTheTruthOfTheirTickThenAreRecordedWithout) {
-  TruthComparison c(nullptr);
-  EstimateFrame e;
-  e.valid = true;
-  e.com = {0.0, 0.0, 1.0};
-  c.addEstimate(recordOf(10, e));
-  c.settle(10, false);
-  EXPECT_EQ(c.errors().count(), 0u);  // its truth may still come
-  c.addTruth(10, {0.0, 0.0, 1.002}, {}, {});
-  c.settle(11, false);
-  ASSERT_EQ(c.errors().count(), 1u);
-  EXPECT_NEAR(c.errors().maxComError(), 0.002, 1e-12);
-  c.addEstimate(recordOf(11, e));  // its truth never comes
-  c.settle(11 + TruthComparison::kTruthMatchTicks, false);
-  EXPECT_EQ(c.errors().count(), 1u);  // recorded without truth, not compared
-  c.addEstimate(recordOf(30, e));
-  c.addTruth(30, {0.0, 0.0, 1.0}, {}, {});
-  c.settle(30, true);
-  EXPECT_EQ(c.errors().count(), 2u);
 }
 
 }  // namespace

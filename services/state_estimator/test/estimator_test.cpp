@@ -433,6 +433,27 @@ TEST_F(StateEstimatorTest, TruthModePassesGroundTruthThrough) {
   EXPECT_DOUBLE_EQ(bad.com.x, out.com.x);
 }
 
+TEST_F(StateEstimatorTest, TruthModeWithoutTheTruthOfTheTickIsNoEstimate) {
+  const model::Model& m = robotModel();
+  StateEstimator est(m, shippedConfig());
+  robot_->set(standing());
+  const SensorFrame frame = robot_->sensors(0.25, standingForces(m));
+  const TruthFrame truth = robot_->truth();
+  EstimateFrame out;
+  out.valid = true;
+  out.com.x = 7.0;
+  estimateFromTruth(est, frame, nullptr, false, out);  // none arrived yet: empty, of the frame's time
+  EXPECT_FALSE(out.valid);
+  EXPECT_EQ(out.time, 0.25);
+  EXPECT_EQ(out.com.x, 0.0);
+  estimateFromTruth(est, frame, &truth, false, out);  // another tick's truth: computed, not valid
+  EXPECT_FALSE(out.valid);
+  EXPECT_DOUBLE_EQ(out.com.x, truth.com.x);
+  estimateFromTruth(est, frame, &truth, true, out);
+  EXPECT_TRUE(out.valid);
+  EXPECT_EQ(out.source, EstimateSource::kTruth);
+}
+
 TEST_F(StateEstimatorTest, CamOfAPitchingRobotMatchesTheCentroidalMap) {
   const model::Model& m = robotModel();
   StateEstimator est(m, shippedConfig());

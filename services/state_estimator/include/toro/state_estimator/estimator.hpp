@@ -207,4 +207,10 @@ class StateEstimator {
   EstimateFrame last_{};
 };
 
+/// TRUTH MODE (diagnosis only): the estimate of a tick from the simulator's truth. `truth` nullptr (none
+/// arrived yet): an invalid, empty estimate; a truth that is not of this tick (`truth_of_tick` false): the
+/// estimate is computed but marked invalid (a stale truth is no estimate). Real-time safe.
+void estimateFromTruth(StateEstimator& estimator, const SensorFrame& frame, const TruthFrame* truth,
+                       bool truth_of_tick, EstimateFrame& out) noexcept;
+
 }  // namespace toro::estimation
