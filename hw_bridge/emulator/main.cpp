@@ -22,7 +22,7 @@
 //
 // DDS: its health (10 Hz) and, from the Bullet plant, toro/ground_truth after every step with the tick
 // of the bridge cycle whose SYNC started it (the RobotState of that tick carries the state after the
-// step), for the estimator's comparison as with sim_bridge; no controller may read it. Recording:
+// step), for the estimator's truth mode (diagnosis) and tools, as with sim_bridge; no controller may read it. Recording:
 // <run_dir>/recording/ground_truth.csv, one row per step: tick (the bridge cycle whose SYNC started the step:
 // its RobotState carries the state after the step), time (simulated, after the step), the plant's ground
 // truth in sim_bridge's gt_* columns (toro/sim/truth_columns.hpp; toro_report joins them to the bridge's

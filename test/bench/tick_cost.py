@@ -12,9 +12,10 @@ Figures (each run; with --repeat the median of the runs is printed last):
                              of the run, divided by the ticks in between (start-up and idle end left out)
   step_us p50                health/<process>.json step_time_us_p50 (the timed compute + publish)
   step cpu                   health/<process>.json step_cpu_us_per_tick: the CPU time of the steps' thread in
-                             them (CLOCK_THREAD_CPUTIME_ID around compute + publish, on one step in 8: the
-                             mean of those times the steps), per tick, over the same window as cpu_us/tick (a step's wall time also counts the time it was preempted,
-                             and steps are skewed: their p50 is not what adds up)
+                             them (CLOCK_THREAD_CPUTIME_ID around compute + publish on one step in 7, less
+                             the clock reads' own part measured at start-up; their mean times the steps),
+                             per tick, over the same window as cpu_us/tick (a step's wall time also counts
+                             the time it was preempted, and steps are skewed: their p50 is not what adds up)
   over step                  cpu_us/tick - step cpu: what a tick costs the process around its step (taking
                              samples, wake-ups, recording, health); "over p50" is cpu_us/tick - step p50
   switches/tick              health/<process>.json voluntary_switches_per_tick (getrusage ru_nvcsw over the

@@ -82,6 +82,7 @@ EstimatorError estimatorError(const ChainRun& r, double skip_from = 1e9, double 
     const double ep = std::hypot(d("com_x", "gt_com_x"), d("com_y", "gt_com_y"), d("com_z", "gt_com_z"));
     const double ev =
         std::hypot(d("com_vx", "gt_com_vx"), d("com_vy", "gt_com_vy"), d("com_vz", "gt_com_vz"));
+    if (!std::isfinite(ep) || !std::isfinite(ev)) continue;  // as toro_report: a tick without its truth
     if (t >= skip_from && t < skip_to) {
       out.velocity_in_window = std::max(out.velocity_in_window, ev);
       out.position_in_window = std::max(out.position_in_window, ep);
@@ -98,6 +99,15 @@ EstimatorError estimatorError(const ChainRun& r, double skip_from = 1e9, double 
     ++out.valid_ticks;
   }
   return out;
+}
+
+// toro_report's "estimator" block carries the same figures (its own join of the same recordings).
+void expectReportedEstimatorError(const ChainRun& r, const EstimatorError& est) {
+  EXPECT_EQ(jsonNumber(r.summary, "ticks_valid").value_or(-1), static_cast<double>(est.valid_ticks))
+      << r.summary;
+  EXPECT_NEAR(jsonNumber(r.summary, "com_velocity_error_max_mps").value_or(-1),
+              std::max(est.velocity, est.velocity_in_window), 1e-9)
+      << r.summary;
 }
 
 // The robot stayed up: the pelvis never dropped by more than 15 cm and the feet never left the ground.
@@ -157,6 +167,7 @@ TEST(BalanceChain, StandsTenSecondsWithTheCoMOnTarget) {
   EXPECT_LT(est.velocity, 0.02);
   EXPECT_LT(est.kinematic_position, 0.005);
   EXPECT_LT(est.kinematic_velocity, 0.02);
+  expectReportedEstimatorError(r, est);
   EXPECT_EQ(jsonNumber(r.summary, "qp_failures").value_or(-1), 0.0) << r.summary;
   EXPECT_NEAR(jsonNumber(r.summary, "com_error_max_settled_m").value_or(1.0), settled, 1e-3) << r.summary;
   EXPECT_EQ(jsonNumber(r.summary, "deadline_misses").value_or(-1), 0.0) << r.summary;
@@ -165,6 +176,34 @@ TEST(BalanceChain, StandsTenSecondsWithTheCoMOnTarget) {
   RecordProperty("estimator_com_velocity_error_max_mm_s", std::to_string(est.velocity * 1e3));
   std::cout << "stand: CoM error settled max " << settled * 1e3 << " mm; estimator CoM error max "
             << est.position * 1e3 << " mm, velocity " << est.velocity * 1e3 << " mm/s\n";
+}
+
+// Truth mode (diagnosis only, the one mode in which the estimator takes toro/ground_truth): every estimate
+// is the simulator's truth of its own tick (lockstep waits for it), and the chain balances on it.
+TEST(BalanceChain, TruthModeEstimatesAreTheTruthOfTheirTick) {
+  constexpr int kTicks = 2000;
+  const ChainRun r = runChain("balance_truth_mode", 33, "stand", kTicks, {"--set", "estimator_source=truth"});
+  ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(kTicks)) << r.dir;
+  expectUpright(r, false);
+  std::map<long long, std::size_t> bridge_row;
+  for (std::size_t i = 0; i < r.bridge.rows.size(); ++i) bridge_row[std::llround(r.bridge.at(i, "tick"))] = i;
+  std::size_t valid = 0;
+  for (std::size_t i = 0; i < r.estimator.rows.size(); ++i) {
+    const auto b = bridge_row.find(std::llround(r.estimator.at(i, "tick")));
+    if (r.estimator.at(i, "valid") == 0.0 || b == bridge_row.end()) continue;
+    ++valid;
+    for (const char* a : {"x", "y", "z"}) {
+      ASSERT_EQ(r.estimator.at(i, std::string("com_") + a),
+                r.bridge.at(b->second, std::string("gt_com_") + a))
+          << "tick " << b->first << " (" << r.dir << ")";
+      ASSERT_EQ(r.estimator.at(i, std::string("base_") + a),
+                r.bridge.at(b->second, std::string("gt_base_") + a))
+          << "tick " << b->first << " (" << r.dir << ")";
+    }
+  }
+  EXPECT_GT(valid, static_cast<std::size_t>(kTicks - 10)) << "truth mode without the truth of its ticks";
+  EXPECT_EQ(jsonNumber(r.summary, "ticks_valid").value_or(-1), static_cast<double>(valid)) << r.summary;
+  EXPECT_EQ(jsonNumber(r.summary, "com_velocity_error_max_mps").value_or(-1), 0.0) << r.summary;
 }
 
 // Pushes on the pelvis, 0.1 s each: the robot stays up on its soles and the CoM returns within 1 cm of
@@ -423,6 +462,7 @@ TEST(BalanceCan, StandsTenSecondsThroughTheCanBusesAndTheDriveEmulator) {
   EXPECT_LT(est.position, 0.005);
   EXPECT_LT(est.velocity, 0.02);
   EXPECT_LT(est.kinematic_position, 0.005);
+  expectReportedEstimatorError(r, est);
 
   std::vector<double> feedback;
   std::size_t complete = 0;

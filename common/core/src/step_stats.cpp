@@ -1,6 +1,9 @@
 #include "toro/core/step_stats.hpp"
 
 #include <algorithm>
+#include <limits>
+
+#include "toro/core/time.hpp"
 
 namespace toro {
 
@@ -11,7 +14,7 @@ void StepStats::record(std::int64_t duration_ns, std::int64_t cpu_ns) noexcept {
   max_ever_ns_ = std::max(max_ever_ns_, duration_ns);
   total_ns_ += duration_ns;
   if (cpu_ns >= 0) {
-    total_cpu_ns_ += cpu_ns;
+    total_cpu_ns_ += std::max<std::int64_t>(0, cpu_ns - cpu_clock_overhead_ns_);
     ++cpu_count_;
   }
 }
@@ -30,8 +33,19 @@ StepStats::Summary StepStats::summarize() noexcept {
   };
   s.p50_us = at(0.50);
   s.p99_us = at(0.99);
-  s.max_us = static_cast<double>(*std::max_element(scratch_.begin(), scratch_.begin() + static_cast<std::ptrdiff_t>(n))) * 1e-3;
+  s.max_us = static_cast<double>(
+                 *std::max_element(scratch_.begin(), scratch_.begin() + static_cast<std::ptrdiff_t>(n))) *
+             1e-3;
   return s;
+}
+
+std::int64_t measureThreadCpuClockOverheadNs() noexcept {
+  std::int64_t best = std::numeric_limits<std::int64_t>::max();
+  for (int i = 0; i < 64; ++i) {
+    const std::int64_t a = threadCpuNs();
+    best = std::min(best, threadCpuNs() - a);
+  }
+  return best;
 }
 
 }  // namespace toro

@@ -90,7 +90,7 @@ TEST(CoreStepStats, WindowForgetsOldSamplesButMaxEverRemembers) {
   EXPECT_DOUBLE_EQ(s.maxEverUs(), 1000.0);
 }
 
-TEST(CoreStepStats, OneStepInEightCarriesItsCpuTime) {
+TEST(CoreStepStats, OneStepInSevenCarriesItsCpuTimeLessTheClockOverhead) {
   toro::StepStats s;
   std::uint64_t due = 0;
   for (std::uint64_t i = 0; i < 10 * toro::StepStats::kCpuSampleEvery; ++i) {
@@ -104,6 +104,14 @@ TEST(CoreStepStats, OneStepInEightCarriesItsCpuTime) {
   EXPECT_EQ(s.count(), 10 * toro::StepStats::kCpuSampleEvery);
   EXPECT_EQ(s.totalCpuNs(), 10'000) << "only the sampled steps' CPU is summed";
   EXPECT_EQ(s.totalNs(), static_cast<std::int64_t>(20'000 * toro::StepStats::kCpuSampleEvery));
+  // The clock reads' own part comes off each CPU time (never below 0), not off the wall-clock duration.
+  s.setCpuClockOverheadNs(300);
+  s.record(2000, 1000);
+  s.record(2000, 100);
+  EXPECT_EQ(s.totalCpuNs(), 10'700);
+  EXPECT_EQ(s.cpuCount(), 12u);
+  EXPECT_EQ(s.totalNs(), static_cast<std::int64_t>(20'000 * toro::StepStats::kCpuSampleEvery) + 4000);
+  EXPECT_GE(toro::measureThreadCpuClockOverheadNs(), 0);
 }
 
 TEST(CoreSettings, EachKeyIsCheckedAndUnknownKeysNameTheKnownOnes) {

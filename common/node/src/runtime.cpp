@@ -13,6 +13,7 @@
 namespace toro::node {
 
 Runtime::Runtime(const NodeOptions& options) : options_(options) {
+  step_stats_.setCpuClockOverheadNs(measureThreadCpuClockOverheadNs());
   participant_ = std::make_unique<dds::Participant>(options.process_name, options.domain, options.qos_file);
   health_ = std::make_unique<dds::HealthPublisher>(*participant_, options.process_name, options.run_dir);
   operator_reader_ = participant_->makeReader<msg::OperatorRequest>(dds::topics::kOperatorRequest,

@@ -118,6 +118,20 @@ test('buildReplay on a CAN run: the base pose from ground_truth.csv joined by ti
   assert.equal(noGt.baseSources[0].quat, null);
   assert.match(noGt.baseSources[0].label, /orientation not recorded/);
   assert.equal(noGt.contacts.r_sole.world, null);
+  // No truth file, no true-CoM marker (estimator.csv carries the estimate only).
+  assert.equal(noGt.markers.true_com, null);
+});
+
+test('buildReplay: the true-CoM marker is the ground truth of bridge.csv, never the estimate', () => {
+  const cols = [...bridgeBase, ...gtCols, 'gt_com_x', 'gt_com_y', 'gt_com_z'];
+  const row = (k) => [k, 0.001 * k, 0, 0, 0, 1, 2, 3, 1, 0, 0, 0.9, 0, 0, 0, 1, 7, 8, 9, 0.25 + k, 0.01, 0.8];
+  const bridge = parseCsv(csv(cols, [row(0), row(1)]));
+  const est = parseCsv(csv(estHeader, [[1, 0.001, 1, 0.1, 0, 0.7, 0, 0, 0, 0, 0, 0, 0, 0, 0.9]]));
+  const r = buildReplay({ 'bridge.csv': bridge, 'estimator.csv': est });
+  assert.deepEqual([...r.markers.true_com[0]], [0.25, 1.25]);
+  assert.deepEqual([...r.markers.true_com[2]], [0.8, 0.8]);
+  assert.ok(Number.isNaN(r.markers.com[0][0])); // the estimate: no row for tick 0
+  assert.equal(r.markers.com[0][1], 0.1);
 });
 
 test('buildReplay refuses a folder without bridge.csv', () => {

@@ -10,10 +10,11 @@ class StepStats {
  public:
   static constexpr std::size_t kWindow = 4096;
   /// One step in this many carries its CPU time (cpuSampleDue): the thread's CPU clock is a system call
-  /// (~1.3 us on the 2-core VM, two per step), which on every step of every process was measurement
-  /// overhead on the tick path. The steps' CPU per tick is estimated from the sampled ones
-  /// (stepCpuNsPerStep), whose mean over a window is the mean of all of them to within sampling noise.
-  static constexpr std::uint64_t kCpuSampleEvery = 8;
+  /// (~1.3 us on the 2-core VM, two per timed step), which on every step of every process was measurement
+  /// overhead on the tick path. The steps' CPU per tick is the sampled steps' mean CPU time times the steps
+  /// (HealthPublisher::cpuPerTick, from totalCpuNs/cpuCount/count). Odd, so that it does not alias with
+  /// work done every 2nd, 4th or 10th step.
+  static constexpr std::uint64_t kCpuSampleEvery = 7;
   struct Summary {
     double p50_us = 0.0;
     double p99_us = 0.0;
@@ -24,9 +25,13 @@ class StepStats {
   /// Whether the step about to be recorded should carry its CPU time (one in kCpuSampleEvery, the first
   /// included). Real-time safe.
   bool cpuSampleDue() const noexcept { return count_ % kCpuSampleEvery == 0; }
-  /// Records one duration (wall clock) and, if known (>= 0), the CPU time the step's thread spent in it.
-  /// Real-time safe: O(1), no allocation.
+  /// Records one duration (wall clock) and, if known (>= 0), the CPU time the step's thread spent in it,
+  /// less the clock-read overhead (setCpuClockOverheadNs; not below 0). Real-time safe: O(1), no
+  /// allocation.
   void record(std::int64_t duration_ns, std::int64_t cpu_ns = -1) noexcept;
+  /// What a CPU time read around a step holds besides the step [ns] (measureThreadCpuClockOverheadNs):
+  /// subtracted from every recorded CPU time. 0 until set.
+  void setCpuClockOverheadNs(std::int64_t ns) noexcept { cpu_clock_overhead_ns_ = ns > 0 ? ns : 0; }
   /// Percentiles over the last kWindow records. O(kWindow); call at the health rate, not per tick.
   Summary summarize() noexcept;
   /// Maximum over everything recorded so far [us].
@@ -53,6 +58,12 @@ class StepStats {
   std::int64_t total_ns_ = 0;
   std::int64_t total_cpu_ns_ = 0;
   std::uint64_t cpu_count_ = 0;
+  std::int64_t cpu_clock_overhead_ns_ = 0;
 };
+
+/// The smallest difference of two back-to-back threadCpuNs() reads over a few dozen tries [ns]: the part
+/// of the two clock reads that a CPU time taken around a step holds (the exit of the first, the entry of
+/// the second system call). Start-up only.
+std::int64_t measureThreadCpuClockOverheadNs() noexcept;
 
 }  // namespace toro
