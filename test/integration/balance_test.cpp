@@ -168,6 +168,11 @@ TEST(BalanceChain, StandsTenSecondsWithTheCoMOnTarget) {
   EXPECT_LT(est.kinematic_position, 0.005);
   EXPECT_LT(est.kinematic_velocity, 0.02);
   expectReportedEstimatorError(r, est);
+  // Nothing reads the truth outside truth mode: the bridge does not even write it.
+  const HealthReport bridge_health = readHealthReport(r.dir, "sim_bridge");
+  ASSERT_EQ(bridge_health.writers.count("toro/ground_truth"), 1u) << r.dir;
+  EXPECT_EQ(bridge_health.writers.at("toro/ground_truth").samples, 0u) << r.dir;
+  EXPECT_EQ(readHealthReport(r.dir, "state_estimator").readers.count("toro/ground_truth"), 0u) << r.dir;
   EXPECT_EQ(jsonNumber(r.summary, "qp_failures").value_or(-1), 0.0) << r.summary;
   EXPECT_NEAR(jsonNumber(r.summary, "com_error_max_settled_m").value_or(1.0), settled, 1e-3) << r.summary;
   EXPECT_EQ(jsonNumber(r.summary, "deadline_misses").value_or(-1), 0.0) << r.summary;
@@ -202,6 +207,10 @@ TEST(BalanceChain, TruthModeEstimatesAreTheTruthOfTheirTick) {
     }
   }
   EXPECT_GT(valid, static_cast<std::size_t>(kTicks - 10)) << "truth mode without the truth of its ticks";
+  const HealthReport bridge_health = readHealthReport(r.dir, "sim_bridge");
+  ASSERT_EQ(bridge_health.writers.count("toro/ground_truth"), 1u) << r.dir;
+  EXPECT_GE(bridge_health.writers.at("toro/ground_truth").samples, static_cast<std::uint64_t>(kTicks))
+      << r.dir;
   EXPECT_EQ(jsonNumber(r.summary, "ticks_valid").value_or(-1), static_cast<double>(valid)) << r.summary;
   EXPECT_EQ(jsonNumber(r.summary, "com_velocity_error_max_mps").value_or(-1), 0.0) << r.summary;
 }

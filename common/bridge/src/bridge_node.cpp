@@ -270,12 +270,13 @@ void BridgeNode::publishState(std::uint64_t tick, std::span<const double> record
                                          : msg::BRIDGE_STARTING);
   state_.safe_reason(core_.safety().reasons());
   // The truth has a reader only in the estimator's truth mode (and a tool such as toro_topic); bridge.csv
-  // records it in any case. Lockstep, the state goes first: it starts the chain, and truth mode waits for
-  // the truth of its tick. Realtime, the truth goes first, so that truth mode, which takes what has
-  // arrived, never takes the previous tick's truth.
+  // records it in any case, and with no reader it is not even written (a volatile sample written to
+  // nobody reaches no later reader either). Lockstep, the state goes first: it starts the chain, and
+  // truth mode waits for the truth of its tick. Realtime, the truth goes first, so that truth mode, which
+  // takes what has arrived, never takes the previous tick's truth.
   const bool truth_first = rt_.options().mode == RunMode::kRealtime;
   if (!truth_first) state_writer_->write(state_);
-  if (truth_writer_) {
+  if (truth_writer_ && truth_writer_->matched() > 0) {
     backend_.readGroundTruth(truth_);
     truth_msg_.header() = state_.header();
     fillGroundTruth(truth_, truth_msg_);
@@ -290,7 +291,7 @@ void BridgeNode::resendState() noexcept {
   state_.header().bridge_stamp_ns(stamp);
   state_.header().source_stamp_ns(stamp);
   state_writer_->write(state_);
-  if (truth_writer_) {
+  if (truth_writer_ && truth_writer_->matched() > 0) {
     truth_msg_.header() = state_.header();
     truth_writer_->write(truth_msg_);
   }

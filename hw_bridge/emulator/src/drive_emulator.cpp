@@ -460,9 +460,11 @@ class DriveEmulator {
     recorder_ = std::make_unique<recording::CsvRecorder>(dir + "/ground_truth.csv", cols);
   }
 
-  // toro/ground_truth of the step just taken (tick = steps_ - 1, see the header comment). Real-time safe.
+  // toro/ground_truth of the step just taken (tick = steps_ - 1, see the header comment), when something
+  // reads it (the estimator in truth mode, a tool; ground_truth.csv records it in any case). Real-time
+  // safe.
   void publishTruth() noexcept {
-    if (!truth_writer_) return;
+    if (!truth_writer_ || truth_writer_->matched() == 0) return;
     auto& h = truth_msg_.header();
     h.tick(steps_ - 1);
     h.time(static_cast<double>(steps_ - 1) * plant_->period());
