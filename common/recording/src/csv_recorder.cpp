@@ -1,14 +1,18 @@
 #include "toro/recording/csv_recorder.hpp"
 
-#include <filesystem>
+#include <pthread.h>
+#include <sched.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <stdexcept>
 
 namespace toro::recording {
 
-CsvRecorder::CsvRecorder(const std::string& path, const std::vector<std::string>& columns, std::size_t buffer_bytes)
+CsvRecorder::CsvRecorder(const std::string& path, const std::vector<std::string>& columns,
+                         std::size_t buffer_bytes)
     : path_(path), columns_(columns.size()), max_row_bytes_(columns.size() * 26 + 2) {
   if (columns.empty()) throw std::invalid_argument("CsvRecorder: no columns for " + path);
   if (buffer_bytes < 2 * max_row_bytes_) buffer_bytes = 2 * max_row_bytes_;
@@ -17,7 +21,8 @@ CsvRecorder::CsvRecorder(const std::string& path, const std::vector<std::string>
   for (std::size_t i = 0; i < columns.size(); ++i) {
     if (columns[i].find_first_of(",\n\"") != std::string::npos) {
       std::fclose(file_);
-      throw std::invalid_argument("CsvRecorder: column name '" + columns[i] + "' contains a comma, quote or newline");
+      throw std::invalid_argument("CsvRecorder: column name '" + columns[i] +
+                                  "' contains a comma, quote or newline");
     }
     std::fputs(columns[i].c_str(), file_);
     std::fputc(i + 1 < columns.size() ? ',' : '\n', file_);
@@ -93,6 +98,14 @@ void CsvRecorder::sync() {
 }
 
 void CsvRecorder::writerLoop() {
+  // Never at real-time priority: the thread inherits its creator's policy, SCHED_FIFO in a process the
+  // launcher scheduled, and pinned to the same CPU at the same priority its multi-megabyte write ran to
+  // its end before the control loop could: measured, a 4-6 ms stall of the realtime bridge every 1.34 s
+  // (each 4 MB of bridge.csv), which tripped the 3-tick watchdog (test/bench/PROFILE.md). As SCHED_OTHER
+  // it runs in the loops' idle time and is preempted when they wake. A failure (not permitted) leaves it
+  // as it was: then it was not real-time either.
+  const sched_param normal{};
+  pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
   std::unique_lock<std::mutex> l(mutex_);
   while (true) {
     cv_.wait(l, [this] { return stop_ || pending_[0] || pending_[1]; });
@@ -100,8 +113,15 @@ void CsvRecorder::writerLoop() {
       if (!pending_[b]) continue;
       const std::size_t n = used_[b];
       l.unlock();
-      const bool written = std::fwrite(buffers_[b].data(), 1, n, file_) == n;
-      if (std::fflush(file_) != 0 || !written) write_errors_.fetch_add(1, std::memory_order_relaxed);
+      // In pieces of kWriteChunkBytes, each its own write(2): this kernel (PREEMPT_NONE) does not preempt
+      // a system call, and one write of a whole 4 MB buffer held the CPU for 4-6 ms against the FIFO loop
+      // that had just woken; between pieces the thread is back in user space, where it is preempted.
+      bool written = true;
+      for (std::size_t off = 0; off < n && written; off += kWriteChunkBytes) {
+        const std::size_t len = std::min(kWriteChunkBytes, n - off);
+        written = std::fwrite(buffers_[b].data() + off, 1, len, file_) == len && std::fflush(file_) == 0;
+      }
+      if (!written) write_errors_.fetch_add(1, std::memory_order_relaxed);
       l.lock();
       used_[b] = 0;
       pending_[b] = false;
@@ -112,7 +132,8 @@ void CsvRecorder::writerLoop() {
 }
 
 std::unique_ptr<CsvRecorder> openRunRecording(const std::string& run_dir, const std::string& file,
-                                              const std::vector<std::string>& columns, std::size_t buffer_bytes) {
+                                              const std::vector<std::string>& columns,
+                                              std::size_t buffer_bytes) {
   if (run_dir.empty()) return nullptr;
   const std::filesystem::path dir = std::filesystem::path(run_dir) / "recording";
   std::error_code ec;

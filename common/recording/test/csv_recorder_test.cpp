@@ -1,13 +1,24 @@
 #include <gtest/gtest.h>
 
+#include <pthread.h>
+#include <sched.h>
+#include <sys/types.h>
+
+#include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <limits>
+#include <set>
 #include <sstream>
+#include <string>
+#include <thread>
 #include <vector>
 
 #include "toro/recording/csv_recorder.hpp"
 #include "toro/testing/files.hpp"
+#include "toro/testing/wait.hpp"
 
 using toro::recording::CsvRecorder;
 
@@ -117,4 +128,78 @@ TEST(CsvRecorder, AHealthyFileHasNoWriteErrors) {
   }
   r.sync();
   EXPECT_EQ(r.writeErrors(), 0u);
+}
+
+namespace {
+std::set<long> threadIds() {
+  std::set<long> ids;
+  for (const auto& e : std::filesystem::directory_iterator("/proc/self/task"))
+    ids.insert(std::stol(e.path().filename()));
+  return ids;
+}
+}  // namespace
+
+// A recorder created on a SCHED_FIFO thread (a node the launcher scheduled) writes from a SCHED_OTHER
+// thread: its I/O must never hold the CPU against the real-time loop that records.
+TEST(CsvRecorder, TheWriterThreadIsNotRealTimeWhenItsCreatorIs) {
+  const toro::testing::TempDir dir("csv_sched");
+  int created_policy = -1, writer_policy = -1;
+  bool permitted = true;
+  std::thread rt([&] {
+    const sched_param fifo{.sched_priority = 10};
+    if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &fifo) != 0) {
+      permitted = false;
+      return;
+    }
+    const std::set<long> before = threadIds();
+    CsvRecorder rec((dir.path() / "r.csv").string(), {"a"});
+    long writer = -1;
+    for (long id : threadIds())
+      if (!before.count(id)) writer = id;
+    ASSERT_GT(writer, 0) << "the recorder's writer thread was not found";
+    created_policy = sched_getscheduler(0);
+    // The writer drops its policy as it starts: bounded wait for it.
+    toro::testing::waitUntil([&] { return sched_getscheduler(static_cast<pid_t>(writer)) == SCHED_OTHER; },
+                             std::chrono::milliseconds(2000));
+    writer_policy = sched_getscheduler(static_cast<pid_t>(writer));
+    rec.record(std::vector<double>{1.0});
+  });
+  rt.join();
+  if (!permitted) GTEST_SKIP() << "SCHED_FIFO not permitted here (needs root or CAP_SYS_NICE)";
+  EXPECT_EQ(created_policy, SCHED_FIFO);
+  EXPECT_EQ(writer_policy, SCHED_OTHER) << "the writer kept its creator's real-time policy";
+  EXPECT_EQ(readLines((dir.path() / "r.csv").string()).size(), 2u);
+}
+
+namespace {
+// write(2) calls this process has made (/proc/self/io syscw).
+long writeCalls() {
+  for (const std::string& line : readLines("/proc/self/io"))
+    if (line.rfind("syscw:", 0) == 0) return std::stol(line.substr(6));
+  return -1;
+}
+}  // namespace
+
+// A full buffer goes to the file in pieces of at most kWriteChunkBytes, one write(2) each: a system call
+// is not preempted on this kernel, and one 4 MB write held the CPU for milliseconds against the loop.
+TEST(CsvRecorder, TheWriterWritesInPiecesAPreemptibleLoopCanCutIn) {
+  const toro::testing::TempDir dir("csv_chunks");
+  const std::string path = (dir.path() / "r.csv").string();
+  constexpr std::size_t kBuffer = 1u << 20;
+  std::uint64_t bytes = 0;
+  long calls = 0;
+  {
+    CsvRecorder rec(path, {"a", "b", "c", "d"}, kBuffer);
+    const long before = writeCalls();
+    ASSERT_GE(before, 0) << "no syscw in /proc/self/io";
+    for (int i = 0; i < 60000; ++i) rec.record(std::vector<double>{i + 0.123456789, -i * 1e-7, 3.25, 1e300});
+    rec.sync();
+    calls = writeCalls() - before;
+    bytes = std::filesystem::file_size(path);
+    EXPECT_EQ(rec.droppedRows(), 0u);
+  }
+  ASSERT_GT(bytes, 2 * kBuffer) << "the test must fill the buffers more than once";
+  EXPECT_GE(static_cast<std::uint64_t>(calls), bytes / CsvRecorder::kWriteChunkBytes)
+      << calls << " write(2) calls for " << bytes << " bytes";
+  EXPECT_EQ(readLines(path).size(), 60001u);
 }

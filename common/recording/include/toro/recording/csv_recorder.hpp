@@ -10,7 +10,10 @@
 // full (or on flush()), it is handed to a writer thread and the loop continues in the other one. The
 // per-row call never allocates, never blocks on I/O and never throws. If the writer falls behind so much
 // that both buffers are full, the row is counted as dropped (reported by droppedRows()); nothing is
-// silently lost. The destructor flushes and joins: a clean stop keeps every row.
+// silently lost. The destructor flushes and joins: a clean stop keeps every row. The writer thread runs
+// at SCHED_OTHER whatever its creator's policy and writes in pieces of kWriteChunkBytes, so that its I/O
+// never holds a CPU against a real-time loop for long (a system call is not preempted on a PREEMPT_NONE
+// kernel).
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>
@@ -27,6 +30,8 @@ namespace toro::recording {
 
 class CsvRecorder {
  public:
+  /// The writer thread's largest write(2) [bytes] (~50 us of page-cache copy on the 2-core VM).
+  static constexpr std::size_t kWriteChunkBytes = 64u << 10;
   /// Opens (truncates) `path` and writes the header. Throws std::runtime_error naming the path on failure.
   /// `buffer_bytes` per buffer; rows larger than that are rejected at construction by max_row_bytes.
   CsvRecorder(const std::string& path, const std::vector<std::string>& columns,
