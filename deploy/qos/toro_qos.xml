@@ -35,7 +35,11 @@
   in the application (dds::livenessBound: the same deadline-missed counts and events), because Fast DDS
   re-arms a deadline timer on every sample sent or received and wakes its event thread for it. Together,
   interleaved (test/bench/PROFILE.md): 38 -> 9 thread wake-ups and ~1400 -> ~940 us of CPU per tick.
-  Realtime keeps RELIABLE and the 10 ms DDS deadline (the production supervision).
+  Realtime's periodic topics are BEST_EFFORT too, with the 10 ms DDS deadline (the production supervision,
+  with the 3-tick watchdog on header ticks): at 1 kHz a lost sample is superseded by the next one a
+  millisecond later, before a retransmission could arrive, and RELIABLE's heartbeats, acknowledgements
+  and per-sample timers cost the realtime chain ~20 % of its CPU (60 s standing, pinned FIFO: 950-1030
+  -> 778-824 us per tick of all processes; arrival p99 645-693 -> 595-631 us; test/bench/PROFILE.md).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -101,10 +105,10 @@
       </rtps>
     </participant>
 
-    <!-- 1 kHz control topics in realtime mode. -->
+    <!-- 1 kHz control topics in realtime mode: best effort, the 10 ms DDS deadline (see the header). -->
     <data_writer profile_name="realtime.periodic">
       <qos>
-        <reliability><kind>RELIABLE</kind></reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><sec>0</sec><nanosec>10000000</nanosec></period></deadline>
         <data_sharing><kind>OFF</kind></data_sharing>
@@ -114,7 +118,7 @@
     </data_writer>
     <data_reader profile_name="realtime.periodic">
       <qos>
-        <reliability><kind>RELIABLE</kind></reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><sec>0</sec><nanosec>10000000</nanosec></period></deadline>
         <data_sharing><kind>OFF</kind></data_sharing>
