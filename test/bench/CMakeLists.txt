@@ -5,4 +5,7 @@ if(TORO_BUILD_BENCHMARKS)
   target_compile_definitions(chain_bench PRIVATE TORO_BENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   add_dependencies(chain_bench sim_bridge state_estimator dcm_planner cam_optimizer wbc)
   toro_set_warnings(chain_bench)
+  # The machine's wake-up latency at real-time priority (whether it can hold the production supervision).
+  add_executable(wake_probe wake_probe.cpp)
+  toro_set_warnings(wake_probe)
 endif()
