@@ -1,7 +1,9 @@
 #include "toro/recording/csv_recorder.hpp"
 
-#include <pthread.h>
 #include <sched.h>
+#include <unistd.h>
+
+#include <cerrno>
 
 #include <algorithm>
 #include <charconv>
@@ -97,15 +99,35 @@ void CsvRecorder::sync() {
   std::fflush(file_);
 }
 
+namespace {
+// One piece to `fd` (the header went through stdio and was flushed; only the writer writes after it),
+// resuming after a signal or a short write. False on an error (disk full, I/O error).
+bool writeAll(int fd, const char* data, std::size_t len) noexcept {
+  while (len > 0) {
+    const ssize_t n = ::write(fd, data, len);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    data += n;
+    len -= static_cast<std::size_t>(n);
+  }
+  return true;
+}
+}  // namespace
+
+bool CsvRecorder::yieldsBetweenPieces(std::size_t loop_buffer_used, std::size_t buffer_bytes) noexcept {
+  return loop_buffer_used < buffer_bytes / 2;
+}
+
 void CsvRecorder::writerLoop() {
-  // Never at real-time priority: the thread inherits its creator's policy, SCHED_FIFO in a process the
-  // launcher scheduled, and pinned to the same CPU at the same priority its multi-megabyte write ran to
-  // its end before the control loop could: measured, a 4-6 ms stall of the realtime bridge every 1.34 s
-  // (each 4 MB of bridge.csv), which tripped the 3-tick watchdog (test/bench/PROFILE.md). As SCHED_OTHER
-  // it runs in the loops' idle time and is preempted when they wake. A failure (not permitted) leaves it
-  // as it was: then it was not real-time either.
-  const sched_param normal{};
-  pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
+  // The thread keeps its creator's scheduling (SCHED_FIFO and the loop's CPU in a process the launcher
+  // scheduled): in lockstep nothing waits on the clock and nothing may be lost, and a loop that never
+  // blocks leaves a lower-priority writer no CPU at all (seen: 938 rows of bridge.csv dropped at
+  // SCHED_OTHER, pinned, 4000 ticks/s). Against a realtime loop it must not hold the CPU: one write(2)
+  // of a whole 4 MB buffer is not preempted on this PREEMPT_NONE kernel and, at the loop's priority, ran
+  // to its end before the woken loop could (a 4-6 ms stall of the realtime bridge every 1.34 s, the
+  // 3-tick watchdog tripped: test/bench/PROFILE.md). So it writes in pieces of kWriteChunkBytes and
+  // yields after each to an equal-priority loop that has woken, as long as that loop's buffer is less
+  // than half full; beyond, it catches up without yielding (a late row rather than a lost one).
   std::unique_lock<std::mutex> l(mutex_);
   while (true) {
     cv_.wait(l, [this] { return stop_ || pending_[0] || pending_[1]; });
@@ -113,13 +135,17 @@ void CsvRecorder::writerLoop() {
       if (!pending_[b]) continue;
       const std::size_t n = used_[b];
       l.unlock();
-      // In pieces of kWriteChunkBytes, each its own write(2): this kernel (PREEMPT_NONE) does not preempt
-      // a system call, and one write of a whole 4 MB buffer held the CPU for 4-6 ms against the FIFO loop
-      // that had just woken; between pieces the thread is back in user space, where it is preempted.
       bool written = true;
       for (std::size_t off = 0; off < n && written; off += kWriteChunkBytes) {
         const std::size_t len = std::min(kWriteChunkBytes, n - off);
-        written = std::fwrite(buffers_[b].data() + off, 1, len, file_) == len && std::fflush(file_) == 0;
+        written = writeAll(fileno(file_), buffers_[b].data() + off, len);
+        if (off + len >= n) break;
+        std::size_t loop_used = 0;
+        {
+          std::lock_guard<std::mutex> g(mutex_);
+          loop_used = used_[1 - b];  // the buffer the loop records into while this one is written
+        }
+        if (yieldsBetweenPieces(loop_used, buffers_[1 - b].size())) sched_yield();
       }
       if (!written) write_errors_.fetch_add(1, std::memory_order_relaxed);
       l.lock();

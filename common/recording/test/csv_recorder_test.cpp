@@ -1,16 +1,15 @@
 #include <gtest/gtest.h>
 
-#include <pthread.h>
 #include <sched.h>
-#include <sys/types.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
-#include <cerrno>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
-#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -131,44 +130,37 @@ TEST(CsvRecorder, AHealthyFileHasNoWriteErrors) {
 }
 
 namespace {
-std::set<long> threadIds() {
-  std::set<long> ids;
-  for (const auto& e : std::filesystem::directory_iterator("/proc/self/task"))
-    ids.insert(std::stol(e.path().filename()));
-  return ids;
-}
+std::atomic<int> g_yields{0};
 }  // namespace
 
-// A recorder created on a SCHED_FIFO thread (a node the launcher scheduled) writes from a SCHED_OTHER
-// thread: its I/O must never hold the CPU against the real-time loop that records.
-TEST(CsvRecorder, TheWriterThreadIsNotRealTimeWhenItsCreatorIs) {
-  const toro::testing::TempDir dir("csv_sched");
-  int created_policy = -1, writer_policy = -1;
-  bool permitted = true;
-  std::thread rt([&] {
-    const sched_param fifo{.sched_priority = 10};
-    if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &fifo) != 0) {
-      permitted = false;
-      return;
-    }
-    const std::set<long> before = threadIds();
-    CsvRecorder rec((dir.path() / "r.csv").string(), {"a"});
-    long writer = -1;
-    for (long id : threadIds())
-      if (!before.count(id)) writer = id;
-    ASSERT_GT(writer, 0) << "the recorder's writer thread was not found";
-    created_policy = sched_getscheduler(0);
-    // The writer drops its policy as it starts: bounded wait for it.
-    toro::testing::waitUntil([&] { return sched_getscheduler(static_cast<pid_t>(writer)) == SCHED_OTHER; },
-                             std::chrono::milliseconds(2000));
-    writer_policy = sched_getscheduler(static_cast<pid_t>(writer));
-    rec.record(std::vector<double>{1.0});
-  });
-  rt.join();
-  if (!permitted) GTEST_SKIP() << "SCHED_FIFO not permitted here (needs root or CAP_SYS_NICE)";
-  EXPECT_EQ(created_policy, SCHED_FIFO);
-  EXPECT_EQ(writer_policy, SCHED_OTHER) << "the writer kept its creator's real-time policy";
-  EXPECT_EQ(readLines((dir.path() / "r.csv").string()).size(), 2u);
+// Counts the recorder's yields (this executable's definition comes before libc's), then yields.
+extern "C" int sched_yield() noexcept {
+  g_yields.fetch_add(1, std::memory_order_relaxed);
+  return static_cast<int>(syscall(SYS_sched_yield));
+}
+
+TEST(CsvRecorder, TheWriterYieldsToTheLoopWhileTheLoopsBufferHasRoom) {
+  EXPECT_TRUE(CsvRecorder::yieldsBetweenPieces(0, 1000));
+  EXPECT_TRUE(CsvRecorder::yieldsBetweenPieces(499, 1000));
+  EXPECT_FALSE(CsvRecorder::yieldsBetweenPieces(500, 1000))
+      << "half full: catch up, a late row beats a lost one";
+  EXPECT_FALSE(CsvRecorder::yieldsBetweenPieces(1000, 1000));
+  // One buffer of ~1 MB handed over while the loop records nothing more: a yield between every two pieces.
+  const toro::testing::TempDir dir("csv_yield");
+  const std::string path = (dir.path() / "r.csv").string();
+  constexpr std::size_t kBuffer = 1u << 20;
+  CsvRecorder rec(path, {"a", "b", "c", "d"}, kBuffer);
+  std::size_t rows = 0;
+  while ((rows + 1) * 60 < kBuffer - 4096) {
+    rec.record(std::vector<double>{rows + 0.123456789, -1e-7 * static_cast<double>(rows), 3.25, 1e300});
+    ++rows;
+  }
+  g_yields = 0;
+  rec.sync();
+  const auto bytes = std::filesystem::file_size(path);
+  EXPECT_GE(g_yields.load(), static_cast<int>(bytes / CsvRecorder::kWriteChunkBytes) - 1)
+      << bytes << " bytes written with " << g_yields.load() << " yields";
+  EXPECT_EQ(readLines(path).size(), rows + 1);
 }
 
 namespace {

@@ -10,10 +10,11 @@
 // full (or on flush()), it is handed to a writer thread and the loop continues in the other one. The
 // per-row call never allocates, never blocks on I/O and never throws. If the writer falls behind so much
 // that both buffers are full, the row is counted as dropped (reported by droppedRows()); nothing is
-// silently lost. The destructor flushes and joins: a clean stop keeps every row. The writer thread runs
-// at SCHED_OTHER whatever its creator's policy and writes in pieces of kWriteChunkBytes, so that its I/O
-// never holds a CPU against a real-time loop for long (a system call is not preempted on a PREEMPT_NONE
-// kernel).
+// silently lost. The destructor flushes and joins: a clean stop keeps every row. The writer thread keeps
+// its creator's scheduling and writes in pieces of kWriteChunkBytes, yielding after each to a woken loop
+// of its priority while that loop's buffer is less than half full (yieldsBetweenPieces): its I/O holds a
+// real-time loop's CPU for one piece at most (a system call is not preempted on a PREEMPT_NONE kernel),
+// and a loop that never blocks (lockstep) still leaves it the CPU it needs.
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>
@@ -30,8 +31,9 @@ namespace toro::recording {
 
 class CsvRecorder {
  public:
-  /// The writer thread's largest write(2) [bytes] (~50 us of page-cache copy on the 2-core VM).
-  static constexpr std::size_t kWriteChunkBytes = 64u << 10;
+  /// The writer thread's largest write(2) [bytes]: what it may hold a real-time loop's CPU for (on the
+  /// 2-core VM a 60 KB write took up to 0.55 ms, so 16 KiB is ~0.15 ms).
+  static constexpr std::size_t kWriteChunkBytes = 16u << 10;
   /// Opens (truncates) `path` and writes the header. Throws std::runtime_error naming the path on failure.
   /// `buffer_bytes` per buffer; rows larger than that are rejected at construction by max_row_bytes.
   CsvRecorder(const std::string& path, const std::vector<std::string>& columns,
@@ -51,6 +53,9 @@ class CsvRecorder {
   std::size_t columns() const noexcept { return columns_; }
   std::uint64_t rows() const noexcept { return rows_; }
   std::uint64_t droppedRows() const noexcept { return dropped_; }
+  /// Whether the writer, between two pieces of a buffer, yields to the loop recording into the other one
+  /// (`loop_buffer_used` of its `buffer_bytes`): while that is less than half full; beyond, it writes on.
+  static bool yieldsBetweenPieces(std::size_t loop_buffer_used, std::size_t buffer_bytes) noexcept;
   /// Buffers the writer thread failed to write (fwrite or fflush failed: disk full, I/O error); their
   /// rows are lost, and this count is how a run says so.
   std::uint64_t writeErrors() const noexcept { return write_errors_.load(std::memory_order_relaxed); }
