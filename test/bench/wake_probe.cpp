@@ -1,7 +1,8 @@
 // wake_probe: can this machine hold the production supervision (a 3-tick watchdog, 10 ms deadlines)?
 // A 1 kHz loop (clock_nanosleep to absolute deadlines) at SCHED_FIFO, pinned to one CPU, above every
 // thread of the stack (which runs at FIFO 80), prints each wake-up later than the threshold with its
-// CLOCK_REALTIME stamp (to set beside the processes' logs) and a summary at the end. Run one per CPU,
+// CLOCK_REALTIME stamp (to set beside the processes' logs; after a stall the missed periods are skipped,
+// so a stall is one line) and a summary at the end. Run one per CPU,
 // beside a realtime run or on the idle machine (test/bench/PROFILE.md: this 2-core VM has 7-8 wake-ups
 // over 10 ms per minute on each CPU, so no scheduling of the stack's own can hold the supervision).
 //
@@ -9,12 +10,12 @@
 //
 // Exit codes: 0 done; 2 bad arguments (the message names the flag and the value); 3 the scheduling was
 // refused (SCHED_FIFO needs root or CAP_SYS_NICE; the message says which call).
-#include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -32,7 +33,11 @@ bool parse(const char* flag, const char* text, long lo, long hi, long& out) {
   char* end = nullptr;
   errno = 0;
   const long v = text ? std::strtol(text, &end, 10) : 0;
-  if (!text || *text == '\0' || *end != '\0' || errno != 0 || v < lo || v > hi) {
+  if (!text) {
+    std::fprintf(stderr, "wake_probe: %s needs a value\n", flag);
+    return false;
+  }
+  if (*text == '\0' || *end != '\0' || errno != 0 || v < lo || v > hi) {
     std::fprintf(stderr, "wake_probe: %s '%s': expected an integer in [%ld, %ld]\n", flag, text ? text : "",
                  lo, hi);
     return false;
@@ -77,9 +82,12 @@ int main(int argc, char** argv) {
   CPU_ZERO(&set);
   CPU_SET(static_cast<int>(a.cpu), &set);
   const sched_param p{.sched_priority = static_cast<int>(a.priority)};
-  if (sched_setaffinity(0, sizeof set, &set) != 0 || sched_setscheduler(0, SCHED_FIFO, &p) != 0 ||
-      mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
-    std::fprintf(stderr, "wake_probe: affinity/SCHED_FIFO %ld/mlockall refused: %s\n", a.priority,
+  const char* refused = sched_setaffinity(0, sizeof set, &set) != 0  ? "sched_setaffinity"
+                        : sched_setscheduler(0, SCHED_FIFO, &p) != 0 ? "sched_setscheduler(SCHED_FIFO)"
+                        : mlockall(MCL_CURRENT | MCL_FUTURE) != 0    ? "mlockall"
+                                                                     : nullptr;
+  if (refused) {
+    std::fprintf(stderr, "wake_probe: %s refused: %s (needs root or CAP_SYS_NICE/CAP_IPC_LOCK)\n", refused,
                  std::strerror(errno));
     return 3;
   }
@@ -98,6 +106,8 @@ int main(int argc, char** argv) {
     timespec now{};
     clock_gettime(CLOCK_MONOTONIC, &now);
     const std::int64_t late = ns(now) - ns(next);
+    // After a stall the missed periods are skipped, not caught up one after another: one stall, one line.
+    if (late > period) next = now;
     worst = late > worst ? late : worst;
     over_5ms += late > 5'000'000;
     over_10ms += late > 10'000'000;

@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <pthread.h>
 #include <sched.h>
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -194,4 +196,33 @@ TEST(CsvRecorder, TheWriterWritesInPiecesAPreemptibleLoopCanCutIn) {
   EXPECT_GE(static_cast<std::uint64_t>(calls), bytes / CsvRecorder::kWriteChunkBytes)
       << calls << " write(2) calls for " << bytes << " bytes";
   EXPECT_EQ(readLines(path).size(), 60001u);
+}
+
+// The writer keeps its creator's real-time policy: a lower-priority writer beside a loop that never
+// blocks (lockstep, pinned) got no CPU and 938 rows of bridge.csv were dropped.
+TEST(CsvRecorder, TheWriterThreadKeepsItsCreatorsRealTimePolicy) {
+  const toro::testing::TempDir dir("csv_sched");
+  int writer_policy = -1;
+  bool permitted = true;
+  std::thread rt([&] {
+    const sched_param fifo{.sched_priority = 10};
+    if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &fifo) != 0) {
+      permitted = false;
+      return;
+    }
+    std::vector<long> before;
+    for (const auto& e : std::filesystem::directory_iterator("/proc/self/task"))
+      before.push_back(std::stol(e.path().filename()));
+    CsvRecorder rec((dir.path() / "r.csv").string(), {"a"});
+    for (const auto& e : std::filesystem::directory_iterator("/proc/self/task")) {
+      const long id = std::stol(e.path().filename());
+      if (std::find(before.begin(), before.end(), id) == before.end())
+        writer_policy = sched_getscheduler(static_cast<pid_t>(id));
+    }
+    rec.record(std::vector<double>{1.0});
+  });
+  rt.join();
+  if (!permitted) GTEST_SKIP() << "SCHED_FIFO not permitted here (needs root or CAP_SYS_NICE)";
+  EXPECT_EQ(writer_policy, SCHED_FIFO) << "the writer must not fall below the loop it records for";
+  EXPECT_EQ(readLines((dir.path() / "r.csv").string()).size(), 2u);
 }

@@ -364,7 +364,8 @@ TEST(HwBridgeIntegration, RearmAfterARecoverableFault) {
 }
 
 // A JointCommand with a NaN never reaches the drives: before it, the test's distinctive torque is sent;
-// from the NaN on, only the safe state, and no non-finite value appears anywhere in what was sent.
+// from the NaN on (every command from the 1500th carries one: a single best-effort sample may be lost),
+// only the safe state, and no non-finite value appears anywhere in what was sent.
 TEST(HwBridgeIntegration, MalformedCommandNeverReachesTheDrives) {
   HwRun run("hw_nan", 41, "placeholder", /*with_pd_hold=*/false);
   auto state_reader = run.watch.participant().makeReader<toro::msg::RobotState>(
@@ -379,9 +380,9 @@ TEST(HwBridgeIntegration, MalformedCommandNeverReachesTheDrives) {
   while (std::chrono::steady_clock::now() < end && (nan_at == 0 || answered < nan_at + 300)) {
     while (state_reader->take(s)) {
       c.header().tick(s.header().tick());
-      if (answered == 1500) {
+      if (answered >= 1500) {  // every command from then on: realtime's data is best effort
         c.torque()[7] = std::nan("");
-        nan_at = answered;
+        if (nan_at == 0) nan_at = answered;
       } else {
         c.torque()[7] = 1.25;
       }

@@ -12,9 +12,11 @@
 // that both buffers are full, the row is counted as dropped (reported by droppedRows()); nothing is
 // silently lost. The destructor flushes and joins: a clean stop keeps every row. The writer thread keeps
 // its creator's scheduling and writes in pieces of kWriteChunkBytes, yielding after each to a woken loop
-// of its priority while that loop's buffer is less than half full (yieldsBetweenPieces): its I/O holds a
-// real-time loop's CPU for one piece at most (a system call is not preempted on a PREEMPT_NONE kernel),
-// and a loop that never blocks (lockstep) still leaves it the CPU it needs.
+// of its priority while that loop's buffer is less than half full (yieldsBetweenPieces): then its I/O
+// holds a real-time loop's CPU for one piece at most per recorder (a system call is not preempted on a
+// PREEMPT_NONE kernel), and a loop that never blocks (lockstep) still leaves it the CPU it needs. Once
+// the loop's buffer is half full (the disk slower than the loop records) it writes the rest of its
+// buffer without yielding: it delays the loop rather than lose its rows.
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>
@@ -56,7 +58,7 @@ class CsvRecorder {
   /// Whether the writer, between two pieces of a buffer, yields to the loop recording into the other one
   /// (`loop_buffer_used` of its `buffer_bytes`): while that is less than half full; beyond, it writes on.
   static bool yieldsBetweenPieces(std::size_t loop_buffer_used, std::size_t buffer_bytes) noexcept;
-  /// Buffers the writer thread failed to write (fwrite or fflush failed: disk full, I/O error); their
+  /// Buffers the writer thread failed to write (write(2) failed: disk full, I/O error); their
   /// rows are lost, and this count is how a run says so.
   std::uint64_t writeErrors() const noexcept { return write_errors_.load(std::memory_order_relaxed); }
   const std::string& path() const noexcept { return path_; }
