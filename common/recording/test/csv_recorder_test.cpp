@@ -214,12 +214,13 @@ TEST(CsvRecorder, TheWriterThreadKeepsItsCreatorsRealTimePolicy) {
     for (const auto& e : std::filesystem::directory_iterator("/proc/self/task"))
       before.push_back(std::stol(e.path().filename()));
     CsvRecorder rec((dir.path() / "r.csv").string(), {"a"});
+    rec.record(std::vector<double>{1.0});
+    rec.sync();  // the writer has run (whatever it does to its scheduling at start is done)
     for (const auto& e : std::filesystem::directory_iterator("/proc/self/task")) {
       const long id = std::stol(e.path().filename());
       if (std::find(before.begin(), before.end(), id) == before.end())
         writer_policy = sched_getscheduler(static_cast<pid_t>(id));
     }
-    rec.record(std::vector<double>{1.0});
   });
   rt.join();
   if (!permitted) GTEST_SKIP() << "SCHED_FIFO not permitted here (needs root or CAP_SYS_NICE)";
