@@ -251,6 +251,13 @@ void writeProcesses(std::ostream& js, const fs::path& run) {
   js << ",\n";
 }
 
+// The row of each tick in a table's tick column.
+std::map<long long, std::size_t> rowOfTick(const std::vector<double>& ticks) {
+  std::map<long long, std::size_t> row;
+  for (std::size_t i = 0; i < ticks.size(); ++i) row[std::llround(ticks[i])] = i;
+  return row;
+}
+
 // CAN runs: hw_bridge has no ground truth, the drive emulator records it (ground_truth.csv, one row
 // per bridge tick): its gt_ columns joined to `t` by tick, NaN where a tick has none.
 void joinGroundTruth(Table& t, const fs::path& run) {
@@ -258,10 +265,8 @@ void joinGroundTruth(Table& t, const fs::path& run) {
   try {
     const Table g = readCsv(run / "recording" / "ground_truth.csv");
     const auto* gtick = g.col("tick");
-    std::map<long long, std::size_t> row_of_tick;
-    if (gtick) {
-      for (std::size_t i = 0; i < gtick->size(); ++i) row_of_tick[std::llround((*gtick)[i])] = i;
-    }
+    const std::map<long long, std::size_t> row_of_tick =
+        gtick ? rowOfTick(*gtick) : std::map<long long, std::size_t>{};
     for (std::size_t c = 0; c < g.names.size() && gtick; ++c) {
       if (g.names[c].rfind("gt_", 0) != 0) continue;
       std::vector<double> v;
@@ -344,8 +349,7 @@ ComError writeController(std::ostream& js, const Table& t, const std::optional<T
   const auto *time = t.col("time"), *tick_b = t.col("tick"), *tick_w = wbc->col("tick");
   const auto *ccx = wbc->col("com_cmd_x"), *ccy = wbc->col("com_cmd_y"), *ccz = wbc->col("com_cmd_z");
   if (cx && tick_b && tick_w && ccx) {
-    std::map<long long, std::size_t> row_of_tick;  // bridge.csv row of each tick
-    for (std::size_t i = 0; i < tick_b->size(); ++i) row_of_tick[std::llround((*tick_b)[i])] = i;
+    const std::map<long long, std::size_t> row_of_tick = rowOfTick(*tick_b);  // bridge.csv's
     for (std::size_t i = 0; i < tick_w->size(); ++i) {
       const int code = static_cast<int>(st[i]);
       const auto r = row_of_tick.find(std::llround((*tick_w)[i]));
@@ -392,8 +396,7 @@ void writeEstimator(std::ostream& js, const Table& t, const std::optional<Table>
     js << "  \"estimator\": null,\n";
     return;
   }
-  std::map<long long, std::size_t> row_of_tick;  // `t`'s row of each tick
-  for (std::size_t i = 0; i < t.col("tick")->size(); ++i) row_of_tick[std::llround((*t.col("tick"))[i])] = i;
+  const std::map<long long, std::size_t> row_of_tick = rowOfTick(*t.col("tick"));
   const auto& valid = *est->col("valid");
   const auto& tick = *est->col("tick");
   double max_p = 0, max_v = 0, sp = 0, sv = 0;

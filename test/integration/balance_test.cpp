@@ -23,10 +23,16 @@ namespace {
 constexpr double kPushStart = 1.0;     // [s] simulation time of a push
 constexpr double kPushDuration = 0.1;  // [s]
 
+// The row of each tick of a recording.
+std::map<long long, std::size_t> rowOfTick(const Recording& rec) {
+  std::map<long long, std::size_t> row;
+  for (std::size_t i = 0; i < rec.rows.size(); ++i) row[std::llround(rec.at(i, "tick"))] = i;
+  return row;
+}
+
 // |ground-truth CoM - commanded CoM| per bridge tick where the wbc computed torques (tick -> error).
 std::map<long long, double> comErrorByTick(const ChainRun& r) {
-  std::map<long long, std::size_t> bridge_row;
-  for (std::size_t i = 0; i < r.bridge.rows.size(); ++i) bridge_row[std::llround(r.bridge.at(i, "tick"))] = i;
+  const std::map<long long, std::size_t> bridge_row = rowOfTick(r.bridge);
   std::map<long long, double> e;
   for (std::size_t i = 0; i < r.wbc.rows.size(); ++i) {
     const double st = r.wbc.at(i, "step_status");
@@ -68,10 +74,9 @@ struct EstimatorError {
   std::size_t valid_ticks = 0;
 };
 EstimatorError estimatorError(const ChainRun& r, double skip_from = 1e9, double skip_to = 1e9) {
-  // The truth of each tick: bridge.csv's, or on CAN the drive emulator's ground_truth.csv.
-  const Recording& truth = r.truth.rows.empty() ? r.bridge : r.truth;
-  std::map<long long, std::size_t> truth_row;
-  for (std::size_t i = 0; i < truth.rows.size(); ++i) truth_row[std::llround(truth.at(i, "tick"))] = i;
+  // The truth of each tick: bridge.csv's gt_ columns (on CAN, runChain joined the emulator's in).
+  const Recording& truth = r.bridge;
+  const std::map<long long, std::size_t> truth_row = rowOfTick(truth);
   EstimatorError out;
   for (std::size_t i = 0; i < r.estimator.rows.size(); ++i) {
     const auto g = truth_row.find(std::llround(r.estimator.at(i, "tick")));
@@ -190,8 +195,7 @@ TEST(BalanceChain, TruthModeEstimatesAreTheTruthOfTheirTick) {
   const ChainRun r = runChain("balance_truth_mode", 33, "stand", kTicks, {"--set", "estimator_source=truth"});
   ASSERT_EQ(r.bridge.rows.size(), static_cast<std::size_t>(kTicks)) << r.dir;
   expectUpright(r, false);
-  std::map<long long, std::size_t> bridge_row;
-  for (std::size_t i = 0; i < r.bridge.rows.size(); ++i) bridge_row[std::llround(r.bridge.at(i, "tick"))] = i;
+  const std::map<long long, std::size_t> bridge_row = rowOfTick(r.bridge);
   std::size_t valid = 0;
   for (std::size_t i = 0; i < r.estimator.rows.size(); ++i) {
     const auto b = bridge_row.find(std::llround(r.estimator.at(i, "tick")));

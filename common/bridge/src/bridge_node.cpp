@@ -152,11 +152,10 @@ void BridgeNode::runCycle(std::int64_t wake_ns) noexcept {
   if (delayed && core_.tick() > 0 && publishing()) publishState(core_.tick());
   // Step time: the back-end's cycle in lockstep; realtime, the whole cycle from the wake-up.
   const std::int64_t t0 = lockstep ? monotonicNs() : wake_ns;
-  const bool cpu_sampled = rt_.stepStats().cpuSampleDue();
-  const std::int64_t c0 = cpu_sampled ? threadCpuNs() : 0;
+  const std::int64_t c0 = rt_.stepStats().cpuStart();
   core_.cycle(stop_requested_, *this);
   const std::int64_t t1 = monotonicNs();
-  rt_.stepStats().record(t1 - t0, cpu_sampled ? threadCpuNs() - c0 : -1);
+  rt_.stepStats().record(t1 - t0, StepStats::cpuSince(c0));
   if (!stop_requested_) recordTiming(lockstep ? 0 : wake_ns - next_ns_, t1 - t0);  // control cycles only
   core_.advance();
   if (!delayed && publishing()) publishState(core_.tick());

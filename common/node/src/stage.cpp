@@ -98,15 +98,14 @@ void Stage::wake(const StageHooks& hooks) noexcept {
   }
   const std::uint64_t k = join_.primary().tick();
   const auto t0 = monotonicNs();
-  const bool cpu_sampled = rt_.stepStats().cpuSampleDue();
-  const auto c0 = cpu_sampled ? threadCpuNs() : 0;
+  const std::int64_t c0 = rt_.stepStats().cpuStart();
   hooks.compute(k);
   if (first_publish_writer_ != nullptr && !join_.progress().any && rt_.options().mode == RunMode::kLockstep) {
     first_publish_since_ns_ = t0;
     first_publish_held_ = holdFirstPublish();
   }
   if (!first_publish_held_) hooks.publish();
-  rt_.stepStats().record(monotonicNs() - t0, cpu_sampled ? threadCpuNs() - c0 : -1);
+  rt_.stepStats().record(monotonicNs() - t0, StepStats::cpuSince(c0));
   join_.done(k);
   if (hooks.after) hooks.after(k);
 }

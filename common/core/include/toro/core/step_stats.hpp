@@ -4,6 +4,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "toro/core/time.hpp"
+
 namespace toro {
 
 class StepStats {
@@ -25,6 +27,11 @@ class StepStats {
   /// Whether the step about to be recorded should carry its CPU time (one in kCpuSampleEvery, the first
   /// included). Real-time safe.
   bool cpuSampleDue() const noexcept { return count_ % kCpuSampleEvery == 0; }
+  /// At a step's start: the thread's CPU clock if the step is to carry its CPU time (cpuSampleDue),
+  /// else -1. Hand it to cpuSince() at the step's end. Real-time safe.
+  std::int64_t cpuStart() const noexcept { return cpuSampleDue() ? threadCpuNs() : -1; }
+  /// The CPU time since `start` (cpuStart()), -1 for a step that is not sampled. Real-time safe.
+  static std::int64_t cpuSince(std::int64_t start) noexcept { return start < 0 ? -1 : threadCpuNs() - start; }
   /// Records one duration (wall clock) and, if known (>= 0), the CPU time the step's thread spent in it,
   /// less the clock-read overhead (setCpuClockOverheadNs; not below 0). Real-time safe: O(1), no
   /// allocation.
