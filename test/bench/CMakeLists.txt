@@ -8,4 +8,12 @@ if(TORO_BUILD_BENCHMARKS)
   # The machine's wake-up latency at real-time priority (whether it can hold the production supervision).
   add_executable(wake_probe wake_probe.cpp)
   toro_set_warnings(wake_probe)
+  if(TORO_BUILD_TESTS)
+    # Its --cpu is checked against the CPUs the process may run on, not a count of online CPUs: with only
+    # CPU 0 allowed, --cpu 1 is refused (exit 2) naming the allowed list, before any scheduling change.
+    add_test(NAME wake_probe_refuses_a_cpu_outside_its_affinity
+             COMMAND sh -c "taskset -c 0 \"$1\" --cpu 1 --seconds 1; echo \"exit=$?\"" sh $<TARGET_FILE:wake_probe>)
+    set_tests_properties(wake_probe_refuses_a_cpu_outside_its_affinity PROPERTIES TIMEOUT 20
+      PASS_REGULAR_EXPRESSION "--cpu 1: not a CPU this process may run on \\(0\\)[^\n]*\nexit=2")
+  endif()
 endif()

@@ -2,14 +2,16 @@
 // A 1 kHz loop (clock_nanosleep to absolute deadlines) at SCHED_FIFO, pinned to one CPU, above every
 // thread of the stack (which runs at FIFO 80), prints each wake-up later than the threshold with its
 // CLOCK_REALTIME stamp (to set beside the processes' logs; after a stall the missed periods are skipped,
-// so a stall is one line) and a summary at the end. Run one per CPU,
-// beside a realtime run or on the idle machine (test/bench/PROFILE.md: this 2-core VM has 7-8 wake-ups
-// over 10 ms per minute on each CPU, so no scheduling of the stack's own can hold the supervision).
+// so a stall is one line) and a summary at the end. Run one per CPU at the same time (their stamps show
+// which stalls hit every CPU at once), beside a realtime run or on the idle machine (test/bench/PROFILE.md:
+// this 2-core VM, idle, has 3-4 wake-ups over 5 ms and about 1 over 10 ms per minute on each CPU, up to
+// 15 ms, so no scheduling of the stack's own can hold the 3-tick watchdog).
 //
 //   wake_probe --cpu N [--seconds 60] [--priority 95] [--threshold-us 1000]
 //
-// Exit codes: 0 done; 2 bad arguments (the message names the flag and the value); 3 the scheduling was
-// refused (SCHED_FIFO needs root or CAP_SYS_NICE; the message says which call).
+// Exit codes: 0 done; 2 bad arguments (the message names the flag and the value; --cpu must be one of
+// the CPUs this process may run on); 3 the scheduling was refused (SCHED_FIFO needs root or
+// CAP_SYS_NICE; the message says which call).
 #include <sched.h>
 #include <sys/mman.h>
 #include <unistd.h>
@@ -54,13 +56,25 @@ std::int64_t ns(const timespec& t) {
 
 int main(int argc, char** argv) {
   Args a;
-  const long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+  // The CPUs this process may run on (its affinity mask: a cpuset or taskset may leave gaps), which is
+  // what --cpu is checked against, not a count of online CPUs.
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) {
+    std::fprintf(stderr, "wake_probe: sched_getaffinity failed: %s\n", std::strerror(errno));
+    return 3;
+  }
+  char allowed_list[256] = "";
+  for (int c = 0, used = 0; c < CPU_SETSIZE && used < static_cast<int>(sizeof allowed_list) - 8; ++c) {
+    if (CPU_ISSET(c, &allowed))
+      used += std::snprintf(allowed_list + used, sizeof allowed_list - used, used ? ",%d" : "%d", c);
+  }
   for (int i = 1; i < argc; ++i) {
     const std::string f = argv[i];
     const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
     bool ok = false;
     if (f == "--cpu")
-      ok = parse("--cpu", v, 0, ncpu - 1, a.cpu);
+      ok = parse("--cpu", v, 0, CPU_SETSIZE - 1, a.cpu);
     else if (f == "--seconds")
       ok = parse("--seconds", v, 1, 86400, a.seconds);
     else if (f == "--priority")
@@ -75,7 +89,12 @@ int main(int argc, char** argv) {
     ++i;
   }
   if (a.cpu < 0) {
-    std::fprintf(stderr, "wake_probe: --cpu N is required (0..%ld)\n", ncpu - 1);
+    std::fprintf(stderr, "wake_probe: --cpu N is required (this process may run on CPUs %s)\n", allowed_list);
+    return 2;
+  }
+  if (!CPU_ISSET(static_cast<int>(a.cpu), &allowed)) {
+    std::fprintf(stderr, "wake_probe: --cpu %ld: not a CPU this process may run on (%s)\n", a.cpu,
+                 allowed_list);
     return 2;
   }
   cpu_set_t set;

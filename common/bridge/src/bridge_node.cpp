@@ -54,15 +54,7 @@ BridgeNode::BridgeNode(const char* name, node::Runtime& runtime, const CoreSetti
   backend_.start();
 }
 
-BridgeNode::~BridgeNode() {
-  // run() synced both recorders: their counts are final here.
-  for (const recording::CsvRecorder* r : {recorder_.get(), timing_recorder_.get()}) {
-    if (r == nullptr || (r->droppedRows() == 0 && r->writeErrors() == 0)) continue;
-    std::fprintf(stderr, "%s: %s lost rows: %llu dropped (disk too slow), %llu failed writes\n", name_,
-                 r->path().c_str(), static_cast<unsigned long long>(r->droppedRows()),
-                 static_cast<unsigned long long>(r->writeErrors()));
-  }
-}
+BridgeNode::~BridgeNode() = default;  // the recorders report their own losses (CsvRecorder::lossSummary)
 
 int BridgeNode::run() {
   const bool lockstep = rt_.options().mode == RunMode::kLockstep;

@@ -20,16 +20,20 @@ CsvRecorder::CsvRecorder(const std::string& path, const std::vector<std::string>
   if (buffer_bytes < 2 * max_row_bytes_) buffer_bytes = 2 * max_row_bytes_;
   file_ = std::fopen(path.c_str(), "w");
   if (file_ == nullptr) throw std::runtime_error("cannot open recording file '" + path + "' for writing");
+  bool header_ok = true;
   for (std::size_t i = 0; i < columns.size(); ++i) {
     if (columns[i].find_first_of(",\n\"") != std::string::npos) {
       std::fclose(file_);
       throw std::invalid_argument("CsvRecorder: column name '" + columns[i] +
                                   "' contains a comma, quote or newline");
     }
-    std::fputs(columns[i].c_str(), file_);
-    std::fputc(i + 1 < columns.size() ? ',' : '\n', file_);
+    header_ok = std::fputs(columns[i].c_str(), file_) >= 0 && header_ok;
+    header_ok = std::fputc(i + 1 < columns.size() ? ',' : '\n', file_) != EOF && header_ok;
   }
-  std::fflush(file_);
+  // A header the disk refused (full, I/O error) is a failed write like a buffer's: counted, so the run's
+  // report says the file is incomplete; the rows are still recorded (the disk may have room again).
+  header_ok = std::fflush(file_) == 0 && header_ok;
+  if (!header_ok) write_errors_.fetch_add(1, std::memory_order_relaxed);
   for (auto& b : buffers_) b.resize(buffer_bytes);
   writer_ = std::thread([this] { writerLoop(); });
 }
@@ -43,6 +47,16 @@ CsvRecorder::~CsvRecorder() {
   cv_.notify_all();
   writer_.join();
   std::fclose(file_);
+  // Every recorder of every process says so in its log when its file lost rows (the run folder keeps
+  // the logs), whatever the process does with the counts.
+  if (const std::string loss = lossSummary(); !loss.empty()) std::fprintf(stderr, "%s\n", loss.c_str());
+}
+
+std::string CsvRecorder::lossSummary() const {
+  const std::uint64_t errors = writeErrors();
+  if (dropped_ == 0 && errors == 0) return {};
+  return "recording " + path_ + " lost rows: " + std::to_string(dropped_) + " dropped (disk too slow), " +
+         std::to_string(errors) + " failed writes";
 }
 
 void CsvRecorder::record(std::span<const double> values) noexcept {

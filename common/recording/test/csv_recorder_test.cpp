@@ -57,6 +57,7 @@ TEST(CsvRecorder, EveryRowIsWrittenAndValuesRoundTripExactly) {
 TEST(CsvRecorder, OverrunIsCountedNeverSilent) {
   const std::string path = ::testing::TempDir() + "/rec_overrun.csv";
   std::uint64_t rows = 0, dropped = 0;
+  ::testing::internal::CaptureStderr();
   {
     CsvRecorder r(path, {"a", "b", "c"},
                   160);  // room for two rows per buffer, no syncing: the writer falls behind
@@ -67,7 +68,13 @@ TEST(CsvRecorder, OverrunIsCountedNeverSilent) {
     rows = r.rows();
     dropped = r.droppedRows();
   }
+  const std::string log = ::testing::internal::GetCapturedStderr();
   EXPECT_EQ(rows + dropped, 5000u);
+  // The destructor names the file and the loss (no line when the writer happened to keep up).
+  EXPECT_EQ(log.find("recording " + path + " lost rows: " + std::to_string(dropped) + " dropped") !=
+                std::string::npos,
+            dropped > 0)
+      << log;
   EXPECT_EQ(readLines(path).size(), rows + 1) << "every row counted as recorded is in the file";
 }
 
@@ -110,14 +117,17 @@ TEST(CsvRecorder, BadPathAndColumnsAreNamed) {
 }
 
 TEST(CsvRecorder, AFailedWriteIsCounted) {
-  // /dev/full accepts the open and fails every write with ENOSPC: the rows are lost, and the count says so.
+  // /dev/full accepts the open and fails every write with ENOSPC: the header and the rows are lost, and
+  // the count says so, the header's failure from the start (a run that records nothing yet still reports
+  // its file incomplete).
   CsvRecorder r("/dev/full", {"a", "b"}, 4096);
-  EXPECT_EQ(r.writeErrors(), 0u);
+  EXPECT_EQ(r.writeErrors(), 1u) << "the header";
   const double row[] = {1.0, 2.0};
   r.record(row);
   r.sync();
   EXPECT_EQ(r.rows(), 1u);
-  EXPECT_GE(r.writeErrors(), 1u);
+  EXPECT_EQ(r.writeErrors(), 2u) << "the header and the one buffer";
+  EXPECT_EQ(r.lossSummary(), "recording /dev/full lost rows: 0 dropped (disk too slow), 2 failed writes");
 }
 
 TEST(CsvRecorder, AHealthyFileHasNoWriteErrors) {
@@ -129,6 +139,7 @@ TEST(CsvRecorder, AHealthyFileHasNoWriteErrors) {
   }
   r.sync();
   EXPECT_EQ(r.writeErrors(), 0u);
+  EXPECT_EQ(r.lossSummary(), "") << "nothing lost, nothing said";
 }
 
 namespace {

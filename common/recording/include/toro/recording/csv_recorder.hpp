@@ -10,7 +10,8 @@
 // full (or on flush()), it is handed to a writer thread and the loop continues in the other one. The
 // per-row call never allocates, never blocks on I/O and never throws. If the writer falls behind so much
 // that both buffers are full, the row is counted as dropped (reported by droppedRows()); nothing is
-// silently lost. The destructor flushes and joins: a clean stop keeps every row. The writer thread keeps
+// silently lost (the destructor says on stderr what a file lost). The destructor flushes and joins: a
+// clean stop keeps every row. The writer thread keeps
 // its creator's scheduling and writes in pieces of kWriteChunkBytes, yielding after each to a woken loop
 // of its priority while that loop's buffer is less than half full (yieldsBetweenPieces): then its I/O
 // holds a real-time loop's CPU for one piece at most per recorder (a system call is not preempted on a
@@ -58,10 +59,13 @@ class CsvRecorder {
   /// Whether the writer, between two pieces of a buffer, yields to the loop recording into the other one
   /// (`loop_buffer_used` of its `buffer_bytes`): while that is less than half full; beyond, it writes on.
   static bool yieldsBetweenPieces(std::size_t loop_buffer_used, std::size_t buffer_bytes) noexcept;
-  /// Buffers the writer thread failed to write (write(2) failed: disk full, I/O error); their
-  /// rows are lost, and this count is how a run says so.
+  /// Failed writes: the header (at construction) and every buffer the writer thread failed to write
+  /// (write(2) failed: disk full, I/O error); their rows are lost, and this count is how a run says so.
   std::uint64_t writeErrors() const noexcept { return write_errors_.load(std::memory_order_relaxed); }
   const std::string& path() const noexcept { return path_; }
+  /// "recording PATH lost rows: N dropped (disk too slow), M failed writes", or empty when nothing was
+  /// lost; the destructor (after its final sync) prints it on stderr. Not for the control loop.
+  std::string lossSummary() const;
 
  private:
   void writerLoop();
