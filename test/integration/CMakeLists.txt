@@ -6,6 +6,14 @@ if(TORO_BUILD_TESTS AND TARGET toro_launch)
   target_link_libraries(toro_test_harness PUBLIC toro_core)
   toro_set_warnings(toro_test_harness)
 
+  # freshDir's folders: removed after a passing program, kept and named after a failing one.
+  add_executable(harness_selftest harness_selftest.cpp)
+  target_link_libraries(harness_selftest PRIVATE toro_test_harness GTest::gtest GTest::gtest_main)
+  toro_set_warnings(harness_selftest)
+  add_test(NAME harness_selftest.RunFoldersOutliveOnlyAFailure
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/harness_selftest.sh $<TARGET_FILE:harness_selftest>)
+  set_tests_properties(harness_selftest.RunFoldersOutliveOnlyAFailure PROPERTIES TIMEOUT 60)
+
   toro_add_gtest(integration_chain_test SOURCES chain_test.cpp LIBS toro_test_harness toro_dds TIMEOUT 240 SERIAL
                  LABELS integration)
   add_dependencies(integration_chain_test toro_launch sim_bridge state_estimator dcm_planner cam_optimizer wbc)

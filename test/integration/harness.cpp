@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <regex>
 #include <sstream>
 #include <thread>
@@ -80,11 +82,55 @@ int uniqueDomain(int salt) {
   return 10 + static_cast<int>((getpid() * 7 + salt * 13) % 200);
 }
 
+namespace {
+// The folders freshDir made (run folders: logs, recordings, health; 50-150 MB each), removed when the test
+// program ends with every test passed; after a failure they are kept and named on stderr (what the run
+// recorded is the evidence), and TORO_KEEP_TEST_RUNS=1 keeps them always. Without it every ctest run
+// left ~1 GB under /tmp, and sessions of them filled the disk (a CI run then failed on "2 failed
+// writes" of a recording). ctest runs each test in its own process, so "the program" is one test there.
+class RunFolderJanitor final : public ::testing::EmptyTestEventListener {
+ public:
+  void add(const std::string& dir) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (std::find(dirs_.begin(), dirs_.end(), dir) == dirs_.end()) dirs_.push_back(dir);
+  }
+  void OnTestProgramEnd(const ::testing::UnitTest& unit) override {
+    const char* keep = std::getenv("TORO_KEEP_TEST_RUNS");
+    const bool keep_all = keep != nullptr && std::string(keep) == "1";
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const std::string& dir : dirs_) {
+      if (unit.Passed() && !keep_all) {
+        std::error_code ec;
+        std::filesystem::remove_all(dir, ec);
+        if (ec) std::cerr << "[harness] could not remove " << dir << ": " << ec.message() << "\n";
+      } else {
+        std::cerr << "[harness] run folder kept: " << dir << "\n";
+      }
+    }
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::string> dirs_;
+};
+
+RunFolderJanitor& runFolderJanitor() {
+  // Owned by gtest's listener list once appended (on the first freshDir, inside a test).
+  static RunFolderJanitor* const janitor = [] {
+    auto* j = new RunFolderJanitor;
+    ::testing::UnitTest::GetInstance()->listeners().Append(j);
+    return j;
+  }();
+  return *janitor;
+}
+}  // namespace
+
 std::string freshDir(const std::string& name) {
   const auto dir =
       std::filesystem::path(::testing::TempDir()) / ("toro_" + name + "_" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  runFolderJanitor().add(dir.string());
   return dir.string();
 }
 

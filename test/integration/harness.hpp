@@ -31,7 +31,8 @@ class Child {
 
 /// A unique domain id per test process (so tests can run in parallel with each other and with a demo).
 int uniqueDomain(int salt);
-/// A fresh folder under the gtest temp dir.
+/// A fresh folder under the gtest temp dir; removed when the test program ends with every test passed,
+/// kept (and named on stderr) after a failure or with TORO_KEEP_TEST_RUNS=1.
 std::string freshDir(const std::string& name);
 std::string readFile(const std::string& path);
 bool processAlive(pid_t pid);
