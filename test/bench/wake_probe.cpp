@@ -1,11 +1,11 @@
 // wake_probe: can this machine hold the production supervision (a 3-tick watchdog, 10 ms deadlines)?
 // A 1 kHz loop (clock_nanosleep to absolute deadlines) at SCHED_FIFO, pinned to one CPU, above every
 // thread of the stack (which runs at FIFO 80), prints each wake-up later than the threshold with its
-// CLOCK_REALTIME stamp (to set beside the processes' logs; after a stall the missed periods are skipped,
-// so a stall is one line) and a summary at the end. Run one per CPU at the same time (their stamps show
-// which stalls hit every CPU at once), beside a realtime run or on the idle machine (test/bench/PROFILE.md:
-// this 2-core VM, idle, has 3-4 wake-ups over 5 ms and about 1 over 10 ms per minute on each CPU, up to
-// 15 ms, so no scheduling of the stack's own can hold the 3-tick watchdog).
+// CLOCK_REALTIME and CLOCK_MONOTONIC stamps (to set beside the processes' logs; after a stall the missed
+// periods are skipped, so a stall is one line) and a summary at the end. Run one per CPU at the same time
+// (their stamps show which stalls hit every CPU at once), beside a realtime run or on the idle machine
+// (test/bench/PROFILE.md: this 2-core VM, idle, has 3-4 wake-ups over 5 ms and about 1 over 10 ms per minute
+// on each CPU, up to 15 ms, so no scheduling of the stack's own can hold the 3-tick watchdog).
 //
 //   wake_probe --cpu N [--seconds 60] [--priority 95] [--threshold-us 1000]
 //
@@ -136,8 +136,11 @@ int main(int argc, char** argv) {
     clock_gettime(CLOCK_REALTIME, &wall);
     tm utc{};
     gmtime_r(&wall.tv_sec, &utc);
-    std::printf("cpu %ld %04d-%02d-%02dT%02d:%02d:%02d.%03ldZ late %lld us\n", a.cpu, utc.tm_year + 1900,
-                utc.tm_mon + 1, utc.tm_mday, utc.tm_hour, utc.tm_min, utc.tm_sec, wall.tv_nsec / 1'000'000,
+    // CLOCK_MONOTONIC too: the bridges log their cycle clock's start on it (realtime_acceptance.py
+    // places each stall on the run's ticks with it).
+    std::printf("cpu %ld %04d-%02d-%02dT%02d:%02d:%02d.%03ldZ mono %.6f late %lld us\n", a.cpu,
+                utc.tm_year + 1900, utc.tm_mon + 1, utc.tm_mday, utc.tm_hour, utc.tm_min, utc.tm_sec,
+                wall.tv_nsec / 1'000'000, static_cast<double>(ns(now)) * 1e-9,
                 static_cast<long long>(late / 1000));
     std::fflush(stdout);
   }

@@ -59,6 +59,10 @@ BridgeNode::~BridgeNode() = default;  // the recorders report their own losses (
 int BridgeNode::run() {
   const bool lockstep = rt_.options().mode == RunMode::kLockstep;
   start_ns_ = next_ns_ = monotonicNs();
+  // bridge_timing.csv's wall_s counts from here: with this line its rows can be set beside other
+  // CLOCK_MONOTONIC stamps of the machine (wake_probe's stalls, test/campaigns/realtime_acceptance.py).
+  std::fprintf(stderr, "%s: cycle clock starts at CLOCK_MONOTONIC %.6f s (bridge_timing.csv wall_s = 0)\n",
+               name_, static_cast<double>(start_ns_) * 1e-9);
   if (lockstep && backend_.stepped()) {
     // The first state waits (within the start-up timeout) until the state has a reader and the command a
     // writer: published before that, the answer to tick 0 went to a JointCommand reader its writer had not
@@ -173,14 +177,9 @@ bool BridgeNode::decide(bool have_command, std::int64_t now) noexcept {
 }
 
 void BridgeNode::sleepUntilNextCycle(std::int64_t period_ns) noexcept {
-  next_ns_ += period_ns;
-  if (backend_.skipsMissedCycles()) {
-    // After an overrun, skip the missed cycles instead of bursting them out.
-    if (const std::int64_t late = monotonicNs() - next_ns_; late > period_ns) {
-      next_ns_ += (late / period_ns) * period_ns;
-      ++overruns_;
-    }
-  }
+  bool skipped = false;
+  next_ns_ = nextCycleStart(next_ns_, monotonicNs(), period_ns, backend_.skipsMissedCycles(), &skipped);
+  overruns_ += skipped ? 1 : 0;
   const timespec ts{static_cast<time_t>(next_ns_ / 1'000'000'000),
                     static_cast<long>(next_ns_ % 1'000'000'000)};
   clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);

@@ -137,4 +137,15 @@ void BridgeCore::formatStatus(char* buf, std::size_t size, std::uint64_t overrun
                 safety_.rearmCount());
 }
 
+std::int64_t nextCycleStart(std::int64_t previous_start_ns, std::int64_t now_ns, std::int64_t period_ns,
+                            bool skip_missed, bool* skipped) noexcept {
+  std::int64_t next = previous_start_ns + period_ns;
+  *skipped = false;
+  if (const std::int64_t late = now_ns - next; skip_missed && late > period_ns) {
+    next += (late / period_ns) * period_ns;
+    *skipped = true;
+  }
+  return next;
+}
+
 }  // namespace toro::bridge

@@ -392,6 +392,31 @@ TEST_F(CoreTest, DeadlineMissCountsOnlyAfterTheFirstCommand) {
   EXPECT_EQ(core.safety().reasons(), static_cast<std::uint32_t>(kSafeDeadlineMissed));
 }
 
+// The realtime cycle clock after an overrun: caught up, the missed cycles come back to back (the chain
+// cannot answer them); skipped, one late cycle at once, then the grid again a period later.
+TEST(CycleClock, AnOverrunSkipsTheMissedCyclesInsteadOfBurstingThem) {
+  constexpr std::int64_t kPeriod = 1'000'000;
+  bool skipped = true;
+  EXPECT_EQ(nextCycleStart(0, 400'000, kPeriod, true, &skipped), kPeriod) << "on time: a period later";
+  EXPECT_FALSE(skipped);
+  EXPECT_EQ(nextCycleStart(0, 1'600'000, kPeriod, true, &skipped), kPeriod)
+      << "less than a period late: that cycle runs late, nothing is skipped";
+  EXPECT_FALSE(skipped);
+  // The cycle that started at 0 ended 2.6 periods later (a stall): cycles 1 and 2 are gone.
+  const std::int64_t next = nextCycleStart(0, 2'600'000, kPeriod, true, &skipped);
+  EXPECT_TRUE(skipped);
+  EXPECT_EQ(next, 2 * kPeriod) << "the last start gone: it runs at once";
+  EXPECT_EQ(nextCycleStart(next, 2'700'000, kPeriod, true, &skipped), 3 * kPeriod) << "then the grid again";
+  EXPECT_FALSE(skipped);
+  // Caught up: the two missed starts are both past when the stalled cycle ends: back to back, 0.2 ms apart.
+  std::int64_t t = 0;
+  int back_to_back = 0;
+  for (std::int64_t now = 2'600'000; (t = nextCycleStart(t, now, kPeriod, false, &skipped)) < now;
+       now += 200'000)
+    ++back_to_back;
+  EXPECT_EQ(back_to_back, 2) << "the test back-ends' catch-up: what the simulator did before";
+}
+
 TEST(CoreSettingsTest, SharedKeysParsedAndBadValuesNameTheFlag) {
   CoreSettings s;
   toro::Settings settings("test_bridge");

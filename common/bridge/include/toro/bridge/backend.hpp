@@ -26,9 +26,9 @@ struct TickOutput {
     kCommand,        ///< the sender's torques (`torque`), to be clamped to the effort limits
     kSenderDamping,  ///< damping -damping[i]*qd[i] with the sender's gains (COMMAND_DAMPING while armed)
     kSafeState,      ///< the back-end's safe output: no command yet, safe mode, stopping, or a damping
-                    ///< request without gains. `damping` holds the newest gains (the sender's, or the
-                    ///< bridge's default before any): the simulator damps with them, the CAN back-end
-                    ///< uses the bus plan's safe state instead.
+                     ///< request without gains. `damping` holds the newest gains (the sender's, or the
+                     ///< bridge's default before any): the simulator damps with them, the CAN back-end
+                     ///< uses the bus plan's safe state instead.
   };
   Kind kind = Kind::kSafeState;
   std::span<const double> torque, damping;
@@ -73,8 +73,12 @@ class BridgeBackend {
   /// publishes it (and can hold a tick in lockstep). False for hardware: the back-end publishes the
   /// answer to its cycle itself through BridgeContext::publishState(), and runs realtime only.
   virtual bool stepped() const noexcept = 0;
-  /// Realtime: whether missed cycles after an overrun are skipped (hardware: a burst would delay every
-  /// frame behind it) or caught up (simulator: the simulated time keeps with the wall clock).
+  /// Realtime: whether missed cycles after an overrun are skipped (both back-ends: hardware, because a
+  /// burst would delay every frame behind it; the simulator, because caught-up cycles come back to back,
+  /// a fraction of a period apart, and the chain cannot answer them: a 2.6 ms stall of the simulator's own
+  /// cycle tripped the 3-tick watchdog on three cycles in 0.6 ms, its stall charged to the controllers,
+  /// test/bench/PROFILE.md) or caught up one after another (the test back-ends; the simulated time then
+  /// keeps with the wall clock, a skipping simulator falls behind it by its stalls).
   virtual bool skipsMissedCycles() const noexcept = 0;
   /// Cycles of safe output on a stop request before the loop ends (0: end at once).
   virtual std::uint64_t stopCycles() const noexcept { return 0; }

@@ -122,4 +122,14 @@ class BridgeCore {
   std::uint64_t malformed_ = 0, late_ = 0, watchdog_trips_ = 0;
 };
 
+/// Realtime: when the cycle after one that started at `previous_start_ns` starts [ns, CLOCK_MONOTONIC],
+/// `now_ns` being the time the loop is ready for it. Normally a period later. After an overrun (that
+/// start more than a period gone) with `skip_missed` (BridgeBackend::skipsMissedCycles), the start moves
+/// on by whole periods to the last one gone, and `*skipped` is set: the next cycle runs at once, late, and
+/// the one after it on the grid again, a period later, so no cycle follows another by less than a period
+/// after it (caught-up cycles would come back to back, faster than any chain can answer them). Real-time
+/// safe: arithmetic only.
+std::int64_t nextCycleStart(std::int64_t previous_start_ns, std::int64_t now_ns, std::int64_t period_ns,
+                            bool skip_missed, bool* skipped) noexcept;
+
 }  // namespace toro::bridge

@@ -53,7 +53,7 @@ class SimBackend final : public bridge::BridgeBackend {
   std::size_t numJoints() const noexcept override { return plant_->numJoints(); }
   double period() const noexcept override { return plant_->period(); }
   bool stepped() const noexcept override { return true; }
-  bool skipsMissedCycles() const noexcept override { return false; }
+  bool skipsMissedCycles() const noexcept override { return true; }
   bool hasGroundTruth() const noexcept override { return plant_->hasGroundTruth(); }
   void appendRecordingColumns(std::vector<std::string>& columns) const override;
 

@@ -1,0 +1,261 @@
+#!/usr/bin/python3
+"""Can this machine run the stack at 1 kHz with the production supervision? The acceptance run of issue 13,
+with the machine's own stalls measured beside it, so that a failure says whose it is.
+
+  realtime_acceptance.py [--bin-dir DIR] [--seconds 60] [--scenario stand] [--run-dir DIR] [--domain D]
+                         [--probe-priority 95] [--set KEY=VALUE ...]
+
+What it runs, at once:
+  * `wake_probe` (test/bench) on every CPU this process may use, at SCHED_FIFO --probe-priority (above
+    every thread of the stack, FIFO 80): each wake-up more than --probe-threshold-us (300) late is a stall
+    of the machine (hypervisor, kernel) that no scheduling of the stack can hide;
+  * the standing demo in realtime mode with the production supervision, as shipped: `toro_launch --mode
+    realtime --set realtime_scheduling=on`, the shipped QoS file (10 ms DDS deadline) and the bridge's
+    3-tick command watchdog. --set passes launcher variables (e.g. bridge_cpus=, chain_cpus=); one that
+    relaxes the supervision (realtime_max_lag, qos_file) is refused: that would not be this check;
+  * then toro_report on the run folder.
+
+The criteria (issue 13): 0 safe-mode ticks, ticks without a fresh command <= 0.1 %, state -> torque
+latency p99 <= 1 ms (bridge_timing.csv's arrival_us: the state's publication to the command's delivery). Each failure is set beside the probes' stalls on CLOCK_MONOTONIC (the bridge logs where
+its cycle clock, bridge_timing.csv's wall_s, starts): the first safe-mode tick is the platform's when it
+falls within a stall of at least --trip-stall-ms (the watchdog trips after ~3 ms without a command); a
+tick without a fresh command is the platform's when it falls within a stall (widened by one period each
+side). Written to <run_dir>/acceptance.json with what of the machine bears on it (kernel, preemption
+model, the kernel's DAMON monitors) and printed.
+
+Exit code: 0 every criterion met; 1 not met, and not all of it explained by the machine's stalls (ours to
+find); 3 not met, every failure inside a stall of the machine (the platform); 2 bad arguments or a run that
+did not produce its recordings.
+"""
+import argparse
+import csv
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+RELAXING_KEYS = ("realtime_max_lag", "qos_file")
+PROBE_LINE = re.compile(r"cpu (\d+) \S+ mono ([0-9.]+) late (\d+) us")
+CLOCK_LINE = re.compile(r"cycle clock starts at CLOCK_MONOTONIC ([0-9.]+) s")
+PERIOD_S = 1e-3
+
+
+def parse_stalls(text, cpu=None):
+    """wake_probe's stall lines as dicts {cpu, start, end, late_ms} (CLOCK_MONOTONIC seconds)."""
+    stalls = []
+    for line in text.splitlines():
+        m = PROBE_LINE.search(line)
+        if not m:
+            continue
+        end, late = float(m.group(2)), int(m.group(3)) * 1e-6
+        stalls.append({"cpu": int(m.group(1)) if cpu is None else cpu, "start": end - late, "end": end,
+                       "late_ms": late * 1e3})
+    return stalls
+
+
+def cycle_clock_start(log_text):
+    """The bridge's cycle clock start on CLOCK_MONOTONIC [s], None when its log does not say."""
+    m = CLOCK_LINE.search(log_text)
+    return float(m.group(1)) if m else None
+
+
+def within(t, stalls, before=0.0, after=0.0, min_ms=0.0):
+    """The longest stall with t in [start - before, end + after] and at least min_ms long, else None."""
+    best = None
+    for s in stalls:
+        if s["late_ms"] >= min_ms and s["start"] - before <= t <= s["end"] + after:
+            if best is None or s["late_ms"] > best["late_ms"]:
+                best = s
+    return best
+
+
+def attribute(timing_rows, safe_ticks, stalls, clock_start, trip_stall_ms=2.0):
+    """The criteria and whose each failure is.
+
+    timing_rows: bridge_timing.csv rows as dicts (tick, wall_s, fresh_command, arrival_us); safe_ticks: the
+    ticks with a safe_reason in bridge.csv, in order; stalls: parse_stalls(); clock_start: the bridge's cycle
+    clock start (CLOCK_MONOTONIC s). Returns the verdict dict written to acceptance.json."""
+    wall = {int(float(r["tick"])): float(r["wall_s"]) for r in timing_rows}
+    first_cmd = next((i for i, r in enumerate(timing_rows) if float(r["fresh_command"]) != 0), None)
+    counted = timing_rows[first_cmd:] if first_cmd is not None else []
+    missed = [r for r in counted if float(r["fresh_command"]) == 0]
+    missed_platform = [r for r in missed
+                       if within(clock_start + float(r["wall_s"]), stalls, PERIOD_S, PERIOD_S) is not None]
+    # State -> torque: the state's publication to the command's delivery by the transport (arrival_us; the
+    # bridge applies it at the next cycle's start, which latency_us includes: at least a period).
+    latencies = sorted(float(r["arrival_us"]) for r in counted
+                       if float(r["fresh_command"]) != 0 and float(r["arrival_us"]) >= 0)
+    p99 = latencies[min(len(latencies) - 1, int(0.99 * len(latencies)))] if latencies else float("nan")
+    ticks = len(counted)
+    out = {
+        "ticks": ticks,
+        "safe_mode_ticks": len(safe_ticks),
+        "missed_ticks": len(missed),
+        "missed_fraction": len(missed) / ticks if ticks else float("nan"),
+        "missed_ticks_in_stalls": len(missed_platform),
+        "missed_fraction_outside_stalls": (len(missed) - len(missed_platform)) / ticks if ticks else float("nan"),
+        "arrival_us_p99": p99,
+        "stalls": len(stalls),
+        "stalls_over_3ms": sum(s["late_ms"] > 3 for s in stalls),
+        "stall_max_ms": max((s["late_ms"] for s in stalls), default=0.0),
+        "first_safe_tick": safe_ticks[0] if safe_ticks else None,
+        "first_safe_stall": None,
+    }
+    met = {"safe_mode": not safe_ticks, "missed": out["missed_fraction"] <= 1e-3, "latency": p99 <= 1000.0}
+    explained = {"safe_mode": True, "missed": out["missed_fraction_outside_stalls"] <= 1e-3,
+                 "latency": False}
+    if safe_ticks:
+        t = wall.get(safe_ticks[0])
+        s = within(clock_start + t, stalls, 0.0, 3 * PERIOD_S, trip_stall_ms) if t is not None else None
+        out["first_safe_stall"] = s
+        explained["safe_mode"] = s is not None
+    out["met"] = met
+    if all(met.values()):
+        out["verdict"] = "met"
+    elif all(met[k] or explained[k] for k in met):
+        out["verdict"] = "not met: the machine's stalls"
+    else:
+        out["verdict"] = "not met: not explained by the machine's stalls"
+    return out
+
+
+def machine_facts():
+    """What of the machine bears on its stalls: the kernel, its preemption model when readable, and the
+    kernel's DAMON monitors (kdamond samples the whole physical memory every sample interval in
+    non-preemptible chunks of 0.3-0.9 ms: on this PREEMPT_NONE VM a periodic delay of the chain, every
+    500 ms; test/bench/PROFILE.md)."""
+    facts = {"kernel": os.uname().release + " " + os.uname().version}
+    try:
+        facts["preempt"] = Path("/sys/kernel/debug/sched/preempt").read_text().strip()
+    except OSError:
+        facts["preempt"] = None
+    damon = []
+    for k in sorted(Path("/sys/kernel/mm/damon/admin/kdamonds").glob("[0-9]*")):
+        entry = {"kdamond": k.name}
+        try:
+            entry["state"] = (k / "state").read_text().strip()
+            for c in sorted((k / "contexts").glob("[0-9]*")):
+                entry["sample_us"] = int((c / "monitoring_attrs" / "intervals" / "sample_us").read_text())
+                entry["operations"] = (c / "operations").read_text().strip()
+        except (OSError, ValueError):
+            pass
+        damon.append(entry)
+    facts["damon"] = damon
+    return facts
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--bin-dir", default=str(REPO / "build" / "release" / "bin"))
+    ap.add_argument("--seconds", type=int, default=60)
+    ap.add_argument("--scenario", default="stand")
+    ap.add_argument("--run-dir", default=None)
+    ap.add_argument("--domain", type=int, default=61)
+    ap.add_argument("--probe-priority", type=int, default=95)
+    ap.add_argument("--probe-threshold-us", type=int, default=300)
+    ap.add_argument("--trip-stall-ms", type=float, default=2.0)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    a = ap.parse_args(argv)
+    for kv in a.set:
+        key = kv.split("=", 1)[0]
+        if "=" not in kv:
+            print("realtime_acceptance.py: --set %r: expected KEY=VALUE" % kv, file=sys.stderr)
+            return 2
+        if key in RELAXING_KEYS:
+            print("realtime_acceptance.py: --set %s relaxes the production supervision; this check runs it as "
+                  "shipped" % key, file=sys.stderr)
+            return 2
+    if not 1 <= a.seconds <= 3600:
+        print("realtime_acceptance.py: --seconds %d: expected 1..3600" % a.seconds, file=sys.stderr)
+        return 2
+    bin_dir = Path(a.bin_dir)
+    for exe in ("toro_launch", "toro_report", "wake_probe"):
+        if not (bin_dir / exe).is_file():
+            print("realtime_acceptance.py: %s not in %s (build with -DTORO_BUILD_BENCHMARKS=ON)" % (exe, bin_dir),
+                  file=sys.stderr)
+            return 2
+    run_dir = Path(a.run_dir or "runs/realtime_acceptance")
+    run_dir.mkdir(parents=True, exist_ok=True)
+    probe_dir = run_dir / "probe"
+    probe_dir.mkdir(exist_ok=True)
+
+    cpus = sorted(os.sched_getaffinity(0))
+    probes = []
+    for c in cpus:  # longer than the run: start-up and stop included
+        f = open(probe_dir / ("cpu%d.txt" % c), "w")
+        probes.append((c, f, subprocess.Popen(
+            [str(bin_dir / "wake_probe"), "--cpu", str(c), "--seconds", str(a.seconds + 60),
+             "--priority", str(a.probe_priority), "--threshold-us", str(a.probe_threshold_us)],
+            stdout=f, stderr=subprocess.STDOUT)))
+    launch = [str(bin_dir / "toro_launch"), "--profile", str(REPO / "deploy" / "profiles" / "toro.yaml"),
+              "--bin-dir", str(bin_dir), "--mode", "realtime", "--ticks", str(a.seconds * 1000),
+              "--scenario", a.scenario, "--set", "realtime_scheduling=on", "--run-dir", str(run_dir),
+              "--domain", str(a.domain)]
+    for kv in a.set:
+        launch += ["--set", kv]
+    print("realtime_acceptance.py: probes on CPUs %s, then %s" % (cpus, " ".join(launch)), flush=True)
+    try:
+        launched = subprocess.run(launch, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
+    finally:
+        for _, f, p in probes:
+            p.send_signal(signal.SIGTERM)
+            p.wait()
+            f.close()
+    refused = [c for c, _, p in probes if p.returncode not in (0, -signal.SIGTERM)]
+    if refused:
+        print("realtime_acceptance.py: wake_probe failed on CPU %s (%s)" % (refused, probe_dir), file=sys.stderr)
+        return 2
+    subprocess.run([str(bin_dir / "toro_report"), str(run_dir)], stdout=subprocess.DEVNULL,
+                   stderr=subprocess.DEVNULL)
+    try:
+        timing = read_csv(run_dir / "recording" / "bridge_timing.csv")
+        bridge = read_csv(run_dir / "recording" / "bridge.csv")
+        clock = cycle_clock_start((run_dir / "logs" / "sim_bridge.log").read_text())
+    except OSError as e:
+        print("realtime_acceptance.py: the run left no recordings (launcher exit %d): %s" % (launched, e),
+              file=sys.stderr)
+        return 2
+    if clock is None:
+        print("realtime_acceptance.py: logs/sim_bridge.log does not say where its cycle clock starts",
+              file=sys.stderr)
+        return 2
+    stalls = []
+    for c in cpus:
+        stalls += parse_stalls((probe_dir / ("cpu%d.txt" % c)).read_text(), c)
+    safe = [int(float(r["tick"])) for r in bridge if float(r["safe_reason"]) != 0]
+    out = attribute(timing, safe, stalls, clock, a.trip_stall_ms)
+    out["launcher_exit"] = launched
+    out["machine"] = machine_facts()
+    out["probe_threshold_us"] = a.probe_threshold_us
+    out["cpus"] = cpus
+    out["command"] = launch
+    (run_dir / "acceptance.json").write_text(json.dumps(out, indent=1) + "\n")
+    print("realtime_acceptance.py: %s (%s)" % (out["verdict"], run_dir / "acceptance.json"))
+    print("  safe-mode ticks %d (first at tick %s%s)" % (
+        out["safe_mode_ticks"], out["first_safe_tick"],
+        ", inside a %.1f ms stall of CPU %d" % (out["first_safe_stall"]["late_ms"], out["first_safe_stall"]["cpu"])
+        if out["first_safe_stall"] else ""))
+    print("  ticks without a fresh command %d of %d (%.3f %%; %.3f %% outside the machine's stalls)" % (
+        out["missed_ticks"], out["ticks"], 100 * out["missed_fraction"],
+        100 * out["missed_fraction_outside_stalls"]))
+    print("  state -> command arrival p99 %.0f us; the machine: %d stalls over 1 ms, %d over 3 ms, max %.1f ms" % (
+        out["arrival_us_p99"], out["stalls"], out["stalls_over_3ms"], out["stall_max_ms"]))
+    for d in out["machine"]["damon"]:
+        if d.get("state") == "on":
+            print("  note: the kernel's DAMON monitor kdamond.%s is on (%s, sampling every %s us): its "
+                  "non-preemptible sampling delays the chain periodically on a PREEMPT_NONE kernel" % (
+                      d["kdamond"], d.get("operations"), d.get("sample_us")))
+    return {"met": 0, "not met: the machine's stalls": 3}.get(out["verdict"], 1)
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
