@@ -3,7 +3,9 @@
 with the machine's own stalls measured beside it, so that a failure says whose it is.
 
   realtime_acceptance.py [--bin-dir DIR] [--seconds 60] [--scenario stand] [--run-dir DIR] [--domain D]
-                         [--probe-priority 95] [--set KEY=VALUE ...]
+                         [--probe-priority 95] [--probe-threshold-us 300] [--trip-stall-ms 1.5] [--damon-off]
+                         [--set KEY=VALUE ...]
+  realtime_acceptance.py --analyze --run-dir DIR       (attribute a run made by it again)
 
 What it runs, at once:
   * `wake_probe` (test/bench) on every CPU this process may use, at SCHED_FIFO --probe-priority (above
@@ -18,10 +20,14 @@ What it runs, at once:
 The criteria (issue 13): 0 safe-mode ticks, ticks without a fresh command <= 0.1 %, state -> torque
 latency p99 <= 1 ms (bridge_timing.csv's arrival_us: the state's publication to the command's delivery). Each failure is set beside the probes' stalls on CLOCK_MONOTONIC (the bridge logs where
 its cycle clock, bridge_timing.csv's wall_s, starts): the first safe-mode tick is the platform's when it
-falls within a stall of at least --trip-stall-ms (the watchdog trips after ~3 ms without a command); a
+falls within (or up to 3 periods after) a stall of at least --trip-stall-ms (1.5) of some CPU: the watchdog
+trips after three cycles without a command, and after a stall the chain needs about a millisecond more to
+deliver again (measured: a 1.9 ms stall of the chain's CPU, the first command 1.8 ms after its end); a
 tick without a fresh command is the platform's when it falls within a stall (widened by one period each
 side). Written to <run_dir>/acceptance.json with what of the machine bears on it (kernel, preemption
-model, the kernel's DAMON monitors) and printed.
+model, the kernel's DAMON monitors) and printed. --damon-off stops the DAMON monitors that are on for the
+run (and starts them again after): on this VM, kdamond's sampling every 500 ms was most of the ticks
+without a fresh command (test/bench/PROFILE.md).
 
 Exit code: 0 every criterion met; 1 not met, and not all of it explained by the machine's stalls (ours to
 find); 3 not met, every failure inside a stall of the machine (the platform); 2 bad arguments or a run that
@@ -73,7 +79,7 @@ def within(t, stalls, before=0.0, after=0.0, min_ms=0.0):
     return best
 
 
-def attribute(timing_rows, safe_ticks, stalls, clock_start, trip_stall_ms=2.0):
+def attribute(timing_rows, safe_ticks, stalls, clock_start, trip_stall_ms=1.5):
     """The criteria and whose each failure is.
 
     timing_rows: bridge_timing.csv rows as dicts (tick, wall_s, fresh_command, arrival_us); safe_ticks: the
@@ -162,8 +168,12 @@ def main(argv):
     ap.add_argument("--domain", type=int, default=61)
     ap.add_argument("--probe-priority", type=int, default=95)
     ap.add_argument("--probe-threshold-us", type=int, default=300)
-    ap.add_argument("--trip-stall-ms", type=float, default=2.0)
+    ap.add_argument("--trip-stall-ms", type=float, default=1.5)
+    ap.add_argument("--analyze", action="store_true",
+                    help="run nothing: attribute the run already in --run-dir (its probe/ and recordings) again")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--damon-off", action="store_true",
+                    help="stop the kernel's DAMON monitors that are on for the run, and start them again after")
     a = ap.parse_args(argv)
     for kv in a.set:
         key = kv.split("=", 1)[0]
@@ -188,6 +198,30 @@ def main(argv):
     probe_dir = run_dir / "probe"
     probe_dir.mkdir(exist_ok=True)
 
+    stopped_damon = []
+    if a.damon_off:
+        for d in machine_facts()["damon"]:
+            if d.get("state") != "on":
+                continue
+            state = Path("/sys/kernel/mm/damon/admin/kdamonds") / d["kdamond"] / "state"
+            try:
+                state.write_text("off\n")
+            except OSError as e:
+                print("realtime_acceptance.py: --damon-off: cannot stop kdamond.%s: %s" % (d["kdamond"], e),
+                      file=sys.stderr)
+                return 2
+            stopped_damon.append(state)
+    try:
+        return run(a, bin_dir, run_dir, probe_dir, stopped_damon)
+    finally:
+        for state in stopped_damon:
+            state.write_text("on\n")
+
+
+def run(a, bin_dir, run_dir, probe_dir, stopped_damon):
+    if a.analyze:
+        cpus = sorted(int(f.stem[3:]) for f in probe_dir.glob("cpu*.txt"))
+        return analyze(a, run_dir, probe_dir, cpus, None, None, stopped_damon)
     cpus = sorted(os.sched_getaffinity(0))
     probes = []
     for c in cpus:  # longer than the run: start-up and stop included
@@ -216,12 +250,16 @@ def main(argv):
         return 2
     subprocess.run([str(bin_dir / "toro_report"), str(run_dir)], stdout=subprocess.DEVNULL,
                    stderr=subprocess.DEVNULL)
+    return analyze(a, run_dir, probe_dir, cpus, launched, launch, stopped_damon)
+
+
+def analyze(a, run_dir, probe_dir, cpus, launched, launch, stopped_damon):
     try:
         timing = read_csv(run_dir / "recording" / "bridge_timing.csv")
         bridge = read_csv(run_dir / "recording" / "bridge.csv")
         clock = cycle_clock_start((run_dir / "logs" / "sim_bridge.log").read_text())
     except OSError as e:
-        print("realtime_acceptance.py: the run left no recordings (launcher exit %d): %s" % (launched, e),
+        print("realtime_acceptance.py: the run left no recordings (launcher exit %s): %s" % (launched, e),
               file=sys.stderr)
         return 2
     if clock is None:
@@ -233,8 +271,18 @@ def main(argv):
         stalls += parse_stalls((probe_dir / ("cpu%d.txt" % c)).read_text(), c)
     safe = [int(float(r["tick"])) for r in bridge if float(r["safe_reason"]) != 0]
     out = attribute(timing, safe, stalls, clock, a.trip_stall_ms)
+    if a.analyze:  # the run's own record of the machine and the command, not today's
+        try:
+            before = json.loads((run_dir / "acceptance.json").read_text())
+            launched, launch = before.get("launcher_exit"), before.get("command")
+            facts, stopped = before.get("machine"), before.get("damon_stopped_for_the_run", [])
+        except (OSError, ValueError):
+            facts, stopped = None, []
+    else:
+        facts, stopped = machine_facts(), [str(p.parent.name) for p in stopped_damon]
     out["launcher_exit"] = launched
-    out["machine"] = machine_facts()
+    out["machine"] = facts
+    out["damon_stopped_for_the_run"] = stopped
     out["probe_threshold_us"] = a.probe_threshold_us
     out["cpus"] = cpus
     out["command"] = launch
@@ -247,9 +295,9 @@ def main(argv):
     print("  ticks without a fresh command %d of %d (%.3f %%; %.3f %% outside the machine's stalls)" % (
         out["missed_ticks"], out["ticks"], 100 * out["missed_fraction"],
         100 * out["missed_fraction_outside_stalls"]))
-    print("  state -> command arrival p99 %.0f us; the machine: %d stalls over 1 ms, %d over 3 ms, max %.1f ms" % (
-        out["arrival_us_p99"], out["stalls"], out["stalls_over_3ms"], out["stall_max_ms"]))
-    for d in out["machine"]["damon"]:
+    print("  state -> command arrival p99 %.0f us; the machine: %d stalls over %d us, %d over 3 ms, max %.1f ms" % (
+        out["arrival_us_p99"], out["stalls"], a.probe_threshold_us, out["stalls_over_3ms"], out["stall_max_ms"]))
+    for d in (out["machine"] or {}).get("damon", []):
         if d.get("state") == "on":
             print("  note: the kernel's DAMON monitor kdamond.%s is on (%s, sampling every %s us): its "
                   "non-preemptible sampling delays the chain periodically on a PREEMPT_NONE kernel" % (

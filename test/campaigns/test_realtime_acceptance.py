@@ -52,8 +52,8 @@ class Verdicts(unittest.TestCase):
         self.assertIsNone(out["first_safe_stall"])
 
     def test_a_short_stall_does_not_explain_a_trip(self):
-        # A 1.5 ms stall cannot starve a 3-tick watchdog: the trip stays unexplained.
-        out = ra.attribute(rows(10000, missed=range(5000, 5006)), [5003], [stall(5.0, 1.5)], CLOCK)
+        # A 1 ms stall cannot starve a 3-tick watchdog: the trip stays unexplained.
+        out = ra.attribute(rows(10000, missed=range(5000, 5006)), [5003], [stall(5.0, 1.0)], CLOCK)
         self.assertEqual(out["verdict"], "not met: not explained by the machine's stalls")
 
     def test_missed_ticks_are_the_machines_only_inside_its_stalls(self):
