@@ -10,10 +10,12 @@ if(TORO_BUILD_BENCHMARKS)
   toro_set_warnings(wake_probe)
   if(TORO_BUILD_TESTS)
     # Its --cpu is checked against the CPUs the process may run on, not a count of online CPUs: with only
-    # CPU 0 allowed, --cpu 1 is refused (exit 2) naming the allowed list, before any scheduling change.
+    # CPU c allowed (the first of ctest's own), --cpu c+1 is refused (exit 2) naming the allowed list,
+    # before any scheduling change.
     add_test(NAME wake_probe_refuses_a_cpu_outside_its_affinity
-             COMMAND sh -c "taskset -c 0 \"$1\" --cpu 1 --seconds 1; echo \"exit=$?\"" sh $<TARGET_FILE:wake_probe>)
+             COMMAND sh -c "c=$(taskset -pc $$ | sed 's/.*: *//; s/[,-].*//'); taskset -c $c \"$1\" --cpu $((c + 1)) --seconds 1; echo \"exit=$? allowed=$c\""
+                     sh $<TARGET_FILE:wake_probe>)
     set_tests_properties(wake_probe_refuses_a_cpu_outside_its_affinity PROPERTIES TIMEOUT 20
-      PASS_REGULAR_EXPRESSION "--cpu 1: not a CPU this process may run on \\(0\\)[^\n]*\nexit=2")
+      PASS_REGULAR_EXPRESSION "--cpu ([0-9]+): not a CPU this process may run on \\(([0-9]+)\\)[^\n]*\nexit=2 allowed=")
   endif()
 endif()

@@ -39,6 +39,7 @@ import json
 import os
 import re
 import signal
+import time
 import subprocess
 import sys
 from pathlib import Path
@@ -79,12 +80,28 @@ def within(t, stalls, before=0.0, after=0.0, min_ms=0.0):
     return best
 
 
-def attribute(timing_rows, safe_ticks, stalls, clock_start, trip_stall_ms=1.5):
+SAFE_COMMAND_TIMEOUT, SAFE_DEADLINE_MISSED = 1, 2  # msg::SAFE_* (idl/Health.idl)
+# The 10 ms DDS deadline on the bridge's JointCommand reader fires after 10 ms without a command its
+# receive thread processed: a stall of the chain's CPU plus the ~1.8 ms the chain needs after it, or a
+# stall of the bridge's own CPU (its receive thread waits too), and Fast DDS 2.9.1 rounds its deadline
+# timer to whole milliseconds.
+DEADLINE_STALL_MS = 7.0
+
+
+def attribute(timing_rows, safe_ticks, stalls, clock_start, trip_stall_ms=1.5, first_safe_reason=None,
+              chain_cpus=None):
     """The criteria and whose each failure is.
 
     timing_rows: bridge_timing.csv rows as dicts (tick, wall_s, fresh_command, arrival_us); safe_ticks: the
     ticks with a safe_reason in bridge.csv, in order; stalls: parse_stalls(); clock_start: the bridge's cycle
-    clock start (CLOCK_MONOTONIC s). Returns the verdict dict written to acceptance.json."""
+    clock start (CLOCK_MONOTONIC s); first_safe_reason: the safe_reason bits of the first safe tick (None:
+    the command watchdog's); chain_cpus: the CPUs of the four controllers (None: every CPU). A trip is the
+    machine's only when it is the command watchdog's (a stall of the chain's CPUs of at least
+    trip_stall_ms) or the DDS deadline's (one of at least DEADLINE_STALL_MS); a malformed command, an
+    operator request or a start-up timeout is never the machine's. A stall of the bridge's own CPU cannot
+    starve the watchdog (the bridge skips the cycles it missed), so only the chain's count for its trip;
+    for a deadline trip and for a tick without a fresh command every CPU's do. Returns the verdict dict
+    written to acceptance.json."""
     wall = {int(float(r["tick"])): float(r["wall_s"]) for r in timing_rows}
     first_cmd = next((i for i, r in enumerate(timing_rows) if float(r["fresh_command"]) != 0), None)
     counted = timing_rows[first_cmd:] if first_cmd is not None else []
@@ -115,8 +132,17 @@ def attribute(timing_rows, safe_ticks, stalls, clock_start, trip_stall_ms=1.5):
     explained = {"safe_mode": True, "missed": out["missed_fraction_outside_stalls"] <= 1e-3,
                  "latency": False}
     if safe_ticks:
+        reason = SAFE_COMMAND_TIMEOUT if first_safe_reason is None else int(first_safe_reason)
+        out["first_safe_reason"] = reason
         t = wall.get(safe_ticks[0])
-        s = within(clock_start + t, stalls, 0.0, 3 * PERIOD_S, trip_stall_ms) if t is not None else None
+        if reason == SAFE_COMMAND_TIMEOUT:
+            need, which = trip_stall_ms, [x for x in stalls if chain_cpus is None or x["cpu"] in chain_cpus]
+        elif reason == SAFE_DEADLINE_MISSED:
+            need, which = DEADLINE_STALL_MS, stalls
+        else:
+            need, which = None, []
+        s = (within(clock_start + t, which, 0.0, 3 * PERIOD_S, need)
+             if t is not None and need is not None else None)
         out["first_safe_stall"] = s
         explained["safe_mode"] = s is not None
     out["met"] = met
@@ -127,6 +153,19 @@ def attribute(timing_rows, safe_ticks, stalls, clock_start, trip_stall_ms=1.5):
     else:
         out["verdict"] = "not met: not explained by the machine's stalls"
     return out
+
+
+def chain_cpus(run_dir):
+    """The CPUs the four controllers ran on (launch.json's scheduling_obtained), None when unknown."""
+    try:
+        launch = json.loads((Path(run_dir) / "launch.json").read_text())
+    except (OSError, ValueError):
+        return None
+    cpus = set()
+    for p in launch.get("processes", []):
+        if p.get("name") in ("state_estimator", "dcm_planner", "cam_optimizer", "wbc") and p.get("runs"):
+            cpus.update((p["runs"][-1].get("scheduling_obtained") or {}).get("cpus") or [])
+    return cpus or None
 
 
 def machine_facts():
@@ -188,18 +227,22 @@ def main(argv):
         print("realtime_acceptance.py: --seconds %d: expected 1..3600" % a.seconds, file=sys.stderr)
         return 2
     bin_dir = Path(a.bin_dir)
-    for exe in ("toro_launch", "toro_report", "wake_probe"):
+    for exe in () if a.analyze else ("toro_launch", "toro_report", "wake_probe"):
         if not (bin_dir / exe).is_file():
             print("realtime_acceptance.py: %s not in %s (build with -DTORO_BUILD_BENCHMARKS=ON)" % (exe, bin_dir),
                   file=sys.stderr)
             return 2
-    run_dir = Path(a.run_dir or "runs/realtime_acceptance")
+    run_dir = Path(a.run_dir or time.strftime("runs/realtime_acceptance_%Y%m%dT%H%M%SZ", time.gmtime()))
+    if not a.analyze and run_dir.exists() and any(run_dir.iterdir()):
+        print("realtime_acceptance.py: %s is not empty: a run folder of its own (or --analyze it)" % run_dir,
+              file=sys.stderr)
+        return 2
     run_dir.mkdir(parents=True, exist_ok=True)
     probe_dir = run_dir / "probe"
     probe_dir.mkdir(exist_ok=True)
 
     stopped_damon = []
-    if a.damon_off:
+    if a.damon_off and not a.analyze:
         for d in machine_facts()["damon"]:
             if d.get("state") != "on":
                 continue
@@ -215,7 +258,10 @@ def main(argv):
         return run(a, bin_dir, run_dir, probe_dir, stopped_damon)
     finally:
         for state in stopped_damon:
-            state.write_text("on\n")
+            try:
+                state.write_text("on\n")
+            except OSError as e:
+                print("realtime_acceptance.py: could not start %s again: %s" % (state, e), file=sys.stderr)
 
 
 def run(a, bin_dir, run_dir, probe_dir, stopped_damon):
@@ -269,25 +315,38 @@ def analyze(a, run_dir, probe_dir, cpus, launched, launch, stopped_damon):
     stalls = []
     for c in cpus:
         stalls += parse_stalls((probe_dir / ("cpu%d.txt" % c)).read_text(), c)
-    safe = [int(float(r["tick"])) for r in bridge if float(r["safe_reason"]) != 0]
-    out = attribute(timing, safe, stalls, clock, a.trip_stall_ms)
+    safe_rows = [r for r in bridge if float(r["safe_reason"]) != 0]
+    safe = [int(float(r["tick"])) for r in safe_rows]
+    out = attribute(timing, safe, stalls, clock, a.trip_stall_ms,
+                    int(float(safe_rows[0]["safe_reason"])) if safe_rows else None, chain_cpus(run_dir))
     if a.analyze:  # the run's own record of the machine and the command, not today's
         try:
             before = json.loads((run_dir / "acceptance.json").read_text())
             launched, launch = before.get("launcher_exit"), before.get("command")
             facts, stopped = before.get("machine"), before.get("damon_stopped_for_the_run", [])
+            threshold = before.get("probe_threshold_us", a.probe_threshold_us)
         except (OSError, ValueError):
-            facts, stopped = None, []
+            facts, stopped, threshold = None, [], None
     else:
         facts, stopped = machine_facts(), [str(p.parent.name) for p in stopped_damon]
+        threshold = a.probe_threshold_us
     out["launcher_exit"] = launched
     out["machine"] = facts
     out["damon_stopped_for_the_run"] = stopped
-    out["probe_threshold_us"] = a.probe_threshold_us
+    out["probe_threshold_us"] = threshold
     out["cpus"] = cpus
     out["command"] = launch
+    # The ticks the run was asked for (its own command when re-analysed): a run that ended early, or whose
+    # launcher failed, gets no verdict, whatever its recordings say until then.
+    expected = int(launch[launch.index("--ticks") + 1]) if launch and "--ticks" in launch else None
+    short = expected is not None and out["ticks"] < 0.95 * expected
+    if (launched not in (0, None)) or short:
+        out["verdict"] = "no verdict: the run failed (launcher exit %s, %d ticks counted of %s)" % (
+            launched, out["ticks"], expected)
     (run_dir / "acceptance.json").write_text(json.dumps(out, indent=1) + "\n")
     print("realtime_acceptance.py: %s (%s)" % (out["verdict"], run_dir / "acceptance.json"))
+    if out["verdict"].startswith("no verdict"):
+        return 2
     print("  safe-mode ticks %d (first at tick %s%s)" % (
         out["safe_mode_ticks"], out["first_safe_tick"],
         ", inside a %.1f ms stall of CPU %d" % (out["first_safe_stall"]["late_ms"], out["first_safe_stall"]["cpu"])
@@ -295,8 +354,8 @@ def analyze(a, run_dir, probe_dir, cpus, launched, launch, stopped_damon):
     print("  ticks without a fresh command %d of %d (%.3f %%; %.3f %% outside the machine's stalls)" % (
         out["missed_ticks"], out["ticks"], 100 * out["missed_fraction"],
         100 * out["missed_fraction_outside_stalls"]))
-    print("  state -> command arrival p99 %.0f us; the machine: %d stalls over %d us, %d over 3 ms, max %.1f ms" % (
-        out["arrival_us_p99"], out["stalls"], a.probe_threshold_us, out["stalls_over_3ms"], out["stall_max_ms"]))
+    print("  state -> command arrival p99 %.0f us; the machine: %d stalls over %s us, %d over 3 ms, max %.1f ms" % (
+        out["arrival_us_p99"], out["stalls"], threshold, out["stalls_over_3ms"], out["stall_max_ms"]))
     for d in (out["machine"] or {}).get("damon", []):
         if d.get("state") == "on":
             print("  note: the kernel's DAMON monitor kdamond.%s is on (%s, sampling every %s us): its "

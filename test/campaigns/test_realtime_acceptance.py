@@ -5,8 +5,10 @@ line from its format string.
 
   test_realtime_acceptance.py WAKE_PROBE_BINARY
 """
+import os
 import subprocess
 import sys
+import time
 import unittest
 from pathlib import Path
 
@@ -45,6 +47,38 @@ class Verdicts(unittest.TestCase):
         self.assertAlmostEqual(out["first_safe_stall"]["late_ms"], 6.0)
         self.assertEqual(out["missed_ticks_in_stalls"], 6)
 
+    def test_a_trip_just_after_a_stall_is_the_machines(self):
+        # The chain needs about a millisecond to deliver again after a stall: a trip up to 3 periods after
+        # its end counts (seen: a 1.9 ms stall ending at 5.002 s, the watchdog at tick 5004).
+        out = ra.attribute(rows(10000, missed=range(5001, 5004)), [5004], [stall(5.0001, 1.9)], CLOCK)
+        self.assertEqual(out["verdict"], "not met: the machine's stalls")
+        late = ra.attribute(rows(10000, missed=range(5001, 5004)), [5009], [stall(5.0001, 1.9)], CLOCK)
+        self.assertIsNone(late["first_safe_stall"], "5 ms after the stall: not the machine's")
+
+    def test_only_the_chains_cpus_explain_a_watchdog_trip(self):
+        # The bridge skips the cycles its own stalls miss: a stall of its CPU (0) cannot starve the watchdog.
+        args = (rows(10000, missed=range(5000, 5006)), [5003], [stall(5.0, 6.0, cpu=0)], CLOCK)
+        self.assertEqual(ra.attribute(*args, chain_cpus={1})["verdict"],
+                         "not met: not explained by the machine's stalls")
+        self.assertEqual(ra.attribute(*args, chain_cpus={0, 1})["verdict"], "not met: the machine's stalls")
+
+    def test_the_safe_reason_decides_what_can_explain_a_trip(self):
+        args = (rows(10000, missed=range(5000, 5006)), [5003], [stall(5.0, 6.0)], CLOCK)
+        self.assertEqual(ra.attribute(*args, first_safe_reason=ra.SAFE_COMMAND_TIMEOUT)["verdict"],
+                         "not met: the machine's stalls")
+        # The 10 ms DDS deadline: a 6 ms stall is not enough, a 12 ms one is, on the bridge's CPU too.
+        self.assertEqual(ra.attribute(*args, first_safe_reason=ra.SAFE_DEADLINE_MISSED)["verdict"],
+                         "not met: not explained by the machine's stalls")
+        long_stall = (rows(10000, missed=range(5000, 5012)), [5011], [stall(5.0, 12.0)], CLOCK)
+        self.assertEqual(ra.attribute(*long_stall, first_safe_reason=ra.SAFE_DEADLINE_MISSED)["verdict"],
+                         "not met: the machine's stalls")
+        bridge_cpu = (rows(10000, missed=range(5000, 5012)), [5011], [stall(5.0, 12.0, cpu=0)], CLOCK)
+        self.assertEqual(ra.attribute(*bridge_cpu, first_safe_reason=ra.SAFE_DEADLINE_MISSED,
+                                      chain_cpus={1})["verdict"], "not met: the machine's stalls")
+        # A malformed command (4) is never the machine's, whatever stalled.
+        self.assertEqual(ra.attribute(*args, first_safe_reason=4)["verdict"],
+                         "not met: not explained by the machine's stalls")
+
     def test_a_trip_without_a_stall_is_ours(self):
         out = ra.attribute(rows(10000, missed=range(5000, 5006)), list(range(5003, 10000)), [stall(2.0, 6.0)],
                            CLOCK)
@@ -79,17 +113,21 @@ class Verdicts(unittest.TestCase):
 
 class Parsers(unittest.TestCase):
     def test_wake_probes_own_lines(self):
-        p = subprocess.run([WAKE_PROBE, "--cpu", "0", "--seconds", "1", "--threshold-us", "1"],
+        cpu = min(os.sched_getaffinity(0))
+        before = time.monotonic()
+        p = subprocess.run([WAKE_PROBE, "--cpu", str(cpu), "--seconds", "1", "--threshold-us", "1"],
                            capture_output=True, text=True, timeout=30)
+        after = time.monotonic()
         if p.returncode == 3:
             self.skipTest("SCHED_FIFO refused here: " + p.stderr.strip())
         self.assertEqual(p.returncode, 0, p.stderr)
         stalls = ra.parse_stalls(p.stdout)
         self.assertGreater(len(stalls), 100, p.stdout[:500])  # every wake-up of 1000 is over 1 us late
         for s in stalls:
-            self.assertEqual(s["cpu"], 0)
+            self.assertEqual(s["cpu"], cpu)
             self.assertGreater(s["late_ms"], 0)
-            self.assertAlmostEqual(s["end"] - s["start"], s["late_ms"] * 1e-3)
+            # The stamps are CLOCK_MONOTONIC (Python's time.monotonic), taken while the probe ran.
+            self.assertTrue(before <= s["end"] <= after, (before, s["end"], after))
         ends = [s["end"] for s in stalls]
         self.assertEqual(ends, sorted(ends))
         self.assertLess(ends[-1] - ends[0], 2.0)

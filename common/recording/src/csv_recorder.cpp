@@ -48,8 +48,12 @@ CsvRecorder::~CsvRecorder() {
   writer_.join();
   std::fclose(file_);
   // Every recorder of every process says so in its log when its file lost rows (the run folder keeps
-  // the logs), whatever the process does with the counts.
-  if (const std::string loss = lossSummary(); !loss.empty()) std::fprintf(stderr, "%s\n", loss.c_str());
+  // the logs), whatever the process does with the counts. A destructor must not throw: out of memory for
+  // the line, the line is lost (the counts were the process's to report too).
+  try {
+    if (const std::string loss = lossSummary(); !loss.empty()) std::fprintf(stderr, "%s\n", loss.c_str());
+  } catch (...) {
+  }
 }
 
 std::string CsvRecorder::lossSummary() const {

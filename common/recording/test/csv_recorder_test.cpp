@@ -197,10 +197,10 @@ TEST(CsvRecorder, TheWriterWritesInPiecesAPreemptibleLoopCanCutIn) {
     CsvRecorder rec(path, {"a", "b", "c", "d"}, kBuffer);
     const long before = writeCalls();
     ASSERT_GE(before, 0) << "no syscw in /proc/self/io";
-    // ~52 bytes a row: every 25000 rows (~1.3 MB) one buffer was handed over full and the loop is 0.3 MB
-    // into the other; syncing there lets the writer finish whatever the scheduler gives it (on a loaded
-    // machine an unpaced loop filled both buffers before the writer ran: rows dropped, counted, as
-    // designed, but not what this test is about).
+    // ~42 bytes a row: by row 25000 (~1.05 MB) one buffer was handed over full and the loop is just into
+    // the other; syncing there lets the writer finish whatever the scheduler gives it (on a loaded machine
+    // an unpaced loop filled both buffers before the writer ran: rows dropped, counted, as designed, but
+    // not what this test is about).
     for (int i = 0; i < 60000; ++i) {
       rec.record(std::vector<double>{i + 0.123456789, -i * 1e-7, 3.25, 1e300});
       if (i % 25000 == 24999) rec.sync();

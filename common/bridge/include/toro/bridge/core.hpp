@@ -123,12 +123,13 @@ class BridgeCore {
 };
 
 /// Realtime: when the cycle after one that started at `previous_start_ns` starts [ns, CLOCK_MONOTONIC],
-/// `now_ns` being the time the loop is ready for it. Normally a period later. After an overrun (that
-/// start more than a period gone) with `skip_missed` (BridgeBackend::skipsMissedCycles), the start moves
-/// on by whole periods to the last one gone, and `*skipped` is set: the next cycle runs at once, late, and
-/// the one after it on the grid again, a period later, so no cycle follows another by less than a period
-/// after it (caught-up cycles would come back to back, faster than any chain can answer them). Real-time
-/// safe: arithmetic only.
+/// `now_ns` being the time the loop is ready for it. Normally a period later (at once if that is gone:
+/// up to a period late, the cycle runs late). After an overrun (that start more than a period gone) with
+/// `skip_missed` (BridgeBackend::skipsMissedCycles) the start moves on by whole periods to the last one
+/// gone and `*skipped` is set: one late cycle at once, then the grid again. So an overrun is followed by
+/// at most two close cycles (the late one and the next on the grid), never by the whole backlog back to
+/// back (caught up, every missed cycle comes at once, faster than any chain can answer). Real-time safe:
+/// arithmetic only.
 std::int64_t nextCycleStart(std::int64_t previous_start_ns, std::int64_t now_ns, std::int64_t period_ns,
                             bool skip_missed, bool* skipped) noexcept;
 

@@ -64,7 +64,8 @@ class CsvRecorder {
   std::uint64_t writeErrors() const noexcept { return write_errors_.load(std::memory_order_relaxed); }
   const std::string& path() const noexcept { return path_; }
   /// "recording PATH lost rows: N dropped (disk too slow), M failed writes", or empty when nothing was
-  /// lost; the destructor (after its final sync) prints it on stderr. Not for the control loop.
+  /// lost; the destructor (after its final sync) prints it on stderr. Not for the control loop; call it
+  /// from the thread that records (the drop count is the loop's, read without the lock).
   std::string lossSummary() const;
 
  private:
