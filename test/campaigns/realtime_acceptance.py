@@ -18,7 +18,9 @@ What it runs, at once:
   * then toro_report on the run folder.
 
 The criteria (issue 13): 0 safe-mode ticks, ticks without a fresh command <= 0.1 %, state -> torque
-latency p99 <= 1 ms (bridge_timing.csv's arrival_us: the state's publication to the command's delivery). Each failure is set beside the probes' stalls on CLOCK_MONOTONIC (the bridge logs where
+latency p99 <= 1 ms (bridge_timing.csv's arrival_us: the state's publication to the command's delivery);
+the last two over the ticks from the first command to the first safe-mode tick, if any (after it the
+robot is on joint damping and falls). Each failure is set beside the probes' stalls on CLOCK_MONOTONIC (the bridge logs where
 its cycle clock, bridge_timing.csv's wall_s, starts): the first safe-mode tick is the platform's when it
 falls within (or up to 3 periods after) a stall of at least --trip-stall-ms (1.5) of some CPU: the watchdog
 trips after three cycles without a command, and after a stall the chain needs about a millisecond more to
@@ -105,6 +107,10 @@ def attribute(timing_rows, safe_ticks, stalls, clock_start, trip_stall_ms=1.5, f
     wall = {int(float(r["tick"])): float(r["wall_s"]) for r in timing_rows}
     first_cmd = next((i for i, r in enumerate(timing_rows) if float(r["fresh_command"]) != 0), None)
     counted = timing_rows[first_cmd:] if first_cmd is not None else []
+    # Ticks and latency are judged up to the first safe-mode tick: after it the robot is on joint damping
+    # (it falls), and what the controllers do then says nothing about the supervised run.
+    if safe_ticks:
+        counted = [r for r in counted if int(float(r["tick"])) < safe_ticks[0]]
     missed = [r for r in counted if float(r["fresh_command"]) == 0]
     missed_platform = [r for r in missed
                        if within(clock_start + float(r["wall_s"]), stalls, PERIOD_S, PERIOD_S) is not None]
@@ -115,6 +121,7 @@ def attribute(timing_rows, safe_ticks, stalls, clock_start, trip_stall_ms=1.5, f
     p99 = latencies[min(len(latencies) - 1, int(0.99 * len(latencies)))] if latencies else float("nan")
     ticks = len(counted)
     out = {
+        "ticks_recorded": len(timing_rows),
         "ticks": ticks,
         "safe_mode_ticks": len(safe_ticks),
         "missed_ticks": len(missed),
@@ -339,10 +346,10 @@ def analyze(a, run_dir, probe_dir, cpus, launched, launch, stopped_damon):
     # The ticks the run was asked for (its own command when re-analysed): a run that ended early, or whose
     # launcher failed, gets no verdict, whatever its recordings say until then.
     expected = int(launch[launch.index("--ticks") + 1]) if launch and "--ticks" in launch else None
-    short = expected is not None and out["ticks"] < 0.95 * expected
+    short = expected is not None and out["ticks_recorded"] < 0.95 * expected
     if (launched not in (0, None)) or short:
-        out["verdict"] = "no verdict: the run failed (launcher exit %s, %d ticks counted of %s)" % (
-            launched, out["ticks"], expected)
+        out["verdict"] = "no verdict: the run failed (launcher exit %s, %d ticks recorded of %s)" % (
+            launched, out["ticks_recorded"], expected)
     (run_dir / "acceptance.json").write_text(json.dumps(out, indent=1) + "\n")
     print("realtime_acceptance.py: %s (%s)" % (out["verdict"], run_dir / "acceptance.json"))
     if out["verdict"].startswith("no verdict"):
@@ -351,7 +358,7 @@ def analyze(a, run_dir, probe_dir, cpus, launched, launch, stopped_damon):
         out["safe_mode_ticks"], out["first_safe_tick"],
         ", inside a %.1f ms stall of CPU %d" % (out["first_safe_stall"]["late_ms"], out["first_safe_stall"]["cpu"])
         if out["first_safe_stall"] else ""))
-    print("  ticks without a fresh command %d of %d (%.3f %%; %.3f %% outside the machine's stalls)" % (
+    print("  ticks without a fresh command %d of %d before safe mode (%.3f %%; %.3f %% outside the machine's stalls)" % (
         out["missed_ticks"], out["ticks"], 100 * out["missed_fraction"],
         100 * out["missed_fraction_outside_stalls"]))
     print("  state -> command arrival p99 %.0f us; the machine: %d stalls over %s us, %d over 3 ms, max %.1f ms" % (

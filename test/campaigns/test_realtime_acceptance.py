@@ -45,7 +45,8 @@ class Verdicts(unittest.TestCase):
         self.assertEqual(out["verdict"], "not met: the machine's stalls")
         self.assertEqual(out["first_safe_tick"], 5003)
         self.assertAlmostEqual(out["first_safe_stall"]["late_ms"], 6.0)
-        self.assertEqual(out["missed_ticks_in_stalls"], 6)
+        self.assertEqual(out["missed_ticks_in_stalls"], 3, "missed ticks count up to the first safe tick")
+        self.assertEqual(out["ticks"], 5003)
 
     def test_a_trip_just_after_a_stall_is_the_machines(self):
         # The chain needs about a millisecond to deliver again after a stall: a trip up to 3 periods after
