@@ -362,9 +362,19 @@ class TwoHostsTest : public ::testing::Test {
     const auto wbc = readHealthReport(r.control_dir, "wbc");
     ASSERT_TRUE(bridge.found && wbc.found) << r.robot_dir << " " << r.control_dir;
     EXPECT_EQ(bridge.safe_reason, 0u) << bridge.message;
-    // Every command but the answer to the last state (kLockstepCommandDelay) was taken.
-    EXPECT_EQ(bridge.readers.at("toro/joint_command").samples + kLockstepCommandDelay,
-              wbc.writers.at("toro/joint_command").samples);
+    // Every command but the answer to the last state (kLockstepCommandDelay) was taken, less at most one
+    // per re-sent state: across the link a (best-effort) answer can go out before the bridge's reader
+    // has matched the wbc's writer and reach nobody; the bridge then re-sends the state after 100 ms and
+    // takes the answer to that (seen 1 run in 6 on the delayed link: 5001 states for 5000 ticks, 5001
+    // commands written, 4999 taken).
+    const std::uint64_t taken = bridge.readers.at("toro/joint_command").samples;
+    const std::uint64_t written = wbc.writers.at("toro/joint_command").samples;
+    const std::uint64_t states = bridge.writers.at("toro/robot_state").samples;
+    ASSERT_GE(states, static_cast<std::uint64_t>(ticks)) << "a state per tick";
+    const std::uint64_t resent = states - static_cast<std::uint64_t>(ticks);
+    EXPECT_GE(written, taken + kLockstepCommandDelay) << "taken " << taken << ", written " << written;
+    EXPECT_LE(written, taken + kLockstepCommandDelay + resent)
+        << "taken " << taken << ", written " << written << ", states re-sent " << resent;
     // Every RobotState left and every JointCommand arrived over the link (UDP, no shared memory): at least
     // the two messages' payloads per tick (27 joints x 4 doubles out, 27 x 2 back).
     EXPECT_GT(r.link_tx_bytes, static_cast<std::uint64_t>(ticks) * 27 * 4 * 8)
