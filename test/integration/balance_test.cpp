@@ -23,13 +23,6 @@ namespace {
 constexpr double kPushStart = 1.0;     // [s] simulation time of a push
 constexpr double kPushDuration = 0.1;  // [s]
 
-// The row of each tick of a recording.
-std::map<long long, std::size_t> rowOfTick(const Recording& rec) {
-  std::map<long long, std::size_t> row;
-  for (std::size_t i = 0; i < rec.rows.size(); ++i) row[std::llround(rec.at(i, "tick"))] = i;
-  return row;
-}
-
 // |ground-truth CoM - commanded CoM| per bridge tick where the wbc computed torques (tick -> error).
 std::map<long long, double> comErrorByTick(const ChainRun& r) {
   const std::map<long long, std::size_t> bridge_row = rowOfTick(r.bridge);
@@ -317,8 +310,7 @@ void expectMultiContactHold(const std::string& scenario, int salt) {
   }
   EXPECT_LT(max_speed, 0.02) << "the CoM is not still";
   EXPECT_LT(drift, 0.005) << "the CoM drifts";
-  std::map<long long, std::size_t> wbc_row;
-  for (std::size_t i = 0; i < r.wbc.rows.size(); ++i) wbc_row[std::llround(r.wbc.at(i, "tick"))] = i;
+  const std::map<long long, std::size_t> wbc_row = rowOfTick(r.wbc);
   double worst = 0, mean_norm = 0;
   int windows = 0;
   for (const char* hand : {"r_hand", "l_hand"}) {

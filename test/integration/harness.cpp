@@ -221,11 +221,17 @@ Recording readRecording(const std::string& path) {
   return r;
 }
 
+std::map<long long, std::size_t> rowOfTick(const Recording& rec) {
+  std::map<long long, std::size_t> row;
+  const int t = rec.col("tick");
+  for (std::size_t i = 0; t >= 0 && i < rec.rows.size(); ++i) row[std::llround(rec.rows[i][t])] = i;
+  return row;
+}
+
 std::size_t joinByTick(Recording& into, const Recording& from, const std::string& prefix) {
   const int ti = into.col("tick"), tf = from.col("tick");
   if (ti < 0 || tf < 0) return 0;
-  std::map<long long, std::size_t> row_of_tick;
-  for (std::size_t i = 0; i < from.rows.size(); ++i) row_of_tick[std::llround(from.rows[i][tf])] = i;
+  const std::map<long long, std::size_t> row_of_tick = rowOfTick(from);
   std::vector<int> cols;
   for (std::size_t c = 0; c < from.names.size(); ++c) {
     if (from.names[c].rfind(prefix, 0) == 0 && into.col(from.names[c]) < 0) {

@@ -70,6 +70,8 @@ struct Recording {
   double at(std::size_t row, const std::string& name) const;
 };
 Recording readRecording(const std::string& path);
+/// The row of each tick in `rec`'s "tick" column (empty without one); the one tick -> row map of the tests.
+std::map<long long, std::size_t> rowOfTick(const Recording& rec);
 /// Appends to `into` the columns of `from` whose names start with `prefix`, matched by the "tick"
 /// column of both (NaN where `from` has no row for a tick). Returns the number of rows matched. For
 /// CAN runs: hw_bridge's bridge.csv + the drive emulator's ground_truth.csv.
